@@ -43,13 +43,29 @@ class Capsule:
 
 @dataclass(frozen=True)
 class Mesh:
-    """A mesh file kept by reference (not used by the built-in distance functions)."""
+    """A mesh file kept by reference.
+
+    ``filename`` is the resolved absolute path once the URDF loader has found it;
+    ``scale`` multiplies the file's coordinates per axis (negative: mirrored). The
+    distance code collides its convex hull (:func:`actionframes.meshes.convex_hull`).
+    """
 
     filename: str
     scale: tuple[float, float, float] = (1.0, 1.0, 1.0)
 
 
-Shape = Box | Sphere | Cylinder | Capsule | Mesh
+@dataclass(frozen=True, eq=False)
+class ConvexMesh:
+    """The convex hull of a mesh, as its vertices in the shape frame [m], (k, 3).
+
+    ``source`` names the mesh file it was made from (for messages).
+    """
+
+    vertices: NDArray[np.float64]
+    source: str = ""
+
+
+Shape = Box | Sphere | Cylinder | Capsule | Mesh | ConvexMesh
 
 
 @dataclass(frozen=True)
@@ -67,4 +83,4 @@ class Collision:
     p: NDArray[np.float64] = field(default_factory=lambda: np.zeros(3))
 
 
-__all__ = ["Box", "Sphere", "Cylinder", "Capsule", "Mesh", "Shape", "Collision"]
+__all__ = ["Box", "Sphere", "Cylinder", "Capsule", "Mesh", "ConvexMesh", "Shape", "Collision"]

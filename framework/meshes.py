@@ -1,0 +1,52 @@
+"""Mesh files as convex hulls: the collision geometry the distance code and PyBullet use.
+
+Meshes are read with trimesh (STL binary and ASCII, OBJ; DAE through pycollada), scaled
+(a negative factor mirrors), and reduced to the vertices of their convex hull. Hulls are
+kept in memory per (file, scale).
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+
+from .errors import URDFError
+from .geometry import ConvexMesh, Mesh
+
+
+@lru_cache(maxsize=None)
+def _hull(filename: str, scale: tuple[float, float, float]) -> ConvexMesh:
+    import trimesh
+
+    path = Path(filename)
+    if not path.is_file():
+        raise URDFError(f"mesh file not found: {filename}")
+    try:
+        mesh = trimesh.load(str(path), force="mesh", process=False)
+    except Exception as exc:  # trimesh raises many kinds for a bad or unsupported file
+        raise URDFError(f"{filename}: cannot read the mesh ({type(exc).__name__}: {exc})") from exc
+    vertices = np.asarray(getattr(mesh, "vertices", np.zeros((0, 3))), dtype=float)
+    if len(vertices) < 4 or not np.all(np.isfinite(vertices)):
+        raise URDFError(f"{filename}: the mesh has no volume (fewer than 4 finite vertices)")
+    vertices = vertices * np.asarray(scale, dtype=float)
+    try:
+        hull = trimesh.convex.convex_hull(vertices)
+        points = np.asarray(hull.vertices, dtype=float)
+    except Exception:  # flat or degenerate meshes: keep every vertex (still a valid support set)
+        points = vertices
+    points.setflags(write=False)
+    return ConvexMesh(points, str(path))
+
+
+def convex_hull(mesh: Mesh) -> ConvexMesh:
+    """The convex hull of a mesh shape, in the shape frame (its ``scale`` applied).
+
+    Raises:
+        URDFError: the file is missing, unreadable, or has no volume; the message names it.
+    """
+    return _hull(str(mesh.filename), tuple(float(s) for s in mesh.scale))
+
+
+__all__ = ["convex_hull"]

@@ -1,0 +1,109 @@
+"""Resolving the file references of robot descriptions the ROS way.
+
+A URDF names its meshes as ``package://PKG/rel/path``, ``file:///abs/path`` or a path
+relative to the URDF's folder. ``package://`` is resolved, in this order, through:
+
+1. explicit ``package_dirs`` (folders that *are* a package, named by their folder name
+   or by their ``package.xml``, or folders that *contain* packages);
+2. ``ROS_PACKAGE_PATH`` (folders searched recursively for ``package.xml``, ROS 1);
+3. ``AMENT_PREFIX_PATH`` (prefixes holding ``share/PKG``, ROS 2 and cmeel wheels);
+4. the folders above the URDF, up to a folder holding a ``package.xml`` naming PKG
+   (or a folder called PKG).
+"""
+
+from __future__ import annotations
+
+import os
+import re
+from collections.abc import Iterable, Sequence
+from pathlib import Path
+from urllib.parse import unquote, urlparse
+
+from .errors import URDFError
+
+_NAME = re.compile(r"<name>\s*([^<\s]+)\s*</name>")
+
+
+def _package_name(folder: Path) -> str | None:
+    """The name a ``package.xml`` in ``folder`` declares, or None."""
+    xml = folder / "package.xml"
+    if not xml.is_file():
+        return None
+    try:
+        match = _NAME.search(xml.read_text(errors="replace"))
+    except OSError:
+        return None
+    return match.group(1) if match else None
+
+
+def _is_package(folder: Path, pkg: str) -> bool:
+    return folder.is_dir() and (_package_name(folder) == pkg or folder.name == pkg)
+
+
+def _search_roots(pkg: str, package_dirs: Sequence[str | Path], urdf_dir: Path | None) -> Iterable[tuple[str, Path]]:
+    """Candidate package folders for ``pkg``, in resolution order, with where each came from."""
+    for d in package_dirs:
+        d = Path(d).expanduser()
+        yield "package_dirs", d
+        yield "package_dirs", d / pkg
+    for d in filter(None, os.environ.get("ROS_PACKAGE_PATH", "").split(os.pathsep)):
+        d = Path(d)
+        yield "ROS_PACKAGE_PATH", d
+        yield "ROS_PACKAGE_PATH", d / pkg
+        if d.is_dir():
+            for xml in sorted(d.glob("**/package.xml")):
+                yield "ROS_PACKAGE_PATH", xml.parent
+    for d in filter(None, os.environ.get("AMENT_PREFIX_PATH", "").split(os.pathsep)):
+        yield "AMENT_PREFIX_PATH", Path(d) / "share" / pkg
+    if urdf_dir is not None:
+        for d in (urdf_dir, *urdf_dir.parents):
+            yield "the folders above the URDF", d
+
+
+def find_package(pkg: str, *, package_dirs: Sequence[str | Path] = (), urdf_dir: Path | None = None) -> Path | None:
+    """The folder of ROS package ``pkg``, or None when no search location holds it."""
+    for _, folder in _search_roots(pkg, package_dirs, urdf_dir):
+        if _is_package(folder, pkg):
+            return folder
+    return None
+
+
+def resolve_uri(uri: str, *, urdf_path: str | Path | None = None, package_dirs: Sequence[str | Path] = (),
+                what: str = "file") -> Path:
+    """The absolute path of a file a URDF refers to.
+
+    Args:
+        uri: ``package://PKG/rel``, ``file://...``, an absolute or a relative path.
+        urdf_path: the URDF file, for relative paths and the upward package search.
+        package_dirs: explicit package locations, searched first.
+        what: what is referred to, for the error message (e.g. "mesh of link 'hand'").
+
+    Raises:
+        URDFError: the package or the file does not exist; the message names the URI,
+            what refers to it and every place looked in.
+    """
+    urdf_dir = Path(urdf_path).resolve().parent if urdf_path is not None else None
+    source = f"{urdf_path}: " if urdf_path is not None else ""
+    if uri.startswith("package://"):
+        pkg, _, rel = uri[len("package://"):].partition("/")
+        folder = find_package(pkg, package_dirs=package_dirs, urdf_dir=urdf_dir)
+        if folder is None:
+            looked = [f"package_dirs {list(map(str, package_dirs))}" if package_dirs else "no package_dirs given",
+                      "ROS_PACKAGE_PATH" + ("" if os.environ.get("ROS_PACKAGE_PATH") else " (unset)"),
+                      "AMENT_PREFIX_PATH" + ("" if os.environ.get("AMENT_PREFIX_PATH") else " (unset)"),
+                      "the folders above the URDF" if urdf_dir else "no URDF folder"]
+            raise URDFError(f"{source}{what} {uri!r}: package {pkg!r} not found (looked in: {'; '.join(looked)}); "
+                            f"pass package_dirs=[...] (scenario key [robot] package_dirs)")
+        path = folder / rel
+    elif uri.startswith("file://"):
+        path = Path(unquote(urlparse(uri).path))
+    else:
+        path = Path(uri)
+        if not path.is_absolute() and urdf_dir is not None:
+            path = urdf_dir / path
+    if not path.is_file():
+        raise URDFError(f"{source}{what} {uri!r}: file not found (looked at {path})")
+    return path.resolve()
+
+
+__all__ = ["find_package", "resolve_uri"]
