@@ -6,6 +6,7 @@ Start with :func:`load_robot`, then ``robot.kinematics(q)``.
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 from .errors import (
@@ -23,13 +24,29 @@ from .robot import Body, Joint, Robot
 __version__ = "0.1.0"
 
 
-def load_robot(name_or_path: str | Path, *, floating_base: bool | None = None) -> Robot:
+def load_robot(
+    name_or_path: str | Path,
+    *,
+    floating_base: bool | None = None,
+    base_pose: Sequence[float] | None = None,
+    srdf: str | Path | None = None,
+    home: Mapping[str, float] | str | None = None,
+    package_dirs: Sequence[str | Path] = (),
+) -> Robot:
     """Load a shipped robot by name (see ``actionframes.robots.names()``) or a URDF file.
+
+    A floating robot stands on the floor z = 0 at its home pose, base level, unless
+    ``base_pose`` is given (see :meth:`Robot.from_urdf`).
 
     Args:
         name_or_path: a shipped robot's name, or the path of a URDF file.
         floating_base: override whether the root floats (default: the shipped robot's
             setting; False for a plain URDF file).
+        base_pose: root placement (x, y, z [m], roll, pitch, yaw [rad]).
+        srdf: an SRDF file: named home poses and the link pairs excluded from collision checks.
+        home: joint name → home value [rad or m] (for a shipped robot: overriding its home),
+            or the name of a group_state of ``srdf`` (e.g. "half_sitting").
+        package_dirs: folders searched first for ``package://`` meshes.
 
     Raises:
         UnknownNameError: neither a shipped name nor an existing file (lists the names).
@@ -37,19 +54,19 @@ def load_robot(name_or_path: str | Path, *, floating_base: bool | None = None) -
     """
     from . import robots
 
+    options = dict(base_pose=base_pose, srdf=srdf, package_dirs=package_dirs)
     name = str(name_or_path)
     if name in robots.names():
         desc = robots.get(name)
-        return Robot.from_urdf(
-            desc.urdf,
-            floating_base=desc.floating_base if floating_base is None else floating_base,
-            base_pose=(*desc.base_pose.xyz, *desc.base_pose.rpy),
-            home=dict(desc.home),
-            name=desc.name,
-        )
+        floating = desc.floating_base if floating_base is None else floating_base
+        if base_pose is None and not floating:  # welded where the registry puts it
+            options["base_pose"] = (*desc.base_pose.xyz, *desc.base_pose.rpy)
+        if home is None or isinstance(home, Mapping):
+            home = {**desc.home, **(home or {})}
+        return Robot.from_urdf(desc.urdf, floating_base=floating, home=home, name=desc.name, **options)
     path = Path(name_or_path)
     if path.suffix.lower() == ".urdf" or path.exists():
-        return Robot.from_urdf(path, floating_base=bool(floating_base))
+        return Robot.from_urdf(path, floating_base=bool(floating_base), home=home, **options)
     raise UnknownNameError("robot", name, robots.names(), where="the shipped robots (or give a path to a .urdf file)")
 
 

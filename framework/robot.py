@@ -30,13 +30,70 @@ from .errors import (
 from .geometry import Collision
 from .kinematics import Kinematics
 from .parameters import read_only
-from .spatial import matrix_to_xyz_euler, rpy_to_matrix
-from .urdf import URDFModel, parse_urdf
+from .spatial import matrix_to_rpy, matrix_to_xyz_euler, quaternion_to_matrix, rpy_to_matrix
+from .srdf import SRDFModel, parse_srdf
+from .urdf import URDFModel, check_inertial, parse_urdf
 
 #: Names of the six virtual joints of a floating body, appended to its prefix.
 FLOATING_SUFFIXES = ("x", "y", "z", "rx", "ry", "rz")
 #: Default range of a floating base: translation [m], rotation [rad] (pitch kept off ±90°).
 FLOATING_LIMITS = ((-2.0, 2.0),) * 3 + ((-math.pi / 2, math.pi / 2),) * 2 + ((-math.pi, math.pi),)
+
+
+def _package_dirs(package_dirs: Sequence[str | Path] | str | Path) -> tuple[Path, ...]:
+    if isinstance(package_dirs, (str, Path)):  # one folder given bare
+        package_dirs = (package_dirs,)
+    out = []
+    for d in package_dirs:
+        path = Path(d).expanduser().resolve()
+        if not path.is_dir():
+            raise ParameterError(f"package_dirs: {str(d)!r} is not a folder")
+        out.append(path)
+    return tuple(out)
+
+
+def _base_pose(base_pose: Sequence[float], where: str) -> NDArray[np.float64]:
+    try:
+        pose = np.asarray(base_pose, dtype=float)
+    except (TypeError, ValueError):
+        pose = np.zeros(0)
+    if pose.shape != (6,) or not np.all(np.isfinite(pose)):
+        raise ParameterError(f"{where}: base_pose must be 6 finite numbers (x, y, z, roll, pitch, yaw), got {base_pose!r}")
+    return pose
+
+
+def _load_srdf(srdf: str | Path | SRDFModel | None, model: URDFModel, where: str) -> SRDFModel | None:
+    """The SRDF, its names checked against the URDF's."""
+    if srdf is None:
+        return None
+    srdf_model = srdf if isinstance(srdf, SRDFModel) else parse_srdf(srdf)
+    movable = [j.name for j in model.joints if j.type not in ("fixed", "floating")]
+    srdf_model.check_names([link.name for link in model.links], movable)
+    return srdf_model
+
+
+def _home_values(home: Mapping[str, float] | str | None, srdf: SRDFModel | None,
+                 where: str) -> tuple[dict[str, float], tuple[float, ...] | None]:
+    """Joint name → home value, and the root pose (x, y, z, roll, pitch, yaw) a group_state gives."""
+    if isinstance(home, str):
+        if srdf is None:
+            raise ParameterError(f"{where}: home={home!r} names a group_state: give the SRDF that defines it (srdf=...)")
+        state = srdf.group_state(home)
+        root = None
+        if state.root is not None:
+            rpy = matrix_to_rpy(quaternion_to_matrix(state.root.quaternion))
+            root = (*state.root.position.tolist(), *rpy.tolist())
+        return dict(state.joints), root
+    values: dict[str, float] = {}
+    for joint, value in dict(home or {}).items():
+        try:
+            number = float(value)
+        except (TypeError, ValueError):
+            number = math.nan
+        if isinstance(value, bool) or not math.isfinite(number):
+            raise ParameterError(f"{where}: home value of joint {joint!r} must be a finite number, got {value!r}")
+        values[joint] = number
+    return values, None
 
 
 @dataclass(frozen=True)
@@ -106,7 +163,11 @@ class Robot:
         name: robot name.
         bodies: the bodies, parents before children; joints: the scalar dofs, in q order.
         urdf_path: the file it was loaded from (None when built otherwise).
+        package_dirs: the explicit package folders its ``package://`` URIs were resolved with.
         floating_base: whether the root floats (six virtual dofs first in q).
+        placed_standing: True when the home base pose comes from standing placement (not given).
+        collision_exclusions: link pairs never checked for collision, (a, b) sorted
+            alphabetically → reason (the SRDF's ``disable_collisions``; empty without one).
     """
 
     def __init__(self, name: str):
@@ -114,7 +175,10 @@ class Robot:
         self.bodies: list[Body] = []
         self.joints: list[Joint] = []
         self.urdf_path: Path | None = None
+        self.package_dirs: tuple[Path, ...] = ()
         self.floating_base = False
+        self.placed_standing = False
+        self.collision_exclusions: dict[tuple[str, str], str] = {}
         self._nodes: list[_Node] = []
         self._body_node: list[int] = []
         self._home: list[float] = []
@@ -130,23 +194,41 @@ class Robot:
         *,
         floating_base: bool = False,
         base_pose: Sequence[float] | None = None,
-        home: Mapping[str, float] | None = None,
+        home: Mapping[str, float] | str | None = None,
         name: str | None = None,
+        package_dirs: Sequence[str | Path] = (),
+        srdf: str | Path | SRDFModel | None = None,
     ) -> Robot:
         """Build a robot from a URDF file (or a parsed model).
+
+        A floating robot is placed standing (:mod:`actionframes.placement`: base level, the
+        lowest point of its collision geometry on z = 0, at the home joint values) unless
+        ``base_pose`` is given. A home group_state's floating root gives the base's x, y and
+        orientation; its height is still the standing one (Talos's "half_sitting" puts the
+        sole frames on the floor, its collision meshes 0.45 mm below).
 
         Args:
             source: URDF path or a parsed :class:`~actionframes.urdf.URDFModel`.
             floating_base: give the root link six virtual dofs (``base_x`` … ``base_rz``).
             base_pose: root placement (x, y, z [m], roll, pitch, yaw [rad], URDF rpy): the
                 home value of a floating base, the fixed placement of a fixed one.
-            home: joint name → home value [rad or m]; others default to 0 clipped to limits.
+            home: joint name → home value [rad or m], or the name of a group_state of
+                ``srdf``; other joints default to 0 clipped to their limits.
             name: robot name (default: the URDF's).
+            package_dirs: folders searched first for the ``package://`` meshes.
+            srdf: an SRDF file (or parsed model): its group_states name home poses, its
+                ``disable_collisions`` fill :attr:`collision_exclusions`.
+
+        Raises:
+            URDFError: the URDF or SRDF is malformed or inconsistent (names the file and culprit).
+            ParameterError: a bad base_pose or home value.
         """
-        model = source if isinstance(source, URDFModel) else parse_urdf(source)
+        dirs = _package_dirs(package_dirs)
+        model = source if isinstance(source, URDFModel) else parse_urdf(source, package_dirs=dirs)
         where = str(model.path) if model.path else model.name
         robot = cls(name or model.name)
         robot.urdf_path = model.path
+        robot.package_dirs = tuple(dict.fromkeys((*dirs, *model.package_dirs)))
         robot.floating_base = floating_base
         links = {link.name: link for link in model.links}
         children: dict[str, list] = {}
@@ -163,15 +245,31 @@ class Robot:
         roots = [link.name for link in model.links if link.name not in child_of]
         if len(roots) != 1:
             raise URDFError(f"{where}: the links must form one tree; roots found: {roots or 'none (a cycle)'}")
-        pose = np.zeros(6) if base_pose is None else np.asarray(base_pose, dtype=float)
-        if pose.shape != (6,) or not np.all(np.isfinite(pose)):
-            raise ParameterError(f"{where}: base_pose must be 6 finite numbers (x, y, z, roll, pitch, yaw), got {base_pose!r}")
-        R_base = rpy_to_matrix(pose[3:])
-        home_values = dict(home or {})
+        for link in model.links:  # a model built by hand has not been through the parser's checks
+            check_inertial(link.inertial.mass, link.inertial.inertia, f"{where}: link {link.name!r} <inertia>")
+        if floating_base:
+            clash = [j.name for j in model.joints if j.name in {f"base_{s}" for s in FLOATING_SUFFIXES}]
+            if clash:
+                raise URDFError(f"{where}: joint {clash[0]!r} has the name of a floating-base dof "
+                                f"(base_x … base_rz); load it with floating_base=False or rename the joint")
 
-        def add_link(link_name: str, parent_body: int, joint) -> None:
+        srdf_model = _load_srdf(srdf, model, where)
+        home_values, root_pose = _home_values(home, srdf_model, where)
+        stand = floating_base and base_pose is None
+        if base_pose is None and root_pose is not None:
+            base_pose = root_pose  # a fixed base is placed there; a floating one keeps its x, y, orientation
+        pose = np.zeros(6) if base_pose is None else _base_pose(base_pose, where)
+        R_base = rpy_to_matrix(pose[3:])
+        given = set(home_values)
+
+        # Depth first, iteratively (a long serial chain must not exhaust the call stack),
+        # children in file order: parents come before children in the body list.
+        stack: list[tuple[str, object]] = [(roots[0], None)]
+        while stack:
+            link_name, joint = stack.pop()
             link = links[link_name]
             inertial = link.inertial
+            parent_body = -1 if joint is None else robot._body_by_name[joint.parent]
             body_args = (link.name, parent_body, inertial.mass, inertial.com, inertial.inertia, link.collisions)
             if joint is None:  # the root
                 if floating_base:
@@ -188,24 +286,43 @@ class Robot:
             else:
                 jtype = PRISMATIC if joint.type == "prismatic" else REVOLUTE
                 lower, upper = joint.lower, joint.upper
-                q0 = float(home_values.pop(joint.name, 0.0))
+                q0 = home_values.pop(joint.name, 0.0)
                 if not lower <= q0 <= upper:
-                    if joint.name in (home or {}):
+                    if joint.name in given:
                         raise ParameterError(f"{where}: home value {q0} of joint {joint.name!r} is outside [{lower}, {upper}]")
                     q0 = min(max(q0, lower), upper)
                 node = _Node(robot._body_node[parent_body], jtype, len(robot.joints), joint.R, joint.p, joint.axis)
                 b = robot._add_body(body_args, node)
                 robot._add_joint(Joint(joint.name, len(robot.joints), b, "prismatic" if jtype == PRISMATIC else "revolute",
                                        lower, upper, joint.velocity, joint.effort), q0)
-            body = robot._body_by_name[link_name]
-            for j in children.get(link_name, ()):
-                add_link(j.child, body, j)
+            stack.extend((j.child, j) for j in reversed(children.get(link_name, ())))
 
-        add_link(roots[0], -1, None)
+        unreached = [link.name for link in model.links if link.name not in robot._body_by_name]
+        if unreached:
+            raise URDFError(f"{where}: links {unreached} are not connected to the root link {roots[0]!r}: "
+                            f"their joints form a cycle")
         if home_values:
             raise UnknownNameError("joint", next(iter(home_values)), robot._joint_by_name, where=f"the home pose of {where}")
+        if srdf_model is not None:
+            robot.collision_exclusions = dict(srdf_model.collision_exclusions)
         robot._finalize()
+        if stand:
+            robot.place_standing(level=root_pose is None)
         return robot
+
+    def place_standing(self, *, level: bool = True) -> None:
+        """Make the home pose stand: lowest collision point on z = 0, base level (or, with
+        ``level=False``, its home orientation kept).
+
+        See :func:`actionframes.placement.standing_configuration`; afterwards
+        :attr:`placed_standing` is True.
+        """
+        from .placement import standing_configuration
+
+        q = standing_configuration(self, self.q_home, level=level)
+        self._home[:6] = [float(v) + 0.0 for v in q[:6]]  # no -0.0
+        self.placed_standing = True
+        self._finalize()
 
     def _add_body(self, args, node: _Node, is_object: bool = False) -> int:
         name, parent, mass, com, inertia, collisions = args

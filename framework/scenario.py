@@ -11,8 +11,12 @@ Format (every table but ``[robot]`` and ``[[tasks]]`` is optional)::
     [robot]
     name = "humanoid"            # a shipped robot ... or:  urdf = "arm.urdf" (relative to this file)
     floating_base = true         # default: the shipped robot's setting (false for a plain URDF)
-    [robot.initial]              # joint → value overriding the home pose [rad or m]
-    l_knee = 0.4
+    package_dirs = ["ros_ws/src"]  # folders searched first for package:// meshes (relative to this file)
+    srdf = "robot.srdf"          # named poses and collision exclusions (relative to this file)
+    home = "half_sitting"        # a group_state of the SRDF as the home pose
+    base_pose = [0, 0, 0.8, 0, 0, 0]  # root x, y, z [m], roll, pitch, yaw [rad]; default: standing on z = 0
+    [robot.initial]              # joint → value overriding the home pose [rad or m]; a floating
+    l_knee = 0.4                 # robot is placed standing at these values (unless base_pose is given)
 
     [simulation]
     duration = 3.0               # [s]
@@ -106,12 +110,17 @@ TABLES = ("robot", "simulation", "solver", "objects", "tasks", "criteria", "vali
 # ----------------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class RobotSpec:
-    """``[robot]``: a shipped robot ``name`` or a ``urdf`` path; initial joint values."""
+    """``[robot]``: a shipped robot ``name`` or a ``urdf`` path (with its ``package_dirs``,
+    ``srdf`` and named ``home``), an explicit ``base_pose``, initial joint values."""
 
     name: str | None = None
     urdf: Path | None = None
     floating_base: bool | None = None
     initial: Mapping[str, float] = field(default_factory=dict)
+    package_dirs: tuple[Path, ...] = ()
+    srdf: Path | None = None
+    home: str | None = None
+    base_pose: tuple[float, ...] | None = None
 
 
 @dataclass(frozen=True)
@@ -457,10 +466,14 @@ def _array(file: str, data: Mapping, key: str) -> list:
     return v
 
 
+ROBOT_KEYS = ("name", "urdf", "floating_base", "initial", "package_dirs", "srdf", "home", "base_pose")
+
+
 def _robot(file: str, raw: Any, base: Path) -> RobotSpec:
     from . import robots
 
-    t = _Table(file, "[robot]", raw, ("name", "urdf", "floating_base", "initial"))
+    t = _Table(file, "[robot]", raw, ROBOT_KEYS)
+    t.finish()  # a misspelt key is named before any value is judged
     name = t.string("name")
     urdf = t.string("urdf")
     if (name is None) == (urdf is None):
@@ -473,11 +486,31 @@ def _robot(file: str, raw: Any, base: Path) -> RobotSpec:
         if not urdf_path.is_file():
             raise t.error("urdf", f"no such file {str(urdf_path)!r}")
     floating = t.boolean("floating_base", None) if t.has("floating_base") else None
+    dirs_raw = t.raw("package_dirs", [])
+    if isinstance(dirs_raw, str):
+        dirs_raw = [dirs_raw]
+    if not isinstance(dirs_raw, list) or not all(isinstance(d, str) for d in dirs_raw):
+        raise t.error("package_dirs", f"must be an array of folder paths (strings), got {dirs_raw!r}")
+    package_dirs = []
+    for d in dirs_raw:
+        folder = (base / Path(d).expanduser()).resolve()
+        if not folder.is_dir():
+            raise t.error("package_dirs", f"no such folder {str(folder)!r}")
+        package_dirs.append(folder)
+    srdf = t.string("srdf")
+    srdf_path = None
+    if srdf is not None:
+        srdf_path = (base / srdf).resolve()
+        if not srdf_path.is_file():
+            raise t.error("srdf", f"no such file {str(srdf_path)!r}")
+    home = t.string("home")
+    if home is not None and srdf_path is None:
+        raise t.error("home", f"names a group_state ({home!r}) of an SRDF: give srdf = \"...\" too")
+    base_pose = t.vector("base_pose", 6)
     initial_raw = t.raw("initial", {})
     init = _Table(file, "[robot.initial]", initial_raw)
     initial = {k: init.number(k) for k in init.data}
-    t.finish()
-    return RobotSpec(name, urdf_path, floating, initial)
+    return RobotSpec(name, urdf_path, floating, initial, tuple(package_dirs), srdf_path, home, base_pose)
 
 
 def _simulation(file: str, raw: Any) -> SimulationSpec:
@@ -714,17 +747,15 @@ def build_robot(scenario: Scenario):
     """The robot of ``[robot]`` with the ``[[objects]]`` added, and its initial q."""
     from . import load_robot
     from .geometry import Box, Capsule, Collision, Cylinder, Sphere
-    from .robot import Robot
 
     file = scenario.label
     spec = scenario.robot
     try:
-        if spec.name is not None:
-            robot = load_robot(spec.name, floating_base=spec.floating_base)
-        else:
-            robot = Robot.from_urdf(spec.urdf, floating_base=bool(spec.floating_base))
+        robot = load_robot(spec.name if spec.name is not None else spec.urdf, floating_base=spec.floating_base,
+                           base_pose=spec.base_pose, srdf=spec.srdf, home=spec.home, package_dirs=spec.package_dirs)
     except ActionFramesError as exc:
-        raise _located("[robot]", file, "urdf" if spec.urdf else "name", exc) from None
+        key = "srdf" if spec.srdf is not None and str(spec.srdf) in str(exc) else "urdf" if spec.urdf else "name"
+        raise _located("[robot]", file, key, exc) from None
     for obj in scenario.objects:
         if obj.shape == "box":
             shape = Box(obj.size)
@@ -752,6 +783,10 @@ def build_robot(scenario: Scenario):
             raise ScenarioError(f"{file}: [robot.initial] key '{joint}': {value:g} is outside the joint's range "
                                 f"[{lo:g}, {hi:g}]")
         q0[i] = value
+    if robot.placed_standing and spec.initial and not any(j.startswith("base_") for j in spec.initial):
+        from .placement import standing_configuration
+
+        q0 = standing_configuration(robot, q0, level=False)  # the home's base orientation, new height
     return robot, q0
 
 

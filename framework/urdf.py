@@ -1,14 +1,17 @@
 """URDF parsing into plain records (the standard library's XML parser).
 
 Only what the kinematics, dynamics checks and collision criteria need is kept:
-links with inertia and collision shapes, joints with origin, axis and limits.
-Errors name the file and the element at fault.
+links with inertia and collision shapes, joints with origin, axis and limits. Mesh
+filenames (``package://``, ``file://``, relative) are resolved to absolute paths when the
+file is read (:mod:`actionframes.packages`). Every number must be finite and every
+inertia physical. Errors name the file and the element at fault.
 """
 
 from __future__ import annotations
 
 import math
 import xml.etree.ElementTree as ET
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -17,9 +20,15 @@ from numpy.typing import NDArray
 
 from .errors import URDFError
 from .geometry import Box, Capsule, Collision, Cylinder, Mesh, Sphere
+from .packages import resolve_uri
 from .spatial import rpy_to_matrix
 
 JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed", "floating")
+#: Relative slack of the inertia checks: exported tensors are printed with ~6 digits.
+INERTIA_TOLERANCE = 1e-6
+#: Links lighter than this [kg] are placeholders (Go1's, ANYmal's 1e-6 kg base): their
+#: inertia is irrelevant, so the triangle inequality is not asked of it.
+PLACEHOLDER_MASS = 1e-3
 
 
 @dataclass(frozen=True)
@@ -74,12 +83,47 @@ class JointSpec:
 
 @dataclass(frozen=True)
 class URDFModel:
-    """A parsed URDF: links and joints in file order, and its path."""
+    """A parsed URDF: links and joints in file order, its path, and the package folders
+    its ``package://`` URIs were resolved with."""
 
     name: str
     links: tuple[LinkSpec, ...]
     joints: tuple[JointSpec, ...]
     path: Path | None = None
+    package_dirs: tuple[Path, ...] = ()
+
+
+def check_inertial(mass: float, inertia: NDArray[np.float64], where: str) -> None:
+    """Refuse unphysical mass properties.
+
+    The mass must be finite and ≥ 0; the tensor finite and symmetric, its principal moments
+    non-negative and obeying the triangle inequality (each at most the sum of the other
+    two), within :data:`INERTIA_TOLERANCE` of the largest (plus 1e-12 kg m² of rounding
+    noise). Semi-definite tensors are accepted: point masses and thin rods are the limits
+    real descriptions use for sensor frames and dummy links; links under
+    :data:`PLACEHOLDER_MASS` are not asked the triangle inequality.
+
+    Raises:
+        URDFError: naming ``where`` and the offending quantity.
+    """
+    if not math.isfinite(mass) or mass < 0:
+        raise URDFError(f"{where}: mass must be a finite number >= 0, got {mass}")
+    I = np.asarray(inertia, dtype=float)
+    if I.shape != (3, 3) or not np.all(np.isfinite(I)):
+        raise URDFError(f"{where}: the inertia tensor must be 3 x 3 finite numbers, got {I.tolist()}")
+    scale = float(np.max(np.abs(I))) if I.size else 0.0
+    if scale == 0.0:
+        return
+    if not np.allclose(I, I.T, rtol=0.0, atol=INERTIA_TOLERANCE * scale):
+        raise URDFError(f"{where}: the inertia tensor is not symmetric: {I.tolist()}")
+    moments = np.linalg.eigvalsh(0.5 * (I + I.T))
+    tol = INERTIA_TOLERANCE * scale + 1e-12  # absolute part: rounding noise (icub's head has ±2e-35)
+    if moments[0] < -tol:
+        raise URDFError(f"{where}: the inertia tensor has a negative principal moment: {moments.tolist()} kg m²")
+    a, b, c = moments
+    if c > a + b + tol and mass >= PLACEHOLDER_MASS:  # the largest against the two others is the only inequality that can fail
+        raise URDFError(f"{where}: the principal moments {moments.tolist()} kg m² violate the triangle inequality "
+                        f"({c:g} > {a:g} + {b:g}): no rigid body has them")
 
 
 def _floats(text: str | None, n: int, where: str, default: tuple[float, ...]) -> NDArray[np.float64]:
@@ -101,9 +145,12 @@ def _number(el: ET.Element, key: str, where: str, default: float | None = None) 
             raise URDFError(f"{where}: missing attribute {key!r}")
         return default
     try:
-        return float(text)
+        value = float(text)
     except ValueError as exc:
         raise URDFError(f"{where}: attribute {key!r} must be a number, got {text!r}") from exc
+    if not math.isfinite(value):
+        raise URDFError(f"{where}: attribute {key!r} must be a finite number, got {text!r}")
+    return value
 
 
 def _origin(el: ET.Element | None, where: str) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
@@ -114,7 +161,16 @@ def _origin(el: ET.Element | None, where: str) -> tuple[NDArray[np.float64], NDA
     return rpy_to_matrix(rpy), p
 
 
-def _geometry(el: ET.Element, where: str):
+@dataclass(frozen=True)
+class _Context:
+    """Where a URDF came from: its name for messages, and how to find its mesh files."""
+
+    source: str
+    path: Path | None
+    package_dirs: tuple[Path, ...]
+
+
+def _geometry(el: ET.Element, where: str, ctx: _Context):
     geom = el.find("geometry")
     if geom is None or len(geom) == 0:
         raise URDFError(f"{where}: <geometry> is missing or empty")
@@ -131,12 +187,17 @@ def _geometry(el: ET.Element, where: str):
         filename = g.get("filename")
         if not filename:
             raise URDFError(f"{where} <mesh>: missing attribute 'filename'")
-        scale = tuple(_floats(g.get("scale"), 3, f"{where} <mesh scale>", (1.0, 1.0, 1.0)))
-        return Mesh(filename, scale)
+        scale = tuple(float(v) for v in _floats(g.get("scale"), 3, f"{where} <mesh scale>", (1.0, 1.0, 1.0)))
+        if 0.0 in scale:
+            raise URDFError(f"{where} <mesh scale>: a zero factor flattens the mesh, got {g.get('scale')!r}")
+        resolved = resolve_uri(filename, urdf_path=ctx.path, package_dirs=ctx.package_dirs,
+                               what=f"{where.split(': ', 1)[-1]} <mesh filename>")
+        return Mesh(str(resolved), scale)
     raise URDFError(f"{where}: unknown geometry <{g.tag}> (valid: box, sphere, cylinder, capsule, mesh)")
 
 
-def _link(el: ET.Element, source: str) -> LinkSpec:
+def _link(el: ET.Element, ctx: _Context) -> LinkSpec:
+    source = ctx.source
     name = el.get("name")
     if not name:
         raise URDFError(f"{source}: a <link> has no name")
@@ -148,7 +209,7 @@ def _link(el: ET.Element, source: str) -> LinkSpec:
         mel = iel.find("mass")
         mass = 0.0 if mel is None else _number(mel, "value", f"{where} <mass>")
         if mass < 0:
-            raise URDFError(f"{where}: negative mass {mass}")
+            raise URDFError(f"{where} <mass>: negative mass {mass}")
         I = np.zeros((3, 3))
         ine = iel.find("inertia")
         if ine is not None:
@@ -156,12 +217,13 @@ def _link(el: ET.Element, source: str) -> LinkSpec:
                 _number(ine, k, f"{where} <inertia>", 0.0) for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
             )
             I = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
+        check_inertial(mass, I, f"{where} <inertia>")
         inertial = Inertial(mass, p, R @ I @ R.T)  # tensor re-expressed in the link axes
     collisions = []
     for k, cel in enumerate(el.findall("collision")):
         cwhere = f"{where} <collision #{k}>"
         R, p = _origin(cel.find("origin"), cwhere)
-        collisions.append(Collision(_geometry(cel, cwhere), R, p))
+        collisions.append(Collision(_geometry(cel, cwhere, ctx), R, p))
     return LinkSpec(name, inertial, tuple(collisions))
 
 
@@ -189,6 +251,9 @@ def _joint(el: ET.Element, source: str) -> JointSpec:
     if lim is not None:
         velocity = _number(lim, "velocity", f"{where} <limit>", math.inf)
         effort = _number(lim, "effort", f"{where} <limit>", math.inf)
+        for key, value in (("velocity", velocity), ("effort", effort)):
+            if value < 0:
+                raise URDFError(f"{where} <limit>: attribute {key!r} must be >= 0, got {value:g}")
         if jtype in ("revolute", "prismatic"):
             lower = _number(lim, "lower", f"{where} <limit>", 0.0)
             upper = _number(lim, "upper", f"{where} <limit>", 0.0)
@@ -199,14 +264,17 @@ def _joint(el: ET.Element, source: str) -> JointSpec:
     return JointSpec(name, jtype, parent.get("link"), child.get("link"), R, p, axis, lower, upper, velocity, effort)
 
 
-def parse_urdf(source: str | Path) -> URDFModel:
-    """Parse a URDF file.
+def parse_urdf(source: str | Path, *, package_dirs: Sequence[str | Path] = ()) -> URDFModel:
+    """Parse a URDF file; its mesh filenames become absolute paths.
 
     Args:
         source: path of the file.
+        package_dirs: folders searched first for ``package://`` packages (see
+            :func:`actionframes.packages.resolve_uri` for the rest of the search).
 
     Raises:
-        URDFError: the file is missing or malformed; the message names the file and element.
+        URDFError: the file is missing or malformed, a number is not finite, an inertia is
+            unphysical, a mesh file cannot be found; the message names the file and element.
     """
     path = Path(source)
     if not path.is_file():
@@ -215,31 +283,41 @@ def parse_urdf(source: str | Path) -> URDFModel:
         root = ET.parse(path).getroot()
     except ET.ParseError as exc:
         raise URDFError(f"{path}: malformed XML ({exc})") from exc
-    return _parse_root(root, str(path), path)
+    return _parse_root(root, _Context(str(path), path, _dirs(package_dirs)))
 
 
-def parse_urdf_string(text: str, source: str = "<string>") -> URDFModel:
-    """Parse URDF text; ``source`` names it in error messages."""
+def parse_urdf_string(text: str, source: str = "<string>", *, package_dirs: Sequence[str | Path] = ()) -> URDFModel:
+    """Parse URDF text; ``source`` names it in error messages (relative mesh paths are
+    relative to the working directory)."""
     try:
         root = ET.fromstring(text)
     except ET.ParseError as exc:
         raise URDFError(f"{source}: malformed XML ({exc})") from exc
-    return _parse_root(root, source, None)
+    return _parse_root(root, _Context(source, None, _dirs(package_dirs)))
 
 
-def _parse_root(root: ET.Element, source: str, path: Path | None) -> URDFModel:
+def _dirs(package_dirs: Sequence[str | Path]) -> tuple[Path, ...]:
+    if isinstance(package_dirs, (str, Path)):  # one folder given bare
+        package_dirs = (package_dirs,)
+    return tuple(Path(d).expanduser().resolve() for d in package_dirs)
+
+
+def _parse_root(root: ET.Element, ctx: _Context) -> URDFModel:
+    source, path = ctx.source, ctx.path
     if root.tag != "robot":
         raise URDFError(f"{source}: the root element is <{root.tag}>, expected <robot>")
-    links = tuple(_link(el, source) for el in root.findall("link"))
+    links = tuple(_link(el, ctx) for el in root.findall("link"))
     joints = tuple(_joint(el, source) for el in root.findall("joint"))
     if not links:
         raise URDFError(f"{source}: no <link> elements")
-    seen: set[str] = set()
-    for link in links:
-        if link.name in seen:
-            raise URDFError(f"{source}: link {link.name!r} is defined twice")
-        seen.add(link.name)
-    return URDFModel(root.get("name", path.stem if path else "robot"), links, joints, path)
+    for kind, names in (("link", [link.name for link in links]), ("joint", [j.name for j in joints])):
+        seen: set[str] = set()
+        for name in names:
+            if name in seen:
+                raise URDFError(f"{source}: {kind} {name!r} is defined twice")
+            seen.add(name)
+    return URDFModel(root.get("name", path.stem if path else "robot"), links, joints, path, ctx.package_dirs)
 
 
-__all__ = ["Inertial", "LinkSpec", "JointSpec", "URDFModel", "parse_urdf", "parse_urdf_string", "JOINT_TYPES"]
+__all__ = ["Inertial", "LinkSpec", "JointSpec", "URDFModel", "parse_urdf", "parse_urdf_string", "check_inertial",
+           "JOINT_TYPES", "INERTIA_TOLERANCE", "PLACEHOLDER_MASS"]

@@ -51,8 +51,9 @@ class RobotDescription:
             welded to the world.
         home: joint name → position at the home pose, for every movable joint [rad]
             (prismatic joints, such as the Panda's fingers, in [m]). Read-only.
-        base_pose: where the root link frame goes at the home pose. For the humanoid both
-            soles then lie flat on the floor z = 0; fixed-base robots stand at the origin.
+        base_pose: where the root link frame goes at the home pose. A floating robot
+            stands (its lowest collision point on z = 0, base level: for the humanoid both
+            soles lie flat on the floor); fixed-base robots stand at the origin.
         description: one line for listings.
     """
 
@@ -65,21 +66,16 @@ class RobotDescription:
 
 
 # --- Placing a floating robot on the floor -------------------------------------------------
-def _standing_base_pose(urdf: Path, home: Mapping[str, float], soles: tuple[str, str]) -> BasePose:
-    """The root link pose above the origin that puts both sole frames level on z = 0.
-
-    The orientation levels the first sole; the height puts the soles' mean height on the
-    floor. (tests/test_robots.py checks in PyBullet that both soles end up at z = 0.)
-    """
+def _standing_base_pose(urdf: Path, home: Mapping[str, float]) -> BasePose:
+    """The root link pose above the origin that stands the robot at ``home``: base level,
+    the lowest point of its collision geometry on z = 0 (:mod:`actionframes.placement`,
+    the code that places every floating robot)."""
     from actionframes.robot import Robot  # the registry is imported lazily by actionframes
-    from actionframes.spatial import matrix_to_rpy
+    from actionframes.spatial import matrix_to_rpy, xyz_euler_to_matrix
 
-    fixed = Robot.from_urdf(urdf, home=home)  # root at the origin: poses relative to the root
-    kin = fixed.kinematics(fixed.q_home)
-    rotation = kin.rotation(soles[0]).T  # world-from-root, so that the sole's axes are the world's
-    height = -float(np.mean([(rotation @ kin.position(sole))[2] for sole in soles]))
-    roll, pitch, yaw = (float(a) + 0.0 for a in np.round(matrix_to_rpy(rotation), 12))
-    return BasePose(xyz=(0.0, 0.0, height), rpy=(roll, pitch, yaw))
+    base = Robot.from_urdf(urdf, floating_base=True, home=home).q_home[:6]
+    roll, pitch, yaw = (float(a) + 0.0 for a in matrix_to_rpy(xyz_euler_to_matrix(base[3:])))
+    return BasePose(xyz=tuple(float(v) + 0.0 for v in base[:3]), rpy=(roll, pitch, yaw))
 
 
 # --- The registry --------------------------------------------------------------------------
@@ -108,7 +104,7 @@ def _make_registry() -> dict[str, RobotDescription]:
             urdf=humanoid_urdf,
             floating_base=True,
             home=types.MappingProxyType(humanoid_home),
-            base_pose=_standing_base_pose(humanoid_urdf, humanoid_home, ("l_sole", "r_sole")),
+            base_pose=_standing_base_pose(humanoid_urdf, humanoid_home),
             description="ASIMO-like humanoid, 1.3 m, 48 kg, 29 joints, floating upper body",
         ),
         RobotDescription(
