@@ -2,12 +2,19 @@
 
 from __future__ import annotations
 
+import dataclasses
+import struct
+from pathlib import Path
+
 import numpy as np
 import pytest
+import trimesh
+from real_robots import G1_URDF, PACKAGE, TALOS_URDF
 
-from actionframes import ConfigurationError, Robot, URDFError, UnknownNameError
-from actionframes.geometry import Box, Capsule, Collision, Sphere
-from actionframes.urdf import parse_urdf, parse_urdf_string
+from actionframes import ConfigurationError, ParameterError, Robot, URDFError, UnknownNameError, load_robot
+from actionframes.geometry import Box, Capsule, Collision, Mesh, Sphere
+from actionframes.meshes import convex_hull
+from actionframes.urdf import Inertial, parse_urdf, parse_urdf_string
 
 TWO_LINK = """<robot name="two">
   <link name="base"><inertial><mass value="1"/><inertia ixx="0.1" iyy="0.1" izz="0.1"/></inertial>
@@ -123,3 +130,231 @@ def test_bad_configurations_are_refused(tmp_path):
         robot.kinematics(q)
     with pytest.raises(ConfigurationError, match="qd must have shape"):
         robot.kinematics(robot.q_home, qd=[1.0])
+
+
+# --- Meshes: resolved at parse time, each format read, scale honoured ----------------------
+# A box 0.2 × 0.1 × 0.05 m whose corner (0, 0, 0) sits at the origin (so a mirror shows).
+BOX = trimesh.creation.box(extents=(0.2, 0.1, 0.05))
+BOX.apply_translation((0.1, 0.05, 0.025))
+CORNERS = np.array([[x, y, z] for x in (0, 0.2) for y in (0, 0.1) for z in (0, 0.05)])
+
+
+def write_mesh(path, fmt):
+    """The box in one file format, written by hand (STL, OBJ) or by trimesh's exporter (DAE)."""
+    triangles = BOX.vertices[BOX.faces]
+    if fmt == "stl-binary":
+        with open(path, "wb") as f:
+            f.write(b"\0" * 80 + struct.pack("<I", len(triangles)))
+            for tri in triangles:
+                f.write(struct.pack("<12fH", 0, 0, 0, *tri.ravel(), 0))
+    elif fmt == "stl-ascii":
+        facets = "".join("facet normal 0 0 0\n outer loop\n" + "".join(f"  vertex {x} {y} {z}\n" for x, y, z in tri)
+                         + " endloop\nendfacet\n" for tri in triangles)
+        path.write_text(f"solid box\n{facets}endsolid box\n")
+    elif fmt == "obj":
+        path.write_text("".join(f"v {x} {y} {z}\n" for x, y, z in BOX.vertices)
+                        + "".join(f"f {a + 1} {b + 1} {c + 1}\n" for a, b, c in BOX.faces))
+    else:
+        BOX.export(path, file_type="dae")
+    return path
+
+
+def same_points(a, b, tol=1e-6):
+    """Two point sets equal up to order."""
+    a, b = np.asarray(a), np.asarray(b)
+    return len(a) == len(b) and all(np.min(np.linalg.norm(b - p, axis=1)) < tol for p in a)
+
+
+def mesh_urdf(tmp_path, filename, scale="1 1 1", name="meshy"):
+    path = tmp_path / f"{name}.urdf"
+    path.write_text(f"""<robot name="{name}"><link name="base"><collision><geometry>
+        <mesh filename="{filename}" scale="{scale}"/></geometry></collision></link></robot>""")
+    return path
+
+
+@pytest.mark.parametrize("fmt, suffix", [("stl-binary", "stl"), ("stl-ascii", "STL"), ("obj", "obj"), ("dae", "dae")])
+def test_collision_meshes_of_each_format_load_as_their_hull(tmp_path, fmt, suffix):
+    (tmp_path / "meshes").mkdir()
+    write_mesh(tmp_path / "meshes" / f"box_{fmt}.{suffix}", fmt)
+    robot = Robot.from_urdf(mesh_urdf(tmp_path, f"meshes/box_{fmt}.{suffix}"))
+    mesh = robot.body("base").collisions[0].shape
+    assert isinstance(mesh, Mesh) and Path(mesh.filename).is_absolute()
+    assert mesh.filename == str((tmp_path / "meshes" / f"box_{fmt}.{suffix}").resolve())
+    assert same_points(convex_hull(mesh).vertices, CORNERS)
+
+
+@pytest.mark.parametrize("scale", [(2.0, 1.0, 0.5), (1.0, -1.0, 1.0), (-1.0, -1.0, -1.0)])
+def test_mesh_scale_is_honoured_and_a_negative_factor_mirrors(tmp_path, scale):
+    write_mesh(tmp_path / "box.stl", "stl-binary")
+    robot = Robot.from_urdf(mesh_urdf(tmp_path, "box.stl", " ".join(map(str, scale))))
+    mesh = robot.body("base").collisions[0].shape
+    assert mesh.scale == scale
+    assert same_points(convex_hull(mesh).vertices, CORNERS * scale)
+
+
+def test_a_zero_mesh_scale_is_refused(tmp_path):
+    write_mesh(tmp_path / "box.stl", "stl-binary")
+    with pytest.raises(URDFError, match=r"link 'base' <collision #0> <mesh scale>: a zero factor"):
+        Robot.from_urdf(mesh_urdf(tmp_path, "box.stl", "1 0 1"))
+
+
+def test_a_missing_mesh_names_the_file_the_link_and_where_it_looked(tmp_path):
+    urdf = mesh_urdf(tmp_path, "meshes/gone.stl")
+    with pytest.raises(URDFError) as info:
+        Robot.from_urdf(urdf)
+    message = str(info.value)
+    assert str(urdf) in message and "link 'base'" in message and "'meshes/gone.stl'" in message
+    assert f"looked at {tmp_path.resolve() / 'meshes' / 'gone.stl'}" in message
+    with pytest.raises(URDFError, match="package 'nowhere_pkg' not found .*looked in: .*package_dirs"):
+        Robot.from_urdf(mesh_urdf(tmp_path, "package://nowhere_pkg/m.stl", name="pkg"))
+
+
+def test_package_dirs_reach_the_parser_and_stay_on_the_robot(tmp_path, monkeypatch):
+    monkeypatch.delenv("ROS_PACKAGE_PATH", raising=False)
+    monkeypatch.delenv("AMENT_PREFIX_PATH", raising=False)
+    (tmp_path / "src" / "my_pkg" / "meshes").mkdir(parents=True)
+    write_mesh(tmp_path / "src" / "my_pkg" / "meshes" / "box.obj", "obj")
+    (tmp_path / "robot").mkdir()
+    urdf = mesh_urdf(tmp_path / "robot", "package://my_pkg/meshes/box.obj")
+    with pytest.raises(URDFError, match="package 'my_pkg' not found"):
+        Robot.from_urdf(urdf)
+    for robot in (Robot.from_urdf(urdf, package_dirs=[tmp_path / "src"]),
+                  load_robot(urdf, package_dirs=[str(tmp_path / "src")])):
+        assert robot.package_dirs == ((tmp_path / "src").resolve(),)
+        mesh = robot.body("base").collisions[0].shape
+        assert mesh.filename == str((tmp_path / "src" / "my_pkg" / "meshes" / "box.obj").resolve())
+    with pytest.raises(ParameterError, match="package_dirs: .*'.*nope' is not a folder"):
+        Robot.from_urdf(urdf, package_dirs=[tmp_path / "nope"])
+
+
+@pytest.mark.parametrize("urdf", [G1_URDF, TALOS_URDF], ids=["g1", "talos"])
+def test_real_robots_meshes_resolve_to_files_and_hulls(urdf):
+    robot = Robot.from_urdf(urdf)
+    meshes = [c.shape for b in robot.bodies for c in b.collisions if isinstance(c.shape, Mesh)]
+    assert len(meshes) >= 20
+    for mesh in meshes:
+        assert Path(mesh.filename).is_absolute() and Path(mesh.filename).is_file()
+        assert PACKAGE.resolve() in Path(mesh.filename).parents
+    hull = convex_hull(meshes[0])
+    assert hull.vertices.shape[1] == 3 and len(hull.vertices) >= 4
+
+
+def test_talos_mirrored_meshes_are_the_mirror_of_the_file():
+    robot = Robot.from_urdf(TALOS_URDF)
+    mirrored = [c.shape for b in robot.bodies for c in b.collisions
+                if isinstance(c.shape, Mesh) and c.shape.scale == (1.0, -1.0, 1.0)]
+    assert mirrored  # Talos's right arm reuses the left arm's meshes with scale="1 -1 1"
+    plain = convex_hull(Mesh(mirrored[0].filename)).vertices
+    assert same_points(convex_hull(mirrored[0]).vertices, plain * (1.0, -1.0, 1.0), tol=1e-9)
+
+
+# --- Bad numbers, impossible inertias, detached cycles, long chains, duplicates ------------
+def one_link(inertial: str) -> str:
+    return f"<robot name='x'><link name='a'><inertial>{inertial}</inertial></link></robot>"
+
+
+def revolute(limit: str) -> str:
+    return ("<robot name='x'><link name='a'/><link name='b'/><joint name='j' type='revolute'><parent link='a'/>"
+            f"<child link='b'/><axis xyz='0 0 1'/><limit {limit}/></joint></robot>")
+
+
+@pytest.mark.parametrize(
+    "text, match",
+    [
+        (revolute("lower='nan' upper='1'"), r"joint 'j' <limit>: attribute 'lower' must be a finite number, got 'nan'"),
+        (revolute("lower='0' upper='inf'"), r"joint 'j' <limit>: attribute 'upper' must be a finite number"),
+        (revolute("lower='0' upper='1' velocity='nan'"), r"joint 'j' <limit>: attribute 'velocity' must be a finite"),
+        (revolute("lower='0' upper='1' effort='-5'"), r"joint 'j' <limit>: attribute 'effort' must be >= 0"),
+        (one_link("<mass value='nan'/>"), r"link 'a' <mass>: attribute 'value' must be a finite number, got 'nan'"),
+        (one_link("<mass value='1'/><inertia ixx='nan' iyy='1' izz='1'/>"),
+         r"link 'a' <inertia>: attribute 'ixx' must be a finite number"),
+        (one_link("<mass value='-2'/>"), r"link 'a' <mass>: negative mass -2"),
+        (one_link("<mass value='1'/><inertia ixx='-0.1' iyy='0.1' izz='0.1'/>"),
+         r"link 'a' <inertia>: the inertia tensor has a negative principal moment"),
+        (one_link("<mass value='1'/><inertia ixx='0.1' ixy='0.2' iyy='0.1' izz='0.1'/>"),  # moments −0.1, 0.1, 0.3
+         r"link 'a' <inertia>: the inertia tensor has a negative principal moment"),
+        (one_link("<mass value='1'/><inertia ixx='0.01' iyy='0.01' izz='0.1'/>"),
+         r"link 'a' <inertia>: the principal moments .* violate the triangle inequality \(0.1 > 0.01 \+ 0.01\)"),
+        ("<robot name='x'><link name='a'><collision><origin xyz='0 nan 0'/><geometry><sphere radius='1'/></geometry>"
+         "</collision></link></robot>", r"link 'a' <collision #0> <origin xyz>: expected 3 finite numbers"),
+        ("<robot name='x'><link name='a'><collision><geometry><sphere radius='inf'/></geometry></collision></link>"
+         "</robot>", r"link 'a' <collision #0> <sphere>: attribute 'radius' must be a finite number"),
+    ],
+)
+def test_non_finite_and_unphysical_numbers_name_the_element(text, match, tmp_path):
+    path = tmp_path / "bad.urdf"
+    path.write_text(text)
+    with pytest.raises(URDFError, match=match) as info:
+        Robot.from_urdf(path)
+    assert str(path) in str(info.value)
+
+
+@pytest.mark.parametrize(
+    "inertial",
+    [
+        "",  # no mass at all
+        "<mass value='0'/><inertia ixx='0' iyy='0' izz='0'/>",  # massless
+        "<mass value='0.01'/><inertia ixx='0' iyy='0' izz='0'/>",  # a point mass (Talos's camera frames)
+        "<mass value='0.03'/><inertia ixx='0' iyy='1.2e-4' izz='1.2e-4'/>",  # a thin rod: on the triangle's edge
+        "<mass value='1'/><inertia ixx='0.05' iyy='0.05' izz='0.1'/>",  # a flat disc: c = a + b exactly
+        "<mass value='1e-6'/><inertia ixx='0' iyy='0' izz='3e-6'/>",  # a placeholder (Go1's base)
+    ],
+)
+def test_physical_limits_of_inertia_are_accepted(inertial):
+    parse_urdf_string(one_link(inertial))
+
+
+def test_a_cycle_detached_from_the_root_is_named(tmp_path):
+    text = ("<robot name='x'><link name='root'/><link name='c1'/><link name='c2'/><link name='c3'/>"
+            + "".join(f"<joint name='j{a}{b}' type='fixed'><parent link='{a}'/><child link='{b}'/></joint>"
+                      for a, b in (("c1", "c2"), ("c2", "c3"), ("c3", "c1")))
+            + "</robot>")
+    path = tmp_path / "cycle.urdf"
+    path.write_text(text)
+    with pytest.raises(URDFError, match=r"cycle.urdf: links \['c1', 'c2', 'c3'\] are not connected to the root "
+                                        r"link 'root': their joints form a cycle"):
+        Robot.from_urdf(path)
+
+
+def test_a_thousand_link_serial_chain_loads_without_recursion():
+    n = 1000
+    links = "".join(f"<link name='l{i}'><inertial><mass value='0.1'/><inertia ixx='1e-4' iyy='1e-4' izz='1e-4'/>"
+                    f"</inertial></link>" for i in range(n + 1))
+    joints = "".join(f"<joint name='j{i}' type='revolute'><parent link='l{i}'/><child link='l{i + 1}'/>"
+                     f"<origin xyz='0 0 0.01'/><axis xyz='0 1 0'/><limit lower='-1' upper='1'/></joint>"
+                     for i in range(n))
+    robot = Robot.from_urdf(parse_urdf_string(f"<robot name='chain'>{links}{joints}</robot>"))
+    assert robot.dof == n and robot.body_names == [f"l{i}" for i in range(n + 1)]
+    assert np.allclose(robot.kinematics(robot.q_home).position("l1000"), [0, 0, 10.0])
+
+
+def test_a_duplicate_joint_name_names_the_file_and_the_joint(tmp_path):
+    path = tmp_path / "dup.urdf"
+    path.write_text("<robot name='x'><link name='a'/><link name='b'/><link name='c'/>"
+                    "<joint name='j' type='fixed'><parent link='a'/><child link='b'/></joint>"
+                    "<joint name='j' type='fixed'><parent link='b'/><child link='c'/></joint></robot>")
+    with pytest.raises(URDFError, match=f"{path}: joint 'j' is defined twice"):
+        Robot.from_urdf(path)
+
+
+def test_a_joint_named_like_a_floating_base_dof_is_refused(tmp_path):
+    path = tmp_path / "clash.urdf"
+    path.write_text(revolute("lower='0' upper='1'").replace("name='j'", "name='base_z'"))
+    assert Robot.from_urdf(path).joint_names == ["base_z"]
+    with pytest.raises(URDFError, match=f"{path}: joint 'base_z' has the name of a floating-base dof"):
+        Robot.from_urdf(path, floating_base=True)
+
+
+def test_from_urdf_checks_its_other_arguments(tmp_path):
+    path = tmp_path / "two.urdf"
+    path.write_text(TWO_LINK)
+    for bad in (np.nan, "high", None, True):
+        with pytest.raises(ParameterError, match=r"home value of joint 'j1' must be a finite number"):
+            Robot.from_urdf(path, home={"j1": bad})
+    for bad in ((0, 0, np.inf, 0, 0, 0), (1, 2), "up"):
+        with pytest.raises(ParameterError, match="base_pose must be 6 finite numbers"):
+            Robot.from_urdf(path, base_pose=bad)
+    model = parse_urdf_string(TWO_LINK)  # a model edited by hand is checked like a file
+    bad_link = dataclasses.replace(model.links[0], inertial=Inertial(1.0, np.zeros(3), -np.eye(3)))
+    with pytest.raises(URDFError, match="link 'base' <inertia>: the inertia tensor has a negative principal moment"):
+        Robot.from_urdf(dataclasses.replace(model, links=(bad_link, *model.links[1:])))
