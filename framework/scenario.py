@@ -754,7 +754,9 @@ def build_robot(scenario: Scenario):
         robot = load_robot(spec.name if spec.name is not None else spec.urdf, floating_base=spec.floating_base,
                            base_pose=spec.base_pose, srdf=spec.srdf, home=spec.home, package_dirs=spec.package_dirs)
     except ActionFramesError as exc:
-        key = "srdf" if spec.srdf is not None and str(spec.srdf) in str(exc) else "urdf" if spec.urdf else "name"
+        key = ("home" if spec.home is not None and f"no group_state {spec.home!r}" in str(exc)
+               else "srdf" if spec.srdf is not None and str(spec.srdf) in str(exc)
+               else "base_pose" if "base_pose" in str(exc) else "urdf" if spec.urdf else "name")
         raise _located("[robot]", file, key, exc) from None
     for obj in scenario.objects:
         if obj.shape == "box":
