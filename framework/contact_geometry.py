@@ -12,7 +12,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .geometry import Box, Capsule, Collision, ConvexMesh, Cylinder, Mesh, Sphere
 
-RIM_POINTS = 16  # points per cylinder rim: the lowest one is within r(1 - cos(π/16)) ≈ 2 % r of the true bottom
+RIM_POINTS = 16  # points per cylinder rim (for support polygons), plus the rim's exact lowest point
 
 
 def _unit_circle(n: int) -> NDArray[np.float64]:
@@ -50,8 +50,13 @@ def floor_candidates(collision: Collision, R_body: ArrayLike, p_body: ArrayLike,
         ends = c + np.outer([-0.5 * shape.length, 0.5 * shape.length], R[:, 2])
         return ends + shape.radius * down
     if isinstance(shape, Cylinder):
+        axis = R[:, 2]
         rim = shape.radius * _unit_circle(RIM_POINTS) @ R.T
-        return np.concatenate([c + rim + s * 0.5 * shape.length * R[:, 2] for s in (-1.0, 1.0)])
+        across = down - np.dot(down, axis) * axis  # the rim's exact lowest point lies this way from each cap centre
+        norm = np.linalg.norm(across)
+        if norm > 1e-12:
+            rim = np.concatenate([rim, shape.radius * (across / norm)[None, :]])
+        return np.concatenate([c + rim + s * 0.5 * shape.length * axis for s in (-1.0, 1.0)])
     raise TypeError(f"unsupported collision shape {type(shape).__name__}")
 
 

@@ -1,0 +1,183 @@
+"""Standing placement: a floating robot's lowest collision point on z = 0, base level; known
+answers on small robots, the G1 cross-checked in PyBullet, the shipped humanoid, scenarios."""
+
+from __future__ import annotations
+
+import numpy as np
+import pybullet as pb
+import pytest
+import trimesh
+from pybullet_model import PyBulletModel
+from real_robots import G1_URDF, PACKAGE
+
+from actionframes import ParameterError, Robot, load_robot, robots
+from actionframes import scenario as scenario_mod
+from actionframes.geometry import Box, Cylinder, Mesh, Sphere
+from actionframes.placement import lowest_point, standing_configuration
+from actionframes.spatial import rpy_to_matrix
+
+CYL_RPY = (0.3, 0.2, 0.1)  # a generic tilt: the rim's lowest point is none of the 16 rim samples
+LEG = f"""<robot name="leg">
+  <link name="pelvis"><inertial><mass value="5"/><inertia ixx="0.1" iyy="0.1" izz="0.1"/></inertial>
+    <collision><geometry><box size="0.2 0.3 0.1"/></geometry></collision></link>
+  <link name="shank"><inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01"/></inertial>
+    <collision><origin xyz="0 0 -0.3"/><geometry><sphere radius="0.05"/></geometry></collision></link>
+  <link name="stick"><collision><origin xyz="0.5 0 -0.55" rpy="{' '.join(map(str, CYL_RPY))}"/>
+    <geometry><cylinder radius="0.04" length="0.3"/></geometry></collision></link>
+  <joint name="knee" type="revolute"><parent link="pelvis"/><child link="shank"/><origin xyz="0 0 -0.5"/>
+    <axis xyz="0 1 0"/><limit lower="-2" upper="2"/></joint>
+  <joint name="stick_mount" type="fixed"><parent link="pelvis"/><child link="stick"/></joint>
+</robot>"""
+
+
+@pytest.fixture
+def leg(tmp_path):
+    path = tmp_path / "leg.urdf"
+    path.write_text(LEG)
+    return path
+
+
+def test_known_answer_sphere_foot(leg):
+    for knee in (0.0, 0.5, -0.6):
+        robot = Robot.from_urdf(leg, floating_base=True, home={"knee": knee})
+        assert robot.placed_standing
+        assert robot.q_home[:6].tolist()[:2] == [0.0, 0.0] and robot.q_home[3:6].tolist() == [0.0] * 3
+        assert robot.q_home[2] == pytest.approx(0.5 + 0.3 * np.cos(knee) + 0.05, abs=1e-12)
+        low = lowest_point(robot, robot.q_home)
+        assert low.body == "shank" and low.z == pytest.approx(0.0, abs=1e-12)
+
+
+def test_known_answer_tilted_cylinder_is_exact(leg):
+    robot = Robot.from_urdf(leg, floating_base=True, home={"knee": 1.9})  # foot raised: the cylinder is lowest
+    axis_z = rpy_to_matrix(CYL_RPY)[2, 2]
+    bottom = 0.55 + 0.15 * abs(axis_z) + 0.04 * np.sqrt(1.0 - axis_z**2)  # cap centre, then the rim straight down
+    assert lowest_point(robot, robot.q_home).body == "stick"
+    assert robot.q_home[2] == pytest.approx(bottom, abs=1e-12)
+
+
+def test_the_base_is_levelled_and_keeps_its_yaw_and_xy(leg):
+    robot = Robot.from_urdf(leg, floating_base=True)
+    q = robot.q_home.copy()
+    q[:6] = [0.3, -0.2, 5.0, 0.4, -0.3, 1.1]
+    stood = standing_configuration(robot, q)
+    assert stood[[0, 1, 5]].tolist() == [0.3, -0.2, 1.1] and stood[[3, 4]].tolist() == [0.0, 0.0]
+    assert lowest_point(robot, stood).z == pytest.approx(0.0, abs=1e-12)
+    tilted = standing_configuration(robot, q, level=False)
+    assert np.array_equal(tilted[3:6], q[3:6]) and lowest_point(robot, tilted).z == pytest.approx(0.0, abs=1e-12)
+
+
+def test_an_explicit_base_pose_wins(leg):
+    robot = Robot.from_urdf(leg, floating_base=True, base_pose=(0, 0, 2.0, 0, 0.1, 0))
+    assert not robot.placed_standing and robot.q_home[2] == 2.0 and robot.q_home[4] == pytest.approx(0.1)
+    robot = load_robot(G1_URDF, floating_base=True, base_pose=(0.1, 0, 1.0, 0, 0, 0))
+    assert robot.q_home[:3].tolist() == [0.1, 0.0, 1.0]
+
+
+def test_fixed_bases_and_shapeless_robots(leg, tmp_path):
+    fixed = Robot.from_urdf(leg)
+    assert not fixed.placed_standing
+    with pytest.raises(ParameterError, match="robot 'leg' has a fixed base: standing placement needs a floating base"):
+        standing_configuration(fixed, fixed.q_home)
+    bare = tmp_path / "bare.urdf"
+    bare.write_text("<robot name='bare'><link name='a'/></robot>")
+    robot = Robot.from_urdf(bare, floating_base=True)  # nothing can touch the floor: the base stays put
+    assert lowest_point(robot, robot.q_home) is None and robot.q_home.tolist() == [0.0] * 6
+
+
+def pybullet_ready(tmp_path):
+    """The G1 URDF with absolute mesh paths (PyBullet does not resolve package://)."""
+    path = tmp_path / "g1.urdf"
+    path.write_text(G1_URDF.read_text().replace("package://example-robot-data", str(PACKAGE)))
+    return path
+
+
+def lowest_in_pybullet(model: PyBulletModel, robot: Robot) -> dict[str, float]:
+    """Per body, the lowest point of its collision geometry [m], from PyBullet's link frames and
+    the raw mesh vertices (trimesh): independent of our kinematics and hulls."""
+    out = {}
+    for body in robot.bodies:
+        zs = []
+        for col in body.collisions:
+            R_link, p_link = model.link_frame(body.name)
+            R, c = R_link @ col.R, R_link @ col.p + p_link
+            shape = col.shape
+            if isinstance(shape, Mesh):
+                vertices = trimesh.load(shape.filename, force="mesh").vertices * shape.scale
+                zs.append(float(np.min(c[2] + vertices @ R[2])))
+            elif isinstance(shape, Sphere):
+                zs.append(c[2] - shape.radius)
+            elif isinstance(shape, Box):
+                zs.append(c[2] - 0.5 * float(np.abs(R[2]) @ shape.size))
+            elif isinstance(shape, Cylinder):
+                a = abs(R[2, 2])
+                zs.append(c[2] - 0.5 * shape.length * a - shape.radius * np.sqrt(max(0.0, 1 - a * a)))
+        if zs:
+            out[body.name] = min(zs)
+    return out
+
+
+def test_g1_stands_on_the_floor_level(tmp_path):
+    robot = load_robot(G1_URDF, floating_base=True)
+    assert robot.placed_standing
+    kin = robot.kinematics(robot.q_home)
+    assert np.allclose(kin.rotation("pelvis"), np.eye(3), atol=1e-15)  # level
+    low = lowest_point(robot, robot.q_home)
+    assert low.z == pytest.approx(0.0, abs=1e-9) and "ankle_roll" in low.body
+    assert 0.75 < robot.q_home[2] < 0.85  # the pelvis of a 1.3 m robot
+    # PyBullet's kinematics and the raw mesh vertices agree: both feet on the floor, nothing below
+    twin = Robot.from_urdf(pybullet_ready(tmp_path), floating_base=True)
+    model = PyBulletModel(twin, fixed_base=False)
+    try:
+        model.set_q(robot.q_home, base_R=np.eye(3), base_p=robot.q_home[:3])
+        lowest = lowest_in_pybullet(model, twin)
+    finally:
+        model.close()
+    assert min(lowest.values()) == pytest.approx(0.0, abs=1e-5)  # PyBullet's frames are float32
+    for foot in ("left_ankle_roll_link", "right_ankle_roll_link"):
+        assert lowest[foot] == pytest.approx(0.0, abs=1e-5), foot
+    assert pb.isConnected(model.client) == 0
+
+
+def test_the_shipped_humanoid_pose_comes_from_placement():
+    desc = robots.get("humanoid")
+    robot = load_robot("humanoid")
+    assert robot.placed_standing
+    assert robot.q_home[:3].tolist() == list(desc.base_pose.xyz) and robot.q_home[3:6].tolist() == [0.0] * 3
+    assert lowest_point(robot, robot.q_home).z == pytest.approx(0.0, abs=1e-12)
+    kin = robot.kinematics(robot.q_home)
+    for sole in ("l_sole", "r_sole"):  # the lowest geometry is the foot boxes: the soles lie on the floor
+        assert kin.position(sole)[2] == pytest.approx(0.0, abs=1e-12)
+    assert desc.base_pose.xyz[2] == pytest.approx(0.711752331008664, abs=1e-9)  # the value tests rely on
+    welded = load_robot("humanoid", floating_base=False)  # a fixed humanoid is welded at the standing pose
+    assert welded.kinematics(welded.q_home).position("l_sole")[2] == pytest.approx(0.0, abs=1e-12)
+
+
+def scenario(tmp_path, robot_table: str):
+    path = tmp_path / "s.toml"
+    path.write_text(f"{robot_table}\n[[tasks]]\nname = \"com\"\ntype = \"com\"\n")
+    return scenario_mod.build_robot(scenario_mod.load(path))
+
+
+def test_scenario_initial_values_are_placed_standing(tmp_path):
+    robot, q0 = scenario(tmp_path, "[robot]\nname = \"humanoid\"\n[robot.initial]\n"
+                                   + "".join(f"{s}_hip_pitch = -0.5\n{s}_knee = 1.0\n{s}_ankle_pitch = -0.5\n"
+                                             for s in "lr"))
+    assert q0[2] < robot.q_home[2] - 0.02  # deeper knees, lower pelvis
+    assert lowest_point(robot, q0).z == pytest.approx(0.0, abs=1e-12)
+    robot, q0 = scenario(tmp_path, f"[robot]\nurdf = \"{G1_URDF}\"\nfloating_base = true\n"
+                                   "[robot.initial]\nleft_knee_joint = 0.6\nleft_hip_pitch_joint = -0.3\n")
+    assert lowest_point(robot, q0).z == pytest.approx(0.0, abs=1e-12)
+    assert q0[3:6].tolist() == [0.0, 0.0, 0.0]
+
+
+def test_scenario_base_pose_wins(tmp_path):
+    robot, q0 = scenario(tmp_path, "[robot]\nname = \"humanoid\"\nbase_pose = [0, 0, 1.5, 0, 0, 0.3]\n"
+                                   "[robot.initial]\nl_knee = 1.0\n")
+    assert q0[:3].tolist() == [0.0, 0.0, 1.5] and q0[5] == pytest.approx(0.3)
+    robot, q0 = scenario(tmp_path, "[robot]\nname = \"humanoid\"\n[robot.initial]\nbase_z = 1.2\nl_knee = 1.0\n")
+    assert q0[2] == 1.2  # a base dof given among the initial values is kept
+    with pytest.raises(scenario_mod.ScenarioError, match=r"\[robot\] key 'base_pose': must have 6 elements"):
+        scenario(tmp_path, "[robot]\nname = \"humanoid\"\nbase_pose = [0, 0, 1]\n")
+    with pytest.raises(scenario_mod.ScenarioError, match=r"\[robot\] key 'bse_pose': unknown key; did you mean "
+                                                         r"'base_pose'"):
+        scenario(tmp_path, "[robot]\nname = \"humanoid\"\nbse_pose = [0, 0, 1]\n")
