@@ -519,6 +519,8 @@ class Robot:
             rng: a numpy Generator or a seed.
             margin: fraction of each range kept clear at both ends, in [0, 0.5).
         """
+        if not 0.0 <= margin < 0.5:  # also refuses NaN
+            raise ParameterError(f"random_configuration: margin must be in [0, 0.5), got {margin!r}")
         rng = np.random.default_rng(rng)
         lo = np.where(np.isfinite(self.q_min), self.q_min, -np.pi)
         hi = np.where(np.isfinite(self.q_max), self.q_max, np.pi)

@@ -224,6 +224,12 @@ def _link(el: ET.Element, ctx: _Context) -> LinkSpec:
         cwhere = f"{where} <collision #{k}>"
         R, p = _origin(cel.find("origin"), cwhere)
         collisions.append(Collision(_geometry(cel, cwhere, ctx), R, p))
+    for k, vel in enumerate(el.findall("visual")):
+        # visuals are not kept, but PyBullet refuses a URDF whose visual mesh is missing: find it now
+        mel = vel.find("geometry/mesh")
+        if mel is not None and mel.get("filename"):
+            resolve_uri(mel.get("filename"), urdf_path=ctx.path, package_dirs=ctx.package_dirs,
+                        what=f"link {name!r} <visual #{k}> <mesh filename>")
     return LinkSpec(name, inertial, tuple(collisions))
 
 

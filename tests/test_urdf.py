@@ -358,3 +358,23 @@ def test_from_urdf_checks_its_other_arguments(tmp_path):
     bad_link = dataclasses.replace(model.links[0], inertial=Inertial(1.0, np.zeros(3), -np.eye(3)))
     with pytest.raises(URDFError, match="link 'base' <inertia>: the inertia tensor has a negative principal moment"):
         Robot.from_urdf(dataclasses.replace(model, links=(bad_link, *model.links[1:])))
+
+
+def test_a_missing_visual_mesh_is_named_too(tmp_path):
+    # PyBullet refuses the whole URDF ("Cannot load URDF file") when a visual mesh is missing
+    path = tmp_path / "vis.urdf"
+    path.write_text("<robot name='v'><link name='a'><visual><geometry><mesh filename='meshes/look.dae'/></geometry>"
+                    "</visual></link></robot>")
+    with pytest.raises(URDFError, match=rf"{path}: link 'a' <visual #0> <mesh filename> 'meshes/look.dae': file not "
+                                        "found"):
+        Robot.from_urdf(path)
+
+
+def test_random_configuration_checks_its_margin(tmp_path):
+    path = tmp_path / "two.urdf"
+    path.write_text(TWO_LINK)
+    robot = Robot.from_urdf(path)
+    for bad in (-0.1, 0.5, np.nan):
+        with pytest.raises(ParameterError, match=r"margin must be in \[0, 0.5\)"):
+            robot.random_configuration(0, margin=bad)
+    assert -1 + 0.3 * 3 <= robot.random_configuration(0, margin=0.3)[0] <= 2 - 0.3 * 3
