@@ -8,7 +8,9 @@ relative to the URDF's folder. ``package://`` is resolved, in this order, throug
 2. ``ROS_PACKAGE_PATH`` (folders searched recursively for ``package.xml``, ROS 1);
 3. ``AMENT_PREFIX_PATH`` (prefixes holding ``share/PKG``, ROS 2 and cmeel wheels);
 4. the folders above the URDF, up to a folder holding a ``package.xml`` naming PKG
-   (or a folder called PKG).
+   (or a folder called PKG);
+5. PyBullet's reading, when no package PKG exists: ``PKG/rel/path`` relative to the URDF's
+   folder (``pybullet_data``'s Panda writes ``package://meshes/collision/link0.obj``).
 """
 
 from __future__ import annotations
@@ -88,11 +90,16 @@ def resolve_uri(uri: str, *, urdf_path: str | Path | None = None, package_dirs: 
         # "package:///PKG/..." (an empty host) is common in exported URDFs: same meaning
         pkg, _, rel = uri[len("package://"):].lstrip("/").partition("/")
         folder = find_package(pkg, package_dirs=package_dirs, urdf_dir=urdf_dir)
+        pybullet_style = urdf_dir / pkg / rel if urdf_dir is not None else None
+        if folder is None and pybullet_style is not None and pybullet_style.is_file():
+            return pybullet_style.resolve()
         if folder is None:
             looked = [f"package_dirs {list(map(str, package_dirs))}" if package_dirs else "no package_dirs given",
                       "ROS_PACKAGE_PATH" + ("" if os.environ.get("ROS_PACKAGE_PATH") else " (unset)"),
                       "AMENT_PREFIX_PATH" + ("" if os.environ.get("AMENT_PREFIX_PATH") else " (unset)"),
                       "the folders above the URDF" if urdf_dir else "no URDF folder"]
+            if pybullet_style is not None:
+                looked.append(f"{pybullet_style} (PyBullet's reading)")
             raise URDFError(f"{source}{what} {uri!r}: package {pkg!r} not found (looked in: {'; '.join(looked)}); "
                             f"pass package_dirs=[...] (scenario key [robot] package_dirs)")
         path = folder / rel

@@ -93,3 +93,11 @@ def test_a_missing_file_in_a_found_package_names_the_path(tmp_path):
     with pytest.raises(URDFError, match=r"'package://arm_description/meshes/nope.stl': file not found \(looked at "
                                         r".*arm_description/meshes/nope.stl\)"):
         resolve_uri("package://arm_description/meshes/nope.stl", package_dirs=[tmp_path])
+
+
+def test_pybullet_reading_of_a_package_uri_relative_to_the_urdf(tmp_path):
+    mesh = make_package(tmp_path / "franka", mesh="meshes/collision/link0.obj")
+    urdf = tmp_path / "franka" / "panda.urdf"
+    assert resolve_uri("package://meshes/collision/link0.obj", urdf_path=urdf) == mesh.resolve()
+    with pytest.raises(URDFError, match=r"looked in: .*franka/meshes/collision/nope.obj \(PyBullet's reading\)"):
+        resolve_uri("package://meshes/collision/nope.obj", urdf_path=urdf)
