@@ -302,7 +302,11 @@ class Robot:
             raise URDFError(f"{where}: links {unreached} are not connected to the root link {roots[0]!r}: "
                             f"their joints form a cycle")
         if home_values:
-            raise UnknownNameError("joint", next(iter(home_values)), robot._joint_by_name, where=f"the home pose of {where}")
+            joint = next(iter(home_values))
+            if floating_base and joint in robot._joint_by_name:  # a base dof: its home is the base pose
+                raise ParameterError(f"{where}: home value of {joint!r}: give the base's home with base_pose=(x, y, z, "
+                                     f"roll, pitch, yaw)")
+            raise UnknownNameError("joint", joint, robot._joint_by_name, where=f"the home pose of {where}")
         if srdf_model is not None:
             robot.collision_exclusions = dict(srdf_model.collision_exclusions)
         robot._finalize()

@@ -180,4 +180,4 @@ def test_scenario_base_pose_wins(tmp_path):
         scenario(tmp_path, "[robot]\nname = \"humanoid\"\nbase_pose = [0, 0, 1]\n")
     with pytest.raises(scenario_mod.ScenarioError, match=r"\[robot\] key 'bse_pose': unknown key; did you mean "
                                                          r"'base_pose'"):
-        scenario(tmp_path, "[robot]\nname = \"humanoid\"\nbse_pose = [0, 0, 1]\n")
+        scenario(tmp_path, "[robot]\nname = \"humanod\"\nbse_pose = [0, 0, 1]\n")  # the unknown key comes first

@@ -351,6 +351,10 @@ def test_from_urdf_checks_its_other_arguments(tmp_path):
     for bad in (np.nan, "high", None, True):
         with pytest.raises(ParameterError, match=r"home value of joint 'j1' must be a finite number"):
             Robot.from_urdf(path, home={"j1": bad})
+    with pytest.raises(ParameterError, match=r"home value of 'base_z': give the base's home with base_pose"):
+        Robot.from_urdf(path, floating_base=True, home={"base_z": 1.0})
+    with pytest.raises(UnknownNameError, match=r"unknown joint 'base_z' in the home pose"):
+        Robot.from_urdf(path, home={"base_z": 1.0})
     for bad in ((0, 0, np.inf, 0, 0, 0), (1, 2), "up"):
         with pytest.raises(ParameterError, match="base_pose must be 6 finite numbers"):
             Robot.from_urdf(path, base_pose=bad)
