@@ -21,7 +21,7 @@ from collections.abc import Iterable, Sequence
 from pathlib import Path
 from urllib.parse import unquote, urlparse
 
-from .errors import URDFError
+from .errors import ParameterError, URDFError
 
 _NAME = re.compile(r"<name>\s*([^<\s]+)\s*</name>")
 
@@ -60,6 +60,23 @@ def _search_roots(pkg: str, package_dirs: Sequence[str | Path], urdf_dir: Path |
     if urdf_dir is not None:
         for d in (urdf_dir, *urdf_dir.parents):
             yield "the folders above the URDF", d
+
+
+def package_folders(package_dirs: Sequence[str | Path] | str | Path) -> tuple[Path, ...]:
+    """Explicit package folders as absolute paths (one folder may be given bare).
+
+    Raises:
+        ParameterError: one is not an existing folder.
+    """
+    if isinstance(package_dirs, (str, Path)):
+        package_dirs = (package_dirs,)
+    out = []
+    for d in package_dirs:
+        path = Path(d).expanduser().resolve()
+        if not path.is_dir():
+            raise ParameterError(f"package_dirs: {str(d)!r} is not a folder")
+        out.append(path)
+    return tuple(dict.fromkeys(out))
 
 
 def find_package(pkg: str, *, package_dirs: Sequence[str | Path] = (), urdf_dir: Path | None = None) -> Path | None:
@@ -114,4 +131,4 @@ def resolve_uri(uri: str, *, urdf_path: str | Path | None = None, package_dirs: 
     return path.resolve()
 
 
-__all__ = ["find_package", "resolve_uri"]
+__all__ = ["find_package", "package_folders", "resolve_uri"]

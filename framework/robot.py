@@ -29,6 +29,7 @@ from .errors import (
 )
 from .geometry import Collision
 from .kinematics import Kinematics
+from .packages import package_folders
 from .parameters import read_only
 from .spatial import matrix_to_rpy, matrix_to_xyz_euler, quaternion_to_matrix, rpy_to_matrix
 from .srdf import SRDFModel, parse_srdf
@@ -38,18 +39,6 @@ from .urdf import URDFModel, check_inertial, parse_urdf
 FLOATING_SUFFIXES = ("x", "y", "z", "rx", "ry", "rz")
 #: Default range of a floating base: translation [m], rotation [rad] (pitch kept off ±90°).
 FLOATING_LIMITS = ((-2.0, 2.0),) * 3 + ((-math.pi / 2, math.pi / 2),) * 2 + ((-math.pi, math.pi),)
-
-
-def _package_dirs(package_dirs: Sequence[str | Path] | str | Path) -> tuple[Path, ...]:
-    if isinstance(package_dirs, (str, Path)):  # one folder given bare
-        package_dirs = (package_dirs,)
-    out = []
-    for d in package_dirs:
-        path = Path(d).expanduser().resolve()
-        if not path.is_dir():
-            raise ParameterError(f"package_dirs: {str(d)!r} is not a folder")
-        out.append(path)
-    return tuple(out)
 
 
 def _base_pose(base_pose: Sequence[float], where: str) -> NDArray[np.float64]:
@@ -164,6 +153,7 @@ class Robot:
         bodies: the bodies, parents before children; joints: the scalar dofs, in q order.
         urdf_path: the file it was loaded from (None when built otherwise).
         package_dirs: the explicit package folders its ``package://`` URIs were resolved with.
+        srdf_path: the SRDF file it was given (None without one).
         floating_base: whether the root floats (six virtual dofs first in q).
         placed_standing: True when the home base pose comes from standing placement (not given).
         collision_exclusions: link pairs never checked for collision, (a, b) sorted
@@ -176,6 +166,7 @@ class Robot:
         self.joints: list[Joint] = []
         self.urdf_path: Path | None = None
         self.package_dirs: tuple[Path, ...] = ()
+        self.srdf_path: Path | None = None
         self.floating_base = False
         self.placed_standing = False
         self.collision_exclusions: dict[tuple[str, str], str] = {}
@@ -223,12 +214,13 @@ class Robot:
             URDFError: the URDF or SRDF is malformed or inconsistent (names the file and culprit).
             ParameterError: a bad base_pose or home value.
         """
-        dirs = _package_dirs(package_dirs)
+        dirs = package_folders(package_dirs)
         model = source if isinstance(source, URDFModel) else parse_urdf(source, package_dirs=dirs)
         where = str(model.path) if model.path else model.name
         robot = cls(name or model.name)
         robot.urdf_path = model.path
         robot.package_dirs = tuple(dict.fromkeys((*dirs, *model.package_dirs)))
+        robot.srdf_path = None if srdf is None else getattr(srdf, "path", Path(srdf))
         robot.floating_base = floating_base
         links = {link.name: link for link in model.links}
         children: dict[str, list] = {}

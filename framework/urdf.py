@@ -20,7 +20,7 @@ from numpy.typing import NDArray
 
 from .errors import URDFError
 from .geometry import Box, Capsule, Collision, Cylinder, Mesh, Sphere
-from .packages import resolve_uri
+from .packages import package_folders, resolve_uri
 from .spatial import rpy_to_matrix
 
 JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed", "floating")
@@ -289,7 +289,7 @@ def parse_urdf(source: str | Path, *, package_dirs: Sequence[str | Path] = ()) -
         root = ET.parse(path).getroot()
     except ET.ParseError as exc:
         raise URDFError(f"{path}: malformed XML ({exc})") from exc
-    return _parse_root(root, _Context(str(path), path, _dirs(package_dirs)))
+    return _parse_root(root, _Context(str(path), path, package_folders(package_dirs)))
 
 
 def parse_urdf_string(text: str, source: str = "<string>", *, package_dirs: Sequence[str | Path] = ()) -> URDFModel:
@@ -299,13 +299,7 @@ def parse_urdf_string(text: str, source: str = "<string>", *, package_dirs: Sequ
         root = ET.fromstring(text)
     except ET.ParseError as exc:
         raise URDFError(f"{source}: malformed XML ({exc})") from exc
-    return _parse_root(root, _Context(source, None, _dirs(package_dirs)))
-
-
-def _dirs(package_dirs: Sequence[str | Path]) -> tuple[Path, ...]:
-    if isinstance(package_dirs, (str, Path)):  # one folder given bare
-        package_dirs = (package_dirs,)
-    return tuple(Path(d).expanduser().resolve() for d in package_dirs)
+    return _parse_root(root, _Context(source, None, package_folders(package_dirs)))
 
 
 def _parse_root(root: ET.Element, ctx: _Context) -> URDFModel:
