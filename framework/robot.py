@@ -57,7 +57,8 @@ def _load_srdf(srdf: str | Path | SRDFModel | None, model: URDFModel, where: str
         return None
     srdf_model = srdf if isinstance(srdf, SRDFModel) else parse_srdf(srdf)
     movable = [j.name for j in model.joints if j.type not in ("fixed", "floating")]
-    srdf_model.check_names([link.name for link in model.links], movable)
+    fixed = [j.name for j in model.joints if j.type == "fixed"]
+    srdf_model.check_names([link.name for link in model.links], movable, fixed)
     return srdf_model
 
 

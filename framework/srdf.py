@@ -77,16 +77,16 @@ class SRDFModel:
         except KeyError:
             raise URDFError(f"{self.path}: no group_state {name!r}{suggest(name, self.group_states)}") from None
 
-    def check_names(self, links: Iterable[str], joints: Iterable[str]) -> None:
+    def check_names(self, links: Iterable[str], joints: Iterable[str], fixed: Iterable[str] = ()) -> None:
         """Refuse link and joint names the URDF does not have.
 
         Args:
-            links: the URDF's link names; joints: its movable joint names.
+            links: the URDF's link names; joints: its movable joint names; fixed: its fixed ones.
 
         Raises:
             URDFError: naming the SRDF file, the element and the unknown name, with suggestions.
         """
-        links, joints = set(links), set(joints)
+        links, joints, fixed = set(links), set(joints), set(fixed)
         for (a, b), _ in self.collision_exclusions.items():
             for link in (a, b):
                 if link not in links:
@@ -94,6 +94,9 @@ class SRDFModel:
                                     f"{suggest(link, links)}")
         for state in self.group_states.values():
             for joint in state.joints:
+                if joint in fixed:
+                    raise URDFError(f"{self.path}: group_state {state.name!r}: joint {joint!r} is fixed in the URDF "
+                                    f"and takes no value")
                 if joint not in joints:
                     raise URDFError(f"{self.path}: group_state {state.name!r}: unknown joint {joint!r}"
                                     f"{suggest(joint, joints | set(self.floating_joints))}")

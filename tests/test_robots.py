@@ -354,3 +354,18 @@ def test_planar_arm_tip_is_at_the_known_position(client):
     names = {info[1].decode(): info[12].decode() for info in joint_infos(client, body).values()}
     assert names == {"joint1": "link1", "joint2": "link2", "joint3": "link3", "tip_joint": "tip"}
     assert pb.getBodyInfo(body, physicsClientId=client)[0].decode() == "base"
+
+
+# --- Placement: the humanoid's base pose is derived, not written down ---------------------
+def test_humanoid_base_pose_is_derived_by_standing_placement():
+    from actionframes.placement import lowest_point
+    from actionframes.robot import Robot
+
+    desc = robots.get("humanoid")
+    crouched = {**desc.home, **{f"{s}_{j}": v for s in "lr"
+                                for j, v in (("hip_pitch", -0.5), ("knee", 1.0), ("ankle_pitch", -0.5))}}
+    pose = robots._standing_base_pose(desc.urdf, crouched)  # the registry's own function, at another home
+    robot = Robot.from_urdf(desc.urdf, floating_base=True, home=crouched,
+                            base_pose=(*pose.xyz, *pose.rpy))
+    assert lowest_point(robot, robot.q_home).z == pytest.approx(0.0, abs=1e-12)
+    assert pose.xyz[2] < desc.base_pose.xyz[2] - 0.05 and pose.rpy == (0.0, 0.0, 0.0)

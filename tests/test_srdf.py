@@ -115,6 +115,12 @@ def test_unknown_names_in_the_srdf_are_named_with_suggestions(arm, tmp_path):
     srdf = write(tmp_path, srdf_text("<group_state name='s' group='g'><joint name='elbw' value='0'/></group_state>"))
     with pytest.raises(URDFError, match=rf"{srdf}: group_state 's': unknown joint 'elbw'; did you mean 'elbow'"):
         Robot.from_urdf(arm, srdf=srdf)
+    with_fixed = tmp_path / "arm_tip.urdf"
+    with_fixed.write_text(ARM.replace("</robot>", "<link name='tip'/><joint name='tip_mount' type='fixed'>"
+                                                  "<parent link='lower'/><child link='tip'/></joint></robot>"))
+    srdf = write(tmp_path, srdf_text("<group_state name='s' group='g'><joint name='tip_mount' value='0'/></group_state>"))
+    with pytest.raises(URDFError, match=rf"{srdf}: group_state 's': joint 'tip_mount' is fixed in the URDF"):
+        Robot.from_urdf(with_fixed, srdf=srdf)
     srdf = write(tmp_path, srdf_text(exclusions="<disable_collisions link1='upper' link2='lowr' reason='Never'/>"))
     with pytest.raises(URDFError, match=rf"{srdf}: <disable_collisions> 'lowr'-'upper': unknown link 'lowr'; "
                                         r"did you mean 'lower'"):
