@@ -132,9 +132,9 @@ def test_g1_stands_on_the_floor_level(tmp_path):
         lowest = lowest_in_pybullet(model, twin)
     finally:
         model.close()
-    assert min(lowest.values()) == pytest.approx(0.0, abs=1e-5)  # PyBullet's frames are float32
+    assert min(lowest.values()) == pytest.approx(0.0, abs=1e-9)
     for foot in ("left_ankle_roll_link", "right_ankle_roll_link"):
-        assert lowest[foot] == pytest.approx(0.0, abs=1e-5), foot
+        assert lowest[foot] == pytest.approx(0.0, abs=1e-9), foot
     assert pb.isConnected(model.client) == 0
 
 
