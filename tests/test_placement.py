@@ -181,3 +181,12 @@ def test_scenario_base_pose_wins(tmp_path):
     with pytest.raises(scenario_mod.ScenarioError, match=r"\[robot\] key 'bse_pose': unknown key; did you mean "
                                                          r"'base_pose'"):
         scenario(tmp_path, "[robot]\nname = \"humanod\"\nbse_pose = [0, 0, 1]\n")  # the unknown key comes first
+
+
+def test_a_shipped_robot_with_another_home_stands_at_it():
+    default = load_robot("humanoid")
+    crouched = load_robot("humanoid", home={"l_knee": 1.0, "r_knee": 1.0})
+    assert crouched.q_home[crouched.joint_index("l_knee")] == 1.0
+    assert crouched.q_home[crouched.joint_index("l_hip_pitch")] == default.q_home[default.joint_index("l_hip_pitch")]
+    assert crouched.q_home[2] < default.q_home[2] - 0.02
+    assert lowest_point(crouched, crouched.q_home).z == pytest.approx(0.0, abs=1e-12)
