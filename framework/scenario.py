@@ -650,9 +650,9 @@ def _validators(file: str, raw: Any) -> dict[str, dict[str, Any]]:
     out: dict[str, dict[str, Any]] = {}
     for name in VALIDATOR_NAMES:
         v = t.raw(name, None)
-        if v is None or v is False:
+        if v is False:  # only a validator turned off by name is off
             continue
-        if v is True:
+        if v is None or v is True:
             out[name] = {}
         elif isinstance(v, dict):
             out[name] = dict(v)

@@ -74,8 +74,9 @@ def test_adjacent_links_with_shapes_are_excluded_and_nothing_else(humanoid):
     with Simulation(humanoid, floor=False) as sim:
         pairs = set(sim.excluded_pairs)
         # across the shapeless links of the multi-axis hip, neck and wrist joints
-        assert {("upper_body", "l_thigh"), ("upper_body", "r_thigh"), ("neck_pan_link", "head"),
-                ("l_shank", "l_foot"), ("r_forearm", "r_hand")} <= pairs
+        assert {("l_thigh", "upper_body"), ("r_thigh", "upper_body"), ("head", "neck_pan_link"),
+                ("l_foot", "l_shank"), ("r_forearm", "r_hand")} <= pairs
+        assert set(sim.exclusions.values()) == {"Adjacent"}
         assert not any("upper_body" in p and ("r_hand" in p or "r_forearm" in p) for p in pairs)
         sim.reset(humanoid.q_home)
         sim.step()

@@ -20,10 +20,14 @@ from their collision shapes:
 * held (parent is a robot body): dynamic bodies attached to that link by a fixed constraint,
   not colliding with the link that holds them.
 
-Self-collision is on; pairs that touch by construction are filtered out: parent and child
-(PyBullet's ``URDF_USE_SELF_COLLISION``) and each link with collision shapes and its nearest
-ancestor that has shapes, across the shapeless links of multi-axis joints
-(``setCollisionFilterPair``).
+The URDF PyBullet loads is a copy (:mod:`.urdf_copy`) naming every mesh by its absolute
+path, with a negligible mass for links without one (PyBullet would give them 1 kg).
+
+Self-collision is on, except for the pairs of :mod:`.self_collision` (``setCollisionFilterPair``,
+:attr:`Simulation.exclusions` with the reasons): adjacent links (across the shapeless links
+of multi-axis joints), links fixed to the same body, the robot's ``collision_exclusions``
+(an SRDF's), and pairs that overlap at the first :meth:`Simulation.reset` pose. Pairs asked
+for explicitly (:meth:`Simulation.keep_colliding`) collide all the same.
 """
 
 from __future__ import annotations
@@ -45,6 +49,8 @@ from ..spatial import (
     xyz_euler_to_matrix,
 )
 from ._pybullet import pb
+from .self_collision import DEFAULT, listed_exclusions, pair, structural_exclusions
+from .urdf_copy import PyBulletURDF
 
 #: Name of the ground plane in contacts and allowed pairs.
 FLOOR = "floor"
@@ -248,7 +254,9 @@ class Simulation:
             pb.changeDynamics(self.floor_id, -1, lateralFriction=self.friction, physicsClientId=c)
         flags = pb.URDF_USE_INERTIA_FROM_FILE | (pb.URDF_USE_SELF_COLLISION if self_collision else 0)
         self.floating = bool(robot.floating_base)
-        self.uid = pb.loadURDF(str(robot.urdf_path), useFixedBase=not self.floating, flags=flags, physicsClientId=c)
+        with PyBulletURDF(robot) as urdf:
+            self.light_links = urdf.light_links
+            self.uid = pb.loadURDF(str(urdf.path), useFixedBase=not self.floating, flags=flags, physicsClientId=c)
         n = pb.getNumJoints(self.uid, physicsClientId=c)
         infos = [pb.getJointInfo(self.uid, j, physicsClientId=c) for j in range(n)]
         root = pb.getBodyInfo(self.uid, physicsClientId=c)[0].decode()
@@ -282,18 +290,24 @@ class Simulation:
         self._base_local = (np.array(dyn[3]), quaternion_to_matrix(dyn[4]))
         # link masses and local inertial offsets (index 0 = base, k+1 = link k)
         self._masses = np.array([pb.getDynamicsInfo(self.uid, j, physicsClientId=c)[0] for j in range(-1, n)])
+        for name in self.light_links:  # their negligible mass is PyBullet's, not the robot's
+            self._masses[self.links[name][1] + 1] = 0.0
         self._n_links = n
         for j in range(-1, n):
             pb.changeDynamics(self.uid, j, lateralFriction=self.friction, physicsClientId=c)
-        self.excluded_pairs: list[tuple[str, str]] = []
+        #: sorted link-name pair → why the simulation does not collide it (:mod:`.self_collision`).
+        self.exclusions: dict[tuple[str, str], str] = {}
+        #: pairs asked to collide although they would be excluded → the reason they would be.
+        self.kept_pairs: dict[tuple[str, str], str] = {}
+        self._asked: set[tuple[str, str]] = set()
+        self._self_collision = bool(self_collision)
+        self._start_checked = not self_collision
         if self_collision:
-            self._filter_adjacent_pairs(infos)
+            self._exclude_structural_pairs(infos)
         # disable PyBullet's default velocity motors before anything else
         pb.setJointMotorControlArray(self.uid, self.actuated, pb.VELOCITY_CONTROL,
                                      forces=[0.0] * len(self.actuated), physicsClientId=c)
         self._name_of = {v: k for k, v in self.links.items()}
-        self._boxes = {b.name: [(col.R, col.p, np.asarray(col.shape.size, dtype=float))
-                                for col in b.collisions if isinstance(col.shape, Box)] for b in robot.bodies}
         if self.floor_id >= 0:
             self._name_of[(self.floor_id, -1)] = FLOOR
         self._objects: list[tuple[int, int, list[int]]] = []  # (uid, body index, its six dofs or [])
@@ -303,20 +317,71 @@ class Simulation:
         self._q_cmd = robot.q_home.copy()
         self._qd_cmd = np.zeros(robot.dof)
 
-    def _filter_adjacent_pairs(self, infos) -> None:
+    def _exclude(self, pairs: dict[tuple[str, str], str]) -> None:
+        for (a, b), reason in pairs.items():
+            if (a, b) in self.exclusions or (a, b) in self.kept_pairs:
+                continue
+            if (a, b) in self._asked:
+                self.kept_pairs[(a, b)] = reason
+                continue
+            pb.setCollisionFilterPair(self.uid, self.uid, self.links[a][1], self.links[b][1], 0,
+                                      physicsClientId=self.client)
+            self.exclusions[(a, b)] = reason
+
+    def _exclude_structural_pairs(self, infos) -> None:
         c = self.client
         shaped = {j for j in range(-1, self._n_links) if pb.getCollisionShapeData(self.uid, j, physicsClientId=c)}
         names = {v[1]: k for k, v in self.links.items()}
-        for j in sorted(shaped):
-            if j < 0:
+        fixed = {info[0]: info[2] == pb.JOINT_FIXED for info in infos}
+        self._shaped = shaped
+        self._exclude(structural_exclusions(self._link_parent, fixed, shaped, names))
+        listed = getattr(self.robot, "collision_exclusions", None) or {}
+        self._exclude(listed_exclusions(listed, [names[j] for j in shaped]))
+
+    def _exclude_overlapping_pairs(self) -> None:
+        """Exclude the pairs of links that overlap at the first reset pose (MoveIt's "Default")."""
+        c = self.client
+        names = {v[1]: k for k, v in self.links.items() if v[0] == self.uid}
+        shaped = sorted(self._shaped)
+        overlapping = {}
+        for i, a in enumerate(shaped):
+            for b in shaped[i + 1:]:
+                key = pair(names[a], names[b])
+                if key in self.exclusions:
+                    continue
+                points = pb.getClosestPoints(self.uid, self.uid, 0.0, a, b, physicsClientId=c)
+                if any(p[8] < 0.0 for p in points):
+                    overlapping[key] = DEFAULT
+        self._exclude(overlapping)
+
+    def keep_colliding(self, pairs) -> dict[tuple[str, str], str]:
+        """Let pairs of robot links collide even where they would be excluded (a scenario
+        asks for them explicitly); returns those that were excluded, with the reason.
+
+        PyBullet never collides a link with its parent: such a pair stays excluded, and
+        is returned with the reason ``"Adjacent (PyBullet: parent and child)"``.
+        """
+        kept = {}
+        for a, b in pairs:
+            key = pair(str(a), str(b))
+            self._asked.add(key)
+            reason = self.exclusions.pop(key, None)
+            if reason is None:
                 continue
-            parent = self._link_parent[j]
-            while parent != -1 and parent not in shaped:
-                parent = self._link_parent[parent]
-            if parent in shaped and parent != self._link_parent[j]:
-                pb.setCollisionFilterPair(self.uid, self.uid, j, parent, 0, physicsClientId=c)
-            if parent in shaped:
-                self.excluded_pairs.append((names[parent], names[j]))
+            la, lb = self.links[key[0]][1], self.links[key[1]][1]
+            if self._link_parent.get(la) == lb or self._link_parent.get(lb) == la:
+                reason = f"{reason} (PyBullet: parent and child, still excluded)"
+                self.exclusions[key] = reason
+            else:
+                pb.setCollisionFilterPair(self.uid, self.uid, la, lb, 1, physicsClientId=self.client)
+            self.kept_pairs[key] = reason
+            kept[key] = reason
+        return kept
+
+    @property
+    def excluded_pairs(self) -> list[tuple[str, str]]:
+        """The sorted pairs of robot links that do not collide (see :attr:`exclusions`)."""
+        return sorted(self.exclusions)
 
     def _build_objects(self, colors) -> None:
         robot, c = self.robot, self.client
@@ -459,6 +524,9 @@ class Simulation:
         self.t = 0.0
         self.steps = 0
         self._cache.clear()
+        if not self._start_checked:
+            self._start_checked = True
+            self._exclude_overlapping_pairs()
         if self.motors_enabled:
             self._send(q, None)
 
@@ -613,7 +681,8 @@ class Simulation:
 
     @property
     def mass(self) -> float:
-        """The robot's mass as PyBullet has it [kg]."""
+        """The robot's mass as PyBullet has it [kg], without the negligible masses given to
+        links without one (:mod:`.urdf_copy`)."""
         return float(self._masses.sum())
 
     def contacts(self, body: str | None = None) -> list[Contact]:
@@ -646,17 +715,6 @@ class Simulation:
         ub, lb = self._lookup(body_b)
         pts = pb.getClosestPoints(ua, ub, float(max_distance), la, lb, physicsClientId=self.client)
         return min((p[8] for p in pts), default=math.inf)
-
-    def collision_boxes(self, body: str) -> list[tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]]:
-        """The box shapes of a body in the world: (R (3, 3), centre (3,) [m], size (3,) [m]) each."""
-        boxes = self._boxes.get(body)
-        if boxes is None:
-            self._lookup(body)
-            return []
-        if not boxes:
-            return []
-        R, p = self.link_pose(body)
-        return [(R @ Rl, p + R @ pl, size) for Rl, pl, size in boxes]
 
     def body_names(self, robot_only: bool = False) -> list[str]:
         """Names of the simulated bodies (robot links, then objects; no floor)."""

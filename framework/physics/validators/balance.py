@@ -1,8 +1,11 @@
 """Balance: no fall, centre of pressure and COM inside the support polygon, no foot slip or lift.
 
-The support polygon is the convex hull of the sole boxes of the *loaded* feet (those carrying
-more than ``load_fraction`` of the robot's weight), not a hull of PyBullet's flickering
-contact points (DESIGN §7). The centre of pressure (CoP) comes from the summed normal forces
+The support polygon is the convex hull of the foot geometry of the *loaded* feet (those
+carrying more than ``load_fraction`` of the robot's weight): the points of their collision
+shapes that can touch the floor (box corners, sphere and capsule bottoms, cylinder rims,
+mesh hull vertices: :func:`actionframes.contact_geometry.floor_candidates`) within
+``sole_height`` of it, at the measured pose. Not a hull of PyBullet's flickering contact
+points (DESIGN §7). The feet are the robot bodies touching the floor at the start, or named. The centre of pressure (CoP) comes from the summed normal forces
 of the feet's floor contacts. Margins are signed distances to the polygon's edges [m]:
 positive inside. A CoP at the edge means the robot starts to tip; dynamic motions fall where
 the CoP (ZMP) leaves the sole, even while the static COM projection is inside.
@@ -20,12 +23,16 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ...errors import ParameterError
-from ...geometry import Box
+from ...contact_geometry import floor_candidates
+from ...errors import ParameterError, UnknownNameError
 from ...parameters import number
 from ...spatial import xyz_euler_to_matrix
 from ..simulation import FLOOR, Simulation
+from ..urdf_copy import resolved_collisions
 from .base import Recorder, Validator, Verdict
+
+#: A body this close to the floor [m] at the start touches it (a foot, by default).
+TOUCHING = 0.003
 
 
 def convex_hull(points: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -70,9 +77,6 @@ def polygon_margin(polygon: NDArray[np.float64], point: ArrayLike) -> float:
     return best
 
 
-_CORNERS = np.array([[sx, sy, sz] for sx in (-0.5, 0.5) for sy in (-0.5, 0.5) for sz in (-0.5, 0.5)])
-
-
 class BalanceValidator(Validator):
     """No fall; CoP and COM projection inside the support polygon; feet neither slip nor lift.
 
@@ -87,6 +91,8 @@ class BalanceValidator(Validator):
         max_slip: largest horizontal motion [m] of a loaded foot since it was set down.
         max_lift: largest height [m] of a planted foot's sole centre above the floor.
         load_fraction: share of the robot's weight from which a foot counts as loaded.
+        sole_height: the support polygon is the hull of the loaded feet's geometry points
+            at most this high [m] above the floor.
         grace: time [s] at the start during which margins are recorded but not judged
             (the contacts settle).
     """
@@ -105,6 +111,7 @@ class BalanceValidator(Validator):
         max_slip: float = 0.01,
         max_lift: float = 0.01,
         load_fraction: float = 0.02,
+        sole_height: float = 0.005,
         grace: float = 0.02,
     ):
         owner = "balance validator"
@@ -119,6 +126,7 @@ class BalanceValidator(Validator):
         self.max_slip = number(max_slip, "max_slip", owner, low=0.0, open_low=True)
         self.max_lift = number(max_lift, "max_lift", owner, low=0.0, open_low=True)
         self.load_fraction = number(load_fraction, "load_fraction", owner, low=0.0, open_low=True)
+        self.sole_height = number(sole_height, "sole_height", owner, low=0.0, open_low=True)
         self.grace = number(grace, "grace", owner, low=0.0)
         self._applicable = True
 
@@ -131,27 +139,27 @@ class BalanceValidator(Validator):
         self._applicable = sim.floating and sim.floor_id >= 0
         robot_bodies = sim.body_names(robot_only=True)
         self._robot_bodies = set(robot_bodies)
-        touching = [b for b in robot_bodies if sim.collision_boxes(b) and sim.closest_distance(b, FLOOR, 0.01) <= 0.003]
-        feet = touching if self.feet is None else self.feet
-        for f in feet + (self.planted or []):
-            if f not in robot_bodies:
-                from ...errors import UnknownNameError
-
+        for f in (self.feet or []) + (self.planted or []):
+            if f not in self._robot_bodies:
                 raise UnknownNameError("foot body", f, robot_bodies, where="the balance validator")
+        shaped = [b for b in robot_bodies if sim.robot.body(b).collisions]
+        touching = [b for b in shaped if sim.closest_distance(b, FLOOR, 0.01) <= TOUCHING] if sim.floor_id >= 0 else []
+        feet = touching if self.feet is None else self.feet
         if self._applicable and not feet:
-            raise ParameterError("balance validator: no robot body with a box shape touches the floor at the start; "
+            raise ParameterError("balance validator: no robot body touches the floor at the start; "
                                  "name the feet (feet = [...])")
-        self._feet = [f for f in feet if sim.collision_boxes(f)]
-        if len(self._feet) != len(feet):
-            bad = sorted(set(feet) - set(self._feet))
-            raise ParameterError(f"balance validator: feet {bad} have no box collision shape (soles are boxes)")
-        self._corners, self._sole_local = {}, {}
+        bare = sorted(set(feet) - set(shaped))
+        if bare:
+            raise ParameterError(f"balance validator: feet {bare} have no collision shape (the support polygon "
+                                 f"is made of the foot geometry); bodies with shapes: {shaped}")
+        self._feet = list(feet)
+        self._shapes = {f: resolved_collisions(sim.robot, f) for f in self._feet}
+        self._sole_local = {}
         for f in self._feet:
-            boxes = [(col.R, col.p, np.asarray(col.shape.size, dtype=float))
-                     for col in sim.robot.body(f).collisions if isinstance(col.shape, Box)]
-            self._corners[f] = np.concatenate([(_CORNERS * size) @ Rl.T + pl for Rl, pl, size in boxes])
-            Rl, pl, size = boxes[0]
-            self._sole_local[f] = pl - Rl[:, 2] * (0.5 * size[2])
+            R, p = sim.link_pose(f)
+            pts = self._points(sim, f)
+            low = pts[pts[:, 2] <= pts[:, 2].min() + self.sole_height]
+            self._sole_local[f] = R.T @ (low.mean(axis=0) - p)  # the sole's centre, in the foot frame
         self._planted = set(touching if self.planted is None else self.planted) & set(self._feet)
         self._weight = sim.mass * 9.81
         self._anchor: dict[str, NDArray[np.float64] | None] = {}
@@ -169,8 +177,13 @@ class BalanceValidator(Validator):
         self._worst_lift = {f: 0.0 for f in self._feet}
         self._t0 = sim.t
 
+    def _points(self, sim: Simulation, foot: str) -> NDArray[np.float64]:
+        """The foot geometry's points that can touch the floor, world [m], (k, 3)."""
+        R, p = sim.link_pose(foot)
+        return np.concatenate([floor_candidates(col, R, p) for col in self._shapes[foot]])
+
     def _sole(self, sim: Simulation, foot: str) -> NDArray[np.float64]:
-        """World position of the bottom centre of the foot's first box."""
+        """World position of the foot's sole centre (its lowest points' centre at the start)."""
         R, p = sim.link_pose(foot)
         return p + R @ self._sole_local[foot]
 
@@ -192,11 +205,11 @@ class BalanceValidator(Validator):
                 other += c.normal_force
         total = sum(force.values())
         loaded = [f for f in self._feet if force[f] > self.load_fraction * self._weight]
-        corners = []
+        support = []
         for f in loaded:
-            R, p = sim.link_pose(f)
-            corners.append(self._corners[f] @ R.T + p)
-        polygon = convex_hull(np.concatenate(corners)) if corners else np.zeros((0, 2))
+            pts = self._points(sim, f)
+            support.append(pts[pts[:, 2] <= self.sole_height])
+        polygon = convex_hull(np.concatenate(support)) if support else np.zeros((0, 2))
         cop = (mx / total, my / total) if total > 0 else (math.nan, math.nan)
         com = sim.com()
         cop_margin = polygon_margin(polygon, cop) if total > 0 else -math.inf

@@ -1,8 +1,12 @@
 """Collisions: every contact that is not allowed is a violation; distances of chosen pairs.
 
 Allowed by default: the feet (robot bodies touching the floor at the start) with the floor,
-a held object with the link that holds it, and pairs the simulation filters out because they
-touch by construction (a link and its nearest ancestor with shapes). More pairs come from
+a held object with the link that holds it, and the pairs of robot links the simulation
+excludes (:mod:`actionframes.physics.self_collision`: adjacent, fixed to the same body, in
+the robot's SRDF, or overlapping at the start pose); the verdict lists them with their
+reasons (``excluded_pairs``, ``excluded_by_reason``). A monitored pair (``pairs``) is asked
+for explicitly: it collides even where it would be excluded, and the verdict lists it under
+``kept_pairs`` with the reason it would have been excluded. More pairs come from
 ``allowed``; a name ``"*"`` matches any body. Each violating pair is reported once with
 its two bodies, the first and last time, and the deepest penetration.
 """
@@ -29,6 +33,13 @@ def _check_pairs(pairs, key: str) -> list[tuple[str, str]]:
             raise ParameterError(f"collisions validator: {key} must be a list of [body, body] pairs, got {p!r}")
         out.append((str(p[0]), str(p[1])))
     return out
+
+
+def _count(reasons) -> dict[str, int]:
+    out: dict[str, int] = {}
+    for r in reasons:
+        out[r] = out.get(r, 0) + 1
+    return dict(sorted(out.items()))
 
 
 class CollisionValidator(Validator):
@@ -88,7 +99,7 @@ class CollisionValidator(Validator):
         self.default_allowed: list[tuple[str, str]] = []
         if sim.floor_id >= 0:
             for body in sim.body_names(robot_only=True):
-                if sim.collision_boxes(body) or sim.robot.body(body).collisions:
+                if sim.robot.body(body).collisions:
                     if sim.closest_distance(body, FLOOR, 0.01) <= 0.003:
                         self.default_allowed.append(_pair(body, FLOOR))
         for obj, holder in sim.held.items():
@@ -98,7 +109,12 @@ class CollisionValidator(Validator):
                 parent = sim.robot.bodies[parent].parent
             if parent >= 0:
                 self.default_allowed.append(_pair(obj, sim.robot.bodies[parent].name))
-        self.default_allowed += [_pair(a, b) for a, b in sim.excluded_pairs]
+        # a monitored pair is asked for explicitly: it collides even where it would be excluded
+        robot_links = set(sim.body_names(robot_only=True))
+        sim.keep_colliding([p for p in self.pairs if p[0] in robot_links and p[1] in robot_links])
+        self.excluded = dict(sim.exclusions)
+        self.kept = dict(sim.kept_pairs)
+        self.default_allowed += list(self.excluded)
         self._exact = exact | set(self.default_allowed)
         self._wild = wild
         self._violations: dict[tuple[str, str], dict] = {}
@@ -157,6 +173,9 @@ class CollisionValidator(Validator):
             "min_distances": min_distances,
             "allowed": [list(p) for p in sorted(self._exact - set(self.default_allowed))] + [[w, "*"] for w in sorted(self._wild)],
             "allowed_by_default": [list(p) for p in sorted(set(self.default_allowed))],
+            "excluded_pairs": {f"{a}|{b}": reason for (a, b), reason in sorted(self.excluded.items())},
+            "excluded_by_reason": _count(self.excluded.values()),
+            "kept_pairs": {f"{a}|{b}": reason for (a, b), reason in sorted(self.kept.items())},
         }
         return Verdict(self.name, not failures, figures, self.rec.arrays(), tuple(failures), events)
 
