@@ -85,7 +85,8 @@ def resolve_uri(uri: str, *, urdf_path: str | Path | None = None, package_dirs: 
     urdf_dir = Path(urdf_path).resolve().parent if urdf_path is not None else None
     source = f"{urdf_path}: " if urdf_path is not None else ""
     if uri.startswith("package://"):
-        pkg, _, rel = uri[len("package://"):].partition("/")
+        # "package:///PKG/..." (an empty host) is common in exported URDFs: same meaning
+        pkg, _, rel = uri[len("package://"):].lstrip("/").partition("/")
         folder = find_package(pkg, package_dirs=package_dirs, urdf_dir=urdf_dir)
         if folder is None:
             looked = [f"package_dirs {list(map(str, package_dirs))}" if package_dirs else "no package_dirs given",

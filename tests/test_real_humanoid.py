@@ -1,0 +1,178 @@
+"""A real humanoid in physics: the Unitree G1 (29 joints, STL meshes, package:// URIs, four
+small spheres under each foot) of example-robot-data.
+
+It stands 5 s with every check passing, falls with its motors off (the balance check fails),
+falls when the two overlapping pairs at its pelvis are not excluded, and reaches with a hand
+while a controller holds its feet and COM. Wall times (2-core machine): the stands ≈ 4 s
+each, the reach ≈ 10 s.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from actionframes import runner
+from actionframes import scenario as sc
+from actionframes.contact_geometry import floor_candidates
+from actionframes.physics import FLOOR, Simulation
+from actionframes.physics._pybullet import pb
+from actionframes.physics.urdf_copy import resolved_collisions
+from actionframes.physics.validators import BalanceValidator, CollisionValidator, TrackingValidator
+from actionframes.robot import Robot
+from actionframes.spatial import xyz_euler_to_matrix
+from real_robots import G1_URDF
+
+FEET = ["left_ankle_roll_link", "right_ankle_roll_link"]
+PELVIS_PAIRS = [("left_hip_pitch_link", "pelvis_contour_link"), ("pelvis_contour_link", "right_hip_pitch_link")]
+
+
+def standing_height(robot: Robot) -> float:
+    """The base height [m] at which the robot's lowest collision point touches z = 0."""
+    kin = robot.kinematics(robot.q_home)
+    low = min(float(floor_candidates(col, kin.rotation(b.name), kin.position(b.name))[:, 2].min())
+              for b in robot.bodies for col in resolved_collisions(robot, b.name))
+    return float(robot.q_home[robot.joint_index("base_z")]) - low
+
+
+@pytest.fixture(scope="module")
+def g1() -> Robot:
+    robot = Robot.from_urdf(G1_URDF, floating_base=True)
+    return Robot.from_urdf(G1_URDF, floating_base=True, base_pose=(0.0, 0.0, standing_height(robot), 0.0, 0.0, 0.0))
+
+
+def tilt(q) -> float:
+    """Angle [rad] between the base's z axis and the vertical."""
+    return math.acos(float(np.clip(xyz_euler_to_matrix(q[3:6])[2, 2], -1.0, 1.0)))
+
+
+def stand(robot, seconds, *, motors=True, collide=(), every=4):
+    """Hold the home pose for ``seconds`` at 1 kHz; the verdicts by name and the final q."""
+    validators = [BalanceValidator(), CollisionValidator(), TrackingValidator()]
+    with Simulation(robot) as sim:
+        sim.reset(robot.q_home)
+        sim.keep_colliding(collide)
+        if not motors:
+            sim.disable_motors()
+        for v in validators:
+            v.start(sim)
+        for k in range(int(round(seconds / sim.time_step))):
+            sim.command(robot.q_home)
+            sim.step()
+            if (k + 1) % every == 0:
+                for v in validators:
+                    v.update(sim, sim.t)
+        return {v.name: v.verdict() for v in validators}, sim.state().q
+
+
+def test_pybullet_loads_its_meshes_without_phantom_mass(g1):
+    with Simulation(g1) as sim:
+        assert sorted(sim.light_links) == ["d435_link", "imu_in_pelvis", "imu_in_torso", "mid360_link"]
+        masses = [pb.getDynamicsInfo(sim.uid, j, physicsClientId=sim.client)[0] for j in range(-1, sim._n_links)]
+        assert sum(masses) == pytest.approx(g1.mass, abs=0.01)  # 4 kg more with PyBullet's 1 kg per link
+        assert sim.mass == pytest.approx(g1.mass, abs=1e-9)
+        sim.reset(g1.q_home)
+        assert sim.closest_distance("right_knee_link", "right_hip_yaw_link") < 0.0  # the meshes are there
+
+
+def test_stands_five_seconds_with_every_check_passing(g1):
+    verdicts, q = stand(g1, 5.0)
+    for v in verdicts.values():
+        assert v.passed, (v.name, v.failures)
+    balance = verdicts["balance"].figures
+    assert balance["feet"] == FEET and balance["min_cop_margin"] > 0.03
+    assert balance["max_tilt"] < math.radians(0.5) and tilt(q) < math.radians(0.5)
+    excluded = verdicts["collisions"].figures["excluded_pairs"]
+    assert all(excluded[f"{a}|{b}"] == "Adjacent" for a, b in PELVIS_PAIRS)  # fixed to the pelvis: adjacent
+    assert excluded["head_link|torso_link"] == "Rigid"
+
+
+def test_with_its_motors_off_the_balance_check_fails(g1):
+    verdicts, q = stand(g1, 1.5, motors=False)
+    assert not verdicts["balance"].passed and verdicts["balance"].figures["fell"]
+    assert tilt(q) > math.radians(20.0)
+
+
+def test_the_overlapping_pelvis_pairs_alone_make_it_fall(g1):
+    with Simulation(g1) as sim:
+        sim.reset(g1.q_home)
+        assert all(sim.closest_distance(a, b) < -0.001 for a, b in PELVIS_PAIRS)  # 1.3 mm deep at the start
+    verdicts, q = stand(g1, 3.0, collide=PELVIS_PAIRS)
+    collisions = verdicts["collisions"].figures
+    assert set(collisions["kept_pairs"]) == {f"{a}|{b}" for a, b in PELVIS_PAIRS}  # asked for: reported
+    assert not verdicts["collisions"].passed
+    assert tilt(q) > math.radians(3.0)
+
+
+REACH = """
+[robot]
+urdf = "{urdf}"
+floating_base = true
+[robot.initial]
+base_z = {z}
+
+[simulation]
+duration = {duration}
+control_rate = 250
+physics_rate = 1000
+motors = {motors}
+
+[[tasks]]
+name = "left_foot"
+type = "pose"
+effector = "left_ankle_roll_link"
+
+[[tasks]]
+name = "right_foot"
+type = "pose"
+effector = "right_ankle_roll_link"
+
+[[tasks]]
+name = "balance"
+type = "com"
+reference = {{ frame = "support", left = "left_ankle_roll_link", right = "right_ankle_roll_link" }}
+components = "xy"
+
+[[tasks]]
+name = "reach"
+type = "position"
+effector = "right_rubber_hand"
+schedule = [{{ time = 0.5, target = [0.32, -0.2, 0.98], duration = 1.5 }}]
+
+[[criteria]]
+type = "joint_limits"
+q0 = "home"
+alpha = 1.0
+"""
+
+
+def reach(g1, tmp_path, *, motors=True, duration=3.0):
+    z = g1.q_home[g1.joint_index("base_z")]
+    text = REACH.format(urdf=G1_URDF, z=z, duration=duration, motors=str(motors).lower())
+    return runner.run(sc.parse(text, path=str(tmp_path / "g1_reach.toml")))
+
+
+def test_reaches_with_a_hand_while_feet_and_com_are_held(g1, tmp_path):
+    result = reach(g1, tmp_path)
+    assert [v.name for v in result.verdicts] == ["balance", "collisions", "tracking"]
+    for v in result.verdicts:
+        assert v.passed, (v.name, v.failures)
+    tasks = result.report["tasks"]
+    assert tasks["reach"]["max_error"] > 0.05 and tasks["reach"]["final_error"] < 0.005  # it did move
+    balance = result.verdicts[0].figures
+    assert balance["planted"] == FEET and balance["min_cop_margin"] > 0.01
+
+
+def test_the_reach_with_motors_off_fails_balance(g1, tmp_path):
+    result = reach(g1, tmp_path, motors=False, duration=1.0)
+    balance = next(v for v in result.verdicts if v.name == "balance")
+    assert not balance.passed and not result.passed
+
+
+def test_floor_is_named_in_contacts(g1):
+    with Simulation(g1) as sim:
+        sim.reset(g1.q_home)
+        sim.step()
+        assert {c.body_b for c in sim.contacts(FLOOR)} == set(FEET)
