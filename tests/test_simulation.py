@@ -2,13 +2,18 @@
 
 from __future__ import annotations
 
+import shutil
+
 import numpy as np
 import pytest
 
 import actionframes as af
-from actionframes.errors import ParameterError, UnknownNameError
+from actionframes.errors import ParameterError, UnknownNameError, URDFError
 from actionframes.geometry import Box, Collision, Sphere
 from actionframes.physics import FLOOR, Gains, Simulation
+from actionframes.physics._pybullet import pb
+from actionframes.physics.urdf_copy import NEGLIGIBLE_MASS
+from real_robots import G1_URDF
 
 
 @pytest.fixture(scope="module")
@@ -117,3 +122,92 @@ def test_bad_arguments_name_the_parameter(humanoid):
             sim.link_pose("r_hnad")
         with pytest.raises(af.ConfigurationError):
             sim.command(np.zeros(3))
+
+
+# -- URDFs in the wild: the PyBullet copy and the self-collision exclusions ---------------
+INERTIAL = '<inertial><mass value="{m}"/><inertia ixx="1e-3" iyy="1e-3" izz="1e-3" ixy="0" ixz="0" iyz="0"/></inertial>'
+
+
+def box(size, z=0.0):
+    return f'<collision><origin xyz="0 0 {z}"/><geometry><box size="{size} {size} {size}"/></geometry></collision>'
+
+
+def toy_urdf(tmp_path, upper_shape=None):
+    """base - j1 - upper - j2 - lower - j3 - tip, and a sensor fixed to upper (no inertial).
+
+    At q = 0 the lower box sits inside the base box (a non-adjacent overlap) and the
+    sensor's box inside the upper one.
+    """
+    upper_shape = upper_shape or box(0.1, 0.2)
+    revolute = '<joint name="{n}" type="revolute"><parent link="{p}"/><child link="{c}"/><origin xyz="0 0 {z}"/>' \
+               '<axis xyz="0 1 0"/><limit lower="-2" upper="2" effort="10" velocity="5"/></joint>'
+    text = f"""<robot name="toy">
+      <link name="base">{INERTIAL.format(m=1)}{box(0.2)}</link>
+      <link name="upper">{INERTIAL.format(m=1)}{upper_shape}</link>
+      <link name="lower">{INERTIAL.format(m=1)}{box(0.1, -0.45)}</link>
+      <link name="tip">{INERTIAL.format(m=0)}<collision><origin xyz="0 0 0.3"/><geometry><sphere radius="0.02"/></geometry></collision></link>
+      <link name="sensor">{box(0.03)}</link>
+      {revolute.format(n="j1", p="base", c="upper", z=0.1)}
+      {revolute.format(n="j2", p="upper", c="lower", z=0.4)}
+      {revolute.format(n="j3", p="lower", c="tip", z=0.0)}
+      <joint name="fix" type="fixed"><parent link="upper"/><child link="sensor"/><origin xyz="0 0 0.2"/></joint>
+    </robot>"""
+    path = tmp_path / "toy.urdf"
+    path.write_text(text)
+    return af.load_robot(path, floating_base=True)
+
+
+def test_links_without_mass_get_a_negligible_one(tmp_path):
+    robot = toy_urdf(tmp_path)
+    with Simulation(robot, floor=False) as sim:
+        assert sorted(sim.light_links) == ["sensor", "tip"]  # no <inertial>; zero mass on a moving link
+        raw = [pb.getDynamicsInfo(sim.uid, j, physicsClientId=sim.client)[0] for j in range(-1, sim._n_links)]
+        assert sum(raw) == pytest.approx(3.0 + 2 * NEGLIGIBLE_MASS)  # PyBullet would give the sensor 1 kg
+        assert sim.mass == pytest.approx(3.0)
+
+
+def test_exclusions_are_adjacent_rigid_listed_and_overlapping_at_the_start(tmp_path):
+    robot = toy_urdf(tmp_path)
+    robot.collision_exclusions = {("base", "tip"): "Never"}
+    with Simulation(robot, floor=False) as sim:
+        before = dict(sim.exclusions)
+        sim.reset(robot.q_home)
+        assert before == {("base", "upper"): "Adjacent", ("lower", "upper"): "Adjacent", ("lower", "tip"): "Adjacent",
+                          ("base", "sensor"): "Adjacent", ("lower", "sensor"): "Adjacent",  # the sensor is upper's
+                          ("sensor", "upper"): "Rigid", ("base", "tip"): "SRDF: Never"}
+        assert sim.exclusions == {**before, ("base", "lower"): "Default"}
+        assert sim.closest_distance("base", "lower") < 0.0 and sim.closest_distance("sensor", "upper") < 0.0
+        sim.step()
+        assert sim.contacts() == []
+
+
+def test_a_pair_asked_for_collides_and_is_reported(tmp_path):
+    robot = toy_urdf(tmp_path)
+    with Simulation(robot, floor=False) as sim:
+        sim.reset(robot.q_home)
+        kept = sim.keep_colliding([("lower", "base"), ("upper", "lower")])
+        assert kept == {("base", "lower"): "Default",
+                        ("lower", "upper"): "Adjacent (PyBullet: parent and child, still excluded)"}
+        assert ("base", "lower") not in sim.exclusions and sim.kept_pairs == kept
+        sim.step()
+        assert {(c.body_a, c.body_b) for c in sim.contacts()} <= {("base", "lower"), ("lower", "base")}
+        assert sim.contacts()
+
+
+def test_meshes_are_found_wherever_the_urdf_names_them(tmp_path):
+    (tmp_path / "meshes").mkdir()
+    stl = G1_URDF.parent.parent / "meshes" / "left_knee_link.STL"
+    shutil.copy(stl, tmp_path / "meshes" / "knee.stl")
+    robot = toy_urdf(tmp_path, '<collision><geometry><mesh filename="meshes/knee.stl"/></geometry></collision>')
+    with Simulation(robot, floor=False) as sim:  # PyBullet loads a copy elsewhere: the path must be absolute
+        sim.reset(robot.q_home)
+        assert -0.5 < sim.closest_distance("upper", "base") < 0.5
+
+
+@pytest.mark.parametrize("uri, where", [("meshes/none.stl", "looked at"), ("package://nopkg/none.stl", "looked in")])
+def test_a_missing_mesh_names_the_mesh_the_link_and_where_it_looked(tmp_path, uri, where):
+    robot = toy_urdf(tmp_path, f'<collision><geometry><mesh filename="{uri}"/></geometry></collision>')
+    with pytest.raises(URDFError) as info:
+        Simulation(robot, floor=False)
+    message = str(info.value)
+    assert uri in message and "link 'upper'" in message and where in message

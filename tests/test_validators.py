@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 import actionframes as af
+from actionframes import scenario
 from actionframes.errors import ParameterError, UnknownNameError
 from actionframes.physics import Simulation
 from actionframes.physics.validators import (
@@ -206,3 +207,14 @@ def test_support_polygon_geometry():
     assert polygon_margin(square, (1.5, 0.5)) == pytest.approx(-0.5)
     assert polygon_margin(square, (math.nan, 0.0)) == -math.inf
     assert polygon_margin(square[:2], (0.5, 0.5)) == -math.inf
+
+
+@pytest.mark.parametrize("table, on", [
+    ("", ["balance", "collisions", "tracking"]),
+    ("[validators]\ncollisions = { pairs = [['r_hand', 'upper_body']] }", ["balance", "collisions", "tracking"]),
+    ("[validators]\ntracking = { max_joint_error = 0.2 }\nbalance = false", ["collisions", "tracking"]),
+    ("[validators]\nbalance = false\ncollisions = false\ntracking = false", []),
+])
+def test_every_validator_runs_unless_turned_off_by_name(table, on):
+    s = scenario.parse(f'[robot]\nname = "humanoid"\n{table}\n', path="s.toml")
+    assert sorted(s.validators) == on
