@@ -42,6 +42,8 @@ PLOTS = {
     "bimanual_grasp_held_object.toml": ([("grasp", "xyz")], ["grasp", "fingers"], []),
 }
 PATHS = {"fig7_reach_effector_frame.toml": "hand_path", "fig7_reach_object_frame.toml": "hand_path"}
+#: examples on real robots: key frames and the verdicts (no claims.py entry)
+REAL_ROBOTS = ("g1_stand_and_reach.toml",)
 
 
 def project(points: np.ndarray, spec, width: int, height: int) -> np.ndarray:
@@ -157,6 +159,15 @@ def main(argv=None) -> int:
         made = plot(name, result, args.out / f"{stem}_plot.png")
         if made:
             print(f"  picture: {made}")
+    for name in REAL_ROBOTS:
+        if only and name not in only:
+            continue
+        result = claims.run(name, frames=claims.load(name).render.frames)
+        from actionframes import runner
+
+        print(f"\n{runner.summary(result)}")
+        stem = Path(name).stem
+        print(f"  picture: {render.write_png(args.out / f'{stem}.png', key_frames(name, result))}")
     return 0
 
 

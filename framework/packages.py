@@ -7,7 +7,8 @@ relative to the URDF's folder. ``package://`` is resolved, in this order, throug
    or by their ``package.xml``, or folders that *contain* packages);
 2. ``ROS_PACKAGE_PATH`` (folders searched recursively for ``package.xml``, ROS 1);
 3. ``AMENT_PREFIX_PATH`` (prefixes holding ``share/PKG``, ROS 2 and cmeel wheels);
-4. the folders above the URDF, up to a folder holding a ``package.xml`` naming PKG
+4. the Python environment's ``cmeel.prefix/share/PKG`` (robot-description wheels);
+5. the folders above the URDF, up to a folder holding a ``package.xml`` naming PKG
    (or a folder called PKG).
 """
 
@@ -15,6 +16,7 @@ from __future__ import annotations
 
 import os
 import re
+import sysconfig
 from collections.abc import Iterable, Sequence
 from pathlib import Path
 from urllib.parse import unquote, urlparse
@@ -55,6 +57,8 @@ def _search_roots(pkg: str, package_dirs: Sequence[str | Path], urdf_dir: Path |
                 yield "ROS_PACKAGE_PATH", xml.parent
     for d in filter(None, os.environ.get("AMENT_PREFIX_PATH", "").split(os.pathsep)):
         yield "AMENT_PREFIX_PATH", Path(d) / "share" / pkg
+    # robot-description wheels built with cmeel (example-robot-data, ...) install ROS packages here
+    yield "the Python environment", Path(sysconfig.get_paths()["purelib"]) / "cmeel.prefix" / "share" / pkg
     if urdf_dir is not None:
         for d in (urdf_dir, *urdf_dir.parents):
             yield "the folders above the URDF", d
@@ -92,7 +96,7 @@ def resolve_uri(uri: str, *, urdf_path: str | Path | None = None, package_dirs: 
             looked = [f"package_dirs {list(map(str, package_dirs))}" if package_dirs else "no package_dirs given",
                       "ROS_PACKAGE_PATH" + ("" if os.environ.get("ROS_PACKAGE_PATH") else " (unset)"),
                       "AMENT_PREFIX_PATH" + ("" if os.environ.get("AMENT_PREFIX_PATH") else " (unset)"),
-                      "the folders above the URDF" if urdf_dir else "no URDF folder"]
+                      "the Python environment's cmeel.prefix/share", "the folders above the URDF" if urdf_dir else "no URDF folder"]
             raise URDFError(f"{source}{what} {uri!r}: package {pkg!r} not found (looked in: {'; '.join(looked)}); "
                             f"pass package_dirs=[...] (scenario key [robot] package_dirs)")
         path = folder / rel

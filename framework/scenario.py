@@ -469,7 +469,8 @@ def _robot(file: str, raw: Any, base: Path) -> RobotSpec:
         raise t.error("name", f"unknown robot {name!r}{suggest(name, robots.names())}")
     urdf_path = None
     if urdf is not None:
-        urdf_path = (base / urdf).resolve()
+        # package://PKG/... names a URDF inside a ROS package (a robot-description wheel)
+        urdf_path = _package_file(t, urdf) if urdf.startswith("package://") else (base / urdf).resolve()
         if not urdf_path.is_file():
             raise t.error("urdf", f"no such file {str(urdf_path)!r}")
     floating = t.boolean("floating_base", None) if t.has("floating_base") else None
@@ -511,6 +512,16 @@ def _simulation(file: str, raw: Any) -> SimulationSpec:
     )
     t.finish()
     return spec
+
+
+def _package_file(t: _Table, uri: str) -> Path:
+    """The file a ``package://PKG/...`` URI names (for ``[robot] urdf``)."""
+    from .packages import resolve_uri
+
+    try:
+        return resolve_uri(uri, what="URDF")
+    except ActionFramesError as exc:
+        raise t.error("urdf", str(exc)) from None
 
 
 def _schedule_times(t: _Table, key: str, entries: list, duration: float) -> None:

@@ -10,6 +10,7 @@ each, the reach ≈ 10 s.
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -106,69 +107,29 @@ def test_the_overlapping_pelvis_pairs_alone_make_it_fall(g1):
     assert tilt(q) > math.radians(3.0)
 
 
-REACH = """
-[robot]
-urdf = "{urdf}"
-floating_base = true
-[robot.initial]
-base_z = {z}
-
-[simulation]
-duration = {duration}
-control_rate = 250
-physics_rate = 1000
-motors = {motors}
-
-[[tasks]]
-name = "left_foot"
-type = "pose"
-effector = "left_ankle_roll_link"
-
-[[tasks]]
-name = "right_foot"
-type = "pose"
-effector = "right_ankle_roll_link"
-
-[[tasks]]
-name = "balance"
-type = "com"
-reference = {{ frame = "support", left = "left_ankle_roll_link", right = "right_ankle_roll_link" }}
-components = "xy"
-
-[[tasks]]
-name = "reach"
-type = "position"
-effector = "right_rubber_hand"
-schedule = [{{ time = 0.5, target = [0.32, -0.2, 0.98], duration = 1.5 }}]
-
-[[criteria]]
-type = "joint_limits"
-q0 = "home"
-alpha = 1.0
-"""
+EXAMPLE = Path(__file__).resolve().parent.parent / "examples" / "g1_stand_and_reach.toml"
 
 
-def reach(g1, tmp_path, *, motors=True, duration=3.0):
-    z = g1.q_home[g1.joint_index("base_z")]
-    text = REACH.format(urdf=G1_URDF, z=z, duration=duration, motors=str(motors).lower())
-    return runner.run(sc.parse(text, path=str(tmp_path / "g1_reach.toml")))
-
-
-def test_reaches_with_a_hand_while_feet_and_com_are_held(g1, tmp_path):
-    result = reach(g1, tmp_path)
+def test_the_example_reaches_with_a_hand_while_feet_and_com_are_held(g1):
+    result = runner.run(sc.load(EXAMPLE))  # its URDF by package:// URI, in the robot-description wheel
+    assert result.scenario.robot.urdf == G1_URDF.resolve()
     assert [v.name for v in result.verdicts] == ["balance", "collisions", "tracking"]
     for v in result.verdicts:
         assert v.passed, (v.name, v.failures)
     tasks = result.report["tasks"]
-    assert tasks["reach"]["max_error"] > 0.05 and tasks["reach"]["final_error"] < 0.005  # it did move
+    assert tasks["reach"]["max_error"] > 0.1 and tasks["reach"]["final_error"] < 0.005  # it did move
     balance = result.verdicts[0].figures
-    assert balance["planted"] == FEET and balance["min_cop_margin"] > 0.01
+    assert balance["planted"] == FEET and balance["min_cop_margin"] > 0.03
+    assert sc.load(EXAMPLE).robot.initial["base_z"] == pytest.approx(standing_height(g1), abs=1e-4)
 
 
-def test_the_reach_with_motors_off_fails_balance(g1, tmp_path):
-    result = reach(g1, tmp_path, motors=False, duration=1.0)
-    balance = next(v for v in result.verdicts if v.name == "balance")
-    assert not balance.passed and not result.passed
+def test_the_example_with_motors_off_fails_balance():
+    text = EXAMPLE.read_text().replace("duration = 4.0", "duration = 1.0").replace(
+        "physics_rate = 1000", "physics_rate = 1000\nmotors = false")
+    result = runner.run(sc.parse(text, path=str(EXAMPLE)))
+    balance = result.verdicts[0]
+    assert balance.name == "balance" and not balance.passed and balance.figures["fell"]
+    assert not result.passed
 
 
 def test_floor_is_named_in_contacts(g1):
