@@ -1,10 +1,14 @@
-"""A real humanoid in physics: the Unitree G1 (29 joints, STL meshes, package:// URIs, four
-small spheres under each foot) of example-robot-data.
+"""Real humanoids in physics: the Unitree G1 (29 joints, 33 kg, STL meshes, package:// URIs,
+four small spheres under each foot) and the full-size Talos (50 dofs, 93 kg, mesh feet) of
+example-robot-data.
 
 It stands 5 s with every check passing, falls with its motors off (the balance check fails),
 falls when the two overlapping pairs at its pelvis are not excluded, and reaches with a hand
-while a controller holds its feet and COM. Wall times (2-core machine): the stands ≈ 4 s
-each, the reach ≈ 10 s.
+while a controller holds its feet and COM. Talos stands 5 s on its mesh soles and falls with
+its motors off. Both with the default gains (a stiffness of 24/s): PyBullet's position
+control is a velocity constraint solved for whatever torque it takes up to the effort
+limit, so the gains need no scaling with mass. Wall times (2-core machine, shared): the
+stands 4-12 s each, the reach 6-15 s.
 """
 
 from __future__ import annotations
@@ -24,7 +28,7 @@ from actionframes.physics.urdf_copy import resolved_collisions
 from actionframes.physics.validators import BalanceValidator, CollisionValidator, TrackingValidator
 from actionframes.robot import Robot
 from actionframes.spatial import xyz_euler_to_matrix
-from real_robots import G1_URDF
+from real_robots import G1_URDF, TALOS_URDF
 
 FEET = ["left_ankle_roll_link", "right_ankle_roll_link"]
 PELVIS_PAIRS = [("left_hip_pitch_link", "pelvis_contour_link"), ("pelvis_contour_link", "right_hip_pitch_link")]
@@ -49,10 +53,10 @@ def tilt(q) -> float:
     return math.acos(float(np.clip(xyz_euler_to_matrix(q[3:6])[2, 2], -1.0, 1.0)))
 
 
-def stand(robot, seconds, *, motors=True, collide=(), every=4):
-    """Hold the home pose for ``seconds`` at 1 kHz; the verdicts by name and the final q."""
+def stand(robot, seconds, *, motors=True, collide=(), every=4, rate=1000):
+    """Hold the home pose for ``seconds`` at ``rate`` [Hz]; the verdicts by name and the final q."""
     validators = [BalanceValidator(), CollisionValidator(), TrackingValidator()]
-    with Simulation(robot) as sim:
+    with Simulation(robot, time_step=1.0 / rate) as sim:
         sim.reset(robot.q_home)
         sim.keep_colliding(collide)
         if not motors:
@@ -93,6 +97,7 @@ def test_stands_five_seconds_with_every_check_passing(g1):
 def test_with_its_motors_off_the_balance_check_fails(g1):
     verdicts, q = stand(g1, 1.5, motors=False)
     assert not verdicts["balance"].passed and verdicts["balance"].figures["fell"]
+    assert not verdicts["tracking"].passed  # and the joints did not follow
     assert tilt(q) > math.radians(20.0)
 
 
@@ -137,3 +142,25 @@ def test_floor_is_named_in_contacts(g1):
         sim.reset(g1.q_home)
         sim.step()
         assert {c.body_b for c in sim.contacts(FLOOR)} == set(FEET)
+
+
+@pytest.fixture(scope="module")
+def talos() -> Robot:
+    robot = Robot.from_urdf(TALOS_URDF, floating_base=True)
+    return Robot.from_urdf(TALOS_URDF, floating_base=True, base_pose=(0.0, 0.0, standing_height(robot), 0.0, 0.0, 0.0))
+
+
+def test_talos_stands_five_seconds_on_its_mesh_soles(talos):
+    verdicts, q = stand(talos, 5.0, rate=240, every=1)
+    for v in verdicts.values():
+        assert v.passed, (v.name, v.failures)
+    balance = verdicts["balance"].figures
+    assert balance["feet"] == ["leg_left_6_link", "leg_right_6_link"] and balance["min_cop_margin"] > 0.03
+    assert tilt(q) < math.radians(0.5)
+    reasons = verdicts["collisions"].figures["excluded_by_reason"]
+    assert reasons["Default"] > 0  # at q = 0 its arms hang into its thighs
+
+
+def test_talos_with_its_motors_off_fails_balance(talos):
+    verdicts, q = stand(talos, 1.5, rate=240, every=1, motors=False)
+    assert not verdicts["balance"].passed and tilt(q) > math.radians(20.0)
