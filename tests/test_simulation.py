@@ -211,3 +211,16 @@ def test_a_missing_mesh_names_the_mesh_the_link_and_where_it_looked(tmp_path, ur
         Simulation(robot, floor=False)
     message = str(info.value)
     assert uri in message and "link 'upper'" in message and where in message
+
+
+def test_motor_forces_are_the_effort_limits_or_what_holding_the_robot_takes(tmp_path):
+    robot = toy_urdf(tmp_path)
+    with Simulation(robot, floor=False) as sim:
+        assert sim.max_forces.tolist() == [10.0, 10.0, 10.0]  # the URDF's effort limits
+    path = tmp_path / "toy.urdf"
+    path.write_text(path.read_text().replace(' effort="10"', ""))
+    robot = af.load_robot(path, floating_base=True)
+    with Simulation(robot, floor=False) as sim:
+        # twice the 3 kg robot's weight at the farthest centre of mass each joint moves:
+        # j1 (z = 0.1) moves lower's (z = 0.5), j2 and j3 (z = 0.5) only massless or on-axis ones
+        assert sim.max_forces == pytest.approx([2 * 3 * 9.81 * 0.4, 2 * 3 * 9.81 * 0.05, 2 * 3 * 9.81 * 0.05])

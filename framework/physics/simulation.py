@@ -49,14 +49,12 @@ from ..spatial import (
     xyz_euler_to_matrix,
 )
 from ._pybullet import pb
+from .motors import motor_forces
 from .self_collision import DEFAULT, listed_exclusions, pair, structural_exclusions
 from .urdf_copy import PyBulletURDF
 
 #: Name of the ground plane in contacts and allowed pairs.
 FLOOR = "floor"
-
-_DEFAULT_FORCE = 1000.0  # [N·m or N] for joints whose URDF gives no effort limit
-
 
 #: Default position stiffness [1/s]: PyBullet's position gain divided by the time step.
 STIFFNESS = 24.0
@@ -188,7 +186,8 @@ class Simulation:
         floor: load a ground plane at z = 0 (named ``"floor"``).
         self_collision: let the robot's links collide with each other.
         max_forces: motor force limits per actuated joint [N·m or N] (default: the URDF
-            effort limits), a scalar or (n_actuated,) in the order of :attr:`actuated`.
+            effort limits, derived from the robot's weight where it gives none:
+            :mod:`.motors`), a scalar or (n_actuated,) in the order of :attr:`actuated`.
         object_colors: RGBA of the objects' visuals.
 
     The client is released by :meth:`close` (or use the simulation as a context manager).
@@ -276,8 +275,7 @@ class Simulation:
         #: PyBullet joint indices of the actuated joints, and their indices in q.
         self.actuated = [info[0] for info in movable]
         self.q_index = np.array([robot.joint_index(info[1].decode()) for info in movable], dtype=np.int64)
-        effort = np.array([robot.effort_limits[i] for i in self.q_index], dtype=float)
-        effort = np.where(np.isfinite(effort) & (effort > 0), effort, _DEFAULT_FORCE)
+        effort = motor_forces(robot, self.q_index)
         if max_forces is not None:
             effort = np.broadcast_to(np.asarray(max_forces, dtype=float), effort.shape).copy()
         self.max_forces = effort
