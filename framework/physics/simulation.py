@@ -72,6 +72,12 @@ class Gains:
     (:meth:`for_time_step`). With the velocity feed-forward of the commanded q̇, tracking
     errors stay below 0.01 rad in the tests.
 
+    The gain needs no scaling with the robot's mass: PyBullet's position control is a
+    velocity constraint solved for whatever force it takes up to the motor's limit
+    (:mod:`.motors`). Measured standing 3 s at 1 kHz: the 33 kg Unitree G1 stands at every
+    stiffness from 3 to 96/s (joint error 15 to 0.5 mrad), Talos (93 kg) from 12 to 48/s at
+    240 Hz; the steady joint error grows as time_step / stiffness.
+
     Attributes:
         position: ``positionGains`` (dimensionless, per step), > 0.
         velocity: ``velocityGains`` (dimensionless), ≥ 0.
