@@ -304,7 +304,6 @@ class Simulation:
         #: pairs asked to collide although they would be excluded → the reason they would be.
         self.kept_pairs: dict[tuple[str, str], str] = {}
         self._asked: set[tuple[str, str]] = set()
-        self._self_collision = bool(self_collision)
         self._start_checked = not self_collision
         if self_collision:
             self._exclude_structural_pairs(infos)
@@ -363,7 +362,7 @@ class Simulation:
         asks for them explicitly); returns those that were excluded, with the reason.
 
         PyBullet never collides a link with its parent: such a pair stays excluded, and
-        is returned with the reason ``"Adjacent (PyBullet: parent and child)"``.
+        is returned with the reason ``"Adjacent (PyBullet: parent and child, still excluded)"``.
         """
         kept = {}
         for a, b in pairs:
