@@ -22,6 +22,7 @@ import pytest
 from actionframes import runner
 from actionframes import scenario as sc
 from actionframes.contact_geometry import floor_candidates
+from actionframes.errors import ScenarioError
 from actionframes.physics import FLOOR, Simulation
 from actionframes.physics._pybullet import pb
 from actionframes.physics.urdf_copy import resolved_collisions
@@ -164,3 +165,13 @@ def test_talos_stands_five_seconds_on_its_mesh_soles(talos):
 def test_talos_with_its_motors_off_fails_balance(talos):
     verdicts, q = stand(talos, 1.5, rate=240, every=1, motors=False)
     assert not verdicts["balance"].passed and tilt(q) > math.radians(20.0)
+
+
+def test_a_scenario_names_a_urdf_by_package_uri(tmp_path):
+    uri = "package://example-robot-data/robots/g1_description/urdf/g1_29dof_rev_1_0.urdf"
+    s = sc.parse(f'[robot]\nurdf = "{uri}"\nfloating_base = true\n', path=str(tmp_path / "s.toml"))
+    assert s.robot.urdf == G1_URDF.resolve()  # found in the Python environment's robot-description wheel
+    with pytest.raises(ScenarioError) as info:
+        sc.parse('[robot]\nurdf = "package://no_such_pkg/robot.urdf"\n', path=str(tmp_path / "s.toml"))
+    message = str(info.value)
+    assert "\n" not in message and "[robot] key 'urdf'" in message and "'no_such_pkg' not found" in message
