@@ -197,6 +197,9 @@ def test_validator_parameters_are_checked():
             CollisionValidator(pairs=[["r_hnad", "upper_body"]]).start(sim)
         with pytest.raises(UnknownNameError, match="foot"):
             BalanceValidator(feet=["l_feet"]).start(sim)
+        shapeless = next(b.name for b in ROBOT.bodies if not b.collisions)
+        with pytest.raises(ParameterError, match=f"feet \\['{shapeless}'\\] have no collision shape"):
+            BalanceValidator(feet=[shapeless]).start(sim)
 
 
 def test_support_polygon_geometry():

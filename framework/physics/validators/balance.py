@@ -150,8 +150,9 @@ class BalanceValidator(Validator):
                                  "name the feet (feet = [...])")
         bare = sorted(set(feet) - set(shaped))
         if bare:
+            some = ", ".join(shaped[:8]) + (", ..." if len(shaped) > 8 else "")
             raise ParameterError(f"balance validator: feet {bare} have no collision shape (the support polygon "
-                                 f"is made of the foot geometry); bodies with shapes: {shaped}")
+                                 f"is made of the foot geometry); bodies with shapes: {some}")
         self._feet = list(feet)
         self._shapes = {f: resolved_collisions(sim.robot, f) for f in self._feet}
         self._sole_local = {}
