@@ -45,8 +45,9 @@ def standing_height(robot: Robot) -> float:
 
 @pytest.fixture(scope="module")
 def g1() -> Robot:
-    robot = Robot.from_urdf(G1_URDF, floating_base=True)
-    return Robot.from_urdf(G1_URDF, floating_base=True, base_pose=(0.0, 0.0, standing_height(robot), 0.0, 0.0, 0.0))
+    robot = Robot.from_urdf(G1_URDF, floating_base=True)  # placed standing, no base height given
+    assert standing_height(robot) == pytest.approx(robot.q_home[robot.joint_index("base_z")], abs=1e-9)
+    return robot
 
 
 def tilt(q) -> float:
@@ -126,7 +127,9 @@ def test_the_example_reaches_with_a_hand_while_feet_and_com_are_held(g1):
     assert tasks["reach"]["max_error"] > 0.1 and tasks["reach"]["final_error"] < 0.005  # it did move
     balance = result.verdicts[0].figures
     assert balance["planted"] == FEET and balance["min_cop_margin"] > 0.03
-    assert sc.load(EXAMPLE).robot.initial["base_z"] == pytest.approx(standing_height(g1), abs=1e-4)
+    assert "base_z" not in sc.load(EXAMPLE).robot.initial  # no base height: placed standing
+    robot, q0 = sc.build_robot(sc.load(EXAMPLE))
+    assert q0[robot.joint_index("base_z")] == pytest.approx(standing_height(g1), abs=1e-9)
 
 
 def test_the_example_with_motors_off_fails_balance():
@@ -147,8 +150,9 @@ def test_floor_is_named_in_contacts(g1):
 
 @pytest.fixture(scope="module")
 def talos() -> Robot:
-    robot = Robot.from_urdf(TALOS_URDF, floating_base=True)
-    return Robot.from_urdf(TALOS_URDF, floating_base=True, base_pose=(0.0, 0.0, standing_height(robot), 0.0, 0.0, 0.0))
+    robot = Robot.from_urdf(TALOS_URDF, floating_base=True)  # placed standing, no base height given
+    assert standing_height(robot) == pytest.approx(robot.q_home[robot.joint_index("base_z")], abs=1e-9)
+    return robot
 
 
 def test_talos_stands_five_seconds_on_its_mesh_soles(talos):
