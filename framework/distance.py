@@ -51,17 +51,17 @@ from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
 from .errors import ParameterError
-from .geometry import Box, Capsule, Collision, Cylinder, Sphere
+from .geometry import Box, Capsule, Collision, ConvexMesh, Cylinder, Mesh, Sphere
 from .parameters import read_only
 
 if TYPE_CHECKING:  # pragma: no cover
     from .kinematics import Kinematics
     from .robot import Robot
 
-SPHERE, CAPSULE, BOX, CYLINDER = 0, 1, 2, 3
-SHAPE_NAMES = {SPHERE: "sphere", CAPSULE: "capsule", BOX: "box", CYLINDER: "cylinder"}
+SPHERE, CAPSULE, BOX, CYLINDER, HULL = 0, 1, 2, 3, 4
+SHAPE_NAMES = {SPHERE: "sphere", CAPSULE: "capsule", BOX: "box", CYLINDER: "cylinder", HULL: "convex hull"}
 # cores
-_POINT, _SEGMENT, _BOX, _CYL = 0, 1, 2, 3
+_POINT, _SEGMENT, _BOX, _CYL, _HULL = 0, 1, 2, 3, 4
 # distance by which b is moved clear of a to find penetration witness points [m]
 _CLEAR = 1.0
 # core distances below this are treated as contact (normal from the SAT / fallback) [m]
@@ -436,6 +436,424 @@ def _point_cylinder(a, cb, Rb, rb, hb):
     return -depth, a, _add(cb, _Rv(Rb, yc)), _Rv(Rb, n)
 
 
+# ----------------------------------------------------------------------------------------
+# convex cores on support functions: GJK for distance, EPA for penetration depth
+# (hulls against anything, and the cylinder pairs the closed forms do not cover)
+# ----------------------------------------------------------------------------------------
+@njit(cache=True, inline="always")
+def _sgn(x):
+    return 1.0 if x >= 0.0 else -1.0
+
+
+@njit(cache=True)
+def _support(k, c, R, h, V, vs, vc, d):
+    """World point of core k (centre c, rotation R, half extents h; hull vertices
+    V[vs:vs+vc] in the shape frame) farthest along direction d (any length)."""
+    if k == _POINT:
+        return c
+    if k == _SEGMENT:
+        u = _col(R, 2)
+        return _axpy(c, _sgn(_dot(u, d)) * h[2], u)
+    if k == _BOX:
+        y = _RTv(R, d)
+        return _add(c, _Rv(R, (_sgn(y[0]) * h[0], _sgn(y[1]) * h[1], _sgn(y[2]) * h[2])))
+    y = _RTv(R, d)
+    if k == _CYL:
+        rho = np.sqrt(y[0] * y[0] + y[1] * y[1])
+        if rho > 1e-300:
+            loc = (h[0] * y[0] / rho, h[0] * y[1] / rho, _sgn(y[2]) * h[2])
+        else:
+            loc = (h[0], 0.0, _sgn(y[2]) * h[2])
+        return _add(c, _Rv(R, loc))
+    best = -np.inf
+    bi = vs
+    for i in range(vs, vs + vc):
+        s = V[i, 0] * y[0] + V[i, 1] * y[1] + V[i, 2] * y[2]
+        if s > best:
+            best = s
+            bi = i
+    return _add(c, _Rv(R, (V[bi, 0], V[bi, 1], V[bi, 2])))
+
+
+@njit(cache=True, inline="always")
+def _get(S, i):
+    return (S[i, 0], S[i, 1], S[i, 2])
+
+
+@njit(cache=True, inline="always")
+def _put(S, i, v):
+    S[i, 0] = v[0]
+    S[i, 1] = v[1]
+    S[i, 2] = v[2]
+
+
+@njit(cache=True)
+def _keep(W, A, B, lam, n, mask):
+    """Compact the simplex rows 0..n-1 to those in ``mask`` (bits), with their weights."""
+    m = 0
+    for i in range(n):
+        if mask & (1 << i):
+            if m != i:
+                for r in range(3):
+                    W[m, r] = W[i, r]
+                    A[m, r] = A[i, r]
+                    B[m, r] = B[i, r]
+            lam[m] = lam[i]
+            m += 1
+    return m
+
+
+@njit(cache=True)
+def _triangle_origin(a, b, c):
+    """Closest point of triangle abc to the origin (Ericson, Real-Time Collision Detection
+    5.1.5): barycentric weights (la, lb, lc) and the mask of the vertices in use."""
+    ab = _sub(b, a)
+    ac = _sub(c, a)
+    ap = _scale(a, -1.0)
+    d1 = _dot(ab, ap)
+    d2 = _dot(ac, ap)
+    if d1 <= 0.0 and d2 <= 0.0:
+        return 1.0, 0.0, 0.0, 1
+    bp = _scale(b, -1.0)
+    d3 = _dot(ab, bp)
+    d4 = _dot(ac, bp)
+    if d3 >= 0.0 and d4 <= d3:
+        return 0.0, 1.0, 0.0, 2
+    vc = d1 * d4 - d3 * d2
+    if vc <= 0.0 and d1 >= 0.0 and d3 <= 0.0:
+        t = d1 / (d1 - d3)
+        return 1.0 - t, t, 0.0, 3
+    cp = _scale(c, -1.0)
+    d5 = _dot(ab, cp)
+    d6 = _dot(ac, cp)
+    if d6 >= 0.0 and d5 <= d6:
+        return 0.0, 0.0, 1.0, 4
+    vb = d5 * d2 - d1 * d6
+    if vb <= 0.0 and d2 >= 0.0 and d6 <= 0.0:
+        t = d2 / (d2 - d6)
+        return 1.0 - t, 0.0, t, 5
+    va = d3 * d6 - d5 * d4
+    if va <= 0.0 and (d4 - d3) >= 0.0 and (d5 - d6) >= 0.0:
+        t = (d4 - d3) / ((d4 - d3) + (d5 - d6))
+        return 0.0, 1.0 - t, t, 6
+    den = va + vb + vc
+    if den == 0.0:  # degenerate triangle: its longest edge
+        return 1.0, 0.0, 0.0, 1
+    v = vb / den
+    w = vc / den
+    return 1.0 - v - w, v, w, 7
+
+
+@njit(cache=True, inline="always")
+def _weight(i, f, la, lb, lc):
+    """The weight of simplex vertex i given a face f's three corner weights."""
+    if f[0] == i:
+        return la
+    if f[1] == i:
+        return lb
+    if f[2] == i:
+        return lc
+    return 0.0
+
+
+@njit(cache=True)
+def _simplex_origin(W, A, B, lam, n):
+    """Reduce the simplex W (rows 0..n-1) to the smallest sub-simplex holding its point
+    closest to the origin, with the barycentric weights in ``lam``. Returns the new size
+    (4: the origin is inside the tetrahedron)."""
+    if n == 1:
+        lam[0] = 1.0
+        return 1
+    if n == 2:
+        a = _get(W, 0)
+        e = _sub(_get(W, 1), a)
+        ee = _dot(e, e)
+        t = -_dot(a, e) / ee if ee > 0.0 else 0.0
+        if t <= 0.0:
+            lam[0] = 1.0
+            return _keep(W, A, B, lam, 2, 1)
+        if t >= 1.0:
+            lam[1] = 1.0
+            return _keep(W, A, B, lam, 2, 2)
+        lam[0] = 1.0 - t
+        lam[1] = t
+        return 2
+    if n == 3:
+        la, lb, lc, mask = _triangle_origin(_get(W, 0), _get(W, 1), _get(W, 2))
+        lam[0], lam[1], lam[2] = la, lb, lc
+        return _keep(W, A, B, lam, 3, mask)
+    # tetrahedron: the origin is inside unless it lies beyond one of the faces
+    best = np.inf
+    bmask = 15
+    bl = (0.0, 0.0, 0.0, 0.0)
+    faces = ((0, 1, 2, 3), (0, 1, 3, 2), (0, 2, 3, 1), (1, 2, 3, 0))
+    for f in faces:
+        p0, p1, p2, p3 = _get(W, f[0]), _get(W, f[1]), _get(W, f[2]), _get(W, f[3])
+        nrm = _cross(_sub(p1, p0), _sub(p2, p0))
+        s_origin = -_dot(nrm, p0)
+        s_other = _dot(nrm, _sub(p3, p0))
+        if s_other != 0.0 and s_origin * s_other >= 0.0:  # the origin is on the inner side of this face
+            continue
+        la, lb, lc, mask = _triangle_origin(p0, p1, p2)
+        x = _axpy(_axpy(_scale(p0, la), lb, p1), lc, p2)
+        dd = _dot(x, x)
+        if dd < best:
+            best = dd
+            m = 0
+            for i in range(3):
+                if mask & (1 << i):
+                    m |= 1 << f[i]
+            bmask = m
+            bl = (_weight(0, f, la, lb, lc), _weight(1, f, la, lb, lc), _weight(2, f, la, lb, lc),
+                  _weight(3, f, la, lb, lc))
+    if bmask == 15:
+        return 4
+    lam[0], lam[1], lam[2], lam[3] = bl
+    return _keep(W, A, B, lam, 4, bmask)
+
+
+@njit(cache=True)
+def _combine(S, lam, n):
+    x = (0.0, 0.0, 0.0)
+    for i in range(n):
+        x = _axpy(x, lam[i], _get(S, i))
+    return x
+
+
+_GJK_ITERATIONS = 64
+_GJK_REL = 1e-12  # relative duality gap on the squared distance
+_EPA_ITERATIONS = 128
+_EPA_FACES = 1024
+_EPA_TOL = 1e-9  # [m]
+
+
+@njit(cache=True)
+def _gjk(ka, ca, Ra, ha, V, vsa, vca, kb, cb, Rb, hb, vsb, vcb):
+    """Distance of two convex cores (Gilbert–Johnson–Keerthi on B − A): (d, xa, xb, n),
+    d = 0 when they intersect; then EPA gives the penetration depth."""
+    W = np.empty((4, 3))
+    A = np.empty((4, 3))
+    B = np.empty((4, 3))
+    lam = np.empty(4)
+    v = _sub(cb, ca)
+    if _dot(v, v) < 1e-24:
+        v = (1.0, 0.0, 0.0)
+    pa = _support(ka, ca, Ra, ha, V, vsa, vca, v)
+    pb = _support(kb, cb, Rb, hb, V, vsb, vcb, _scale(v, -1.0))
+    _put(A, 0, pa)
+    _put(B, 0, pb)
+    _put(W, 0, _sub(pb, pa))
+    lam[0] = 1.0
+    n = 1
+    v = _get(W, 0)
+    inside = False
+    for _ in range(_GJK_ITERATIONS):
+        vv = _dot(v, v)
+        if vv < 1e-24:
+            inside = True
+            break
+        pa = _support(ka, ca, Ra, ha, V, vsa, vca, v)
+        pb = _support(kb, cb, Rb, hb, V, vsb, vcb, _scale(v, -1.0))
+        w = _sub(pb, pa)
+        if vv - _dot(v, w) <= _GJK_REL * vv:
+            break
+        dup = False
+        for i in range(n):
+            if W[i, 0] == w[0] and W[i, 1] == w[1] and W[i, 2] == w[2]:
+                dup = True
+        if dup:
+            break
+        _put(W, n, w)
+        _put(A, n, pa)
+        _put(B, n, pb)
+        n = _simplex_origin(W, A, B, lam, n + 1)
+        if n == 4:
+            inside = True
+            break
+        v_new = _combine(W, lam, n)
+        if _dot(v_new, v_new) >= vv:  # no progress: numerical floor reached
+            break
+        v = v_new
+    if not inside:
+        xa = _combine(A, lam, n)
+        xb = _combine(B, lam, n)
+        d = np.sqrt(_dot(v, v))
+        return d, xa, xb, _scale(v, 1.0 / d)
+    return _epa(ka, ca, Ra, ha, V, vsa, vca, kb, cb, Rb, hb, vsb, vcb, W, A, B, n)
+
+
+@njit(cache=True)
+def _epa_face(PW, F, FN, FD, f, i, j, k):
+    F[f, 0], F[f, 1], F[f, 2] = i, j, k
+    p0 = _get(PW, i)
+    nrm = _cross(_sub(_get(PW, j), p0), _sub(_get(PW, k), p0))
+    ln = _norm(nrm)
+    if ln < 1e-30:
+        FN[f, 0], FN[f, 1], FN[f, 2] = 0.0, 0.0, 1.0
+        FD[f] = np.inf  # degenerate sliver: never the closest face
+        return
+    nrm = _scale(nrm, 1.0 / ln)
+    FN[f, 0], FN[f, 1], FN[f, 2] = nrm
+    FD[f] = _dot(nrm, p0)
+
+
+@njit(cache=True)
+def _epa(ka, ca, Ra, ha, V, vsa, vca, kb, cb, Rb, hb, vsb, vcb, W, A, B, n):
+    """Expanding polytope (van den Bergen): the face of B − A nearest to the origin, which
+    the simplex of an intersecting GJK run encloses. Returns (−depth, xa, xb, n)."""
+    nv = _EPA_ITERATIONS + 4
+    PW = np.empty((nv, 3))
+    PA = np.empty((nv, 3))
+    PB = np.empty((nv, 3))
+    for i in range(n):
+        for r in range(3):
+            PW[i, r] = W[i, r]
+            PA[i, r] = A[i, r]
+            PB[i, r] = B[i, r]
+    # grow a lower-dimensional simplex into a tetrahedron with support points
+    dirs = ((1.0, 0.0, 0.0), (-1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, -1.0, 0.0), (0.0, 0.0, 1.0), (0.0, 0.0, -1.0))
+    while n < 4:
+        best = -1.0
+        bw = (0.0, 0.0, 0.0)
+        bpa = bw
+        bpb = bw
+        for t in range(8):
+            if n == 1:
+                d = dirs[t % 6]
+            elif n == 2:
+                e = _sub(_get(PW, 1), _get(PW, 0))
+                e = _scale(e, 1.0 / max(_norm(e), 1e-300))
+                p = _perpendicular(e)
+                q = _cross(e, p)
+                ang = t * np.pi / 4.0
+                d = _axpy(_scale(p, np.cos(ang)), np.sin(ang), q)
+            else:
+                d = _cross(_sub(_get(PW, 1), _get(PW, 0)), _sub(_get(PW, 2), _get(PW, 0)))
+                if t % 2 == 1:
+                    d = _scale(d, -1.0)
+            pa = _support(ka, ca, Ra, ha, V, vsa, vca, _scale(d, -1.0))
+            pb = _support(kb, cb, Rb, hb, V, vsb, vcb, d)
+            w = _sub(pb, pa)
+            # how far w lies from the current simplex's affine hull
+            if n == 1:
+                g = _norm(_sub(w, _get(PW, 0)))
+            elif n == 2:
+                e = _sub(_get(PW, 1), _get(PW, 0))
+                g = _norm(_cross(_sub(w, _get(PW, 0)), e)) / max(_norm(e), 1e-300)
+            else:
+                nn = _cross(_sub(_get(PW, 1), _get(PW, 0)), _sub(_get(PW, 2), _get(PW, 0)))
+                g = abs(_dot(_sub(w, _get(PW, 0)), nn)) / max(_norm(nn), 1e-300)
+            if g > best:
+                best, bw, bpa, bpb = g, w, pa, pb
+            if n == 3 and t == 1:
+                break
+        if best <= 1e-12:  # a flat Minkowski difference: touching, depth 0
+            xa = _get(PA, 0)
+            return 0.0, xa, xa, _orient((0.0, 0.0, 1.0), ca, cb)
+        _put(PW, n, bw)
+        _put(PA, n, bpa)
+        _put(PB, n, bpb)
+        n += 1
+    F = np.empty((_EPA_FACES, 3), dtype=np.int64)
+    FN = np.empty((_EPA_FACES, 3))
+    FD = np.empty(_EPA_FACES)
+    alive = np.zeros(_EPA_FACES, dtype=np.bool_)
+    # tetrahedron faces, outward
+    quads = ((0, 1, 2, 3), (0, 3, 1, 2), (0, 2, 3, 1), (1, 3, 2, 0))
+    for f in range(4):
+        i, j, k, o = quads[f]
+        s = _dot(_cross(_sub(_get(PW, j), _get(PW, i)), _sub(_get(PW, k), _get(PW, i))), _sub(_get(PW, o), _get(PW, i)))
+        if s > 0.0:
+            j, k = k, j
+        _epa_face(PW, F, FN, FD, f, i, j, k)
+        alive[f] = True
+    nf = 4
+    edges = np.empty((3 * _EPA_FACES, 2), dtype=np.int64)
+    best_f = 0
+    # the smallest support value h(m) seen: an upper bound on the depth, with its direction
+    # and support point on a (what is returned if the polytope degenerates numerically, as
+    # it can on curved cores, before the bounds meet)
+    upper = np.inf
+    um = (0.0, 0.0, 1.0)
+    ua = ca
+    converged = False
+    for _ in range(_EPA_ITERATIONS):
+        best_f = -1
+        bd = np.inf
+        for f in range(nf):
+            if alive[f] and FD[f] < bd:
+                bd = FD[f]
+                best_f = f
+        if best_f < 0 or bd < -_EPA_TOL:  # lost convexity
+            break
+        m = _get(FN, best_f)
+        pa = _support(ka, ca, Ra, ha, V, vsa, vca, _scale(m, -1.0))
+        pb = _support(kb, cb, Rb, hb, V, vsb, vcb, m)
+        w = _sub(pb, pa)
+        hw = _dot(w, m)
+        if hw < upper:
+            upper, um, ua = hw, m, pa
+        if hw - bd <= _EPA_TOL:
+            converged = True
+            break
+        if n >= nv:
+            break
+        _put(PW, n, w)
+        _put(PA, n, pa)
+        _put(PB, n, pb)
+        # remove the faces w sees; their unshared edges form the horizon
+        ne = 0
+        for f in range(nf):
+            if alive[f] and _dot(_get(FN, f), _sub(w, _get(PW, F[f, 0]))) > _EPA_TOL * 1e-3:
+                alive[f] = False
+                for e in range(3):
+                    a0 = F[f, e]
+                    a1 = F[f, (e + 1) % 3]
+                    shared = -1
+                    for g in range(ne):
+                        if edges[g, 0] == a1 and edges[g, 1] == a0:
+                            shared = g
+                            break
+                    if shared >= 0:
+                        ne -= 1
+                        edges[shared, 0] = edges[ne, 0]
+                        edges[shared, 1] = edges[ne, 1]
+                    else:
+                        edges[ne, 0] = a0
+                        edges[ne, 1] = a1
+                        ne += 1
+        if nf + ne > _EPA_FACES:
+            break
+        for g in range(ne):
+            _epa_face(PW, F, FN, FD, nf, edges[g, 0], edges[g, 1], n)
+            alive[nf] = True
+            nf += 1
+        n += 1
+    if not converged:
+        return -upper, ua, _axpy(ua, upper, um), _scale(um, -1.0)
+    # the origin's projection on the nearest face, in barycentric weights of its corners
+    i, j, k = F[best_f, 0], F[best_f, 1], F[best_f, 2]
+    m = _get(FN, best_f)
+    depth = FD[best_f]
+    p0, p1, p2 = _get(PW, i), _get(PW, j), _get(PW, k)
+    x = _scale(m, depth)
+    v0 = _sub(p1, p0)
+    v1 = _sub(p2, p0)
+    v2 = _sub(x, p0)
+    d00, d01, d11 = _dot(v0, v0), _dot(v0, v1), _dot(v1, v1)
+    d20, d21 = _dot(v2, v0), _dot(v2, v1)
+    den = d00 * d11 - d01 * d01
+    if den > 0.0:
+        lb = (d11 * d20 - d01 * d21) / den
+        lc = (d00 * d21 - d01 * d20) / den
+    else:
+        lb = lc = 0.0
+    la = 1.0 - lb - lc
+    xa = _axpy(_axpy(_scale(_get(PA, i), la), lb, _get(PA, j)), lc, _get(PA, k))
+    xb = _axpy(xa, depth, m)
+    return -depth, xa, xb, _scale(m, -1.0)
+
+
 @njit(cache=True)
 def _core(t, dims):
     """(core kind, half extents (3-tuple), inflation radius) of a shape (dims: 3 numbers)."""
@@ -445,6 +863,8 @@ def _core(t, dims):
         return _SEGMENT, (0.0, 0.0, dims[1]), dims[0]
     if t == BOX:
         return _BOX, (dims[0], dims[1], dims[2]), 0.0
+    if t == HULL:
+        return _HULL, (0.0, 0.0, 0.0), 0.0
     return _CYL, (dims[0], dims[0], dims[1]), 0.0
 
 
@@ -472,8 +892,10 @@ def _cores(ka, ca, Ra, ha, kb, cb, Rb, hb):
             d, xa, xb, n = _point_segment(ca, cb, _col(Rb, 2), hb[2])
         elif kb == _BOX:
             d, xa, xb, n = _point_box(ca, cb, Rb, hb)
-        else:
+        elif kb == _CYL:
             d, xa, xb, n = _point_cylinder(ca, cb, Rb, hb[0], hb[2])
+        else:
+            return False, np.nan, ca, cb, (0.0, 0.0, 1.0)
         return True, d, xa, xb, n
     if ka == _SEGMENT:
         if kb == _SEGMENT:
@@ -494,10 +916,12 @@ def _cores(ka, ca, Ra, ha, kb, cb, Rb, hb):
 
 
 @njit(cache=True)
-def _pair(ta, da, Ra, pa, tb, db, Rb, pb):
+def _pair(ta, da, Ra, pa, tb, db, Rb, pb, V, vsa, vca, vsb, vcb):
     """Signed distance of two shapes in world poses: (ok, d, xa, xb, n).
 
-    Dims da, db and centres pa, pb are 3-tuples, rotations Ra, Rb row-major 9-tuples."""
+    Dims da, db and centres pa, pb are 3-tuples, rotations Ra, Rb row-major 9-tuples; a
+    hull's vertices are V[vs:vs+vc] (shape frame). Pairs without a closed form (hulls,
+    cylinders against non-spheres) go through GJK/EPA on the cores."""
     ka, ha, ra = _core(ta, da)
     kb, hb, rb = _core(tb, db)
     ca = pa
@@ -507,18 +931,22 @@ def _pair(ta, da, Ra, pa, tb, db, Rb, pb):
     else:
         ok, d, xb, xa, n = _cores(kb, cb, Rb, hb, ka, ca, Ra, ha)
         n = _scale(n, -1.0)
+    if not ok:
+        d, xa, xb, n = _gjk(ka, ca, Ra, ha, V, vsa, vca, kb, cb, Rb, hb, vsb, vcb)
+        ok = True
     return ok, d - ra - rb, _axpy(xa, ra, n), _axpy(xb, -rb, n), n
 
 
 @njit(cache=True, nogil=True)
-def closest_points_kernel(ta, da, Ra, pa, tb, db, Rb, pb, dist, xa_out, xb_out, n_out):
-    """k pairs: types (k,), dims (k, 3), rotations (k, 3, 3), centres (k, 3) of each side;
+def closest_points_kernel(ta, da, Ra, pa, tb, db, Rb, pb, V, vs_a, vc_a, vs_b, vc_b, dist, xa_out, xb_out, n_out):
+    """k pairs: types (k,), dims (k, 3), rotations (k, 3, 3), centres (k, 3) of each side,
+    hull vertices V (m, 3) with each side's start and count (k,) (0 for primitives);
     writes distances (k,), points (k, 3) on a and b and normals (k, 3). Returns the number
     of the first unsupported pair + 1 (0 when every pair was supported)."""
     bad = 0
     for k in range(ta.shape[0]):
         ok, d, xa, xb, n = _pair(ta[k], _row3(da, k), _row9(Ra, k), _row3(pa, k),
-                                 tb[k], _row3(db, k), _row9(Rb, k), _row3(pb, k))
+                                 tb[k], _row3(db, k), _row9(Rb, k), _row3(pb, k), V, vs_a[k], vc_a[k], vs_b[k], vc_b[k])
         if not ok and bad == 0:
             bad = k + 1
         dist[k] = d
@@ -542,22 +970,62 @@ def shape_poses_kernel(node_R, node_p, shape_node, shape_R, shape_p, R_out, p_ou
                     + node_R[i, r, 2] * shape_R[s, 2, c]
 
 
+@njit(cache=True, inline="always")
+def _place(R, p, k, x):
+    """p[k] + R[k]·x for (n, 3, 3), (n, 3) arrays and a 3-tuple x."""
+    return (p[k, 0] + R[k, 0, 0] * x[0] + R[k, 0, 1] * x[1] + R[k, 0, 2] * x[2],
+            p[k, 1] + R[k, 1, 0] * x[0] + R[k, 1, 1] * x[1] + R[k, 1, 2] * x[2],
+            p[k, 2] + R[k, 2, 0] * x[0] + R[k, 2, 1] * x[1] + R[k, 2, 2] * x[2])
+
+
 @njit(cache=True, nogil=True)
-def body_pairs_kernel(node_R, node_p, shape_node, shape_R, shape_p, shape_type, shape_dims,
-                      pair_start, pair_sa, pair_sb, R_w, p_w, dist, xa_out, xb_out, n_out, which):
+def body_pairs_kernel(node_R, node_p, shape_node, shape_R, shape_p, shape_type, shape_dims, hull_start, hull_count,
+                      hull_vertices, shape_bound, pair_start, pair_sa, pair_sb, bound_node, bound_sphere, pair_bound,
+                      cutoff, R_w, p_w, dist, xa_out, xb_out, n_out, which):
     """Closest distance of body pairs, each the minimum over its shape pairs.
 
-    Shape pairs of body pair i are pair_sa/pair_sb[pair_start[i]:pair_start[i+1]]; R_w, p_w
-    are scratch (n_shapes, 3, 3), (n_shapes, 3); ``which`` (k,) receives the index of the
-    minimising shape pair."""
+    Shape pairs of body pair i are pair_sa/pair_sb[pair_start[i]:pair_start[i+1]]; hull
+    shapes' vertices are hull_vertices[hull_start[s]:hull_start[s]+hull_count[s]].
+    Bounding spheres (centre in the shape or node frame, radius: (4,) rows) cull the work:
+    ``shape_bound`` per shape, ``bound_sphere`` per body on node ``bound_node``, indexed per
+    pair by ``pair_bound`` (k, 2). A body pair whose spheres are farther apart than
+    ``cutoff`` [m] is not computed: it reports the spheres' distance (a lower bound, so
+    above the cutoff too), the points on the spheres and ``which`` = −1. A shape pair whose
+    spheres are no closer than the best distance so far cannot change the minimum and is
+    skipped. R_w, p_w are scratch (n_shapes, 3, 3), (n_shapes, 3); ``which`` (k,) receives
+    the index of the minimising shape pair."""
     shape_poses_kernel(node_R, node_p, shape_node, shape_R, shape_p, R_w, p_w)
     for i in range(pair_start.shape[0] - 1):
+        ba = pair_bound[i, 0]
+        bb = pair_bound[i, 1]
+        ca = _place(node_R, node_p, bound_node[ba], _row3(bound_sphere, ba))
+        cb = _place(node_R, node_p, bound_node[bb], _row3(bound_sphere, bb))
+        v = _sub(cb, ca)
+        dc = _norm(v)
+        lower = dc - bound_sphere[ba, 3] - bound_sphere[bb, 3]
+        if lower > cutoff:
+            u = _scale(v, 1.0 / dc)
+            dist[i] = lower
+            which[i] = -1
+            pa = _axpy(ca, bound_sphere[ba, 3], u)
+            pb = _axpy(cb, -bound_sphere[bb, 3], u)
+            for r in range(3):
+                xa_out[i, r] = pa[r]
+                xb_out[i, r] = pb[r]
+                n_out[i, r] = u[r]
+            continue
         best = np.inf
         for j in range(pair_start[i], pair_start[i + 1]):
             a = pair_sa[j]
             b = pair_sb[j]
+            if best < np.inf:
+                sa = _place(R_w, p_w, a, _row3(shape_bound, a))
+                sb = _place(R_w, p_w, b, _row3(shape_bound, b))
+                if _norm(_sub(sb, sa)) - shape_bound[a, 3] - shape_bound[b, 3] >= best:
+                    continue
             ok, d, xa, xb, n = _pair(shape_type[a], _row3(shape_dims, a), _row9(R_w, a), _row3(p_w, a),
-                                     shape_type[b], _row3(shape_dims, b), _row9(R_w, b), _row3(p_w, b))
+                                     shape_type[b], _row3(shape_dims, b), _row9(R_w, b), _row3(p_w, b),
+                                     hull_vertices, hull_start[a], hull_count[a], hull_start[b], hull_count[b])
             if d < best:
                 best = d
                 which[i] = j
@@ -611,11 +1079,12 @@ class ClosestPointsBatch:
         return ClosestPoints(float(self.distances[k]), self.points_a[k], self.points_b[k], self.normals[k])
 
 
-def shape_code(shape: Sphere | Capsule | Box | Cylinder | Collision) -> tuple[int, tuple[float, float, float]]:
-    """The kernel code and dims of a primitive (see the module docstring).
+def shape_code(shape: Sphere | Capsule | Box | Cylinder | ConvexMesh | Collision) -> tuple[int, tuple[float, float, float]]:
+    """The kernel code and dims of a primitive or a convex hull (see the module docstring).
 
     Raises:
-        ParameterError: a mesh or an unknown shape, or non-positive dimensions.
+        ParameterError: a mesh file (make it a hull first: :func:`actionframes.meshes.convex_hull`),
+            an unknown shape, or non-positive dimensions.
     """
     if isinstance(shape, Collision):
         shape = shape.shape
@@ -631,23 +1100,37 @@ def shape_code(shape: Sphere | Capsule | Box | Cylinder | Collision) -> tuple[in
     elif isinstance(shape, Cylinder):
         code, dims = CYLINDER, (float(shape.radius), 0.5 * float(shape.length), 0.0)
         ok = dims[0] > 0 and dims[1] > 0
+    elif isinstance(shape, ConvexMesh):
+        code, dims = HULL, (0.0, 0.0, 0.0)
+        v = np.asarray(shape.vertices)
+        ok = v.ndim == 2 and v.shape[0] >= 1 and v.shape[1] == 3 and bool(np.all(np.isfinite(v)))
     else:
-        raise ParameterError(f"distance: unsupported collision shape {shape!r}; supported: sphere, capsule, box, cylinder")
+        raise ParameterError(f"distance: unsupported collision shape {shape!r}; supported: sphere, capsule, box, "
+                             "cylinder, convex hull (meshes through actionframes.meshes.convex_hull)")
     if not (ok and np.all(np.isfinite(dims))):
         raise ParameterError(f"distance: shape {shape!r} must have finite, positive dimensions")
     return code, dims  # type: ignore[return-value]
 
 
-def _supported(ta: NDArray, tb: NDArray) -> NDArray[np.bool_]:
-    """Which pairs of codes the kernels handle: all but cylinder against a non-sphere."""
-    return ~(((ta == CYLINDER) & (tb != SPHERE)) | ((tb == CYLINDER) & (ta != SPHERE)))
+def _bounding_sphere(code: int, dims: Sequence[float], vertices: NDArray | None) -> tuple[float, float, float, float]:
+    """A sphere holding the shape, (centre in the shape frame (3), radius) [m]."""
+    if code == HULL:
+        c = 0.5 * (vertices.min(axis=0) + vertices.max(axis=0))
+        return (*map(float, c), float(np.linalg.norm(vertices - c, axis=1).max()))
+    r = {SPHERE: dims[0], CAPSULE: dims[0] + dims[1], BOX: float(np.linalg.norm(dims)),
+         CYLINDER: float(np.hypot(dims[0], dims[1]))}[code]
+    return (0.0, 0.0, 0.0, float(r))
 
 
 def check_supported(code_a: int, code_b: int, what: str = "distance") -> None:
-    """Raise :class:`ParameterError` for a pair of shape codes without a distance routine."""
-    if not _supported(np.array([code_a]), np.array([code_b]))[0]:
-        raise ParameterError(f"{what}: no distance routine for {SHAPE_NAMES[code_a]} against {SHAPE_NAMES[code_b]} "
-                             "(cylinders are supported against spheres only)")
+    """Raise :class:`ParameterError` for a pair of shape codes without a distance routine.
+
+    Every pair of known codes has one (closed forms for the primitive pairs that admit
+    them, GJK/EPA for the others)."""
+    for code in (code_a, code_b):
+        if code not in SHAPE_NAMES:
+            raise ParameterError(f"{what}: unknown shape code {code!r} "
+                                 f"(valid: {', '.join(f'{k} {v}' for k, v in SHAPE_NAMES.items())})")
 
 
 def _pose(pose) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
@@ -657,47 +1140,60 @@ def _pose(pose) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     return np.ascontiguousarray(R, dtype=float).reshape(3, 3), np.ascontiguousarray(p, dtype=float).reshape(3)
 
 
+_NO_VERTICES = read_only(np.zeros((0, 3)))
+_NO_INDEX = read_only(np.zeros(0, dtype=np.int64))
+
+
 def closest_points(shape_a, pose_a, shape_b, pose_b) -> ClosestPoints:
     """Signed distance and closest points of two shapes.
 
     Args:
         shape_a, shape_b: primitives (:class:`~actionframes.geometry.Sphere`, ``Capsule``,
-            ``Box``, ``Cylinder``); a :class:`~actionframes.geometry.Collision` is taken with
-            its offset: the pose is then the pose of the body it is attached to.
+            ``Box``, ``Cylinder``) or convex hulls (:class:`~actionframes.geometry.ConvexMesh`,
+            e.g. from :func:`actionframes.meshes.convex_hull`); a
+            :class:`~actionframes.geometry.Collision` is taken with its offset: the pose is
+            then the pose of the body it is attached to.
         pose_a, pose_b: world pose of each, a (R (3, 3), p (3,)) pair or a (4, 4) transform.
 
     Returns:
         The :class:`ClosestPoints` record.
     """
-    codes, dims, Rs, ps = [], [], [], []
+    codes, dims, Rs, ps, verts = [], [], [], [], []
     for shape, pose in ((shape_a, pose_a), (shape_b, pose_b)):
         R, p = _pose(pose)
         if isinstance(shape, Collision):
             p = p + R @ np.asarray(shape.p, dtype=float)
             R = R @ np.asarray(shape.R, dtype=float)
+            shape = shape.shape
         code, dim = shape_code(shape)
         codes.append(code)
         dims.append(dim)
         Rs.append(R)
         ps.append(p)
-    check_supported(codes[0], codes[1])
-    out = closest_points_batch(codes[0:1], dims[0:1], Rs[0:1], ps[0:1], codes[1:2], dims[1:2], Rs[1:2], ps[1:2])
-    return out[0]
+        verts.append(np.asarray(shape.vertices, dtype=float) if code == HULL else np.zeros((0, 3)))
+    V = np.ascontiguousarray(np.concatenate(verts))
+    count = [len(v) for v in verts]
+    dist = np.empty(1)
+    xa, xb, n = np.empty((1, 3)), np.empty((1, 3)), np.empty((1, 3))
+    closest_points_kernel(np.array(codes[:1]), np.array(dims[:1]), np.array(Rs[:1]), np.array(ps[:1]),
+                          np.array(codes[1:]), np.array(dims[1:]), np.array(Rs[1:]), np.array(ps[1:]), V,
+                          np.array([0]), np.array(count[:1]), np.array(count[:1]), np.array(count[1:]), dist, xa, xb, n)
+    return ClosestPointsBatch(dist, xa, xb, n)[0]
 
 
 def closest_points_batch(types_a: ArrayLike, dims_a: ArrayLike, R_a: ArrayLike, p_a: ArrayLike,
                          types_b: ArrayLike, dims_b: ArrayLike, R_b: ArrayLike, p_b: ArrayLike) -> ClosestPointsBatch:
-    """Signed distances and closest points of k pairs in one compiled loop.
+    """Signed distances and closest points of k pairs of primitives in one compiled loop.
 
     Args:
         types_a, types_b: shape codes (k,) (:data:`SPHERE`, :data:`CAPSULE`, :data:`BOX`,
-            :data:`CYLINDER`).
+            :data:`CYLINDER`); hulls go through :func:`closest_points` or :class:`BodyPairs`.
         dims_a, dims_b: (k, 3) dims per the module docstring [m].
         R_a, R_b: (k, 3, 3) shape → world rotations.
         p_a, p_b: (k, 3) world centres [m].
 
     Raises:
-        ParameterError: a pair without a distance routine (cylinder against a non-sphere).
+        ParameterError: an unknown shape code, a hull code, or mismatched lengths.
     """
     ta = np.ascontiguousarray(types_a, dtype=np.int64).reshape(-1)
     tb = np.ascontiguousarray(types_b, dtype=np.int64).reshape(-1)
@@ -706,11 +1202,14 @@ def closest_points_batch(types_a: ArrayLike, dims_a: ArrayLike, R_a: ArrayLike, 
     da, Ra, pa, db, Rb, pb = (a.reshape(k, *s) for a, s in zip(arrays, [(3,), (3, 3), (3,)] * 2))
     if tb.shape[0] != k:
         raise ParameterError(f"closest_points_batch: {k} shapes a but {tb.shape[0]} shapes b")
+    for i in np.flatnonzero((ta < SPHERE) | (ta > CYLINDER) | (tb < SPHERE) | (tb > CYLINDER))[:1]:
+        check_supported(int(ta[i]), int(tb[i]), f"closest_points_batch (pair {i})")
+        raise ParameterError(f"closest_points_batch (pair {i}): convex hulls need their vertices; "
+                             "use closest_points or BodyPairs")
     dist = np.empty(k)
     xa, xb, n = np.empty((k, 3)), np.empty((k, 3)), np.empty((k, 3))
-    bad = closest_points_kernel(ta, da, Ra, pa, tb, db, Rb, pb, dist, xa, xb, n)
-    if bad:
-        check_supported(int(ta[bad - 1]), int(tb[bad - 1]), f"closest_points_batch (pair {bad - 1})")
+    zeros = np.zeros(k, dtype=np.int64)
+    closest_points_kernel(ta, da, Ra, pa, tb, db, Rb, pb, _NO_VERTICES, zeros, zeros, zeros, zeros, dist, xa, xb, n)
     return ClosestPointsBatch(dist, xa, xb, n)
 
 
@@ -718,12 +1217,12 @@ def closest_points_batch(types_a: ArrayLike, dims_a: ArrayLike, R_a: ArrayLike, 
 # body pairs of a robot
 # ----------------------------------------------------------------------------------------
 def collision_bodies(robot: Robot) -> list[str]:
-    """Names of the bodies that carry at least one collision primitive."""
-    return [b.name for b in robot.bodies if any(_is_primitive(c) for c in b.collisions)]
+    """Names of the bodies that carry collision geometry (primitives or meshes)."""
+    return [b.name for b in robot.bodies if any(_is_collision_shape(c) for c in b.collisions)]
 
 
-def _is_primitive(c: Collision) -> bool:
-    return isinstance(c.shape, (Sphere, Capsule, Box, Cylinder))
+def _is_collision_shape(c: Collision) -> bool:
+    return isinstance(c.shape, (Sphere, Capsule, Box, Cylinder, Mesh, ConvexMesh))
 
 
 def adjacent(robot: Robot, body_a: str | int, body_b: str | int) -> bool:
@@ -743,7 +1242,7 @@ def adjacent(robot: Robot, body_a: str | int, body_b: str | int) -> bool:
               [x for x in path_b[1:] if x != lca and x not in path_a]
     if lca not in (a, b):
         between.append(lca)
-    return not any(any(_is_primitive(c) for c in robot.bodies[x].collisions) for x in between)
+    return not any(any(_is_collision_shape(c) for c in robot.bodies[x].collisions) for x in between)
 
 
 def _ancestors(robot: Robot, b: int) -> list[int]:
@@ -788,10 +1287,14 @@ class BodyPairDistances:
     """Closest distances of k body pairs at one configuration.
 
     Attributes:
-        distances: (k,) signed distance [m] (minimum over the bodies' shapes).
-        points_a, points_b: (k, 3) closest points on body a and body b [m], world.
+        distances: (k,) signed distance [m] (minimum over the bodies' shapes); for a pair
+            culled by ``cutoff`` the distance of the bodies' bounding spheres, a lower bound
+            above the cutoff.
+        points_a, points_b: (k, 3) closest points on body a and body b [m], world (on the
+            bounding spheres for culled pairs).
         normals: (k, 3) unit, from a to b.
-        shape_pairs: (k,) index of the minimising shape pair, into ``BodyPairs.shape_pairs``.
+        shape_pairs: (k,) index of the minimising shape pair, into ``BodyPairs.shape_pairs``
+            (−1 for a culled pair).
     """
 
     distances: NDArray[np.float64]
@@ -804,23 +1307,35 @@ class BodyPairDistances:
 class BodyPairs:
     """Precomputed collision geometry of pairs of bodies of a robot.
 
+    Mesh shapes become their convex hulls (:func:`actionframes.meshes.body_hull`), whose
+    vertices are kept in one flat array; every shape and every body gets a bounding sphere
+    for the cull of :meth:`compute`.
+
     Args:
         robot: the tree (robot bodies and objects).
-        pairs: (body_a, body_b) names or indices; each body needs a collision primitive.
+        pairs: (body_a, body_b) names or indices; each body needs collision geometry.
 
     Attributes:
         pairs: the (a, b) body indices, (k, 2).
         names: the (a, b) body names.
         shape_pairs: (s, 2) indices into the shape table of every shape pair.
         n_shapes: number of shapes in the table.
+        n_hull_vertices: number of hull vertices over all shapes.
         centers_local: centre of each involved body's collision geometry (the mean of its
             shapes' centres) in the body frame [m]; ``center_slots`` (k, 2) index it per pair.
+        bounds_local: (n_bodies, 4) bounding sphere of each involved body's geometry
+            (centre in the body frame, radius) [m], indexed like ``centers_local``.
     """
 
     def __init__(self, robot: Robot, pairs: Iterable[Sequence[str | int]], *, what: str = "pairs"):
+        from .meshes import body_hull
+
         self.robot = robot
         body_shapes: dict[int, list[int]] = {}
-        node, R_loc, p_loc, codes, dims = [], [], [], [], []
+        node, R_loc, p_loc, codes, dims, bounds, vstart, vcount = [], [], [], [], [], [], [], []
+        vertex_blocks: list[NDArray] = []
+        hull_offset: dict[int, int] = {}  # id(ConvexMesh) -> start: hulls used twice are stored once
+        n_vertices = 0
         idx_pairs: list[tuple[int, int]] = []
         for pair in pairs:
             if isinstance(pair, str) or len(pair) != 2:
@@ -831,19 +1346,33 @@ class BodyPairs:
             for x in (a, b):
                 if x in body_shapes:
                     continue
-                prims = [c for c in robot.bodies[x].collisions if _is_primitive(c)]
-                if not prims:
-                    raise ParameterError(f"{what}: body {robot.bodies[x].name!r} has no collision primitive "
+                shapes = [c for c in robot.bodies[x].collisions if _is_collision_shape(c)]
+                if not shapes:
+                    raise ParameterError(f"{what}: body {robot.bodies[x].name!r} has no collision geometry "
                                          f"(bodies with shapes: {', '.join(collision_bodies(robot))})")
                 body_shapes[x] = []
-                for c in prims:
-                    code, dim = shape_code(c)
+                for c in shapes:
+                    shape = body_hull(robot, robot.bodies[x].name, c.shape) if isinstance(c.shape, Mesh) else c.shape
+                    code, dim = shape_code(shape)
+                    V = None
+                    start = count = 0
+                    if code == HULL:
+                        V = np.asarray(shape.vertices, dtype=float)
+                        count = len(V)
+                        if id(shape) not in hull_offset:
+                            hull_offset[id(shape)] = n_vertices
+                            vertex_blocks.append(V)
+                            n_vertices += count
+                        start = hull_offset[id(shape)]
                     body_shapes[x].append(len(codes))
                     node.append(robot._body_node[x])
                     R_loc.append(np.asarray(c.R, dtype=float))
                     p_loc.append(np.asarray(c.p, dtype=float))
                     codes.append(code)
                     dims.append(dim)
+                    bounds.append(_bounding_sphere(code, dim, V))
+                    vstart.append(start)
+                    vcount.append(count)
             idx_pairs.append((a, b))
         if not idx_pairs:
             raise ParameterError(f"{what}: no body pairs given")
@@ -851,7 +1380,6 @@ class BodyPairs:
         for a, b in idx_pairs:
             for i in body_shapes[a]:
                 for j in body_shapes[b]:
-                    check_supported(codes[i], codes[j], f"{what} ({robot.bodies[a].name}, {robot.bodies[b].name})")
                     sa.append(i)
                     sb.append(j)
             starts.append(len(sa))
@@ -863,36 +1391,61 @@ class BodyPairs:
         self._shape_p = ro(np.array(p_loc, dtype=float).reshape(-1, 3))
         self._shape_type = ro(np.array(codes, dtype=np.int64))
         self._shape_dims = ro(np.array(dims, dtype=float).reshape(-1, 3))
+        self._shape_bound = ro(np.array(bounds, dtype=float).reshape(-1, 4))
+        self._hull_start = ro(np.array(vstart, dtype=np.int64))
+        self._hull_count = ro(np.array(vcount, dtype=np.int64))
+        self._hull_vertices = ro(np.ascontiguousarray(np.concatenate(vertex_blocks) if vertex_blocks else np.zeros((0, 3))))
+        self.n_hull_vertices = n_vertices
         self._start = ro(np.array(starts, dtype=np.int64))
         self._sa = ro(np.array(sa, dtype=np.int64))
         self._sb = ro(np.array(sb, dtype=np.int64))
         self.shape_pairs = ro(np.stack([self._sa, self._sb], axis=1))
-        # centre of each body's collision geometry: mean of its shapes' centres, body frame
-        self.centers_local = ro(np.array([np.mean([p_loc[i] for i in body_shapes[x]], axis=0)
-                                          for x in range(len(robot.bodies)) if x in body_shapes] or np.zeros((0, 3))))
         order = [x for x in range(len(robot.bodies)) if x in body_shapes]
+        # centre of each body's collision geometry: mean of its shapes' centres, body frame
+        self.centers_local = ro(np.array([np.mean([p_loc[i] for i in body_shapes[x]], axis=0) for x in order]
+                                         or np.zeros((0, 3))))
+        self.bounds_local = ro(np.array([self._body_bound(body_shapes[x]) for x in order]).reshape(-1, 4))
         slot = {x: i for i, x in enumerate(order)}
         self.center_slots = ro(np.array([[slot[a], slot[b]] for a, b in idx_pairs], dtype=np.int64))
         self._center_body = ro(np.array(order, dtype=np.int64))
         self._center_node = ro(np.array([robot._body_node[x] for x in order], dtype=np.int64))
         self.n_shapes = len(codes)
 
+    def _body_bound(self, shapes: list[int]) -> NDArray[np.float64]:
+        """A sphere (centre in the body frame, radius) holding the shapes' bounding spheres."""
+        centres = np.array([self._shape_p[i] + self._shape_R[i] @ self._shape_bound[i, :3] for i in shapes])
+        radii = self._shape_bound[shapes, 3]
+        c = 0.5 * ((centres - radii[:, None]).min(axis=0) + (centres + radii[:, None]).max(axis=0))
+        return np.array([*c, float(np.max(np.linalg.norm(centres - c, axis=1) + radii))])
+
     def __len__(self) -> int:
         return int(self.pairs.shape[0])
 
-    def compute(self, kin: Kinematics) -> BodyPairDistances:
-        """Closest distances of every pair at the configuration of ``kin``."""
+    def kernel_arguments(self) -> tuple:
+        """The geometry arrays :func:`body_pairs_kernel` takes after the node poses, up to
+        ``cutoff`` (shapes, hulls, shape pairs, bounding spheres)."""
+        return (self._shape_node, self._shape_R, self._shape_p, self._shape_type, self._shape_dims,
+                self._hull_start, self._hull_count, self._hull_vertices, self._shape_bound, self._start, self._sa,
+                self._sb, self._center_node, self.bounds_local, self.center_slots)
+
+    def compute(self, kin: Kinematics, cutoff: float = np.inf) -> BodyPairDistances:
+        """Closest distances of every pair at the configuration of ``kin``.
+
+        Args:
+            kin: the kinematics.
+            cutoff: pairs whose bounding spheres are farther apart than this [m] are not
+                computed (see :class:`BodyPairDistances`); the default computes every pair.
+        """
         k = self.pairs.shape[0]
         dist = np.empty(k)
         xa, xb, n = np.empty((k, 3)), np.empty((k, 3)), np.empty((k, 3))
         which = np.zeros(k, dtype=np.int64)
-        body_pairs_kernel(kin._R, kin._p, self._shape_node, self._shape_R, self._shape_p, self._shape_type,
-                          self._shape_dims, self._start, self._sa, self._sb, np.empty((self.n_shapes, 3, 3)),
+        body_pairs_kernel(kin._R, kin._p, *self.kernel_arguments(), float(cutoff), np.empty((self.n_shapes, 3, 3)),
                           np.empty((self.n_shapes, 3)), dist, xa, xb, n, which)
         return BodyPairDistances(dist, xa, xb, n, which)
 
     def __repr__(self) -> str:
-        return f"BodyPairs({len(self)} pairs, {self._sa.shape[0]} shape pairs)"
+        return f"BodyPairs({len(self)} pairs, {self._sa.shape[0]} shape pairs, {self.n_hull_vertices} hull vertices)"
 
 
 __all__ = [
@@ -900,6 +1453,7 @@ __all__ = [
     "CAPSULE",
     "BOX",
     "CYLINDER",
+    "HULL",
     "ClosestPoints",
     "ClosestPointsBatch",
     "BodyPairDistances",

@@ -40,6 +40,43 @@ def _hull(filename: str, scale: tuple[float, float, float]) -> ConvexMesh:
     return ConvexMesh(points, str(path))
 
 
+def body_hull(robot, body: str, mesh: Mesh) -> ConvexMesh:
+    """The convex hull of a body's collision mesh, its file found from the robot's URDF.
+
+    A relative, ``file://`` or ``package://`` filename is resolved with
+    :func:`actionframes.packages.resolve_uri` (absolute paths pass through); a
+    ``package://`` whose package is nowhere to be found falls back, as PyBullet does, to
+    the rest of the URI relative to the URDF's folder when that file exists (the Panda of
+    ``pybullet_data`` names ``package://meshes/...`` next to its URDF).
+
+    Args:
+        robot: the robot (its ``urdf_path`` and ``package_dirs``, if any, are used).
+        body: the body's name, for messages.
+        mesh: the collision mesh.
+
+    Raises:
+        URDFError: the file is missing or unreadable; the message names the body and file.
+    """
+    from .packages import resolve_uri
+
+    urdf_path = getattr(robot, "urdf_path", None)
+    name = str(mesh.filename)
+    what = f"collision mesh of body {body!r}"
+    try:
+        path = resolve_uri(name, urdf_path=urdf_path, package_dirs=getattr(robot, "package_dirs", ()) or (),
+                           what=what)
+    except URDFError:
+        fallback = Path(urdf_path).resolve().parent / name[len("package://"):] \
+            if urdf_path is not None and name.startswith("package://") else None
+        if fallback is None or not fallback.is_file():
+            raise
+        path = fallback
+    try:
+        return convex_hull(Mesh(str(path), mesh.scale))
+    except URDFError as exc:
+        raise URDFError(f"{what}: {exc}") from exc
+
+
 def convex_hull(mesh: Mesh) -> ConvexMesh:
     """The convex hull of a mesh shape, in the shape frame (its ``scale`` applied).
 
@@ -49,4 +86,4 @@ def convex_hull(mesh: Mesh) -> ConvexMesh:
     return _hull(str(mesh.filename), tuple(float(s) for s in mesh.scale))
 
 
-__all__ = ["convex_hull"]
+__all__ = ["body_hull", "convex_hull"]

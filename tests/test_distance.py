@@ -57,6 +57,17 @@ def random_pairs(seed, n, kinds):
     return out
 
 
+def as_shape(t, dims):
+    """The geometry record of a shape code and its dims."""
+    if t == D.SPHERE:
+        return Sphere(dims[0])
+    if t == D.CAPSULE:
+        return Capsule(dims[0], 2 * dims[1])
+    if t == D.BOX:
+        return Box(tuple(2 * np.asarray(dims)))
+    return Cylinder(dims[0], 2 * dims[1])
+
+
 def batch(pairs):
     cols = list(zip(*pairs))
     return D.closest_points_batch(*[np.array(c) for c in cols])
@@ -236,14 +247,35 @@ def test_special_configurations():
     assert r.distance == pytest.approx(0.3)
 
 
+def test_cylinder_pairs_without_closed_form_go_through_gjk(bullet):
+    """Cylinder against box, capsule and cylinder (GJK/EPA on the support functions):
+    PyBullet's GJK/EPA agrees to its own accuracy (~1e-5 m), and every point lies on its
+    shape's surface."""
+    kinds = [(D.CYLINDER, D.BOX), (D.CAPSULE, D.CYLINDER), (D.CYLINDER, D.CYLINDER)]
+    pairs = random_pairs(5, 90, kinds)
+    penetrating = 0
+    for pair in pairs:
+        ta, da, Ra, pa, tb, db, Rb, pb_ = pair
+        r = D.closest_points(as_shape(ta, da), (Ra, pa), as_shape(tb, db), (Rb, pb_))
+        bd = bullet.closest(pair)[0]
+        assert abs(r.distance - bd) < 1e-4, (pair, r.distance, bd)
+        assert abs(shape_sdf(ta, da, Ra, pa, r.point_a)) < 1e-6
+        assert abs(shape_sdf(tb, db, Rb, pb_, r.point_b)) < 1e-6
+        np.testing.assert_allclose(r.point_b, r.point_a + r.distance * r.normal, atol=1e-9)
+        penetrating += r.distance < 0
+    assert 10 < penetrating < 80
+
+
 def test_unsupported_shapes_are_reported():
     I, o = np.eye(3), np.zeros(3)
-    with pytest.raises(ParameterError, match="cylinder"):
-        D.closest_points(Cylinder(0.1, 0.2), (I, o), Box((0.1, 0.1, 0.1)), (I, o))
     with pytest.raises(ParameterError, match="unsupported"):
         D.closest_points(Mesh("x.obj"), (I, o), Sphere(0.1), (I, o))
     with pytest.raises(ParameterError, match="positive"):
         D.shape_code(Sphere(-1.0))
+    with pytest.raises(ParameterError, match="unknown shape code 7"):
+        D.check_supported(7, D.BOX)
+    with pytest.raises(ParameterError, match="hull"):
+        D.closest_points_batch([D.HULL], [(0, 0, 0)], [I], [o], [D.BOX], [(0.1, 0.1, 0.1)], [I], [o])
 
 
 # ---------------------------------------------------------------------------------------
@@ -290,7 +322,7 @@ def test_body_pairs_take_the_minimum_over_shapes(humanoid):
                     r = D.closest_points(ca, (kin.rotation(a), kin.position(a)), cb, (kin.rotation(b), kin.position(b)))
                     best = min(best, r.distance)
             assert got.distances[i] == pytest.approx(best, abs=1e-12)
-    with pytest.raises(ParameterError, match="no collision primitive"):
+    with pytest.raises(ParameterError, match="no collision geometry"):
         D.BodyPairs(humanoid, [("r_hand", "l_hip_yaw_link")])
     with pytest.raises(ParameterError, match="same body"):
         D.BodyPairs(humanoid, [("r_hand", "r_hand")])

@@ -27,7 +27,9 @@ class CollisionValue(CriterionValue):
     Attributes:
         cost: H_coll(q) (weights applied).
         gradient: ∂H/∂q, (dof,).
-        distances: (k,) signed closest distance of each body pair [m].
+        distances: (k,) signed closest distance of each body pair [m]; a pair whose
+            bounding spheres are more than d_B apart is not computed and holds the spheres'
+            distance instead (a lower bound, above d_B: it costs nothing either way).
         points_a, points_b: (k, 3) the closest points [m], world.
         pairs: the (body_a, body_b) names, aligned with ``distances``.
     """
@@ -49,15 +51,20 @@ class CollisionValue(CriterionValue):
 
 
 @njit(cache=True, nogil=True)
-def collision_kernel(node_R, node_p, shape_node, shape_R, shape_p, shape_type, shape_dims, pair_start, pair_sa,
-                     pair_sb, R_w, p_w, dist, xa, xb, n, which, center_node, center_local, center_slot, body_ab,
+def collision_kernel(node_R, node_p, shape_node, shape_R, shape_p, shape_type, shape_dims, hull_start, hull_count,
+                     hull_vertices, shape_bound, pair_start, pair_sa, pair_sb, bound_node, bound_sphere, pair_bound,
+                     R_w, p_w, dist, xa, xb, n, which, center_node, center_local, center_slot, body_ab,
                      d_B, s, kappa, w, points, bodies, forces):
     """Distances of all body pairs, the cost Σ w_i (g_p + κ g_c) and, for the active pairs
     (d_p ≤ d_B), the points and 'forces' f with ∂H/∂q = Σ_points J_pᵀ f.
 
+    Pairs whose bounding spheres are more than d_B apart are culled: they cost nothing
+    whatever their exact distance, which is then only bounded from below.
+
     Returns (cost, number of points written)."""
-    body_pairs_kernel(node_R, node_p, shape_node, shape_R, shape_p, shape_type, shape_dims, pair_start, pair_sa,
-                      pair_sb, R_w, p_w, dist, xa, xb, n, which)
+    body_pairs_kernel(node_R, node_p, shape_node, shape_R, shape_p, shape_type, shape_dims, hull_start, hull_count,
+                      hull_vertices, shape_bound, pair_start, pair_sa, pair_sb, bound_node, bound_sphere, pair_bound,
+                      d_B, R_w, p_w, dist, xa, xb, n, which)
     cost = 0.0
     m = 0
     for i in range(dist.shape[0]):
@@ -254,8 +261,7 @@ class CollisionAvoidance(Criterion):
         points = np.empty((4 * k, 3))
         forces = np.empty((4 * k, 3))
         bodies = np.empty(4 * k, dtype=np.int64)
-        cost, m = collision_kernel(kin._R, kin._p, P._shape_node, P._shape_R, P._shape_p, P._shape_type,
-                                   P._shape_dims, P._start, P._sa, P._sb, np.empty((P.n_shapes, 3, 3)),
+        cost, m = collision_kernel(kin._R, kin._p, *P.kernel_arguments(), np.empty((P.n_shapes, 3, 3)),
                                    np.empty((P.n_shapes, 3)), dist, xa, xb, nrm, np.empty(k, dtype=np.int64),
                                    P._center_node, P.centers_local, P.center_slots, P.pairs, self.d_B, self.s,
                                    self.center_weight, self.pair_weights, points, bodies, forces)
