@@ -446,17 +446,23 @@ def _sgn(x):
 
 
 @njit(cache=True)
-def _support(k, c, R, h, V, vs, vc, d):
+def _support(k, c, R, h, V, N0, N, vs, vc, d, start):
     """World point of core k (centre c, rotation R, half extents h; hull vertices
-    V[vs:vs+vc] in the shape frame) farthest along direction d (any length)."""
+    V[vs:vs+vc] in the shape frame) farthest along direction d (any length).
+
+    A hull's edge graph is N[N0[i]:N0[i+1]] (neighbours of vertex i, global indices);
+    without edges (N0[vs] == N0[vs+vc]) every vertex is tried. The climb starts at vertex
+    ``start`` (a global index in the hull; the last support point is a good guess).
+
+    Returns (point, index of the hull vertex; ``start`` for the other cores)."""
     if k == _POINT:
-        return c
+        return c, start
     if k == _SEGMENT:
         u = _col(R, 2)
-        return _axpy(c, _sgn(_dot(u, d)) * h[2], u)
+        return _axpy(c, _sgn(_dot(u, d)) * h[2], u), start
     if k == _BOX:
         y = _RTv(R, d)
-        return _add(c, _Rv(R, (_sgn(y[0]) * h[0], _sgn(y[1]) * h[1], _sgn(y[2]) * h[2])))
+        return _add(c, _Rv(R, (_sgn(y[0]) * h[0], _sgn(y[1]) * h[1], _sgn(y[2]) * h[2]))), start
     y = _RTv(R, d)
     if k == _CYL:
         rho = np.sqrt(y[0] * y[0] + y[1] * y[1])
@@ -464,15 +470,26 @@ def _support(k, c, R, h, V, vs, vc, d):
             loc = (h[0] * y[0] / rho, h[0] * y[1] / rho, _sgn(y[2]) * h[2])
         else:
             loc = (h[0], 0.0, _sgn(y[2]) * h[2])
-        return _add(c, _Rv(R, loc))
-    best = -np.inf
-    bi = vs
-    for i in range(vs, vs + vc):
-        s = V[i, 0] * y[0] + V[i, 1] * y[1] + V[i, 2] * y[2]
-        if s > best:
-            best = s
-            bi = i
-    return _add(c, _Rv(R, (V[bi, 0], V[bi, 1], V[bi, 2])))
+        return _add(c, _Rv(R, loc)), start
+    bi = start
+    best = V[bi, 0] * y[0] + V[bi, 1] * y[1] + V[bi, 2] * y[2]
+    if N0[vs + vc] == N0[vs]:  # no edge graph: every vertex
+        for i in range(vs, vs + vc):
+            s = V[i, 0] * y[0] + V[i, 1] * y[1] + V[i, 2] * y[2]
+            if s > best:
+                best = s
+                bi = i
+    else:  # hill climbing on the hull's edges: a linear function's local maximum is global
+        at = -1
+        while at != bi:
+            at = bi
+            for e in range(N0[at], N0[at + 1]):
+                j = N[e]
+                s = V[j, 0] * y[0] + V[j, 1] * y[1] + V[j, 2] * y[2]
+                if s > best:
+                    best = s
+                    bi = j
+    return _add(c, _Rv(R, (V[bi, 0], V[bi, 1], V[bi, 2]))), bi
 
 
 @njit(cache=True, inline="always")
@@ -621,16 +638,18 @@ def _combine(S, lam, n):
 
 
 _GJK_ITERATIONS = 64
-_GJK_REL = 1e-12  # relative duality gap on the squared distance
+_GJK_REL = 1e-9  # relative duality gap on the squared distance
 _EPA_ITERATIONS = 128
 _EPA_FACES = 1024
 _EPA_TOL = 1e-9  # [m]
 
 
 @njit(cache=True)
-def _gjk(ka, ca, Ra, ha, V, vsa, vca, kb, cb, Rb, hb, vsb, vcb):
+def _gjk(ka, ca, Ra, ha, V, N0, N, vsa, vca, kb, cb, Rb, hb, vsb, vcb):
     """Distance of two convex cores (Gilbert–Johnson–Keerthi on B − A): (d, xa, xb, n),
     d = 0 when they intersect; then EPA gives the penetration depth."""
+    ia = vsa
+    ib = vsb
     W = np.empty((4, 3))
     A = np.empty((4, 3))
     B = np.empty((4, 3))
@@ -638,8 +657,8 @@ def _gjk(ka, ca, Ra, ha, V, vsa, vca, kb, cb, Rb, hb, vsb, vcb):
     v = _sub(cb, ca)
     if _dot(v, v) < 1e-24:
         v = (1.0, 0.0, 0.0)
-    pa = _support(ka, ca, Ra, ha, V, vsa, vca, v)
-    pb = _support(kb, cb, Rb, hb, V, vsb, vcb, _scale(v, -1.0))
+    pa, ia = _support(ka, ca, Ra, ha, V, N0, N, vsa, vca, v, ia)
+    pb, ib = _support(kb, cb, Rb, hb, V, N0, N, vsb, vcb, _scale(v, -1.0), ib)
     _put(A, 0, pa)
     _put(B, 0, pb)
     _put(W, 0, _sub(pb, pa))
@@ -652,8 +671,8 @@ def _gjk(ka, ca, Ra, ha, V, vsa, vca, kb, cb, Rb, hb, vsb, vcb):
         if vv < 1e-24:
             inside = True
             break
-        pa = _support(ka, ca, Ra, ha, V, vsa, vca, v)
-        pb = _support(kb, cb, Rb, hb, V, vsb, vcb, _scale(v, -1.0))
+        pa, ia = _support(ka, ca, Ra, ha, V, N0, N, vsa, vca, v, ia)
+        pb, ib = _support(kb, cb, Rb, hb, V, N0, N, vsb, vcb, _scale(v, -1.0), ib)
         w = _sub(pb, pa)
         if vv - _dot(v, w) <= _GJK_REL * vv:
             break
@@ -671,15 +690,16 @@ def _gjk(ka, ca, Ra, ha, V, vsa, vca, kb, cb, Rb, hb, vsb, vcb):
             inside = True
             break
         v_new = _combine(W, lam, n)
-        if _dot(v_new, v_new) >= vv:  # no progress: numerical floor reached
+        progress = _dot(v_new, v_new) < vv
+        v = v_new  # the closest point of the current simplex, whose weights give xa, xb
+        if not progress:  # numerical floor reached
             break
-        v = v_new
     if not inside:
         xa = _combine(A, lam, n)
         xb = _combine(B, lam, n)
         d = np.sqrt(_dot(v, v))
         return d, xa, xb, _scale(v, 1.0 / d)
-    return _epa(ka, ca, Ra, ha, V, vsa, vca, kb, cb, Rb, hb, vsb, vcb, W, A, B, n)
+    return _epa(ka, ca, Ra, ha, V, N0, N, vsa, vca, kb, cb, Rb, hb, vsb, vcb, W, A, B, n)
 
 
 @njit(cache=True)
@@ -698,9 +718,11 @@ def _epa_face(PW, F, FN, FD, f, i, j, k):
 
 
 @njit(cache=True)
-def _epa(ka, ca, Ra, ha, V, vsa, vca, kb, cb, Rb, hb, vsb, vcb, W, A, B, n):
+def _epa(ka, ca, Ra, ha, V, N0, N, vsa, vca, kb, cb, Rb, hb, vsb, vcb, W, A, B, n):
     """Expanding polytope (van den Bergen): the face of B − A nearest to the origin, which
     the simplex of an intersecting GJK run encloses. Returns (−depth, xa, xb, n)."""
+    ia = vsa
+    ib = vsb
     nv = _EPA_ITERATIONS + 4
     PW = np.empty((nv, 3))
     PA = np.empty((nv, 3))
@@ -731,8 +753,8 @@ def _epa(ka, ca, Ra, ha, V, vsa, vca, kb, cb, Rb, hb, vsb, vcb, W, A, B, n):
                 d = _cross(_sub(_get(PW, 1), _get(PW, 0)), _sub(_get(PW, 2), _get(PW, 0)))
                 if t % 2 == 1:
                     d = _scale(d, -1.0)
-            pa = _support(ka, ca, Ra, ha, V, vsa, vca, _scale(d, -1.0))
-            pb = _support(kb, cb, Rb, hb, V, vsb, vcb, d)
+            pa, ia = _support(ka, ca, Ra, ha, V, N0, N, vsa, vca, _scale(d, -1.0), ia)
+            pb, ib = _support(kb, cb, Rb, hb, V, N0, N, vsb, vcb, d, ib)
             w = _sub(pb, pa)
             # how far w lies from the current simplex's affine hull
             if n == 1:
@@ -787,8 +809,8 @@ def _epa(ka, ca, Ra, ha, V, vsa, vca, kb, cb, Rb, hb, vsb, vcb, W, A, B, n):
         if best_f < 0 or bd < -_EPA_TOL:  # lost convexity
             break
         m = _get(FN, best_f)
-        pa = _support(ka, ca, Ra, ha, V, vsa, vca, _scale(m, -1.0))
-        pb = _support(kb, cb, Rb, hb, V, vsb, vcb, m)
+        pa, ia = _support(ka, ca, Ra, ha, V, N0, N, vsa, vca, _scale(m, -1.0), ia)
+        pb, ib = _support(kb, cb, Rb, hb, V, N0, N, vsb, vcb, m, ib)
         w = _sub(pb, pa)
         hw = _dot(w, m)
         if hw < upper:
@@ -916,7 +938,7 @@ def _cores(ka, ca, Ra, ha, kb, cb, Rb, hb):
 
 
 @njit(cache=True)
-def _pair(ta, da, Ra, pa, tb, db, Rb, pb, V, vsa, vca, vsb, vcb):
+def _pair(ta, da, Ra, pa, tb, db, Rb, pb, V, N0, N, vsa, vca, vsb, vcb):
     """Signed distance of two shapes in world poses: (ok, d, xa, xb, n).
 
     Dims da, db and centres pa, pb are 3-tuples, rotations Ra, Rb row-major 9-tuples; a
@@ -932,13 +954,13 @@ def _pair(ta, da, Ra, pa, tb, db, Rb, pb, V, vsa, vca, vsb, vcb):
         ok, d, xb, xa, n = _cores(kb, cb, Rb, hb, ka, ca, Ra, ha)
         n = _scale(n, -1.0)
     if not ok:
-        d, xa, xb, n = _gjk(ka, ca, Ra, ha, V, vsa, vca, kb, cb, Rb, hb, vsb, vcb)
+        d, xa, xb, n = _gjk(ka, ca, Ra, ha, V, N0, N, vsa, vca, kb, cb, Rb, hb, vsb, vcb)
         ok = True
     return ok, d - ra - rb, _axpy(xa, ra, n), _axpy(xb, -rb, n), n
 
 
 @njit(cache=True, nogil=True)
-def closest_points_kernel(ta, da, Ra, pa, tb, db, Rb, pb, V, vs_a, vc_a, vs_b, vc_b, dist, xa_out, xb_out, n_out):
+def closest_points_kernel(ta, da, Ra, pa, tb, db, Rb, pb, V, N0, N, vs_a, vc_a, vs_b, vc_b, dist, xa_out, xb_out, n_out):
     """k pairs: types (k,), dims (k, 3), rotations (k, 3, 3), centres (k, 3) of each side,
     hull vertices V (m, 3) with each side's start and count (k,) (0 for primitives);
     writes distances (k,), points (k, 3) on a and b and normals (k, 3). Returns the number
@@ -946,7 +968,7 @@ def closest_points_kernel(ta, da, Ra, pa, tb, db, Rb, pb, V, vs_a, vc_a, vs_b, v
     bad = 0
     for k in range(ta.shape[0]):
         ok, d, xa, xb, n = _pair(ta[k], _row3(da, k), _row9(Ra, k), _row3(pa, k),
-                                 tb[k], _row3(db, k), _row9(Rb, k), _row3(pb, k), V, vs_a[k], vc_a[k], vs_b[k], vc_b[k])
+                                 tb[k], _row3(db, k), _row9(Rb, k), _row3(pb, k), V, N0, N, vs_a[k], vc_a[k], vs_b[k], vc_b[k])
         if not ok and bad == 0:
             bad = k + 1
         dist[k] = d
@@ -980,7 +1002,7 @@ def _place(R, p, k, x):
 
 @njit(cache=True, nogil=True)
 def body_pairs_kernel(node_R, node_p, shape_node, shape_R, shape_p, shape_type, shape_dims, hull_start, hull_count,
-                      hull_vertices, shape_bound, pair_start, pair_sa, pair_sb, bound_node, bound_sphere, pair_bound,
+                      hull_vertices, hull_adj_start, hull_adj, shape_bound, pair_start, pair_sa, pair_sb, bound_node, bound_sphere, pair_bound,
                       cutoff, R_w, p_w, dist, xa_out, xb_out, n_out, which):
     """Closest distance of body pairs, each the minimum over its shape pairs.
 
@@ -1025,7 +1047,7 @@ def body_pairs_kernel(node_R, node_p, shape_node, shape_R, shape_p, shape_type, 
                     continue
             ok, d, xa, xb, n = _pair(shape_type[a], _row3(shape_dims, a), _row9(R_w, a), _row3(p_w, a),
                                      shape_type[b], _row3(shape_dims, b), _row9(R_w, b), _row3(p_w, b),
-                                     hull_vertices, hull_start[a], hull_count[a], hull_start[b], hull_count[b])
+                                     hull_vertices, hull_adj_start, hull_adj, hull_start[a], hull_count[a], hull_start[b], hull_count[b])
             if d < best:
                 best = d
                 which[i] = j
@@ -1142,6 +1164,36 @@ def _pose(pose) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
 
 _NO_VERTICES = read_only(np.zeros((0, 3)))
 _NO_INDEX = read_only(np.zeros(0, dtype=np.int64))
+_NO_EDGES = read_only(np.zeros(1, dtype=np.int64))
+
+
+def hull_graph(vertices: ArrayLike) -> tuple[NDArray[np.float64], list[list[int]]]:
+    """The extreme points of a point set and the edge graph of their convex hull (qhull).
+
+    Support points are found by hill climbing on this graph. Points inside the hull or on
+    its faces are dropped (they are never a support point); a flat set keeps every point
+    and no graph (then every point is tried).
+
+    Returns:
+        (vertices (m, 3) [m], neighbours: for each vertex the indices of its neighbours).
+    """
+    from scipy.spatial import ConvexHull, QhullError
+
+    V = np.asarray(vertices, dtype=float).reshape(-1, 3)
+    try:
+        hull = ConvexHull(V)
+    except (QhullError, ValueError):
+        return V, [[] for _ in range(len(V))]
+    keep = hull.vertices
+    relabel = {int(v): i for i, v in enumerate(keep)}
+    neighbours: list[set[int]] = [set() for _ in keep]
+    for tri in hull.simplices:
+        t = [relabel[int(v)] for v in tri]
+        for i in range(3):
+            a, b = t[i], t[(i + 1) % 3]
+            neighbours[a].add(b)
+            neighbours[b].add(a)
+    return V[keep], [sorted(n) for n in neighbours]
 
 
 def closest_points(shape_a, pose_a, shape_b, pose_b) -> ClosestPoints:
@@ -1175,8 +1227,10 @@ def closest_points(shape_a, pose_a, shape_b, pose_b) -> ClosestPoints:
     count = [len(v) for v in verts]
     dist = np.empty(1)
     xa, xb, n = np.empty((1, 3)), np.empty((1, 3)), np.empty((1, 3))
+    no_edges = np.zeros(len(V) + 1, dtype=np.int64)  # every vertex is tried (no hull preprocessing)
     closest_points_kernel(np.array(codes[:1]), np.array(dims[:1]), np.array(Rs[:1]), np.array(ps[:1]),
                           np.array(codes[1:]), np.array(dims[1:]), np.array(Rs[1:]), np.array(ps[1:]), V,
+                          no_edges, _NO_INDEX,
                           np.array([0]), np.array(count[:1]), np.array(count[:1]), np.array(count[1:]), dist, xa, xb, n)
     return ClosestPointsBatch(dist, xa, xb, n)[0]
 
@@ -1209,7 +1263,8 @@ def closest_points_batch(types_a: ArrayLike, dims_a: ArrayLike, R_a: ArrayLike, 
     dist = np.empty(k)
     xa, xb, n = np.empty((k, 3)), np.empty((k, 3)), np.empty((k, 3))
     zeros = np.zeros(k, dtype=np.int64)
-    closest_points_kernel(ta, da, Ra, pa, tb, db, Rb, pb, _NO_VERTICES, zeros, zeros, zeros, zeros, dist, xa, xb, n)
+    closest_points_kernel(ta, da, Ra, pa, tb, db, Rb, pb, _NO_VERTICES, _NO_EDGES, _NO_INDEX, zeros, zeros, zeros, zeros,
+                          dist, xa, xb, n)
     return ClosestPointsBatch(dist, xa, xb, n)
 
 
@@ -1334,7 +1389,9 @@ class BodyPairs:
         body_shapes: dict[int, list[int]] = {}
         node, R_loc, p_loc, codes, dims, bounds, vstart, vcount = [], [], [], [], [], [], [], []
         vertex_blocks: list[NDArray] = []
-        hull_offset: dict[int, int] = {}  # id(ConvexMesh) -> start: hulls used twice are stored once
+        # id(ConvexMesh) -> (start, extreme points): a hull used twice is stored once
+        hull_offset: dict[int, tuple[int, NDArray]] = {}
+        adjacency: list[list[int]] = []
         n_vertices = 0
         idx_pairs: list[tuple[int, int]] = []
         for pair in pairs:
@@ -1357,13 +1414,14 @@ class BodyPairs:
                     V = None
                     start = count = 0
                     if code == HULL:
-                        V = np.asarray(shape.vertices, dtype=float)
-                        count = len(V)
                         if id(shape) not in hull_offset:
-                            hull_offset[id(shape)] = n_vertices
+                            V, neighbours = hull_graph(shape.vertices)
+                            hull_offset[id(shape)] = (n_vertices, V)
                             vertex_blocks.append(V)
-                            n_vertices += count
-                        start = hull_offset[id(shape)]
+                            adjacency += [[n_vertices + j for j in nb] for nb in neighbours]
+                            n_vertices += len(V)
+                        start, V = hull_offset[id(shape)]
+                        count = len(V)
                     body_shapes[x].append(len(codes))
                     node.append(robot._body_node[x])
                     R_loc.append(np.asarray(c.R, dtype=float))
@@ -1396,6 +1454,8 @@ class BodyPairs:
         self._hull_count = ro(np.array(vcount, dtype=np.int64))
         self._hull_vertices = ro(np.ascontiguousarray(np.concatenate(vertex_blocks) if vertex_blocks else np.zeros((0, 3))))
         self.n_hull_vertices = n_vertices
+        self._hull_adj_start = ro(np.concatenate([[0], np.cumsum([len(a) for a in adjacency], dtype=np.int64)]))
+        self._hull_adj = ro(np.array([j for a in adjacency for j in a], dtype=np.int64))
         self._start = ro(np.array(starts, dtype=np.int64))
         self._sa = ro(np.array(sa, dtype=np.int64))
         self._sb = ro(np.array(sb, dtype=np.int64))
@@ -1425,7 +1485,7 @@ class BodyPairs:
         """The geometry arrays :func:`body_pairs_kernel` takes after the node poses, up to
         ``cutoff`` (shapes, hulls, shape pairs, bounding spheres)."""
         return (self._shape_node, self._shape_R, self._shape_p, self._shape_type, self._shape_dims,
-                self._hull_start, self._hull_count, self._hull_vertices, self._shape_bound, self._start, self._sa,
+                self._hull_start, self._hull_count, self._hull_vertices, self._hull_adj_start, self._hull_adj, self._shape_bound, self._start, self._sa,
                 self._sb, self._center_node, self.bounds_local, self.center_slots)
 
     def compute(self, kin: Kinematics, cutoff: float = np.inf) -> BodyPairDistances:
@@ -1459,6 +1519,7 @@ __all__ = [
     "BodyPairDistances",
     "BodyPairs",
     "shape_code",
+    "hull_graph",
     "check_supported",
     "closest_points",
     "closest_points_batch",
