@@ -52,8 +52,9 @@ class CollisionValue(CriterionValue):
 
 @njit(cache=True, nogil=True)
 def collision_kernel(node_R, node_p, shape_node, shape_R, shape_p, shape_type, shape_dims, hull_start, hull_count,
-                     hull_vertices, shape_bound, pair_start, pair_sa, pair_sb, bound_node, bound_sphere, pair_bound,
-                     R_w, p_w, dist, xa, xb, n, which, center_node, center_local, center_slot, body_ab,
+                     hull_vertices, hull_adj_start, hull_adj, shape_bound, pair_start, pair_sa, pair_sb, bound_node,
+                     bound_sphere, pair_bound, R_w, p_w, dist, xa, xb, n, which, center_node, center_local, center_slot,
+                     body_ab,
                      d_B, s, kappa, w, points, bodies, forces):
     """Distances of all body pairs, the cost Σ w_i (g_p + κ g_c) and, for the active pairs
     (d_p ≤ d_B), the points and 'forces' f with ∂H/∂q = Σ_points J_pᵀ f.
@@ -63,8 +64,8 @@ def collision_kernel(node_R, node_p, shape_node, shape_R, shape_p, shape_type, s
 
     Returns (cost, number of points written)."""
     body_pairs_kernel(node_R, node_p, shape_node, shape_R, shape_p, shape_type, shape_dims, hull_start, hull_count,
-                      hull_vertices, shape_bound, pair_start, pair_sa, pair_sb, bound_node, bound_sphere, pair_bound,
-                      d_B, R_w, p_w, dist, xa, xb, n, which)
+                      hull_vertices, hull_adj_start, hull_adj, shape_bound, pair_start, pair_sa, pair_sb, bound_node,
+                      bound_sphere, pair_bound, d_B, R_w, p_w, dist, xa, xb, n, which)
     cost = 0.0
     m = 0
     for i in range(dist.shape[0]):
