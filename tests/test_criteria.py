@@ -143,7 +143,8 @@ def obstacle_at_distance(d_target, radius=0.05):
     ``d_target`` (moved along the contact normal from a first placement)."""
     probe = hand_obstacle_robot((0.0, 0.0, -0.2), radius)
     kin = probe.kinematics(probe.q_home)
-    v = CollisionAvoidance(probe, pairs=[["r_hand", "obstacle"]]).evaluate(kin)
+    # d_B beyond the probe's distance: a pair farther than d_B is culled, its points inexact
+    v = CollisionAvoidance(probe, pairs=[["r_hand", "obstacle"]], d_B=1.0).evaluate(kin)
     n = (v.points_b[0] - v.points_a[0]) / v.distances[0]
     robot = fresh()
     robot.add_object("obstacle", [Collision(Sphere(radius))],
@@ -245,7 +246,7 @@ def test_collision_weights_and_validation(humanoid):
         CollisionAvoidance(humanoid)
     with pytest.raises(ParameterError, match="no pair left"):
         CollisionAvoidance(humanoid, groups=[["r_upper_arm"], ["upper_body"]])
-    with pytest.raises(ParameterError, match="no collision primitive"):
+    with pytest.raises(ParameterError, match="no collision geometry"):
         CollisionAvoidance(humanoid, pairs=[["r_hand", "l_hip_yaw_link"]])
     with pytest.raises(ParameterError, match="not one of the criterion's pairs"):
         CollisionAvoidance(humanoid, pairs=[["r_hand", "upper_body"]], pair_weights=[["l_hand", "upper_body", 2]])
@@ -268,7 +269,7 @@ def test_distance_task(humanoid):
     assert t.target.tolist() == [0.05]
     with pytest.raises(UnknownNameError, match="'reference' of DistanceTask"):
         DistanceTask(humanoid, effector="r_hand", reference="torso")
-    with pytest.raises(ParameterError, match="no collision primitive"):
+    with pytest.raises(ParameterError, match="no collision geometry"):
         DistanceTask(humanoid, effector="r_hand_tip", reference="upper_body")
     with pytest.raises(ParameterError, match="same body"):
         DistanceTask(humanoid, effector="r_hand", reference="r_hand")
@@ -279,3 +280,56 @@ def test_distance_task_penetrating_an_object():
     t = DistanceTask(robot, effector="r_hand", reference="obstacle")
     assert t.value(robot.kinematics(robot.q_home))[0] < 0
     check_task_jacobian(t, robot, configurations=[robot.q_home])
+
+
+# ----------------------------------------------------------------------------------------
+# mesh links (convex hulls): the Panda of pybullet_data
+# ----------------------------------------------------------------------------------------
+PANDA_ARM = ["panda_link5", "panda_link6", "panda_link7", "panda_hand", "panda_leftfinger"]
+PANDA_BASE = ["panda_link0", "panda_link1", "panda_link2"]
+
+
+@pytest.fixture(scope="module")
+def panda():
+    import os
+
+    import pybullet_data
+
+    from actionframes.robot import Robot
+
+    return Robot.from_urdf(os.path.join(pybullet_data.getDataPath(), "franka_panda", "panda.urdf"), floating_base=False)
+
+
+def panda_configurations(panda, criterion, n, seed, low, high):
+    """n random configurations whose smallest pair distance lies in (low, high) [m]."""
+    rng = np.random.default_rng(seed)
+    out = []
+    while len(out) < n:
+        q = panda.random_configuration(rng)
+        d = criterion.distances(panda.kinematics(q))
+        if low < d.min() < high:
+            out.append(q)
+    return out
+
+
+def test_collision_gradient_on_mesh_links(panda):
+    """Mesh–mesh pairs (hulls), separated and penetrating: the gradient against central
+    differences of the cost, with the cull on (d_B below most pair distances)."""
+    c = CollisionAvoidance(panda, groups=[PANDA_ARM, PANDA_BASE], d_B=0.15, center_weight=0.5)
+    qs = panda_configurations(panda, c, 6, seed=0, low=-0.05, high=0.0) + \
+        panda_configurations(panda, c, 6, seed=1, low=0.0, high=0.15)
+    kins = [panda.kinematics(q) for q in qs]
+    assert any(c.distances(k).min() < 0 for k in kins) and any(c.distances(k).min() > 0 for k in kins)
+    assert any(c.evaluate(k).cost > 0 for k in kins)
+    check_criterion_gradient(c, panda, configurations=qs, rtol=1e-4, atol=1e-5)
+
+
+def test_distance_task_on_mesh_links(panda):
+    t = DistanceTask(panda, effector="panda_hand", reference="panda_link0")
+    c = CollisionAvoidance(panda, pairs=[["panda_link0", "panda_hand"]], d_B=10.0)
+    qs = panda_configurations(panda, c, 8, seed=1, low=-0.05, high=0.6)
+    check_task_jacobian(t, panda, configurations=qs, rtol=1e-4, atol=1e-6)
+    kin = panda.kinematics(qs[0])
+    p1, p2 = t.closest_points(kin)
+    assert np.linalg.norm(p2 - p1) == pytest.approx(abs(t.value(kin)[0]), abs=1e-9)
+    assert c.distances(kin)[0] == pytest.approx(t.value(kin)[0], abs=1e-12)

@@ -155,8 +155,9 @@ class CollisionAvoidance(Criterion):
 
     Paper eq. (7)–(15), after Toussaint, Gienger and Goerick. For a pair with signed
     closest distance d_p [m] (negative in penetration, the minimum over the bodies'
-    collision primitives) and centre distance d_c = |C_b − C_a| [m] (C: the mean of a
-    body's shape centres, a point fixed to the body)::
+    collision shapes: primitives, and meshes as their convex hulls) and centre distance
+    d_c = |C_b − C_a| [m] (C: the mean of a body's shape centres, a point fixed to the
+    body)::
 
         g_p = s d_B (d_B − 2 d_p)          d_p < 0        (linear)
               s (d_p − d_B)²               0 ≤ d_p ≤ d_B  (parabolic)

@@ -19,9 +19,9 @@ class DistanceTask(Task):
     r"""Signed closest distance between the collision shapes of two bodies (1d) [m].
 
     x = d, the signed distance between the closest points p_1 on the reference body and
-    p_2 on the effector body, over the two bodies' collision primitives (the minimum over
-    the shapes of each body; negative when they penetrate), and, paper eq. (11) with the
-    signed distance::
+    p_2 on the effector body, over the two bodies' collision shapes (primitives, and meshes
+    as their convex hulls; the minimum over the shapes of each body; negative when they
+    penetrate), and, paper eq. (11) with the signed distance::
 
         J = nᵀ (J_p2 − J_p1)        (1, dof)
 
@@ -34,9 +34,9 @@ class DistanceTask(Task):
 
     Args:
         robot: the robot (objects are bodies of its tree).
-        effector: the body whose distance is controlled (body 2; needs a collision primitive).
-        reference: the body it is measured from (body 1; a body with a collision
-            primitive, e.g. an obstacle object).
+        effector: the body whose distance is controlled (body 2; needs collision geometry).
+        reference: the body it is measured from (body 1; a body with collision geometry,
+            e.g. an obstacle object).
         target: desired distance [m], a number or a 1-element vector; default: none set.
         weight: relative weight of the row (> 0).
     """
@@ -60,8 +60,8 @@ class DistanceTask(Task):
         with_shapes = collision_bodies(robot)
         for param, name in zip(("reference", "effector"), names):
             if name not in with_shapes:
-                raise ParameterError(f"DistanceTask: body {name!r} of parameter {param!r} has no collision primitive "
-                                     f"(bodies with one: {', '.join(with_shapes)})")
+                raise ParameterError(f"DistanceTask: body {name!r} of parameter {param!r} has no collision geometry "
+                                     f"(bodies with some: {', '.join(with_shapes)})")
         self.reference, self.effector = names
         self._pairs = BodyPairs(robot, [tuple(names)], what="DistanceTask")
         self._bodies = np.array([robot.body_index(n) for n in names], dtype=np.int64)
