@@ -645,15 +645,16 @@ _EPA_TOL = 1e-9  # [m]
 
 
 @njit(cache=True)
-def _gjk(ka, ca, Ra, ha, V, N0, N, vsa, vca, kb, cb, Rb, hb, vsb, vcb):
+def _gjk(ka, ca, Ra, ha, V, N0, N, vsa, vca, kb, cb, Rb, hb, vsb, vcb, S):
     """Distance of two convex cores (Gilbert–Johnson–Keerthi on B − A): (d, xa, xb, n),
-    d = 0 when they intersect; then EPA gives the penetration depth."""
+    d = 0 when they intersect; then EPA gives the penetration depth. S is scratch (13, 4):
+    the simplex on B − A, its points on A and on B, and its weights."""
     ia = vsa
     ib = vsb
-    W = np.empty((4, 3))
-    A = np.empty((4, 3))
-    B = np.empty((4, 3))
-    lam = np.empty(4)
+    W = S[0:4]
+    A = S[4:8]
+    B = S[8:12]
+    lam = S[12]
     v = _sub(cb, ca)
     if _dot(v, v) < 1e-24:
         v = (1.0, 0.0, 0.0)
@@ -938,12 +939,13 @@ def _cores(ka, ca, Ra, ha, kb, cb, Rb, hb):
 
 
 @njit(cache=True)
-def _pair(ta, da, Ra, pa, tb, db, Rb, pb, V, N0, N, vsa, vca, vsb, vcb):
+def _pair(ta, da, Ra, pa, tb, db, Rb, pb, V, N0, N, vsa, vca, vsb, vcb, S):
     """Signed distance of two shapes in world poses: (ok, d, xa, xb, n).
 
     Dims da, db and centres pa, pb are 3-tuples, rotations Ra, Rb row-major 9-tuples; a
     hull's vertices are V[vs:vs+vc] (shape frame). Pairs without a closed form (hulls,
-    cylinders against non-spheres) go through GJK/EPA on the cores."""
+    cylinders against non-spheres) go through GJK/EPA on the cores; S is their scratch
+    (13, 4)."""
     ka, ha, ra = _core(ta, da)
     kb, hb, rb = _core(tb, db)
     ca = pa
@@ -954,7 +956,7 @@ def _pair(ta, da, Ra, pa, tb, db, Rb, pb, V, N0, N, vsa, vca, vsb, vcb):
         ok, d, xb, xa, n = _cores(kb, cb, Rb, hb, ka, ca, Ra, ha)
         n = _scale(n, -1.0)
     if not ok:
-        d, xa, xb, n = _gjk(ka, ca, Ra, ha, V, N0, N, vsa, vca, kb, cb, Rb, hb, vsb, vcb)
+        d, xa, xb, n = _gjk(ka, ca, Ra, ha, V, N0, N, vsa, vca, kb, cb, Rb, hb, vsb, vcb, S)
         ok = True
     return ok, d - ra - rb, _axpy(xa, ra, n), _axpy(xb, -rb, n), n
 
@@ -966,9 +968,11 @@ def closest_points_kernel(ta, da, Ra, pa, tb, db, Rb, pb, V, N0, N, vs_a, vc_a, 
     writes distances (k,), points (k, 3) on a and b and normals (k, 3). Returns the number
     of the first unsupported pair + 1 (0 when every pair was supported)."""
     bad = 0
+    S = np.empty((13, 4))
     for k in range(ta.shape[0]):
         ok, d, xa, xb, n = _pair(ta[k], _row3(da, k), _row9(Ra, k), _row3(pa, k),
-                                 tb[k], _row3(db, k), _row9(Rb, k), _row3(pb, k), V, N0, N, vs_a[k], vc_a[k], vs_b[k], vc_b[k])
+                                 tb[k], _row3(db, k), _row9(Rb, k), _row3(pb, k), V, N0, N, vs_a[k], vc_a[k], vs_b[k],
+                                 vc_b[k], S)
         if not ok and bad == 0:
             bad = k + 1
         dist[k] = d
@@ -1017,6 +1021,7 @@ def body_pairs_kernel(node_R, node_p, shape_node, shape_R, shape_p, shape_type, 
     skipped. R_w, p_w are scratch (n_shapes, 3, 3), (n_shapes, 3); ``which`` (k,) receives
     the index of the minimising shape pair."""
     shape_poses_kernel(node_R, node_p, shape_node, shape_R, shape_p, R_w, p_w)
+    S = np.empty((13, 4))
     for i in range(pair_start.shape[0] - 1):
         ba = pair_bound[i, 0]
         bb = pair_bound[i, 1]
@@ -1047,7 +1052,8 @@ def body_pairs_kernel(node_R, node_p, shape_node, shape_R, shape_p, shape_type, 
                     continue
             ok, d, xa, xb, n = _pair(shape_type[a], _row3(shape_dims, a), _row9(R_w, a), _row3(p_w, a),
                                      shape_type[b], _row3(shape_dims, b), _row9(R_w, b), _row3(p_w, b),
-                                     hull_vertices, hull_adj_start, hull_adj, hull_start[a], hull_count[a], hull_start[b], hull_count[b])
+                                     hull_vertices, hull_adj_start, hull_adj, hull_start[a], hull_count[a], hull_start[b],
+                                     hull_count[b], S)
             if d < best:
                 best = d
                 which[i] = j
