@@ -1,4 +1,4 @@
-"""Signed distance and closest points between collision primitives (compiled with numba).
+"""Signed distance and closest points between collision shapes (compiled with numba).
 
 Shapes and codes (``dims`` are three numbers per shape, SI units [m]):
 
@@ -9,6 +9,7 @@ sphere    0     (radius, 0, 0)
 capsule   1     (radius, half length of the axis segment, 0), axis = local z
 box       2     (half extents x, y, z)
 cylinder  3     (radius, half length, 0), axis = local z
+hull      4     (0, 0, 0); the vertices (shape frame) are held apart, see below
 ========  ====  ==============================================================
 
 A pose is a rotation R (shape → world, (3, 3)) and the world position of the shape's
@@ -19,7 +20,7 @@ the surface of each shape, and the unit normal n pointing from a to b, with
 increases d). The gradient of d with respect to the shapes' motion is
 ∂d = nᵀ(ṗ_b − ṗ_a): paper eq. (10)–(11) with the signed d.
 
-Method (exact closed forms or finite exact algorithms, no iterative tolerance):
+Method (exact closed forms or finite exact algorithms where they exist):
 
 - A sphere is a point and a capsule a segment, inflated by their radius; the distance of
   inflated shapes is the distance of their cores minus the radii, in penetration too.
@@ -33,11 +34,24 @@ Method (exact closed forms or finite exact algorithms, no iterative tolerance):
   the shapes' edge directions (at most 15 axes), gives the exact depth and normal; the
   witness points are the closest points of the pair after translating b clear along the
   normal, translated back (the touching features stay the closest ones).
-- Cylinders: against spheres only (closed form); other cylinder pairs raise
-  :class:`~actionframes.errors.ParameterError` from the Python API.
+- Every other pair (a convex hull against anything; a cylinder against a capsule, box or
+  cylinder) runs on the cores' support functions: GJK (Gilbert–Johnson–Keerthi, the
+  simplex's closest point by Voronoi regions) for the distance and closest points, and,
+  when the cores intersect, EPA (van den Bergen's expanding polytope) for the depth and
+  normal. On polytopes both are exact up to rounding (GJK stops at a relative duality
+  gap of 1e-9 on d², EPA when its bounds meet to 1e-9 m); on a cylinder's curved side
+  they converge to that tolerance, and an EPA polytope that loses convexity numerically
+  returns its best upper bound on the depth.
+- Hulls (meshes: :mod:`actionframes.meshes`) are their extreme vertices in one flat array
+  for all shapes, with offsets and counts per shape; support points are found by hill
+  climbing on the hull's edge graph (:func:`hull_graph`, from qhull), warm-started from
+  the previous support point; without a graph every vertex is tried.
 
 The batched entry points (:func:`closest_points_batch`, :class:`BodyPairs`) run one
-compiled loop over all pairs: no Python per pair in the hot path.
+compiled loop over all pairs: no Python per pair in the hot path. :class:`BodyPairs`
+gives each shape and each body a bounding sphere: a body pair whose spheres are farther
+apart than a cutoff is not computed (the collision criterion passes its d_B), and a shape
+pair whose spheres cannot beat the best distance so far is skipped.
 """
 
 from __future__ import annotations
