@@ -653,8 +653,8 @@ def _combine(S, lam, n):
 
 _GJK_ITERATIONS = 64
 _GJK_REL = 1e-9  # relative duality gap on the squared distance
-_EPA_ITERATIONS = 128
-_EPA_FACES = 1024
+_EPA_ITERATIONS = 64
+_EPA_FACES = 384
 _EPA_TOL = 1e-9  # [m]
 
 
