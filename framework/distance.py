@@ -56,6 +56,7 @@ pair whose spheres cannot beat the best distance so far is skipped.
 
 from __future__ import annotations
 
+import weakref
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -1187,6 +1188,18 @@ _NO_INDEX = read_only(np.zeros(0, dtype=np.int64))
 _NO_EDGES = read_only(np.zeros(1, dtype=np.int64))
 
 
+_GRAPHS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()  # ConvexMesh -> hull_graph(vertices)
+
+
+def _hull_graph_of(shape: ConvexMesh) -> tuple[NDArray[np.float64], list[list[int]]]:
+    """:func:`hull_graph` of a hull record, kept while the record lives (hulls of mesh files
+    are shared by every criterion and task of a robot)."""
+    graph = _GRAPHS.get(shape)
+    if graph is None:
+        graph = _GRAPHS[shape] = hull_graph(shape.vertices)
+    return graph
+
+
 def hull_graph(vertices: ArrayLike) -> tuple[NDArray[np.float64], list[list[int]]]:
     """The extreme points of a point set and the edge graph of their convex hull (qhull).
 
@@ -1435,7 +1448,7 @@ class BodyPairs:
                     start = count = 0
                     if code == HULL:
                         if id(shape) not in hull_offset:
-                            V, neighbours = hull_graph(shape.vertices)
+                            V, neighbours = _hull_graph_of(shape)
                             hull_offset[id(shape)] = (n_vertices, V)
                             vertex_blocks.append(V)
                             adjacency += [[n_vertices + j for j in nb] for nb in neighbours]
