@@ -333,3 +333,35 @@ def test_distance_task_on_mesh_links(panda):
     p1, p2 = t.closest_points(kin)
     assert np.linalg.norm(p2 - p1) == pytest.approx(abs(t.value(kin)[0]), abs=1e-9)
     assert c.distances(kin)[0] == pytest.approx(t.value(kin)[0], abs=1e-12)
+
+
+def test_collision_criterion_keeps_a_mesh_arm_off_the_torso():
+    """The G1 (STL hulls) reaches across in front of its torso: without the criterion the
+    elbow goes into the torso; with it the arm stays clear and the hand still arrives."""
+    from actionframes.controller import Controller
+    from actionframes.plugins.tasks.position import PositionTask
+    from actionframes.robot import Robot
+    from actionframes.trajectory import LinearAttractor
+    from real_robots import G1_URDF
+
+    g1 = Robot.from_urdf(G1_URDF, floating_base=False)
+    arm = ["right_elbow_link", "right_wrist_roll_link", "right_wrist_pitch_link", "right_wrist_yaw_link"]
+    body = ["torso_link", "pelvis_contour_link"]
+    q0 = np.zeros(g1.dof)
+    q0[g1.joint_index("right_elbow_joint")] = 1.0
+    target = g1.kinematics(q0).position("torso_link") + np.array([0.12, 0.05, 0.0])
+
+    def reach(alpha):
+        c = Controller(g1, q0=q0)
+        c.add_task("hand", PositionTask(g1, effector="right_wrist_yaw_link"), target=target,
+                   trajectory=LinearAttractor(tau=0.5))
+        c.add_criterion(JointLimits(g1), alpha=1.0)
+        c.add_criterion(CollisionAvoidance(g1, groups=[arm, body], d_B=0.05), alpha=alpha, name="collision")
+        rec = c.run(4.0, 0.01)
+        return min(r.criteria["collision"].min_distance for r in rec.results), rec.results[-1].goal_error("hand")
+
+    blind, blind_error = reach(0.0)
+    clear, error = reach(3.0)
+    assert blind < -0.02  # the elbow inside the torso
+    assert clear > 0.01
+    assert error < 1e-3 and blind_error < 1e-3
