@@ -977,7 +977,8 @@ def _pair(ta, da, Ra, pa, tb, db, Rb, pb, V, N0, N, vsa, vca, vsb, vcb, S):
 
 
 @njit(cache=True, nogil=True)
-def closest_points_kernel(ta, da, Ra, pa, tb, db, Rb, pb, V, N0, N, vs_a, vc_a, vs_b, vc_b, dist, xa_out, xb_out, n_out):
+def closest_points_kernel(ta, da, Ra, pa, tb, db, Rb, pb, V, N0, N, vs_a, vc_a, vs_b, vc_b, dist, xa_out, xb_out,
+                          n_out):
     """k pairs: types (k,), dims (k, 3), rotations (k, 3, 3), centres (k, 3) of each side,
     hull vertices V (m, 3) with each side's start and count (k,) (0 for primitives);
     writes distances (k,), points (k, 3) on a and b and normals (k, 3). Returns the number
@@ -1021,7 +1022,8 @@ def _place(R, p, k, x):
 
 @njit(cache=True, nogil=True)
 def body_pairs_kernel(node_R, node_p, shape_node, shape_R, shape_p, shape_type, shape_dims, hull_start, hull_count,
-                      hull_vertices, hull_adj_start, hull_adj, shape_bound, pair_start, pair_sa, pair_sb, bound_node, bound_sphere, pair_bound,
+                      hull_vertices, hull_adj_start, hull_adj, shape_bound, pair_start, pair_sa, pair_sb, bound_node,
+                      bound_sphere, pair_bound,
                       cutoff, R_w, p_w, dist, xa_out, xb_out, n_out, which):
     """Closest distance of body pairs, each the minimum over its shape pairs.
 
@@ -1067,7 +1069,8 @@ def body_pairs_kernel(node_R, node_p, shape_node, shape_R, shape_p, shape_type, 
                     continue
             ok, d, xa, xb, n = _pair(shape_type[a], _row3(shape_dims, a), _row9(R_w, a), _row3(p_w, a),
                                      shape_type[b], _row3(shape_dims, b), _row9(R_w, b), _row3(p_w, b),
-                                     hull_vertices, hull_adj_start, hull_adj, hull_start[a], hull_count[a], hull_start[b],
+                                     hull_vertices, hull_adj_start, hull_adj, hull_start[a], hull_count[a],
+                                     hull_start[b],
                                      hull_count[b], S)
             if d < best:
                 best = d
@@ -1122,7 +1125,8 @@ class ClosestPointsBatch:
         return ClosestPoints(float(self.distances[k]), self.points_a[k], self.points_b[k], self.normals[k])
 
 
-def shape_code(shape: Sphere | Capsule | Box | Cylinder | ConvexMesh | Collision) -> tuple[int, tuple[float, float, float]]:
+def shape_code(shape: Sphere | Capsule | Box | Cylinder | ConvexMesh | Collision
+               ) -> tuple[int, tuple[float, float, float]]:
     """The kernel code and dims of a primitive or a convex hull (see the module docstring).
 
     Raises:
@@ -1296,7 +1300,8 @@ def closest_points_batch(types_a: ArrayLike, dims_a: ArrayLike, R_a: ArrayLike, 
     dist = np.empty(k)
     xa, xb, n = np.empty((k, 3)), np.empty((k, 3)), np.empty((k, 3))
     zeros = np.zeros(k, dtype=np.int64)
-    closest_points_kernel(ta, da, Ra, pa, tb, db, Rb, pb, _NO_VERTICES, _NO_EDGES, _NO_INDEX, zeros, zeros, zeros, zeros,
+    closest_points_kernel(ta, da, Ra, pa, tb, db, Rb, pb, _NO_VERTICES, _NO_EDGES, _NO_INDEX, zeros, zeros, zeros,
+                          zeros,
                           dist, xa, xb, n)
     return ClosestPointsBatch(dist, xa, xb, n)
 
@@ -1485,7 +1490,8 @@ class BodyPairs:
         self._shape_bound = ro(np.array(bounds, dtype=float).reshape(-1, 4))
         self._hull_start = ro(np.array(vstart, dtype=np.int64))
         self._hull_count = ro(np.array(vcount, dtype=np.int64))
-        self._hull_vertices = ro(np.ascontiguousarray(np.concatenate(vertex_blocks) if vertex_blocks else np.zeros((0, 3))))
+        self._hull_vertices = ro(np.ascontiguousarray(np.concatenate(vertex_blocks) if vertex_blocks
+                                                      else np.zeros((0, 3))))
         self.n_hull_vertices = n_vertices
         self._hull_adj_start = ro(np.concatenate([[0], np.cumsum([len(a) for a in adjacency], dtype=np.int64)]))
         self._hull_adj = ro(np.array([j for a in adjacency for j in a], dtype=np.int64))
@@ -1518,8 +1524,9 @@ class BodyPairs:
         """The geometry arrays :func:`body_pairs_kernel` takes after the node poses, up to
         ``cutoff`` (shapes, hulls, shape pairs, bounding spheres)."""
         return (self._shape_node, self._shape_R, self._shape_p, self._shape_type, self._shape_dims,
-                self._hull_start, self._hull_count, self._hull_vertices, self._hull_adj_start, self._hull_adj, self._shape_bound, self._start, self._sa,
-                self._sb, self._center_node, self.bounds_local, self.center_slots)
+                self._hull_start, self._hull_count, self._hull_vertices, self._hull_adj_start, self._hull_adj,
+                self._shape_bound, self._start, self._sa, self._sb, self._center_node, self.bounds_local,
+                self.center_slots)
 
     def compute(self, kin: Kinematics, cutoff: float = np.inf) -> BodyPairDistances:
         """Closest distances of every pair at the configuration of ``kin``.

@@ -139,8 +139,8 @@ class BulletShapes:
         for link, items in self.bodies.items():
             R, p = self.model.link_frame(link)
             for b, col in items:
-                pb.resetBasePositionAndOrientation(b, (p + R @ col.p).tolist(), matrix_to_quaternion(R @ col.R).tolist(),
-                                                   physicsClientId=self.c)
+                pb.resetBasePositionAndOrientation(b, (p + R @ col.p).tolist(),
+                                                   matrix_to_quaternion(R @ col.R).tolist(), physicsClientId=self.c)
 
     def distance(self, a, b):
         return min(r[8] for x, _ in self.bodies[a] for y, _ in self.bodies[b]
