@@ -66,7 +66,8 @@ def kernel_call(bp, kin, cutoff):
 
 def per_pair(benchmark, n):
     benchmark.extra_info["pairs"] = n
-    benchmark.extra_info["us_per_pair"] = benchmark.stats.stats.median * 1e6 / n
+    if benchmark.stats is not None:  # None when benchmarks are disabled (a plain test run)
+        benchmark.extra_info["us_per_pair"] = benchmark.stats.stats.median * 1e6 / n
 
 
 def test_bench_mesh_panda_kernel(benchmark, panda):
