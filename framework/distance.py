@@ -460,7 +460,7 @@ def _sgn(x):
     return 1.0 if x >= 0.0 else -1.0
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _support(k, c, R, h, V, N0, N, vs, vc, d, start):
     """World point of core k (centre c, rotation R, half extents h; hull vertices
     V[vs:vs+vc] in the shape frame) farthest along direction d (any length).
