@@ -2,9 +2,10 @@
 and 200 mesh pairs of a humanoid with the bounding-sphere cull.
 
 - Panda (pybullet_data, OBJ hulls of 18–260 vertices): its 45 non-adjacent link pairs at
-  a random configuration, every pair computed (no cull), in the compiled kernel alone and
-  through ``BodyPairs.compute``; the peer is PyBullet's getClosestPoints on the same pairs
-  (the robot's joints reset, then one call per pair).
+  a random configuration, every pair computed (no cull), in the compiled kernel alone
+  (all pairs, and split into the separated and the penetrating ones) and through
+  ``BodyPairs.compute``; the peer is PyBullet's getClosestPoints on the same pairs (the
+  robot's joints reset, then one call per pair).
 - G1 (STL hulls of up to 2000 vertices, cylinders, spheres): 200 pairs of arms, torso,
   head and legs at a random configuration, exactly and with the cull at 5 cm, and the
   collision criterion (d_B = 5 cm: the cull on) over the same 200 pairs.
@@ -78,6 +79,22 @@ def test_bench_mesh_panda_kernel(benchmark, panda):
     benchmark(call)
     per_pair(benchmark, len(pairs))
     assert np.all(out[-1] >= 0)  # every pair computed
+
+
+@pytest.mark.parametrize("side", ["separated", "penetrating"])
+def test_bench_mesh_panda_kernel_by_sign(benchmark, panda, side):
+    """The same configuration's pairs split by the sign of their distance: GJK alone, and
+    GJK then EPA."""
+    robot, pairs, bp, q = panda
+    benchmark.group = "mesh pairs: Panda, 45 hull pairs"
+    kin = robot.kinematics(q)
+    d = bp.compute(kin).distances
+    chosen = [p for p, x in zip(pairs, d) if (x > 0) == (side == "separated")]
+    assert len(chosen) >= 5
+    call, out = kernel_call(D.BodyPairs(robot, chosen), kin, np.inf)
+    benchmark(call)
+    per_pair(benchmark, len(chosen))
+    assert np.all((out[2] > 0) == (side == "separated"))
 
 
 def test_bench_mesh_panda_compute(benchmark, panda):
