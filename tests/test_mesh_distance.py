@@ -274,3 +274,19 @@ def test_penetration_depth_is_the_nearest_facet_of_the_minkowski_difference(pand
             md = ConvexHull((world[1][:, None, :] - world[0][None, :, :]).reshape(-1, 3))
             assert -got.distances[i] == pytest.approx(np.min(-md.equations[:, 3]), abs=1e-9), (a, b)
             checked += 1
+
+
+@pytest.mark.parametrize("centre", [(0.1, 0, 0), (0.1, 0.1, 0.1), (0.1, 0.05, 0), (0, 0, 0), (0.2, 0, 0),
+                                    (0.2, 0.2, 0.2), (0.2, 0.05, 0.03)])
+def test_touching_and_degenerate_hull_contacts(centre):
+    """Sphere centres on a face, an edge, a corner or at the centre of a cube hull, and cube
+    hulls touching face to face or corner to corner (GJK ends on a face, edge or vertex of
+    the Minkowski difference; EPA starts from less than a tetrahedron)."""
+    cube = ConvexMesh(box_corners((0.1, 0.1, 0.1)))
+    I, o, c = np.eye(3), np.zeros(3), np.asarray(centre, dtype=float)
+    other, exact_other = (cube, Box((0.2, 0.2, 0.2))) if c[0] == 0.2 else (Sphere(0.03), Sphere(0.03))
+    got = D.closest_points(cube, (I, o), other, (I, c))
+    exact = D.closest_points(Box((0.2, 0.2, 0.2)), (I, o), exact_other, (I, c))
+    assert got.distance == pytest.approx(exact.distance, abs=1e-12)
+    assert np.linalg.norm(got.normal) == pytest.approx(1.0)
+    np.testing.assert_allclose(got.point_b, got.point_a + got.distance * got.normal, atol=1e-12)
