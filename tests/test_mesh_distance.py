@@ -290,3 +290,33 @@ def test_touching_and_degenerate_hull_contacts(centre):
     assert got.distance == pytest.approx(exact.distance, abs=1e-12)
     assert np.linalg.norm(got.normal) == pytest.approx(1.0)
     np.testing.assert_allclose(got.point_b, got.point_a + got.distance * got.normal, atol=1e-12)
+
+
+def test_random_polytopes_against_the_minkowski_difference():
+    """Random point clouds as hulls: the signed distance is the origin's distance to
+    conv(B − A) (by non-negative least squares on its vertices) when it lies outside, and
+    minus the distance to its nearest facet (qhull) when inside."""
+    from scipy.optimize import nnls
+    from scipy.spatial import ConvexHull
+
+    rng = np.random.default_rng(11)
+    counts = {True: 0, False: 0}
+    for k in range(200):
+        A = rng.normal(size=(rng.integers(4, 40), 3)) * rng.uniform(0.02, 0.15, 3)
+        B = rng.normal(size=(rng.integers(4, 40), 3)) * rng.uniform(0.02, 0.15, 3)
+        Ra, Rb = Rotation.random(2, random_state=k).as_matrix()
+        pa, pb_ = rng.uniform(-0.05, 0.05, 3), rng.uniform(-0.25, 0.25, 3)
+        r = D.closest_points(ConvexMesh(A), (Ra, pa), ConvexMesh(B), (Rb, pb_))
+        md = ((B @ Rb.T + pb_)[:, None] - (A @ Ra.T + pa)[None]).reshape(-1, 3)
+        hull = ConvexHull(md)
+        inside = bool(np.all(hull.equations[:, 3] <= 0))
+        if inside:
+            expected = np.max(hull.equations[:, 3])  # minus the nearest facet's distance
+        else:  # min |Σ λ_i v_i| with λ ≥ 0, Σ λ = 1 (the sum as a heavily weighted row)
+            V = md[hull.vertices]
+            lam, _ = nnls(np.vstack([V.T, 1e4 * np.ones(len(V))]), np.r_[0.0, 0.0, 0.0, 1e4], maxiter=10000)
+            expected = np.linalg.norm(V.T @ lam)
+        assert r.distance == pytest.approx(expected, abs=1e-8), k
+        np.testing.assert_allclose(r.point_b - r.point_a, r.distance * r.normal, atol=1e-12)
+        counts[inside] += 1
+    assert counts[True] >= 60 and counts[False] >= 60, counts
