@@ -43,11 +43,9 @@ def _hull(filename: str, scale: tuple[float, float, float]) -> ConvexMesh:
 def body_hull(robot, body: str, mesh: Mesh) -> ConvexMesh:
     """The convex hull of a body's collision mesh, its file found from the robot's URDF.
 
-    A relative, ``file://`` or ``package://`` filename is resolved with
-    :func:`actionframes.packages.resolve_uri` (absolute paths pass through); a
-    ``package://`` whose package is nowhere to be found falls back, as PyBullet does, to
-    the rest of the URI relative to the URDF's folder when that file exists (the Panda of
-    ``pybullet_data`` names ``package://meshes/...`` next to its URDF).
+    The URDF loader stores meshes with absolute paths; a relative, ``file://`` or
+    ``package://`` filename (a hand-made shape) is resolved with
+    :func:`actionframes.packages.resolve_uri` against the robot's URDF and package_dirs.
 
     Args:
         robot: the robot (its ``urdf_path`` and ``package_dirs``, if any, are used).
@@ -59,18 +57,9 @@ def body_hull(robot, body: str, mesh: Mesh) -> ConvexMesh:
     """
     from .packages import resolve_uri
 
-    urdf_path = getattr(robot, "urdf_path", None)
-    name = str(mesh.filename)
     what = f"collision mesh of body {body!r}"
-    try:
-        path = resolve_uri(name, urdf_path=urdf_path, package_dirs=getattr(robot, "package_dirs", ()) or (),
-                           what=what)
-    except URDFError:
-        fallback = Path(urdf_path).resolve().parent / name[len("package://"):] \
-            if urdf_path is not None and name.startswith("package://") else None
-        if fallback is None or not fallback.is_file():
-            raise
-        path = fallback
+    path = resolve_uri(str(mesh.filename), urdf_path=getattr(robot, "urdf_path", None),
+                       package_dirs=getattr(robot, "package_dirs", ()) or (), what=what)
     try:
         return convex_hull(Mesh(str(path), mesh.scale))
     except URDFError as exc:
