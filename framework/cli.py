@@ -277,6 +277,40 @@ def cmd_demo(args: argparse.Namespace) -> int:
 
 
 # ----------------------------------------------------------------------------------------
+# actionframes sweep SWEEP.toml --out DIR
+# ----------------------------------------------------------------------------------------
+def add_sweep_parser(subparsers: argparse._SubParsersAction) -> None:
+    p = subparsers.add_parser(
+        "sweep",
+        help="run many variants of a scenario in parallel (Dask) and map the results",
+        description="Run every variant of a sweep file (TOML: a scenario and axes of values for its keys) "
+                    "headless, in parallel on a local Dask cluster (default: one worker per core), on an existing "
+                    "cluster (--scheduler) or in this process (--workers 1). Writes DIR/results.csv (a row per "
+                    "variant), DIR/reports/<variant>.json and DIR/map.png. Exit status 0 when every variant "
+                    "passed, 1 when one failed a check, 2 for bad input (nothing runs) or a variant whose scenario "
+                    "was rejected, 3 when one crashed or timed out (each is recorded; the others still run).",
+    )
+    p.add_argument("sweep", metavar="SWEEP", help="a sweep file (.toml)")
+    p.add_argument("--out", required=True, metavar="DIR", help="the results folder (made if missing)")
+    p.add_argument("--workers", type=int, metavar="N",
+                   help="worker processes of the local Dask cluster (default: one per core); 1 runs in-process")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="an existing Dask scheduler, e.g. tcp://host:8786")
+    p.add_argument("--resume", action="store_true", help="keep the variants DIR has verdicts for, run the rest")
+    p.add_argument("--no-physics", action="store_true", help="run the controllers only: no PyBullet, no checks")
+    p.set_defaults(func=cmd_sweep)
+
+
+def cmd_sweep(args: argparse.Namespace) -> int:
+    from . import sweep, sweep_run
+
+    loaded = sweep.load(args.sweep)
+    result = sweep_run.run_sweep(loaded, args.out, workers=args.workers, scheduler=args.scheduler,
+                                 resume=args.resume, physics=not args.no_physics, progress=sys.stderr)
+    print(sweep_run.summary(result, loaded))
+    return result.status
+
+
+# ----------------------------------------------------------------------------------------
 # the parser and main
 # ----------------------------------------------------------------------------------------
 #: One function per subcommand, each adding its parser (``run`` and ``demo`` go here too).
@@ -285,6 +319,7 @@ SUBCOMMANDS: list[Callable[[argparse._SubParsersAction], None]] = [
     add_info_parser,
     add_run_parser,
     add_demo_parser,
+    add_sweep_parser,
 ]
 
 

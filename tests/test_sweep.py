@@ -1,0 +1,394 @@
+"""``actionframes sweep``: sweep files, dotted keys, variants checked up front, results
+streamed to disk, Dask (a real local cluster, a worker killed mid-sweep), resume, maps."""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import signal
+import sys
+import textwrap
+import threading
+import time
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from actionframes import cli, sweep, sweep_run
+from actionframes.scenario import parse
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+ROOT = Path(__file__).resolve().parents[1]
+
+SCENARIO = """
+[robot]
+name = "humanoid"
+
+[simulation]
+duration = {duration}
+control_rate = {rate}
+physics_rate = {rate}
+
+[[tasks]]
+name = "left_foot"
+type = "pose"
+effector = "l_sole"
+
+[[tasks]]
+name = "right_foot"
+type = "pose"
+effector = "r_sole"
+
+[[tasks]]
+name = "cog"
+type = "com"
+reference = "support"
+components = "xy"
+
+[[tasks]]
+name = "reach"
+type = "position"
+effector = "r_hand_tip"
+schedule = [{{ time = 0.1, target = [0.25, -0.22, 0.85], duration = 0.4 }}]
+"""
+
+AXES = """
+[[sweep.axes]]
+key = "tasks.reach.schedule.0.target.0"
+name = "x"
+grid = { start = 0.2, stop = 0.29, num = 4 }
+
+[[sweep.axes]]
+key = "tasks.reach.schedule.0.target.2"
+name = "z"
+values = [0.8, 0.9]
+"""
+
+
+def write_sweep(tmp_path, head="", axes=AXES, duration=0.6, rate=240, name="sweep.toml") -> str:
+    (tmp_path / "scenario.toml").write_text(SCENARIO.format(duration=duration, rate=rate), encoding="utf-8")
+    text = "[sweep]\nscenario = \"scenario.toml\"\n" + textwrap.dedent(head) + textwrap.dedent(axes)
+    path = tmp_path / name
+    path.write_text(text, encoding="utf-8")
+    return str(path)
+
+
+def read_csv(path) -> list[dict[str, str]]:
+    with open(path, newline="", encoding="utf-8") as fh:
+        return list(csv.DictReader(fh))
+
+
+def without_wall_time(rows):
+    return [{k: v for k, v in r.items() if k != "wall_time"} for r in rows]
+
+
+def reports(out) -> dict[str, dict]:
+    return {p.stem: {k: v for k, v in json.loads(p.read_text()).items() if k != "wall_time"}
+            for p in sorted(Path(out, "reports").glob("*.json"))}
+
+
+def run_cli(capsys, *args) -> tuple[int, str, str]:
+    status = cli.main(["sweep", *map(str, args)])
+    captured = capsys.readouterr()
+    return status, captured.out, captured.err
+
+
+# ----------------------------------------------------------------------------------------
+# the file: keys, values, TOML
+# ----------------------------------------------------------------------------------------
+def test_dotted_keys_address_tables_by_name_and_lists_by_index():
+    data = {"simulation": {"duration": 1.0},
+            "tasks": [{"name": "a", "target": [1.0, 2.0]}, {"name": "reach", "schedule": [{"time": 0.0},
+                                                                                        {"time": 1.0, "target": [0, 0, 0]}]}]}
+    out = sweep.apply(data, [("tasks.reach.schedule.1.target.2", 0.9), ("tasks.0.target", [3.0]),
+                             ("simulation.control_rate", 240), ("render.width", 64)])
+    assert out["tasks"][1]["schedule"][1]["target"] == [0, 0, 0.9]
+    assert out["tasks"][0]["target"] == [3.0]
+    assert out["simulation"] == {"duration": 1.0, "control_rate": 240}
+    assert out["render"] == {"width": 64}  # an optional table the scenario leaves out
+    assert data["tasks"][1]["schedule"][1]["target"] == [0, 0, 0]  # the original is untouched
+    for key, words in [("tasks.rech.target", ["no entry named 'rech'", "'reach'"]),
+                       ("tasks.reach.schedule.5.target", ["2 entries", "index 5"]),
+                       ("simulation.duration.x", ["is a number"]),
+                       ("robots.name", ["no table [robots]", "'robot'"]),
+                       ("tasks..target", ["not a dotted key"])]:
+        with pytest.raises(KeyError) as info:
+            sweep.apply(data, [(key, 1)])
+        for w in words:
+            assert w in info.value.args[0], (key, info.value.args[0])
+
+
+def scenario_documents():
+    paths = sorted(ROOT.glob("examples/*.toml")) + sorted(ROOT.glob("tests/scenarios/*.toml"))
+    paths.append(Path(str(resources.files("actionframes") / "scenarios" / "demo.toml")))
+    return [p for p in paths if "[sweep]" not in p.read_text(encoding="utf-8")]
+
+
+@pytest.mark.parametrize("path", scenario_documents(), ids=lambda p: p.name)
+def test_toml_written_back_reads_the_same(path):
+    data = tomllib.loads(path.read_text(encoding="utf-8"))
+    text = sweep.toml_dumps(data)
+    assert tomllib.loads(text) == data
+    assert parse(text, path=path).tasks == parse(path.read_text(encoding="utf-8"), path=path).tasks
+
+
+def test_toml_values_with_awkward_keys_and_strings():
+    data = {"a b": {"x.y": "quote \" backslash \\ newline \n tab \t é", "n": -0.0, "e": 1e-300, "big": 12345678901234},
+            "list": [[1, 2.5], [], [{"k": True}]]}
+    assert tomllib.loads(sweep.toml_dumps(data)) == data
+
+
+def test_axes_grid_random_zip_and_variant_order(tmp_path):
+    path = write_sweep(tmp_path, head='seed = 7\n', axes="""
+        [[sweep.axes]]
+        key = "tasks.reach.schedule.0.target"
+        name = "target"
+        grid = { start = [0.2, -0.3, 0.8], stop = [0.3, -0.2, 0.9], num = 3 }
+        [[sweep.axes]]
+        key = "tasks.reach.schedule.0.duration"
+        random = { low = 0.1, high = 0.2, num = 2 }
+    """)
+    s = sweep.load(path)
+    assert s.shape == (3, 2) and [v.id for v in s.variants] == [f"v{i:04d}" for i in range(6)]
+    assert s.axes[0].values == ([0.2, -0.3, 0.8], [0.25, -0.25, 0.85], [0.3, -0.2, 0.9])  # rounded, no 0.30000000000000004
+    durations = s.axes[1].values
+    assert durations == sweep.load(path).axes[1].values  # seeded
+    assert all(0.1 <= d <= 0.2 for d in durations) and durations[0] != durations[1]
+    assert [v.index for v in s.variants] == [(0, 0), (0, 1), (1, 0), (1, 1), (2, 0), (2, 1)]  # the first axis slowest
+    reach = tomllib.loads(s.variants[3].text)["tasks"][3]["schedule"][0]
+    assert reach["target"] == [0.25, -0.25, 0.85] and reach["duration"] == durations[1]
+
+    other = write_sweep(tmp_path, head='seed = 8\n', axes="""
+        [[sweep.axes]]
+        key = "tasks.reach.schedule.0.duration"
+        random = { low = 0.1, high = 0.2, num = 2 }
+    """, name="other.toml")
+    assert sweep.load(other).axes[0].values != durations  # another seed, other samples
+
+    zipped = write_sweep(tmp_path, head='combine = "zip"\n', axes=AXES.replace("num = 4", "num = 2"), name="zip.toml")
+    z = sweep.load(zipped)
+    assert z.shape == (2,) and [dict(v.values) for v in z.variants] == [{"x": 0.2, "z": 0.8}, {"x": 0.29, "z": 0.9}]
+
+
+# ----------------------------------------------------------------------------------------
+# bad input: exit 2, one line naming the culprit, nothing written
+# ----------------------------------------------------------------------------------------
+BAD = [
+    ("unknown key", "", '[[sweep.axes]]\nkey = "tasks.rech.schedule.0.target"\nvalues = [[0.3, -0.2, 0.9]]\n',
+     ["#1", "tasks.rech", "no entry named 'rech'", "'reach'"]),
+    ("unknown scenario key", "", '[[sweep.axes]]\nkey = "simulation.contol_rate"\nvalues = [240]\n',
+     ["#1", "contol_rate", "variant v0000", "control_rate"]),
+    ("unknown task parameter", "", '[[sweep.axes]]\nkey = "tasks.reach.gian"\nvalues = [0.5]\n',
+     ["#1", "gian", "variant v0000", "gain"]),
+    ("wrong value type", "", '[[sweep.axes]]\nkey = "simulation.control_rate"\nvalues = [240, "fast"]\n',
+     ["#1", "simulation.control_rate", 'value "fast"', "variant v0001", "must be a number"]),
+    ("wrong target length", "", AXES + '[[sweep.axes]]\nkey = "tasks.reach.schedule.0.target"\n'
+                                       'name = "t"\nvalues = [[0.3, -0.2, 0.9], [0.3, 0.2]]\n',
+     ["#3", "value [0.3, 0.2]", "variant v0001", "3 element(s)"]),
+    ("empty axis", "", '[[sweep.axes]]\nkey = "simulation.control_rate"\nvalues = []\n',
+     ["#1", "simulation.control_rate", "empty"]),
+    ("empty grid", "", '[[sweep.axes]]\nkey = "simulation.duration"\ngrid = { start = 0.2, stop = 0.3, num = 0 }\n',
+     ["#1", "num", "≥ 1"]),
+    ("no axes", "", "", ["[[sweep.axes]]", "at least one axis"]),
+    ("unknown sweep key", "workers = 2\n", AXES, ["[sweep] key 'workers'", "unknown key"]),
+    ("zip of unequal axes", 'combine = "zip"\n', AXES, ["zip", "x 4", "z 2"]),
+    ("interaction", "", '[[sweep.axes]]\nkey = "simulation.duration"\nvalues = [0.6, 0.3]\n'
+                        '[[sweep.axes]]\nkey = "tasks.reach.schedule.0.time"\nvalues = [0.1, 0.4]\n',
+     ["variant v0003", "simulation.duration = 0.3", "schedule[0].time", "after the end"]),
+    ("unknown map figure", 'map = ["balance.min_cop_margn"]\n', AXES, ["map", "min_cop_margn", "balance.min_cop_margin"]),
+]
+
+
+@pytest.mark.parametrize("head,axes,words", [b[1:] for b in BAD], ids=[b[0] for b in BAD])
+def test_bad_sweep_files_exit_2_with_one_line(tmp_path, capsys, head, axes, words):
+    path = write_sweep(tmp_path, head=head, axes=axes)
+    status, out, err = run_cli(capsys, path, "--out", tmp_path / "out", "--workers", "1")
+    assert status == 2
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("actionframes: error: "), err
+    for w in words:
+        assert w in lines[0], (w, lines[0])
+    assert not (tmp_path / "out" / "results.csv").exists()
+
+
+def test_unknown_scheduler_address_exits_2(tmp_path, capsys):
+    pytest.importorskip("distributed")
+    path = write_sweep(tmp_path)
+    status, out, err = run_cli(capsys, path, "--out", tmp_path / "out", "--scheduler", "tcp://127.0.0.1:9", "--no-physics")
+    assert status == 2
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and "--scheduler tcp://127.0.0.1:9" in lines[0] and "cannot reach" in lines[0], err
+
+
+def test_bad_options_and_folders_exit_2(tmp_path, capsys):
+    path = write_sweep(tmp_path)
+    assert run_cli(capsys, path, "--out", tmp_path / "o", "--workers", "0")[0] == 2
+    status, _, err = run_cli(capsys, path, "--out", tmp_path / "o", "--workers", "2", "--scheduler", "tcp://x:1")
+    assert status == 2 and "not both" in err
+    (tmp_path / "file").write_text("x")
+    status, _, err = run_cli(capsys, path, "--out", tmp_path / "file", "--workers", "1")
+    assert status == 2 and "is a file" in err
+
+
+# ----------------------------------------------------------------------------------------
+# running: in-process, outcomes, resume
+# ----------------------------------------------------------------------------------------
+def test_in_process_sweep_writes_rows_reports_map_and_progress(tmp_path, capsys):
+    path = write_sweep(tmp_path, head='map = ["balance.min_cop_margin", "tasks.reach.final_error"]\n', axes=AXES + """
+        [[sweep.axes]]
+        key = "simulation.motors"
+        name = "motors"
+        values = [true, false]
+    """)
+    out = tmp_path / "out"
+    status, text, err = run_cli(capsys, path, "--out", out, "--workers", "1")
+    assert status == 1  # the variants with the motors off fall: a check failed
+    rows = read_csv(out / "results.csv")
+    assert [r["variant"] for r in rows] == [f"v{i:04d}" for i in range(16)]
+    assert list(rows[0])[:7] == ["variant", "x", "z", "motors", "status", "outcome", "passed"]
+    assert {"balance", "balance.min_cop_margin", "collisions.violating_pairs", "tracking.max_joint_error",
+            "tasks.reach.final_error", "tasks.cog.final_error", "wall_time", "error"} <= set(rows[0])
+    for r in rows:
+        assert (r["outcome"], r["passed"], r["balance"]) == (("passed", "true", "pass") if r["motors"] == "true"
+                                                             else ("failed", "false", "FAIL"))
+        record = json.loads((out / "reports" / f"{r['variant']}.json").read_text())
+        assert record["report"]["tasks"]["reach"]["final_error"] == float(r["tasks.reach.final_error"])
+        assert record["values"] == {"x": float(r["x"]), "z": float(r["z"]), "motors": r["motors"] == "true"}
+        target = record["report"]["scenario"]["content"]["tasks"][3]["schedule"][0]["target"]
+        assert target == [float(r["x"]), -0.22, float(r["z"])]  # the variant's own scenario ran
+    assert {r["x"] for r in rows} == {"0.2", "0.23", "0.26", "0.29"}
+    assert "16 of 16 variant(s) (4 × 2 × 2): 8 passed, 8 failed" in text
+    assert "sweep: 16/16 done, 8 failed, 0 crashed, 0:00 left" in err  # the progress line
+    picture = (out / "map.png").read_bytes()
+    assert picture[:8] == b"\x89PNG\r\n\x1a\n"
+    pixels = _png_pixels(out / "map.png")  # outcome maps show both passed (green) and failed (red) cells
+    for colour in ("#3a9d5d", "#d1495b"):
+        rgb = np.array([int(colour[i:i + 2], 16) for i in (1, 3, 5)]) / 255
+        assert (np.abs(pixels[..., :3] - rgb).max(axis=-1) < 0.02).sum() > 500, colour
+
+
+def _png_pixels(path):
+    import matplotlib.image
+
+    return matplotlib.image.imread(str(path))
+
+
+def test_crash_and_timeout_are_recorded_and_the_sweep_goes_on(tmp_path, capsys, monkeypatch):
+    from actionframes import runner
+
+    real = runner.run
+
+    def flaky(scenario, **kw):
+        if scenario.data["tasks"][3]["schedule"][0]["target"][0] == 0.23:
+            raise RuntimeError("solver exploded")
+        return real(scenario, **kw)
+
+    monkeypatch.setattr(runner, "run", flaky)
+    path = write_sweep(tmp_path)
+    status, text, err = run_cli(capsys, path, "--out", tmp_path / "out", "--workers", "1", "--no-physics")
+    assert status == 3
+    rows = {r["variant"]: r for r in read_csv(tmp_path / "out" / "results.csv")}
+    assert len(rows) == 8
+    crashed = {v for v, r in rows.items() if r["status"] == "3"}
+    assert crashed == {"v0002", "v0003"}  # x = 0.23
+    assert all(rows[v]["outcome"] == "crashed" and "RuntimeError: solver exploded" in rows[v]["error"] for v in crashed)
+    assert all(r["outcome"] == "ran" and r["status"] == "0" for v, r in rows.items() if v not in crashed)
+    assert "v0002 crashed: RuntimeError: solver exploded" in text
+
+    monkeypatch.setattr(runner, "run", real)
+    slow = write_sweep(tmp_path, head="timeout = 0.05\n", duration=3.0, rate=1000, name="slow.toml")
+    status, text, err = run_cli(capsys, slow, "--out", tmp_path / "slow", "--workers", "1", "--no-physics")
+    rows = read_csv(tmp_path / "slow" / "results.csv")
+    assert status == 3 and len(rows) == 8
+    assert all(r["outcome"] == "timeout" and r["status"] == "3" and "0.05 s" in r["error"] for r in rows)
+    assert all(float(r["wall_time"]) < 1.0 for r in rows)  # stopped early, not after the 3 s run
+
+
+def test_resume_runs_only_what_has_no_verdict(tmp_path, capsys):
+    path = write_sweep(tmp_path)
+    out = tmp_path / "out"
+    assert run_cli(capsys, path, "--out", out, "--workers", "1", "--no-physics")[0] == 0
+    full = read_csv(out / "results.csv")
+    before = {p.name: p.stat().st_mtime_ns for p in (out / "reports").glob("*.json")}
+    (out / "reports" / "v0001.json").unlink()  # never finished
+    record = json.loads((out / "reports" / "v0005.json").read_text())
+    record.update(status=3, outcome="crashed", error="worker lost", report=None)
+    (out / "reports" / "v0005.json").write_text(json.dumps(record))  # crashed: runs again
+    lines = (out / "results.csv").read_text().splitlines()
+    (out / "results.csv").write_text("\n".join(lines[:4]) + "\nv0004,0.3")  # a half-written last row
+
+    status, _, err = run_cli(capsys, path, "--out", out, "--workers", "1", "--no-physics")
+    assert status == 2 and "--resume" in err  # a folder with results is never overwritten silently
+    status, text, err = run_cli(capsys, path, "--out", out, "--workers", "1", "--no-physics", "--resume")
+    assert status == 0
+    after = {p.name: p.stat().st_mtime_ns for p in (out / "reports").glob("*.json")}
+    rerun = {n for n in after if after[n] != before.get(n)}
+    assert rerun == {"v0001.json", "v0005.json"}
+    assert without_wall_time(read_csv(out / "results.csv")) == without_wall_time(full)
+    assert "sweep: 8/8 done" in err
+
+    changed = write_sweep(tmp_path, axes=AXES.replace("0.9]", "0.85]"), name="changed.toml")
+    status, _, err = run_cli(capsys, changed, "--out", out, "--workers", "1", "--no-physics", "--resume")
+    assert status == 2 and "different sweep" in err
+    status, _, err = run_cli(capsys, path, "--out", out, "--workers", "1", "--resume")  # now with physics
+    assert status == 2 and "different sweep" in err
+
+
+# ----------------------------------------------------------------------------------------
+# Dask
+# ----------------------------------------------------------------------------------------
+def test_local_dask_cluster_gives_the_in_process_results_row_for_row(tmp_path, capsys):
+    pytest.importorskip("distributed")
+    path = write_sweep(tmp_path)  # 8 variants with physics
+    status_1, _, _ = run_cli(capsys, path, "--out", tmp_path / "one", "--workers", "1")
+    status_2, text, err = run_cli(capsys, path, "--out", tmp_path / "two", "--workers", "2")
+    one, two = read_csv(tmp_path / "one" / "results.csv"), read_csv(tmp_path / "two" / "results.csv")
+    assert status_1 == status_2 == 0 and len(one) == 8
+    assert without_wall_time(one) == without_wall_time(two)
+    assert reports(tmp_path / "one") == reports(tmp_path / "two")
+    assert all(float(r["wall_time"]) > 0 for r in two)
+    assert "8 passed" in text
+
+
+def test_a_worker_killed_mid_sweep_and_every_variant_still_reported(tmp_path):
+    pytest.importorskip("distributed")
+    import logging
+
+    from distributed import Client, LocalCluster
+
+    path = write_sweep(tmp_path, duration=2.0, rate=1000)  # 8 variants of ~0.3 s without physics
+    loaded = sweep.load(path)
+    out = tmp_path / "out"
+    with LocalCluster(n_workers=2, threads_per_worker=1, dashboard_address=None, silence_logs=logging.CRITICAL) as cluster, \
+            Client(cluster) as client:
+        outcome: dict = {}
+
+        def go():
+            try:
+                outcome["result"] = sweep_run.run_sweep(loaded, out, scheduler=cluster.scheduler_address, physics=False)
+            except BaseException as exc:  # pragma: no cover - reported below
+                outcome["error"] = exc
+
+        thread = threading.Thread(target=go)
+        thread.start()
+        deadline = time.monotonic() + 120
+        while not list(out.glob("reports/*.json")):  # the first variant is done, the others under way
+            assert time.monotonic() < deadline and thread.is_alive(), outcome
+            time.sleep(0.05)
+        processing = client.processing()
+        busy = next(w for w, keys in processing.items() if keys)
+        pid = client.run(os.getpid, workers=[busy])[busy]
+        os.kill(pid, signal.SIGKILL)  # mid-variant
+        thread.join(timeout=180)
+    assert not thread.is_alive() and "error" not in outcome, outcome
+    result = outcome["result"]
+    assert [r["variant"] for r in result.records] == [v.id for v in loaded.variants]
+    assert all(r["status"] == 0 and r["outcome"] == "ran" for r in result.records)  # the lost one ran again
+    assert len(read_csv(out / "results.csv")) == 8
