@@ -394,7 +394,7 @@ def connect(scheduler: str | None, workers: int | None):
             raise SweepError(f"--scheduler {scheduler}: cannot reach a Dask scheduler there "
                              f"({_one_line(exc)[:200]})") from None
     cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
-                           dashboard_address=None, silence_logs=logging.ERROR)
+                           dashboard_address=":0", silence_logs=logging.ERROR)
     return Client(cluster)
 
 

@@ -366,7 +366,7 @@ def test_a_worker_killed_mid_sweep_and_every_variant_still_reported(tmp_path):
     path = write_sweep(tmp_path, duration=2.0, rate=1000)  # 8 variants of ~0.3 s without physics
     loaded = sweep.load(path)
     out = tmp_path / "out"
-    with LocalCluster(n_workers=2, threads_per_worker=1, dashboard_address=None, silence_logs=logging.CRITICAL) as cluster, \
+    with LocalCluster(n_workers=2, threads_per_worker=1, dashboard_address=":0", silence_logs=logging.CRITICAL) as cluster, \
             Client(cluster) as client:
         outcome: dict = {}
 
@@ -387,8 +387,19 @@ def test_a_worker_killed_mid_sweep_and_every_variant_still_reported(tmp_path):
         pid = client.run(os.getpid, workers=[busy])[busy]
         os.kill(pid, signal.SIGKILL)  # mid-variant
         thread.join(timeout=180)
+        assert pid not in client.run(os.getpid).values()  # the worker did die (and its nanny started another)
     assert not thread.is_alive() and "error" not in outcome, outcome
     result = outcome["result"]
     assert [r["variant"] for r in result.records] == [v.id for v in loaded.variants]
     assert all(r["status"] == 0 and r["outcome"] == "ran" for r in result.records)  # the lost one ran again
     assert len(read_csv(out / "results.csv")) == 8
+
+
+def test_the_example_sweep_is_valid_and_maps_over_100_targets():
+    s = sweep.load(ROOT / "examples" / "reach_balance_map.toml")
+    assert len(s.variants) >= 100 and s.shape == (11, 11)
+    assert s.scenario_path.name == "demo.toml"
+    targets = {tuple(tomllib.loads(v.text)["tasks"][4]["schedule"][1]["target"]) for v in s.variants}
+    assert len(targets) == len(s.variants)  # every variant its own target
+    assert {t[1] for t in targets} == {-0.2}  # in front of the right shoulder, forward and up
+    assert sweep_run.columns(s, True)[-4:-2] == ["tasks.gaze.final_error", "tasks.reach.final_error"]

@@ -1,0 +1,134 @@
+"""Sweeps on Dask: the speed-up of 2 workers over 1, and the scheduler's cost per variant.
+
+Speed-up: 8 variants of a short humanoid scenario with physics (a reach over a 4 × 2 grid
+of targets, 0.6 s simulated at 240 Hz, ~0.3 s each) on a local Dask cluster of 1 and of 2
+single-threaded worker processes; the 2-worker run names the 1-worker run as its peer, so
+the table's ratio is 1 / speed-up (aim: speed-up ≥ 1.7× on 2 cores), also recorded as
+``speedup``. Overhead: 16 variants of one control tick each (no physics), through a
+1-worker Dask cluster and in this process; ``overhead_ms_per_variant`` is the difference
+per variant (submitting, shipping the scenario text and the report, the results on disk
+are in both). Clusters start (and load the kernels) outside the timed rounds.
+
+Run: python -m pytest tests/benchmarks/test_bench_sweep.py --benchmark-enable
+then python tests/benchmarks/table.py BENCH.json for the table.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+
+import pytest
+
+from actionframes import sweep, sweep_run
+
+distributed = pytest.importorskip("distributed")
+
+SCENARIO = """
+[robot]
+name = "humanoid"
+[simulation]
+duration = {duration}
+control_rate = 240
+physics_rate = 240
+[[tasks]]
+name = "left_foot"
+type = "pose"
+effector = "l_sole"
+[[tasks]]
+name = "right_foot"
+type = "pose"
+effector = "r_sole"
+[[tasks]]
+name = "cog"
+type = "com"
+reference = "support"
+components = "xy"
+[[tasks]]
+name = "reach"
+type = "position"
+effector = "r_hand_tip"
+schedule = [{{ time = 0.0, target = [0.25, -0.22, 0.85], duration = {reach} }}]
+"""
+SWEEP = """
+[sweep]
+scenario = "scenario.toml"
+[[sweep.axes]]
+key = "tasks.reach.schedule.0.target.0"
+grid = {{ start = 0.2, stop = 0.29, num = {nx} }}
+[[sweep.axes]]
+key = "tasks.reach.schedule.0.target.2"
+grid = {{ start = 0.8, stop = 0.9, num = 2 }}
+"""
+_seconds: dict[int, float] = {}  # workers → median [s], for the speed-up
+
+
+def make_sweep(folder, duration: float, reach: float, nx: int) -> sweep.Sweep:
+    folder.mkdir(parents=True, exist_ok=True)
+    (folder / "scenario.toml").write_text(SCENARIO.format(duration=duration, reach=reach), encoding="utf-8")
+    (folder / "sweep.toml").write_text(SWEEP.format(nx=nx), encoding="utf-8")
+    return sweep.load(folder / "sweep.toml")
+
+
+@pytest.fixture(scope="module")
+def clusters():
+    made = {}
+
+    def get(n: int):
+        if n not in made:
+            cluster = distributed.LocalCluster(n_workers=n, threads_per_worker=1, dashboard_address=":0",
+                                               silence_logs=logging.ERROR)
+            client = distributed.Client(cluster)
+            client.register_plugin(sweep_run._warm_up_plugin(), name="actionframes-warm-up")
+            made[n] = (cluster, client)
+        return made[n][0].scheduler_address
+
+    yield get
+    for cluster, client in made.values():
+        client.close()
+        cluster.close()
+
+
+def _runner(s: sweep.Sweep, folder, *, physics: bool, **where):
+    rounds = iter(range(1000))
+
+    def once():
+        return sweep_run.run_sweep(s, folder / f"out{next(rounds)}", physics=physics, **where)
+
+    return once
+
+
+@pytest.mark.parametrize("workers", [1, 2], ids=["1worker", "2workers"])
+def test_bench_sweep_workers(benchmark, clusters, tmp_path, workers):
+    benchmark.group = "sweep: 8 variants with physics on Dask"
+    s = make_sweep(tmp_path, duration=0.6, reach=0.4, nx=4)
+    address = clusters(workers)
+    result = benchmark.pedantic(_runner(s, tmp_path, physics=True, scheduler=address), rounds=3, iterations=1)
+    assert len(result.records) == 8 and all(r["status"] in (0, 1) for r in result.records)
+    median = benchmark.stats.stats.median if benchmark.stats else None
+    benchmark.extra_info["workers"] = workers
+    benchmark.extra_info["variant_s"] = sum(r["wall_time"] for r in result.records) / len(result.records)
+    if median is not None:
+        _seconds[workers] = median
+        if workers == 2:
+            benchmark.extra_info["peer"] = "test_bench_sweep_workers[1worker]"
+            if 1 in _seconds:
+                benchmark.extra_info["speedup"] = _seconds[1] / median
+
+
+def test_bench_sweep_scheduler_overhead(benchmark, clusters, tmp_path):
+    benchmark.group = "sweep: scheduler overhead, 16 one-tick variants"
+    s = make_sweep(tmp_path, duration=1 / 240, reach=0.0, nx=8)
+    assert len(s.variants) == 16
+    address = clusters(1)
+    result = benchmark.pedantic(_runner(s, tmp_path, physics=False, scheduler=address), rounds=3, iterations=1)
+    assert all(r["status"] == 0 for r in result.records)
+    in_process = _runner(s, tmp_path / "local", physics=False, workers=1)
+    times = []
+    for _ in range(3):
+        start = time.perf_counter()
+        in_process()
+        times.append(time.perf_counter() - start)
+    if benchmark.stats:
+        benchmark.extra_info["in_process_ms_per_variant"] = sorted(times)[1] / 16 * 1e3
+        benchmark.extra_info["overhead_ms_per_variant"] = (benchmark.stats.stats.median - sorted(times)[1]) / 16 * 1e3
