@@ -39,6 +39,7 @@ variant and the key.
 from __future__ import annotations
 
 import copy
+import dataclasses
 import itertools
 import json
 import math
@@ -393,10 +394,9 @@ def load(path: str | Path) -> Sweep:
     if combine == "zip" and len({len(a.values) for a in axes}) > 1:
         lengths = ", ".join(f"{a.name} {len(a.values)}" for a in axes)
         raise SweepError(f"{file}: [sweep] combine = \"zip\" needs axes of equal length, got {lengths}")
-    variants = _variants(axes, combine)
-    sweep = Sweep(path, text, scenario_path, base.data, seed, combine, float(timeout), tuple(mapped), axes, variants)
-    _validate(sweep)
-    return sweep
+    sweep = Sweep(path, text, scenario_path, base.data, seed, combine, float(timeout), tuple(mapped), axes,
+                  _variants(axes, combine))
+    return dataclasses.replace(sweep, variants=_validate(sweep))
 
 
 def _axes(file: str, raw: Any, seed: int, data: Mapping[str, Any]) -> tuple[Axis, ...]:
@@ -438,10 +438,10 @@ def _variants(axes: Sequence[Axis], combine: str) -> tuple[Variant, ...]:
                  for n, idx in enumerate(indices))
 
 
-def _validate(sweep: Sweep) -> None:
+def _validate(sweep: Sweep) -> tuple[Variant, ...]:
     """Each axis value alone, parsed and built; then every full variant, parsed.
 
-    Fills in each variant's scenario text (the dataclass is frozen: set through object)."""
+    Returns the variants with their scenario text."""
     from .scenario import build, parse
 
     file = sweep.label
@@ -454,6 +454,7 @@ def _validate(sweep: Sweep) -> None:
             except ActionFramesError as exc:
                 raise SweepError(f"{file}: {axis.where} value {_short(value)} (variant {first.id}): "
                                  f"{_one_line(exc)}") from None
+    out = []
     for variant in sweep.variants:
         assignments = [(a.key, a.values[k]) for a, k in zip(sweep.axes, variant.index)]
         text = toml_dumps(apply(sweep.data, assignments))
@@ -462,7 +463,8 @@ def _validate(sweep: Sweep) -> None:
         except ActionFramesError as exc:
             values = ", ".join(f"{n} = {_short(v)}" for n, v in variant.values.items())
             raise SweepError(f"{file}: variant {variant.id} ({values}): {_one_line(exc)}") from None
-        object.__setattr__(variant, "text", text)
+        out.append(dataclasses.replace(variant, text=text))
+    return tuple(out)
 
 
 def _short(value: Any) -> str:

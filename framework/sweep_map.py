@@ -24,6 +24,8 @@ OUTCOMES = {"passed": (0, "#3a9d5d"), "failed": (1, "#d1495b"), "ran": (2, "#6c8
 #: The figure mapped when the sweep file names none, in order of preference.
 DEFAULT_FIGURES = ("balance.min_cop_margin",)
 MAX_PANELS = 48
+#: Colour of a cell without a finite figure (a run without it, or a margin of −inf: no support).
+NO_VALUE = "#d9d9d9"
 
 
 def figures_to_map(sweep: Sweep, cols: Sequence[str]) -> list[str]:
@@ -107,6 +109,7 @@ def draw(sweep: Sweep, records: Mapping[str, Mapping[str, Any]], figures: Sequen
     one_d = outcome.shape[1] == 1
     fig, grid = plt.subplots(len(combos), ncols, figsize=size, squeeze=False, constrained_layout=True)
     cmap = ListedColormap([c for _, c in sorted(OUTCOMES.values())])
+    figure_cmap = matplotlib.colormaps["viridis"].with_extremes(bad=NO_VALUE)
     xname = axes[0].name if sweep.combine == "grid" else " / ".join(a.name for a in sweep.axes)
     yname = axes[1].name if len(axes) > 1 and sweep.combine == "grid" else ""
 
@@ -133,7 +136,7 @@ def draw(sweep: Sweep, records: Mapping[str, Mapping[str, Any]], figures: Sequen
                 ax.scatter(x, data[:, 0], c=colours, edgecolors="#333333", s=28, zorder=2)
                 ax.set_ylabel(f, fontsize=8)
             else:
-                im = ax.imshow(data.T, origin="lower", cmap="viridis", interpolation="nearest", aspect="auto")
+                im = ax.imshow(data.T, origin="lower", cmap=figure_cmap, interpolation="nearest", aspect="auto")
                 fig.colorbar(im, ax=ax, shrink=0.85).ax.tick_params(labelsize=7)
                 bad = np.argwhere(outcome[sel] != OUTCOMES["passed"][0])
                 if bad.size:  # every variant that did not pass, crossed out
@@ -149,8 +152,11 @@ def draw(sweep: Sweep, records: Mapping[str, Mapping[str, Any]], figures: Sequen
                 ax.set_yticks([])
     present = sorted({int(o) for o in outcome.ravel()})
     names = {code: name for name, (code, _) in OUTCOMES.items()}
-    fig.legend(handles=[Patch(facecolor=cmap(k), edgecolor="#333333", label=names[k]) for k in present],
-               loc="outside lower center", ncols=len(present), fontsize=8, frameon=False)
+    handles = [Patch(facecolor=cmap(k), edgecolor="#333333", label=names[k]) for k in present]
+    ran = outcome != OUTCOMES["not run"][0]
+    if any(np.isnan(v[ran]).any() for v in values.values()):
+        handles.append(Patch(facecolor=NO_VALUE, edgecolor="#333333", label="no figure (e.g. no support left)"))
+    fig.legend(handles=handles, loc="outside lower center", ncols=len(handles), fontsize=8, frameon=False)
     if len(list(itertools.product(*rest))) > MAX_PANELS:
         fig.suptitle(f"first {MAX_PANELS} combinations of the axes after the second", fontsize=9)
     path = Path(path)
