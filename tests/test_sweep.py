@@ -403,3 +403,18 @@ def test_the_example_sweep_is_valid_and_maps_over_100_targets():
     assert len(targets) == len(s.variants)  # every variant its own target
     assert {t[1] for t in targets} == {-0.2}  # in front of the right shoulder, forward and up
     assert sweep_run.columns(s, True)[-4:-2] == ["tasks.gaze.final_error", "tasks.reach.final_error"]
+
+
+def test_two_targets_of_the_example_map_as_the_readme_says(tmp_path, capsys):
+    """A near target passes every check; a far one at shoulder height makes the robot fall."""
+    example = (ROOT / "examples" / "reach_balance_map.toml").read_text(encoding="utf-8")
+    example = example.replace("[sweep]\n", "[sweep]\ncombine = \"zip\"\n")
+    example = example.replace("grid = { start = 0.1, stop = 0.6, num = 11 }", "values = [0.2, 0.55]")
+    example = example.replace("grid = { start = 0.6, stop = 1.4, num = 11 }", "values = [0.8, 1.16]")
+    (tmp_path / "two.toml").write_text(example, encoding="utf-8")
+    status, _, _ = run_cli(capsys, tmp_path / "two.toml", "--out", tmp_path / "out", "--workers", "1")
+    near, far = read_csv(tmp_path / "out" / "results.csv")
+    assert status == 1
+    assert near["outcome"] == "passed" and float(near["balance.min_cop_margin"]) >= 0.022
+    assert float(near["tasks.reach.final_error"]) < 1e-12
+    assert far["outcome"] == "failed" and far["balance.fell"] == "true"
