@@ -127,13 +127,20 @@ def warm_up() -> None:
     run(parse(WARM_UP), physics=True)
 
 
+WARM_UP_NAME = "actionframes-warm-up"
+
+
+def _has_warm_up(dask_scheduler=None) -> bool:
+    return WARM_UP_NAME in getattr(dask_scheduler, "worker_plugins", {})
+
+
 def _warm_up_plugin():
     from distributed.diagnostics.plugin import WorkerPlugin
 
     class WarmUp(WorkerPlugin):
         """Each worker, when it starts (and when restarted), loads the kernels once."""
 
-        name = "actionframes-warm-up"
+        name = WARM_UP_NAME
 
         def setup(self, worker) -> None:
             warm_up()
@@ -401,7 +408,8 @@ def connect(scheduler: str | None, workers: int | None):
 def _on_dask(client, tasks: Sequence[Mapping[str, Any]], done: Callable[[dict], None]) -> None:
     from distributed import as_completed
 
-    client.register_plugin(_warm_up_plugin(), name="actionframes-warm-up")
+    if not client.run_on_scheduler(_has_warm_up):  # registering again would warm every worker up again
+        client.register_plugin(_warm_up_plugin(), name=WARM_UP_NAME)
     token = hashlib.sha256(repr(time.time_ns()).encode()).hexdigest()[:8]
     futures = {}
     for task in tasks:

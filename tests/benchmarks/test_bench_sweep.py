@@ -2,12 +2,14 @@
 
 Speed-up: 8 variants of a short humanoid scenario with physics (a reach over a 4 × 2 grid
 of targets, 0.6 s simulated at 240 Hz, ~0.3 s each) on a local Dask cluster of 1 and of 2
-single-threaded worker processes; the 2-worker run names the 1-worker run as its peer, so
+single-threaded worker processes, each record written to disk as it comes (the final map
+is left out: it is drawn once, whatever the workers); the 2-worker run names the 1-worker run as its peer, so
 the table's ratio is 1 / speed-up (aim: speed-up ≥ 1.7× on 2 cores), also recorded as
-``speedup``. Overhead: 16 variants of one control tick each (no physics), through a
-1-worker Dask cluster and in this process; ``overhead_ms_per_variant`` is the difference
-per variant (submitting, shipping the scenario text and the report, the results on disk
-are in both). Clusters start (and load the kernels) outside the timed rounds.
+``speedup``. Overhead: 16 variants of one control tick each (no physics) through a
+1-worker Dask cluster; ``overhead_ms_per_variant`` is the
+wall time of submitting them and gathering their records, less the runs' own time on the
+worker, per variant (serialising the scenario and the report, scheduling, the round trips;
+writing the results is left out, it is the same in-process). Clusters start (and load the kernels) outside the timed rounds.
 
 Run: python -m pytest tests/benchmarks/test_bench_sweep.py --benchmark-enable
 then python tests/benchmarks/table.py BENCH.json for the table.
@@ -72,6 +74,7 @@ def make_sweep(folder, duration: float, reach: float, nx: int) -> sweep.Sweep:
 
 @pytest.fixture(scope="module")
 def clusters():
+    """workers → a client of a local cluster of that many workers, warmed up."""
     made = {}
 
     def get(n: int):
@@ -79,9 +82,9 @@ def clusters():
             cluster = distributed.LocalCluster(n_workers=n, threads_per_worker=1, dashboard_address=":0",
                                                silence_logs=logging.ERROR)
             client = distributed.Client(cluster)
-            client.register_plugin(sweep_run._warm_up_plugin(), name="actionframes-warm-up")
+            client.register_plugin(sweep_run._warm_up_plugin(), name=sweep_run.WARM_UP_NAME)
             made[n] = (cluster, client)
-        return made[n][0].scheduler_address
+        return made[n][1]
 
     yield get
     for cluster, client in made.values():
@@ -89,26 +92,27 @@ def clusters():
         cluster.close()
 
 
-def _runner(s: sweep.Sweep, folder, *, physics: bool, **where):
-    rounds = iter(range(1000))
-
-    def once():
-        return sweep_run.run_sweep(s, folder / f"out{next(rounds)}", physics=physics, **where)
-
-    return once
-
-
 @pytest.mark.parametrize("workers", [1, 2], ids=["1worker", "2workers"])
 def test_bench_sweep_workers(benchmark, clusters, tmp_path, workers):
     benchmark.group = "sweep: 8 variants with physics on Dask"
     s = make_sweep(tmp_path, duration=0.6, reach=0.4, nx=4)
-    address = clusters(workers)
-    result = benchmark.pedantic(_runner(s, tmp_path, physics=True, scheduler=address), rounds=3, iterations=1)
-    assert len(result.records) == 8 and all(r["status"] in (0, 1) for r in result.records)
-    median = benchmark.stats.stats.median if benchmark.stats else None
+    tasks = sweep_run._tasks(s, s.variants, physics=True)
+    cols = sweep_run.columns(s, True)
+    client = clusters(workers)
+    rounds = iter(range(1000))
+
+    def sweep_once():  # the variants through Dask, each record written as it comes (no map)
+        results = sweep_run.Results(tmp_path / f"out{next(rounds)}", s, True, cols, resume=False)
+        sweep_run._on_dask(client, tasks, results.add)
+        results.finish()
+        return results.records
+
+    records = benchmark.pedantic(sweep_once, rounds=3, iterations=1)
+    assert len(records) == 8 and all(r["status"] in (0, 1) for r in records.values())
     benchmark.extra_info["workers"] = workers
-    benchmark.extra_info["variant_s"] = sum(r["wall_time"] for r in result.records) / len(result.records)
-    if median is not None:
+    benchmark.extra_info["variant_s"] = sum(r["wall_time"] for r in records.values()) / len(records)
+    if benchmark.stats:
+        median = benchmark.stats.stats.median
         _seconds[workers] = median
         if workers == 2:
             benchmark.extra_info["peer"] = "test_bench_sweep_workers[1worker]"
@@ -120,15 +124,22 @@ def test_bench_sweep_scheduler_overhead(benchmark, clusters, tmp_path):
     benchmark.group = "sweep: scheduler overhead, 16 one-tick variants"
     s = make_sweep(tmp_path, duration=1 / 240, reach=0.0, nx=8)
     assert len(s.variants) == 16
-    address = clusters(1)
-    result = benchmark.pedantic(_runner(s, tmp_path, physics=False, scheduler=address), rounds=3, iterations=1)
-    assert all(r["status"] == 0 for r in result.records)
-    in_process = _runner(s, tmp_path / "local", physics=False, workers=1)
-    times = []
-    for _ in range(3):
-        start = time.perf_counter()
-        in_process()
-        times.append(time.perf_counter() - start)
+    tasks = sweep_run._tasks(s, s.variants, physics=False)
+    client = clusters(1)
+    records: list = []
+
+    def through_dask():
+        records.clear()
+        sweep_run._on_dask(client, tasks, records.append)
+        return list(records)
+
+    result = benchmark.pedantic(through_dask, rounds=5, iterations=1, warmup_rounds=1)
+    assert len(result) == 16 and all(r["status"] == 0 for r in result)
+    in_variant = sum(r["wall_time"] for r in result)  # the runs themselves, timed on the worker
+    start = time.perf_counter()
+    sweep_run._in_process(tasks, records.append)
+    in_process = time.perf_counter() - start
     if benchmark.stats:
-        benchmark.extra_info["in_process_ms_per_variant"] = sorted(times)[1] / 16 * 1e3
-        benchmark.extra_info["overhead_ms_per_variant"] = (benchmark.stats.stats.median - sorted(times)[1]) / 16 * 1e3
+        benchmark.extra_info["variant_ms"] = in_variant / 16 * 1e3
+        benchmark.extra_info["in_process_ms_per_variant"] = in_process / 16 * 1e3
+        benchmark.extra_info["overhead_ms_per_variant"] = (benchmark.stats.stats.median - in_variant) / 16 * 1e3
