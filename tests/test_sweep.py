@@ -418,3 +418,16 @@ def test_two_targets_of_the_example_map_as_the_readme_says(tmp_path, capsys):
     assert near["outcome"] == "passed" and float(near["balance.min_cop_margin"]) >= 0.022
     assert float(near["tasks.reach.final_error"]) < 1e-12
     assert far["outcome"] == "failed" and far["balance.fell"] == "true"
+
+
+def test_one_axis_and_zipped_axes_draw_their_maps(tmp_path, capsys):
+    one = write_sweep(tmp_path, axes=AXES.split("[[sweep.axes]]")[0] + "[[sweep.axes]]" + AXES.split("[[sweep.axes]]")[1],
+                      name="one.toml")
+    zipped = write_sweep(tmp_path, head='combine = "zip"\n', axes=AXES.replace("num = 4", "num = 2"), name="zip.toml")
+    for path, n in ((one, 4), (zipped, 2)):
+        out = tmp_path / Path(path).stem
+        assert run_cli(capsys, path, "--out", out, "--workers", "1", "--no-physics")[0] == 0
+        assert len(read_csv(out / "results.csv")) == n
+        pixels = _png_pixels(out / "map.png")
+        rgb = np.array([0x6c, 0x8e, 0xbf]) / 255  # the colour of "ran" (no physics)
+        assert (np.abs(pixels[..., :3] - rgb).max(axis=-1) < 0.02).sum() > 200
