@@ -256,7 +256,7 @@ class Results:
         manifest = self.out / MANIFEST
         if self.out.exists() and not self.out.is_dir():
             raise SweepError(f"{self.out}: --out must be a folder, and this is a file")
-        if manifest.exists() or (self.out / RESULTS).exists():
+        if any(self.out.glob(f"{REPORTS}/*.json")):  # a folder without records is simply reused
             if not resume:
                 raise SweepError(f"{self.out}: already holds a sweep's results; pass --resume to finish it, or "
                                  f"choose another --out")
@@ -450,29 +450,31 @@ def run_sweep(sweep: Sweep, out: str | Path, *, workers: int | None = None, sche
 
     cols = columns(sweep, physics)
     figures = figures_to_map(sweep, cols)  # a bad `map` fails before anything is written
-    results = Results(out, sweep, physics, cols, resume=resume)
-    tasks = _tasks(sweep, results.pending(), physics)
-    bar = Progress(progress, len(sweep.variants), len(sweep.variants) - len(tasks)) if progress else None
-
-    def done(record: dict[str, Any]) -> None:
-        results.add(record)
-        if bar is not None:
-            bar.count(record)
-
+    in_process = workers == 1 and scheduler is None
+    client = None if in_process else connect(scheduler, workers)  # an unreachable scheduler: nothing written
     try:
-        if tasks and workers == 1 and scheduler is None:
-            _in_process(tasks, done)
-        elif tasks:
-            client = connect(scheduler, workers)
-            cluster = client.cluster if scheduler is None else None
-            try:
+        results = Results(out, sweep, physics, cols, resume=resume)
+        tasks = _tasks(sweep, results.pending(), physics)
+        bar = Progress(progress, len(sweep.variants), len(sweep.variants) - len(tasks)) if progress else None
+
+        def done(record: dict[str, Any]) -> None:
+            results.add(record)
+            if bar is not None:
+                bar.count(record)
+
+        try:
+            if tasks and in_process:
+                _in_process(tasks, done)
+            elif tasks:
                 _on_dask(client, tasks, done)
-            finally:
-                client.close()
-                if cluster is not None:
-                    cluster.close()
+        finally:
+            results.finish()
     finally:
-        results.finish()
+        if client is not None:
+            cluster = client.cluster if scheduler is None else None
+            client.close()
+            if cluster is not None:
+                cluster.close()
     records = [results.records[v.id] for v in sweep.variants if v.id in results.records]
     status = max((r["status"] for r in records), default=0)
     picture = draw_map(sweep, results.records, figures, results.out / MAP, progress)

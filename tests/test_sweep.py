@@ -225,6 +225,7 @@ def test_unknown_scheduler_address_exits_2(tmp_path, capsys):
     assert status == 2
     lines = err.strip().splitlines()
     assert len(lines) == 1 and "--scheduler tcp://127.0.0.1:9" in lines[0] and "cannot reach" in lines[0], err
+    assert not (tmp_path / "out").exists()  # nothing written: the same command runs once the cluster is up
 
 
 def test_bad_options_and_folders_exit_2(tmp_path, capsys):
