@@ -107,6 +107,9 @@ def lost(task: Mapping[str, Any], message: str) -> dict[str, Any]:
             "error": message, "wall_time": None, "report": None}
 
 
+#: Two tiny runs, one task and several: between them they call the kernels with the argument
+#: types a variant will (the solver's Jacobian read-only with one task, a stacked copy with
+#: several), so that every compiled version a variant needs is on disk before it runs.
 WARM_UP = """
 [robot]
 name = "humanoid"
@@ -117,14 +120,29 @@ type = "com"
 reference = "support"
 components = "xy"
 """
+WARM_UP_MANY = WARM_UP + """
+[[tasks]]
+type = "pose"
+effector = "l_sole"
+[[tasks]]
+type = "position"
+effector = "r_hand_tip"
+schedule = [{ time = 0.0, target = [0.25, -0.2, 0.85], duration = 0.004 }]
+"""
+_warmed = False
 
 
 def warm_up() -> None:
-    """Load (or, the first time after installing, compile) the kernels: a few ticks with physics."""
+    """Load (or, the first time after installing, compile) the kernels, in a fixed order:
+    a few ticks with physics of one task, then of three. Once per process."""
+    global _warmed
     from .runner import run
     from .scenario import parse
 
-    run(parse(WARM_UP), physics=True)
+    if not _warmed:
+        run(parse(WARM_UP), physics=True)
+        run(parse(WARM_UP_MANY), physics=True)
+        _warmed = True
 
 
 WARM_UP_NAME = "actionframes-warm-up"
@@ -376,6 +394,7 @@ def _tasks(sweep: Sweep, variants: Sequence, physics: bool) -> list[dict[str, An
 
 
 def _in_process(tasks: Sequence[Mapping[str, Any]], done: Callable[[dict], None]) -> None:
+    warm_up()  # as on a Dask worker
     for task in tasks:
         done(run_variant(task))
 
@@ -451,6 +470,10 @@ def run_sweep(sweep: Sweep, out: str | Path, *, workers: int | None = None, sche
     cols = columns(sweep, physics)
     figures = figures_to_map(sweep, cols)  # a bad `map` fails before anything is written
     in_process = workers == 1 and scheduler is None
+    # Kernels compiled in a process can differ in the last bits from the same kernels loaded
+    # from numba's disk cache: compile (and cache) them here, before the local workers start,
+    # so that they all load the same ones.
+    warm_up()
     client = None if in_process else connect(scheduler, workers)  # an unreachable scheduler: nothing written
     try:
         results = Results(out, sweep, physics, cols, resume=resume)
