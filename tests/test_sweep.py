@@ -364,17 +364,19 @@ def test_local_dask_cluster_gives_the_in_process_results_row_for_row(tmp_path, c
     assert "8 passed" in text
 
 
-def test_a_worker_killed_mid_sweep_and_every_variant_still_reported(tmp_path):
-    pytest.importorskip("distributed")
+def _kill_a_busy_worker_mid_sweep(tmp_path, allowed_failures: int):
+    """Run 8 variants on a 2-worker cluster, SIGKILL a worker running one; the sweep's result."""
     import logging
 
+    import dask
     from distributed import Client, LocalCluster
 
     path = write_sweep(tmp_path, duration=2.0, rate=1000)  # 8 variants of ~0.3 s without physics
     loaded = sweep.load(path)
     out = tmp_path / "out"
-    with LocalCluster(n_workers=2, threads_per_worker=1, dashboard_address=":0", silence_logs=logging.CRITICAL) as cluster, \
-            Client(cluster) as client:
+    with dask.config.set({"distributed.scheduler.allowed-failures": allowed_failures}), \
+            LocalCluster(n_workers=2, threads_per_worker=1, dashboard_address=":0",
+                         silence_logs=logging.CRITICAL) as cluster, Client(cluster) as client:
         outcome: dict = {}
 
         def go():
@@ -389,8 +391,7 @@ def test_a_worker_killed_mid_sweep_and_every_variant_still_reported(tmp_path):
         while not list(out.glob("reports/*.json")):  # the first variant is done, the others under way
             assert time.monotonic() < deadline and thread.is_alive(), outcome
             time.sleep(0.05)
-        processing = client.processing()
-        busy = next(w for w, keys in processing.items() if keys)
+        busy = next(w for w, keys in client.processing().items() if keys)
         pid = client.run(os.getpid, workers=[busy])[busy]
         os.kill(pid, signal.SIGKILL)  # mid-variant
         thread.join(timeout=180)
@@ -398,8 +399,23 @@ def test_a_worker_killed_mid_sweep_and_every_variant_still_reported(tmp_path):
     assert not thread.is_alive() and "error" not in outcome, outcome
     result = outcome["result"]
     assert [r["variant"] for r in result.records] == [v.id for v in loaded.variants]
-    assert all(r["status"] == 0 and r["outcome"] == "ran" for r in result.records)  # the lost one ran again
     assert len(read_csv(out / "results.csv")) == 8
+    return result
+
+
+def test_a_worker_killed_mid_sweep_and_every_variant_still_reported(tmp_path):
+    pytest.importorskip("distributed")
+    result = _kill_a_busy_worker_mid_sweep(tmp_path, allowed_failures=3)
+    assert all(r["status"] == 0 and r["outcome"] == "ran" for r in result.records)  # the lost one ran again
+
+
+def test_a_variant_whose_worker_dies_too_often_is_recorded_as_crashed(tmp_path):
+    pytest.importorskip("distributed")
+    result = _kill_a_busy_worker_mid_sweep(tmp_path, allowed_failures=0)  # no second try
+    crashed = [r for r in result.records if r["status"] == 3]
+    assert len(crashed) >= 1 and all(r["outcome"] == "crashed" and "KilledWorker" in r["error"] for r in crashed)
+    assert all(r["outcome"] == "ran" for r in result.records if r["status"] != 3)
+    assert result.status == 3
 
 
 def test_the_example_sweep_is_valid_and_maps_over_100_targets():
