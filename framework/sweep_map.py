@@ -28,22 +28,29 @@ MAX_PANELS = 48
 NO_VALUE = "#d9d9d9"
 
 
-def figures_to_map(sweep: Sweep, cols: Sequence[str]) -> list[str]:
+def figures_to_map(sweep: Sweep, cols: Sequence[str], physics_cols: Sequence[str] | None = None) -> list[str]:
     """The results.csv columns to map: the sweep's ``map``, else the min CoP margin (with
     the balance check), else the first task's final error.
+
+    Args:
+        cols: the columns of this run; physics_cols: those with physics (the figures
+            ``map`` may name; default ``cols``). A figure of the checks is left out of a
+            run without physics.
 
     Raises:
         SweepError: ``map`` names a column results.csv does not have (or that is not a figure).
     """
-    numeric = [c for c in cols if "." in c and c not in {a.name for a in sweep.axes}]
+    axes = {a.name for a in sweep.axes}
+    numeric = [c for c in cols if "." in c and c not in axes]
+    valid = [c for c in (physics_cols or cols) if "." in c and c not in axes]
     for name in sweep.map:
-        if name not in numeric:
+        if name not in valid:
             from .errors import suggest
 
             raise SweepError(f"{sweep.label}: [sweep] key 'map': {name!r} is not a figure of results.csv"
-                             f"{suggest(name, numeric)}")
-    if sweep.map:
-        return list(sweep.map)
+                             f"{suggest(name, valid)}")
+    if [m for m in sweep.map if m in numeric]:
+        return [m for m in sweep.map if m in numeric]
     return [next((c for c in DEFAULT_FIGURES if c in numeric), None) or
             next((c for c in numeric if c.endswith(".final_error")), None)] if numeric else []
 

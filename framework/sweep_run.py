@@ -468,7 +468,10 @@ def run_sweep(sweep: Sweep, out: str | Path, *, workers: int | None = None, sche
     from .sweep_map import figures_to_map
 
     cols = columns(sweep, physics)
-    figures = figures_to_map(sweep, cols)  # a bad `map` fails before anything is written
+    figures = figures_to_map(sweep, cols, columns(sweep, True))  # a bad `map` fails before anything is written
+    left_out = [m for m in sweep.map if m not in figures]
+    if left_out and progress is not None:
+        progress.write(f"{MAP}: without physics, {', '.join(left_out)} left out\n")
     in_process = workers == 1 and scheduler is None
     # Kernels compiled in a process can differ in the last bits from the same kernels loaded
     # from numba's disk cache: compile (and cache) them here, before the local workers start,

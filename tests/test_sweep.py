@@ -443,6 +443,14 @@ def test_two_targets_of_the_example_map_as_the_readme_says(tmp_path, capsys):
     assert far["outcome"] == "failed" and far["balance.fell"] == "true"
 
 
+def test_without_physics_the_map_leaves_out_the_checks_figures(tmp_path, capsys):
+    path = write_sweep(tmp_path, head='map = ["balance.min_cop_margin", "tasks.reach.final_error"]\n')
+    status, _, err = run_cli(capsys, path, "--out", tmp_path / "out", "--workers", "1", "--no-physics")
+    assert status == 0 and "without physics, balance.min_cop_margin left out" in err
+    assert "balance" not in read_csv(tmp_path / "out" / "results.csv")[0]
+    assert (tmp_path / "out" / "map.png").is_file()
+
+
 def test_one_axis_and_zipped_axes_draw_their_maps(tmp_path, capsys):
     one = write_sweep(tmp_path, axes=AXES.split("[[sweep.axes]]")[0] + "[[sweep.axes]]" + AXES.split("[[sweep.axes]]")[1],
                       name="one.toml")
