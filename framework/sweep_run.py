@@ -539,5 +539,6 @@ def summary(result: SweepResult, sweep: Sweep) -> str:
     return "\n".join(lines)
 
 
-__all__ = ["summary", "run_variant", "run_sweep", "connect", "columns", "row", "fingerprint", "warm_up", "lost", "Results",
+__all__ = ["summary", "run_variant", "run_sweep", "connect", "columns", "row", "fingerprint", "warm_up", "lost",
+           "Results",
            "Progress", "SweepResult", "HEADLINES", "PASSED", "FAILED", "REJECTED", "CRASHED"]

@@ -6,10 +6,11 @@ single-threaded worker processes, each record written to disk as it comes (the f
 is left out: it is drawn once, whatever the workers); the 2-worker run names the 1-worker run as its peer, so
 the table's ratio is 1 / speed-up (aim: speed-up ≥ 1.7× on 2 cores), also recorded as
 ``speedup``. Overhead: 16 variants of one control tick each (no physics) through a
-1-worker Dask cluster; ``overhead_ms_per_variant`` is the
-wall time of submitting them and gathering their records, less the runs' own time on the
-worker, per variant (serialising the scenario and the report, scheduling, the round trips;
-writing the results is left out, it is the same in-process). Clusters start (and load the kernels) outside the timed rounds.
+1-worker Dask cluster; ``overhead_ms_per_variant`` is the wall time of
+submitting them and gathering their records, less the runs' own time on the worker, per
+variant (serialising the scenario and the report, scheduling, the round trips; writing
+the results is left out, it is the same in-process). Clusters start (and load the
+kernels) outside the timed rounds.
 
 Run: python -m pytest tests/benchmarks/test_bench_sweep.py --benchmark-enable
 then python tests/benchmarks/table.py BENCH.json for the table.
