@@ -122,18 +122,45 @@ class PluginRecord:
         return importlib_metadata.EntryPoint(name=self.name, value=self.value, group=self.group)
 
     @property
+    def malformed(self) -> str:
+        """Why :attr:`value` is not a valid ``module:attr`` reference ('' when it is)."""
+        try:
+            ep = self.entry_point
+            ep.module, ep.attr  # noqa: B018 - importlib parses the value lazily, failing with AttributeError
+        except Exception:
+            return (f"{self.label}: malformed entry point value {self.value!r}; expected 'module' or "
+                    "'module:attr' (e.g. 'my_plugins.tasks:Height')")
+        return ""
+
+    def _checked(self) -> importlib_metadata.EntryPoint:
+        problem = self.malformed
+        if problem:
+            raise PluginError(problem)
+        return self.entry_point
+
+    @property
     def module(self) -> str:
-        """The module part of :attr:`value`."""
-        return self.entry_point.module
+        """The module part of :attr:`value`.
+
+        Raises:
+            PluginError: the value is malformed.
+        """
+        return self._checked().module
 
     @property
     def attr(self) -> str:
-        """The attribute part of :attr:`value` (may be dotted)."""
-        return self.entry_point.attr
+        """The attribute part of :attr:`value` (may be dotted).
+
+        Raises:
+            PluginError: the value is malformed.
+        """
+        return self._checked().attr
 
     @property
     def target(self) -> str:
-        """``module:attr`` without extras."""
+        """``module:attr`` without extras (the value as written when it is malformed)."""
+        if self.malformed:
+            return self.value
         ep = self.entry_point
         return f"{ep.module}:{ep.attr}" if ep.attr else ep.module
 
@@ -406,16 +433,21 @@ def load_record(record: PluginRecord, *, cache: bool = True) -> type:
     """Phase two for one record: import its target and check the contract.
 
     Raises:
-        PluginError: the target cannot be imported (``cannot import ...``, original
-            exception chained), or fails :func:`check_class`.
+        PluginError: the entry point value is malformed, the target cannot be imported
+            (``cannot import ...``, original exception chained; a ``sys.exit()`` at
+            import included), or fails :func:`check_class`.
     """
     if cache:
         with _lock:
             hit = _class_cache.get(record)
         if hit is not None:
             return hit
+    entry_point = record._checked()
     try:
-        obj = record.entry_point.load()
+        obj = entry_point.load()
+    except SystemExit as exc:  # sys.exit() at import must not end the program that loads it
+        raise PluginError(f"{record.label}: cannot import {record.target}: the module called sys.exit({exc.code!r}) "
+                          "while being imported") from exc
     except Exception as exc:
         raise PluginError(f"{record.label}: cannot import {record.target}: {type(exc).__name__}: {exc}") from exc
     cls = check_class(obj, record.group, record.label)

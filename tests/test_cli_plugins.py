@@ -246,3 +246,38 @@ def test_info_of_a_real_urdf(capsys):
     assert lines[1] == f"dof:     {robot.dof} ({int(np.sum(robot.controlled))} controlled)"
     assert lines[3] == f"mass:    {robot.mass:.3f} kg"
     assert [line.split()[1] for line in lines[5:]] == list(robot.joint_names)
+
+
+@pytest.fixture
+def hostile_plugins(tmp_path, monkeypatch):
+    """A distribution with a malformed entry point value and one whose module calls sys.exit(0)."""
+    site = tmp_path / "site"
+    monkeypatch.syspath_prepend(str(site))
+    fakes = [
+        fake_distribution(site, "cli-malformed", "0.1", {registry.TASKS: {"oops_fake": "no good!"}}),
+        fake_distribution(site, "cli-exiting", "0.2", {registry.FRAMES: {"bye_fake": "cli_exit_mod:Bye"}},
+                          {"cli_exit_mod": "import sys\nsys.exit(0)"}),
+    ]
+    real = registry._installed_distributions
+    monkeypatch.setattr(registry, "_installed_distributions", lambda: [*real(), *fakes])
+    yield fakes
+    sys.modules.pop("cli_exit_mod", None)
+
+
+def test_plugins_lists_a_malformed_and_an_exiting_plugin_as_broken(capsys, hostile_plugins):
+    rc, out, err = run(capsys, "plugins")
+    assert rc == 1
+    assert err == "actionframes: 2 plugin(s) could not be loaded\n"
+    assert "ERROR: cli-malformed[oops_fake] (actionframes.tasks): malformed entry point value 'no good!'" in out
+    assert "ERROR: cli-exiting[bye_fake] (actionframes.frames): cannot import cli_exit_mod:Bye: " \
+           "the module called sys.exit(0)" in out
+    assert "position" in out  # the built-ins are still listed
+
+
+def test_a_malformed_plugin_does_not_break_a_scenario_that_does_not_use_it(tmp_path, capsys, hostile_plugins):
+    scenario = tmp_path / "builtins_only.toml"
+    scenario.write_text('[robot]\nname = "humanoid"\n[simulation]\nduration = 0.02\ncontrol_rate = 100\n'
+                        'physics_rate = 100\n[[tasks]]\ntype = "position"\neffector = "r_hand"\n', encoding="utf-8")
+    rc, out, err = run(capsys, "run", str(scenario), "--no-physics")
+    assert rc == 0, err
+    assert "no physics: nothing checked" in out

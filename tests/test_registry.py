@@ -371,3 +371,37 @@ def test_every_installed_plugin_loads(group):
     assert not problems, "\n".join(problems)
     for i in infos:
         assert issubclass(i.cls, {TASKS: Task, CRITERIA: Criterion, FRAMES: Frame}[group])
+
+
+# -- one broken distribution breaks only its own plugins ------------------------------------------
+def test_a_malformed_entry_point_value_is_reported_when_used_not_at_find(site):
+    bad = fake_distribution(site, "malformed-dist", "0.1", {TASKS: {"oops": "not a module path!"}})
+    good = one_plugin(site, "fine-dist", "height", "Height", "fine_mod")
+    records = registry.find(TASKS, [bad, good], policy=EVERYTHING)  # no AttributeError from importlib
+    assert [r.name for r in records] == ["height", "oops"]
+    assert registry.load(TASKS, "height", [bad, good], policy=EVERYTHING).__name__ == "Height"
+    with pytest.raises(PluginError) as info:
+        registry.load(TASKS, "oops", [bad, good], policy=EVERYTHING)
+    assert str(info.value) == (
+        "malformed-dist[oops] (actionframes.tasks): malformed entry point value 'not a module path!'; "
+        "expected 'module' or 'module:attr' (e.g. 'my_plugins.tasks:Height')"
+    )
+    listed = {i.record.name: i for i in registry.describe(TASKS, [bad, good], policy=EVERYTHING)}
+    assert listed["height"].ok and not listed["oops"].ok
+    assert listed["oops"].error.startswith("malformed-dist[oops] (actionframes.tasks): malformed")
+    with pytest.raises(PluginError, match=r"malformed-dist\[oops\]"):
+        records[1].module
+
+
+def test_sys_exit_at_import_is_a_broken_plugin_not_the_end_of_the_program(site):
+    d = fake_distribution(site, "exiting-dist", "0.1", {TASKS: {"quit": "exiting_mod:Quit"}},
+                          {"exiting_mod": "import sys\nsys.exit(0)"})
+    with pytest.raises(PluginError) as info:
+        registry.load(TASKS, "quit", [d], policy=EVERYTHING)
+    assert str(info.value) == (
+        "exiting-dist[quit] (actionframes.tasks): cannot import exiting_mod:Quit: "
+        "the module called sys.exit(0) while being imported"
+    )
+    assert isinstance(info.value.__cause__, SystemExit)
+    (entry,) = registry.describe(TASKS, [d], policy=EVERYTHING)
+    assert not entry.ok and "sys.exit(0)" in entry.error
