@@ -14,6 +14,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .errors import ParameterError
+from .outputs import write_atomic
 from .physics._pybullet import pb
 
 
@@ -80,11 +81,13 @@ def png_bytes(image: NDArray[np.uint8]) -> bytes:
     return b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", header) + chunk(b"IDAT", zlib.compress(raw, 6)) + chunk(b"IEND", b"")
 
 
-def write_png(path: str | Path, image: NDArray[np.uint8]) -> Path:
-    """Write an image as a PNG file; returns the path."""
-    path = Path(path)
-    path.write_bytes(png_bytes(image))
-    return path
+def write_png(path: str | Path, image: NDArray[np.uint8], *, option: str = "picture") -> Path:
+    """Write an image as a PNG file, atomically (a reader never sees half a picture); returns the path.
+
+    Raises:
+        OutputError: the file cannot be written (``option`` names it in the message).
+    """
+    return write_atomic(path, png_bytes(image), option=option)
 
 
 def read_png(path: str | Path) -> NDArray[np.uint8]:
