@@ -5,9 +5,12 @@ its arguments and sets ``func``; ``cmd_<name>(args) -> int`` does the work and r
 exit status. To add a subcommand, write that pair and append the first function to
 :data:`SUBCOMMANDS`.
 
-Exit status: 0 success; 1 the command ran but found problems (e.g. a broken plugin);
-2 usage errors and every :class:`~actionframes.errors.ActionFramesError`, which is printed
-as one line ``actionframes: error: <message>`` on stderr, never as a traceback.
+Exit status (:data:`EXIT_STATUSES`): 0 every check passed; 1 the command ran and a check
+failed (a physics verdict, a broken plugin, or no check ran at all); 2 bad input: usage
+errors and every :class:`~actionframes.errors.ActionFramesError`, printed as one line
+``actionframes: error: <message>`` naming the culprit; 3 an internal error (a bug), one
+line saying so, with the traceback under ``--debug`` or ``ACTIONFRAMES_DEBUG=1``; 130
+interrupted (Ctrl-C), one line. Never a bare traceback, and a crash never exits 1.
 """
 
 from __future__ import annotations
@@ -17,6 +20,7 @@ import json
 import math
 import os
 import sys
+import traceback
 from collections.abc import Callable, Sequence
 from typing import Any, TextIO
 
@@ -26,6 +30,18 @@ from . import registry
 from .errors import ActionFramesError
 
 PROG = "actionframes"
+
+#: The environment variable that, set to 1, shows tracebacks (like ``--debug``).
+DEBUG_ENV = "ACTIONFRAMES_DEBUG"
+
+#: What each exit status means (also in ``--help`` and the README).
+EXIT_STATUSES: dict[int, str] = {
+    0: "every check passed",
+    1: "a check failed (or, with physics, no check ran)",
+    2: "bad input: the message names the file, table, key, body, joint or parameter",
+    3: f"internal error (a bug): run again with --debug or {DEBUG_ENV}=1 for the traceback",
+    130: "interrupted (Ctrl-C)",
+}
 
 
 # ----------------------------------------------------------------------------------------
@@ -242,7 +258,8 @@ def add_run_parser(subparsers: argparse._SubParsersAction) -> None:
         help="run a scenario headless and check it in physics",
         description="Run a scenario file (TOML): the controller drives the robot in PyBullet (DIRECT mode) and "
                     "the validators judge balance, collisions and tracking. Exit status 0 when every check "
-                    "passes, 1 when a physics check fails, 2 for bad input.",
+                    "passes, 1 when a physics check fails or none ran, 2 for bad input (checked before the run, "
+                    "output paths included), 3 for an internal error, 130 when interrupted.",
     )
     p.add_argument("scenario", metavar="SCENARIO", help="a scenario file (.toml)")
     _add_run_options(p)
@@ -288,6 +305,10 @@ SUBCOMMANDS: list[Callable[[argparse._SubParsersAction], None]] = [
 ]
 
 
+def _exit_status_text() -> str:
+    return "exit status:\n" + "\n".join(f"  {code:<4} {text}" for code, text in EXIT_STATUSES.items())
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser with every subcommand of :data:`SUBCOMMANDS`."""
     try:
@@ -297,8 +318,12 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog=PROG,
         description="Whole-body motion control of redundant robots in action-oriented frames of reference.",
+        epilog=_exit_status_text(),
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument("--version", action="version", version=f"{PROG} {version}")
+    parser.add_argument("--debug", action="store_true",
+                        help=f"show the traceback of an internal error (also {DEBUG_ENV}=1); allowed anywhere")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", title="commands")
     sub.required = True
     for add in SUBCOMMANDS:
@@ -306,29 +331,58 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _debug_wanted(argv: list[str]) -> tuple[bool, list[str]]:
+    """Whether ``--debug`` (anywhere before ``--``) or ``ACTIONFRAMES_DEBUG`` asks for
+    tracebacks, and the arguments without ``--debug``."""
+    end = argv.index("--") if "--" in argv else len(argv)
+    flag = "--debug" in argv[:end]
+    rest = [a for a in argv[:end] if a != "--debug"] + argv[end:]
+    env = os.environ.get(DEBUG_ENV, "").strip().lower() not in ("", "0", "false", "no", "off")
+    return flag or env, rest
+
+
+def _quiet_stdout() -> None:
+    """Point stdout at /dev/null, so that Python's flush at exit raises no second error."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError, AttributeError):
+        pass
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line tool; returns the exit status.
+    """Run the command line tool; returns the exit status (see :data:`EXIT_STATUSES`).
 
     Args:
         argv: the arguments after the program name (default: ``sys.argv[1:]``).
     """
-    parser = build_parser()
+    debug, argv = _debug_wanted(list(sys.argv[1:] if argv is None else argv))
     try:
-        args = parser.parse_args(argv)
-    except SystemExit as exc:  # --help, --version, usage errors: argparse has printed
-        return exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 2)
-    try:
+        parser = build_parser()
+        try:
+            args = parser.parse_args(argv)
+        except SystemExit as exc:  # --help, --version, usage errors: argparse has printed
+            return exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 2)
         return int(args.func(args) or 0)
     except ActionFramesError as exc:
+        if debug:
+            traceback.print_exc()
         print(f"{PROG}: error: {one_line(exc)}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        after_bar = "\n" if getattr(sys.stderr, "isatty", lambda: False)() else ""  # past a progress bar
+        print(f"{after_bar}{PROG}: interrupted", file=sys.stderr)
+        return 130
     except BrokenPipeError:  # e.g. `actionframes plugins | head`: stop quietly
-        try:
-            devnull = os.open(os.devnull, os.O_WRONLY)
-            os.dup2(devnull, sys.stdout.fileno())  # no second error when Python flushes at exit
-        except (OSError, ValueError, AttributeError):
-            pass
+        _quiet_stdout()
         return 1
+    except (Exception, SystemExit) as exc:  # a bug: one line, never the "check failed" status
+        if debug:
+            traceback.print_exc()
+        where = "" if debug else f"; run again with --debug (or {DEBUG_ENV}=1) for the traceback"
+        print(f"{PROG}: internal error: {type(exc).__name__}: {one_line(exc) or '(no message)'}{where}; "
+              "please report it", file=sys.stderr)
+        return 3
 
 
 if __name__ == "__main__":  # pragma: no cover
