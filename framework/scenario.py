@@ -98,6 +98,9 @@ else:  # pragma: no cover - Python 3.10
 
 SHAPES = ("box", "sphere", "cylinder", "capsule")
 VALIDATOR_NAMES = ("balance", "collisions", "tracking")
+#: Upper bound of ``[simulation] solver_iterations`` (PyBullet's default is 50; a huge count
+#: overflows in PyBullet or never ends).
+MAX_SOLVER_ITERATIONS = 10000
 TABLES = ("robot", "simulation", "solver", "objects", "tasks", "criteria", "validators", "report", "render")
 
 
@@ -279,6 +282,10 @@ class _Table:
         self.data = data
         self.keys = keys
         self.used: set[str] = set()
+        if keys is not None:  # a misspelt key is named as such, before any value is judged
+            unknown = [k for k in data if k not in keys]
+            if unknown:
+                raise self.error(unknown[0], f"unknown key{suggest(unknown[0], keys)}")
 
     def error(self, key: str | None, message: str) -> ScenarioError:
         at = f"{self.where}" + (f" key '{key}'" if key else "")
@@ -310,15 +317,16 @@ class _Table:
             raise self.error(key, f"must be ≤ {hi:g}, got {v:g}")
         return v
 
-    def integer(self, key: str, default: int, *, lo: int = 1) -> int:
+    def integer(self, key: str, default: int, *, lo: int = 1, hi: int = 2**31 - 1) -> int:
+        """An integer in [lo, hi] (the default ``hi`` is the largest C int, which PyBullet takes)."""
         self.used.add(key)
         if key not in self.data:
             return default
         v = self.data[key]
         if isinstance(v, bool) or not isinstance(v, int):
             raise self.error(key, f"must be an integer, got {_type_name(v)} {v!r}")
-        if v < lo:
-            raise self.error(key, f"must be ≥ {lo}, got {v}")
+        if not lo <= v <= hi:
+            raise self.error(key, f"must be an integer in [{lo}, {hi}], got {v}")
         return int(v)
 
     def boolean(self, key: str, default: bool) -> bool:
@@ -490,6 +498,9 @@ def _simulation(file: str, raw: Any) -> SimulationSpec:
     ratio = physics / control
     if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
         raise t.error("physics_rate", f"must be an integer multiple of control_rate ({control:g} Hz), got {physics:g} Hz")
+    if round(duration * control) < 1:
+        raise t.error("duration", f"must last at least one control tick (1/control_rate = {1 / control:g} s), "
+                                  f"got {duration:g} s")
     validation = t.number("validation_rate", min(250.0, control), lo=0.0, lo_open=True)
     if validation > control:
         raise t.error("validation_rate", f"must be ≤ control_rate ({control:g} Hz), got {validation:g} Hz")
@@ -498,7 +509,7 @@ def _simulation(file: str, raw: Any) -> SimulationSpec:
         control_rate=control,
         physics_rate=physics,
         validation_rate=validation,
-        solver_iterations=t.integer("solver_iterations", d.solver_iterations),
+        solver_iterations=t.integer("solver_iterations", d.solver_iterations, hi=MAX_SOLVER_ITERATIONS),
         solver_residual=t.number("solver_residual", d.solver_residual, lo=0.0, lo_open=True),
         stiffness=t.number("stiffness", d.stiffness, lo=0.0, lo_open=True),
         position_gain=t.number("position_gain", None, lo=0.0, lo_open=True, hi=1.0),
@@ -559,7 +570,7 @@ def _object(file: str, i: int, raw: Any, duration: float) -> ObjectSpec:
     for k, e in enumerate(raw_schedule):
         if not isinstance(e, dict):
             raise t.error(f"schedule[{k}]", "must be a table { time, position, rpy }")
-        et = _Table(file, where, e, ())
+        et = _Table(file, where, e)  # its keys are checked just below, with their full names
         unknown = [x for x in e if x not in ("time", "position", "rpy")]
         if unknown:
             raise t.error(f"schedule[{k}].{unknown[0]}", f"unknown key{suggest(unknown[0], ('time', 'position', 'rpy'))}")
@@ -674,16 +685,14 @@ def _render(file: str, raw: Any) -> RenderSpec:
     t = _Table(file, "[render]", raw, keys)
     d = RenderSpec()
     spec = RenderSpec(
-        width=t.integer("width", d.width, lo=16),
-        height=t.integer("height", d.height, lo=16),
-        frames=t.integer("frames", d.frames, lo=1),
+        width=t.integer("width", d.width, lo=16, hi=4096),
+        height=t.integer("height", d.height, lo=16, hi=4096),
+        frames=t.integer("frames", d.frames, lo=1, hi=32),
         distance=t.number("distance", d.distance, lo=0.0, lo_open=True),
         yaw=t.number("yaw", d.yaw),
         pitch=t.number("pitch", d.pitch, lo=-89.0, hi=89.0),
         target=t.vector("target", 3, d.target),
     )
-    if spec.width > 4096 or spec.height > 4096 or spec.frames > 32:
-        raise t.error("width", "pictures are limited to 4096 × 4096 pixels and 32 frames")
     t.finish()
     return spec
 
