@@ -13,6 +13,11 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from . import _numba_cache
+
+# before the first @njit(cache=True): numba refuses a cached function it has nowhere to keep
+_numba_cache.configure()
+
 FIXED, REVOLUTE, PRISMATIC = 0, 1, 2
 
 

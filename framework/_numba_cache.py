@@ -1,0 +1,102 @@
+"""Where numba keeps the compiled kernels, and whether they are compiled yet.
+
+The kernels are compiled with ``cache=True``: numba writes them beside the sources
+(``__pycache__``), else under the user's cache folder, or in ``NUMBA_CACHE_DIR`` when
+that is set. With none of those writable (read-only site-packages and home, a common
+container) numba refuses to even define a cached function ("cannot cache function
+'forward': no locator available"), so :func:`configure` - run before the first kernel is
+defined - falls back to a folder in the system's temporary directory, with one warning.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+import warnings
+from pathlib import Path
+
+#: Rough time [s] to compile every kernel on a first run (measured on a 2-core machine).
+COMPILE_SECONDS = 30
+
+_ROOT = Path(__file__).resolve().parent
+
+
+class KernelCacheWarning(UserWarning):
+    """No writable cache location for the compiled kernels: a temporary one is used."""
+
+
+def _locatable(source: Path) -> bool:
+    """Whether numba finds a writable cache location for functions defined in ``source``
+    (asked the way numba asks when a cached function is defined)."""
+    from numba.core import caching
+
+    namespace: dict = {}
+    exec(compile("def probe():\n    pass\n", str(source), "exec"), namespace)  # a function "from" source
+    try:
+        caching.FunctionCache(namespace["probe"])
+    except RuntimeError:
+        return False
+    return True
+
+
+def _fallback_dir() -> str | None:
+    """A writable folder for the cache under the temporary directory (kept across runs
+    when possible, so only the first run compiles)."""
+    uid = getattr(os, "getuid", lambda: "user")()
+    stable = Path(tempfile.gettempdir()) / f"actionframes-numba-cache-{uid}"
+    try:
+        stable.mkdir(mode=0o700, exist_ok=True)
+        tempfile.TemporaryFile(dir=stable).close()
+        return str(stable)
+    except OSError:
+        pass
+    try:
+        return tempfile.mkdtemp(prefix="actionframes-numba-cache-")
+    except OSError:
+        return None
+
+
+def configure() -> str | None:
+    """Make sure numba has somewhere to write the compiled kernels.
+
+    Returns:
+        The fallback folder when one had to be chosen (``numba.config.CACHE_DIR`` is set
+        to it and a :class:`KernelCacheWarning` is issued), else None.
+    """
+    from numba.core import config
+
+    sources = [_ROOT / "_kernels.py", _ROOT.parent / "plugins" / "__init__.py"]
+    sources = [s for s in sources if s.exists()] or [Path(__file__)]
+    if all(_locatable(s) for s in sources):
+        return None
+    asked = os.environ.get("NUMBA_CACHE_DIR", "")
+    folder = _fallback_dir()
+    where = ("no writable cache location for the compiled kernels (beside the sources, in the home folder"
+             + (f", NUMBA_CACHE_DIR={asked!r}" if asked else "") + ")")
+    if folder is None:
+        warnings.warn(f"actionframes: {where}, nor a temporary folder: numba may refuse the kernels; "
+                      "set NUMBA_CACHE_DIR to a writable folder", KernelCacheWarning, stacklevel=3)
+        return None
+    config.CACHE_DIR = folder
+    warnings.warn(f"actionframes: {where}; using {folder} (set NUMBA_CACHE_DIR to a writable folder to choose)",
+                  KernelCacheWarning, stacklevel=3)
+    return folder
+
+
+def kernels_cached() -> bool:
+    """Whether the main kernels have been compiled and cached before (False on a first run)."""
+    from . import _kernels
+
+    found = False
+    for name in ("forward", "point_jacobian", "mass_center"):  # the ones every run uses
+        dispatcher = getattr(_kernels, name, None)
+        index = getattr(getattr(getattr(dispatcher, "_cache", None), "_cache_file", None), "_index_path", None)
+        if index is None:
+            continue
+        if not os.path.exists(index):
+            return False
+        found = True
+    return found
+
+
+__all__ = ["COMPILE_SECONDS", "KernelCacheWarning", "configure", "kernels_cached"]
