@@ -61,13 +61,14 @@ class RunResult:
 
     @property
     def passed(self) -> bool:
-        """True when every verdict passed."""
-        return all(v.passed for v in self.verdicts)
+        """True when at least one verdict was given and every verdict passed (nothing
+        checked is not a pass)."""
+        return bool(self.verdicts) and all(v.passed for v in self.verdicts)
 
     @property
     def real_time_factor(self) -> float:
-        """Simulated time over wall time."""
-        return self.simulated_time / self.wall_time if self.wall_time > 0 else math.inf
+        """Simulated time over wall time; NaN when the run was too short to time (one tick)."""
+        return self.simulated_time / self.wall_time if self.wall_time > 0 else math.nan
 
 
 def versions() -> dict[str, str]:
@@ -154,6 +155,7 @@ def run(
     physics: bool = True,
     progress: Callable[[float], None] | None = None,
     frames: int | None = None,
+    on_start: Callable[[], None] | None = None,
 ) -> RunResult:
     """Run a scenario and judge it.
 
@@ -162,6 +164,7 @@ def run(
         physics: False runs the controller alone (no verdicts; pictures show the commanded q).
         progress: called with the fraction done (0 … 1) now and then.
         frames: how many key frames to take (default none; ``scenario.render`` sets the camera).
+        on_start: called once everything is built, just before the first tick.
 
     Raises:
         ScenarioError: the scenario cannot be built (see :func:`actionframes.scenario.build`).
@@ -202,6 +205,8 @@ def run(
             images.append(_picture(sim, scenario, q, physics))
         result = None
         start = None
+        if on_start is not None:
+            on_start()
         for tick in range(ticks):
             if tick == 1:
                 start = time.perf_counter()
@@ -292,7 +297,7 @@ def _report(scenario: Scenario, built: Built, verdicts, physics: bool, task_t, t
             "solver_iterations": scenario.simulation.solver_iterations,
             "solver_residual": scenario.simulation.solver_residual,
         },
-        "passed": all(v.passed for v in verdicts) if physics else None,
+        "passed": (bool(verdicts) and all(v.passed for v in verdicts)) if physics else None,
         "verdicts": [
             {"name": v.name, "passed": v.passed, "failures": list(v.failures), "figures": jsonable(v.figures),
              "events": jsonable(list(v.events))}
@@ -318,25 +323,52 @@ __all__ = ["run", "RunResult", "versions", "jsonable"]
 # the command line's side: progress bar, summary table, files
 # ----------------------------------------------------------------------------------------
 class ProgressBar:
-    """A one-line progress bar on a terminal stream (nothing when it is not a TTY)."""
+    """Progress on a stream: a one-line bar with the time left on a terminal, a plain line
+    every 10 % elsewhere (a log file, CI), so a long run is never silent."""
 
-    def __init__(self, stream, label: str, width: int = 30):
+    def __init__(self, stream, label: str, width: int = 30, step: float = 0.1):
         self.stream = stream
         self.label = label
         self.width = width
-        self.enabled = bool(getattr(stream, "isatty", lambda: False)())
+        self.step = step
+        self.terminal = bool(getattr(stream, "isatty", lambda: False)())
         self.started = time.perf_counter()
+        self._next_line = step
+
+    def _left(self, fraction: float, elapsed: float) -> str:
+        if fraction <= 0 or fraction >= 1:
+            return ""
+        return f", {elapsed * (1 - fraction) / fraction:.0f} s left"
 
     def __call__(self, fraction: float) -> None:
-        if not self.enabled:
+        elapsed = time.perf_counter() - self.started
+        if not self.terminal:
+            if fraction + 1e-12 >= self._next_line:
+                while self._next_line <= fraction + 1e-12:
+                    self._next_line += self.step
+                self.stream.write(f"{self.label}: {fraction * 100:3.0f}% after {elapsed:.1f} s"
+                                  f"{self._left(fraction, elapsed)}\n")
+                self.stream.flush()
             return
         filled = int(round(fraction * self.width))
-        elapsed = time.perf_counter() - self.started
-        self.stream.write(f"\r{self.label} [{'#' * filled}{'.' * (self.width - filled)}] {fraction * 100:5.1f}% "
-                          f"{elapsed:5.1f} s")
+        text = (f"\r{self.label} [{'#' * filled}{'.' * (self.width - filled)}] {fraction * 100:5.1f}% "
+                f"{elapsed:5.1f} s{self._left(fraction, elapsed)}   ")
+        self.stream.write(text)
         if fraction >= 1.0:
-            self.stream.write("\r" + " " * (len(self.label) + self.width + 20) + "\r")
+            self.stream.write("\r" + " " * len(text) + "\r")
         self.stream.flush()
+
+
+def announce_compilation(stream) -> bool:
+    """Say on ``stream`` that the kernels are about to be compiled, when they are not
+    cached yet (the first run after installing); returns whether it said so."""
+    from ._numba_cache import COMPILE_SECONDS, kernels_cached
+
+    if kernels_cached():
+        return False
+    stream.write(f"compiling kernels (first run only, ~{COMPILE_SECONDS} s)\n")
+    stream.flush()
+    return True
 
 
 def _fmt(x: Any, unit: str = "", scale: float = 1.0, digits: int = 3) -> str:
@@ -375,7 +407,7 @@ def summary(result: RunResult) -> str:
     sim = s.simulation
     lines = [f"{s.label}: {s.robot.name or s.robot.urdf}, {sim.duration:g} s, control {sim.control_rate:g} Hz, "
              f"physics {sim.physics_rate:g} Hz" + ("" if result.physics else " (physics off)")
-             + f", {result.real_time_factor:.2f}× real time"]
+             + (f", {result.real_time_factor:.2f}× real time" if math.isfinite(result.real_time_factor) else "")]
     if result.verdicts:
         width = max(len(v.name) for v in result.verdicts)
         lines.append("")
@@ -397,46 +429,81 @@ def summary(result: RunResult) -> str:
     lines.append("")
     if not result.physics:
         lines.append("no physics: nothing checked")
+    elif not result.verdicts:
+        lines.append("no checks ran: every validator is off in [validators], so nothing was verified")
     else:
         lines.append("all checks pass" if result.passed else
                      f"{sum(not v.passed for v in result.verdicts)} of {len(result.verdicts)} check(s) failed")
     return "\n".join(lines)
 
 
+def check_outputs(inputs, **outputs) -> None:
+    """Refuse, before anything runs, output paths that cannot be written or that would
+    overwrite an input or one another.
+
+    Args:
+        inputs: the files read (a scenario), which no output may replace.
+        outputs: option name (``report``, ``render``, ...) → path or None.
+
+    Raises:
+        OutputError: see :func:`actionframes.outputs.check_output`; also two options
+            naming one file, or an output naming an input.
+    """
+    from pathlib import Path
+
+    from .outputs import OutputError, check_output
+
+    seen: dict[Path, str] = {Path(p).resolve(): "the scenario" for p in inputs}
+    for name, target in outputs.items():
+        if target is None:
+            continue
+        option = f"--{name.replace('_', '-')}"
+        check_output(target, option)
+        key = Path(target).resolve()
+        if key in seen:
+            raise OutputError(f"{option} {str(target)!r}: is also {seen[key]}; give another file name")
+        seen[key] = option
+
+
 def run_file(path, *, report=None, render=None, physics: bool = True, frames: int | None = None,
              out=None, err=None) -> int:
-    """What ``actionframes run`` does; returns the exit status (0 pass, 1 a check failed).
+    """What ``actionframes run`` does; returns the exit status (0 every check passed,
+    1 a check failed or, with physics, no check ran).
+
+    The output paths are checked before the run; the files are written atomically after it.
 
     Raises:
         ScenarioError: bad input (the caller maps it to exit status 2).
+        OutputError: an output path cannot be written (exit status 2 too).
     """
     import json
     import sys
     from pathlib import Path
 
     from . import render as rendering
+    from .outputs import write_atomic
     from .scenario import load
 
     out = sys.stdout if out is None else out
     err = sys.stderr if err is None else err
+    check_outputs([path], report=report, render=render)
     scenario = load(path)
-    for target in (report, render):
-        if target is not None and not Path(target).parent.exists():
-            raise ScenarioError(f"{target}: the folder does not exist")
     n_frames = (frames or scenario.render.frames) if render is not None else None
-    result = run(scenario, physics=physics, progress=ProgressBar(err, Path(str(path)).name), frames=n_frames)
+    result = run(scenario, physics=physics, progress=ProgressBar(err, Path(str(path)).name), frames=n_frames,
+                 on_start=lambda: announce_compilation(err))
     if report is not None:
-        with open(report, "w", encoding="utf-8") as fh:
-            json.dump(result.report, fh, indent=1, allow_nan=False, ensure_ascii=False)
-            fh.write("\n")
+        text = json.dumps(result.report, indent=1, allow_nan=False, ensure_ascii=False) + "\n"
+        write_atomic(report, text, option="--report")
     if render is not None and result.images:
-        rendering.write_png(render, rendering.strip(result.images))
+        rendering.write_png(render, rendering.strip(result.images), option="--render")
     out.write(summary(result) + "\n")
     if report is not None:
         out.write(f"report: {report}\n")
     if render is not None:
         out.write(f"picture: {render} ({len(result.images)} frame(s))\n")
+    if not result.physics:
+        return 0
     return 0 if result.passed else 1
 
 
-__all__ += ["ProgressBar", "summary", "run_file"]
+__all__ += ["ProgressBar", "summary", "check_outputs", "run_file", "announce_compilation"]

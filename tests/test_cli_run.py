@@ -62,7 +62,9 @@ def test_run_passes_writes_report_and_picture(tmp_path, capsys):
     code = cli.main(["run", scenario, "--report", str(report), "--render", str(picture), "--frames", "3"])
     out, err = capsys.readouterr()
     assert code == 0, out
-    assert err == ""  # no progress bar when stderr is not a terminal
+    progress = [line for line in err.splitlines() if not line.startswith("compiling kernels")]
+    assert 9 <= len(progress) <= 10 and all(line.startswith("s.toml: ") for line in progress), err  # every 10 %
+    assert progress[-1].startswith("s.toml: 100% after ")
     assert "balance" in out and "collisions" in out and "tracking" in out and "all checks pass" in out
     data = json.loads(report.read_text())
     assert data["passed"] is True
@@ -164,7 +166,7 @@ def test_missing_scenario_and_bad_output_folder(tmp_path, capsys):
     assert cli.main(["run", str(tmp_path / "none.toml")]) == 2
     assert "no such scenario file" in capsys.readouterr().err
     assert cli.main(["run", short(tmp_path), "--report", str(tmp_path / "no" / "r.json")]) == 2
-    assert "folder does not exist" in capsys.readouterr().err
+    assert "does not exist" in capsys.readouterr().err
 
 
 def test_demo_runs_and_passes(tmp_path, capsys):
