@@ -14,7 +14,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _kernels as K
-from .parameters import read_only
+from .errors import ParameterError
+from .parameters import read_only, vector
 
 if TYPE_CHECKING:  # pragma: no cover
     from .robot import Robot
@@ -32,9 +33,15 @@ class Kinematics:
         q: joint vector (dof,) [rad or m].
         qd: joint velocities (dof,) [rad/s or m/s]; zero when not given.
 
-    Bodies are given by name or index. Jacobians are world-frame, (·, dof), with the
-    translational rows first; a ``point`` is in the body's own coordinates [m].
-    Returned arrays of poses are read-only views; Jacobians are fresh arrays.
+    Bodies are given by name or by index in ``robot.bodies`` (0 ≤ index < n_bodies;
+    negative indices are refused, not counted from the end). Jacobians are world-frame,
+    (·, dof), with the translational rows first; a ``point`` is in the body's own
+    coordinates [m], 3 finite numbers. Returned arrays of poses are read-only views;
+    Jacobians are fresh arrays.
+
+    Raises (every method):
+        UnknownNameError: an unknown body name or an index out of range.
+        ParameterError: a point that is not 3 finite numbers.
     """
 
     __slots__ = ("robot", "q", "qd", "_R", "_p", "_axes", "_anchors", "_com_w", "_inertia_w", "_com")
@@ -64,7 +71,15 @@ class Kinematics:
 
     # -- poses ---------------------------------------------------------------------------
     def _node(self, body: str | int) -> int:
-        return self.robot._body_node[body if type(body) is int else self.robot.body_index(body)]
+        nodes = self.robot._body_node
+        if type(body) is int and 0 <= body < len(nodes):  # the fast path of the inner loops
+            return nodes[body]
+        return nodes[self.robot.body_index(body)]
+
+    def _point(self, point: ArrayLike, param: str, method: str) -> NDArray[np.float64]:
+        if point is _ORIGIN:
+            return _ORIGIN
+        return vector(point, 3, param, f"Kinematics.{method}")
 
     def rotation(self, body: str | int) -> NDArray[np.float64]:
         """Rotation A_0b from the body's frame to the world, (3, 3), read-only."""
@@ -75,7 +90,7 @@ class Kinematics:
         i = self._node(body)
         if point is None:
             return self._p[i]
-        return self._p[i] + self._R[i] @ np.asarray(point, dtype=float)
+        return self._p[i] + self._R[i] @ self._point(point, "point", "position")
 
     def transform(self, body: str | int) -> NDArray[np.float64]:
         """Homogeneous transform body→world, (4, 4)."""
@@ -99,7 +114,7 @@ class Kinematics:
     def jacobian(self, body: str | int, point: ArrayLike = _ORIGIN) -> NDArray[np.float64]:
         """Jacobian of a point on a body: rows (ṙ [m/s], ω [rad/s]) = J·q̇, (6, dof)."""
         i = self._node(body)
-        r = self._p[i] + self._R[i] @ np.asarray(point, dtype=float)
+        r = self._p[i] + self._R[i] @ self._point(point, "point", "jacobian")
         out = np.zeros((6, self.robot.dof))
         r_ = self.robot
         K.point_jacobian(r_._parent, r_._jtype, r_._dof, self._axes, self._anchors, i, r, out)
@@ -110,7 +125,7 @@ class Kinematics:
         out = np.zeros((6, self.robot.dof))
         r_ = self.robot
         K.point_jacobian(r_._parent, r_._jtype, r_._dof, self._axes, self._anchors, self._node(body),
-                         np.asarray(point_w, dtype=float), out)
+                         self._point(point_w, "point_w", "jacobian_world_point"), out)
         return out
 
     def body_jacobians(self) -> NDArray[np.float64]:
@@ -130,10 +145,34 @@ class Kinematics:
 
     def points_jacobians(self, bodies: Sequence[int] | NDArray[np.int64], points_w: ArrayLike) -> NDArray[np.float64]:
         """Translational Jacobians of k world points, point k moving with body bodies[k]:
-        (k, 3, dof). One call for many points (collision pairs)."""
+        (k, 3, dof). One call for many points (collision pairs).
+
+        Raises:
+            ParameterError: bodies not k indices in range, points not (k, 3) finite numbers
+                (checked here: the compiled kernel does not check its bounds).
+        """
         r_ = self.robot
-        nodes = r_._body_node_arr[np.asarray(bodies, dtype=np.int64)]
-        pts = np.ascontiguousarray(points_w, dtype=float).reshape(-1, 3)
+        try:
+            idx = np.asarray(bodies)
+            pts = np.ascontiguousarray(points_w, dtype=float)
+        except (TypeError, ValueError) as exc:
+            raise ParameterError(f"Kinematics.points_jacobians: bodies must be body indices and points_w (k, 3) "
+                                 f"numbers: {exc}") from None
+        if pts.ndim == 1 and pts.size == 3:
+            pts = pts.reshape(1, 3)
+        idx = idx.reshape(-1) if idx.ndim == 0 else idx
+        if idx.ndim != 1 or (idx.size and idx.dtype.kind not in "iu"):
+            raise ParameterError(f"Kinematics.points_jacobians: bodies must be a sequence of body indices, got {bodies!r}")
+        n = len(r_.bodies)
+        if idx.size and (idx.min() < 0 or idx.max() >= n):
+            raise ParameterError(f"Kinematics.points_jacobians: body indices must lie in [0, {n}) "
+                                 f"of robot {r_.name!r}, got {idx.min()} .. {idx.max()}")
+        if pts.ndim != 2 or pts.shape[1] != 3 or pts.shape[0] != idx.size:
+            raise ParameterError(f"Kinematics.points_jacobians: points_w must have shape ({idx.size}, 3), one point "
+                                 f"per body, got {pts.shape}")
+        if not np.isfinite(pts).all():
+            raise ParameterError("Kinematics.points_jacobians: points_w must be finite")
+        nodes = r_._body_node_arr[idx.astype(np.int64)]
         out = np.zeros((pts.shape[0], 3, r_.dof))
         K.points_jacobians(r_._parent, r_._jtype, r_._dof, self._axes, self._anchors, nodes, pts, out)
         return out
@@ -142,6 +181,9 @@ class Kinematics:
     def _bodies(self, bodies: Sequence[str | int] | None) -> NDArray[np.int64]:
         if bodies is None:
             return self.robot._robot_bodies
+        if isinstance(bodies, (str, bytes, int, np.integer)) or not isinstance(bodies, (Sequence, np.ndarray)):
+            raise ParameterError(f"Kinematics: bodies must be a list of body names or indices (or None for the "
+                                 f"whole robot), got {bodies!r}")
         return np.array([self.robot.body_index(b) for b in bodies], dtype=np.int64)
 
     @property
@@ -161,8 +203,6 @@ class Kinematics:
             return self._com
         idx = self._bodies(bodies)
         if self.robot._mass[idx].sum() <= 0:
-            from .errors import ParameterError
-
             raise ParameterError(f"the bodies {[self.robot.bodies[i].name for i in idx][:6]} have no mass: no centre of mass")
         c = K.mass_center(self.robot._mass, self.body_coms, idx)
         if bodies is None:
