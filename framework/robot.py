@@ -29,7 +29,7 @@ from .errors import (
 )
 from .geometry import Collision
 from .kinematics import Kinematics
-from .parameters import read_only
+from .parameters import number, read_only, vector
 from .spatial import matrix_to_xyz_euler, rpy_to_matrix
 from .urdf import URDFModel, parse_urdf
 
@@ -94,6 +94,13 @@ class _Node:
     R: NDArray[np.float64]
     p: NDArray[np.float64]
     axis: NDArray[np.float64] = field(default_factory=lambda: np.zeros(3))
+
+
+def _index_error(kind: str, index: int, n: int, robot: str) -> UnknownNameError:
+    err = UnknownNameError(kind, index, ())
+    err.args = (f"{kind} {index} is out of range for robot {robot!r}: valid indices are 0 .. {n - 1} "
+                "(a negative index is not counted from the end)",)
+    return err
 
 
 class Robot:
@@ -273,10 +280,17 @@ class Robot:
         Returns:
             The new body.
         """
-        pos = np.asarray(position, dtype=float)
-        ang = np.asarray(rpy, dtype=float)
-        if pos.shape != (3,) or ang.shape != (3,) or not (np.all(np.isfinite(pos)) and np.all(np.isfinite(ang))):
-            raise ParameterError(f"object {name!r}: position and rpy must be 3 finite numbers each")
+        if not isinstance(name, str) or not name:
+            raise ParameterError(f"add_object: name must be a non-empty string, got {name!r}")
+        owner = f"object {name!r}"
+        pos = np.array(vector(position, 3, "position", owner))
+        ang = np.array(vector(rpy, 3, "rpy", owner))
+        mass = number(mass, "mass", owner, low=0.0, unit="kg")
+        collisions = tuple(collisions)
+        for c in collisions:
+            if not isinstance(c, Collision):
+                raise ParameterError(f"{owner}: collisions must be Collision records (e.g. Collision(Sphere(0.05))), "
+                                     f"got {c!r}")
         if free and parent is not None:
             raise ParameterError(f"object {name!r}: a free object moves in the world; give no parent")
         R = rpy_to_matrix(ang)
@@ -338,10 +352,13 @@ class Robot:
         return float(self._mass[self._robot_bodies].sum())
 
     def body_index(self, body: str | int) -> int:
-        """Index of a body given by name (or index); unknown names list close matches."""
+        """Index of a body given by name (or index, 0 ≤ index < n_bodies: negative indices
+        are refused); unknown names list close matches."""
+        if isinstance(body, (bool, np.bool_)):
+            raise UnknownNameError("body", body, self._body_by_name, where=f"robot {self.name!r} (a name or an index)")
         if isinstance(body, (int, np.integer)):
             if not 0 <= body < len(self.bodies):
-                raise UnknownNameError("body index", int(body), [str(i) for i in range(len(self.bodies))])
+                raise _index_error("body index", int(body), len(self.bodies), self.name)
             return int(body)
         try:
             return self._body_by_name[body]
@@ -349,10 +366,13 @@ class Robot:
             raise UnknownNameError("body", body, self._body_by_name, where=f"robot {self.name!r}") from None
 
     def joint_index(self, joint: str | int) -> int:
-        """Index into q of a dof given by name (or index); unknown names list close matches."""
+        """Index into q of a dof given by name (or index, 0 ≤ index < dof: negative indices
+        are refused); unknown names list close matches."""
+        if isinstance(joint, (bool, np.bool_)):
+            raise UnknownNameError("joint", joint, self._joint_by_name, where=f"robot {self.name!r} (a name or an index)")
         if isinstance(joint, (int, np.integer)):
             if not 0 <= joint < self.dof:
-                raise UnknownNameError("joint index", int(joint), [str(i) for i in range(self.dof)])
+                raise _index_error("joint index", int(joint), self.dof, self.name)
             return int(joint)
         try:
             return self._joint_by_name[joint]
@@ -384,6 +404,8 @@ class Robot:
     # -- configurations ----------------------------------------------------------------
     def check_q(self, q: ArrayLike, name: str = "q") -> NDArray[np.float64]:
         """Validate a joint vector: shape (dof,), finite. Returns a float copy."""
+        if np.iscomplexobj(q):  # float() would drop the imaginary part silently
+            raise ConfigurationError(f"{name} must be real numbers, got a complex array")
         try:
             a = np.array(q, dtype=float)
         except (TypeError, ValueError) as exc:
@@ -402,7 +424,11 @@ class Robot:
             rng: a numpy Generator or a seed.
             margin: fraction of each range kept clear at both ends, in [0, 0.5).
         """
-        rng = np.random.default_rng(rng)
+        margin = number(margin, "margin", "random_configuration", low=0.0, high=0.4999)
+        try:
+            rng = np.random.default_rng(rng)
+        except (TypeError, ValueError) as exc:
+            raise ParameterError(f"random_configuration: rng must be a numpy Generator or an integer seed, got {rng!r}") from exc
         lo = np.where(np.isfinite(self.q_min), self.q_min, -np.pi)
         hi = np.where(np.isfinite(self.q_max), self.q_max, np.pi)
         span = hi - lo

@@ -242,7 +242,7 @@ def test_unsupported_shapes_are_reported():
         D.closest_points(Cylinder(0.1, 0.2), (I, o), Box((0.1, 0.1, 0.1)), (I, o))
     with pytest.raises(ParameterError, match="unsupported"):
         D.closest_points(Mesh("x.obj"), (I, o), Sphere(0.1), (I, o))
-    with pytest.raises(ParameterError, match="positive"):
+    with pytest.raises(ParameterError, match="positive|> 0"):
         D.shape_code(Sphere(-1.0))
 
 
