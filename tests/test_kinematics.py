@@ -163,3 +163,71 @@ def test_kinematics_copies_q_and_freezes_its_results(pair):
     assert q.flags.writeable and not np.allclose(kin.q, 0.0)
     with pytest.raises(ValueError):
         kin.rotation(robot.body_names[-1])[0, 0] = 2.0
+
+
+# -- bad input: a clear error naming the culprit, never a silent answer ------------------------
+@pytest.fixture(scope="module")
+def humanoid_kin():
+    robot = Robot.from_urdf(ROBOTS_DIR / "humanoid.urdf", floating_base=True)
+    return robot.kinematics(robot.q_home)
+
+
+@pytest.mark.parametrize("method", ["jacobian", "position", "rotation", "transform"])
+@pytest.mark.parametrize("body", [-1, -34, 34, 10**6])
+def test_a_body_index_out_of_range_is_refused_not_wrapped(humanoid_kin, method, body):
+    from actionframes.errors import UnknownNameError
+
+    with pytest.raises(UnknownNameError, match=rf"body index {body} is out of range .* 0 \.\. 33"):
+        getattr(humanoid_kin, method)(body)
+
+
+def test_a_boolean_is_not_a_body(humanoid_kin):
+    from actionframes.errors import UnknownNameError
+
+    with pytest.raises(UnknownNameError, match="unknown body True"):
+        humanoid_kin.jacobian(True)
+
+
+@pytest.mark.parametrize("method", ["jacobian", "position", "translational_jacobian"])
+@pytest.mark.parametrize(("point", "message"), [
+    ([np.nan, 0.0, 0.0], "parameter 'point' must be finite"),
+    ([0.1, 0.2], r"parameter 'point' must have 3 element\(s\), got 2"),
+    ("abc", "parameter 'point' must be 3 numbers"),
+])
+def test_a_bad_point_names_the_point(humanoid_kin, method, point, message):
+    from actionframes.errors import ParameterError
+
+    with pytest.raises(ParameterError, match=message):
+        getattr(humanoid_kin, method)("r_hand", point)
+
+
+def test_a_bad_world_point_names_point_w(humanoid_kin):
+    from actionframes.errors import ParameterError
+
+    with pytest.raises(ParameterError, match=r"jacobian_world_point: parameter 'point_w' must have 3"):
+        humanoid_kin.jacobian_world_point("r_hand", [1.0, 2.0])
+
+
+@pytest.mark.parametrize(("bodies", "points", "message"), [
+    ([0, 1, 2], np.zeros((2, 3)), r"must have shape \(3, 3\), one point per body, got \(2, 3\)"),
+    ([-1], np.zeros((1, 3)), r"body indices must lie in \[0, 34\)"),
+    ([34], np.zeros((1, 3)), r"body indices must lie in \[0, 34\)"),
+    ([1], np.zeros(4), r"must have shape \(1, 3\)"),
+    ([1], [[np.inf, 0.0, 0.0]], "must be finite"),
+    ([0.5], np.zeros((1, 3)), "must be a sequence of body indices"),
+])
+def test_points_jacobians_checks_what_its_kernel_does_not(humanoid_kin, bodies, points, message):
+    """The kernel indexes without bounds checks: a negative body index corrupted memory."""
+    from actionframes.errors import ParameterError
+
+    with pytest.raises(ParameterError, match=message):
+        humanoid_kin.points_jacobians(bodies, points)
+
+
+def test_mass_quantities_want_a_list_of_bodies(humanoid_kin):
+    from actionframes.errors import ParameterError, UnknownNameError
+
+    with pytest.raises(ParameterError, match="bodies must be a list of body names"):
+        humanoid_kin.com("r_hand")  # a string is not a list of one-letter bodies
+    with pytest.raises(UnknownNameError, match="body index -1 is out of range"):
+        humanoid_kin.com_jacobian([-1])
