@@ -111,7 +111,7 @@ def test_ctrl_c_exits_130_with_one_line_and_no_report(tmp_path, capsys, monkeypa
 
 
 def test_bad_input_exits_2_from_a_shell_without_a_traceback(tmp_path):
-    path = scenario(tmp_path, simulation="contol_rate = 240")
+    path = scenario(tmp_path, simulation="contol_rate = 240\nvalidation_rate = 1000")  # not a validation_rate problem
     proc = subprocess.run([sys.executable, "-m", "actionframes.cli", "run", path, "--no-physics"],
                           capture_output=True, text=True, timeout=300)
     assert proc.returncode == 2, proc.stderr
