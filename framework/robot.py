@@ -96,6 +96,10 @@ class _Node:
     axis: NDArray[np.float64] = field(default_factory=lambda: np.zeros(3))
 
 
+#: How far [m] a free object may be from the world origin along each axis (its virtual dofs' limits).
+FREE_OBJECT_REACH = 10.0
+
+
 def _index_error(kind: str, index: int, n: int, robot: str) -> UnknownNameError:
     err = UnknownNameError(kind, index, ())
     err.args = (f"{kind} {index} is out of range for robot {robot!r}: valid indices are 0 .. {n - 1} "
@@ -297,7 +301,10 @@ class Robot:
         args = (name, -1 if parent is None else self.body_index(parent), mass, np.zeros(3), np.zeros((3, 3)), tuple(collisions))
         if free:
             home6 = np.concatenate([pos, matrix_to_xyz_euler(R)])
-            limits = ((-10.0, 10.0),) * 3 + ((-math.pi / 2, math.pi / 2),) * 2 + ((-math.pi, math.pi),)
+            if np.any(np.abs(pos) > FREE_OBJECT_REACH):
+                raise ParameterError(f"{owner}: a free object must start within ±{FREE_OBJECT_REACH:g} m of the origin "
+                                     f"along each axis, got position {pos.tolist()}")
+            limits = ((-FREE_OBJECT_REACH, FREE_OBJECT_REACH),) * 3 + ((-math.pi / 2, math.pi / 2),) * 2 + ((-math.pi, math.pi),)
             index = self._add_floating(args, name, home6, limits, controlled=False, is_object=True)
         else:
             parent_node = -1 if parent is None else self._body_node[args[1]]

@@ -27,7 +27,7 @@ from typing import Any
 
 import numpy as np
 
-from .errors import ActionFramesError, ScenarioError
+from .errors import ActionFramesError, ConfigurationError, ScenarioError
 from .scenario import Built, Scenario, build
 
 #: Distributions whose versions the report records.
@@ -212,16 +212,13 @@ def run(
                 start = time.perf_counter()
             t = tick * dt
             while next_event < len(events) and events[next_event][0] <= t + 1e-9:
-                _, _, kind, name, payload = events[next_event]
-                if kind == "target":  # the activation first: a task blended in restarts from its value
-                    if payload.activation is not None:
-                        controller.set_activation(name, payload.activation, duration=payload.duration or 0.0)
-                    if payload.target is not None:
-                        controller.set_target(name, np.array(payload.target), duration=payload.duration)
-                else:
-                    controller.set_object_pose(name, np.array(payload.position), np.array(payload.rpy))
+                _apply_event(scenario, controller, events[next_event])
                 next_event += 1
-            result = controller.step(dt)
+            try:
+                result = controller.step(dt)
+            except ConfigurationError as exc:  # NaN or inf from finite but extreme input
+                raise ScenarioError(f"{scenario.label}: the controller diverged at {t:g} s ({exc}); look for a target, "
+                                    "gain or alpha far too large") from None
             q = result.q
             if physics:
                 sim.command(q, result.qd if sim_spec.velocity_feedforward else None)
@@ -250,6 +247,24 @@ def run(
             sim.close()
     report = _report(scenario, built, verdicts, physics, task_t, task_err, task_val, final_q, result)
     return RunResult(scenario, verdicts, report, physics, wall, (sim_spec.ticks - 1) / sim_spec.control_rate, images)
+
+
+def _apply_event(scenario: Scenario, controller, event) -> None:
+    """One scheduled target or object move; an error names the file, the table and the time."""
+    time_, _, kind, name, payload = event
+    try:
+        if kind == "target":  # the activation first: a task blended in restarts from its value
+            if payload.activation is not None:
+                controller.set_activation(name, payload.activation, duration=payload.duration or 0.0)
+            if payload.target is not None:
+                controller.set_target(name, np.array(payload.target), duration=payload.duration)
+        else:
+            controller.set_object_pose(name, np.array(payload.position), np.array(payload.rpy))
+    except ActionFramesError as exc:
+        specs = scenario.tasks if kind == "target" else scenario.objects
+        where = next((s.where for s in specs if s.name == name), repr(name))
+        message = "; ".join(line.strip() for line in str(exc).splitlines() if line.strip())
+        raise ScenarioError(f"{scenario.label}: {where} key 'schedule': the entry at {time_:g} s: {message}") from None
 
 
 def _picture(sim, scenario: Scenario, q, physics: bool):

@@ -90,6 +90,7 @@ from typing import Any
 import numpy as np
 
 from .errors import ActionFramesError, ScenarioError, suggest
+from .robot import FREE_OBJECT_REACH
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -98,6 +99,8 @@ else:  # pragma: no cover - Python 3.10
 
 SHAPES = ("box", "sphere", "cylinder", "capsule")
 VALIDATOR_NAMES = ("balance", "collisions", "tracking")
+#: Largest magnitude of a coordinate in a scenario's arrays (targets, positions, angles).
+MAX_MAGNITUDE = 1e6
 #: Upper bound of ``[simulation] solver_iterations`` (PyBullet's default is 50; a huge count
 #: overflows in PyBullet or never ends).
 MAX_SOLVER_ITERATIONS = 10000
@@ -373,6 +376,8 @@ class _Table:
                 raise self.error(label, f"must be an array of numbers, got {v!r} in it")
             if not math.isfinite(v):
                 raise self.error(label, f"must hold finite numbers, got {v}")
+            if abs(v) > MAX_MAGNITUDE:  # a typo: such a target overflows the trajectory to NaN mid-run
+                raise self.error(label, f"must hold numbers of magnitude ≤ {MAX_MAGNITUDE:g}, got {v:g}")
         if n is not None and len(value) != n:
             raise self.error(label, f"must have {n} elements, got {len(value)}")
         return tuple(float(v) for v in value)
@@ -557,6 +562,9 @@ def _object(file: str, i: int, raw: Any, duration: float) -> ObjectSpec:
     position = t.vector("position", 3, (0.0, 0.0, 0.0))
     rpy = t.vector("rpy", 3, (0.0, 0.0, 0.0))
     free = t.boolean("free", False)
+    if free and max(abs(x) for x in position) > FREE_OBJECT_REACH:
+        raise t.error("position", f"a free object stays within ±{FREE_OBJECT_REACH:g} m of the origin along each "
+                                  f"axis, got {list(position)}")
     parent = t.string("parent")
     if free and parent is not None:
         raise t.error("parent", "a free object moves in the world; give free = true or a parent, not both")
@@ -579,6 +587,9 @@ def _object(file: str, i: int, raw: Any, duration: float) -> ObjectSpec:
         if pos is None:
             raise t.error(f"schedule[{k}].position", "is required")
         ang = et.vector("", 3, value=e["rpy"], label=f"schedule[{k}].rpy") if "rpy" in e else (0.0, 0.0, 0.0)
+        if free and max(abs(x) for x in pos) > FREE_OBJECT_REACH:
+            raise t.error(f"schedule[{k}].position", f"a free object stays within ±{FREE_OBJECT_REACH:g} m of the "
+                                                     f"origin along each axis, got {list(pos)}")
         moves.append(ObjectMove(tm, pos, ang))
     _schedule_times(t, "schedule", [{"time": m.time} for m in moves], duration)
     t.finish()
@@ -649,7 +660,7 @@ def _criterion(file: str, i: int, raw: Any) -> CriterionSpec:
     where = f"[[criteria]] #{i + 1}" + (f" ({ctype!r})" if isinstance(ctype, str) else "")
     t = _Table(file, where, raw)
     ctype = t.string("type", required=True)
-    alpha = t.number("alpha", None, lo=0.0)
+    alpha = t.number("alpha", None, lo=0.0, hi=MAX_MAGNITUDE)
     params = {k: v for k, v in t.data.items() if k not in ("type", "alpha")}
     return CriterionSpec(ctype, params, alpha, where)
 

@@ -52,9 +52,13 @@ def _vec(value: ArrayLike, name: str, dim: int | None = None) -> NDArray[np.floa
     return a
 
 
+#: Longest duration [s] of a move (the minimum-jerk coefficients divide by T⁵, which overflows near 1e61).
+MAX_DURATION = 1e6
+
+
 def _duration(value: float | None, param: str, owner: str) -> float | None:
-    """None, or a finite number of seconds >= 0."""
-    return None if value is None else number(value, param, owner, low=0.0, unit="s")
+    """None, or a finite number of seconds in [0, MAX_DURATION]."""
+    return None if value is None else number(value, param, owner, low=0.0, high=MAX_DURATION, unit="s")
 
 
 class TargetGenerator(ABC):

@@ -441,3 +441,67 @@ def test_no_writable_kernel_cache_warns_once_and_falls_back_to_a_temporary_folde
     shape, folder = proc.stdout.split(") ")
     assert shape == "(6, 3" and Path(folder.strip()).parent == scratch
     assert any(Path(folder.strip()).rglob("*.nbi"))  # the kernels were cached there
+
+
+# ----------------------------------------------------------------------------------------
+# found beyond the list (by hand and by tests/test_bad_input_fuzz.py)
+# ----------------------------------------------------------------------------------------
+OBJECT = """
+[[objects]]
+name = "ball"
+shape = "sphere"
+radius = 0.05
+free = true
+position = {position}
+{schedule}
+"""
+
+
+@pytest.mark.parametrize(("position", "schedule", "message"), [
+    ("[0, 0, 11]", "", "[[objects]] #1 ('ball') key 'position': a free object stays within ±10 m of the origin"),
+    ("[0, 0, 1]", "schedule = [{ time = 0.01, position = [1e308, 0, 1] }]",
+     "key 'schedule[0].position': must hold numbers of magnitude ≤ 1e+06, got 1e+308"),
+    ("[0, 0, 1]", "schedule = [{ time = 0.01, position = [20, 0, 1] }]",
+     "key 'schedule[0].position': a free object stays within ±10 m of the origin along each axis, got [20.0, 0.0, 1.0]"),
+])
+def test_a_free_object_out_of_reach_is_bad_input_before_the_run(tmp_path, capsys, position, schedule, message):
+    path = scenario(tmp_path, extra=OBJECT.format(position=position, schedule=schedule))
+    code, out, err = run(capsys, "run", path, "--no-physics")
+    assert code == 2 and message in err and err.count("\n") == 1, err  # before: mid-run, naming no file
+
+
+def test_add_object_refuses_a_free_object_out_of_reach():
+    robot = load_robot("planar_arm")
+    with pytest.raises(ParameterError, match=r"object 'ball': a free object must start within ±10 m .* \[0.0, 0.0, 12.0\]"):
+        robot.add_object("ball", [Collision(Sphere(0.05))], position=(0, 0, 12), free=True)
+
+
+@pytest.mark.parametrize(("extra", "message"), [
+    ("schedule = [{ time = 0.01, target = [1e308, 0.2] }]",
+     "[[tasks]] #1 ('reach') key 'schedule[0].target': must hold numbers of magnitude ≤ 1e+06, got 1e+308"),
+    ('[[criteria]]\ntype = "joint_limits"\nalpha = 1e308',
+     "[[criteria]] #1 ('joint_limits') key 'alpha': must be ≤ 1e+06, got 1e+308"),
+])
+def test_numbers_that_overflow_mid_run_are_refused_up_front(tmp_path, capsys, extra, message):
+    """Both used to turn q into NaN a few ticks in: 'q holds non-finite values', no culprit."""
+    code, out, err = run(capsys, "run", scenario(tmp_path, extra=extra), "--no-physics")
+    assert code == 2 and message in err and err.count("\n") == 1, err
+
+
+def test_an_error_of_a_scheduled_entry_names_the_file_the_task_and_the_time(tmp_path, capsys):
+    path = scenario(tmp_path, extra="schedule = [{ time = 0.01, target = [0.3, 0.2], duration = 1e300 }]")
+    code, out, err = run(capsys, "run", path, "--no-physics")
+    assert code == 2
+    last = err.splitlines()[-1]
+    assert last == (f"actionframes: error: {path}: [[tasks]] #1 ('reach') key 'schedule': the entry at 0.01 s: "
+                    "MinimumJerk: duration must be finite and in [0, 1e+06] [s], got 1e+300"), err
+
+
+def test_a_move_too_long_to_compute_is_refused_by_the_trajectory():
+    """T⁵ in the minimum-jerk coefficients raised a bare OverflowError (exit 3)."""
+    from actionframes.trajectory import MinimumJerk
+
+    gen = MinimumJerk()
+    gen.reset(np.zeros(2))
+    with pytest.raises(ParameterError, match=r"MinimumJerk: duration must be finite and in \[0, 1e\+06\] \[s\]"):
+        gen.set_goal(np.ones(2), 1e300)
