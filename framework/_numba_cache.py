@@ -15,8 +15,9 @@ import tempfile
 import warnings
 from pathlib import Path
 
-#: Rough time [s] to compile every kernel on a first run (measured on a 2-core machine).
-COMPILE_SECONDS = 30
+#: Rough time [s] to compile the kernels on a first run (measured: 61 s for `actionframes demo --no-physics`
+#: with an empty cache against 4.4 s cached, on a busy 2-core machine).
+COMPILE_SECONDS = 60
 
 _ROOT = Path(__file__).resolve().parent
 
@@ -88,7 +89,7 @@ def kernels_cached() -> bool:
     from . import _kernels
 
     found = False
-    for name in ("forward", "point_jacobian", "mass_center"):  # the ones every run uses
+    for name in ("forward", "point_jacobian", "body_coms"):  # the ones every run uses
         dispatcher = getattr(_kernels, name, None)
         index = getattr(getattr(getattr(dispatcher, "_cache", None), "_cache_file", None), "_index_path", None)
         if index is None:

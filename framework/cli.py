@@ -31,6 +31,9 @@ from .errors import ActionFramesError
 
 PROG = "actionframes"
 
+#: Most key frames in one picture (``--frames``, like ``[render] frames``).
+MAX_FRAMES = 32
+
 #: The environment variable that, set to 1, shows tracebacks (like ``--debug``).
 DEBUG_ENV = "ACTIONFRAMES_DEBUG"
 
@@ -269,8 +272,8 @@ def add_run_parser(subparsers: argparse._SubParsersAction) -> None:
 def cmd_run(args: argparse.Namespace) -> int:
     from .runner import run_file
 
-    if args.frames is not None and args.frames < 1:
-        raise ActionFramesError(f"--frames must be ≥ 1, got {args.frames}")
+    if args.frames is not None and not 1 <= args.frames <= MAX_FRAMES:  # as [render] frames
+        raise ActionFramesError(f"--frames must be in [1, {MAX_FRAMES}], got {args.frames}")
     return run_file(args.scenario, report=args.report, render=args.render, physics=not args.no_physics,
                     frames=args.frames)
 

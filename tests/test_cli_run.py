@@ -252,3 +252,12 @@ def test_free_objects_follow_their_schedule_and_held_ones_the_hand(tmp_path):
     assert (final["ball_x"], final["ball_y"], final["ball_z"]) == pytest.approx((0.6, 0.4, 1.0))
     collisions = next(v for v in result.verdicts if v.name == "collisions")
     assert ["cup", "l_hand_tip"] in collisions.figures["allowed_by_default"]
+
+
+@pytest.mark.parametrize("frames", ["0", "33", "1000000000"])
+def test_frames_out_of_range_is_bad_input_before_the_run(tmp_path, capsys, frames):
+    """A billion frames used to start the run and exhaust the memory."""
+    code = cli.main(["run", short(tmp_path), "--render", str(tmp_path / "p.png"), "--frames", frames])
+    out, err = capsys.readouterr()
+    assert code == 2 and out == ""
+    assert err == f"actionframes: error: --frames must be in [1, 32], got {frames}\n"
