@@ -39,9 +39,11 @@ def number(value: object, param: str, owner: str, *, low: float | None = None, h
     """A finite float in [low, high] (or (low, high] with ``open_low``); None: unbounded.
 
     The error names the owner, the parameter, the admissible range and the unit, e.g.
-    "Solver: damping must be finite and >= 0, got -1".
+    "Solver: damping must be finite and >= 0, got -1". Booleans are refused.
     """
     unit_text = f" [{unit}]" if unit else ""
+    if isinstance(value, (bool, np.bool_)):  # float(True) is 1.0: a flag given for a number
+        raise ParameterError(f"{owner}: {param} must be a number{unit_text}, got {value!r}")
     try:
         x = float(value)  # type: ignore[arg-type]
     except (TypeError, ValueError) as exc:

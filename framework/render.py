@@ -53,6 +53,10 @@ def strip(images: Sequence[NDArray[np.uint8]], gap: int = 4, color: Sequence[int
     """Key frames side by side, separated by ``gap`` pixels of ``color``, (h, w·k + gap·(k−1), 3)."""
     if not images:
         raise ParameterError("strip needs at least one image")
+    for k, im in enumerate(images):
+        if not isinstance(im, np.ndarray) or im.dtype != np.uint8 or im.ndim != 3 or im.shape[2] != 3:
+            raise ParameterError(f"strip: image {k} must be a (h, w, 3) uint8 RGB array, got "
+                                 f"{getattr(im, 'dtype', type(im).__name__)} {np.shape(im)}")
     h = max(im.shape[0] for im in images)
     parts = []
     for k, im in enumerate(images):
@@ -71,6 +75,8 @@ def png_bytes(image: NDArray[np.uint8]) -> bytes:
     if a.dtype != np.uint8 or a.ndim not in (2, 3) or (a.ndim == 3 and a.shape[2] != 3):
         raise ParameterError(f"png_bytes takes a (h, w, 3) or (h, w) uint8 image, got {a.dtype} {a.shape}")
     h, w = a.shape[:2]
+    if h == 0 or w == 0:
+        raise ParameterError(f"png_bytes: the image is empty ({a.shape})")
     color_type = 2 if a.ndim == 3 else 0
     raw = np.concatenate([np.zeros((h, 1), dtype=np.uint8), a.reshape(h, -1)], axis=1).tobytes()  # filter 0 per row
 
@@ -91,10 +97,24 @@ def write_png(path: str | Path, image: NDArray[np.uint8], *, option: str = "pict
 
 
 def read_png(path: str | Path) -> NDArray[np.uint8]:
-    """Read back a PNG written by :func:`write_png` (8-bit RGB or grey, filter 0 only)."""
-    data = Path(path).read_bytes()
+    """Read back a PNG written by :func:`write_png` (8-bit RGB or grey, filter 0 only).
+
+    Raises:
+        ParameterError: the file cannot be read, is not a PNG, or is truncated.
+    """
+    try:
+        data = Path(path).read_bytes()
+    except OSError as exc:
+        raise ParameterError(f"{path}: cannot read the picture ({exc.strerror or exc})") from None
     if data[:8] != b"\x89PNG\r\n\x1a\n":
         raise ParameterError(f"{path}: not a PNG file")
+    try:
+        return _decode_png(data, path)
+    except (struct.error, zlib.error, ValueError) as exc:
+        raise ParameterError(f"{path}: a truncated or damaged PNG file ({exc})") from None
+
+
+def _decode_png(data: bytes, path: str | Path) -> NDArray[np.uint8]:
     pos, idat, w, h = 8, b"", 0, 0
     color_type = 2
     while pos < len(data):

@@ -505,3 +505,30 @@ def test_a_move_too_long_to_compute_is_refused_by_the_trajectory():
     gen.reset(np.zeros(2))
     with pytest.raises(ParameterError, match=r"MinimumJerk: duration must be finite and in \[0, 1e\+06\] \[s\]"):
         gen.set_goal(np.ones(2), 1e300)
+
+
+def test_a_flag_is_not_a_number():
+    from actionframes.parameters import number
+
+    with pytest.raises(ParameterError, match=r"Solver: damping must be a number, got True"):
+        number(True, "damping", "Solver", low=0.0)
+
+
+@pytest.mark.parametrize(("call", "message"), [
+    (lambda: render.strip([np.zeros((4, 5, 3), np.uint8), np.zeros((4, 5), np.uint8)]),
+     r"strip: image 1 must be a \(h, w, 3\) uint8 RGB array, got uint8 \(4, 5\)"),
+    (lambda: render.strip([np.zeros((4, 5, 3))]), r"strip: image 0 must be a \(h, w, 3\) uint8 RGB array, got float64"),
+    (lambda: render.png_bytes(np.zeros((0, 0, 3), np.uint8)), r"png_bytes: the image is empty"),
+])
+def test_pictures_refuse_bad_images(call, message):
+    with pytest.raises(ParameterError, match=message):
+        call()
+
+
+def test_reading_a_missing_or_truncated_picture_names_the_file(tmp_path):
+    with pytest.raises(ParameterError, match=r"none.png: cannot read the picture \(No such file or directory\)"):
+        render.read_png(tmp_path / "none.png")
+    half = tmp_path / "half.png"
+    half.write_bytes(render.png_bytes(np.zeros((4, 5, 3), np.uint8))[:30])
+    with pytest.raises(ParameterError, match=r"half.png: a truncated or damaged PNG file"):
+        render.read_png(half)
