@@ -532,3 +532,12 @@ def test_reading_a_missing_or_truncated_picture_names_the_file(tmp_path):
     half.write_bytes(render.png_bytes(np.zeros((4, 5, 3), np.uint8))[:30])
     with pytest.raises(ParameterError, match=r"half.png: a truncated or damaged PNG file"):
         render.read_png(half)
+
+
+def test_the_readme_lists_the_exit_statuses_of_the_command():
+    import re
+
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    section = text.split("## Exit statuses, errors and output files", 1)[1].split("\n## ", 1)[0]
+    assert [int(n) for n in re.findall(r"^\| (\d+) \|", section, flags=re.M)] == list(cli.EXIT_STATUSES)
+    assert "NUMBA_CACHE_DIR" in section and "--debug" in section and "ACTIONFRAMES_DEBUG=1" in section
