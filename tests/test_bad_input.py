@@ -541,3 +541,26 @@ def test_the_readme_lists_the_exit_statuses_of_the_command():
     section = text.split("## Exit statuses, errors and output files", 1)[1].split("\n## ", 1)[0]
     assert [int(n) for n in re.findall(r"^\| (\d+) \|", section, flags=re.M)] == list(cli.EXIT_STATUSES)
     assert "NUMBA_CACHE_DIR" in section and "--debug" in section and "ACTIONFRAMES_DEBUG=1" in section
+
+
+def test_a_real_ctrl_c_during_a_run_exits_130_without_traceback_or_report(tmp_path):
+    import signal
+    import time
+
+    report = tmp_path / "r.json"
+    path = scenario(tmp_path, duration=30.0)  # long enough to be interrupted
+    proc = subprocess.Popen([sys.executable, "-m", "actionframes.cli", "run", path, "--no-physics", "--report",
+                             str(report)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    err = ""
+    deadline = time.monotonic() + 300
+    while "10% after" not in err and time.monotonic() < deadline:  # the run has started
+        line = proc.stderr.readline()
+        if not line:
+            break
+        err += line
+    proc.send_signal(signal.SIGINT)
+    out, rest = proc.communicate(timeout=120)
+    err += rest
+    assert proc.returncode == 130, err
+    assert err.splitlines()[-1] == "actionframes: interrupted" and "Traceback" not in err, err
+    assert out == "" and not report.exists() and leftovers(tmp_path) == []
