@@ -66,7 +66,8 @@ def configure() -> str | None:
     """
     from numba.core import config
 
-    sources = [_ROOT / "_kernels.py", _ROOT.parent / "plugins" / "__init__.py"]
+    # the plugins' kernels sit in actionframes/plugins once installed, in ../plugins in a checkout
+    sources = [_ROOT / "_kernels.py", _ROOT / "plugins" / "__init__.py", _ROOT.parent / "plugins" / "__init__.py"]
     sources = [s for s in sources if s.exists()] or [Path(__file__)]
     if all(_locatable(s) for s in sources):
         return None
