@@ -206,7 +206,7 @@ def test_the_seeds_run_as_they_are():
         check_contract(name, doc, [])
 
 
-@settings(max_examples=LONG or 30, deadline=None, derandomize=not LONG, database=None,
+@settings(max_examples=LONG or 60, deadline=None, derandomize=not LONG, database=None,
           suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
 @given(mutated())
 def test_mutated_scenarios_keep_the_exit_status_contract(case):
