@@ -42,8 +42,11 @@ def check_output(path: str | os.PathLike, option: str) -> Path:
     where = f"{option} {str(path)!r}"
     if str(path) == "" or p.name in ("", ".", ".."):
         raise OutputError(f"{where}: give a file name, not a folder")
+    if p.exists() and not p.is_dir() and not p.is_file():  # /dev/stdout, a pipe: written in place
+        return p
     if p.is_dir():
         raise OutputError(f"{where}: is a folder; give a file name inside it (e.g. {str(p / 'out')!r})")
+    p = Path(os.path.realpath(p)) if p.is_symlink() else p  # a link's target is written
     parent = p.parent
     ancestor = parent
     while not ancestor.exists() and ancestor != ancestor.parent:
@@ -85,6 +88,15 @@ def atomic_open(path: str | os.PathLike, mode: str = "w", *, encoding: str | Non
     if mode not in ("w", "wb"):
         raise ParameterError(f"atomic_open: mode must be 'w' or 'wb', got {mode!r}")
     p = Path(path)
+    if p.exists() and not p.is_file():  # /dev/stdout, a pipe: no rename possible, written in place
+        try:
+            with open(p, mode, encoding=None if "b" in mode else encoding) as fh:
+                yield fh
+        except OSError as exc:
+            raise OutputError(f"{option} {str(path)!r}: cannot write ({exc.strerror or exc})") from exc
+        return
+    if p.is_symlink():  # replace the link's target, keep the link
+        p = Path(os.path.realpath(p))
     try:
         fd, tmp = tempfile.mkstemp(dir=p.parent, prefix=f".{p.name}.", suffix=".tmp")
     except OSError as exc:

@@ -564,3 +564,28 @@ def test_a_real_ctrl_c_during_a_run_exits_130_without_traceback_or_report(tmp_pa
     assert proc.returncode == 130, err
     assert err.splitlines()[-1] == "actionframes: interrupted" and "Traceback" not in err, err
     assert out == "" and not report.exists() and leftovers(tmp_path) == []
+
+
+def test_a_symbolic_link_keeps_pointing_at_the_new_report(tmp_path):
+    real = tmp_path / "real.json"
+    real.write_text("old\n")
+    link = tmp_path / "link.json"
+    link.symlink_to(real)
+    outputs.check_output(link, "--report")
+    outputs.write_atomic(link, "new\n")
+    assert link.is_symlink() and real.read_text() == "new\n" and leftovers(tmp_path) == []
+
+
+@pytest.mark.parametrize("through_a_link", [False, True])  # /dev/stdout is a link to /proc/self/fd/1
+def test_a_report_to_a_pipe_is_written_in_place(tmp_path, through_a_link):
+    fifo = tmp_path / "pipe"
+    os.mkfifo(fifo)
+    target = fifo
+    if through_a_link:
+        target = tmp_path / "stdout"
+        target.symlink_to(fifo)
+    reader = subprocess.Popen(["cat", str(fifo)], stdout=subprocess.PIPE, text=True)
+    outputs.check_output(target, "--report")
+    outputs.write_atomic(target, '{"passed": true}\n')
+    assert reader.communicate(timeout=30)[0] == '{"passed": true}\n'
+    assert leftovers(tmp_path) == []
