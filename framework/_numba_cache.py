@@ -15,9 +15,10 @@ import tempfile
 import warnings
 from pathlib import Path
 
-#: Rough time [s] to compile the kernels on a first run (measured: 61 s for `actionframes demo --no-physics`
-#: with an empty cache against 4.4 s cached, on a busy 2-core machine).
-COMPILE_SECONDS = 60
+#: Rough time [s] to compile the kernels on a first run (measured on a shared 2-core machine:
+#: `actionframes demo` 18.9 s with an empty cache against 3.1 s cached; 16.0 s against 1.2 s
+#: with --no-physics).
+COMPILE_SECONDS = 20
 
 _ROOT = Path(__file__).resolve().parent
 

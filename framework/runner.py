@@ -155,7 +155,6 @@ def run(
     physics: bool = True,
     progress: Callable[[float], None] | None = None,
     frames: int | None = None,
-    on_start: Callable[[], None] | None = None,
 ) -> RunResult:
     """Run a scenario and judge it.
 
@@ -164,7 +163,6 @@ def run(
         physics: False runs the controller alone (no verdicts; pictures show the commanded q).
         progress: called with the fraction done (0 … 1) now and then.
         frames: how many key frames to take (default none; ``scenario.render`` sets the camera).
-        on_start: called once everything is built, just before the first tick.
 
     Raises:
         ScenarioError: the scenario cannot be built (see :func:`actionframes.scenario.build`).
@@ -205,8 +203,6 @@ def run(
             images.append(_picture(sim, scenario, q, physics))
         result = None
         start = None
-        if on_start is not None:
-            on_start()
         for tick in range(ticks):
             if tick == 1:
                 start = time.perf_counter()
@@ -504,8 +500,8 @@ def run_file(path, *, report=None, render=None, physics: bool = True, frames: in
     check_outputs([path], report=report, render=render)
     scenario = load(path)
     n_frames = (frames or scenario.render.frames) if render is not None else None
-    result = run(scenario, physics=physics, progress=ProgressBar(err, Path(str(path)).name), frames=n_frames,
-                 on_start=lambda: announce_compilation(err))
+    announce_compilation(err)  # before building: loading the robot already compiles the forward pass
+    result = run(scenario, physics=physics, progress=ProgressBar(err, Path(str(path)).name), frames=n_frames)
     if report is not None:
         text = json.dumps(result.report, indent=1, allow_nan=False, ensure_ascii=False) + "\n"
         write_atomic(report, text, option="--report")
