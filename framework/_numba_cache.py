@@ -1,4 +1,4 @@
-"""Where numba keeps the compiled kernels, and whether they are compiled yet.
+"""Where numba keeps the compiled kernels, and a note on stderr when it compiles them.
 
 The kernels are compiled with ``cache=True``: numba writes them beside the sources
 (``__pycache__``), else under the user's cache folder, or in ``NUMBA_CACHE_DIR`` when
@@ -13,7 +13,10 @@ from __future__ import annotations
 import os
 import tempfile
 import warnings
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
+from typing import TextIO
 
 #: Rough time [s] to compile the kernels on a first run (measured on a shared 2-core machine:
 #: `actionframes demo` 18.9 s with an empty cache against 3.1 s cached; 16.0 s against 1.2 s
@@ -86,20 +89,30 @@ def configure() -> str | None:
     return folder
 
 
-def kernels_cached() -> bool:
-    """Whether the main kernels have been compiled and cached before (False on a first run)."""
-    from . import _kernels
-
-    found = False
-    for name in ("forward", "point_jacobian", "body_coms"):  # the ones every run uses
-        dispatcher = getattr(_kernels, name, None)
-        index = getattr(getattr(getattr(dispatcher, "_cache", None), "_cache_file", None), "_index_path", None)
-        if index is None:
-            continue
-        if not os.path.exists(index):
-            return False
-        found = True
-    return found
+#: What the first run says, once, when numba starts compiling.
+COMPILING_NOTE = f"compiling kernels (first run only, ~{COMPILE_SECONDS} s)"
 
 
-__all__ = ["COMPILE_SECONDS", "KernelCacheWarning", "configure", "kernels_cached"]
+@contextmanager
+def note_compilation(stream: TextIO) -> Iterator[None]:
+    """Within the block, say :data:`COMPILING_NOTE` on ``stream`` when numba starts compiling
+    (never when every kernel comes from the cache), once."""
+    from numba.core import event
+
+    class Note(event.Listener):
+        said = False
+
+        def on_start(self, ev) -> None:
+            if not self.said:
+                self.said = True
+                stream.write(COMPILING_NOTE + "\n")
+                stream.flush()
+
+        def on_end(self, ev) -> None:
+            pass
+
+    with event.install_listener("numba:compile", Note()):
+        yield
+
+
+__all__ = ["COMPILE_SECONDS", "COMPILING_NOTE", "KernelCacheWarning", "configure", "note_compilation"]

@@ -370,18 +370,6 @@ class ProgressBar:
         self.stream.flush()
 
 
-def announce_compilation(stream) -> bool:
-    """Say on ``stream`` that the kernels are about to be compiled, when they are not
-    cached yet (the first run after installing); returns whether it said so."""
-    from ._numba_cache import COMPILE_SECONDS, kernels_cached
-
-    if kernels_cached():
-        return False
-    stream.write(f"compiling kernels (first run only, ~{COMPILE_SECONDS} s)\n")
-    stream.flush()
-    return True
-
-
 def _fmt(x: Any, unit: str = "", scale: float = 1.0, digits: int = 3) -> str:
     if x is None:
         return "–"
@@ -492,6 +480,7 @@ def run_file(path, *, report=None, render=None, physics: bool = True, frames: in
     from pathlib import Path
 
     from . import render as rendering
+    from ._numba_cache import note_compilation
     from .outputs import write_atomic
     from .scenario import load
 
@@ -500,8 +489,8 @@ def run_file(path, *, report=None, render=None, physics: bool = True, frames: in
     check_outputs([path], report=report, render=render)
     scenario = load(path)
     n_frames = (frames or scenario.render.frames) if render is not None else None
-    announce_compilation(err)  # before building: loading the robot already compiles the forward pass
-    result = run(scenario, physics=physics, progress=ProgressBar(err, Path(str(path)).name), frames=n_frames)
+    with note_compilation(err):  # from the first kernel compiled (loading the robot compiles the forward pass)
+        result = run(scenario, physics=physics, progress=ProgressBar(err, Path(str(path)).name), frames=n_frames)
     if report is not None:
         text = json.dumps(result.report, indent=1, allow_nan=False, ensure_ascii=False) + "\n"
         write_atomic(report, text, option="--report")
@@ -517,4 +506,4 @@ def run_file(path, *, report=None, render=None, physics: bool = True, frames: in
     return 0 if result.passed else 1
 
 
-__all__ += ["ProgressBar", "summary", "check_outputs", "run_file", "announce_compilation"]
+__all__ += ["ProgressBar", "summary", "check_outputs", "run_file"]

@@ -278,26 +278,26 @@ def test_progress_on_a_terminal_shows_the_time_left():
     assert "50.0%" in Terminal.text and "s left" in Terminal.text
 
 
-def test_the_first_run_says_the_kernels_compile(monkeypatch):
+def test_the_note_comes_when_numba_compiles_and_only_then():
     import io
 
+    from numba import njit
+
     from actionframes import _numba_cache
+
+    @njit(cache=False)
+    def never_compiled_before(x):
+        return x + 1
 
     stream = io.StringIO()
-    monkeypatch.setattr(_numba_cache, "kernels_cached", lambda: False)
-    assert runner.announce_compilation(stream)
+    with _numba_cache.note_compilation(stream):
+        assert never_compiled_before(1) == 2
+        never_compiled_before(2.5)  # a second compilation: no second note
     assert stream.getvalue() == f"compiling kernels (first run only, ~{_numba_cache.COMPILE_SECONDS} s)\n"
-    monkeypatch.setattr(_numba_cache, "kernels_cached", lambda: True)
-    assert not runner.announce_compilation(io.StringIO())
-
-
-def test_the_kernels_are_found_in_the_cache_once_compiled():
-    from actionframes import _numba_cache
-
-    robot = load_robot("planar_arm")
-    robot.kinematics(robot.q_home).com()  # compiles (or loads) forward, point_jacobian's neighbours, mass_center
-    robot.kinematics(robot.q_home).jacobian("tip")
-    assert _numba_cache.kernels_cached()
+    quiet = io.StringIO()
+    with _numba_cache.note_compilation(quiet):
+        never_compiled_before(3)  # compiled already
+    assert quiet.getvalue() == ""
 
 
 # ----------------------------------------------------------------------------------------
@@ -589,3 +589,17 @@ def test_a_report_to_a_pipe_is_written_in_place(tmp_path, through_a_link):
     outputs.write_atomic(target, '{"passed": true}\n')
     assert reader.communicate(timeout=30)[0] == '{"passed": true}\n'
     assert leftovers(tmp_path) == []
+
+
+def test_only_the_first_run_says_the_kernels_compile_and_before_building(tmp_path):
+    """An empty cache folder of its own: the note comes first, then the progress; a second run is quiet."""
+    cache = tmp_path / "cache"
+    cache.mkdir()
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(cache), "NUMBA_CACHE_LOCATOR_CLASSES": "UserProvidedCacheLocator"}
+    path = scenario(tmp_path)
+    runs = [subprocess.run([sys.executable, "-m", "actionframes.cli", "run", path, "--no-physics"], env=env,
+                           capture_output=True, text=True, timeout=600) for _ in range(2)]
+    assert [r.returncode for r in runs] == [0, 0], runs[0].stderr
+    first, second = (r.stderr.splitlines() for r in runs)
+    assert first[0].startswith("compiling kernels (first run only, ~") and first[1].startswith("s.toml:  20% after")
+    assert not any("compiling" in line for line in second) and second[0].startswith("s.toml:  20% after")
