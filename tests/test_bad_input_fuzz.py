@@ -19,7 +19,6 @@ import math
 import os
 import re
 import tempfile
-import tomllib
 from pathlib import Path
 from typing import Any
 
@@ -27,6 +26,7 @@ from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
 from actionframes import cli
+from actionframes.scenario import tomllib  # tomli before Python 3.11
 
 ROOT = Path(__file__).resolve().parents[1]
 SOURCES = sorted((ROOT / "examples").glob("*.toml")) + sorted((ROOT / "framework" / "scenarios").glob("*.toml"))
