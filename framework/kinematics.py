@@ -7,6 +7,7 @@ reuse those results (paper §2): nothing recomputes forward kinematics.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
@@ -79,6 +80,9 @@ class Kinematics:
     def _point(self, point: ArrayLike, param: str, method: str) -> NDArray[np.float64]:
         if point is _ORIGIN:
             return _ORIGIN
+        if type(point) is np.ndarray and point.shape == (3,) and point.dtype == np.float64 \
+                and math.isfinite(point[0] + point[1] + point[2]):  # the inner loops' case, in 0.4 µs
+            return point
         return vector(point, 3, param, f"Kinematics.{method}")
 
     def rotation(self, body: str | int) -> NDArray[np.float64]:
@@ -161,18 +165,23 @@ class Kinematics:
         if pts.ndim == 1 and pts.size == 3:
             pts = pts.reshape(1, 3)
         idx = idx.reshape(-1) if idx.ndim == 0 else idx
+        if idx.size == 0:
+            idx = idx.astype(np.int64)  # np.asarray([]) is float
         if idx.ndim != 1 or (idx.size and idx.dtype.kind not in "iu"):
             raise ParameterError(f"Kinematics.points_jacobians: bodies must be a sequence of body indices, got {bodies!r}")
-        n = len(r_.bodies)
-        if idx.size and (idx.min() < 0 or idx.max() >= n):
-            raise ParameterError(f"Kinematics.points_jacobians: body indices must lie in [0, {n}) "
-                                 f"of robot {r_.name!r}, got {idx.min()} .. {idx.max()}")
         if pts.ndim != 2 or pts.shape[1] != 3 or pts.shape[0] != idx.size:
             raise ParameterError(f"Kinematics.points_jacobians: points_w must have shape ({idx.size}, 3), one point "
                                  f"per body, got {pts.shape}")
-        if not np.isfinite(pts).all():
+        n = len(r_.bodies)
+        try:
+            if idx.size and idx.min() < 0:  # numpy would count it from the end
+                raise IndexError
+            nodes = r_._body_node_arr[idx]  # IndexError above the range
+        except IndexError:
+            raise ParameterError(f"Kinematics.points_jacobians: body indices must lie in [0, {n}) "
+                                 f"of robot {r_.name!r}, got {idx.min()} .. {idx.max()}") from None
+        if not math.isfinite(pts.sum()) and not np.isfinite(pts).all():  # the sum: 3x faster when all is well
             raise ParameterError("Kinematics.points_jacobians: points_w must be finite")
-        nodes = r_._body_node_arr[idx.astype(np.int64)]
         out = np.zeros((pts.shape[0], 3, r_.dof))
         K.points_jacobians(r_._parent, r_._jtype, r_._dof, self._axes, self._anchors, nodes, pts, out)
         return out

@@ -231,3 +231,7 @@ def test_mass_quantities_want_a_list_of_bodies(humanoid_kin):
         humanoid_kin.com("r_hand")  # a string is not a list of one-letter bodies
     with pytest.raises(UnknownNameError, match="body index -1 is out of range"):
         humanoid_kin.com_jacobian([-1])
+
+
+def test_points_jacobians_of_no_points(humanoid_kin):
+    assert humanoid_kin.points_jacobians([], np.zeros((0, 3))).shape == (0, 3, humanoid_kin.robot.dof)
