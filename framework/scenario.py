@@ -94,6 +94,7 @@ from typing import Any
 import numpy as np
 
 from .errors import ActionFramesError, ScenarioError, suggest
+from .robot import FREE_OBJECT_REACH
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -102,6 +103,11 @@ else:  # pragma: no cover - Python 3.10
 
 SHAPES = ("box", "sphere", "cylinder", "capsule")
 VALIDATOR_NAMES = ("balance", "collisions", "tracking")
+#: Largest magnitude of a coordinate in a scenario's arrays (targets, positions, angles).
+MAX_MAGNITUDE = 1e6
+#: Upper bound of ``[simulation] solver_iterations`` (PyBullet's default is 50; a huge count
+#: overflows in PyBullet or never ends).
+MAX_SOLVER_ITERATIONS = 10000
 TABLES = ("robot", "simulation", "solver", "objects", "tasks", "criteria", "validators", "report", "render")
 
 
@@ -288,6 +294,10 @@ class _Table:
         self.data = data
         self.keys = keys
         self.used: set[str] = set()
+        if keys is not None:  # a misspelt key is named as such, before any value is judged
+            unknown = [k for k in data if k not in keys]
+            if unknown:
+                raise self.error(unknown[0], f"unknown key{suggest(unknown[0], keys)}")
 
     def error(self, key: str | None, message: str) -> ScenarioError:
         at = f"{self.where}" + (f" key '{key}'" if key else "")
@@ -319,15 +329,16 @@ class _Table:
             raise self.error(key, f"must be ≤ {hi:g}, got {v:g}")
         return v
 
-    def integer(self, key: str, default: int, *, lo: int = 1) -> int:
+    def integer(self, key: str, default: int, *, lo: int = 1, hi: int = 2**31 - 1) -> int:
+        """An integer in [lo, hi] (the default ``hi`` is the largest C int, which PyBullet takes)."""
         self.used.add(key)
         if key not in self.data:
             return default
         v = self.data[key]
         if isinstance(v, bool) or not isinstance(v, int):
             raise self.error(key, f"must be an integer, got {_type_name(v)} {v!r}")
-        if v < lo:
-            raise self.error(key, f"must be ≥ {lo}, got {v}")
+        if not lo <= v <= hi:
+            raise self.error(key, f"must be an integer in [{lo}, {hi}], got {v}")
         return int(v)
 
     def boolean(self, key: str, default: bool) -> bool:
@@ -374,6 +385,8 @@ class _Table:
                 raise self.error(label, f"must be an array of numbers, got {v!r} in it")
             if not math.isfinite(v):
                 raise self.error(label, f"must hold finite numbers, got {v}")
+            if abs(v) > MAX_MAGNITUDE:  # a typo: such a target overflows the trajectory to NaN mid-run
+                raise self.error(label, f"must hold numbers of magnitude ≤ {MAX_MAGNITUDE:g}, got {v:g}")
         if n is not None and len(value) != n:
             raise self.error(label, f"must have {n} elements, got {len(value)}")
         return tuple(float(v) for v in value)
@@ -524,6 +537,9 @@ def _simulation(file: str, raw: Any) -> SimulationSpec:
     ratio = physics / control
     if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
         raise t.error("physics_rate", f"must be an integer multiple of control_rate ({control:g} Hz), got {physics:g} Hz")
+    if round(duration * control) < 1:
+        raise t.error("duration", f"must last at least one control tick (1/control_rate = {1 / control:g} s), "
+                                  f"got {duration:g} s")
     validation = t.number("validation_rate", min(250.0, control), lo=0.0, lo_open=True)
     if validation > control:
         raise t.error("validation_rate", f"must be ≤ control_rate ({control:g} Hz), got {validation:g} Hz")
@@ -532,7 +548,7 @@ def _simulation(file: str, raw: Any) -> SimulationSpec:
         control_rate=control,
         physics_rate=physics,
         validation_rate=validation,
-        solver_iterations=t.integer("solver_iterations", d.solver_iterations),
+        solver_iterations=t.integer("solver_iterations", d.solver_iterations, hi=MAX_SOLVER_ITERATIONS),
         solver_residual=t.number("solver_residual", d.solver_residual, lo=0.0, lo_open=True),
         stiffness=t.number("stiffness", d.stiffness, lo=0.0, lo_open=True),
         position_gain=t.number("position_gain", None, lo=0.0, lo_open=True, hi=1.0),
@@ -590,6 +606,9 @@ def _object(file: str, i: int, raw: Any, duration: float) -> ObjectSpec:
     position = t.vector("position", 3, (0.0, 0.0, 0.0))
     rpy = t.vector("rpy", 3, (0.0, 0.0, 0.0))
     free = t.boolean("free", False)
+    if free and max(abs(x) for x in position) > FREE_OBJECT_REACH:
+        raise t.error("position", f"a free object stays within ±{FREE_OBJECT_REACH:g} m of the origin along each "
+                                  f"axis, got {list(position)}")
     parent = t.string("parent")
     if free and parent is not None:
         raise t.error("parent", "a free object moves in the world; give free = true or a parent, not both")
@@ -603,7 +622,7 @@ def _object(file: str, i: int, raw: Any, duration: float) -> ObjectSpec:
     for k, e in enumerate(raw_schedule):
         if not isinstance(e, dict):
             raise t.error(f"schedule[{k}]", "must be a table { time, position, rpy }")
-        et = _Table(file, where, e, ())
+        et = _Table(file, where, e)  # its keys are checked just below, with their full names
         unknown = [x for x in e if x not in ("time", "position", "rpy")]
         if unknown:
             raise t.error(f"schedule[{k}].{unknown[0]}", f"unknown key{suggest(unknown[0], ('time', 'position', 'rpy'))}")
@@ -612,6 +631,9 @@ def _object(file: str, i: int, raw: Any, duration: float) -> ObjectSpec:
         if pos is None:
             raise t.error(f"schedule[{k}].position", "is required")
         ang = et.vector("", 3, value=e["rpy"], label=f"schedule[{k}].rpy") if "rpy" in e else (0.0, 0.0, 0.0)
+        if free and max(abs(x) for x in pos) > FREE_OBJECT_REACH:
+            raise t.error(f"schedule[{k}].position", f"a free object stays within ±{FREE_OBJECT_REACH:g} m of the "
+                                                     f"origin along each axis, got {list(pos)}")
         moves.append(ObjectMove(tm, pos, ang))
     _schedule_times(t, "schedule", [{"time": m.time} for m in moves], duration)
     t.finish()
@@ -682,7 +704,7 @@ def _criterion(file: str, i: int, raw: Any) -> CriterionSpec:
     where = f"[[criteria]] #{i + 1}" + (f" ({ctype!r})" if isinstance(ctype, str) else "")
     t = _Table(file, where, raw)
     ctype = t.string("type", required=True)
-    alpha = t.number("alpha", None, lo=0.0)
+    alpha = t.number("alpha", None, lo=0.0, hi=MAX_MAGNITUDE)
     params = {k: v for k, v in t.data.items() if k not in ("type", "alpha")}
     return CriterionSpec(ctype, params, alpha, where)
 
@@ -718,16 +740,14 @@ def _render(file: str, raw: Any) -> RenderSpec:
     t = _Table(file, "[render]", raw, keys)
     d = RenderSpec()
     spec = RenderSpec(
-        width=t.integer("width", d.width, lo=16),
-        height=t.integer("height", d.height, lo=16),
-        frames=t.integer("frames", d.frames, lo=1),
+        width=t.integer("width", d.width, lo=16, hi=4096),
+        height=t.integer("height", d.height, lo=16, hi=4096),
+        frames=t.integer("frames", d.frames, lo=1, hi=32),
         distance=t.number("distance", d.distance, lo=0.0, lo_open=True),
         yaw=t.number("yaw", d.yaw),
         pitch=t.number("pitch", d.pitch, lo=-89.0, hi=89.0),
         target=t.vector("target", 3, d.target),
     )
-    if spec.width > 4096 or spec.height > 4096 or spec.frames > 32:
-        raise t.error("width", "pictures are limited to 4096 × 4096 pixels and 32 frames")
     t.finish()
     return spec
 

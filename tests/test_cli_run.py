@@ -62,7 +62,9 @@ def test_run_passes_writes_report_and_picture(tmp_path, capsys):
     code = cli.main(["run", scenario, "--report", str(report), "--render", str(picture), "--frames", "3"])
     out, err = capsys.readouterr()
     assert code == 0, out
-    assert err == ""  # no progress bar when stderr is not a terminal
+    progress = [line for line in err.splitlines() if not line.startswith("compiling kernels")]
+    assert 9 <= len(progress) <= 10 and all(line.startswith("s.toml: ") for line in progress), err  # every 10 %
+    assert progress[-1].startswith("s.toml: 100% after ")
     assert "balance" in out and "collisions" in out and "tracking" in out and "all checks pass" in out
     data = json.loads(report.read_text())
     assert data["passed"] is True
@@ -143,7 +145,7 @@ def test_malformed_scenarios_exit_2_with_one_line(tmp_path, capsys, case, text, 
     assert cli.main(["run", path]) == 2
     out, err = capsys.readouterr()
     assert out == ""
-    lines = err.strip().splitlines()
+    lines = [line for line in err.strip().splitlines() if not line.startswith("compiling kernels")]  # a first run
     assert len(lines) == 1, err
     assert lines[0].startswith("actionframes: error: ") and "bad.toml" in lines[0]
     assert culprit in lines[0], lines[0]
@@ -164,7 +166,7 @@ def test_missing_scenario_and_bad_output_folder(tmp_path, capsys):
     assert cli.main(["run", str(tmp_path / "none.toml")]) == 2
     assert "no such scenario file" in capsys.readouterr().err
     assert cli.main(["run", short(tmp_path), "--report", str(tmp_path / "no" / "r.json")]) == 2
-    assert "folder does not exist" in capsys.readouterr().err
+    assert "does not exist" in capsys.readouterr().err
 
 
 def test_demo_runs_and_passes(tmp_path, capsys):
@@ -250,3 +252,12 @@ def test_free_objects_follow_their_schedule_and_held_ones_the_hand(tmp_path):
     assert (final["ball_x"], final["ball_y"], final["ball_z"]) == pytest.approx((0.6, 0.4, 1.0))
     collisions = next(v for v in result.verdicts if v.name == "collisions")
     assert ["cup", "l_hand_tip"] in collisions.figures["allowed_by_default"]
+
+
+@pytest.mark.parametrize("frames", ["0", "33", "1000000000"])
+def test_frames_out_of_range_is_bad_input_before_the_run(tmp_path, capsys, frames):
+    """A billion frames used to start the run and exhaust the memory."""
+    code = cli.main(["run", short(tmp_path), "--render", str(tmp_path / "p.png"), "--frames", frames])
+    out, err = capsys.readouterr()
+    assert code == 2 and out == ""
+    assert err == f"actionframes: error: --frames must be in [1, 32], got {frames}\n"

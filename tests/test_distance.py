@@ -270,7 +270,7 @@ def test_unsupported_shapes_are_reported():
     I, o = np.eye(3), np.zeros(3)
     with pytest.raises(ParameterError, match="unsupported"):
         D.closest_points(Mesh("x.obj"), (I, o), Sphere(0.1), (I, o))
-    with pytest.raises(ParameterError, match="positive"):
+    with pytest.raises(ParameterError, match="positive|> 0"):
         D.shape_code(Sphere(-1.0))
     with pytest.raises(ParameterError, match="unknown shape code 7"):
         D.check_supported(7, D.BOX)
