@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-from .errors import URDFError
+from .errors import ParameterError, URDFError
 from .geometry import Box, Capsule, Collision, Cylinder, Mesh, Sphere
 from .packages import package_folders, resolve_uri
 from .spatial import rpy_to_matrix
@@ -171,6 +171,13 @@ class _Context:
 
 
 def _geometry(el: ET.Element, where: str, ctx: _Context):
+    try:
+        return _shape(el, where, ctx)
+    except ParameterError as exc:  # the shapes' own size checks: name the file and the link too
+        raise URDFError(f"{where}: {exc}") from exc
+
+
+def _shape(el: ET.Element, where: str, ctx: _Context):
     geom = el.find("geometry")
     if geom is None or len(geom) == 0:
         raise URDFError(f"{where}: <geometry> is missing or empty")

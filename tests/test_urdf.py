@@ -382,3 +382,13 @@ def test_random_configuration_checks_its_margin(tmp_path):
         with pytest.raises(ParameterError, match=r"margin must be in \[0, 0.5\)"):
             robot.random_configuration(0, margin=bad)
     assert -1 + 0.3 * 3 <= robot.random_configuration(0, margin=0.3)[0] <= 2 - 0.3 * 3
+
+
+@pytest.mark.parametrize("geometry", ['<sphere radius="-0.04"/>', '<box size="0.1 0 0.1"/>',
+                                      '<cylinder radius="0.05" length="-1"/>'])
+def test_a_shape_of_impossible_size_names_the_file_and_link(tmp_path, geometry):
+    path = tmp_path / "bad_shape.urdf"
+    path.write_text(f'<robot name="r"><link name="hand"><collision><geometry>{geometry}</geometry>'
+                    f'</collision></link></robot>')
+    with pytest.raises(URDFError, match=r"bad_shape\.urdf.*'hand'"):
+        parse_urdf(path)
