@@ -206,9 +206,9 @@ def test_meshes_are_found_wherever_the_urdf_names_them(tmp_path):
 
 @pytest.mark.parametrize("uri, where", [("meshes/none.stl", "looked at"), ("package://nopkg/none.stl", "looked in")])
 def test_a_missing_mesh_names_the_mesh_the_link_and_where_it_looked(tmp_path, uri, where):
-    robot = toy_urdf(tmp_path, f'<collision><geometry><mesh filename="{uri}"/></geometry></collision>')
-    with pytest.raises(URDFError) as info:
-        Simulation(robot, floor=False)
+    with pytest.raises(URDFError) as info:  # at load already: the loader resolves every mesh
+        Simulation(toy_urdf(tmp_path, f'<collision><geometry><mesh filename="{uri}"/></geometry></collision>'),
+                   floor=False)
     message = str(info.value)
     assert uri in message and "link 'upper'" in message and where in message
 
