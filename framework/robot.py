@@ -545,7 +545,8 @@ class Robot:
             rng: a numpy Generator or a seed.
             margin: fraction of each range kept clear at both ends, in [0, 0.5).
         """
-        margin = number(margin, "margin", "random_configuration", low=0.0, high=0.4999)
+        if not (isinstance(margin, (int, float)) and 0.0 <= margin < 0.5):  # also refuses NaN
+            raise ParameterError(f"random_configuration: margin must be in [0, 0.5), got {margin!r}")
         try:
             rng = np.random.default_rng(rng)
         except (TypeError, ValueError) as exc:

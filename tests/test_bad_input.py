@@ -356,8 +356,8 @@ def humanoid():
     (lambda r: r.ancestor_dofs(10**6), UnknownNameError, "body index 1000000 is out of range"),
     (lambda r: r.body(-1), UnknownNameError, "body index -1 is out of range"),
     (lambda r: r.check_q(np.ones(35) * 1j), ConfigurationError, "q must be real numbers"),
-    (lambda r: r.random_configuration(0, margin=0.8), ParameterError, r"margin must be finite and in \[0, 0.4999\]"),
-    (lambda r: r.random_configuration(0, margin=float("nan")), ParameterError, "margin must be finite"),
+    (lambda r: r.random_configuration(0, margin=0.8), ParameterError, r"margin must be in \[0, 0.5\)"),
+    (lambda r: r.random_configuration(0, margin=float("nan")), ParameterError, r"margin must be in \[0, 0.5\), got nan"),
     (lambda r: r.random_configuration("seed"), ParameterError, "rng must be a numpy Generator or an integer seed"),
 ])
 def test_robot_queries_refuse_bad_input(humanoid, call, error, message):
