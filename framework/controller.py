@@ -120,6 +120,7 @@ class _TaskSlot:
     activation: float
     ramp: tuple[float, float, float, float] | None = None  # (a0, a1, t0, t1)
     unit_weight: bool = True
+    priority: int = 0
 
     def activation_at(self, t: float) -> float:
         if self.ramp is None:
@@ -163,6 +164,7 @@ class Controller:
         self._tasks: dict[str, _TaskSlot] = {}
         self._task_view: Mapping[str, Task] = MappingProxyType({})
         self._criteria: dict[str, _CriterionSlot] = {}
+        self._order: list[_TaskSlot] = []
         self._no_rows = np.zeros((0, robot.dof))
 
     # -- state -------------------------------------------------------------------------------
@@ -235,7 +237,8 @@ class Controller:
             raise UnknownNameError("task", name, self._tasks, where="this controller") from None
 
     def add_task(self, name: str, task: Task, *, target: ArrayLike | None = None,
-                 trajectory: str | TargetGenerator | None = None, activation: float = 1.0, gain: float = 1.0) -> None:
+                 trajectory: str | TargetGenerator | None = None, activation: float = 1.0, gain: float = 1.0,
+                 priority: int = 0) -> None:
         """Add a task descriptor under a unique name.
 
         Args:
@@ -248,6 +251,9 @@ class Controller:
                 times count from now); ``target`` must then be None.
             activation: a ∈ [0, 1].
             gain: fraction (0, 1] of the error corrected per tick.
+            priority: level of a strict hierarchy, an integer >= 0 (0, the default, is the
+                highest): each level moves only in the null space of the levels above it
+                (see :mod:`actionframes.solver`); tasks of one level share it by weight.
         """
         if not isinstance(name, str) or not name:
             raise ParameterError(f"Controller.add_task: name must be a non-empty string, got {name!r}")
@@ -259,17 +265,34 @@ class Controller:
             raise ParameterError(f"Controller.add_task: task {name!r} was made for another robot")
         a = number(activation, f"activation of task {name!r}", "Controller", low=0.0, high=1.0)
         k = number(gain, f"gain of task {name!r}", "Controller", low=0.0, high=1.0, open_low=True)
+        level = _priority(priority, name)
         gen = make_generator(trajectory)
         gen.reset(self._current_value(task))
         self._aim(gen, task, target, name, None)
-        self._tasks[name] = _TaskSlot(name, task, k, gen, a, unit_weight=bool(np.all(task.weight == 1.0)))
+        self._tasks[name] = _TaskSlot(name, task, k, gen, a, unit_weight=bool(np.all(task.weight == 1.0)),
+                                      priority=level)
+        self._restack()
+
+    def _restack(self) -> None:
+        """The tasks in stacking order: by priority (highest first), then as added."""
+        self._order = sorted(self._tasks.values(), key=lambda s: s.priority)
         self._task_view = MappingProxyType({n: s.task for n, s in self._tasks.items()})
+
+    def priority(self, name: str) -> int:
+        """The priority level of a task (0 is the highest)."""
+        return self._slot(name).priority
+
+    def set_priority(self, name: str, priority: int) -> None:
+        """Move a task to another priority level (an integer >= 0; 0 is the highest)."""
+        slot = self._slot(name)
+        slot.priority = _priority(priority, name)
+        self._restack()
 
     def remove_task(self, name: str) -> None:
         """Remove a task (to fade it out first, ramp its activation to 0)."""
         self._slot(name)
         del self._tasks[name]
-        self._task_view = MappingProxyType({n: s.task for n, s in self._tasks.items()})
+        self._restack()
 
     def _current_value(self, task: Task) -> NDArray[np.float64]:
         if task.velocity_level:
@@ -416,9 +439,11 @@ class Controller:
         goals: dict[str, NDArray] = {}
         acts: dict[str, float] = {}
         Js, dxs, ws, As = [], [], [], []
+        levels: list[int] = []  # rows per priority level, highest first
+        last_level = -1
         plain = True  # every active row at activation 1 and weight 1
-        for name, slot in self._tasks.items():
-            task = slot.task
+        for slot in self._order:
+            name, task = slot.name, slot.task
             a = slot.activation_at(t1) if slot.ramp is not None else slot.activation
             gen = slot.generator
             xc = gen.step(dt)
@@ -434,6 +459,10 @@ class Controller:
                 dxs.append(xc * dt if task.velocity_level else (e if slot.gain == 1.0 else slot.gain * e))
                 ws.append(task.weight)
                 As.append(a)
+                if slot.priority != last_level:
+                    levels.append(0)
+                    last_level = slot.priority
+                levels[-1] += task.dim
                 if plain and (a != 1.0 or slot.unit_weight is False):
                     plain = False
         costs: dict[str, float] = {}
@@ -458,7 +487,8 @@ class Controller:
                 act = np.repeat(np.array(As), [len(x) for x in ws])
         else:
             J, dx, w, act = self._no_rows, np.zeros(0), None, None
-        res = self.solver.solve(J, dx, q=self._q, dt=dt, gradient=grad, alpha=1.0, task_weights=w, activation=act)
+        res = self.solver.solve(J, dx, q=self._q, dt=dt, gradient=grad, alpha=1.0, task_weights=w, activation=act,
+                                levels=levels if len(levels) > 1 else None)
         q = self._q + res.dq
         np.clip(q, self.robot.q_min, self.robot.q_max, out=q)
         qd = res.dq / dt
@@ -496,6 +526,13 @@ class Controller:
     def __repr__(self) -> str:
         return (f"Controller({self.robot.name!r}, tasks={list(self._tasks)}, criteria={list(self._criteria)}, "
                 f"t={self._t:g})")
+
+
+def _priority(priority: object, name: str) -> int:
+    if isinstance(priority, bool) or not isinstance(priority, (int, np.integer)) or priority < 0:
+        raise ParameterError(f"Controller: priority of task {name!r} must be an integer >= 0 (0 is the highest), "
+                             f"got {priority!r}")
+    return int(priority)
 
 
 __all__ = ["Controller", "StepResult", "Recording"]

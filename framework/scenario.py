@@ -54,6 +54,7 @@ Format (every table but ``[robot]`` and ``[[tasks]]`` is optional)::
     trajectory = "min_jerk"      # step, attractor, min_jerk or jerk (default: min_jerk with a schedule, else step)
     activation = 1.0             # controller keys: activation in [0, 1] and gain in (0, 1]
     gain = 1.0
+    priority = 0                 # strict priority level, 0 (default) the highest
 
     [[criteria]]
     type = "joint_limits"        # a criterion plugin; alpha = step width; other keys: its parameters
@@ -207,6 +208,7 @@ class TaskSpec:
     gain: float = 1.0
     trajectory: str | None = None
     where: str = ""
+    priority: int = 0
 
 
 @dataclass(frozen=True)
@@ -583,7 +585,7 @@ def _sched_time(t: _Table, e: Mapping, label: str) -> float:
     return float(v)
 
 
-_TASK_KEYS = ("name", "type", "target", "schedule", "activation", "gain", "trajectory")
+_TASK_KEYS = ("name", "type", "target", "schedule", "activation", "gain", "trajectory", "priority")
 #: Target generators a task may name (``trajectory``); see :mod:`actionframes.trajectory`.
 TRAJECTORIES = ("step", "attractor", "min_jerk", "jerk")
 
@@ -597,6 +599,7 @@ def _task(file: str, i: int, raw: Any, duration: float) -> TaskSpec:
     target = t.vector("target") if t.has("target") else None
     activation = t.number("activation", 1.0, lo=0.0, hi=1.0)
     gain = t.number("gain", 1.0, lo=0.0, lo_open=True, hi=1.0)
+    priority = t.integer("priority", 0, lo=0)
     trajectory = t.string("trajectory", None, choices=TRAJECTORIES)
     raw_schedule = t.raw("schedule", [])
     if not isinstance(raw_schedule, list):
@@ -630,7 +633,8 @@ def _task(file: str, i: int, raw: Any, duration: float) -> TaskSpec:
     params = {k: v for k, v in t.data.items() if k not in _TASK_KEYS}
     if trajectory is None and points:
         trajectory = "min_jerk"
-    return TaskSpec(name, ttype, params, target, tuple(points), float(activation), float(gain), trajectory, where)
+    return TaskSpec(name, ttype, params, target, tuple(points), float(activation), float(gain), trajectory, where,
+                    priority)
 
 
 def _criterion(file: str, i: int, raw: Any) -> CriterionSpec:
@@ -809,7 +813,8 @@ def build(scenario: Scenario) -> Built:
         task, (initial, rest) = tasks[spec.name]
         try:
             controller.add_task(spec.name, task, target=None if initial is None else np.array(initial),
-                                trajectory=spec.trajectory, activation=spec.activation, gain=spec.gain)
+                                trajectory=spec.trajectory, activation=spec.activation, gain=spec.gain,
+                                priority=spec.priority)
         except ActionFramesError as exc:
             raise _located(spec.where, file, None, exc) from None
         tasks[spec.name] = (task, rest)

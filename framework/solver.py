@@ -173,6 +173,14 @@ class Solver:
         limit_zone: b ≥ 0 [rad or m], the width of the zone before each limit in which
             a joint moving toward the limit gets a growing weight; 0: no weighting.
             Default 0.2 (≈ 11°).
+        nullspace_damping: λ_N ≥ 0 [task units] of the null-space projectors between
+            priority levels (much smaller than the damping of the steps, so that a lower
+            level leaks into a higher one only by the factor λ_N²/(σ² + λ_N²) along a
+            singular value σ of the higher one). Default 1e-3.
+        warm_start: start the active set of a step from the joints held at the end of the
+            previous one (the same minimiser, found in fewer solves when the same joints
+            stay on their bounds from tick to tick); False: every step starts with none
+            held. :meth:`reset` forgets it.
     """
 
     def __init__(
@@ -190,6 +198,8 @@ class Solver:
         limit_rate: float | None = 10.0,
         limit_margin: float = 0.0,
         limit_zone: float = 0.2,
+        nullspace_damping: float = 1e-3,
+        warm_start: bool = True,
     ):
         self.robot = robot
         self.cols = read_only(np.flatnonzero(robot.controlled).astype(np.int64))
@@ -220,6 +230,7 @@ class Solver:
         self.limit_rate = limit_rate
         self.limit_margin = number(limit_margin, "limit_margin", "Solver", low=0.0)
         self.limit_zone = number(limit_zone, "limit_zone", "Solver", low=0.0)
+        self.nullspace_damping = number(nullspace_damping, "nullspace_damping", "Solver", low=0.0)
         bw = tuple(base_weights)
         if len(bw) != 2 or not all(math.isfinite(float(x)) and float(x) > 0 for x in bw):
             raise ParameterError(f"Solver: base_weights must be two numbers > 0 (translation, rotation), got {base_weights!r}")
@@ -234,6 +245,8 @@ class Solver:
         self._zeros_n = read_only(np.zeros(robot.dof))
         self._last_dt = -1.0
         self._last_vmax_dt = self._no_vmax
+        self.warm_start = bool(warm_start)
+        self.reset()
 
     def _metric(self, overrides: Mapping[str, float] | None, base: tuple[float, float]) -> NDArray[np.float64]:
         robot = self.robot
@@ -278,6 +291,7 @@ class Solver:
         alpha: float = 1.0,
         task_weights: ArrayLike | None = None,
         activation: ArrayLike | None = None,
+        levels: ArrayLike | None = None,
         nullspace: bool = False,
     ) -> SolveResult:
         """One step Δq.
@@ -291,7 +305,9 @@ class Solver:
             alpha: null-space rate α [1/s] (the step is −α Δt N W⁻¹ ∂H/∂qᵀ).
             task_weights: per-row weights w_r > 0 (m,), default 1.
             activation: per-row activation a_r ∈ [0, 1] (m,), default 1.
-            nullspace: also return the projector N (dof, dof).
+            levels: the number of rows of each priority level, highest first (the rows
+                of J are stacked level by level; the counts sum to m); None: one level.
+            nullspace: also return the projector N (dof, dof) (of all levels).
         """
         n = self.robot.dof
         cols = self.cols
@@ -325,11 +341,17 @@ class Solver:
             zs = -float(alpha) * dt
         if q.shape != (n,):
             raise ParameterError(f"Solver.solve: q must have shape ({n},), got {q.shape}")
-        (dq, tm, nm, achieved, locked, M, BW, B, iterations, lam, scale) = _solve_kernel(
-            J, dx, w, a, cols, q, self.robot.q_min, self.robot.q_max, g, zs, self._Winv, self._vmax_dt(dt),
-            self.damping, self.adaptive, self.damping_min, self.damping_max, self.singular_threshold, self.lock_limits,
-            1.0 if self.limit_rate is None else min(1.0, self.limit_rate * dt), self.limit_margin, self.limit_zone)
+        ends = None if levels is None else self._level_ends(levels, m)
+        brake = 1.0 if self.limit_rate is None else min(1.0, self.limit_rate * dt)
         N = None
+        if ends is not None and ends.size > 1:
+            return self._solve_levels(J, dx, w, a, q, dt, g, zs, ends, brake, nullspace)
+        else:
+            (dq, tm, nm, achieved, locked, side, M, BW, B, iterations, lam, scale) = _solve_kernel(
+                J, dx, w, a, cols, q, self.robot.q_min, self.robot.q_max, g, zs, self._Winv, self._vmax_dt(dt),
+                self.damping, self.adaptive, self.damping_min, self.damping_max, self.singular_threshold,
+                self.lock_limits, brake, self.limit_margin, self.limit_zone, self._warm_side)
+            self._remember(locked, side)
         if nullspace:
             nc = cols.size
             N = np.zeros((n, n))
@@ -341,6 +363,78 @@ class Solver:
         return SolveResult(dq=dq, requested=dx, achieved=achieved, activation=a, task_motion=tm,
                            nullspace_motion=nm, speed_scale=float(scale), damping=float(lam), locked=names,
                            iterations=int(iterations), N=N)
+
+    def _solve_levels(self, J, dx, w, a, q, dt, g, zs, ends, brake, nullspace) -> SolveResult:
+        """Two or more priority levels (see the module docstring): the top level by the
+        active-set kernel (without the criteria, without speed limits), the others and the
+        criteria in its null space by saturation, then the speed limits, lower levels first."""
+        n, cols, robot = self.robot.dof, self.cols, self.robot
+        e0 = int(ends[0])
+        (dq0, tm0, _nm0, _ach0, locked, side, _M, _BW, _B, it0, lam0, _s) = _solve_kernel(
+            J[:e0], dx[:e0], w[:e0], a[:e0], cols, q, robot.q_min, robot.q_max, self._zeros_n, 0.0, self._Winv,
+            self._no_vmax, self.damping, self.adaptive, self.damping_min, self.damping_max, self.singular_threshold,
+            self.lock_limits, brake, self.limit_margin, self.limit_zone, self._warm_side)
+        self._remember(locked, side)
+        _z0, lo, hi, fup, fdn = _bounds(cols, q, robot.q_min, robot.q_max, g, zs, self._Winv, brake,
+                                        self.limit_margin, self.limit_zone)
+        if not self.lock_limits:  # clipped at the end instead
+            lo, hi = np.full_like(lo, -np.inf), np.full_like(hi, np.inf)
+        x0 = dq0[cols]
+        x, low_t, low_z, Nc, sats, lam1 = _lower_levels_kernel(
+            J, ends, dx, w, a, cols, x0, locked, zs, g, self._Winv, fup, fdn, lo, hi, self.damping, self.adaptive,
+            self.damping_min, self.damping_max, self.singular_threshold, self.nullspace_damping, MAX_ITERATIONS)
+        # speed limits: the lower levels and the criteria give way first
+        vmax = self._vmax_dt(dt)
+        lo_b, hi_b = self._lo - q[cols], self._hi - q[cols]
+        x0c = np.clip(x0, lo_b, hi_b)
+        top = float(np.max(np.abs(x0c) / vmax)) if x0c.size else 0.0
+        scale = 1.0
+        if top > 1.0:
+            x0c = x0c / top
+            scale = 1.0 / top
+        rest = np.clip(x, lo_b, hi_b) - x0c
+        with np.errstate(divide="ignore", invalid="ignore"):
+            room = np.where(rest > 0, (vmax - x0c) / rest, np.where(rest < 0, (-vmax - x0c) / rest, np.inf))
+        s_low = float(min(1.0, max(0.0, np.min(room)))) if room.size else 1.0
+        xs = np.clip(x0c + s_low * rest, lo_b, hi_b)
+        if s_low < 1.0:
+            scale = min(scale, s_low)
+        dq = np.zeros(n)
+        dq[cols] = xs
+        tm = np.zeros(n)
+        tm[cols] = tm0[cols] + low_t
+        nm = dq - tm
+        N = None
+        if nullspace:
+            N = np.zeros((n, n))
+            N[np.ix_(cols, cols)] = Nc
+        names = tuple(robot.joints[int(cols[i])].name for i in np.flatnonzero(locked)) if locked.any() else ()
+        return SolveResult(dq=dq, requested=dx, achieved=J @ dq, activation=a, task_motion=tm, nullspace_motion=nm,
+                           speed_scale=float(scale), damping=float(max(lam0, lam1)), locked=names,
+                           iterations=int(it0 + sats), N=N)
+
+    def _remember(self, locked: NDArray[np.bool_], side: NDArray[np.int64]) -> None:
+        """Keep the joints held at the end of this step as the next step's start (warm start)."""
+        if self.warm_start:
+            self._warm_side = np.where(locked, side, 0).astype(np.int64)
+
+    def reset(self) -> None:
+        """Forget the warm start (the joints held at the end of the last step)."""
+        self._warm_side = np.zeros(self.cols.size, dtype=np.int64)
+
+    @staticmethod
+    def _level_ends(levels: ArrayLike, m: int) -> NDArray[np.int64]:
+        """The row ends of the priority levels (empty levels dropped), checked against m."""
+        try:
+            counts = np.asarray(levels).reshape(-1)
+            ok = counts.dtype.kind in "iu" or (counts.dtype.kind == "f" and np.all(counts == np.round(counts)))
+        except (TypeError, ValueError):
+            ok = False
+        if not ok or np.any(counts < 0) or int(counts.sum()) != m:
+            raise ParameterError(f"Solver.solve: levels must be row counts >= 0 (highest priority first) summing to "
+                                 f"the {m} rows of J, got {levels!r}")
+        counts = counts[counts > 0].astype(np.int64)
+        return np.cumsum(counts).astype(np.int64)
 
     def _ones(self, m: int) -> NDArray[np.float64]:
         o = self._ones_cache.get(m)
@@ -423,9 +517,186 @@ def _set_mobility(Mb, BW, B, Winv, j, value):
                 Mb[c, r] += t
 
 
+@njit(cache=True, nogil=True)
+def _bounds(cols, q, qmin, qmax, g, zs, Winv0, brake, margin, zone):
+    """The per-joint data of the active-set method (see the module docstring): the
+    null-space step of the nominal metric z0, the braking bounds lo, hi of the step and
+    the metric factors fup, fdn (W⁰_j/W_j) of joint j moving up and down, all (n_c,)."""
+    nc = cols.shape[0]
+    z0 = np.empty(nc)  # the null-space step of the nominal metric; z = z0·f on piece f
+    lo = np.empty(nc)
+    hi = np.empty(nc)
+    fup = np.ones(nc)  # metric factor W⁰_j/W_j of joint j moving up, and moving down
+    fdn = np.ones(nc)
+    for j in range(nc):
+        c = cols[j]
+        z0[j] = zs * Winv0[j] * g[c]
+        dl = max(q[c] - qmin[c] - margin, 0.0)  # distances to the limits, less the margin
+        du = max(qmax[c] - q[c] - margin, 0.0)
+        if du < zone:
+            e = zone - du
+            fup[j] = du * du / (du * du + e * e)  # = 1 / (1 + ((b − d)/d)²)
+        if dl < zone:
+            e = zone - dl
+            fdn[j] = dl * dl / (dl * dl + e * e)
+        # the braking bound, never beyond the limit itself
+        lo[j] = max(-brake * dl, min(qmin[c] - q[c], 0.0))
+        hi[j] = min(brake * du, max(qmax[c] - q[c], 0.0))
+    return z0, lo, hi, fup, fdn
+
+
+@njit(cache=True, nogil=True)
+def _finish(x, dq, t_part, lo, hi, vmax_dt, J, cols, n):
+    """The final step: x clipped to its bounds (rounding) and scaled to the speed limits,
+    on all n dofs; returns (dq (n,), task part (n,), null-space part (n,), achieved J·dq
+    (m,), speed scale)."""
+    nc = x.shape[0]
+    m = J.shape[0]
+    # hard limits (rounding) and speed limits
+    worst = 0.0
+    for j in range(nc):
+        x[j] = min(max(x[j], lo[j]), hi[j])
+        r = abs(x[j]) / vmax_dt[j]
+        if r > worst:
+            worst = r
+    scale = 1.0
+    if worst > 1.0:
+        scale = 1.0 / worst
+    dq_full = np.zeros(n)
+    tm = np.zeros(n)
+    nm = np.zeros(n)
+    for j in range(nc):
+        c = cols[j]
+        dq_full[c] = x[j] * scale
+        tm[c] = t_part[j]
+        nm[c] = dq[j] - t_part[j]
+    achieved = np.zeros(m)
+    for r in range(m):
+        t = 0.0
+        for j in range(nc):
+            t += J[r, j] * dq_full[cols[j]]
+        achieved[r] = t
+    return dq_full, tm, nm, achieved, scale
+
+
+@njit(cache=True, nogil=True)
+def _advance(x, dq, locked, side, fcur, fup, fdn, lo, hi, z, z0, Winv0, lock, neww):
+    """One step of the active-set method from the feasible x toward the minimiser dq of
+    the current working set: as far as the first free joint meeting its bound (it is then
+    held there) or crossing 0 onto its other metric piece (it changes piece).
+
+    Returns False when dq was reached (x is unchanged: the caller takes dq), True when
+    stopped short (x moved; ``neww[j]`` holds the new mobility W⁻¹ of each joint whose
+    piece or hold changed, −1 elsewhere; ``z`` holds a held joint's fixed step)."""
+    nc = x.shape[0]
+    alpha = 1.0
+    for j in range(nc):
+        neww[j] = -1.0
+        if locked[j]:
+            continue
+        p = dq[j] - x[j]
+        if p > 0.0:
+            if x[j] >= 0.0:
+                if fcur[j] != fup[j]:  # on 0, with the other piece: change it first
+                    alpha = 0.0
+                elif lock and dq[j] > hi[j] + 1e-15:
+                    alpha = min(alpha, (hi[j] - x[j]) / p)
+            elif fup[j] != fdn[j] and dq[j] > 0.0:
+                alpha = min(alpha, -x[j] / p)
+            elif lock and dq[j] > hi[j] + 1e-15:
+                alpha = min(alpha, (hi[j] - x[j]) / p)
+        elif p < 0.0:
+            if x[j] <= 0.0:
+                if fcur[j] != fdn[j]:
+                    alpha = 0.0
+                elif lock and dq[j] < lo[j] - 1e-15:
+                    alpha = min(alpha, (lo[j] - x[j]) / p)
+            elif fup[j] != fdn[j] and dq[j] < 0.0:
+                alpha = min(alpha, -x[j] / p)
+            elif lock and dq[j] < lo[j] - 1e-15:
+                alpha = min(alpha, (lo[j] - x[j]) / p)
+    alpha = max(alpha, 0.0)
+    if alpha >= 1.0:
+        return False
+    for j in range(nc):  # step, then put the joints that stopped it on their bound or piece
+        if locked[j]:
+            continue
+        p = dq[j] - x[j]
+        xj = x[j] + alpha * p
+        tol = 1e-12 * (abs(x[j]) + abs(p))
+        if p > 0.0:
+            if lock and dq[j] > hi[j] and xj >= hi[j] - tol:  # onto the bound, then held
+                xj = hi[j]
+                locked[j] = True
+                side[j] = 1
+                z[j] = xj
+                neww[j] = 0.0
+            elif x[j] <= 0.0 and xj >= -tol and fcur[j] != fup[j]:  # on 0: the piece above
+                xj = 0.0
+                fcur[j] = fup[j]
+                z[j] = z0[j] * fup[j]
+                if fup[j] == 0.0:  # on its (margin-reduced) limit: held there
+                    locked[j] = True
+                    side[j] = 1
+                neww[j] = Winv0[j] * fup[j]
+        elif p < 0.0:
+            if lock and dq[j] < lo[j] and xj <= lo[j] + tol:
+                xj = lo[j]
+                locked[j] = True
+                side[j] = -1
+                z[j] = xj
+                neww[j] = 0.0
+            elif x[j] >= 0.0 and xj <= tol and fcur[j] != fdn[j]:
+                xj = 0.0
+                fcur[j] = fdn[j]
+                z[j] = z0[j] * fdn[j]
+                if fdn[j] == 0.0:
+                    locked[j] = True
+                    side[j] = -1
+                neww[j] = Winv0[j] * fdn[j]
+        x[j] = min(max(xj, lo[j]), hi[j])
+    return True
+
+
+@njit(cache=True, nogil=True)
+def _release(x, locked, side, fcur, fup, fdn, z, z0, Winv0, zs, g, cols, u):
+    """At the minimiser of the working set: release the held joint whose gradient points
+    inside the most (relative to the gradient's size), ``u[j]`` being the tasks' pull on
+    held joint j (the motion they would give it per unit of mobility). Returns its index
+    (its piece ``fcur`` and null-space step ``z`` set; its mobility is W⁻¹₀·fcur) or −1:
+    x is the minimiser."""
+    nc = x.shape[0]
+    best = 1e-9
+    k = -1
+    for j in range(nc):
+        if not locked[j]:
+            continue
+        t = u[j]
+        G = -zs * g[cols[j]] - t  # ∂F/∂x_j
+        size = abs(zs * g[cols[j]]) + abs(t)
+        if x[j] != 0.0:
+            f = fup[j] if side[j] > 0 else fdn[j]
+            wd = x[j] / (Winv0[j] * f)
+            G += wd
+            size += abs(wd)
+        if size > 0.0 and G * side[j] > best * size:
+            best = G * side[j] / size
+            k = j
+    if k < 0:
+        return -1
+    locked[k] = False
+    if x[k] == 0.0:  # held on its limit: it moves away from it
+        f = fdn[k] if side[k] > 0 else fup[k]
+    else:
+        f = fup[k] if side[k] > 0 else fdn[k]
+    fcur[k] = f
+    z[k] = z0[k] * f
+    return k
+
+
 @njit(cache=True, nogil=True, fastmath={"reassoc", "contract", "nsz"})
 def _solve_kernel(Jfull, dx, w, a, cols, q, qmin, qmax, g, zs, Winv0, vmax_dt, lam, adaptive, lam_min, lam_max,
-                  eps, lock, brake, margin, zone):
+                  eps, lock, brake, margin, zone, warm):
     """The solver's numerics (see the module docstring) on the controlled columns ``cols``.
 
     ``brake`` = min(1, kΔt) of the braking bound (1: the bound is the limit itself),
@@ -456,25 +727,7 @@ def _solve_kernel(Jfull, dx, w, a, cols, q, qmin, qmax, g, zs, Winv0, vmax_dt, l
         for j in range(nc):
             J[r, j] = Jfull[r, cols[j]]
     Winv = Winv0.copy()
-    z0 = np.empty(nc)  # the null-space step of the nominal metric; z = z0·f on piece f
-    lo = np.empty(nc)
-    hi = np.empty(nc)
-    fup = np.ones(nc)  # metric factor W⁰_j/W_j of joint j moving up, and moving down
-    fdn = np.ones(nc)
-    for j in range(nc):
-        c = cols[j]
-        z0[j] = zs * Winv0[j] * g[c]
-        dl = max(q[c] - qmin[c] - margin, 0.0)  # distances to the limits, less the margin
-        du = max(qmax[c] - q[c] - margin, 0.0)
-        if du < zone:
-            e = zone - du
-            fup[j] = du * du / (du * du + e * e)  # = 1 / (1 + ((b − d)/d)²)
-        if dl < zone:
-            e = zone - dl
-            fdn[j] = dl * dl / (dl * dl + e * e)
-        # the braking bound, never beyond the limit itself
-        lo[j] = max(-brake * dl, min(qmin[c] - q[c], 0.0))
-        hi[j] = min(brake * du, max(qmax[c] - q[c], 0.0))
+    z0, lo, hi, fup, fdn = _bounds(cols, q, qmin, qmax, g, zs, Winv0, brake, margin, zone)
     z = z0.copy()
     fcur = np.ones(nc)  # the piece each free joint is on
     B = np.empty((m, nc))
@@ -512,6 +765,17 @@ def _solve_kernel(Jfull, dx, w, a, cols, q, qmin, qmax, g, zs, Winv0, vmax_dt, l
     t_part = np.empty(nc)
     locked = np.zeros(nc, dtype=np.bool_)
     side = np.zeros(nc, dtype=np.int64)  # of a held joint: +1 on its upper bound, −1 on its lower
+    neww = np.empty(nc)  # the new mobility W⁻¹ of the joints an advance changed (−1: unchanged)
+    u = np.zeros(nc)  # the tasks' pull on each held joint
+    if lock:  # warm start: the joints held at the end of the previous step start held
+        for j in range(nc):
+            if warm[j] != 0:
+                x[j] = hi[j] if warm[j] > 0 else lo[j]
+                locked[j] = True
+                side[j] = warm[j]
+                fcur[j] = fup[j] if warm[j] > 0 else fdn[j]
+                z[j] = x[j]
+                _set_mobility(Mb, BW, B, Winv, j, 0.0)
     iterations = 0
     while True:
         iterations += 1
@@ -558,71 +822,10 @@ def _solve_kernel(Jfull, dx, w, a, cols, q, qmin, qmax, g, zs, Winv0, vmax_dt, l
                 t2 += BW[r, j] * y2[r]
             t_part[j] = t1
             dq[j] = t1 + z[j] - t2
-        # how far toward dq until a free joint meets a bound or crosses 0 onto another piece
-        alpha = 1.0
-        for j in range(nc):
-            if locked[j]:
-                continue
-            p = dq[j] - x[j]
-            if p > 0.0:
-                if x[j] >= 0.0:
-                    if fcur[j] != fup[j]:  # on 0, with the other piece: change it first
-                        alpha = 0.0
-                    elif lock and dq[j] > hi[j] + 1e-15:
-                        alpha = min(alpha, (hi[j] - x[j]) / p)
-                elif fup[j] != fdn[j] and dq[j] > 0.0:
-                    alpha = min(alpha, -x[j] / p)
-                elif lock and dq[j] > hi[j] + 1e-15:
-                    alpha = min(alpha, (hi[j] - x[j]) / p)
-            elif p < 0.0:
-                if x[j] <= 0.0:
-                    if fcur[j] != fdn[j]:
-                        alpha = 0.0
-                    elif lock and dq[j] < lo[j] - 1e-15:
-                        alpha = min(alpha, (lo[j] - x[j]) / p)
-                elif fup[j] != fdn[j] and dq[j] < 0.0:
-                    alpha = min(alpha, -x[j] / p)
-                elif lock and dq[j] < lo[j] - 1e-15:
-                    alpha = min(alpha, (lo[j] - x[j]) / p)
-        alpha = max(alpha, 0.0)
-        if alpha < 1.0:
-            for j in range(nc):  # step, then put the joints that stopped it on their bound or piece
-                if locked[j]:
-                    continue
-                p = dq[j] - x[j]
-                xj = x[j] + alpha * p
-                tol = 1e-12 * (abs(x[j]) + abs(p))
-                if p > 0.0:
-                    if lock and dq[j] > hi[j] and xj >= hi[j] - tol:  # onto the bound, then held
-                        xj = hi[j]
-                        locked[j] = True
-                        side[j] = 1
-                        z[j] = xj
-                        _set_mobility(Mb, BW, B, Winv, j, 0.0)
-                    elif x[j] <= 0.0 and xj >= -tol and fcur[j] != fup[j]:  # on 0: the piece above
-                        xj = 0.0
-                        fcur[j] = fup[j]
-                        z[j] = z0[j] * fup[j]
-                        if fup[j] == 0.0:  # on its (margin-reduced) limit: held there
-                            locked[j] = True
-                            side[j] = 1
-                        _set_mobility(Mb, BW, B, Winv, j, Winv0[j] * fup[j])
-                elif p < 0.0:
-                    if lock and dq[j] < lo[j] and xj <= lo[j] + tol:
-                        xj = lo[j]
-                        locked[j] = True
-                        side[j] = -1
-                        z[j] = xj
-                        _set_mobility(Mb, BW, B, Winv, j, 0.0)
-                    elif x[j] >= 0.0 and xj <= tol and fcur[j] != fdn[j]:
-                        xj = 0.0
-                        fcur[j] = fdn[j]
-                        z[j] = z0[j] * fdn[j]
-                        if fdn[j] == 0.0:
-                            locked[j] = True
-                            side[j] = -1
-                        _set_mobility(Mb, BW, B, Winv, j, Winv0[j] * fdn[j])
-                x[j] = min(max(xj, lo[j]), hi[j])
+        if _advance(x, dq, locked, side, fcur, fup, fdn, lo, hi, z, z0, Winv0, lock, neww):
+            for j in range(nc):
+                if neww[j] >= 0.0:
+                    _set_mobility(Mb, BW, B, Winv, j, neww[j])
             if iterations >= MAX_ITERATIONS:
                 break
             continue
@@ -630,62 +833,228 @@ def _solve_kernel(Jfull, dx, w, a, cols, q, qmin, qmax, g, zs, Winv0, vmax_dt, l
             x[j] = dq[j]
         if iterations >= MAX_ITERATIONS:
             break
-        # the minimiser of the working set: release the held joint whose gradient points
-        # inside the most (relative to the gradient's size); none: x is the minimiser
-        best = 1e-9
-        k = -1
         for j in range(nc):
-            if not locked[j]:
-                continue
-            t = 0.0
-            for r in range(m):
-                t += B[r, j] * (y1[r] - y2[r])
-            G = -zs * g[cols[j]] - t  # ∂F/∂x_j
-            size = abs(zs * g[cols[j]]) + abs(t)
-            if x[j] != 0.0:
-                f = fup[j] if side[j] > 0 else fdn[j]
-                wd = x[j] / (Winv0[j] * f)
-                G += wd
-                size += abs(wd)
-            if size > 0.0 and G * side[j] > best * size:
-                best = G * side[j] / size
-                k = j
+            if locked[j]:
+                t = 0.0
+                for r in range(m):
+                    t += B[r, j] * (y1[r] - y2[r])
+                u[j] = t
+        k = _release(x, locked, side, fcur, fup, fdn, z, z0, Winv0, zs, g, cols, u)
         if k < 0:
             break
-        locked[k] = False
-        if x[k] == 0.0:  # held on its limit: it moves away from it
-            f = fdn[k] if side[k] > 0 else fup[k]
-        else:
-            f = fup[k] if side[k] > 0 else fdn[k]
-        fcur[k] = f
-        z[k] = z0[k] * f
-        _set_mobility(Mb, BW, B, Winv, k, Winv0[k] * f)
-    # hard limits (rounding) and speed limits
-    worst = 0.0
-    for j in range(nc):
-        x[j] = min(max(x[j], lo[j]), hi[j])
-        r = abs(x[j]) / vmax_dt[j]
-        if r > worst:
-            worst = r
-    scale = 1.0
-    if worst > 1.0:
-        scale = 1.0 / worst
-    dq_full = np.zeros(n)
-    tm = np.zeros(n)
-    nm = np.zeros(n)
-    for j in range(nc):
-        c = cols[j]
-        dq_full[c] = x[j] * scale
-        tm[c] = t_part[j]
-        nm[c] = dq[j] - t_part[j]
-    achieved = np.zeros(m)
-    for r in range(m):
-        t = 0.0
-        for j in range(nc):
-            t += J[r, j] * dq_full[cols[j]]
-        achieved[r] = t
-    return dq_full, tm, nm, achieved, locked, M, BW, B, iterations, lam, scale
+        _set_mobility(Mb, BW, B, Winv, k, Winv0[k] * fcur[k])
+    dq_full, tm, nm, achieved, scale = _finish(x, dq, t_part, lo, hi, vmax_dt, J, cols, n)
+    return dq_full, tm, nm, achieved, locked, side, M, BW, B, iterations, lam, scale
 
+
+@njit(cache=True, nogil=True)
+def _factorise(M, L):
+    """L Lᵀ = M for symmetric positive semidefinite M; a singular M gets the smallest
+    ridge (in steps of 100) that makes it factorisable (M is changed accordingly)."""
+    if _cholesky(M, L):
+        return
+    mk = M.shape[0]
+    tr = 0.0
+    for r in range(mk):
+        tr += M[r, r]
+    ridge = 1e-12 * max(tr / mk, 1e-12)
+    while True:
+        for r in range(mk):
+            M[r, r] += ridge
+        if _cholesky(M, L):
+            return
+        ridge *= 100.0
+
+
+@njit(cache=True, nogil=True)
+def _project_out(N, Winv, v):
+    """N ← N − P v (vᵀ N)/(vᵀ P v)... for v = e_j (index ``v``): the motions that keep
+    joint v still, P = N W⁻¹; False when N leaves it no freedom (N_vv ≤ 1e-6)."""
+    nc = N.shape[0]
+    if N[v, v] <= 1e-6:
+        return False
+    row = N[v].copy()
+    d = N[v, v]
+    for i in range(nc):
+        f = N[i, v] / d
+        if f != 0.0:
+            for j in range(nc):
+                N[i, j] -= f * row[j]
+    return True
+
+
+@njit(cache=True, nogil=True, fastmath={"reassoc", "contract", "nsz"})
+def _lower_levels_kernel(Jfull, ends, dx, w, a, cols, x0, held0, zs, g, Winv0, fup, fdn, lo, hi, lam0, adaptive,
+                         lam_min, lam_max, eps, lam_n, max_sat):
+    """The levels below the top one, in the null space of the levels above, keeping the
+    braking bounds lo ≤ x ≤ hi by saturation (after Flacco, De Luca & Khatib 2012's SNS).
+
+    From the top level's feasible step x0 (n_c,) and its held joints ``held0``, with the
+    metric W⁻¹_j = W⁻¹₀_j·min(fup_j, fdn_j) (0 for the held ones), N₀ the projector of the
+    top level (rows 0:ends[0]) and P = N W⁻¹, level k (rows ends[k−1]:ends[k]) takes
+
+        δ = P B_kᵀ (B_k P B_kᵀ + diag((1 − a) ⊙ diag A) + λ_k² E)⁻¹ (Δx̃_k − B_k x)
+
+    as far as the first joint meeting its bound (x += s δ, s ≤ 1); that joint is then kept
+    still for this and the lower levels (N ← N with e_j projected out) and the rest of the
+    level's request solved again, until δ fits (s = 1), the joint has no freedom left in N
+    or ``max_sat`` saturations were spent. Then N_k = N − P B_kᵀ M_N⁻¹ B_k N (λ_N of
+    ``lam_n``). The criteria's step N_last z (z = zs W⁻¹ ∂H/∂qᵀ) comes last, the same way.
+    Every step is in the null space of the levels above, so they keep their solution.
+
+    Returns (x (n_c,), task part of the lower levels (n_c,), null-space part (n_c,),
+    N_last (n_c, n_c), saturations, the largest λ_k)."""
+    m = Jfull.shape[0]
+    nc = cols.shape[0]
+    nl = ends.shape[0]
+    Winv = np.empty(nc)
+    for j in range(nc):
+        Winv[j] = 0.0 if held0[j] else Winv0[j] * min(fup[j], fdn[j])
+    N = np.zeros((nc, nc))
+    for i in range(nc):
+        N[i, i] = 1.0
+    x = x0.copy()
+    low_t = np.zeros(nc)
+    low_z = np.zeros(nc)
+    P = np.empty((nc, nc))
+    sats = 0
+    lam_used = 0.0
+    r0 = 0
+    for k in range(nl + 1):
+        last = k == nl  # the criteria's level
+        r1 = ends[k] if not last else r0
+        mk = r1 - r0
+        B = np.empty((mk, nc))
+        dxt = np.empty(mk)
+        diagA = np.empty(mk)
+        for r in range(mk):
+            s = np.sqrt(w[r0 + r] * a[r0 + r])
+            dxt[r] = s * dx[r0 + r]
+            t = 0.0
+            for j in range(nc):
+                jj = Jfull[r0 + r, cols[j]]
+                B[r, j] = s * jj
+                t += jj * jj * Winv0[j]
+            diagA[r] = w[r0 + r] * t
+        L = np.empty((mk, mk))
+        LN = np.empty((mk, mk))
+        BP = np.empty((mk, nc))
+        while True:
+            for i in range(nc):
+                for j in range(nc):
+                    P[i, j] = N[i, j] * Winv[j]
+            delta = np.zeros(nc)
+            if last:
+                if zs == 0.0:
+                    break
+                for i in range(nc):
+                    t = 0.0
+                    for j in range(nc):
+                        t += P[i, j] * g[cols[j]]
+                    delta[i] = zs * t
+            else:
+                for r in range(mk):
+                    for j in range(nc):
+                        t = 0.0
+                        for i in range(nc):
+                            t += B[r, i] * P[i, j]
+                        BP[r, j] = t
+                M = np.empty((mk, mk))
+                for r in range(mk):
+                    for c in range(r + 1):
+                        t = 0.0
+                        for j in range(nc):
+                            t += BP[r, j] * B[c, j]
+                        M[r, c] = t
+                        M[c, r] = t
+                    M[r, r] += (1.0 - a[r0 + r]) * diagA[r]
+                lam = lam0
+                if adaptive and mk > 0:
+                    ev = np.linalg.eigvalsh(M)
+                    smin = np.sqrt(max(ev[0], 0.0))
+                    if smin >= eps or eps == 0.0:
+                        lam = lam_min
+                    else:
+                        lam = np.sqrt(lam_min * lam_min + lam_max * lam_max * (1.0 - (smin / eps) ** 2))
+                if k > 0:
+                    lam_used = max(lam_used, lam)
+                MN = M.copy()
+                for r in range(mk):
+                    M[r, r] += lam * lam
+                    MN[r, r] += lam_n * lam_n
+                _factorise(M, L)
+                _factorise(MN, LN)
+                if k == 0:  # the top level: only its projector (its step is x0)
+                    break
+                res = np.empty(mk)
+                for r in range(mk):
+                    t = 0.0
+                    for j in range(nc):
+                        t += B[r, j] * x[j]
+                    res[r] = dxt[r] - t
+                y = np.empty(mk)
+                _cho_solve(L, res, y)
+                for j in range(nc):
+                    t = 0.0
+                    for r in range(mk):
+                        t += BP[r, j] * y[r]
+                    delta[j] = t
+            # as far as the bounds allow
+            s = 1.0
+            jmin = -1
+            for j in range(nc):
+                if delta[j] > 1e-300 and x[j] + delta[j] > hi[j]:
+                    sj = max(hi[j] - x[j], 0.0) / delta[j]
+                    if sj < s:
+                        s, jmin = sj, j
+                elif delta[j] < -1e-300 and x[j] + delta[j] < lo[j]:
+                    sj = min(lo[j] - x[j], 0.0) / delta[j]
+                    if sj < s:
+                        s, jmin = sj, j
+            for j in range(nc):
+                x[j] = min(max(x[j] + s * delta[j], lo[j]), hi[j])
+                if last:
+                    low_z[j] += s * delta[j]
+                else:
+                    low_t[j] += s * delta[j]
+            if jmin < 0 or sats >= max_sat:
+                break
+            if not _project_out(N, Winv, jmin):
+                break
+            sats += 1
+            if s >= 1.0:
+                break
+        if not last and (k + 1 < nl or True) and mk > 0:  # N_k = N − P B_kᵀ M_N⁻¹ B_k N
+            for i in range(nc):
+                for j in range(nc):
+                    P[i, j] = N[i, j] * Winv[j]
+            BN = np.empty((mk, nc))
+            for r in range(mk):
+                for j in range(nc):
+                    t = 0.0
+                    t2 = 0.0
+                    for i in range(nc):
+                        t += B[r, i] * N[i, j]
+                        t2 += B[r, i] * P[i, j]
+                    BN[r, j] = t
+                    BP[r, j] = t2
+            X = np.empty((mk, nc))
+            col = np.empty(mk)
+            sol = np.empty(mk)
+            for j in range(nc):
+                for r in range(mk):
+                    col[r] = BN[r, j]
+                _cho_solve(LN, col, sol)
+                for r in range(mk):
+                    X[r, j] = sol[r]
+            for i in range(nc):
+                for j in range(nc):
+                    t = 0.0
+                    for r in range(mk):
+                        t += BP[r, i] * X[r, j]
+                    N[i, j] -= t
+        r0 = r1
+    return x, low_t, low_z, N, sats, lam_used
 
 def _spd_solve(M: NDArray[np.float64], rhs: NDArray[np.float64]) -> NDArray[np.float64]:
     """Solve M y = rhs for symmetric positive (semi)definite M by Cholesky; a singular M
