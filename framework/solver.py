@@ -61,7 +61,8 @@ Beyond the paper, what a real controller needs:
      ½ ΔqᵀWΔq + αΔt (∂H/∂q)Δq plus the damped, activation-weighted squared task residual
      (whose unconstrained minimiser is the formula above), with the direction-dependent
      metric of 1 (a strictly convex, continuously differentiable piecewise quadratic),
-     subject to the bounds of 2. A primal active-set method finds it: from Δq = 0, step
+     subject to the bounds of 2. A primal active-set method finds it: from Δq = 0 (the
+     joints held at the end of the previous step held on their bounds: ``warm_start``), step
      toward the minimiser of the current working set until a joint meets its bound (it
      is held there, W⁻¹_ii = 0, and the rest solved again: the lock of the plain scheme)
      or crosses 0 onto its other metric; once there, release a held joint that would move
@@ -75,6 +76,31 @@ Beyond the paper, what a real controller needs:
   ``limit_rate=None, limit_zone=0`` give the plain lock at the limit.
 - **Joint speed limits**: the step is scaled uniformly (direction kept) so that
   |Δq_i| ≤ v_max,i Δt · ``speed_fraction``.
+- **Strict priorities** (``levels``: the rows per level, highest first; Siciliano &
+  Slotine 1991 with the metric W). Level k moves only in the null space of the levels
+  above it: with P_k = N_k W⁻¹ (P_{−1} = W⁻¹) and J̃_k its scaled rows::
+
+      Δq_k = P_{k−1} J̃_kᵀ (J̃_k P_{k−1} J̃_kᵀ + λ_k² E)⁻¹ (Δx̃_k − J̃_k Δq_{<k})
+      N_k  = N_{k−1} − P_{k−1} J̃_kᵀ (J̃_k P_{k−1} J̃_kᵀ + λ_N² E)⁻¹ J̃_k N_{k−1},   N_{−1} = E
+
+  (activation blending as above, within each level; weights act within a level). One
+  level is eq. 4–5: Δq = J#Δx + N z. Each level has its own damping λ_k (the same
+  number, or adaptive from its own projected J̃_k P_{k−1} J̃_kᵀ), so a singular or
+  conflicting higher level cannot blow up a lower one; the projectors take the much
+  smaller ``nullspace_damping`` λ_N, so a lower level leaks into a higher one only by
+  the factor λ_N²/(σ² + λ_N²) along a singular value σ of the higher one (a damped
+  projector, bounded for any J; the higher level's feedback takes the leak back the
+  next tick). The criteria descend in the null space of all levels: N_last z.
+  Joint limits: the top level is solved with the active set above (the criteria left
+  out); the levels below and then the criteria step from its result by saturation
+  (after Flacco, De Luca & Khatib's SNS): each goes as far as the first joint meeting
+  its bound, that joint is kept still (projected out of N) for this and the lower
+  levels, and the rest of the level's request solved again, at most ``MAX_ITERATIONS``
+  saturations. The lower levels use the metric W⁻¹₀ min(f↑, f↓) of the limit weighting
+  (whichever way they move) and never move the joints the top level holds. Speed
+  limits scale the lower levels' part first and the top level's only when it alone
+  exceeds them. Every step of a lower level lies in the null space of the levels above,
+  so it changes their motion only by the leak.
 
 The :class:`SolveResult` reports requested against achieved task motion (J·Δq), the
 joints held on a bound, the speed scale, the damping used and, on request, N.

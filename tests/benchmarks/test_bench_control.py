@@ -5,7 +5,8 @@ The full tick (DESIGN §9 budget: ≤ 100 µs): both feet held by 6d ``pose`` ta
 x, y over the support frame, gaze y, z on an object (a ``position`` task in the ``gaze``
 frame), the right hand's x, y, z, joint-limit avoidance and collision avoidance over 20
 body pairs; one Kinematics, the solver and the integration included (the set-up is
-``bench_setups.humanoid_controller``; the tick with more pairs is in test_bench_scaling.py).
+``bench_setups.humanoid_controller``; the tick with more pairs is in test_bench_scaling.py);
+the same tick in two priority levels (feet and COM above gaze and hand).
 
 Run: python -m pytest tests/benchmarks/test_bench_control.py --benchmark-enable
      (add --benchmark-json=BENCH.json, then python tests/benchmarks/table.py BENCH.json)
@@ -34,6 +35,27 @@ def test_bench_control_step(benchmark, controller):
     benchmark.extra_info["pairs"] = len(controller.criteria["collision"].pair_names)
     r = benchmark(controller.step, DT)
     benchmark.extra_info["solves"] = r.solver.iterations  # 1 + a re-solve per round of joints locked at a limit
+    assert np.all(np.isfinite(r.q))
+
+
+@pytest.fixture(scope="module")
+def two_level_controller():
+    """The same tick with the feet and the COM at priority 0, the gaze and the hand at 1."""
+    c = humanoid_controller()
+    c.set_priority("gaze", 1)
+    c.set_priority("hand", 1)
+    for _ in range(20):
+        c.step(DT)
+    return c
+
+
+def test_bench_control_step_two_levels(benchmark, two_level_controller):
+    benchmark.group = "control tick"
+    c = two_level_controller
+    benchmark.extra_info["rows"] = int(sum(t.dim for t in c.tasks.values()))
+    benchmark.extra_info["levels"] = 2
+    r = benchmark(c.step, DT)
+    benchmark.extra_info["solves"] = r.solver.iterations
     assert np.all(np.isfinite(r.q))
 
 
