@@ -81,16 +81,23 @@ class StepResult:
     criteria: Mapping[str, CriterionValue]
     solver: SolveResult
     tasks: Mapping[str, Task] = field(repr=False, default_factory=dict)
+    half_widths: Mapping[str, NDArray[np.float64]] = field(repr=False, default_factory=dict)
+
+    def _goal_error(self, name: str) -> NDArray[np.float64]:
+        e = np.asarray(self.tasks[name].error(self.goals[name], self.values[name]), dtype=float)
+        h = self.half_widths.get(name)
+        return e if h is None else np.sign(e) * np.maximum(np.abs(e) - h, 0.0)
 
     @property
     def goal_errors(self) -> dict[str, NDArray[np.float64]]:
         """Task name → the task's error toward its goal, error(goal, x) (m,), at the
-        configuration the tick started from (computed on access)."""
-        return {n: np.asarray(self.tasks[n].error(self.goals[n], x), dtype=float) for n, x in self.values.items()}
+        configuration the tick started from (computed on access); for an interval
+        component, the distance to the goal interval (0 inside)."""
+        return {n: self._goal_error(n) for n in self.values}
 
     def goal_error(self, name: str) -> float:
-        """|error(goal, x)| of one task."""
-        return float(np.linalg.norm(self.tasks[name].error(self.goals[name], self.values[name])))
+        """|error(goal, x)| of one task (intervals: the distance outside them)."""
+        return float(np.linalg.norm(self._goal_error(name)))
 
 
 @dataclass(frozen=True)
@@ -121,6 +128,7 @@ class _TaskSlot:
     ramp: tuple[float, float, float, float] | None = None  # (a0, a1, t0, t1)
     unit_weight: bool = True
     priority: int = 0
+    half: NDArray[np.float64] | None = None  # half widths of interval targets (0: a plain component)
 
     def activation_at(self, t: float) -> float:
         if self.ramp is None:
@@ -245,6 +253,9 @@ class Controller:
             name: unique name (used in results).
             task: the descriptor, defined on this controller's robot.
             target: goal x* (dim,); default the task's own ``target``, else its current value.
+                A component may be an interval ``[lo, hi]`` (``target=([-0.03, 0.03], 0.0,
+                0.8)``, or a (dim, 2) array of bounds): it pulls only while outside it (see
+                the module docstring); its trajectory moves the interval's centre.
             trajectory: how the commanded target moves to the goal: a generator, a kind
                 name (``"step"``, ``"attractor"``, ``"min_jerk"``, ``"jerk"``) or None (step).
                 A :class:`~actionframes.trajectory.Schedule` brings its own targets (its
@@ -268,15 +279,25 @@ class Controller:
         level = _priority(priority, name)
         gen = make_generator(trajectory)
         gen.reset(self._current_value(task))
-        self._aim(gen, task, target, name, None)
+        half = self._aim(gen, task, target, name, None)
         self._tasks[name] = _TaskSlot(name, task, k, gen, a, unit_weight=bool(np.all(task.weight == 1.0)),
-                                      priority=level)
+                                      priority=level, half=half)
         self._restack()
 
     def _restack(self) -> None:
         """The tasks in stacking order: by priority (highest first), then as added."""
         self._order = sorted(self._tasks.values(), key=lambda s: s.priority)
         self._task_view = MappingProxyType({n: s.task for n, s in self._tasks.items()})
+
+    @property
+    def _halves(self) -> Mapping[str, NDArray[np.float64]]:
+        return MappingProxyType({n: s.half for n, s in self._tasks.items() if s.half is not None})
+
+    def interval(self, name: str) -> NDArray[np.float64] | None:
+        """The half widths (dim,) of a task's interval target (0 for plain components), or
+        None when its target has no interval."""
+        h = self._slot(name).half
+        return None if h is None else read_only(h.copy())
 
     def priority(self, name: str) -> int:
         """The priority level of a task (0 is the highest)."""
@@ -299,13 +320,19 @@ class Controller:
             return np.zeros(task.dim) if task.target is None else np.array(task.target, dtype=float)
         return np.array(task.value(self.kinematics), dtype=float)
 
-    def _goal(self, task: Task, target: ArrayLike | None, name: str) -> NDArray[np.float64]:
+    def _goal(self, task: Task, target: ArrayLike | None,
+              name: str) -> tuple[NDArray[np.float64], NDArray[np.float64] | None]:
+        """The goal (the centres of interval components) and the half widths (None: no interval)."""
         if target is None:
             if task.target is not None:
-                return np.array(task.target, dtype=float)
-            return self._current_value(task)
+                return np.array(task.target, dtype=float), None
+            return self._current_value(task), None
+        centre, half = _split_target(task, target, name)
+        if half is not None and task.velocity_level:
+            raise ParameterError(f"Controller: task {name!r} is a velocity-level task; its target cannot be an "
+                                 f"interval")
         try:
-            return task.check_vector(f"target of task {name!r}", target)
+            return task.check_vector(f"target of task {name!r}", centre), half
         except ParameterError as exc:
             raise ParameterError(f"Controller: {exc}") from None
 
@@ -327,15 +354,17 @@ class Controller:
             raise ParameterError(f"Controller.set_target: give a target for task {name!r} (or a Schedule trajectory)")
         gen = slot.generator
         if trajectory is None:  # a new goal for the current generator (it ends a running Schedule)
-            gen.set_goal(self._goal(slot.task, target, name), duration)
+            goal, slot.half = self._goal(slot.task, target, name)
+            gen.set_goal(goal, duration)
             return
         gen = make_generator(trajectory)
         gen.reset(slot.generator.value, slot.generator.velocity)
-        self._aim(gen, slot.task, target, name, duration)
+        slot.half = self._aim(gen, slot.task, target, name, duration)
         slot.generator = gen
 
     def _aim(self, gen: TargetGenerator, task: Task, target: ArrayLike | None, name: str,
-             duration: float | None) -> None:
+             duration: float | None) -> NDArray[np.float64] | None:
+        """Aim the generator at the target; returns the half widths of its intervals (or None)."""
         if isinstance(gen, Schedule):
             if target is not None:
                 raise ParameterError(f"Controller: task {name!r} follows a Schedule, which brings its own targets; "
@@ -343,8 +372,10 @@ class Controller:
             if gen.targets.shape[1] != task.dim:
                 raise ParameterError(f"Controller: the Schedule of task {name!r} has targets of {gen.targets.shape[1]} "
                                      f"element(s); the task has {task.dim}")
-            return
-        gen.set_goal(self._goal(task, target, name), duration)
+            return None
+        goal, half = self._goal(task, target, name)
+        gen.set_goal(goal, duration)
+        return half
 
     def set_activation(self, name: str, activation: float, *, duration: float = 0.0) -> None:
         """Blend a task's activation to ``activation`` ∈ [0, 1] over ``duration`` [s]
@@ -449,6 +480,9 @@ class Controller:
             xc = gen.step(dt)
             x = task.value(kin)
             e = task.error(xc, x)
+            row_a = None
+            if slot.half is not None:
+                e, row_a = interval_error(e, slot.half)
             errors[name] = e
             values[name] = x
             targets[name] = xc
@@ -458,12 +492,12 @@ class Controller:
                 Js.append(task.jacobian(kin))
                 dxs.append(xc * dt if task.velocity_level else (e if slot.gain == 1.0 else slot.gain * e))
                 ws.append(task.weight)
-                As.append(a)
+                As.append(np.full(task.dim, a) if row_a is None else a * row_a)
                 if slot.priority != last_level:
                     levels.append(0)
                     last_level = slot.priority
                 levels[-1] += task.dim
-                if plain and (a != 1.0 or slot.unit_weight is False):
+                if plain and (a != 1.0 or slot.unit_weight is False or row_a is not None):
                     plain = False
         costs: dict[str, float] = {}
         crit: dict[str, CriterionValue] = {}
@@ -484,7 +518,7 @@ class Controller:
                 w = act = None
             else:
                 w = np.concatenate(ws)
-                act = np.repeat(np.array(As), [len(x) for x in ws])
+                act = np.concatenate(As)
         else:
             J, dx, w, act = self._no_rows, np.zeros(0), None, None
         res = self.solver.solve(J, dx, q=self._q, dt=dt, gradient=grad, alpha=1.0, task_weights=w, activation=act,
@@ -495,7 +529,7 @@ class Controller:
         self._q, self._qd, self._t, self._kin = q, qd, t1, None
         return StepResult(t=t1, q=read_only(q.copy()), qd=read_only(qd), errors=errors, values=values, targets=targets,
                           goals=goals, activations=acts, costs=costs, criteria=crit, solver=res,
-                          tasks=self._task_view)
+                          tasks=self._task_view, half_widths=self._halves)
 
     def run(self, duration: float, dt: float, callback: Callable[[StepResult], Any] | None = None) -> Recording:
         """Step for ``duration`` seconds and record every tick.
@@ -526,6 +560,69 @@ class Controller:
     def __repr__(self) -> str:
         return (f"Controller({self.robot.name!r}, tasks={list(self._tasks)}, criteria={list(self._criteria)}, "
                 f"t={self._t:g})")
+
+
+#: Width of the zone inside each bound of an interval target over which its row blends
+#: in, as a fraction of the interval's half width.
+INTERVAL_BLEND = 0.2
+
+
+def interval_error(e: NDArray[np.float64], half: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """The error and row activation of interval components.
+
+    Args:
+        e: the error toward the interval's centre (dim,).
+        half: the half widths h (dim,) (0: a plain component, passed through).
+
+    Returns:
+        (Δe, a), both (dim,): Δe = 0 inside, the distance to the nearer bound outside
+        (sign(e)·(|e| − h)); a = 1 outside and at the bound, 0 deeper inside than
+        ``INTERVAL_BLEND``·h, smoothstep in between, so a row blends in continuously as
+        the value nears a bound and drops out (leaving its freedom to the other tasks)
+        inside.
+    """
+    d = np.abs(e) - half  # > 0 outside
+    out = np.where(half > 0, np.sign(e) * np.maximum(d, 0.0), e)
+    zone = INTERVAL_BLEND * half
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s = np.clip(np.where(zone > 0, -d / zone, 0.0), 0.0, 1.0)  # depth inside the zone, 0..1
+    a = np.where(half > 0, 1.0 - s * s * (3.0 - 2.0 * s), 1.0)
+    return out, a
+
+
+def _split_target(task: Task, target: ArrayLike, name: str) -> tuple[list[float], NDArray[np.float64] | None]:
+    """(centre, half widths) of a target whose components are numbers or [lo, hi]
+    (a (dim, 2) array of bounds too); half widths None when no component is an interval."""
+    where = f"Controller: target of task {name!r}"
+    if isinstance(target, np.ndarray) and target.ndim == 2:
+        if target.shape[1] != 2:
+            raise ParameterError(f"{where}: a 2-d target must have shape (dim, 2) (bounds lo, hi), got {target.shape}")
+        items: list = [tuple(row) for row in target]
+    elif isinstance(target, (list, tuple)) and any(isinstance(v, (list, tuple, np.ndarray)) for v in target):
+        items = list(target)
+    else:
+        return target, None  # type: ignore[return-value]
+    comps = task.component_names
+    if len(items) != task.dim:
+        raise ParameterError(f"{where}: must have {task.dim} element(s) ({', '.join(comps)}), got {len(items)}")
+    centre, half = [], []
+    for i, v in enumerate(items):
+        if isinstance(v, (list, tuple, np.ndarray)):
+            try:
+                lo, hi = (float(b) for b in v)
+            except (TypeError, ValueError):
+                raise ParameterError(f"{where}: component {comps[i]!r} must be a number or an interval [lo, hi], "
+                                     f"got {v!r}") from None
+            if not (math.isfinite(lo) and math.isfinite(hi)) or lo > hi:
+                raise ParameterError(f"{where}: interval of component {comps[i]!r} must be finite with lo <= hi, "
+                                     f"got [{lo!r}, {hi!r}]")
+            centre.append(0.5 * (lo + hi))
+            half.append(0.5 * (hi - lo))
+        else:
+            centre.append(v)
+            half.append(0.0)
+    h = np.array(half)
+    return centre, (h if np.any(h > 0) else None)
 
 
 def _priority(priority: object, name: str) -> int:

@@ -47,7 +47,8 @@ Format (every table but ``[robot]`` and ``[[tasks]]`` is optional)::
     name = "reach"               # default: <type><index>
     type = "position"            # a task plugin (`actionframes plugins`)
     effector = "r_hand_tip"      # ... every other key is a parameter of the task's constructor
-    target = [0.3, -0.2, 0.8]    # initial target (default: the value at the start)
+    target = [0.3, -0.2, 0.8]    # initial target (default: the value at the start); a component
+                                 # may be an interval [lo, hi]: it pulls only while outside
     schedule = [{ time = 1.5, target = [0.35, -0.1, 0.9], duration = 1.0 }]   # later targets
     # an entry may also (or instead of a target) blend the activation over its duration:
     # { time = 2.0, activation = 0.0, duration = 0.5 }
@@ -163,7 +164,7 @@ class Waypoint:
     An entry has a target, an activation or both."""
 
     time: float
-    target: tuple[float, ...] | None
+    target: tuple[float, ...] | tuple[tuple[float, float], ...] | None
     duration: float | None = None
     activation: float | None = None
 
@@ -202,7 +203,7 @@ class TaskSpec:
     name: str
     type: str
     params: Mapping[str, Any]
-    target: tuple[float, ...] | None = None
+    target: tuple[float, ...] | tuple[tuple[float, float], ...] | None = None
     schedule: tuple[Waypoint, ...] = ()
     activation: float = 1.0
     gain: float = 1.0
@@ -590,13 +591,31 @@ _TASK_KEYS = ("name", "type", "target", "schedule", "activation", "gain", "traje
 TRAJECTORIES = ("step", "attractor", "min_jerk", "jerk")
 
 
+def _target(t: _Table, label: str, value: Any) -> tuple:
+    """A task target: numbers, or with intervals ``[lo, hi]`` among them a (lo, hi) pair
+    for every component (a plain one as (x, x)), which the controller takes as bounds."""
+    if isinstance(value, list) and any(isinstance(v, list) for v in value):
+        pairs = []
+        for k, v in enumerate(value):
+            if isinstance(v, list):
+                lo, hi = t.vector("", 2, value=v, label=f"{label}[{k}]")
+                if lo > hi:
+                    raise t.error(f"{label}[{k}]", f"must be an interval [lo, hi] with lo <= hi, got {v!r}")
+                pairs.append((lo, hi))
+            else:
+                (x,) = t.vector("", 1, value=v, label=f"{label}[{k}]")
+                pairs.append((x, x))
+        return tuple(pairs)
+    return t.vector("", value=value, label=label)
+
+
 def _task(file: str, i: int, raw: Any, duration: float) -> TaskSpec:
     name = raw.get("name") if isinstance(raw, dict) else None
     where = f"[[tasks]] #{i + 1}" + (f" ({name!r})" if isinstance(name, str) else "")
     t = _Table(file, where, raw)
     ttype = t.string("type", required=True)
     name = t.string("name", f"{ttype}{i + 1}")
-    target = t.vector("target") if t.has("target") else None
+    target = _target(t, "target", t.raw("target")) if t.has("target") else None
     activation = t.number("activation", 1.0, lo=0.0, hi=1.0)
     gain = t.number("gain", 1.0, lo=0.0, lo_open=True, hi=1.0)
     priority = t.integer("priority", 0, lo=0)
@@ -615,7 +634,7 @@ def _task(file: str, i: int, raw: Any, duration: float) -> TaskSpec:
         tm = _sched_time(t, e, f"schedule[{k}]")
         if "target" not in e and "activation" not in e:
             raise t.error(f"schedule[{k}].target", "is required (or an activation)")
-        tg = t.vector("", value=e["target"], label=f"schedule[{k}].target") if "target" in e else None
+        tg = _target(t, f"schedule[{k}].target", e["target"]) if "target" in e else None
         act = None
         if "activation" in e:
             av = e["activation"]
