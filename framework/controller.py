@@ -278,6 +278,7 @@ class Controller:
         k = number(gain, f"gain of task {name!r}", "Controller", low=0.0, high=1.0, open_low=True)
         level = _priority(priority, name)
         gen = make_generator(trajectory)
+        gen.periodic = self._periodic(task)
         gen.reset(self._current_value(task))
         half = self._aim(gen, task, target, name, None)
         self._tasks[name] = _TaskSlot(name, task, k, gen, a, unit_weight=bool(np.all(task.weight == 1.0)),
@@ -314,6 +315,15 @@ class Controller:
         self._slot(name)
         del self._tasks[name]
         self._restack()
+
+    def _periodic(self, task: Task) -> NDArray[np.bool_] | None:
+        """The task's angle components: those whose error ignores a turn of 2π (None: none)."""
+        if task.velocity_level:
+            return None
+        x = np.array(task.value(self.kinematics), dtype=float)
+        turns = x + 2 * math.pi * np.eye(task.dim)
+        p = np.array([np.all(np.abs(task.error(t, x)) < 1e-9) for t in turns])
+        return p if p.any() else None
 
     def _current_value(self, task: Task) -> NDArray[np.float64]:
         if task.velocity_level:
@@ -358,6 +368,7 @@ class Controller:
             gen.set_goal(goal, duration)
             return
         gen = make_generator(trajectory)
+        gen.periodic = slot.generator.periodic
         gen.reset(slot.generator.value, slot.generator.velocity)
         slot.half = self._aim(gen, slot.task, target, name, duration)
         slot.generator = gen

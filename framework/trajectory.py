@@ -3,8 +3,9 @@ r"""Target trajectories: how a task's commanded target moves toward its goal ove
 The controller keeps, per task, a *goal* (what the user asked for) and a *commanded
 target* x_c(t) that a generator moves toward the goal tick by tick; each tick the
 task's feedback error is Δe = error(x_c(t + Δt), x(q)). Generators interpolate in the
-task's own coordinates, component by component (plain differences: give angle goals
-unwrapped near the current value).
+task's own coordinates, component by component; a goal of an angle component
+(``periodic``) is first moved by 2πk next to the commanded target, so every generator
+reaches it the short way.
 
 Generators (all :class:`TargetGenerator`):
 
@@ -16,12 +17,16 @@ Generators (all :class:`TargetGenerator`):
   overshoots; after 3τ it has covered 95 % of the way.
 - :class:`MinimumJerk`: the fifth-order polynomial of Flash and Hogan from the current
   state to the goal in a given duration (continuous velocity and acceleration when it
-  starts from rest).
+  starts from rest; a new goal while moving keeps position and velocity, and the
+  target never leaves the span of its position and goal by more than ``overshoot``).
 - :class:`JerkLimited`: time-optimal profiles under velocity, acceleration and jerk
   limits per component, from ``ruckig`` (one single-target profile per goal, started
   from the current position, velocity and acceleration, optionally stretched to a
   minimum duration; ruckig's intermediate waypoints need its cloud service in the free
-  version, so a sequence of goals is a chain of such profiles).
+  version, so a sequence of goals is a chain of such profiles). A new goal while moving
+  keeps position, velocity and acceleration within the limits, so the target passes the
+  span of its position and goal at most by its braking distance, about v²/(2 a_max) +
+  v a_max/(2 j_max) per component.
 - :class:`Schedule`: keyframes — (time, target) or (target, duration) — fed one after
   the other to any of the above.
 """
@@ -72,6 +77,10 @@ class TargetGenerator(ABC):
         self.value = np.zeros(0)
         self.velocity = np.zeros(0)
         self.goal = np.zeros(0)
+        #: components that are angles (bool (dim,), or None): a goal of such a component is
+        #: taken as its equivalent (± 2πk) nearest the commanded target, so it is reached
+        #: the short way. The controller sets it from the task's error function.
+        self.periodic: NDArray[np.bool_] | None = None
 
     def reset(self, value: ArrayLike, velocity: ArrayLike | None = None) -> None:
         """Start at ``value`` (usually the task's current value), at rest unless ``velocity``
@@ -90,8 +99,16 @@ class TargetGenerator(ABC):
         generator takes one (see each class)."""
         if not self.dim:
             raise ParameterError(f"{type(self).__name__}: reset() it before setting a goal")
-        self.goal = _vec(goal, f"{type(self).__name__}: goal", self.dim)
+        self.goal = self._nearest(_vec(goal, f"{type(self).__name__}: goal", self.dim))
         self._set_goal(_duration(duration, "duration", type(self).__name__))
+
+    def _nearest(self, goal: NDArray[np.float64]) -> NDArray[np.float64]:
+        """The goal with its angle components moved by 2πk next to the commanded target."""
+        p = self.periodic
+        if p is None or not np.any(p):
+            return goal
+        d = goal - self.value
+        return np.where(p, self.value + (d + math.pi) % (2 * math.pi) - math.pi, goal)
 
     @abstractmethod
     def _set_goal(self, duration: float | None) -> None:
@@ -166,66 +183,109 @@ class LinearAttractor(TargetGenerator):
         return f"LinearAttractor(tau={self.tau:g})"
 
 
+def _quintic(x0, v0, a0, x1, T):
+    """Coefficients (6 arrays) of x(t) = Σ c_k t^k with x(0) = x0, ẋ(0) = v0, ẍ(0) = a0,
+    x(T) = x1, ẋ(T) = ẍ(T) = 0."""
+    d = x1 - x0 - v0 * T - 0.5 * a0 * T * T
+    dv = -v0 - a0 * T
+    da = -a0
+    c3 = (10 * d - 4 * dv * T + 0.5 * da * T * T) / T**3
+    c4 = (-15 * d + 7 * dv * T - da * T * T) / T**4
+    c5 = (6 * d - 3 * dv * T + 0.5 * da * T * T) / T**5
+    return (np.array(x0, dtype=float), np.array(v0, dtype=float), 0.5 * np.asarray(a0, dtype=float), c3, c4, c5)
+
+
+def _poly(c, t):
+    """Value, rate and second rate of the quintic ``c`` at t (arrays or scalars)."""
+    c0, c1, c2, c3, c4, c5 = c
+    x = c0 + t * (c1 + t * (c2 + t * (c3 + t * (c4 + t * c5))))
+    v = c1 + t * (2 * c2 + t * (3 * c3 + t * (4 * c4 + t * 5 * c5)))
+    a = 2 * c2 + t * (6 * c3 + t * (12 * c4 + t * 20 * c5))
+    return x, v, a
+
+
 class MinimumJerk(TargetGenerator):
-    """Fifth-order polynomial from the current state (value, velocity, acceleration) to
-    the goal at rest, in ``duration`` seconds.
+    """Fifth-order polynomial (Flash & Hogan) to the goal at rest, in ``duration`` seconds.
+
+    From rest it is the classic minimum-jerk move, which never leaves the segment between
+    start and goal. A new goal while moving keeps the position and the velocity of the
+    commanded target (the acceleration restarts from 0) and **never runs away**: the
+    quintic from (x_c, ẋ_c, 0) is taken when it stays within the span of x_c and the goal
+    widened by ``overshoot``; otherwise (moving away from the goal, or too fast toward a
+    near goal) the component first brakes, ẋ = ẋ_c (1 − t/T_b)² for T_b = min(3b/|ẋ_c|, T/2)
+    (it covers ẋ_c T_b / 3 ≤ b), then moves to the goal from rest by a minimum-jerk
+    segment in the rest of the time. Either way every component stays within
+    [min(x_c, x*) − b, max(x_c, x*) + b], b = ``overshoot``.
 
     Args:
         duration: default duration [s] (> 0) of a move; ``set_goal`` may give another.
+        overshoot: b ≥ 0 [task units], how far a re-goaled target may pass the span of
+            its position and its goal (the price of keeping its velocity). Default 0.01.
     """
 
-    def __init__(self, duration: float = 1.0):
+    def __init__(self, duration: float = 1.0, overshoot: float = 0.01):
         super().__init__()
         d = _duration(duration, "duration", "MinimumJerk")
         if not d:
             raise ParameterError(f"MinimumJerk: duration must be > 0 [s], got {duration!r}")
         self.duration = d
-        self._coef = None
+        self.overshoot = number(overshoot, "overshoot", "MinimumJerk", low=0.0)
+        self._segments: list | None = None  # per component: [(t0, t1, coefficients), ...]
         self._t = 0.0
         self._T = d
         self._acc = None
 
     def _reset(self) -> None:
-        self._coef = None
+        self._segments = None
         self._acc = np.zeros(self.dim)
 
     def _set_goal(self, duration: float | None) -> None:
         T = self.duration if duration is None else duration
-        x0, v0, a0 = self.value, self.velocity, self._acc if self._acc is not None else np.zeros(self.dim)
+        x0, v0 = self.value.copy(), np.array(self.velocity, dtype=float)
         self._t = 0.0
         self._T = T
         if T <= 0:
-            self._coef = None
+            self._segments = None
             self.value, self.velocity, self._acc = self.goal.copy(), np.zeros(self.dim), np.zeros(self.dim)
             return
-        # x(t) = Σ c_k t^k with x(0) = x0, ẋ(0) = v0, ẍ(0) = a0, x(T) = x*, ẋ(T) = ẍ(T) = 0
-        d = self.goal - x0 - v0 * T - 0.5 * a0 * T * T
-        dv = -v0 - a0 * T
-        da = -a0
-        c3 = (10 * d - 4 * dv * T + 0.5 * da * T * T) / T**3
-        c4 = (-15 * d + 7 * dv * T - da * T * T) / T**4
-        c5 = (6 * d - 3 * dv * T + 0.5 * da * T * T) / T**5
-        self._coef = (x0.copy(), v0.copy(), 0.5 * a0, c3, c4, c5)
+        b = self.overshoot
+        probe = np.linspace(0.0, T, 65)
+        segments = []
+        for i in range(self.dim):
+            x1 = self.goal[i]
+            c = _quintic(x0[i], v0[i], 0.0, x1, T)
+            path = _poly(c, probe)[0]
+            lo, hi = min(x0[i], x1) - b, max(x0[i], x1) + b
+            if v0[i] == 0.0 or (path.min() >= lo and path.max() <= hi):
+                segments.append([(0.0, T, c)])
+                continue
+            Tb = min(3.0 * b / abs(v0[i]), 0.5 * T)  # brake: ẋ = v0 (1 − t/T_b)², a cubic
+            xs = x0[i] + v0[i] * Tb / 3.0
+            brake = (np.float64(x0[i]), np.float64(v0[i]), np.float64(-v0[i] / Tb), np.float64(v0[i] / (3 * Tb * Tb)),
+                     np.float64(0.0), np.float64(0.0))
+            segments.append([(0.0, Tb, brake), (Tb, T, _quintic(xs, 0.0, 0.0, x1, T - Tb))])
+        self._segments = segments
 
     def step(self, dt: float) -> NDArray[np.float64]:
-        if self._coef is None:
+        if self._segments is None:
             self.value = self.goal.copy()
             return self.value
         self._t = min(self._t + float(dt), self._T)
         t = self._t
-        c0, c1, c2, c3, c4, c5 = self._coef
-        self.value = c0 + t * (c1 + t * (c2 + t * (c3 + t * (c4 + t * c5))))
-        self.velocity = c1 + t * (2 * c2 + t * (3 * c3 + t * (4 * c4 + t * 5 * c5)))
-        self._acc = 2 * c2 + t * (6 * c3 + t * (12 * c4 + t * 20 * c5))
+        x, v, a = np.empty(self.dim), np.empty(self.dim), np.empty(self.dim)
+        for i, segs in enumerate(self._segments):
+            t0, _t1, c = next((s for s in segs if t <= s[1]), segs[-1])
+            x[i], v[i], a[i] = _poly(c, t - t0)
+        self.value, self.velocity, self._acc = x, v, a
         if t >= self._T:
             self.value = self.goal.copy()
             self.velocity = np.zeros(self.dim)
             self._acc = np.zeros(self.dim)
-            self._coef = None
+            self._segments = None
         return self.value
 
     def __repr__(self) -> str:
-        return f"MinimumJerk(duration={self.duration:g})"
+        return f"MinimumJerk(duration={self.duration:g}, overshoot={self.overshoot:g})"
 
 
 class JerkLimited(TargetGenerator):
@@ -365,6 +425,7 @@ class Schedule(TargetGenerator):
         if self.targets.shape[1] != self.dim:
             raise ParameterError(f"Schedule: keyframe targets have {self.targets.shape[1]} elements; "
                                  f"the task has {self.dim}")
+        self.inner.periodic = self.periodic
         self.inner.reset(self.value, self.velocity)
         self._t = 0.0
         self._next = 0
