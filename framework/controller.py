@@ -470,9 +470,7 @@ class Controller:
     # -- the tick ------------------------------------------------------------------------------
     def step(self, dt: float) -> StepResult:
         """Advance one tick of ``dt`` seconds; see the module docstring."""
-        dt = float(dt)
-        if not (math.isfinite(dt) and dt > 0):
-            raise ParameterError(f"Controller.step: dt must be > 0 [s], got {dt!r}")
+        dt = _seconds(dt, "dt", "Controller.step")
         kin = self.kinematics
         t1 = self._t + dt
         errors: dict[str, NDArray] = {}
@@ -550,7 +548,11 @@ class Controller:
             dt: tick length [s].
             callback: called with each :class:`StepResult`; returning True stops early.
         """
-        steps = int(round(float(duration) / float(dt)))
+        dt = _seconds(dt, "dt", "Controller.run")
+        duration = _seconds(duration, "duration", "Controller.run")
+        if callback is not None and not callable(callback):
+            raise ParameterError(f"Controller.run: callback must be callable or None, got {type(callback).__name__}")
+        steps = int(round(duration / dt))
         if steps < 1:
             raise ParameterError(f"Controller.run: duration {duration!r} is shorter than dt {dt!r}")
         results = []
@@ -634,6 +636,13 @@ def _split_target(task: Task, target: ArrayLike, name: str) -> tuple[list[float]
             half.append(0.0)
     h = np.array(half)
     return centre, (h if np.any(h > 0) else None)
+
+
+def _seconds(value: object, param: str, owner: str) -> float:
+    """A finite number of seconds > 0 (not a bool), or a ParameterError naming ``param``."""
+    if isinstance(value, bool):
+        raise ParameterError(f"{owner}: {param} must be a number of seconds > 0, got {value!r}")
+    return number(value, param, owner, low=0.0, open_low=True, unit="s")
 
 
 def _priority(priority: object, name: str) -> int:

@@ -308,3 +308,23 @@ def test_validation(robot):
     c.remove_task("com")
     assert list(c.tasks) == ["l_foot", "r_foot"]
     assert "Controller" in repr(c)
+
+
+@pytest.mark.parametrize("call, param", [
+    (lambda c: c.run(float("nan"), 0.01), "duration"),
+    (lambda c: c.run(float("inf"), 0.01), "duration"),
+    (lambda c: c.run(-1.0, 0.01), "duration"),
+    (lambda c: c.run(1.0, 0), "dt"),
+    (lambda c: c.run(1.0, float("nan")), "dt"),
+    (lambda c: c.run("1", None), "dt"),
+    (lambda c: c.run(1.0, 0.01, callback=3), "callback"),
+    (lambda c: c.step("fast"), "dt"),
+    (lambda c: c.step(float("inf")), "dt"),
+    (lambda c: c.step(-0.01), "dt"),
+    (lambda c: c.step(True), "dt"),
+    (lambda c: c.step(None), "dt"),
+])
+def test_run_and_step_check_their_inputs(call, param):
+    c = Controller(actionframes.load_robot("humanoid"))
+    with pytest.raises(ParameterError, match=f"Controller.(run|step): {param}"):
+        call(c)
