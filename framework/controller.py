@@ -200,9 +200,21 @@ class Controller:
         """Controller time [s]."""
         return self._t
 
+    def _grow(self) -> None:
+        """Objects were added to the robot: their new dofs (at the end of q) start at their
+        home values, at rest."""
+        r = self.robot
+        old = self._q.size
+        self._q = np.concatenate([self._q, r.q_home[old:]])
+        self._qd = np.concatenate([self._qd, np.zeros(r.dof - old)])
+        self._no_rows = np.zeros((0, r.dof))
+        self._kin = None
+
     @property
     def kinematics(self) -> Kinematics:
         """The Kinematics of the current q (and last q̇), computed once and shared."""
+        if self._q.size != self.robot.dof:
+            self._grow()
         if self._kin is None:
             self._kin = self.robot.kinematics(self._q, self._qd)
         return self._kin
@@ -450,6 +462,8 @@ class Controller:
             position: [m] (3,).
             rpy: URDF roll, pitch, yaw [rad] (3,).
         """
+        if self._q.size != self.robot.dof:
+            self._grow()
         r = self.robot
         body = r.body(object_name)
         names = [f"{body.name}_{s}" for s in ("x", "y", "z", "rx", "ry", "rz")]

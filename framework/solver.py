@@ -228,10 +228,8 @@ class Solver:
         warm_start: bool = True,
     ):
         self.robot = robot
-        self.cols = read_only(np.flatnonzero(robot.controlled).astype(np.int64))
-        if self.cols.size == 0:
+        if not np.any(robot.controlled):
             raise ParameterError(f"Solver: robot {robot.name!r} has no controlled dof")
-        self.all_controlled = self.cols.size == robot.dof
         if isinstance(damping, str):
             if damping != "adaptive":
                 raise ParameterError(f"Solver: damping must be a number >= 0 or 'adaptive', got {damping!r}")
@@ -260,18 +258,30 @@ class Solver:
         bw = tuple(base_weights)
         if len(bw) != 2 or not all(math.isfinite(float(x)) and float(x) > 0 for x in bw):
             raise ParameterError(f"Solver: base_weights must be two numbers > 0 (translation, rotation), got {base_weights!r}")
-        self.W = read_only(self._metric(joint_weights, (float(bw[0]), float(bw[1]))))
+        self._overrides = joint_weights
+        self._base_weights = (float(bw[0]), float(bw[1]))
+        self.warm_start = bool(warm_start)
+        self._ones_cache: dict[int, NDArray[np.float64]] = {}
+        self._metric(joint_weights, self._base_weights)  # check the overrides now
+        self._build()
+
+    def _build(self) -> None:
+        """The arrays that depend on the robot's dofs (again when objects were added)."""
+        robot = self.robot
+        self._dof = robot.dof
+        self.cols = read_only(np.flatnonzero(robot.controlled).astype(np.int64))
+        self.all_controlled = self.cols.size == robot.dof
+        self.W = read_only(self._metric(self._overrides, self._base_weights))
         self._Winv = read_only(1.0 / self.W[self.cols])
         self._lo = robot.q_min[self.cols]
         self._hi = robot.q_max[self.cols]
         v = robot.velocity_limits[self.cols]
-        self._vmax = None if speed_fraction is None else np.where(np.isfinite(v) & (v > 0), v * speed_fraction, np.inf)
+        sf = self.speed_fraction
+        self._vmax = None if sf is None else np.where(np.isfinite(v) & (v > 0), v * sf, np.inf)
         self._no_vmax = read_only(np.full(self.cols.size, np.inf))
-        self._ones_cache: dict[int, NDArray[np.float64]] = {}
         self._zeros_n = read_only(np.zeros(robot.dof))
         self._last_dt = -1.0
         self._last_vmax_dt = self._no_vmax
-        self.warm_start = bool(warm_start)
         self.reset()
 
     def _metric(self, overrides: Mapping[str, float] | None, base: tuple[float, float]) -> NDArray[np.float64]:
@@ -335,6 +345,8 @@ class Solver:
                 of J are stacked level by level; the counts sum to m); None: one level.
             nullspace: also return the projector N (dof, dof) (of all levels).
         """
+        if self.robot.dof != self._dof:  # objects were added to the robot
+            self._build()
         n = self.robot.dof
         cols = self.cols
         J = np.asarray(J, dtype=float)

@@ -238,7 +238,6 @@ class CollisionAvoidance(Criterion):
         self.pairs = BodyPairs(robot, [(a, b) for a, b, _ in final], what=f"{owner} pairs")
         self.pair_weights = np.array([w for _, _, w in final]) * self.weight
         self.pair_weights.flags.writeable = False
-        self._n = robot.dof
 
     @property
     def pair_names(self) -> tuple[tuple[str, str], ...]:
@@ -261,9 +260,9 @@ class CollisionAvoidance(Criterion):
                                    self.center_weight, self.pair_weights, points, bodies, forces)
         if m:
             Jp = kin.points_jacobians(bodies[:m], points[:m])  # (m, 3, dof), one call
-            g = forces[:m].reshape(-1) @ Jp.reshape(3 * m, self._n)
+            g = forces[:m].reshape(-1) @ Jp.reshape(3 * m, kin.q.shape[0])  # dofs now: objects may have been added
         else:
-            g = np.zeros(self._n)
+            g = np.zeros(kin.q.shape[0])
         return CollisionValue(float(cost), g, dist, xa, xb, P.names)
 
     def distances(self, kin: Kinematics) -> NDArray[np.float64]:

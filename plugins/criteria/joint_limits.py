@@ -54,13 +54,12 @@ class JointLimits(Criterion):
             self.q0 = per_joint(robot, q0, self.joints, centre, "q0", owner)
         self.ranges = ranges(robot, self.joints)
         self._inv_r2 = readonly(self.weight / self.ranges**2)
-        self._n = robot.dof
 
     def evaluate(self, kin: Kinematics) -> CriterionValue:
         """H and ∂H/∂q (dof,) at ``kin`` (weight applied)."""
         d = kin.q[self.joints] - self.q0
         gd = d * self._inv_r2
-        g = np.zeros(self._n)
+        g = np.zeros(kin.q.shape[0])  # the robot's dofs now (objects may have been added since)
         g[self.joints] = gd
         return CriterionValue(0.5 * float(d @ gd), g)
 

@@ -57,13 +57,12 @@ class RestPosture(Criterion):
         self.normalize = bool(normalize)
         r = ranges(robot, self.joints) if self.normalize else np.ones(len(self.joints))
         self._k = readonly(self.weight * self.joint_weights / r**2)
-        self._n = robot.dof
 
     def evaluate(self, kin: Kinematics) -> CriterionValue:
         """H and ∂H/∂q (dof,) at ``kin`` (weight applied)."""
         d = kin.q[self.joints] - self.posture
         gd = d * self._k
-        g = np.zeros(self._n)
+        g = np.zeros(kin.q.shape[0])  # the robot's dofs now (objects may have been added since)
         g[self.joints] = gd
         return CriterionValue(0.5 * float(d @ gd), g)
 
