@@ -545,7 +545,8 @@ class Controller:
         else:
             J, dx, w, act = self._no_rows, np.zeros(0), None, None
         res = self.solver.solve(J, dx, q=self._q, dt=dt, gradient=grad, alpha=1.0, task_weights=w, activation=act,
-                                levels=levels if len(levels) > 1 else None)
+                                levels=levels if len(levels) > 1 else None,
+                                qd=self._qd if self.solver.acceleration_limit is not None else None)
         q = self._q + res.dq
         np.clip(q, self.robot.q_min, self.robot.q_max, out=q)
         qd = res.dq / dt

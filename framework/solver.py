@@ -145,6 +145,8 @@ class SolveResult:
         iterations: number of solves (1, and one per joint that changed metric, was
             locked or was released).
         N: the null-space projector (dof, dof) of the final solve when asked for, else None.
+        capped: the active set (or, below the top priority level, the saturation) was cut
+            short at ``MAX_ITERATIONS``: the step is feasible but not the minimiser.
     """
 
     dq: NDArray[np.float64]
@@ -158,6 +160,7 @@ class SolveResult:
     locked: tuple[str, ...]
     iterations: int
     N: NDArray[np.float64] | None = None
+    capped: bool = False
 
     @property
     def residual(self) -> NDArray[np.float64]:
@@ -203,6 +206,11 @@ class Solver:
             priority levels (much smaller than the damping of the steps, so that a lower
             level leaks into a higher one only by the factor λ_N²/(σ² + λ_N²) along a
             singular value σ of the higher one). Default 1e-3.
+        acceleration_limit: a_max > 0 [rad/s² or m/s²]: a step differs from the last one
+            (``qd`` of :meth:`solve`) by at most a_max Δt² per joint, and the speed limits
+            become bounds of the same active set (no uniform scaling needed), so the
+            commanded acceleration stays bounded however infeasible the tasks are; only
+            a joint braking for its position limit may exceed it. None (default): no bound.
         warm_start: start the active set of a step from the joints held at the end of the
             previous one (the same minimiser, found in fewer solves when the same joints
             stay on their bounds from tick to tick); False: every step starts with none
@@ -226,6 +234,7 @@ class Solver:
         limit_zone: float = 0.2,
         nullspace_damping: float = 1e-3,
         warm_start: bool = True,
+        acceleration_limit: float | None = None,
     ):
         self.robot = robot
         if not np.any(robot.controlled):
@@ -255,6 +264,10 @@ class Solver:
         self.limit_margin = number(limit_margin, "limit_margin", "Solver", low=0.0)
         self.limit_zone = number(limit_zone, "limit_zone", "Solver", low=0.0)
         self.nullspace_damping = number(nullspace_damping, "nullspace_damping", "Solver", low=0.0)
+        if acceleration_limit is not None:
+            acceleration_limit = number(acceleration_limit, "acceleration_limit", "Solver", low=0.0, open_low=True,
+                                        unit="rad/s² or m/s²")
+        self.acceleration_limit = acceleration_limit
         bw = tuple(base_weights)
         if len(bw) != 2 or not all(math.isfinite(float(x)) and float(x) > 0 for x in bw):
             raise ParameterError(f"Solver: base_weights must be two numbers > 0 (translation, rotation), got {base_weights!r}")
@@ -280,6 +293,7 @@ class Solver:
         self._vmax = None if sf is None else np.where(np.isfinite(v) & (v > 0), v * sf, np.inf)
         self._no_vmax = read_only(np.full(self.cols.size, np.inf))
         self._zeros_n = read_only(np.zeros(robot.dof))
+        self._zeros_c = read_only(np.zeros(self.cols.size))
         self._last_dt = -1.0
         self._last_vmax_dt = self._no_vmax
         self.reset()
@@ -328,6 +342,7 @@ class Solver:
         task_weights: ArrayLike | None = None,
         activation: ArrayLike | None = None,
         levels: ArrayLike | None = None,
+        qd: ArrayLike | None = None,
         nullspace: bool = False,
     ) -> SolveResult:
         """One step Δq.
@@ -343,6 +358,8 @@ class Solver:
             activation: per-row activation a_r ∈ [0, 1] (m,), default 1.
             levels: the number of rows of each priority level, highest first (the rows
                 of J are stacked level by level; the counts sum to m); None: one level.
+            qd: the joint velocities of the last step (dof,) [rad/s or m/s], for
+                ``acceleration_limit`` (None: at rest).
             nullspace: also return the projector N (dof, dof) (of all levels).
         """
         if self.robot.dof != self._dof:  # objects were added to the robot
@@ -380,15 +397,24 @@ class Solver:
         if q.shape != (n,):
             raise ParameterError(f"Solver.solve: q must have shape ({n},), got {q.shape}")
         ends = None if levels is None else self._level_ends(levels, m)
+        acc_dt2 = np.inf
+        vprev_dt = self._zeros_c
+        if self.acceleration_limit is not None:
+            acc_dt2 = self.acceleration_limit * dt * dt
+            if qd is not None:
+                v = np.asarray(qd, dtype=float)
+                if v.shape != (n,) or not np.all(np.isfinite(v)):
+                    raise ParameterError(f"Solver.solve: qd must be {n} finite numbers, got shape {v.shape}")
+                vprev_dt = v[cols] * dt
         brake = 1.0 if self.limit_rate is None else min(1.0, self.limit_rate * dt)
         N = None
         if ends is not None and ends.size > 1:
-            return self._solve_levels(J, dx, w, a, q, dt, g, zs, ends, brake, nullspace)
+            return self._solve_levels(J, dx, w, a, q, dt, g, zs, ends, brake, nullspace, vprev_dt, acc_dt2)
         else:
             (dq, tm, nm, achieved, locked, side, M, BW, B, iterations, lam, scale) = _solve_kernel(
                 J, dx, w, a, cols, q, self.robot.q_min, self.robot.q_max, g, zs, self._Winv, self._vmax_dt(dt),
                 self.damping, self.adaptive, self.damping_min, self.damping_max, self.singular_threshold,
-                self.lock_limits, brake, self.limit_margin, self.limit_zone, self._warm_side)
+                self.lock_limits, brake, self.limit_margin, self.limit_zone, self._warm_side, vprev_dt, acc_dt2)
             self._remember(locked, side)
         if nullspace:
             nc = cols.size
@@ -400,9 +426,9 @@ class Solver:
         names = tuple(self.robot.joints[int(cols[i])].name for i in np.flatnonzero(locked)) if locked.any() else ()
         return SolveResult(dq=dq, requested=dx, achieved=achieved, activation=a, task_motion=tm,
                            nullspace_motion=nm, speed_scale=float(scale), damping=float(lam), locked=names,
-                           iterations=int(iterations), N=N)
+                           iterations=int(iterations), N=N, capped=bool(iterations >= MAX_ITERATIONS))
 
-    def _solve_levels(self, J, dx, w, a, q, dt, g, zs, ends, brake, nullspace) -> SolveResult:
+    def _solve_levels(self, J, dx, w, a, q, dt, g, zs, ends, brake, nullspace, vprev_dt, acc_dt2) -> SolveResult:
         """Two or more priority levels (see the module docstring): the top level by the
         active-set kernel (without the criteria, without speed limits), the others and the
         criteria in its null space by saturation, then the speed limits, lower levels first."""
@@ -411,10 +437,10 @@ class Solver:
         (dq0, tm0, _nm0, _ach0, locked, side, _M, _BW, _B, it0, lam0, _s) = _solve_kernel(
             J[:e0], dx[:e0], w[:e0], a[:e0], cols, q, robot.q_min, robot.q_max, self._zeros_n, 0.0, self._Winv,
             self._no_vmax, self.damping, self.adaptive, self.damping_min, self.damping_max, self.singular_threshold,
-            self.lock_limits, brake, self.limit_margin, self.limit_zone, self._warm_side)
+            self.lock_limits, brake, self.limit_margin, self.limit_zone, self._warm_side, vprev_dt, acc_dt2)
         self._remember(locked, side)
         _z0, lo, hi, fup, fdn = _bounds(cols, q, robot.q_min, robot.q_max, g, zs, self._Winv, brake,
-                                        self.limit_margin, self.limit_zone)
+                                        self.limit_margin, self.limit_zone, vprev_dt, acc_dt2, self._vmax_dt(dt))
         if not self.lock_limits:  # clipped at the end instead
             lo, hi = np.full_like(lo, -np.inf), np.full_like(hi, np.inf)
         x0 = dq0[cols]
@@ -449,7 +475,7 @@ class Solver:
         names = tuple(robot.joints[int(cols[i])].name for i in np.flatnonzero(locked)) if locked.any() else ()
         return SolveResult(dq=dq, requested=dx, achieved=J @ dq, activation=a, task_motion=tm, nullspace_motion=nm,
                            speed_scale=float(scale), damping=float(max(lam0, lam1)), locked=names,
-                           iterations=int(it0 + sats), N=N)
+                           iterations=int(it0 + sats), N=N, capped=bool(it0 >= MAX_ITERATIONS or sats >= MAX_ITERATIONS))
 
     def _remember(self, locked: NDArray[np.bool_], side: NDArray[np.int64]) -> None:
         """Keep the joints held at the end of this step as the next step's start (warm start)."""
@@ -534,7 +560,7 @@ def _cho_solve(L, b, x):
 
 #: Most solves of one step (the active-set iterations); a step that needs more (many joints
 #: on their bounds in a badly conflicting request) ends at a feasible point short of it.
-MAX_ITERATIONS = 24
+MAX_ITERATIONS = 48
 
 
 @njit(cache=True, nogil=True)
@@ -556,10 +582,14 @@ def _set_mobility(Mb, BW, B, Winv, j, value):
 
 
 @njit(cache=True, nogil=True)
-def _bounds(cols, q, qmin, qmax, g, zs, Winv0, brake, margin, zone):
+def _bounds(cols, q, qmin, qmax, g, zs, Winv0, brake, margin, zone, vprev_dt, acc_dt2, vmax_dt):
     """The per-joint data of the active-set method (see the module docstring): the
     null-space step of the nominal metric z0, the braking bounds lo, hi of the step and
-    the metric factors fup, fdn (W⁰_j/W_j) of joint j moving up and down, all (n_c,)."""
+    the metric factors fup, fdn (W⁰_j/W_j) of joint j moving up and down, all (n_c,).
+
+    With a finite ``acc_dt2`` = a_max Δt², the bounds also keep the step within a_max Δt²
+    of the last step ``vprev_dt`` (q̇ Δt) and within the speed limit ``vmax_dt``; where
+    that box and the position bounds do not meet, the position bounds win."""
     nc = cols.shape[0]
     z0 = np.empty(nc)  # the null-space step of the nominal metric; z = z0·f on piece f
     lo = np.empty(nc)
@@ -580,6 +610,18 @@ def _bounds(cols, q, qmin, qmax, g, zs, Winv0, brake, margin, zone):
         # the braking bound, never beyond the limit itself
         lo[j] = max(-brake * dl, min(qmin[c] - q[c], 0.0))
         hi[j] = min(brake * du, max(qmax[c] - q[c], 0.0))
+        if acc_dt2 < np.inf:
+            alo = max(vprev_dt[j] - acc_dt2, -vmax_dt[j])
+            ahi = min(vprev_dt[j] + acc_dt2, vmax_dt[j])
+            if alo > ahi:  # slower than the last step allows: the speed limit wins
+                alo = ahi = min(max(vprev_dt[j], -vmax_dt[j]), vmax_dt[j])
+            if ahi < lo[j]:  # the nearest step the position bounds allow
+                hi[j] = lo[j]
+            elif alo > hi[j]:
+                lo[j] = hi[j]
+            else:
+                lo[j] = max(lo[j], alo)
+                hi[j] = min(hi[j], ahi)
     return z0, lo, hi, fup, fdn
 
 
@@ -697,23 +739,24 @@ def _advance(x, dq, locked, side, fcur, fup, fdn, lo, hi, z, z0, Winv0, lock, ne
 
 
 @njit(cache=True, nogil=True)
-def _release(x, locked, side, fcur, fup, fdn, z, z0, Winv0, zs, g, cols, u):
+def _release(x, locked, side, fcur, fup, fdn, z, z0, Winv0, zs, g, cols, u, frozen):
     """At the minimiser of the working set: release the held joint whose gradient points
     inside the most (relative to the gradient's size), ``u[j]`` being the tasks' pull on
-    held joint j (the motion they would give it per unit of mobility). Returns its index
+    held joint j (the motion they would give it per unit of mobility); a ``frozen`` joint
+    (released twice already this step: rounding makes it cycle) stays held. Returns its index
     (its piece ``fcur`` and null-space step ``z`` set; its mobility is W⁻¹₀·fcur) or −1:
     x is the minimiser."""
     nc = x.shape[0]
     best = 1e-9
     k = -1
     for j in range(nc):
-        if not locked[j]:
+        if not locked[j] or frozen[j]:
             continue
         t = u[j]
         G = -zs * g[cols[j]] - t  # ∂F/∂x_j
         size = abs(zs * g[cols[j]]) + abs(t)
         if x[j] != 0.0:
-            f = fup[j] if side[j] > 0 else fdn[j]
+            f = fup[j] if x[j] > 0.0 else fdn[j]
             wd = x[j] / (Winv0[j] * f)
             G += wd
             size += abs(wd)
@@ -725,8 +768,8 @@ def _release(x, locked, side, fcur, fup, fdn, z, z0, Winv0, zs, g, cols, u):
     locked[k] = False
     if x[k] == 0.0:  # held on its limit: it moves away from it
         f = fdn[k] if side[k] > 0 else fup[k]
-    else:
-        f = fup[k] if side[k] > 0 else fdn[k]
+    else:  # the piece of the side of 0 it is on (a bound may lie on either side with an acceleration limit)
+        f = fup[k] if x[k] > 0.0 else fdn[k]
     fcur[k] = f
     z[k] = z0[k] * f
     return k
@@ -734,7 +777,7 @@ def _release(x, locked, side, fcur, fup, fdn, z, z0, Winv0, zs, g, cols, u):
 
 @njit(cache=True, nogil=True, fastmath={"reassoc", "contract", "nsz"})
 def _solve_kernel(Jfull, dx, w, a, cols, q, qmin, qmax, g, zs, Winv0, vmax_dt, lam, adaptive, lam_min, lam_max,
-                  eps, lock, brake, margin, zone, warm):
+                  eps, lock, brake, margin, zone, warm, vprev_dt, acc_dt2):
     """The solver's numerics (see the module docstring) on the controlled columns ``cols``.
 
     ``brake`` = min(1, kΔt) of the braking bound (1: the bound is the limit itself),
@@ -765,7 +808,7 @@ def _solve_kernel(Jfull, dx, w, a, cols, q, qmin, qmax, g, zs, Winv0, vmax_dt, l
         for j in range(nc):
             J[r, j] = Jfull[r, cols[j]]
     Winv = Winv0.copy()
-    z0, lo, hi, fup, fdn = _bounds(cols, q, qmin, qmax, g, zs, Winv0, brake, margin, zone)
+    z0, lo, hi, fup, fdn = _bounds(cols, q, qmin, qmax, g, zs, Winv0, brake, margin, zone, vprev_dt, acc_dt2, vmax_dt)
     z = z0.copy()
     fcur = np.ones(nc)  # the piece each free joint is on
     B = np.empty((m, nc))
@@ -805,13 +848,21 @@ def _solve_kernel(Jfull, dx, w, a, cols, q, qmin, qmax, g, zs, Winv0, vmax_dt, l
     side = np.zeros(nc, dtype=np.int64)  # of a held joint: +1 on its upper bound, −1 on its lower
     neww = np.empty(nc)  # the new mobility W⁻¹ of the joints an advance changed (−1: unchanged)
     u = np.zeros(nc)  # the tasks' pull on each held joint
+    releases = np.zeros(nc, dtype=np.int64)
+    frozen = np.zeros(nc, dtype=np.bool_)
+    for j in range(nc):  # a feasible start: 0, or the nearest bound when they exclude it
+        x[j] = min(max(0.0, lo[j]), hi[j])
+        if x[j] != 0.0:
+            fcur[j] = fup[j] if x[j] > 0.0 else fdn[j]
+            z[j] = z0[j] * fcur[j]
+            _set_mobility(Mb, BW, B, Winv, j, Winv0[j] * fcur[j])
     if lock:  # warm start: the joints held at the end of the previous step start held
         for j in range(nc):
             if warm[j] != 0:
                 x[j] = hi[j] if warm[j] > 0 else lo[j]
                 locked[j] = True
                 side[j] = warm[j]
-                fcur[j] = fup[j] if warm[j] > 0 else fdn[j]
+                fcur[j] = fup[j] if x[j] > 0.0 or (x[j] == 0.0 and warm[j] > 0) else fdn[j]
                 z[j] = x[j]
                 _set_mobility(Mb, BW, B, Winv, j, 0.0)
     iterations = 0
@@ -877,9 +928,11 @@ def _solve_kernel(Jfull, dx, w, a, cols, q, qmin, qmax, g, zs, Winv0, vmax_dt, l
                 for r in range(m):
                     t += B[r, j] * (y1[r] - y2[r])
                 u[j] = t
-        k = _release(x, locked, side, fcur, fup, fdn, z, z0, Winv0, zs, g, cols, u)
+        k = _release(x, locked, side, fcur, fup, fdn, z, z0, Winv0, zs, g, cols, u, frozen)
         if k < 0:
             break
+        releases[k] += 1
+        frozen[k] = releases[k] >= 2
         _set_mobility(Mb, BW, B, Winv, k, Winv0[k] * fcur[k])
     dq_full, tm, nm, achieved, scale = _finish(x, dq, t_part, lo, hi, vmax_dt, J, cols, n)
     return dq_full, tm, nm, achieved, locked, side, M, BW, B, iterations, lam, scale

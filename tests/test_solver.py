@@ -479,3 +479,27 @@ def _collision(robot):
         _COLLISION["c"] = CollisionAvoidance(robot, groups=[["r_upper_arm", "r_forearm", "r_hand"],
                                                             ["upper_body", "l_thigh", "r_thigh"]])
     return _COLLISION["c"]
+
+
+def test_an_acceleration_limit_bounds_the_change_of_the_step(robot, tasks):
+    """|Δq − q̇Δt| ≤ a_max Δt² per joint (and the speed limits hold) whatever the request,
+    except where a joint must brake for its position limit."""
+    a_max, dt = 500.0, 0.001
+    s = Solver(robot, acceleration_limit=a_max)
+    rng = np.random.default_rng(5)
+    for seed in range(20):
+        q = inner_configuration(robot, seed)
+        J, _ = stack(tasks, robot.kinematics(q))
+        dx = rng.normal(size=J.shape[0]) * 0.05  # far more than a tick can give
+        qd = rng.normal(size=robot.dof) * 0.5
+        for levels in (None, [12, J.shape[0] - 12]):
+            res = s.solve(J, dx, q=q, dt=dt, qd=qd, levels=levels)
+            change = np.abs(res.dq - qd * dt)[s.cols]
+            assert np.all(change <= a_max * dt * dt * (1 + 1e-9) + 1e-15), (seed, levels, change.max() / dt**2)
+            assert np.all(np.abs(res.dq[s.cols]) <= s._vmax_dt(dt) * (1 + 1e-12) + 1e-15)
+    plain = Solver(robot).solve(J, dx, q=q, dt=dt)
+    assert np.abs(plain.dq[s.cols] / dt**2).max() > a_max  # without it, the step jumps
+    with pytest.raises(ParameterError, match="acceleration_limit"):
+        Solver(robot, acceleration_limit=0.0)
+    with pytest.raises(ParameterError, match="qd"):
+        s.solve(J, dx, q=q, dt=dt, qd=np.zeros(3))
