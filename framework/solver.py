@@ -76,6 +76,12 @@ Beyond the paper, what a real controller needs:
   ``limit_rate=None, limit_zone=0`` give the plain lock at the limit.
 - **Joint speed limits**: the step is scaled uniformly (direction kept) so that
   |Δq_i| ≤ v_max,i Δt · ``speed_fraction``.
+- **Acceleration bound** (``acceleration_limit`` a_max, optional): the bounds of item 3
+  also hold each joint's step within a_max Δt² of the last one (q̇Δt, ``qd``) and within
+  the speed limit, so however infeasible or conflicting the request, the commanded
+  acceleration is at most a_max (the position bounds win where the two do not meet: a
+  joint that must brake for its limit). The active set then starts from the point of
+  the bounds nearest 0.
 - **Strict priorities** (``levels``: the rows per level, highest first; Siciliano &
   Slotine 1991 with the metric W). Level k moves only in the null space of the levels
   above it: with P_k = N_k W⁻¹ (P_{−1} = W⁻¹) and J̃_k its scaled rows::
