@@ -24,6 +24,14 @@ Per tick and task, the requested motion is Δx = gain·Δe (gain in (0, 1]: the 
 the error corrected per tick); velocity-level tasks (momentum) request Δx = x_c·Δt.
 Activations a ∈ [0, 1] blend tasks in and out continuously (see the solver); a task at
 a = 0 costs nothing but its value and error.
+
+Priorities: ``add_task(..., priority=k)`` (0, the default, is the highest) stacks the
+rows level by level; each level moves only in the null space of the levels above (the
+solver's ``levels``). Intervals: a target component ``[lo, hi]`` gives, with h the half
+width and e the error toward the centre, Δe = sign(e)·max(|e| − h, 0), and a row
+activation that is 1 outside and at the bounds and falls (smoothstep) to 0 over
+``INTERVAL_BLEND``·h inside them (:func:`interval_error`), so the row pulls only outside
+and leaves its freedom to the others inside.
 """
 
 from __future__ import annotations
