@@ -452,7 +452,8 @@ class Solver:
         x0 = dq0[cols]
         x, low_t, low_z, Nc, sats, lam1 = _lower_levels_kernel(
             J, ends, dx, w, a, cols, x0, locked, zs, g, self._Winv, fup, fdn, lo, hi, self.damping, self.adaptive,
-            self.damping_min, self.damping_max, self.singular_threshold, self.nullspace_damping, MAX_ITERATIONS)
+            self.damping_min, self.damping_max, self.singular_threshold, self.nullspace_damping, MAX_ITERATIONS,
+            bool(nullspace))
         # speed limits: the lower levels and the criteria give way first
         vmax = self._vmax_dt(dt)
         lo_b, hi_b = self._lo - q[cols], self._hi - q[cols]
@@ -965,10 +966,11 @@ def _factorise(M, L):
 
 @njit(cache=True, nogil=True)
 def _project_out(N, Winv, v):
-    """N ← N − P v (vᵀ N)/(vᵀ P v)... for v = e_j (index ``v``): the motions that keep
-    joint v still, P = N W⁻¹; False when N leaves it no freedom (N_vv ≤ 1e-6)."""
+    """Keep joint v still in the motions N allows: N ← N − N e_v e_vᵀ N / N_vv, which is
+    N − P e_v e_vᵀ N / (e_vᵀ P e_v) with P = N W⁻¹ (W⁻¹_v cancels). False, N unchanged,
+    when N leaves the joint no freedom (N_vv ≤ 1e-6) or it has no mobility."""
     nc = N.shape[0]
-    if N[v, v] <= 1e-6:
+    if N[v, v] <= 1e-6 or Winv[v] <= 0.0:
         return False
     row = N[v].copy()
     d = N[v, v]
@@ -982,7 +984,7 @@ def _project_out(N, Winv, v):
 
 @njit(cache=True, nogil=True, fastmath={"reassoc", "contract", "nsz"})
 def _lower_levels_kernel(Jfull, ends, dx, w, a, cols, x0, held0, zs, g, Winv0, fup, fdn, lo, hi, lam0, adaptive,
-                         lam_min, lam_max, eps, lam_n, max_sat):
+                         lam_min, lam_max, eps, lam_n, max_sat, want_n):
     """The levels below the top one, in the null space of the levels above, keeping the
     braking bounds lo ≤ x ≤ hi by saturation (after Flacco, De Luca & Khatib 2012's SNS).
 
@@ -996,7 +998,8 @@ def _lower_levels_kernel(Jfull, ends, dx, w, a, cols, x0, held0, zs, g, Winv0, f
     still for this and the lower levels (N ← N with e_j projected out) and the rest of the
     level's request solved again, until δ fits (s = 1), the joint has no freedom left in N
     or ``max_sat`` saturations were spent. Then N_k = N − P B_kᵀ M_N⁻¹ B_k N (λ_N of
-    ``lam_n``). The criteria's step N_last z (z = zs W⁻¹ ∂H/∂qᵀ) comes last, the same way.
+    ``lam_n``; after the last level only for the criteria or when ``want_n``). The
+    criteria's step N_last z (z = zs W⁻¹ ∂H/∂qᵀ) comes last, the same way.
     Every step is in the null space of the levels above, so they keep their solution.
 
     Returns (x (n_c,), task part of the lower levels (n_c,), null-space part (n_c,),
@@ -1114,14 +1117,12 @@ def _lower_levels_kernel(Jfull, ends, dx, w, a, cols, x0, held0, zs, g, Winv0, f
                     low_z[j] += s * delta[j]
                 else:
                     low_t[j] += s * delta[j]
-            if jmin < 0 or sats >= max_sat:
+            if jmin < 0 or sats >= max_sat:  # the whole step fitted, or no saturation left
                 break
             if not _project_out(N, Winv, jmin):
                 break
             sats += 1
-            if s >= 1.0:
-                break
-        if not last and (k + 1 < nl or True) and mk > 0:  # N_k = N − P B_kᵀ M_N⁻¹ B_k N
+        if not last and mk > 0 and (k + 1 < nl or zs != 0.0 or want_n):  # N_k = N − P B_kᵀ M_N⁻¹ B_k N
             for i in range(nc):
                 for j in range(nc):
                     P[i, j] = N[i, j] * Winv[j]
