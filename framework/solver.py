@@ -447,6 +447,7 @@ class Solver:
         self._remember(locked, side)
         _z0, lo, hi, fup, fdn = _bounds(cols, q, robot.q_min, robot.q_max, g, zs, self._Winv, brake,
                                         self.limit_margin, self.limit_zone, vprev_dt, acc_dt2, self._vmax_dt(dt))
+        bounds = (lo, hi)
         if not self.lock_limits:  # clipped at the end instead
             lo, hi = np.full_like(lo, -np.inf), np.full_like(hi, np.inf)
         x0 = dq0[cols]
@@ -455,21 +456,9 @@ class Solver:
             self.damping_min, self.damping_max, self.singular_threshold, self.nullspace_damping, MAX_ITERATIONS,
             bool(nullspace))
         # speed limits: the lower levels and the criteria give way first
-        vmax = self._vmax_dt(dt)
-        lo_b, hi_b = self._lo - q[cols], self._hi - q[cols]
-        x0c = np.clip(x0, lo_b, hi_b)
-        top = float(np.max(np.abs(x0c) / vmax)) if x0c.size else 0.0
-        scale = 1.0
-        if top > 1.0:
-            x0c = x0c / top
-            scale = 1.0 / top
-        rest = np.clip(x, lo_b, hi_b) - x0c
-        with np.errstate(divide="ignore", invalid="ignore"):
-            room = np.where(rest > 0, (vmax - x0c) / rest, np.where(rest < 0, (-vmax - x0c) / rest, np.inf))
-        s_low = float(min(1.0, max(0.0, np.min(room)))) if room.size else 1.0
-        xs = np.clip(x0c + s_low * rest, lo_b, hi_b)
-        if s_low < 1.0:
-            scale = min(scale, s_low)
+        xs, scale = _speed_first(x0, x, self._vmax_dt(dt))
+        if not self.lock_limits:
+            np.clip(xs, *bounds, out=xs)
         dq = np.zeros(n)
         dq[cols] = xs
         tm = np.zeros(n)
@@ -965,6 +954,48 @@ def _factorise(M, L):
 
 
 @njit(cache=True, nogil=True)
+def _speed_first(x0, x, vmax_dt):
+    """The step x0 + s (x − x0) with the largest s ≤ 1 that keeps |step_j| ≤ vmax_dt[j]
+    (x0 the top level's part, itself scaled down when it alone exceeds them: both steps
+    lie inside the bounds, so every point between them does too). Returns (step, the
+    overall factor: s, or the top level's own scale when that is smaller)."""
+    nc = x.shape[0]
+    top = 0.0
+    for j in range(nc):
+        top = max(top, abs(x0[j]) / vmax_dt[j])
+    f0 = 1.0 if top <= 1.0 else 1.0 / top
+    s = 1.0
+    for j in range(nc):
+        a = x0[j] * f0
+        d = x[j] - a
+        if a + d > vmax_dt[j] and d > 0.0:
+            s = min(s, (vmax_dt[j] - a) / d)
+        elif a + d < -vmax_dt[j] and d < 0.0:
+            s = min(s, (-vmax_dt[j] - a) / d)
+    s = max(s, 0.0)
+    out = np.empty(nc)
+    for j in range(nc):
+        a = x0[j] * f0
+        out[j] = a + s * (x[j] - a)
+    return out, min(f0, s)
+
+
+@njit(cache=True, nogil=True)
+def _times(B, N, identity, out):
+    """out = B N (B (m, n), N (n, n)); a copy of B while N is still the identity."""
+    m, n = B.shape
+    for r in range(m):
+        for j in range(n):
+            if identity:
+                out[r, j] = B[r, j]
+            else:
+                t = 0.0
+                for i in range(n):
+                    t += B[r, i] * N[i, j]
+                out[r, j] = t
+
+
+@njit(cache=True, nogil=True)
 def _project_out(N, Winv, v):
     """Keep joint v still in the motions N allows: N ← N − N e_v e_vᵀ N / N_vv, which is
     N − P e_v e_vᵀ N / (e_vᵀ P e_v) with P = N W⁻¹ (W⁻¹_v cancels). False, N unchanged,
@@ -1016,7 +1047,7 @@ def _lower_levels_kernel(Jfull, ends, dx, w, a, cols, x0, held0, zs, g, Winv0, f
     x = x0.copy()
     low_t = np.zeros(nc)
     low_z = np.zeros(nc)
-    P = np.empty((nc, nc))
+    identity = True  # N is still E
     sats = 0
     lam_used = 0.0
     r0 = 0
@@ -1038,11 +1069,9 @@ def _lower_levels_kernel(Jfull, ends, dx, w, a, cols, x0, held0, zs, g, Winv0, f
             diagA[r] = w[r0 + r] * t
         L = np.empty((mk, mk))
         LN = np.empty((mk, mk))
-        BP = np.empty((mk, nc))
+        BP = np.empty((mk, nc))  # B P = (B N) W⁻¹, P = N W⁻¹
+        BN = np.empty((mk, nc))
         while True:
-            for i in range(nc):
-                for j in range(nc):
-                    P[i, j] = N[i, j] * Winv[j]
             delta = np.zeros(nc)
             if last:
                 if zs == 0.0:
@@ -1050,15 +1079,13 @@ def _lower_levels_kernel(Jfull, ends, dx, w, a, cols, x0, held0, zs, g, Winv0, f
                 for i in range(nc):
                     t = 0.0
                     for j in range(nc):
-                        t += P[i, j] * g[cols[j]]
+                        t += N[i, j] * Winv[j] * g[cols[j]]
                     delta[i] = zs * t
             else:
+                _times(B, N, identity, BN)
                 for r in range(mk):
                     for j in range(nc):
-                        t = 0.0
-                        for i in range(nc):
-                            t += B[r, i] * P[i, j]
-                        BP[r, j] = t
+                        BP[r, j] = BN[r, j] * Winv[j]
                 M = np.empty((mk, mk))
                 for r in range(mk):
                     for c in range(r + 1):
@@ -1121,21 +1148,13 @@ def _lower_levels_kernel(Jfull, ends, dx, w, a, cols, x0, held0, zs, g, Winv0, f
                 break
             if not _project_out(N, Winv, jmin):
                 break
+            identity = False
             sats += 1
         if not last and mk > 0 and (k + 1 < nl or zs != 0.0 or want_n):  # N_k = N − P B_kᵀ M_N⁻¹ B_k N
-            for i in range(nc):
-                for j in range(nc):
-                    P[i, j] = N[i, j] * Winv[j]
-            BN = np.empty((mk, nc))
+            _times(B, N, identity, BN)  # (N may have changed by saturations)
             for r in range(mk):
                 for j in range(nc):
-                    t = 0.0
-                    t2 = 0.0
-                    for i in range(nc):
-                        t += B[r, i] * N[i, j]
-                        t2 += B[r, i] * P[i, j]
-                    BN[r, j] = t
-                    BP[r, j] = t2
+                    BP[r, j] = BN[r, j] * Winv[j]
             X = np.empty((mk, nc))
             col = np.empty(mk)
             sol = np.empty(mk)
@@ -1151,6 +1170,7 @@ def _lower_levels_kernel(Jfull, ends, dx, w, a, cols, x0, held0, zs, g, Winv0, f
                     for r in range(mk):
                         t += BP[r, i] * X[r, j]
                     N[i, j] -= t
+            identity = False
         r0 = r1
     return x, low_t, low_z, N, sats, lam_used
 
