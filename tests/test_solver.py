@@ -462,7 +462,8 @@ def test_solver_output_is_finite_and_inside_the_limits(robot, tasks, seed, reach
     dx = rng.normal(size=J.shape[0]) * 0.01
     dx[-3:] = rng.normal(size=3) * reach  # up to metres away: unreachable
     g = JointLimits(robot).gradient(kin) + _collision(robot).gradient(kin)
-    res = _solver(robot, kind).solve(J, dx, q=q, dt=DT, gradient=g, alpha=alpha,
+    levels = {1: [12, J.shape[0] - 12], 3: [12, 2, J.shape[0] - 14]}.get(seed % 4)  # priorities, in half the cases
+    res = _solver(robot, kind).solve(J, dx, q=q, dt=DT, gradient=g, alpha=alpha, levels=levels,
                                      activation=rng.uniform(0, 1, J.shape[0]) if seed % 3 == 0 else None)
     assert np.all(np.isfinite(res.dq)) and np.all(np.isfinite(res.achieved))
     q1 = q + res.dq
