@@ -24,6 +24,14 @@ Per tick and task, the requested motion is Δx = gain·Δe (gain in (0, 1]: the 
 the error corrected per tick); velocity-level tasks (momentum) request Δx = x_c·Δt.
 Activations a ∈ [0, 1] blend tasks in and out continuously (see the solver); a task at
 a = 0 costs nothing but its value and error.
+
+Priorities: ``add_task(..., priority=k)`` (0, the default, is the highest) stacks the
+rows level by level; each level moves only in the null space of the levels above (the
+solver's ``levels``). Intervals: a target component ``[lo, hi]`` gives, with h the half
+width and e the error toward the centre, Δe = sign(e)·max(|e| − h, 0), and a row
+activation that is 1 outside and at the bounds and falls (smoothstep) to 0 over
+``INTERVAL_BLEND``·h inside them (:func:`interval_error`), so the row pulls only outside
+and leaves its freedom to the others inside.
 """
 
 from __future__ import annotations
@@ -81,16 +89,23 @@ class StepResult:
     criteria: Mapping[str, CriterionValue]
     solver: SolveResult
     tasks: Mapping[str, Task] = field(repr=False, default_factory=dict)
+    half_widths: Mapping[str, NDArray[np.float64]] = field(repr=False, default_factory=dict)
+
+    def _goal_error(self, name: str) -> NDArray[np.float64]:
+        e = np.asarray(self.tasks[name].error(self.goals[name], self.values[name]), dtype=float)
+        h = self.half_widths.get(name)
+        return e if h is None else np.sign(e) * np.maximum(np.abs(e) - h, 0.0)
 
     @property
     def goal_errors(self) -> dict[str, NDArray[np.float64]]:
         """Task name → the task's error toward its goal, error(goal, x) (m,), at the
-        configuration the tick started from (computed on access)."""
-        return {n: np.asarray(self.tasks[n].error(self.goals[n], x), dtype=float) for n, x in self.values.items()}
+        configuration the tick started from (computed on access); for an interval
+        component, the distance to the goal interval (0 inside)."""
+        return {n: self._goal_error(n) for n in self.values}
 
     def goal_error(self, name: str) -> float:
-        """|error(goal, x)| of one task."""
-        return float(np.linalg.norm(self.tasks[name].error(self.goals[name], self.values[name])))
+        """|error(goal, x)| of one task (intervals: the distance outside them)."""
+        return float(np.linalg.norm(self._goal_error(name)))
 
 
 @dataclass(frozen=True)
@@ -120,6 +135,8 @@ class _TaskSlot:
     activation: float
     ramp: tuple[float, float, float, float] | None = None  # (a0, a1, t0, t1)
     unit_weight: bool = True
+    priority: int = 0
+    half: NDArray[np.float64] | None = None  # half widths of interval targets (0: a plain component)
 
     def activation_at(self, t: float) -> float:
         if self.ramp is None:
@@ -163,6 +180,7 @@ class Controller:
         self._tasks: dict[str, _TaskSlot] = {}
         self._task_view: Mapping[str, Task] = MappingProxyType({})
         self._criteria: dict[str, _CriterionSlot] = {}
+        self._order: list[_TaskSlot] = []
         self._no_rows = np.zeros((0, robot.dof))
 
     # -- state -------------------------------------------------------------------------------
@@ -190,9 +208,21 @@ class Controller:
         """Controller time [s]."""
         return self._t
 
+    def _grow(self) -> None:
+        """Objects were added to the robot: their new dofs (at the end of q) start at their
+        home values, at rest."""
+        r = self.robot
+        old = self._q.size
+        self._q = np.concatenate([self._q, r.q_home[old:]])
+        self._qd = np.concatenate([self._qd, np.zeros(r.dof - old)])
+        self._no_rows = np.zeros((0, r.dof))
+        self._kin = None
+
     @property
     def kinematics(self) -> Kinematics:
         """The Kinematics of the current q (and last q̇), computed once and shared."""
+        if self._q.size != self.robot.dof:
+            self._grow()
         if self._kin is None:
             self._kin = self.robot.kinematics(self._q, self._qd)
         return self._kin
@@ -235,19 +265,26 @@ class Controller:
             raise UnknownNameError("task", name, self._tasks, where="this controller") from None
 
     def add_task(self, name: str, task: Task, *, target: ArrayLike | None = None,
-                 trajectory: str | TargetGenerator | None = None, activation: float = 1.0, gain: float = 1.0) -> None:
+                 trajectory: str | TargetGenerator | None = None, activation: float = 1.0, gain: float = 1.0,
+                 priority: int = 0) -> None:
         """Add a task descriptor under a unique name.
 
         Args:
             name: unique name (used in results).
             task: the descriptor, defined on this controller's robot.
             target: goal x* (dim,); default the task's own ``target``, else its current value.
+                A component may be an interval ``[lo, hi]`` (``target=([-0.03, 0.03], 0.0,
+                0.8)``, or a (dim, 2) array of bounds): it pulls only while outside it (see
+                the module docstring); its trajectory moves the interval's centre.
             trajectory: how the commanded target moves to the goal: a generator, a kind
                 name (``"step"``, ``"attractor"``, ``"min_jerk"``, ``"jerk"``) or None (step).
                 A :class:`~actionframes.trajectory.Schedule` brings its own targets (its
                 times count from now); ``target`` must then be None.
             activation: a ∈ [0, 1].
             gain: fraction (0, 1] of the error corrected per tick.
+            priority: level of a strict hierarchy, an integer >= 0 (0, the default, is the
+                highest): each level moves only in the null space of the levels above it
+                (see :mod:`actionframes.solver`); tasks of one level share it by weight.
         """
         if not isinstance(name, str) or not name:
             raise ParameterError(f"Controller.add_task: name must be a non-empty string, got {name!r}")
@@ -259,30 +296,73 @@ class Controller:
             raise ParameterError(f"Controller.add_task: task {name!r} was made for another robot")
         a = number(activation, f"activation of task {name!r}", "Controller", low=0.0, high=1.0)
         k = number(gain, f"gain of task {name!r}", "Controller", low=0.0, high=1.0, open_low=True)
+        level = _priority(priority, name)
         gen = make_generator(trajectory)
+        gen.periodic = self._periodic(task)
         gen.reset(self._current_value(task))
-        self._aim(gen, task, target, name, None)
-        self._tasks[name] = _TaskSlot(name, task, k, gen, a, unit_weight=bool(np.all(task.weight == 1.0)))
+        half = self._aim(gen, task, target, name, None)
+        self._tasks[name] = _TaskSlot(name, task, k, gen, a, unit_weight=bool(np.all(task.weight == 1.0)),
+                                      priority=level, half=half)
+        self._restack()
+
+    def _restack(self) -> None:
+        """The tasks in stacking order: by priority (highest first), then as added."""
+        self._order = sorted(self._tasks.values(), key=lambda s: s.priority)
         self._task_view = MappingProxyType({n: s.task for n, s in self._tasks.items()})
+
+    @property
+    def _halves(self) -> Mapping[str, NDArray[np.float64]]:
+        return MappingProxyType({n: s.half for n, s in self._tasks.items() if s.half is not None})
+
+    def interval(self, name: str) -> NDArray[np.float64] | None:
+        """The half widths (dim,) of a task's interval target (0 for plain components), or
+        None when its target has no interval."""
+        h = self._slot(name).half
+        return None if h is None else read_only(h.copy())
+
+    def priority(self, name: str) -> int:
+        """The priority level of a task (0 is the highest)."""
+        return self._slot(name).priority
+
+    def set_priority(self, name: str, priority: int) -> None:
+        """Move a task to another priority level (an integer >= 0; 0 is the highest)."""
+        slot = self._slot(name)
+        slot.priority = _priority(priority, name)
+        self._restack()
 
     def remove_task(self, name: str) -> None:
         """Remove a task (to fade it out first, ramp its activation to 0)."""
         self._slot(name)
         del self._tasks[name]
-        self._task_view = MappingProxyType({n: s.task for n, s in self._tasks.items()})
+        self._restack()
+
+    def _periodic(self, task: Task) -> NDArray[np.bool_] | None:
+        """The task's angle components: those whose error ignores a turn of 2π (None: none)."""
+        if task.velocity_level:
+            return None
+        x = np.array(task.value(self.kinematics), dtype=float)
+        turns = x + 2 * math.pi * np.eye(task.dim)
+        p = np.array([np.all(np.abs(task.error(t, x)) < 1e-9) for t in turns])
+        return p if p.any() else None
 
     def _current_value(self, task: Task) -> NDArray[np.float64]:
         if task.velocity_level:
             return np.zeros(task.dim) if task.target is None else np.array(task.target, dtype=float)
         return np.array(task.value(self.kinematics), dtype=float)
 
-    def _goal(self, task: Task, target: ArrayLike | None, name: str) -> NDArray[np.float64]:
+    def _goal(self, task: Task, target: ArrayLike | None,
+              name: str) -> tuple[NDArray[np.float64], NDArray[np.float64] | None]:
+        """The goal (the centres of interval components) and the half widths (None: no interval)."""
         if target is None:
             if task.target is not None:
-                return np.array(task.target, dtype=float)
-            return self._current_value(task)
+                return np.array(task.target, dtype=float), None
+            return self._current_value(task), None
+        centre, half = _split_target(task, target, name)
+        if half is not None and task.velocity_level:
+            raise ParameterError(f"Controller: task {name!r} is a velocity-level task; its target cannot be an "
+                                 f"interval")
         try:
-            return task.check_vector(f"target of task {name!r}", target)
+            return task.check_vector(f"target of task {name!r}", centre), half
         except ParameterError as exc:
             raise ParameterError(f"Controller: {exc}") from None
 
@@ -304,15 +384,18 @@ class Controller:
             raise ParameterError(f"Controller.set_target: give a target for task {name!r} (or a Schedule trajectory)")
         gen = slot.generator
         if trajectory is None:  # a new goal for the current generator (it ends a running Schedule)
-            gen.set_goal(self._goal(slot.task, target, name), duration)
+            goal, slot.half = self._goal(slot.task, target, name)
+            gen.set_goal(goal, duration)
             return
         gen = make_generator(trajectory)
+        gen.periodic = slot.generator.periodic
         gen.reset(slot.generator.value, slot.generator.velocity)
-        self._aim(gen, slot.task, target, name, duration)
+        slot.half = self._aim(gen, slot.task, target, name, duration)
         slot.generator = gen
 
     def _aim(self, gen: TargetGenerator, task: Task, target: ArrayLike | None, name: str,
-             duration: float | None) -> None:
+             duration: float | None) -> NDArray[np.float64] | None:
+        """Aim the generator at the target; returns the half widths of its intervals (or None)."""
         if isinstance(gen, Schedule):
             if target is not None:
                 raise ParameterError(f"Controller: task {name!r} follows a Schedule, which brings its own targets; "
@@ -320,8 +403,10 @@ class Controller:
             if gen.targets.shape[1] != task.dim:
                 raise ParameterError(f"Controller: the Schedule of task {name!r} has targets of {gen.targets.shape[1]} "
                                      f"element(s); the task has {task.dim}")
-            return
-        gen.set_goal(self._goal(task, target, name), duration)
+            return None
+        goal, half = self._goal(task, target, name)
+        gen.set_goal(goal, duration)
+        return half
 
     def set_activation(self, name: str, activation: float, *, duration: float = 0.0) -> None:
         """Blend a task's activation to ``activation`` ∈ [0, 1] over ``duration`` [s]
@@ -385,6 +470,8 @@ class Controller:
             position: [m] (3,).
             rpy: URDF roll, pitch, yaw [rad] (3,).
         """
+        if self._q.size != self.robot.dof:
+            self._grow()
         r = self.robot
         body = r.body(object_name)
         names = [f"{body.name}_{s}" for s in ("x", "y", "z", "rx", "ry", "rz")]
@@ -405,9 +492,7 @@ class Controller:
     # -- the tick ------------------------------------------------------------------------------
     def step(self, dt: float) -> StepResult:
         """Advance one tick of ``dt`` seconds; see the module docstring."""
-        dt = float(dt)
-        if not (math.isfinite(dt) and dt > 0):
-            raise ParameterError(f"Controller.step: dt must be > 0 [s], got {dt!r}")
+        dt = _seconds(dt, "dt", "Controller.step")
         kin = self.kinematics
         t1 = self._t + dt
         errors: dict[str, NDArray] = {}
@@ -416,14 +501,19 @@ class Controller:
         goals: dict[str, NDArray] = {}
         acts: dict[str, float] = {}
         Js, dxs, ws, As = [], [], [], []
+        levels: list[int] = []  # rows per priority level, highest first
+        last_level = -1
         plain = True  # every active row at activation 1 and weight 1
-        for name, slot in self._tasks.items():
-            task = slot.task
+        for slot in self._order:
+            name, task = slot.name, slot.task
             a = slot.activation_at(t1) if slot.ramp is not None else slot.activation
             gen = slot.generator
             xc = gen.step(dt)
             x = task.value(kin)
             e = task.error(xc, x)
+            row_a = None
+            if slot.half is not None:
+                e, row_a = interval_error(e, slot.half)
             errors[name] = e
             values[name] = x
             targets[name] = xc
@@ -433,8 +523,12 @@ class Controller:
                 Js.append(task.jacobian(kin))
                 dxs.append(xc * dt if task.velocity_level else (e if slot.gain == 1.0 else slot.gain * e))
                 ws.append(task.weight)
-                As.append(a)
-                if plain and (a != 1.0 or slot.unit_weight is False):
+                As.append(np.full(task.dim, a) if row_a is None else a * row_a)
+                if slot.priority != last_level:
+                    levels.append(0)
+                    last_level = slot.priority
+                levels[-1] += task.dim
+                if plain and (a != 1.0 or slot.unit_weight is False or row_a is not None):
                     plain = False
         costs: dict[str, float] = {}
         crit: dict[str, CriterionValue] = {}
@@ -455,17 +549,19 @@ class Controller:
                 w = act = None
             else:
                 w = np.concatenate(ws)
-                act = np.repeat(np.array(As), [len(x) for x in ws])
+                act = np.concatenate(As)
         else:
             J, dx, w, act = self._no_rows, np.zeros(0), None, None
-        res = self.solver.solve(J, dx, q=self._q, dt=dt, gradient=grad, alpha=1.0, task_weights=w, activation=act)
+        res = self.solver.solve(J, dx, q=self._q, dt=dt, gradient=grad, alpha=1.0, task_weights=w, activation=act,
+                                levels=levels if len(levels) > 1 else None,
+                                qd=self._qd if self.solver.acceleration_limit is not None else None)
         q = self._q + res.dq
         np.clip(q, self.robot.q_min, self.robot.q_max, out=q)
         qd = res.dq / dt
         self._q, self._qd, self._t, self._kin = q, qd, t1, None
         return StepResult(t=t1, q=read_only(q.copy()), qd=read_only(qd), errors=errors, values=values, targets=targets,
                           goals=goals, activations=acts, costs=costs, criteria=crit, solver=res,
-                          tasks=self._task_view)
+                          tasks=self._task_view, half_widths=self._halves)
 
     def run(self, duration: float, dt: float, callback: Callable[[StepResult], Any] | None = None) -> Recording:
         """Step for ``duration`` seconds and record every tick.
@@ -475,7 +571,11 @@ class Controller:
             dt: tick length [s].
             callback: called with each :class:`StepResult`; returning True stops early.
         """
-        steps = int(round(float(duration) / float(dt)))
+        dt = _seconds(dt, "dt", "Controller.run")
+        duration = _seconds(duration, "duration", "Controller.run")
+        if callback is not None and not callable(callback):
+            raise ParameterError(f"Controller.run: callback must be callable or None, got {type(callback).__name__}")
+        steps = int(round(duration / dt))
         if steps < 1:
             raise ParameterError(f"Controller.run: duration {duration!r} is shorter than dt {dt!r}")
         results = []
@@ -496,6 +596,83 @@ class Controller:
     def __repr__(self) -> str:
         return (f"Controller({self.robot.name!r}, tasks={list(self._tasks)}, criteria={list(self._criteria)}, "
                 f"t={self._t:g})")
+
+
+#: Width of the zone inside each bound of an interval target over which its row blends
+#: in, as a fraction of the interval's half width.
+INTERVAL_BLEND = 0.2
+
+
+def interval_error(e: NDArray[np.float64], half: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """The error and row activation of interval components.
+
+    Args:
+        e: the error toward the interval's centre (dim,).
+        half: the half widths h (dim,) (0: a plain component, passed through).
+
+    Returns:
+        (Δe, a), both (dim,): Δe = 0 inside, the distance to the nearer bound outside
+        (sign(e)·(|e| − h)); a = 1 outside and at the bound, 0 deeper inside than
+        ``INTERVAL_BLEND``·h, smoothstep in between, so a row blends in continuously as
+        the value nears a bound and drops out (leaving its freedom to the other tasks)
+        inside.
+    """
+    d = np.abs(e) - half  # > 0 outside
+    out = np.where(half > 0, np.sign(e) * np.maximum(d, 0.0), e)
+    zone = INTERVAL_BLEND * half
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s = np.clip(np.where(zone > 0, -d / zone, 0.0), 0.0, 1.0)  # depth inside the zone, 0..1
+    a = np.where(half > 0, 1.0 - s * s * (3.0 - 2.0 * s), 1.0)
+    return out, a
+
+
+def _split_target(task: Task, target: ArrayLike, name: str) -> tuple[list[float], NDArray[np.float64] | None]:
+    """(centre, half widths) of a target whose components are numbers or [lo, hi]
+    (a (dim, 2) array of bounds too); half widths None when no component is an interval."""
+    where = f"Controller: target of task {name!r}"
+    if isinstance(target, np.ndarray) and target.ndim == 2:
+        if target.shape[1] != 2:
+            raise ParameterError(f"{where}: a 2-d target must have shape (dim, 2) (bounds lo, hi), got {target.shape}")
+        items: list = [tuple(row) for row in target]
+    elif isinstance(target, (list, tuple)) and any(isinstance(v, (list, tuple, np.ndarray)) for v in target):
+        items = list(target)
+    else:
+        return target, None  # type: ignore[return-value]
+    comps = task.component_names
+    if len(items) != task.dim:
+        raise ParameterError(f"{where}: must have {task.dim} element(s) ({', '.join(comps)}), got {len(items)}")
+    centre, half = [], []
+    for i, v in enumerate(items):
+        if isinstance(v, (list, tuple, np.ndarray)):
+            try:
+                lo, hi = (float(b) for b in v)
+            except (TypeError, ValueError):
+                raise ParameterError(f"{where}: component {comps[i]!r} must be a number or an interval [lo, hi], "
+                                     f"got {v!r}") from None
+            if not (math.isfinite(lo) and math.isfinite(hi)) or lo > hi:
+                raise ParameterError(f"{where}: interval of component {comps[i]!r} must be finite with lo <= hi, "
+                                     f"got [{lo!r}, {hi!r}]")
+            centre.append(0.5 * (lo + hi))
+            half.append(0.5 * (hi - lo))
+        else:
+            centre.append(v)
+            half.append(0.0)
+    h = np.array(half)
+    return centre, (h if np.any(h > 0) else None)
+
+
+def _seconds(value: object, param: str, owner: str) -> float:
+    """A finite number of seconds > 0 (not a bool), or a ParameterError naming ``param``."""
+    if isinstance(value, bool):
+        raise ParameterError(f"{owner}: {param} must be a number of seconds > 0, got {value!r}")
+    return number(value, param, owner, low=0.0, open_low=True, unit="s")
+
+
+def _priority(priority: object, name: str) -> int:
+    if isinstance(priority, bool) or not isinstance(priority, (int, np.integer)) or priority < 0:
+        raise ParameterError(f"Controller: priority of task {name!r} must be an integer >= 0 (0 is the highest), "
+                             f"got {priority!r}")
+    return int(priority)
 
 
 __all__ = ["Controller", "StepResult", "Recording"]

@@ -462,7 +462,8 @@ def test_solver_output_is_finite_and_inside_the_limits(robot, tasks, seed, reach
     dx = rng.normal(size=J.shape[0]) * 0.01
     dx[-3:] = rng.normal(size=3) * reach  # up to metres away: unreachable
     g = JointLimits(robot).gradient(kin) + _collision(robot).gradient(kin)
-    res = _solver(robot, kind).solve(J, dx, q=q, dt=DT, gradient=g, alpha=alpha,
+    levels = {1: [12, J.shape[0] - 12], 3: [12, 2, J.shape[0] - 14]}.get(seed % 4)  # priorities, in half the cases
+    res = _solver(robot, kind).solve(J, dx, q=q, dt=DT, gradient=g, alpha=alpha, levels=levels,
                                      activation=rng.uniform(0, 1, J.shape[0]) if seed % 3 == 0 else None)
     assert np.all(np.isfinite(res.dq)) and np.all(np.isfinite(res.achieved))
     q1 = q + res.dq
@@ -479,3 +480,27 @@ def _collision(robot):
         _COLLISION["c"] = CollisionAvoidance(robot, groups=[["r_upper_arm", "r_forearm", "r_hand"],
                                                             ["upper_body", "l_thigh", "r_thigh"]])
     return _COLLISION["c"]
+
+
+def test_an_acceleration_limit_bounds_the_change_of_the_step(robot, tasks):
+    """|Δq − q̇Δt| ≤ a_max Δt² per joint (and the speed limits hold) whatever the request,
+    except where a joint must brake for its position limit."""
+    a_max, dt = 500.0, 0.001
+    s = Solver(robot, acceleration_limit=a_max)
+    rng = np.random.default_rng(5)
+    for seed in range(20):
+        q = inner_configuration(robot, seed)
+        J, _ = stack(tasks, robot.kinematics(q))
+        dx = rng.normal(size=J.shape[0]) * 0.05  # far more than a tick can give
+        qd = rng.normal(size=robot.dof) * 0.5
+        for levels in (None, [12, J.shape[0] - 12]):
+            res = s.solve(J, dx, q=q, dt=dt, qd=qd, levels=levels)
+            change = np.abs(res.dq - qd * dt)[s.cols]
+            assert np.all(change <= a_max * dt * dt * (1 + 1e-9) + 1e-15), (seed, levels, change.max() / dt**2)
+            assert np.all(np.abs(res.dq[s.cols]) <= s._vmax_dt(dt) * (1 + 1e-12) + 1e-15)
+    plain = Solver(robot).solve(J, dx, q=q, dt=dt)
+    assert np.abs(plain.dq[s.cols] / dt**2).max() > a_max  # without it, the step jumps
+    with pytest.raises(ParameterError, match="acceleration_limit"):
+        Solver(robot, acceleration_limit=0.0)
+    with pytest.raises(ParameterError, match="qd"):
+        s.solve(J, dx, q=q, dt=dt, qd=np.zeros(3))
