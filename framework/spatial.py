@@ -2,13 +2,17 @@
 
 Conventions: rotation matrices map a frame's coordinates to its parent's (A_0F maps
 F to world); quaternions are (x, y, z, w) as PyBullet uses them; roll-pitch-yaw is the
-URDF convention R = Rz(yaw)·Ry(pitch)·Rx(roll).
+URDF convention R = Rz(yaw)·Ry(pitch)·Rx(roll); Euler angles are intrinsic x-y'-z''
+(R = Rx(a)·Ry(b)·Rz(c), the floating base's order). This is the one home of the rotation
+helpers; their compiled cores (used by the task kernels) are in ``_rotation_kernels``.
 """
 
 from __future__ import annotations
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+
+from . import _rotation_kernels as rk
 
 
 def skew(v: ArrayLike) -> NDArray[np.float64]:
@@ -62,25 +66,22 @@ def matrix_to_rpy(R: ArrayLike) -> NDArray[np.float64]:
 
 
 def xyz_euler_to_matrix(angles: ArrayLike) -> NDArray[np.float64]:
-    """Intrinsic x-y'-z'' Euler angles [rad] to Rx(a)·Ry(b)·Rz(c), (3, 3).
+    """Intrinsic x-y'-z'' Euler angles (a, b, c) [rad] to Rx(a)·Ry(b)·Rz(c), (3, 3).
 
-    This is the order of the floating base's three virtual revolute joints.
+    This is the order of the floating base's three virtual revolute joints, and the
+    convention of the ``euler`` and ``pose`` tasks.
     """
-    a, b, c = np.asarray(angles, dtype=float)
-    return rot_x(a) @ rot_y(b) @ rot_z(c)
+    R = np.empty((3, 3))
+    rk.matrix_from_euler(np.asarray(angles, dtype=float).reshape(3), 0, R)
+    return R
 
 
 def matrix_to_xyz_euler(R: ArrayLike) -> NDArray[np.float64]:
-    """Inverse of :func:`xyz_euler_to_matrix`; b in [−π/2, π/2], (3,) [rad]."""
-    R = np.asarray(R, dtype=float)
-    b = np.arcsin(np.clip(R[0, 2], -1.0, 1.0))
-    if abs(R[0, 2]) < 1.0 - 1e-12:
-        a = np.arctan2(-R[1, 2], R[2, 2])
-        c = np.arctan2(-R[0, 1], R[0, 0])
-    else:  # gimbal lock: put everything into a
-        a = np.arctan2(R[2, 1], R[1, 1])
-        c = 0.0
-    return np.array([a, b, c])
+    """Inverse of :func:`xyz_euler_to_matrix`: (a, b, c) [rad], b ∈ [−π/2, π/2], (3,);
+    accurate up to and at gimbal lock."""
+    out = np.empty(3)
+    rk.euler_from_matrix(np.ascontiguousarray(R, dtype=float), out, 0)
+    return out
 
 
 def quaternion_to_matrix(quat: ArrayLike) -> NDArray[np.float64]:
@@ -120,22 +121,44 @@ def rotation_vector(R: ArrayLike) -> NDArray[np.float64]:
 
     Accurate near the identity and near a half turn.
     """
-    R = np.asarray(R, dtype=float)
-    w = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
-    s = 0.5 * np.linalg.norm(w)  # sin(angle)
-    c = 0.5 * (np.trace(R) - 1.0)  # cos(angle)
-    angle = np.arctan2(s, c)
-    if s > 1e-6:
-        return w * (angle / (2.0 * s))
-    if c > 0:  # near the identity: first order
-        return 0.5 * w
-    # near a half turn: axis from the symmetric part, sign from w
-    B = 0.5 * (R + np.eye(3))
-    i = int(np.argmax(np.diag(B)))
-    axis = B[:, i] / np.sqrt(max(B[i, i], 1e-300))
-    if np.dot(axis, w) < 0:
-        axis = -axis
-    return axis * angle
+    out = np.empty(3)
+    rk.log(np.ascontiguousarray(R, dtype=float), out, 0)
+    return out
+
+
+def euler_error(target: ArrayLike, value: ArrayLike) -> NDArray[np.float64]:
+    """log(R(target)·R(value)ᵀ) of two x-y'-z'' Euler angle triples: the rotation from the
+    current to the target orientation as a rotation vector [rad], (3,). No jump across ±π."""
+    out = np.empty(3)
+    rk.euler_error(np.asarray(target, dtype=float), np.asarray(value, dtype=float), out)
+    return out
+
+
+def pose_error(target: ArrayLike, value: ArrayLike) -> NDArray[np.float64]:
+    """(position difference [m], :func:`euler_error` [rad]) of two 6d poses, (6,)."""
+    out = np.empty(6)
+    rk.pose_error(np.asarray(target, dtype=float), np.asarray(value, dtype=float), out)
+    return out
+
+
+def polar_basis(theta: float, phi: float) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """The axis u(θ, φ) = (sin θ cos φ, sin θ sin φ, cos θ) and its basis (b_1, b_2).
+
+    (b_1, b_2, u) is the frame's (x, y, z) turned about (−sin φ, cos φ, 0) by θ: a
+    right-handed orthonormal frame for every (θ, φ), equal to (x, y, z) at the north pole
+    θ = 0 whatever φ, and continuous through it.
+    """
+    u, b1, b2 = np.empty(3), np.empty(3), np.empty(3)
+    rk.polar_axis_basis(float(theta), float(phi), u, b1, b2)
+    return u, b1, b2
+
+
+def polar_error(target: ArrayLike, value: ArrayLike) -> NDArray[np.float64]:
+    """The rotation from the axis u(value) to u(target) (polar angles (θ, φ) [rad]), as
+    (b_1, b_2) components of its rotation vector in the basis of ``value`` [rad], (2,)."""
+    out = np.empty(2)
+    rk.polar_error(np.asarray(target, dtype=float), np.asarray(value, dtype=float), out)
+    return out
 
 
 def transform(R: ArrayLike, p: ArrayLike) -> NDArray[np.float64]:
@@ -159,5 +182,9 @@ __all__ = [
     "quaternion_to_matrix",
     "matrix_to_quaternion",
     "rotation_vector",
+    "euler_error",
+    "pose_error",
+    "polar_basis",
+    "polar_error",
     "transform",
 ]

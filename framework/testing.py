@@ -42,6 +42,7 @@ from . import registry
 from .criterion import Criterion, CriterionValue
 from .errors import PluginError
 from .frame import Frame, FrameJacobians, Pose
+from .spatial import rotation_vector
 from .task import Task
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -385,23 +386,6 @@ def check_criterion_gradient(
 # ----------------------------------------------------------------------------------------
 # frames
 # ----------------------------------------------------------------------------------------
-def rotation_vector(R: ArrayLike) -> NDArray[np.float64]:
-    """The rotation vector θ·axis of a rotation matrix (its matrix logarithm's vee), (3,)."""
-    R = np.asarray(R, dtype=float)
-    s = 0.5 * np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])  # sin θ · axis
-    sin = float(np.linalg.norm(s))
-    cos = 0.5 * (float(np.trace(R)) - 1.0)
-    theta = float(np.arctan2(sin, cos))
-    if sin < 1e-12:
-        if cos > 0:
-            return s
-        # θ ≈ π: axis from the symmetric part
-        B = 0.5 * (R + np.eye(3))
-        axis = B[int(np.argmax(np.diag(B)))]
-        return np.pi * axis / np.linalg.norm(axis)
-    return s * (theta / sin)
-
-
 def check_frame(
     frame: Frame,
     robot: Robot | None = None,

@@ -10,22 +10,23 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import actionframes
-from actionframes.errors import ParameterError
+from actionframes.errors import ParameterError, UnknownNameError
 from actionframes.frame import Frame, FrameJacobians, Pose
 from actionframes.frames import resolve_frame
-from actionframes.relative import (
-    Evaluation,
-    RelativeKinematics,
+from actionframes.relative import Evaluation, RelativeKinematics, frame_blocks, same_rotation
+from actionframes.spatial import (
+    axis_angle_to_matrix,
     euler_error,
-    euler_to_matrix,
-    frame_blocks,
-    matrix_to_euler,
+    matrix_to_xyz_euler,
     polar_basis,
     polar_error,
-    rotation_log,
-    same_rotation,
+    rot_x,
+    rot_y,
+    rot_z,
+    rotation_vector,
+    skew,
+    xyz_euler_to_matrix,
 )
-from actionframes.spatial import axis_angle_to_matrix, rotation_vector, skew, xyz_euler_to_matrix
 
 SEEDS = range(4)
 
@@ -156,7 +157,7 @@ def test_relative_rotation_and_angular_velocity(robot, ref, seed):
     kin = robot.kinematics(robot.random_configuration(seed))
     angles, J = rel.euler(kin)
     A12, Jw = reference_rotation(kin, "l_hand", reference)
-    np.testing.assert_allclose(euler_to_matrix(angles), A12, atol=1e-12)
+    np.testing.assert_allclose(xyz_euler_to_matrix(angles), A12, atol=1e-12)
     np.testing.assert_allclose(J, Jw, atol=1e-12)
     # eq. 3 against finite differences: log(A12(q+h) A12(q−h)ᵀ) / 2h, frame-1 coordinates
     h = 1e-6
@@ -167,6 +168,93 @@ def test_relative_rotation_and_angular_velocity(robot, ref, seed):
         Ap = reference_rotation(robot.kinematics(q + dq), "l_hand", reference)[0]
         Am = reference_rotation(robot.kinematics(q - dq), "l_hand", reference)[0]
         np.testing.assert_allclose(J[:, i], rotation_vector(Ap @ Am.T) / (2 * h), atol=1e-7)
+
+
+EXPRESSED = [("r_hand", "head"), ("world", "l_hand"), ("head", "world"), ("r_hand", "support"),
+             ("support", "gaze"), ("world", MidHandsFrame), (MidHandsFrame, "r_hand"), ("head", FixedTiltedFrame)]
+
+
+def reference_rotation_in(kin, effector, reference, expressed_in):
+    """M = A_F1 A_12 A_1F = R_Fᵀ R_2 R_1ᵀ R_F from the frames' public poses."""
+    R1 = _pose_jac(kin, reference)[0]
+    RF = _pose_jac(kin, expressed_in)[0]
+    return RF.T @ kin.rotation(effector) @ R1.T @ RF
+
+
+@pytest.mark.parametrize("ref,expr", EXPRESSED, ids=[f"{_ids(('l_hand', 0, r, f))}" for r, f in EXPRESSED])
+def test_euler_expressed_in_another_frame(robot, ref, expr):
+    """Euler angles of the relative rotation written in F's axes, and their Jacobian
+    against finite differences of log(M(q+h) M(q−h)ᵀ) / 2h (the task's error measure)."""
+    reference, expressed = _frame(robot, ref), _frame(robot, expr)
+    assert not same_rotation(reference, expressed)
+    rel = RelativeKinematics(robot, "l_hand", reference, expressed)
+    q = robot.random_configuration(5)
+    angles, J = rel.euler(robot.kinematics(q))
+    np.testing.assert_allclose(xyz_euler_to_matrix(angles), reference_rotation_in(robot.kinematics(q), "l_hand",
+                                                                                  reference, expressed), atol=1e-12)
+    h = 1e-6
+    for i in range(robot.dof):
+        dq = np.zeros(robot.dof)
+        dq[i] = h
+        Mp = xyz_euler_to_matrix(rel.euler(robot.kinematics(q + dq)).x)
+        Mm = xyz_euler_to_matrix(rel.euler(robot.kinematics(q - dq)).x)
+        np.testing.assert_allclose(J[:, i], rotation_vector(Mp @ Mm.T) / (2 * h), atol=1e-7,
+                                   err_msg=robot.joints[i].name)
+
+
+def test_euler_expressed_in_a_frame_with_the_reference_rotation_is_the_plain_one(robot):
+    kin = robot.kinematics(robot.random_configuration(2))
+    plain = RelativeKinematics(robot, "l_hand", "head").euler(kin)
+    shifted = RelativeKinematics(robot, "l_hand", "head", {"frame": "body", "body": "head", "position": (1, 0, 0)})
+    np.testing.assert_array_equal(shifted.euler(kin).x, plain.x)
+    np.testing.assert_array_equal(shifted.euler(kin).J, plain.J)
+
+
+@pytest.mark.parametrize("case", CASES, ids=[_ids(c) for c in CASES])
+def test_transform_and_rotation_match_numpy_reference(robot, case):
+    effector, point, ref, expr = case
+    reference = _frame(robot, ref)
+    expressed = _frame(robot, expr) or reference
+    rel = RelativeKinematics(robot, effector, reference, expressed, point=point)
+    kin = robot.kinematics(robot.random_configuration(11))
+    t = rel.transform(kin)
+    x_ref, JT_ref = reference_position(kin, effector, point, reference, expressed)
+    A12, _ = reference_rotation(kin, effector, reference)
+    RF, _, _, _ = _pose_jac(kin, expressed)
+    JR_ref = RF.T @ (kin.jacobian(effector)[3:] - _pose_jac(kin, reference)[3])
+    np.testing.assert_allclose(t.p, x_ref, atol=1e-12)
+    np.testing.assert_allclose(t.JT, JT_ref, atol=1e-12)
+    np.testing.assert_allclose(t.R, A12, atol=1e-12)
+    np.testing.assert_allclose(t.JR, JR_ref, atol=1e-12)
+    R, J = rel.rotation(kin)
+    np.testing.assert_array_equal(R, t.R)
+    np.testing.assert_array_equal(J, t.JR)
+
+
+def test_names_and_specs_are_resolved_and_checked(robot):
+    kin = robot.kinematics(robot.random_configuration(1))
+    by_name = RelativeKinematics(robot, "l_hand", "head", "support", point=(0.1, 0, 0), rows=(2, 0)).position(kin)
+    by_object = RelativeKinematics(robot, robot.body_index("l_hand"), resolve_frame(robot, "head"),
+                                   resolve_frame(robot, "support"), point=(0.1, 0, 0), rows=(2, 0)).position(kin)
+    np.testing.assert_array_equal(by_name.x, by_object.x)
+    np.testing.assert_array_equal(by_name.J, by_object.J)
+    with pytest.raises(UnknownNameError, match=r"l_hnd.*'effector' of MidpointTask.*l_hand"):
+        RelativeKinematics(robot, "l_hnd", owner="MidpointTask")
+    with pytest.raises(UnknownNameError, match=r"'reference' of MidpointTask"):
+        RelativeKinematics(robot, "l_hand", "hed", owner="MidpointTask")
+    with pytest.raises(UnknownNameError, match=r"'expressed_in' of MidpointTask"):
+        RelativeKinematics(robot, "l_hand", "head", "suport", owner="MidpointTask")
+    with pytest.raises(ParameterError, match=r"MidpointTask.*'point'"):
+        RelativeKinematics(robot, "l_hand", point=(1, 2), owner="MidpointTask")
+    with pytest.raises(ParameterError, match=r"MidpointTask: rows"):
+        RelativeKinematics(robot, "l_hand", rows=(3,), owner="MidpointTask")
+    with pytest.raises(ParameterError, match=r"MidpointTask: unknown flavour 'speed'; valid: position"):
+        RelativeKinematics(robot, "l_hand", owner="MidpointTask").evaluator("speed")
+    com = RelativeKinematics(robot, None, com_bodies=["upper_body", "head"], owner="MidpointTask")
+    with pytest.raises(ParameterError, match=r"MidpointTask: the centre of mass has no orientation \('transform'\)"):
+        com.transform(kin)
+    with pytest.raises(ParameterError, match=r"MidpointTask: the pose flavour is in the reference's axes"):
+        RelativeKinematics(robot, "l_hand", "head", "world", owner="MidpointTask").pose(kin)
 
 
 def test_joints_moving_both_bodies_cancel_exactly(robot):
@@ -249,18 +337,18 @@ angle = st.floats(-math.pi, math.pi, allow_nan=False)
 @settings(max_examples=200, deadline=None)
 @given(a=angle, b=st.floats(-math.pi / 2, math.pi / 2), c=angle)
 def test_euler_round_trip(a, b, c):
-    R = euler_to_matrix((a, b, c))
-    np.testing.assert_allclose(R, xyz_euler_to_matrix((a, b, c)), atol=1e-15)  # the floating base's order
-    e = matrix_to_euler(R)
+    R = xyz_euler_to_matrix((a, b, c))
+    np.testing.assert_allclose(R, rot_x(a) @ rot_y(b) @ rot_z(c), atol=1e-15)  # the floating base's order
+    e = matrix_to_xyz_euler(R)
     assert -math.pi / 2 <= e[1] <= math.pi / 2
-    np.testing.assert_allclose(euler_to_matrix(e), R, atol=1e-13)
+    np.testing.assert_allclose(xyz_euler_to_matrix(e), R, atol=1e-13)
 
 
 @pytest.mark.parametrize("b", [math.pi / 2, -math.pi / 2, math.pi / 2 - 1e-9, -math.pi / 2 + 1e-7])
 def test_euler_at_and_near_gimbal_lock(b):
     for a, c in [(0.3, -1.1), (2.9, 3.0), (-3.1, 0.2)]:
-        R = euler_to_matrix((a, b, c))
-        np.testing.assert_allclose(euler_to_matrix(matrix_to_euler(R)), R, atol=1e-13)
+        R = xyz_euler_to_matrix((a, b, c))
+        np.testing.assert_allclose(xyz_euler_to_matrix(matrix_to_xyz_euler(R)), R, atol=1e-13)
 
 
 @settings(max_examples=200, deadline=None)
@@ -269,7 +357,7 @@ def test_euler_at_and_near_gimbal_lock(b):
 def test_rotation_log_inverts_exp(axis, theta):
     k = np.asarray(axis) / np.linalg.norm(axis)
     R = axis_angle_to_matrix(k, theta)
-    w = rotation_log(R)
+    w = rotation_vector(R)
     np.testing.assert_allclose(axis_angle_to_matrix(w / max(np.linalg.norm(w), 1e-300), np.linalg.norm(w)), R,
                                atol=1e-9)
 
@@ -277,7 +365,7 @@ def test_rotation_log_inverts_exp(axis, theta):
 @pytest.mark.parametrize("theta", [0.0, 1e-12, 1e-8, 1e-3, 1.0, math.pi - 1e-3, math.pi - 1e-8, math.pi])
 def test_rotation_log_near_zero_and_half_turn(theta):
     k = np.array([0.48, -0.6, 0.64])
-    w = rotation_log(axis_angle_to_matrix(k, theta))
+    w = rotation_vector(axis_angle_to_matrix(k, theta))
     if theta < math.pi:
         np.testing.assert_allclose(w, k * theta, atol=1e-9)
     else:  # a half turn about k or −k is the same rotation
@@ -292,7 +380,7 @@ def test_euler_error_has_no_jump_across_the_wrap():
     assert np.abs(np.diff(errors, axis=0)).max() < 0.05  # steps of the target are ≤ 0.036 rad
     # and it is the rotation from current to target: R(t) = exp(e) R(c)
     for t, e in zip(targets, errors):
-        Rc, Rt = euler_to_matrix(current), euler_to_matrix(t)
+        Rc, Rt = xyz_euler_to_matrix(current), xyz_euler_to_matrix(t)
         np.testing.assert_allclose(axis_angle_to_matrix(e / np.linalg.norm(e), np.linalg.norm(e)) @ Rc, Rt,
                                    atol=1e-12)
 

@@ -11,8 +11,7 @@ import pytest
 import actionframes
 from actionframes import registry
 from actionframes.errors import ParameterError, UnknownNameError
-from actionframes.relative import euler_to_matrix, matrix_to_euler, polar_basis
-from actionframes.spatial import rotation_vector
+from actionframes.spatial import matrix_to_xyz_euler, polar_basis, rotation_vector, xyz_euler_to_matrix
 from actionframes.testing import check_plugin_class, check_task_jacobian
 
 NAMES = ("position", "euler", "polar", "inclination", "com", "joint", "linear_momentum", "angular_momentum", "pose")
@@ -33,9 +32,13 @@ CASES = [
     ("euler", {"effector": "l_hand", "reference": "r_hand"}),
     ("euler", {"effector": "head", "reference": "support"}),
     ("euler", {"effector": "r_hand", "reference": "gaze"}),
+    ("euler", {"effector": "l_hand", "reference": "r_hand", "expressed_in": "head"}),
+    ("euler", {"effector": "l_hand", "expressed_in": "l_hand"}),
+    ("euler", {"effector": "head", "reference": "world", "expressed_in": "support"}),
     ("polar", {"effector": "l_hand", "axis": "x", "reference": "head"}),
     ("polar", {"effector": "r_hand", "axis": (0.0, 1.0, 1.0)}),
     ("polar", {"effector": "upper_body", "axis": "z", "reference": "support"}),
+    ("polar", {"effector": "l_hand", "axis": "x", "reference": "world", "expressed_in": "head"}),
     ("inclination", {"effector": "upper_body"}),
     ("inclination", {"effector": "l_hand", "axis": "x", "reference": "head", "reference_axis": "y"}),
     ("inclination", {"effector": "head", "axis": "x", "reference": "r_hand", "reference_axis": (1.0, 1.0, 0.0)}),
@@ -141,7 +144,7 @@ def test_left_hand_in_right_hand_coordinates(robot):
         np.testing.assert_allclose(rel.value(kin), Rr.T @ (pl - pr), atol=1e-14)
         pose = make(robot, "pose", effector="l_hand", reference="r_hand")
         np.testing.assert_allclose(pose.value(kin)[:3], Rr.T @ (pl - pr), atol=1e-14)
-        np.testing.assert_allclose(euler_to_matrix(pose.value(kin)[3:]), Rr.T @ Rl, atol=1e-14)
+        np.testing.assert_allclose(xyz_euler_to_matrix(pose.value(kin)[3:]), Rr.T @ Rl, atol=1e-14)
         # expressed in the head instead: the same vector, other axes
         in_head = make(robot, "position", effector="l_hand", reference="r_hand", expressed_in="head")
         np.testing.assert_allclose(in_head.value(kin), kin.rotation("head").T @ (pl - pr), atol=1e-14)
@@ -170,6 +173,25 @@ def test_polar_and_inclination_values(robot):
     polar = make(robot, "polar", effector="l_hand", axis="x", reference="head")
     u = kin.rotation("head").T @ kin.rotation("l_hand")[:, 0]
     np.testing.assert_allclose(polar_basis(*polar.value(kin))[0], u, atol=1e-14)
+
+
+def test_rotation_tasks_expressed_in_another_frame(robot):
+    """euler: the same relative rotation written in F's axes (M = A_F1 A_12 A_1F), the error
+    in F's axes; polar: the axis's angles in F's axes."""
+    kin = robot.kinematics(robot.random_configuration(9))
+    R1, R2, RF = kin.rotation("r_hand"), kin.rotation("l_hand"), kin.rotation("head")
+    euler = make(robot, "euler", effector="l_hand", reference="r_hand", expressed_in="head")
+    np.testing.assert_allclose(xyz_euler_to_matrix(euler.value(kin)), RF.T @ R2 @ R1.T @ RF, atol=1e-12)
+    plain = make(robot, "euler", effector="l_hand", reference="r_hand")
+    target = plain.value(kin) + (0.01, -0.02, 0.015)  # the same target rotation, seen in both axes
+    e1 = plain.error(target, plain.value(kin))
+    eF = euler.error(matrix_to_xyz_euler(RF.T @ R1 @ xyz_euler_to_matrix(target) @ R1.T @ RF), euler.value(kin))
+    np.testing.assert_allclose(eF, RF.T @ R1 @ e1, atol=1e-12)
+    assert "expressed_in='head'" in repr(euler) and "expressed_in" not in repr(plain)
+    polar = make(robot, "polar", effector="l_hand", axis="x", reference="world", expressed_in="head")
+    np.testing.assert_allclose(polar_basis(*polar.value(kin))[0], RF.T @ R2[:, 0], atol=1e-14)
+    with pytest.raises(UnknownNameError, match="'expressed_in' of EulerTask"):
+        make(robot, "euler", effector="l_hand", expressed_in="hed")
 
 
 def test_inclination_jacobian_is_bounded_at_zero_and_pi(robot):
@@ -379,5 +401,5 @@ def test_tasks_on_frames_of_another_robot_are_refused(robot):
 def test_euler_and_matrix_helpers_agree_with_the_task(robot):
     kin = robot.kinematics(robot.random_configuration(9))
     task = make(robot, "euler", effector="r_hand", reference="head")
-    np.testing.assert_allclose(task.value(kin), matrix_to_euler(kin.rotation("head").T @ kin.rotation("r_hand")),
+    np.testing.assert_allclose(task.value(kin), matrix_to_xyz_euler(kin.rotation("head").T @ kin.rotation("r_hand")),
                                atol=1e-14)

@@ -8,18 +8,21 @@ import numpy as np
 from actionframes import parameters as par
 from actionframes.errors import ParameterError
 from actionframes.frame import DerivedFrame
-from actionframes.relative import com_blocks, com_packs
+from actionframes.relative import RelativeKinematics
 
 if TYPE_CHECKING:  # pragma: no cover
     from actionframes.kinematics import Kinematics
     from actionframes.robot import Robot
 
 
+_EYE = np.eye(3)
+
+
 def mass_bodies(robot: Robot, root: str | None, param: str, owner: str) -> np.ndarray:
     """Indices of the robot bodies (objects excluded) with mass in the subtree of ``root``
     (the whole robot when None), read-only int64."""
     if root is None:
-        bodies = [int(b) for b in robot._robot_bodies]
+        bodies = [b.index for b in robot.bodies if not b.is_object]
     else:
         subtree = robot.subtree(par.body_index(robot, root, param, owner))
         bodies = [b for b in subtree if not robot.bodies[b].is_object]
@@ -47,12 +50,18 @@ class ComFrame(DerivedFrame):
         super().__init__(robot)
         bodies = mass_bodies(robot, root, "root", type(self).__name__)
         self.root = None if root is None else robot.bodies[robot.body_index(root)].name
-        mass = robot._mass[bodies]
-        self._packs = com_packs(robot, bodies, mass / mass.sum())
+        self._com = RelativeKinematics(robot, None, "world", com_bodies=bodies, owner=type(self).__name__).evaluator(
+            "position")
 
     def compute_blocks(self, kin: Kinematics) -> tuple[np.ndarray, np.ndarray]:
         """P (4, 3) = [I; c] and G (6, dof) = [J_c; 0]."""
-        return com_blocks(kin, self._packs)
+        c, Jc = self._com(kin)
+        P = np.empty((4, 3))
+        P[:3] = _EYE
+        P[3] = c
+        G = np.zeros((6, Jc.shape[1]))
+        G[:3] = Jc
+        return P, G
 
     def __repr__(self) -> str:
         return "ComFrame()" if self.root is None else f"ComFrame(root={self.root!r})"

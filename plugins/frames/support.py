@@ -6,48 +6,22 @@ import math
 from typing import TYPE_CHECKING
 
 import numpy as np
-from actionframes import _kernels as K
 from actionframes import parameters as par
 from actionframes.errors import ParameterError
 from actionframes.frame import DerivedFrame
-from numba import njit
+from actionframes.relative import RelativeKinematics
 
 if TYPE_CHECKING:  # pragma: no cover
     from actionframes.kinematics import Kinematics
     from actionframes.robot import Robot
 
 
-@njit(cache=True, nogil=True)
-def _support(parent, jtype, dof, axes, anchors, Rn, pn, nl, nr, P, G):
-    """Blocks P (4, 3) = [R; p] and G (6, n) = [J_T; J_R] of the support frame; G zero on entry."""
-    n = G.shape[1]
-    Jl = np.zeros((6, n))
-    Jr = np.zeros((6, n))
-    pl = pn[nl]
-    pr = pn[nr]
-    K.point_jacobian(parent, jtype, dof, axes, anchors, nl, pl, Jl)
-    K.point_jacobian(parent, jtype, dof, axes, anchors, nr, pr, Jr)
-    # heading of each sole: yaw of its x axis X; dψ/dt = g·ω, g = (−X_z X_x, −X_z X_y, h²)/h²
-    hx_l, hy_l, hz_l = Rn[nl, 0, 0], Rn[nl, 1, 0], Rn[nl, 2, 0]
-    hx_r, hy_r, hz_r = Rn[nr, 0, 0], Rn[nr, 1, 0], Rn[nr, 2, 0]
-    h2_l = hx_l * hx_l + hy_l * hy_l
-    h2_r = hx_r * hx_r + hy_r * hy_r
-    yaw_r = math.atan2(hy_r, hx_r)
-    # the mean across the wrap: ψ_r + ½·(ψ_l − ψ_r) with the difference in (−π, π]
-    d = math.atan2(hx_r * hy_l - hy_r * hx_l, hx_r * hx_l + hy_r * hy_l)
-    yaw = yaw_r + 0.5 * d
-    c, s = math.cos(yaw), math.sin(yaw)
-    P[0, 0], P[0, 1], P[0, 2] = c, -s, 0.0
-    P[1, 0], P[1, 1], P[1, 2] = s, c, 0.0
-    P[2, 0], P[2, 1], P[2, 2] = 0.0, 0.0, 1.0
-    for r in range(3):
-        P[3, r] = 0.5 * (pl[r] + pr[r])
-    gl0, gl1 = -hz_l * hx_l / h2_l, -hz_l * hy_l / h2_l
-    gr0, gr1 = -hz_r * hx_r / h2_r, -hz_r * hy_r / h2_r
-    for j in range(n):
-        for r in range(3):
-            G[r, j] = 0.5 * (Jl[r, j] + Jr[r, j])
-        G[5, j] = 0.5 * (gl0 * Jl[3, j] + gl1 * Jl[4, j] + Jl[5, j] + gr0 * Jr[3, j] + gr1 * Jr[4, j] + Jr[5, j])
+def _heading_rate(R: np.ndarray) -> tuple[float, np.ndarray]:
+    """Yaw ψ of a sole's x axis X (first column of its rotation R) and g with ψ̇ = g·ω:
+    g = (−X_z X_x, −X_z X_y, X_x² + X_y²) / (X_x² + X_y²)."""
+    x, y, z = R[0, 0], R[1, 0], R[2, 0]
+    h2 = x * x + y * y
+    return math.atan2(y, x), np.array([-z * x / h2, -z * y / h2, 1.0])
 
 
 class SupportFrame(DerivedFrame):
@@ -74,14 +48,22 @@ class SupportFrame(DerivedFrame):
         if self._left == self._right:
             raise ParameterError(f"{owner}: parameters 'left' and 'right' name the same body {left!r}")
         self.left, self.right = robot.bodies[self._left].name, robot.bodies[self._right].name
+        # each sole's world pose and Jacobians, P = [R; p], G = [J_T; J_R], one call each
+        self._soles = tuple(RelativeKinematics(robot, b, "world", owner=owner).evaluator("transform")
+                            for b in (self._left, self._right))
 
     def compute_blocks(self, kin: Kinematics) -> tuple[np.ndarray, np.ndarray]:
         """P (4, 3) = [R; p] and G (6, dof) = [J_T; J_R]."""
-        r = self.robot
-        P = np.empty((4, 3))
-        G = np.zeros((6, kin._axes.shape[0]))
-        _support(r._parent, r._jtype, r._dof, kin._axes, kin._anchors, kin._R, kin._p,
-                 r._body_node[self._left], r._body_node[self._right], P, G)
+        (Pl, Gl), (Pr, Gr) = (sole(kin) for sole in self._soles)
+        yaw_l, g_l = _heading_rate(Pl)
+        yaw_r, g_r = _heading_rate(Pr)
+        # the mean across the wrap: ψ_r + ½·(ψ_l − ψ_r) with the difference in (−π, π]
+        yaw = yaw_r + 0.5 * math.remainder(yaw_l - yaw_r, 2.0 * math.pi)
+        c, s = math.cos(yaw), math.sin(yaw)
+        P = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0], 0.5 * (Pl[3] + Pr[3])])
+        G = np.zeros_like(Gl)
+        G[:3] = 0.5 * (Gl[:3] + Gr[:3])
+        G[5] = 0.5 * (g_l @ Gl[3:] + g_r @ Gr[3:])
         return P, G
 
     def __repr__(self) -> str:

@@ -11,21 +11,15 @@ from abc import abstractmethod
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from actionframes import _kernels as K
 from actionframes.frame import Frame
 from actionframes.frames import resolve_frame
 from actionframes.relative import Evaluation
 from actionframes.task import Task
-from numba import njit
 from numpy.typing import NDArray
 
 if TYPE_CHECKING:  # pragma: no cover
     from actionframes.kinematics import Kinematics
     from actionframes.robot import Robot
-
-
-_EYE = np.eye(3)
-_EYE.flags.writeable = False
 
 
 class EvaluatedTask(Task):
@@ -87,50 +81,11 @@ def frame_text(frame: Frame) -> str | Frame:
     return frame
 
 
-@njit(cache=True, nogil=True)
-def _momentum_out(W, R, use_R, rows, qd, x, J):
-    """J = (A_F0 W)[rows], x = J q̇."""
-    n = W.shape[1]
-    for k in range(rows.shape[0]):
-        i = rows[k]
-        if use_R:
-            a0, a1, a2 = R[0, i], R[1, i], R[2, i]
-        else:
-            a0 = 1.0 if i == 0 else 0.0
-            a1 = 1.0 if i == 1 else 0.0
-            a2 = 1.0 if i == 2 else 0.0
-        v = 0.0
-        for j in range(n):
-            Jkj = a0 * W[0, j] + a1 * W[1, j] + a2 * W[2, j]
-            J[k, j] = Jkj
-            v += Jkj * qd[j]
-        x[k] = v
-
-
-# One compiled call per task: the kinematics' own momentum kernels, then the selected rows.
-@njit(cache=True, nogil=True)
-def _k_linear_momentum(parent, jtype, dof, axes, anchors, body_node, mass, com_w, bodies, R, use_R, rows, qd, x, J):
-    """P = Σ m_b J_T(c_b) q̇."""
-    W = np.zeros((3, J.shape[1]))
-    K.com_jacobian(parent, jtype, dof, axes, anchors, body_node, mass, com_w, bodies, W)
-    _momentum_out(W, R, use_R, rows, qd, x, J)
-
-
-@njit(cache=True, nogil=True)
-def _k_angular_momentum(parent, jtype, dof, axes, anchors, body_node, mass, com_w, bodies, R, use_R, rows, qd, x, J,
-                        inertia_w):
-    """L = Σ_b (m_b (c_b − c) × J_T(c_b) + I_b J_R(b)) q̇ about the COM c of the bodies."""
-    W = np.zeros((3, J.shape[1]))
-    c = K.mass_center(mass, com_w, bodies)
-    K.angular_momentum_jacobian(parent, jtype, dof, axes, anchors, body_node, mass, com_w, inertia_w, bodies, c, W)
-    _momentum_out(W, R, use_R, rows, qd, x, J)
-
-
 class MomentumTask(EvaluatedTask):
     """Shared part of the velocity-level momentum tasks: bodies, components, frame.
 
-    Subclasses call ``_setup`` in their constructor and implement ``_evaluate`` with
-    ``_momentum(kernel, kin)``.
+    Subclasses call ``_setup`` in their constructor and implement ``_jacobian(kin)``, the
+    world-axes momentum Jacobian (3, dof) of the bodies ``self._body_list``.
     """
 
     velocity_level = True
@@ -140,7 +95,7 @@ class MomentumTask(EvaluatedTask):
         from actionframes.plugins.frames.com import mass_bodies
 
         owner = type(self).__name__
-        self._bodies = mass_bodies(robot, root, "root", owner)
+        self._body_list = [int(b) for b in mass_bodies(robot, root, "root", owner)]
         self.root = None if root is None else robot.bodies[robot.body_index(root)].name
         self.expressed_in = self._frame(robot, expressed_in, "expressed_in")
         self._world = type(self.expressed_in).__name__ == "WorldFrame"
@@ -150,16 +105,17 @@ class MomentumTask(EvaluatedTask):
         self.dim = len(rows)
         self.component_names = tuple(self.components)
 
-    def _momentum(self, kernel, kin: Kinematics, *extra: NDArray[np.float64]) -> Evaluation:
-        """x, J from one compiled call of ``kernel`` (_k_linear_momentum, or _k_angular_momentum
-        with the body inertias as ``extra``)."""
-        r = self.robot
-        R = _EYE if self._world else self.expressed_in.pose(kin).R
-        x = np.empty(self.dim)
-        J = np.empty((self.dim, r.dof))
-        kernel(r._parent, r._jtype, r._dof, kin._axes, kin._anchors, r._body_node_arr, r._mass, kin.body_coms,
-               self._bodies, R, not self._world, self._rows, kin.qd, x, J, *extra)
-        return x, J
+    @abstractmethod
+    def _jacobian(self, kin: Kinematics) -> NDArray[np.float64]:
+        """The momentum Jacobian in world axes, (3, dof)."""
+
+    def _evaluate(self, kin: Kinematics) -> Evaluation:
+        """J = (A_F0 W)[rows] with W = :meth:`_jacobian`, x = J q̇."""
+        W = self._jacobian(kin)
+        if not self._world:
+            W = self.expressed_in.pose(kin).R.T @ W
+        J = W[self._rows]
+        return Evaluation(J @ kin.qd, J)
 
     def __repr__(self) -> str:
         return self._repr(root=self.root, expressed_in=None if self._world else frame_text(self.expressed_in),

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
-from actionframes.relative import Evaluation
-from numpy.typing import ArrayLike
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
-from ._common import MomentumTask, _k_angular_momentum
+from ._common import MomentumTask
 
 if TYPE_CHECKING:  # pragma: no cover
     from actionframes.kinematics import Kinematics
@@ -37,8 +37,8 @@ class AngularMomentumTask(MomentumTask):
         self._setup(robot, root, components, expressed_in)
         super().__init__(robot, target=target, weight=weight)
 
-    def _evaluate(self, kin: Kinematics) -> Evaluation:
-        return self._momentum(_k_angular_momentum, kin, kin.body_inertias)
+    def _jacobian(self, kin: Kinematics) -> NDArray[np.float64]:
+        return kin.angular_momentum_jacobian(self._body_list)
 
 
 __all__ = ["AngularMomentumTask"]

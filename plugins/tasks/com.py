@@ -49,7 +49,8 @@ class ComTask(EvaluatedTask):
         self.dim = len(rows)
         self.component_names = tuple(self.components)
         super().__init__(robot, target=target, weight=weight)
-        self._rel = RelativeKinematics(robot, None, self.reference, self.expressed_in, com_bodies=bodies, rows=rows)
+        self._rel = RelativeKinematics(robot, None, self.reference, self.expressed_in, com_bodies=bodies, rows=rows,
+                                       owner=owner)
         self._run = self._rel.evaluator("position")
 
     def _evaluate(self, kin: Kinematics) -> Evaluation:

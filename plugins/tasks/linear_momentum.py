@@ -4,10 +4,10 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
-from actionframes.relative import Evaluation
-from numpy.typing import ArrayLike
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
-from ._common import MomentumTask, _k_linear_momentum
+from ._common import MomentumTask
 
 if TYPE_CHECKING:  # pragma: no cover
     from actionframes.kinematics import Kinematics
@@ -36,8 +36,8 @@ class LinearMomentumTask(MomentumTask):
         self._setup(robot, root, components, expressed_in)
         super().__init__(robot, target=target, weight=weight)
 
-    def _evaluate(self, kin: Kinematics) -> Evaluation:
-        return self._momentum(_k_linear_momentum, kin)
+    def _jacobian(self, kin: Kinematics) -> NDArray[np.float64]:
+        return kin.linear_momentum_jacobian(self._body_list)
 
 
 __all__ = ["LinearMomentumTask"]

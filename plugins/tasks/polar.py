@@ -6,7 +6,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from actionframes import parameters as par
-from actionframes.relative import Evaluation, RelativeKinematics, _polar_error
+from actionframes.relative import Evaluation, RelativeKinematics, same_rotation
+from actionframes.spatial import polar_error
 from numpy.typing import ArrayLike, NDArray
 
 from ._common import EvaluatedTask, frame_text
@@ -34,12 +35,17 @@ class PolarTask(EvaluatedTask):
     the target axis u(x*) (about u × u*, by their angle), as (b_1, b_2) components [rad]:
     defined at the poles, where φ is not, and continuous as the axis passes through θ = 0.
 
+    With ``expressed_in`` a frame F, the axis is written in F's axes instead: θ from F's z
+    axis, φ from its x axis, J = (b_1, b_2)ᵀ A_F0 (J_R2 − J_RF). A direction has no origin,
+    so only the axes of a frame matter here, and F takes the reference's place.
+
     Args:
         robot: the kinematic tree.
         effector: the body carrying the axis (body 2).
         axis: the axis in effector coordinates: ``"x"``, ``"-z"``, ... or a 3-vector.
         reference: the frame whose z axis is the pole (body 1): ``"world"``, a body name,
             a frame plugin name or a Frame.
+        expressed_in: the frame whose axes the angles are measured in; default: the reference.
         target: desired (θ, φ) [rad].
         weight: weight of the rows, scalar or (2,).
     """
@@ -48,14 +54,15 @@ class PolarTask(EvaluatedTask):
     dim = 2
 
     def __init__(self, robot: Robot, *, effector: str, axis: Any = "z", reference: Any = "world",
-                 target: ArrayLike | None = None, weight: ArrayLike = 1.0):
+                 expressed_in: Any = None, target: ArrayLike | None = None, weight: ArrayLike = 1.0):
         owner = type(self).__name__
         self.effector = robot.bodies[par.body_index(robot, effector, "effector", owner)].name
         self.axis = par.axis(axis, "axis", owner)
         self.reference = self._frame(robot, reference, "reference")
+        self.expressed_in = self.reference if expressed_in is None else self._frame(robot, expressed_in, "expressed_in")
         super().__init__(robot, target=target, weight=weight)
-        self._rel = RelativeKinematics(robot, robot.body_index(self.effector), self.reference,
-                                       effector_axis=self.axis)
+        # the angles of a direction depend on the axes only: F is the reference of the algebra
+        self._rel = RelativeKinematics(robot, self.effector, self.expressed_in, effector_axis=self.axis, owner=owner)
         self._run = self._rel.evaluator("polar")
 
     def _evaluate(self, kin: Kinematics) -> Evaluation:
@@ -63,12 +70,12 @@ class PolarTask(EvaluatedTask):
 
     def error(self, target: NDArray[np.float64], value: NDArray[np.float64]) -> NDArray[np.float64]:
         """Rotation from the axis u(value) to u(target) in the basis (b_1, b_2) of ``value`` [rad], (2,)."""
-        out = np.empty(2)
-        _polar_error(np.asarray(target, dtype=float), np.asarray(value, dtype=float), out)
-        return out
+        return polar_error(target, value)
 
     def __repr__(self) -> str:
-        return self._repr(effector=self.effector, axis=par.axis_text(self.axis), reference=frame_text(self.reference))
+        same = same_rotation(self.reference, self.expressed_in)
+        return self._repr(effector=self.effector, axis=par.axis_text(self.axis), reference=frame_text(self.reference),
+                          expressed_in=None if same else frame_text(self.expressed_in))
 
 
 __all__ = ["PolarTask"]

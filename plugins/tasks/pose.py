@@ -6,7 +6,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from actionframes import parameters as par
-from actionframes.relative import Evaluation, RelativeKinematics, _pose_error
+from actionframes.relative import Evaluation, RelativeKinematics
+from actionframes.spatial import pose_error
 from numpy.typing import ArrayLike, NDArray
 
 from ._common import EvaluatedTask, frame_text
@@ -46,7 +47,7 @@ class PoseTask(EvaluatedTask):
         self.point = par.vector(point, 3, "point", owner)
         self.reference = self._frame(robot, reference, "reference")
         super().__init__(robot, target=target, weight=weight)
-        self._rel = RelativeKinematics(robot, robot.body_index(self.effector), self.reference, point=self.point)
+        self._rel = RelativeKinematics(robot, self.effector, self.reference, point=self.point, owner=owner)
         self._run = self._rel.evaluator("pose")
 
     def _evaluate(self, kin: Kinematics) -> Evaluation:
@@ -55,9 +56,7 @@ class PoseTask(EvaluatedTask):
     def error(self, target: NDArray[np.float64], value: NDArray[np.float64]) -> NDArray[np.float64]:
         """(target − value for the position [m], rotation vector from the current to the
         target orientation in reference coordinates [rad]), (6,)."""
-        out = np.empty(6)
-        _pose_error(np.asarray(target, dtype=float), np.asarray(value, dtype=float), out)
-        return out
+        return pose_error(target, value)
 
     def __repr__(self) -> str:
         return self._repr(effector=self.effector, point=self.point if np.any(self.point) else None,

@@ -50,8 +50,8 @@ class PositionTask(EvaluatedTask):
         self.dim = len(rows)
         self.component_names = tuple(self.components)
         super().__init__(robot, target=target, weight=weight)
-        self._rel = RelativeKinematics(robot, robot.body_index(self.effector), self.reference, self.expressed_in,
-                                       point=self.point, rows=rows)
+        self._rel = RelativeKinematics(robot, self.effector, self.reference, self.expressed_in,
+                                       point=self.point, rows=rows, owner=owner)
         self._run = self._rel.evaluator("position")
 
     def _evaluate(self, kin: Kinematics) -> Evaluation:
