@@ -94,6 +94,7 @@ from ._relative_kernels import (
     _k_com_position,
     _k_transform,
     _kb_com_position,
+    _kb_position,
     _kb_transform,
 )
 from .errors import ParameterError
@@ -421,6 +422,21 @@ class RelativeKinematics:
 
         return run_generic
 
+    @property
+    def packs(self) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
+        """The precomputed inputs (I, Fl) of the compiled kernels (:data:`position_kernel`,
+        :data:`transform_kernel`), read-only: for a descriptor that evaluates the algebra
+        inside its own numba kernel, in one call with its own arithmetic.
+
+        Raises:
+            ParameterError: the reference or F is a frame evaluated through its methods
+                (not a body, the world or a fixed offset of one): use the methods instead.
+        """
+        if self._ref_frame is not None or self._f_frame is not None or self.is_com:
+            raise ParameterError(f"{self.owner}: compiled packs need an effector body and a reference and "
+                                 "expressed_in that are bodies or the world (with fixed offsets)")
+        return self._I, self._F
+
     def _transform_evaluator(self):
         if self.is_com:
             raise ParameterError(f"{self.owner}: the centre of mass has no orientation ('transform')")
@@ -500,6 +516,22 @@ class RelativeKinematics:
 
 _PUBLIC_FLAVOURS = ("position", "euler", "pose", "polar", "inclination", "transform")
 
+
+def kernel_arrays(kin: Kinematics) -> tuple[NDArray[np.float64], ...]:
+    """The Kinematics arrays the compiled kernels read: joint axes (dof, 3), joint anchors
+    (dof, 3) [m], and the rotation (nodes, 3, 3) and position (nodes, 3) [m] of every tree
+    node, all read-only, in the order the kernels take them."""
+    return kin._axes, kin._anchors, kin._R, kin._p
+
+
+#: numba kernel ``(axes, anchors, R, p, I, Fl, x, J)``: the selected rows of the position
+#: (eq. 1–2) into x (m,) and J (m, dof), with (I, Fl) = :attr:`RelativeKinematics.packs`
+#: and the arrays of :func:`kernel_arrays`. Callable from Python and from numba code.
+position_kernel = _kb_position
+#: numba kernel ``(axes, anchors, R, p, I, Fl, P, G)``: P (4, 3) = [A_12; A_F0 r_12],
+#: G (6, dof) = [J_T; J_R] as :meth:`RelativeKinematics.transform`.
+transform_kernel = _kb_transform
+
 __all__ = [
     "RelativeKinematics",
     "Evaluation",
@@ -508,6 +540,9 @@ __all__ = [
     "Attachment",
     "frame_blocks",
     "same_rotation",
+    "kernel_arrays",
+    "position_kernel",
+    "transform_kernel",
 ]
 
 

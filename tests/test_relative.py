@@ -13,7 +13,15 @@ import actionframes
 from actionframes.errors import ParameterError, UnknownNameError
 from actionframes.frame import Frame, FrameJacobians, Pose
 from actionframes.frames import resolve_frame
-from actionframes.relative import Evaluation, RelativeKinematics, frame_blocks, same_rotation
+from actionframes.relative import (
+    Evaluation,
+    RelativeKinematics,
+    frame_blocks,
+    kernel_arrays,
+    position_kernel,
+    same_rotation,
+    transform_kernel,
+)
 from actionframes.spatial import (
     axis_angle_to_matrix,
     euler_error,
@@ -255,6 +263,44 @@ def test_names_and_specs_are_resolved_and_checked(robot):
         com.transform(kin)
     with pytest.raises(ParameterError, match=r"MidpointTask: the pose flavour is in the reference's axes"):
         RelativeKinematics(robot, "l_hand", "head", "world", owner="MidpointTask").pose(kin)
+
+
+def test_compiled_kernels_with_packs_equal_the_methods(robot):
+    """The compiled route (packs + kernel_arrays + kernels) gives what the methods give,
+    from Python and from inside a numba kernel of a descriptor's own."""
+    from numba import njit
+
+    @njit
+    def midpoint(axes, anchors, R, p, Ia, Fa, Ib, Fb, x, J):
+        xa, Ja = np.empty(3), np.empty((3, J.shape[1]))
+        position_kernel(axes, anchors, R, p, Ia, Fa, xa, Ja)
+        position_kernel(axes, anchors, R, p, Ib, Fb, x, J)
+        for r in range(3):
+            x[r] = 0.5 * (x[r] + xa[r])
+            for j in range(J.shape[1]):
+                J[r, j] = 0.5 * (J[r, j] + Ja[r, j])
+
+    kin = robot.kinematics(robot.random_configuration(4))
+    left = RelativeKinematics(robot, "l_hand", "head", point=(0.1, 0, 0))
+    right = RelativeKinematics(robot, "r_hand", "head", "l_sole")
+    x, J = np.empty(3), np.empty((3, robot.dof))
+    position_kernel(*kernel_arrays(kin), *left.packs, x, J)
+    np.testing.assert_array_equal(x, left.position(kin).x)
+    np.testing.assert_array_equal(J, left.position(kin).J)
+    P, G = np.empty((4, 3)), np.empty((6, robot.dof))
+    transform_kernel(*kernel_arrays(kin), *right.packs, P, G)
+    t = right.transform(kin)
+    np.testing.assert_array_equal(P, np.vstack([t.R, t.p]))
+    np.testing.assert_array_equal(G, np.vstack([t.JT, t.JR]))
+    left_h = RelativeKinematics(robot, "l_hand", "head")
+    right_h = RelativeKinematics(robot, "r_hand", "head")
+    midpoint(*kernel_arrays(kin), *left_h.packs, *right_h.packs, x, J)
+    np.testing.assert_allclose(x, 0.5 * (left_h.position(kin).x + right_h.position(kin).x), atol=1e-15)
+    np.testing.assert_allclose(J, 0.5 * (left_h.position(kin).J + right_h.position(kin).J), atol=1e-15)
+    for rel in (RelativeKinematics(robot, "l_hand", "support"), RelativeKinematics(robot, "l_hand", "head", "com"),
+                RelativeKinematics(robot, None, com_bodies=["head"])):
+        with pytest.raises(ParameterError, match="compiled packs need"):
+            rel.packs
 
 
 def test_joints_moving_both_bodies_cancel_exactly(robot):

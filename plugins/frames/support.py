@@ -9,19 +9,44 @@ import numpy as np
 from actionframes import parameters as par
 from actionframes.errors import ParameterError
 from actionframes.frame import DerivedFrame
-from actionframes.relative import RelativeKinematics
+from actionframes.relative import RelativeKinematics, kernel_arrays, transform_kernel
+from numba import njit
 
 if TYPE_CHECKING:  # pragma: no cover
     from actionframes.kinematics import Kinematics
     from actionframes.robot import Robot
 
 
-def _heading_rate(R: np.ndarray) -> tuple[float, np.ndarray]:
-    """Yaw ψ of a sole's x axis X (first column of its rotation R) and g with ψ̇ = g·ω:
-    g = (−X_z X_x, −X_z X_y, X_x² + X_y²) / (X_x² + X_y²)."""
-    x, y, z = R[0, 0], R[1, 0], R[2, 0]
-    h2 = x * x + y * y
-    return math.atan2(y, x), np.array([-z * x / h2, -z * y / h2, 1.0])
+@njit(cache=True, nogil=True)
+def _support(axes, anchors, Rn, pn, Il, Fl, Ir, Fr, P, G):
+    """The support frame's P (4, 3) = [R; p] and G (6, n) = [J_T; J_R] from both soles'
+    world blocks (the algebra's transform kernel); G zero on entry.
+
+    Heading of sole i: the yaw ψ_i of its x axis X_i, with ψ̇_i = g_i·ω_i,
+    g_i = (−X_z X_x, −X_z X_y, X_x² + X_y²) / (X_x² + X_y²)."""
+    n = G.shape[1]
+    Pl, Pr = np.empty((4, 3)), np.empty((4, 3))
+    Gl, Gr = np.empty((6, n)), np.empty((6, n))
+    transform_kernel(axes, anchors, Rn, pn, Il, Fl, Pl, Gl)
+    transform_kernel(axes, anchors, Rn, pn, Ir, Fr, Pr, Gr)
+    xl, yl, zl = Pl[0, 0], Pl[1, 0], Pl[2, 0]
+    xr, yr, zr = Pr[0, 0], Pr[1, 0], Pr[2, 0]
+    h2l = xl * xl + yl * yl
+    h2r = xr * xr + yr * yr
+    # the mean across the wrap: ψ_r + ½·(ψ_l − ψ_r) with the difference in (−π, π]
+    yaw = math.atan2(yr, xr) + 0.5 * math.atan2(xr * yl - yr * xl, xr * xl + yr * yl)
+    c, s = math.cos(yaw), math.sin(yaw)
+    P[0, 0], P[0, 1], P[0, 2] = c, -s, 0.0
+    P[1, 0], P[1, 1], P[1, 2] = s, c, 0.0
+    P[2, 0], P[2, 1], P[2, 2] = 0.0, 0.0, 1.0
+    for r in range(3):
+        P[3, r] = 0.5 * (Pl[3, r] + Pr[3, r])
+    gl0, gl1 = -zl * xl / h2l, -zl * yl / h2l
+    gr0, gr1 = -zr * xr / h2r, -zr * yr / h2r
+    for j in range(n):
+        for r in range(3):
+            G[r, j] = 0.5 * (Gl[r, j] + Gr[r, j])
+        G[5, j] = 0.5 * (gl0 * Gl[3, j] + gl1 * Gl[4, j] + Gl[5, j] + gr0 * Gr[3, j] + gr1 * Gr[4, j] + Gr[5, j])
 
 
 class SupportFrame(DerivedFrame):
@@ -48,22 +73,16 @@ class SupportFrame(DerivedFrame):
         if self._left == self._right:
             raise ParameterError(f"{owner}: parameters 'left' and 'right' name the same body {left!r}")
         self.left, self.right = robot.bodies[self._left].name, robot.bodies[self._right].name
-        # each sole's world pose and Jacobians, P = [R; p], G = [J_T; J_R], one call each
-        self._soles = tuple(RelativeKinematics(robot, b, "world", owner=owner).evaluator("transform")
-                            for b in (self._left, self._right))
+        # each sole's world pose and Jacobians, evaluated inside one compiled call
+        self._packs = tuple(RelativeKinematics(robot, b, "world", owner=owner).packs for b in (self._left, self._right))
 
     def compute_blocks(self, kin: Kinematics) -> tuple[np.ndarray, np.ndarray]:
         """P (4, 3) = [R; p] and G (6, dof) = [J_T; J_R]."""
-        (Pl, Gl), (Pr, Gr) = (sole(kin) for sole in self._soles)
-        yaw_l, g_l = _heading_rate(Pl)
-        yaw_r, g_r = _heading_rate(Pr)
-        # the mean across the wrap: ψ_r + ½·(ψ_l − ψ_r) with the difference in (−π, π]
-        yaw = yaw_r + 0.5 * math.remainder(yaw_l - yaw_r, 2.0 * math.pi)
-        c, s = math.cos(yaw), math.sin(yaw)
-        P = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0], 0.5 * (Pl[3] + Pr[3])])
-        G = np.zeros_like(Gl)
-        G[:3] = 0.5 * (Gl[:3] + Gr[:3])
-        G[5] = 0.5 * (g_l @ Gl[3:] + g_r @ Gr[3:])
+        (Il, Fl), (Ir, Fr) = self._packs
+        axes, anchors, R, p = kernel_arrays(kin)
+        P = np.empty((4, 3))
+        G = np.zeros((6, axes.shape[0]))
+        _support(axes, anchors, R, p, Il, Fl, Ir, Fr, P, G)
         return P, G
 
     def __repr__(self) -> str:

@@ -85,7 +85,8 @@ class MomentumTask(EvaluatedTask):
     """Shared part of the velocity-level momentum tasks: bodies, components, frame.
 
     Subclasses call ``_setup`` in their constructor and implement ``_jacobian(kin)``, the
-    world-axes momentum Jacobian (3, dof) of the bodies ``self._body_list``.
+    world-axes momentum Jacobian (3, dof) of the bodies ``self._body_list`` (None: the
+    whole robot).
     """
 
     velocity_level = True
@@ -95,7 +96,9 @@ class MomentumTask(EvaluatedTask):
         from actionframes.plugins.frames.com import mass_bodies
 
         owner = type(self).__name__
-        self._body_list = [int(b) for b in mass_bodies(robot, root, "root", owner)]
+        bodies = mass_bodies(robot, root, "root", owner)  # checks that some body has mass
+        # None: the whole robot, the Kinematics' cached fast path
+        self._body_list = None if root is None else [int(b) for b in bodies]
         self.root = None if root is None else robot.bodies[robot.body_index(root)].name
         self.expressed_in = self._frame(robot, expressed_in, "expressed_in")
         self._world = type(self.expressed_in).__name__ == "WorldFrame"
