@@ -1,7 +1,10 @@
 """actionframes: whole-body motion control of redundant robots in action-oriented
 frames of reference (after Gienger, Goerick, Körner 2010).
 
-Start with :func:`load_robot`, then ``robot.kinematics(q)``.
+Start with :func:`load_robot`, then ``robot.kinematics(q)``; a :class:`Controller` with
+tasks and criteria loaded by name (:func:`load_task`, :func:`load_criterion`,
+:func:`load_frame`). Plugin authors subclass :class:`Task`, :class:`Criterion` or
+:class:`Frame` and build on :class:`RelativeKinematics` (see docs/plugin_guide.md).
 """
 
 from __future__ import annotations
@@ -22,6 +25,42 @@ from .kinematics import Kinematics
 from .robot import Body, Joint, Robot
 
 __version__ = "0.1.0"
+
+# Imported on first use (PEP 562), so that ``import actionframes`` stays light and the
+# plugin modules, which import from actionframes, never meet a half-initialised package.
+_LAZY = {
+    "Controller": "controller",
+    "load_task": "registry",
+    "load_criterion": "registry",
+    "load_frame": "registry",
+    "Task": "task",
+    "Criterion": "criterion",
+    "Frame": "frame",
+    "RelativeKinematics": "relative",
+    "resolve_frame": "frames",
+    "Box": "geometry",
+    "Sphere": "geometry",
+    "Cylinder": "geometry",
+    "Capsule": "geometry",
+    "Mesh": "geometry",
+    "ConvexMesh": "geometry",
+    "Collision": "geometry",
+}
+
+
+def __getattr__(name: str):
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module 'actionframes' has no attribute {name!r}")
+    from importlib import import_module
+
+    value = getattr(import_module(f"{__name__}.{module}"), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_LAZY))
 
 
 def load_robot(
@@ -72,6 +111,22 @@ def load_robot(
 
 __all__ = [
     "load_robot",
+    "Controller",
+    "load_task",
+    "load_criterion",
+    "load_frame",
+    "Task",
+    "Criterion",
+    "Frame",
+    "RelativeKinematics",
+    "resolve_frame",
+    "Box",
+    "Sphere",
+    "Cylinder",
+    "Capsule",
+    "Mesh",
+    "ConvexMesh",
+    "Collision",
     "Robot",
     "Body",
     "Joint",

@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+import ast
 import importlib
 import pkgutil
+import sys
+from pathlib import Path
 
 import pytest
 
@@ -35,3 +38,72 @@ def test_documented_entry_points_exist():
     assert kin.transform("head").shape == (4, 4)
     assert kin.jacobian("r_hand_tip", point=(0, 0, 0)).shape == (6, robot.dof)
     assert kin.com().shape == (3,) and kin.com_jacobian().shape == (3, robot.dof)
+
+
+def test_the_top_level_carries_what_the_readme_uses():
+    from actionframes.controller import Controller
+    from actionframes.geometry import Collision, Sphere
+    from actionframes.registry import load_criterion, load_frame, load_task
+
+    assert actionframes.Controller is Controller and actionframes.Collision is Collision
+    assert actionframes.Sphere is Sphere and actionframes.load_frame is load_frame
+    assert actionframes.load_task is load_task and actionframes.load_criterion is load_criterion
+    for name in ("Task", "Criterion", "Frame", "RelativeKinematics", "resolve_frame"):
+        assert name in actionframes.__all__ and name in dir(actionframes)
+    with pytest.raises(AttributeError, match="no attribute 'Contoller'"):
+        actionframes.Contoller  # noqa: B018
+
+
+@pytest.mark.parametrize("module", _modules())
+def test_all_lists_public_names_only(module):
+    mod = importlib.import_module(module)
+    private = [n for n in getattr(mod, "__all__", ()) if n.startswith("_") and n != "__version__"]
+    assert not private, f"{module}.__all__ lists private names {private}"
+
+
+ROOT = Path(__file__).resolve().parents[1]
+#: Where code outside the framework package lives (the framework's own modules may share
+#: their internals with each other).
+OUTSIDE = ["plugins", "robots", "examples", "tests"]
+#: Known exceptions, each with its reason (to be removed when the reason goes).
+KNOWN = {
+    "examples/make_pictures.py": "imports pybullet quietly through physics._pybullet, which has no public twin yet",
+}
+
+
+def _private_imports(path: Path) -> list[str]:
+    """``from M import _x`` of another module's underscore name, and imports of a
+    framework-private module (``actionframes._kernels``, ``from actionframes import _kernels``).
+    A plugin package's own helper module (``from ._common import ...``) is its own business."""
+    found = []
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"), filename=str(path))):
+        if isinstance(node, ast.ImportFrom):
+            module = node.module or ""
+            own = node.level > 0  # relative: the same package
+            for alias in node.names:
+                if alias.name.startswith("_") and not alias.name.startswith("__") and not own:
+                    found.append(f"{path.relative_to(ROOT)}:{node.lineno}: from {module} import {alias.name}")
+            if module.startswith("actionframes") and any(p.startswith("_") for p in module.split(".")[1:]):
+                found.append(f"{path.relative_to(ROOT)}:{node.lineno}: from {module} import ...")
+        elif isinstance(node, ast.Import):
+            for alias in node.names:
+                parts = alias.name.split(".")
+                if parts[0] == "actionframes" and any(p.startswith("_") for p in parts[1:]):
+                    found.append(f"{path.relative_to(ROOT)}:{node.lineno}: import {alias.name}")
+    return found
+
+
+def test_no_module_outside_the_framework_imports_private_names():
+    files = [p for d in OUTSIDE for p in (ROOT / d).rglob("*.py")
+             if ".venv" not in p.parts and "build" not in p.parts and str(p.relative_to(ROOT)) not in KNOWN]
+    assert len(files) > 20
+    found = [hit for p in files for hit in _private_imports(p)]
+    assert not found, "private imports outside framework/:\n" + "\n".join(found)
+
+
+def test_the_private_import_check_finds_them(tmp_path, monkeypatch):
+    monkeypatch.setattr(sys.modules[__name__], "ROOT", tmp_path)
+    bad = tmp_path / "bad.py"
+    bad.write_text("from actionframes import _kernels\nfrom actionframes.relative import _core\n"
+                   "import actionframes._kernels\nfrom ._common import helper\n", encoding="utf-8")
+    assert len(_private_imports(bad)) == 3
