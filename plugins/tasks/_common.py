@@ -1,9 +1,5 @@
-"""What the built-in task descriptors share (not a plugin).
-
-:class:`EvaluatedTask` computes x and J together, once per Kinematics: the solver asks
-for ``value(kin)`` and then ``jacobian(kin)``, and both come from one compiled call. The
-returned arrays are read-only (they are shared by both calls).
-"""
+"""What the built-in task descriptors share (not a plugin): parameter helpers on top of
+:class:`actionframes.descriptor.EvaluatedTask`, and the momentum tasks' common part."""
 
 from __future__ import annotations
 
@@ -11,10 +7,10 @@ from abc import abstractmethod
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from actionframes import descriptor
 from actionframes.frame import Frame
 from actionframes.frames import resolve_frame
 from actionframes.relative import Evaluation
-from actionframes.task import Task
 from numpy.typing import NDArray
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -22,34 +18,8 @@ if TYPE_CHECKING:  # pragma: no cover
     from actionframes.robot import Robot
 
 
-class EvaluatedTask(Task):
-    """A task whose value and Jacobian are computed together by ``_evaluate``, once per
-    Kinematics (the latest one is remembered). See :class:`~actionframes.task.Task` for
-    ``target`` and ``weight``."""
-
-    _cache: tuple | None = None
-
-    @abstractmethod
-    def _evaluate(self, kin: Kinematics) -> Evaluation | tuple:
-        """(x (dim,), J (dim, dof)) at ``kin``, fresh arrays (a plain tuple is fine)."""
-
-    def _evaluation(self, kin: Kinematics) -> tuple:
-        c = self._cache
-        if c is None or c[0] is not kin:
-            x, J = self._evaluate(kin)
-            x.flags.writeable = False
-            J.flags.writeable = False
-            c = (kin, x, J)
-            self._cache = c  # one assignment: safe when threads share the task
-        return c
-
-    def value(self, kin: Kinematics) -> NDArray[np.float64]:
-        """Current task value x, (dim,), read-only."""
-        return self._evaluation(kin)[1]
-
-    def jacobian(self, kin: Kinematics) -> NDArray[np.float64]:
-        """Task Jacobian J, (dim, dof), read-only."""
-        return self._evaluation(kin)[2]
+class EvaluatedTask(descriptor.EvaluatedTask):
+    """:class:`actionframes.descriptor.EvaluatedTask` with the built-ins' parameter helpers."""
 
     # -- shared parameter handling -----------------------------------------------------------
     def _frame(self, robot: Robot, spec: Any, param: str) -> Frame:
@@ -112,7 +82,7 @@ class MomentumTask(EvaluatedTask):
     def _jacobian(self, kin: Kinematics) -> NDArray[np.float64]:
         """The momentum Jacobian in world axes, (3, dof)."""
 
-    def _evaluate(self, kin: Kinematics) -> Evaluation:
+    def evaluate(self, kin: Kinematics) -> Evaluation:
         """J = (A_F0 W)[rows] with W = :meth:`_jacobian`, x = J q̇."""
         W = self._jacobian(kin)
         if not self._world:

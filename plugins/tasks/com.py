@@ -53,7 +53,7 @@ class ComTask(EvaluatedTask):
                                        owner=owner)
         self._run = self._rel.evaluator("position")
 
-    def _evaluate(self, kin: Kinematics) -> Evaluation:
+    def evaluate(self, kin: Kinematics) -> Evaluation:
         return self._run(kin)
 
     def __repr__(self) -> str:

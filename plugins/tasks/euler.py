@@ -60,7 +60,7 @@ class EulerTask(EvaluatedTask):
         self._rel = RelativeKinematics(robot, self.effector, self.reference, self.expressed_in, owner=owner)
         self._run = self._rel.evaluator("euler")
 
-    def _evaluate(self, kin: Kinematics) -> Evaluation:
+    def evaluate(self, kin: Kinematics) -> Evaluation:
         return self._run(kin)
 
     def error(self, target: NDArray[np.float64], value: NDArray[np.float64]) -> NDArray[np.float64]:

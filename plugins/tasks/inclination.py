@@ -55,7 +55,7 @@ class InclinationTask(EvaluatedTask):
                                        reference_axis=self.reference_axis, owner=owner)
         self._run = self._rel.evaluator("inclination")
 
-    def _evaluate(self, kin: Kinematics) -> Evaluation:
+    def evaluate(self, kin: Kinematics) -> Evaluation:
         return self._run(kin)
 
     def __repr__(self) -> str:

@@ -47,7 +47,7 @@ class JointTask(EvaluatedTask):
         S.flags.writeable = False
         return S
 
-    def _evaluate(self, kin: Kinematics) -> Evaluation:
+    def evaluate(self, kin: Kinematics) -> Evaluation:
         S = self._S
         if S.shape[1] != kin.q.shape[0]:  # the robot grew (a free object was added)
             S = self._S = self._selection(kin.q.shape[0])

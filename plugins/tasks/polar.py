@@ -65,7 +65,7 @@ class PolarTask(EvaluatedTask):
         self._rel = RelativeKinematics(robot, self.effector, self.expressed_in, effector_axis=self.axis, owner=owner)
         self._run = self._rel.evaluator("polar")
 
-    def _evaluate(self, kin: Kinematics) -> Evaluation:
+    def evaluate(self, kin: Kinematics) -> Evaluation:
         return self._run(kin)
 
     def error(self, target: NDArray[np.float64], value: NDArray[np.float64]) -> NDArray[np.float64]:

@@ -50,7 +50,7 @@ class PoseTask(EvaluatedTask):
         self._rel = RelativeKinematics(robot, self.effector, self.reference, point=self.point, owner=owner)
         self._run = self._rel.evaluator("pose")
 
-    def _evaluate(self, kin: Kinematics) -> Evaluation:
+    def evaluate(self, kin: Kinematics) -> Evaluation:
         return self._run(kin)
 
     def error(self, target: NDArray[np.float64], value: NDArray[np.float64]) -> NDArray[np.float64]:

@@ -54,7 +54,7 @@ class PositionTask(EvaluatedTask):
                                        point=self.point, rows=rows, owner=owner)
         self._run = self._rel.evaluator("position")
 
-    def _evaluate(self, kin: Kinematics) -> Evaluation:
+    def evaluate(self, kin: Kinematics) -> Evaluation:
         return self._run(kin)
 
     def __repr__(self) -> str:
