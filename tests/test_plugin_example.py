@@ -53,7 +53,7 @@ def test_listed_by_the_plugins_command(capsys):
     tasks = json.loads(capsys.readouterr().out)["groups"]["actionframes.tasks"]
     (entry,) = [e for e in tasks if e["name"] == "height"]
     assert entry["distribution"] == "actionframes-example" and entry["error"] is None
-    assert [p["name"] for p in entry["parameters"]] == ["body", "point", "target", "weight"]
+    assert [p["name"] for p in entry["parameters"]] == ["body", "point", "reference", "target", "weight"]
     assert all(p["description"] for p in entry["parameters"])
 
 

@@ -36,6 +36,18 @@ def test_value_is_the_world_height_of_the_point(robot):
     assert 0.9 < z < 1.6  # the head of a ~1.3 m humanoid standing on the floor
 
 
+@pytest.mark.parametrize("reference", ["l_sole", "support", {"frame": "body", "body": "r_hand", "rpy": (0.3, 0.2, 0)}])
+def test_any_frame_as_reference(robot, reference):
+    task = HeightTask(robot, body="head", point=(0.05, 0.0, 0.08), reference=reference)
+    report = check_task_jacobian(task, robot, configurations=3, seed=2)
+    assert report.passed
+    # the value: the point's z coordinate in the frame's axes, relative to its origin
+    kin = robot.kinematics(robot.random_configuration(3))
+    frame = task.reference.pose(kin)
+    z = (frame.R.T @ (kin.position("head", (0.05, 0.0, 0.08)) - frame.p))[2]
+    np.testing.assert_allclose(task.value(kin), [z], atol=1e-12)
+
+
 def test_found_by_name_through_the_registry():
     assert registry.load_task("height") is HeightTask
     (record,) = [r for r in registry.find(registry.TASKS) if r.name == "height"]
@@ -52,3 +64,6 @@ def test_constructor_validates_its_parameters(robot):
     task = HeightTask(robot, body="head", target=1.25)
     assert task.target.tolist() == [1.25] and task.dim == 1
     assert repr(task) == "HeightTask(body='head', point=(0.0, 0.0, 0.0))"
+    assert "reference=BodyFrame('l_sole')" in repr(HeightTask(robot, body="head", reference="l_sole"))
+    with pytest.raises(UnknownNameError, match=r"unknown frame 'suport' for parameter 'reference' of HeightTask.*support"):
+        HeightTask(robot, body="head", reference="suport")
