@@ -25,6 +25,14 @@ that move both bodies cancel exactly and are skipped.
 so for a small step Δq, log(A_12(q + Δq)·A_12(q)ᵀ) ≈ A_10 (J_R2 − J_R1) Δq (a rotation vector).
 A direction d fixed in body 2 moves in frame 1 as ḋ = ω_12 × d.
 
+**Orientation in F's axes**: the same relative rotation written in F's axes (as eq. 1
+writes r_12 in F's axes) is M = A_F1 A_12 A_1F = R_Fᵀ N R_F with N = R_2 R_1ᵀ. From
+Ṅ = ω̃_2 N − N ω̃_1 and Ṙ_F = ω̃_F R_F, Ṁ = Ω̃ M with::
+
+    Ω = A_F0 (ω_2 − ω_F − N (ω_1 − ω_F)) = A_F0 (J_R2 − J_R1 + (I − N)(J_R1 − J_RF)) q̇
+
+which is A_10 (J_R2 − J_R1) q̇ again for F = 1 (``euler`` with ``expressed_in``).
+
 Frames with ``fixed = True`` contribute no Jacobian terms. A frame rigidly attached to a
 body (or to the world) says so with an ``attachment`` attribute (:class:`Attachment`);
 its Jacobian columns are then computed along the tree in the same compiled pass.
