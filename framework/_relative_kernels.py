@@ -23,14 +23,27 @@ GENERIC_FIXED = 3
 #: effector kind: the centre of mass of a set of bodies
 COM = 4
 
-# layout of the integer pack I: header, then (dof, joint type) pairs of the paths, the
-# selected rows, and the COM table (body, path offset, path length)
-_K2, _N2, _K1, _N1, _KF, _NF, _SAME = 0, 1, 2, 3, 4, 5, 6
-_O2, _L2, _O1, _L1, _OF, _LF, _OROW, _NROW, _OCOM, _NCOM, _FCOM = 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17
-_HEADER = 20
-# layout of the float pack Fl (COM weights follow at I[_FCOM])
-_PT2, _R1OFF, _P1OFF, _RFOFF, _AX2, _AX1 = 0, 3, 12, 15, 24, 27
-_NFL = 30
+#: The typed header of one relative-kinematics descriptor (a one-element structured array
+#: H; the kernels read ``h = H[0]``): participant kinds and tree nodes, whether F has the
+#: reference's rotation, where each variable-length part starts in the int array I (and
+#: its length), and the constant geometry.
+HEADER = np.dtype([
+    ("k2", np.int64), ("n2", np.int64),      # effector: kind (BODY or COM), node
+    ("k1", np.int64), ("n1", np.int64),      # reference: kind, node
+    ("kF", np.int64), ("nF", np.int64),      # expressed-in frame F: kind, node
+    ("same", np.int64),                      # 1: F has the reference's rotation
+    ("o2", np.int64), ("l2", np.int64),      # the effector's path in I: (dof, joint type) pairs
+    ("o1", np.int64), ("l1", np.int64),      # the reference's path
+    ("oF", np.int64), ("lF", np.int64),      # F's path
+    ("orow", np.int64), ("nrow", np.int64),  # the selected position rows
+    ("ocom", np.int64), ("ncom", np.int64),  # COM table: (body, path offset, path length) triplets
+    ("point", np.float64, (3,)),             # effector point, body coordinates [m]
+    ("R1", np.float64, (3, 3)),              # reference rotation offset (attachment)
+    ("p1", np.float64, (3,)),                # reference origin offset [m]
+    ("RF", np.float64, (3, 3)),              # F's rotation offset
+    ("ax2", np.float64, (3,)),               # effector axis (polar, inclination)
+    ("ax1", np.float64, (3,)),               # reference axis (inclination)
+])
 
 _NO_P = np.zeros((4, 3))
 _NO_G = np.zeros((6, 1))
@@ -76,20 +89,21 @@ def _walk(I, off, count, axes, anchors, point, sT, sR, c0, c1, c2, use_c, WT, WR
 
 
 @njit(cache=True, nogil=True)
-def _com_point(I, Fl, axes, anchors, com_w, c, JT):
+def _com_point(H, I, wts, axes, anchors, com_w, c, JT):
     """Weighted COM c = Σ w_b c_b (3,) and its Jacobian Σ w_b J_T(c_b) added to JT (3, n),
-    over the COM table of I (weights at Fl[I[_FCOM]:]).
+    over the COM table of I (weights wts, one per body).
 
     Per joint j, Σ_b w_b a_j × (c_b − o_j) = a_j × (S_j − W_j o_j) with S_j = Σ w_b c_b and
     W_j = Σ w_b over the bodies it moves: one cross product per joint."""
-    o, count, fo = I[_OCOM], I[_NCOM], I[_FCOM]
+    h = H[0]
+    o, count = h.ocom, h.ncom
     n = JT.shape[1]
     acc = np.zeros((n, 4))
     kind = np.zeros(n, dtype=np.int64)
     c[0] = c[1] = c[2] = 0.0
     for k in range(count):
         b = I[o + 3 * k]
-        w = Fl[fo + k]
+        w = wts[k]
         x0, x1, x2 = w * com_w[b, 0], w * com_w[b, 1], w * com_w[b, 2]
         c[0] += x0
         c[1] += x1
@@ -122,21 +136,21 @@ def _com_point(I, Fl, axes, anchors, com_w, c, JT):
 
 
 @njit(cache=True, nogil=True)
-def _pose(kind, node, Fl, oR, Rn, pn, Pg, R, p, with_p):
-    """World pose of a participant into R (3, 3) and (when with_p) p (3,)."""
+def _pose(kind, node, Ro, po, Rn, pn, Pg, R, p, with_p):
+    """World pose of a participant into R (3, 3) and (when with_p) p (3,); Ro (3, 3), po (3,)
+    are its offsets from its body (or the world)."""
     if kind == BODY:
         for r in range(3):
             for c in range(3):
-                R[r, c] = Rn[node, r, 0] * Fl[oR + c] + Rn[node, r, 1] * Fl[oR + 3 + c] + Rn[node, r, 2] * Fl[oR + 6 + c]
+                R[r, c] = Rn[node, r, 0] * Ro[0, c] + Rn[node, r, 1] * Ro[1, c] + Rn[node, r, 2] * Ro[2, c]
             if with_p:
-                p[r] = (pn[node, r] + Rn[node, r, 0] * Fl[_P1OFF] + Rn[node, r, 1] * Fl[_P1OFF + 1]
-                        + Rn[node, r, 2] * Fl[_P1OFF + 2])
+                p[r] = pn[node, r] + Rn[node, r, 0] * po[0] + Rn[node, r, 1] * po[1] + Rn[node, r, 2] * po[2]
     elif kind == WORLD:
         for r in range(3):
             for c in range(3):
-                R[r, c] = Fl[oR + 3 * r + c]
+                R[r, c] = Ro[r, c]
             if with_p:
-                p[r] = Fl[_P1OFF + r]
+                p[r] = po[r]
     else:
         for r in range(3):
             for c in range(3):
@@ -146,14 +160,16 @@ def _pose(kind, node, Fl, oR, Rn, pn, Pg, R, p, with_p):
 
 
 @njit(cache=True, nogil=True)
-def _core(axes, anchors, Rn, pn, I, Fl, P1, G1, PF, GF, pe, JTe, doT, doR, S, W):
+def _core(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, pe, JTe, doT, doR, S, W):
     """Poses of effector, reference and F, r_12, and (world frame, before A_F0)
     WT = J_T2 − J_T1 + r̃_12 J_RF, WR = J_R2 − J_R1.
 
     S (12, 3) receives R1 (rows 0–2), R2 (3–5), RF (6–8), p1 (9), p2 (10), r12 (11);
     W (6, n), zero on entry, receives WT (rows 0–2) and WR (3–5). A COM effector's
     point pe (3,) and Jacobian JTe (3, n) are given."""
-    k2, n2, k1, n1, kF, nF, same = I[_K2], I[_N2], I[_K1], I[_N1], I[_KF], I[_NF], I[_SAME]
+    h = H[0]
+    k2, n2, k1, n1, kF, nF, same = h.k2, h.n2, h.k1, h.n1, h.kF, h.nF, h.same
+    pt = h.point
     R1 = S[0:3]
     R2 = S[3:6]
     RF = S[6:9]
@@ -168,26 +184,26 @@ def _core(axes, anchors, Rn, pn, I, Fl, P1, G1, PF, GF, pe, JTe, doT, doR, S, W)
         for r in range(3):
             for c in range(3):
                 R2[r, c] = Rn[n2, r, c]
-            p2[r] = pn[n2, r] + Rn[n2, r, 0] * Fl[_PT2] + Rn[n2, r, 1] * Fl[_PT2 + 1] + Rn[n2, r, 2] * Fl[_PT2 + 2]
+            p2[r] = pn[n2, r] + Rn[n2, r, 0] * pt[0] + Rn[n2, r, 1] * pt[1] + Rn[n2, r, 2] * pt[2]
     else:
         for r in range(3):
             for c in range(3):
                 R2[r, c] = 1.0 if r == c else 0.0
             p2[r] = pe[r]
     # reference and F
-    _pose(k1, n1, Fl, _R1OFF, Rn, pn, P1, R1, p1, True)
+    _pose(k1, n1, h.R1, h.p1, Rn, pn, P1, R1, p1, True)
     if same == 1:
         for r in range(3):
             for c in range(3):
                 RF[r, c] = R1[r, c]
     else:
-        _pose(kF, nF, Fl, _RFOFF, Rn, pn, PF, RF, p1, False)
+        _pose(kF, nF, h.RF, h.p1, Rn, pn, PF, RF, p1, False)
     for r in range(3):
         r12[r] = p2[r] - p1[r]
     c0, c1, c2 = r12[0], r12[1], r12[2]
     # effector columns
     if k2 == BODY:
-        _walk(I, I[_O2], I[_L2], axes, anchors, p2, 1.0, 1.0, 0.0, 0.0, 0.0, False, WT, WR, doT, doR)
+        _walk(I, h.o2, h.l2, axes, anchors, p2, 1.0, 1.0, 0.0, 0.0, 0.0, False, WT, WR, doT, doR)
     elif doT:
         for r in range(3):
             for j in range(n):
@@ -195,7 +211,7 @@ def _core(axes, anchors, Rn, pn, I, Fl, P1, G1, PF, GF, pe, JTe, doT, doR, S, W)
     # reference columns; with F = 1 the cross term makes them the Jacobian of the point of
     # body 1 at r_2
     if k1 == BODY:
-        _walk(I, I[_O1], I[_L1], axes, anchors, p2 if same == 1 else p1, -1.0, -1.0, 0.0, 0.0, 0.0, False,
+        _walk(I, h.o1, h.l1, axes, anchors, p2 if same == 1 else p1, -1.0, -1.0, 0.0, 0.0, 0.0, False,
               WT, WR, doT, doR)
     elif k1 == GENERIC:
         for j in range(n):
@@ -215,7 +231,7 @@ def _core(axes, anchors, Rn, pn, I, Fl, P1, G1, PF, GF, pe, JTe, doT, doR, S, W)
     # the rotation of a third frame F
     if doT and same != 1:
         if kF == BODY:
-            _walk(I, I[_OF], I[_LF], axes, anchors, p2, 0.0, 0.0, c0, c1, c2, True, WT, WR, True, False)
+            _walk(I, h.oF, h.lF, axes, anchors, p2, 0.0, 0.0, c0, c1, c2, True, WT, WR, True, False)
         elif kF == GENERIC:
             for j in range(n):
                 w0, w1, w2 = GF[3, j], GF[4, j], GF[5, j]
@@ -238,12 +254,12 @@ def _rotate_rows(A, W, wrow, J, row):
 
 # -- the descriptor flavours: one compiled call each -----------------------------------------
 @njit(cache=True, nogil=True)
-def _out_position(I, S, W, x, J):
+def _out_position(H, I, S, W, x, J):
     RF = S[6:9]
     r12 = S[11]
     n = J.shape[1]
-    o = I[_OROW]
-    for k in range(I[_NROW]):
+    o = H[0].orow
+    for k in range(H[0].nrow):
         i = I[o + k]
         a0, a1, a2 = RF[0, i], RF[1, i], RF[2, i]
         x[k] = a0 * r12[0] + a1 * r12[1] + a2 * r12[2]
@@ -252,31 +268,31 @@ def _out_position(I, S, W, x, J):
 
 
 @njit(cache=True, nogil=True)
-def _f_position(axes, anchors, Rn, pn, I, Fl, P1, G1, PF, GF, x, J):
+def _f_position(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, x, J):
     S = np.empty((12, 3))
     W = np.zeros((6, J.shape[1]))
-    _core(axes, anchors, Rn, pn, I, Fl, P1, G1, PF, GF, S[0], W, True, False, S, W)
-    _out_position(I, S, W, x, J)
+    _core(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, S[0], W, True, False, S, W)
+    _out_position(H, I, S, W, x, J)
 
 
 @njit(cache=True, nogil=True)
-def _f_com_position(axes, anchors, Rn, pn, I, Fl, P1, G1, PF, GF, com_w, x, J):
+def _f_com_position(axes, anchors, Rn, pn, H, I, wts, P1, G1, PF, GF, com_w, x, J):
     n = J.shape[1]
     S = np.empty((13, 3))
     W = np.zeros((9, n))
-    _com_point(I, Fl, axes, anchors, com_w, S[12], W[6:9])
-    _core(axes, anchors, Rn, pn, I, Fl, P1, G1, PF, GF, S[12], W[6:9], True, False, S, W[0:6])
-    _out_position(I, S, W, x, J)
+    _com_point(H, I, wts, axes, anchors, com_w, S[12], W[6:9])
+    _core(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, S[12], W[6:9], True, False, S, W[0:6])
+    _out_position(H, I, S, W, x, J)
 
 
 @njit(cache=True, nogil=True)
-def _k_com_position(axes, anchors, Rn, pn, I, Fl, P1, G1, PF, GF, com_w, x, J):
-    _f_com_position(axes, anchors, Rn, pn, I, Fl, P1, G1, PF, GF, com_w, x, J)
+def _k_com_position(axes, anchors, Rn, pn, H, I, wts, P1, G1, PF, GF, com_w, x, J):
+    _f_com_position(axes, anchors, Rn, pn, H, I, wts, P1, G1, PF, GF, com_w, x, J)
 
 
 @njit(cache=True, nogil=True)
-def _kb_com_position(axes, anchors, Rn, pn, I, Fl, com_w, x, J):
-    _f_com_position(axes, anchors, Rn, pn, I, Fl, _NO_P, _NO_G, _NO_P, _NO_G, com_w, x, J)
+def _kb_com_position(axes, anchors, Rn, pn, H, I, wts, com_w, x, J):
+    _f_com_position(axes, anchors, Rn, pn, H, I, wts, _NO_P, _NO_G, _NO_P, _NO_G, com_w, x, J)
 
 
 @njit(cache=True, nogil=True)
@@ -288,20 +304,20 @@ def _relative_rotation(S, Rr):
 
 
 @njit(cache=True, nogil=True)
-def _f_euler(axes, anchors, Rn, pn, I, Fl, P1, G1, PF, GF, x, J):
+def _f_euler(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, x, J):
     S = np.empty((15, 3))
     W = np.zeros((6, J.shape[1]))
-    _core(axes, anchors, Rn, pn, I, Fl, P1, G1, PF, GF, S[0], W, False, True, S, W)
+    _core(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, S[0], W, False, True, S, W)
     _relative_rotation(S, S[12:15])
     euler_from_matrix(S[12:15], x, 0)
     _rotate_rows(S[0:3], W, 3, J, 0)
 
 
 @njit(cache=True, nogil=True)
-def _f_pose(axes, anchors, Rn, pn, I, Fl, P1, G1, PF, GF, x, J):
+def _f_pose(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, x, J):
     S = np.empty((15, 3))
     W = np.zeros((6, J.shape[1]))
-    _core(axes, anchors, Rn, pn, I, Fl, P1, G1, PF, GF, S[0], W, True, True, S, W)
+    _core(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, S[0], W, True, True, S, W)
     for r in range(3):
         x[r] = S[0, r] * S[11, 0] + S[1, r] * S[11, 1] + S[2, r] * S[11, 2]
     _relative_rotation(S, S[12:15])
@@ -311,17 +327,18 @@ def _f_pose(axes, anchors, Rn, pn, I, Fl, P1, G1, PF, GF, x, J):
 
 
 @njit(cache=True, nogil=True)
-def _f_polar(axes, anchors, Rn, pn, I, Fl, P1, G1, PF, GF, x, J):
+def _f_polar(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, x, J):
     n = J.shape[1]
     S = np.empty((18, 3))
     W = np.zeros((6, n))
-    _core(axes, anchors, Rn, pn, I, Fl, P1, G1, PF, GF, S[0], W, False, True, S, W)
+    _core(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, S[0], W, False, True, S, W)
+    ax2 = H[0].ax2
     R1 = S[0:3]
     R2 = S[3:6]
     # the effector axis in world (w) and reference (u) coordinates
     w = S[12]
     for r in range(3):
-        w[r] = R2[r, 0] * Fl[_AX2] + R2[r, 1] * Fl[_AX2 + 1] + R2[r, 2] * Fl[_AX2 + 2]
+        w[r] = R2[r, 0] * ax2[0] + R2[r, 1] * ax2[1] + R2[r, 2] * ax2[2]
     u0 = R1[0, 0] * w[0] + R1[1, 0] * w[1] + R1[2, 0] * w[2]
     u1 = R1[0, 1] * w[0] + R1[1, 1] * w[1] + R1[2, 1] * w[2]
     u2 = R1[0, 2] * w[0] + R1[1, 2] * w[1] + R1[2, 2] * w[2]
@@ -344,18 +361,19 @@ def _f_polar(axes, anchors, Rn, pn, I, Fl, P1, G1, PF, GF, x, J):
 
 
 @njit(cache=True, nogil=True)
-def _f_inclination(axes, anchors, Rn, pn, I, Fl, P1, G1, PF, GF, x, J):
+def _f_inclination(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, x, J):
     n = J.shape[1]
     S = np.empty((14, 3))
     W = np.zeros((6, n))
-    _core(axes, anchors, Rn, pn, I, Fl, P1, G1, PF, GF, S[0], W, False, True, S, W)
+    _core(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, S[0], W, False, True, S, W)
+    ax1, ax2 = H[0].ax1, H[0].ax2
     R1 = S[0:3]
     R2 = S[3:6]
     a = S[12]
     b = S[13]
     for r in range(3):
-        a[r] = R2[r, 0] * Fl[_AX2] + R2[r, 1] * Fl[_AX2 + 1] + R2[r, 2] * Fl[_AX2 + 2]
-        b[r] = R1[r, 0] * Fl[_AX1] + R1[r, 1] * Fl[_AX1 + 1] + R1[r, 2] * Fl[_AX1 + 2]
+        a[r] = R2[r, 0] * ax2[0] + R2[r, 1] * ax2[1] + R2[r, 2] * ax2[2]
+        b[r] = R1[r, 0] * ax1[0] + R1[r, 1] * ax1[1] + R1[r, 2] * ax1[2]
     n0 = a[1] * b[2] - a[2] * b[1]
     n1 = a[2] * b[0] - a[0] * b[2]
     n2 = a[0] * b[1] - a[1] * b[0]
@@ -384,61 +402,61 @@ def _f_inclination(axes, anchors, Rn, pn, I, Fl, P1, G1, PF, GF, x, J):
 # entry points: with generic frame blocks (12 arguments) and without (8: each argument
 # costs ~0.1 µs of dispatch, more than the arithmetic of a task)
 @njit(cache=True, nogil=True)
-def _k_position(axes, anchors, Rn, pn, I, Fl, P1, G1, PF, GF, x, J):
-    _f_position(axes, anchors, Rn, pn, I, Fl, P1, G1, PF, GF, x, J)
+def _k_position(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, x, J):
+    _f_position(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, x, J)
 
 
 @njit(cache=True, nogil=True)
-def _kb_position(axes, anchors, Rn, pn, I, Fl, x, J):
-    _f_position(axes, anchors, Rn, pn, I, Fl, _NO_P, _NO_G, _NO_P, _NO_G, x, J)
+def _kb_position(axes, anchors, Rn, pn, H, I, x, J):
+    _f_position(axes, anchors, Rn, pn, H, I, _NO_P, _NO_G, _NO_P, _NO_G, x, J)
 
 
 @njit(cache=True, nogil=True)
-def _k_euler(axes, anchors, Rn, pn, I, Fl, P1, G1, PF, GF, x, J):
-    _f_euler(axes, anchors, Rn, pn, I, Fl, P1, G1, PF, GF, x, J)
+def _k_euler(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, x, J):
+    _f_euler(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, x, J)
 
 
 @njit(cache=True, nogil=True)
-def _kb_euler(axes, anchors, Rn, pn, I, Fl, x, J):
-    _f_euler(axes, anchors, Rn, pn, I, Fl, _NO_P, _NO_G, _NO_P, _NO_G, x, J)
+def _kb_euler(axes, anchors, Rn, pn, H, I, x, J):
+    _f_euler(axes, anchors, Rn, pn, H, I, _NO_P, _NO_G, _NO_P, _NO_G, x, J)
 
 
 @njit(cache=True, nogil=True)
-def _k_pose(axes, anchors, Rn, pn, I, Fl, P1, G1, PF, GF, x, J):
-    _f_pose(axes, anchors, Rn, pn, I, Fl, P1, G1, PF, GF, x, J)
+def _k_pose(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, x, J):
+    _f_pose(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, x, J)
 
 
 @njit(cache=True, nogil=True)
-def _kb_pose(axes, anchors, Rn, pn, I, Fl, x, J):
-    _f_pose(axes, anchors, Rn, pn, I, Fl, _NO_P, _NO_G, _NO_P, _NO_G, x, J)
+def _kb_pose(axes, anchors, Rn, pn, H, I, x, J):
+    _f_pose(axes, anchors, Rn, pn, H, I, _NO_P, _NO_G, _NO_P, _NO_G, x, J)
 
 
 @njit(cache=True, nogil=True)
-def _k_polar(axes, anchors, Rn, pn, I, Fl, P1, G1, PF, GF, x, J):
-    _f_polar(axes, anchors, Rn, pn, I, Fl, P1, G1, PF, GF, x, J)
+def _k_polar(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, x, J):
+    _f_polar(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, x, J)
 
 
 @njit(cache=True, nogil=True)
-def _kb_polar(axes, anchors, Rn, pn, I, Fl, x, J):
-    _f_polar(axes, anchors, Rn, pn, I, Fl, _NO_P, _NO_G, _NO_P, _NO_G, x, J)
+def _kb_polar(axes, anchors, Rn, pn, H, I, x, J):
+    _f_polar(axes, anchors, Rn, pn, H, I, _NO_P, _NO_G, _NO_P, _NO_G, x, J)
 
 
 @njit(cache=True, nogil=True)
-def _k_inclination(axes, anchors, Rn, pn, I, Fl, P1, G1, PF, GF, x, J):
-    _f_inclination(axes, anchors, Rn, pn, I, Fl, P1, G1, PF, GF, x, J)
+def _k_inclination(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, x, J):
+    _f_inclination(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, x, J)
 
 
 @njit(cache=True, nogil=True)
-def _kb_inclination(axes, anchors, Rn, pn, I, Fl, x, J):
-    _f_inclination(axes, anchors, Rn, pn, I, Fl, _NO_P, _NO_G, _NO_P, _NO_G, x, J)
+def _kb_inclination(axes, anchors, Rn, pn, H, I, x, J):
+    _f_inclination(axes, anchors, Rn, pn, H, I, _NO_P, _NO_G, _NO_P, _NO_G, x, J)
 
 
 @njit(cache=True, nogil=True)
-def _f_transform(axes, anchors, Rn, pn, I, Fl, P1, G1, PF, GF, P, G):
+def _f_transform(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, P, G):
     """P (4, 3) = [A_12; A_F0 r_12], G (6, n) = [A_F0 (J_T2 − J_T1 + r̃_12 J_RF); A_F0 (J_R2 − J_R1)]."""
     S = np.empty((15, 3))
     W = np.zeros((6, G.shape[1]))
-    _core(axes, anchors, Rn, pn, I, Fl, P1, G1, PF, GF, S[0], W, True, True, S, W)
+    _core(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, S[0], W, True, True, S, W)
     RF = S[6:9]
     for r in range(3):
         P[3, r] = RF[0, r] * S[11, 0] + RF[1, r] * S[11, 1] + RF[2, r] * S[11, 2]
@@ -448,7 +466,7 @@ def _f_transform(axes, anchors, Rn, pn, I, Fl, P1, G1, PF, GF, P, G):
 
 
 @njit(cache=True, nogil=True)
-def _f_euler_in(axes, anchors, Rn, pn, I, Fl, P1, G1, PF, GF, x, J):
+def _f_euler_in(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, x, J):
     """Euler angles of M = A_F1 A_12 A_1F (the relative rotation in F's axes) and
     J = A_F0 (J_R2 − J_R1 + (I − N)(J_R1 − J_RF)), N = R_2 R_1ᵀ.
 
@@ -456,17 +474,18 @@ def _f_euler_in(axes, anchors, Rn, pn, I, Fl, P1, G1, PF, GF, x, J):
     n = J.shape[1]
     S = np.empty((21, 3))
     W = np.zeros((9, n))
-    _core(axes, anchors, Rn, pn, I, Fl, P1, G1, PF, GF, S[0], W[0:3], False, True, S, W[0:6])
+    _core(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, S[0], W[0:3], False, True, S, W[0:6])
     D = W[6:9]  # J_R1 − J_RF
-    if I[_K1] == BODY:
-        _walk(I, I[_O1], I[_L1], axes, anchors, S[0], 0.0, 1.0, 0.0, 0.0, 0.0, False, D, D, False, True)
-    elif I[_K1] == GENERIC:
+    h = H[0]
+    if h.k1 == BODY:
+        _walk(I, h.o1, h.l1, axes, anchors, S[0], 0.0, 1.0, 0.0, 0.0, 0.0, False, D, D, False, True)
+    elif h.k1 == GENERIC:
         for r in range(3):
             for j in range(n):
                 D[r, j] += G1[3 + r, j]
-    if I[_KF] == BODY:
-        _walk(I, I[_OF], I[_LF], axes, anchors, S[0], 0.0, -1.0, 0.0, 0.0, 0.0, False, D, D, False, True)
-    elif I[_KF] == GENERIC:
+    if h.kF == BODY:
+        _walk(I, h.oF, h.lF, axes, anchors, S[0], 0.0, -1.0, 0.0, 0.0, 0.0, False, D, D, False, True)
+    elif h.kF == GENERIC:
         for r in range(3):
             for j in range(n):
                 D[r, j] -= GF[3 + r, j]
@@ -492,23 +511,23 @@ def _f_euler_in(axes, anchors, Rn, pn, I, Fl, P1, G1, PF, GF, x, J):
 
 
 @njit(cache=True, nogil=True)
-def _k_transform(axes, anchors, Rn, pn, I, Fl, P1, G1, PF, GF, x, J):
-    _f_transform(axes, anchors, Rn, pn, I, Fl, P1, G1, PF, GF, x, J)
+def _k_transform(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, x, J):
+    _f_transform(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, x, J)
 
 
 @njit(cache=True, nogil=True)
-def _kb_transform(axes, anchors, Rn, pn, I, Fl, x, J):
-    _f_transform(axes, anchors, Rn, pn, I, Fl, _NO_P, _NO_G, _NO_P, _NO_G, x, J)
+def _kb_transform(axes, anchors, Rn, pn, H, I, x, J):
+    _f_transform(axes, anchors, Rn, pn, H, I, _NO_P, _NO_G, _NO_P, _NO_G, x, J)
 
 
 @njit(cache=True, nogil=True)
-def _k_euler_in(axes, anchors, Rn, pn, I, Fl, P1, G1, PF, GF, x, J):
-    _f_euler_in(axes, anchors, Rn, pn, I, Fl, P1, G1, PF, GF, x, J)
+def _k_euler_in(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, x, J):
+    _f_euler_in(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, x, J)
 
 
 @njit(cache=True, nogil=True)
-def _kb_euler_in(axes, anchors, Rn, pn, I, Fl, x, J):
-    _f_euler_in(axes, anchors, Rn, pn, I, Fl, _NO_P, _NO_G, _NO_P, _NO_G, x, J)
+def _kb_euler_in(axes, anchors, Rn, pn, H, I, x, J):
+    _f_euler_in(axes, anchors, Rn, pn, H, I, _NO_P, _NO_G, _NO_P, _NO_G, x, J)
 
 
 

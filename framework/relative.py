@@ -65,39 +65,14 @@ from numpy.typing import ArrayLike, NDArray
 from . import parameters as par
 from ._kernels import FIXED
 from ._relative_kernels import (
-    _AX1,
-    _AX2,
-    _FCOM,
     _FLAVOURS,
-    _HEADER,
-    _K1,
-    _K2,
-    _KF,
-    _L1,
-    _L2,
-    _LF,
-    _N1,
-    _N2,
-    _NCOM,
-    _NF,
-    _NFL,
     _NO_G,
     _NO_P,
-    _NROW,
-    _O1,
-    _O2,
-    _OCOM,
-    _OF,
-    _OROW,
-    _P1OFF,
-    _PT2,
-    _R1OFF,
-    _RFOFF,
-    _SAME,
     BODY,
     COM,
     GENERIC,
     GENERIC_FIXED,
+    HEADER,
     WORLD,
     _k_com_position,
     _k_transform,
@@ -283,14 +258,14 @@ class RelativeKinematics:
             raise ParameterError(f"{owner}: rows must be components 0, 1, 2 (x, y, z), got {rows!r}")
         self.owner = owner
         same = self._same = same_rotation(reference, self.expressed_in)
-        Fl = np.zeros(_NFL)
+        H = np.zeros(1, dtype=HEADER)
+        h = H[0]
         if point is not None:
-            Fl[_PT2:_PT2 + 3] = np.asarray(point, dtype=float)
+            h["point"] = point
         if effector_axis is not None:
-            Fl[_AX2:_AX2 + 3] = np.asarray(effector_axis, dtype=float)
+            h["ax2"] = np.asarray(effector_axis, dtype=float)
         if reference_axis is not None:
-            Fl[_AX1:_AX1 + 3] = np.asarray(reference_axis, dtype=float)
-        head = [0] * _HEADER
+            h["ax1"] = np.asarray(reference_axis, dtype=float)
         com_table: list[int] = []
         com_paths: list[list[tuple[int, int]]] = []
         weights = np.zeros(0)
@@ -305,50 +280,51 @@ class RelativeKinematics:
             weights = mass / mass.sum()
             com_table = bodies
             com_paths = [_path(robot, b) for b in bodies]
-            head[_K2], head[_N2] = COM, -1
+            h["k2"], h["n2"] = COM, -1
             path2: list[tuple[int, int]] = []
         else:
-            head[_K2], head[_N2] = BODY, robot._body_node[effector]
+            h["k2"], h["n2"] = BODY, robot._body_node[effector]
             path2 = _path(robot, effector)
         self.is_com = effector is None
 
-        def participant(frame: Frame, kind_slot: int, node_slot: int, oR: int, with_p: bool):
+        def participant(frame: Frame, kind: str, node: str, rotation: str, with_p: bool):
             att = getattr(frame, "attachment", None)
             if isinstance(att, Attachment):
-                Fl[oR:oR + 9] = np.asarray(att.R, dtype=float).reshape(9)
+                h[rotation] = np.asarray(att.R, dtype=float)
                 if with_p:
-                    Fl[_P1OFF:_P1OFF + 3] = np.asarray(att.p, dtype=float)
+                    h["p1"] = np.asarray(att.p, dtype=float)
                 if att.body is None:
-                    head[kind_slot], head[node_slot] = WORLD, -1
+                    h[kind], h[node] = WORLD, -1
                     return []
-                head[kind_slot], head[node_slot] = BODY, robot._body_node[att.body]
+                h[kind], h[node] = BODY, robot._body_node[att.body]
                 return _path(robot, att.body)
-            head[kind_slot], head[node_slot] = (GENERIC_FIXED if frame.fixed else GENERIC), -1
+            h[kind], h[node] = (GENERIC_FIXED if frame.fixed else GENERIC), -1
             return None
 
-        path1 = participant(reference, _K1, _N1, _R1OFF, True) or []
+        path1 = participant(reference, "k1", "n1", "R1", True) or []
         if same:
-            head[_SAME] = 1
-            head[_KF], head[_NF] = head[_K1], head[_N1]
+            h["same"] = 1
+            h["kF"], h["nF"] = h["k1"], h["n1"]
             pathF: list[tuple[int, int]] = []
-            if head[_K1] == BODY and head[_K2] == BODY:  # joints moving both cancel exactly
+            if h["k1"] == BODY and h["k2"] == BODY:  # joints moving both cancel exactly
                 shared = set(path1) & set(path2)
                 path1 = [j for j in path1 if j not in shared]
                 path2 = [j for j in path2 if j not in shared]
         else:
-            pathF = participant(self.expressed_in, _KF, _NF, _RFOFF, False) or []
-        self._ref_frame = reference if head[_K1] in (GENERIC, GENERIC_FIXED) else None
-        self._f_frame = self.expressed_in if (not same and head[_KF] in (GENERIC, GENERIC_FIXED)) else None
+            pathF = participant(self.expressed_in, "kF", "nF", "RF", False) or []
+        self._ref_frame = reference if h["k1"] in (GENERIC, GENERIC_FIXED) else None
+        self._f_frame = self.expressed_in if (not same and h["kF"] in (GENERIC, GENERIC_FIXED)) else None
+        # the variable-length parts in one int array: the three paths, the rows, the COM table
         body: list[int] = []
-        for slot_o, slot_l, path in ((_O2, _L2, path2), (_O1, _L1, path1), (_OF, _LF, pathF)):
-            head[slot_o], head[slot_l] = _HEADER + len(body), len(path)
+        for o, n, path in (("o2", "l2", path2), ("o1", "l1", path1), ("oF", "lF", pathF)):
+            h[o], h[n] = len(body), len(path)
             for j, t in path:
                 body += [j, t]
-        head[_OROW], head[_NROW] = _HEADER + len(body), len(rows)
+        h["orow"], h["nrow"] = len(body), len(rows)
         body += [int(r) for r in rows]
         # COM table: (body, path offset, path length) triplets, then the paths
-        head[_OCOM], head[_NCOM], head[_FCOM] = _HEADER + len(body), len(com_table), _NFL
-        base = _HEADER + len(body) + 3 * len(com_table)
+        h["ocom"], h["ncom"] = len(body), len(com_table)
+        base = len(body) + 3 * len(com_table)
         flat: list[int] = []
         for b, path in zip(com_table, com_paths):
             body += [b, base + len(flat), len(path)]
@@ -356,11 +332,10 @@ class RelativeKinematics:
                 flat += [j, t]
         body += flat
         self._rows = tuple(int(r) for r in rows)
-        I = np.array(head + body, dtype=np.int64)
-        Fl = np.concatenate([Fl, weights])
-        I.flags.writeable = False
-        Fl.flags.writeable = False
-        self._I, self._F = I, Fl
+        I = np.array(body, dtype=np.int64)
+        for a in (H, I, weights):
+            a.flags.writeable = False
+        self._H, self._I, self._w = H, I, weights
 
     def evaluator(self, flavour: str):
         """A function kin → (x, J) (a plain tuple of fresh arrays) for one flavour:
@@ -379,7 +354,7 @@ class RelativeKinematics:
             return self._transform_evaluator()
         kernel, body_kernel, m = _FLAVOURS[flavour]
         m = len(self._rows) if m is None else m
-        I, Fl, ref, ff = self._I, self._F, self._ref_frame, self._f_frame
+        H, I, w, ref, ff = self._H, self._I, self._w, self._ref_frame, self._f_frame
         empty = np.empty
         if self.is_com:
             if flavour != "position":
@@ -388,7 +363,7 @@ class RelativeKinematics:
                 def run_com_body(kin):
                     x = empty(m)
                     J = empty((m, kin._axes.shape[0]))
-                    _kb_com_position(kin._axes, kin._anchors, kin._R, kin._p, I, Fl, kin.body_coms, x, J)
+                    _kb_com_position(kin._axes, kin._anchors, kin._R, kin._p, H, I, w, kin.body_coms, x, J)
                     return x, J
 
                 return run_com_body
@@ -403,7 +378,7 @@ class RelativeKinematics:
                     PF, GF = frame_blocks(ff, kin)
                 x = empty(m)
                 J = empty((m, kin._axes.shape[0]))
-                com_kernel(kin._axes, kin._anchors, kin._R, kin._p, I, Fl, P1, G1, PF, GF, kin.body_coms, x, J)
+                com_kernel(kin._axes, kin._anchors, kin._R, kin._p, H, I, w, P1, G1, PF, GF, kin.body_coms, x, J)
                 return x, J
 
             return run_com
@@ -411,7 +386,7 @@ class RelativeKinematics:
             def run(kin):
                 x = empty(m)
                 J = empty((m, kin._axes.shape[0]))
-                body_kernel(kin._axes, kin._anchors, kin._R, kin._p, I, Fl, x, J)
+                body_kernel(kin._axes, kin._anchors, kin._R, kin._p, H, I, x, J)
                 return x, J
 
             return run
@@ -425,16 +400,18 @@ class RelativeKinematics:
                 PF, GF = frame_blocks(ff, kin)
             x = empty(m)
             J = empty((m, kin._axes.shape[0]))
-            kernel(kin._axes, kin._anchors, kin._R, kin._p, I, Fl, P1, G1, PF, GF, x, J)
+            kernel(kin._axes, kin._anchors, kin._R, kin._p, H, I, P1, G1, PF, GF, x, J)
             return x, J
 
         return run_generic
 
     @property
-    def packs(self) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
-        """The precomputed inputs (I, Fl) of the compiled kernels (:data:`position_kernel`,
-        :data:`transform_kernel`), read-only: for a descriptor that evaluates the algebra
-        inside its own numba kernel, in one call with its own arithmetic.
+    def packs(self) -> tuple[NDArray[np.void], NDArray[np.int64]]:
+        """The precomputed inputs (H, I) of the compiled kernels (:data:`position_kernel`,
+        :data:`transform_kernel`), read-only: the typed header H (a one-element structured
+        array of dtype :data:`HEADER`: kinds, nodes, offsets, the point, axes and frame
+        offsets) and the int array I of the joint paths and rows. For a descriptor that
+        evaluates the algebra inside its own numba kernel, in one call with its own arithmetic.
 
         Raises:
             ParameterError: the reference or F is a frame evaluated through its methods
@@ -443,18 +420,18 @@ class RelativeKinematics:
         if self._ref_frame is not None or self._f_frame is not None or self.is_com:
             raise ParameterError(f"{self.owner}: compiled packs need an effector body and a reference and "
                                  "expressed_in that are bodies or the world (with fixed offsets)")
-        return self._I, self._F
+        return self._H, self._I
 
     def _transform_evaluator(self):
         if self.is_com:
             raise ParameterError(f"{self.owner}: the centre of mass has no orientation ('transform')")
-        I, Fl, ref, ff = self._I, self._F, self._ref_frame, self._f_frame
+        H, I, ref, ff = self._H, self._I, self._ref_frame, self._f_frame
         empty = np.empty
         if ref is None and ff is None:
             def run(kin):
                 P = empty((4, 3))
                 G = empty((6, kin._axes.shape[0]))
-                _kb_transform(kin._axes, kin._anchors, kin._R, kin._p, I, Fl, P, G)
+                _kb_transform(kin._axes, kin._anchors, kin._R, kin._p, H, I, P, G)
                 return P, G
 
             return run
@@ -468,7 +445,7 @@ class RelativeKinematics:
                 PF, GF = frame_blocks(ff, kin)
             P = empty((4, 3))
             G = empty((6, kin._axes.shape[0]))
-            _k_transform(kin._axes, kin._anchors, kin._R, kin._p, I, Fl, P1, G1, PF, GF, P, G)
+            _k_transform(kin._axes, kin._anchors, kin._R, kin._p, H, I, P1, G1, PF, GF, P, G)
             return P, G
 
         return run_generic
@@ -532,11 +509,11 @@ def kernel_arrays(kin: Kinematics) -> tuple[NDArray[np.float64], ...]:
     return kin._axes, kin._anchors, kin._R, kin._p
 
 
-#: numba kernel ``(axes, anchors, R, p, I, Fl, x, J)``: the selected rows of the position
-#: (eq. 1–2) into x (m,) and J (m, dof), with (I, Fl) = :attr:`RelativeKinematics.packs`
+#: numba kernel ``(axes, anchors, R, p, H, I, x, J)``: the selected rows of the position
+#: (eq. 1–2) into x (m,) and J (m, dof), with (H, I) = :attr:`RelativeKinematics.packs`
 #: and the arrays of :func:`kernel_arrays`. Callable from Python and from numba code.
 position_kernel = _kb_position
-#: numba kernel ``(axes, anchors, R, p, I, Fl, P, G)``: P (4, 3) = [A_12; A_F0 r_12],
+#: numba kernel ``(axes, anchors, R, p, H, I, P, G)``: P (4, 3) = [A_12; A_F0 r_12],
 #: G (6, dof) = [J_T; J_R] as :meth:`RelativeKinematics.transform`.
 transform_kernel = _kb_transform
 
@@ -549,6 +526,7 @@ __all__ = [
     "frame_blocks",
     "same_rotation",
     "kernel_arrays",
+    "HEADER",
     "position_kernel",
     "transform_kernel",
 ]

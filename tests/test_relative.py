@@ -271,10 +271,10 @@ def test_compiled_kernels_with_packs_equal_the_methods(robot):
     from numba import njit
 
     @njit
-    def midpoint(axes, anchors, R, p, Ia, Fa, Ib, Fb, x, J):
+    def midpoint(axes, anchors, R, p, Ha, Ia, Hb, Ib, x, J):
         xa, Ja = np.empty(3), np.empty((3, J.shape[1]))
-        position_kernel(axes, anchors, R, p, Ia, Fa, xa, Ja)
-        position_kernel(axes, anchors, R, p, Ib, Fb, x, J)
+        position_kernel(axes, anchors, R, p, Ha, Ia, xa, Ja)
+        position_kernel(axes, anchors, R, p, Hb, Ib, x, J)
         for r in range(3):
             x[r] = 0.5 * (x[r] + xa[r])
             for j in range(J.shape[1]):

@@ -18,7 +18,7 @@ if TYPE_CHECKING:  # pragma: no cover
 
 
 @njit(cache=True, nogil=True)
-def _support(axes, anchors, Rn, pn, Il, Fl, Ir, Fr, P, G):
+def _support(axes, anchors, Rn, pn, Hl, Il, Hr, Ir, P, G):
     """The support frame's P (4, 3) = [R; p] and G (6, n) = [J_T; J_R] from both soles'
     world blocks (the algebra's transform kernel); G zero on entry.
 
@@ -27,8 +27,8 @@ def _support(axes, anchors, Rn, pn, Il, Fl, Ir, Fr, P, G):
     n = G.shape[1]
     Pl, Pr = np.empty((4, 3)), np.empty((4, 3))
     Gl, Gr = np.empty((6, n)), np.empty((6, n))
-    transform_kernel(axes, anchors, Rn, pn, Il, Fl, Pl, Gl)
-    transform_kernel(axes, anchors, Rn, pn, Ir, Fr, Pr, Gr)
+    transform_kernel(axes, anchors, Rn, pn, Hl, Il, Pl, Gl)
+    transform_kernel(axes, anchors, Rn, pn, Hr, Ir, Pr, Gr)
     xl, yl, zl = Pl[0, 0], Pl[1, 0], Pl[2, 0]
     xr, yr, zr = Pr[0, 0], Pr[1, 0], Pr[2, 0]
     h2l = xl * xl + yl * yl
@@ -78,11 +78,11 @@ class SupportFrame(DerivedFrame):
 
     def compute_blocks(self, kin: Kinematics) -> tuple[np.ndarray, np.ndarray]:
         """P (4, 3) = [R; p] and G (6, dof) = [J_T; J_R]."""
-        (Il, Fl), (Ir, Fr) = self._packs
+        (Hl, Il), (Hr, Ir) = self._packs
         axes, anchors, R, p = kernel_arrays(kin)
         P = np.empty((4, 3))
         G = np.zeros((6, axes.shape[0]))
-        _support(axes, anchors, R, p, Il, Fl, Ir, Fr, P, G)
+        _support(axes, anchors, R, p, Hl, Il, Hr, Ir, P, G)
         return P, G
 
     def __repr__(self) -> str:
