@@ -540,3 +540,38 @@ _FLAVOURS = {
     "euler_in": (_k_euler_in, _kb_euler_in, 3),
 }
 
+
+
+# -- a plan: many descriptors in one call --------------------------------------------------------
+#: flavour codes of a plan (``_plan``); "com" is the position of a centre-of-mass effector
+PLAN_CODES = {"position": 0, "euler": 1, "pose": 2, "polar": 3, "inclination": 4, "euler_in": 5, "com": 6}
+
+
+@njit(cache=True, nogil=True)
+def _plan(axes, anchors, Rn, pn, com_w, H, I, ioff, wts, woff, code, row, g1, gF, Pg, Gg, x, J):
+    """Descriptor k (H[k], its ints I[ioff[k]:ioff[k+1]], COM weights wts[woff[k]:woff[k+1]])
+    of flavour ``code[k]`` into x[row[k]:row[k+1]] and J[row[k]:row[k+1]]; g1, gF index the
+    blocks (Pg (g, 4, 3), Gg (g, 6, n)) of its generic reference and F, −1 for none."""
+    for k in range(H.shape[0]):
+        Hk = H[k:k + 1]
+        Ik = I[ioff[k]:ioff[k + 1]]
+        i1 = g1[k] if g1[k] >= 0 else 0
+        iF = gF[k] if gF[k] >= 0 else 0
+        P1, G1, PF, GF = Pg[i1], Gg[i1], Pg[iF], Gg[iF]
+        r0, r1 = row[k], row[k + 1]
+        c = code[k]
+        if c == 0:
+            _f_position(axes, anchors, Rn, pn, Hk, Ik, P1, G1, PF, GF, x[r0:r1], J[r0:r1])
+        elif c == 1:
+            _f_euler(axes, anchors, Rn, pn, Hk, Ik, P1, G1, PF, GF, x[r0:r1], J[r0:r1])
+        elif c == 2:
+            _f_pose(axes, anchors, Rn, pn, Hk, Ik, P1, G1, PF, GF, x[r0:r1], J[r0:r1])
+        elif c == 3:
+            _f_polar(axes, anchors, Rn, pn, Hk, Ik, P1, G1, PF, GF, x[r0:r1], J[r0:r1])
+        elif c == 4:
+            _f_inclination(axes, anchors, Rn, pn, Hk, Ik, P1, G1, PF, GF, x[r0:r1], J[r0:r1])
+        elif c == 5:
+            _f_euler_in(axes, anchors, Rn, pn, Hk, Ik, P1, G1, PF, GF, x[r0:r1], J[r0:r1])
+        elif c == 6:
+            _f_com_position(axes, anchors, Rn, pn, Hk, Ik, wts[woff[k]:woff[k + 1]], P1, G1, PF, GF, com_w,
+                            x[r0:r1], J[r0:r1])

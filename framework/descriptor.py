@@ -27,6 +27,9 @@ class EvaluatedTask(Task):
     and ``weight``; the arrays handed out are read-only (both calls share them)."""
 
     _cache: tuple | None = None
+    #: ``(RelativeKinematics, flavour)`` when x and J are exactly that evaluation of the
+    #: algebra: such tasks can be evaluated together by :class:`~actionframes.plan.DescriptorPlan`.
+    algebra: tuple | None = None
 
     @abstractmethod
     def evaluate(self, kin: Kinematics) -> Evaluation | tuple[NDArray[np.float64], NDArray[np.float64]]:

@@ -52,6 +52,7 @@ class ComTask(EvaluatedTask):
         self._rel = RelativeKinematics(robot, None, self.reference, self.expressed_in, com_bodies=bodies, rows=rows,
                                        owner=owner)
         self._run = self._rel.evaluator("position")
+        self.algebra = (self._rel, "position")  # for plans (actionframes.plan)
 
     def evaluate(self, kin: Kinematics) -> Evaluation:
         return self._run(kin)

@@ -59,6 +59,7 @@ class EulerTask(EvaluatedTask):
         super().__init__(robot, target=target, weight=weight)
         self._rel = RelativeKinematics(robot, self.effector, self.reference, self.expressed_in, owner=owner)
         self._run = self._rel.evaluator("euler")
+        self.algebra = (self._rel, "euler")  # for plans (actionframes.plan)
 
     def evaluate(self, kin: Kinematics) -> Evaluation:
         return self._run(kin)

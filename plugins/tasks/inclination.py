@@ -54,6 +54,7 @@ class InclinationTask(EvaluatedTask):
         self._rel = RelativeKinematics(robot, self.effector, self.reference, effector_axis=self.axis,
                                        reference_axis=self.reference_axis, owner=owner)
         self._run = self._rel.evaluator("inclination")
+        self.algebra = (self._rel, "inclination")  # for plans (actionframes.plan)
 
     def evaluate(self, kin: Kinematics) -> Evaluation:
         return self._run(kin)

@@ -64,6 +64,7 @@ class PolarTask(EvaluatedTask):
         # the angles of a direction depend on the axes only: F is the reference of the algebra
         self._rel = RelativeKinematics(robot, self.effector, self.expressed_in, effector_axis=self.axis, owner=owner)
         self._run = self._rel.evaluator("polar")
+        self.algebra = (self._rel, "polar")  # for plans (actionframes.plan)
 
     def evaluate(self, kin: Kinematics) -> Evaluation:
         return self._run(kin)

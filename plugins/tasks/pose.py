@@ -49,6 +49,7 @@ class PoseTask(EvaluatedTask):
         super().__init__(robot, target=target, weight=weight)
         self._rel = RelativeKinematics(robot, self.effector, self.reference, point=self.point, owner=owner)
         self._run = self._rel.evaluator("pose")
+        self.algebra = (self._rel, "pose")  # for plans (actionframes.plan)
 
     def evaluate(self, kin: Kinematics) -> Evaluation:
         return self._run(kin)

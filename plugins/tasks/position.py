@@ -53,6 +53,7 @@ class PositionTask(EvaluatedTask):
         self._rel = RelativeKinematics(robot, self.effector, self.reference, self.expressed_in,
                                        point=self.point, rows=rows, owner=owner)
         self._run = self._rel.evaluator("position")
+        self.algebra = (self._rel, "position")  # for plans (actionframes.plan)
 
     def evaluate(self, kin: Kinematics) -> Evaluation:
         return self._run(kin)

@@ -72,8 +72,9 @@ class HeightTask(EvaluatedTask):
         self._world = reference in (None, "world")
         super().__init__(robot, target=target, weight=weight)
         # made once: everything q does not change is precomputed; row 2 is z
-        self._height = RelativeKinematics(robot, self.body, self.reference, point=p, rows=(2,),
-                                          owner=owner).evaluator("position")
+        rel = RelativeKinematics(robot, self.body, self.reference, point=p, rows=(2,), owner=owner)
+        self._height = rel.evaluator("position")
+        self.algebra = (rel, "position")  # x, J are exactly this: plans may evaluate it with others
 
     def evaluate(self, kin: Kinematics) -> Evaluation:
         """x (1,) [m] and J (1, dof) from one compiled call."""

@@ -1,0 +1,126 @@
+"""Many descriptors built on the algebra evaluated in one compiled call: :class:`DescriptorPlan`.
+
+A task built on :class:`~actionframes.relative.RelativeKinematics` says so with an
+``algebra`` attribute, ``(rel, flavour)``: the object and the flavour its x and J are
+(every built-in on the algebra does, and a third-party task can). A plan made from such
+tasks precomputes, once, the stacked headers, joint paths and rows of all of them; per
+Kinematics it computes each derived frame's blocks once (the support frame...) and then x
+(Σ dim,) and J (Σ dim, dof) of every task with one call, instead of one Python round trip
+and one compiled call per task (DESIGN §13). Make a new plan when the set of tasks changes.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ._relative_kernels import HEADER, PLAN_CODES, _plan
+from .errors import ParameterError
+from .relative import Evaluation, RelativeKinematics, frame_blocks
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .frame import Frame
+    from .kinematics import Kinematics
+    from .task import Task
+
+
+def algebra_of(task: Task) -> tuple[RelativeKinematics, str] | None:
+    """The ``(RelativeKinematics, flavour)`` a task declares as its ``algebra``, or None."""
+    spec = getattr(task, "algebra", None)
+    if spec is None:
+        return None
+    rel, flavour = spec
+    if not isinstance(rel, RelativeKinematics) or flavour not in ("position", "euler", "pose", "polar", "inclination"):
+        raise ParameterError(f"{type(task).__name__}: 'algebra' must be (RelativeKinematics, flavour) with a flavour "
+                             f"of position, euler, pose, polar, inclination; got {spec!r}")
+    return rel, flavour
+
+
+class DescriptorPlan:
+    """x and J of several algebra-built tasks, stacked in their order, from one compiled call.
+
+    Args:
+        tasks: tasks that declare an ``algebra`` (see :func:`algebra_of`), of one robot.
+
+    Raises:
+        ParameterError: a task without ``algebra``, or tasks of different robots.
+    """
+
+    def __init__(self, tasks: list[Task]):
+        self.tasks = list(tasks)
+        if not self.tasks:
+            raise ParameterError("DescriptorPlan: give at least one task")
+        self.robot = self.tasks[0].robot
+        headers, ints, weights, codes, rows, g1, gF = [], [], [], [], [0], [], []
+        ioff, woff = [0], [0]
+        self._frames: list[Frame] = []
+        for task in self.tasks:
+            spec = algebra_of(task)
+            if spec is None:
+                raise ParameterError(f"DescriptorPlan: {type(task).__name__} declares no 'algebra'")
+            if task.robot is not self.robot:
+                raise ParameterError(f"DescriptorPlan: {type(task).__name__} is a task of another robot")
+            rel, flavour = spec
+            if rel.is_com:
+                if flavour != "position":
+                    raise ParameterError(f"DescriptorPlan: {type(task).__name__}: a centre of mass has position only")
+                flavour = "com"
+            elif flavour == "euler" and not rel._same:
+                flavour = "euler_in"
+            elif flavour == "pose" and not rel._same:
+                raise ParameterError(f"DescriptorPlan: {type(task).__name__}: the pose flavour needs F = the reference")
+            headers.append(rel._H)
+            ints.append(rel._I)
+            weights.append(rel._w)
+            ioff.append(ioff[-1] + rel._I.shape[0])
+            woff.append(woff[-1] + rel._w.shape[0])
+            codes.append(PLAN_CODES[flavour])
+            rows.append(rows[-1] + task.dim)
+            g1.append(self._frame_slot(rel._ref_frame))
+            gF.append(self._frame_slot(rel._f_frame))
+        ro = lambda a, t: _read_only(np.asarray(a, dtype=t))  # noqa: E731
+        self._H = _read_only(np.concatenate(headers).astype(HEADER))
+        self._I = ro(np.concatenate(ints) if ints else np.zeros(0), np.int64)
+        self._w = ro(np.concatenate(weights), np.float64)
+        self._ioff, self._woff = ro(ioff, np.int64), ro(woff, np.int64)
+        self._code, self._row = ro(codes, np.int64), ro(rows, np.int64)
+        self._g1, self._gF = ro(g1, np.int64), ro(gF, np.int64)
+        #: rows of each task in the stacked x and J
+        self.slices = tuple(slice(int(a), int(b)) for a, b in zip(rows[:-1], rows[1:]))
+        self.dim = int(rows[-1])
+
+    def _frame_slot(self, frame: Frame | None) -> int:
+        if frame is None:
+            return -1
+        for i, f in enumerate(self._frames):
+            if f is frame:
+                return i
+        self._frames.append(frame)
+        return len(self._frames) - 1
+
+    def evaluate(self, kin: Kinematics) -> Evaluation:
+        """x (dim,) and J (dim, dof) of all tasks stacked in their order, fresh arrays."""
+        n = kin._axes.shape[0]
+        g = max(len(self._frames), 1)
+        Pg = np.zeros((g, 4, 3))
+        Gg = np.zeros((g, 6, n))
+        for i, frame in enumerate(self._frames):
+            Pg[i], Gg[i] = frame_blocks(frame, kin)
+        x = np.empty(self.dim)
+        J = np.empty((self.dim, n))
+        _plan(kin._axes, kin._anchors, kin._R, kin._p, kin.body_coms, self._H, self._I, self._ioff, self._w,
+              self._woff, self._code, self._row, self._g1, self._gF, Pg, Gg, x, J)
+        return Evaluation(x, J)
+
+    def __repr__(self) -> str:
+        return f"DescriptorPlan({len(self.tasks)} tasks, dim={self.dim})"
+
+
+def _read_only(a: NDArray) -> NDArray:
+    a.flags.writeable = False
+    return a
+
+
+__all__ = ["DescriptorPlan", "algebra_of"]
