@@ -40,6 +40,7 @@ from numpy.typing import ArrayLike, NDArray
 from .criterion import Criterion, CriterionValue
 from .errors import ConfigurationError, ParameterError, UnknownNameError
 from .parameters import number, read_only
+from .plan import DescriptorPlan, plan_for
 from .solver import Solver, SolveResult
 from .spatial import matrix_to_xyz_euler, rpy_to_matrix
 from .task import Task
@@ -161,6 +162,8 @@ class Controller:
         self._kin: Kinematics | None = None
         self._t = 0.0
         self._tasks: dict[str, _TaskSlot] = {}
+        self._plan: DescriptorPlan | None = None
+        self._plan_stale = True  # rebuilt when the set of tasks changes
         self._task_view: Mapping[str, Task] = MappingProxyType({})
         self._criteria: dict[str, _CriterionSlot] = {}
         self._no_rows = np.zeros((0, robot.dof))
@@ -264,12 +267,14 @@ class Controller:
         self._aim(gen, task, target, name, None)
         self._tasks[name] = _TaskSlot(name, task, k, gen, a, unit_weight=bool(np.all(task.weight == 1.0)))
         self._task_view = MappingProxyType({n: s.task for n, s in self._tasks.items()})
+        self._plan_stale = True
 
     def remove_task(self, name: str) -> None:
         """Remove a task (to fade it out first, ramp its activation to 0)."""
         self._slot(name)
         del self._tasks[name]
         self._task_view = MappingProxyType({n: s.task for n, s in self._tasks.items()})
+        self._plan_stale = True
 
     def _current_value(self, task: Task) -> NDArray[np.float64]:
         if task.velocity_level:
@@ -409,6 +414,10 @@ class Controller:
         if not (math.isfinite(dt) and dt > 0):
             raise ParameterError(f"Controller.step: dt must be > 0 [s], got {dt!r}")
         kin = self.kinematics
+        if self._plan_stale:  # the tasks on the algebra, evaluated together (actionframes.plan)
+            self._plan, self._plan_stale = plan_for([slot.task for slot in self._tasks.values()]), False
+        if self._plan is not None:
+            self._plan.prime(kin)
         t1 = self._t + dt
         errors: dict[str, NDArray] = {}
         values: dict[str, NDArray] = {}

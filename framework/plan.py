@@ -6,7 +6,8 @@ A task built on :class:`~actionframes.relative.RelativeKinematics` says so with 
 tasks precomputes, once, the stacked headers, joint paths and rows of all of them; per
 Kinematics it computes each derived frame's blocks once (the support frame...) and then x
 (Σ dim,) and J (Σ dim, dof) of every task with one call, instead of one Python round trip
-and one compiled call per task (DESIGN §13). Make a new plan when the set of tasks changes.
+and one compiled call per task (DESIGN §13). Make a new plan when the set of tasks changes;
+the controller does (:func:`plan_for`, :meth:`DescriptorPlan.prime`).
 """
 
 from __future__ import annotations
@@ -114,8 +115,27 @@ class DescriptorPlan:
               self._woff, self._code, self._row, self._g1, self._gF, Pg, Gg, x, J)
         return Evaluation(x, J)
 
+    def prime(self, kin: Kinematics) -> None:
+        """Evaluate all tasks at ``kin`` in one call and hand each its rows, so that its
+        ``value(kin)`` and ``jacobian(kin)`` (an :class:`~actionframes.descriptor.EvaluatedTask`'s)
+        are served without another call. The arrays are read-only views of one stacked pair."""
+        x, J = self.evaluate(kin)
+        x.flags.writeable = False
+        J.flags.writeable = False
+        for task, rows in zip(self.tasks, self.slices):
+            task._cache = (kin, x[rows], J[rows])
+
     def __repr__(self) -> str:
         return f"DescriptorPlan({len(self.tasks)} tasks, dim={self.dim})"
+
+
+def plan_for(tasks: list[Task]) -> DescriptorPlan | None:
+    """A plan of those ``tasks`` that it can prime (an EvaluatedTask declaring its ``algebra``),
+    or None when fewer than two are (one call each is then as good)."""
+    from .descriptor import EvaluatedTask
+
+    chosen = [t for t in tasks if isinstance(t, EvaluatedTask) and algebra_of(t) is not None]
+    return DescriptorPlan(chosen) if len(chosen) > 1 else None
 
 
 def _read_only(a: NDArray) -> NDArray:
@@ -123,4 +143,4 @@ def _read_only(a: NDArray) -> NDArray:
     return a
 
 
-__all__ = ["DescriptorPlan", "algebra_of"]
+__all__ = ["DescriptorPlan", "algebra_of", "plan_for"]

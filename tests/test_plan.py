@@ -69,3 +69,23 @@ def test_a_third_party_task_on_the_algebra_joins_the_plan(robot):
     x, J = plan.evaluate(kin)
     np.testing.assert_allclose(x[plan.slices[1]], height.value(kin), atol=1e-14)
     np.testing.assert_allclose(J[plan.slices[1]], height.jacobian(kin), atol=1e-14)
+
+
+def test_the_controller_evaluates_its_algebra_tasks_in_one_plan(robot):
+    from actionframes.controller import Controller
+
+    c = Controller(robot)
+    feet = [registry.load_task("pose")(robot, effector=f) for f in ("l_sole", "r_sole")]
+    hand = registry.load_task("position")(robot, effector="r_hand_tip")
+    joint = registry.load_task("joint")(robot, joints="head_pan")
+    for name, task in zip(("l", "r", "hand", "head"), (*feet, hand, joint)):
+        c.add_task(name, task)
+    kin = c.kinematics
+    c.step(0.01)
+    bases = [t._cache[1].base for t in (*feet, hand)]  # one call served all three: views of one x
+    assert bases[0] is not None and all(b is bases[0] for b in bases)
+    assert all(t._cache[0] is kin for t in (*feet, hand)) and joint._cache[1].base is not bases[0]
+    c.remove_task("r")  # a new plan for the new set of tasks
+    kin = c.kinematics
+    c.step(0.01)
+    assert feet[1]._cache[0] is not kin and feet[0]._cache[0] is kin and hand._cache[0] is kin
