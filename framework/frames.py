@@ -10,6 +10,9 @@ A task's ``reference`` (or ``expressed_in``) may be
   ``{"frame": "body", "body": "head", "position": [0.05, 0, 0]}`` (scenario files);
 - a :class:`~actionframes.frame.Frame` instance built on the same robot.
 
+Part of the plugin API (docs/plugin_guide.md, "Naming frames"): a third-party task that
+resolves its frame parameters with it accepts every frame a built-in accepts.
+
 Body names come before plugin names, so a robot body called like a plugin wins.
 Frames named by a string are shared by the tasks of a robot that name them, so a
 derived frame (the support frame) is evaluated once per tick.

@@ -4,6 +4,9 @@ Every helper takes the parameter's name and its owner (e.g. ``"PositionTask"``) 
 the error names both, and unknown names list the valid (or the closest) alternatives:
 ``body_index(robot, "l_hnd", "effector", "PositionTask")`` raises "unknown body 'l_hnd'
 in parameter 'effector' of PositionTask (robot 'humanoid'); did you mean 'l_hand', ...?".
+
+Part of the plugin API (docs/plugin_guide.md, "Parameter checks"): third-party task,
+criterion and frame constructors use these checks to give the same messages as the built-ins.
 """
 
 from __future__ import annotations
