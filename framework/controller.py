@@ -48,6 +48,7 @@ from numpy.typing import ArrayLike, NDArray
 from .criterion import Criterion, CriterionValue
 from .errors import ConfigurationError, ParameterError, UnknownNameError
 from .parameters import number, read_only
+from .plan import DescriptorPlan, plan_for
 from .solver import Solver, SolveResult
 from .spatial import matrix_to_xyz_euler, rpy_to_matrix
 from .task import Task
@@ -178,6 +179,8 @@ class Controller:
         self._kin: Kinematics | None = None
         self._t = 0.0
         self._tasks: dict[str, _TaskSlot] = {}
+        self._plan: DescriptorPlan | None = None
+        self._plan_stale = True  # rebuilt when the set of tasks changes
         self._task_view: Mapping[str, Task] = MappingProxyType({})
         self._criteria: dict[str, _CriterionSlot] = {}
         self._order: list[_TaskSlot] = []
@@ -309,6 +312,7 @@ class Controller:
         """The tasks in stacking order: by priority (highest first), then as added."""
         self._order = sorted(self._tasks.values(), key=lambda s: s.priority)
         self._task_view = MappingProxyType({n: s.task for n, s in self._tasks.items()})
+        self._plan_stale = True
 
     @property
     def _halves(self) -> Mapping[str, NDArray[np.float64]]:
@@ -494,6 +498,10 @@ class Controller:
         """Advance one tick of ``dt`` seconds; see the module docstring."""
         dt = _seconds(dt, "dt", "Controller.step")
         kin = self.kinematics
+        if self._plan_stale:  # the tasks on the algebra, evaluated together (actionframes.plan)
+            self._plan, self._plan_stale = plan_for([slot.task for slot in self._order]), False
+        if self._plan is not None:
+            self._plan.prime(kin)
         t1 = self._t + dt
         errors: dict[str, NDArray] = {}
         values: dict[str, NDArray] = {}

@@ -6,10 +6,10 @@ import math
 from typing import TYPE_CHECKING
 
 import numpy as np
-from actionframes import _kernels as K
 from actionframes import parameters as par
 from actionframes.errors import ParameterError
 from actionframes.frame import DerivedFrame
+from actionframes.relative import RelativeKinematics, kernel_arrays, transform_kernel
 from numba import njit
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -18,36 +18,35 @@ if TYPE_CHECKING:  # pragma: no cover
 
 
 @njit(cache=True, nogil=True)
-def _support(parent, jtype, dof, axes, anchors, Rn, pn, nl, nr, P, G):
-    """Blocks P (4, 3) = [R; p] and G (6, n) = [J_T; J_R] of the support frame; G zero on entry."""
+def _support(axes, anchors, Rn, pn, Hl, Il, Hr, Ir, P, G):
+    """The support frame's P (4, 3) = [R; p] and G (6, n) = [J_T; J_R] from both soles'
+    world blocks (the algebra's transform kernel); G zero on entry.
+
+    Heading of sole i: the yaw ψ_i of its x axis X_i, with ψ̇_i = g_i·ω_i,
+    g_i = (−X_z X_x, −X_z X_y, X_x² + X_y²) / (X_x² + X_y²)."""
     n = G.shape[1]
-    Jl = np.zeros((6, n))
-    Jr = np.zeros((6, n))
-    pl = pn[nl]
-    pr = pn[nr]
-    K.point_jacobian(parent, jtype, dof, axes, anchors, nl, pl, Jl)
-    K.point_jacobian(parent, jtype, dof, axes, anchors, nr, pr, Jr)
-    # heading of each sole: yaw of its x axis X; dψ/dt = g·ω, g = (−X_z X_x, −X_z X_y, h²)/h²
-    hx_l, hy_l, hz_l = Rn[nl, 0, 0], Rn[nl, 1, 0], Rn[nl, 2, 0]
-    hx_r, hy_r, hz_r = Rn[nr, 0, 0], Rn[nr, 1, 0], Rn[nr, 2, 0]
-    h2_l = hx_l * hx_l + hy_l * hy_l
-    h2_r = hx_r * hx_r + hy_r * hy_r
-    yaw_r = math.atan2(hy_r, hx_r)
+    Pl, Pr = np.empty((4, 3)), np.empty((4, 3))
+    Gl, Gr = np.empty((6, n)), np.empty((6, n))
+    transform_kernel(axes, anchors, Rn, pn, Hl, Il, Pl, Gl)
+    transform_kernel(axes, anchors, Rn, pn, Hr, Ir, Pr, Gr)
+    xl, yl, zl = Pl[0, 0], Pl[1, 0], Pl[2, 0]
+    xr, yr, zr = Pr[0, 0], Pr[1, 0], Pr[2, 0]
+    h2l = xl * xl + yl * yl
+    h2r = xr * xr + yr * yr
     # the mean across the wrap: ψ_r + ½·(ψ_l − ψ_r) with the difference in (−π, π]
-    d = math.atan2(hx_r * hy_l - hy_r * hx_l, hx_r * hx_l + hy_r * hy_l)
-    yaw = yaw_r + 0.5 * d
+    yaw = math.atan2(yr, xr) + 0.5 * math.atan2(xr * yl - yr * xl, xr * xl + yr * yl)
     c, s = math.cos(yaw), math.sin(yaw)
     P[0, 0], P[0, 1], P[0, 2] = c, -s, 0.0
     P[1, 0], P[1, 1], P[1, 2] = s, c, 0.0
     P[2, 0], P[2, 1], P[2, 2] = 0.0, 0.0, 1.0
     for r in range(3):
-        P[3, r] = 0.5 * (pl[r] + pr[r])
-    gl0, gl1 = -hz_l * hx_l / h2_l, -hz_l * hy_l / h2_l
-    gr0, gr1 = -hz_r * hx_r / h2_r, -hz_r * hy_r / h2_r
+        P[3, r] = 0.5 * (Pl[3, r] + Pr[3, r])
+    gl0, gl1 = -zl * xl / h2l, -zl * yl / h2l
+    gr0, gr1 = -zr * xr / h2r, -zr * yr / h2r
     for j in range(n):
         for r in range(3):
-            G[r, j] = 0.5 * (Jl[r, j] + Jr[r, j])
-        G[5, j] = 0.5 * (gl0 * Jl[3, j] + gl1 * Jl[4, j] + Jl[5, j] + gr0 * Jr[3, j] + gr1 * Jr[4, j] + Jr[5, j])
+            G[r, j] = 0.5 * (Gl[r, j] + Gr[r, j])
+        G[5, j] = 0.5 * (gl0 * Gl[3, j] + gl1 * Gl[4, j] + Gl[5, j] + gr0 * Gr[3, j] + gr1 * Gr[4, j] + Gr[5, j])
 
 
 class SupportFrame(DerivedFrame):
@@ -74,14 +73,16 @@ class SupportFrame(DerivedFrame):
         if self._left == self._right:
             raise ParameterError(f"{owner}: parameters 'left' and 'right' name the same body {left!r}")
         self.left, self.right = robot.bodies[self._left].name, robot.bodies[self._right].name
+        # each sole's world pose and Jacobians, evaluated inside one compiled call
+        self._packs = tuple(RelativeKinematics(robot, b, "world", owner=owner).packs for b in (self._left, self._right))
 
     def compute_blocks(self, kin: Kinematics) -> tuple[np.ndarray, np.ndarray]:
         """P (4, 3) = [R; p] and G (6, dof) = [J_T; J_R]."""
-        r = self.robot
+        (Hl, Il), (Hr, Ir) = self._packs
+        axes, anchors, R, p = kernel_arrays(kin)
         P = np.empty((4, 3))
-        G = np.zeros((6, kin._axes.shape[0]))
-        _support(r._parent, r._jtype, r._dof, kin._axes, kin._anchors, kin._R, kin._p,
-                 r._body_node[self._left], r._body_node[self._right], P, G)
+        G = np.zeros((6, axes.shape[0]))
+        _support(axes, anchors, R, p, Hl, Il, Hr, Ir, P, G)
         return P, G
 
     def __repr__(self) -> str:

@@ -1,9 +1,5 @@
-"""What the built-in task descriptors share (not a plugin).
-
-:class:`EvaluatedTask` computes x and J together, once per Kinematics: the solver asks
-for ``value(kin)`` and then ``jacobian(kin)``, and both come from one compiled call. The
-returned arrays are read-only (they are shared by both calls).
-"""
+"""What the built-in task descriptors share (not a plugin): parameter helpers on top of
+:class:`actionframes.descriptor.EvaluatedTask`, and the momentum tasks' common part."""
 
 from __future__ import annotations
 
@@ -11,12 +7,10 @@ from abc import abstractmethod
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from actionframes import _kernels as K
+from actionframes import descriptor
 from actionframes.frame import Frame
 from actionframes.frames import resolve_frame
 from actionframes.relative import Evaluation
-from actionframes.task import Task
-from numba import njit
 from numpy.typing import NDArray
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -24,38 +18,8 @@ if TYPE_CHECKING:  # pragma: no cover
     from actionframes.robot import Robot
 
 
-_EYE = np.eye(3)
-_EYE.flags.writeable = False
-
-
-class EvaluatedTask(Task):
-    """A task whose value and Jacobian are computed together by ``_evaluate``, once per
-    Kinematics (the latest one is remembered). See :class:`~actionframes.task.Task` for
-    ``target`` and ``weight``."""
-
-    _cache: tuple | None = None
-
-    @abstractmethod
-    def _evaluate(self, kin: Kinematics) -> Evaluation | tuple:
-        """(x (dim,), J (dim, dof)) at ``kin``, fresh arrays (a plain tuple is fine)."""
-
-    def _evaluation(self, kin: Kinematics) -> tuple:
-        c = self._cache
-        if c is None or c[0] is not kin:
-            x, J = self._evaluate(kin)
-            x.flags.writeable = False
-            J.flags.writeable = False
-            c = (kin, x, J)
-            self._cache = c  # one assignment: safe when threads share the task
-        return c
-
-    def value(self, kin: Kinematics) -> NDArray[np.float64]:
-        """Current task value x, (dim,), read-only."""
-        return self._evaluation(kin)[1]
-
-    def jacobian(self, kin: Kinematics) -> NDArray[np.float64]:
-        """Task Jacobian J, (dim, dof), read-only."""
-        return self._evaluation(kin)[2]
+class EvaluatedTask(descriptor.EvaluatedTask):
+    """:class:`actionframes.descriptor.EvaluatedTask` with the built-ins' parameter helpers."""
 
     # -- shared parameter handling -----------------------------------------------------------
     def _frame(self, robot: Robot, spec: Any, param: str) -> Frame:
@@ -87,50 +51,12 @@ def frame_text(frame: Frame) -> str | Frame:
     return frame
 
 
-@njit(cache=True, nogil=True)
-def _momentum_out(W, R, use_R, rows, qd, x, J):
-    """J = (A_F0 W)[rows], x = J q̇."""
-    n = W.shape[1]
-    for k in range(rows.shape[0]):
-        i = rows[k]
-        if use_R:
-            a0, a1, a2 = R[0, i], R[1, i], R[2, i]
-        else:
-            a0 = 1.0 if i == 0 else 0.0
-            a1 = 1.0 if i == 1 else 0.0
-            a2 = 1.0 if i == 2 else 0.0
-        v = 0.0
-        for j in range(n):
-            Jkj = a0 * W[0, j] + a1 * W[1, j] + a2 * W[2, j]
-            J[k, j] = Jkj
-            v += Jkj * qd[j]
-        x[k] = v
-
-
-# One compiled call per task: the kinematics' own momentum kernels, then the selected rows.
-@njit(cache=True, nogil=True)
-def _k_linear_momentum(parent, jtype, dof, axes, anchors, body_node, mass, com_w, bodies, R, use_R, rows, qd, x, J):
-    """P = Σ m_b J_T(c_b) q̇."""
-    W = np.zeros((3, J.shape[1]))
-    K.com_jacobian(parent, jtype, dof, axes, anchors, body_node, mass, com_w, bodies, W)
-    _momentum_out(W, R, use_R, rows, qd, x, J)
-
-
-@njit(cache=True, nogil=True)
-def _k_angular_momentum(parent, jtype, dof, axes, anchors, body_node, mass, com_w, bodies, R, use_R, rows, qd, x, J,
-                        inertia_w):
-    """L = Σ_b (m_b (c_b − c) × J_T(c_b) + I_b J_R(b)) q̇ about the COM c of the bodies."""
-    W = np.zeros((3, J.shape[1]))
-    c = K.mass_center(mass, com_w, bodies)
-    K.angular_momentum_jacobian(parent, jtype, dof, axes, anchors, body_node, mass, com_w, inertia_w, bodies, c, W)
-    _momentum_out(W, R, use_R, rows, qd, x, J)
-
-
 class MomentumTask(EvaluatedTask):
     """Shared part of the velocity-level momentum tasks: bodies, components, frame.
 
-    Subclasses call ``_setup`` in their constructor and implement ``_evaluate`` with
-    ``_momentum(kernel, kin)``.
+    Subclasses call ``_setup`` in their constructor and implement ``_jacobian(kin)``, the
+    world-axes momentum Jacobian (3, dof) of the bodies ``self._body_list`` (None: the
+    whole robot).
     """
 
     velocity_level = True
@@ -140,7 +66,9 @@ class MomentumTask(EvaluatedTask):
         from actionframes.plugins.frames.com import mass_bodies
 
         owner = type(self).__name__
-        self._bodies = mass_bodies(robot, root, "root", owner)
+        bodies = mass_bodies(robot, root, "root", owner)  # checks that some body has mass
+        # None: the whole robot, the Kinematics' cached fast path
+        self._body_list = None if root is None else [int(b) for b in bodies]
         self.root = None if root is None else robot.bodies[robot.body_index(root)].name
         self.expressed_in = self._frame(robot, expressed_in, "expressed_in")
         self._world = type(self.expressed_in).__name__ == "WorldFrame"
@@ -150,16 +78,17 @@ class MomentumTask(EvaluatedTask):
         self.dim = len(rows)
         self.component_names = tuple(self.components)
 
-    def _momentum(self, kernel, kin: Kinematics, *extra: NDArray[np.float64]) -> Evaluation:
-        """x, J from one compiled call of ``kernel`` (_k_linear_momentum, or _k_angular_momentum
-        with the body inertias as ``extra``)."""
-        r = self.robot
-        R = _EYE if self._world else self.expressed_in.pose(kin).R
-        x = np.empty(self.dim)
-        J = np.empty((self.dim, r.dof))
-        kernel(r._parent, r._jtype, r._dof, kin._axes, kin._anchors, r._body_node_arr, r._mass, kin.body_coms,
-               self._bodies, R, not self._world, self._rows, kin.qd, x, J, *extra)
-        return x, J
+    @abstractmethod
+    def _jacobian(self, kin: Kinematics) -> NDArray[np.float64]:
+        """The momentum Jacobian in world axes, (3, dof)."""
+
+    def evaluate(self, kin: Kinematics) -> Evaluation:
+        """J = (A_F0 W)[rows] with W = :meth:`_jacobian`, x = J q̇."""
+        W = self._jacobian(kin)
+        if not self._world:
+            W = self.expressed_in.pose(kin).R.T @ W
+        J = W[self._rows]
+        return Evaluation(J @ kin.qd, J)
 
     def __repr__(self) -> str:
         return self._repr(root=self.root, expressed_in=None if self._world else frame_text(self.expressed_in),

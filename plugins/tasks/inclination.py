@@ -51,11 +51,12 @@ class InclinationTask(EvaluatedTask):
         super().__init__(robot, target=target, weight=weight)
         if self.target is not None and not 0.0 <= float(self.target[0]) <= math.pi:
             raise ParameterError(f"{owner}: parameter 'target' must be an angle in [0, π], got {float(self.target[0])!r}")
-        self._rel = RelativeKinematics(robot, robot.body_index(self.effector), self.reference,
-                                       effector_axis=self.axis, reference_axis=self.reference_axis)
+        self._rel = RelativeKinematics(robot, self.effector, self.reference, effector_axis=self.axis,
+                                       reference_axis=self.reference_axis, owner=owner)
         self._run = self._rel.evaluator("inclination")
+        self.algebra = (self._rel, "inclination")  # for plans (actionframes.plan)
 
-    def _evaluate(self, kin: Kinematics) -> Evaluation:
+    def evaluate(self, kin: Kinematics) -> Evaluation:
         return self._run(kin)
 
     def __repr__(self) -> str:

@@ -50,11 +50,12 @@ class PositionTask(EvaluatedTask):
         self.dim = len(rows)
         self.component_names = tuple(self.components)
         super().__init__(robot, target=target, weight=weight)
-        self._rel = RelativeKinematics(robot, robot.body_index(self.effector), self.reference, self.expressed_in,
-                                       point=self.point, rows=rows)
+        self._rel = RelativeKinematics(robot, self.effector, self.reference, self.expressed_in,
+                                       point=self.point, rows=rows, owner=owner)
         self._run = self._rel.evaluator("position")
+        self.algebra = (self._rel, "position")  # for plans (actionframes.plan)
 
-    def _evaluate(self, kin: Kinematics) -> Evaluation:
+    def evaluate(self, kin: Kinematics) -> Evaluation:
         return self._run(kin)
 
     def __repr__(self) -> str:
