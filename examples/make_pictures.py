@@ -48,7 +48,7 @@ REAL_ROBOTS = ("g1_stand_and_reach.toml",)
 
 def project(points: np.ndarray, spec, width: int, height: int) -> np.ndarray:
     """World points (k, 3) to pixel coordinates (k, 2) for the camera of a [render] table."""
-    from actionframes.physics._pybullet import pb
+    from actionframes.physics import pybullet as pb
 
     client = pb.connect(pb.DIRECT)
     try:

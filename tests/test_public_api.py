@@ -67,7 +67,7 @@ ROOT = Path(__file__).resolve().parents[1]
 OUTSIDE = ["plugins", "robots", "examples", "tests"]
 #: Known exceptions, each with its reason (to be removed when the reason goes).
 KNOWN = {
-    "examples/make_pictures.py": "imports pybullet quietly through physics._pybullet, which has no public twin yet",
+    "tests/test_bad_input.py": "tests the kernels' compile note itself (actionframes._numba_cache)",
 }
 
 

@@ -24,7 +24,7 @@ from actionframes import scenario as sc
 from actionframes.contact_geometry import floor_candidates
 from actionframes.errors import ScenarioError
 from actionframes.physics import FLOOR, Simulation
-from actionframes.physics._pybullet import pb
+from actionframes.physics import pybullet as pb
 from actionframes.physics.urdf_copy import resolved_collisions
 from actionframes.physics.validators import BalanceValidator, CollisionValidator, TrackingValidator
 from actionframes.robot import Robot

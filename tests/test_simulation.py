@@ -11,7 +11,7 @@ import actionframes as af
 from actionframes.errors import ParameterError, UnknownNameError, URDFError
 from actionframes.geometry import Box, Collision, Sphere
 from actionframes.physics import FLOOR, Gains, Simulation
-from actionframes.physics._pybullet import pb
+from actionframes.physics import pybullet as pb
 from actionframes.physics.urdf_copy import NEGLIGIBLE_MASS
 from real_robots import G1_URDF
 
