@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
+from .capsules import merge_capsules
 from .errors import ParameterError, URDFError
 from .geometry import Box, Capsule, Collision, Cylinder, Mesh, Sphere
 from .packages import package_folders, resolve_uri
@@ -237,7 +238,7 @@ def _link(el: ET.Element, ctx: _Context) -> LinkSpec:
         if mel is not None and mel.get("filename"):
             resolve_uri(mel.get("filename"), urdf_path=ctx.path, package_dirs=ctx.package_dirs,
                         what=f"link {name!r} <visual #{k}> <mesh filename>")
-    return LinkSpec(name, inertial, tuple(collisions))
+    return LinkSpec(name, inertial, merge_capsules(collisions))  # standard-URDF capsules back to one shape
 
 
 def _joint(el: ET.Element, source: str) -> JointSpec:

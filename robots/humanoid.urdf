@@ -82,7 +82,25 @@
     <visual>
       <origin xyz="0 0 -0.135" rpy="0 0 0" />
       <geometry>
-        <capsule radius="0.055" length="0.27" />
+        <cylinder radius="0.055" length="0.27" />
+      </geometry>
+      <material name="left_red">
+        <color rgba="0.85 0.25 0.2 1" />
+      </material>
+    </visual>
+    <visual>
+      <origin xyz="0 0 0" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.055" />
+      </geometry>
+      <material name="left_red">
+        <color rgba="0.85 0.25 0.2 1" />
+      </material>
+    </visual>
+    <visual>
+      <origin xyz="0 0 -0.27" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.055" />
       </geometry>
       <material name="left_red">
         <color rgba="0.85 0.25 0.2 1" />
@@ -91,7 +109,19 @@
     <collision>
       <origin xyz="0 0 -0.135" rpy="0 0 0" />
       <geometry>
-        <capsule radius="0.055" length="0.27" />
+        <cylinder radius="0.055" length="0.27" />
+      </geometry>
+    </collision>
+    <collision>
+      <origin xyz="0 0 0" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.055" />
+      </geometry>
+    </collision>
+    <collision>
+      <origin xyz="0 0 -0.27" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.055" />
       </geometry>
     </collision>
   </link>
@@ -111,7 +141,25 @@
     <visual>
       <origin xyz="0 0 -0.135" rpy="0 0 0" />
       <geometry>
-        <capsule radius="0.045" length="0.27" />
+        <cylinder radius="0.045" length="0.27" />
+      </geometry>
+      <material name="left_red">
+        <color rgba="0.85 0.25 0.2 1" />
+      </material>
+    </visual>
+    <visual>
+      <origin xyz="0 0 0" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.045" />
+      </geometry>
+      <material name="left_red">
+        <color rgba="0.85 0.25 0.2 1" />
+      </material>
+    </visual>
+    <visual>
+      <origin xyz="0 0 -0.27" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.045" />
       </geometry>
       <material name="left_red">
         <color rgba="0.85 0.25 0.2 1" />
@@ -120,7 +168,19 @@
     <collision>
       <origin xyz="0 0 -0.135" rpy="0 0 0" />
       <geometry>
-        <capsule radius="0.045" length="0.27" />
+        <cylinder radius="0.045" length="0.27" />
+      </geometry>
+    </collision>
+    <collision>
+      <origin xyz="0 0 0" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.045" />
+      </geometry>
+    </collision>
+    <collision>
+      <origin xyz="0 0 -0.27" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.045" />
       </geometry>
     </collision>
   </link>
@@ -223,7 +283,25 @@
     <visual>
       <origin xyz="0 0 -0.135" rpy="0 0 0" />
       <geometry>
-        <capsule radius="0.055" length="0.27" />
+        <cylinder radius="0.055" length="0.27" />
+      </geometry>
+      <material name="right_blue">
+        <color rgba="0.2 0.4 0.85 1" />
+      </material>
+    </visual>
+    <visual>
+      <origin xyz="0 0 0" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.055" />
+      </geometry>
+      <material name="right_blue">
+        <color rgba="0.2 0.4 0.85 1" />
+      </material>
+    </visual>
+    <visual>
+      <origin xyz="0 0 -0.27" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.055" />
       </geometry>
       <material name="right_blue">
         <color rgba="0.2 0.4 0.85 1" />
@@ -232,7 +310,19 @@
     <collision>
       <origin xyz="0 0 -0.135" rpy="0 0 0" />
       <geometry>
-        <capsule radius="0.055" length="0.27" />
+        <cylinder radius="0.055" length="0.27" />
+      </geometry>
+    </collision>
+    <collision>
+      <origin xyz="0 0 0" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.055" />
+      </geometry>
+    </collision>
+    <collision>
+      <origin xyz="0 0 -0.27" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.055" />
       </geometry>
     </collision>
   </link>
@@ -252,7 +342,25 @@
     <visual>
       <origin xyz="0 0 -0.135" rpy="0 0 0" />
       <geometry>
-        <capsule radius="0.045" length="0.27" />
+        <cylinder radius="0.045" length="0.27" />
+      </geometry>
+      <material name="right_blue">
+        <color rgba="0.2 0.4 0.85 1" />
+      </material>
+    </visual>
+    <visual>
+      <origin xyz="0 0 0" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.045" />
+      </geometry>
+      <material name="right_blue">
+        <color rgba="0.2 0.4 0.85 1" />
+      </material>
+    </visual>
+    <visual>
+      <origin xyz="0 0 -0.27" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.045" />
       </geometry>
       <material name="right_blue">
         <color rgba="0.2 0.4 0.85 1" />
@@ -261,7 +369,19 @@
     <collision>
       <origin xyz="0 0 -0.135" rpy="0 0 0" />
       <geometry>
-        <capsule radius="0.045" length="0.27" />
+        <cylinder radius="0.045" length="0.27" />
+      </geometry>
+    </collision>
+    <collision>
+      <origin xyz="0 0 0" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.045" />
+      </geometry>
+    </collision>
+    <collision>
+      <origin xyz="0 0 -0.27" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.045" />
       </geometry>
     </collision>
   </link>
@@ -364,7 +484,25 @@
     <visual>
       <origin xyz="0 0 -0.1" rpy="0 0 0" />
       <geometry>
-        <capsule radius="0.04" length="0.2" />
+        <cylinder radius="0.04" length="0.2" />
+      </geometry>
+      <material name="left_red">
+        <color rgba="0.85 0.25 0.2 1" />
+      </material>
+    </visual>
+    <visual>
+      <origin xyz="0 0 0" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.04" />
+      </geometry>
+      <material name="left_red">
+        <color rgba="0.85 0.25 0.2 1" />
+      </material>
+    </visual>
+    <visual>
+      <origin xyz="0 0 -0.2" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.04" />
       </geometry>
       <material name="left_red">
         <color rgba="0.85 0.25 0.2 1" />
@@ -373,7 +511,19 @@
     <collision>
       <origin xyz="0 0 -0.1" rpy="0 0 0" />
       <geometry>
-        <capsule radius="0.04" length="0.2" />
+        <cylinder radius="0.04" length="0.2" />
+      </geometry>
+    </collision>
+    <collision>
+      <origin xyz="0 0 0" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.04" />
+      </geometry>
+    </collision>
+    <collision>
+      <origin xyz="0 0 -0.2" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.04" />
       </geometry>
     </collision>
   </link>
@@ -393,7 +543,25 @@
     <visual>
       <origin xyz="0 0 -0.095" rpy="0 0 0" />
       <geometry>
-        <capsule radius="0.035" length="0.19" />
+        <cylinder radius="0.035" length="0.19" />
+      </geometry>
+      <material name="left_red">
+        <color rgba="0.85 0.25 0.2 1" />
+      </material>
+    </visual>
+    <visual>
+      <origin xyz="0 0 0" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.035" />
+      </geometry>
+      <material name="left_red">
+        <color rgba="0.85 0.25 0.2 1" />
+      </material>
+    </visual>
+    <visual>
+      <origin xyz="0 0 -0.19" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.035" />
       </geometry>
       <material name="left_red">
         <color rgba="0.85 0.25 0.2 1" />
@@ -402,7 +570,19 @@
     <collision>
       <origin xyz="0 0 -0.095" rpy="0 0 0" />
       <geometry>
-        <capsule radius="0.035" length="0.19" />
+        <cylinder radius="0.035" length="0.19" />
+      </geometry>
+    </collision>
+    <collision>
+      <origin xyz="0 0 0" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.035" />
+      </geometry>
+    </collision>
+    <collision>
+      <origin xyz="0 0 -0.19" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.035" />
       </geometry>
     </collision>
   </link>
@@ -450,7 +630,25 @@
     <visual>
       <origin xyz="0 0 -0.05" rpy="0 0 0" />
       <geometry>
-        <capsule radius="0.03" length="0.04" />
+        <cylinder radius="0.03" length="0.04" />
+      </geometry>
+      <material name="left_red">
+        <color rgba="0.85 0.25 0.2 1" />
+      </material>
+    </visual>
+    <visual>
+      <origin xyz="0 0 -0.03" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.03" />
+      </geometry>
+      <material name="left_red">
+        <color rgba="0.85 0.25 0.2 1" />
+      </material>
+    </visual>
+    <visual>
+      <origin xyz="0 0 -0.07" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.03" />
       </geometry>
       <material name="left_red">
         <color rgba="0.85 0.25 0.2 1" />
@@ -459,7 +657,19 @@
     <collision>
       <origin xyz="0 0 -0.05" rpy="0 0 0" />
       <geometry>
-        <capsule radius="0.03" length="0.04" />
+        <cylinder radius="0.03" length="0.04" />
+      </geometry>
+    </collision>
+    <collision>
+      <origin xyz="0 0 -0.03" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.03" />
+      </geometry>
+    </collision>
+    <collision>
+      <origin xyz="0 0 -0.07" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.03" />
       </geometry>
     </collision>
   </link>
@@ -519,7 +729,25 @@
     <visual>
       <origin xyz="0 0 -0.1" rpy="0 0 0" />
       <geometry>
-        <capsule radius="0.04" length="0.2" />
+        <cylinder radius="0.04" length="0.2" />
+      </geometry>
+      <material name="right_blue">
+        <color rgba="0.2 0.4 0.85 1" />
+      </material>
+    </visual>
+    <visual>
+      <origin xyz="0 0 0" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.04" />
+      </geometry>
+      <material name="right_blue">
+        <color rgba="0.2 0.4 0.85 1" />
+      </material>
+    </visual>
+    <visual>
+      <origin xyz="0 0 -0.2" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.04" />
       </geometry>
       <material name="right_blue">
         <color rgba="0.2 0.4 0.85 1" />
@@ -528,7 +756,19 @@
     <collision>
       <origin xyz="0 0 -0.1" rpy="0 0 0" />
       <geometry>
-        <capsule radius="0.04" length="0.2" />
+        <cylinder radius="0.04" length="0.2" />
+      </geometry>
+    </collision>
+    <collision>
+      <origin xyz="0 0 0" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.04" />
+      </geometry>
+    </collision>
+    <collision>
+      <origin xyz="0 0 -0.2" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.04" />
       </geometry>
     </collision>
   </link>
@@ -548,7 +788,25 @@
     <visual>
       <origin xyz="0 0 -0.095" rpy="0 0 0" />
       <geometry>
-        <capsule radius="0.035" length="0.19" />
+        <cylinder radius="0.035" length="0.19" />
+      </geometry>
+      <material name="right_blue">
+        <color rgba="0.2 0.4 0.85 1" />
+      </material>
+    </visual>
+    <visual>
+      <origin xyz="0 0 0" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.035" />
+      </geometry>
+      <material name="right_blue">
+        <color rgba="0.2 0.4 0.85 1" />
+      </material>
+    </visual>
+    <visual>
+      <origin xyz="0 0 -0.19" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.035" />
       </geometry>
       <material name="right_blue">
         <color rgba="0.2 0.4 0.85 1" />
@@ -557,7 +815,19 @@
     <collision>
       <origin xyz="0 0 -0.095" rpy="0 0 0" />
       <geometry>
-        <capsule radius="0.035" length="0.19" />
+        <cylinder radius="0.035" length="0.19" />
+      </geometry>
+    </collision>
+    <collision>
+      <origin xyz="0 0 0" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.035" />
+      </geometry>
+    </collision>
+    <collision>
+      <origin xyz="0 0 -0.19" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.035" />
       </geometry>
     </collision>
   </link>
@@ -605,7 +875,25 @@
     <visual>
       <origin xyz="0 0 -0.05" rpy="0 0 0" />
       <geometry>
-        <capsule radius="0.03" length="0.04" />
+        <cylinder radius="0.03" length="0.04" />
+      </geometry>
+      <material name="right_blue">
+        <color rgba="0.2 0.4 0.85 1" />
+      </material>
+    </visual>
+    <visual>
+      <origin xyz="0 0 -0.03" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.03" />
+      </geometry>
+      <material name="right_blue">
+        <color rgba="0.2 0.4 0.85 1" />
+      </material>
+    </visual>
+    <visual>
+      <origin xyz="0 0 -0.07" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.03" />
       </geometry>
       <material name="right_blue">
         <color rgba="0.2 0.4 0.85 1" />
@@ -614,7 +902,19 @@
     <collision>
       <origin xyz="0 0 -0.05" rpy="0 0 0" />
       <geometry>
-        <capsule radius="0.03" length="0.04" />
+        <cylinder radius="0.03" length="0.04" />
+      </geometry>
+    </collision>
+    <collision>
+      <origin xyz="0 0 -0.03" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.03" />
+      </geometry>
+    </collision>
+    <collision>
+      <origin xyz="0 0 -0.07" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.03" />
       </geometry>
     </collision>
   </link>
@@ -646,7 +946,25 @@
     <visual>
       <origin xyz="0 0 0.03" rpy="0 0 0" />
       <geometry>
-        <capsule radius="0.035" length="0.06" />
+        <cylinder radius="0.035" length="0.06" />
+      </geometry>
+      <material name="neck_grey">
+        <color rgba="0.4 0.4 0.45 1" />
+      </material>
+    </visual>
+    <visual>
+      <origin xyz="0 0 0.06" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.035" />
+      </geometry>
+      <material name="neck_grey">
+        <color rgba="0.4 0.4 0.45 1" />
+      </material>
+    </visual>
+    <visual>
+      <origin xyz="0 0 0" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.035" />
       </geometry>
       <material name="neck_grey">
         <color rgba="0.4 0.4 0.45 1" />
@@ -655,7 +973,19 @@
     <collision>
       <origin xyz="0 0 0.03" rpy="0 0 0" />
       <geometry>
-        <capsule radius="0.035" length="0.06" />
+        <cylinder radius="0.035" length="0.06" />
+      </geometry>
+    </collision>
+    <collision>
+      <origin xyz="0 0 0.06" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.035" />
+      </geometry>
+    </collision>
+    <collision>
+      <origin xyz="0 0 0" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.035" />
       </geometry>
     </collision>
   </link>

@@ -44,9 +44,10 @@ mirrored ranges on the right side, and a mirrored motion has the opposite sign t
 Inertias are those of solid primitives (box, capsule, sphere) about the shape's centroid;
 the upper body combines its torso and pelvis boxes. Intermediate links of multi-axis
 joints carry a small mass (0.1–0.2 kg) and inertia because PyBullet mis-handles massless
-moving links. Collision shapes are capsules for the limbs (PyBullet's ``<capsule>``, axis
-along the local z of its origin), a sphere for the head and boxes for torso, pelvis and
-feet; each has a matching ``<visual>``. Colours: left limbs red, right limbs blue, head
+moving links. Every shape is standard URDF. Collision shapes are capsules for the limbs
+(axis along the link's z), each written as a cylinder and a sphere centred on each end of
+its axis (``actionframes`` reads the three back as one capsule), a sphere for the head and
+boxes for torso, pelvis and feet; each has a matching ``<visual>``. Colours: left limbs red, right limbs blue, head
 yellow with a dark visor showing the gaze, body light grey.
 """
 
@@ -123,8 +124,8 @@ class Box:
         x, y, z = self.size
         return mass / 12.0 * np.diag([y * y + z * z, x * x + z * z, x * x + y * y])
 
-    def element(self) -> ET.Element:
-        return ET.Element("box", size=_vec(self.size))
+    def elements(self, xyz) -> list[tuple[tuple[float, float, float], ET.Element]]:
+        return [(xyz, ET.Element("box", size=_vec(self.size)))]
 
 
 @dataclass(frozen=True)
@@ -148,8 +149,16 @@ class Capsule:
         )
         return np.diag([transverse, transverse, axial])
 
-    def element(self) -> ET.Element:
-        return ET.Element("capsule", radius=_num(self.radius), length=_num(self.length))
+    def elements(self, xyz) -> list[tuple[tuple[float, float, float], ET.Element]]:
+        """Standard URDF has no capsule: a cylinder and a sphere centred on each end of its
+        axis (``actionframes`` reads the three back as one capsule)."""
+        x, y, z = xyz
+        r = _num(self.radius)
+        return [
+            (xyz, ET.Element("cylinder", radius=r, length=_num(self.length))),
+            ((x, y, z + self.length / 2.0), ET.Element("sphere", radius=r)),
+            ((x, y, z - self.length / 2.0), ET.Element("sphere", radius=r)),
+        ]
 
 
 @dataclass(frozen=True)
@@ -159,8 +168,8 @@ class Sphere:
     def inertia(self, mass: float) -> np.ndarray:
         return np.eye(3) * 2.0 / 5.0 * mass * self.radius**2
 
-    def element(self) -> ET.Element:
-        return ET.Element("sphere", radius=_num(self.radius))
+    def elements(self, xyz) -> list[tuple[tuple[float, float, float], ET.Element]]:
+        return [(xyz, ET.Element("sphere", radius=_num(self.radius)))]
 
 
 Shape = Box | Capsule | Sphere
@@ -378,15 +387,17 @@ def link_element(link: Link) -> ET.Element:
         },
     )  # fmt: skip
     for solid in link.solids:
-        visual = ET.SubElement(element, "visual")
-        _origin(visual, solid.xyz)
-        ET.SubElement(visual, "geometry").append(solid.shape.element())
-        colour_name, rgba = solid.colour
-        ET.SubElement(ET.SubElement(visual, "material", name=colour_name), "color", rgba=_vec(rgba))
+        for xyz, geometry in solid.shape.elements(solid.xyz):
+            visual = ET.SubElement(element, "visual")
+            _origin(visual, xyz)
+            ET.SubElement(visual, "geometry").append(geometry)
+            colour_name, rgba = solid.colour
+            ET.SubElement(ET.SubElement(visual, "material", name=colour_name), "color", rgba=_vec(rgba))
         if solid.collides:
-            collision = ET.SubElement(element, "collision")
-            _origin(collision, solid.xyz)
-            ET.SubElement(collision, "geometry").append(solid.shape.element())
+            for xyz, geometry in solid.shape.elements(solid.xyz):
+                collision = ET.SubElement(element, "collision")
+                _origin(collision, xyz)
+                ET.SubElement(collision, "geometry").append(geometry)
     return element
 
 

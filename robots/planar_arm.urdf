@@ -1,8 +1,9 @@
 <?xml version="1.0"?>
 <!-- Fixed-base planar 3R arm: joints turn about z, links lie along their x axes,
      so with gravity along -z no joint carries a gravity torque. Link frames sit at the
-     joints; each capsule has its hemisphere centres on the two joints it spans
-     (capsule axis = local z of the collision origin, turned onto x by pitch pi/2).
+     joints; each capsule has its hemisphere centres on the two joints it spans. Standard
+     URDF has no capsule: each is a cylinder (axis = local z of its origin, turned onto x
+     by pitch pi/2) and a sphere of its radius on each joint (read back as one capsule).
      Inertias: solid capsules about their centroids. Units: m, kg, rad, N m, rad/s. -->
 <robot name="planar_arm">
   <link name="base">
@@ -43,7 +44,25 @@
     <visual>
       <origin xyz="0.2 0 0" rpy="0 1.5707963267949 0" />
       <geometry>
-        <capsule radius="0.03" length="0.4" />
+        <cylinder radius="0.03" length="0.4" />
+      </geometry>
+      <material name="orange">
+        <color rgba="0.9 0.5 0.1 1" />
+      </material>
+    </visual>
+    <visual>
+      <origin xyz="0 0 0" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.03" />
+      </geometry>
+      <material name="orange">
+        <color rgba="0.9 0.5 0.1 1" />
+      </material>
+    </visual>
+    <visual>
+      <origin xyz="0.4 0 0" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.03" />
       </geometry>
       <material name="orange">
         <color rgba="0.9 0.5 0.1 1" />
@@ -52,7 +71,19 @@
     <collision>
       <origin xyz="0.2 0 0" rpy="0 1.5707963267949 0" />
       <geometry>
-        <capsule radius="0.03" length="0.4" />
+        <cylinder radius="0.03" length="0.4" />
+      </geometry>
+    </collision>
+    <collision>
+      <origin xyz="0 0 0" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.03" />
+      </geometry>
+    </collision>
+    <collision>
+      <origin xyz="0.4 0 0" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.03" />
       </geometry>
     </collision>
   </link>
@@ -72,7 +103,25 @@
     <visual>
       <origin xyz="0.15 0 0" rpy="0 1.5707963267949 0" />
       <geometry>
-        <capsule radius="0.025" length="0.3" />
+        <cylinder radius="0.025" length="0.3" />
+      </geometry>
+      <material name="green">
+        <color rgba="0.2 0.6 0.3 1" />
+      </material>
+    </visual>
+    <visual>
+      <origin xyz="0 0 0" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.025" />
+      </geometry>
+      <material name="green">
+        <color rgba="0.2 0.6 0.3 1" />
+      </material>
+    </visual>
+    <visual>
+      <origin xyz="0.3 0 0" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.025" />
       </geometry>
       <material name="green">
         <color rgba="0.2 0.6 0.3 1" />
@@ -81,7 +130,19 @@
     <collision>
       <origin xyz="0.15 0 0" rpy="0 1.5707963267949 0" />
       <geometry>
-        <capsule radius="0.025" length="0.3" />
+        <cylinder radius="0.025" length="0.3" />
+      </geometry>
+    </collision>
+    <collision>
+      <origin xyz="0 0 0" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.025" />
+      </geometry>
+    </collision>
+    <collision>
+      <origin xyz="0.3 0 0" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.025" />
       </geometry>
     </collision>
   </link>
@@ -101,7 +162,25 @@
     <visual>
       <origin xyz="0.1 0 0" rpy="0 1.5707963267949 0" />
       <geometry>
-        <capsule radius="0.02" length="0.2" />
+        <cylinder radius="0.02" length="0.2" />
+      </geometry>
+      <material name="blue">
+        <color rgba="0.2 0.4 0.85 1" />
+      </material>
+    </visual>
+    <visual>
+      <origin xyz="0 0 0" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.02" />
+      </geometry>
+      <material name="blue">
+        <color rgba="0.2 0.4 0.85 1" />
+      </material>
+    </visual>
+    <visual>
+      <origin xyz="0.2 0 0" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.02" />
       </geometry>
       <material name="blue">
         <color rgba="0.2 0.4 0.85 1" />
@@ -110,7 +189,19 @@
     <collision>
       <origin xyz="0.1 0 0" rpy="0 1.5707963267949 0" />
       <geometry>
-        <capsule radius="0.02" length="0.2" />
+        <cylinder radius="0.02" length="0.2" />
+      </geometry>
+    </collision>
+    <collision>
+      <origin xyz="0 0 0" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.02" />
+      </geometry>
+    </collision>
+    <collision>
+      <origin xyz="0.2 0 0" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.02" />
       </geometry>
     </collision>
   </link>

@@ -331,10 +331,10 @@ def test_humanoid_shapes_have_coloured_visuals_and_distinguish_sides():
         visuals, collisions = link.findall("visual"), link.findall("collision")
         assert len(visuals) >= len(collisions), link.get("name")
         for collision in collisions:
-            assert collision.find("geometry")[0].tag in ("box", "capsule", "sphere")
+            assert collision.find("geometry")[0].tag in ("box", "cylinder", "sphere")
         for visual in visuals:
             colours.setdefault(link.get("name"), visual.find("material/color").get("rgba"))
-    assert root.find("link[@name='l_thigh']/collision/geometry/capsule") is not None
+    assert root.find("link[@name='l_thigh']/collision/geometry/cylinder") is not None
     assert root.find("link[@name='head']/collision/geometry/sphere") is not None
     assert root.find("link[@name='l_foot']/collision/geometry/box") is not None
     distinct = {colours[link] for link in ("l_thigh", "r_thigh", "head", "upper_body")}
