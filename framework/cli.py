@@ -250,8 +250,13 @@ def cmd_info(args: argparse.Namespace, out: TextIO | None = None) -> int:
 # ----------------------------------------------------------------------------------------
 def _add_run_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--report", metavar="OUT.json", help="write the JSON report (verdicts, figures, time series)")
-    p.add_argument("--render", metavar="OUT.png", help="write a strip of key frames (TinyRenderer, headless)")
-    p.add_argument("--frames", type=int, metavar="N", help="key frames in the picture (default: the scenario's [render])")
+    p.add_argument("--render", metavar="OUT.png|OUT.gif", action="append",
+                   help="write pictures (TinyRenderer, headless): .png a strip of key frames with their times, "
+                        ".gif an animation of the whole run with the time and the verdicts; may be repeated")
+    p.add_argument("--html", metavar="OUT.html",
+                   help="write a self-contained HTML report: verdicts, figures, task-error and margin plots, "
+                        "the animation (opens offline)")
+    p.add_argument("--frames", type=int, metavar="N", help="key frames in the strip (default: the scenario's [render])")
     p.add_argument("--no-physics", action="store_true", help="run the controller only: no PyBullet, no checks")
 
 
@@ -262,20 +267,35 @@ def add_run_parser(subparsers: argparse._SubParsersAction) -> None:
         description="Run a scenario file (TOML): the controller drives the robot in PyBullet (DIRECT mode) and "
                     "the validators judge balance, collisions and tracking. Exit status 0 when every check "
                     "passes, 1 when a physics check fails or none ran, 2 for bad input (checked before the run, "
-                    "output paths included), 3 for an internal error, 130 when interrupted.",
+                    "output paths included), 3 for an internal error, 130 when interrupted. The file format: "
+                    "`actionframes run --help-format`.",
     )
-    p.add_argument("scenario", metavar="SCENARIO", help="a scenario file (.toml)")
+    p.add_argument("scenario", metavar="SCENARIO", nargs="?", help="a scenario file (.toml)")
+    p.add_argument("--help-format", action="store_true",
+                   help="print the scenario file format (every table and key, with defaults and units) and exit")
     _add_run_options(p)
     p.set_defaults(func=cmd_run)
 
 
-def cmd_run(args: argparse.Namespace) -> int:
+def scenario_format() -> str:
+    """The scenario file format: the documentation of :mod:`actionframes.scenario`."""
+    from . import scenario
+
+    return (scenario.__doc__ or "").strip() + "\n"
+
+
+def cmd_run(args: argparse.Namespace, out: TextIO | None = None) -> int:
     from .runner import run_file
 
+    if getattr(args, "help_format", False):
+        (sys.stdout if out is None else out).write(scenario_format())
+        return 0
+    if args.scenario is None:
+        raise ActionFramesError("run needs a SCENARIO file (or --help-format for the file format)")
     if args.frames is not None and not 1 <= args.frames <= MAX_FRAMES:  # as [render] frames
         raise ActionFramesError(f"--frames must be in [1, {MAX_FRAMES}], got {args.frames}")
     return run_file(args.scenario, report=args.report, render=args.render, physics=not args.no_physics,
-                    frames=args.frames)
+                    frames=args.frames, html=args.html)
 
 
 def add_demo_parser(subparsers: argparse._SubParsersAction) -> None:

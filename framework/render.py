@@ -1,17 +1,15 @@
-"""Headless pictures of a simulation with PyBullet's TinyRenderer, written as PNG.
-
-The PNG writer uses the standard library only (zlib + struct): 8-bit RGB, no filtering.
-"""
+"""Headless pictures of a simulation with PyBullet's TinyRenderer; PNG files and text labels
+with Pillow."""
 
 from __future__ import annotations
 
-import struct
-import zlib
+import io
 from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
 from numpy.typing import NDArray
+from PIL import Image, ImageDraw, ImageFont
 
 from .errors import ParameterError
 from .outputs import write_atomic
@@ -69,22 +67,20 @@ def strip(images: Sequence[NDArray[np.uint8]], gap: int = 4, color: Sequence[int
     return np.ascontiguousarray(np.concatenate(parts, axis=1))
 
 
-def png_bytes(image: NDArray[np.uint8]) -> bytes:
-    """An RGB (h, w, 3) or grey (h, w) uint8 image encoded as PNG."""
+def _checked(image: NDArray[np.uint8], what: str) -> NDArray[np.uint8]:
     a = np.asarray(image)
     if a.dtype != np.uint8 or a.ndim not in (2, 3) or (a.ndim == 3 and a.shape[2] != 3):
-        raise ParameterError(f"png_bytes takes a (h, w, 3) or (h, w) uint8 image, got {a.dtype} {a.shape}")
-    h, w = a.shape[:2]
-    if h == 0 or w == 0:
-        raise ParameterError(f"png_bytes: the image is empty ({a.shape})")
-    color_type = 2 if a.ndim == 3 else 0
-    raw = np.concatenate([np.zeros((h, 1), dtype=np.uint8), a.reshape(h, -1)], axis=1).tobytes()  # filter 0 per row
+        raise ParameterError(f"{what} takes a (h, w, 3) or (h, w) uint8 image, got {a.dtype} {a.shape}")
+    if a.shape[0] == 0 or a.shape[1] == 0:
+        raise ParameterError(f"{what}: the image is empty ({a.shape})")
+    return np.ascontiguousarray(a)
 
-    def chunk(tag: bytes, data: bytes) -> bytes:
-        return struct.pack(">I", len(data)) + tag + data + struct.pack(">I", zlib.crc32(tag + data) & 0xFFFFFFFF)
 
-    header = struct.pack(">IIBBBBB", w, h, 8, color_type, 0, 0, 0)
-    return b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", header) + chunk(b"IDAT", zlib.compress(raw, 6)) + chunk(b"IEND", b"")
+def png_bytes(image: NDArray[np.uint8]) -> bytes:
+    """An RGB (h, w, 3) or grey (h, w) uint8 image encoded as PNG."""
+    buffer = io.BytesIO()
+    Image.fromarray(_checked(image, "png_bytes")).save(buffer, format="PNG", optimize=True)
+    return buffer.getvalue()
 
 
 def write_png(path: str | Path, image: NDArray[np.uint8], *, option: str = "picture") -> Path:
@@ -97,40 +93,63 @@ def write_png(path: str | Path, image: NDArray[np.uint8], *, option: str = "pict
 
 
 def read_png(path: str | Path) -> NDArray[np.uint8]:
-    """Read back a PNG written by :func:`write_png` (8-bit RGB or grey, filter 0 only).
+    """Read a PNG file as (h, w, 3) RGB or (h, w) grey uint8 pixels.
 
     Raises:
         ParameterError: the file cannot be read, is not a PNG, or is truncated.
     """
     try:
-        data = Path(path).read_bytes()
-    except OSError as exc:
-        raise ParameterError(f"{path}: cannot read the picture ({exc.strerror or exc})") from None
-    if data[:8] != b"\x89PNG\r\n\x1a\n":
-        raise ParameterError(f"{path}: not a PNG file")
-    try:
-        return _decode_png(data, path)
-    except (struct.error, zlib.error, ValueError) as exc:
-        raise ParameterError(f"{path}: a truncated or damaged PNG file ({exc})") from None
+        with Image.open(path) as picture:
+            if picture.format != "PNG":
+                raise ParameterError(f"{path}: not a PNG file (a {picture.format} image)")
+            mode = "L" if picture.mode in ("L", "1", "I;16") else "RGB"
+            return np.asarray(picture.convert(mode), dtype=np.uint8)
+    except FileNotFoundError:
+        raise ParameterError(f"{path}: cannot read the picture (no such file)") from None
+    except (OSError, ValueError) as exc:  # Pillow's UnidentifiedImageError is an OSError
+        raise ParameterError(f"{path}: not a PNG file, or a truncated or damaged one ({exc})") from None
 
 
-def _decode_png(data: bytes, path: str | Path) -> NDArray[np.uint8]:
-    pos, idat, w, h = 8, b"", 0, 0
-    color_type = 2
-    while pos < len(data):
-        (n,) = struct.unpack(">I", data[pos:pos + 4])
-        tag, body = data[pos + 4:pos + 8], data[pos + 8:pos + 8 + n]
-        if tag == b"IHDR":
-            w, h, _, color_type = struct.unpack(">IIBB", body[:10])
-        elif tag == b"IDAT":
-            idat += body
-        pos += 12 + n
-    channels = 3 if color_type == 2 else 1
-    rows = np.frombuffer(zlib.decompress(idat), dtype=np.uint8).reshape(h, 1 + w * channels)
-    if np.any(rows[:, 0]):
-        raise ParameterError(f"{path}: only unfiltered PNG rows are supported")
-    pixels = rows[:, 1:]
-    return pixels.reshape(h, w, 3) if channels == 3 else pixels.reshape(h, w)
+def font(size: int = 14) -> ImageFont.FreeTypeFont | ImageFont.ImageFont:
+    """Pillow's bundled sans-serif font at ``size`` [px] (no system fonts needed)."""
+    return ImageFont.load_default(size=size)
 
 
-__all__ = ["snapshot", "strip", "png_bytes", "write_png", "read_png"]
+def label(
+    image: NDArray[np.uint8],
+    lines: Sequence[str | Sequence[tuple[str, Sequence[int]]]],
+    *,
+    size: int = 14,
+    corner: str = "top-left",
+) -> NDArray[np.uint8]:
+    """Text on a translucent white box in a corner of a copy of an RGB image.
+
+    Args:
+        image: (h, w, 3) uint8.
+        lines: one entry per line: a string (drawn black), or runs of (text, RGB colour).
+        size: font size [px].
+        corner: "top-left", "top-right", "bottom-left" or "bottom-right".
+    """
+    corners = ("top-left", "top-right", "bottom-left", "bottom-right")
+    if corner not in corners:
+        raise ParameterError(f"label corner {corner!r}: expected one of {', '.join(corners)}")
+    picture = Image.fromarray(_checked(image, "label")).convert("RGBA")
+    typeface = font(size)
+    runs = [[(line, (0, 0, 0))] if isinstance(line, str) else list(line) for line in lines]
+    step = int(round(size * 1.25))
+    widths = [sum(typeface.getlength(text) for text, _ in line) for line in runs]
+    box_w, box_h = int(max(widths, default=0)) + 8, step * len(runs) + 6
+    x0 = 4 if corner.endswith("left") else picture.width - box_w - 4
+    y0 = 4 if corner.startswith("top") else picture.height - box_h - 4
+    overlay = Image.new("RGBA", picture.size, (0, 0, 0, 0))
+    draw = ImageDraw.Draw(overlay)
+    draw.rectangle((x0, y0, x0 + box_w, y0 + box_h), fill=(255, 255, 255, 200))
+    for k, line in enumerate(runs):
+        x = x0 + 4.0
+        for text, colour in line:
+            draw.text((x, y0 + 3 + k * step), text, fill=(*map(int, colour), 255), font=typeface)
+            x += typeface.getlength(text)
+    return np.asarray(Image.alpha_composite(picture, overlay).convert("RGB"), dtype=np.uint8)
+
+
+__all__ = ["snapshot", "strip", "png_bytes", "write_png", "read_png", "font", "label"]

@@ -48,7 +48,7 @@ class RunResult:
             after its first tick, not in the report; simulated_time: [s] of those ticks.
             The first tick is left out because it loads the compiled kernels (and, the
             first time after installing, compiles them: seconds, not the loop's speed).
-        images: the key frames taken when rendering was asked for.
+        images: the key frames taken when rendering was asked for; image_times: their times [s].
     """
 
     scenario: Scenario
@@ -58,6 +58,7 @@ class RunResult:
     wall_time: float
     simulated_time: float
     images: list = field(default_factory=list)
+    image_times: list = field(default_factory=list)
 
     @property
     def passed(self) -> bool:
@@ -199,8 +200,10 @@ def run(
         task_val: dict[str, list] = {name: [] for name in built.tasks}
         q = built.q0
         last_progress = -1.0
+        image_times: list[float] = []
         if 0 in frame_ticks:
             images.append(_picture(sim, scenario, q, physics))
+            image_times.append(0.0)
         result = None
         start = None
         for tick in range(ticks):
@@ -230,6 +233,7 @@ def run(
                     task_val[name].append(result.values[name])
             if tick + 1 in frame_ticks:
                 images.append(_picture(sim, scenario, q, physics))
+                image_times.append((tick + 1) * dt)
             if progress is not None:
                 fraction = (tick + 1) / ticks
                 if fraction - last_progress >= 0.01 or tick + 1 == ticks:
@@ -242,7 +246,8 @@ def run(
         if sim is not None:
             sim.close()
     report = _report(scenario, built, verdicts, physics, task_t, task_err, task_val, final_q, result)
-    return RunResult(scenario, verdicts, report, physics, wall, (sim_spec.ticks - 1) / sim_spec.control_rate, images)
+    return RunResult(scenario, verdicts, report, physics, wall, (sim_spec.ticks - 1) / sim_spec.control_rate, images,
+                     image_times)
 
 
 def _apply_event(scenario: Scenario, controller, event) -> None:
@@ -264,13 +269,11 @@ def _apply_event(scenario: Scenario, controller, event) -> None:
 
 
 def _picture(sim, scenario: Scenario, q, physics: bool):
-    from . import render
+    from .camera import scenario_picture
 
     if not physics:
         sim.reset(q)
-    r = scenario.render
-    return render.snapshot(sim, width=r.width, height=r.height, distance=r.distance, yaw=r.yaw, pitch=r.pitch,
-                           target=r.target)
+    return scenario_picture(sim, scenario)
 
 
 def _report(scenario: Scenario, built: Built, verdicts, physics: bool, task_t, task_err, task_val, final_q,
@@ -400,6 +403,12 @@ def _key_figures(v) -> str:
     return ""
 
 
+def record_only_tasks(scenario: Scenario) -> set[str]:
+    """Names of the tasks that only record a value: activation 0 and never blended in."""
+    return {t.name for t in scenario.tasks
+            if t.activation == 0.0 and not any((w.activation or 0.0) > 0.0 for w in t.schedule)}
+
+
 def summary(result: RunResult) -> str:
     """The verdict table, the failures and the tasks' final errors, as text."""
     s = result.scenario
@@ -420,11 +429,14 @@ def summary(result: RunResult) -> str:
                 lines.append(f"  {name}: {f}")
             if len(failures) > 12:
                 lines.append(f"  ... and {len(failures) - 12} more (see the report)")
-    tasks = result.report["tasks"]
+    recorded = record_only_tasks(s)
+    tasks = {n: t for n, t in result.report["tasks"].items() if n not in recorded}
     if tasks:
         lines.append("")
         lines.append("  task errors (final / largest): " + ", ".join(
             f"{n} {_fmt(t['final_error'], '', 1, 4)} / {_fmt(t['max_error'], '', 1, 4)}" for n, t in tasks.items()))
+    if recorded:
+        lines.append(f"  recorded only (not controlled): {', '.join(n for n in result.report['tasks'] if n in recorded)}")
     lines.append("")
     if not result.physics:
         lines.append("no physics: nothing checked")
@@ -442,7 +454,7 @@ def check_outputs(inputs, **outputs) -> None:
 
     Args:
         inputs: the files read (a scenario), which no output may replace.
-        outputs: option name (``report``, ``render``, ...) → path or None.
+        outputs: option name (``report``, ``render``, ...) → a path, a list of paths, or None.
 
     Raises:
         OutputError: see :func:`actionframes.outputs.check_output`; also two options
@@ -453,23 +465,27 @@ def check_outputs(inputs, **outputs) -> None:
     from .outputs import OutputError, check_output
 
     seen: dict[Path, str] = {Path(p).resolve(): "the scenario" for p in inputs}
-    for name, target in outputs.items():
-        if target is None:
-            continue
+    for name, value in outputs.items():
         option = f"--{name.replace('_', '-')}"
-        check_output(target, option)
-        key = Path(target).resolve()
-        if key in seen:
-            raise OutputError(f"{option} {str(target)!r}: is also {seen[key]}; give another file name")
-        seen[key] = option
+        for target in [] if value is None else value if isinstance(value, (list, tuple)) else [value]:
+            check_output(target, option)
+            key = Path(target).resolve()
+            if key in seen:
+                raise OutputError(f"{option} {str(target)!r}: is also {seen[key]}; give another file name")
+            seen[key] = option
 
 
 def run_file(path, *, report=None, render=None, physics: bool = True, frames: int | None = None,
-             out=None, err=None) -> int:
+             out=None, err=None, html=None) -> int:
     """What ``actionframes run`` does; returns the exit status (0 every check passed,
     1 a check failed or, with physics, no check ran).
 
     The output paths are checked before the run; the files are written atomically after it.
+
+    Args:
+        render: a picture path or a list of them: ``.png`` the key-frame strip (``frames`` or
+            ``[render] frames`` of them), ``.gif`` the animation of the whole run.
+        html: the path of the self-contained HTML report (verdicts, plots, animation).
 
     Raises:
         ScenarioError: bad input (the caller maps it to exit status 2).
@@ -479,6 +495,7 @@ def run_file(path, *, report=None, render=None, physics: bool = True, frames: in
     import sys
     from pathlib import Path
 
+    from . import animation
     from . import render as rendering
     from ._numba_cache import note_compilation
     from .outputs import write_atomic
@@ -486,24 +503,44 @@ def run_file(path, *, report=None, render=None, physics: bool = True, frames: in
 
     out = sys.stdout if out is None else out
     err = sys.stderr if err is None else err
-    check_outputs([path], report=report, render=render)
+    pictures = [] if render is None else [render] if isinstance(render, (str, Path)) else list(render)
+    for picture in pictures:
+        if Path(picture).suffix.lower() not in (".png", ".gif"):
+            raise ScenarioError(f"--render {picture}: unknown picture type {Path(picture).suffix or '(none)'!r} "
+                                "(valid: .png for the key frames, .gif for the animation)")
+    check_outputs([path], report=report, render=pictures, html=html)
     scenario = load(path)
-    n_frames = (frames or scenario.render.frames) if render is not None else None
+    n_keys = frames or scenario.render.frames
+    moving = html is not None or any(Path(p).suffix.lower() == ".gif" for p in pictures)
+    n_frames = animation.frame_count(scenario.simulation.duration) if moving else n_keys if pictures else None
     with note_compilation(err):  # from the first kernel compiled (loading the robot compiles the forward pass)
         result = run(scenario, physics=physics, progress=ProgressBar(err, Path(str(path)).name), frames=n_frames)
     if report is not None:
         text = json.dumps(result.report, indent=1, allow_nan=False, ensure_ascii=False) + "\n"
         write_atomic(report, text, option="--report")
-    if render is not None and result.images:
-        rendering.write_png(render, rendering.strip(result.images), option="--render")
+    gif = animation.gif_bytes(result.images, result.image_times, result.verdicts) if moving and result.images else None
+    strip = animation.labelled_strip(result.images, result.image_times, n_keys) if result.images else None
+    for picture in pictures:
+        if Path(picture).suffix.lower() == ".gif" and gif is not None:
+            write_atomic(picture, gif, option="--render")
+        elif strip is not None:
+            rendering.write_png(picture, strip, option="--render")
+    if html is not None:
+        from .html_report import write_html
+
+        write_html(html, result, animation=gif, strip_png=None if strip is None else rendering.png_bytes(strip))
     out.write(summary(result) + "\n")
     if report is not None:
         out.write(f"report: {report}\n")
-    if render is not None:
-        out.write(f"picture: {render} ({len(result.images)} frame(s))\n")
+    for picture in pictures:
+        kind = "animation" if Path(picture).suffix.lower() == ".gif" else "picture"
+        shown = len(result.images) if kind == "animation" else min(n_keys, len(result.images))
+        out.write(f"{kind}: {picture} ({shown} frame(s))\n")
+    if html is not None:
+        out.write(f"html report: {html}\n")
     if not result.physics:
         return 0
     return 0 if result.passed else 1
 
 
-__all__ += ["ProgressBar", "summary", "check_outputs", "run_file"]
+__all__ += ["ProgressBar", "summary", "check_outputs", "run_file", "record_only_tasks"]

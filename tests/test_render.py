@@ -1,4 +1,4 @@
-"""Headless pictures: TinyRenderer snapshots and the standard-library PNG writer."""
+"""Headless pictures: TinyRenderer snapshots, PNG files and text labels (Pillow)."""
 
 from __future__ import annotations
 
@@ -7,6 +7,7 @@ import zlib
 
 import numpy as np
 import pytest
+from PIL import Image
 
 import actionframes as af
 from actionframes import render
@@ -25,10 +26,37 @@ def test_png_round_trip_and_format(tmp_path):
     (length,) = struct.unpack(">I", data[8:12])
     assert zlib.crc32(data[12:16 + length]) == struct.unpack(">I", data[16 + length:20 + length])[0]
     assert np.array_equal(render.read_png(path), image)
+    with Image.open(path) as independent:  # Pillow's decoder agrees
+        assert np.array_equal(np.asarray(independent.convert("RGB")), image)
     grey = image[:, :, 0]
     assert np.array_equal(render.read_png(render.write_png(tmp_path / "g.png", grey)), grey)
     with pytest.raises(ParameterError):
         render.png_bytes(image.astype(float))
+
+
+def test_read_png_names_a_file_that_is_not_a_png(tmp_path):
+    bad = tmp_path / "bad.png"
+    bad.write_bytes(b"GIF89a not really")
+    with pytest.raises(ParameterError, match="bad.png"):
+        render.read_png(bad)
+    gif = tmp_path / "frame.png"
+    Image.new("RGB", (4, 4)).save(gif, format="GIF")
+    with pytest.raises(ParameterError, match="not a PNG file"):
+        render.read_png(gif)
+
+
+def test_label_draws_coloured_text_in_the_chosen_corner():
+    image = np.full((80, 200, 3), 128, dtype=np.uint8)
+    out = render.label(image, ["t = 1.00 s", [("ok", (0, 160, 0)), (" FAIL", (220, 0, 0))]], corner="bottom-left")
+    assert out.shape == image.shape and np.array_equal(image, np.full((80, 200, 3), 128))  # a copy
+    changed = np.any(out != 128, axis=2)
+    rows, cols = np.nonzero(changed)
+    assert rows.min() > 30 and cols.max() < 120  # the box sits bottom-left, not top-right
+    red = (out[:, :, 0] > 150) & (out[:, :, 1] < 80) & (out[:, :, 2] < 80)
+    green = (out[:, :, 1] > 110) & (out[:, :, 0] < 80) & (out[:, :, 2] < 80)
+    assert red.sum() > 5 and green.sum() > 5
+    with pytest.raises(ParameterError, match="top-left"):
+        render.label(image, ["x"], corner="middle")
 
 
 def test_snapshot_shows_the_robot_and_strips_join_frames():
