@@ -176,8 +176,10 @@ def cmd_plugins(args: argparse.Namespace, out: TextIO | None = None) -> int:
 def add_info_parser(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser(
         "info",
-        help="describe a robot: dof, bodies, joints with their ranges, mass",
-        description="Describe a robot given by a shipped name or a URDF path.",
+        help="describe a robot: joints with their ranges, bodies with their joints, masses and shapes, frames",
+        description="Describe a robot given by a shipped name or a URDF path: its joints (ranges, home), its "
+                    "bodies (parent, the joint attaching it, mass, collision shapes) and its named frames "
+                    "(massless bodies on fixed joints, e.g. soles and hand tips).",
     )
     p.add_argument("robot", metavar="ROBOT", help="a shipped robot's name or the path of a URDF file")
     p.add_argument("--json", action="store_true", help="print JSON")
@@ -199,6 +201,72 @@ def _range_text(lo: float, hi: float, jtype: str) -> str:
     return text
 
 
+def shape_text(shape: Any) -> str:
+    """A collision shape in a few words, sizes in metres."""
+    from .geometry import Box, Capsule, ConvexMesh, Cylinder, Mesh, Sphere
+
+    if isinstance(shape, Box):
+        return "box " + "×".join(f"{v:.3g}" for v in shape.size)
+    if isinstance(shape, Sphere):
+        return f"sphere r {shape.radius:.3g}"
+    if isinstance(shape, (Capsule, Cylinder)):
+        return f"{type(shape).__name__.lower()} r {shape.radius:.3g} l {shape.length:.3g}"
+    if isinstance(shape, Mesh):
+        return f"mesh {os.path.basename(shape.filename)}"
+    if isinstance(shape, ConvexMesh):
+        return f"convex hull of {len(shape.vertices)} vertices"
+    return type(shape).__name__.lower()
+
+
+def shape_json(collision: Any) -> dict[str, Any]:
+    """A collision shape as JSON: its kind, its dimensions [m] and its pose in the body frame."""
+    shape = collision.shape
+    data: dict[str, Any] = {"shape": type(shape).__name__.lower()}
+    for key in ("size", "radius", "length", "filename", "scale"):
+        if hasattr(shape, key):
+            data[key] = jsonable(getattr(shape, key))
+    data["position"] = jsonable(np.asarray(collision.p, dtype=float))
+    data["rotation"] = jsonable(np.asarray(collision.R, dtype=float))
+    return data
+
+
+def body_rows(robot: Any) -> list[dict[str, Any]]:
+    """Per body of the robot (objects left out): name, parent body, the joint that attaches it
+    (name and type; URDF fixed joints included), mass [kg], collision shapes, and whether it is
+    a named frame (a massless body without shapes on a fixed joint, e.g. a sole or a tool tip)."""
+    bodies = [b for b in getattr(robot, "bodies", ()) if not b.is_object]
+    urdf_joints: dict[str, tuple[str, str]] = {}
+    if getattr(robot, "urdf_path", None) is not None:
+        from .urdf import parse_urdf
+
+        urdf_joints = {j.child: (j.name, j.type) for j in parse_urdf(robot.urdf_path).joints}
+    moving: dict[int, list[Any]] = {}
+    for j in robot.joints:
+        moving.setdefault(j.body, []).append(j)
+    rows = []
+    for b in bodies:
+        joints = moving.get(b.index, [])
+        if joints and all(j.virtual for j in joints):
+            joint, jtype = "", "floating base"
+        elif b.name in urdf_joints:
+            joint, jtype = urdf_joints[b.name]
+        elif joints:
+            joint, jtype = joints[0].name, joints[0].type
+        else:
+            joint, jtype = "", "root"
+        rows.append({
+            "name": b.name,
+            "parent": robot.bodies[b.parent].name if b.parent >= 0 else None,
+            "joint": joint or None,
+            "joint_type": jtype,
+            "mass": float(b.mass),
+            "collisions": [shape_json(c) for c in b.collisions],
+            "frame": jtype == "fixed" and b.mass == 0.0 and not b.collisions,
+            "_shapes": ", ".join(shape_text(c.shape) for c in b.collisions),
+        })
+    return rows
+
+
 def cmd_info(args: argparse.Namespace, out: TextIO | None = None) -> int:
     from . import load_robot
 
@@ -209,6 +277,7 @@ def cmd_info(args: argparse.Namespace, out: TextIO | None = None) -> int:
     controlled = np.asarray(getattr(robot, "controlled", np.ones(robot.dof, dtype=bool)), dtype=bool)
     types = _joint_types(robot)
     bodies = list(robot.body_names)
+    rows = body_rows(robot) if hasattr(robot, "bodies") else []
     if args.json:
         _write_json(
             {
@@ -229,6 +298,8 @@ def cmd_info(args: argparse.Namespace, out: TextIO | None = None) -> int:
                     }
                     for i in range(robot.dof)
                 ],
+                "body_details": [{k: v for k, v in r.items() if not k.startswith("_")} for r in rows],
+                "frames": [{"name": r["name"], "parent": r["parent"]} for r in rows if r["frame"]],
             },
             out,
         )
@@ -242,6 +313,17 @@ def cmd_info(args: argparse.Namespace, out: TextIO | None = None) -> int:
     for i, name in enumerate(names):
         flag = "" if controlled[i] else "  (not controlled)"
         out.write(f"  {i:3d}  {name:<{width}}  {_range_text(q_min[i], q_max[i], types[i])}  home {q_home[i]:.4g}{flag}\n")
+    if rows:
+        out.write("bodies (name, parent, the joint attaching it, mass, collision shapes [m]):\n")
+        w_name = max(len(r["name"]) for r in rows)
+        w_parent = max(len(r["parent"] or "-") for r in rows)
+        w_joint = max(len(f"{r['joint']} ({r['joint_type']})") for r in rows)
+        for r in rows:
+            joint = f"{r['joint']} ({r['joint_type']})" if r["joint"] else f"({r['joint_type']})"
+            out.write(f"  {r['name']:<{w_name}}  {r['parent'] or '-':<{w_parent}}  {joint:<{w_joint}}  "
+                      f"{r['mass']:7.3f} kg  {r['_shapes'] or '-'}\n".rstrip() + "\n")
+        frames = [f"{r['name']} (on {r['parent']})" for r in rows if r["frame"]]
+        out.write(f"frames:  {', '.join(frames) if frames else '(none)'}\n")
     return 0
 
 

@@ -245,7 +245,7 @@ def test_info_of_a_real_urdf(capsys):
     assert lines[0] == f"robot:   {robot.name}"
     assert lines[1] == f"dof:     {robot.dof} ({int(np.sum(robot.controlled))} controlled)"
     assert lines[3] == f"mass:    {robot.mass:.3f} kg"
-    assert [line.split()[1] for line in lines[5:]] == list(robot.joint_names)
+    assert [line.split()[1] for line in lines[5:5 + robot.dof]] == list(robot.joint_names)
 
 
 @pytest.fixture
