@@ -2,11 +2,13 @@
 
     python examples/make_pictures.py [--out examples/pictures] [--only NAME ...]
 
-For each scenario example: a run with the physics check, a strip of key frames (PyBullet's
-TinyRenderer, the state of the physics at evenly spaced times, as ``actionframes run
---render`` makes it) written as ``<example>.png``, and, when matplotlib is installed (the
-``plot`` extra), ``<example>_plot.png`` with the task values and errors over time. For the
-two Fig. 7 reaches the fingertips' commanded world path is drawn into the key frames.
+For each scenario example and the demo (``--only demo``): a run with the physics check, as
+``actionframes run --render <example>.png --render <example>.gif --html <example>.html``
+writes it: a strip of key frames labelled with their times (PyBullet's TinyRenderer, the
+state of the physics at evenly spaced times), an animation of the whole run with the time and
+the verdicts, and the self-contained HTML report. When matplotlib is installed (the ``plot``
+extra), ``<example>_plot.png`` shows the task values and errors over time. For the two Fig. 7
+reaches the fingertips' commanded world path is drawn into the frames.
 Fig. 3 is ``fig3_effector_frame_invariance.py``'s own pictures. The figures printed are the
 ones ``README.md`` quotes (see ``claims.py``).
 """
@@ -24,7 +26,10 @@ sys.path.insert(0, str(HERE))
 
 import claims  # noqa: E402
 
-from actionframes import render  # noqa: E402
+from importlib import resources  # noqa: E402
+
+from actionframes import animation, html_report, render, runner  # noqa: E402
+from actionframes import scenario as scenario_module  # noqa: E402
 
 #: per example: the (task, components) whose values are plotted, the tasks whose errors are
 #: plotted, and validator series to add (validator, series name, label)
@@ -78,20 +83,17 @@ def draw_path(image: np.ndarray, pixels: np.ndarray, color=(20, 20, 20), radius:
     return out
 
 
-def key_frames(name: str, result) -> np.ndarray:
-    spec = result.scenario.render
+def frames_with_paths(name: str, result) -> list[np.ndarray]:
+    """The run's frames; for the Fig. 7 reaches, with the fingertips' world path so far drawn in."""
     images = list(result.images)
     path_task = PATHS.get(name)
-    if path_task:
-        t, pts = claims.series(result, path_task)
-        sim = result.scenario.simulation
-        ticks = sim.ticks
-        frame_t = sorted({int(round(x)) for x in np.linspace(0, ticks, len(images))})
-        frame_t = [k / sim.control_rate for k in frame_t]
-        pix = project(pts, spec, spec.width, spec.height)
-        images = [draw_path(im, pix[t <= ft + 1e-9]) if np.any(t <= ft + 1e-9) else im
-                  for im, ft in zip(images, frame_t)]
-    return render.strip(images)
+    if not path_task:
+        return images
+    spec = result.scenario.render
+    t, pts = claims.series(result, path_task)
+    pix = project(pts, spec, spec.width, spec.height)
+    return [draw_path(im, pix[t <= ft + 1e-9]) if np.any(t <= ft + 1e-9) else im
+            for im, ft in zip(images, result.image_times)]
 
 
 def plot(name: str, result, path: Path) -> Path | None:
@@ -149,26 +151,42 @@ def main(argv=None) -> int:
     for name in claims.SCENARIOS:
         if only and name not in only:
             continue
-        result = claims.run(name, frames=claims.load(name).render.frames)
+        scenario = claims.load(name)
+        result = claims.run(name, frames=animation.frame_count(scenario.simulation.duration))
         stem = Path(name).stem
         print(f"\n{name}: " + ", ".join(f"{v.name} {'pass' if v.passed else 'FAIL'}" for v in result.verdicts))
         for sentence in claims.sentences(name, claims.MEASURES[name](result)):
             print(f"  - {sentence}")
-        out = render.write_png(args.out / f"{stem}.png", key_frames(name, result))
-        print(f"  picture: {out}")
+        write_run(args.out / stem, result, frames_with_paths(name, result))
         made = plot(name, result, args.out / f"{stem}_plot.png")
         if made:
             print(f"  picture: {made}")
     for name in REAL_ROBOTS:
         if only and name not in only:
             continue
-        result = claims.run(name, frames=claims.load(name).render.frames)
-        from actionframes import runner
-
+        scenario = claims.load(name)
+        result = claims.run(name, frames=animation.frame_count(scenario.simulation.duration))
         print(f"\n{runner.summary(result)}")
-        stem = Path(name).stem
-        print(f"  picture: {render.write_png(args.out / f'{stem}.png', key_frames(name, result))}")
+        write_run(args.out / Path(name).stem, result, list(result.images))
+    if not only or "demo" in only:
+        demo = scenario_module.load(resources.files("actionframes") / "scenarios" / "demo.toml")
+        result = runner.run(demo, frames=animation.frame_count(demo.simulation.duration))
+        print("\ndemo: " + ", ".join(f"{v.name} {'pass' if v.passed else 'FAIL'}" for v in result.verdicts))
+        write_run(args.out / "demo", result, list(result.images))
     return 0
+
+
+def write_run(stem: Path, result, images: list[np.ndarray]) -> None:
+    """``<stem>.png`` (key frames with their times), ``<stem>.gif`` and ``<stem>.html``, as
+    ``actionframes run --render <stem>.png --render <stem>.gif --html <stem>.html`` writes them."""
+    strip = animation.labelled_strip(images, result.image_times, result.scenario.render.frames)
+    gif = animation.gif_bytes(images, result.image_times, result.verdicts)
+    paths = [render.write_png(stem.with_suffix(".png"), strip), stem.with_suffix(".gif")]
+    paths[1].write_bytes(gif)
+    paths.append(html_report.write_html(stem.with_suffix(".html"), result, animation=gif,
+                                        strip_png=render.png_bytes(strip)))
+    for path in paths:
+        print(f"  picture: {path} ({path.stat().st_size / 1000:.0f} kB)")
 
 
 if __name__ == "__main__":
