@@ -77,7 +77,8 @@ Format (every table but ``[robot]`` and ``[[tasks]]`` is optional)::
     width = 480
     height = 360
     frames = 4                   # key frames in the strip (1: a snapshot at the end)
-    distance = 2.0               # camera distance [m], yaw and pitch [deg], target [m]
+    distance = 2.0               # camera distance [m], yaw and pitch [deg], target [m];
+                                 # distance and target left out: fitted to the robot and objects
     yaw = 30.0                   # 0: from the robot's right side, 90: from the front
     pitch = -12.0
     target = [0.1, 0.0, 0.7]
