@@ -24,13 +24,15 @@ import numpy as np
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
-import claims  # noqa: E402
-
 from importlib import resources  # noqa: E402
+
+import claims  # noqa: E402
 
 from actionframes import animation, html_report, render, runner  # noqa: E402
 from actionframes import scenario as scenario_module  # noqa: E402
 
+FIG7_DISTANCES = [("collisions", "distance:r_hand|obstacle", "hand–pole distance (physics)"),
+                  ("collisions", "distance:r_forearm|obstacle", "forearm–pole distance (physics)")]
 #: per example: the (task, components) whose values are plotted, the tasks whose errors are
 #: plotted, and validator series to add (validator, series name, label)
 PLOTS = {
@@ -39,11 +41,9 @@ PLOTS = {
     "fig6_hand_in_head_frame.toml": ([("hand_on_gaze", "yz"), ("hand_distance", "x"), ("pan", ["pan"])],
                                      ["hand_on_gaze", "pan"], []),
     "fig7_reach_effector_frame.toml": ([("reach", "xyz")], ["reach", "align"],
-                                       [("collisions", "distance:r_hand|obstacle", "hand–pole distance (physics)"),
-                                        ("collisions", "distance:r_forearm|obstacle", "forearm–pole distance (physics)")]),
+                                       FIG7_DISTANCES),
     "fig7_reach_object_frame.toml": ([("reach", "xyz")], ["reach", "align"],
-                                     [("collisions", "distance:r_hand|obstacle", "hand–pole distance (physics)"),
-                                      ("collisions", "distance:r_forearm|obstacle", "forearm–pole distance (physics)")]),
+                                     FIG7_DISTANCES),
     "bimanual_grasp_held_object.toml": ([("grasp", "xyz")], ["grasp", "fingers"], []),
 }
 PATHS = {"fig7_reach_effector_frame.toml": "hand_path", "fig7_reach_object_frame.toml": "hand_path"}

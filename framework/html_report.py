@@ -39,11 +39,14 @@ svg text {{ font-size: 11px; font-family: sans-serif; }}
 """
 
 
+Series = tuple[Sequence[float] | np.ndarray, Sequence[float] | np.ndarray]  # (t [s], y)
+
+
 def _data_uri(data: bytes, mime: str) -> str:
     return f"data:{mime};base64," + base64.b64encode(data).decode("ascii")
 
 
-def _finite(t: Sequence[float], y: Sequence[float]) -> tuple[np.ndarray, np.ndarray]:
+def _finite(t: Sequence[float] | np.ndarray, y: Sequence[float] | np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     t_arr, y_arr = np.asarray(t, dtype=float), np.asarray(y, dtype=float)
     n = min(len(t_arr), len(y_arr))
     t_arr, y_arr = t_arr[:n], y_arr[:n]
@@ -51,7 +54,7 @@ def _finite(t: Sequence[float], y: Sequence[float]) -> tuple[np.ndarray, np.ndar
     return t_arr[keep], y_arr[keep]
 
 
-def svg_plot(series: Mapping[str, tuple[Sequence[float], Sequence[float]]], *, title: str, ylabel: str,
+def svg_plot(series: Mapping[str, Series], *, title: str, ylabel: str,
              log: bool = False, width: int = 520, height: int = 260, zero_line: bool = False) -> str:
     """Line plot of named (t [s], y) series as an inline SVG element (empty string if no data)."""
     curves = {name: _finite(t, y) for name, (t, y) in series.items()}
@@ -111,8 +114,8 @@ def svg_plot(series: Mapping[str, tuple[Sequence[float], Sequence[float]]], *, t
     return "\n".join(parts)
 
 
-def _margin_series(verdicts: Sequence[Any]) -> dict[str, tuple[Sequence[float], Sequence[float]]]:
-    out: dict[str, tuple[Sequence[float], Sequence[float]]] = {}
+def _margin_series(verdicts: Sequence[Any]) -> dict[str, Series]:
+    out: dict[str, Series] = {}
     for v in verdicts:
         t = v.series.get("t")
         if t is None:

@@ -6,6 +6,7 @@ from __future__ import annotations
 import io
 from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
@@ -15,9 +16,12 @@ from .errors import ParameterError
 from .outputs import write_atomic
 from .physics._pybullet import pb
 
+if TYPE_CHECKING:
+    from .physics import Simulation
+
 
 def snapshot(
-    sim,
+    sim: Simulation,
     *,
     width: int = 480,
     height: int = 360,
@@ -47,7 +51,9 @@ def snapshot(
     return np.ascontiguousarray(image[:, :, :3])
 
 
-def strip(images: Sequence[NDArray[np.uint8]], gap: int = 4, color: Sequence[int] = (255, 255, 255)) -> NDArray[np.uint8]:
+def strip(
+    images: Sequence[NDArray[np.uint8]], gap: int = 4, color: Sequence[int] = (255, 255, 255)
+) -> NDArray[np.uint8]:
     """Key frames side by side, separated by ``gap`` pixels of ``color``, (h, w·k + gap·(k−1), 3)."""
     if not images:
         raise ParameterError("strip needs at least one image")
