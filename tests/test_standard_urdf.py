@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from actionframes import robots
+from actionframes import Robot, robots
 from actionframes.geometry import Box, Capsule, Sphere
 from actionframes.urdf import parse_urdf
 
@@ -97,3 +97,22 @@ def test_our_loader_reads_the_limbs_as_capsules():
     (link1,) = arm["link1"].collisions
     assert link1.shape == Capsule(0.03, 0.4)
     assert np.allclose(link1.R[:, 2], [1, 0, 0]) and np.allclose(link1.p, [0.2, 0, 0])
+
+
+@pytest.mark.parametrize("name", SHIPPED)
+def test_forward_kinematics_agree_with_pinocchio(name):
+    """Every body frame at random joint angles, against Pinocchio reading the same file."""
+    path = str(robots.get(name).urdf)
+    model = pin.buildModelFromUrdf(path)  # fixed base: the root at the origin
+    data = model.createData()
+    robot = Robot.from_urdf(path)
+    order = [robot.joint_names.index(model.names[j]) for j in range(1, model.njoints)]
+    rng = np.random.default_rng(7)
+    for _ in range(5):
+        q = robot.random_configuration(rng)
+        pin.framesForwardKinematics(model, data, q[order])
+        kin = robot.kinematics(q)
+        for body in robot.body_names:
+            placement = data.oMf[model.getFrameId(body, pin.FrameType.BODY)]
+            assert np.allclose(kin.position(body), placement.translation, atol=1e-12), body
+            assert np.allclose(kin.rotation(body), placement.rotation, atol=1e-12), body
