@@ -83,12 +83,11 @@ def fit(
 def scene_boxes(sim: Any) -> list[tuple[NDArray[np.float64], NDArray[np.float64]]]:
     """Collision boxes of the robot's links and of the objects in a Simulation (no floor)."""
     boxes = []
-    for uid, link in sim.links.values():
-        low, high = pb.getAABB(uid, link, physicsClientId=sim.client)
-        low, high = np.asarray(low, dtype=float), np.asarray(high, dtype=float)
-        if np.all(high - low < 0.05):  # a named frame or shapeless link: PyBullet's padding only
+    for name, (uid, link) in sim.links.items():
+        if not sim.robot.body(name).collisions:  # a named frame or a link without shapes
             continue
-        boxes.append((low, high))
+        low, high = pb.getAABB(uid, link, physicsClientId=sim.client)
+        boxes.append((np.asarray(low, dtype=float), np.asarray(high, dtype=float)))
     return boxes
 
 
