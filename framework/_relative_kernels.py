@@ -9,7 +9,7 @@ import numpy as np
 from numba import njit
 
 from ._kernels import REVOLUTE
-from ._rotation_kernels import euler_from_matrix, log, polar_axis_basis
+from ._rotation_kernels import euler_from_matrix, polar_axis_basis
 
 # -- participant kinds ------------------------------------------------------------------
 #: constant pose (the world, or a frame fixed to it): R, p from the offsets

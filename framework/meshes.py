@@ -7,7 +7,7 @@ kept in memory per (file, scale).
 
 from __future__ import annotations
 
-from functools import lru_cache
+from functools import cache
 from pathlib import Path
 
 import numpy as np
@@ -16,7 +16,7 @@ from .errors import URDFError
 from .geometry import ConvexMesh, Mesh
 
 
-@lru_cache(maxsize=None)
+@cache
 def _hull(filename: str, scale: tuple[float, float, float]) -> ConvexMesh:
     import trimesh
 

@@ -36,7 +36,7 @@ class Example:
         check: extra keyword arguments of the check (``configurations``, ``rtol``, ``atol``, ``delta``).
     """
 
-    params: Union[Mapping[str, Any], Callable[[Any], Mapping[str, Any]]] = field(default_factory=dict)
+    params: Mapping[str, Any] | Callable[[Any], Mapping[str, Any]] = field(default_factory=dict)
     robot: str = "humanoid"
     check: Mapping[str, Any] = field(default_factory=dict)
 

@@ -338,11 +338,12 @@ def test_distance_task_on_mesh_links(panda):
 def test_collision_criterion_keeps_a_mesh_arm_off_the_torso():
     """The G1 (STL hulls) reaches across in front of its torso: without the criterion the
     elbow goes into the torso; with it the arm stays clear and the hand still arrives."""
+    from real_robots import G1_URDF
+
     from actionframes.controller import Controller
     from actionframes.plugins.tasks.position import PositionTask
     from actionframes.robot import Robot
     from actionframes.trajectory import LinearAttractor
-    from real_robots import G1_URDF
 
     g1 = Robot.from_urdf(G1_URDF, floating_base=False)
     arm = ["right_elbow_link", "right_wrist_roll_link", "right_wrist_pitch_link", "right_wrist_yaw_link"]

@@ -7,10 +7,10 @@ from pathlib import Path
 import numpy as np
 import pybullet_data
 import pytest
+from pybullet_model import PyBulletModel
 
 from actionframes import Robot
 from actionframes.spatial import rotation_vector
-from pybullet_model import PyBulletModel
 
 ROBOTS_DIR = Path(__file__).resolve().parents[1] / "robots"
 URDFS = {

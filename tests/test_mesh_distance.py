@@ -11,6 +11,8 @@ import numpy as np
 import pybullet as pb
 import pybullet_data
 import pytest
+from pybullet_model import PyBulletModel
+from real_robots import G1_URDF, PACKAGE
 from scipy.spatial.transform import Rotation
 
 from actionframes import distance as D
@@ -19,8 +21,6 @@ from actionframes.geometry import Box, Capsule, Collision, ConvexMesh, Cylinder,
 from actionframes.meshes import body_hull
 from actionframes.robot import Robot
 from actionframes.spatial import matrix_to_quaternion
-from pybullet_model import PyBulletModel
-from real_robots import G1_URDF, PACKAGE
 
 PANDA_URDF = os.path.join(pybullet_data.getDataPath(), "franka_panda", "panda.urdf")
 

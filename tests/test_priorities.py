@@ -181,8 +181,8 @@ def test_priorities_are_validated(robot):
 
 
 def test_priority_in_a_scenario(tmp_path):
-    from actionframes.scenario import build, load
     from actionframes.errors import ScenarioError
+    from actionframes.scenario import build, load
 
     text = """
 [robot]

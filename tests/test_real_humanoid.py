@@ -18,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from real_robots import G1_URDF, TALOS_URDF
 
 from actionframes import runner
 from actionframes import scenario as sc
@@ -29,7 +30,6 @@ from actionframes.physics.urdf_copy import resolved_collisions
 from actionframes.physics.validators import BalanceValidator, CollisionValidator, TrackingValidator
 from actionframes.robot import Robot
 from actionframes.spatial import xyz_euler_to_matrix
-from real_robots import G1_URDF, TALOS_URDF
 
 FEET = ["left_ankle_roll_link", "right_ankle_roll_link"]
 PELVIS_PAIRS = [("left_hip_pitch_link", "pelvis_contour_link"), ("pelvis_contour_link", "right_hip_pitch_link")]

@@ -6,6 +6,7 @@ import shutil
 
 import numpy as np
 import pytest
+from real_robots import G1_URDF
 
 import actionframes as af
 from actionframes.errors import ParameterError, UnknownNameError, URDFError
@@ -13,7 +14,6 @@ from actionframes.geometry import Box, Collision, Sphere
 from actionframes.physics import FLOOR, Gains, Simulation
 from actionframes.physics import pybullet as pb
 from actionframes.physics.urdf_copy import NEGLIGIBLE_MASS
-from real_robots import G1_URDF
 
 
 @pytest.fixture(scope="module")

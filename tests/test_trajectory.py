@@ -9,8 +9,15 @@ import numpy as np
 import pytest
 
 from actionframes.errors import ParameterError, UnknownNameError
-from actionframes.trajectory import (JerkLimited, LinearAttractor, MinimumJerk, Schedule, Step, TargetGenerator,
-                                     make_generator)
+from actionframes.trajectory import (
+    JerkLimited,
+    LinearAttractor,
+    MinimumJerk,
+    Schedule,
+    Step,
+    TargetGenerator,
+    make_generator,
+)
 
 DT = 0.001
 

@@ -11,7 +11,7 @@ import pytest
 import trimesh
 from real_robots import G1_URDF, PACKAGE, TALOS_URDF
 
-from actionframes import ConfigurationError, ParameterError, Robot, URDFError, UnknownNameError, load_robot
+from actionframes import ConfigurationError, ParameterError, Robot, UnknownNameError, URDFError, load_robot
 from actionframes.geometry import Box, Capsule, Collision, Mesh, Sphere
 from actionframes.meshes import convex_hull
 from actionframes.urdf import Inertial, parse_urdf, parse_urdf_string

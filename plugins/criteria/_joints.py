@@ -7,8 +7,9 @@ from collections.abc import Iterable, Mapping
 from typing import TYPE_CHECKING
 
 import numpy as np
-from actionframes.errors import ParameterError, UnknownNameError
 from numpy.typing import NDArray
+
+from actionframes.errors import ParameterError, UnknownNameError
 
 if TYPE_CHECKING:  # pragma: no cover
     from actionframes.robot import Robot

@@ -8,12 +8,13 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numba import njit
+from numpy.typing import NDArray
+
 from actionframes.criterion import Criterion, CriterionValue
 from actionframes.distance import BodyPairs, body_pairs_kernel, pairs_between
 from actionframes.errors import ParameterError, UnknownNameError
 from actionframes.parameters import number
-from numba import njit
-from numpy.typing import NDArray
 
 if TYPE_CHECKING:  # pragma: no cover
     from actionframes.kinematics import Kinematics

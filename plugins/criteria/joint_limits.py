@@ -6,6 +6,7 @@ from collections.abc import Iterable, Mapping
 from typing import TYPE_CHECKING
 
 import numpy as np
+
 from actionframes.criterion import Criterion, CriterionValue
 from actionframes.errors import ParameterError
 

@@ -5,11 +5,12 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
+
 from actionframes import parameters as par
 from actionframes.frame import Frame, FrameJacobians, Pose
 from actionframes.relative import Attachment
 from actionframes.spatial import rpy_to_matrix
-from numpy.typing import ArrayLike
 
 if TYPE_CHECKING:  # pragma: no cover
     from actionframes.kinematics import Kinematics

@@ -4,8 +4,9 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from actionframes.frame import Frame
 from numpy.typing import ArrayLike
+
+from actionframes.frame import Frame
 
 from .body import BodyFrame
 

@@ -6,11 +6,12 @@ import math
 from typing import TYPE_CHECKING
 
 import numpy as np
+from numba import njit
+
 from actionframes import parameters as par
 from actionframes.errors import ParameterError
 from actionframes.frame import DerivedFrame
 from actionframes.relative import RelativeKinematics, kernel_arrays, transform_kernel
-from numba import njit
 
 if TYPE_CHECKING:  # pragma: no cover
     from actionframes.kinematics import Kinematics

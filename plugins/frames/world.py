@@ -5,6 +5,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 import numpy as np
+
 from actionframes.frame import Frame, FrameJacobians, Pose
 from actionframes.parameters import read_only
 from actionframes.relative import Attachment

@@ -7,11 +7,12 @@ from abc import abstractmethod
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import NDArray
+
 from actionframes import descriptor
 from actionframes.frame import Frame
 from actionframes.frames import resolve_frame
 from actionframes.relative import Evaluation
-from numpy.typing import NDArray
 
 if TYPE_CHECKING:  # pragma: no cover
     from actionframes.kinematics import Kinematics

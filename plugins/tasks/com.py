@@ -4,10 +4,11 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
+from numpy.typing import ArrayLike
+
 from actionframes import parameters as par
 from actionframes.plugins.frames.com import mass_bodies
 from actionframes.relative import Evaluation, RelativeKinematics, same_rotation
-from numpy.typing import ArrayLike
 
 from ._common import EvaluatedTask, frame_text
 

@@ -5,10 +5,11 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
 from actionframes.distance import BodyPairs, collision_bodies
 from actionframes.errors import ParameterError, UnknownNameError
 from actionframes.task import Task
-from numpy.typing import ArrayLike, NDArray
 
 if TYPE_CHECKING:  # pragma: no cover
     from actionframes.kinematics import Kinematics

@@ -5,10 +5,11 @@ from __future__ import annotations
 import math
 from typing import TYPE_CHECKING, Any
 
+from numpy.typing import ArrayLike
+
 from actionframes import parameters as par
 from actionframes.errors import ParameterError
 from actionframes.relative import Evaluation, RelativeKinematics
-from numpy.typing import ArrayLike
 
 from ._common import EvaluatedTask, frame_text
 

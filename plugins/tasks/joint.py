@@ -5,9 +5,10 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import ArrayLike
+
 from actionframes import parameters as par
 from actionframes.relative import Evaluation
-from numpy.typing import ArrayLike
 
 from ._common import EvaluatedTask
 

@@ -5,10 +5,11 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
 from actionframes import parameters as par
 from actionframes.relative import Evaluation, RelativeKinematics, same_rotation
 from actionframes.spatial import polar_error
-from numpy.typing import ArrayLike, NDArray
 
 from ._common import EvaluatedTask, frame_text
 

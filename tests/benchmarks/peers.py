@@ -35,6 +35,7 @@ import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import numpy as np
+from bench_setups import DT, GROUPS
 
 import actionframes
 from actionframes import distance as D
@@ -46,7 +47,6 @@ from actionframes.plugins.tasks.com import ComTask
 from actionframes.plugins.tasks.pose import PoseTask
 from actionframes.plugins.tasks.position import PositionTask
 from actionframes.spatial import matrix_to_quaternion, rpy_to_matrix, xyz_euler_to_matrix
-from bench_setups import DT, GROUPS
 
 HAND = "r_hand_tip"
 FEET = ("l_sole", "r_sole")
@@ -154,8 +154,8 @@ class Pink:
     name = "pink"
 
     def __init__(self, s: Setup, pairs: bool):
-        import pinocchio as pin
         import pink
+        import pinocchio as pin
         from pink.tasks import ComTask as PinkCom
         from pink.tasks import FrameTask, PostureTask
 

@@ -17,11 +17,11 @@ from __future__ import annotations
 import numpy as np
 import pybullet as pb
 import pytest
+from bench_setups import DT, collision_setup, humanoid_controller
 from scipy.spatial.transform import Rotation
 
 from actionframes import distance as D
 from actionframes.spatial import matrix_to_quaternion
-from bench_setups import DT, collision_setup, humanoid_controller
 
 
 @pytest.fixture(scope="module")

@@ -12,10 +12,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from bench_setups import GROUPS
 
 import actionframes
 from actionframes import registry
-from bench_setups import GROUPS
 
 #: benchmark id → (criterion name, parameters)
 CRITERIA = {

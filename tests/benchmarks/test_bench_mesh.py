@@ -25,11 +25,11 @@ import numpy as np
 import pybullet as pb
 import pybullet_data
 import pytest
+from real_robots import G1_URDF
 
 from actionframes import distance as D
 from actionframes.plugins.criteria.collision import CollisionAvoidance
 from actionframes.robot import Robot
-from real_robots import G1_URDF
 
 PANDA_URDF = os.path.join(pybullet_data.getDataPath(), "franka_panda", "panda.urdf")
 

@@ -16,7 +16,6 @@ Run: python -m pytest tests/benchmarks/test_bench_peers.py --benchmark-enable
 from __future__ import annotations
 
 import pytest
-
 from peers import PEERS, Setup, available, make
 
 LIBRARIES = ("actionframes", *PEERS)

@@ -14,9 +14,9 @@ import itertools
 
 import numpy as np
 import pytest
+from bench_setups import humanoid_controller
 
 from actionframes.plan import DescriptorPlan
-from bench_setups import humanoid_controller
 
 
 @pytest.fixture(scope="module")
