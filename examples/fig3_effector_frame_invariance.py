@@ -170,7 +170,8 @@ def run() -> Result:
 
 def summary(result: Result) -> str:
     lines = ["Fig. 3: the object 12 cm ahead of the tip, (x y) in the tip frame, from four initial poses", ""]
-    lines.append(f"  {'start':<11} {'final q [rad]':<24} {'effector frame (x y) [m]':<26} object frame (x y [m], α [rad])")
+    lines.append(f"  {'start':<11} {'final q [rad]':<24} {'effector frame (x y) [m]':<26} "
+                 "object frame (x y [m], α [rad])")
     for r in result.runs:
         q = " ".join(f"{v:6.3f}" for v in r.q)
         e = " ".join(f"{v:8.5f}" for v in r.effector[-1])

@@ -141,7 +141,8 @@ def body_coms(body_node, R, p, com_local, com_w):
     for b in range(body_node.shape[0]):
         i = body_node[b]
         for r in range(3):
-            com_w[b, r] = p[i, r] + R[i, r, 0] * com_local[b, 0] + R[i, r, 1] * com_local[b, 1] + R[i, r, 2] * com_local[b, 2]
+            com_w[b, r] = (p[i, r] + R[i, r, 0] * com_local[b, 0] + R[i, r, 1] * com_local[b, 1]
+                           + R[i, r, 2] * com_local[b, 2])
 
 
 @njit(cache=True, nogil=True)
@@ -198,9 +199,12 @@ def angular_momentum_jacobian(parent, jtype, dof, axes_w, anchors_w, body_node, 
                     v0 = a1 * d2 - a2 * d1
                     v1 = a2 * d0 - a0 * d2
                     v2 = a0 * d1 - a1 * d0
-                    out[0, j] += m * (r1 * v2 - r2 * v1) + inertia_w[b, 0, 0] * a0 + inertia_w[b, 0, 1] * a1 + inertia_w[b, 0, 2] * a2
-                    out[1, j] += m * (r2 * v0 - r0 * v2) + inertia_w[b, 1, 0] * a0 + inertia_w[b, 1, 1] * a1 + inertia_w[b, 1, 2] * a2
-                    out[2, j] += m * (r0 * v1 - r1 * v0) + inertia_w[b, 2, 0] * a0 + inertia_w[b, 2, 1] * a1 + inertia_w[b, 2, 2] * a2
+                    out[0, j] += (m * (r1 * v2 - r2 * v1) + inertia_w[b, 0, 0] * a0 + inertia_w[b, 0, 1] * a1
+                                    + inertia_w[b, 0, 2] * a2)
+                    out[1, j] += (m * (r2 * v0 - r0 * v2) + inertia_w[b, 1, 0] * a0 + inertia_w[b, 1, 1] * a1
+                                    + inertia_w[b, 1, 2] * a2)
+                    out[2, j] += (m * (r0 * v1 - r1 * v0) + inertia_w[b, 2, 0] * a0 + inertia_w[b, 2, 1] * a1
+                                    + inertia_w[b, 2, 2] * a2)
                 else:
                     out[0, j] += m * (r1 * a2 - r2 * a1)
                     out[1, j] += m * (r2 * a0 - r0 * a2)

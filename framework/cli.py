@@ -312,7 +312,8 @@ def cmd_info(args: argparse.Namespace, out: TextIO | None = None) -> int:
     width = max((len(n) for n in names), default=4)
     for i, name in enumerate(names):
         flag = "" if controlled[i] else "  (not controlled)"
-        out.write(f"  {i:3d}  {name:<{width}}  {_range_text(q_min[i], q_max[i], types[i])}  home {q_home[i]:.4g}{flag}\n")
+        out.write(f"  {i:3d}  {name:<{width}}  {_range_text(q_min[i], q_max[i], types[i])}  "
+                  f"home {q_home[i]:.4g}{flag}\n")
     if rows:
         out.write("bodies (name, parent, the joint attaching it, mass, collision shapes [m]):\n")
         w_name = max(len(r["name"]) for r in rows)

@@ -192,7 +192,8 @@ class Controller:
         r = self.robot
         out = (q < r.q_min - 1e-9) | (q > r.q_max + 1e-9)
         if np.any(out):
-            bad = [f"{r.joints[i].name}={q[i]:.6g} not in [{r.q_min[i]:.6g}, {r.q_max[i]:.6g}]" for i in np.flatnonzero(out)[:5]]
+            bad = [f"{r.joints[i].name}={q[i]:.6g} not in [{r.q_min[i]:.6g}, {r.q_max[i]:.6g}]"
+                   for i in np.flatnonzero(out)[:5]]
             raise ConfigurationError(f"Controller: {name} is outside the joint limits: {', '.join(bad)}")
         return np.clip(q, r.q_min, r.q_max)
 
@@ -480,7 +481,8 @@ class Controller:
         body = r.body(object_name)
         names = [f"{body.name}_{s}" for s in ("x", "y", "z", "rx", "ry", "rz")]
         idx = [r._joint_by_name.get(n) for n in names]
-        if not body.is_object or any(i is None for i in idx) or any(r.joints[i].controlled for i in idx):
+        if (not body.is_object or any(i is None for i in idx)
+                or any(r.joints[i].controlled for i in idx if i is not None)):
             free = [b.name for b in r.bodies if b.is_object and f"{b.name}_x" in r._joint_by_name]
             raise ParameterError(f"Controller.set_object_pose: {object_name!r} is not a free object "
                                  f"(free objects: {', '.join(free) or 'none'})")

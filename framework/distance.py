@@ -1135,6 +1135,7 @@ def shape_code(shape: Sphere | Capsule | Box | Cylinder | ConvexMesh | Collision
     """
     if isinstance(shape, Collision):
         shape = shape.shape
+    dims: tuple[float, ...]
     if isinstance(shape, Sphere):
         code, dims = SPHERE, (float(shape.radius), 0.0, 0.0)
         ok = dims[0] > 0
@@ -1156,7 +1157,7 @@ def shape_code(shape: Sphere | Capsule | Box | Cylinder | ConvexMesh | Collision
                              "cylinder, convex hull (meshes through actionframes.meshes.convex_hull)")
     if not (ok and np.all(np.isfinite(dims))):
         raise ParameterError(f"distance: shape {shape!r} must have finite, positive dimensions")
-    return code, dims  # type: ignore[return-value]
+    return code, (dims[0], dims[1], dims[2])
 
 
 def _bounding_sphere(code: int, dims: Sequence[float], vertices: NDArray | None) -> tuple[float, float, float, float]:
@@ -1345,7 +1346,9 @@ def _ancestors(robot: Robot, b: int) -> list[int]:
     return out
 
 
-def pairs_between(robot: Robot, groups: Sequence[Sequence[str]], *, exclude_adjacent: bool = True) -> list[tuple[str, str]]:
+def pairs_between(
+    robot: Robot, groups: Sequence[Sequence[str]], *, exclude_adjacent: bool = True
+) -> list[tuple[str, str]]:
     """Every pair of bodies taken from two different groups, in order, without duplicates.
 
     Args:

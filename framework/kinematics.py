@@ -50,9 +50,10 @@ class Kinematics:
     def __init__(self, robot: Robot, q: ArrayLike, qd: ArrayLike | None = None):
         self.robot = robot
         self.q = robot.check_q(q)  # a copy, so freezing it leaves the caller's array alone
-        self.qd = _ZERO_CACHE.get(robot.dof) if qd is None else robot.check_q(qd, "qd")
-        if self.qd is None:
-            self.qd = _ZERO_CACHE.setdefault(robot.dof, read_only(np.zeros(robot.dof)))
+        qd_ = _ZERO_CACHE.get(robot.dof) if qd is None else robot.check_q(qd, "qd")
+        if qd_ is None:
+            qd_ = _ZERO_CACHE.setdefault(robot.dof, read_only(np.zeros(robot.dof)))
+        self.qd = qd_
         nn = robot._parent.shape[0]
         self._R = np.empty((nn, 3, 3))
         self._p = np.empty((nn, 3))
@@ -66,9 +67,9 @@ class Kinematics:
         self._p.flags.writeable = False
         self._axes.flags.writeable = False
         self._anchors.flags.writeable = False
-        self._com_w = None
-        self._inertia_w = None
-        self._com = None
+        self._com_w: NDArray[np.float64] | None = None
+        self._inertia_w: NDArray[np.float64] | None = None
+        self._com: NDArray[np.float64] | None = None
 
     # -- poses ---------------------------------------------------------------------------
     def _node(self, body: str | int) -> int:

@@ -113,7 +113,8 @@ def joint_indices(robot: Robot, value: object, param: str, owner: str) -> tuple[
         elif isinstance(name, (int, np.integer)) and 0 <= int(name) < robot.dof:
             index = int(name)
         else:
-            raise ParameterError(f"{owner}: parameter {param!r} holds {name!r}, not a joint name of robot {robot.name!r}")
+            raise ParameterError(f"{owner}: parameter {param!r} holds {name!r}, "
+                                 f"not a joint name of robot {robot.name!r}")
         if index in out:
             raise ParameterError(f"{owner}: parameter {param!r} names joint {robot.joints[index].name!r} twice")
         out.append(index)
@@ -153,13 +154,14 @@ def vector(value: ArrayLike, size: int, param: str, owner: str) -> NDArray[np.fl
     except (TypeError, ValueError) as exc:
         raise ParameterError(f"{owner}: parameter {param!r} must be {size} numbers, got {value!r}") from exc
     if np.ndim(value) > 1 or a.shape != (size,):
-        raise ParameterError(f"{owner}: parameter {param!r} must have {size} element(s), got {np.size(value)} ({value!r})")
+        raise ParameterError(f"{owner}: parameter {param!r} must have {size} element(s), "
+                             f"got {np.size(value)} ({value!r})")
     if not np.all(np.isfinite(a)):
         raise ParameterError(f"{owner}: parameter {param!r} must be finite, got {a.tolist()}")
     return read_only(a)
 
 
-def axis(value: object, param: str, owner: str) -> NDArray[np.float64]:
+def axis(value: str | ArrayLike, param: str, owner: str) -> NDArray[np.float64]:
     """A unit axis from a name (``"x"``, ``"-z"``, ...) or a nonzero 3-vector (normalised), read-only.
 
     Raises:

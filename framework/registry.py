@@ -262,7 +262,8 @@ def _scan(distributions: Iterable[importlib_metadata.Distribution]) -> tuple[Plu
         dname = _distribution_name(dist)
         version = str(dist.version or "")
         for ep in ours:
-            rec = PluginRecord(group=ep.group, name=ep.name, value=ep.value.strip(), distribution=dname, version=version)
+            rec = PluginRecord(group=ep.group, name=ep.name, value=ep.value.strip(), distribution=dname,
+                               version=version)
             key = (rec.group, rec.name, rec.target)
             old = seen.get(key)
             # the same target under the same name is one plugin, however often it is listed
@@ -418,7 +419,8 @@ def check_class(obj: object, group: str, label: str | None = None) -> type:
     prefix = f"{label}: " if label else ""
     what = getattr(obj, "__qualname__", None) or repr(obj)
     if not inspect.isclass(obj):
-        raise PluginError(f"{prefix}{what} is not a class (got {type(obj).__name__}); expected a subclass of {_qualname(base)}")
+        raise PluginError(f"{prefix}{what} is not a class (got {type(obj).__name__}); "
+                          f"expected a subclass of {_qualname(base)}")
     if not issubclass(obj, base):
         raise PluginError(f"{prefix}{_qualname(obj)} is not a subclass of {_qualname(base)}")
     abstract = sorted(getattr(obj, "__abstractmethods__", ()))
@@ -548,7 +550,7 @@ def parse_docstring_args(doc: str | None) -> dict[str, str]:
             m = _ENTRY.match(stripped)
             current = m.group("name") if m else None
             if m:
-                out[current] = m.group("text").strip()
+                out[m.group("name")] = m.group("text").strip()
         elif current is not None:
             out[current] = f"{out[current]} {stripped}".strip()
     return out

@@ -56,6 +56,7 @@ to write one: make it once in the task's constructor, evaluate it per Kinematics
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, NamedTuple
 
@@ -337,7 +338,7 @@ class RelativeKinematics:
             a.flags.writeable = False
         self._H, self._I, self._w = H, I, weights
 
-    def evaluator(self, flavour: str):
+    def evaluator(self, flavour: str) -> Callable[[Kinematics], tuple[NDArray[np.float64], NDArray[np.float64]]]:
         """A function kin → (x, J) (a plain tuple of fresh arrays) for one flavour:
         ``"position"``, ``"euler"``, ``"pose"``, ``"polar"``, ``"inclination"`` or
         ``"transform"`` (x = [A_12; A_F0 r_12] (4, 3), J = [J_T; J_R] (6, dof), see

@@ -33,7 +33,7 @@ from .packages import package_folders
 from .parameters import number, read_only, vector
 from .spatial import matrix_to_rpy, matrix_to_xyz_euler, quaternion_to_matrix, rpy_to_matrix
 from .srdf import SRDFModel, parse_srdf
-from .urdf import URDFModel, check_inertial, parse_urdf
+from .urdf import JointSpec, URDFModel, check_inertial, parse_urdf
 
 #: Names of the six virtual joints of a floating body, appended to its prefix.
 FLOATING_SUFFIXES = ("x", "y", "z", "rx", "ry", "rz")
@@ -236,14 +236,15 @@ class Robot:
         robot.floating_base = floating_base
         links = {link.name: link for link in model.links}
         children: dict[str, list] = {}
-        child_of: dict[str, object] = {}
+        child_of: dict[str, JointSpec] = {}
         for j in model.joints:
             for role, link in (("parent", j.parent), ("child", j.child)):
                 if link not in links:
                     raise URDFError(f"{where}: joint {j.name!r} names {role} link {link!r}, which does not exist"
                                     f"{suggest(link, links)}")
             if j.child in child_of:
-                raise URDFError(f"{where}: link {j.child!r} is the child of two joints ({child_of[j.child].name!r}, {j.name!r})")
+                raise URDFError(f"{where}: link {j.child!r} is the child of two joints "
+                                f"({child_of[j.child].name!r}, {j.name!r})")
             child_of[j.child] = j
             children.setdefault(j.parent, []).append(j)
         roots = [link.name for link in model.links if link.name not in child_of]
@@ -412,7 +413,8 @@ class Robot:
         if free and parent is not None:
             raise ParameterError(f"object {name!r}: a free object moves in the world; give no parent")
         R = rpy_to_matrix(ang)
-        args = (name, -1 if parent is None else self.body_index(parent), mass, np.zeros(3), np.zeros((3, 3)), tuple(collisions))
+        args = (name, -1 if parent is None else self.body_index(parent), mass, np.zeros(3), np.zeros((3, 3)),
+                tuple(collisions))
         if free:
             home6 = np.concatenate([pos, matrix_to_xyz_euler(R)])
             if np.any(np.abs(pos) > FREE_OBJECT_REACH):
@@ -446,7 +448,7 @@ class Robot:
         self.velocity_limits = read_only(np.array([j.velocity for j in self.joints], dtype=float))
         self.effort_limits = read_only(np.array([j.effort for j in self.joints], dtype=float))
         self.controlled = read_only(np.array([j.controlled for j in self.joints], dtype=bool))
-        self._children = [[] for _ in self.bodies]
+        self._children: list[list[int]] = [[] for _ in self.bodies]
         for b in self.bodies:
             if b.parent >= 0:
                 self._children[b.parent].append(b.index)
@@ -538,7 +540,9 @@ class Robot:
             raise ConfigurationError(f"{name} holds non-finite values at joint(s) {', '.join(bad)}")
         return a
 
-    def random_configuration(self, rng: np.random.Generator | int | None = None, margin: float = 0.0) -> NDArray[np.float64]:
+    def random_configuration(
+        self, rng: np.random.Generator | int | None = None, margin: float = 0.0
+    ) -> NDArray[np.float64]:
         """A uniformly random q inside the joint limits (unbounded dofs: within ±π / ±1 m).
 
         Args:
@@ -556,7 +560,7 @@ class Robot:
         span = hi - lo
         return rng.uniform(lo + margin * span, hi - margin * span)
 
-    def kinematics(self, q: ArrayLike, qd: ArrayLike | None = None):
+    def kinematics(self, q: ArrayLike, qd: ArrayLike | None = None) -> Kinematics:
         """Forward kinematics at q (and joint velocities q̇ for momentum quantities).
 
         Returns:
@@ -568,7 +572,8 @@ class Robot:
     def __repr__(self) -> str:
         n_obj = sum(b.is_object for b in self.bodies)
         return (f"Robot({self.name!r}, dof={self.dof}, bodies={len(self.bodies)}"
-                f"{f', objects={n_obj}' if n_obj else ''}, floating_base={self.floating_base}, mass={self.mass:.2f} kg)")
+                f"{f', objects={n_obj}' if n_obj else ''}, floating_base={self.floating_base}, "
+                f"mass={self.mass:.2f} kg)")
 
 
 __all__ = ["Robot", "Body", "Joint", "FLOATING_SUFFIXES", "FLOATING_LIMITS"]

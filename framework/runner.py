@@ -23,6 +23,7 @@ import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from importlib import metadata
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -183,7 +184,7 @@ def run(
                              friction=sim_spec.friction, self_collision=sim_spec.self_collision)
             sim.reset(built.q0)
         validators = _make_validators(scenario, sim) if physics else []
-        if physics and not sim_spec.motors:
+        if physics and sim is not None and not sim_spec.motors:  # physics implies a simulation
             sim.disable_motors()
         dt = 1.0 / sim_spec.control_rate
         ticks = sim_spec.ticks
@@ -219,7 +220,7 @@ def run(
                 raise ScenarioError(f"{scenario.label}: the controller diverged at {t:g} s ({exc}); look for a target, "
                                     "gain or alpha far too large") from None
             q = result.q
-            if physics:
+            if physics and sim is not None:
                 sim.command(q, result.qd if sim_spec.velocity_feedforward else None)
                 sim.step(substeps)
                 if (tick + 1) % every == 0 or tick + 1 == ticks:
@@ -241,7 +242,7 @@ def run(
                     last_progress = fraction
         wall = time.perf_counter() - start if start is not None else 0.0
         verdicts = [v.verdict() for v in validators]
-        final_q = sim.state().q if physics else q
+        final_q = sim.state().q if physics and sim is not None else q
     finally:
         if sim is not None:
             sim.close()
@@ -436,7 +437,8 @@ def summary(result: RunResult) -> str:
         lines.append("  task errors (final / largest): " + ", ".join(
             f"{n} {_fmt(t['final_error'], '', 1, 4)} / {_fmt(t['max_error'], '', 1, 4)}" for n, t in tasks.items()))
     if recorded:
-        lines.append(f"  recorded only (not controlled): {', '.join(n for n in result.report['tasks'] if n in recorded)}")
+        names = ", ".join(n for n in result.report["tasks"] if n in recorded)
+        lines.append(f"  recorded only (not controlled): {names}")
     lines.append("")
     if not result.physics:
         lines.append("no physics: nothing checked")

@@ -92,12 +92,20 @@ import sys
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any, Literal, overload
 
 import numpy as np
 
 from .errors import ActionFramesError, ScenarioError, suggest
 from .robot import FREE_OBJECT_REACH
+
+if TYPE_CHECKING:
+    from numpy.typing import NDArray
+
+    from .criterion import Criterion
+    from .geometry import Shape
+    from .robot import Robot
+    from .task import Task
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -314,6 +322,16 @@ class _Table:
         self.used.add(key)
         return self.data.get(key, default)
 
+    @overload
+    def number(self, key: str, default: float, *, lo: float | None = None, hi: float | None = None,
+               lo_open: bool = False, required: bool = False) -> float: ...
+    @overload
+    def number(self, key: str, default: None = None, *, lo: float | None = None, hi: float | None = None,
+               lo_open: bool = False, required: Literal[True]) -> float: ...
+    @overload
+    def number(self, key: str, default: float | None = None, *, lo: float | None = None, hi: float | None = None,
+               lo_open: bool = False, required: bool = False) -> float | None: ...
+
     def number(self, key: str, default: float | None = None, *, lo: float | None = None, hi: float | None = None,
                lo_open: bool = False, required: bool = False) -> float | None:
         self.used.add(key)
@@ -354,6 +372,16 @@ class _Table:
             raise self.error(key, f"must be true or false, got {_type_name(v)} {v!r}")
         return v
 
+    @overload
+    def string(self, key: str, default: str, *, choices: Sequence[str] | None = None,
+               required: bool = False) -> str: ...
+    @overload
+    def string(self, key: str, default: None = None, *, choices: Sequence[str] | None = None,
+               required: Literal[True]) -> str: ...
+    @overload
+    def string(self, key: str, default: str | None = None, *, choices: Sequence[str] | None = None,
+               required: bool = False) -> str | None: ...
+
     def string(self, key: str, default: str | None = None, *, choices: Sequence[str] | None = None,
                required: bool = False) -> str | None:
         self.used.add(key)
@@ -368,6 +396,25 @@ class _Table:
         if choices is not None and v not in choices:
             raise self.error(key, f"unknown value {v!r}{suggest(v, choices)}")
         return v
+
+    @overload
+    def vector(self, key: str, n: Literal[3], default: tuple[float, float, float], *, required: bool = False,
+               value: Any = None, label: str | None = None) -> tuple[float, float, float]: ...
+    @overload
+    def vector(self, key: str, n: Literal[3], default: None = None, *, required: Literal[True],
+               value: Any = None, label: str | None = None) -> tuple[float, float, float]: ...
+    @overload
+    def vector(self, key: str, n: Literal[3], default: None = None, *, required: Literal[False] = False,
+               value: Any = None, label: str | None = None) -> tuple[float, float, float] | None: ...
+    @overload
+    def vector(self, key: str, n: int | None, default: tuple[float, ...], *, required: bool = False,
+               value: Any = None, label: str | None = None) -> tuple[float, ...]: ...
+    @overload
+    def vector(self, key: str, n: int | None = None, default: None = None, *, required: Literal[True],
+               value: Any = None, label: str | None = None) -> tuple[float, ...]: ...
+    @overload
+    def vector(self, key: str, n: int | None = None, default: Any = None, *, required: bool = False,
+               value: Any = None, label: str | None = None) -> tuple[float, ...] | None: ...
 
     def vector(self, key: str, n: int | None = None, default: Any = None, *, required: bool = False,
                value: Any = None, label: str | None = None) -> tuple[float, ...] | None:
@@ -604,7 +651,8 @@ def _object(file: str, i: int, raw: Any, duration: float) -> ObjectSpec:
         radius = t.number("radius", required=True, lo=0.0, lo_open=True)
         if shape in ("cylinder", "capsule"):
             length = t.number("length", required=True, lo=0.0, lo_open=True)
-    for key, needed in (("size", shape == "box"), ("radius", shape != "box"), ("length", shape in ("cylinder", "capsule"))):
+    for key, needed in (("size", shape == "box"), ("radius", shape != "box"),
+                        ("length", shape in ("cylinder", "capsule"))):
         if t.has(key) and not needed:
             raise t.error(key, f"does not apply to a {shape}")
     position = t.vector("position", 3, (0.0, 0.0, 0.0))
@@ -629,7 +677,8 @@ def _object(file: str, i: int, raw: Any, duration: float) -> ObjectSpec:
         et = _Table(file, where, e)  # its keys are checked just below, with their full names
         unknown = [x for x in e if x not in ("time", "position", "rpy")]
         if unknown:
-            raise t.error(f"schedule[{k}].{unknown[0]}", f"unknown key{suggest(unknown[0], ('time', 'position', 'rpy'))}")
+            raise t.error(f"schedule[{k}].{unknown[0]}",
+                          f"unknown key{suggest(unknown[0], ('time', 'position', 'rpy'))}")
         tm = _sched_time(et, e, f"schedule[{k}]")
         pos = et.vector("", 3, value=e.get("position"), label=f"schedule[{k}].position") if "position" in e else None
         if pos is None:
@@ -798,7 +847,7 @@ def _located(spec_where: str, file: str, key: str | None, exc: Exception) -> Sce
     return ScenarioError(f"{file}: {spec_where}{at}: {message}")
 
 
-def build_robot(scenario: Scenario):
+def build_robot(scenario: Scenario) -> tuple[Robot, NDArray[np.float64]]:
     """The robot of ``[robot]`` with the ``[[objects]]`` added, and its initial q."""
     from . import load_robot
     from .geometry import Box, Capsule, Collision, Cylinder, Sphere
@@ -814,14 +863,16 @@ def build_robot(scenario: Scenario):
                else "base_pose" if "base_pose" in str(exc) else "urdf" if spec.urdf else "name")
         raise _located("[robot]", file, key, exc) from None
     for obj in scenario.objects:
+        shape: Shape
         if obj.shape == "box":
+            assert obj.size is not None  # parsing requires the keys of each shape
             shape = Box(obj.size)
         elif obj.shape == "sphere":
+            assert obj.radius is not None
             shape = Sphere(obj.radius)
-        elif obj.shape == "cylinder":
-            shape = Cylinder(obj.radius, obj.length)
         else:
-            shape = Capsule(obj.radius, obj.length)
+            assert obj.radius is not None and obj.length is not None
+            shape = Cylinder(obj.radius, obj.length) if obj.shape == "cylinder" else Capsule(obj.radius, obj.length)
         if obj.parent is not None and obj.parent not in robot.body_names:
             raise ScenarioError(f"{file}: {obj.where} key 'parent': unknown body {obj.parent!r}"
                                 f"{suggest(obj.parent, robot.body_names)}")
@@ -833,7 +884,8 @@ def build_robot(scenario: Scenario):
     q0 = robot.q_home.copy()
     for joint, value in spec.initial.items():
         if joint not in robot.joint_names:
-            raise ScenarioError(f"{file}: [robot.initial] key '{joint}': unknown joint{suggest(joint, robot.joint_names)}")
+            raise ScenarioError(f"{file}: [robot.initial] key '{joint}': "
+                                f"unknown joint{suggest(joint, robot.joint_names)}")
         i = robot.joint_index(joint)
         lo, hi = robot.q_min[i], robot.q_max[i]
         if not lo <= value <= hi:
@@ -906,16 +958,16 @@ def build(scenario: Scenario) -> Built:
         except ActionFramesError as exc:
             raise _located(spec.where, file, None, exc) from None
         tasks[spec.name] = (task, rest)
-    for spec, criterion in criteria:
-        kwargs = {} if spec.alpha is None else {"alpha": spec.alpha}
+    for cspec, criterion in criteria:
+        kwargs: dict[str, Any] = {} if cspec.alpha is None else {"alpha": cspec.alpha}
         try:
             controller.add_criterion(criterion, **kwargs)
         except ActionFramesError as exc:
-            raise _located(spec.where, file, "alpha", exc) from None
+            raise _located(cspec.where, file, "alpha", exc) from None
     return Built(scenario, robot, controller, tasks, [c for _, c in criteria], q0)
 
 
-def _make_task(spec: TaskSpec, robot, file: str):
+def _make_task(spec: TaskSpec, robot: Robot, file: str) -> Task:
     """The task of one ``[[tasks]]`` entry, its targets checked against its dimension."""
     from . import registry
     from .errors import UnknownNameError
@@ -952,7 +1004,7 @@ def _initial_and_schedule(spec: TaskSpec) -> tuple[tuple[float, ...] | None, tup
     return initial, tuple(rest)
 
 
-def _make_criterion(spec: CriterionSpec, robot, file: str):
+def _make_criterion(spec: CriterionSpec, robot: Robot, file: str) -> Criterion:
     from . import registry
     from .errors import UnknownNameError
 

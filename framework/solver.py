@@ -316,7 +316,8 @@ class Solver:
                 W[j.index] = base[0] if j.type == "prismatic" else base[1]
         if overrides is not None:
             if not isinstance(overrides, Mapping):
-                raise ParameterError(f"Solver: joint_weights must map joint names (or patterns) to numbers, got {overrides!r}")
+                raise ParameterError("Solver: joint_weights must map joint names (or patterns) to numbers, "
+                                     f"got {overrides!r}")
             names = robot.joint_names
             for pattern, value in overrides.items():
                 hits = [i for i, n in enumerate(names) if fnmatch.fnmatchcase(n, str(pattern))]

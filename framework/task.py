@@ -45,7 +45,8 @@ class Task(ABC):
     def __init__(self, robot: Robot, *, target: ArrayLike | None = None, weight: ArrayLike = 1.0):
         self.robot = robot
         if not getattr(self, "dim", 0) or int(self.dim) < 1:
-            raise ParameterError(f"{type(self).__name__}: dim must be a positive integer, got {getattr(self, 'dim', None)!r}")
+            raise ParameterError(f"{type(self).__name__}: dim must be a positive integer, "
+                                 f"got {getattr(self, 'dim', None)!r}")
         self.dim = int(self.dim)
         if not self.component_names:
             self.component_names = tuple(str(i) for i in range(self.dim))
@@ -92,7 +93,9 @@ class Task(ABC):
         return a
 
     def __repr__(self) -> str:
-        return f"{type(self).__name__}(dim={self.dim}, components={''.join(self.component_names) if all(len(c) == 1 for c in self.component_names) else self.component_names})"
+        names = self.component_names
+        components = "".join(names) if all(len(c) == 1 for c in names) else names
+        return f"{type(self).__name__}(dim={self.dim}, components={components})"
 
 
 __all__ = ["Task"]

@@ -33,7 +33,7 @@ import inspect
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Union
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -51,7 +51,7 @@ if TYPE_CHECKING:  # pragma: no cover
     from .robot import Robot
 
 #: Configurations to test: how many random ones, or explicit joint vectors.
-Configurations = Union[int, Iterable[ArrayLike]]
+Configurations = int | Iterable[ArrayLike]
 
 
 class ConformanceError(AssertionError):
@@ -180,7 +180,7 @@ class _Tracker:
         self.max_error = 0.0
         self.entries = 0
 
-    def compare(self, quantity: str, analytic: NDArray, numeric: NDArray, columns: Sequence[int],
+    def compare(self, quantity: str, analytic: NDArray, numeric: NDArray, columns: Sequence[int] | NDArray[np.intp],
                 row_names: Sequence[str], k: int, q: NDArray) -> None:
         """analytic, numeric: (rows, len(columns))."""
         analytic = np.asarray(analytic, dtype=float)
@@ -195,9 +195,9 @@ class _Tracker:
         self.max_error = max(self.max_error, float(err.max()))
         r, c = np.unravel_index(int(np.argmax(ratio)), ratio.shape)
         if self.worst is None or ratio[r, c] > self.worst.ratio:
-            col = int(columns[c])
+            col = int(columns[int(c)])
             self.worst = Discrepancy(
-                quantity=quantity, row=int(r), row_name=str(row_names[r]) if r < len(row_names) else str(r),
+                quantity=quantity, row=int(r), row_name=str(row_names[int(r)]) if r < len(row_names) else str(r),
                 column=col, joint=_joint_name(self.robot, col), configuration=k, q=np.array(q),
                 analytic=float(analytic[r, c]), numeric=float(numeric[r, c]),
                 error=float(err[r, c]), allowed=float(allowed[r, c]),
@@ -221,7 +221,8 @@ def _finish(check: str, subject: str, tracker: _Tracker, n_conf: int, problems: 
             what_numeric: str, seed: int | None) -> ConformanceReport:
     if tracker.failed():
         assert tracker.worst is not None
-        problems.append(f"{what}; " + _describe_worst(tracker.worst, what_numeric, n_conf, seed, tracker.rtol, tracker.atol))
+        problems.append(f"{what}; "
+                        + _describe_worst(tracker.worst, what_numeric, n_conf, seed, tracker.rtol, tracker.atol))
     report = ConformanceReport(check=check, subject=subject, configurations=n_conf, entries=tracker.entries,
                                max_error=tracker.max_error, worst=tracker.worst, problems=tuple(problems))
     if problems:
@@ -313,7 +314,8 @@ def check_task_jacobian(
             qm[i] -= delta
             xp = task.value(robot.kinematics(qp))
             xm = task.value(robot.kinematics(qm))
-            fd[:, c] = (np.asarray(task.error(xp, x0), dtype=float) - np.asarray(task.error(xm, x0), dtype=float)) / (2 * delta)
+            fd[:, c] = (np.asarray(task.error(xp, x0), dtype=float)
+                        - np.asarray(task.error(xm, x0), dtype=float)) / (2 * delta)
         tracker.compare("J", np.asarray(J)[:, cols], fd, cols, names, k, q)
     if velocity:
         return _finish("task velocity", repr(task), tracker, len(qs), problems,
@@ -495,7 +497,7 @@ def check_plugin_class(cls: type, group: str) -> ConformanceReport:
         if not registry.summary(cls):
             problems.append("the class has no docstring of its own (its first line is shown by `actionframes plugins`)")
         try:
-            sig = inspect.signature(cls.__init__)
+            sig = inspect.signature(cls.__init__)  # type: ignore[misc]  # the class's own constructor
         except (TypeError, ValueError) as exc:  # pragma: no cover - C extension classes
             problems.append(f"cannot read the constructor signature: {exc}")
         else:
@@ -511,7 +513,8 @@ def check_plugin_class(cls: type, group: str) -> ConformanceReport:
                     problems.append(f"*{p.name} is not allowed; plugins are constructed from keywords")
             undocumented = [p.name for p in registry.parameters(cls) if not p.description]
             if undocumented:
-                problems.append(f"parameter(s) not described in the docstring's Args: section: {', '.join(undocumented)}")
+                problems.append("parameter(s) not described in the docstring's Args: section: "
+                                f"{', '.join(undocumented)}")
     report = ConformanceReport(check="plugin class", subject=subject, configurations=0, entries=0,
                                max_error=0.0, worst=None, problems=tuple(problems))
     if problems:

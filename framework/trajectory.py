@@ -95,7 +95,7 @@ class TargetGenerator(ABC):
         self.goal = self.value.copy()
         self._reset()
 
-    def _reset(self) -> None:
+    def _reset(self) -> None:  # noqa: B027 - an optional hook, empty by default
         """Subclass hook after :meth:`reset`."""
 
     def set_goal(self, goal: ArrayLike, duration: float | None = None) -> None:
@@ -170,7 +170,7 @@ class LinearAttractor(TargetGenerator):
     def _set_goal(self, duration: float | None) -> None:
         self._tau = self.tau if not duration else duration / 3.0
 
-    @property  # type: ignore[override]
+    @property
     def velocity(self) -> NDArray[np.float64]:
         """(x* − x_c)/τ: a first-order system's rate follows from its state [task units/s]."""
         return (self.goal - self.value) / self._tau
@@ -237,7 +237,7 @@ class MinimumJerk(TargetGenerator):
         self._segments: list | None = None  # per component: [(t0, t1, coefficients), ...]
         self._t = 0.0
         self._T = d
-        self._acc = None
+        self._acc: NDArray[np.float64] | None = None
 
     def _reset(self) -> None:
         self._segments = None
@@ -313,9 +313,9 @@ class JerkLimited(TargetGenerator):
             if a.size == 0 or np.any(a <= 0):
                 raise ParameterError(f"JerkLimited: {name} must be > 0, got {v!r}")
             self.limits[name] = a
-        self._traj = None
+        self._traj: Any = None  # a ruckig.Trajectory once a goal is set
         self._t = 0.0
-        self._acc = None
+        self._acc: NDArray[np.float64] | None = None
 
     def _reset(self) -> None:
         import ruckig
@@ -337,6 +337,7 @@ class JerkLimited(TargetGenerator):
         inp = rk.InputParameter(self.dim)
         inp.current_position = self.value.tolist()
         inp.current_velocity = self.velocity.tolist()
+        assert self._acc is not None  # set by _reset
         inp.current_acceleration = self._acc.tolist()
         inp.target_position = self.goal.tolist()
         inp.target_velocity = [0.0] * self.dim
@@ -410,7 +411,8 @@ class Schedule(TargetGenerator):
                 tk, target = frame
                 tk = _duration(tk, f"time of keyframe {k}", "Schedule")
                 if tk < t:
-                    raise ParameterError(f"Schedule: keyframe times must not decrease (keyframe {k} at {tk} s after {t} s)")
+                    raise ParameterError(f"Schedule: keyframe times must not decrease "
+                                         f"(keyframe {k} at {tk} s after {t} s)")
                 t = tk
             times.append(t)
             targets.append(_vec(target, f"Schedule: target of keyframe {k}"))

@@ -255,7 +255,8 @@ def _joint(el: ET.Element, source: str) -> JointSpec:
     if child is None or not child.get("link"):
         raise URDFError(f"{where}: missing <child link=...>")
     R, p = _origin(el.find("origin"), where)
-    axis = _floats(el.find("axis").get("xyz") if el.find("axis") is not None else None, 3, f"{where} <axis>", (1.0, 0.0, 0.0))
+    axis_el = el.find("axis")
+    axis = _floats(axis_el.get("xyz") if axis_el is not None else None, 3, f"{where} <axis>", (1.0, 0.0, 0.0))
     norm = np.linalg.norm(axis)
     if jtype in ("revolute", "continuous", "prismatic") and norm < 1e-12:
         raise URDFError(f"{where}: <axis> has zero length")
@@ -275,7 +276,8 @@ def _joint(el: ET.Element, source: str) -> JointSpec:
         raise URDFError(f"{where}: a {jtype} joint needs a <limit> element")
     if lower > upper:
         raise URDFError(f"{where}: <limit> lower {lower} exceeds upper {upper}")
-    return JointSpec(name, jtype, parent.get("link"), child.get("link"), R, p, axis, lower, upper, velocity, effort)
+    return JointSpec(name, jtype, parent.get("link", ""), child.get("link", ""), R, p, axis, lower, upper, velocity,
+                     effort)
 
 
 def parse_urdf(source: str | Path, *, package_dirs: Sequence[str | Path] = ()) -> URDFModel:

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
-from typing import Any, Union
+from typing import Any
 
 import pytest
 
@@ -41,7 +41,7 @@ class Example:
     check: Mapping[str, Any] = field(default_factory=dict)
 
 
-Entry = Union[Mapping[str, Any], Example, list]
+Entry = Mapping[str, Any] | Example | list
 
 #: (group, entry point name) → parameters (a dict), an Example, or a list of Examples,
 #: for every plugin of the ``actionframes`` distribution.

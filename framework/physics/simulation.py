@@ -35,6 +35,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pybullet_data
@@ -52,6 +53,9 @@ from ._pybullet import pb
 from .motors import motor_forces
 from .self_collision import DEFAULT, listed_exclusions, pair, structural_exclusions
 from .urdf_copy import PyBulletURDF
+
+if TYPE_CHECKING:
+    from ..robot import Robot
 
 #: Name of the ground plane in contacts and allowed pairs.
 FLOOR = "floor"
@@ -150,8 +154,8 @@ def _euler_rates(angles: NDArray[np.float64], omega: Sequence[float]) -> list[fl
     return [wx - sb * cd, bd, cd]
 
 
-def _cross(u: Sequence[float], v: Sequence[float]) -> list[float]:
-    return [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]]
+def _cross(u: NDArray[np.float64], v: NDArray[np.float64]) -> NDArray[np.float64]:
+    return np.array([u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]])
 
 
 def _shape_args(shape) -> dict:
@@ -201,7 +205,7 @@ class Simulation:
 
     def __init__(
         self,
-        robot,
+        robot: Robot,
         *,
         time_step: float = 1.0 / 1000.0,
         solver_iterations: int = 50,
@@ -499,31 +503,31 @@ class Simulation:
         The commanded targets become q (motors hold the pose until the next command).
         """
         robot, c = self.robot, self.client
-        q = robot.check_q(q)
-        qd = np.zeros(robot.dof) if qd is None else robot.check_q(qd, "qd")
+        q_ = robot.check_q(q)
+        qd_ = np.zeros(robot.dof) if qd is None else robot.check_q(qd, "qd")
         for j, i in zip(self.actuated, self.q_index):
-            pb.resetJointState(self.uid, j, float(q[i]), float(qd[i]), physicsClientId=c)
+            pb.resetJointState(self.uid, j, float(q_[i]), float(qd_[i]), physicsClientId=c)
         if self.floating:
             b = self.base_dofs
-            pos, ang = q[b[:3]], q[b[3:]]
+            pos, ang = q_[b[:3]], q_[b[3:]]
             R = xyz_euler_to_matrix(ang)
             loc, Rloc = self._base_local
             com = pos + R @ loc
             pb.resetBasePositionAndOrientation(self.uid, com.tolist(), matrix_to_quaternion(R @ Rloc).tolist(),
                                                physicsClientId=c)
-            omega = _euler_rate_matrix(ang) @ qd[b[3:]]
-            v_com = qd[b[:3]] + _cross(omega, R @ loc)
+            omega = _euler_rate_matrix(ang) @ qd_[b[3:]]
+            v_com = qd_[b[:3]] + _cross(omega, R @ loc)
             pb.resetBaseVelocity(self.uid, v_com.tolist(), omega.tolist(), physicsClientId=c)
         else:
-            kin = robot.kinematics(q)
+            kin = robot.kinematics(q_)
             R, p = kin.rotation(self._root_body), kin.position(self._root_body)
             loc, Rloc = self._base_local
             pb.resetBasePositionAndOrientation(self.uid, (p + R @ loc).tolist(),
                                                matrix_to_quaternion(R @ Rloc).tolist(), physicsClientId=c)
-        self._q_cmd = q.copy()
+        self._q_cmd = q_.copy()
         self._qd_cmd = np.zeros(robot.dof)
         self._cache.clear()
-        self._place_objects(q, held_too=True)
+        self._place_objects(q_, held_too=True)
         self.t = 0.0
         self.steps = 0
         self._cache.clear()

@@ -78,12 +78,18 @@ def collision_kernel(node_R, node_p, shape_node, shape_R, shape_p, shape_type, s
         sb = center_slot[i, 1]
         na = center_node[sa]
         nb = center_node[sb]
-        ca0 = node_p[na, 0] + node_R[na, 0, 0] * center_local[sa, 0] + node_R[na, 0, 1] * center_local[sa, 1] + node_R[na, 0, 2] * center_local[sa, 2]
-        ca1 = node_p[na, 1] + node_R[na, 1, 0] * center_local[sa, 0] + node_R[na, 1, 1] * center_local[sa, 1] + node_R[na, 1, 2] * center_local[sa, 2]
-        ca2 = node_p[na, 2] + node_R[na, 2, 0] * center_local[sa, 0] + node_R[na, 2, 1] * center_local[sa, 1] + node_R[na, 2, 2] * center_local[sa, 2]
-        cb0 = node_p[nb, 0] + node_R[nb, 0, 0] * center_local[sb, 0] + node_R[nb, 0, 1] * center_local[sb, 1] + node_R[nb, 0, 2] * center_local[sb, 2]
-        cb1 = node_p[nb, 1] + node_R[nb, 1, 0] * center_local[sb, 0] + node_R[nb, 1, 1] * center_local[sb, 1] + node_R[nb, 1, 2] * center_local[sb, 2]
-        cb2 = node_p[nb, 2] + node_R[nb, 2, 0] * center_local[sb, 0] + node_R[nb, 2, 1] * center_local[sb, 1] + node_R[nb, 2, 2] * center_local[sb, 2]
+        ca0 = (node_p[na, 0] + node_R[na, 0, 0] * center_local[sa, 0]
+               + node_R[na, 0, 1] * center_local[sa, 1] + node_R[na, 0, 2] * center_local[sa, 2])
+        ca1 = (node_p[na, 1] + node_R[na, 1, 0] * center_local[sa, 0]
+               + node_R[na, 1, 1] * center_local[sa, 1] + node_R[na, 1, 2] * center_local[sa, 2])
+        ca2 = (node_p[na, 2] + node_R[na, 2, 0] * center_local[sa, 0]
+               + node_R[na, 2, 1] * center_local[sa, 1] + node_R[na, 2, 2] * center_local[sa, 2])
+        cb0 = (node_p[nb, 0] + node_R[nb, 0, 0] * center_local[sb, 0]
+               + node_R[nb, 0, 1] * center_local[sb, 1] + node_R[nb, 0, 2] * center_local[sb, 2])
+        cb1 = (node_p[nb, 1] + node_R[nb, 1, 0] * center_local[sb, 0]
+               + node_R[nb, 1, 1] * center_local[sb, 1] + node_R[nb, 1, 2] * center_local[sb, 2])
+        cb2 = (node_p[nb, 2] + node_R[nb, 2, 0] * center_local[sb, 0]
+               + node_R[nb, 2, 1] * center_local[sb, 1] + node_R[nb, 2, 2] * center_local[sb, 2])
         v0, v1, v2 = cb0 - ca0, cb1 - ca1, cb2 - ca2
         dc = math.sqrt(v0 * v0 + v1 * v1 + v2 * v2)
         ex = math.exp(-dc)
@@ -212,7 +218,8 @@ class CollisionAvoidance(Criterion):
         kappa = number(center_weight, "parameter 'center_weight'", owner, low=0.0)
         self.center_weight = kappa
         if not isinstance(exclude_adjacent, (bool, np.bool_)):
-            raise ParameterError(f"{owner}: parameter 'exclude_adjacent' must be True or False, got {exclude_adjacent!r}")
+            raise ParameterError(f"{owner}: parameter 'exclude_adjacent' must be True or False, "
+                                 f"got {exclude_adjacent!r}")
         entries = _pair_entries(robot, pairs, owner)
         if groups is not None:
             if isinstance(groups, (str, Mapping)) or not isinstance(groups, Sequence) or len(groups) < 2 or \
@@ -237,13 +244,15 @@ class CollisionAvoidance(Criterion):
                  else (None, e) for e in pair_weights]
             for key, w in items:
                 if key is None or isinstance(key, str) or len(key) != 2:
-                    raise ParameterError(f"{owner}: parameter 'pair_weights' takes [body_a, body_b, w] entries, got {w!r}")
+                    raise ParameterError(f"{owner}: parameter 'pair_weights' takes [body_a, body_b, w] entries, "
+                                         f"got {w!r}")
                 a, b = (_body(robot, x, "pair_weights", owner) for x in key)
                 k = frozenset((a, b))
                 if k not in merged:
                     raise ParameterError(f"{owner}: parameter 'pair_weights' names pair ({a!r}, {b!r}), which is not "
                                          f"one of the criterion's pairs")
-                merged[k] = (merged[k][0], merged[k][1], number(w, f"the weight of pair ({a!r}, {b!r})", owner, low=0.0))
+                weight = number(w, f"the weight of pair ({a!r}, {b!r})", owner, low=0.0)
+                merged[k] = (merged[k][0], merged[k][1], weight)
         final = list(merged.values())
         self.pairs = BodyPairs(robot, [(a, b) for a, b, _ in final], what=f"{owner} pairs")
         self.pair_weights = np.array([w for _, _, w in final]) * self.weight

@@ -49,7 +49,8 @@ class JointLimits(Criterion):
         centre = 0.5 * (robot.q_min[self.joints] + robot.q_max[self.joints])
         if isinstance(q0, str):
             if q0 != "home":
-                raise ParameterError(f"{owner}: parameter 'q0' must be None, 'home' or a mapping joint → value, got {q0!r}")
+                raise ParameterError(f"{owner}: parameter 'q0' must be None, 'home' or a mapping joint → value, "
+                                     f"got {q0!r}")
             self.q0 = readonly(np.array(robot.q_home[self.joints]))
         else:
             self.q0 = per_joint(robot, q0, self.joints, centre, "q0", owner)

@@ -47,8 +47,9 @@ def frame_text(frame: Frame) -> str | Frame:
     name = type(frame).__name__
     if name == "WorldFrame":
         return "world"
-    if name == "BodyFrame" and not (np.any(frame.position) or np.any(frame.rpy)):
-        return frame.body
+    f: Any = frame  # the built-in body frame, recognised by name
+    if name == "BodyFrame" and not (np.any(f.position) or np.any(f.rpy)):
+        return str(f.body)
     return frame
 
 

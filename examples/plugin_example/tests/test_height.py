@@ -22,7 +22,8 @@ def test_class_fulfils_the_plugin_contract():
     assert report.passed
 
 
-@pytest.mark.parametrize("body, point", [("head", (0.05, 0.0, 0.08)), ("l_hand_tip", (0.0, 0.0, 0.0)), ("r_sole", (0.1, -0.03, 0.0))])
+@pytest.mark.parametrize("body, point", [("head", (0.05, 0.0, 0.08)), ("l_hand_tip", (0.0, 0.0, 0.0)),
+                                         ("r_sole", (0.1, -0.03, 0.0))])
 def test_jacobian_matches_finite_differences(robot, body, point):
     report = check_task_jacobian(HeightTask(robot, body=body, point=point), robot, configurations=5, seed=1)
     assert report.passed and report.entries == 5 * int(np.sum(robot.controlled))

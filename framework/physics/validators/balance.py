@@ -65,7 +65,8 @@ def polygon_margin(polygon: NDArray[np.float64], point: ArrayLike) -> float:
     distance beyond an edge line); −inf for no polygon or a non-finite point."""
     if len(polygon) < 3:
         return -math.inf
-    x, y = float(point[0]), float(point[1])
+    xy = np.asarray(point, dtype=float)
+    x, y = float(xy[0]), float(xy[1])
     if not (math.isfinite(x) and math.isfinite(y)):
         return -math.inf
     best = math.inf
@@ -198,10 +199,10 @@ class BalanceValidator(Validator):
         mx = my = 0.0
         for c in contacts:
             if c.body_b in force:
-                f = c.normal_force
-                force[c.body_b] += f
-                mx += f * c.position_a[0]
-                my += f * c.position_a[1]
+                fn = c.normal_force
+                force[c.body_b] += fn
+                mx += fn * c.position_a[0]
+                my += fn * c.position_a[1]
             elif c.body_b in self._robot_bodies:
                 other += c.normal_force
         total = sum(force.values())
@@ -232,7 +233,9 @@ class BalanceValidator(Validator):
             if f in loaded:
                 if self._anchor[f] is None:
                     self._anchor[f] = sole[:2].copy()
-                s = float(np.hypot(*(sole[:2] - self._anchor[f])))
+                anchor = self._anchor[f]
+                assert anchor is not None  # set just above
+                s = float(np.hypot(*(sole[:2] - anchor)))
                 self._worst_slip[f] = max(self._worst_slip[f], s)
                 slip = max(slip, s)
             elif f not in self._planted:
@@ -316,9 +319,11 @@ class BalanceValidator(Validator):
             failures.append(f"COM margin {fmt(figures['min_com_margin'])} m < {self.min_com_margin} m "
                             f"first at t={first['com']:.3f} s")
         if first["slip"] is not None:
-            failures.append(f"foot slip {figures['max_slip']:.4f} m > {self.max_slip} m first at t={first['slip']:.3f} s")
+            failures.append(f"foot slip {figures['max_slip']:.4f} m > {self.max_slip} m "
+                            f"first at t={first['slip']:.3f} s")
         if first["lift"] is not None:
-            failures.append(f"foot lift {figures['max_lift']:.4f} m > {self.max_lift} m first at t={first['lift']:.3f} s")
+            failures.append(f"foot lift {figures['max_lift']:.4f} m > {self.max_lift} m "
+                            f"first at t={first['lift']:.3f} s")
         return Verdict(self.name, not failures, figures, s, tuple(failures))
 
 

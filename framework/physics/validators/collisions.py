@@ -120,7 +120,7 @@ class CollisionValidator(Validator):
         self._violations: dict[tuple[str, str], dict] = {}
         self.rec = Recorder("violations", "max_depth", *(f"distance:{a}|{b}" for a, b in self.pairs))
         self._closest = {p: math.inf for p in self.pairs}
-        self._closest_at = {p: None for p in self.pairs}
+        self._closest_at: dict[tuple[str, str], float | None] = {p: None for p in self.pairs}
 
     def _is_allowed(self, a: str, b: str) -> bool:
         return "*" in self._wild or a in self._wild or b in self._wild or _pair(a, b) in self._exact
@@ -171,7 +171,8 @@ class CollisionValidator(Validator):
             "first_violation_at": min((e["first_time"] for e in events), default=None),
             "max_depth": max((e["max_depth"] for e in events), default=0.0),
             "min_distances": min_distances,
-            "allowed": [list(p) for p in sorted(self._exact - set(self.default_allowed))] + [[w, "*"] for w in sorted(self._wild)],
+            "allowed": [list(p) for p in sorted(self._exact - set(self.default_allowed))]
+            + [[w, "*"] for w in sorted(self._wild)],
             "allowed_by_default": [list(p) for p in sorted(set(self.default_allowed))],
             "excluded_pairs": {f"{a}|{b}": reason for (a, b), reason in sorted(self.excluded.items())},
             "excluded_by_reason": _count(self.excluded.values()),

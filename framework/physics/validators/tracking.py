@@ -87,7 +87,8 @@ class TrackingValidator(Validator):
             failures.append(f"base position error {figures['max_base_error']:.4f} m > {self.max_base_error} m "
                             f"first at t={self._failed_at['base']:.3f} s")
         if "rotation" in self._failed_at:
-            failures.append(f"base rotation error {figures['max_base_rotation']:.4f} rad > {self.max_base_rotation} rad "
+            failures.append(f"base rotation error {figures['max_base_rotation']:.4f} rad > "
+                            f"{self.max_base_rotation} rad "
                             f"first at t={self._failed_at['rotation']:.3f} s")
         return Verdict(self.name, not failures, figures, s, tuple(failures))
 
