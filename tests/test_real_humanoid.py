@@ -179,3 +179,22 @@ def test_a_scenario_names_a_urdf_by_package_uri(tmp_path):
         sc.parse('[robot]\nurdf = "package://no_such_pkg/robot.urdf"\n', path=str(tmp_path / "s.toml"))
     message = str(info.value)
     assert "\n" not in message and "[robot] key 'urdf'" in message and "'no_such_pkg' not found" in message
+
+
+def test_the_command_line_judges_a_real_humanoid_named_by_path(tmp_path, capsys):
+    """`actionframes run` on a scenario naming the G1 by file path, no base height: every
+    default check passes (exit 0); the same with its motors off fails balance (exit 1)."""
+    from actionframes.cli import main
+
+    text = EXAMPLE.read_text().replace(
+        'urdf = "package://example-robot-data/robots/g1_description/urdf/g1_29dof_rev_1_0.urdf"',
+        f'urdf = "{G1_URDF}"')
+    assert str(G1_URDF) in text and "base_" not in text
+    path = tmp_path / "g1_by_path.toml"
+    path.write_text(text)
+    assert main(["run", str(path)]) == 0
+    out = capsys.readouterr().out
+    assert "balance" in out and "collisions" in out and "tracking" in out
+    path.write_text(text.replace("duration = 4.0", "duration = 1.0")
+                    .replace("physics_rate = 1000", "physics_rate = 1000\nmotors = false"))
+    assert main(["run", str(path)]) == 1
