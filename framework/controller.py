@@ -65,7 +65,8 @@ class StepResult:
     Attributes:
         t: time at the end of the tick [s].
         q: joint vector after the tick (dof,) [rad or m].
-        qd: joint velocities of the tick, Δq/Δt (dof,) [rad/s or m/s].
+        qd: joint velocities of the tick, Δq/Δt (dof,) [rad/s or m/s]; a floating body's rotational
+            entries are its body-frame angular velocity [rad/s] (see :class:`Kinematics`).
         errors: task name → Δe (m,), the error toward the commanded target x_c(t), at the
             configuration the tick started from.
         values: task name → the task value x (m,) at that configuration.
@@ -220,11 +221,13 @@ class Controller:
 
     @property
     def kinematics(self) -> Kinematics:
-        """The Kinematics of the current q (and last q̇), computed once and shared."""
+        """The Kinematics of the current q (and last q̇), computed once and shared; in the
+        ``base_velocity="body"`` convention (a floating body's rotational columns and q̇
+        entries are its body-frame angular velocity, see :class:`Kinematics`)."""
         if self._q.size != self.robot.dof:
             self._grow()
         if self._kin is None:
-            self._kin = self.robot.kinematics(self._q, self._qd)
+            self._kin = self.robot.kinematics(self._q, self._qd, base_velocity="body")
         return self._kin
 
     @property
@@ -555,7 +558,7 @@ class Controller:
         res = self.solver.solve(J, dx, q=self._q, dt=dt, gradient=grad, alpha=1.0, task_weights=w, activation=act,
                                 levels=levels if len(levels) > 1 else None,
                                 qd=self._qd if self.solver.acceleration_limit is not None else None)
-        q = self._q + res.dq
+        q = self.robot.integrate(self._q, res.dq)  # a floating body turns on SO(3)
         np.clip(q, self.robot.q_min, self.robot.q_max, out=q)
         qd = res.dq / dt
         self._q, self._qd, self._t, self._kin = q, qd, t1, None

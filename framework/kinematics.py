@@ -33,6 +33,13 @@ class Kinematics:
         robot: the kinematic tree.
         q: joint vector (dof,) [rad or m].
         qd: joint velocities (dof,) [rad/s or m/s]; zero when not given.
+        base_velocity: the meaning of a floating body's three rotational columns
+            (``<name>_rx, _ry, _rz``, and of their entries of qd). ``"coordinates"``
+            (default): the rates of the x-y'-z'' angles, J = ∂x/∂q, singular at pitch
+            ±π/2 (the x and z'' axes align). ``"body"``: the body-frame angular velocity
+            ω about the body's own x, y, z axes, never singular; the controller solves in
+            this convention and integrates with :meth:`Robot.integrate`. Poses are the same
+            in both; only those three columns (and :attr:`joint_axes`) differ.
 
     Bodies are given by name or by index in ``robot.bodies`` (0 ≤ index < n_bodies;
     negative indices are refused, not counted from the end). Jacobians are world-frame,
@@ -45,9 +52,9 @@ class Kinematics:
         ParameterError: a point that is not 3 finite numbers.
     """
 
-    __slots__ = ("robot", "q", "qd", "_R", "_p", "_axes", "_anchors", "_com_w", "_inertia_w", "_com")
+    __slots__ = ("robot", "q", "qd", "base_velocity", "_R", "_p", "_axes", "_anchors", "_com_w", "_inertia_w", "_com")
 
-    def __init__(self, robot: Robot, q: ArrayLike, qd: ArrayLike | None = None):
+    def __init__(self, robot: Robot, q: ArrayLike, qd: ArrayLike | None = None, *, base_velocity: str = "coordinates"):
         self.robot = robot
         self.q = robot.check_q(q)  # a copy, so freezing it leaves the caller's array alone
         self.qd = _ZERO_CACHE.get(robot.dof) if qd is None else robot.check_q(qd, "qd")
@@ -60,6 +67,12 @@ class Kinematics:
         self._anchors = np.empty((robot.dof, 3))
         K.forward(robot._parent, robot._jtype, robot._dof, robot._R_off, robot._p_off, robot._axis,
                   self.q, self._R, self._p, self._axes, self._anchors)
+        self.base_velocity = base_velocity
+        if base_velocity == "body":
+            for d, node in zip(robot._rot_dof, robot._rot_node):
+                self._axes[d:d + 3] = self._R[node].T  # body axes; the anchors are the body origin already
+        elif base_velocity != "coordinates":
+            raise ParameterError(f"Kinematics: base_velocity must be 'coordinates' or 'body', got {base_velocity!r}")
         self.q.flags.writeable = False
         self.qd.flags.writeable = False
         self._R.flags.writeable = False

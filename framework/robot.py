@@ -4,7 +4,10 @@ A Robot is built from a URDF (``Robot.from_urdf`` or ``actionframes.load_robot``
 Every dof is one scalar joint of the flat vector q (so nq == nv). A floating base is six
 virtual joints in this fixed order: ``base_x, base_y, base_z`` (prismatic along the world
 axes [m]) then ``base_rx, base_ry, base_rz`` (revolute about the moving x, y', z'' axes
-[rad]): the root's rotation is Rx(rx)·Ry(ry)·Rz(rz). Environment objects are bodies of the
+[rad]): the root's rotation is Rx(rx)·Ry(ry)·Rz(rz). The three angles have no position
+limit: the controller turns a floating body on SO(3) and reads the angles back continuously
+(:mod:`actionframes.base_rotation`), so yaw runs on past ±π and the pitch through ±π/2.
+Environment objects are bodies of the
 same tree (``add_object``): fixed in the world, attached to a body (held), or free (six
 virtual joints of their own, not controlled: the solver leaves them to the outside).
 """
@@ -29,6 +32,7 @@ from .errors import (
 )
 from .geometry import Collision
 from .kinematics import Kinematics
+from .base_rotation import step_rotation
 from .packages import package_folders
 from .parameters import number, read_only, vector
 from .spatial import matrix_to_rpy, matrix_to_xyz_euler, quaternion_to_matrix, rpy_to_matrix
@@ -37,8 +41,8 @@ from .urdf import URDFModel, check_inertial, parse_urdf
 
 #: Names of the six virtual joints of a floating body, appended to its prefix.
 FLOATING_SUFFIXES = ("x", "y", "z", "rx", "ry", "rz")
-#: Default range of a floating base: translation [m], rotation [rad] (pitch kept off ±90°).
-FLOATING_LIMITS = ((-2.0, 2.0),) * 3 + ((-math.pi / 2, math.pi / 2),) * 2 + ((-math.pi, math.pi),)
+#: Default range of a floating base: translation [m]; the rotation [rad] is unbounded (continuous).
+FLOATING_LIMITS = ((-2.0, 2.0),) * 3 + ((-math.inf, math.inf),) * 3
 
 
 def _base_pose(base_pose: Sequence[float], where: str) -> NDArray[np.float64]:
@@ -184,6 +188,7 @@ class Robot:
         self.collision_exclusions: dict[tuple[str, str], str] = {}
         self._nodes: list[_Node] = []
         self._body_node: list[int] = []
+        self._rotation_dofs: list[int] = []  # the first rotational dof (<name>_rx) of every floating body
         self._home: list[float] = []
         self._body_by_name: dict[str, int] = {}
         self._joint_by_name: dict[str, int] = {}
@@ -366,6 +371,7 @@ class Robot:
                 parent = len(self._nodes) - 1
             else:
                 body = self._add_body(body_args, node, is_object)
+        self._rotation_dofs.append(first_dof + 3)
         for k, suffix in enumerate(FLOATING_SUFFIXES):
             lower, upper = limits[k]
             self._add_joint(Joint(f"{prefix}_{suffix}", first_dof + k, body, "prismatic" if k < 3 else "revolute",
@@ -418,7 +424,7 @@ class Robot:
             if np.any(np.abs(pos) > FREE_OBJECT_REACH):
                 raise ParameterError(f"{owner}: a free object must start within ±{FREE_OBJECT_REACH:g} m of the origin "
                                      f"along each axis, got position {pos.tolist()}")
-            limits = ((-FREE_OBJECT_REACH, FREE_OBJECT_REACH),) * 3 + ((-math.pi / 2, math.pi / 2),) * 2 + ((-math.pi, math.pi),)
+            limits = ((-FREE_OBJECT_REACH, FREE_OBJECT_REACH),) * 3 + ((-math.inf, math.inf),) * 3
             index = self._add_floating(args, name, home6, limits, controlled=False, is_object=True)
         else:
             parent_node = -1 if parent is None else self._body_node[args[1]]
@@ -436,6 +442,9 @@ class Robot:
         self._p_off = read_only(np.array([n.p for n in nodes], dtype=float).reshape(-1, 3))
         self._axis = read_only(np.array([n.axis for n in nodes], dtype=float).reshape(-1, 3))
         self._body_node_arr = read_only(np.array(self._body_node, dtype=np.int64))
+        self._rot_dof = read_only(np.array(self._rotation_dofs, dtype=np.int64))
+        self._rot_node = read_only(np.array([self._body_node[self.joints[d].body] for d in self._rotation_dofs],
+                                            dtype=np.int64))
         self._mass = read_only(np.array([b.mass for b in self.bodies], dtype=float))
         self._com_local = read_only(np.array([b.com for b in self.bodies], dtype=float).reshape(-1, 3))
         self._inertia_local = read_only(np.array([b.inertia for b in self.bodies], dtype=float).reshape(-1, 3, 3))
@@ -556,14 +565,37 @@ class Robot:
         span = hi - lo
         return rng.uniform(lo + margin * span, hi - margin * span)
 
-    def kinematics(self, q: ArrayLike, qd: ArrayLike | None = None):
+    def kinematics(self, q: ArrayLike, qd: ArrayLike | None = None, *, base_velocity: str = "coordinates"):
         """Forward kinematics at q (and joint velocities q̇ for momentum quantities).
+
+        Args:
+            base_velocity: what the Jacobian columns of a floating body's ``_rx, _ry, _rz``
+                dofs mean: ``"coordinates"`` the rates of the three angles (∂/∂q, the
+                finite-difference convention), ``"body"`` the body-frame angular velocity
+                (never singular; the convention of the controller's solve and
+                :meth:`integrate`). See :class:`Kinematics`.
 
         Returns:
             A :class:`Kinematics`, computed once; every task,
             frame and criterion of this tick reads from it.
         """
-        return Kinematics(self, q, qd)
+        return Kinematics(self, q, qd, base_velocity=base_velocity)
+
+    def integrate(self, q: ArrayLike, dq: ArrayLike) -> NDArray[np.float64]:
+        """q ⊕ Δq: the joint vector (dof,) after the step Δq (dof,) in the ``"body"`` convention.
+
+        Every dof moves by its entry of Δq, except the rotation of each floating body: its
+        three entries are the body-frame rotation vector ω·Δt [rad], applied on SO(3)
+        (R ← R·exp(ω̂ Δt)) and read back as the x-y'-z'' angles nearest the old ones
+        (:func:`actionframes.base_rotation.step_rotation`), so they stay continuous.
+        No limits are applied.
+        """
+        q = np.asarray(q, dtype=float)
+        dq = np.asarray(dq, dtype=float)
+        out = q + dq
+        for d in self._rot_dof:
+            out[d:d + 3] = step_rotation(q[d:d + 3], dq[d:d + 3])
+        return out
 
     def __repr__(self) -> str:
         n_obj = sum(b.is_object for b in self.bodies)

@@ -370,6 +370,7 @@ def test_the_step_is_the_constrained_minimiser(robot, tasks, seed):
     rng = np.random.default_rng(seed)
     q = robot.random_configuration(rng)
     near = rng.random(robot.dof) < 0.25  # a quarter of the joints in their weighting zone
+    near &= np.isfinite(robot.q_max - robot.q_min)  # (the base's rotation has no limits)
     lower = rng.random(robot.dof) < 0.5
     q = np.where(near & lower, robot.q_min + rng.uniform(0, 0.2, robot.dof), q)
     q = np.where(near & ~lower, robot.q_max - rng.uniform(0, 0.2, robot.dof), q)
@@ -455,7 +456,7 @@ def test_solver_output_is_finite_and_inside_the_limits(robot, tasks, seed, reach
         q = np.where(np.isin(np.arange(robot.dof), [robot.joint_index(j) for j in
                      ("r_elbow", "r_wrist_pitch", "r_shoulder_roll")]), 0.0, q)
     if at_limits:  # some joints exactly on a limit
-        pick = rng.random(robot.dof) < 0.3
+        pick = (rng.random(robot.dof) < 0.3) & np.isfinite(robot.q_max - robot.q_min)
         q = np.where(pick, np.where(rng.random(robot.dof) < 0.5, robot.q_min, robot.q_max), q)
     kin = robot.kinematics(q)
     J, x = stack(tasks, kin)
