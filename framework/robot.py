@@ -41,6 +41,9 @@ from .urdf import URDFModel, check_inertial, parse_urdf
 
 #: Names of the six virtual joints of a floating body, appended to its prefix.
 FLOATING_SUFFIXES = ("x", "y", "z", "rx", "ry", "rz")
+#: The range [rad] an unbounded dof (a continuous joint, a floating body's rotation) counts
+#: with wherever a range is needed: the solver's metric W and the criteria's normalisation.
+UNBOUNDED_RANGE = 2 * math.pi
 #: Default range of a floating base: translation [m]; the rotation [rad] is unbounded (continuous).
 FLOATING_LIMITS = ((-2.0, 2.0),) * 3 + ((-math.inf, math.inf),) * 3
 
@@ -603,4 +606,4 @@ class Robot:
                 f"{f', objects={n_obj}' if n_obj else ''}, floating_base={self.floating_base}, mass={self.mass:.2f} kg)")
 
 
-__all__ = ["Robot", "Body", "Joint", "FLOATING_SUFFIXES", "FLOATING_LIMITS"]
+__all__ = ["Robot", "Body", "Joint", "FLOATING_SUFFIXES", "FLOATING_LIMITS", "UNBOUNDED_RANGE"]

@@ -127,6 +127,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .errors import ParameterError
 from .parameters import number, read_only
+from .robot import UNBOUNDED_RANGE
 
 if TYPE_CHECKING:  # pragma: no cover
     from .robot import Robot
@@ -307,7 +308,7 @@ class Solver:
     def _metric(self, overrides: Mapping[str, float] | None, base: tuple[float, float]) -> NDArray[np.float64]:
         robot = self.robot
         r = robot.q_max - robot.q_min
-        r = np.where(np.isfinite(r) & (r > 0), r, 2 * math.pi)
+        r = np.where(np.isfinite(r) & (r > 0), r, UNBOUNDED_RANGE)  # continuous joints
         real = [j.index for j in robot.joints if j.controlled and not j.virtual and math.isfinite(j.upper - j.lower)]
         rbar = float(np.mean(r[real])) if real else 1.0
         W = rbar / r

@@ -187,3 +187,40 @@ def test_free_objects_turn_without_limits():
     q[i] = 7.0  # more than a turn
     ctrl = Controller(robot, q0=q)
     assert ctrl.step(0.01).q[i] == 7.0  # not driven by the solver, not clipped
+
+
+ARM = """<robot name="arm">
+  <link name="base"/>
+  <link name="upper"><inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01"/></inertial></link>
+  <link name="lower"><inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01"/></inertial></link>
+  <joint name="shoulder" type="revolute"><parent link="base"/><child link="upper"/><axis xyz="0 1 0"/>
+    <limit lower="-1" upper="2"/></joint>
+  <joint name="elbow" type="continuous"><parent link="upper"/><child link="lower"/><origin xyz="0 0 0.4"/>
+    <axis xyz="0 1 0"/></joint>
+</robot>"""
+
+
+def test_an_unbounded_dof_counts_with_the_same_range_in_the_metric_and_the_criteria(tmp_path):
+    """A continuous joint: the solver's W and rest_posture take its range as 2π (the
+    base's rotation alike); joint_limits leaves it out and refuses it by name."""
+    from actionframes.plugins.criteria.joint_limits import JointLimits
+    from actionframes.plugins.criteria.rest_posture import RestPosture
+    from actionframes.robot import UNBOUNDED_RANGE, Robot
+    from actionframes.solver import Solver
+
+    path = tmp_path / "arm.urdf"
+    path.write_text(ARM)
+    arm = Robot.from_urdf(path, floating_base=True)
+    e, s = arm.joint_index("elbow"), arm.joint_index("shoulder")
+    assert arm.q_min[e] == -math.inf and UNBOUNDED_RANGE == 2 * math.pi
+    W = Solver(arm).W
+    assert W[e] / W[s] == pytest.approx(3.0 / (2 * math.pi))  # range-proportional: 3 rad against 2π
+    rest = RestPosture(arm)
+    assert list(rest.joints) == [s, e]
+    q = arm.q_home.copy()
+    q[[s, e]] += 0.1
+    g = rest.evaluate(arm.kinematics(q)).gradient  # (q − q_rest) / r²
+    np.testing.assert_allclose(g[[s, e]], 0.1 / np.array([3.0, 2 * math.pi]) ** 2)
+    assert list(JointLimits(arm).joints) == [s]
+    with pytest.raises(ParameterError, match=r"joint 'elbow' in parameter 'joints' has no finite range"):
+        JointLimits(arm, joints=["elbow"])

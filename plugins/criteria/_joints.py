@@ -8,6 +8,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 from actionframes.errors import ParameterError, UnknownNameError
+from actionframes.robot import UNBOUNDED_RANGE
 from numpy.typing import NDArray
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -76,7 +77,7 @@ def per_joint(robot: Robot, values: Mapping[str, float] | None, idx: NDArray[np.
     return readonly(out)
 
 
-def ranges(robot: Robot, idx: NDArray[np.int64], unbounded: float = 2 * math.pi) -> NDArray[np.float64]:
+def ranges(robot: Robot, idx: NDArray[np.int64], unbounded: float = UNBOUNDED_RANGE) -> NDArray[np.float64]:
     """q_max − q_min of the joints (``unbounded`` for joints without a finite range)."""
     r = robot.q_max[idx] - robot.q_min[idx]
     r = np.where(np.isfinite(r), r, unbounded)
