@@ -16,60 +16,108 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
-from .spatial import rot_x, skew, xyz_euler_to_matrix
+from . import _numba_cache
+
+_numba_cache.configure()  # before the first @njit(cache=True)
 
 #: Below this |cos b| the chart is taken as locked: a is kept and c alone absorbs the turn.
 LOCK_THRESHOLD = 1e-9
 
 
-def exp_rotation(w: ArrayLike) -> NDArray[np.float64]:
-    """exp(ŵ) for a rotation vector w [rad] (3,) (Rodrigues, series near 0), (3, 3)."""
-    w = np.asarray(w, dtype=float)
-    th2 = float(w @ w)
-    K = skew(w)
+@njit(cache=True, nogil=True)
+def _exp(w0, w1, w2):
+    """exp(ŵ) (Rodrigues; second-order series below |w| = 1e-6), (3, 3)."""
+    th2 = w0 * w0 + w1 * w1 + w2 * w2
     if th2 < 1e-12:
-        return np.eye(3) + K + 0.5 * (K @ K)
-    th = math.sqrt(th2)
-    return np.eye(3) + (math.sin(th) / th) * K + ((1.0 - math.cos(th)) / th2) * (K @ K)
+        s, c = 1.0, 0.5
+    else:
+        th = math.sqrt(th2)
+        s, c = math.sin(th) / th, (1.0 - math.cos(th)) / th2
+    K = np.array([[0.0, -w2, w1], [w2, 0.0, -w0], [-w1, w0, 0.0]])
+    return np.eye(3) + s * K + c * (K @ K)
 
 
-def _near(x: float, ref: float) -> float:
+@njit(cache=True, nogil=True)
+def _xyz(a, b, c):
+    """Rx(a)·Ry(b)·Rz(c), (3, 3)."""
+    ca, sa, cb, sb, cc, sc = math.cos(a), math.sin(a), math.cos(b), math.sin(b), math.cos(c), math.sin(c)
+    return np.array([[cb * cc, -cb * sc, sb],
+                     [sa * sb * cc + ca * sc, -sa * sb * sc + ca * cc, -sa * cb],
+                     [-ca * sb * cc + sa * sc, ca * sb * sc + sa * cc, ca * cb]])
+
+
+@njit(cache=True, nogil=True)
+def _near(x, ref):
     """x shifted by a multiple of 2π to lie within π of ref."""
-    return x + 2.0 * math.pi * round((ref - x) / (2.0 * math.pi))
+    return x + 2.0 * math.pi * math.floor((ref - x) / (2.0 * math.pi) + 0.5)
 
 
-def _after_a(R: NDArray[np.float64], a: float, prev: NDArray[np.float64]) -> NDArray[np.float64]:
-    """(a, b, c) with b and c read from Ry(b)·Rz(c) = Rx(a)ᵀ·R, each near its previous value."""
-    M = rot_x(a).T @ R
-    b = _near(math.atan2(M[0, 2], M[2, 2]), prev[1])  # Ry(b)·Rz(c)·e_z = (sin b, 0, cos b)
-    c = _near(math.atan2(M[1, 0], M[1, 1]), prev[2])  # row 1 of Ry(b)·Rz(c) = (sin c, cos c, 0)
-    return np.array([a, b, c])
+@njit(cache=True, nogil=True)
+def _after_a(R, a, p0, p1, p2, out):
+    """(a, b, c) into out, b and c read from Ry(b)·Rz(c) = Rx(a)ᵀ·R near p1, p2; returns
+    the squared distance to (p0, p1, p2)."""
+    ca, sa = math.cos(a), math.sin(a)
+    # rows 0 and 1 of Rx(a)ᵀ·R: Rx(a)ᵀ = [[1, 0, 0], [0, ca, sa], [0, -sa, ca]]
+    m02, m22 = R[0, 2], -sa * R[1, 2] + ca * R[2, 2]
+    m10, m11 = ca * R[1, 0] + sa * R[2, 0], ca * R[1, 1] + sa * R[2, 1]
+    b = _near(math.atan2(m02, m22), p1)  # Ry(b)·Rz(c)·e_z = (sin b, 0, cos b)
+    c = _near(math.atan2(m10, m11), p2)  # row 1 of Ry(b)·Rz(c) = (sin c, cos c, 0)
+    out[0], out[1], out[2] = a, b, c
+    return (a - p0) ** 2 + (b - p1) ** 2 + (c - p2) ** 2
+
+
+@njit(cache=True, nogil=True)
+def _read_back(R, p0, p1, p2, out):
+    s, k = -R[1, 2], R[2, 2]  # R·e_z = (sin b, −sin a cos b, cos a cos b)
+    if math.hypot(s, k) < LOCK_THRESHOLD:
+        _after_a(R, p0, p0, p1, p2, out)
+        return
+    a0 = math.atan2(s, k)
+    d1 = _after_a(R, _near(a0, p0), p0, p1, p2, out)
+    o0, o1, o2 = out[0], out[1], out[2]
+    d2 = _after_a(R, _near(a0 + math.pi, p0), p0, p1, p2, out)
+    if d1 <= d2:
+        out[0], out[1], out[2] = o0, o1, o2
+
+
+@njit(cache=True, nogil=True)
+def integrate_rotations(q, dq, rot_dof, out):
+    """For every floating body whose rotation starts at q[d] (d in rot_dof): out[d:d+3] =
+    the angles of R(q[d:d+3])·exp(dq[d:d+3]^) nearest q[d:d+3]; bodies with a zero step
+    keep their angles exactly."""
+    for k in range(rot_dof.shape[0]):
+        d = rot_dof[k]
+        if dq[d] == 0.0 and dq[d + 1] == 0.0 and dq[d + 2] == 0.0:
+            continue
+        R = _xyz(q[d], q[d + 1], q[d + 2]) @ _exp(dq[d], dq[d + 1], dq[d + 2])
+        _read_back(R, q[d], q[d + 1], q[d + 2], out[d:d + 3])
+
+
+def exp_rotation(w: ArrayLike) -> NDArray[np.float64]:
+    """exp(ŵ) for a rotation vector w [rad] (3,), (3, 3)."""
+    w = np.asarray(w, dtype=float)
+    return _exp(float(w[0]), float(w[1]), float(w[2]))
 
 
 def xyz_euler_near(R: ArrayLike, prev: ArrayLike) -> NDArray[np.float64]:
     """The x-y'-z'' angles (a, b, c) [rad] of R nearest ``prev`` (3,) (see the module doc)."""
-    R = np.asarray(R, dtype=float)
+    R = np.ascontiguousarray(R, dtype=float)
     prev = np.asarray(prev, dtype=float)
-    s, k = -R[1, 2], R[2, 2]  # R·e_z = (sin b, −sin a cos b, cos a cos b)
-    if math.hypot(s, k) < LOCK_THRESHOLD:
-        return _after_a(R, float(prev[0]), prev)
-    a0 = math.atan2(s, k)
-    best = None
-    for a in (_near(a0, prev[0]), _near(a0 + math.pi, prev[0])):
-        cand = _after_a(R, a, prev)
-        d = float(np.sum((cand - prev) ** 2))
-        if best is None or d < best[0]:
-            best = (d, cand)
-    return best[1]
+    out = np.empty(3)
+    _read_back(R, float(prev[0]), float(prev[1]), float(prev[2]), out)
+    return out
 
 
 def step_rotation(angles: ArrayLike, w: ArrayLike) -> NDArray[np.float64]:
     """The x-y'-z'' angles (3,) [rad] after turning the body by the body-frame rotation
     vector ``w`` [rad] (3,): R(angles)·exp(ŵ), read back near ``angles``."""
-    angles = np.asarray(angles, dtype=float)
-    return xyz_euler_near(xyz_euler_to_matrix(angles) @ exp_rotation(w), angles)
+    angles = np.array(angles, dtype=float)
+    out = angles.copy()
+    integrate_rotations(angles, np.asarray(w, dtype=float), np.zeros(1, dtype=np.int64), out)
+    return out
 
 
-__all__ = ["exp_rotation", "xyz_euler_near", "step_rotation", "LOCK_THRESHOLD"]
+__all__ = ["exp_rotation", "xyz_euler_near", "step_rotation", "integrate_rotations", "LOCK_THRESHOLD"]

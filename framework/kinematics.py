@@ -69,8 +69,8 @@ class Kinematics:
                   self.q, self._R, self._p, self._axes, self._anchors)
         self.base_velocity = base_velocity
         if base_velocity == "body":
-            for d, node in zip(robot._rot_dof, robot._rot_node):
-                self._axes[d:d + 3] = self._R[node].T  # body axes; the anchors are the body origin already
+            for d, node in robot._rot_pairs:  # the body's own axes (columns of R); the anchors are its origin already
+                self._axes[d:d + 3] = self._R[node].T
         elif base_velocity != "coordinates":
             raise ParameterError(f"Kinematics: base_velocity must be 'coordinates' or 'body', got {base_velocity!r}")
         self.q.flags.writeable = False

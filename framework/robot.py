@@ -32,7 +32,7 @@ from .errors import (
 )
 from .geometry import Collision
 from .kinematics import Kinematics
-from .base_rotation import step_rotation
+from .base_rotation import integrate_rotations
 from .packages import package_folders
 from .parameters import number, read_only, vector
 from .spatial import matrix_to_rpy, matrix_to_xyz_euler, quaternion_to_matrix, rpy_to_matrix
@@ -446,8 +446,8 @@ class Robot:
         self._axis = read_only(np.array([n.axis for n in nodes], dtype=float).reshape(-1, 3))
         self._body_node_arr = read_only(np.array(self._body_node, dtype=np.int64))
         self._rot_dof = read_only(np.array(self._rotation_dofs, dtype=np.int64))
-        self._rot_node = read_only(np.array([self._body_node[self.joints[d].body] for d in self._rotation_dofs],
-                                            dtype=np.int64))
+        rot_nodes = [self._body_node[self.joints[d].body] for d in self._rotation_dofs]
+        self._rot_pairs = tuple(zip(self._rotation_dofs, rot_nodes))  # (first rotational dof, body node), ints
         self._mass = read_only(np.array([b.mass for b in self.bodies], dtype=float))
         self._com_local = read_only(np.array([b.com for b in self.bodies], dtype=float).reshape(-1, 3))
         self._inertia_local = read_only(np.array([b.inertia for b in self.bodies], dtype=float).reshape(-1, 3, 3))
@@ -590,14 +590,14 @@ class Robot:
         Every dof moves by its entry of Δq, except the rotation of each floating body: its
         three entries are the body-frame rotation vector ω·Δt [rad], applied on SO(3)
         (R ← R·exp(ω̂ Δt)) and read back as the x-y'-z'' angles nearest the old ones
-        (:func:`actionframes.base_rotation.step_rotation`), so they stay continuous.
+        (:mod:`actionframes.base_rotation`), so they stay continuous.
         No limits are applied.
         """
         q = np.asarray(q, dtype=float)
         dq = np.asarray(dq, dtype=float)
         out = q + dq
-        for d in self._rot_dof:
-            out[d:d + 3] = step_rotation(q[d:d + 3], dq[d:d + 3])
+        if self._rot_dof.size:
+            integrate_rotations(q, dq, self._rot_dof, out)  # objects at rest keep their angles exactly
         return out
 
     def __repr__(self) -> str:
