@@ -162,6 +162,17 @@ def test_base_velocity_convention_is_checked(robot):
         robot.kinematics(robot.q_home, base_velocity="world")
 
 
+def test_exp_rotation_matches_the_matrix_exponential():
+    from scipy.linalg import expm
+
+    from actionframes.spatial import skew
+
+    rng = np.random.default_rng(5)
+    for scale in (1e-9, 1e-4, 0.3, 3.0):
+        w = rng.normal(scale=scale, size=3)
+        np.testing.assert_allclose(exp_rotation(w), expm(skew(w)), atol=1e-14)
+
+
 def test_read_back_gives_the_rotation_on_the_nearest_branch():
     rng = np.random.default_rng(3)
     for _ in range(200):
