@@ -7,9 +7,9 @@ axes [m]) then ``base_rx, base_ry, base_rz`` (revolute about the moving x, y', z
 [rad]): the root's rotation is Rx(rx)·Ry(ry)·Rz(rz). The three angles have no position
 limit: the controller turns a floating body on SO(3) and reads the angles back continuously
 (:mod:`actionframes.base_rotation`), so yaw runs on past ±π and the pitch through ±π/2.
-Environment objects are bodies of the
-same tree (``add_object``): fixed in the world, attached to a body (held), or free (six
-virtual joints of their own, not controlled: the solver leaves them to the outside).
+Environment objects are bodies of the same tree (``add_object``): fixed in the world,
+attached to a body (held), or free (six virtual joints of their own, not controlled: the
+solver leaves them to the outside).
 """
 
 from __future__ import annotations
@@ -23,6 +23,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ._kernels import FIXED, PRISMATIC, REVOLUTE
+from .base_rotation import integrate_rotations
 from .errors import (
     ConfigurationError,
     ParameterError,
@@ -32,7 +33,6 @@ from .errors import (
 )
 from .geometry import Collision
 from .kinematics import Kinematics
-from .base_rotation import integrate_rotations
 from .packages import package_folders
 from .parameters import number, read_only, vector
 from .spatial import matrix_to_rpy, matrix_to_xyz_euler, quaternion_to_matrix, rpy_to_matrix
