@@ -551,7 +551,8 @@ class Robot:
         return a
 
     def random_configuration(self, rng: np.random.Generator | int | None = None, margin: float = 0.0) -> NDArray[np.float64]:
-        """A uniformly random q inside the joint limits (unbounded dofs: within ±π / ±1 m).
+        """A uniformly random q inside the joint limits (unbounded dofs: within ±π, a floating
+        body's pitch within ±π/2).
 
         Args:
             rng: a numpy Generator or a seed.
@@ -565,6 +566,8 @@ class Robot:
             raise ParameterError(f"random_configuration: rng must be a numpy Generator or an integer seed, got {rng!r}") from exc
         lo = np.where(np.isfinite(self.q_min), self.q_min, -np.pi)
         hi = np.where(np.isfinite(self.q_max), self.q_max, np.pi)
+        pitch = self._rot_dof + 1  # a floating body's pitch: the canonical chart [−π/2, π/2] covers every rotation
+        lo[pitch], hi[pitch] = -np.pi / 2, np.pi / 2
         span = hi - lo
         return rng.uniform(lo + margin * span, hi - margin * span)
 
