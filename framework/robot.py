@@ -552,7 +552,7 @@ class Robot:
 
     def random_configuration(self, rng: np.random.Generator | int | None = None, margin: float = 0.0) -> NDArray[np.float64]:
         """A uniformly random q inside the joint limits (unbounded dofs: within ±π, a floating
-        body's pitch within ±π/2).
+        body's roll and pitch within ±π/2: upright to within a quarter turn).
 
         Args:
             rng: a numpy Generator or a seed.
@@ -566,8 +566,8 @@ class Robot:
             raise ParameterError(f"random_configuration: rng must be a numpy Generator or an integer seed, got {rng!r}") from exc
         lo = np.where(np.isfinite(self.q_min), self.q_min, -np.pi)
         hi = np.where(np.isfinite(self.q_max), self.q_max, np.pi)
-        pitch = self._rot_dof + 1  # a floating body's pitch: the canonical chart [−π/2, π/2] covers every rotation
-        lo[pitch], hi[pitch] = -np.pi / 2, np.pi / 2
+        tilt = np.concatenate([self._rot_dof, self._rot_dof + 1])  # a floating body's roll and pitch: ±π/2,
+        lo[tilt], hi[tilt] = -np.pi / 2, np.pi / 2  # the sampling box of the bounded base before (same draws per seed)
         span = hi - lo
         return rng.uniform(lo + margin * span, hi - margin * span)
 
