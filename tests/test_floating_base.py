@@ -66,7 +66,7 @@ def test_a_full_turn_of_the_base_across_pi(robot):
     for _ in range(5):
         ctrl.step(0.01)
     angles = _base_angles(robot, ctrl.q)
-    assert angles[2] == pytest.approx(start + n * step, abs=1e-9)  # a full turn (2π − 0.017) on
+    assert angles[2] == pytest.approx(start + n * step, abs=1e-9)  # a full turn (2π + 0.017) on
     angles = _base_angles(robot, ctrl.q)
     np.testing.assert_allclose(angles[:2], 0.0, atol=1e-9)
     np.testing.assert_allclose(ctrl.kinematics.rotation(0), rot_z(start + n * step), atol=1e-9)
