@@ -4,9 +4,12 @@ A Robot is built from a URDF (``Robot.from_urdf`` or ``actionframes.load_robot``
 Every dof is one scalar joint of the flat vector q (so nq == nv). A floating base is six
 virtual joints in this fixed order: ``base_x, base_y, base_z`` (prismatic along the world
 axes [m]) then ``base_rx, base_ry, base_rz`` (revolute about the moving x, y', z'' axes
-[rad]): the root's rotation is Rx(rx)·Ry(ry)·Rz(rz). Environment objects are bodies of the
-same tree (``add_object``): fixed in the world, attached to a body (held), or free (six
-virtual joints of their own, not controlled: the solver leaves them to the outside).
+[rad]): the root's rotation is Rx(rx)·Ry(ry)·Rz(rz). The three angles have no position
+limit: the controller turns a floating body on SO(3) and reads the angles back continuously
+(:mod:`actionframes.base_rotation`), so yaw runs on past ±π and the pitch through ±π/2.
+Environment objects are bodies of the same tree (``add_object``): fixed in the world,
+attached to a body (held), or free (six virtual joints of their own, not controlled: the
+solver leaves them to the outside).
 """
 
 from __future__ import annotations
@@ -20,6 +23,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ._kernels import FIXED, PRISMATIC, REVOLUTE
+from .base_rotation import integrate_rotations
 from .errors import (
     ConfigurationError,
     ParameterError,
@@ -37,8 +41,11 @@ from .urdf import JointSpec, URDFModel, check_inertial, parse_urdf
 
 #: Names of the six virtual joints of a floating body, appended to its prefix.
 FLOATING_SUFFIXES = ("x", "y", "z", "rx", "ry", "rz")
-#: Default range of a floating base: translation [m], rotation [rad] (pitch kept off ±90°).
-FLOATING_LIMITS = ((-2.0, 2.0),) * 3 + ((-math.pi / 2, math.pi / 2),) * 2 + ((-math.pi, math.pi),)
+#: The range [rad] an unbounded dof (a continuous joint, a floating body's rotation) counts
+#: with wherever a range is needed: the solver's metric W and the criteria's normalisation.
+UNBOUNDED_RANGE = 2 * math.pi
+#: Default range of a floating base: translation [m]; the rotation [rad] is unbounded (continuous).
+FLOATING_LIMITS = ((-2.0, 2.0),) * 3 + ((-math.inf, math.inf),) * 3
 
 
 def _base_pose(base_pose: Sequence[float], where: str) -> NDArray[np.float64]:
@@ -184,6 +191,7 @@ class Robot:
         self.collision_exclusions: dict[tuple[str, str], str] = {}
         self._nodes: list[_Node] = []
         self._body_node: list[int] = []
+        self._rotation_dofs: list[int] = []  # the first rotational dof (<name>_rx) of every floating body
         self._home: list[float] = []
         self._body_by_name: dict[str, int] = {}
         self._joint_by_name: dict[str, int] = {}
@@ -367,6 +375,7 @@ class Robot:
                 parent = len(self._nodes) - 1
             else:
                 body = self._add_body(body_args, node, is_object)
+        self._rotation_dofs.append(first_dof + 3)
         for k, suffix in enumerate(FLOATING_SUFFIXES):
             lower, upper = limits[k]
             self._add_joint(Joint(f"{prefix}_{suffix}", first_dof + k, body, "prismatic" if k < 3 else "revolute",
@@ -420,7 +429,7 @@ class Robot:
             if np.any(np.abs(pos) > FREE_OBJECT_REACH):
                 raise ParameterError(f"{owner}: a free object must start within ±{FREE_OBJECT_REACH:g} m of the origin "
                                      f"along each axis, got position {pos.tolist()}")
-            limits = ((-FREE_OBJECT_REACH, FREE_OBJECT_REACH),) * 3 + ((-math.pi / 2, math.pi / 2),) * 2 + ((-math.pi, math.pi),)
+            limits = ((-FREE_OBJECT_REACH, FREE_OBJECT_REACH),) * 3 + ((-math.inf, math.inf),) * 3
             index = self._add_floating(args, name, home6, limits, controlled=False, is_object=True)
         else:
             parent_node = -1 if parent is None else self._body_node[args[1]]
@@ -438,6 +447,9 @@ class Robot:
         self._p_off = read_only(np.array([n.p for n in nodes], dtype=float).reshape(-1, 3))
         self._axis = read_only(np.array([n.axis for n in nodes], dtype=float).reshape(-1, 3))
         self._body_node_arr = read_only(np.array(self._body_node, dtype=np.int64))
+        self._rot_dof = read_only(np.array(self._rotation_dofs, dtype=np.int64))
+        rot_nodes = [self._body_node[self.joints[d].body] for d in self._rotation_dofs]
+        self._rot_pairs = tuple(zip(self._rotation_dofs, rot_nodes))  # (first rotational dof, body node), ints
         self._mass = read_only(np.array([b.mass for b in self.bodies], dtype=float))
         self._com_local = read_only(np.array([b.com for b in self.bodies], dtype=float).reshape(-1, 3))
         self._inertia_local = read_only(np.array([b.inertia for b in self.bodies], dtype=float).reshape(-1, 3, 3))
@@ -543,7 +555,8 @@ class Robot:
     def random_configuration(
         self, rng: np.random.Generator | int | None = None, margin: float = 0.0
     ) -> NDArray[np.float64]:
-        """A uniformly random q inside the joint limits (unbounded dofs: within ±π / ±1 m).
+        """A uniformly random q inside the joint limits (unbounded dofs: within ±π, a floating
+        body's roll and pitch within ±π/2: upright to within a quarter turn).
 
         Args:
             rng: a numpy Generator or a seed.
@@ -557,17 +570,43 @@ class Robot:
             raise ParameterError(f"random_configuration: rng must be a numpy Generator or an integer seed, got {rng!r}") from exc
         lo = np.where(np.isfinite(self.q_min), self.q_min, -np.pi)
         hi = np.where(np.isfinite(self.q_max), self.q_max, np.pi)
+        tilt = np.concatenate([self._rot_dof, self._rot_dof + 1])  # a floating body's roll and pitch: ±π/2,
+        lo[tilt], hi[tilt] = -np.pi / 2, np.pi / 2  # the sampling box of the bounded base before (same draws per seed)
         span = hi - lo
         return rng.uniform(lo + margin * span, hi - margin * span)
 
-    def kinematics(self, q: ArrayLike, qd: ArrayLike | None = None) -> Kinematics:
+    def kinematics(self, q: ArrayLike, qd: ArrayLike | None = None, *,
+                   base_velocity: str = "coordinates") -> Kinematics:
         """Forward kinematics at q (and joint velocities q̇ for momentum quantities).
+
+        Args:
+            base_velocity: what the Jacobian columns of a floating body's ``_rx, _ry, _rz``
+                dofs mean: ``"coordinates"`` the rates of the three angles (∂/∂q, the
+                finite-difference convention), ``"body"`` the body-frame angular velocity
+                (never singular; the convention of the controller's solve and
+                :meth:`integrate`). See :class:`Kinematics`.
 
         Returns:
             A :class:`Kinematics`, computed once; every task,
             frame and criterion of this tick reads from it.
         """
-        return Kinematics(self, q, qd)
+        return Kinematics(self, q, qd, base_velocity=base_velocity)
+
+    def integrate(self, q: ArrayLike, dq: ArrayLike) -> NDArray[np.float64]:
+        """q ⊕ Δq: the joint vector (dof,) after the step Δq (dof,) in the ``"body"`` convention.
+
+        Every dof moves by its entry of Δq, except the rotation of each floating body: its
+        three entries are the body-frame rotation vector ω·Δt [rad], applied on SO(3)
+        (R ← R·exp(ω̂ Δt)) and read back as the x-y'-z'' angles nearest the old ones
+        (:mod:`actionframes.base_rotation`), so they stay continuous.
+        No limits are applied.
+        """
+        q = np.asarray(q, dtype=float)
+        dq = np.asarray(dq, dtype=float)
+        out = q + dq
+        if self._rot_dof.size:
+            integrate_rotations(q, dq, self._rot_dof, out)  # objects at rest keep their angles exactly
+        return out
 
     def __repr__(self) -> str:
         n_obj = sum(b.is_object for b in self.bodies)
@@ -576,4 +615,4 @@ class Robot:
                 f"mass={self.mass:.2f} kg)")
 
 
-__all__ = ["Robot", "Body", "Joint", "FLOATING_SUFFIXES", "FLOATING_LIMITS"]
+__all__ = ["Robot", "Body", "Joint", "FLOATING_SUFFIXES", "FLOATING_LIMITS", "UNBOUNDED_RANGE"]
