@@ -111,9 +111,9 @@ def read_png(path: str | Path) -> NDArray[np.uint8]:
             mode = "L" if picture.mode in ("L", "1", "I;16") else "RGB"
             return np.asarray(picture.convert(mode), dtype=np.uint8)
     except FileNotFoundError:
-        raise ParameterError(f"{path}: cannot read the picture (no such file)") from None
+        raise ParameterError(f"{path}: cannot read the picture (No such file or directory)") from None
     except (OSError, ValueError) as exc:  # Pillow's UnidentifiedImageError is an OSError
-        raise ParameterError(f"{path}: not a PNG file, or a truncated or damaged one ({exc})") from None
+        raise ParameterError(f"{path}: a truncated or damaged PNG file, or not a PNG at all ({exc})") from None
 
 
 def font(size: int = 14) -> ImageFont.FreeTypeFont | ImageFont.ImageFont:

@@ -506,11 +506,11 @@ def run_file(path, *, report=None, render=None, physics: bool = True, frames: in
     out = sys.stdout if out is None else out
     err = sys.stderr if err is None else err
     pictures = [] if render is None else [render] if isinstance(render, (str, Path)) else list(render)
+    check_outputs([path], report=report, render=pictures, html=html)
     for picture in pictures:
         if Path(picture).suffix.lower() not in (".png", ".gif"):
-            raise ScenarioError(f"--render {picture}: unknown picture type {Path(picture).suffix or '(none)'!r} "
+            raise ScenarioError(f"--render {str(picture)!r}: unknown picture type {Path(picture).suffix or '(none)'!r} "
                                 "(valid: .png for the key frames, .gif for the animation)")
-    check_outputs([path], report=report, render=pictures, html=html)
     scenario = load(path)
     n_keys = frames or scenario.render.frames
     moving = html is not None or any(Path(p).suffix.lower() == ".gif" for p in pictures)
