@@ -87,7 +87,8 @@ def run(steps: int = 100_000, dt: float = 0.001, seed: int = 0, priorities: bool
                 goal = rng.uniform((-0.6, -1.2, -0.2), (1.6, 1.2, 2.2))
                 u = rng.random()
                 if u < 0.15:  # another generator
-                    ctrl.set_target("hand", goal, trajectory=[Step(), LinearAttractor(rng.uniform(0.02, 0.5))][rng.integers(2)])
+                    ctrl.set_target("hand", goal,
+                                    trajectory=[Step(), LinearAttractor(rng.uniform(0.02, 0.5))][rng.integers(2)])
                 elif u < 0.3:
                     ctrl.set_target("hand", goal, duration=rng.uniform(0.02, 1.5), trajectory=MinimumJerk())
                 else:  # the running generator re-goaled, often while it moves fast
@@ -125,7 +126,8 @@ def main() -> None:
     p.add_argument("--flat", action="store_true", help="every task at priority 0 (no hierarchy)")
     p.add_argument("--no-acceleration-limit", action="store_true", help="the solver without an acceleration bound")
     a = p.parse_args()
-    rep = run(a.steps, a.dt, a.seed, priorities=not a.flat, acceleration_limit=None if a.no_acceleration_limit else 500.0)
+    rep = run(a.steps, a.dt, a.seed, priorities=not a.flat,
+              acceleration_limit=None if a.no_acceleration_limit else 500.0)
     for k, v in asdict(rep).items():
         print(f"{k:18s} {v:.6g}" if isinstance(v, float) and not math.isnan(v) else f"{k:18s} {v}")
 

@@ -613,7 +613,8 @@ class Controller:
 INTERVAL_BLEND = 0.2
 
 
-def interval_error(e: NDArray[np.float64], half: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def interval_error(e: NDArray[np.float64],
+                   half: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """The error and row activation of interval components.
 
     Args:

@@ -169,7 +169,8 @@ class Kinematics:
         if idx.size == 0:
             idx = idx.astype(np.int64)  # np.asarray([]) is float
         if idx.ndim != 1 or (idx.size and idx.dtype.kind not in "iu"):
-            raise ParameterError(f"Kinematics.points_jacobians: bodies must be a sequence of body indices, got {bodies!r}")
+            raise ParameterError("Kinematics.points_jacobians: bodies must be a sequence of body indices, "
+                                 f"got {bodies!r}")
         if pts.ndim != 2 or pts.shape[1] != 3 or pts.shape[0] != idx.size:
             raise ParameterError(f"Kinematics.points_jacobians: points_w must have shape ({idx.size}, 3), one point "
                                  f"per body, got {pts.shape}")
@@ -213,7 +214,8 @@ class Kinematics:
             return self._com
         idx = self._bodies(bodies)
         if self.robot._mass[idx].sum() <= 0:
-            raise ParameterError(f"the bodies {[self.robot.bodies[i].name for i in idx][:6]} have no mass: no centre of mass")
+            raise ParameterError(f"the bodies {[self.robot.bodies[i].name for i in idx][:6]} have no mass: "
+                                 "no centre of mass")
         c = K.mass_center(self.robot._mass, self.body_coms, idx)
         if bodies is None:
             c.flags.writeable = False

@@ -1,9 +1,9 @@
 """Standing placement: put a floating-base robot on the floor z = 0, base level.
 
 At given joint values, the base's roll and pitch are zeroed (yaw and x, y kept; or its
-whole orientation kept, when a named home pose gives it) and its height chosen so that the lowest point of the robot's collision geometry (every body but
-environment objects; meshes by their convex hulls) lies on z = 0. The translation is
-exact, so the lowest point ends up at 0 to rounding (~1e-15 m).
+whole orientation kept, when a named home pose gives it) and its height chosen so that the
+lowest point of the robot's collision geometry (every body but environment objects; meshes
+by their convex hulls) lies on z = 0. The translation is exact, so the lowest point ends up at 0 to rounding (~1e-15 m).
 """
 
 from __future__ import annotations

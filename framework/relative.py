@@ -274,7 +274,8 @@ class RelativeKinematics:
         if effector is None:
             if com_bodies is None:
                 raise ParameterError(f"{owner}: give an effector body or com_bodies")
-            bodies = [par.body_index(robot, b, "com_bodies", owner) for b in np.asarray(com_bodies).reshape(-1).tolist()]
+            bodies = [par.body_index(robot, b, "com_bodies", owner)
+                      for b in np.asarray(com_bodies).reshape(-1).tolist()]
             mass = robot._mass[bodies]
             if not mass.sum() > 0.0:
                 raise ParameterError(f"{owner}: the bodies of the centre of mass have no mass")
@@ -493,7 +494,9 @@ class RelativeKinematics:
         return self._evaluate("polar", kin)
 
     def inclination(self, kin: Kinematics) -> Evaluation:
-        """An angle, the same in every frame's axes (F does not enter). Angle between the effector axis and the reference axis [rad], (1,); J (1, dof)."""
+        """An angle, the same in every frame's axes (F does not enter).
+
+        Angle between the effector axis and the reference axis [rad], (1,); J (1, dof)."""
         return self._evaluate("inclination", kin)
 
     def __repr__(self) -> str:

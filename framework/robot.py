@@ -47,7 +47,8 @@ def _base_pose(base_pose: Sequence[float], where: str) -> NDArray[np.float64]:
     except (TypeError, ValueError):
         pose = np.zeros(0)
     if pose.shape != (6,) or not np.all(np.isfinite(pose)):
-        raise ParameterError(f"{where}: base_pose must be 6 finite numbers (x, y, z, roll, pitch, yaw), got {base_pose!r}")
+        raise ParameterError(f"{where}: base_pose must be 6 finite numbers (x, y, z, roll, pitch, yaw), "
+                             f"got {base_pose!r}")
     return pose
 
 
@@ -67,7 +68,8 @@ def _home_values(home: Mapping[str, float] | str | None, srdf: SRDFModel | None,
     """Joint name → home value, and the root pose (x, y, z, roll, pitch, yaw) a group_state gives."""
     if isinstance(home, str):
         if srdf is None:
-            raise ParameterError(f"{where}: home={home!r} names a group_state: give the SRDF that defines it (srdf=...)")
+            raise ParameterError(f"{where}: home={home!r} names a group_state: "
+                                 "give the SRDF that defines it (srdf=...)")
         state = srdf.group_state(home)
         root = None
         if state.root is not None:
@@ -294,11 +296,13 @@ class Robot:
                 q0 = home_values.pop(joint.name, 0.0)
                 if not lower <= q0 <= upper:
                     if joint.name in given:
-                        raise ParameterError(f"{where}: home value {q0} of joint {joint.name!r} is outside [{lower}, {upper}]")
+                        raise ParameterError(f"{where}: home value {q0} of joint {joint.name!r} "
+                                             f"is outside [{lower}, {upper}]")
                     q0 = min(max(q0, lower), upper)
                 node = _Node(robot._body_node[parent_body], jtype, len(robot.joints), joint.R, joint.p, joint.axis)
                 b = robot._add_body(body_args, node)
-                robot._add_joint(Joint(joint.name, len(robot.joints), b, "prismatic" if jtype == PRISMATIC else "revolute",
+                robot._add_joint(Joint(joint.name, len(robot.joints), b,
+                                       "prismatic" if jtype == PRISMATIC else "revolute",
                                        lower, upper, joint.velocity, joint.effort), q0)
             stack.extend((j.child, j) for j in reversed(children.get(link_name, ())))
 
@@ -420,7 +424,8 @@ class Robot:
             if np.any(np.abs(pos) > FREE_OBJECT_REACH):
                 raise ParameterError(f"{owner}: a free object must start within ±{FREE_OBJECT_REACH:g} m of the origin "
                                      f"along each axis, got position {pos.tolist()}")
-            limits = ((-FREE_OBJECT_REACH, FREE_OBJECT_REACH),) * 3 + ((-math.pi / 2, math.pi / 2),) * 2 + ((-math.pi, math.pi),)
+            limits = (((-FREE_OBJECT_REACH, FREE_OBJECT_REACH),) * 3 + ((-math.pi / 2, math.pi / 2),) * 2
+                      + ((-math.pi, math.pi),))
             index = self._add_floating(args, name, home6, limits, controlled=False, is_object=True)
         else:
             parent_node = -1 if parent is None else self._body_node[args[1]]
@@ -492,7 +497,8 @@ class Robot:
         """Index into q of a dof given by name (or index, 0 ≤ index < dof: negative indices
         are refused); unknown names list close matches."""
         if isinstance(joint, (bool, np.bool_)):
-            raise UnknownNameError("joint", joint, self._joint_by_name, where=f"robot {self.name!r} (a name or an index)")
+            raise UnknownNameError("joint", joint, self._joint_by_name,
+                                   where=f"robot {self.name!r} (a name or an index)")
         if isinstance(joint, (int, np.integer)):
             if not 0 <= joint < self.dof:
                 raise _index_error("joint index", int(joint), self.dof, self.name)
@@ -554,7 +560,8 @@ class Robot:
         try:
             rng = np.random.default_rng(rng)
         except (TypeError, ValueError) as exc:
-            raise ParameterError(f"random_configuration: rng must be a numpy Generator or an integer seed, got {rng!r}") from exc
+            raise ParameterError("random_configuration: rng must be a numpy Generator or an integer seed, "
+                                 f"got {rng!r}") from exc
         lo = np.where(np.isfinite(self.q_min), self.q_min, -np.pi)
         hi = np.where(np.isfinite(self.q_max), self.q_max, np.pi)
         span = hi - lo

@@ -587,7 +587,8 @@ def _simulation(file: str, raw: Any) -> SimulationSpec:
     physics = t.number("physics_rate", d.physics_rate, lo=10.0, hi=100000.0)
     ratio = physics / control
     if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
-        raise t.error("physics_rate", f"must be an integer multiple of control_rate ({control:g} Hz), got {physics:g} Hz")
+        raise t.error("physics_rate",
+                      f"must be an integer multiple of control_rate ({control:g} Hz), got {physics:g} Hz")
     if round(duration * control) < 1:
         raise t.error("duration", f"must last at least one control tick (1/control_rate = {1 / control:g} s), "
                                   f"got {duration:g} s")

@@ -276,7 +276,8 @@ class Solver:
         self.acceleration_limit = acceleration_limit
         bw = tuple(base_weights)
         if len(bw) != 2 or not all(math.isfinite(float(x)) and float(x) > 0 for x in bw):
-            raise ParameterError(f"Solver: base_weights must be two numbers > 0 (translation, rotation), got {base_weights!r}")
+            raise ParameterError("Solver: base_weights must be two numbers > 0 (translation, rotation), "
+                                 f"got {base_weights!r}")
         self._overrides = joint_weights
         self._base_weights = (float(bw[0]), float(bw[1]))
         self.warm_start = bool(warm_start)
@@ -472,7 +473,8 @@ class Solver:
         names = tuple(robot.joints[int(cols[i])].name for i in np.flatnonzero(locked)) if locked.any() else ()
         return SolveResult(dq=dq, requested=dx, achieved=J @ dq, activation=a, task_motion=tm, nullspace_motion=nm,
                            speed_scale=float(scale), damping=float(max(lam0, lam1)), locked=names,
-                           iterations=int(it0 + sats), N=N, capped=bool(it0 >= MAX_ITERATIONS or sats >= MAX_ITERATIONS))
+                           iterations=int(it0 + sats), N=N,
+                           capped=bool(it0 >= MAX_ITERATIONS or sats >= MAX_ITERATIONS))
 
     def _remember(self, locked: NDArray[np.bool_], side: NDArray[np.int64]) -> None:
         """Keep the joints held at the end of this step as the next step's start (warm start)."""
@@ -1036,7 +1038,6 @@ def _lower_levels_kernel(Jfull, ends, dx, w, a, cols, x0, held0, zs, g, Winv0, f
 
     Returns (x (n_c,), task part of the lower levels (n_c,), null-space part (n_c,),
     N_last (n_c, n_c), saturations, the largest λ_k)."""
-    m = Jfull.shape[0]
     nc = cols.shape[0]
     nl = ends.shape[0]
     Winv = np.empty(nc)

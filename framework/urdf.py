@@ -122,7 +122,8 @@ def check_inertial(mass: float, inertia: NDArray[np.float64], where: str) -> Non
     if moments[0] < -tol:
         raise URDFError(f"{where}: the inertia tensor has a negative principal moment: {moments.tolist()} kg m²")
     a, b, c = moments
-    if c > a + b + tol and mass >= PLACEHOLDER_MASS:  # the largest against the two others is the only inequality that can fail
+    # the largest against the two others is the only inequality that can fail
+    if c > a + b + tol and mass >= PLACEHOLDER_MASS:
         raise URDFError(f"{where}: the principal moments {moments.tolist()} kg m² violate the triangle inequality "
                         f"({c:g} > {a:g} + {b:g}): no rigid body has them")
 

@@ -390,7 +390,7 @@ def test_a_malformed_entry_point_value_is_reported_when_used_not_at_find(site):
     assert listed["height"].ok and not listed["oops"].ok
     assert listed["oops"].error.startswith("malformed-dist[oops] (actionframes.tasks): malformed")
     with pytest.raises(PluginError, match=r"malformed-dist\[oops\]"):
-        records[1].module
+        _ = records[1].module
 
 
 def test_sys_exit_at_import_is_a_broken_plugin_not_the_end_of_the_program(site):

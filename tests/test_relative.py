@@ -300,7 +300,7 @@ def test_compiled_kernels_with_packs_equal_the_methods(robot):
     for rel in (RelativeKinematics(robot, "l_hand", "support"), RelativeKinematics(robot, "l_hand", "head", "com"),
                 RelativeKinematics(robot, None, com_bodies=["head"])):
         with pytest.raises(ParameterError, match="compiled packs need"):
-            rel.packs
+            _ = rel.packs
 
 
 def test_joints_moving_both_bodies_cancel_exactly(robot):

@@ -180,7 +180,6 @@ def test_re_goaling_keeps_position_and_velocity_and_stays_in_the_span():
         dim = 2
         g = MinimumJerk(overshoot=0.02)
         g.reset(rng.uniform(-1, 1, dim))
-        span_lo, span_hi = g.value.copy(), g.value.copy()
         for _ in range(4):
             goal = rng.uniform(-1, 1, dim)
             x_before, v_before = g.value.copy(), np.array(g.velocity, dtype=float)

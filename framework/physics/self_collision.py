@@ -70,7 +70,8 @@ def structural_exclusions(parent: Mapping[int, int], fixed: Mapping[int, bool], 
     return out
 
 
-def listed_exclusions(exclusions: Mapping[tuple[str, str], str], shaped_names: Iterable[str]) -> dict[tuple[str, str], str]:
+def listed_exclusions(exclusions: Mapping[tuple[str, str], str],
+                      shaped_names: Iterable[str]) -> dict[tuple[str, str], str]:
     """The robot's own exclusions (an SRDF's) between links that have shapes."""
     shaped_names = set(shaped_names)
     return {pair(a, b): f"SRDF: {reason}" for (a, b), reason in exclusions.items()

@@ -51,7 +51,8 @@ class InclinationTask(EvaluatedTask):
         self.reference_axis = par.axis(reference_axis, "reference_axis", owner)
         super().__init__(robot, target=target, weight=weight)
         if self.target is not None and not 0.0 <= float(self.target[0]) <= math.pi:
-            raise ParameterError(f"{owner}: parameter 'target' must be an angle in [0, π], got {float(self.target[0])!r}")
+            raise ParameterError(f"{owner}: parameter 'target' must be an angle in [0, π], "
+                                 f"got {float(self.target[0])!r}")
         self._rel = RelativeKinematics(robot, self.effector, self.reference, effector_axis=self.axis,
                                        reference_axis=self.reference_axis, owner=owner)
         self._run = self._rel.evaluator("inclination")

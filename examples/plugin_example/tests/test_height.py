@@ -66,5 +66,6 @@ def test_constructor_validates_its_parameters(robot):
     assert task.target.tolist() == [1.25] and task.dim == 1
     assert repr(task) == "HeightTask(body='head', point=(0.0, 0.0, 0.0))"
     assert "reference=BodyFrame('l_sole')" in repr(HeightTask(robot, body="head", reference="l_sole"))
-    with pytest.raises(UnknownNameError, match=r"unknown frame 'suport' for parameter 'reference' of HeightTask.*support"):
+    with pytest.raises(UnknownNameError,
+                       match=r"unknown frame 'suport' for parameter 'reference' of HeightTask.*support"):
         HeightTask(robot, body="head", reference="suport")

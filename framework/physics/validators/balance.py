@@ -5,10 +5,11 @@ carrying more than ``load_fraction`` of the robot's weight): the points of their
 shapes that can touch the floor (box corners, sphere and capsule bottoms, cylinder rims,
 mesh hull vertices: :func:`actionframes.contact_geometry.floor_candidates`) within
 ``sole_height`` of it, at the measured pose. Not a hull of PyBullet's flickering contact
-points (DESIGN §7). The feet are the robot bodies touching the floor at the start, or named. The centre of pressure (CoP) comes from the summed normal forces
-of the feet's floor contacts. Margins are signed distances to the polygon's edges [m]:
-positive inside. A CoP at the edge means the robot starts to tip; dynamic motions fall where
-the CoP (ZMP) leaves the sole, even while the static COM projection is inside.
+points (DESIGN §7). The feet are the robot bodies touching the floor at the start, or named.
+The centre of pressure (CoP) comes from the summed normal forces of the feet's floor
+contacts. Margins are signed distances to the polygon's edges [m]: positive inside. A CoP
+at the edge means the robot starts to tip; dynamic motions fall where the CoP (ZMP)
+leaves the sole, even while the static COM projection is inside.
 
 Fall: the root link drops more than ``max_height_drop`` below, or tilts more than
 ``max_tilt`` away from, its commanded pose (the controller's base; the initial pose when
