@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from pathlib import Path
+from typing import Any
 
 from .errors import (
     ActionFramesError,
@@ -93,7 +94,7 @@ def load_robot(
     """
     from . import robots
 
-    options = dict(base_pose=base_pose, srdf=srdf, package_dirs=package_dirs)
+    options: dict[str, Any] = dict(base_pose=base_pose, srdf=srdf, package_dirs=package_dirs)
     name = str(name_or_path)
     if name in robots.names():
         desc = robots.get(name)

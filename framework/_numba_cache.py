@@ -83,7 +83,7 @@ def configure() -> str | None:
         warnings.warn(f"actionframes: {where}, nor a temporary folder: numba may refuse the kernels; "
                       "set NUMBA_CACHE_DIR to a writable folder", KernelCacheWarning, stacklevel=3)
         return None
-    config.CACHE_DIR = folder
+    config.CACHE_DIR = folder  # type: ignore[attr-defined]  # numba's config attributes are set at run time
     warnings.warn(f"actionframes: {where}; using {folder} (set NUMBA_CACHE_DIR to a writable folder to choose)",
                   KernelCacheWarning, stacklevel=3)
     return folder

@@ -59,14 +59,14 @@ from __future__ import annotations
 import weakref
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, cast
 
 import numpy as np
 from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
 from .errors import ParameterError
-from .geometry import Box, Capsule, Collision, ConvexMesh, Cylinder, Mesh, Sphere
+from .geometry import Box, Capsule, Collision, ConvexMesh, Cylinder, Mesh, Shape, Sphere
 from .parameters import read_only
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -1125,8 +1125,7 @@ class ClosestPointsBatch:
         return ClosestPoints(float(self.distances[k]), self.points_a[k], self.points_b[k], self.normals[k])
 
 
-def shape_code(shape: Sphere | Capsule | Box | Cylinder | ConvexMesh | Collision
-               ) -> tuple[int, tuple[float, float, float]]:
+def shape_code(shape: Shape | Collision) -> tuple[int, tuple[float, float, float]]:
     """The kernel code and dims of a primitive or a convex hull (see the module docstring).
 
     Raises:
@@ -1163,8 +1162,10 @@ def shape_code(shape: Sphere | Capsule | Box | Cylinder | ConvexMesh | Collision
 def _bounding_sphere(code: int, dims: Sequence[float], vertices: NDArray | None) -> tuple[float, float, float, float]:
     """A sphere holding the shape, (centre in the shape frame (3), radius) [m]."""
     if code == HULL:
+        vertices = cast(NDArray, vertices)  # a hull always comes with its vertices
         c = 0.5 * (vertices.min(axis=0) + vertices.max(axis=0))
-        return (*map(float, c), float(np.linalg.norm(vertices - c, axis=1).max()))
+        cx, cy, cz = map(float, c)
+        return (cx, cy, cz, float(np.linalg.norm(vertices - c, axis=1).max()))
     r = {SPHERE: dims[0], CAPSULE: dims[0] + dims[1], BOX: float(np.linalg.norm(dims)),
          CYLINDER: float(np.hypot(dims[0], dims[1]))}[code]
     return (0.0, 0.0, 0.0, float(r))
@@ -1428,6 +1429,7 @@ class BodyPairs:
 
         self.robot = robot
         body_shapes: dict[int, list[int]] = {}
+        codes: list[int]
         node, R_loc, p_loc, codes, dims, bounds, vstart, vcount = [], [], [], [], [], [], [], []
         vertex_blocks: list[NDArray] = []
         # id(ConvexMesh) -> (start, extreme points): a hull used twice is stored once
@@ -1456,7 +1458,7 @@ class BodyPairs:
                     start = count = 0
                     if code == HULL:
                         if id(shape) not in hull_offset:
-                            V, neighbours = _hull_graph_of(shape)
+                            V, neighbours = _hull_graph_of(cast(ConvexMesh, shape))  # the HULL code is a hull's
                             hull_offset[id(shape)] = (n_vertices, V)
                             vertex_blocks.append(V)
                             adjacency += [[n_vertices + j for j in nb] for nb in neighbours]
@@ -1543,7 +1545,9 @@ class BodyPairs:
         dist = np.empty(k)
         xa, xb, n = np.empty((k, 3)), np.empty((k, 3)), np.empty((k, 3))
         which = np.zeros(k, dtype=np.int64)
-        body_pairs_kernel(kin._R, kin._p, *self.kernel_arguments(), float(cutoff), np.empty((self.n_shapes, 3, 3)),
+        # mypy cannot map the unpacked arguments onto the numba Dispatcher's parameters
+        body_pairs_kernel(kin._R, kin._p, *self.kernel_arguments(),  # type: ignore[call-arg]
+                          float(cutoff), np.empty((self.n_shapes, 3, 3)),
                           np.empty((self.n_shapes, 3)), dist, xa, xb, n, which)
         return BodyPairDistances(dist, xa, xb, n, which)
 

@@ -12,6 +12,7 @@ the controller does (:func:`plan_for`, :meth:`DescriptorPlan.prime`).
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -49,7 +50,7 @@ class DescriptorPlan:
         ParameterError: a task without ``algebra``, or tasks of different robots.
     """
 
-    def __init__(self, tasks: list[Task]):
+    def __init__(self, tasks: Sequence[Task]):
         self.tasks = list(tasks)
         if not self.tasks:
             raise ParameterError("DescriptorPlan: give at least one task")
@@ -123,7 +124,7 @@ class DescriptorPlan:
         x.flags.writeable = False
         J.flags.writeable = False
         for task, rows in zip(self.tasks, self.slices):
-            task._cache = (kin, x[rows], J[rows])
+            task._cache = (kin, x[rows], J[rows])  # type: ignore[attr-defined]  # read by EvaluatedTask.value
 
     def __repr__(self) -> str:
         return f"DescriptorPlan({len(self.tasks)} tasks, dim={self.dim})"

@@ -234,16 +234,16 @@ class Robot:
         robot = cls(name or model.name)
         robot.urdf_path = model.path
         robot.package_dirs = tuple(dict.fromkeys((*dirs, *model.package_dirs)))
-        robot.srdf_path = None if srdf is None else getattr(srdf, "path", Path(srdf))
+        robot.srdf_path = None if srdf is None else srdf.path if isinstance(srdf, SRDFModel) else Path(srdf)
         robot.floating_base = floating_base
         links = {link.name: link for link in model.links}
         children: dict[str, list] = {}
         child_of: dict[str, JointSpec] = {}
         for j in model.joints:
-            for role, link in (("parent", j.parent), ("child", j.child)):
-                if link not in links:
-                    raise URDFError(f"{where}: joint {j.name!r} names {role} link {link!r}, which does not exist"
-                                    f"{suggest(link, links)}")
+            for role, end in (("parent", j.parent), ("child", j.child)):
+                if end not in links:
+                    raise URDFError(f"{where}: joint {j.name!r} names {role} link {end!r}, which does not exist"
+                                    f"{suggest(end, links)}")
             if j.child in child_of:
                 raise URDFError(f"{where}: link {j.child!r} is the child of two joints "
                                 f"({child_of[j.child].name!r}, {j.name!r})")
@@ -271,7 +271,7 @@ class Robot:
 
         # Depth first, iteratively (a long serial chain must not exhaust the call stack),
         # children in file order: parents come before children in the body list.
-        stack: list[tuple[str, object]] = [(roots[0], None)]
+        stack: list[tuple[str, JointSpec | None]] = [(roots[0], None)]
         while stack:
             link_name, joint = stack.pop()
             link = links[link_name]
@@ -311,11 +311,11 @@ class Robot:
             raise URDFError(f"{where}: links {unreached} are not connected to the root link {roots[0]!r}: "
                             f"their joints form a cycle")
         if home_values:
-            joint = next(iter(home_values))
-            if floating_base and joint in robot._joint_by_name:  # a base dof: its home is the base pose
-                raise ParameterError(f"{where}: home value of {joint!r}: give the base's home with base_pose=(x, y, z, "
-                                     f"roll, pitch, yaw)")
-            raise UnknownNameError("joint", joint, robot._joint_by_name, where=f"the home pose of {where}")
+            unknown = next(iter(home_values))
+            if floating_base and unknown in robot._joint_by_name:  # a base dof: its home is the base pose
+                raise ParameterError(f"{where}: home value of {unknown!r}: give the base's home with "
+                                     f"base_pose=(x, y, z, roll, pitch, yaw)")
+            raise UnknownNameError("joint", unknown, robot._joint_by_name, where=f"the home pose of {where}")
         if srdf_model is not None:
             robot.collision_exclusions = dict(srdf_model.collision_exclusions)
         robot._finalize()

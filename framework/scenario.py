@@ -550,7 +550,7 @@ def _robot(file: str, raw: Any, base: Path) -> RobotSpec:
         urdf_path = _package_file(t, urdf) if urdf.startswith("package://") else (base / urdf).resolve()
         if not urdf_path.is_file():
             raise t.error("urdf", f"no such file {str(urdf_path)!r}")
-    floating = t.boolean("floating_base", None) if t.has("floating_base") else None
+    floating = t.boolean("floating_base", False) if t.has("floating_base") else None
     dirs_raw = t.raw("package_dirs", [])
     if isinstance(dirs_raw, str):
         dirs_raw = [dirs_raw]
@@ -574,7 +574,7 @@ def _robot(file: str, raw: Any, base: Path) -> RobotSpec:
     base_pose = t.vector("base_pose", 6)
     initial_raw = t.raw("initial", {})
     init = _Table(file, "[robot.initial]", initial_raw)
-    initial = {k: init.number(k) for k in init.data}
+    initial = {k: init.number(k, required=True) for k in init.data}
     return RobotSpec(name, urdf_path, floating, initial, tuple(package_dirs), srdf_path, home, base_pose)
 
 
@@ -684,7 +684,8 @@ def _object(file: str, i: int, raw: Any, duration: float) -> ObjectSpec:
         pos = et.vector("", 3, value=e.get("position"), label=f"schedule[{k}].position") if "position" in e else None
         if pos is None:
             raise t.error(f"schedule[{k}].position", "is required")
-        ang = et.vector("", 3, value=e["rpy"], label=f"schedule[{k}].rpy") if "rpy" in e else (0.0, 0.0, 0.0)
+        ang = (et.vector("", 3, value=e["rpy"], label=f"schedule[{k}].rpy", required=True) if "rpy" in e
+               else (0.0, 0.0, 0.0))
         if free and max(abs(x) for x in pos) > FREE_OBJECT_REACH:
             raise t.error(f"schedule[{k}].position", f"a free object stays within ±{FREE_OBJECT_REACH:g} m of the "
                                                      f"origin along each axis, got {list(pos)}")
@@ -715,15 +716,15 @@ def _target(t: _Table, label: str, value: Any) -> tuple:
         pairs = []
         for k, v in enumerate(value):
             if isinstance(v, list):
-                lo, hi = t.vector("", 2, value=v, label=f"{label}[{k}]")
+                lo, hi = t.vector("", 2, value=v, label=f"{label}[{k}]", required=True)
                 if lo > hi:
                     raise t.error(f"{label}[{k}]", f"must be an interval [lo, hi] with lo <= hi, got {v!r}")
                 pairs.append((lo, hi))
             else:
-                (x,) = t.vector("", 1, value=v, label=f"{label}[{k}]")
+                (x,) = t.vector("", 1, value=v, label=f"{label}[{k}]", required=True)
                 pairs.append((x, x))
         return tuple(pairs)
-    return t.vector("", value=value, label=label)
+    return t.vector("", value=value, label=label, required=True)
 
 
 def _task(file: str, i: int, raw: Any, duration: float) -> TaskSpec:
@@ -855,8 +856,10 @@ def build_robot(scenario: Scenario) -> tuple[Robot, NDArray[np.float64]]:
 
     file = scenario.label
     spec = scenario.robot
+    source = spec.name if spec.name is not None else spec.urdf
+    assert source is not None  # parsing requires name or urdf
     try:
-        robot = load_robot(spec.name if spec.name is not None else spec.urdf, floating_base=spec.floating_base,
+        robot = load_robot(source, floating_base=spec.floating_base,
                            base_pose=spec.base_pose, srdf=spec.srdf, home=spec.home, package_dirs=spec.package_dirs)
     except ActionFramesError as exc:
         key = ("home" if spec.home is not None and f"no group_state {spec.home!r}" in str(exc)
@@ -995,7 +998,8 @@ def _make_task(spec: TaskSpec, robot: Robot, file: str) -> Task:
     return task
 
 
-def _initial_and_schedule(spec: TaskSpec) -> tuple[tuple[float, ...] | None, tuple[Waypoint, ...]]:
+def _initial_and_schedule(spec: TaskSpec) -> tuple[tuple[float, ...] | tuple[tuple[float, float], ...] | None,
+                                                   tuple[Waypoint, ...]]:
     """The target given to the controller at the start, and the later waypoints."""
     initial = spec.target
     rest = list(spec.schedule)

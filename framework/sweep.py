@@ -184,7 +184,7 @@ def _child(node: Any, part: str, path: str) -> Any:
             if i >= len(node):
                 raise KeyError(f"'{path}' has {len(node)} entries (index 0 to {len(node) - 1}), not index {i}")
             return node[i]
-        names = [e.get("name") for e in node if isinstance(e, dict) and isinstance(e.get("name"), str)]
+        names = [e["name"] for e in node if isinstance(e, dict) and isinstance(e.get("name"), str)]
         if part in names:
             return node[names.index(part)]
         raise KeyError(f"'{path}' has no entry named '{part}'{suggest(part, names)} (or give an index)")

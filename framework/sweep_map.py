@@ -51,8 +51,9 @@ def figures_to_map(sweep: Sweep, cols: Sequence[str], physics_cols: Sequence[str
                              f"{suggest(name, valid)}")
     if [m for m in sweep.map if m in numeric]:
         return [m for m in sweep.map if m in numeric]
-    return [next((c for c in DEFAULT_FIGURES if c in numeric), None) or
-            next((c for c in numeric if c.endswith(".final_error")), None)] if numeric else []
+    first = (next((c for c in DEFAULT_FIGURES if c in numeric), None) or
+             next((c for c in numeric if c.endswith(".final_error")), None))
+    return [first] if first is not None else []
 
 
 def _label(v: Any) -> str:
@@ -93,6 +94,7 @@ def draw(sweep: Sweep, records: Mapping[str, Mapping[str, Any]], figures: Sequen
 
     shape = sweep.shape
     axes = sweep.axes if sweep.combine == "grid" else sweep.axes[:1]
+    index_of: dict[str, tuple[int, ...]]
     if sweep.combine == "zip":
         index_of = {v.id: (n,) for n, v in enumerate(sweep.variants)}
         labels = [[_label(v.values[axes[0].name]) for v in sweep.variants]]
@@ -103,7 +105,7 @@ def draw(sweep: Sweep, records: Mapping[str, Mapping[str, Any]], figures: Sequen
     values = {f: np.full(shape, np.nan) for f in figures}
     for vid, rec in records.items():
         idx = index_of[vid]
-        outcome[idx] = OUTCOMES.get(rec.get("outcome"), OUTCOMES["crashed"])[0]
+        outcome[idx] = OUTCOMES.get(rec.get("outcome", ""), OUTCOMES["crashed"])[0]
         for f in figures:
             values[f][idx] = _figure_value(rec, f)
     if len(shape) == 1:  # a 1-d map is a 2-d one with one row
@@ -127,7 +129,7 @@ def draw(sweep: Sweep, records: Mapping[str, Mapping[str, Any]], figures: Sequen
         (ax.set_xticklabels if which == "x" else ax.set_yticklabels)([texts[p] for p in pos], fontsize=7)
 
     for r, combo in enumerate(combos):
-        sel = (slice(None), slice(None), *combo)
+        sel: tuple[slice | int, ...] = (slice(None), slice(None), *combo)
         title = ", ".join(f"{a.name} = {_label(a.values[k])}" for a, k in zip(axes[2:], combo))
         ax = grid[r][0]
         ax.imshow(outcome[sel].T, origin="lower", cmap=cmap, vmin=-0.5, vmax=len(OUTCOMES) - 0.5,

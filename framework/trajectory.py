@@ -61,9 +61,14 @@ def _vec(value: ArrayLike, name: str, dim: int | None = None) -> NDArray[np.floa
 MAX_DURATION = 1e6
 
 
+def _seconds(value: float, param: str, owner: str) -> float:
+    """A finite number of seconds in [0, MAX_DURATION]."""
+    return number(value, param, owner, low=0.0, high=MAX_DURATION, unit="s")
+
+
 def _duration(value: float | None, param: str, owner: str) -> float | None:
     """None, or a finite number of seconds in [0, MAX_DURATION]."""
-    return None if value is None else number(value, param, owner, low=0.0, high=MAX_DURATION, unit="s")
+    return None if value is None else _seconds(value, param, owner)
 
 
 class TargetGenerator(ABC):
@@ -406,10 +411,10 @@ class Schedule(TargetGenerator):
                 raise ParameterError(f"Schedule: keyframe {k} must be a pair, got {frame!r}")
             if durations:
                 target, d = frame
-                t += _duration(d, f"duration of keyframe {k}", "Schedule")
+                t += _seconds(d, f"duration of keyframe {k}", "Schedule")
             else:
                 tk, target = frame
-                tk = _duration(tk, f"time of keyframe {k}", "Schedule")
+                tk = _seconds(tk, f"time of keyframe {k}", "Schedule")
                 if tk < t:
                     raise ParameterError(f"Schedule: keyframe times must not decrease "
                                          f"(keyframe {k} at {tk} s after {t} s)")

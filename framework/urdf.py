@@ -196,7 +196,8 @@ def _shape(el: ET.Element, where: str, ctx: _Context):
         filename = g.get("filename")
         if not filename:
             raise URDFError(f"{where} <mesh>: missing attribute 'filename'")
-        scale = tuple(float(v) for v in _floats(g.get("scale"), 3, f"{where} <mesh scale>", (1.0, 1.0, 1.0)))
+        sx, sy, sz = (float(v) for v in _floats(g.get("scale"), 3, f"{where} <mesh scale>", (1.0, 1.0, 1.0)))
+        scale = (sx, sy, sz)
         if 0.0 in scale:
             raise URDFError(f"{where} <mesh scale>: a zero factor flattens the mesh, got {g.get('scale')!r}")
         resolved = resolve_uri(filename, urdf_path=ctx.path, package_dirs=ctx.package_dirs,
@@ -236,8 +237,9 @@ def _link(el: ET.Element, ctx: _Context) -> LinkSpec:
     for k, vel in enumerate(el.findall("visual")):
         # visuals are not kept, but PyBullet refuses a URDF whose visual mesh is missing: find it now
         mel = vel.find("geometry/mesh")
-        if mel is not None and mel.get("filename"):
-            resolve_uri(mel.get("filename"), urdf_path=ctx.path, package_dirs=ctx.package_dirs,
+        filename = None if mel is None else mel.get("filename")
+        if filename:
+            resolve_uri(filename, urdf_path=ctx.path, package_dirs=ctx.package_dirs,
                         what=f"link {name!r} <visual #{k}> <mesh filename>")
     return LinkSpec(name, inertial, merge_capsules(collisions))  # standard-URDF capsules back to one shape
 

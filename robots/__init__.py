@@ -74,7 +74,8 @@ def _standing_base_pose(urdf: Path, home: Mapping[str, float]) -> BasePose:
 
     base = Robot.from_urdf(urdf, floating_base=True, home=home).q_home[:6]
     roll, pitch, yaw = (float(a) + 0.0 for a in matrix_to_rpy(xyz_euler_to_matrix(base[3:])))
-    return BasePose(xyz=tuple(float(v) + 0.0 for v in base[:3]), rpy=(roll, pitch, yaw))
+    x, y, z = (float(v) + 0.0 for v in base[:3])
+    return BasePose(xyz=(x, y, z), rpy=(roll, pitch, yaw))
 
 
 # --- The registry --------------------------------------------------------------------------

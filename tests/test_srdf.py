@@ -88,6 +88,15 @@ def test_an_srdf_with_a_home_mapping_keeps_the_mapping(arm, tmp_path):
     assert robot.collision_exclusions == {("base", "upper"): "User"}
 
 
+def test_a_parsed_srdf_is_taken_as_well_as_its_file(arm, tmp_path):
+    srdf = write(tmp_path, srdf_text("<group_state name='up' group='g'><joint name='shoulder' value='1'/>"
+                                     "</group_state>", "<disable_collisions link1='upper' link2='base' reason='User'/>"))
+    robot = Robot.from_urdf(arm, srdf=parse_srdf(srdf), home="up")
+    assert robot.srdf_path == srdf
+    assert robot.q_home.tolist() == [1.0, 0.0]
+    assert robot.collision_exclusions == {("base", "upper"): "User"}
+
+
 def test_the_floating_root_maps_onto_the_base_joints(arm, tmp_path):
     angle = 0.7  # a yaw about z and a tilt: the base keeps the SRDF's orientation
     axis = np.array([0.3, 0.1, 1.0]) / np.linalg.norm([0.3, 0.1, 1.0])

@@ -462,3 +462,15 @@ def test_one_axis_and_zipped_axes_draw_their_maps(tmp_path, capsys):
         pixels = _png_pixels(out / "map.png")
         rgb = np.array([0x6c, 0x8e, 0xbf]) / 255  # the colour of "ran" (no physics)
         assert (np.abs(pixels[..., :3] - rgb).max(axis=-1) < 0.02).sum() > 200
+
+
+def test_without_a_default_figure_the_map_has_the_outcome_only():
+    from dataclasses import replace
+
+    from actionframes.sweep_map import figures_to_map
+
+    s = replace(sweep.load(ROOT / "examples" / "reach_balance_map.toml"), map=())
+    assert figures_to_map(s, ["variant", "tasks.reach.final_error", "balance.min_cop_margin"]) == [
+        "balance.min_cop_margin"]
+    assert figures_to_map(s, ["variant", "tasks.reach.final_error"]) == ["tasks.reach.final_error"]
+    assert figures_to_map(s, ["variant", "collisions.violating_pairs"]) == []  # no figure named None

@@ -144,6 +144,13 @@ def test_schedule_of_times_and_of_durations():
         Schedule([(1.0, [0.0, 1.0])]).reset([0.0])
 
 
+def test_a_missing_keyframe_time_or_duration_is_named():
+    with pytest.raises(ParameterError, match="time of keyframe 0 must be a number"):
+        Schedule([(None, [0.0])])
+    with pytest.raises(ParameterError, match="duration of keyframe 1 must be a number"):
+        Schedule([([0.0], 0.5), ([1.0], None)], durations=True)
+
+
 def test_make_generator():
     assert isinstance(make_generator(None), Step)
     assert isinstance(make_generator("attractor"), LinearAttractor)

@@ -71,8 +71,8 @@ def _moving_links(root: ET.Element, floating: bool) -> set[str]:
         name, moves = stack.pop()
         if moves:
             moving.add(name)
-        for child, jtype in children.get(name, ()):
-            stack.append((child, moves or jtype != "fixed"))
+        for child_name, jtype in children.get(name, ()):
+            stack.append((child_name, moves or jtype != "fixed"))
     return moving
 
 

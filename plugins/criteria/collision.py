@@ -272,7 +272,9 @@ class CollisionAvoidance(Criterion):
         points = np.empty((4 * k, 3))
         forces = np.empty((4 * k, 3))
         bodies = np.empty(4 * k, dtype=np.int64)
-        cost, m = collision_kernel(kin._R, kin._p, *P.kernel_arguments(), np.empty((P.n_shapes, 3, 3)),
+        # mypy cannot map the unpacked arguments onto the numba Dispatcher's parameters
+        cost, m = collision_kernel(kin._R, kin._p, *P.kernel_arguments(),  # type: ignore[call-arg]
+                                   np.empty((P.n_shapes, 3, 3)),
                                    np.empty((P.n_shapes, 3)), dist, xa, xb, nrm, np.empty(k, dtype=np.int64),
                                    P._center_node, P.centers_local, P.center_slots, P.pairs, self.d_B, self.s,
                                    self.center_weight, self.pair_weights, points, bodies, forces)

@@ -4,11 +4,12 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
-from numpy.typing import ArrayLike
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from actionframes import parameters as par
 from actionframes.plugins.frames.com import mass_bodies
-from actionframes.relative import Evaluation, RelativeKinematics, same_rotation
+from actionframes.relative import RelativeKinematics, same_rotation
 
 from ._common import EvaluatedTask, frame_text
 
@@ -55,7 +56,7 @@ class ComTask(EvaluatedTask):
         self._run = self._rel.evaluator("position")
         self.algebra = (self._rel, "position")  # for plans (actionframes.plan)
 
-    def evaluate(self, kin: Kinematics) -> Evaluation:
+    def evaluate(self, kin: Kinematics) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         return self._run(kin)
 
     def __repr__(self) -> str:

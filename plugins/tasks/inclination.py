@@ -5,11 +5,12 @@ from __future__ import annotations
 import math
 from typing import TYPE_CHECKING, Any
 
-from numpy.typing import ArrayLike
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from actionframes import parameters as par
 from actionframes.errors import ParameterError
-from actionframes.relative import Evaluation, RelativeKinematics
+from actionframes.relative import RelativeKinematics
 
 from ._common import EvaluatedTask, frame_text
 
@@ -58,7 +59,7 @@ class InclinationTask(EvaluatedTask):
         self._run = self._rel.evaluator("inclination")
         self.algebra = (self._rel, "inclination")  # for plans (actionframes.plan)
 
-    def evaluate(self, kin: Kinematics) -> Evaluation:
+    def evaluate(self, kin: Kinematics) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         return self._run(kin)
 
     def __repr__(self) -> str:

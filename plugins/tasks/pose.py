@@ -8,7 +8,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from actionframes import parameters as par
-from actionframes.relative import Evaluation, RelativeKinematics
+from actionframes.relative import RelativeKinematics
 from actionframes.spatial import pose_error
 
 from ._common import EvaluatedTask, frame_text
@@ -52,7 +52,7 @@ class PoseTask(EvaluatedTask):
         self._run = self._rel.evaluator("pose")
         self.algebra = (self._rel, "pose")  # for plans (actionframes.plan)
 
-    def evaluate(self, kin: Kinematics) -> Evaluation:
+    def evaluate(self, kin: Kinematics) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         return self._run(kin)
 
     def error(self, target: NDArray[np.float64], value: NDArray[np.float64]) -> NDArray[np.float64]:

@@ -5,10 +5,10 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from numpy.typing import ArrayLike
+from numpy.typing import ArrayLike, NDArray
 
 from actionframes import parameters as par
-from actionframes.relative import Evaluation, RelativeKinematics, same_rotation
+from actionframes.relative import RelativeKinematics, same_rotation
 
 from ._common import EvaluatedTask, frame_text
 
@@ -56,7 +56,7 @@ class PositionTask(EvaluatedTask):
         self._run = self._rel.evaluator("position")
         self.algebra = (self._rel, "position")  # for plans (actionframes.plan)
 
-    def evaluate(self, kin: Kinematics) -> Evaluation:
+    def evaluate(self, kin: Kinematics) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         return self._run(kin)
 
     def __repr__(self) -> str:
