@@ -54,7 +54,8 @@ def _base_pose(base_pose: Sequence[float], where: str) -> NDArray[np.float64]:
     except (TypeError, ValueError):
         pose = np.zeros(0)
     if pose.shape != (6,) or not np.all(np.isfinite(pose)):
-        raise ParameterError(f"{where}: base_pose must be 6 finite numbers (x, y, z, roll, pitch, yaw), got {base_pose!r}")
+        raise ParameterError(f"{where}: base_pose must be 6 finite numbers (x, y, z, roll, pitch, yaw), "
+                             f"got {base_pose!r}")
     return pose
 
 
@@ -74,7 +75,8 @@ def _home_values(home: Mapping[str, float] | str | None, srdf: SRDFModel | None,
     """Joint name → home value, and the root pose (x, y, z, roll, pitch, yaw) a group_state gives."""
     if isinstance(home, str):
         if srdf is None:
-            raise ParameterError(f"{where}: home={home!r} names a group_state: give the SRDF that defines it (srdf=...)")
+            raise ParameterError(f"{where}: home={home!r} names a group_state: "
+                                 "give the SRDF that defines it (srdf=...)")
         state = srdf.group_state(home)
         root = None
         if state.root is not None:
@@ -240,16 +242,16 @@ class Robot:
         robot = cls(name or model.name)
         robot.urdf_path = model.path
         robot.package_dirs = tuple(dict.fromkeys((*dirs, *model.package_dirs)))
-        robot.srdf_path = None if srdf is None else getattr(srdf, "path", Path(srdf))
+        robot.srdf_path = None if srdf is None else srdf.path if isinstance(srdf, SRDFModel) else Path(srdf)
         robot.floating_base = floating_base
         links = {link.name: link for link in model.links}
         children: dict[str, list] = {}
         child_of: dict[str, JointSpec] = {}
         for j in model.joints:
-            for role, link in (("parent", j.parent), ("child", j.child)):
-                if link not in links:
-                    raise URDFError(f"{where}: joint {j.name!r} names {role} link {link!r}, which does not exist"
-                                    f"{suggest(link, links)}")
+            for role, end in (("parent", j.parent), ("child", j.child)):
+                if end not in links:
+                    raise URDFError(f"{where}: joint {j.name!r} names {role} link {end!r}, which does not exist"
+                                    f"{suggest(end, links)}")
             if j.child in child_of:
                 raise URDFError(f"{where}: link {j.child!r} is the child of two joints "
                                 f"({child_of[j.child].name!r}, {j.name!r})")
@@ -277,7 +279,7 @@ class Robot:
 
         # Depth first, iteratively (a long serial chain must not exhaust the call stack),
         # children in file order: parents come before children in the body list.
-        stack: list[tuple[str, object]] = [(roots[0], None)]
+        stack: list[tuple[str, JointSpec | None]] = [(roots[0], None)]
         while stack:
             link_name, joint = stack.pop()
             link = links[link_name]
@@ -302,11 +304,13 @@ class Robot:
                 q0 = home_values.pop(joint.name, 0.0)
                 if not lower <= q0 <= upper:
                     if joint.name in given:
-                        raise ParameterError(f"{where}: home value {q0} of joint {joint.name!r} is outside [{lower}, {upper}]")
+                        raise ParameterError(f"{where}: home value {q0} of joint {joint.name!r} "
+                                             f"is outside [{lower}, {upper}]")
                     q0 = min(max(q0, lower), upper)
                 node = _Node(robot._body_node[parent_body], jtype, len(robot.joints), joint.R, joint.p, joint.axis)
                 b = robot._add_body(body_args, node)
-                robot._add_joint(Joint(joint.name, len(robot.joints), b, "prismatic" if jtype == PRISMATIC else "revolute",
+                robot._add_joint(Joint(joint.name, len(robot.joints), b,
+                                       "prismatic" if jtype == PRISMATIC else "revolute",
                                        lower, upper, joint.velocity, joint.effort), q0)
             stack.extend((j.child, j) for j in reversed(children.get(link_name, ())))
 
@@ -315,11 +319,11 @@ class Robot:
             raise URDFError(f"{where}: links {unreached} are not connected to the root link {roots[0]!r}: "
                             f"their joints form a cycle")
         if home_values:
-            joint = next(iter(home_values))
-            if floating_base and joint in robot._joint_by_name:  # a base dof: its home is the base pose
-                raise ParameterError(f"{where}: home value of {joint!r}: give the base's home with base_pose=(x, y, z, "
-                                     f"roll, pitch, yaw)")
-            raise UnknownNameError("joint", joint, robot._joint_by_name, where=f"the home pose of {where}")
+            unknown = next(iter(home_values))
+            if floating_base and unknown in robot._joint_by_name:  # a base dof: its home is the base pose
+                raise ParameterError(f"{where}: home value of {unknown!r}: give the base's home with "
+                                     f"base_pose=(x, y, z, roll, pitch, yaw)")
+            raise UnknownNameError("joint", unknown, robot._joint_by_name, where=f"the home pose of {where}")
         if srdf_model is not None:
             robot.collision_exclusions = dict(srdf_model.collision_exclusions)
         robot._finalize()
@@ -504,7 +508,8 @@ class Robot:
         """Index into q of a dof given by name (or index, 0 ≤ index < dof: negative indices
         are refused); unknown names list close matches."""
         if isinstance(joint, (bool, np.bool_)):
-            raise UnknownNameError("joint", joint, self._joint_by_name, where=f"robot {self.name!r} (a name or an index)")
+            raise UnknownNameError("joint", joint, self._joint_by_name,
+                                   where=f"robot {self.name!r} (a name or an index)")
         if isinstance(joint, (int, np.integer)):
             if not 0 <= joint < self.dof:
                 raise _index_error("joint index", int(joint), self.dof, self.name)
@@ -567,7 +572,8 @@ class Robot:
         try:
             rng = np.random.default_rng(rng)
         except (TypeError, ValueError) as exc:
-            raise ParameterError(f"random_configuration: rng must be a numpy Generator or an integer seed, got {rng!r}") from exc
+            raise ParameterError("random_configuration: rng must be a numpy Generator or an integer seed, "
+                                 f"got {rng!r}") from exc
         lo = np.where(np.isfinite(self.q_min), self.q_min, -np.pi)
         hi = np.where(np.isfinite(self.q_max), self.q_max, np.pi)
         tilt = np.concatenate([self._rot_dof, self._rot_dof + 1])  # a floating body's roll and pitch: ±π/2,

@@ -144,6 +144,13 @@ def test_schedule_of_times_and_of_durations():
         Schedule([(1.0, [0.0, 1.0])]).reset([0.0])
 
 
+def test_a_missing_keyframe_time_or_duration_is_named():
+    with pytest.raises(ParameterError, match="time of keyframe 0 must be a number"):
+        Schedule([(None, [0.0])])
+    with pytest.raises(ParameterError, match="duration of keyframe 1 must be a number"):
+        Schedule([([0.0], 0.5), ([1.0], None)], durations=True)
+
+
 def test_make_generator():
     assert isinstance(make_generator(None), Step)
     assert isinstance(make_generator("attractor"), LinearAttractor)
@@ -180,7 +187,6 @@ def test_re_goaling_keeps_position_and_velocity_and_stays_in_the_span():
         dim = 2
         g = MinimumJerk(overshoot=0.02)
         g.reset(rng.uniform(-1, 1, dim))
-        span_lo, span_hi = g.value.copy(), g.value.copy()
         for _ in range(4):
             goal = rng.uniform(-1, 1, dim)
             x_before, v_before = g.value.copy(), np.array(g.velocity, dtype=float)

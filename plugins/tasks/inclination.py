@@ -5,11 +5,12 @@ from __future__ import annotations
 import math
 from typing import TYPE_CHECKING, Any
 
-from numpy.typing import ArrayLike
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from actionframes import parameters as par
 from actionframes.errors import ParameterError
-from actionframes.relative import Evaluation, RelativeKinematics
+from actionframes.relative import RelativeKinematics
 
 from ._common import EvaluatedTask, frame_text
 
@@ -51,13 +52,14 @@ class InclinationTask(EvaluatedTask):
         self.reference_axis = par.axis(reference_axis, "reference_axis", owner)
         super().__init__(robot, target=target, weight=weight)
         if self.target is not None and not 0.0 <= float(self.target[0]) <= math.pi:
-            raise ParameterError(f"{owner}: parameter 'target' must be an angle in [0, π], got {float(self.target[0])!r}")
+            raise ParameterError(f"{owner}: parameter 'target' must be an angle in [0, π], "
+                                 f"got {float(self.target[0])!r}")
         self._rel = RelativeKinematics(robot, self.effector, self.reference, effector_axis=self.axis,
                                        reference_axis=self.reference_axis, owner=owner)
         self._run = self._rel.evaluator("inclination")
         self.algebra = (self._rel, "inclination")  # for plans (actionframes.plan)
 
-    def evaluate(self, kin: Kinematics) -> Evaluation:
+    def evaluate(self, kin: Kinematics) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         return self._run(kin)
 
     def __repr__(self) -> str:
