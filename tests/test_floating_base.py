@@ -11,6 +11,7 @@ import math
 
 import numpy as np
 import pytest
+
 from actionframes import load_robot
 from actionframes.base_rotation import exp_rotation, step_rotation, xyz_euler_near
 from actionframes.controller import Controller
