@@ -16,7 +16,8 @@ Beyond the paper, what a real controller needs:
   joint"; here a joint with a larger range takes a larger share of the motion:
   W⁻¹_ii = r_i / r̄ (W_ii = r̄ / r_i), r_i = q_max,i − q_min,i (``UNBOUNDED_RANGE`` = 2π
   for joints without a finite range, as the criteria count them) and r̄ the mean range of
-  the bounded, non-virtual controlled joints, so W is dimensionless with W⁻¹ averaging 1 over the real joints. The floating base gets
+  the bounded, non-virtual controlled joints, so W is dimensionless with W⁻¹ averaging 1
+  over the real joints. The floating base gets
   W = ``base_weights`` (translation [per m], rotation [per rad]; default 1, i.e. a metre
   of base motion costs like a radian of an average joint); its rotation has no limits and,
   in the controller, its three columns are the body-frame angular velocity (see
