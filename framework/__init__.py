@@ -90,9 +90,16 @@ def load_robot(
     Raises:
         UnknownNameError: neither a shipped name nor an existing file (lists the names).
         URDFError: the file is malformed.
+        ParameterError: a malformed option (floating_base not a bool, a bad base_pose, home,
+            srdf or package_dirs).
     """
+    import numpy as np
+
     from . import robots
 
+    if floating_base is not None and not isinstance(floating_base, (bool, np.bool_)):
+        # bool("false") is True: a string here would silently float the robot
+        raise ParameterError(f"load_robot: floating_base must be True, False or None, got {floating_base!r}")
     options = dict(base_pose=base_pose, srdf=srdf, package_dirs=package_dirs)
     name = str(name_or_path)
     if name in robots.names():

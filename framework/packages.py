@@ -70,12 +70,17 @@ def package_folders(package_dirs: Sequence[str | Path] | str | Path) -> tuple[Pa
     """Explicit package folders as absolute paths (one folder may be given bare).
 
     Raises:
-        ParameterError: one is not an existing folder.
+        ParameterError: not a list of paths, or one is not an existing folder.
     """
-    if isinstance(package_dirs, (str, Path)):
+    if isinstance(package_dirs, (str, os.PathLike)):
         package_dirs = (package_dirs,)
+    if not isinstance(package_dirs, (list, tuple)):
+        raise ParameterError(f"package_dirs must be a list of folders, got {type(package_dirs).__name__} "
+                             f"{package_dirs!r}")
     out = []
     for d in package_dirs:
+        if not isinstance(d, (str, os.PathLike)) or not str(d):
+            raise ParameterError(f"package_dirs: each entry must be a folder path, got {type(d).__name__} {d!r}")
         path = Path(d).expanduser().resolve()
         if not path.is_dir():
             raise ParameterError(f"package_dirs: {str(d)!r} is not a folder")

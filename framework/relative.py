@@ -243,7 +243,10 @@ class RelativeKinematics:
         owner: str = "RelativeKinematics",
     ):
         from .frames import resolve_frame
+        from .robot import Robot
 
+        if not isinstance(robot, Robot):
+            raise ParameterError(f"{owner}: robot must be a Robot (actionframes.load_robot), got {type(robot).__name__}")
         self.robot = robot
         reference = resolve_frame(robot, reference, parameter="reference", owner=owner)
         self.reference = reference
@@ -253,9 +256,13 @@ class RelativeKinematics:
             effector = par.body_index(robot, effector, "effector", owner)
         if point is not None:
             point = par.vector(point, 3, "point", owner)
-        rows = tuple(int(r) for r in rows)
-        if not rows or any(r not in (0, 1, 2) for r in rows):
-            raise ParameterError(f"{owner}: rows must be components 0, 1, 2 (x, y, z), got {rows!r}")
+        rows = _rows(rows, owner)
+        if effector is not None and com_bodies is not None:
+            raise ParameterError(f"{owner}: give an effector body or com_bodies, not both")
+        if effector_axis is not None:
+            effector_axis = par.axis(effector_axis, "effector_axis", owner)
+        if reference_axis is not None:
+            reference_axis = par.axis(reference_axis, "reference_axis", owner)
         self.owner = owner
         same = self._same = same_rotation(reference, self.expressed_in)
         H = np.zeros(1, dtype=HEADER)
@@ -450,7 +457,19 @@ class RelativeKinematics:
 
         return run_generic
 
+    def _check_kinematics(self, kin: object) -> None:
+        # the compiled kernels index the arrays of kin by this robot's nodes: another
+        # robot's (or not a Kinematics at all) would read out of bounds or fail deep inside
+        from .kinematics import Kinematics
+
+        if not isinstance(kin, Kinematics):
+            raise ParameterError(f"{self.owner}: expected a Kinematics (robot.kinematics(q)), got {type(kin).__name__}")
+        if kin.robot is not self.robot:
+            raise ParameterError(f"{self.owner}: the Kinematics is of robot {kin.robot.name!r}, not of the robot "
+                                 f"{self.robot.name!r} this was made for")
+
     def _evaluate(self, flavour: str, kin: Kinematics) -> Evaluation:
+        self._check_kinematics(kin)
         return Evaluation(*self.evaluator(flavour)(kin))
 
     def position(self, kin: Kinematics) -> Evaluation:
@@ -471,12 +490,14 @@ class RelativeKinematics:
         JT = A_F0 (J_T2 − J_T1 + r̃_12 J_RF), JR = A_F0 (J_R2 − J_R1), each (3, dof),
         from one compiled call. With reference and F the world: the effector's world
         pose and Jacobians."""
+        self._check_kinematics(kin)
         P, G = self._transform_evaluator()(kin)
         return RelativeTransform(P[:3], P[3], G[:3], G[3:])
 
     def rotation(self, kin: Kinematics) -> Rotation:
         """The relative rotation A_12 = R_1ᵀ R_2, (3, 3), and the relative angular
         velocity's Jacobian A_F0 (J_R2 − J_R1), (3, dof)."""
+        self._check_kinematics(kin)
         P, G = self._transform_evaluator()(kin)
         return Rotation(P[:3], G[3:])
 
@@ -500,6 +521,15 @@ class RelativeKinematics:
 
 
 _PUBLIC_FLAVOURS = ("position", "euler", "pose", "polar", "inclination", "transform")
+
+
+def _rows(rows: object, owner: str) -> tuple[int, ...]:
+    """The position components to keep: distinct integers 0, 1, 2 (x, y, z)."""
+    ok = isinstance(rows, (tuple, list)) and len(rows) > 0 and all(
+        isinstance(r, (int, np.integer)) and not isinstance(r, (bool, np.bool_)) and r in (0, 1, 2) for r in rows)
+    if not ok or len(set(int(r) for r in rows)) != len(rows):
+        raise ParameterError(f"{owner}: rows must be distinct components 0, 1, 2 (x, y, z), as a tuple, got {rows!r}")
+    return tuple(int(r) for r in rows)
 
 
 def kernel_arrays(kin: Kinematics) -> tuple[NDArray[np.float64], ...]:

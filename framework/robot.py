@@ -74,6 +74,9 @@ def _home_values(home: Mapping[str, float] | str | None, srdf: SRDFModel | None,
             rpy = matrix_to_rpy(quaternion_to_matrix(state.root.quaternion))
             root = (*state.root.position.tolist(), *rpy.tolist())
         return dict(state.joints), root
+    if home is not None and not isinstance(home, Mapping):
+        raise ParameterError(f"{where}: home must be a table of joint name → value or the name of a group_state "
+                             f"of the SRDF, got {type(home).__name__} {home!r}")
     values: dict[str, float] = {}
     for joint, value in dict(home or {}).items():
         try:
@@ -224,7 +227,7 @@ class Robot:
 
         Raises:
             URDFError: the URDF or SRDF is malformed or inconsistent (names the file and culprit).
-            ParameterError: a bad base_pose or home value.
+            ParameterError: a bad base_pose, home, srdf or package_dirs value.
         """
         dirs = package_folders(package_dirs)
         model = source if isinstance(source, URDFModel) else parse_urdf(source, package_dirs=dirs)
@@ -232,6 +235,8 @@ class Robot:
         robot = cls(name or model.name)
         robot.urdf_path = model.path
         robot.package_dirs = tuple(dict.fromkeys((*dirs, *model.package_dirs)))
+        if srdf is not None and not isinstance(srdf, (str, Path, SRDFModel)):
+            raise ParameterError(f"{where}: srdf must be the path of an SRDF file, got {type(srdf).__name__} {srdf!r}")
         robot.srdf_path = None if srdf is None else getattr(srdf, "path", Path(srdf))
         robot.floating_base = floating_base
         links = {link.name: link for link in model.links}

@@ -13,6 +13,7 @@ and orientation quaternion in the world.
 from __future__ import annotations
 
 import math
+import os
 import xml.etree.ElementTree as ET
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
@@ -21,7 +22,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-from .errors import URDFError, suggest
+from .errors import ParameterError, URDFError, suggest
 
 #: The floating root's name when the SRDF declares no virtual joint (Pinocchio's default).
 ROOT_JOINT = "root_joint"
@@ -143,8 +144,11 @@ def parse_srdf(source: str | Path) -> SRDFModel:
     """Parse an SRDF file.
 
     Raises:
+        ParameterError: ``source`` is not a path.
         URDFError: the file is missing or malformed; the message names the file and element.
     """
+    if not isinstance(source, (str, os.PathLike)):
+        raise ParameterError(f"srdf must be the path of an SRDF file, got {type(source).__name__} {source!r}")
     path = Path(source)
     if not path.is_file():
         raise URDFError(f"{path}: SRDF file not found")

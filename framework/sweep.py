@@ -63,6 +63,9 @@ else:  # pragma: no cover - Python 3.10
 SWEEP_KEYS = ("scenario", "seed", "combine", "timeout", "map", "axes")
 AXIS_KEYS = ("key", "name", "values", "grid", "random")
 COMBINE = ("grid", "zip")
+#: Most variants a sweep may have (and values an axis may have): beyond, the variants
+#: alone would not fit in memory, let alone run (at ~1 s each, 10⁶ take 12 days on 1 core).
+MAX_VARIANTS = 1_000_000
 #: Grid values are rounded to this many decimals, so that 0.1 steps print as 0.3, not 0.30000000000000004.
 GRID_DECIMALS = 12
 
@@ -301,8 +304,8 @@ def _count(file: str, where: str, table: Mapping) -> int:
     n = table.get("num")
     if n is None:
         raise SweepError(f"{file}: {where}: key 'num' is required (the number of values)")
-    if isinstance(n, bool) or not isinstance(n, int) or n < 1:
-        raise SweepError(f"{file}: {where}: key 'num' must be an integer ≥ 1, got {n!r}")
+    if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= MAX_VARIANTS:
+        raise SweepError(f"{file}: {where}: key 'num' must be an integer ≥ 1 (and ≤ {MAX_VARIANTS}), got {n!r}")
     return n
 
 
@@ -394,6 +397,10 @@ def load(path: str | Path) -> Sweep:
     if combine == "zip" and len({len(a.values) for a in axes}) > 1:
         lengths = ", ".join(f"{a.name} {len(a.values)}" for a in axes)
         raise SweepError(f"{file}: [sweep] combine = \"zip\" needs axes of equal length, got {lengths}")
+    count = math.prod(len(a.values) for a in axes) if combine == "grid" else len(axes[0].values)
+    if count > MAX_VARIANTS:
+        raise SweepError(f"{file}: [[sweep.axes]]: {count} variants ({' × '.join(str(len(a.values)) for a in axes)}), "
+                         f"more than {MAX_VARIANTS}; split the sweep")
     sweep = Sweep(path, text, scenario_path, base.data, seed, combine, float(timeout), tuple(mapped), axes,
                   _variants(axes, combine))
     return dataclasses.replace(sweep, variants=_validate(sweep))
@@ -409,7 +416,7 @@ def _axes(file: str, raw: Any, seed: int, data: Mapping[str, Any]) -> tuple[Axis
         unknown = [k for k in a if k not in AXIS_KEYS]
         if unknown:
             raise SweepError(f"{file}: {where} key '{unknown[0]}': unknown key{suggest(unknown[0], AXIS_KEYS)}")
-        if not isinstance(key, str):
+        if not isinstance(key, str) or not key:
             raise SweepError(f"{file}: {where} key 'key': is required, a dotted key into the scenario "
                              f"(e.g. tasks.reach.target)")
         name = a.get("name", key)

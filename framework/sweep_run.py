@@ -451,8 +451,8 @@ def run_sweep(sweep: Sweep, out: str | Path, *, workers: int | None = None, sche
     Args:
         sweep: a loaded sweep (:func:`actionframes.sweep.load`).
         out: the output folder (made if missing).
-        workers: worker processes of the local cluster (default one per core); 1 runs the
-            variants in this process, without Dask.
+        workers: worker processes of the local cluster (default one per core; at most one
+            per variant); 1 runs the variants in this process, without Dask.
         scheduler: the address of an existing Dask scheduler (``tcp://host:8786``) instead.
         resume: keep the variants ``out`` already has a verdict for, run the others.
         physics: False runs the controller alone (no verdicts).
@@ -465,6 +465,8 @@ def run_sweep(sweep: Sweep, out: str | Path, *, workers: int | None = None, sche
         raise SweepError(f"--workers must be ≥ 1, got {workers}")
     if workers is not None and scheduler is not None:
         raise SweepError("give --workers (a local cluster) or --scheduler (an existing one), not both")
+    if workers is not None:  # more local worker processes than variants would only start and idle
+        workers = min(workers, len(sweep.variants))
     from .sweep_map import figures_to_map
 
     cols = columns(sweep, physics)

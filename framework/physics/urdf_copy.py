@@ -23,6 +23,7 @@ from pathlib import Path
 
 from ..errors import URDFError
 from ..geometry import Mesh
+from ..meshes import body_hull
 from ..packages import resolve_uri
 
 #: Mass [kg] given to links without one: PyBullet would give them 1 kg.
@@ -104,13 +105,19 @@ def pybullet_urdf_text(robot) -> tuple[str, list[str]]:
 
     Raises:
         URDFError: a mesh file cannot be found (the message names it, its link and the
-            places looked in).
+            places looked in) or a collision mesh cannot be read.
     """
     path = Path(robot.urdf_path)
     try:
         root = ET.parse(path).getroot()
     except (ET.ParseError, OSError) as exc:
         raise URDFError(f"{path}: cannot read the URDF ({exc})") from exc
+    # PyBullet skips a collision mesh it cannot read without a word, leaving the link without
+    # that geometry: read each one here (its hull, cached for the distance code) to name it
+    for body in robot.bodies:
+        for col in body.collisions:
+            if isinstance(col.shape, Mesh):
+                body_hull(robot, body.name, col.shape)
     moving = _moving_links(root, bool(robot.floating_base))
     light = []
     for link in root.findall("link"):

@@ -1,0 +1,197 @@
+"""Bad input to this wave's features (SRDF, package_dirs, meshes in physics, the descriptor
+algebra, sweeps): each gives an error of the library's family naming the culprit."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import actionframes as af
+from actionframes.errors import ActionFramesError, ParameterError, URDFError
+from actionframes.packages import package_folders
+from actionframes.relative import RelativeKinematics
+from actionframes.srdf import parse_srdf
+from actionframes.sweep import SweepError
+from actionframes.sweep import load as load_sweep
+
+INERTIAL = ('<inertial><mass value="1"/><inertia ixx="0.1" iyy="0.1" izz="0.1" ixy="0" ixz="0" iyz="0"/>'
+            '</inertial>')
+
+
+@pytest.fixture(scope="module")
+def humanoid():
+    return af.load_robot("humanoid")
+
+
+def _two_links(tmp_path, mesh):
+    """A fixed arm whose base link's collision is ``mesh``."""
+    urdf = tmp_path / "arm.urdf"
+    urdf.write_text(f"""<robot name="arm">
+  <link name="base">{INERTIAL}<collision><geometry><mesh filename="{mesh.name}"/></geometry></collision></link>
+  <link name="arm">{INERTIAL}<collision><origin xyz="0 0 0.5"/><geometry><sphere radius="0.1"/></geometry>
+  </collision></link>
+  <joint name="j" type="revolute"><parent link="base"/><child link="arm"/><axis xyz="0 1 0"/>
+    <limit lower="-1" upper="1" effort="10" velocity="1"/></joint>
+</robot>""")
+    return urdf
+
+
+# --- load_robot options -------------------------------------------------------------------
+
+@pytest.mark.parametrize("value", ["false", "yes", 1, 0.0])
+def test_floating_base_must_be_a_bool(value):
+    # bool("false") is True: a string used to float the robot without a word
+    with pytest.raises(ParameterError, match="floating_base must be True, False or None"):
+        af.load_robot("humanoid", floating_base=value)
+
+
+@pytest.mark.parametrize("value", [5, ["l_knee"], 0.4])
+def test_home_of_another_type(value):
+    with pytest.raises(ParameterError, match="home must be a table of joint name"):
+        af.load_robot("humanoid", home=value)
+
+
+@pytest.mark.parametrize("value", [123, ["a.srdf"]])
+def test_srdf_that_is_not_a_path(value):
+    with pytest.raises(ParameterError, match="srdf must be the path of an SRDF file"):
+        af.load_robot("humanoid", srdf=value)
+    with pytest.raises(ParameterError, match="srdf must be the path of an SRDF file"):
+        parse_srdf(value)
+
+
+@pytest.mark.parametrize("value, message", [
+    (5, "package_dirs must be a list of folders"),
+    ([5], "each entry must be a folder path, got int 5"),
+    ([None], "each entry must be a folder path, got NoneType None"),
+    ([""], "each entry must be a folder path"),
+])
+def test_package_dirs_of_another_type(value, message):
+    with pytest.raises(ParameterError, match=message):
+        package_folders(value)
+    with pytest.raises(ParameterError, match=message):
+        af.load_robot("humanoid", package_dirs=value)
+
+
+def test_package_dirs_entry_that_is_a_file(tmp_path):
+    f = tmp_path / "a_file"
+    f.write_text("")
+    with pytest.raises(ParameterError, match="is not a folder"):
+        af.load_robot("humanoid", package_dirs=[f])
+
+
+# --- meshes in the physics check ----------------------------------------------------------
+
+@pytest.mark.parametrize("content", [b"hello world\n", b"\0" * 84, b""])
+def test_unreadable_collision_mesh_is_named_before_the_simulation(tmp_path, content):
+    # PyBullet silently drops a mesh it cannot read: the link went without collision geometry
+    pytest.importorskip("pybullet")
+    from actionframes.physics.urdf_copy import pybullet_urdf_text
+
+    mesh = tmp_path / "not_a_mesh.stl"
+    mesh.write_bytes(content)
+    robot = af.load_robot(_two_links(tmp_path, mesh))
+    with pytest.raises(URDFError, match=r"collision mesh of body 'base'.*not_a_mesh\.stl"):
+        pybullet_urdf_text(robot)
+
+
+# --- RelativeKinematics -------------------------------------------------------------------
+
+@pytest.mark.parametrize("rows", ["xy", None, 1, (0.5,), (0, 0), (True,), ()])
+def test_relative_rows_checked(humanoid, rows):
+    # (0.5,) was truncated to (0,), (0, 0) accepted, "xy" and None gave bare Python errors
+    with pytest.raises(ParameterError, match="rows must be distinct components 0, 1, 2"):
+        RelativeKinematics(humanoid, "r_hand", rows=rows)
+
+
+def test_relative_rows_still_accept_integers(humanoid):
+    rel = RelativeKinematics(humanoid, "r_hand", rows=(2, np.int64(0)))
+    assert rel.position(humanoid.kinematics(humanoid.q_home)).x.shape == (2,)
+
+
+def test_relative_robot_must_be_a_robot():
+    with pytest.raises(ParameterError, match="robot must be a Robot"):
+        RelativeKinematics("humanoid", "r_hand")
+
+
+def test_relative_effector_and_com_bodies_exclusive(humanoid):
+    with pytest.raises(ParameterError, match="not both"):
+        RelativeKinematics(humanoid, "r_hand", com_bodies=["r_hand"])
+
+
+@pytest.mark.parametrize("param", ["effector_axis", "reference_axis"])
+@pytest.mark.parametrize("value, message", [([0, 0, 0], "nonzero"), ([0, 0, float("nan")], "finite"),
+                                            ([0, 1], "3 element")])
+def test_relative_axes_checked(humanoid, param, value, message):
+    with pytest.raises(ParameterError, match=f"parameter '{param}'.*{message}"):
+        RelativeKinematics(humanoid, "r_hand", **{param: value})
+
+
+def test_relative_axis_normalised(humanoid):
+    kin = humanoid.kinematics(humanoid.q_home)
+    unit = RelativeKinematics(humanoid, "r_hand", "head", effector_axis=[0, 0, 1], reference_axis=[1, 0, 0])
+    long = RelativeKinematics(humanoid, "r_hand", "head", effector_axis=[0, 0, 5], reference_axis=[2, 0, 0])
+    np.testing.assert_allclose(long.inclination(kin).x, unit.inclination(kin).x, atol=1e-12)
+
+
+@pytest.mark.parametrize("method", ["position", "euler", "pose", "transform", "rotation"])
+def test_relative_methods_check_the_kinematics(humanoid, method):
+    rel = RelativeKinematics(humanoid, "r_hand", "head")
+    with pytest.raises(ParameterError, match="expected a Kinematics"):
+        getattr(rel, method)(None)
+    g1_like = af.load_robot("humanoid")  # the same file, another robot object
+    with pytest.raises(ParameterError, match="not of the robot"):
+        getattr(rel, method)(g1_like.kinematics(g1_like.q_home))
+
+
+# --- sweeps -------------------------------------------------------------------------------
+
+def _sweep(tmp_path, axes):
+    f = tmp_path / "s.toml"
+    f.write_text('[sweep]\nscenario = "demo"\n' + axes)
+    return f
+
+
+def test_sweep_grid_with_too_many_values(tmp_path):
+    # num = 10**11 tried to allocate 745 GiB: an internal error (exit 3)
+    f = _sweep(tmp_path, '[[sweep.axes]]\nkey = "tasks.reach.schedule.1.target.0"\n'
+                         'grid = { start = 0.1, stop = 0.5, num = 100000000000 }\n')
+    with pytest.raises(SweepError, match=r"key 'num' must be an integer ≥ 1 \(and ≤ 1000000\)"):
+        load_sweep(f)
+
+
+def test_sweep_grid_of_too_many_variants(tmp_path):
+    axes = "".join(f'[[sweep.axes]]\nkey = "tasks.reach.schedule.1.target.{i}"\n'
+                   f'grid = {{ start = 0.1, stop = 0.5, num = 1000 }}\n' for i in range(3))
+    with pytest.raises(SweepError, match=r"1000000000 variants \(1000 × 1000 × 1000\), more than 1000000"):
+        load_sweep(_sweep(tmp_path, axes))
+
+
+def test_sweep_empty_key_named_as_the_key(tmp_path):
+    # was reported as a bad 'name' (the name defaults to the key)
+    f = _sweep(tmp_path, '[[sweep.axes]]\nkey = ""\nvalues = [0.1]\n')
+    with pytest.raises(SweepError, match="key 'key': is required"):
+        load_sweep(f)
+
+
+def test_sweep_workers_capped_at_the_variant_count(tmp_path, monkeypatch):
+    # --workers 100000 started a local cluster of 100000 processes for one variant
+    from actionframes import sweep_run
+
+    f = _sweep(tmp_path, '[[sweep.axes]]\nkey = "simulation.control_rate"\nvalues = [1000]\n')
+    sweep = load_sweep(f)
+    asked = []
+
+    def fake_connect(scheduler, workers):
+        asked.append(workers)
+        raise SweepError("stop here")
+
+    monkeypatch.setattr(sweep_run, "connect", fake_connect)
+    monkeypatch.setattr(sweep_run, "warm_up", lambda: None)
+    result = sweep_run.run_sweep(sweep, tmp_path / "out", workers=100000, physics=False)
+    assert asked == []  # one variant: run in this process, no cluster at all
+    assert result is not None
+
+
+def test_every_error_here_is_of_the_family():
+    for cls in (ParameterError, URDFError, SweepError):
+        assert issubclass(cls, ActionFramesError)
