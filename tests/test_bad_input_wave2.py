@@ -195,3 +195,18 @@ def test_sweep_workers_capped_at_the_variant_count(tmp_path, monkeypatch):
 def test_every_error_here_is_of_the_family():
     for cls in (ParameterError, URDFError, SweepError):
         assert issubclass(cls, ActionFramesError)
+
+
+# --- the README's "Your own robot" runs as written ----------------------------------------
+
+def test_readme_own_robot_example_runs():
+    # it named files nobody has ("g1_29dof.urdf", "~/ros_ws/src"): an error word for word
+    import re
+    from pathlib import Path
+
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text(encoding="utf-8")
+    code = re.search(r"## Your own robot\n.*?```python\n(.*?)```", readme, flags=re.S).group(1)
+    scope: dict = {"actionframes": af}
+    exec(compile(code, "README.md", "exec"), scope)
+    assert scope["g1"].placed_standing and abs(scope["g1"].q_home[2] - 0.7919) < 1e-4
+    assert len(scope["talos"].collision_exclusions) == 459
