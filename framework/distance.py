@@ -1180,11 +1180,23 @@ def check_supported(code_a: int, code_b: int, what: str = "distance") -> None:
                                  f"(valid: {', '.join(f'{k} {v}' for k, v in SHAPE_NAMES.items())})")
 
 
-def _pose(pose) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    if isinstance(pose, np.ndarray) and pose.shape == (4, 4):
-        return np.ascontiguousarray(pose[:3, :3], dtype=float), np.ascontiguousarray(pose[:3, 3], dtype=float)
-    R, p = pose
-    return np.ascontiguousarray(R, dtype=float).reshape(3, 3), np.ascontiguousarray(p, dtype=float).reshape(3)
+def _pose(pose, which: str = "pose") -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """(R, p) from an (R, p) pair or a (4, 4) transform, checked: a rotation and a finite point."""
+    try:
+        if isinstance(pose, np.ndarray) and pose.shape == (4, 4):
+            R, p = pose[:3, :3], pose[:3, 3]
+        else:
+            R, p = pose
+        R = np.ascontiguousarray(R, dtype=float).reshape(3, 3)
+        p = np.ascontiguousarray(p, dtype=float).reshape(3)
+    except (TypeError, ValueError):
+        raise ParameterError(f"distance: {which} must be a pair (R (3, 3), p (3,)) or a (4, 4) transform, "
+                             f"got {pose!r}") from None
+    if not (np.isfinite(R).all() and np.isfinite(p).all()):
+        raise ParameterError(f"distance: {which} must be finite, got R={R.tolist()}, p={p.tolist()}")
+    if not np.allclose(R @ R.T, np.eye(3), atol=1e-6) or np.linalg.det(R) < 0.0:
+        raise ParameterError(f"distance: the R of {which} is not a rotation matrix (orthonormal, det +1)")
+    return R, p
 
 
 _NO_VERTICES = read_only(np.zeros((0, 3)))
@@ -1246,10 +1258,13 @@ def closest_points(shape_a, pose_a, shape_b, pose_b) -> ClosestPoints:
 
     Returns:
         The :class:`ClosestPoints` record.
+
+    Raises:
+        ParameterError: an unsupported shape, a pose that is not a finite rigid transform.
     """
     codes, dims, Rs, ps, verts = [], [], [], [], []
-    for shape, pose in ((shape_a, pose_a), (shape_b, pose_b)):
-        R, p = _pose(pose)
+    for shape, pose, which in ((shape_a, pose_a, "pose_a"), (shape_b, pose_b, "pose_b")):
+        R, p = _pose(pose, which)
         if isinstance(shape, Collision):
             p = p + R @ np.asarray(shape.p, dtype=float)
             R = R @ np.asarray(shape.R, dtype=float)

@@ -118,7 +118,10 @@ class ConvexMesh:
     source: str = ""
 
     def __post_init__(self) -> None:
-        v = np.asarray(self.vertices, dtype=float)
+        try:
+            v = np.asarray(self.vertices, dtype=float)
+        except (TypeError, ValueError):
+            v = np.zeros((0, 0))
         if v.ndim != 2 or v.shape[1] != 3 or v.shape[0] == 0 or not np.isfinite(v).all():
             raise ParameterError(f"ConvexMesh{f' of {self.source!r}' if self.source else ''}: vertices must be "
                                  f"(k, 3) finite numbers, k ≥ 1, got shape {v.shape}")

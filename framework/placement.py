@@ -66,10 +66,12 @@ def standing_configuration(robot: Robot, q: ArrayLike, *, level: bool = True) ->
         A new q, (dof,). A robot without collision geometry keeps its base height.
 
     Raises:
-        ParameterError: the robot has no floating base.
+        ParameterError: the robot has no floating base, or level is not a bool.
     """
     if not robot.floating_base:
         raise ParameterError(f"robot {robot.name!r} has a fixed base: standing placement needs a floating base")
+    if not isinstance(level, (bool, np.bool_)):  # "no" would level the base
+        raise ParameterError(f"standing placement: level must be True or False, got {level!r}")
     out = robot.check_q(q)
     if level:
         out[list(_ROLL_PITCH)] = 0.0

@@ -53,6 +53,11 @@ class DescriptorPlan:
         self.tasks = list(tasks)
         if not self.tasks:
             raise ParameterError("DescriptorPlan: give at least one task")
+        from .task import Task
+
+        wrong = next((t for t in self.tasks if not isinstance(t, Task)), None)
+        if wrong is not None:
+            raise ParameterError(f"DescriptorPlan: every task must be a Task, got {type(wrong).__name__} {wrong!r}")
         self.robot = self.tasks[0].robot
         headers, ints, weights, codes, rows, g1, gF = [], [], [], [], [0], [], []
         ioff, woff = [0], [0]

@@ -210,3 +210,56 @@ def test_readme_own_robot_example_runs():
     exec(compile(code, "README.md", "exec"), scope)
     assert scope["g1"].placed_standing and abs(scope["g1"].q_home[2] - 0.7919) < 1e-4
     assert len(scope["talos"].collision_exclusions) == 459
+
+
+# --- distances, placement, plans ----------------------------------------------------------
+
+_TET = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1.0]])
+
+
+@pytest.mark.parametrize("pose, message", [
+    ((np.eye(3), np.array([np.nan, 0, 0])), "must be finite"),      # gave a NaN distance
+    ((np.eye(3), np.zeros(2)), r"must be a pair \(R \(3, 3\), p \(3,\)\)"),
+    (None, "must be a pair"),
+    ((np.zeros((3, 3)), np.zeros(3)), "not a rotation matrix"),      # gave -0.1 for a sphere 3 m away
+    ((np.diag([1.0, 1.0, -1.0]), np.zeros(3)), "not a rotation matrix"),
+])
+def test_closest_points_pose_checked(pose, message):
+    from actionframes.distance import closest_points
+    from actionframes.geometry import ConvexMesh, Sphere
+
+    with pytest.raises(ParameterError, match=f"pose_b.*{message}|{message}.*pose_b|R of pose_b is {message}"):
+        closest_points(ConvexMesh(_TET), (np.eye(3), np.zeros(3)), Sphere(0.1), pose)
+
+
+def test_closest_points_still_measures():
+    from actionframes.distance import closest_points
+    from actionframes.geometry import ConvexMesh, Sphere
+
+    far = closest_points(ConvexMesh(_TET), np.eye(4), Sphere(0.1), (np.eye(3), np.array([3.0, 0, 0])))
+    assert abs(far.distance - 1.9) < 1e-9
+
+
+def test_convex_mesh_of_text():
+    from actionframes.geometry import ConvexMesh
+
+    with pytest.raises(ParameterError, match=r"vertices must be \(k, 3\) finite numbers"):
+        ConvexMesh("abc")
+
+
+@pytest.mark.parametrize("level", ["no", 0, None])
+def test_standing_level_must_be_a_bool(humanoid, level):
+    from actionframes.placement import standing_configuration
+
+    with pytest.raises(ParameterError, match="level must be True or False"):
+        standing_configuration(humanoid, humanoid.q_home, level=level)
+
+
+def test_plan_of_non_tasks(humanoid):
+    from actionframes.plan import DescriptorPlan
+    from actionframes.registry import load_task
+
+    with pytest.raises(ParameterError, match="every task must be a Task, got int 1"):
+        DescriptorPlan([1, 2])
+    with pytest.raises(ParameterError, match="every task must be a Task, got str"):
+        DescriptorPlan([load_task("position")(humanoid, effector="r_hand"), "reach"])
