@@ -263,3 +263,32 @@ def test_plan_of_non_tasks(humanoid):
         DescriptorPlan([1, 2])
     with pytest.raises(ParameterError, match="every task must be a Task, got str"):
         DescriptorPlan([load_task("position")(humanoid, effector="r_hand"), "reach"])
+
+
+# --- the physics check's validators -------------------------------------------------------
+
+def test_collisions_validator_pair_of_one_body():
+    # ran, and failed the check (exit 1): a body always touches itself
+    from actionframes.physics.validators.collisions import CollisionValidator
+
+    with pytest.raises(ParameterError, match=r"pair \['r_hand', 'r_hand'\] names the same body twice"):
+        CollisionValidator(pairs=[["r_hand", "r_hand"]])
+
+
+@pytest.mark.parametrize("key, value, message", [
+    ("feet", "l_foot", "feet must be a list of body names"),       # read as bodies 'l', '_', 'f', ...
+    ("planted", "l_foot", "planted must be a list of body names"),
+    ("feet", [], r"feet = \[\] names no body"),                    # blamed on the floor contacts
+    ("feet", [1], "feet must be a list of body names"),
+])
+def test_balance_validator_feet_checked(key, value, message):
+    from actionframes.physics.validators.balance import BalanceValidator
+
+    with pytest.raises(ParameterError, match=message):
+        BalanceValidator(**{key: value})
+
+
+def test_balance_validator_nothing_planted_allowed():
+    from actionframes.physics.validators.balance import BalanceValidator
+
+    assert BalanceValidator(planted=[]).planted == []

@@ -77,6 +77,18 @@ def polygon_margin(polygon: NDArray[np.float64], point: ArrayLike) -> float:
     return best
 
 
+def _body_names(value: object, key: str, owner: str, empty: bool = False) -> list[str] | None:
+    """A list of body names (non-empty unless ``empty``), or None (a bare string would be
+    read letter by letter)."""
+    if value is None:
+        return None
+    if isinstance(value, str) or not isinstance(value, Sequence) or not all(isinstance(v, str) for v in value):
+        raise ParameterError(f"{owner}: {key} must be a list of body names, got {value!r}")
+    if not value and not empty:
+        raise ParameterError(f"{owner}: {key} = [] names no body; leave it out to use the bodies touching the floor")
+    return list(value)
+
+
 class BalanceValidator(Validator):
     """No fall; CoP and COM projection inside the support polygon; feet neither slip nor lift.
 
@@ -115,8 +127,8 @@ class BalanceValidator(Validator):
         grace: float = 0.02,
     ):
         owner = "balance validator"
-        self.feet = None if feet is None else [str(f) for f in feet]
-        self.planted = None if planted is None else [str(f) for f in planted]
+        self.feet = _body_names(feet, "feet", owner)
+        self.planted = _body_names(planted, "planted", owner, empty=True)  # [] : none must stay down
         self.min_cop_margin = float(min_cop_margin)
         self.min_com_margin = float(min_com_margin)
         if not (math.isfinite(self.min_cop_margin) and math.isfinite(self.min_com_margin)):

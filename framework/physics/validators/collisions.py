@@ -31,6 +31,8 @@ def _check_pairs(pairs, key: str) -> list[tuple[str, str]]:
     for p in pairs or ():
         if isinstance(p, str) or len(p) != 2 or not all(isinstance(n, str) for n in p):
             raise ParameterError(f"collisions validator: {key} must be a list of [body, body] pairs, got {p!r}")
+        if p[0] == p[1]:  # a body is always in contact with itself: a certain, meaningless violation
+            raise ParameterError(f"collisions validator: {key} pair {list(p)!r} names the same body twice")
         out.append((str(p[0]), str(p[1])))
     return out
 
