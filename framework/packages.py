@@ -107,14 +107,24 @@ def resolve_uri(uri: str, *, urdf_path: str | Path | None = None, package_dirs: 
         what: what is referred to, for the error message (e.g. "mesh of link 'hand'").
 
     Raises:
-        URDFError: the package or the file does not exist; the message names the URI,
-            what refers to it and every place looked in.
+        ParameterError: ``uri`` is not a string.
+        URDFError: an unsupported scheme, a malformed ``package://`` URI, or the package or
+            the file does not exist; the message names the URI, what refers to it and every
+            place looked in.
     """
+    if not isinstance(uri, str):
+        raise ParameterError(f"resolve_uri: the URI must be a string, got {type(uri).__name__} {uri!r}")
     urdf_dir = Path(urdf_path).resolve().parent if urdf_path is not None else None
     source = f"{urdf_path}: " if urdf_path is not None else ""
+    scheme = uri.partition("://")[0] if "://" in uri else ""
+    if scheme and scheme not in ("package", "file"):
+        raise URDFError(f"{source}{what} {uri!r}: unsupported URI scheme {scheme!r} (valid: package://, file://, "
+                        f"or a path)")
     if uri.startswith("package://"):
         # "package:///PKG/..." (an empty host) is common in exported URDFs: same meaning
         pkg, _, rel = uri[len("package://"):].lstrip("/").partition("/")
+        if not pkg or not rel:
+            raise URDFError(f"{source}{what} {uri!r}: expected package://PKG/path/in/package")
         folder = find_package(pkg, package_dirs=package_dirs, urdf_dir=urdf_dir)
         pybullet_style = urdf_dir / pkg / rel if urdf_dir is not None else None
         if folder is None and pybullet_style is not None and pybullet_style.is_file():

@@ -292,3 +292,26 @@ def test_balance_validator_nothing_planted_allowed():
     from actionframes.physics.validators.balance import BalanceValidator
 
     assert BalanceValidator(planted=[]).planted == []
+
+
+# --- package:// URIs ----------------------------------------------------------------------
+
+@pytest.mark.parametrize("uri, message", [
+    ("package://", "expected package://PKG/path"),          # found "package ''" at / (looked at /)
+    ("package:///", "expected package://PKG/path"),
+    ("package://pkg", "expected package://PKG/path"),
+    ("http://example.com/arm.stl", "unsupported URI scheme 'http'"),
+])
+def test_malformed_uris(tmp_path, uri, message):
+    from actionframes.packages import resolve_uri
+
+    with pytest.raises(URDFError, match=message):
+        resolve_uri(uri, urdf_path=tmp_path / "r.urdf", what="collision mesh of link 'arm'")
+
+
+@pytest.mark.parametrize("uri", [5, None])
+def test_uri_of_another_type(uri):
+    from actionframes.packages import resolve_uri
+
+    with pytest.raises(ParameterError, match="the URI must be a string"):
+        resolve_uri(uri)
