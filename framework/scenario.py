@@ -512,14 +512,16 @@ def _robot(file: str, raw: Any, base: Path) -> RobotSpec:
     for d in dirs_raw:
         folder = (base / Path(d).expanduser()).resolve()
         if not folder.is_dir():
-            raise t.error("package_dirs", f"no such folder {str(folder)!r}")
+            what = "is a file, not a folder:" if folder.exists() else "no such folder"
+            raise t.error("package_dirs", f"{what} {str(folder)!r}")
         package_dirs.append(folder)
     srdf = t.string("srdf")
     srdf_path = None
     if srdf is not None:
         srdf_path = (base / srdf).resolve()
         if not srdf_path.is_file():
-            raise t.error("srdf", f"no such file {str(srdf_path)!r}")
+            raise t.error("srdf", f"{'is a folder, not a file' if srdf_path.is_dir() else 'no such file'} "
+                          f"{str(srdf_path)!r}")
     home = t.string("home")
     if home is not None and srdf_path is None:
         raise t.error("home", f"names a group_state ({home!r}) of an SRDF: give srdf = \"...\" too")

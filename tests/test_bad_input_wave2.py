@@ -315,3 +315,21 @@ def test_uri_of_another_type(uri):
 
     with pytest.raises(ParameterError, match="the URI must be a string"):
         resolve_uri(uri)
+
+
+# --- scenario keys [robot] package_dirs and srdf ------------------------------------------
+
+def test_scenario_package_dirs_entry_that_is_a_file(tmp_path):
+    from actionframes.errors import ScenarioError
+    from actionframes.scenario import load
+
+    (tmp_path / "a_file").write_text("")
+    (tmp_path / "folder.srdf").mkdir()
+    s = tmp_path / "s.toml"
+    body = '[simulation]\nduration = 0.1\n[[tasks]]\nname = "f"\ntype = "pose"\neffector = "l_sole"\n'
+    s.write_text('[robot]\nname = "humanoid"\npackage_dirs = ["a_file"]\n' + body)
+    with pytest.raises(ScenarioError, match=r"key 'package_dirs': is a file, not a folder: '.*a_file'"):
+        load(s)
+    s.write_text('[robot]\nname = "humanoid"\nsrdf = "folder.srdf"\n' + body)
+    with pytest.raises(ScenarioError, match=r"key 'srdf': is a folder, not a file '.*folder.srdf'"):
+        load(s)
