@@ -70,12 +70,17 @@ def package_folders(package_dirs: Sequence[str | Path] | str | Path) -> tuple[Pa
     """Explicit package folders as absolute paths (one folder may be given bare).
 
     Raises:
-        ParameterError: one is not an existing folder.
+        ParameterError: not a list of paths, or one is not an existing folder.
     """
-    if isinstance(package_dirs, (str, Path)):
+    if isinstance(package_dirs, (str, os.PathLike)):
         package_dirs = (package_dirs,)
+    if not isinstance(package_dirs, (list, tuple)):
+        raise ParameterError(f"package_dirs must be a list of folders, got {type(package_dirs).__name__} "
+                             f"{package_dirs!r}")
     out = []
     for d in package_dirs:
+        if not isinstance(d, (str, os.PathLike)) or not str(d):
+            raise ParameterError(f"package_dirs: each entry must be a folder path, got {type(d).__name__} {d!r}")
         path = Path(d).expanduser().resolve()
         if not path.is_dir():
             raise ParameterError(f"package_dirs: {str(d)!r} is not a folder")
@@ -102,14 +107,24 @@ def resolve_uri(uri: str, *, urdf_path: str | Path | None = None, package_dirs: 
         what: what is referred to, for the error message (e.g. "mesh of link 'hand'").
 
     Raises:
-        URDFError: the package or the file does not exist; the message names the URI,
-            what refers to it and every place looked in.
+        ParameterError: ``uri`` is not a string.
+        URDFError: an unsupported scheme, a malformed ``package://`` URI, or the package or
+            the file does not exist; the message names the URI, what refers to it and every
+            place looked in.
     """
+    if not isinstance(uri, str):
+        raise ParameterError(f"resolve_uri: the URI must be a string, got {type(uri).__name__} {uri!r}")
     urdf_dir = Path(urdf_path).resolve().parent if urdf_path is not None else None
     source = f"{urdf_path}: " if urdf_path is not None else ""
+    scheme = uri.partition("://")[0] if "://" in uri else ""
+    if scheme and scheme not in ("package", "file"):
+        raise URDFError(f"{source}{what} {uri!r}: unsupported URI scheme {scheme!r} (valid: package://, file://, "
+                        f"or a path)")
     if uri.startswith("package://"):
         # "package:///PKG/..." (an empty host) is common in exported URDFs: same meaning
         pkg, _, rel = uri[len("package://"):].lstrip("/").partition("/")
+        if not pkg or not rel:
+            raise URDFError(f"{source}{what} {uri!r}: expected package://PKG/path/in/package")
         folder = find_package(pkg, package_dirs=package_dirs, urdf_dir=urdf_dir)
         pybullet_style = urdf_dir / pkg / rel if urdf_dir is not None else None
         if folder is None and pybullet_style is not None and pybullet_style.is_file():
