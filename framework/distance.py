@@ -1182,15 +1182,21 @@ def check_supported(code_a: int, code_b: int, what: str = "distance") -> None:
                                  f"(valid: {', '.join(f'{k} {v}' for k, v in SHAPE_NAMES.items())})")
 
 
-def _pose(pose, which: str = "pose") -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+#: A pose: a pair (R (3, 3), p (3,) [m]) or a (4, 4) homogeneous transform.
+Pose = tuple[ArrayLike, ArrayLike] | NDArray[np.float64]
+
+
+def _pose(pose: Pose, which: str = "pose") -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """(R, p) from an (R, p) pair or a (4, 4) transform, checked: a rotation and a finite point."""
     try:
+        R_in: ArrayLike
+        p_in: ArrayLike
         if isinstance(pose, np.ndarray) and pose.shape == (4, 4):
-            R, p = pose[:3, :3], pose[:3, 3]
+            R_in, p_in = pose[:3, :3], pose[:3, 3]
         else:
-            R, p = pose
-        R = np.ascontiguousarray(R, dtype=float).reshape(3, 3)
-        p = np.ascontiguousarray(p, dtype=float).reshape(3)
+            R_in, p_in = pose
+        R = np.ascontiguousarray(R_in, dtype=float).reshape(3, 3)
+        p = np.ascontiguousarray(p_in, dtype=float).reshape(3)
     except (TypeError, ValueError):
         raise ParameterError(f"distance: {which} must be a pair (R (3, 3), p (3,)) or a (4, 4) transform, "
                              f"got {pose!r}") from None
@@ -1247,7 +1253,9 @@ def hull_graph(vertices: ArrayLike) -> tuple[NDArray[np.float64], list[list[int]
     return V[keep], [sorted(n) for n in neighbours]
 
 
-def closest_points(shape_a, pose_a, shape_b, pose_b) -> ClosestPoints:
+def closest_points(
+    shape_a: Shape | Collision, pose_a: Pose, shape_b: Shape | Collision, pose_b: Pose
+) -> ClosestPoints:
     """Signed distance and closest points of two shapes.
 
     Args:
@@ -1276,7 +1284,7 @@ def closest_points(shape_a, pose_a, shape_b, pose_b) -> ClosestPoints:
         dims.append(dim)
         Rs.append(R)
         ps.append(p)
-        verts.append(np.asarray(shape.vertices, dtype=float) if code == HULL else np.zeros((0, 3)))
+        verts.append(np.asarray(shape.vertices, dtype=float) if isinstance(shape, ConvexMesh) else np.zeros((0, 3)))
     V = np.ascontiguousarray(np.concatenate(verts))
     count = [len(v) for v in verts]
     dist = np.empty(1)

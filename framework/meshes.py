@@ -9,11 +9,15 @@ from __future__ import annotations
 
 from functools import cache
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .errors import URDFError
 from .geometry import ConvexMesh, Mesh
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .robot import Robot
 
 
 @cache
@@ -40,7 +44,7 @@ def _hull(filename: str, scale: tuple[float, float, float]) -> ConvexMesh:
     return ConvexMesh(points, str(path))
 
 
-def body_hull(robot, body: str, mesh: Mesh) -> ConvexMesh:
+def body_hull(robot: Robot, body: str, mesh: Mesh) -> ConvexMesh:
     """The convex hull of a body's collision mesh, its file found from the robot's URDF.
 
     The URDF loader stores meshes with absolute paths; a relative, ``file://`` or

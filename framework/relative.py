@@ -247,7 +247,8 @@ class RelativeKinematics:
         from .robot import Robot
 
         if not isinstance(robot, Robot):
-            raise ParameterError(f"{owner}: robot must be a Robot (actionframes.load_robot), got {type(robot).__name__}")
+            raise ParameterError(f"{owner}: robot must be a Robot (actionframes.load_robot), "
+                                 f"got {type(robot).__name__}")
         self.robot = robot
         reference = resolve_frame(robot, reference, parameter="reference", owner=owner)
         self.reference = reference
@@ -529,11 +530,12 @@ _PUBLIC_FLAVOURS = ("position", "euler", "pose", "polar", "inclination", "transf
 
 def _rows(rows: object, owner: str) -> tuple[int, ...]:
     """The position components to keep: distinct integers 0, 1, 2 (x, y, z)."""
-    ok = isinstance(rows, (tuple, list)) and len(rows) > 0 and all(
-        isinstance(r, (int, np.integer)) and not isinstance(r, (bool, np.bool_)) and r in (0, 1, 2) for r in rows)
-    if not ok or len(set(int(r) for r in rows)) != len(rows):
+    items: list[object] = list(rows) if isinstance(rows, (tuple, list)) else []
+    valid = bool(items) and all(
+        isinstance(r, (int, np.integer)) and not isinstance(r, (bool, np.bool_)) and r in (0, 1, 2) for r in items)
+    if not valid or len({int(r) for r in items}) != len(items):  # type: ignore[call-overload]
         raise ParameterError(f"{owner}: rows must be distinct components 0, 1, 2 (x, y, z), as a tuple, got {rows!r}")
-    return tuple(int(r) for r in rows)
+    return tuple(int(r) for r in items)  # type: ignore[call-overload]
 
 
 def kernel_arrays(kin: Kinematics) -> tuple[NDArray[np.float64], ...]:

@@ -20,11 +20,11 @@ import hashlib
 import math
 import platform
 import time
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from importlib import metadata
 from pathlib import Path
-from typing import Any
+from typing import Any, TextIO
 
 import numpy as np
 
@@ -341,7 +341,7 @@ class ProgressBar:
     """Progress on a stream: a one-line bar with the time left on a terminal, a plain line
     every 10 % elsewhere (a log file, CI), so a long run is never silent."""
 
-    def __init__(self, stream, label: str, width: int = 30, step: float = 0.1):
+    def __init__(self, stream: TextIO, label: str, width: int = 30, step: float = 0.1) -> None:
         self.stream = stream
         self.label = label
         self.width = width
@@ -450,7 +450,7 @@ def summary(result: RunResult) -> str:
     return "\n".join(lines)
 
 
-def check_outputs(inputs, **outputs) -> None:
+def check_outputs(inputs: Iterable[str | Path], **outputs: str | Path | Sequence[str | Path] | None) -> None:
     """Refuse, before anything runs, output paths that cannot be written or that would
     overwrite an input or one another.
 
@@ -469,7 +469,9 @@ def check_outputs(inputs, **outputs) -> None:
     seen: dict[Path, str] = {Path(p).resolve(): "the scenario" for p in inputs}
     for name, value in outputs.items():
         option = f"--{name.replace('_', '-')}"
-        for target in [] if value is None else value if isinstance(value, (list, tuple)) else [value]:
+        targets: list[str | Path] = [] if value is None else list(value) if isinstance(value, (list, tuple)) \
+            else [value]  # type: ignore[list-item]
+        for target in targets:
             check_output(target, option)
             key = Path(target).resolve()
             if key in seen:
@@ -477,8 +479,10 @@ def check_outputs(inputs, **outputs) -> None:
             seen[key] = option
 
 
-def run_file(path, *, report=None, render=None, physics: bool = True, frames: int | None = None,
-             out=None, err=None, html=None) -> int:
+def run_file(path: str | Path, *, report: str | Path | None = None,
+             render: str | Path | Sequence[str | Path] | None = None, physics: bool = True,
+             frames: int | None = None, out: TextIO | None = None, err: TextIO | None = None,
+             html: str | Path | None = None) -> int:
     """What ``actionframes run`` does; returns the exit status (0 every check passed,
     1 a check failed or, with physics, no check ran).
 

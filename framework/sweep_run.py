@@ -398,7 +398,7 @@ def _in_process(tasks: Sequence[Mapping[str, Any]], done: Callable[[dict], None]
         done(run_variant(task))
 
 
-def connect(scheduler: str | None, workers: int | None):
+def connect(scheduler: str | None, workers: int | None) -> Any:
     """A Dask client: on the cluster at ``scheduler`` (an address), or on a new local cluster
     of ``workers`` single-threaded worker processes (default: one per core).
 

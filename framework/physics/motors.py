@@ -13,8 +13,13 @@ and Talos (93 kg) stand with the same stiffness as the shipped 47 kg humanoid.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
+
+if TYPE_CHECKING:  # pragma: no cover
+    from ..robot import Robot
 
 #: Holding torque margin over the whole weight at the lever of the moved subtree.
 MARGIN = 2.0
@@ -23,8 +28,9 @@ MIN_LEVER = 0.05
 GRAVITY = 9.81  # [m/s²]
 
 
-def holding_forces(robot, joints) -> NDArray[np.float64]:
+def holding_forces(robot: Robot, joints: ArrayLike) -> NDArray[np.float64]:
     """The derived force limit [N·m or N] of each joint in ``joints`` (indices into q)."""
+    joints = np.asarray(joints, dtype=np.int64)
     kin = robot.kinematics(robot.q_home)
     weight = robot.mass * GRAVITY
     out = np.empty(len(joints))
@@ -44,7 +50,7 @@ def holding_forces(robot, joints) -> NDArray[np.float64]:
     return out
 
 
-def motor_forces(robot, joints) -> NDArray[np.float64]:
+def motor_forces(robot: Robot, joints: ArrayLike) -> NDArray[np.float64]:
     """Force limits [N·m or N] of ``joints`` (indices into q): the URDF's effort limits, and
     :func:`holding_forces` where it gives none (no limit or 0)."""
     joints = np.asarray(joints, dtype=np.int64)

@@ -33,7 +33,7 @@ for explicitly (:meth:`Simulation.keep_colliding`) collide all the same.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -361,7 +361,7 @@ class Simulation:
                     overlapping[key] = DEFAULT
         self._exclude(overlapping)
 
-    def keep_colliding(self, pairs) -> dict[tuple[str, str], str]:
+    def keep_colliding(self, pairs: Iterable[Sequence[str]]) -> dict[tuple[str, str], str]:
         """Let pairs of robot links collide even where they would be excluded (a scenario
         asks for them explicitly); returns those that were excluded, with the reason.
 

@@ -20,11 +20,15 @@ import os
 import tempfile
 import xml.etree.ElementTree as ET
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from ..errors import URDFError
+from ..errors import ParameterError, URDFError
 from ..geometry import Mesh
 from ..meshes import body_hull
 from ..packages import resolve_uri
+
+if TYPE_CHECKING:  # pragma: no cover
+    from ..robot import Robot
 
 #: Mass [kg] given to links without one: PyBullet would give them 1 kg.
 NEGLIGIBLE_MASS = 1e-3
@@ -32,19 +36,19 @@ NEGLIGIBLE_MASS = 1e-3
 NEGLIGIBLE_INERTIA = 1e-6
 
 
-def package_dirs(robot) -> tuple:
+def package_dirs(robot: Robot) -> tuple:
     """The robot's explicit package folders (none when the loader gave none)."""
     return tuple(getattr(robot, "package_dirs", ()) or ())
 
 
-def mesh_path(robot, filename: str, what: str) -> str:
+def mesh_path(robot: Robot, filename: str, what: str) -> str:
     """The absolute path of a mesh the robot's URDF names (``what`` says whose it is)."""
     if os.path.isabs(filename) and os.path.isfile(filename):
         return filename
     return str(resolve_uri(filename, urdf_path=robot.urdf_path, package_dirs=package_dirs(robot), what=what))
 
 
-def resolved_collisions(robot, body: str) -> list:
+def resolved_collisions(robot: Robot, body: str) -> list:
     """The collision shapes of a body, its meshes named by absolute path."""
     out = []
     for col in robot.body(body).collisions:
@@ -100,13 +104,15 @@ def _mass(link: ET.Element) -> float | None:
         return None
 
 
-def pybullet_urdf_text(robot) -> tuple[str, list[str]]:
+def pybullet_urdf_text(robot: Robot) -> tuple[str, list[str]]:
     """The URDF text PyBullet should load, and the links given negligible mass.
 
     Raises:
         URDFError: a mesh file cannot be found (the message names it, its link and the
             places looked in) or a collision mesh cannot be read.
     """
+    if robot.urdf_path is None:
+        raise ParameterError(f"robot {robot.name!r} has no urdf_path: PyBullet loads the URDF file")
     path = Path(robot.urdf_path)
     try:
         root = ET.parse(path).getroot()
@@ -142,10 +148,11 @@ class PyBulletURDF:
         light_links: links that got :data:`NEGLIGIBLE_MASS`.
     """
 
-    def __init__(self, robot):
+    def __init__(self, robot: Robot) -> None:
         self.text, self.light_links = pybullet_urdf_text(robot)
         self._dir: tempfile.TemporaryDirectory | None = None
         self.path: Path | None = None
+        assert robot.urdf_path is not None  # pybullet_urdf_text refuses a robot without one
         self.name = Path(robot.urdf_path).name
 
     def __enter__(self) -> PyBulletURDF:
