@@ -885,17 +885,7 @@ def _solve_kernel(Jfull, dx, w, a, cols, q, qmin, qmax, g, zs, Winv0, vmax_dt, l
         for r in range(m):
             M[r, r] += lam * lam
         if m > 0:
-            if not _cholesky(M, L):
-                tr = 0.0
-                for r in range(m):
-                    tr += M[r, r]
-                ridge = 1e-12 * max(tr / m, 1e-12)
-                while True:
-                    for r in range(m):
-                        M[r, r] += ridge
-                    if _cholesky(M, L):
-                        break
-                    ridge *= 100.0
+            _factorise(M, L)
             for r in range(m):
                 t = 0.0
                 for j in range(nc):

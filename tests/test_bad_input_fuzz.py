@@ -27,6 +27,7 @@ from hypothesis import strategies as st
 
 from actionframes import cli
 from actionframes.scenario import tomllib  # tomli before Python 3.11
+from actionframes.sweep import toml_dumps
 
 ROOT = Path(__file__).resolve().parents[1]
 SOURCES = sorted((ROOT / "examples").glob("*.toml")) + sorted((ROOT / "framework" / "scenarios").glob("*.toml"))
@@ -38,46 +39,8 @@ PROGRESS = re.compile(r"^(\S+: +\d+% after \d+\.\d s(, \d+ s left)?|compiling ke
 LONG = int(os.environ.get("ACTIONFRAMES_FUZZ_EXAMPLES", "0") or 0)
 
 
-# ----------------------------------------------------------------------------------------
-# TOML out (tomllib only reads)
-# ----------------------------------------------------------------------------------------
-def _value(v: Any) -> str:
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, int):
-        return str(v)
-    if isinstance(v, float):
-        if math.isnan(v):
-            return "nan"
-        if math.isinf(v):
-            return "inf" if v > 0 else "-inf"
-        return repr(v)
-    if isinstance(v, str):
-        return json.dumps(v, ensure_ascii=False)
-    if isinstance(v, list):
-        return "[" + ", ".join(_value(x) for x in v) + "]"
-    if isinstance(v, dict):
-        return "{ " + ", ".join(f"{_key(k)} = {_value(x)}" for k, x in v.items()) + " }"
-    raise TypeError(v)
-
-
-def _key(k: str) -> str:
-    return k if k.replace("_", "").replace("-", "").isalnum() and k.isascii() else json.dumps(k)
-
-
-def dumps(doc: dict) -> str:
-    """A TOML document: top-level tables as [name], arrays of tables as [[name]]."""
-    lines = [f"{_key(k)} = {_value(v)}" for k, v in doc.items()
-             if not isinstance(v, dict) and not (isinstance(v, list) and v and all(isinstance(x, dict) for x in v))]
-    for k, v in doc.items():
-        if isinstance(v, dict):
-            lines.append(f"\n[{_key(k)}]")
-            lines.extend(f"{_key(kk)} = {_value(vv)}" for kk, vv in v.items())
-        elif isinstance(v, list) and v and all(isinstance(x, dict) for x in v):
-            for entry in v:
-                lines.append(f"\n[[{_key(k)}]]")
-                lines.extend(f"{_key(kk)} = {_value(vv)}" for kk, vv in entry.items())
-    return "\n".join(lines) + "\n"
+# TOML out (tomllib only reads): the sweeps' writer
+dumps = toml_dumps
 
 
 # ----------------------------------------------------------------------------------------
