@@ -499,7 +499,6 @@ def run_file(path: str | Path, *, report: str | Path | None = None,
     """
     import json
     import sys
-    from pathlib import Path
 
     from . import animation
     from . import render as rendering
