@@ -59,6 +59,12 @@ if TYPE_CHECKING:  # pragma: no cover
     from .robot import Robot
 
 
+#: the most solves per tick that keep the hard minimum distances (criteria's ``d_min``)
+MIN_DISTANCE_ITERATIONS = 12
+#: how far below its bound [m] an active minimum-distance row may stay, to first order
+MIN_DISTANCE_TOLERANCE = 1e-7
+
+
 @dataclass(frozen=True, slots=True)
 class StepResult:
     """The record of one control tick.
@@ -565,9 +571,12 @@ class Controller:
                 act = np.concatenate(As)
         else:
             J, dx, w, act = self._no_rows, np.zeros(0), None, None
+        qd_last = self._qd if self.solver.acceleration_limit is not None else None
         res = self.solver.solve(J, dx, q=self._q, dt=dt, gradient=grad, alpha=1.0, task_weights=w, activation=act,
-                                levels=levels if len(levels) > 1 else None,
-                                qd=self._qd if self.solver.acceleration_limit is not None else None)
+                                levels=levels if len(levels) > 1 else None, qd=qd_last)
+        bounds = [r for r in (cs.criterion.min_distance_rows(kin) for cs in self._criteria.values()) if r is not None]
+        if bounds and sum(b.shape[0] for _, b in bounds):
+            res = self._keep_min_distances(res, bounds, J, dx, w, act, levels, dt, grad, qd_last)
         q = self.robot.integrate(self._q, res.dq)  # a floating body turns on SO(3)
         np.clip(q, self.robot.q_min, self.robot.q_max, out=q)
         qd = res.dq / dt
@@ -575,6 +584,38 @@ class Controller:
         return StepResult(t=t1, q=read_only(q.copy()), qd=read_only(qd), errors=errors, values=values, targets=targets,
                           goals=goals, activations=acts, costs=costs, criteria=crit, solver=res,
                           tasks=self._task_view, half_widths=self._halves)
+
+    def _keep_min_distances(self, res: SolveResult, bounds: list[tuple[NDArray[np.float64], NDArray[np.float64]]],
+                            J: NDArray[np.float64], dx: NDArray[np.float64], w: NDArray[np.float64] | None,
+                            act: NDArray[np.float64] | None, levels: list[int], dt: float,
+                            grad: NDArray[np.float64] | None, qd_last: NDArray[np.float64] | None) -> SolveResult:
+        """The step with the hard minimum distances J_d Δq ≥ b kept (the criteria's
+        ``min_distance_rows``): a row the step violates joins the active set as an equality
+        at a new level above every task, and the step is solved again until no row is
+        violated (every tick starts with none active, so a row is released as soon as the
+        step moves away from its bound). The lower levels leak into the top one through the
+        damped projectors (λ_N); an active row's target is raised by what the step still
+        misses of its bound, so the bound is met to ``MIN_DISTANCE_TOLERANCE``."""
+        Jd = np.concatenate([r for r, _ in bounds])
+        b = np.concatenate([x for _, x in bounds])
+        active = np.zeros(b.shape[0], dtype=bool)
+        target = b.copy()
+        rows_w = np.ones(dx.shape[0]) if w is None else w
+        rows_a = np.ones(dx.shape[0]) if act is None else act
+        for _ in range(MIN_DISTANCE_ITERATIONS):
+            short = b - Jd @ res.dq
+            violated = ~active & (short > 0.0)
+            missed = active & (short > MIN_DISTANCE_TOLERANCE)
+            if not (violated.any() or missed.any()):
+                break
+            target[missed] += short[missed]
+            active |= violated
+            r = int(active.sum())
+            res = self.solver.solve(np.concatenate([Jd[active], J]), np.concatenate([target[active], dx]), q=self._q,
+                                    dt=dt, gradient=grad, alpha=1.0, task_weights=np.concatenate([np.ones(r), rows_w]),
+                                    activation=np.concatenate([np.ones(r), rows_a]),
+                                    levels=[r, *levels] if levels else None, qd=qd_last)
+        return res
 
     def run(self, duration: float, dt: float, callback: Callable[[StepResult], Any] | None = None) -> Recording:
         """Step for ``duration`` seconds and record every tick.
