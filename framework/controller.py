@@ -32,6 +32,11 @@ width and e the error toward the centre, Δe = sign(e)·max(|e| − h, 0), and a
 activation that is 1 outside and at the bounds and falls (smoothstep) to 0 over
 ``INTERVAL_BLEND``·h inside them (:func:`interval_error`), so the row pulls only outside
 and leaves its freedom to the others inside.
+
+Hard minimum distances: a criterion's ``min_distance_rows`` (the collision criterion's
+``d_min``) are inequalities J_d Δq ≥ d_min − d; a row the step would violate joins an
+active set as an equality at a level above every task, and the tick is solved again
+(:meth:`Controller._keep_min_distances`).
 """
 
 from __future__ import annotations
