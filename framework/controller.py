@@ -32,11 +32,6 @@ width and e the error toward the centre, Δe = sign(e)·max(|e| − h, 0), and a
 activation that is 1 outside and at the bounds and falls (smoothstep) to 0 over
 ``INTERVAL_BLEND``·h inside them (:func:`interval_error`), so the row pulls only outside
 and leaves its freedom to the others inside.
-
-Hard minimum distances: a criterion's ``min_distance_rows`` (the collision criterion's
-``d_min``) are inequalities J_d Δq ≥ d_min − d; a row the step would violate joins an
-active set as an equality at a level above every task, and the tick is solved again
-(:meth:`Controller._keep_min_distances`).
 """
 
 from __future__ import annotations
@@ -62,12 +57,6 @@ from .trajectory import Schedule, TargetGenerator, make_generator
 if TYPE_CHECKING:  # pragma: no cover
     from .kinematics import Kinematics
     from .robot import Robot
-
-
-#: the most solves per tick that keep the hard minimum distances (criteria's ``d_min``)
-MIN_DISTANCE_ITERATIONS = 12
-#: how far below its bound [m] an active minimum-distance row may stay, to first order
-MIN_DISTANCE_TOLERANCE = 1e-7
 
 
 @dataclass(frozen=True, slots=True)
@@ -576,12 +565,9 @@ class Controller:
                 act = np.concatenate(As)
         else:
             J, dx, w, act = self._no_rows, np.zeros(0), None, None
-        qd_last = self._qd if self.solver.acceleration_limit is not None else None
         res = self.solver.solve(J, dx, q=self._q, dt=dt, gradient=grad, alpha=1.0, task_weights=w, activation=act,
-                                levels=levels if len(levels) > 1 else None, qd=qd_last)
-        bounds = [r for r in (cs.criterion.min_distance_rows(kin) for cs in self._criteria.values()) if r is not None]
-        if bounds and sum(b.shape[0] for _, b in bounds):
-            res = self._keep_min_distances(res, bounds, J, dx, w, act, levels, dt, grad, qd_last)
+                                levels=levels if len(levels) > 1 else None,
+                                qd=self._qd if self.solver.acceleration_limit is not None else None)
         q = self.robot.integrate(self._q, res.dq)  # a floating body turns on SO(3)
         np.clip(q, self.robot.q_min, self.robot.q_max, out=q)
         qd = res.dq / dt
@@ -589,38 +575,6 @@ class Controller:
         return StepResult(t=t1, q=read_only(q.copy()), qd=read_only(qd), errors=errors, values=values, targets=targets,
                           goals=goals, activations=acts, costs=costs, criteria=crit, solver=res,
                           tasks=self._task_view, half_widths=self._halves)
-
-    def _keep_min_distances(self, res: SolveResult, bounds: list[tuple[NDArray[np.float64], NDArray[np.float64]]],
-                            J: NDArray[np.float64], dx: NDArray[np.float64], w: NDArray[np.float64] | None,
-                            act: NDArray[np.float64] | None, levels: list[int], dt: float,
-                            grad: NDArray[np.float64] | None, qd_last: NDArray[np.float64] | None) -> SolveResult:
-        """The step with the hard minimum distances J_d Δq ≥ b kept (the criteria's
-        ``min_distance_rows``): a row the step violates joins the active set as an equality
-        at a new level above every task, and the step is solved again until no row is
-        violated (every tick starts with none active, so a row is released as soon as the
-        step moves away from its bound). The lower levels leak into the top one through the
-        damped projectors (λ_N); an active row's target is raised by what the step still
-        misses of its bound, so the bound is met to ``MIN_DISTANCE_TOLERANCE``."""
-        Jd = np.concatenate([r for r, _ in bounds])
-        b = np.concatenate([x for _, x in bounds])
-        active = np.zeros(b.shape[0], dtype=bool)
-        target = b.copy()
-        rows_w = np.ones(dx.shape[0]) if w is None else w
-        rows_a = np.ones(dx.shape[0]) if act is None else act
-        for _ in range(MIN_DISTANCE_ITERATIONS):
-            short = b - Jd @ res.dq
-            violated = ~active & (short > 0.0)
-            missed = active & (short > MIN_DISTANCE_TOLERANCE)
-            if not (violated.any() or missed.any()):
-                break
-            target[missed] += short[missed]
-            active |= violated
-            r = int(active.sum())
-            res = self.solver.solve(np.concatenate([Jd[active], J]), np.concatenate([target[active], dx]), q=self._q,
-                                    dt=dt, gradient=grad, alpha=1.0, task_weights=np.concatenate([np.ones(r), rows_w]),
-                                    activation=np.concatenate([np.ones(r), rows_a]),
-                                    levels=[r, *levels] if levels else None, qd=qd_last)
-        return res
 
     def run(self, duration: float, dt: float, callback: Callable[[StepResult], Any] | None = None) -> Recording:
         """Step for ``duration`` seconds and record every tick.

@@ -60,11 +60,6 @@ class Criterion(ABC):
         """∂H/∂q at ``kin``, (dof,)."""
         return self.evaluate(kin).gradient
 
-    def min_distance_rows(self, kin: Kinematics) -> tuple[NDArray[np.float64], NDArray[np.float64]] | None:
-        """Hard inequalities J Δq ≥ b the controller keeps above every task level: rows J
-        (r, dof) and bounds b (r,), or None (the default: a criterion is only a cost)."""
-        return None
-
     def __repr__(self) -> str:
         return f"{type(self).__name__}(weight={self.weight:g})"
 
