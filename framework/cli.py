@@ -511,19 +511,39 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"{PROG}: error: {one_line(exc)}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
-        after_bar = "\n" if getattr(sys.stderr, "isatty", lambda: False)() else ""  # past a progress bar
-        print(f"{after_bar}{PROG}: interrupted", file=sys.stderr)
-        return 130
+        return main_interrupted()
     except BrokenPipeError:  # e.g. `actionframes plugins | head`: stop quietly
         _quiet_stdout()
         return 1
     except (Exception, SystemExit) as exc:  # a bug: one line, never the "check failed" status
+        if _interrupted(exc):  # Ctrl-C inside a compiled kernel comes back as a SystemError
+            return main_interrupted()
         if debug:
             traceback.print_exc()
         where = "" if debug else f"; run again with --debug (or {DEBUG_ENV}=1) for the traceback"
         print(f"{PROG}: internal error: {type(exc).__name__}: {one_line(exc) or '(no message)'}{where}; "
               "please report it", file=sys.stderr)
         return 3
+
+
+def _interrupted(exc: BaseException) -> bool:
+    """Whether ``exc`` was caused by a KeyboardInterrupt (numba's dispatcher turns one raised
+    inside a compiled call into "SystemError: ... returned a result with an exception set")."""
+    seen: set[int] = set()
+    cause: BaseException | None = exc
+    while cause is not None and id(cause) not in seen:
+        if isinstance(cause, KeyboardInterrupt):
+            return True
+        seen.add(id(cause))
+        cause = cause.__cause__ or cause.__context__
+    return False
+
+
+def main_interrupted() -> int:
+    """Ctrl-C: one line on stderr (past a progress bar), status 130."""
+    after_bar = "\n" if getattr(sys.stderr, "isatty", lambda: False)() else ""
+    print(f"{after_bar}{PROG}: interrupted", file=sys.stderr)
+    return 130
 
 
 if __name__ == "__main__":  # pragma: no cover

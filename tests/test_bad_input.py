@@ -603,3 +603,20 @@ def test_only_the_first_run_says_the_kernels_compile_and_before_building(tmp_pat
     first, second = (r.stderr.splitlines() for r in runs)
     assert first[0].startswith("compiling kernels (first run only, ~") and first[1].startswith("s.toml:  20% after")
     assert not any("compiling" in line for line in second) and second[0].startswith("s.toml:  20% after")
+
+
+def test_an_interrupt_inside_a_compiled_kernel_still_exits_130(tmp_path, capsys, monkeypatch):
+    """numba's dispatcher returns a Ctrl-C raised during a compiled call as a SystemError
+    chained to the KeyboardInterrupt: that is an interruption (130), not an internal error (3)."""
+    from actionframes import cli as cli_module
+
+    def interrupted_inside_a_kernel(*args, **kwargs):
+        try:
+            raise KeyboardInterrupt
+        except KeyboardInterrupt as exc:
+            raise SystemError("CPUDispatcher(<function k>) returned a result with an exception set") from exc
+
+    monkeypatch.setattr(cli_module, "cmd_run", interrupted_inside_a_kernel)
+    code = cli_module.main(["run", scenario(tmp_path), "--no-physics"])
+    err = capsys.readouterr().err
+    assert code == 130 and err.strip().endswith("interrupted") and "internal error" not in err
