@@ -181,6 +181,14 @@ def frame_blocks(frame: Frame, kin: Kinematics) -> tuple[NDArray[np.float64], ND
     return P, G
 
 
+def _reference_blocks(ref: Frame | None, ff: Frame | None, kin: Kinematics) -> tuple[NDArray[np.float64], ...]:
+    """:func:`frame_blocks` of the reference and the expressed-in frame (empty placeholders
+    where a frame is the world, which the kernels read as such): P1, G1, PF, GF."""
+    P1, G1 = (_NO_P, _NO_G) if ref is None else frame_blocks(ref, kin)
+    PF, GF = (_NO_P, _NO_G) if ff is None else frame_blocks(ff, kin)
+    return P1, G1, PF, GF
+
+
 def _rotation(frame: Frame) -> tuple[int | None, NDArray[np.float64]] | None:
     """(body, R offset) when ``frame`` is attached, else None (for comparing rotations)."""
     att = getattr(frame, "attachment", None)
@@ -380,12 +388,7 @@ class RelativeKinematics:
             com_kernel = _k_com_position
 
             def run_com(kin):
-                P1, G1 = _NO_P, _NO_G
-                PF, GF = _NO_P, _NO_G
-                if ref is not None:
-                    P1, G1 = frame_blocks(ref, kin)
-                if ff is not None:
-                    PF, GF = frame_blocks(ff, kin)
+                P1, G1, PF, GF = _reference_blocks(ref, ff, kin)
                 x = empty(m)
                 J = empty((m, kin._axes.shape[0]))
                 com_kernel(kin._axes, kin._anchors, kin._R, kin._p, H, I, w, P1, G1, PF, GF, kin.body_coms, x, J)
@@ -402,12 +405,7 @@ class RelativeKinematics:
             return run
 
         def run_generic(kin):
-            P1, G1 = _NO_P, _NO_G
-            PF, GF = _NO_P, _NO_G
-            if ref is not None:
-                P1, G1 = frame_blocks(ref, kin)
-            if ff is not None:
-                PF, GF = frame_blocks(ff, kin)
+            P1, G1, PF, GF = _reference_blocks(ref, ff, kin)
             x = empty(m)
             J = empty((m, kin._axes.shape[0]))
             kernel(kin._axes, kin._anchors, kin._R, kin._p, H, I, P1, G1, PF, GF, x, J)
@@ -447,12 +445,7 @@ class RelativeKinematics:
             return run
 
         def run_generic(kin):
-            P1, G1 = _NO_P, _NO_G
-            PF, GF = _NO_P, _NO_G
-            if ref is not None:
-                P1, G1 = frame_blocks(ref, kin)
-            if ff is not None:
-                PF, GF = frame_blocks(ff, kin)
+            P1, G1, PF, GF = _reference_blocks(ref, ff, kin)
             P = empty((4, 3))
             G = empty((6, kin._axes.shape[0]))
             _k_transform(kin._axes, kin._anchors, kin._R, kin._p, H, I, P1, G1, PF, GF, P, G)
