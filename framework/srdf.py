@@ -23,6 +23,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .errors import ParameterError, URDFError, suggest
+from .urdf import read_xml
 
 #: The floating root's name when the SRDF declares no virtual joint (Pinocchio's default).
 ROOT_JOINT = "root_joint"
@@ -150,12 +151,7 @@ def parse_srdf(source: str | Path) -> SRDFModel:
     if not isinstance(source, (str, os.PathLike)):
         raise ParameterError(f"srdf must be the path of an SRDF file, got {type(source).__name__} {source!r}")
     path = Path(source)
-    if not path.is_file():
-        raise URDFError(f"{path}: SRDF file not found")
-    try:
-        root = ET.parse(path).getroot()
-    except ET.ParseError as exc:
-        raise URDFError(f"{path}: malformed XML ({exc})") from exc
+    root = read_xml(path, "SRDF")
     if root.tag != "robot":
         raise URDFError(f"{path}: the root element is <{root.tag}>, expected <robot>")
     declared = tuple(el.get("name", "") for el in root.findall("virtual_joint") if el.get("type") == "floating")

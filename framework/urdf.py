@@ -296,13 +296,22 @@ def parse_urdf(source: str | Path, *, package_dirs: Sequence[str | Path] = ()) -
             unphysical, a mesh file cannot be found; the message names the file and element.
     """
     path = Path(source)
+    root = read_xml(path, "URDF")
+    return _parse_root(root, _Context(str(path), path, package_folders(package_dirs)))
+
+
+def read_xml(path: Path, kind: str) -> ET.Element:
+    """The root element of a robot description file (``kind``: "URDF", "SRDF").
+
+    Raises:
+        URDFError: the file is missing or not well-formed XML; the message names it.
+    """
     if not path.is_file():
-        raise URDFError(f"{path}: URDF file not found")
+        raise URDFError(f"{path}: {kind} file not found")
     try:
-        root = ET.parse(path).getroot()
+        return ET.parse(path).getroot()
     except ET.ParseError as exc:
         raise URDFError(f"{path}: malformed XML ({exc})") from exc
-    return _parse_root(root, _Context(str(path), path, package_folders(package_dirs)))
 
 
 def parse_urdf_string(text: str, source: str = "<string>", *, package_dirs: Sequence[str | Path] = ()) -> URDFModel:
@@ -333,4 +342,4 @@ def _parse_root(root: ET.Element, ctx: _Context) -> URDFModel:
 
 
 __all__ = ["Inertial", "LinkSpec", "JointSpec", "URDFModel", "parse_urdf", "parse_urdf_string", "check_inertial",
-           "JOINT_TYPES", "INERTIA_TOLERANCE", "PLACEHOLDER_MASS"]
+           "read_xml", "JOINT_TYPES", "INERTIA_TOLERANCE", "PLACEHOLDER_MASS"]
