@@ -1534,7 +1534,6 @@ class BodyPairs:
         self.bounds_local = ro(np.array([self._body_bound(body_shapes[x]) for x in order]).reshape(-1, 4))
         slot = {x: i for i, x in enumerate(order)}
         self.center_slots = ro(np.array([[slot[a], slot[b]] for a, b in idx_pairs], dtype=np.int64))
-        self._center_body = ro(np.array(order, dtype=np.int64))
         self._center_node = ro(np.array([robot._body_node[x] for x in order], dtype=np.int64))
         self.n_shapes = len(codes)
 

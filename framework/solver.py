@@ -294,11 +294,8 @@ class Solver:
         robot = self.robot
         self._dof = robot.dof
         self.cols = read_only(np.flatnonzero(robot.controlled).astype(np.int64))
-        self.all_controlled = self.cols.size == robot.dof
         self.W = read_only(self._metric(self._overrides, self._base_weights))
         self._Winv = read_only(1.0 / self.W[self.cols])
-        self._lo = robot.q_min[self.cols]
-        self._hi = robot.q_max[self.cols]
         v = robot.velocity_limits[self.cols]
         sf = self.speed_fraction
         self._vmax = None if sf is None else np.where(np.isfinite(v) & (v > 0), v * sf, np.inf)

@@ -172,13 +172,6 @@ def _shape_args(shape) -> dict:
     raise ParameterError(f"unsupported collision shape {shape!r}")
 
 
-def _visual_args(args: dict) -> dict:
-    out = dict(args)
-    if out["shapeType"] in (pb.GEOM_CYLINDER, pb.GEOM_CAPSULE):
-        out["length"] = out.pop("height")
-    return out
-
-
 class Simulation:
     """A robot (and the objects of its tree) in a PyBullet DIRECT client.
 
@@ -616,11 +609,6 @@ class Simulation:
         pb.setJointMotorControlArray(self.uid, self.actuated, pb.VELOCITY_CONTROL,
                                      forces=[0.0] * len(self.actuated), physicsClientId=self.client)
 
-    def enable_motors(self) -> None:
-        """Resume position control toward the last command."""
-        self.motors_enabled = True
-        self._send(self._q_cmd, None)
-
     def step(self, n: int = 1) -> None:
         """Advance the physics by n time steps."""
         for _ in range(int(n)):
@@ -638,10 +626,6 @@ class Simulation:
             if body == FLOOR and self.floor_id >= 0:
                 return self.floor_id, -1
             raise UnknownNameError("body", body, choices, where="the simulation") from None
-
-    def has_body(self, body: str) -> bool:
-        """Whether ``body`` names a robot link, an object, or the floor."""
-        return body in self.links or (body == FLOOR and self.floor_id >= 0)
 
     def link_pose(self, body: str) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """(R (3, 3), p (3,)) of a body's link frame in the world, rebuilt in float64 from

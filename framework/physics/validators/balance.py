@@ -180,11 +180,6 @@ class BalanceValidator(Validator):
         self._anchor: dict[str, NDArray[np.float64] | None] = {}
         for f in self._feet:
             self._anchor[f] = self._sole(sim, f)[:2] if f in self._planted else None
-        q0 = sim.state().q
-        self._base_ref0 = None
-        if sim.floating:
-            b = sim.base_dofs
-            self._base_ref0 = (q0[b[:3]].copy(), q0[b[3:]].copy())
         self.rec = Recorder("base_height", "height_drop", "tilt", "cop_x", "cop_y", "com_x", "com_y", "cop_margin",
                             "com_margin", "normal_force", "loaded_feet", "slip", "lift", "other_floor_force")
         self._times: dict[str, list[float]] = {k: [] for k in ("fell", "cop", "com", "slip", "lift", "unsupported")}

@@ -85,8 +85,4 @@ class Validator(ABC):
         return f"{type(self).__name__}()"
 
 
-def first_time(times: list[float]) -> float | None:
-    return times[0] if times else None
-
-
 __all__ = ["Validator", "Verdict", "Recorder"]
