@@ -47,6 +47,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .criterion import Criterion, CriterionValue
 from .errors import ConfigurationError, ParameterError, UnknownNameError
+from .kinematics import Kinematics
 from .parameters import number, read_only
 from .plan import DescriptorPlan, plan_for
 from .solver import Solver, SolveResult
@@ -55,7 +56,6 @@ from .task import Task
 from .trajectory import Schedule, TargetGenerator, make_generator
 
 if TYPE_CHECKING:  # pragma: no cover
-    from .kinematics import Kinematics
     from .robot import Robot
 
 
@@ -182,6 +182,7 @@ class Controller:
         self._tasks: dict[str, _TaskSlot] = {}
         self._plan: DescriptorPlan | None = None
         self._plan_stale = True  # rebuilt when the set of tasks changes
+        self._plan_in_order = False  # the plan holds every task, in stacking order
         self._task_view: Mapping[str, Task] = MappingProxyType({})
         self._criteria: dict[str, _CriterionSlot] = {}
         self._order: list[_TaskSlot] = []
@@ -231,7 +232,7 @@ class Controller:
         if self._q.size != self.robot.dof:
             self._grow()
         if self._kin is None:
-            self._kin = self.robot.kinematics(self._q, self._qd, base_velocity="body")
+            self._kin = Kinematics._of_checked(self.robot, self._q, self._qd, "body")
         return self._kin
 
     @property
@@ -501,19 +502,21 @@ class Controller:
     # -- the tick ------------------------------------------------------------------------------
     def step(self, dt: float) -> StepResult:
         """Advance one tick of ``dt`` seconds; see the module docstring."""
-        dt = _seconds(dt, "dt", "Controller.step")
+        if not (type(dt) is float and 0.0 < dt < math.inf):  # the loop's case, checked in one comparison
+            dt = _seconds(dt, "dt", "Controller.step")
         kin = self.kinematics
         if self._plan_stale:  # the tasks on the algebra, evaluated together (actionframes.plan)
             self._plan, self._plan_stale = plan_for([slot.task for slot in self._order]), False
-        if self._plan is not None:
-            self._plan.prime(kin)
+            self._plan_in_order = self._plan is not None and len(self._plan.tasks) == len(self._order) and all(
+                t is slot.task for t, slot in zip(self._plan.tasks, self._order))
+        stacked = self._plan.prime(kin) if self._plan is not None else None
         t1 = self._t + dt
         errors: dict[str, NDArray] = {}
         values: dict[str, NDArray] = {}
         targets: dict[str, NDArray] = {}
         goals: dict[str, NDArray] = {}
         acts: dict[str, float] = {}
-        Js, dxs, ws, As = [], [], [], []
+        Js, dxs, rows = [], [], []  # rows: (slot, activation, row activations or None) of the active tasks
         levels: list[int] = []  # rows per priority level, highest first
         last_level = -1
         plain = True  # every active row at activation 1 and weight 1
@@ -535,8 +538,7 @@ class Controller:
             if a > 0.0:
                 Js.append(task.jacobian(kin))
                 dxs.append(xc * dt if task.velocity_level else (e if slot.gain == 1.0 else slot.gain * e))
-                ws.append(task.weight)
-                As.append(np.full(task.dim, a) if row_a is None else a * row_a)
+                rows.append((slot, a, row_a))
                 if slot.priority != last_level:
                     levels.append(0)
                     last_level = slot.priority
@@ -551,30 +553,45 @@ class Controller:
             costs[name] = v.cost
             crit[name] = v
             if cs.alpha > 0.0:
-                g = v.gradient if cs.alpha == 1.0 else cs.alpha * v.gradient
+                g = v.gradient
+                if type(g) is not np.ndarray or g.shape != self._q.shape or g.dtype != np.float64:
+                    g = self._gradient(g, name)
+                g = g if cs.alpha == 1.0 else cs.alpha * g
                 grad = g if grad is None else grad + g
-        if Js:
-            if len(Js) > 1:
-                J, dx = np.concatenate(Js), np.concatenate(dxs)
-            else:
-                J, dx = Js[0], dxs[0]
-            if plain:
-                w = act = None
-            else:
-                w = np.concatenate(ws)
-                act = np.concatenate(As)
+        w = act = None
+        if not Js:
+            J, dx = self._no_rows, np.zeros(0)
         else:
-            J, dx, w, act = self._no_rows, np.zeros(0), None, None
-        res = self.solver.solve(J, dx, q=self._q, dt=dt, gradient=grad, alpha=1.0, task_weights=w, activation=act,
-                                levels=levels if len(levels) > 1 else None,
-                                qd=self._qd if self.solver.acceleration_limit is not None else None)
+            if stacked is not None and len(Js) == len(self._order) and self._plan_in_order:
+                J = stacked  # every task in the plan's stacked J, in stacking order: no copy
+            else:
+                J = Js[0] if len(Js) == 1 else np.concatenate(Js)
+            dx = dxs[0] if len(dxs) == 1 else np.concatenate(dxs)
+            if not plain:
+                w = np.concatenate([s.task.weight for s, _, _ in rows])
+                act = np.concatenate([np.full(s.task.dim, a) if ra is None else a * ra for s, a, ra in rows])
+        res = self.solver._solve(J, dx, w, act, self._q, dt, grad, levels if len(levels) > 1 else None,
+                                 self._qd if self.solver.acceleration_limit is not None else None)
         q = self.robot.integrate(self._q, res.dq)  # a floating body turns on SO(3)
-        np.clip(q, self.robot.q_min, self.robot.q_max, out=q)
+        np.minimum(np.maximum(q, self.robot.q_min, out=q), self.robot.q_max, out=q)
         qd = res.dq / dt
         self._q, self._qd, self._t, self._kin = q, qd, t1, None
         return StepResult(t=t1, q=read_only(q.copy()), qd=read_only(qd), errors=errors, values=values, targets=targets,
                           goals=goals, activations=acts, costs=costs, criteria=crit, solver=res,
                           tasks=self._task_view, half_widths=self._halves)
+
+    def _gradient(self, g: object, name: str) -> NDArray[np.float64]:
+        """A criterion's gradient as a float array of shape (dof,), or an error naming it."""
+        n = self._q.size
+        try:
+            a = np.asarray(g, dtype=float)
+        except (TypeError, ValueError):
+            a = None
+        if a is None or a.shape != (n,):
+            got = "a non-numeric value" if a is None else f"shape {a.shape}"
+            raise ConfigurationError(f"Controller.step: criterion {name!r} gave a gradient of {got}; it must have "
+                                     f"shape ({n},), one entry per dof of robot {self.robot.name!r}")
+        return a
 
     def run(self, duration: float, dt: float, callback: Callable[[StepResult], Any] | None = None) -> Recording:
         """Step for ``duration`` seconds and record every tick.

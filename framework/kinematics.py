@@ -55,12 +55,30 @@ class Kinematics:
     __slots__ = ("robot", "q", "qd", "base_velocity", "_R", "_p", "_axes", "_anchors", "_com_w", "_inertia_w", "_com")
 
     def __init__(self, robot: Robot, q: ArrayLike, qd: ArrayLike | None = None, *, base_velocity: str = "coordinates"):
+        if base_velocity not in ("coordinates", "body"):
+            raise ParameterError(f"Kinematics: base_velocity must be 'coordinates' or 'body', got {base_velocity!r}")
+        qd_ = None if qd is None else robot.check_q(qd, "qd")
+        self._compute(robot, robot.check_q(q), qd_, base_velocity)  # copies, so freezing them leaves the caller's alone
+
+    @classmethod
+    def _of_checked(cls, robot: Robot, q: NDArray[np.float64], qd: NDArray[np.float64] | None,
+                    base_velocity: str) -> Kinematics:
+        """The Kinematics of a q (and q̇) the caller has checked already (the controller's
+        own state, each tick): the same as the constructor without its checks; q and q̇
+        are copied."""
+        kin = cls.__new__(cls)
+        kin._compute(robot, q.copy(), None if qd is None else qd.copy(), base_velocity)
+        return kin
+
+    def _compute(self, robot: Robot, q: NDArray[np.float64], qd: NDArray[np.float64] | None,
+                 base_velocity: str) -> None:
         self.robot = robot
-        self.q = robot.check_q(q)  # a copy, so freezing it leaves the caller's array alone
-        qd_ = _ZERO_CACHE.get(robot.dof) if qd is None else robot.check_q(qd, "qd")
-        if qd_ is None:
-            qd_ = _ZERO_CACHE.setdefault(robot.dof, read_only(np.zeros(robot.dof)))
-        self.qd = qd_
+        self.q = q
+        if qd is None:
+            qd = _ZERO_CACHE.get(robot.dof)
+            if qd is None:
+                qd = _ZERO_CACHE.setdefault(robot.dof, read_only(np.zeros(robot.dof)))
+        self.qd = qd
         nn = robot._parent.shape[0]
         self._R = np.empty((nn, 3, 3))
         self._p = np.empty((nn, 3))
@@ -72,8 +90,6 @@ class Kinematics:
         if base_velocity == "body":
             for d, node in robot._rot_pairs:  # the body's own axes (columns of R); the anchors are its origin already
                 self._axes[d:d + 3] = self._R[node].T
-        elif base_velocity != "coordinates":
-            raise ParameterError(f"Kinematics: base_velocity must be 'coordinates' or 'body', got {base_velocity!r}")
         self.q.flags.writeable = False
         self.qd.flags.writeable = False
         self._R.flags.writeable = False

@@ -121,15 +121,19 @@ class DescriptorPlan:
               self._woff, self._code, self._row, self._g1, self._gF, Pg, Gg, x, J)
         return Evaluation(x, J)
 
-    def prime(self, kin: Kinematics) -> None:
+    def prime(self, kin: Kinematics) -> NDArray[np.float64]:
         """Evaluate all tasks at ``kin`` in one call and hand each its rows, so that its
         ``value(kin)`` and ``jacobian(kin)`` (an :class:`~actionframes.descriptor.EvaluatedTask`'s)
-        are served without another call. The arrays are read-only views of one stacked pair."""
+        are served without another call. The tasks get read-only views of one stacked pair;
+        returns the stacked J (dim, dof) (the controller's, which passes it to the solver
+        instead of stacking the tasks' rows again)."""
         x, J = self.evaluate(kin)
         x.flags.writeable = False
-        J.flags.writeable = False
         for task, rows in zip(self.tasks, self.slices):
-            task._cache = (kin, x[rows], J[rows])  # type: ignore[attr-defined]  # read by EvaluatedTask.value
+            Jt = J[rows]
+            Jt.flags.writeable = False
+            task._cache = (kin, x[rows], Jt)  # type: ignore[attr-defined]  # read by EvaluatedTask.value
+        return J
 
     def __repr__(self) -> str:
         return f"DescriptorPlan({len(self.tasks)} tasks, dim={self.dim})"

@@ -294,6 +294,7 @@ class Solver:
         robot = self.robot
         self._dof = robot.dof
         self.cols = read_only(np.flatnonzero(robot.controlled).astype(np.int64))
+        self._col_names = tuple(robot.joints[i].name for i in self.cols.tolist())
         self.W = read_only(self._metric(self._overrides, self._base_weights))
         self._Winv = read_only(1.0 / self.W[self.cols])
         v = robot.velocity_limits[self.cols]
@@ -374,7 +375,6 @@ class Solver:
         if self.robot.dof != self._dof:  # objects were added to the robot
             self._build()
         n = self.robot.dof
-        cols = self.cols
         J = np.asarray(J, dtype=float)
         if J.ndim != 2 or J.shape[1] != n:
             raise ParameterError(f"Solver.solve: J must have shape (m, {n}), got {J.shape}")
@@ -406,15 +406,35 @@ class Solver:
         if q.shape != (n,):
             raise ParameterError(f"Solver.solve: q must have shape ({n},), got {q.shape}")
         ends = None if levels is None else self._level_ends(levels, m)
+        v = None
+        if self.acceleration_limit is not None and qd is not None:
+            v = np.asarray(qd, dtype=float)
+            if v.shape != (n,) or not np.all(np.isfinite(v)):
+                raise ParameterError(f"Solver.solve: qd must be {n} finite numbers, got shape {v.shape}")
+        return self._checked_solve(J, dx, w, a, q, dt, g, zs, ends, v, nullspace)
+
+    def _solve(self, J: NDArray[np.float64], dx: NDArray[np.float64], w: NDArray[np.float64] | None,
+               a: NDArray[np.float64] | None, q: NDArray[np.float64], dt: float, gradient: NDArray[np.float64] | None,
+               levels: list[int] | None, qd: NDArray[np.float64] | None) -> SolveResult:
+        """:meth:`solve` (α = 1) of arguments its caller has made right: the controller's
+        tick (J (m, dof), dx (m,), weights and activations (m,) in [0, 1] or None, q and
+        qd of the robot's current dof, level row counts summing to m)."""
+        if self.robot.dof != self._dof:  # objects were added to the robot
+            self._build()
+        m = J.shape[0]
+        g, zs = (self._zeros_n, 0.0) if gradient is None else (gradient, -dt)
+        ends = None if levels is None else np.cumsum(np.array([c for c in levels if c > 0], dtype=np.int64))
+        return self._checked_solve(J, dx, self._ones(m) if w is None else w, self._ones(m) if a is None else a,
+                                   q, dt, g, zs, ends, qd, False)
+
+    def _checked_solve(self, J, dx, w, a, q, dt, g, zs, ends, qd, nullspace) -> SolveResult:
+        n, cols, m = self.robot.dof, self.cols, J.shape[0]
         acc_dt2 = np.inf
         vprev_dt = self._zeros_c
         if self.acceleration_limit is not None:
             acc_dt2 = self.acceleration_limit * dt * dt
             if qd is not None:
-                v = np.asarray(qd, dtype=float)
-                if v.shape != (n,) or not np.all(np.isfinite(v)):
-                    raise ParameterError(f"Solver.solve: qd must be {n} finite numbers, got shape {v.shape}")
-                vprev_dt = v[cols] * dt
+                vprev_dt = qd[cols] * dt
         brake = 1.0 if self.limit_rate is None else min(1.0, self.limit_rate * dt)
         N = None
         if ends is not None and ends.size > 1:
@@ -432,7 +452,7 @@ class Solver:
             if m:
                 Nc -= BW.T @ _spd_solve(M, B)  # E − J#J = E − W⁻¹Bᵀ M⁻¹ B
             N[np.ix_(cols, cols)] = Nc
-        names = tuple(self.robot.joints[int(cols[i])].name for i in np.flatnonzero(locked)) if locked.any() else ()
+        names = self._names_of(locked)
         return SolveResult(dq=dq, requested=dx, achieved=achieved, activation=a, task_motion=tm,
                            nullspace_motion=nm, speed_scale=float(scale), damping=float(lam), locked=names,
                            iterations=int(iterations), N=N, capped=bool(iterations >= MAX_ITERATIONS))
@@ -471,7 +491,7 @@ class Solver:
         if nullspace:
             N = np.zeros((n, n))
             N[np.ix_(cols, cols)] = Nc
-        names = tuple(robot.joints[int(cols[i])].name for i in np.flatnonzero(locked)) if locked.any() else ()
+        names = self._names_of(locked)
         return SolveResult(dq=dq, requested=dx, achieved=J @ dq, activation=a, task_motion=tm, nullspace_motion=nm,
                            speed_scale=float(scale), damping=float(max(lam0, lam1)), locked=names,
                            iterations=int(it0 + sats), N=N,
@@ -480,7 +500,14 @@ class Solver:
     def _remember(self, locked: NDArray[np.bool_], side: NDArray[np.int64]) -> None:
         """Keep the joints held at the end of this step as the next step's start (warm start)."""
         if self.warm_start:
-            self._warm_side = np.where(locked, side, 0).astype(np.int64)
+            self._warm_side = side * locked  # int64: the side of each held joint, 0 elsewhere
+
+    def _names_of(self, locked: NDArray[np.bool_]) -> tuple[str, ...]:
+        """The names of the controlled joints flagged in ``locked`` (one per column)."""
+        if not locked.any():
+            return ()
+        names = self._col_names
+        return tuple(names[i] for i in np.flatnonzero(locked).tolist())
 
     def reset(self) -> None:
         """Forget the warm start (the joints held at the end of the last step)."""

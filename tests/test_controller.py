@@ -13,6 +13,7 @@ import actionframes
 from actionframes.controller import Controller, Recording, StepResult
 from actionframes.errors import ConfigurationError, ParameterError, UnknownNameError
 from actionframes.geometry import Collision, Sphere
+from actionframes.kinematics import Kinematics
 from actionframes.plugins.criteria.collision import CollisionAvoidance
 from actionframes.plugins.criteria.joint_limits import JointLimits
 from actionframes.plugins.tasks.com import ComTask
@@ -74,13 +75,13 @@ def test_one_kinematics_per_tick(robot, monkeypatch):
     c = reaching(robot, collision_alpha=1.0)
     c.step(DT)
     calls = []
-    original = type(robot).kinematics
+    original = Kinematics._compute  # every forward pass, however the Kinematics is made
 
     def counting(self, *args, **kwargs):
         calls.append(1)
         return original(self, *args, **kwargs)
 
-    monkeypatch.setattr(type(robot), "kinematics", counting)
+    monkeypatch.setattr(Kinematics, "_compute", counting)
     for _ in range(5):
         c.step(DT)
     assert len(calls) == 5
@@ -328,3 +329,17 @@ def test_run_and_step_check_their_inputs(call, param):
     c = Controller(actionframes.load_robot("humanoid"))
     with pytest.raises(ParameterError, match=f"Controller.(run|step): {param}"):
         call(c)
+
+
+@pytest.mark.parametrize("gradient, got", [(np.zeros(3), r"shape \(3,\)"), ("up", "a non-numeric value")])
+def test_a_criterion_with_a_wrong_gradient_is_named(robot, gradient, got):
+    from actionframes.criterion import Criterion, CriterionValue
+
+    class Broken(Criterion):
+        def evaluate(self, kin):
+            return CriterionValue(0.0, gradient)
+
+    c = Controller(robot)
+    c.add_criterion(Broken(robot), name="broken")
+    with pytest.raises(ConfigurationError, match=rf"criterion 'broken' gave a gradient of {got}; it must have shape"):
+        c.step(DT)
