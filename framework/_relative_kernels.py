@@ -9,7 +9,7 @@ import numpy as np
 from numba import njit
 
 from ._kernels import REVOLUTE
-from ._rotation_kernels import euler_from_matrix, polar_axis_basis
+from ._rotation_kernels import euler_error, euler_from_matrix, polar_axis_basis, polar_error, pose_error
 
 # -- participant kinds ------------------------------------------------------------------
 #: constant pose (the world, or a frame fixed to it): R, p from the offsets
@@ -575,3 +575,34 @@ def _plan(axes, anchors, Rn, pn, com_w, H, I, ioff, wts, woff, code, row, g1, gF
         elif c == 6:
             _f_com_position(axes, anchors, Rn, pn, Hk, Ik, wts[woff[k]:woff[k + 1]], P1, G1, PF, GF, com_w,
                             x[r0:r1], J[r0:r1])
+
+
+#: error codes of a plan (``_plan_errors``): the standard error of each flavour
+ERROR_CODES = {"difference": 0, "euler": 1, "pose": 2, "polar": 3}
+
+
+@njit(cache=True, nogil=True)
+def _plan_errors(code, row, xc, x, e):
+    """Descriptor k's standard error toward its commanded target, error(xc_k, x_k), into
+    e[row[k]:row[k+1]] (code[k] of ``ERROR_CODES``: the difference, the rotation vector
+    between Euler triples, both for a pose, the rotation between polar axes)."""
+    for k in range(code.shape[0]):
+        r0, r1 = row[k], row[k + 1]
+        c = code[k]
+        if c == 0:
+            for r in range(r0, r1):
+                e[r] = xc[r] - x[r]
+        elif c == 1:
+            euler_error(xc[r0:r1], x[r0:r1], e[r0:r1])
+        elif c == 2:
+            pose_error(xc[r0:r1], x[r0:r1], e[r0:r1])
+        else:
+            polar_error(xc[r0:r1], x[r0:r1], e[r0:r1])
+
+
+@njit(cache=True, nogil=True)
+def _plan_with_errors(axes, anchors, Rn, pn, com_w, H, I, ioff, wts, woff, code, row, g1, gF, Pg, Gg, x, J, ecode,
+                      xc, e):
+    """:func:`_plan`, then :func:`_plan_errors` toward the commanded targets xc: one call."""
+    _plan(axes, anchors, Rn, pn, com_w, H, I, ioff, wts, woff, code, row, g1, gF, Pg, Gg, x, J)
+    _plan_errors(ecode, row, xc, x, e)

@@ -182,7 +182,7 @@ class Controller:
         self._tasks: dict[str, _TaskSlot] = {}
         self._plan: DescriptorPlan | None = None
         self._plan_stale = True  # rebuilt when the set of tasks changes
-        self._plan_in_order = False  # the plan holds every task, in stacking order
+        self._whole_plan = False  # the plan holds every task, in stacking order, with standard errors
         self._task_view: Mapping[str, Task] = MappingProxyType({})
         self._criteria: dict[str, _CriterionSlot] = {}
         self._order: list[_TaskSlot] = []
@@ -506,20 +506,100 @@ class Controller:
             dt = _seconds(dt, "dt", "Controller.step")
         kin = self.kinematics
         if self._plan_stale:  # the tasks on the algebra, evaluated together (actionframes.plan)
-            self._plan, self._plan_stale = plan_for([slot.task for slot in self._order]), False
-            self._plan_in_order = self._plan is not None and len(self._plan.tasks) == len(self._order) and all(
-                t is slot.task for t, slot in zip(self._plan.tasks, self._order))
-        stacked = self._plan.prime(kin) if self._plan is not None else None
+            plan = self._plan = plan_for([slot.task for slot in self._order])
+            self._plan_stale = False
+            order = self._order
+            self._whole_plan = (plan is not None and plan.standard_errors and len(plan.tasks) == len(order)
+                                and all(t is s.task and not t.velocity_level for t, s in zip(plan.tasks, order)))
         t1 = self._t + dt
-        errors: dict[str, NDArray] = {}
-        values: dict[str, NDArray] = {}
-        targets: dict[str, NDArray] = {}
-        goals: dict[str, NDArray] = {}
-        acts: dict[str, float] = {}
-        Js, dxs, rows = [], [], []  # rows: (slot, activation, row activations or None) of the active tasks
-        levels: list[int] = []  # rows per priority level, highest first
+        record: _TaskRecord = ({}, {}, {}, {}, {})
+        if self._whole_plan:
+            J, dx, w, act, levels = self._rows_of_plan(kin, dt, t1, record)
+        else:
+            J, dx, w, act, levels = self._rows_of_tasks(kin, dt, t1, record)
+        costs: dict[str, float] = {}
+        crit: dict[str, CriterionValue] = {}
+        grad = None
+        for name, cs in self._criteria.items():
+            v = cs.criterion.evaluate(kin)
+            costs[name] = v.cost
+            crit[name] = v
+            if cs.alpha > 0.0:
+                g = v.gradient
+                if type(g) is not np.ndarray or g.shape != self._q.shape or g.dtype != np.float64:
+                    g = self._gradient(g, name)
+                g = g if cs.alpha == 1.0 else cs.alpha * g
+                grad = g if grad is None else grad + g
+        res = self.solver._solve(J, dx, w, act, self._q, dt, grad, levels if len(levels) > 1 else None,
+                                 self._qd if self.solver.acceleration_limit is not None else None)
+        q = self.robot.integrate(self._q, res.dq)  # a floating body turns on SO(3)
+        np.minimum(np.maximum(q, self.robot.q_min, out=q), self.robot.q_max, out=q)
+        qd = res.dq / dt
+        self._q, self._qd, self._t, self._kin = q, qd, t1, None
+        errors, values, targets, goals, acts = record
+        return StepResult(t=t1, q=read_only(q.copy()), qd=read_only(qd), errors=errors, values=values, targets=targets,
+                          goals=goals, activations=acts, costs=costs, criteria=crit, solver=res,
+                          tasks=self._task_view, half_widths=self._halves)
+
+    def _rows_of_plan(self, kin: Kinematics, dt: float, t1: float, record: _TaskRecord) -> _Rows:
+        """Every task from the plan's one call (values, Jacobians and errors), recorded; the
+        rows of the active ones, their weights and activations (None: all 1), the rows per
+        level."""
+        plan = self._plan
+        assert plan is not None
+        order = self._order
+        xcs = [slot.generator.step(dt) for slot in order]
+        x, J, e = plan.evaluate_errors(kin, xcs[0] if len(xcs) == 1 else np.concatenate(xcs))
+        x.flags.writeable = False  # the results hold views
+        e.flags.writeable = False
+        dx = e.copy()
+        errors, values, targets, goals, acts = record
+        levels: list[int] = []
         last_level = -1
         plain = True  # every active row at activation 1 and weight 1
+        mask = None  # the rows of the active tasks, when some are off
+        row_as = []
+        for slot, rows, xc in zip(order, plan.slices, xcs):
+            name = slot.name
+            a = slot.activation_at(t1) if slot.ramp is not None else slot.activation
+            ek = e[rows]
+            row_a = None
+            if slot.half is not None:
+                ek, row_a = interval_error(ek, slot.half)
+                dx[rows] = ek
+            if slot.gain != 1.0:
+                dx[rows] *= slot.gain
+            errors[name] = ek
+            values[name] = x[rows]
+            targets[name] = xc
+            goals[name] = slot.generator.goal
+            acts[name] = a
+            if a > 0.0:
+                row_as.append((slot, a, row_a))
+                if slot.priority != last_level:
+                    levels.append(0)
+                    last_level = slot.priority
+                levels[-1] += rows.stop - rows.start
+                if plain and (a != 1.0 or slot.unit_weight is False or row_a is not None):
+                    plain = False
+            else:
+                if mask is None:
+                    mask = np.ones(plan.dim, dtype=bool)
+                mask[rows] = False
+        if mask is not None:
+            J, dx = J[mask], dx[mask]
+        w, act = (None, None) if plain else _weights_and_activations(row_as)
+        return J, dx, w, act, levels
+
+    def _rows_of_tasks(self, kin: Kinematics, dt: float, t1: float, record: _TaskRecord) -> _Rows:
+        """:meth:`_rows_of_plan` task by task (the plan, if any, primes its tasks first)."""
+        if self._plan is not None:
+            self._plan.prime(kin)
+        errors, values, targets, goals, acts = record
+        Js, dxs, row_as = [], [], []  # row_as: (slot, activation, row activations or None) of the active tasks
+        levels: list[int] = []
+        last_level = -1
+        plain = True
         for slot in self._order:
             name, task = slot.name, slot.task
             a = slot.activation_at(t1) if slot.ramp is not None else slot.activation
@@ -538,47 +618,19 @@ class Controller:
             if a > 0.0:
                 Js.append(task.jacobian(kin))
                 dxs.append(xc * dt if task.velocity_level else (e if slot.gain == 1.0 else slot.gain * e))
-                rows.append((slot, a, row_a))
+                row_as.append((slot, a, row_a))
                 if slot.priority != last_level:
                     levels.append(0)
                     last_level = slot.priority
                 levels[-1] += task.dim
                 if plain and (a != 1.0 or slot.unit_weight is False or row_a is not None):
                     plain = False
-        costs: dict[str, float] = {}
-        crit: dict[str, CriterionValue] = {}
-        grad = None
-        for name, cs in self._criteria.items():
-            v = cs.criterion.evaluate(kin)
-            costs[name] = v.cost
-            crit[name] = v
-            if cs.alpha > 0.0:
-                g = v.gradient
-                if type(g) is not np.ndarray or g.shape != self._q.shape or g.dtype != np.float64:
-                    g = self._gradient(g, name)
-                g = g if cs.alpha == 1.0 else cs.alpha * g
-                grad = g if grad is None else grad + g
-        w = act = None
         if not Js:
-            J, dx = self._no_rows, np.zeros(0)
-        else:
-            if stacked is not None and len(Js) == len(self._order) and self._plan_in_order:
-                J = stacked  # every task in the plan's stacked J, in stacking order: no copy
-            else:
-                J = Js[0] if len(Js) == 1 else np.concatenate(Js)
-            dx = dxs[0] if len(dxs) == 1 else np.concatenate(dxs)
-            if not plain:
-                w = np.concatenate([s.task.weight for s, _, _ in rows])
-                act = np.concatenate([np.full(s.task.dim, a) if ra is None else a * ra for s, a, ra in rows])
-        res = self.solver._solve(J, dx, w, act, self._q, dt, grad, levels if len(levels) > 1 else None,
-                                 self._qd if self.solver.acceleration_limit is not None else None)
-        q = self.robot.integrate(self._q, res.dq)  # a floating body turns on SO(3)
-        np.minimum(np.maximum(q, self.robot.q_min, out=q), self.robot.q_max, out=q)
-        qd = res.dq / dt
-        self._q, self._qd, self._t, self._kin = q, qd, t1, None
-        return StepResult(t=t1, q=read_only(q.copy()), qd=read_only(qd), errors=errors, values=values, targets=targets,
-                          goals=goals, activations=acts, costs=costs, criteria=crit, solver=res,
-                          tasks=self._task_view, half_widths=self._halves)
+            return self._no_rows, np.zeros(0), None, None, levels
+        J = Js[0] if len(Js) == 1 else np.concatenate(Js)
+        dx = dxs[0] if len(dxs) == 1 else np.concatenate(dxs)
+        w, act = (None, None) if plain else _weights_and_activations(row_as)
+        return J, dx, w, act, levels
 
     def _gradient(self, g: object, name: str) -> NDArray[np.float64]:
         """A criterion's gradient as a float array of shape (dof,), or an error naming it."""
@@ -626,6 +678,21 @@ class Controller:
     def __repr__(self) -> str:
         return (f"Controller({self.robot.name!r}, tasks={list(self._tasks)}, criteria={list(self._criteria)}, "
                 f"t={self._t:g})")
+
+
+#: what a tick records of its tasks: errors, values, targets, goals (name → (dim,)), activations
+_TaskRecord = tuple[dict[str, NDArray[np.float64]], dict[str, NDArray[np.float64]], dict[str, NDArray[np.float64]],
+                    dict[str, NDArray[np.float64]], dict[str, float]]
+#: the solver's rows of a tick: J, Δx, weights and activations (None: all 1), rows per priority level
+_Rows = tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64] | None, NDArray[np.float64] | None,
+              list[int]]
+
+
+def _weights_and_activations(row_as: list) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """The per-row weights and activations of the active tasks ((slot, a, row activations or None))."""
+    w = np.concatenate([slot.task.weight for slot, _, _ in row_as])
+    act = np.concatenate([np.full(slot.task.dim, a) if ra is None else a * ra for slot, a, ra in row_as])
+    return w, act
 
 
 #: Width of the zone inside each bound of an interval target over which its row blends

@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
-from ._relative_kernels import HEADER, PLAN_CODES, _plan
+from ._relative_kernels import ERROR_CODES, HEADER, PLAN_CODES, _plan, _plan_errors, _plan_with_errors
 from .errors import ParameterError
 from .relative import Evaluation, RelativeKinematics, frame_blocks
 
@@ -60,9 +60,10 @@ class DescriptorPlan:
         if wrong is not None:
             raise ParameterError(f"DescriptorPlan: every task must be a Task, got {type(wrong).__name__} {wrong!r}")
         self.robot = self.tasks[0].robot
-        headers, ints, weights, codes, rows, g1, gF = [], [], [], [], [0], [], []
+        headers, ints, weights, codes, rows, g1, gF, errors = [], [], [], [], [0], [], [], []
         ioff, woff = [0], [0]
         self._frames: list[Frame] = []
+        self._no_frames: tuple[NDArray[np.float64], NDArray[np.float64]] | None = None
         for task in self.tasks:
             spec = algebra_of(task)
             if spec is None:
@@ -84,6 +85,7 @@ class DescriptorPlan:
             ioff.append(ioff[-1] + rel._I.shape[0])
             woff.append(woff[-1] + rel._w.shape[0])
             codes.append(PLAN_CODES[flavour])
+            errors.append(_standard_error(task, flavour))
             rows.append(rows[-1] + task.dim)
             g1.append(self._frame_slot(rel._ref_frame))
             gF.append(self._frame_slot(rel._f_frame))
@@ -94,6 +96,10 @@ class DescriptorPlan:
         self._ioff, self._woff = ro(ioff, np.int64), ro(woff, np.int64)
         self._code, self._row = ro(codes, np.int64), ro(rows, np.int64)
         self._g1, self._gF = ro(g1, np.int64), ro(gF, np.int64)
+        #: whether every task's ``error`` is its flavour's standard one (checked on sample
+        #: values), so that :meth:`evaluate_errors` can compute them all in the same call
+        self.standard_errors = all(c >= 0 for c in errors)
+        self._ecode = ro(errors, np.int64)
         #: rows of each task in the stacked x and J
         self.slices = tuple(slice(int(a), int(b)) for a, b in zip(rows[:-1], rows[1:]))
         self.dim = int(rows[-1])
@@ -107,19 +113,46 @@ class DescriptorPlan:
         self._frames.append(frame)
         return len(self._frames) - 1
 
-    def evaluate(self, kin: Kinematics) -> Evaluation:
-        """x (dim,) and J (dim, dof) of all tasks stacked in their order, fresh arrays."""
+    def _frame_arrays(self, kin: Kinematics) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """The blocks of the derived frames the tasks use, stacked: (g, 4, 3), (g, 6, dof)."""
         n = kin._axes.shape[0]
-        g = max(len(self._frames), 1)
-        Pg = np.zeros((g, 4, 3))
-        Gg = np.zeros((g, 6, n))
+        if not self._frames:
+            if self._no_frames is None or self._no_frames[1].shape[2] != n:
+                self._no_frames = (np.zeros((1, 4, 3)), np.zeros((1, 6, n)))
+            return self._no_frames
+        Pg = np.empty((len(self._frames), 4, 3))
+        Gg = np.empty((len(self._frames), 6, n))
         for i, frame in enumerate(self._frames):
             Pg[i], Gg[i] = frame_blocks(frame, kin)
+        return Pg, Gg
+
+    def evaluate(self, kin: Kinematics) -> Evaluation:
+        """x (dim,) and J (dim, dof) of all tasks stacked in their order, fresh arrays."""
+        Pg, Gg = self._frame_arrays(kin)
         x = np.empty(self.dim)
-        J = np.empty((self.dim, n))
+        J = np.empty((self.dim, kin._axes.shape[0]))
         _plan(kin._axes, kin._anchors, kin._R, kin._p, kin.body_coms, self._H, self._I, self._ioff, self._w,
               self._woff, self._code, self._row, self._g1, self._gF, Pg, Gg, x, J)
         return Evaluation(x, J)
+
+    def evaluate_errors(self, kin: Kinematics, xc: NDArray[np.float64]) -> tuple[NDArray[np.float64], ...]:
+        """x (dim,), J (dim, dof) and the errors e (dim,) of all tasks toward their commanded
+        targets ``xc`` (dim,) (stacked in the tasks' order), from one compiled call; e_k is
+        task k's ``error(xc_k, x_k)``. Only when :attr:`standard_errors` (else a
+        ParameterError); fresh arrays."""
+        if not self.standard_errors:
+            raise ParameterError("DescriptorPlan.evaluate_errors: a task of this plan has an error of its own; "
+                                 "call each task's error")
+        xc = np.asarray(xc, dtype=np.float64)
+        if xc.shape != (self.dim,):
+            raise ParameterError(f"DescriptorPlan.evaluate_errors: xc must have shape ({self.dim},), got {xc.shape}")
+        Pg, Gg = self._frame_arrays(kin)
+        x = np.empty(self.dim)
+        J = np.empty((self.dim, kin._axes.shape[0]))
+        e = np.empty(self.dim)
+        _plan_with_errors(kin._axes, kin._anchors, kin._R, kin._p, kin.body_coms, self._H, self._I, self._ioff, self._w,
+                          self._woff, self._code, self._row, self._g1, self._gF, Pg, Gg, x, J, self._ecode, xc, e)
+        return x, J, e
 
     def prime(self, kin: Kinematics) -> NDArray[np.float64]:
         """Evaluate all tasks at ``kin`` in one call and hand each its rows, so that its
@@ -137,6 +170,31 @@ class DescriptorPlan:
 
     def __repr__(self) -> str:
         return f"DescriptorPlan({len(self.tasks)} tasks, dim={self.dim})"
+
+
+_SAMPLES = 3  # sample pairs on which a task's error is compared with its flavour's standard one
+
+
+def _standard_error(task: Task, flavour: str) -> int:
+    """The ``ERROR_CODES`` entry of the flavour's standard error when ``task.error`` gives
+    the same on sample (target, value) pairs (to 1e-12), else −1 (its own error)."""
+    kind = {"euler": "euler", "euler_in": "euler", "pose": "pose", "polar": "polar"}.get(flavour, "difference")
+    code = ERROR_CODES[kind]
+    rng = np.random.default_rng(0)
+    row = np.array([0, task.dim], dtype=np.int64)
+    for _ in range(_SAMPLES):
+        t, v = rng.uniform(-1.0, 1.0, (2, task.dim))
+        if kind == "polar":  # (θ, φ) away from the poles
+            t[0], v[0] = 0.7 + 0.4 * t[0], 0.7 + 0.4 * v[0]
+        want = np.empty(task.dim)
+        _plan_errors(np.array([code], dtype=np.int64), row, t, v, want)
+        try:
+            got = np.asarray(task.error(t.copy(), v.copy()), dtype=float)
+        except Exception:  # noqa: BLE001  # any failure: the task keeps its own path
+            return -1
+        if got.shape != want.shape or not np.allclose(got, want, rtol=0.0, atol=1e-12):
+            return -1
+    return code
 
 
 def plan_for(tasks: list[Task]) -> DescriptorPlan | None:

@@ -89,3 +89,84 @@ def test_the_controller_evaluates_its_algebra_tasks_in_one_plan(robot):
     kin = c.kinematics
     c.step(0.01)
     assert feet[1]._cache[0] is not kin and feet[0]._cache[0] is kin and hand._cache[0] is kin
+
+
+def test_the_plan_computes_every_standard_error_in_its_call(robot):
+    tasks = [registry.load_task(name)(robot, **params) for name, params in TASKS]
+    plan = DescriptorPlan(tasks)
+    assert plan.standard_errors
+    rng = np.random.default_rng(3)
+    for seed in range(3):
+        kin = robot.kinematics(robot.random_configuration(seed))
+        xc = plan.evaluate(kin).x + rng.normal(0.0, 0.3, plan.dim)
+        x, J, e = plan.evaluate_errors(kin, xc)
+        for task, rows in zip(tasks, plan.slices):
+            np.testing.assert_allclose(e[rows], task.error(xc[rows], x[rows]), rtol=0, atol=1e-14, err_msg=repr(task))
+    with pytest.raises(ParameterError, match=r"xc must have shape \(%d,\)" % plan.dim):
+        plan.evaluate_errors(kin, xc[:-1])
+
+
+class _HalfError(registry.load_task("position")):  # a task on the algebra with an error of its own
+    def error(self, target, value):
+        return 0.5 * (np.asarray(target) - np.asarray(value))
+
+
+def test_a_task_with_an_error_of_its_own_keeps_it(robot):
+    from actionframes.controller import Controller
+
+    own = _HalfError(robot, effector="r_hand_tip")
+    plan = DescriptorPlan([registry.load_task("com")(robot), own])
+    assert not plan.standard_errors
+    with pytest.raises(ParameterError, match="an error of its own"):
+        plan.evaluate_errors(robot.kinematics(robot.q_home), np.zeros(plan.dim))
+    c = Controller(robot)
+    c.add_task("com", registry.load_task("com")(robot))
+    c.add_task("hand", own, target=own.value(c.kinematics) + (0.1, 0.0, 0.0))
+    r = c.step(0.01)
+    np.testing.assert_allclose(r.errors["hand"], (0.05, 0.0, 0.0), atol=1e-12)  # halved: its own error was used
+
+
+def _reach(robot, whole: bool, monkeypatch):
+    """The tick with every task in one plan call, or (``whole=False``) task by task."""
+    from actionframes import controller as C
+
+    if not whole:
+        plan_for = C.plan_for
+
+        def one_by_one(tasks):
+            plan = plan_for(tasks)
+            if plan is not None:
+                plan.standard_errors = False
+            return plan
+
+        monkeypatch.setattr(C, "plan_for", one_by_one)
+    c = C.Controller(robot)
+    load = registry.load_task
+    c.add_task("l_foot", load("pose")(robot, effector="l_sole"))
+    c.add_task("r_foot", load("pose")(robot, effector="r_sole"))
+    c.add_task("com", load("com")(robot, components="xy", reference="support"), target=([-0.02, 0.02], 0.0))
+    c.add_task("gaze", load("polar")(robot, effector="head", axis="x"), target=(1.4, 0.3), priority=1, gain=0.5,
+               trajectory="min_jerk")
+    c.add_task("hand", load("position")(robot, effector="r_hand_tip"), target=(0.35, -0.2, 0.9), priority=1,
+               trajectory="attractor")
+    c.add_task("tilt", load("euler")(robot, effector="upper_body"), activation=0.0, priority=1)
+    records = []
+    for k in range(60):
+        if k == 20:
+            c.set_activation("tilt", 1.0, duration=0.2)
+        records.append(c.step(0.01))
+    assert c._whole_plan is whole  # the path under test was taken
+    monkeypatch.undo()
+    return records
+
+
+def test_the_tick_from_one_plan_call_equals_the_tick_task_by_task(robot, monkeypatch):
+    """Intervals, gains, priorities, a task off and blending in, several trajectories."""
+    whole, single = _reach(robot, True, monkeypatch), _reach(robot, False, monkeypatch)
+    for a, b in zip(whole, single):
+        np.testing.assert_allclose(a.q, b.q, rtol=0, atol=1e-12)
+        for name in a.errors:
+            np.testing.assert_allclose(a.errors[name], b.errors[name], rtol=0, atol=1e-12)
+            np.testing.assert_allclose(a.values[name], b.values[name], rtol=0, atol=1e-12)
+            assert a.activations[name] == b.activations[name]
+    assert whole[-1].goal_error("hand") < whole[0].goal_error("hand")  # it moved
