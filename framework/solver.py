@@ -1004,16 +1004,10 @@ def _speed_first(x0, x, vmax_dt):
 @njit(cache=True, nogil=True)
 def _times(B, N, identity, out):
     """out = B N (B (m, n), N (n, n)); a copy of B while N is still the identity."""
-    m, n = B.shape
-    for r in range(m):
-        for j in range(n):
-            if identity:
-                out[r, j] = B[r, j]
-            else:
-                t = 0.0
-                for i in range(n):
-                    t += B[r, i] * N[i, j]
-                out[r, j] = t
+    if identity:
+        out[:, :] = B
+    elif B.shape[0]:
+        out[:, :] = np.dot(B, N)  # BLAS: the products with N are most of a level's cost
 
 
 @njit(cache=True, nogil=True)
@@ -1096,24 +1090,19 @@ def _lower_levels_kernel(Jfull, ends, dx, w, a, cols, x0, held0, zs, g, Winv0, f
             if last:
                 if zs == 0.0:
                     break
-                for i in range(nc):
-                    t = 0.0
-                    for j in range(nc):
-                        t += N[i, j] * Winv[j] * g[cols[j]]
-                    delta[i] = zs * t
+                wg = np.empty(nc)
+                for j in range(nc):
+                    wg[j] = Winv[j] * g[cols[j]]
+                delta = zs * np.dot(N, wg)
             else:
                 _times(B, N, identity, BN)
                 for r in range(mk):
                     for j in range(nc):
                         BP[r, j] = BN[r, j] * Winv[j]
-                M = np.empty((mk, mk))
+                M = np.dot(BP, B.T) if mk else np.empty((0, 0))
                 for r in range(mk):
-                    for c in range(r + 1):
-                        t = 0.0
-                        for j in range(nc):
-                            t += BP[r, j] * B[c, j]
-                        M[r, c] = t
-                        M[c, r] = t
+                    for c in range(r):  # exactly symmetric, as the factorisation expects
+                        M[r, c] = M[c, r]
                     M[r, r] += (1.0 - a[r0 + r]) * diagA[r]
                 lam = lam0
                 if adaptive and mk > 0:
@@ -1184,12 +1173,7 @@ def _lower_levels_kernel(Jfull, ends, dx, w, a, cols, x0, held0, zs, g, Winv0, f
                 _cho_solve(LN, col, sol)
                 for r in range(mk):
                     X[r, j] = sol[r]
-            for i in range(nc):
-                for j in range(nc):
-                    t = 0.0
-                    for r in range(mk):
-                        t += BP[r, i] * X[r, j]
-                    N[i, j] -= t
+            N -= np.dot(BP.T, X)
             identity = False
         r0 = r1
     return x, low_t, low_z, N, sats, lam_used
