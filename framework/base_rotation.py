@@ -120,4 +120,18 @@ def step_rotation(angles: ArrayLike, w: ArrayLike) -> NDArray[np.float64]:
     return out
 
 
-__all__ = ["exp_rotation", "xyz_euler_near", "step_rotation", "integrate_rotations", "LOCK_THRESHOLD"]
+def angle_rates(angles: ArrayLike) -> NDArray[np.float64]:
+    """T (3, 3): the rates of the x-y'-z'' angles (ȧ, ḃ, ċ) = T·ω of a body turning with
+    the body-frame angular velocity ω [rad/s] (3,), at ``angles`` = (a, b, c) [rad]:
+
+        T = 1/cos b · [[cos c, −sin c, 0], [cos b sin c, cos b cos c, 0], [−sin b cos c, sin b sin c, cos b]],
+
+    the inverse of ω = E·(ȧ, ḃ, ċ), E = Rᵀ [x, Rx(a) y, Rx(a) Ry(b) z]. Unbounded at
+    b = ±π/2 (the chart's singularity); |cos b| is kept ≥ ``LOCK_THRESHOLD`` there."""
+    _, b, c = (float(v) for v in np.asarray(angles, dtype=float).reshape(3))
+    cb, sb, cc, sc = math.cos(b), math.sin(b), math.cos(c), math.sin(c)
+    k = 1.0 / math.copysign(max(abs(cb), LOCK_THRESHOLD), cb)
+    return np.array([[cc * k, -sc * k, 0.0], [sc, cc, 0.0], [-sb * cc * k, sb * sc * k, 1.0]])
+
+
+__all__ = ["exp_rotation", "xyz_euler_near", "step_rotation", "angle_rates", "integrate_rotations", "LOCK_THRESHOLD"]

@@ -481,6 +481,15 @@ class Robot:
         return len(self.joints)
 
     @property
+    def rotation_dofs(self) -> tuple[int, ...]:
+        """The first of the three rotational dofs (``_rx``; ``_ry``, ``_rz`` follow) of every
+        floating body (the floating base, free objects), in q order. In the ``"body"``
+        convention of :class:`~actionframes.kinematics.Kinematics` (the controller's), their
+        Jacobian columns and steps are body-frame rotations, not rates of the angles
+        (:func:`~actionframes.base_rotation.angle_rates` maps one to the other)."""
+        return tuple(self._rotation_dofs)
+
+    @property
     def joint_names(self) -> list[str]:
         """Names of the dofs, in q order."""
         return [j.name for j in self.joints]

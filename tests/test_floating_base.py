@@ -236,3 +236,45 @@ def test_an_unbounded_dof_counts_with_the_same_range_in_the_metric_and_the_crite
     assert list(JointLimits(arm).joints) == [s]
     with pytest.raises(ParameterError, match=r"joint 'elbow' in parameter 'joints' has no finite range"):
         JointLimits(arm, joints=["elbow"])
+
+
+def test_angle_rates_match_finite_differences_on_so3():
+    from actionframes.base_rotation import angle_rates
+
+    rng = np.random.default_rng(4)
+    for _ in range(50):
+        angles = rng.uniform(-3.0, 3.0, 3)
+        angles[1] = rng.uniform(-1.4, 1.4)
+        w, h = rng.normal(size=3), 1e-6
+        fd = (step_rotation(angles, h * w) - step_rotation(angles, -h * w)) / (2 * h)
+        np.testing.assert_allclose(angle_rates(angles) @ w, fd, atol=1e-8)
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_a_joint_task_on_the_base_angles_is_right_in_the_body_convention(robot, seed):
+    """J·Δq is the change of the named angles when the base turns by Δq (body frame)."""
+    from actionframes.plugins.tasks.joint import JointTask
+
+    task = JointTask(robot, joints=["base_rx", "base_ry", "base_rz", "l_knee"])
+    q = robot.random_configuration(seed)
+    q[robot.joint_index("base_ry")] = 0.7  # tilted: there the angles' rates and ω differ most
+    kin = robot.kinematics(q, base_velocity="body")
+    v, h = np.random.default_rng(seed).normal(size=robot.dof), 1e-6
+    fd = (task.value(robot.kinematics(robot.integrate(q, h * v)))
+          - task.value(robot.kinematics(robot.integrate(q, -h * v)))) / (2 * h)
+    np.testing.assert_allclose(task.jacobian(kin) @ v, fd, atol=1e-7)
+    coordinates = robot.kinematics(q)  # the ∂/∂q convention keeps the plain selection
+    d = robot.joint_index("base_rx")
+    assert np.array_equal(task.jacobian(coordinates)[:3, d:d + 3], np.eye(3))
+
+
+def test_the_controller_turns_a_tilted_base_to_a_yaw_with_a_joint_task(robot):
+    from actionframes.plugins.tasks.joint import JointTask
+
+    q = robot.q_home.copy()
+    q[robot.joint_index("base_ry")] = 0.6
+    ctrl = Controller(robot, q0=q)
+    ctrl.add_task("base", JointTask(robot, joints=["base_rx", "base_ry", "base_rz"]), target=(0.0, 0.6, 1.0))
+    for _ in range(30):
+        r = ctrl.step(0.01)
+    assert r.goal_error("base") < 1e-6

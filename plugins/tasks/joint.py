@@ -8,6 +8,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from actionframes import parameters as par
+from actionframes.base_rotation import angle_rates
 from actionframes.relative import Evaluation
 
 from ._common import EvaluatedTask
@@ -23,6 +24,11 @@ class JointTask(EvaluatedTask):
     x = (q_i for the named joints) [rad, or m for prismatic joints]; J (m, dof) selects
     them: J[k, i_k] = 1, zero elsewhere. The error is the plain difference. Typical use:
     the head's pan angle (paper §4.2), or a posture for some joints.
+
+    A floating body's rotational dofs (``base_rz``...) are x-y'-z'' angles; in the
+    controller's ``"body"`` convention their columns are body-frame rotations, so their rows
+    are those of :func:`~actionframes.base_rotation.angle_rates` (J·q̇ is still the rate
+    of the angle).
 
     Args:
         robot: the kinematic tree.
@@ -41,6 +47,9 @@ class JointTask(EvaluatedTask):
         self._index = np.array(index, dtype=np.int64)
         self._index.flags.writeable = False
         self._S = self._selection(robot.dof)
+        # rows naming a floating body's angle: (row, first rotational dof, which angle)
+        self._angles = tuple((k, d, i - d) for k, i in enumerate(index) for d in robot.rotation_dofs
+                             if d <= i < d + 3)
 
     def _selection(self, n: int) -> np.ndarray:
         S = np.zeros((self.dim, n))
@@ -52,6 +61,10 @@ class JointTask(EvaluatedTask):
         S = self._S
         if S.shape[1] != kin.q.shape[0]:  # the robot grew (a free object was added)
             S = self._S = self._selection(kin.q.shape[0])
+        if self._angles and kin.base_velocity == "body":
+            S = S.copy()
+            for k, d, c in self._angles:
+                S[k, d:d + 3] = angle_rates(kin.q[d:d + 3])[c]
         return Evaluation(kin.q[self._index], S)
 
     def __repr__(self) -> str:
