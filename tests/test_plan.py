@@ -102,7 +102,7 @@ def test_the_plan_computes_every_standard_error_in_its_call(robot):
         x, J, e = plan.evaluate_errors(kin, xc)
         for task, rows in zip(tasks, plan.slices):
             np.testing.assert_allclose(e[rows], task.error(xc[rows], x[rows]), rtol=0, atol=1e-14, err_msg=repr(task))
-    with pytest.raises(ParameterError, match=r"xc must have shape \(%d,\)" % plan.dim):
+    with pytest.raises(ParameterError, match=rf"xc must have shape \({plan.dim},\)"):
         plan.evaluate_errors(kin, xc[:-1])
 
 
