@@ -47,6 +47,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .criterion import Criterion, CriterionValue
 from .errors import ConfigurationError, ParameterError, UnknownNameError
+from .min_distance import keep_min_distances
 from .parameters import number, read_only
 from .plan import DescriptorPlan, plan_for
 from .solver import Solver, SolveResult
@@ -568,6 +569,8 @@ class Controller:
         res = self.solver.solve(J, dx, q=self._q, dt=dt, gradient=grad, alpha=1.0, task_weights=w, activation=act,
                                 levels=levels if len(levels) > 1 else None,
                                 qd=self._qd if self.solver.acceleration_limit is not None else None)
+        res = keep_min_distances(self.solver, res, kin, self.criteria.values(), J, dx, w, act, levels, dt, grad,
+                                 self._qd)  # the criteria's hard minimum distances (actionframes.min_distance)
         q = self.robot.integrate(self._q, res.dq)  # a floating body turns on SO(3)
         np.clip(q, self.robot.q_min, self.robot.q_max, out=q)
         qd = res.dq / dt

@@ -1,7 +1,9 @@
 """The null-space criterion contract (plugin group ``actionframes.criteria``).
 
 A criterion is a scalar cost H(q) ≥ 0 and its gradient ∂H/∂q (n,). The solver moves
-down the gradient inside the null space of the tasks (paper eq. 4).
+down the gradient inside the null space of the tasks (paper eq. 4). A criterion may also
+give hard minimum distances (:meth:`Criterion.min_distance_rows`), which the controller
+keeps besides the cost (:func:`actionframes.min_distance.keep_min_distances`).
 """
 
 from __future__ import annotations
@@ -33,6 +35,24 @@ class CriterionValue:
     gradient: NDArray[np.float64]
 
 
+@dataclass(frozen=True, slots=True)
+class MinDistanceRows:
+    """Linearised hard minimum distances: the inequalities J Δq ≥ b on a tick's step.
+
+    Attributes:
+        J: (r, dof) the rows, ∂d/∂q of each bounded distance d.
+        b: (r,) the bounds d_min − d [m] (> 0: the pair is already closer than d_min).
+    """
+
+    J: NDArray[np.float64]
+    b: NDArray[np.float64]
+
+    @classmethod
+    def none(cls, dof: int) -> MinDistanceRows:
+        """No rows, (0, dof) and (0,)."""
+        return cls(np.zeros((0, dof)), np.zeros(0))
+
+
 class Criterion(ABC):
     """Base class of every null-space criterion.
 
@@ -60,8 +80,13 @@ class Criterion(ABC):
         """∂H/∂q at ``kin``, (dof,)."""
         return self.evaluate(kin).gradient
 
+    def min_distance_rows(self, kin: Kinematics) -> MinDistanceRows:
+        """The hard minimum distances this criterion asks the controller to keep at ``kin``
+        (see :class:`MinDistanceRows`); none by default: a criterion is only a cost."""
+        return MinDistanceRows.none(kin.q.shape[0])
+
     def __repr__(self) -> str:
         return f"{type(self).__name__}(weight={self.weight:g})"
 
 
-__all__ = ["Criterion", "CriterionValue"]
+__all__ = ["Criterion", "CriterionValue", "MinDistanceRows"]

@@ -11,7 +11,7 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
-from actionframes.criterion import Criterion, CriterionValue
+from actionframes.criterion import Criterion, CriterionValue, MinDistanceRows
 from actionframes.distance import BodyPairs, body_pairs_kernel, pairs_between
 from actionframes.errors import ParameterError, UnknownNameError
 from actionframes.parameters import number
@@ -157,6 +157,50 @@ def _pair_entries(robot: Robot, pairs: Any, owner: str) -> list[tuple[str, str, 
     return out
 
 
+def _per_pair(robot: Robot, value: Any, param: str, merged: Mapping[frozenset, Any],
+              owner: str) -> list[tuple[tuple[str, str], Any]]:
+    """The ((body_a, body_b), x) entries of a per-pair parameter: a list of [body_a, body_b, x]
+    or a mapping (body_a, body_b) → x, each pair one of ``merged``'s (order-insensitive)."""
+    if value is None:
+        return []
+    if isinstance(value, str) or not isinstance(value, (Sequence, Mapping)):
+        raise ParameterError(f"{owner}: parameter {param!r} takes [body_a, body_b, x] entries, got {value!r}")
+    items = value.items() if isinstance(value, Mapping) else \
+        [((e[0], e[1]), e[2]) if isinstance(e, Sequence) and not isinstance(e, str) and len(e) == 3
+         else (None, e) for e in value]
+    out = []
+    for key, x in items:
+        if key is None or isinstance(key, str) or not isinstance(key, Sequence) or len(key) != 2:
+            raise ParameterError(f"{owner}: parameter {param!r} takes [body_a, body_b, x] entries, got {x!r}")
+        a, b = (_body(robot, y, param, owner) for y in key)
+        if frozenset((a, b)) not in merged:
+            raise ParameterError(f"{owner}: parameter {param!r} names pair ({a!r}, {b!r}), which is not "
+                                 f"one of the criterion's pairs")
+        out.append(((a, b), x))
+    return out
+
+
+def _min_distances(robot: Robot, d_min: Any, pairs: Sequence[tuple[str, str, float]],
+                   owner: str) -> NDArray[np.float64]:
+    """(k,) the hard minimum distance of each pair [m], NaN where it has none."""
+    out = np.full(len(pairs), np.nan)
+    if d_min is None:
+        return out
+    if isinstance(d_min, str):  # float("0.02") would pass: a distance is a number, not text
+        raise ParameterError(f"{owner}: parameter 'd_min' must be a number [m] or [body_a, body_b, d] entries, "
+                             f"got {d_min!r}")
+    if not isinstance(d_min, (Sequence, Mapping)):
+        out[:] = number(d_min, "parameter 'd_min'", owner, low=0.0, unit="m")
+        return out
+    index = {frozenset((a, b)): i for i, (a, b, _) in enumerate(pairs)}
+    for (a, b), x in _per_pair(robot, d_min, "d_min", index, owner):
+        if isinstance(x, str):
+            raise ParameterError(f"{owner}: parameter 'd_min' of pair ({a!r}, {b!r}) must be a number [m], got {x!r}")
+        out[index[frozenset((a, b))]] = number(x, f"parameter 'd_min' of pair ({a!r}, {b!r})", owner, low=0.0,
+                                               unit="m")
+    return out
+
+
 class CollisionAvoidance(Criterion):
     r"""Collision avoidance: closest-point and centre-point costs over pairs of bodies.
 
@@ -205,12 +249,18 @@ class CollisionAvoidance(Criterion):
         exclude_adjacent: leave out group pairs of bodies joined with no collision body
             between them (parent and child, or linked only through dummy links).
         weight: factor (> 0) on H and its gradient.
+        d_min: a hard minimum distance [m] (≥ 0), kept besides the potential: one number for
+            every pair, or per pair like ``pair_weights`` (``[[body_a, body_b, d], ...]`` or a
+            mapping; pairs not named have none). The controller keeps d + J_d Δq ≥ d_min
+            for these pairs as equalities of the top priority level while they bind (see
+            :meth:`min_distance_rows` and :mod:`actionframes.min_distance`). None
+            (default): no hard minimum.
     """
 
     def __init__(self, robot: Robot, *, pairs: Sequence[Sequence[Any]] | None = None,
                  groups: Sequence[Sequence[str]] | None = None, d_B: float = 0.1, s: float = 100.0,
                  center_weight: float = 0.1, pair_weights: Any = None, exclude_adjacent: bool = True,
-                 weight: float = 1.0):
+                 weight: float = 1.0, d_min: Any = None):
         super().__init__(robot, weight=weight)
         owner = type(self).__name__
         self.d_B = number(d_B, "parameter 'd_B'", owner, low=0.0, open_low=True, unit="m")
@@ -238,25 +288,17 @@ class CollisionAvoidance(Criterion):
                 raise ParameterError(f"{owner}: pair ({a!r}, {b!r}) names the same body twice")
         for a, b, w in entries:
             merged.setdefault(frozenset((a, b)), (a, b, w))
-        if pair_weights is not None:
-            items = pair_weights.items() if isinstance(pair_weights, Mapping) else \
-                [((e[0], e[1]), e[2]) if isinstance(e, Sequence) and not isinstance(e, str) and len(e) == 3
-                 else (None, e) for e in pair_weights]
-            for key, w in items:
-                if key is None or isinstance(key, str) or len(key) != 2:
-                    raise ParameterError(f"{owner}: parameter 'pair_weights' takes [body_a, body_b, w] entries, "
-                                         f"got {w!r}")
-                a, b = (_body(robot, x, "pair_weights", owner) for x in key)
-                k = frozenset((a, b))
-                if k not in merged:
-                    raise ParameterError(f"{owner}: parameter 'pair_weights' names pair ({a!r}, {b!r}), which is not "
-                                         f"one of the criterion's pairs")
-                weight = number(w, f"the weight of pair ({a!r}, {b!r})", owner, low=0.0)
-                merged[k] = (merged[k][0], merged[k][1], weight)
+        for (a, b), w in _per_pair(robot, pair_weights, "pair_weights", merged, owner):
+            k = frozenset((a, b))
+            merged[k] = (merged[k][0], merged[k][1], number(w, f"the weight of pair ({a!r}, {b!r})", owner, low=0.0))
         final = list(merged.values())
         self.pairs = BodyPairs(robot, [(a, b) for a, b, _ in final], what=f"{owner} pairs")
         self.pair_weights = np.array([w for _, _, w in final]) * self.weight
         self.pair_weights.flags.writeable = False
+        self.d_min = _min_distances(robot, d_min, final, owner)
+        self.d_min.flags.writeable = False
+        self._bounded = ~np.isnan(self.d_min)
+        self._d_min_or_low = np.where(self._bounded, self.d_min, -np.inf)  # a pair without d_min is never near it
 
     @property
     def pair_names(self) -> tuple[tuple[str, str], ...]:
@@ -284,6 +326,28 @@ class CollisionAvoidance(Criterion):
         else:
             g = np.zeros(kin.q.shape[0])
         return CollisionValue(float(cost), g, dist, xa, xb, P.names)
+
+    def min_distance_rows(self, kin: Kinematics) -> MinDistanceRows:
+        """The linearised hard minimum distances at ``kin``: rows J_d (r, dof) and bounds
+        b (r,) [m] of the constraints J_d Δq ≥ b = d_min − d, one per pair with a d_min
+        whose distance d is at most d_min + d_B (a step moves far less than d_B; farther
+        pairs are culled). J_d = nᵀ(J_pb − J_pa) at the closest points, n the unit normal
+        from a to b (eq. 11). No rows when the criterion has no d_min.
+        """
+        dof = kin.q.shape[0]
+        if not self._bounded.any():
+            return MinDistanceRows.none(dof)
+        P = self.pairs
+        d_min = self._d_min_or_low
+        found = P.compute(kin, cutoff=float(d_min.max()) + self.d_B)
+        idx = np.flatnonzero(self._bounded & (found.distances <= d_min + self.d_B))
+        if idx.size == 0:
+            return MinDistanceRows.none(dof)
+        bodies = P.pairs[idx].reshape(-1)  # a0, b0, a1, b1, ...
+        points = np.stack([found.points_a[idx], found.points_b[idx]], axis=1).reshape(-1, 3)
+        Jp = kin.points_jacobians(bodies, points).reshape(idx.size, 2, 3, dof)
+        Jd = np.einsum("ki,kid->kd", found.normals[idx], Jp[:, 1] - Jp[:, 0])
+        return MinDistanceRows(Jd, d_min[idx] - found.distances[idx])
 
     def distances(self, kin: Kinematics) -> NDArray[np.float64]:
         """The signed closest distance of every pair at ``kin`` [m], (k,)."""
