@@ -49,8 +49,16 @@ class MinDistanceRows:
 
     @classmethod
     def none(cls, dof: int) -> MinDistanceRows:
-        """No rows, (0, dof) and (0,)."""
-        return cls(np.zeros((0, dof)), np.zeros(0))
+        """No rows, (0, dof) and (0,) (read-only, one record per dof: asked for every tick)."""
+        rows = _NO_ROWS.get(dof)
+        if rows is None:
+            J, b = np.zeros((0, dof)), np.zeros(0)
+            J.flags.writeable = b.flags.writeable = False
+            rows = _NO_ROWS.setdefault(dof, cls(J, b))
+        return rows
+
+
+_NO_ROWS: dict[int, MinDistanceRows] = {}
 
 
 class Criterion(ABC):

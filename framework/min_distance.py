@@ -9,13 +9,18 @@ linearised at its q (d + J_d Δq is the distance after the step, to first order,
    ``MIN_DISTANCE_TOLERANCE``: pairs that stay beyond d_min get exactly the step they get
    without it;
 2. otherwise adds every violated row to an active set as an equality J_d Δq = t (t = b
-   at first), **appended to the top priority level** (priority 0, or the only level),
-   with the weight ``MIN_DISTANCE_WEIGHT`` × the level's largest row weight, and solves the
-   tick again. The top level's rows (e.g. the feet) and the bounds are thus solved jointly,
-   by the solver's active set together with the joint limits: when they are compatible
-   both are met, the feet as precisely as without a bound. The lower levels and the
-   criteria (the potential among them) move in the null space of both, so they cannot
-   push a pair below its bound (but for the leak of the damped projectors, λ_N);
+   at first), with the weight ``MIN_DISTANCE_WEIGHT`` × the top level's largest row
+   weight, and solves the tick again. With two priority levels or more the rows are
+   **appended to the top level** (priority 0): its rows (e.g. the feet) and the bounds are
+   solved jointly, by the solver's active set together with the joint limits, so when
+   they are compatible both are met, the feet's rows as precisely as without a bound
+   (a level of bounds above the feet would move them, the feet's damped level below
+   restoring only part of it). With one level the rows form a level of their own above
+   it (a one-level step is scaled as a whole to the speed limits, which would shrink the
+   bounds' share; a top level is scaled only when it alone exceeds them). The lower
+   levels and the criteria (the potential among them) move in the null space of the
+   bounds, so they cannot push a pair below its bound (but for the leak of the damped
+   projectors, λ_N);
 3. raises the target of an active row by what the step still misses of its bound,
    t ← t + (b − J_d Δq), and solves again, until every active row meets its bound within
    ``MIN_DISTANCE_TOLERANCE`` (at most ``MIN_DISTANCE_ITERATIONS`` solves in all). With
@@ -26,9 +31,13 @@ linearised at its q (d + J_d Δq is the distance after the step, to first order,
 Which wins: a bound wins over every task. When the top level (the feet) cannot be met
 together with a bound (the pair can be kept apart only by moving the feet), the top
 level gives way, in least squares, to the bound; the lower levels keep their priorities
-in what is left. A bound that the joint limits make unreachable is met as far as they
-allow, and the result says ``capped``. Every tick starts with no row active, so a row is
-released as soon as the step moves away from its bound.
+in what is left. A lower level that presses on a bound (a hand driven into an obstacle)
+keeps only the freedom the bound leaves it, which can be nearly singular: the solver's
+damping (``damping="adaptive"``) governs how fast it then moves the other joints. A bound
+that the joint limits make unreachable is met as far as they allow, and the result says
+``capped``. Every tick starts with no row active, so a row is released as soon as the
+step moves away from its bound. The bounds are linear in the step: between shapes whose
+closest points jump (two parallel box faces), a bound is kept only to the size of the jump.
 """
 
 from __future__ import annotations
@@ -92,9 +101,8 @@ def keep_min_distances(solver: Solver, res: SolveResult, kin: Kinematics, criter
     if b.shape[0] == 0 or not np.any(b - Jd @ res.dq > MIN_DISTANCE_TOLERANCE):
         return res
     m = dx.shape[0]
-    # the tasks' rows that share the bounds' level: those of priority 0 when there are lower
-    # levels, none when there is one level (a level of its own above it: a one-level step
-    # is scaled as a whole to the speed limits, a top level only when it alone exceeds them)
+    # the tasks' rows that share the bounds' level: priority 0's when there are lower levels,
+    # none with one level (the bounds then a level of their own above it, see the docstring)
     top = int(levels[0]) if len(levels) > 1 else 0
     w_tasks = np.ones(m) if w is None else w
     a_tasks = np.ones(m) if act is None else act

@@ -299,6 +299,8 @@ class CollisionAvoidance(Criterion):
         self.d_min.flags.writeable = False
         self._bounded = ~np.isnan(self.d_min)
         self._d_min_or_low = np.where(self._bounded, self.d_min, -np.inf)  # a pair without d_min is never near it
+        self._near = self._d_min_or_low + self.d_B  # the distances [m] below which a pair gets a row
+        self._near_max = float(self._near.max()) if len(self.d_min) else -np.inf
 
     @property
     def pair_names(self) -> tuple[tuple[str, str], ...]:
@@ -335,19 +337,18 @@ class CollisionAvoidance(Criterion):
         from a to b (eq. 11). No rows when the criterion has no d_min.
         """
         dof = kin.q.shape[0]
-        if not self._bounded.any():
+        if self._near_max == -np.inf:
             return MinDistanceRows.none(dof)
         P = self.pairs
-        d_min = self._d_min_or_low
-        found = P.compute(kin, cutoff=float(d_min.max()) + self.d_B)
-        idx = np.flatnonzero(self._bounded & (found.distances <= d_min + self.d_B))
-        if idx.size == 0:
+        found = P.compute(kin, cutoff=self._near_max)
+        idx = np.flatnonzero(found.distances <= self._near)
+        k = idx.size
+        if k == 0:
             return MinDistanceRows.none(dof)
-        bodies = P.pairs[idx].reshape(-1)  # a0, b0, a1, b1, ...
-        points = np.stack([found.points_a[idx], found.points_b[idx]], axis=1).reshape(-1, 3)
-        Jp = kin.points_jacobians(bodies, points).reshape(idx.size, 2, 3, dof)
-        Jd = np.einsum("ki,kid->kd", found.normals[idx], Jp[:, 1] - Jp[:, 0])
-        return MinDistanceRows(Jd, d_min[idx] - found.distances[idx])
+        bodies = np.concatenate([P.pairs[idx, 0], P.pairs[idx, 1]])
+        Jp = kin.points_jacobians(bodies, np.concatenate([found.points_a[idx], found.points_b[idx]]))  # (2k, 3, dof)
+        Jd = np.einsum("ki,kid->kd", found.normals[idx], Jp[k:] - Jp[:k])
+        return MinDistanceRows(Jd, self.d_min[idx] - found.distances[idx])
 
     def distances(self, kin: Kinematics) -> NDArray[np.float64]:
         """The signed closest distance of every pair at ``kin`` [m], (k,)."""
