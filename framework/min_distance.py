@@ -25,8 +25,10 @@ linearised at its q (d + J_d Δq is the distance after the step, to first order,
    t ← t + (b − J_d Δq), and solves again, until every active row meets its bound within
    ``MIN_DISTANCE_TOLERANCE`` (at most ``MIN_DISTANCE_ITERATIONS`` solves in all). With
    t so tuned the step is the solver's minimiser subject to J_d Δq = b: the row's
-   multiplier is w (t − b), which must be ≥ 0 for a lower bound, so a row whose target
-   falls below b (it would hold the pair closer than the step wants) is released.
+   multiplier is w (t − J_d Δq), which must be ≥ 0 for a lower bound, so a row whose step
+   exceeds its target (it would hold the pair closer than the step wants) is released
+   (``MIN_DISTANCE_RELEASE``), and the active set is the inequalities' one: the step is
+   the minimiser subject to J_d Δq ≥ b.
 
 Which wins: a bound wins over every task. When the top level (the feet) cannot be met
 together with a bound (the pair can be kept apart only by moving the feet), the top
@@ -58,6 +60,10 @@ if TYPE_CHECKING:  # pragma: no cover
 MIN_DISTANCE_ITERATIONS = 12
 #: how far [m] an active row's step may miss its bound, to first order
 MIN_DISTANCE_TOLERANCE = 1e-7
+#: how far [m] an active row's step may exceed its target before the row is released (its
+#: multiplier w·(t − J_d Δq) negative: it would hold the pair closer than the step wants);
+#: above rounding, far below the w·(t − J_d Δq) ≈ 1e-12 m of a small multiplier at w = 1e4
+MIN_DISTANCE_RELEASE = 1e-15
 #: an active row's weight relative to the top level's largest one: most of the row's
 #: request is met in the first solve, so the target needs one or two raises at most
 MIN_DISTANCE_WEIGHT = 1e4
@@ -108,7 +114,7 @@ def keep_min_distances(solver: Solver, res: SolveResult, kin: Kinematics, criter
     a_tasks = np.ones(m) if act is None else act
     w_bound = MIN_DISTANCE_WEIGHT * max(1.0, float(w_tasks[:top].max()) if top else 1.0)
     lower = [int(k) for k in levels[1:]] if top else ([m] if m else [])
-    active = np.zeros(b.shape[0], dtype=bool)
+    active = np.zeros(b.shape[0], dtype=bool)  # the rows of the last solve
     target = b.copy()
     first = res
     solves = res.iterations
@@ -116,19 +122,19 @@ def keep_min_distances(solver: Solver, res: SolveResult, kin: Kinematics, criter
     for _ in range(MIN_DISTANCE_ITERATIONS - 1):
         achieved = Jd @ res.dq
         short = b - achieved
+        # an active row's multiplier is w (t − J_d Δq): one that pulls the pair closer is released
+        released = active & (target - achieved < -MIN_DISTANCE_RELEASE)
+        off = active & ~released & (np.abs(short) > MIN_DISTANCE_TOLERANCE)
         violated = ~active & (short > MIN_DISTANCE_TOLERANCE)
-        off = active & (np.abs(short) > MIN_DISTANCE_TOLERANCE)
-        if not (violated.any() or off.any()):
+        if not (released.any() or off.any() or violated.any()):
             met = True
             break
         target[off] += short[off]
-        released = active & (target < b)  # a negative multiplier: the bound is not binding
-        active[released] = False
         target[released] = b[released]
-        active |= violated
-        if not active.any():
-            res, met = first, True
-            break
+        active = (active & ~released) | violated
+        if not active.any():  # (not in exact arithmetic: a violated row has a positive multiplier)
+            res = first
+            continue
         r = int(active.sum())
         rows = np.concatenate([J[:top], Jd[active], J[top:]])
         want = np.concatenate([dx[:top], target[active], dx[top:]])
@@ -141,11 +147,10 @@ def keep_min_distances(solver: Solver, res: SolveResult, kin: Kinematics, criter
     else:
         met = not np.any(b - Jd @ res.dq > MIN_DISTANCE_TOLERANCE)
     if res is first:
-        return res
+        return res if met else dataclasses.replace(res, capped=True)
     keep = np.r_[0:top, top + int(active.sum()):res.activation.shape[0]]  # the tasks' rows
     return dataclasses.replace(res, requested=dx, achieved=J @ res.dq, activation=res.activation[keep],
                                iterations=solves, capped=res.capped or not met)
 
-
-__all__ = ["MIN_DISTANCE_ITERATIONS", "MIN_DISTANCE_TOLERANCE", "MIN_DISTANCE_WEIGHT", "keep_min_distances",
-           "stacked_rows"]
+__all__ = ["MIN_DISTANCE_ITERATIONS", "MIN_DISTANCE_RELEASE", "MIN_DISTANCE_TOLERANCE", "MIN_DISTANCE_WEIGHT",
+           "keep_min_distances", "stacked_rows"]

@@ -10,8 +10,10 @@ import pytest
 
 import actionframes
 from actionframes.controller import Controller
+from actionframes.criterion import Criterion, CriterionValue, MinDistanceRows
 from actionframes.errors import ParameterError, ScenarioError
 from actionframes.geometry import Collision, Sphere
+from actionframes.min_distance import keep_min_distances
 from actionframes.plugins.criteria.collision import CollisionAvoidance
 from actionframes.plugins.tasks.pose import PoseTask
 from actionframes.plugins.tasks.position import PositionTask
@@ -130,6 +132,71 @@ def test_pairs_beyond_d_min_are_unaffected():
                             duration=1.0)
     assert d.min() > 0.01 and d.min() < 0.01 + with_bound.d_B  # near enough to be checked, never bound
     np.testing.assert_allclose(rec.q, ref.q, rtol=0.0, atol=1e-12)
+
+
+class FixedRows(Criterion):
+    """A criterion with no cost that asks for the fixed bounds J Δq ≥ b."""
+
+    def __init__(self, robot, J, b):
+        super().__init__(robot)
+        self.rows = MinDistanceRows(J, b)
+
+    def evaluate(self, kin):
+        return CriterionValue(0.0, np.zeros(kin.q.shape[0]))
+
+    def min_distance_rows(self, kin):
+        return self.rows
+
+
+def bounded_least_squares(H, g, C, d, active):
+    """The minimiser of ½ xᵀHx − gᵀx subject to C[active] x = d[active] (KKT), with the
+    multipliers of the active rows."""
+    Ca = C[active]
+    r = Ca.shape[0]
+    K = np.block([[H, Ca.T], [Ca, np.zeros((r, r))]])
+    sol = np.linalg.solve(K, np.concatenate([g, d[active]]))
+    return sol[:H.shape[0]], -sol[H.shape[0]:]
+
+
+@pytest.mark.parametrize("mix,shift,binding", [(0.2, 0.5, [True, False]), (0.2, 1.5, [False, True]),
+                                               (1.0, 1.5, [True, True])])
+def test_the_step_is_the_bounded_minimiser(mix, shift, binding):
+    """Against an independent solution of the top level's problem, min ½|A Δq − a|² +
+    ½λ² ΔqᵀWΔq subject to J_d Δq ≥ b (its KKT system, over the active sets): both bounds
+    are violated by the plain step; at the minimiser the first, the second or both bind
+    (the other released). The level below repeats rows of the top one: it adds nothing."""
+    robot = actionframes.load_robot("humanoid")
+    solver = Solver(robot, limit_zone=0.0, limit_rate=None, speed_fraction=None)
+    kin = robot.kinematics(robot.q_home)
+    cols, n = solver.cols, robot.dof
+    rng = np.random.default_rng(7)
+    A = np.zeros((12, n))
+    A[:, cols] = rng.normal(size=(12, cols.size))
+    a = rng.normal(size=12) * 1e-3
+    J, dx = np.vstack([A, A[:3]]), np.concatenate([a, a[:3]])
+    Jd = np.zeros((2, n))
+    Jd[0, cols] = rng.normal(size=cols.size)
+    Jd[1, cols] = Jd[0, cols] + mix * rng.normal(size=cols.size)
+    first = solver.solve(J, dx, q=kin.q, dt=DT, levels=[12, 3])
+    H = A[:, cols].T @ A[:, cols] + solver.damping ** 2 * np.diag(solver.W[cols])
+    g, C = A[:, cols].T @ a, Jd[:, cols]
+    b = C @ first.dq[cols] + np.array([4e-3, 0.0])
+    x1, _ = bounded_least_squares(H, g, C, b, [True, False])
+    b[1] += shift * (C[1] @ x1 - C[1] @ first.dq[cols])
+    assert np.all(C @ first.dq[cols] < b - 1e-4)  # both violated by the plain step
+    found = []
+    for active in ([True, False], [False, True], [True, True]):
+        x, mu = bounded_least_squares(H, g, C, b, np.array(active))
+        if np.all(mu > 0) and np.all(C @ x >= b - 1e-15):  # the KKT conditions
+            found.append((active, x))
+    ((active, x),) = found  # one minimiser: the problem is strictly convex
+    assert active == binding
+    res = keep_min_distances(solver, first, kin, [FixedRows(robot, Jd, b)], J, dx, None, None, [12, 3], DT, None, None)
+    assert not res.capped and res.locked == ()
+    assert np.all(Jd @ res.dq >= b - 1e-7)
+    np.testing.assert_allclose(res.dq[cols], x, rtol=0, atol=1e-6 * np.abs(x).max())
+    assert res.achieved.shape == (15,) and res.activation.shape == (15,)  # the tasks' rows only
+    np.testing.assert_allclose(res.achieved, J @ res.dq, atol=1e-15)
 
 
 def test_min_distance_rows_against_finite_differences():
