@@ -124,6 +124,25 @@ def test_a_bound_wins_over_the_feet():
     assert feet_drift(feet_and_hand(robot).run(0.5, DT))[0] < 1e-5  # and stays without it
 
 
+def test_the_bound_holds_when_the_robot_grows():
+    """A free object added after the criterion (six more dofs): the rows take the new size."""
+    robot = obstacle_robot()
+    crit = CollisionAvoidance(robot, pairs=[PAIR], d_min=D_MIN)
+    c = Controller(robot)
+    c.add_task("l_foot", PoseTask(robot, effector="l_sole"))
+    c.add_task("r_foot", PoseTask(robot, effector="r_sole"))
+    hand = PositionTask(robot, effector="r_hand_tip")
+    c.add_task("hand", hand, target=hand.value(c.kinematics) + np.array([0.3, 0.0, 0.0]),
+               trajectory=LinearAttractor(tau=0.3), priority=1)
+    c.add_criterion(crit, alpha=0.0, name="collision")
+    dof = robot.dof
+    robot.add_object("ball", [Collision(Sphere(0.05))], position=(0.4, 0.3, 1.0), free=True)
+    rec = c.run(1.0, DT)
+    assert rec.q.shape[1] == dof + 6
+    d = np.array([crit.distances(robot.kinematics(q))[0] for q in rec.q])
+    assert d.min() >= D_MIN - 1e-4 and d.min() < D_MIN + 1e-3
+
+
 def test_pairs_beyond_d_min_are_unaffected():
     robot = obstacle_robot(offset=(0.1, -0.1, 0.0))  # beside the way of the hand
     with_bound = CollisionAvoidance(robot, pairs=[PAIR], d_min=0.01)
@@ -229,26 +248,44 @@ def test_min_distance_rows_against_finite_differences():
 
 
 def test_d_min_as_a_scenario_key():
-    text = """
+    """The hand driven into a sphere by a scenario: the bound holds, and the key is checked."""
+    humanoid = actionframes.load_robot("humanoid")
+    tip = humanoid.kinematics(humanoid.q_home).position("r_hand_tip")
+    text = f"""
 [robot]
 name = "humanoid"
 [[objects]]
 name = "obstacle"
 shape = "sphere"
 radius = 0.04
-position = [0.3, -0.2, 0.9]
+position = {(tip + (0.15, 0.0, 0.0)).tolist()}
+[[tasks]]
+name = "left_foot"
+type = "pose"
+effector = "l_sole"
+[[tasks]]
+name = "right_foot"
+type = "pose"
+effector = "r_sole"
 [[tasks]]
 name = "reach"
 type = "position"
 effector = "r_hand_tip"
+target = {(tip + (0.3, 0.0, 0.0)).tolist()}
+trajectory = "attractor"
+priority = 1
 [[criteria]]
 type = "collision"
 pairs = [["r_hand", "obstacle"]]
+alpha = 0.0
 d_min = 0.02
 """
     built = build(parse(text))
     (crit,) = [c for c in built.criteria if isinstance(c, CollisionAvoidance)]
     assert crit.d_min.tolist() == [0.02]
+    rec = built.controller.run(2.0, DT)
+    d = np.array([crit.distances(built.robot.kinematics(q))[0] for q in rec.q])
+    assert d.min() >= 0.02 - 1e-4 and d.min() < 0.02 + 1e-3
     with pytest.raises(ScenarioError, match="d_min"):
         build(parse(text.replace("d_min = 0.02", "d_min = -0.02")))
 
