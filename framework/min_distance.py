@@ -38,8 +38,9 @@ keeps only the freedom the bound leaves it, which can be nearly singular: the so
 damping (``damping="adaptive"``) governs how fast it then moves the other joints. A bound
 that the joint limits make unreachable is met as far as they allow, and the result says
 ``capped``. Every tick starts with no row active, so a row is released as soon as the
-step moves away from its bound. The bounds are linear in the step: between shapes whose
-closest points jump (two parallel box faces), a bound is kept only to the size of the jump.
+step moves away from its bound. The bounds are linear in the step, one row per body pair
+at its closest shapes and points: where these jump (two parallel box faces, a body of
+several shapes whose closest one changes), a bound is kept only to the size of the jump.
 """
 
 from __future__ import annotations
