@@ -48,6 +48,7 @@ from numpy.typing import ArrayLike, NDArray
 from .criterion import Criterion, CriterionValue
 from .errors import ConfigurationError, ParameterError, UnknownNameError
 from .kinematics import Kinematics
+from .min_distance import keep_min_distances
 from .parameters import number, read_only
 from .plan import DescriptorPlan, plan_for
 from .solver import Solver, SolveResult
@@ -185,6 +186,7 @@ class Controller:
         self._whole_plan = False  # the plan holds every task, in stacking order, with standard errors
         self._task_view: Mapping[str, Task] = MappingProxyType({})
         self._criteria: dict[str, _CriterionSlot] = {}
+        self._bounding: list[Criterion] = []  # the criteria that give minimum-distance rows
         self._order: list[_TaskSlot] = []
         self._no_rows = np.zeros((0, robot.dof))
 
@@ -460,6 +462,8 @@ class Controller:
         elif name in self._criteria:
             raise ParameterError(f"Controller.add_criterion: a criterion named {name!r} exists already")
         self._criteria[name] = _CriterionSlot(name, criterion, al)
+        if type(criterion).min_distance_rows is not Criterion.min_distance_rows:  # it may give hard bounds
+            self._bounding.append(criterion)
         return name
 
     def set_alpha(self, name: str, alpha: float) -> None:
@@ -530,8 +534,10 @@ class Controller:
                     g = self._gradient(g, name)
                 g = g if cs.alpha == 1.0 else cs.alpha * g
                 grad = g if grad is None else grad + g
-        res = self.solver._solve(J, dx, w, act, self._q, dt, grad, levels if len(levels) > 1 else None,
-                                 self._qd if self.solver.acceleration_limit is not None else None)
+        qd_last = self._qd if self.solver.acceleration_limit is not None else None
+        res = self.solver._solve(J, dx, w, act, self._q, dt, grad, levels if len(levels) > 1 else None, qd_last)
+        if self._bounding:  # the criteria's hard minimum distances (actionframes.min_distance)
+            res = keep_min_distances(self.solver, res, kin, self._bounding, J, dx, w, act, levels, dt, grad, qd_last)
         q = self.robot.integrate(self._q, res.dq)  # a floating body turns on SO(3)
         np.minimum(np.maximum(q, self.robot.q_min, out=q), self.robot.q_max, out=q)
         qd = res.dq / dt
