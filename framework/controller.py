@@ -534,6 +534,8 @@ class Controller:
                     g = self._gradient(g, name)
                 g = g if cs.alpha == 1.0 else cs.alpha * g
                 grad = g if grad is None else grad + g
+        if not math.isfinite(float(J.sum()) + float(dx.sum()) + (0.0 if grad is None else float(grad.sum()))):
+            self._name_the_non_finite(crit)  # a task or criterion gave NaN or inf: say which
         qd_last = self._qd if self.solver.acceleration_limit is not None else None
         res = self.solver._solve(J, dx, w, act, self._q, dt, grad, levels if len(levels) > 1 else None, qd_last)
         if self._bounding:  # the criteria's hard minimum distances (actionframes.min_distance)
@@ -637,6 +639,26 @@ class Controller:
         dx = dxs[0] if len(dxs) == 1 else np.concatenate(dxs)
         w, act = (None, None) if plain else _weights_and_activations(row_as)
         return J, dx, w, act, levels
+
+    def _name_the_non_finite(self, values: Mapping[str, CriterionValue]) -> None:
+        """Raise a ConfigurationError naming the tasks and criteria whose value, error,
+        Jacobian or gradient at the current q is not finite (a singular frame, a plugin's
+        NaN): they would make the step NaN, or the solver's factorisations fail."""
+        kin = self.kinematics
+        bad = []
+        finite = lambda a: bool(np.all(np.isfinite(np.asarray(a, dtype=float))))  # noqa: E731
+        for slot in self._order:
+            task = slot.task
+            x = task.value(kin)
+            what = ("value" if not finite(x) else "Jacobian" if not finite(task.jacobian(kin))
+                    else "error" if not finite(task.error(slot.generator.value, x)) else None)
+            if what is not None:
+                bad.append(f"task {slot.name!r} ({what})")
+        bad += [f"criterion {name!r} (gradient)" for name, v in values.items() if not finite(v.gradient)]
+        joints = ", ".join(f"{j.name}={v:.6g}" for j, v in zip(self.robot.joints, self._q))
+        raise ConfigurationError(f"Controller.step: not finite at t={self._t:g} s: "
+                                 f"{', '.join(bad) or 'the requested motion'} "
+                                 f"(q: {joints[:300]}{'...' if len(joints) > 300 else ''})")
 
     def _gradient(self, g: object, name: str) -> NDArray[np.float64]:
         """A criterion's gradient as a float array of shape (dof,), or an error naming it."""

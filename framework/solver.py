@@ -405,6 +405,10 @@ class Solver:
             zs = -float(alpha) * dt
         if q.shape != (n,):
             raise ParameterError(f"Solver.solve: q must have shape ({n},), got {q.shape}")
+        for name, value in (("J", J), ("dx", dx), ("gradient", g), ("q", q), ("activation", a), ("task_weights", w),
+                            ("alpha", np.float64(alpha))):
+            if not np.all(np.isfinite(value)):
+                raise ParameterError(f"Solver.solve: {name} must be finite, got non-finite entries")
         ends = None if levels is None else self._level_ends(levels, m)
         v = None
         if self.acceleration_limit is not None and qd is not None:
@@ -966,12 +970,13 @@ def _factorise(M, L):
     for r in range(mk):
         tr += M[r, r]
     ridge = 1e-12 * max(tr / mk, 1e-12)
-    while True:
+    while ridge < 1e300:  # a non-finite M never factorises: NaN out rather than loop
         for r in range(mk):
             M[r, r] += ridge
         if _cholesky(M, L):
             return
         ridge *= 100.0
+    L[:, :] = np.nan
 
 
 @njit(cache=True, nogil=True)
@@ -1186,6 +1191,8 @@ def _spd_solve(M: NDArray[np.float64], rhs: NDArray[np.float64]) -> NDArray[np.f
     except np.linalg.LinAlgError:
         ridge = 1e-12 * max(float(np.trace(M)) / max(M.shape[0], 1), 1e-12)
         while True:
+            if not ridge < 1e300:  # a non-finite M never factorises
+                return np.full_like(np.asarray(rhs, dtype=float), np.nan)
             try:
                 c = scipy.linalg.cho_factor(M + ridge * np.eye(M.shape[0]), lower=True, check_finite=False)
                 break

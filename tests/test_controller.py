@@ -343,3 +343,38 @@ def test_a_criterion_with_a_wrong_gradient_is_named(robot, gradient, got):
     c.add_criterion(Broken(robot), name="broken")
     with pytest.raises(ConfigurationError, match=rf"criterion 'broken' gave a gradient of {got}; it must have shape"):
         c.step(DT)
+
+
+def test_a_non_finite_task_or_criterion_is_named_not_solved(robot):
+    """NaN from a criterion made q NaN silently; inf in a Jacobian hung the solver."""
+    from actionframes.criterion import Criterion, CriterionValue
+    from actionframes.task import Task
+
+    class NanGradient(Criterion):
+        def evaluate(self, kin):
+            g = np.zeros(kin.q.shape[0])
+            g[10] = np.nan
+            return CriterionValue(0.0, g)
+
+    class InfJacobian(Task):
+        dim = 1
+        component_names = ("x",)
+
+        def value(self, kin):
+            return np.zeros(1)
+
+        def jacobian(self, kin):
+            J = np.zeros((1, kin.q.shape[0]))
+            J[0, 8] = np.inf
+            return J
+
+    c = Controller(robot)
+    c.add_criterion(NanGradient(robot), name="nan")
+    with pytest.raises(ConfigurationError, match=r"not finite at t=0 s: criterion 'nan' \(gradient\)"):
+        c.step(DT)
+    c = Controller(robot)
+    c.add_task("hand", PositionTask(robot, effector="r_hand_tip"))
+    c.add_task("bad", InfJacobian(robot), target=(0.1,))
+    with pytest.raises(ConfigurationError, match=r"not finite at t=0 s: task 'bad' \(Jacobian\)"):
+        c.step(DT)
+    assert np.array_equal(c.q, robot.q_home)  # nothing moved

@@ -505,3 +505,12 @@ def test_an_acceleration_limit_bounds_the_change_of_the_step(robot, tasks):
         Solver(robot, acceleration_limit=0.0)
     with pytest.raises(ParameterError, match="qd"):
         s.solve(J, dx, q=q, dt=dt, qd=np.zeros(3))
+
+
+@pytest.mark.parametrize("what", ["J", "dx", "gradient"])
+def test_non_finite_inputs_are_refused(what):
+    robot = actionframes.load_robot("humanoid")
+    J, dx, g = np.zeros((1, robot.dof)), np.zeros(1), np.zeros(robot.dof)
+    {"J": J[0], "dx": dx, "gradient": g}[what][0] = np.nan
+    with pytest.raises(ParameterError, match=f"{what} must be finite"):
+        Solver(robot).solve(J, dx, q=robot.q_home, dt=0.01, gradient=g)
