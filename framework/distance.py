@@ -1442,7 +1442,9 @@ class BodyPairs:
         n_shapes: number of shapes in the table.
         n_hull_vertices: number of hull vertices over all shapes.
         centers_local: centre of each involved body's collision geometry (the mean of its
-            shapes' centres) in the body frame [m]; ``center_slots`` (k, 2) index it per pair.
+            shapes' centres) in the body frame [m]; ``center_slots`` (k, 2) index it per pair,
+            ``center_nodes`` gives each body's node in the Kinematics arrays (the compiled
+            kernels' poses, ``actionframes.relative.kernel_arrays``).
         bounds_local: (n_bodies, 4) bounding sphere of each involved body's geometry
             (centre in the body frame, radius) [m], indexed like ``centers_local``.
     """
@@ -1534,7 +1536,7 @@ class BodyPairs:
         self.bounds_local = ro(np.array([self._body_bound(body_shapes[x]) for x in order]).reshape(-1, 4))
         slot = {x: i for i, x in enumerate(order)}
         self.center_slots = ro(np.array([[slot[a], slot[b]] for a, b in idx_pairs], dtype=np.int64))
-        self._center_node = ro(np.array([robot._body_node[x] for x in order], dtype=np.int64))
+        self.center_nodes = ro(np.array([robot._body_node[x] for x in order], dtype=np.int64))
         self.n_shapes = len(codes)
 
     def _body_bound(self, shapes: list[int]) -> NDArray[np.float64]:
@@ -1552,7 +1554,7 @@ class BodyPairs:
         ``cutoff`` (shapes, hulls, shape pairs, bounding spheres)."""
         return (self._shape_node, self._shape_R, self._shape_p, self._shape_type, self._shape_dims,
                 self._hull_start, self._hull_count, self._hull_vertices, self._hull_adj_start, self._hull_adj,
-                self._shape_bound, self._start, self._sa, self._sb, self._center_node, self.bounds_local,
+                self._shape_bound, self._start, self._sa, self._sb, self.center_nodes, self.bounds_local,
                 self.center_slots)
 
     def compute(self, kin: Kinematics, cutoff: float = np.inf) -> BodyPairDistances:

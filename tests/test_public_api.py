@@ -107,3 +107,30 @@ def test_the_private_import_check_finds_them(tmp_path, monkeypatch):
     bad.write_text("from actionframes import _kernels\nfrom actionframes.relative import _core\n"
                    "import actionframes._kernels\nfrom ._common import helper\n", encoding="utf-8")
     assert len(_private_imports(bad)) == 3
+
+
+def _private_attributes(path: Path) -> list[str]:
+    """``obj._name`` reads of another object's underscore attribute (``self._x`` and
+    ``cls._x`` are an object's own business)."""
+    found = []
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"), filename=str(path))):
+        if (isinstance(node, ast.Attribute) and node.attr.startswith("_") and not node.attr.startswith("__")
+                and not (isinstance(node.value, ast.Name) and node.value.id in ("self", "cls"))):
+            found.append(f"{path.relative_to(ROOT)}:{node.lineno}: {ast.unparse(node)}")
+    return found
+
+
+def test_the_plugins_and_examples_read_no_private_attributes():
+    """The built-ins teach the public contract: no ``kin._axes``, ``robot._mass``..."""
+    files = [p for d in ("plugins", "examples") for p in (ROOT / d).rglob("*.py")
+             if ".venv" not in p.parts and "build" not in p.parts]
+    assert len(files) > 20
+    found = [hit for p in files for hit in _private_attributes(p)]
+    assert not found, "private attributes read in plugins/ or examples/:\n" + "\n".join(found)
+
+
+def test_the_private_attribute_check_finds_them(tmp_path, monkeypatch):
+    monkeypatch.setattr(sys.modules[__name__], "ROOT", tmp_path)
+    bad = tmp_path / "bad.py"
+    bad.write_text("x = kin._axes\nself._own = robot._mass\ncls._also_own = 1\n", encoding="utf-8")
+    assert [h.split(": ")[1] for h in _private_attributes(bad)] == ["kin._axes", "robot._mass"]

@@ -15,6 +15,7 @@ from actionframes.criterion import Criterion, CriterionValue, MinDistanceRows
 from actionframes.distance import BodyPairs, body_pairs_kernel, pairs_between
 from actionframes.errors import ParameterError, UnknownNameError
 from actionframes.parameters import number
+from actionframes.relative import kernel_arrays
 
 if TYPE_CHECKING:  # pragma: no cover
     from actionframes.kinematics import Kinematics
@@ -317,10 +318,10 @@ class CollisionAvoidance(Criterion):
         forces = np.empty((4 * k, 3))
         bodies = np.empty(4 * k, dtype=np.int64)
         # mypy cannot map the unpacked arguments onto the numba Dispatcher's parameters
-        cost, m = collision_kernel(kin._R, kin._p, *P.kernel_arguments(),  # type: ignore[call-arg]
+        cost, m = collision_kernel(*kernel_arrays(kin)[2:], *P.kernel_arguments(),  # type: ignore[call-arg]
                                    np.empty((P.n_shapes, 3, 3)),
                                    np.empty((P.n_shapes, 3)), dist, xa, xb, nrm, np.empty(k, dtype=np.int64),
-                                   P._center_node, P.centers_local, P.center_slots, P.pairs, self.d_B, self.s,
+                                   P.center_nodes, P.centers_local, P.center_slots, P.pairs, self.d_B, self.s,
                                    self.center_weight, self.pair_weights, points, bodies, forces)
         if m:
             Jp = kin.points_jacobians(bodies[:m], points[:m])  # (m, 3, dof), one call
