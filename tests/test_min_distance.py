@@ -75,6 +75,8 @@ def test_the_hand_stops_at_d_min_with_the_feet_held(alpha, damping):
     # without them (3.7e-6; 6.8e-4 with the bounds as a level above the feet)
     assert feet_step_residual(rec) < 1e-5
     pos, rot = feet_drift(rec)
+    print(f"\nd_min figures, damping {damping}, alpha {alpha}: closest distance - d_min {d.min() - D_MIN:+.2e} m, "
+          f"feet {pos * 1e3:.3f} mm {rot * 1e3:.3f} mrad, feet rows' step residual {feet_step_residual(rec):.1e}")
     # held to first order (above); what is left is second order in the lower level's steps,
     # which the fixed damping lets grow to the speed limits near its singularity: 0.75-0.9
     # mm, 0.86-1.09 mrad at 1e-2, 0.27-0.37 mm, 0.18-0.22 mrad adaptive (see the user guide)

@@ -59,13 +59,14 @@ def humanoid_pairs(robot: Robot, pairs: int, obstacles: list[str]) -> list[tuple
     return chosen
 
 
-def humanoid_controller(pairs: int | None = None) -> Controller:
+def humanoid_controller(pairs: int | None = None, d_min: float | None = None) -> Controller:
     """The full tick (DESIGN §9 budget: ≤ 100 µs) on the humanoid: both feet held by 6d
     ``pose`` tasks, the COM's x, y over the support frame, gaze y, z on an object (a
     ``position`` task in the ``gaze`` frame), the right hand's x, y, z, joint-limit
     avoidance and collision avoidance over the 20 pairs of ``GROUPS`` — or over ``pairs``
     pairs (see :func:`humanoid_pairs`; obstacles around the robot are added when more
-    than the robot's own 91 are asked for). Stepped 20 ticks so that everything is compiled."""
+    than the robot's own 91 are asked for), with the collision criterion's hard minimum
+    distance ``d_min`` [m] if given. Stepped 20 ticks so that everything is compiled."""
     robot = actionframes.load_robot("humanoid")
     robot.add_object("gaze_target", [Collision(Sphere(0.03))], position=(1.0, 0.2, 1.0))
     obstacles = add_obstacles(robot, 8, around=True) if pairs is not None and pairs > 91 else []
@@ -79,10 +80,10 @@ def humanoid_controller(pairs: int | None = None) -> Controller:
     c.add_task("hand", hand, target=hand.value(c.kinematics) + (0.1, 0.05, 0.15), trajectory=LinearAttractor(tau=0.3))
     c.add_criterion(JointLimits(robot), alpha=1.0)
     if pairs is None:
-        col = CollisionAvoidance(robot, groups=GROUPS)
+        col = CollisionAvoidance(robot, groups=GROUPS, d_min=d_min)
         assert len(col.pair_names) >= 20
     else:
-        col = CollisionAvoidance(robot, pairs=[list(p) for p in humanoid_pairs(robot, pairs, obstacles)])
+        col = CollisionAvoidance(robot, pairs=[list(p) for p in humanoid_pairs(robot, pairs, obstacles)], d_min=d_min)
         assert len(col.pair_names) == pairs
     c.add_criterion(col, alpha=3.0, name="collision")
     for _ in range(20):  # compile and leave the first transient

@@ -6,7 +6,8 @@ x, y over the support frame, gaze y, z on an object (a ``position`` task in the 
 frame), the right hand's x, y, z, joint-limit avoidance and collision avoidance over 20
 body pairs; one Kinematics, the solver and the integration included (the set-up is
 ``bench_setups.humanoid_controller``; the tick with more pairs is in test_bench_scaling.py);
-the same tick in two priority levels (feet and COM above gaze and hand).
+the same tick in two priority levels (feet and COM above gaze and hand), and with a hard
+minimum distance ``d_min`` of 1 cm on its pairs (no bound active: what keeping it costs).
 
 Run: python -m pytest tests/benchmarks/test_bench_control.py --benchmark-enable
      (add --benchmark-json=BENCH.json, then python tests/benchmarks/table.py BENCH.json)
@@ -55,6 +56,23 @@ def test_bench_control_step_two_levels(benchmark, two_level_controller):
     benchmark.extra_info["rows"] = int(sum(t.dim for t in c.tasks.values()))
     benchmark.extra_info["levels"] = 2
     r = benchmark(c.step, DT)
+    benchmark.extra_info["solves"] = r.solver.iterations
+    assert np.all(np.isfinite(r.q))
+
+
+@pytest.fixture(scope="module")
+def d_min_controller():
+    """The same tick with a hard minimum distance of 1 cm on its 20 pairs (none active)."""
+    c = humanoid_controller(d_min=0.01)
+    for _ in range(20):
+        c.step(DT)
+    return c
+
+
+def test_bench_control_step_d_min(benchmark, d_min_controller):
+    benchmark.group = "control tick"
+    benchmark.extra_info["d_min"] = 0.01
+    r = benchmark(d_min_controller.step, DT)
     benchmark.extra_info["solves"] = r.solver.iterations
     assert np.all(np.isfinite(r.q))
 
