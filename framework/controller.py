@@ -534,7 +534,8 @@ class Controller:
                     g = self._gradient(g, name)
                 g = g if cs.alpha == 1.0 else cs.alpha * g
                 grad = g if grad is None else grad + g
-        if not math.isfinite(float(J.sum()) + float(dx.sum()) + (0.0 if grad is None else float(grad.sum()))):
+        flat = J.reshape(-1)  # NaN or inf anywhere makes these squared norms non-finite
+        if not math.isfinite(float(flat @ flat) + float(dx @ dx) + (0.0 if grad is None else float(grad @ grad))):
             self._name_the_non_finite(crit)  # a task or criterion gave NaN or inf: say which
         qd_last = self._qd if self.solver.acceleration_limit is not None else None
         res = self.solver._solve(J, dx, w, act, self._q, dt, grad, levels if len(levels) > 1 else None, qd_last)
@@ -657,7 +658,7 @@ class Controller:
         bad += [f"criterion {name!r} (gradient)" for name, v in values.items() if not finite(v.gradient)]
         joints = ", ".join(f"{j.name}={v:.6g}" for j, v in zip(self.robot.joints, self._q))
         raise ConfigurationError(f"Controller.step: not finite at t={self._t:g} s: "
-                                 f"{', '.join(bad) or 'the requested motion'} "
+                                 f"{', '.join(bad) or 'entries of the tasks or criteria beyond 1e150'} "
                                  f"(q: {joints[:300]}{'...' if len(joints) > 300 else ''})")
 
     def _gradient(self, g: object, name: str) -> NDArray[np.float64]:
