@@ -253,7 +253,8 @@ class CollisionAvoidance(Criterion):
         d_min: a hard minimum distance [m] (≥ 0), kept besides the potential: one number for
             every pair, or per pair like ``pair_weights`` (``[[body_a, body_b, d], ...]`` or a
             mapping; pairs not named have none). The controller keeps d + J_d Δq ≥ d_min
-            for these pairs as equalities of the top priority level while they bind (see
+            for these pairs as equalities while they bind, solved with the top priority level
+            (above it when there is one level only; see
             :meth:`min_distance_rows` and :mod:`actionframes.min_distance`). None
             (default): no hard minimum.
     """
