@@ -244,6 +244,11 @@ def test_min_distance_rows_against_finite_differences():
             qm[j] -= h
             fd = (c.distances(robot.kinematics(qp))[0] - c.distances(robot.kinematics(qm))[0]) / (2 * h)
             assert Jd[0, j] == pytest.approx(fd, abs=1e-6)
+        kin = robot.kinematics(q)  # after evaluate at the same Kinematics: its distances, the same rows
+        c.evaluate(kin)
+        again = c.min_distance_rows(kin)
+        np.testing.assert_allclose(again.J, Jd, rtol=0, atol=1e-15)
+        np.testing.assert_allclose(again.b, b, rtol=0, atol=1e-15)
     # a pair farther than d_min + d_B gives no row
     far = CollisionAvoidance(obstacle_robot(offset=(0.6, 0.0, 0.0)), pairs=[PAIR], d_min=D_MIN)
     rows = far.min_distance_rows(far.robot.kinematics(far.robot.q_home))

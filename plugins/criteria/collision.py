@@ -57,17 +57,17 @@ def collision_kernel(node_R, node_p, shape_node, shape_R, shape_p, shape_type, s
                      hull_vertices, hull_adj_start, hull_adj, shape_bound, pair_start, pair_sa, pair_sb, bound_node,
                      bound_sphere, pair_bound, R_w, p_w, dist, xa, xb, n, which, center_node, center_local, center_slot,
                      body_ab,
-                     d_B, s, kappa, w, points, bodies, forces):
+                     d_B, s, kappa, w, points, bodies, forces, cutoff):
     """Distances of all body pairs, the cost Σ w_i (g_p + κ g_c) and, for the active pairs
     (d_p ≤ d_B), the points and 'forces' f with ∂H/∂q = Σ_points J_pᵀ f.
 
-    Pairs whose bounding spheres are more than d_B apart are culled: they cost nothing
-    whatever their exact distance, which is then only bounded from below.
+    Pairs whose bounding spheres are more than ``cutoff`` (≥ d_B) apart are culled: they
+    cost nothing whatever their exact distance, which is then only bounded from below.
 
     Returns (cost, number of points written)."""
     body_pairs_kernel(node_R, node_p, shape_node, shape_R, shape_p, shape_type, shape_dims, hull_start, hull_count,
                       hull_vertices, hull_adj_start, hull_adj, shape_bound, pair_start, pair_sa, pair_sb, bound_node,
-                      bound_sphere, pair_bound, d_B, R_w, p_w, dist, xa, xb, n, which)
+                      bound_sphere, pair_bound, cutoff, R_w, p_w, dist, xa, xb, n, which)
     cost = 0.0
     m = 0
     for i in range(dist.shape[0]):
@@ -303,6 +303,8 @@ class CollisionAvoidance(Criterion):
         self._d_min_or_low = np.where(self._bounded, self.d_min, -np.inf)  # a pair without d_min is never near it
         self._near = self._d_min_or_low + self.d_B  # the distances [m] below which a pair gets a row
         self._near_max = float(self._near.max()) if len(self.d_min) else -np.inf
+        self._cutoff = max(self.d_B, self._near_max)  # evaluate's distances serve the d_min rows too
+        self._closest: tuple | None = None  # (kin, distances, points a, points b, normals) of the last evaluate
 
     @property
     def pair_names(self) -> tuple[tuple[str, str], ...]:
@@ -323,7 +325,8 @@ class CollisionAvoidance(Criterion):
                                    np.empty((P.n_shapes, 3, 3)),
                                    np.empty((P.n_shapes, 3)), dist, xa, xb, nrm, np.empty(k, dtype=np.int64),
                                    P.center_nodes, P.centers_local, P.center_slots, P.pairs, self.d_B, self.s,
-                                   self.center_weight, self.pair_weights, points, bodies, forces)
+                                   self.center_weight, self.pair_weights, points, bodies, forces, self._cutoff)
+        self._closest = (kin, dist, xa, xb, nrm)  # exact up to the cutoff: min_distance_rows reads them
         if m:
             Jp = kin.points_jacobians(bodies[:m], points[:m])  # (m, 3, dof), one call
             g = forces[:m].reshape(-1) @ Jp.reshape(3 * m, kin.q.shape[0])  # dofs now: objects may have been added
@@ -342,15 +345,20 @@ class CollisionAvoidance(Criterion):
         if self._near_max == -np.inf:
             return MinDistanceRows.none(dof)
         P = self.pairs
-        found = P.compute(kin, cutoff=self._near_max)
-        idx = np.flatnonzero(found.distances <= self._near)
+        c = self._closest
+        if c is not None and c[0] is kin:  # the controller evaluated the criterion at kin first
+            dist, xa, xb, nrm = c[1:]
+        else:
+            found = P.compute(kin, cutoff=self._near_max)
+            dist, xa, xb, nrm = found.distances, found.points_a, found.points_b, found.normals
+        idx = np.flatnonzero(dist <= self._near)
         k = idx.size
         if k == 0:
             return MinDistanceRows.none(dof)
         bodies = np.concatenate([P.pairs[idx, 0], P.pairs[idx, 1]])
-        Jp = kin.points_jacobians(bodies, np.concatenate([found.points_a[idx], found.points_b[idx]]))  # (2k, 3, dof)
-        Jd = np.einsum("ki,kid->kd", found.normals[idx], Jp[k:] - Jp[:k])
-        return MinDistanceRows(Jd, self.d_min[idx] - found.distances[idx])
+        Jp = kin.points_jacobians(bodies, np.concatenate([xa[idx], xb[idx]]))  # (2k, 3, dof)
+        Jd = (nrm[idx, :, None] * (Jp[k:] - Jp[:k])).sum(axis=1)  # nᵀ(J_pb − J_pa) per pair
+        return MinDistanceRows(Jd, self.d_min[idx] - dist[idx])
 
     def distances(self, kin: Kinematics) -> NDArray[np.float64]:
         """The signed closest distance of every pair at ``kin`` [m], (k,)."""
