@@ -62,7 +62,7 @@ def feet_step_residual(rec):
 
 
 @pytest.mark.parametrize("damping", [1e-2, "adaptive"])
-@pytest.mark.parametrize("alpha", [0.0, 0.05])
+@pytest.mark.parametrize("alpha", [0.0, 0.05, 1.0])
 def test_the_hand_stops_at_d_min_with_the_feet_held(alpha, damping):
     robot = obstacle_robot()
     rec, d = drive_hand(robot, CollisionAvoidance(robot, pairs=[PAIR], d_min=D_MIN), alpha,
@@ -78,8 +78,8 @@ def test_the_hand_stops_at_d_min_with_the_feet_held(alpha, damping):
     print(f"\nd_min figures, damping {damping}, alpha {alpha}: closest distance - d_min {d.min() - D_MIN:+.2e} m, "
           f"feet {pos * 1e3:.3f} mm {rot * 1e3:.3f} mrad, feet rows' step residual {feet_step_residual(rec):.1e}")
     # held to first order (above); what is left is second order in the lower level's steps,
-    # which the fixed damping lets grow to the speed limits near its singularity: 0.75-0.9
-    # mm, 0.86-1.09 mrad at 1e-2, 0.27-0.37 mm, 0.18-0.22 mrad adaptive (see the user guide)
+    # which the fixed damping lets grow to the speed limits near its singularity: 0.71-0.88
+    # mm, 0.91-1.01 mrad at 1e-2, 0.27-0.37 mm, 0.18-0.22 mrad adaptive (see the user guide)
     bound = 1e-3 if damping == "adaptive" else 1.5e-3
     assert pos < bound and rot < bound, f"feet moved {pos * 1e3:.3f} mm, {rot * 1e3:.3f} mrad"
     # the same drive without d_min goes through the sphere: the test can fail
