@@ -563,9 +563,6 @@ class Controller:
         e.flags.writeable = False
         dx = e.copy()
         errors, values, targets, goals, acts = record
-        levels: list[int] = []
-        last_level = -1
-        plain = True  # every active row at activation 1 and weight 1
         mask = None  # the rows of the active tasks, when some are off
         row_as = []
         for slot, rows, xc in zip(order, plan.slices, xcs):
@@ -585,20 +582,13 @@ class Controller:
             acts[name] = a
             if a > 0.0:
                 row_as.append((slot, a, row_a))
-                if slot.priority != last_level:
-                    levels.append(0)
-                    last_level = slot.priority
-                levels[-1] += rows.stop - rows.start
-                if plain and (a != 1.0 or slot.unit_weight is False or row_a is not None):
-                    plain = False
             else:
                 if mask is None:
                     mask = np.ones(plan.dim, dtype=bool)
                 mask[rows] = False
         if mask is not None:
             J, dx = J[mask], dx[mask]
-        w, act = (None, None) if plain else _weights_and_activations(row_as)
-        return J, dx, w, act, levels
+        return (J, dx, *_weights_and_levels(row_as))
 
     def _rows_of_tasks(self, kin: Kinematics, dt: float, t1: float, record: _TaskRecord) -> _Rows:
         """:meth:`_rows_of_plan` task by task (the plan, if any, primes its tasks first)."""
@@ -606,9 +596,6 @@ class Controller:
             self._plan.prime(kin)
         errors, values, targets, goals, acts = record
         Js, dxs, row_as = [], [], []  # row_as: (slot, activation, row activations or None) of the active tasks
-        levels: list[int] = []
-        last_level = -1
-        plain = True
         for slot in self._order:
             name, task = slot.name, slot.task
             a = slot.activation_at(t1) if slot.ramp is not None else slot.activation
@@ -628,18 +615,11 @@ class Controller:
                 Js.append(task.jacobian(kin))
                 dxs.append(xc * dt if task.velocity_level else (e if slot.gain == 1.0 else slot.gain * e))
                 row_as.append((slot, a, row_a))
-                if slot.priority != last_level:
-                    levels.append(0)
-                    last_level = slot.priority
-                levels[-1] += task.dim
-                if plain and (a != 1.0 or slot.unit_weight is False or row_a is not None):
-                    plain = False
         if not Js:
-            return self._no_rows, np.zeros(0), None, None, levels
+            return self._no_rows, np.zeros(0), None, None, []
         J = Js[0] if len(Js) == 1 else np.concatenate(Js)
         dx = dxs[0] if len(dxs) == 1 else np.concatenate(dxs)
-        w, act = (None, None) if plain else _weights_and_activations(row_as)
-        return J, dx, w, act, levels
+        return (J, dx, *_weights_and_levels(row_as))
 
     def _name_the_non_finite(self, values: Mapping[str, CriterionValue]) -> None:
         """Raise a ConfigurationError naming the tasks and criteria whose value, error,
@@ -717,11 +697,24 @@ _Rows = tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64] | No
               list[int]]
 
 
-def _weights_and_activations(row_as: list) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """The per-row weights and activations of the active tasks ((slot, a, row activations or None))."""
+def _weights_and_levels(row_as: list) -> tuple[NDArray[np.float64] | None, NDArray[np.float64] | None, list[int]]:
+    """The per-row weights and activations of the active tasks, stacked (None, None when
+    every row has weight 1 and activation 1), and their rows per priority level, highest
+    first; ``row_as`` holds (slot, activation, row activations or None) in stacking order."""
+    levels: list[int] = []
+    last_level = -1
+    plain = True
+    for slot, a, ra in row_as:
+        if slot.priority != last_level:
+            levels.append(0)
+            last_level = slot.priority
+        levels[-1] += slot.task.dim
+        plain = plain and a == 1.0 and slot.unit_weight and ra is None
+    if plain:
+        return None, None, levels
     w = np.concatenate([slot.task.weight for slot, _, _ in row_as])
     act = np.concatenate([np.full(slot.task.dim, a) if ra is None else a * ra for slot, a, ra in row_as])
-    return w, act
+    return w, act, levels
 
 
 #: Width of the zone inside each bound of an interval target over which its row blends

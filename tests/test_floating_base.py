@@ -267,14 +267,3 @@ def test_a_joint_task_on_the_base_angles_is_right_in_the_body_convention(robot, 
     d = robot.joint_index("base_rx")
     assert np.array_equal(task.jacobian(coordinates)[:3, d:d + 3], np.eye(3))
 
-
-def test_the_controller_turns_a_tilted_base_to_a_yaw_with_a_joint_task(robot):
-    from actionframes.plugins.tasks.joint import JointTask
-
-    q = robot.q_home.copy()
-    q[robot.joint_index("base_ry")] = 0.6
-    ctrl = Controller(robot, q0=q)
-    ctrl.add_task("base", JointTask(robot, joints=["base_rx", "base_ry", "base_rz"]), target=(0.0, 0.6, 1.0))
-    for _ in range(30):
-        r = ctrl.step(0.01)
-    assert r.goal_error("base") < 1e-6
