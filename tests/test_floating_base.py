@@ -267,3 +267,19 @@ def test_a_joint_task_on_the_base_angles_is_right_in_the_body_convention(robot, 
     d = robot.joint_index("base_rx")
     assert np.array_equal(task.jacobian(coordinates)[:3, d:d + 3], np.eye(3))
 
+
+
+def test_a_rest_posture_on_the_base_angles_has_its_gradient_in_body_rates(robot):
+    """∂H/∂q · Δq is the change of H when the base turns by Δq (body frame), like the tasks' J."""
+    from actionframes.plugins.criteria.rest_posture import RestPosture
+
+    c = RestPosture(robot, joints=["base_rx", "base_ry", "base_rz", "l_knee"], normalize=False)
+    q = robot.random_configuration(2)
+    q[robot.joint_index("base_ry")] = 0.7
+    v, h = np.random.default_rng(2).normal(size=robot.dof), 1e-6
+    fd = (c.evaluate(robot.kinematics(robot.integrate(q, h * v))).cost
+          - c.evaluate(robot.kinematics(robot.integrate(q, -h * v))).cost) / (2 * h)
+    assert c.evaluate(robot.kinematics(q, base_velocity="body")).gradient @ v == pytest.approx(fd, abs=1e-7)
+    plain = c.evaluate(robot.kinematics(q)).gradient  # ∂H/∂q in the coordinates' convention
+    d = robot.joint_index("base_rx")
+    np.testing.assert_allclose(plain[d:d + 3], q[d:d + 3] - robot.q_home[d:d + 3], atol=1e-15)

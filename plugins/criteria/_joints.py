@@ -9,10 +9,12 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
+from actionframes.base_rotation import angle_rates
 from actionframes.errors import ParameterError, UnknownNameError
 from actionframes.robot import UNBOUNDED_RANGE
 
 if TYPE_CHECKING:  # pragma: no cover
+    from actionframes.kinematics import Kinematics
     from actionframes.robot import Robot
 
 
@@ -86,3 +88,19 @@ def ranges(robot: Robot, idx: NDArray[np.int64], unbounded: float = UNBOUNDED_RA
         bad = robot.joints[int(idx[np.flatnonzero(r <= 0)[0]])].name
         raise ParameterError(f"joint {bad!r} has an empty range")
     return readonly(r)
+
+
+def touched_angles(robot: Robot, idx: NDArray[np.int64]) -> tuple[int, ...]:
+    """The first rotational dofs of the floating bodies whose angles are among the joints."""
+    chosen = set(idx.tolist())
+    return tuple(d for d in robot.rotation_dofs if chosen & {d, d + 1, d + 2})
+
+
+def in_body_rates(kin: Kinematics, g: NDArray[np.float64], angles: tuple[int, ...]) -> None:
+    """Turn the gradient's entries for floating bodies' angles (∂H/∂(a, b, c)) into the
+    controller's body-rate convention, ∂H/∂ω = Tᵀ ∂H/∂(a, b, c) (T of
+    :func:`~actionframes.base_rotation.angle_rates`), in place; nothing for a
+    ``"coordinates"`` Kinematics."""
+    if kin.base_velocity == "body":
+        for d in angles:
+            g[d:d + 3] = angle_rates(kin.q[d:d + 3]).T @ g[d:d + 3]

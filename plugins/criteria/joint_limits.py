@@ -10,7 +10,7 @@ import numpy as np
 from actionframes.criterion import Criterion, CriterionValue
 from actionframes.errors import ParameterError
 
-from ._joints import joint_list, per_joint, ranges, readonly
+from ._joints import in_body_rates, joint_list, per_joint, ranges, readonly, touched_angles
 
 if TYPE_CHECKING:  # pragma: no cover
     from actionframes.kinematics import Kinematics
@@ -56,6 +56,7 @@ class JointLimits(Criterion):
             self.q0 = per_joint(robot, q0, self.joints, centre, "q0", owner)
         self.ranges = ranges(robot, self.joints)
         self._inv_r2 = readonly(self.weight / self.ranges**2)
+        self._angles = touched_angles(robot, self.joints)
 
     def evaluate(self, kin: Kinematics) -> CriterionValue:
         """H and ∂H/∂q (dof,) at ``kin`` (weight applied)."""
@@ -63,6 +64,8 @@ class JointLimits(Criterion):
         gd = d * self._inv_r2
         g = np.zeros(kin.q.shape[0])  # the robot's dofs now (objects may have been added since)
         g[self.joints] = gd
+        if self._angles:  # a floating body's angles: the controller steps body rates
+            in_body_rates(kin, g, self._angles)
         return CriterionValue(0.5 * float(d @ gd), g)
 
     def __repr__(self) -> str:

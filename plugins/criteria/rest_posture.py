@@ -10,7 +10,7 @@ import numpy as np
 from actionframes.criterion import Criterion, CriterionValue
 from actionframes.errors import ParameterError
 
-from ._joints import joint_list, per_joint, ranges, readonly
+from ._joints import in_body_rates, joint_list, per_joint, ranges, readonly, touched_angles
 
 if TYPE_CHECKING:  # pragma: no cover
     from actionframes.kinematics import Kinematics
@@ -58,6 +58,7 @@ class RestPosture(Criterion):
         self.normalize = bool(normalize)
         r = ranges(robot, self.joints) if self.normalize else np.ones(len(self.joints))
         self._k = readonly(self.weight * self.joint_weights / r**2)
+        self._angles = touched_angles(robot, self.joints)
 
     def evaluate(self, kin: Kinematics) -> CriterionValue:
         """H and ∂H/∂q (dof,) at ``kin`` (weight applied)."""
@@ -65,6 +66,8 @@ class RestPosture(Criterion):
         gd = d * self._k
         g = np.zeros(kin.q.shape[0])  # the robot's dofs now (objects may have been added since)
         g[self.joints] = gd
+        if self._angles:  # a floating body's angles: the controller steps body rates
+            in_body_rates(kin, g, self._angles)
         return CriterionValue(0.5 * float(d @ gd), g)
 
     def __repr__(self) -> str:
