@@ -93,10 +93,15 @@ def _private_imports(path: Path) -> list[str]:
     return found
 
 
-def test_no_module_outside_the_framework_imports_private_names():
-    files = [p for d in OUTSIDE for p in (ROOT / d).rglob("*.py")
-             if ".venv" not in p.parts and "build" not in p.parts and str(p.relative_to(ROOT)) not in KNOWN]
+def _python_files(folders: list[str]) -> list[Path]:
+    """The project's Python files in those folders (no virtual environments or builds)."""
+    files = [p for d in folders for p in (ROOT / d).rglob("*.py") if ".venv" not in p.parts and "build" not in p.parts]
     assert len(files) > 20
+    return files
+
+
+def test_no_module_outside_the_framework_imports_private_names():
+    files = [p for p in _python_files(OUTSIDE) if str(p.relative_to(ROOT)) not in KNOWN]
     found = [hit for p in files for hit in _private_imports(p)]
     assert not found, "private imports outside framework/:\n" + "\n".join(found)
 
@@ -122,10 +127,7 @@ def _private_attributes(path: Path) -> list[str]:
 
 def test_the_plugins_and_examples_read_no_private_attributes():
     """The built-ins teach the public contract: no ``kin._axes``, ``robot._mass``..."""
-    files = [p for d in ("plugins", "examples") for p in (ROOT / d).rglob("*.py")
-             if ".venv" not in p.parts and "build" not in p.parts]
-    assert len(files) > 20
-    found = [hit for p in files for hit in _private_attributes(p)]
+    found = [hit for p in _python_files(["plugins", "examples"]) for hit in _private_attributes(p)]
     assert not found, "private attributes read in plugins/ or examples/:\n" + "\n".join(found)
 
 
