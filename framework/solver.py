@@ -406,7 +406,7 @@ class Solver:
         if q.shape != (n,):
             raise ParameterError(f"Solver.solve: q must have shape ({n},), got {q.shape}")
         for name, value in (("J", J), ("dx", dx), ("gradient", g), ("q", q), ("activation", a), ("task_weights", w),
-                            ("alpha", np.float64(alpha))):
+                            ("alpha", np.float64(zs))):  # zs = −α Δt: α only counts with a gradient
             if not np.all(np.isfinite(value)):
                 raise ParameterError(f"Solver.solve: {name} must be finite, got non-finite entries")
         ends = None if levels is None else self._level_ends(levels, m)
