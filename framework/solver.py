@@ -904,12 +904,7 @@ def _solve_kernel(Jfull, dx, w, a, cols, q, qmin, qmax, g, zs, Winv0, vmax_dt, l
                 M[r, c] = Mb[r, c]
             M[r, r] += (1.0 - a[r]) * diagA[r]
         if adaptive and m > 0:
-            ev = np.linalg.eigvalsh(M)
-            smin = np.sqrt(max(ev[0], 0.0))
-            if smin >= eps or eps == 0.0:
-                lam = lam_min
-            else:
-                lam = np.sqrt(lam_min * lam_min + lam_max * lam_max * (1.0 - (smin / eps) ** 2))
+            lam = _adaptive_damping(M, lam_min, lam_max, eps)
         for r in range(m):
             M[r, r] += lam * lam
         if m > 0:
@@ -957,6 +952,16 @@ def _solve_kernel(Jfull, dx, w, a, cols, q, qmin, qmax, g, zs, Winv0, vmax_dt, l
         _set_mobility(Mb, BW, B, Winv, k, Winv0[k] * fcur[k])
     dq_full, tm, nm, achieved, scale = _finish(x, dq, t_part, lo, hi, vmax_dt, J, cols, n)
     return dq_full, tm, nm, achieved, locked, side, M, BW, B, iterations, lam, scale
+
+
+@njit(cache=True, nogil=True)
+def _adaptive_damping(M, lam_min, lam_max, eps):
+    """λ for M = B W⁻¹ Bᵀ (m ≥ 1 rows): lam_min while its smallest singular value
+    σ_min = √λ_min(M) is at least eps, rising smoothly to √(lam_min² + lam_max²) as σ_min → 0."""
+    smin = np.sqrt(max(np.linalg.eigvalsh(M)[0], 0.0))
+    if smin >= eps or eps == 0.0:
+        return lam_min
+    return np.sqrt(lam_min * lam_min + lam_max * lam_max * (1.0 - (smin / eps) ** 2))
 
 
 @njit(cache=True, nogil=True)
@@ -1111,12 +1116,7 @@ def _lower_levels_kernel(Jfull, ends, dx, w, a, cols, x0, held0, zs, g, Winv0, f
                     M[r, r] += (1.0 - a[r0 + r]) * diagA[r]
                 lam = lam0
                 if adaptive and mk > 0:
-                    ev = np.linalg.eigvalsh(M)
-                    smin = np.sqrt(max(ev[0], 0.0))
-                    if smin >= eps or eps == 0.0:
-                        lam = lam_min
-                    else:
-                        lam = np.sqrt(lam_min * lam_min + lam_max * lam_max * (1.0 - (smin / eps) ** 2))
+                    lam = _adaptive_damping(M, lam_min, lam_max, eps)
                 if k > 0:
                     lam_used = max(lam_used, lam)
                 MN = M.copy()
