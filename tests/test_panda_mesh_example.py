@@ -35,3 +35,25 @@ def test_the_example_runs_and_draws(tmp_path, capsys):
     out = capsys.readouterr().out
     assert "with the criterion" in out and (tmp_path / "panda_mesh_self_avoidance.png").is_file()
     assert (EXAMPLES / "pictures" / "panda_mesh_self_avoidance.png").is_file()
+
+
+def test_a_hard_minimum_distance_holds_between_mesh_links(runs):
+    """The same reach with the potential off and ``d_min`` = 2 cm on the arm-base mesh pairs:
+    the fingers stop at the bound (the blind reach goes 2 cm into the base)."""
+    from actionframes.controller import Controller
+    from actionframes.plugins.criteria.collision import CollisionAvoidance
+    from actionframes.plugins.criteria.joint_limits import JointLimits
+    from actionframes.plugins.tasks.position import PositionTask
+    from actionframes.trajectory import LinearAttractor
+
+    robot = panda.make_robot()
+    c = Controller(robot, q0=panda.HOME)
+    c.add_task("hand", PositionTask(robot, effector="panda_hand"), target=panda.TARGET,
+               trajectory=LinearAttractor(tau=0.5))
+    c.add_criterion(JointLimits(robot), alpha=1.0)
+    bounded = CollisionAvoidance(robot, groups=[panda.ARM, panda.BASE], d_B=panda.D_B, d_min=0.02)
+    c.add_criterion(bounded, alpha=0.0, name="collision")
+    rec = c.run(panda.DURATION, panda.DT)
+    d = np.array([bounded.distances(robot.kinematics(q)).min() for q in rec.q])
+    assert d.min() >= 0.02 - 1e-4 and d.min() < 0.021  # pressed against the bound, not through it
+    assert runs[0].distance.min() < -0.01  # the same reach without: into the base
