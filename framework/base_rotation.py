@@ -20,6 +20,7 @@ from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
 from . import _numba_cache
+from .parameters import vector
 
 _numba_cache.configure()  # before the first @njit(cache=True)
 
@@ -128,7 +129,7 @@ def angle_rates(angles: ArrayLike) -> NDArray[np.float64]:
 
     the inverse of ω = E·(ȧ, ḃ, ċ), E = Rᵀ [x, Rx(a) y, Rx(a) Ry(b) z]. Unbounded at
     b = ±π/2 (the chart's singularity); |cos b| is kept ≥ ``LOCK_THRESHOLD`` there."""
-    _, b, c = (float(v) for v in np.asarray(angles, dtype=float).reshape(3))
+    _, b, c = (float(v) for v in vector(angles, 3, "angles", "angle_rates"))
     cb, sb, cc, sc = math.cos(b), math.sin(b), math.cos(c), math.sin(c)
     k = 1.0 / math.copysign(max(abs(cb), LOCK_THRESHOLD), cb)
     return np.array([[cc * k, -sc * k, 0.0], [sc, cc, 0.0], [-sb * cc * k, sb * sc * k, 1.0]])

@@ -283,3 +283,11 @@ def test_a_rest_posture_on_the_base_angles_has_its_gradient_in_body_rates(robot)
     plain = c.evaluate(robot.kinematics(q)).gradient  # ∂H/∂q in the coordinates' convention
     d = robot.joint_index("base_rx")
     np.testing.assert_allclose(plain[d:d + 3], q[d:d + 3] - robot.q_home[d:d + 3], atol=1e-15)
+
+
+@pytest.mark.parametrize("angles, match", [([1.0, 2.0], "3 element"), ([0.0, np.nan, 0.0], "finite"), ("x", "3 numbers")])
+def test_angle_rates_refuses_bad_angles(angles, match):
+    from actionframes.base_rotation import angle_rates
+
+    with pytest.raises(ParameterError, match=f"angle_rates: parameter 'angles' must .*{match}"):
+        angle_rates(angles)
