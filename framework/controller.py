@@ -37,7 +37,7 @@ and leaves its freedom to the others inside.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
 from typing import TYPE_CHECKING, Any
@@ -51,9 +51,10 @@ from .kinematics import Kinematics
 from .min_distance import keep_min_distances
 from .parameters import number, read_only
 from .plan import DescriptorPlan, plan_for
-from .solver import Solver, SolveResult
+from .solver import MAX_ITERATIONS, Solver, SolveResult
 from .spatial import matrix_to_xyz_euler, rpy_to_matrix
 from .task import Task
+from .tick import INTERVAL_BLEND, CompiledTick
 from .trajectory import Schedule, TargetGenerator, make_generator
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -129,6 +130,54 @@ class Recording:
     results: tuple[StepResult, ...] = field(repr=False)
 
 
+class _CriterionRecords(Mapping[str, CriterionValue]):
+    """Criterion name → its value at the tick's configuration. The compiled tick computes
+    the joint-space quadratics' gradients itself: their records are evaluated on first
+    access (the same values, from the same Kinematics)."""
+
+    __slots__ = ("_kin", "_lazy", "_values", "_names")
+
+    def __init__(self, kin: Kinematics, lazy: Mapping[str, Criterion], values: dict[str, CriterionValue],
+                 names: Mapping[str, Any]):
+        self._kin, self._lazy, self._values, self._names = kin, lazy, values, names
+
+    def __getitem__(self, name: str) -> CriterionValue:
+        v = self._values.get(name)
+        if v is None:
+            v = self._values[name] = self._lazy[name].evaluate(self._kin)
+        return v
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._names)
+
+    def __len__(self) -> int:
+        return len(self._names)
+
+    def __repr__(self) -> str:
+        return repr(dict(self))
+
+
+class _Costs(Mapping[str, float]):
+    """Criterion name → H, read from :class:`_CriterionRecords`."""
+
+    __slots__ = ("_records",)
+
+    def __init__(self, records: _CriterionRecords):
+        self._records = records
+
+    def __getitem__(self, name: str) -> float:
+        return self._records[name].cost
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._records)
+
+    def __len__(self) -> int:
+        return len(self._records)
+
+    def __repr__(self) -> str:
+        return repr(dict(self))
+
+
 @dataclass
 class _TaskSlot:
     name: str
@@ -184,11 +233,15 @@ class Controller:
         self._plan: DescriptorPlan | None = None
         self._plan_stale = True  # rebuilt when the set of tasks changes
         self._whole_plan = False  # the plan holds every task, in stacking order, with standard errors
+        self._compiled: CompiledTick | None = None  # the compiled tick (actionframes.tick), when it applies
+        self._tick_stale = True  # rebuilt when the tasks, their intervals, the criteria or their α change
+        self._halves_view: Mapping[str, NDArray[np.float64]] | None = None
         self._task_view: Mapping[str, Task] = MappingProxyType({})
         self._criteria: dict[str, _CriterionSlot] = {}
         self._bounding: list[Criterion] = []  # the criteria that give minimum-distance rows
         self._order: list[_TaskSlot] = []
         self._no_rows = np.zeros((0, robot.dof))
+        self._zeros = read_only(np.zeros(robot.dof))
 
     # -- state -------------------------------------------------------------------------------
     def _check_q(self, q: ArrayLike, name: str) -> NDArray[np.float64]:
@@ -224,6 +277,7 @@ class Controller:
         self._q = np.concatenate([self._q, r.q_home[old:]])
         self._qd = np.concatenate([self._qd, np.zeros(r.dof - old)])
         self._no_rows = np.zeros((0, r.dof))
+        self._zeros = read_only(np.zeros(r.dof))
         self._kin = None
 
     @property
@@ -256,6 +310,15 @@ class Controller:
     def criteria(self) -> Mapping[str, Criterion]:
         """Criterion name → criterion."""
         return MappingProxyType({n: s.criterion for n, s in self._criteria.items()})
+
+    @property
+    def compiled(self) -> bool:
+        """True when a tick runs as one compiled call (:mod:`actionframes.tick`): every task
+        is on the algebra with its flavour's standard error, all are of one priority level,
+        no criterion gives hard bounds and the solver is a :class:`Solver`. Otherwise the
+        tick evaluates the tasks one by one: the same results, a few tens of µs slower."""
+        self._refresh()
+        return self._compiled is not None
 
     def activation(self, name: str) -> float:
         """The current activation of a task."""
@@ -320,10 +383,15 @@ class Controller:
         self._order = sorted(self._tasks.values(), key=lambda s: s.priority)
         self._task_view = MappingProxyType({n: s.task for n, s in self._tasks.items()})
         self._plan_stale = True
+        self._halves_view = None
 
     @property
     def _halves(self) -> Mapping[str, NDArray[np.float64]]:
-        return MappingProxyType({n: s.half for n, s in self._tasks.items() if s.half is not None})
+        """Task name → the half widths of its interval target, for the tasks that have one
+        (made again when the tasks or their targets change)."""
+        if self._halves_view is None:
+            self._halves_view = MappingProxyType({n: s.half for n, s in self._tasks.items() if s.half is not None})
+        return self._halves_view
 
     def interval(self, name: str) -> NDArray[np.float64] | None:
         """The half widths (dim,) of a task's interval target (0 for plain components), or
@@ -394,6 +462,8 @@ class Controller:
         if target is None and not isinstance(trajectory, Schedule):
             raise ParameterError(f"Controller.set_target: give a target for task {name!r} (or a Schedule trajectory)")
         gen = slot.generator
+        self._tick_stale = True  # the intervals may change
+        self._halves_view = None
         if trajectory is None:  # a new goal for the current generator (it ends a running Schedule)
             goal, slot.half = self._goal(slot.task, target, name)
             gen.set_goal(goal, duration)
@@ -462,7 +532,8 @@ class Controller:
         elif name in self._criteria:
             raise ParameterError(f"Controller.add_criterion: a criterion named {name!r} exists already")
         self._criteria[name] = _CriterionSlot(name, criterion, al)
-        if type(criterion).min_distance_rows is not Criterion.min_distance_rows:  # it may give hard bounds
+        self._tick_stale = True
+        if criterion.has_min_distances:  # it gives hard bounds
             self._bounding.append(criterion)
         return name
 
@@ -473,6 +544,7 @@ class Controller:
         except KeyError:
             raise UnknownNameError("criterion", name, self._criteria, where="this controller") from None
         slot.alpha = number(alpha, "alpha", "Controller", low=0.0, unit="1/s")
+        self._tick_stale = True
 
     # -- objects -------------------------------------------------------------------------------
     def set_object_pose(self, object_name: str, position: ArrayLike, rpy: ArrayLike = (0.0, 0.0, 0.0)) -> None:
@@ -509,13 +581,10 @@ class Controller:
         if not (type(dt) is float and 0.0 < dt < math.inf):  # the loop's case, checked in one comparison
             dt = _seconds(dt, "dt", "Controller.step")
         kin = self.kinematics
-        if self._plan_stale:  # the tasks on the algebra, evaluated together (actionframes.plan)
-            plan = self._plan = plan_for([slot.task for slot in self._order])
-            self._plan_stale = False
-            order = self._order
-            self._whole_plan = (plan is not None and plan.standard_errors and len(plan.tasks) == len(order)
-                                and all(t is s.task and not t.velocity_level for t, s in zip(plan.tasks, order)))
+        self._refresh()
         t1 = self._t + dt
+        if self._compiled is not None:
+            return self._step_compiled(kin, dt, t1)
         record: _TaskRecord = ({}, {}, {}, {}, {})
         if self._whole_plan:
             J, dx, w, act, levels = self._rows_of_plan(kin, dt, t1, record)
@@ -548,6 +617,78 @@ class Controller:
         errors, values, targets, goals, acts = record
         return StepResult(t=t1, q=read_only(q.copy()), qd=read_only(qd), errors=errors, values=values, targets=targets,
                           goals=goals, activations=acts, costs=costs, criteria=crit, solver=res,
+                          tasks=self._task_view, half_widths=self._halves)
+
+    def _refresh(self) -> None:
+        """Make the plan and the compiled tick again if the tasks or criteria changed."""
+        if self._plan_stale:  # the tasks on the algebra, evaluated together (actionframes.plan)
+            plan = self._plan = plan_for([slot.task for slot in self._order], least=1)
+            self._plan_stale = False
+            order = self._order
+            self._whole_plan = (plan is not None and plan.standard_errors and len(plan.tasks) == len(order)
+                                and all(t is s.task and not t.velocity_level for t, s in zip(plan.tasks, order)))
+            self._tick_stale = True
+        if self._tick_stale or (self._compiled is not None and self._compiled.dof != self.robot.dof):
+            self._compiled = self._compiled_tick()
+            self._tick_stale = False
+
+    def _compiled_tick(self) -> CompiledTick | None:
+        """The compiled tick of the current tasks and criteria, or None when it does not
+        apply (see :mod:`actionframes.tick`): a task off the plan or with its own error, two
+        priority levels, a criterion with hard bounds, or a solver of another class."""
+        order = self._order
+        if (not self._whole_plan or self._bounding or type(self.solver) is not Solver
+                or len({slot.priority for slot in order}) > 1):
+            return None
+        assert self._plan is not None
+        return CompiledTick(self._plan, order, [(n, cs.criterion, cs.alpha) for n, cs in self._criteria.items()],
+                            self.solver)
+
+    def _step_compiled(self, kin: Kinematics, dt: float, t1: float) -> StepResult:
+        """:meth:`step` by the compiled tick: the same tick in one compiled call."""
+        ct = self._compiled
+        assert ct is not None
+        sv = self.solver
+        if sv._dof != self.robot.dof:  # objects were added to the robot
+            sv._build()
+        order = self._order
+        xcs = [slot.generator.step(dt) for slot in order]
+        acts = [slot.activation_at(t1) if slot.ramp is not None else slot.activation for slot in order]
+        known: dict[str, CriterionValue] = {}
+        grads = []
+        for name, criterion, alpha in ct.python:
+            v = criterion.evaluate(kin)
+            known[name] = v
+            g = v.gradient
+            if alpha > 0.0 and (type(g) is not np.ndarray or g.shape != self._q.shape or g.dtype != np.float64):
+                g = self._gradient(g, name)
+            grads.append(g if alpha > 0.0 else self._zeros)
+        xc = xcs[0] if len(xcs) == 1 else np.concatenate(xcs)
+        qd_last = self._qd if sv.acceleration_limit is not None else None
+        (finite, x, eI, dx, a, dq, tm, nm, achieved, locked, held, side, iterations, lam, scale,
+         q) = ct.run(kin, xc, np.array(acts), grads, self._q, qd_last, dt)
+        crit = _CriterionRecords(kin, ct.quadratic, known, self._criteria)
+        if not finite:
+            self._name_the_non_finite(crit)
+        if sv.warm_start:
+            sv._warm_side = side
+        x.flags.writeable = False  # the records hold views
+        eI.flags.writeable = False
+        errors, values, targets, goals, activations = {}, {}, {}, {}, {}
+        for slot, rows, xk, ak in zip(order, ct.plan.slices, xcs, acts):
+            name = slot.name
+            errors[name] = eI[rows]
+            values[name] = x[rows]
+            targets[name] = xk
+            goals[name] = slot.generator.goal
+            activations[name] = ak
+        res = SolveResult(dq=dq, requested=dx, achieved=achieved, activation=a, task_motion=tm, nullspace_motion=nm,
+                          speed_scale=float(scale), damping=float(lam), locked=sv._names_of(locked) if held else (),
+                          iterations=int(iterations), N=None, capped=bool(iterations >= MAX_ITERATIONS))
+        qd = dq / dt
+        self._q, self._qd, self._t, self._kin = q, qd, t1, None
+        return StepResult(t=t1, q=read_only(q.copy()), qd=read_only(qd), errors=errors, values=values, targets=targets,
+                          goals=goals, activations=activations, costs=_Costs(crit), criteria=crit, solver=res,
                           tasks=self._task_view, half_widths=self._halves)
 
     def _rows_of_plan(self, kin: Kinematics, dt: float, t1: float, record: _TaskRecord) -> _Rows:
@@ -715,11 +856,6 @@ def _weights_and_levels(row_as: list) -> tuple[NDArray[np.float64] | None, NDArr
     w = np.concatenate([slot.task.weight for slot, _, _ in row_as])
     act = np.concatenate([np.full(slot.task.dim, a) if ra is None else a * ra for slot, a, ra in row_as])
     return w, act, levels
-
-
-#: Width of the zone inside each bound of an interval target over which its row blends
-#: in, as a fraction of the interval's half width.
-INTERVAL_BLEND = 0.2
 
 
 def interval_error(e: NDArray[np.float64],

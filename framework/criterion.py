@@ -3,7 +3,10 @@
 A criterion is a scalar cost H(q) ≥ 0 and its gradient ∂H/∂q (n,). The solver moves
 down the gradient inside the null space of the tasks (paper eq. 4). A criterion may also
 give hard minimum distances (:meth:`Criterion.min_distance_rows`), which the controller
-keeps besides the cost (:func:`actionframes.min_distance.keep_min_distances`).
+keeps besides the cost (:func:`actionframes.min_distance.keep_min_distances`), and may
+declare itself a quadratic in the joint coordinates (:meth:`Criterion.joint_quadratic`),
+which the controller's compiled tick then evaluates with the solve
+(:mod:`actionframes.tick`) instead of calling :meth:`Criterion.evaluate`.
 """
 
 from __future__ import annotations
@@ -61,6 +64,25 @@ class MinDistanceRows:
 _NO_ROWS: dict[int, MinDistanceRows] = {}
 
 
+@dataclass(frozen=True, slots=True)
+class JointQuadratic:
+    """A criterion that is a quadratic in joint coordinates::
+
+        H(q) = ½ Σ_i k_i (q_{j_i} − c_i)²,    ∂H/∂q_{j_i} = k_i (q_{j_i} − c_i)
+
+    (0 for the dofs not listed), weight included in k.
+
+    Attributes:
+        joints: (m,) int64, the dof indices j_i, each at most once.
+        centre: (m,) c_i [rad or m].
+        stiffness: (m,) k_i ≥ 0 [1/rad² or 1/m²].
+    """
+
+    joints: NDArray[np.int64]
+    centre: NDArray[np.float64]
+    stiffness: NDArray[np.float64]
+
+
 class Criterion(ABC):
     """Base class of every null-space criterion.
 
@@ -93,8 +115,23 @@ class Criterion(ABC):
         (see :class:`MinDistanceRows`); none by default: a criterion is only a cost."""
         return MinDistanceRows.none(kin.q.shape[0])
 
+    @property
+    def has_min_distances(self) -> bool:
+        """Whether :meth:`min_distance_rows` can give rows (the controller asks for them each
+        tick only then); by default, when the class overrides it."""
+        return type(self).min_distance_rows is not Criterion.min_distance_rows
+
+    def joint_quadratic(self) -> JointQuadratic | None:
+        """The criterion as a :class:`JointQuadratic`, or None (the default) when it is not
+        one. A criterion that gives one is evaluated inside the controller's compiled tick
+        (no Python call per tick); :meth:`evaluate` must then give the same cost and
+        gradient at every q (the conformance check compares them), in the controller's
+        body-rate convention too: return None when a floating body's angles are among the
+        joints. The form is read when the criterion is added: it must not change after."""
+        return None
+
     def __repr__(self) -> str:
         return f"{type(self).__name__}(weight={self.weight:g})"
 
 
-__all__ = ["Criterion", "CriterionValue", "MinDistanceRows"]
+__all__ = ["Criterion", "CriterionValue", "JointQuadratic", "MinDistanceRows"]

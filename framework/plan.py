@@ -120,6 +120,9 @@ class DescriptorPlan:
             if self._no_frames is None or self._no_frames[1].shape[2] != n:
                 self._no_frames = (np.zeros((1, 4, 3)), np.zeros((1, 6, n)))
             return self._no_frames
+        if len(self._frames) == 1:  # views: no copies
+            P, G = frame_blocks(self._frames[0], kin)
+            return P[None], G[None]
         Pg = np.empty((len(self._frames), 4, 3))
         Gg = np.empty((len(self._frames), 6, n))
         for i, frame in enumerate(self._frames):
@@ -197,13 +200,14 @@ def _standard_error(task: Task, flavour: str) -> int:
     return code
 
 
-def plan_for(tasks: list[Task]) -> DescriptorPlan | None:
+def plan_for(tasks: list[Task], least: int = 2) -> DescriptorPlan | None:
     """A plan of those ``tasks`` that it can prime (an EvaluatedTask declaring its ``algebra``),
-    or None when fewer than two are (one call each is then as good)."""
+    or None when fewer than ``least`` are (below two, one call each is as good, unless the
+    plan is for the compiled tick)."""
     from .descriptor import EvaluatedTask
 
     chosen = [t for t in tasks if isinstance(t, EvaluatedTask) and algebra_of(t) is not None]
-    return DescriptorPlan(chosen) if len(chosen) > 1 else None
+    return DescriptorPlan(chosen) if chosen and len(chosen) >= least else None
 
 
 def _read_only(a: NDArray) -> NDArray:

@@ -121,7 +121,7 @@ import fnmatch
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import scipy.linalg
@@ -431,21 +431,28 @@ class Solver:
         return self._checked_solve(J, dx, self._ones(m) if w is None else w, self._ones(m) if a is None else a,
                                    q, dt, g, zs, ends, qd, False)
 
-    def _checked_solve(self, J, dx, w, a, q, dt, g, zs, ends, qd, nullspace) -> SolveResult:
-        n, cols, m = self.robot.dof, self.cols, J.shape[0]
+    def _tick_settings(self, dt: float, qd: NDArray[np.float64] | None) -> tuple[Any, float, Any, float]:
+        """The kernels' inputs that depend on the tick: the speed limits times dt (n_c,), the
+        braking factor min(1, kΔt), the last step q̇Δt (n_c,) and the acceleration bound
+        times dt² (inf without one); q̇ is the last tick's (dof,) or None."""
         acc_dt2 = np.inf
         vprev_dt = self._zeros_c
         if self.acceleration_limit is not None:
             acc_dt2 = self.acceleration_limit * dt * dt
             if qd is not None:
-                vprev_dt = qd[cols] * dt
+                vprev_dt = qd[self.cols] * dt
         brake = 1.0 if self.limit_rate is None else min(1.0, self.limit_rate * dt)
+        return self._vmax_dt(dt), brake, vprev_dt, acc_dt2
+
+    def _checked_solve(self, J, dx, w, a, q, dt, g, zs, ends, qd, nullspace) -> SolveResult:
+        n, cols, m = self.robot.dof, self.cols, J.shape[0]
+        vmax_dt, brake, vprev_dt, acc_dt2 = self._tick_settings(dt, qd)
         N = None
         if ends is not None and ends.size > 1:
             return self._solve_levels(J, dx, w, a, q, dt, g, zs, ends, brake, nullspace, vprev_dt, acc_dt2)
         else:
             (dq, tm, nm, achieved, locked, side, M, BW, B, iterations, lam, scale) = _solve_kernel(
-                J, dx, w, a, cols, q, self.robot.q_min, self.robot.q_max, g, zs, self._Winv, self._vmax_dt(dt),
+                J, dx, w, a, cols, q, self.robot.q_min, self.robot.q_max, g, zs, self._Winv, vmax_dt,
                 self.damping, self.adaptive, self.damping_min, self.damping_max, self.singular_threshold,
                 self.lock_limits, brake, self.limit_margin, self.limit_zone, self._warm_side, vprev_dt, acc_dt2)
             self._remember(locked, side)

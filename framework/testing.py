@@ -30,6 +30,7 @@ and both values::
 from __future__ import annotations
 
 import inspect
+import math
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -39,7 +40,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import registry
-from .criterion import Criterion, CriterionValue
+from .criterion import Criterion, CriterionValue, JointQuadratic
 from .errors import PluginError
 from .frame import Frame, FrameJacobians, Pose
 from .spatial import rotation_vector
@@ -339,7 +340,9 @@ def check_criterion_gradient(
     """Check a criterion's gradient against central differences of its cost.
 
     Also checks that ``evaluate`` returns a :class:`~actionframes.criterion.CriterionValue`
-    with a finite cost ≥ 0 and a finite gradient of shape (dof,).
+    with a finite cost ≥ 0 and a finite gradient of shape (dof,), and that a
+    :meth:`~actionframes.criterion.Criterion.joint_quadratic` form, if the criterion gives
+    one, has the same cost and gradient (to 1e-9) as ``evaluate``.
 
     Args:
         criterion: the null-space criterion.
@@ -381,8 +384,40 @@ def check_criterion_gradient(
             qm[i] -= delta
             fd[0, c] = (cost(qp) - cost(qm)) / (2 * delta)
         tracker.compare("gradient", np.asarray(v.gradient, dtype=float)[None, cols], fd, cols, ("H",), k, q)
+        form = criterion.joint_quadratic()
+        if form is not None:
+            p = _quadratic_problem(form, v, q, robot.dof)
+            if p:
+                problems.append(f"{p} (configuration {k + 1}: q = {_fmt_q(q)})")
+                break
     return _finish("criterion gradient", repr(criterion), tracker, len(qs), problems,
                    "gradient does not match finite differences of the cost", "finite difference", seed)
+
+
+def _quadratic_problem(form: Any, v: CriterionValue, q: NDArray[np.float64], dof: int) -> str | None:
+    """What is wrong with a criterion's ``joint_quadratic`` at q against its ``evaluate``
+    value v (the controller's compiled tick uses the form instead of ``evaluate``), or None."""
+    if not isinstance(form, JointQuadratic):
+        return f"joint_quadratic returned {type(form).__name__}, expected JointQuadratic or None"
+    j = np.asarray(form.joints)
+    c, k = np.asarray(form.centre, dtype=float), np.asarray(form.stiffness, dtype=float)
+    if j.dtype.kind not in "iu" or j.ndim != 1 or c.shape != j.shape or k.shape != j.shape:
+        return "joint_quadratic: joints, centre and stiffness must be 1-d of one length, joints integers"
+    if j.size and (j.min() < 0 or j.max() >= dof or np.unique(j).size != j.size):
+        return f"joint_quadratic: joints must be distinct dof indices in [0, {dof})"
+    if not (np.all(np.isfinite(c)) and np.all(np.isfinite(k)) and np.all(k >= 0)):
+        return "joint_quadratic: centre must be finite and stiffness finite and >= 0"
+    d = q[j] - c
+    g = np.zeros(dof)
+    g[j] = k * d
+    cost = 0.5 * float(d @ (k * d))
+    scale = 1.0 + float(np.max(np.abs(v.gradient)))
+    if not (np.allclose(g, v.gradient, rtol=1e-9, atol=1e-12 * scale)
+            and math.isclose(cost, float(v.cost), rel_tol=1e-9, abs_tol=1e-12)):
+        worst = int(np.argmax(np.abs(g - np.asarray(v.gradient, dtype=float))))
+        return (f"joint_quadratic disagrees with evaluate: cost {cost:.9g} vs {float(v.cost):.9g}, gradient of dof "
+                f"{worst} {g[worst]:.9g} vs {float(v.gradient[worst]):.9g}")
+    return None
 
 
 # ----------------------------------------------------------------------------------------

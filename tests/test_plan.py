@@ -133,8 +133,8 @@ def _reach(robot, whole: bool, monkeypatch):
     if not whole:
         plan_for = C.plan_for
 
-        def one_by_one(tasks):
-            plan = plan_for(tasks)
+        def one_by_one(tasks, **kwargs):
+            plan = plan_for(tasks, **kwargs)
             if plan is not None:
                 plan.standard_errors = False
             return plan

@@ -334,6 +334,11 @@ class CollisionAvoidance(Criterion):
             g = np.zeros(kin.q.shape[0])
         return CollisionValue(float(cost), g, dist, xa, xb, P.names)
 
+    @property
+    def has_min_distances(self) -> bool:
+        """True when a pair has a ``d_min``."""
+        return bool(self._bounded.any())
+
     def min_distance_rows(self, kin: Kinematics) -> MinDistanceRows:
         """The linearised hard minimum distances at ``kin``: rows J_d (r, dof) and bounds
         b (r,) [m] of the constraints J_d Δq ≥ b = d_min − d, one per pair with a d_min

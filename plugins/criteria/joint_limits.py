@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from actionframes.criterion import Criterion, CriterionValue
+from actionframes.criterion import Criterion, CriterionValue, JointQuadratic
 from actionframes.errors import ParameterError
 
 from ._joints import in_body_rates, joint_list, per_joint, ranges, readonly, touched_angles
@@ -67,6 +67,11 @@ class JointLimits(Criterion):
         if self._angles:  # a floating body's angles: the controller steps body rates
             in_body_rates(kin, g, self._angles)
         return CriterionValue(0.5 * float(d @ gd), g)
+
+    def joint_quadratic(self) -> JointQuadratic | None:
+        """H as ½ Σ k_i (q_i − q0_i)² with k_i = weight / r_i² (None with a floating body's
+        angles, whose gradient :meth:`evaluate` turns into body rates)."""
+        return None if self._angles else JointQuadratic(self.joints, self.q0, self._inv_r2)
 
     def __repr__(self) -> str:
         w = f", weight={self.weight:g}" if self.weight != 1.0 else ""

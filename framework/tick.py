@@ -1,0 +1,268 @@
+"""The controller's compiled tick: the tasks, the criteria, the solve and the integration
+in one compiled call.
+
+A controller takes it when every task is on the algebra (one
+:class:`~actionframes.plan.DescriptorPlan`, each task with its flavour's standard error),
+all tasks are of one priority level, no criterion gives hard bounds and the solver is a
+:class:`~actionframes.solver.Solver`. A tick is then: the Kinematics (one forward pass),
+the derived frames' blocks, ``evaluate`` of the criteria that are not joint-space
+quadratics (the collision criterion), the target generators, and **one** call
+(:func:`_tick`) that
+
+1. evaluates every task's x, J and error toward its commanded target (the plan's kernel);
+2. forms the rows: interval targets (``controller.interval_error``), gains, activations,
+   weights; the rows of tasks at activation 0 are left out;
+3. sums the criteria's gradients, in the order they were added, each times its α: the
+   joint-space quadratics (:meth:`~actionframes.criterion.Criterion.joint_quadratic`)
+   computed there, the others given;
+4. solves (the solver's kernel) and integrates (a floating body on SO(3)), clipped to the
+   joint limits.
+
+It computes what the tick task by task computes, with the same operations in the same
+order, so the two agree to rounding (the tests require 1e-12). Between Python and
+compiled code every call costs a few µs (its arguments unboxed, its results boxed), more
+than the arithmetic of a humanoid's tick: hence one call.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numba import njit
+from numpy.typing import NDArray
+
+from . import _kernels as K
+from ._relative_kernels import _plan_with_errors
+from .base_rotation import integrate_rotations
+from .solver import _solve_kernel
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .criterion import Criterion
+    from .kinematics import Kinematics
+    from .plan import DescriptorPlan
+    from .solver import Solver
+
+#: Width of the zone inside each bound of an interval target over which its row blends
+#: in, as a fraction of the interval's half width (``controller.INTERVAL_BLEND``).
+INTERVAL_BLEND = 0.2
+
+
+@njit(cache=True, nogil=True)
+def _rows(e, half, gain, act, weight, row):
+    """Δe after the interval targets (dim,), and the active tasks' rows: their indices in
+    the stacked x (m,), Δx = gain·Δe, weights and activations (m,) (see ``_tick``)."""
+    dim = e.shape[0]
+    eI = np.empty(dim)
+    ra = np.empty(dim)
+    for r in range(dim):
+        h = half[r]
+        if h > 0.0:
+            d = abs(e[r]) - h
+            eI[r] = np.sign(e[r]) * max(d, 0.0)
+            zone = INTERVAL_BLEND * h
+            s = min(max(-d / zone, 0.0), 1.0) if zone > 0.0 else 0.0
+            ra[r] = 1.0 - s * s * (3.0 - 2.0 * s)
+        else:
+            eI[r] = e[r]
+            ra[r] = 1.0
+    m = 0
+    for k in range(act.shape[0]):
+        if act[k] > 0.0:
+            m += row[k + 1] - row[k]
+    keep = np.empty(m, dtype=np.int64)
+    dx = np.empty(m)
+    w = np.empty(m)
+    a = np.empty(m)
+    i = 0
+    for k in range(act.shape[0]):
+        if act[k] > 0.0:
+            for r in range(row[k], row[k + 1]):
+                keep[i] = r
+                dx[i] = eI[r] * gain[k] if gain[k] != 1.0 else eI[r]
+                w[i] = weight[r]
+                a[i] = act[k] * ra[r]
+                i += 1
+    return eI, keep, dx, w, a
+
+
+@njit(cache=True, nogil=True)
+def _gradient(q, alpha, kind, index, qj, qoff, qc, qk, G):
+    """Σ α_c ∂H_c/∂q over the criteria in their order (those with α > 0): kind 0, the
+    joint-space quadratic ``index`` (its joints qj, centres qc, stiffnesses qk at
+    qoff[index]:qoff[index + 1]); kind 1, the given gradient G[index]. Returns (g, any)."""
+    n = q.shape[0]
+    g = np.zeros(n)
+    first = True
+    for c in range(alpha.shape[0]):
+        if alpha[c] <= 0.0:
+            continue
+        gc = np.zeros(n)
+        if kind[c] == 0:
+            for t in range(qoff[index[c]], qoff[index[c] + 1]):
+                j = qj[t]
+                gc[j] = (q[j] - qc[t]) * qk[t]
+        else:
+            gc[:] = G[index[c]]
+        if alpha[c] != 1.0:
+            for j in range(n):
+                gc[j] = alpha[c] * gc[j]
+        if first:
+            g = gc
+            first = False
+        else:
+            for j in range(n):
+                g[j] = g[j] + gc[j]
+    return g, not first
+
+
+@njit(cache=True, nogil=True)
+def _tick(axes, anchors, Rn, pn, com_w, need_com, body_node, com_local,
+          H, I, ioff, wts, woff, code, row, g1, gF, Pg, Gg, ecode, xc,
+          half, gain, act, weight, alpha, kind, index, qj, qoff, qc, qk, G,
+          cols, q, qmin, qmax, dt, Winv0, vmax_dt, lam, adaptive, lam_min, lam_max, eps, lock, brake, margin, zone,
+          warm, vprev_dt, acc_dt2, rot_dof):
+    """One tick (see the module docstring). Returns (finite, x and Δe after the intervals
+    (dim,), Δx and the activations of the active rows (m,), the solver kernel's dq, J#Δx,
+    N z (dof,), achieved (m,), locked (n_c,), how many are, their sides (0 elsewhere: the
+    next warm start), iterations, λ, speed scale, q after the tick); when ``finite`` is
+    False (a task or criterion gave NaN or inf) nothing is solved and the rest are
+    placeholders.
+    With ``need_com`` the bodies' world COMs are computed into com_w first."""
+    if need_com:
+        K.body_coms(body_node, Rn, pn, com_local, com_w)
+    dim = row[-1]
+    n = q.shape[0]
+    x = np.empty(dim)
+    J = np.empty((dim, n))
+    e = np.empty(dim)
+    _plan_with_errors(axes, anchors, Rn, pn, com_w, H, I, ioff, wts, woff, code, row, g1, gF, Pg, Gg, x, J, ecode,
+                      xc, e)
+    eI, keep, dx, w, a = _rows(e, half, gain, act, weight, row)
+    m = keep.shape[0]
+    if m == dim:
+        Jm = J
+    else:
+        Jm = np.empty((m, n))
+        for i in range(m):
+            Jm[i] = J[keep[i]]
+    g, has_g = _gradient(q, alpha, kind, index, qj, qoff, qc, qk, G)
+    s = 0.0  # NaN or inf anywhere makes this sum of squares non-finite
+    for i in range(m):
+        s += dx[i] * dx[i]
+        for j in range(n):
+            s += Jm[i, j] * Jm[i, j]
+    for j in range(n):
+        s += g[j] * g[j]
+    if not np.isfinite(s):
+        z, nb = np.zeros(n), np.zeros(cols.shape[0], dtype=np.bool_)
+        return False, x, eI, dx, a, z, z, z, np.zeros(m), nb, 0, np.zeros(cols.shape[0], dtype=np.int64), 0, 0.0, 0.0, q
+    dq, tm, nm, achieved, locked, side, _M, _BW, _B, iterations, lam, scale = _solve_kernel(
+        Jm, dx, w, a, cols, q, qmin, qmax, g, -dt if has_g else 0.0, Winv0, vmax_dt, lam, adaptive, lam_min, lam_max,
+        eps, lock, brake, margin, zone, warm, vprev_dt, acc_dt2)
+    held = 0
+    for j in range(cols.shape[0]):  # the warm start of the next tick: the side of each held joint
+        if locked[j]:
+            held += 1
+        else:
+            side[j] = 0
+    q1 = q + dq
+    if rot_dof.shape[0]:
+        integrate_rotations(q, dq, rot_dof, q1)
+    for j in range(n):
+        q1[j] = min(max(q1[j], qmin[j]), qmax[j])
+    return True, x, eI, dx, a, dq, tm, nm, achieved, locked, held, side, iterations, lam, scale, q1
+
+
+class CompiledTick:
+    """The fixed inputs of the compiled tick for one set of tasks and criteria.
+
+    Args:
+        plan: the tasks' plan, every task in stacking order, standard errors.
+        slots: the task slots in stacking order (``gain``, ``half``, ``task.weight``).
+        criteria: (name, criterion, α) in the order they were added.
+        solver: the controller's solver.
+
+    The controller makes a new one when its tasks, their targets' intervals or gains, its
+    criteria or their α change.
+    """
+
+    def __init__(self, plan: DescriptorPlan, slots: list[Any], criteria: list[tuple[str, Criterion, float]],
+                 solver: Solver):
+        self.plan = plan
+        self.solver = solver
+        robot = solver.robot
+        dim = plan.dim
+        self.gain = np.array([s.gain for s in slots], dtype=np.float64)
+        self.half = np.zeros(dim)
+        for s, rows in zip(slots, plan.slices):
+            if s.half is not None:
+                self.half[rows] = s.half
+        self.weight = np.concatenate([np.asarray(s.task.weight, dtype=np.float64) for s in slots])
+        self.alpha = np.array([a for _, _, a in criteria], dtype=np.float64)
+        kind, index, joints, centres, stiffness, offsets = [], [], [], [], [], [0]
+        #: (name, criterion, α) of the criteria evaluated in Python (not joint-space quadratics)
+        self.python: list[tuple[str, Criterion, float]] = []
+        #: name → criterion of the joint-space quadratics (their records are evaluated on access)
+        self.quadratic: dict[str, Criterion] = {}
+        for name, criterion, a in criteria:
+            form = criterion.joint_quadratic()
+            if form is None:
+                kind.append(1)
+                index.append(len(self.python))
+                self.python.append((name, criterion, a))
+            else:
+                kind.append(0)
+                index.append(len(offsets) - 1)
+                joints.append(np.asarray(form.joints, dtype=np.int64))
+                centres.append(np.asarray(form.centre, dtype=np.float64))
+                stiffness.append(np.asarray(form.stiffness, dtype=np.float64))
+                offsets.append(offsets[-1] + joints[-1].size)
+                self.quadratic[name] = criterion
+        self.kind = np.array(kind, dtype=np.int64)
+        self.index = np.array(index, dtype=np.int64)
+        self.qj = np.concatenate(joints) if joints else np.zeros(0, dtype=np.int64)
+        self.qc = np.concatenate(centres) if centres else np.zeros(0)
+        self.qk = np.concatenate(stiffness) if stiffness else np.zeros(0)
+        self.qoff = np.array(offsets, dtype=np.int64)
+        #: the robot's dof count it was made for (objects added since: make a new one)
+        self.dof = robot.dof
+        self._no_gradients = np.zeros((0, robot.dof))
+        self._need_com = bool(np.any(plan._code == 6))  # a COM effector: the bodies' COMs
+        self._no_coms = np.zeros((0, 3))
+
+    def run(self, kin: Kinematics, xc: NDArray[np.float64], act: NDArray[np.float64],
+            gradients: list[NDArray[np.float64]], q: NDArray[np.float64], qd: NDArray[np.float64] | None,
+            dt: float) -> tuple:
+        """The outputs of :func:`_tick` for the tick from ``kin`` (the Kinematics of q, in
+        the body-rate convention) toward the commanded targets ``xc`` (dim,), with the
+        tasks' activations ``act`` (tasks,), the gradients of :attr:`python` (unscaled, in
+        their order; a zero placeholder for those at α = 0), the last q̇ and ``dt`` [s]."""
+        sv = self.solver
+        robot = sv.robot
+        plan = self.plan
+        Pg, Gg = plan._frame_arrays(kin)
+        need_com = self._need_com  # computed in the call (a writable array: one compiled signature)
+        com_w = np.empty((len(robot.bodies), 3)) if need_com else self._no_coms
+        if not gradients:
+            G = self._no_gradients
+        elif len(gradients) == 1:
+            G = gradients[0].reshape(1, -1)
+        else:
+            G = np.stack(gradients)
+        vmax_dt, brake, vprev_dt, acc_dt2 = sv._tick_settings(dt, qd)
+        out = _tick(kin._axes, kin._anchors, kin._R, kin._p, com_w, need_com, robot._body_node_arr, robot._com_local,
+                    plan._H, plan._I, plan._ioff, plan._w, plan._woff, plan._code, plan._row, plan._g1, plan._gF,
+                    Pg, Gg, plan._ecode, xc,
+                    self.half, self.gain, act, self.weight, self.alpha, self.kind, self.index, self.qj, self.qoff,
+                    self.qc, self.qk, G,
+                    sv.cols, q, robot.q_min, robot.q_max, dt, sv._Winv, vmax_dt, sv.damping, sv.adaptive,
+                    sv.damping_min, sv.damping_max, sv.singular_threshold, sv.lock_limits, brake, sv.limit_margin,
+                    sv.limit_zone, sv._warm_side, vprev_dt, acc_dt2, robot._rot_dof)
+        if need_com and kin._com_w is None:  # the Kinematics keeps them, as its body_coms would
+            com_w.flags.writeable = False
+            kin._com_w = com_w
+        return out
+
+
+__all__ = ["CompiledTick", "INTERVAL_BLEND"]

@@ -1,0 +1,166 @@
+"""The compiled tick (actionframes.tick) against the tick task by task, and the
+joint-space quadratic form of the criteria it evaluates itself."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import actionframes
+from actionframes import registry
+from actionframes.controller import Controller
+from actionframes.criterion import Criterion, CriterionValue, JointQuadratic
+from actionframes.errors import ConfigurationError
+from actionframes.geometry import Collision, Sphere
+from actionframes.solver import Solver
+from actionframes.testing import ConformanceError, check_criterion_gradient
+
+GROUPS = [["r_upper_arm", "r_forearm", "r_hand"], ["upper_body", "l_thigh", "r_thigh", "head"]]
+
+
+class TaskByTaskSolver(Solver):
+    """The same solver; a subclass, so that the controller evaluates the tasks one by one."""
+
+
+def _run(compiled: bool, ticks: int = 60) -> tuple[Controller, list]:
+    """A tick with every row kind the compiled call forms: a derived frame (support), a
+    frame of its own (gaze), an interval target, a gain, a task off, a task blending in,
+    three generators, the joint-space quadratics at α ≠ 1, the collision criterion
+    evaluated in Python, an acceleration bound."""
+    robot = actionframes.load_robot("humanoid")
+    robot.add_object("ball", [Collision(Sphere(0.03))], position=(1.0, 0.2, 1.0))
+    make = Solver if compiled else TaskByTaskSolver
+    c = Controller(robot, solver=make(robot, acceleration_limit=300.0, damping=0.02))
+    load = registry.load_task
+    c.add_task("l_foot", load("pose")(robot, effector="l_sole"))
+    c.add_task("r_foot", load("pose")(robot, effector="r_sole"))
+    c.add_task("com", load("com")(robot, components="xy", reference="support"), target=([-0.02, 0.02], 0.0))
+    c.add_task("gaze", load("position")(robot, effector="ball", reference="gaze", components="yz"), target=(0.0, 0.0),
+               trajectory="attractor", gain=0.5)
+    hand = load("position")(robot, effector="r_hand_tip", weight=(1.0, 2.0, 0.5))
+    c.add_task("hand", hand, target=hand.value(c.kinematics) + (0.15, 0.05, 0.2), trajectory="min_jerk")
+    c.add_task("tilt", load("euler")(robot, effector="upper_body"), activation=0.0)
+    c.add_criterion(registry.load_criterion("rest_posture")(robot), alpha=0.1)
+    c.add_criterion(registry.load_criterion("joint_limits")(robot), alpha=1.0)
+    c.add_criterion(registry.load_criterion("collision")(robot, groups=GROUPS), alpha=3.0, name="collision")
+    assert c.compiled is compiled  # the path under test is taken
+    records = []
+    for k in range(ticks):
+        if k == 20:
+            c.set_activation("tilt", 1.0, duration=0.2)
+        if k == 30:
+            c.set_alpha("collision", 2.0)
+        records.append(c.step(0.01))
+    return c, records
+
+
+def test_the_compiled_tick_equals_the_tick_task_by_task():
+    (cc, fast), (cs, slow) = _run(True), _run(False)
+    assert cc.compiled and not cs.compiled
+    for a, b in zip(fast, slow):
+        np.testing.assert_allclose(a.q, b.q, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(a.qd, b.qd, rtol=0, atol=1e-10)
+        for name in a.errors:
+            np.testing.assert_allclose(a.errors[name], b.errors[name], rtol=0, atol=1e-12)
+            np.testing.assert_allclose(a.values[name], b.values[name], rtol=0, atol=1e-12)
+            np.testing.assert_allclose(a.targets[name], b.targets[name], rtol=0, atol=1e-12)
+            assert a.activations[name] == b.activations[name]
+        assert list(a.costs) == list(b.costs) == ["RestPosture", "JointLimits", "collision"]
+        for name in a.criteria:
+            assert a.costs[name] == pytest.approx(b.costs[name], rel=1e-12, abs=1e-15)
+            np.testing.assert_allclose(a.criteria[name].gradient, b.criteria[name].gradient, rtol=0, atol=1e-12)
+        sa, sb = a.solver, b.solver
+        for field in ("dq", "requested", "achieved", "activation", "task_motion", "nullspace_motion"):
+            np.testing.assert_allclose(getattr(sa, field), getattr(sb, field), rtol=0, atol=1e-12, err_msg=field)
+        assert (sa.locked, sa.iterations, sa.capped) == (sb.locked, sb.iterations, sb.capped)
+        assert sa.speed_scale == pytest.approx(sb.speed_scale, abs=1e-12)
+        assert sa.damping == sb.damping
+    assert fast[-1].goal_error("hand") < 0.5 * fast[0].goal_error("hand")  # it moved
+    assert fast[5].solver.requested.size == 12 + 2 + 2 + 3  # the tilt's rows are left out at activation 0
+    assert fast[25].solver.requested.size == 12 + 2 + 2 + 3 + 3  # ... and blend in
+
+
+def test_the_tick_leaves_the_compiled_path_when_it_does_not_apply():
+    robot = actionframes.load_robot("humanoid")
+    c = Controller(robot)
+    load = registry.load_task
+    c.add_task("l_foot", load("pose")(robot, effector="l_sole"))
+    c.add_task("hand", load("position")(robot, effector="r_hand_tip"))
+    assert c.compiled
+    c.set_priority("hand", 1)  # two levels
+    assert not c.compiled
+    c.set_priority("hand", 0)
+    assert c.compiled
+    c.add_criterion(registry.load_criterion("collision")(robot, groups=GROUPS, d_min=0.01))  # hard bounds
+    assert not c.compiled
+    d = Controller(robot)
+    d.add_task("joint", load("joint")(robot, joints=["r_elbow"]))  # a task off the algebra
+    assert not d.compiled
+    d.step(0.01)  # and it steps task by task
+
+
+class _Quadratic(Criterion):
+    """½ k (q_j − c)² on one joint, declared as such; ``wrong`` gives a form of twice the stiffness."""
+
+    def __init__(self, robot, joint: str, centre: float, k: float, wrong: bool = False):
+        super().__init__(robot)
+        self.j = robot.joint_index(joint)
+        self.c, self.k = centre, k
+        self.wrong = wrong
+
+    def evaluate(self, kin):
+        d = kin.q[self.j] - self.c
+        g = np.zeros(kin.q.shape[0])
+        g[self.j] = self.k * d
+        return CriterionValue(0.5 * self.k * d * d, g)
+
+    def joint_quadratic(self):
+        k = 2 * self.k if self.wrong else self.k
+        return JointQuadratic(np.array([self.j]), np.array([self.c]), np.array([k]))
+
+
+def test_a_third_party_quadratic_is_compiled_and_checked():
+    robot = actionframes.load_robot("humanoid")
+    check_criterion_gradient(_Quadratic(robot, "r_elbow", 0.3, 2.0))
+    with pytest.raises(ConformanceError, match="joint_quadratic disagrees with evaluate"):
+        check_criterion_gradient(_Quadratic(robot, "r_elbow", 0.3, 2.0, wrong=True))
+    for name in ("joint_limits", "rest_posture"):  # the built-ins give theirs, and pass
+        criterion = registry.load_criterion(name)(robot)
+        assert isinstance(criterion.joint_quadratic(), JointQuadratic)
+        check_criterion_gradient(criterion)
+    # the compiled tick uses the form: the elbow is pulled to its centre as evaluate would pull it
+    j = robot.joint_index("r_elbow")
+    centre = 0.5 * (robot.q_min[j] + robot.q_max[j])
+    c = Controller(robot)
+    c.add_task("l_foot", registry.load_task("pose")(robot, effector="l_sole"))
+    c.add_criterion(_Quadratic(robot, "r_elbow", centre, 50.0), alpha=1.0, name="elbow")
+    assert c.compiled
+    q0 = c.q[j]
+    for _ in range(200):
+        r = c.step(0.01)
+    assert abs(c.q[j] - centre) < 0.05 * abs(q0 - centre)
+    assert r.costs["elbow"] == pytest.approx(r.criteria["elbow"].cost)
+
+
+def test_the_quadratic_of_floating_angles_is_left_to_evaluate():
+    """On a floating body's angles the gradient is turned into body rates: no form."""
+    robot = actionframes.load_robot("humanoid")
+    rest = registry.load_criterion("rest_posture")(robot, joints=["base_rx", "r_elbow"])
+    assert rest.joint_quadratic() is None
+
+
+def test_a_non_finite_criterion_is_named_on_the_compiled_path():
+    robot = actionframes.load_robot("humanoid")
+
+    class Bad(Criterion):
+        def evaluate(self, kin):
+            return CriterionValue(0.0, np.full(kin.q.shape[0], np.nan))
+
+    c = Controller(robot)
+    c.add_task("l_foot", registry.load_task("pose")(robot, effector="l_sole"))
+    c.add_criterion(Bad(robot), name="bad")
+    assert c.compiled
+    q = c.q
+    with pytest.raises(ConfigurationError, match=r"criterion 'bad' \(gradient\)"):
+        c.step(0.01)
+    np.testing.assert_array_equal(c.q, q)  # nothing was stepped
