@@ -22,9 +22,12 @@ FIXED, REVOLUTE, PRISMATIC = 0, 1, 2
 
 
 @njit(cache=True, nogil=True)
-def forward(parent, jtype, dof, R_off, p_off, axis, q, R, p, axes_w, anchors_w):
+def forward(parent, jtype, dof, R_off, p_off, axis, q, R, p, axes_w, anchors_w, rot_dof, rot_node):
     """World rotation R (nn,3,3) and position p (nn,3) of every node, and the world
-    axis (dof,3) and anchor (dof,3) of every scalar joint, written in place."""
+    axis (dof,3) and anchor (dof,3) of every scalar joint, written in place; then, for the
+    floating bodies whose first rotational dof and node are listed in rot_dof, rot_node,
+    their three rotational axes become the body's own axes (the columns of R: the
+    ``"body"`` velocity convention; none listed: the joints' axes)."""
     Rl = np.empty((3, 3))
     for i in range(parent.shape[0]):
         k = parent[i]
@@ -81,6 +84,11 @@ def forward(parent, jtype, dof, R_off, p_off, axis, q, R, p, axes_w, anchors_w):
             for r in range(3):
                 axes_w[j, r] = R[i, r, 0] * axis[i, 0] + R[i, r, 1] * axis[i, 1] + R[i, r, 2] * axis[i, 2]
                 anchors_w[j, r] = p[i, r]
+    for k in range(rot_dof.shape[0]):
+        d, i = rot_dof[k], rot_node[k]
+        for c in range(3):
+            for r in range(3):
+                axes_w[d + c, r] = R[i, r, c]
 
 
 @njit(cache=True, nogil=True)

@@ -665,31 +665,25 @@ class Controller:
             grads.append(g if alpha > 0.0 else self._zeros)
         xc = xcs[0] if len(xcs) == 1 else np.concatenate(xcs)
         qd_last = self._qd if sv.acceleration_limit is not None else None
-        (finite, x, eI, dx, a, dq, tm, nm, achieved, locked, held, side, iterations, lam, scale,
-         q) = ct.run(kin, xc, np.array(acts), grads, self._q, qd_last, dt)
+        (finite, x, eI, dx, a, dq, tm, nm, achieved, locked, held, side, iterations, lam, scale, q, q_record,
+         qd) = ct.run(kin, xc, np.array(acts), grads, self._q, qd_last, dt)
         crit = _CriterionRecords(kin, ct.quadratic, known, self._criteria)
         if not finite:
             self._name_the_non_finite(crit)
         if sv.warm_start:
             sv._warm_side = side
-        x.flags.writeable = False  # the records hold views
-        eI.flags.writeable = False
-        errors, values, targets, goals, activations = {}, {}, {}, {}, {}
-        for slot, rows, xk, ak in zip(order, ct.plan.slices, xcs, acts):
-            name = slot.name
-            errors[name] = eI[rows]
-            values[name] = x[rows]
-            targets[name] = xk
-            goals[name] = slot.generator.goal
-            activations[name] = ak
+        for arr in (x, eI, q_record, qd):  # the records hold them, and views of them
+            arr.flags.writeable = False
         res = SolveResult(dq=dq, requested=dx, achieved=achieved, activation=a, task_motion=tm, nullspace_motion=nm,
                           speed_scale=float(scale), damping=float(lam), locked=sv._names_of(locked) if held else (),
                           iterations=int(iterations), N=None, capped=bool(iterations >= MAX_ITERATIONS))
-        qd = dq / dt
         self._q, self._qd, self._t, self._kin = q, qd, t1, None
-        return StepResult(t=t1, q=read_only(q.copy()), qd=read_only(qd), errors=errors, values=values, targets=targets,
-                          goals=goals, activations=activations, costs=_Costs(crit), criteria=crit, solver=res,
-                          tasks=self._task_view, half_widths=self._halves)
+        names = ct.names
+        return StepResult(t=t1, q=q_record, qd=qd, errors={n: eI[r] for n, r in ct.rows},
+                          values={n: x[r] for n, r in ct.rows}, targets=dict(zip(names, xcs)),
+                          goals={slot.name: slot.generator.goal for slot in order}, activations=dict(zip(names, acts)),
+                          costs=_Costs(crit), criteria=crit, solver=res, tasks=self._task_view,
+                          half_widths=self._halves)
 
     def _rows_of_plan(self, kin: Kinematics, dt: float, t1: float, record: _TaskRecord) -> _Rows:
         """Every task from the plan's one call (values, Jacobians and errors), recorded; the

@@ -458,7 +458,7 @@ class Robot:
         self._body_node_arr = read_only(np.array(self._body_node, dtype=np.int64))
         self._rot_dof = read_only(np.array(self._rotation_dofs, dtype=np.int64))
         rot_nodes = [self._body_node[self.joints[d].body] for d in self._rotation_dofs]
-        self._rot_pairs = tuple(zip(self._rotation_dofs, rot_nodes))  # (first rotational dof, body node), ints
+        self._rot_node = read_only(np.array(rot_nodes, dtype=np.int64))  # the node of each floating body
         self._mass = read_only(np.array([b.mass for b in self.bodies], dtype=float))
         self._com_local = read_only(np.array([b.com for b in self.bodies], dtype=float).reshape(-1, 3))
         self._inertia_local = read_only(np.array([b.inertia for b in self.bodies], dtype=float).reshape(-1, 3, 3))

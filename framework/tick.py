@@ -125,8 +125,8 @@ def _tick(axes, anchors, Rn, pn, com_w, need_com, body_node, com_local,
     """One tick (see the module docstring). Returns (finite, x and Δe after the intervals
     (dim,), Δx and the activations of the active rows (m,), the solver kernel's dq, J#Δx,
     N z (dof,), achieved (m,), locked (n_c,), how many are, their sides (0 elsewhere: the
-    next warm start), iterations, λ, speed scale, q after the tick); when ``finite`` is
-    False (a task or criterion gave NaN or inf) nothing is solved and the rest are
+    next warm start), iterations, λ, speed scale, q after the tick and a copy of it, and
+    q̇ = dq/dt); when ``finite`` is False (a task or criterion gave NaN or inf) nothing is solved and the rest are
     placeholders.
     With ``need_com`` the bodies' world COMs are computed into com_w first."""
     if need_com:
@@ -156,7 +156,8 @@ def _tick(axes, anchors, Rn, pn, com_w, need_com, body_node, com_local,
         s += g[j] * g[j]
     if not np.isfinite(s):
         z, nb = np.zeros(n), np.zeros(cols.shape[0], dtype=np.bool_)
-        return False, x, eI, dx, a, z, z, z, np.zeros(m), nb, 0, np.zeros(cols.shape[0], dtype=np.int64), 0, 0.0, 0.0, q
+        return (False, x, eI, dx, a, z, z, z, np.zeros(m), nb, 0, np.zeros(cols.shape[0], dtype=np.int64), 0, 0.0, 0.0,
+                q, z, z)
     dq, tm, nm, achieved, locked, side, _M, _BW, _B, iterations, lam, scale = _solve_kernel(
         Jm, dx, w, a, cols, q, qmin, qmax, g, -dt if has_g else 0.0, Winv0, vmax_dt, lam, adaptive, lam_min, lam_max,
         eps, lock, brake, margin, zone, warm, vprev_dt, acc_dt2)
@@ -171,7 +172,7 @@ def _tick(axes, anchors, Rn, pn, com_w, need_com, body_node, com_local,
         integrate_rotations(q, dq, rot_dof, q1)
     for j in range(n):
         q1[j] = min(max(q1[j], qmin[j]), qmax[j])
-    return True, x, eI, dx, a, dq, tm, nm, achieved, locked, held, side, iterations, lam, scale, q1
+    return True, x, eI, dx, a, dq, tm, nm, achieved, locked, held, side, iterations, lam, scale, q1, q1.copy(), dq / dt
 
 
 class CompiledTick:
@@ -225,6 +226,9 @@ class CompiledTick:
         self.qc = np.concatenate(centres) if centres else np.zeros(0)
         self.qk = np.concatenate(stiffness) if stiffness else np.zeros(0)
         self.qoff = np.array(offsets, dtype=np.int64)
+        #: (name, rows) of every task in stacking order
+        self.rows = [(s.name, r) for s, r in zip(slots, plan.slices)]
+        self.names = [s.name for s in slots]
         #: the robot's dof count it was made for (objects added since: make a new one)
         self.dof = robot.dof
         self._no_gradients = np.zeros((0, robot.dof))
