@@ -51,7 +51,7 @@ from .kinematics import Kinematics
 from .min_distance import keep_min_distances
 from .parameters import number, read_only
 from .plan import DescriptorPlan, plan_for
-from .solver import MAX_ITERATIONS, Solver, SolveResult
+from .solver import Solver, SolveResult
 from .spatial import matrix_to_xyz_euler, rpy_to_matrix
 from .task import Task
 from .tick import INTERVAL_BLEND, CompiledTick
@@ -314,9 +314,9 @@ class Controller:
     @property
     def compiled(self) -> bool:
         """True when a tick runs as one compiled call (:mod:`actionframes.tick`): every task
-        is on the algebra with its flavour's standard error, all are of one priority level,
-        no criterion gives hard bounds and the solver is a :class:`Solver`. Otherwise the
-        tick evaluates the tasks one by one: the same results, a few tens of µs slower."""
+        is on the algebra with its flavour's standard error, no criterion gives hard bounds
+        and the solver is a :class:`Solver`. Otherwise the tick evaluates the tasks one by
+        one: the same results, a few tens of µs slower."""
         self._refresh()
         return self._compiled is not None
 
@@ -634,11 +634,10 @@ class Controller:
 
     def _compiled_tick(self) -> CompiledTick | None:
         """The compiled tick of the current tasks and criteria, or None when it does not
-        apply (see :mod:`actionframes.tick`): a task off the plan or with its own error, two
-        priority levels, a criterion with hard bounds, or a solver of another class."""
+        apply (see :mod:`actionframes.tick`): a task off the plan or with its own error, a
+        criterion with hard bounds, or a solver of another class."""
         order = self._order
-        if (not self._whole_plan or self._bounding or type(self.solver) is not Solver
-                or len({slot.priority for slot in order}) > 1):
+        if not self._whole_plan or self._bounding or type(self.solver) is not Solver:
             return None
         assert self._plan is not None
         return CompiledTick(self._plan, order, [(n, cs.criterion, cs.alpha) for n, cs in self._criteria.items()],
@@ -663,9 +662,9 @@ class Controller:
             if alpha > 0.0 and (type(g) is not np.ndarray or g.shape != self._q.shape or g.dtype != np.float64):
                 g = self._gradient(g, name)
             grads.append(g if alpha > 0.0 else self._zeros)
-        xc = xcs[0] if len(xcs) == 1 else np.concatenate(xcs)
+        xc = np.concatenate(xcs)  # a fresh, writable array: one compiled signature
         qd_last = self._qd if sv.acceleration_limit is not None else None
-        (finite, x, eI, dx, a, dq, tm, nm, achieved, locked, held, side, iterations, lam, scale, q, q_record,
+        (finite, x, eI, dx, a, dq, tm, nm, achieved, locked, held, side, iterations, lam, scale, capped, q, q_record,
          qd) = ct.run(kin, xc, np.array(acts), grads, self._q, qd_last, dt)
         crit = _CriterionRecords(kin, ct.quadratic, known, self._criteria)
         if not finite:
@@ -676,7 +675,7 @@ class Controller:
             arr.flags.writeable = False
         res = SolveResult(dq=dq, requested=dx, achieved=achieved, activation=a, task_motion=tm, nullspace_motion=nm,
                           speed_scale=float(scale), damping=float(lam), locked=sv._names_of(locked) if held else (),
-                          iterations=int(iterations), N=None, capped=bool(iterations >= MAX_ITERATIONS))
+                          iterations=int(iterations), N=None, capped=bool(capped))
         self._q, self._qd, self._t, self._kin = q, qd, t1, None
         names = ct.names
         return StepResult(t=t1, q=q_record, qd=qd, errors={n: eI[r] for n, r in ct.rows},

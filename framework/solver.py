@@ -440,7 +440,7 @@ class Solver:
         if self.acceleration_limit is not None:
             acc_dt2 = self.acceleration_limit * dt * dt
             if qd is not None:
-                vprev_dt = qd[self.cols] * dt
+                vprev_dt = read_only(qd[self.cols] * dt)
         brake = 1.0 if self.limit_rate is None else min(1.0, self.limit_rate * dt)
         return self._vmax_dt(dt), brake, vprev_dt, acc_dt2
 
@@ -469,44 +469,21 @@ class Solver:
                            iterations=int(iterations), N=N, capped=bool(iterations >= MAX_ITERATIONS))
 
     def _solve_levels(self, J, dx, w, a, q, dt, g, zs, ends, brake, nullspace, vprev_dt, acc_dt2) -> SolveResult:
-        """Two or more priority levels (see the module docstring): the top level by the
-        active-set kernel (without the criteria, without speed limits), the others and the
-        criteria in its null space by saturation, then the speed limits, lower levels first."""
+        """Two or more priority levels (see the module docstring and :func:`_levels_kernel`)."""
         n, cols, robot = self.robot.dof, self.cols, self.robot
-        e0 = int(ends[0])
-        (dq0, tm0, _nm0, _ach0, locked, side, _M, _BW, _B, it0, lam0, _s) = _solve_kernel(
-            J[:e0], dx[:e0], w[:e0], a[:e0], cols, q, robot.q_min, robot.q_max, self._zeros_n, 0.0, self._Winv,
-            self._no_vmax, self.damping, self.adaptive, self.damping_min, self.damping_max, self.singular_threshold,
-            self.lock_limits, brake, self.limit_margin, self.limit_zone, self._warm_side, vprev_dt, acc_dt2)
-        self._remember(locked, side)
-        _z0, lo, hi, fup, fdn = _bounds(cols, q, robot.q_min, robot.q_max, g, zs, self._Winv, brake,
-                                        self.limit_margin, self.limit_zone, vprev_dt, acc_dt2, self._vmax_dt(dt))
-        bounds = (lo, hi)
-        if not self.lock_limits:  # clipped at the end instead
-            lo, hi = np.full_like(lo, -np.inf), np.full_like(hi, np.inf)
-        x0 = dq0[cols]
-        x, low_t, low_z, Nc, sats, lam1 = _lower_levels_kernel(
-            J, ends, dx, w, a, cols, x0, locked, zs, g, self._Winv, fup, fdn, lo, hi, self.damping, self.adaptive,
-            self.damping_min, self.damping_max, self.singular_threshold, self.nullspace_damping, MAX_ITERATIONS,
+        (dq, tm, nm, achieved, locked, side, iterations, lam, scale, capped, Nc) = _levels_kernel(
+            J, ends, dx, w, a, cols, q, robot.q_min, robot.q_max, g, zs, self._Winv, self._no_vmax, self._vmax_dt(dt),
+            self.damping, self.adaptive, self.damping_min, self.damping_max, self.singular_threshold, self.lock_limits,
+            brake, self.limit_margin, self.limit_zone, self._warm_side, vprev_dt, acc_dt2, self.nullspace_damping,
             bool(nullspace))
-        # speed limits: the lower levels and the criteria give way first
-        xs, scale = _speed_first(x0, x, self._vmax_dt(dt))
-        if not self.lock_limits:
-            np.clip(xs, *bounds, out=xs)
-        dq = np.zeros(n)
-        dq[cols] = xs
-        tm = np.zeros(n)
-        tm[cols] = tm0[cols] + low_t
-        nm = dq - tm
+        self._remember(locked, side)
         N = None
         if nullspace:
             N = np.zeros((n, n))
             N[np.ix_(cols, cols)] = Nc
-        names = self._names_of(locked)
-        return SolveResult(dq=dq, requested=dx, achieved=J @ dq, activation=a, task_motion=tm, nullspace_motion=nm,
-                           speed_scale=float(scale), damping=float(max(lam0, lam1)), locked=names,
-                           iterations=int(it0 + sats), N=N,
-                           capped=bool(it0 >= MAX_ITERATIONS or sats >= MAX_ITERATIONS))
+        return SolveResult(dq=dq, requested=dx, achieved=achieved, activation=a, task_motion=tm, nullspace_motion=nm,
+                           speed_scale=float(scale), damping=float(lam), locked=self._names_of(locked),
+                           iterations=int(iterations), N=N, capped=bool(capped))
 
     def _remember(self, locked: NDArray[np.bool_], side: NDArray[np.int64]) -> None:
         """Keep the joints held at the end of this step as the next step's start (warm start)."""
@@ -1206,6 +1183,46 @@ def _spd_solve(M: NDArray[np.float64], rhs: NDArray[np.float64]) -> NDArray[np.f
             except np.linalg.LinAlgError:
                 ridge *= 100.0
     return scipy.linalg.cho_solve(c, rhs, check_finite=False)
+
+
+@njit(cache=True, nogil=True)
+def _levels_kernel(J, ends, dx, w, a, cols, q, qmin, qmax, g, zs, Winv0, no_vmax, vmax_dt, lam, adaptive, lam_min,
+                   lam_max, eps, lock, brake, margin, zone, warm, vprev_dt, acc_dt2, lam_n, want_n):
+    """Two or more priority levels (rows up to ends[0], ends[1], ...; see the module
+    docstring): the top level by the active-set kernel (without the criteria, without speed
+    limits), the others and the criteria in its null space by saturation, then the speed
+    limits, lower levels first. Returns (dq, J#Δx, N z (n,), achieved J·dq (m,), the top
+    level's locked joints and their sides (n_c,), iterations, λ, speed scale, whether an
+    iteration cap was hit, and N on the controlled columns (n_c, n_c) when ``want_n``)."""
+    n = q.shape[0]
+    e0 = ends[0]
+    (dq0, tm0, _nm0, _ach0, locked, side, _M, _BW, _B, it0, lam0, _s) = _solve_kernel(
+        J[:e0], dx[:e0], w[:e0], a[:e0], cols, q, qmin, qmax, np.zeros(n), 0.0, Winv0, no_vmax, lam, adaptive,
+        lam_min, lam_max, eps, lock, brake, margin, zone, warm, vprev_dt, acc_dt2)
+    _z0, lo, hi, fup, fdn = _bounds(cols, q, qmin, qmax, g, zs, Winv0, brake, margin, zone, vprev_dt, acc_dt2, vmax_dt)
+    blo, bhi = lo, hi
+    if not lock:  # clipped at the end instead
+        lo, hi = np.full_like(lo, -np.inf), np.full_like(hi, np.inf)
+    x0 = dq0[cols]
+    x, low_t, _low_z, Nc, sats, lam1 = _lower_levels_kernel(
+        J, ends, dx, w, a, cols, x0, locked, zs, g, Winv0, fup, fdn, lo, hi, lam, adaptive, lam_min, lam_max, eps,
+        lam_n, MAX_ITERATIONS, want_n)
+    xs, scale = _speed_first(x0, x, vmax_dt)  # the lower levels and the criteria give way first
+    if not lock:
+        for j in range(xs.shape[0]):
+            xs[j] = min(max(xs[j], blo[j]), bhi[j])
+    dq = np.zeros(n)
+    tm = np.zeros(n)
+    for k in range(cols.shape[0]):
+        dq[cols[k]] = xs[k]
+        tm[cols[k]] = tm0[cols[k]] + low_t[k]
+    nm = dq - tm
+    achieved = J @ dq
+    capped = it0 >= MAX_ITERATIONS or sats >= MAX_ITERATIONS
+    for j in range(cols.shape[0]):  # the warm start holds the top level's joints
+        if not locked[j]:
+            side[j] = 0
+    return dq, tm, nm, achieved, locked, side, it0 + sats, max(lam0, lam1), scale, capped, Nc
 
 
 __all__ = ["Solver", "SolveResult"]

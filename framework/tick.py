@@ -3,11 +3,10 @@ in one compiled call.
 
 A controller takes it when every task is on the algebra (one
 :class:`~actionframes.plan.DescriptorPlan`, each task with its flavour's standard error),
-all tasks are of one priority level, no criterion gives hard bounds and the solver is a
-:class:`~actionframes.solver.Solver`. A tick is then: the Kinematics (one forward pass),
-the derived frames' blocks, ``evaluate`` of the criteria that are not joint-space
-quadratics (the collision criterion), the target generators, and **one** call
-(:func:`_tick`) that
+no criterion gives hard bounds and the solver is a :class:`~actionframes.solver.Solver`.
+A tick is then: the Kinematics (one forward pass), the derived frames' blocks,
+``evaluate`` of the criteria that are not joint-space quadratics (the collision
+criterion), the target generators, and **one** call (:func:`_tick`) that
 
 1. evaluates every task's x, J and error toward its commanded target (the plan's kernel);
 2. forms the rows: interval targets (``controller.interval_error``), gains, activations,
@@ -15,7 +14,8 @@ quadratics (the collision criterion), the target generators, and **one** call
 3. sums the criteria's gradients, in the order they were added, each times its α: the
    joint-space quadratics (:meth:`~actionframes.criterion.Criterion.joint_quadratic`)
    computed there, the others given;
-4. solves (the solver's kernel) and integrates (a floating body on SO(3)), clipped to the
+4. solves (the solver's kernel; with two or more priority levels among the active tasks,
+   its levels kernel) and integrates (a floating body on SO(3)), clipped to the
    joint limits.
 
 It computes what the tick task by task computes, with the same operations in the same
@@ -35,7 +35,7 @@ from numpy.typing import NDArray
 from . import _kernels as K
 from ._relative_kernels import _plan_with_errors
 from .base_rotation import integrate_rotations
-from .solver import _solve_kernel
+from .solver import MAX_ITERATIONS, _levels_kernel, _solve_kernel
 
 if TYPE_CHECKING:  # pragma: no cover
     from .criterion import Criterion
@@ -87,6 +87,25 @@ def _rows(e, half, gain, act, weight, row):
 
 
 @njit(cache=True, nogil=True)
+def _level_ends(act, priority, row):
+    """The row ends of the priority levels among the active rows: a level per run of
+    active tasks of one priority (the tasks are sorted by priority)."""
+    ends = np.empty(act.shape[0], dtype=np.int64)
+    count = 0
+    m = 0
+    last = -1
+    for k in range(act.shape[0]):
+        if act[k] > 0.0:
+            if count and priority[k] == last:
+                count -= 1
+            m += row[k + 1] - row[k]
+            ends[count] = m
+            count += 1
+            last = priority[k]
+    return ends[:count]
+
+
+@njit(cache=True, nogil=True)
 def _gradient(q, alpha, kind, index, qj, qoff, qc, qk, G):
     """Σ α_c ∂H_c/∂q over the criteria in their order (those with α > 0): kind 0, the
     joint-space quadratic ``index`` (its joints qj, centres qc, stiffnesses qk at
@@ -119,13 +138,14 @@ def _gradient(q, alpha, kind, index, qj, qoff, qc, qk, G):
 @njit(cache=True, nogil=True)
 def _tick(axes, anchors, Rn, pn, com_w, need_com, body_node, com_local,
           H, I, ioff, wts, woff, code, row, g1, gF, Pg, Gg, ecode, xc,
-          half, gain, act, weight, alpha, kind, index, qj, qoff, qc, qk, G,
-          cols, q, qmin, qmax, dt, Winv0, vmax_dt, lam, adaptive, lam_min, lam_max, eps, lock, brake, margin, zone,
-          warm, vprev_dt, acc_dt2, rot_dof):
+          half, gain, act, weight, priority, alpha, kind, index, qj, qoff, qc, qk, G,
+          cols, q, qmin, qmax, dt, Winv0, no_vmax, vmax_dt, lam, adaptive, lam_min, lam_max, eps, lock, brake, margin,
+          zone, warm, vprev_dt, acc_dt2, lam_n, rot_dof):
     """One tick (see the module docstring). Returns (finite, x and Δe after the intervals
     (dim,), Δx and the activations of the active rows (m,), the solver kernel's dq, J#Δx,
     N z (dof,), achieved (m,), locked (n_c,), how many are, their sides (0 elsewhere: the
-    next warm start), iterations, λ, speed scale, q after the tick and a copy of it, and
+    next warm start), iterations, λ, speed scale, whether an iteration cap was hit, q
+    after the tick and a copy of it, and
     q̇ = dq/dt); when ``finite`` is False (a task or criterion gave NaN or inf) nothing is solved and the rest are
     placeholders.
     With ``need_com`` the bodies' world COMs are computed into com_w first."""
@@ -157,10 +177,18 @@ def _tick(axes, anchors, Rn, pn, com_w, need_com, body_node, com_local,
     if not np.isfinite(s):
         z, nb = np.zeros(n), np.zeros(cols.shape[0], dtype=np.bool_)
         return (False, x, eI, dx, a, z, z, z, np.zeros(m), nb, 0, np.zeros(cols.shape[0], dtype=np.int64), 0, 0.0, 0.0,
-                q, z, z)
-    dq, tm, nm, achieved, locked, side, _M, _BW, _B, iterations, lam, scale = _solve_kernel(
-        Jm, dx, w, a, cols, q, qmin, qmax, g, -dt if has_g else 0.0, Winv0, vmax_dt, lam, adaptive, lam_min, lam_max,
-        eps, lock, brake, margin, zone, warm, vprev_dt, acc_dt2)
+                False, q, z, z)
+    ends = _level_ends(act, priority, row)
+    zs = -dt if has_g else 0.0
+    if ends.shape[0] > 1:
+        dq, tm, nm, achieved, locked, side, iterations, lam, scale, capped, _N = _levels_kernel(
+            Jm, ends, dx, w, a, cols, q, qmin, qmax, g, zs, Winv0, no_vmax, vmax_dt, lam, adaptive, lam_min, lam_max,
+            eps, lock, brake, margin, zone, warm, vprev_dt, acc_dt2, lam_n, False)
+    else:
+        dq, tm, nm, achieved, locked, side, _M, _BW, _B, iterations, lam, scale = _solve_kernel(
+            Jm, dx, w, a, cols, q, qmin, qmax, g, zs, Winv0, vmax_dt, lam, adaptive, lam_min, lam_max, eps, lock,
+            brake, margin, zone, warm, vprev_dt, acc_dt2)
+        capped = iterations >= MAX_ITERATIONS
     held = 0
     for j in range(cols.shape[0]):  # the warm start of the next tick: the side of each held joint
         if locked[j]:
@@ -172,7 +200,8 @@ def _tick(axes, anchors, Rn, pn, com_w, need_com, body_node, com_local,
         integrate_rotations(q, dq, rot_dof, q1)
     for j in range(n):
         q1[j] = min(max(q1[j], qmin[j]), qmax[j])
-    return True, x, eI, dx, a, dq, tm, nm, achieved, locked, held, side, iterations, lam, scale, q1, q1.copy(), dq / dt
+    return (True, x, eI, dx, a, dq, tm, nm, achieved, locked, held, side, iterations, lam, scale, capped, q1,
+            q1.copy(), dq / dt)
 
 
 class CompiledTick:
@@ -195,6 +224,7 @@ class CompiledTick:
         robot = solver.robot
         dim = plan.dim
         self.gain = np.array([s.gain for s in slots], dtype=np.float64)
+        self.priority = np.array([s.priority for s in slots], dtype=np.int64)
         self.half = np.zeros(dim)
         for s, rows in zip(slots, plan.slices):
             if s.half is not None:
@@ -232,6 +262,7 @@ class CompiledTick:
         #: the robot's dof count it was made for (objects added since: make a new one)
         self.dof = robot.dof
         self._no_gradients = np.zeros((0, robot.dof))
+        self._no_gradients.flags.writeable = False
         self._need_com = bool(np.any(plan._code == 6))  # a COM effector: the bodies' COMs
         self._no_coms = np.zeros((0, 3))
 
@@ -254,15 +285,18 @@ class CompiledTick:
             G = gradients[0].reshape(1, -1)
         else:
             G = np.stack(gradients)
+        # the arrays whose write flag varies are passed read-only: one compiled signature
+        G.flags.writeable = Pg.flags.writeable = Gg.flags.writeable = False
         vmax_dt, brake, vprev_dt, acc_dt2 = sv._tick_settings(dt, qd)
         out = _tick(kin._axes, kin._anchors, kin._R, kin._p, com_w, need_com, robot._body_node_arr, robot._com_local,
                     plan._H, plan._I, plan._ioff, plan._w, plan._woff, plan._code, plan._row, plan._g1, plan._gF,
                     Pg, Gg, plan._ecode, xc,
-                    self.half, self.gain, act, self.weight, self.alpha, self.kind, self.index, self.qj, self.qoff,
-                    self.qc, self.qk, G,
-                    sv.cols, q, robot.q_min, robot.q_max, dt, sv._Winv, vmax_dt, sv.damping, sv.adaptive,
-                    sv.damping_min, sv.damping_max, sv.singular_threshold, sv.lock_limits, brake, sv.limit_margin,
-                    sv.limit_zone, sv._warm_side, vprev_dt, acc_dt2, robot._rot_dof)
+                    self.half, self.gain, act, self.weight, self.priority,
+                    self.alpha, self.kind, self.index, self.qj, self.qoff, self.qc, self.qk, G,
+                    sv.cols, q, robot.q_min, robot.q_max, dt, sv._Winv, sv._no_vmax, vmax_dt, sv.damping,
+                    sv.adaptive, sv.damping_min, sv.damping_max, sv.singular_threshold, sv.lock_limits, brake,
+                    sv.limit_margin, sv.limit_zone, sv._warm_side, vprev_dt, acc_dt2, sv.nullspace_damping,
+                    robot._rot_dof)
         if need_com and kin._com_w is None:  # the Kinematics keeps them, as its body_coms would
             com_w.flags.writeable = False
             kin._com_w = com_w

@@ -22,11 +22,12 @@ class TaskByTaskSolver(Solver):
     """The same solver; a subclass, so that the controller evaluates the tasks one by one."""
 
 
-def _run(compiled: bool, ticks: int = 60) -> tuple[Controller, list]:
+def _run(compiled: bool, priority: int = 0, ticks: int = 60) -> tuple[Controller, list]:
     """A tick with every row kind the compiled call forms: a derived frame (support), a
     frame of its own (gaze), an interval target, a gain, a task off, a task blending in,
     three generators, the joint-space quadratics at α ≠ 1, the collision criterion
-    evaluated in Python, an acceleration bound."""
+    evaluated in Python, an acceleration bound; with ``priority=1`` the gaze and the hand
+    are a level below the others."""
     robot = actionframes.load_robot("humanoid")
     robot.add_object("ball", [Collision(Sphere(0.03))], position=(1.0, 0.2, 1.0))
     make = Solver if compiled else TaskByTaskSolver
@@ -36,9 +37,10 @@ def _run(compiled: bool, ticks: int = 60) -> tuple[Controller, list]:
     c.add_task("r_foot", load("pose")(robot, effector="r_sole"))
     c.add_task("com", load("com")(robot, components="xy", reference="support"), target=([-0.02, 0.02], 0.0))
     c.add_task("gaze", load("position")(robot, effector="ball", reference="gaze", components="yz"), target=(0.0, 0.0),
-               trajectory="attractor", gain=0.5)
+               trajectory="attractor", gain=0.5, priority=priority)
     hand = load("position")(robot, effector="r_hand_tip", weight=(1.0, 2.0, 0.5))
-    c.add_task("hand", hand, target=hand.value(c.kinematics) + (0.15, 0.05, 0.2), trajectory="min_jerk")
+    c.add_task("hand", hand, target=hand.value(c.kinematics) + (0.15, 0.05, 0.2), trajectory="min_jerk",
+               priority=priority)
     c.add_task("tilt", load("euler")(robot, effector="upper_body"), activation=0.0)
     c.add_criterion(registry.load_criterion("rest_posture")(robot), alpha=0.1)
     c.add_criterion(registry.load_criterion("joint_limits")(robot), alpha=1.0)
@@ -54,8 +56,9 @@ def _run(compiled: bool, ticks: int = 60) -> tuple[Controller, list]:
     return c, records
 
 
-def test_the_compiled_tick_equals_the_tick_task_by_task():
-    (cc, fast), (cs, slow) = _run(True), _run(False)
+@pytest.mark.parametrize("priority", [0, 1], ids=["one level", "two levels"])
+def test_the_compiled_tick_equals_the_tick_task_by_task(priority):
+    (cc, fast), (cs, slow) = _run(True, priority), _run(False, priority)
     assert cc.compiled and not cs.compiled
     for a, b in zip(fast, slow):
         np.testing.assert_allclose(a.q, b.q, rtol=0, atol=1e-12)
@@ -86,10 +89,6 @@ def test_the_tick_leaves_the_compiled_path_when_it_does_not_apply():
     load = registry.load_task
     c.add_task("l_foot", load("pose")(robot, effector="l_sole"))
     c.add_task("hand", load("position")(robot, effector="r_hand_tip"))
-    assert c.compiled
-    c.set_priority("hand", 1)  # two levels
-    assert not c.compiled
-    c.set_priority("hand", 0)
     assert c.compiled
     c.add_criterion(registry.load_criterion("collision")(robot, groups=GROUPS, d_min=0.01))  # hard bounds
     assert not c.compiled
