@@ -58,3 +58,35 @@ def test_bench_plugin_height(benchmark, humanoid, case):
     kin = humanoid.kinematics(humanoid.q_home)
     np.testing.assert_array_equal(x, builtin.value(kin))
     np.testing.assert_array_equal(J, builtin.jacobian(kin))
+
+
+def _tick_with(robot, task):
+    """The feet, the COM over the support frame and ``task`` (the head's height over the
+    support frame), joint limits: a controller on the compiled tick, stepped into place."""
+    from actionframes.controller import Controller
+
+    c = Controller(robot)
+    c.add_task("l_foot", registry.load_task("pose")(robot, effector="l_sole"))
+    c.add_task("r_foot", registry.load_task("pose")(robot, effector="r_sole"))
+    c.add_task("com", registry.load_task("com")(robot, components="xy", reference="support"))
+    c.add_task("head", task, target=task.value(c.kinematics) - 0.05, trajectory="attractor")
+    c.add_criterion(registry.load_criterion("joint_limits")(robot))
+    assert c.compiled  # the third-party task is evaluated in the same compiled call as the built-ins
+    for _ in range(20):
+        c.step(0.01)
+    return c
+
+
+def test_bench_tick_builtin_position_z(benchmark, humanoid):
+    benchmark.group = "third-party task vs built-in: the whole tick"
+    c = _tick_with(humanoid, registry.load_task("position")(humanoid, **CASES["support"][1]))
+    benchmark(c.step, 0.01)
+
+
+def test_bench_tick_plugin_height(benchmark, humanoid):
+    benchmark.group = "third-party task vs built-in: the whole tick"
+    benchmark.extra_info["peer"] = "test_bench_tick_builtin_position_z"
+    height = registry.load_task("height")(humanoid, **CASES["support"][0])
+    c = _tick_with(humanoid, height)
+    r = benchmark(c.step, 0.01)
+    assert r.errors["head"].shape == (1,) and c.compiled
