@@ -48,7 +48,7 @@ from numpy.typing import ArrayLike, NDArray
 from .criterion import Criterion, CriterionValue
 from .errors import ConfigurationError, ParameterError, UnknownNameError
 from .kinematics import Kinematics
-from .min_distance import keep_min_distances
+from .min_distance import MIN_DISTANCE_TOLERANCE, keep_min_distances, stacked_rows
 from .parameters import number, read_only
 from .plan import DescriptorPlan, plan_for
 from .solver import Solver, SolveResult
@@ -314,9 +314,9 @@ class Controller:
     @property
     def compiled(self) -> bool:
         """True when a tick runs as one compiled call (:mod:`actionframes.tick`): every task
-        is on the algebra with its flavour's standard error, no criterion gives hard bounds
-        and the solver is a :class:`Solver`. Otherwise the tick evaluates the tasks one by
-        one: the same results, a few tens of µs slower."""
+        is on the algebra with its flavour's standard error and the solver is a
+        :class:`Solver`. Otherwise the tick evaluates the tasks one by one: the same
+        results, a few tens of µs slower."""
         self._refresh()
         return self._compiled is not None
 
@@ -634,10 +634,10 @@ class Controller:
 
     def _compiled_tick(self) -> CompiledTick | None:
         """The compiled tick of the current tasks and criteria, or None when it does not
-        apply (see :mod:`actionframes.tick`): a task off the plan or with its own error, a
-        criterion with hard bounds, or a solver of another class."""
+        apply (see :mod:`actionframes.tick`): a task off the plan or with its own error, or a
+        solver of another class."""
         order = self._order
-        if not self._whole_plan or self._bounding or type(self.solver) is not Solver:
+        if not self._whole_plan or type(self.solver) is not Solver:
             return None
         assert self._plan is not None
         return CompiledTick(self._plan, order, [(n, cs.criterion, cs.alpha) for n, cs in self._criteria.items()],
@@ -671,11 +671,18 @@ class Controller:
             self._name_the_non_finite(crit)
         if sv.warm_start:
             sv._warm_side = side
-        for arr in (x, eI, q_record, qd):  # the records hold them, and views of them
-            arr.flags.writeable = False
         res = SolveResult(dq=dq, requested=dx, achieved=achieved, activation=a, task_motion=tm, nullspace_motion=nm,
                           speed_scale=float(scale), damping=float(lam), locked=sv._names_of(locked) if held else (),
                           iterations=int(iterations), N=None, capped=bool(capped))
+        if self._bounding:  # the criteria's hard minimum distances (actionframes.min_distance)
+            bounded = self._keep_min_distances(kin, dt, t1, xcs, crit, res, qd_last)
+            if bounded is not res:  # a bound was violated: the step of the bounded solve
+                res = bounded
+                q = self.robot.integrate(self._q, res.dq)
+                np.minimum(np.maximum(q, self.robot.q_min, out=q), self.robot.q_max, out=q)
+                q_record, qd = q.copy(), res.dq / dt
+        for arr in (x, eI, q_record, qd):  # the records hold them, and views of them
+            arr.flags.writeable = False
         self._q, self._qd, self._t, self._kin = q, qd, t1, None
         names = ct.names
         return StepResult(t=t1, q=q_record, qd=qd, errors={n: eI[r] for n, r in ct.rows},
@@ -684,14 +691,34 @@ class Controller:
                           costs=_Costs(crit), criteria=crit, solver=res, tasks=self._task_view,
                           half_widths=self._halves)
 
-    def _rows_of_plan(self, kin: Kinematics, dt: float, t1: float, record: _TaskRecord) -> _Rows:
+    def _keep_min_distances(self, kin: Kinematics, dt: float, t1: float, xcs: list[NDArray[np.float64]],
+                            crit: Mapping[str, CriterionValue], res: SolveResult,
+                            qd_last: NDArray[np.float64] | None) -> SolveResult:
+        """The compiled tick's step ``res`` with the hard minimum distances kept: ``res``
+        itself when no bound is violated, else :func:`keep_min_distances` on the tick's
+        rows and gradient, formed again in Python (the same, to rounding)."""
+        Jd, b = stacked_rows(kin, self._bounding)
+        if b.shape[0] == 0 or not np.any(b - Jd @ res.dq > MIN_DISTANCE_TOLERANCE):
+            return res
+        J, dx, w, act, levels = self._rows_of_plan(kin, dt, t1, ({}, {}, {}, {}, {}), xcs)
+        grad = None
+        for name, cs in self._criteria.items():
+            if cs.alpha > 0.0:
+                g = np.asarray(crit[name].gradient, dtype=float)
+                g = g if cs.alpha == 1.0 else cs.alpha * g
+                grad = g if grad is None else grad + g
+        return keep_min_distances(self.solver, res, kin, self._bounding, J, dx, w, act, levels, dt, grad, qd_last)
+
+    def _rows_of_plan(self, kin: Kinematics, dt: float, t1: float, record: _TaskRecord,
+                      xcs: list[NDArray[np.float64]] | None = None) -> _Rows:
         """Every task from the plan's one call (values, Jacobians and errors), recorded; the
         rows of the active ones, their weights and activations (None: all 1), the rows per
-        level."""
+        level. The commanded targets ``xcs`` are the generators' next ones unless given."""
         plan = self._plan
         assert plan is not None
         order = self._order
-        xcs = [slot.generator.step(dt) for slot in order]
+        if xcs is None:
+            xcs = [slot.generator.step(dt) for slot in order]
         x, J, e = plan.evaluate_errors(kin, xcs[0] if len(xcs) == 1 else np.concatenate(xcs))
         x.flags.writeable = False  # the results hold views
         e.flags.writeable = False

@@ -3,7 +3,7 @@ in one compiled call.
 
 A controller takes it when every task is on the algebra (one
 :class:`~actionframes.plan.DescriptorPlan`, each task with its flavour's standard error),
-no criterion gives hard bounds and the solver is a :class:`~actionframes.solver.Solver`.
+and the solver is a :class:`~actionframes.solver.Solver`.
 A tick is then: the Kinematics (one forward pass), the derived frames' blocks,
 ``evaluate`` of the criteria that are not joint-space quadratics (the collision
 criterion), the target generators, and **one** call (:func:`_tick`) that

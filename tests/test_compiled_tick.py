@@ -90,8 +90,10 @@ def test_the_tick_leaves_the_compiled_path_when_it_does_not_apply():
     c.add_task("l_foot", load("pose")(robot, effector="l_sole"))
     c.add_task("hand", load("position")(robot, effector="r_hand_tip"))
     assert c.compiled
-    c.add_criterion(registry.load_criterion("collision")(robot, groups=GROUPS, d_min=0.01))  # hard bounds
-    assert not c.compiled
+    c.add_criterion(registry.load_criterion("collision")(robot, groups=GROUPS, d_min=0.01))  # hard bounds too
+    assert c.compiled
+    c.add_criterion(registry.load_criterion("joint_limits")(robot))
+    assert c.compiled
     d = Controller(robot)
     d.add_task("joint", load("joint")(robot, joints=["r_elbow"]))  # a task off the algebra
     assert not d.compiled
@@ -163,3 +165,35 @@ def test_a_non_finite_criterion_is_named_on_the_compiled_path():
     with pytest.raises(ConfigurationError, match=r"criterion 'bad' \(gradient\)"):
         c.step(0.01)
     np.testing.assert_array_equal(c.q, q)  # nothing was stepped
+
+
+def _push(compiled: bool) -> list:
+    """The right hand driven into a sphere it must keep 3 cm from (``d_min``), the feet a
+    level above: most ticks leave the bound alone, the ones that press on it solve again."""
+    robot = actionframes.load_robot("humanoid")
+    tip = robot.kinematics(robot.q_home).position("r_hand_tip")
+    robot.add_object("ball", [Collision(Sphere(0.04))], position=tip + (0.15, 0.0, 0.0))
+    make = Solver if compiled else TaskByTaskSolver
+    c = Controller(robot, solver=make(robot))
+    load = registry.load_task
+    c.add_task("l_foot", load("pose")(robot, effector="l_sole"))
+    c.add_task("r_foot", load("pose")(robot, effector="r_sole"))
+    hand = load("position")(robot, effector="r_hand_tip")
+    c.add_task("hand", hand, target=hand.value(c.kinematics) + (0.3, 0.0, 0.0), trajectory="attractor", priority=1)
+    criterion = registry.load_criterion("collision")(robot, pairs=[["r_hand", "ball"]], d_min=0.03)
+    c.add_criterion(criterion, alpha=0.05, name="collision")
+    c.add_criterion(registry.load_criterion("joint_limits")(robot))
+    assert c.compiled is compiled
+    return [(c.step(0.01), float(criterion.distances(c.kinematics)[0])) for _ in range(150)]
+
+
+def test_the_compiled_tick_keeps_hard_minimum_distances_as_the_tick_task_by_task():
+    fast, slow = _push(True), _push(False)
+    bounded = 0
+    for (a, da), (b, db) in zip(fast, slow):
+        np.testing.assert_allclose(a.q, b.q, rtol=0, atol=1e-10)
+        assert da == pytest.approx(db, abs=1e-10)
+        assert a.solver.iterations == b.solver.iterations
+        bounded += a.solver.iterations > 1
+    assert bounded > 10  # the bound was pressed on, and solved again
+    assert min(d for _, d in fast) > 0.03 - 1e-4  # and kept
