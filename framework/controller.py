@@ -628,7 +628,8 @@ class Controller:
             self._whole_plan = (plan is not None and plan.standard_errors and len(plan.tasks) == len(order)
                                 and all(t is s.task and not t.velocity_level for t, s in zip(plan.tasks, order)))
             self._tick_stale = True
-        if self._tick_stale or (self._compiled is not None and self._compiled.dof != self.robot.dof):
+        ct = self._compiled
+        if self._tick_stale or (ct is not None and (ct.dof != self.robot.dof or ct.solver is not self.solver)):
             self._compiled = self._compiled_tick()
             self._tick_stale = False
 
@@ -662,10 +663,9 @@ class Controller:
             if alpha > 0.0 and (type(g) is not np.ndarray or g.shape != self._q.shape or g.dtype != np.float64):
                 g = self._gradient(g, name)
             grads.append(g if alpha > 0.0 else self._zeros)
-        xc = np.concatenate(xcs)  # a fresh, writable array: one compiled signature
         qd_last = self._qd if sv.acceleration_limit is not None else None
         (finite, x, eI, dx, a, dq, tm, nm, achieved, locked, held, side, iterations, lam, scale, capped, q, q_record,
-         qd) = ct.run(kin, xc, np.array(acts), grads, self._q, qd_last, dt)
+         qd) = ct.run(kin, xcs, acts, grads, self._q, qd_last, dt)
         crit = _CriterionRecords(kin, ct.quadratic, known, self._criteria)
         if not finite:
             self._name_the_non_finite(crit)

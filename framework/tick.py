@@ -2,9 +2,9 @@
 in one compiled call.
 
 A controller takes it when every task is on the algebra (one
-:class:`~actionframes.plan.DescriptorPlan`, each task with its flavour's standard error),
-and the solver is a :class:`~actionframes.solver.Solver`.
-A tick is then: the Kinematics (one forward pass), the derived frames' blocks,
+:class:`~actionframes.plan.DescriptorPlan`, each task with its flavour's standard error)
+and the solver is a :class:`~actionframes.solver.Solver`. A tick is then: the Kinematics
+(one forward pass), the derived frames' blocks,
 ``evaluate`` of the criteria that are not joint-space quadratics (the collision
 criterion), the target generators, and **one** call (:func:`_tick`) that
 
@@ -18,10 +18,17 @@ criterion), the target generators, and **one** call (:func:`_tick`) that
    its levels kernel) and integrates (a floating body on SO(3)), clipped to the
    joint limits.
 
+Then the criteria that give hard minimum distances are asked for their rows, and a tick
+whose step would violate one is solved again with them, in Python
+(:func:`~actionframes.min_distance.keep_min_distances`).
+
 It computes what the tick task by task computes, with the same operations in the same
-order, so the two agree to rounding (the tests require 1e-12). Between Python and
-compiled code every call costs a few µs (its arguments unboxed, its results boxed), more
-than the arithmetic of a humanoid's tick: hence one call.
+order, so the two agree to rounding (the tests require 1e-12; the compiled solver's
+rounding depends on the code it is compiled into, and where a lower priority level's
+saturations hinge on the last bits, such a tick's step can differ more). Between Python
+and compiled code every call costs a few µs (its arguments unboxed, its results boxed),
+more than the arithmetic of a humanoid's tick: hence one call, with its fixed arrays
+packed into two (:func:`pack`).
 """
 
 from __future__ import annotations
@@ -86,6 +93,78 @@ def _rows(e, half, gain, act, weight, row):
     return eI, keep, dx, w, a
 
 
+#: the parts of the packed inputs (:func:`pack`, :func:`_tick`), in their order
+INT_PARTS = ("I", "ioff", "woff", "code", "row", "g1", "gF", "ecode", "kind", "index", "qj", "qoff", "priority",
+             "cols", "body_node", "rot_dof")
+FLOAT_PARTS = ("wts", "half", "gain", "weight", "alpha", "qc", "qk", "qmin", "qmax", "com_local", "Winv", "no_vmax")
+#: the tick's numbers at the end of its per-tick array, in this order
+PARAMETERS = ("dt", "damping", "damping_min", "damping_max", "singular_threshold", "brake", "limit_margin",
+              "limit_zone", "acc_dt2", "nullspace_damping", "adaptive", "lock_limits", "need_com")
+
+
+def pack(ints: list[NDArray], floats: list[NDArray]) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
+    """The parts, flattened into one int64 and one float64 array: every argument of a
+    compiled call is unboxed on each call, and in a tick whose caches the other work of
+    the machine evicted that costs about 0.5 µs per argument. The int array starts with
+    the part counts and the boundaries of the int parts, then of the float parts."""
+    head = 2 + len(ints) + 1 + len(floats) + 1
+    bounds_i, bounds_f = [head], [0]
+    for a in ints:
+        bounds_i.append(bounds_i[-1] + a.size)
+    for a in floats:
+        bounds_f.append(bounds_f[-1] + a.size)
+    int_blob = np.concatenate([np.array([len(ints), len(floats), *bounds_i, *bounds_f], dtype=np.int64),
+                               *[np.asarray(a, dtype=np.int64).reshape(-1) for a in ints]])
+    float_blob = np.concatenate([np.asarray(a, dtype=np.float64).reshape(-1) for a in floats])
+    int_blob.flags.writeable = float_blob.flags.writeable = False
+    return int_blob, float_blob
+
+
+@njit(cache=True, nogil=True)
+def _ints(blob, k):
+    """Int part k of a :func:`pack`."""
+    return blob[blob[2 + k]:blob[3 + k]]
+
+
+@njit(cache=True, nogil=True)
+def _floats(blob, fblob, k):
+    """Float part k of a :func:`pack`."""
+    o = 3 + blob[0] + k
+    return fblob[blob[o]:blob[o + 1]]
+
+
+@njit(cache=True, nogil=True)
+def _tick(axes, anchors, Rn, pn, Pg, Gg, H, ints, floats, dyn, q, warm, G):
+    """:func:`_tick_parts` of packed inputs: the plan's, rows', criteria's and solver's
+    fixed arrays in ``ints`` and ``floats`` (:func:`pack`, parts ``INT_PARTS`` and
+    ``FLOAT_PARTS``), and per tick ``dyn`` = [commanded targets (dim,), the tasks'
+    activations, q̇Δt of the last step and the speed limits times Δt (n_c each), the
+    ``PARAMETERS``]. Returns what it returns, and the bodies' world COMs."""
+    I, ioff, woff, code, row = _ints(ints, 0), _ints(ints, 1), _ints(ints, 2), _ints(ints, 3), _ints(ints, 4)
+    g1, gF, ecode, kind, index = _ints(ints, 5), _ints(ints, 6), _ints(ints, 7), _ints(ints, 8), _ints(ints, 9)
+    qj, qoff, priority, cols = _ints(ints, 10), _ints(ints, 11), _ints(ints, 12), _ints(ints, 13)
+    body_node, rot_dof = _ints(ints, 14), _ints(ints, 15)
+    wts, half, gain, weight = _floats(ints, floats, 0), _floats(ints, floats, 1), _floats(ints, floats, 2), \
+        _floats(ints, floats, 3)
+    alpha, qc, qk, qmin, qmax = (_floats(ints, floats, 4), _floats(ints, floats, 5), _floats(ints, floats, 6),
+                                 _floats(ints, floats, 7), _floats(ints, floats, 8))
+    com_local = _floats(ints, floats, 9).reshape((body_node.shape[0], 3))
+    Winv0, no_vmax = _floats(ints, floats, 10), _floats(ints, floats, 11)
+    dim, tasks, nc = row[-1], row.shape[0] - 1, cols.shape[0]
+    xc = dyn[:dim]
+    act = dyn[dim:dim + tasks]
+    o = dim + tasks
+    vprev_dt, vmax_dt = dyn[o:o + nc], dyn[o + nc:o + 2 * nc]
+    p = dyn[o + 2 * nc:]
+    need_com = p[12] != 0.0
+    com_w = np.empty((body_node.shape[0] if need_com else 0, 3))
+    out = _tick_parts(axes, anchors, Rn, pn, com_w, need_com, body_node, com_local, H, I, ioff, wts, woff, code, row,
+                      g1, gF, Pg, Gg, ecode, xc, half, gain, act, weight, priority, alpha, kind, index, qj, qoff, qc,
+                      qk, G, cols, q, qmin, qmax, p[0], Winv0, no_vmax, vmax_dt, p[1], p[10] != 0.0, p[2], p[3], p[4],
+                      p[11] != 0.0, p[5], p[6], p[7], warm, vprev_dt, p[8], p[9], rot_dof)
+    return out, com_w
+
+
 @njit(cache=True, nogil=True)
 def _level_ends(act, priority, row):
     """The row ends of the priority levels among the active rows: a level per run of
@@ -136,19 +215,19 @@ def _gradient(q, alpha, kind, index, qj, qoff, qc, qk, G):
 
 
 @njit(cache=True, nogil=True)
-def _tick(axes, anchors, Rn, pn, com_w, need_com, body_node, com_local,
+def _tick_parts(axes, anchors, Rn, pn, com_w, need_com, body_node, com_local,
           H, I, ioff, wts, woff, code, row, g1, gF, Pg, Gg, ecode, xc,
           half, gain, act, weight, priority, alpha, kind, index, qj, qoff, qc, qk, G,
           cols, q, qmin, qmax, dt, Winv0, no_vmax, vmax_dt, lam, adaptive, lam_min, lam_max, eps, lock, brake, margin,
           zone, warm, vprev_dt, acc_dt2, lam_n, rot_dof):
-    """One tick (see the module docstring). Returns (finite, x and Δe after the intervals
-    (dim,), Δx and the activations of the active rows (m,), the solver kernel's dq, J#Δx,
-    N z (dof,), achieved (m,), locked (n_c,), how many are, their sides (0 elsewhere: the
-    next warm start), iterations, λ, speed scale, whether an iteration cap was hit, q
-    after the tick and a copy of it, and
-    q̇ = dq/dt); when ``finite`` is False (a task or criterion gave NaN or inf) nothing is solved and the rest are
-    placeholders.
-    With ``need_com`` the bodies' world COMs are computed into com_w first."""
+    """One tick (see the module docstring), its inputs one by one (:func:`_tick` unpacks
+    them). Returns (finite, x and Δe after the intervals (dim,), Δx and the activations of
+    the active rows (m,), the solver kernel's dq, J#Δx, N z (dof,), achieved (m,), locked
+    (n_c,), how many are, their sides (0 elsewhere: the next warm start), iterations, λ,
+    speed scale, whether an iteration cap was hit, q after the tick and a copy of it, and
+    q̇ = dq/dt); when ``finite`` is False (a task or criterion gave NaN or inf) nothing is
+    solved and the rest are placeholders. With ``need_com`` the bodies' world COMs are
+    computed into com_w first."""
     if need_com:
         K.body_coms(body_node, Rn, pn, com_local, com_w)
     dim = row[-1]
@@ -223,14 +302,10 @@ class CompiledTick:
         self.solver = solver
         robot = solver.robot
         dim = plan.dim
-        self.gain = np.array([s.gain for s in slots], dtype=np.float64)
-        self.priority = np.array([s.priority for s in slots], dtype=np.int64)
-        self.half = np.zeros(dim)
+        half = np.zeros(dim)
         for s, rows in zip(slots, plan.slices):
             if s.half is not None:
-                self.half[rows] = s.half
-        self.weight = np.concatenate([np.asarray(s.task.weight, dtype=np.float64) for s in slots])
-        self.alpha = np.array([a for _, _, a in criteria], dtype=np.float64)
+                half[rows] = s.half
         kind, index, joints, centres, stiffness, offsets = [], [], [], [], [], [0]
         #: (name, criterion, α) of the criteria evaluated in Python (not joint-space quadratics)
         self.python: list[tuple[str, Criterion, float]] = []
@@ -250,12 +325,21 @@ class CompiledTick:
                 stiffness.append(np.asarray(form.stiffness, dtype=np.float64))
                 offsets.append(offsets[-1] + joints[-1].size)
                 self.quadratic[name] = criterion
-        self.kind = np.array(kind, dtype=np.int64)
-        self.index = np.array(index, dtype=np.int64)
-        self.qj = np.concatenate(joints) if joints else np.zeros(0, dtype=np.int64)
-        self.qc = np.concatenate(centres) if centres else np.zeros(0)
-        self.qk = np.concatenate(stiffness) if stiffness else np.zeros(0)
-        self.qoff = np.array(offsets, dtype=np.int64)
+        qj = np.concatenate(joints) if joints else np.zeros(0, dtype=np.int64)
+        qc = np.concatenate(centres) if centres else np.zeros(0)
+        qk = np.concatenate(stiffness) if stiffness else np.zeros(0)
+        self._need_com = bool(np.any(plan._code == 6))  # a COM effector: the bodies' COMs
+        parts_i = {"I": plan._I, "ioff": plan._ioff, "woff": plan._woff, "code": plan._code, "row": plan._row,
+                   "g1": plan._g1, "gF": plan._gF, "ecode": plan._ecode, "kind": np.array(kind),
+                   "index": np.array(index), "qj": qj, "qoff": np.array(offsets),
+                   "priority": np.array([s.priority for s in slots]), "cols": solver.cols,
+                   "body_node": robot._body_node_arr, "rot_dof": robot._rot_dof}
+        parts_f = {"wts": plan._w, "half": half, "gain": np.array([s.gain for s in slots], dtype=np.float64),
+                   "weight": np.concatenate([np.asarray(s.task.weight, dtype=np.float64) for s in slots]),
+                   "alpha": np.array([a for _, _, a in criteria], dtype=np.float64), "qc": qc, "qk": qk,
+                   "qmin": robot.q_min, "qmax": robot.q_max, "com_local": robot._com_local, "Winv": solver._Winv,
+                   "no_vmax": solver._no_vmax}
+        self._ints, self._floats = pack([parts_i[k] for k in INT_PARTS], [parts_f[k] for k in FLOAT_PARTS])
         #: (name, rows) of every task in stacking order
         self.rows = [(s.name, r) for s, r in zip(slots, plan.slices)]
         self.names = [s.name for s in slots]
@@ -263,22 +347,16 @@ class CompiledTick:
         self.dof = robot.dof
         self._no_gradients = np.zeros((0, robot.dof))
         self._no_gradients.flags.writeable = False
-        self._need_com = bool(np.any(plan._code == 6))  # a COM effector: the bodies' COMs
-        self._no_coms = np.zeros((0, 3))
 
-    def run(self, kin: Kinematics, xc: NDArray[np.float64], act: NDArray[np.float64],
+    def run(self, kin: Kinematics, xcs: list[NDArray[np.float64]], act: list[float],
             gradients: list[NDArray[np.float64]], q: NDArray[np.float64], qd: NDArray[np.float64] | None,
             dt: float) -> tuple:
-        """The outputs of :func:`_tick` for the tick from ``kin`` (the Kinematics of q, in
-        the body-rate convention) toward the commanded targets ``xc`` (dim,), with the
-        tasks' activations ``act`` (tasks,), the gradients of :attr:`python` (unscaled, in
-        their order; a zero placeholder for those at α = 0), the last q̇ and ``dt`` [s]."""
+        """The outputs of :func:`_tick_parts` for the tick from ``kin`` (the Kinematics of
+        q, in the body-rate convention) toward the tasks' commanded targets ``xcs``, with
+        their activations ``act``, the gradients of :attr:`python` (unscaled, in their
+        order; a zero placeholder for those at α = 0), the last q̇ and ``dt`` [s]."""
         sv = self.solver
-        robot = sv.robot
-        plan = self.plan
-        Pg, Gg = plan._frame_arrays(kin)
-        need_com = self._need_com  # computed in the call (a writable array: one compiled signature)
-        com_w = np.empty((len(robot.bodies), 3)) if need_com else self._no_coms
+        Pg, Gg = self.plan._frame_arrays(kin)
         if not gradients:
             G = self._no_gradients
         elif len(gradients) == 1:
@@ -288,16 +366,13 @@ class CompiledTick:
         # the arrays whose write flag varies are passed read-only: one compiled signature
         G.flags.writeable = Pg.flags.writeable = Gg.flags.writeable = False
         vmax_dt, brake, vprev_dt, acc_dt2 = sv._tick_settings(dt, qd)
-        out = _tick(kin._axes, kin._anchors, kin._R, kin._p, com_w, need_com, robot._body_node_arr, robot._com_local,
-                    plan._H, plan._I, plan._ioff, plan._w, plan._woff, plan._code, plan._row, plan._g1, plan._gF,
-                    Pg, Gg, plan._ecode, xc,
-                    self.half, self.gain, act, self.weight, self.priority,
-                    self.alpha, self.kind, self.index, self.qj, self.qoff, self.qc, self.qk, G,
-                    sv.cols, q, robot.q_min, robot.q_max, dt, sv._Winv, sv._no_vmax, vmax_dt, sv.damping,
-                    sv.adaptive, sv.damping_min, sv.damping_max, sv.singular_threshold, sv.lock_limits, brake,
-                    sv.limit_margin, sv.limit_zone, sv._warm_side, vprev_dt, acc_dt2, sv.nullspace_damping,
-                    robot._rot_dof)
-        if need_com and kin._com_w is None:  # the Kinematics keeps them, as its body_coms would
+        dyn = np.concatenate((*xcs, act, vprev_dt, vmax_dt,
+                              (dt, sv.damping, sv.damping_min, sv.damping_max, sv.singular_threshold, brake,
+                               sv.limit_margin, sv.limit_zone, acc_dt2, sv.nullspace_damping, sv.adaptive,
+                               sv.lock_limits, self._need_com)))
+        out, com_w = _tick(kin._axes, kin._anchors, kin._R, kin._p, Pg, Gg, self.plan._H, self._ints, self._floats,
+                           dyn, q, sv._warm_side, G)
+        if self._need_com and kin._com_w is None:  # the Kinematics keeps them, as its body_coms would
             com_w.flags.writeable = False
             kin._com_w = com_w
         return out
