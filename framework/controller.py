@@ -32,6 +32,10 @@ width and e the error toward the centre, Δe = sign(e)·max(|e| − h, 0), and a
 activation that is 1 outside and at the bounds and falls (smoothstep) to 0 over
 ``INTERVAL_BLEND``·h inside them (:func:`interval_error`), so the row pulls only outside
 and leaves its freedom to the others inside.
+
+When every task is on the descriptor algebra, all of this after the Kinematics is one
+compiled call (:mod:`actionframes.tick`, :attr:`Controller.compiled`); otherwise the
+tasks are evaluated one by one. Both give the same tick.
 """
 
 from __future__ import annotations
