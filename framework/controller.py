@@ -161,6 +161,28 @@ class _CriterionRecords(Mapping[str, CriterionValue]):
         return repr(dict(self))
 
 
+class _TaskRows(Mapping[str, NDArray[np.float64]]):
+    """Task name → its rows of one stacked array (the compiled tick's x or Δe), read-only
+    views made on access."""
+
+    __slots__ = ("_array", "_rows")
+
+    def __init__(self, array: NDArray[np.float64], rows: Mapping[str, slice]):
+        self._array, self._rows = array, rows
+
+    def __getitem__(self, name: str) -> NDArray[np.float64]:
+        return self._array[self._rows[name]]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._rows)
+
+    def __len__(self) -> int:
+        return len(self._rows)
+
+    def __repr__(self) -> str:
+        return repr(dict(self))
+
+
 class _Costs(Mapping[str, float]):
     """Criterion name → H, read from :class:`_CriterionRecords`."""
 
@@ -689,8 +711,8 @@ class Controller:
             arr.flags.writeable = False
         self._q, self._qd, self._t, self._kin = q, qd, t1, None
         names = ct.names
-        return StepResult(t=t1, q=q_record, qd=qd, errors={n: eI[r] for n, r in ct.rows},
-                          values={n: x[r] for n, r in ct.rows}, targets=dict(zip(names, xcs)),
+        return StepResult(t=t1, q=q_record, qd=qd, errors=_TaskRows(eI, ct.rows), values=_TaskRows(x, ct.rows),
+                          targets=dict(zip(names, xcs)),
                           goals={slot.name: slot.generator.goal for slot in order}, activations=dict(zip(names, acts)),
                           costs=_Costs(crit), criteria=crit, solver=res, tasks=self._task_view,
                           half_widths=self._halves)

@@ -340,8 +340,8 @@ class CompiledTick:
                    "qmin": robot.q_min, "qmax": robot.q_max, "com_local": robot._com_local, "Winv": solver._Winv,
                    "no_vmax": solver._no_vmax}
         self._ints, self._floats = pack([parts_i[k] for k in INT_PARTS], [parts_f[k] for k in FLOAT_PARTS])
-        #: (name, rows) of every task in stacking order
-        self.rows = [(s.name, r) for s, r in zip(slots, plan.slices)]
+        #: name → rows of every task, in stacking order
+        self.rows = {s.name: r for s, r in zip(slots, plan.slices)}
         self.names = [s.name for s in slots]
         #: the robot's dof count it was made for (objects added since: make a new one)
         self.dof = robot.dof
