@@ -97,7 +97,8 @@ def _rows(e, half, gain, act, weight, row):
 INT_PARTS = ("I", "ioff", "woff", "code", "row", "g1", "gF", "ecode", "kind", "index", "qj", "qoff", "priority",
              "cols", "body_node", "rot_dof")
 FLOAT_PARTS = ("wts", "half", "gain", "weight", "alpha", "qc", "qk", "qmin", "qmax", "com_local", "Winv", "no_vmax")
-#: the tick's numbers at the end of its per-tick array, in this order
+#: the order of the tick's numbers at the end of its per-tick array (written by
+#: :meth:`CompiledTick.run`, read by :func:`_tick`)
 PARAMETERS = ("dt", "damping", "damping_min", "damping_max", "singular_threshold", "brake", "limit_margin",
               "limit_zone", "acc_dt2", "nullspace_damping", "adaptive", "lock_limits", "need_com")
 
