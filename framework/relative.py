@@ -63,6 +63,7 @@ from typing import TYPE_CHECKING, Any, NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from . import _kernels as _K
 from . import parameters as par
 from ._kernels import FIXED
 from ._relative_kernels import (
@@ -538,6 +539,21 @@ def kernel_arrays(kin: Kinematics) -> tuple[NDArray[np.float64], ...]:
     return kin._axes, kin._anchors, kin._R, kin._p
 
 
+def tree_arrays(robot: Robot) -> tuple[NDArray[np.int64], ...]:
+    """The robot's tree as the compiled kernels read it: every node's parent node (−1 at
+    the root), joint type and dof index, and every body's node, read-only int arrays in the
+    order :data:`points_jacobians_kernel` takes them. They are made again when objects are
+    added: take them per evaluation."""
+    return robot._parent, robot._jtype, robot._dof, robot._body_node_arr
+
+
+#: numba kernel ``(parent, jtype, dof, axes, anchors, nodes, points, out)``: the
+#: translational Jacobians out (k, 3, dof), zero on entry, of the world points (k, 3) [m]
+#: fixed to the tree nodes ``nodes`` (k,) (a body's node: ``tree_arrays(robot)[3][body]``),
+#: with the arrays of :func:`tree_arrays` and :func:`kernel_arrays`: what
+#: :meth:`Kinematics.points_jacobians` gives, without its checks of the arguments.
+points_jacobians_kernel = _K.points_jacobians
+
 #: numba kernel ``(axes, anchors, R, p, H, I, x, J)``: the selected rows of the position
 #: (eq. 1–2) into x (m,) and J (m, dof), with (H, I) = :attr:`RelativeKinematics.packs`
 #: and the arrays of :func:`kernel_arrays`. Callable from Python and from numba code.
@@ -555,6 +571,8 @@ __all__ = [
     "frame_blocks",
     "same_rotation",
     "kernel_arrays",
+    "tree_arrays",
+    "points_jacobians_kernel",
     "HEADER",
     "position_kernel",
     "transform_kernel",

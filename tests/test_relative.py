@@ -18,9 +18,11 @@ from actionframes.relative import (
     RelativeKinematics,
     frame_blocks,
     kernel_arrays,
+    points_jacobians_kernel,
     position_kernel,
     same_rotation,
     transform_kernel,
+    tree_arrays,
 )
 from actionframes.spatial import (
     axis_angle_to_matrix,
@@ -301,6 +303,26 @@ def test_compiled_kernels_with_packs_equal_the_methods(robot):
                 RelativeKinematics(robot, None, com_bodies=["head"])):
         with pytest.raises(ParameterError, match="compiled packs need"):
             _ = rel.packs
+
+
+def test_points_jacobians_kernel_equals_the_checked_method(robot):
+    """The points' Jacobians from the compiled kernel and tree_arrays, as a criterion's
+    own code calls them, are the Kinematics method's, exactly; after objects are added too."""
+    from actionframes.geometry import Collision, Sphere
+
+    for grown in (False, True):
+        r = actionframes.load_robot("humanoid")
+        if grown:
+            r.add_object("ball", [Collision(Sphere(0.05))], position=(0.5, 0.0, 1.0), free=True)
+        kin = r.kinematics(r.random_configuration(7))
+        bodies = np.array([r.body_index(b) for b in ("l_hand", "r_forearm", "head", "l_sole")]
+                          + ([r.body_index("ball")] if grown else []))
+        points = np.random.default_rng(1).normal(0.0, 0.5, (bodies.size, 3))
+        parent, jtype, dof, body_node = tree_arrays(r)
+        out = np.zeros((bodies.size, 3, r.dof))
+        points_jacobians_kernel(parent, jtype, dof, *kernel_arrays(kin)[:2], body_node[bodies], points, out)
+        np.testing.assert_array_equal(out, kin.points_jacobians(bodies, points))
+        assert np.abs(out).max() > 0.1
 
 
 def test_joints_moving_both_bodies_cancel_exactly(robot):

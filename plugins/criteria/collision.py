@@ -15,7 +15,7 @@ from actionframes.criterion import Criterion, CriterionValue, MinDistanceRows
 from actionframes.distance import BodyPairs, body_pairs_kernel, pairs_between
 from actionframes.errors import ParameterError, UnknownNameError
 from actionframes.parameters import number
-from actionframes.relative import kernel_arrays
+from actionframes.relative import kernel_arrays, points_jacobians_kernel, tree_arrays
 
 if TYPE_CHECKING:  # pragma: no cover
     from actionframes.kinematics import Kinematics
@@ -327,9 +327,12 @@ class CollisionAvoidance(Criterion):
                                    P.center_nodes, P.centers_local, P.center_slots, P.pairs, self.d_B, self.s,
                                    self.center_weight, self.pair_weights, points, bodies, forces, self._cutoff)
         self._closest = (kin, dist, xa, xb, nrm)  # exact up to the cutoff: min_distance_rows reads them
-        if m:
-            Jp = kin.points_jacobians(bodies[:m], points[:m])  # (m, 3, dof), one call
-            g = forces[:m].reshape(-1) @ Jp.reshape(3 * m, kin.q.shape[0])  # dofs now: objects may have been added
+        if m:  # the points' Jacobians (m, 3, dof) in one call; the kernel's own output needs no checks
+            parent, jtype, dof, body_node = tree_arrays(self.robot)
+            axes, anchors = kernel_arrays(kin)[:2]
+            Jp = np.zeros((m, 3, kin.q.shape[0]))  # dofs now: objects may have been added
+            points_jacobians_kernel(parent, jtype, dof, axes, anchors, body_node[bodies[:m]], points[:m], Jp)
+            g = forces[:m].reshape(-1) @ Jp.reshape(3 * m, kin.q.shape[0])
         else:
             g = np.zeros(kin.q.shape[0])
         return CollisionValue(float(cost), g, dist, xa, xb, P.names)
