@@ -241,3 +241,20 @@ def mass_center(mass, com_w, bodies):
     for r in range(3):
         c[r] /= total
     return c
+
+
+@njit(cache=True, nogil=True)
+def forward_packed(tree, offsets, q, R, p, axes_w, anchors_w, body):
+    """:func:`forward` of a robot's packed tree (``Robot._tree``): the int arrays parent,
+    jtype, dof, rot_dof, rot_node end to end in ``tree`` and the offsets R_off (nn, 3, 3),
+    p_off and axis (nn, 3) in ``offsets``; with ``body`` the floating bodies' rotational
+    axes are their own. Fewer arguments: each costs on every call."""
+    nn = R.shape[0]
+    nr = (tree.shape[0] - 3 * nn) // 2
+    parent, jtype, dof = tree[:nn], tree[nn:2 * nn], tree[2 * nn:3 * nn]
+    rot_dof, rot_node = tree[3 * nn:3 * nn + nr], tree[3 * nn + nr:]
+    if not body:
+        rot_dof, rot_node = rot_dof[:0], rot_node[:0]
+    forward(parent, jtype, dof, offsets[:9 * nn].reshape((nn, 3, 3)), offsets[9 * nn:12 * nn].reshape((nn, 3)),
+            offsets[12 * nn:].reshape((nn, 3)), q, R, p, axes_w, anchors_w, rot_dof, rot_node)
+

@@ -23,7 +23,6 @@ if TYPE_CHECKING:  # pragma: no cover
 
 
 _ORIGIN = read_only(np.zeros(3))
-_NO_DOFS = read_only(np.zeros(0, dtype=np.int64))
 _ZERO_CACHE: dict[int, NDArray[np.float64]] = {}  # read-only q̇ = 0 per dof count
 
 
@@ -85,10 +84,8 @@ class Kinematics:
         self._p = np.empty((nn, 3))
         self._axes = np.empty((robot.dof, 3))
         self._anchors = np.empty((robot.dof, 3))
-        body = base_velocity == "body"  # a floating body's own axes; its anchors are its origin already
-        K.forward(robot._parent, robot._jtype, robot._dof, robot._R_off, robot._p_off, robot._axis,
-                  self.q, self._R, self._p, self._axes, self._anchors,
-                  robot._rot_dof if body else _NO_DOFS, robot._rot_node if body else _NO_DOFS)
+        # with "body", a floating body's own axes; its anchors are its origin already
+        K.forward_packed(*robot._tree, self.q, self._R, self._p, self._axes, self._anchors, base_velocity == "body")
         self.base_velocity = base_velocity
         self.q.flags.writeable = False
         self.qd.flags.writeable = False

@@ -459,6 +459,10 @@ class Robot:
         self._rot_dof = read_only(np.array(self._rotation_dofs, dtype=np.int64))
         rot_nodes = [self._body_node[self.joints[d].body] for d in self._rotation_dofs]
         self._rot_node = read_only(np.array(rot_nodes, dtype=np.int64))  # the node of each floating body
+        # the same, packed for the forward pass (K.forward_packed: fewer arguments per call)
+        self._tree = (read_only(np.concatenate([self._parent, self._jtype, self._dof, self._rot_dof, self._rot_node])),
+                      read_only(np.concatenate([self._R_off.reshape(-1), self._p_off.reshape(-1),
+                                                self._axis.reshape(-1)])))
         self._mass = read_only(np.array([b.mass for b in self.bodies], dtype=float))
         self._com_local = read_only(np.array([b.com for b in self.bodies], dtype=float).reshape(-1, 3))
         self._inertia_local = read_only(np.array([b.inertia for b in self.bodies], dtype=float).reshape(-1, 3, 3))

@@ -28,7 +28,7 @@ rounding depends on the code it is compiled into, and where a lower priority lev
 saturations hinge on the last bits, such a tick's step can differ more). Between Python
 and compiled code every call costs a few µs (its arguments unboxed, its results boxed),
 more than the arithmetic of a humanoid's tick: hence one call, with its fixed arrays
-packed into two (:func:`pack`).
+packed into two (:mod:`actionframes.packing`).
 """
 
 from __future__ import annotations
@@ -42,6 +42,7 @@ from numpy.typing import NDArray
 from . import _kernels as K
 from ._relative_kernels import _plan_with_errors
 from .base_rotation import integrate_rotations
+from .packing import float_part, int_part, pack
 from .solver import MAX_ITERATIONS, _levels_kernel, _solve_kernel
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -93,7 +94,7 @@ def _rows(e, half, gain, act, weight, row):
     return eI, keep, dx, w, a
 
 
-#: the parts of the packed inputs (:func:`pack`, :func:`_tick`), in their order
+#: the parts of the packed inputs (:mod:`actionframes.packing`, :func:`_tick`), in their order
 INT_PARTS = ("I", "ioff", "woff", "code", "row", "g1", "gF", "ecode", "kind", "index", "qj", "qoff", "priority",
              "cols", "body_node", "rot_dof")
 FLOAT_PARTS = ("wts", "half", "gain", "weight", "alpha", "qc", "qk", "qmin", "qmax", "com_local", "Winv", "no_vmax")
@@ -103,54 +104,18 @@ PARAMETERS = ("dt", "damping", "damping_min", "damping_max", "singular_threshold
               "limit_zone", "acc_dt2", "nullspace_damping", "adaptive", "lock_limits", "need_com")
 
 
-def pack(ints: list[NDArray], floats: list[NDArray]) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
-    """The parts, flattened into one int64 and one float64 array: every argument of a
-    compiled call is unboxed on each call, and in a tick whose caches the other work of
-    the machine evicted that costs about 0.5 µs per argument. The int array starts with
-    the part counts and the boundaries of the int parts, then of the float parts."""
-    head = 2 + len(ints) + 1 + len(floats) + 1
-    bounds_i, bounds_f = [head], [0]
-    for a in ints:
-        bounds_i.append(bounds_i[-1] + a.size)
-    for a in floats:
-        bounds_f.append(bounds_f[-1] + a.size)
-    int_blob = np.concatenate([np.array([len(ints), len(floats), *bounds_i, *bounds_f], dtype=np.int64),
-                               *[np.asarray(a, dtype=np.int64).reshape(-1) for a in ints]])
-    float_blob = np.concatenate([np.asarray(a, dtype=np.float64).reshape(-1) for a in floats])
-    int_blob.flags.writeable = float_blob.flags.writeable = False
-    return int_blob, float_blob
-
-
-@njit(cache=True, nogil=True)
-def _ints(blob, k):
-    """Int part k of a :func:`pack`."""
-    return blob[blob[2 + k]:blob[3 + k]]
-
-
-@njit(cache=True, nogil=True)
-def _floats(blob, fblob, k):
-    """Float part k of a :func:`pack`."""
-    o = 3 + blob[0] + k
-    return fblob[blob[o]:blob[o + 1]]
-
-
 @njit(cache=True, nogil=True)
 def _tick(axes, anchors, Rn, pn, Pg, Gg, H, ints, floats, dyn, q, warm, G):
     """:func:`_tick_parts` of packed inputs: the plan's, rows', criteria's and solver's
-    fixed arrays in ``ints`` and ``floats`` (:func:`pack`, parts ``INT_PARTS`` and
-    ``FLOAT_PARTS``), and per tick ``dyn`` = [commanded targets (dim,), the tasks'
+    fixed arrays in ``ints`` and ``floats`` (:mod:`actionframes.packing`, parts
+    ``INT_PARTS`` and ``FLOAT_PARTS``), and per tick ``dyn`` = [commanded targets (dim,), the tasks'
     activations, q̇Δt of the last step and the speed limits times Δt (n_c each), the
     ``PARAMETERS``]. Returns what it returns, and the bodies' world COMs."""
-    I, ioff, woff, code, row = _ints(ints, 0), _ints(ints, 1), _ints(ints, 2), _ints(ints, 3), _ints(ints, 4)
-    g1, gF, ecode, kind, index = _ints(ints, 5), _ints(ints, 6), _ints(ints, 7), _ints(ints, 8), _ints(ints, 9)
-    qj, qoff, priority, cols = _ints(ints, 10), _ints(ints, 11), _ints(ints, 12), _ints(ints, 13)
-    body_node, rot_dof = _ints(ints, 14), _ints(ints, 15)
-    wts, half, gain, weight = _floats(ints, floats, 0), _floats(ints, floats, 1), _floats(ints, floats, 2), \
-        _floats(ints, floats, 3)
-    alpha, qc, qk, qmin, qmax = (_floats(ints, floats, 4), _floats(ints, floats, 5), _floats(ints, floats, 6),
-                                 _floats(ints, floats, 7), _floats(ints, floats, 8))
-    com_local = _floats(ints, floats, 9).reshape((body_node.shape[0], 3))
-    Winv0, no_vmax = _floats(ints, floats, 10), _floats(ints, floats, 11)
+    I, ioff, woff, code, row, g1, gF, ecode = [int_part(ints, k) for k in range(8)]
+    kind, index, qj, qoff, priority, cols, body_node, rot_dof = [int_part(ints, k) for k in range(8, 16)]
+    wts, half, gain, weight, alpha, qc = [float_part(ints, floats, k) for k in range(6)]
+    qk, qmin, qmax, com_flat, Winv0, no_vmax = [float_part(ints, floats, k) for k in range(6, 12)]
+    com_local = com_flat.reshape((body_node.shape[0], 3))
     dim, tasks, nc = row[-1], row.shape[0] - 1, cols.shape[0]
     xc = dyn[:dim]
     act = dyn[dim:dim + tasks]

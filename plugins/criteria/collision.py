@@ -14,6 +14,7 @@ from numpy.typing import NDArray
 from actionframes.criterion import Criterion, CriterionValue, MinDistanceRows
 from actionframes.distance import BodyPairs, body_pairs_kernel, pairs_between
 from actionframes.errors import ParameterError, UnknownNameError
+from actionframes.packing import float_part, int_part, pack
 from actionframes.parameters import number
 from actionframes.relative import kernel_arrays, points_jacobians_kernel, tree_arrays
 
@@ -52,22 +53,40 @@ class CollisionValue(CriterionValue):
         return self.pairs[int(np.argmin(self.distances))]
 
 
+#: the int and float parts of a criterion's packed geometry (``_geometry``): the arrays of
+#: ``BodyPairs.kernel_arguments``, then the body centres and pairs and the pair weights
+_INT_ARGS = (0, 3, 5, 6, 8, 9, 11, 12, 13, 14, 16)  # their positions in kernel_arguments
+_FLOAT_ARGS = (1, 2, 4, 7, 10, 15)
+
+
 @njit(cache=True, nogil=True)
-def collision_kernel(node_R, node_p, shape_node, shape_R, shape_p, shape_type, shape_dims, hull_start, hull_count,
-                     hull_vertices, hull_adj_start, hull_adj, shape_bound, pair_start, pair_sa, pair_sb, bound_node,
-                     bound_sphere, pair_bound, R_w, p_w, dist, xa, xb, n, which, center_node, center_local, center_slot,
-                     body_ab,
-                     d_B, s, kappa, w, points, bodies, forces, cutoff):
+def collision_kernel(node_R, node_p, ints, floats, dist, xa, xb, n, d_B, s, kappa, points, bodies, forces, cutoff):
     """Distances of all body pairs, the cost Σ w_i (g_p + κ g_c) and, for the active pairs
-    (d_p ≤ d_B), the points and 'forces' f with ∂H/∂q = Σ_points J_pᵀ f.
+    (d_p ≤ d_B), the points and 'forces' f with ∂H/∂q = Σ_points J_pᵀ f. The pairs'
+    geometry comes packed (:mod:`actionframes.packing`: ``_INT_ARGS``, then the centre
+    nodes, the centre slots and the pairs' bodies; ``_FLOAT_ARGS``, then the centres and
+    the pair weights).
 
     Pairs whose bounding spheres are more than ``cutoff`` (≥ d_B) apart are culled: they
     cost nothing whatever their exact distance, which is then only bounded from below.
 
     Returns (cost, number of points written)."""
-    body_pairs_kernel(node_R, node_p, shape_node, shape_R, shape_p, shape_type, shape_dims, hull_start, hull_count,
-                      hull_vertices, hull_adj_start, hull_adj, shape_bound, pair_start, pair_sa, pair_sb, bound_node,
-                      bound_sphere, pair_bound, cutoff, R_w, p_w, dist, xa, xb, n, which)
+    shape_node, shape_type, hull_start, hull_count, hull_adj_start, hull_adj, pair_start, pair_sa, pair_sb, \
+        bound_node, bound_slots = [int_part(ints, k) for k in range(11)]
+    center_node, center_slots, pairs = int_part(ints, 11), int_part(ints, 12), int_part(ints, 13)
+    shape_R, shape_p, shape_dims, hull_vertices, shape_bound, bound_sphere = [float_part(ints, floats, k)
+                                                                              for k in range(6)]
+    center_local, w = float_part(ints, floats, 6), float_part(ints, floats, 7)
+    ns = shape_node.shape[0]
+    center_local = center_local.reshape((-1, 3))
+    center_slot = center_slots.reshape((-1, 2))
+    body_ab = pairs.reshape((-1, 2))
+    body_pairs_kernel(node_R, node_p, shape_node, shape_R.reshape((ns, 3, 3)), shape_p.reshape((ns, 3)), shape_type,
+                      shape_dims.reshape((ns, -1)), hull_start, hull_count, hull_vertices.reshape((-1, 3)),
+                      hull_adj_start, hull_adj, shape_bound.reshape((ns, -1)), pair_start, pair_sa, pair_sb,
+                      bound_node, bound_sphere.reshape((bound_node.shape[0], -1)), bound_slots.reshape((-1, 2)),
+                      cutoff, np.empty((ns, 3, 3)), np.empty((ns, 3)), dist, xa, xb, n,
+                      np.empty(dist.shape[0], dtype=np.int64))
     cost = 0.0
     m = 0
     for i in range(dist.shape[0]):
@@ -297,6 +316,10 @@ class CollisionAvoidance(Criterion):
         self.pairs = BodyPairs(robot, [(a, b) for a, b, _ in final], what=f"{owner} pairs")
         self.pair_weights = np.array([w for _, _, w in final]) * self.weight
         self.pair_weights.flags.writeable = False
+        geometry = self.pairs.kernel_arguments()  # packed: a call's arguments cost on every tick
+        self._geometry = pack([*(geometry[i] for i in _INT_ARGS), self.pairs.center_nodes, self.pairs.center_slots,
+                               self.pairs.pairs],
+                              [*(geometry[i] for i in _FLOAT_ARGS), self.pairs.centers_local, self.pair_weights])
         self.d_min = _min_distances(robot, d_min, final, owner)
         self.d_min.flags.writeable = False
         self._bounded = ~np.isnan(self.d_min)
@@ -321,11 +344,8 @@ class CollisionAvoidance(Criterion):
         forces = np.empty((4 * k, 3))
         bodies = np.empty(4 * k, dtype=np.int64)
         # mypy cannot map the unpacked arguments onto the numba Dispatcher's parameters
-        cost, m = collision_kernel(*kernel_arrays(kin)[2:], *P.kernel_arguments(),  # type: ignore[call-arg]
-                                   np.empty((P.n_shapes, 3, 3)),
-                                   np.empty((P.n_shapes, 3)), dist, xa, xb, nrm, np.empty(k, dtype=np.int64),
-                                   P.center_nodes, P.centers_local, P.center_slots, P.pairs, self.d_B, self.s,
-                                   self.center_weight, self.pair_weights, points, bodies, forces, self._cutoff)
+        cost, m = collision_kernel(*kernel_arrays(kin)[2:], *self._geometry, dist, xa, xb, nrm,  # type: ignore[call-arg]
+                                   self.d_B, self.s, self.center_weight, points, bodies, forces, self._cutoff)
         self._closest = (kin, dist, xa, xb, nrm)  # exact up to the cutoff: min_distance_rows reads them
         if m:  # the points' Jacobians (m, 3, dof) in one call; the kernel's own output needs no checks
             parent, jtype, dof, body_node = tree_arrays(self.robot)
