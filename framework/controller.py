@@ -260,7 +260,7 @@ class Controller:
         self._plan_stale = True  # rebuilt when the set of tasks changes
         self._whole_plan = False  # the plan holds every task, in stacking order, with standard errors
         self._compiled: CompiledTick | None = None  # the compiled tick (actionframes.tick), when it applies
-        self._tick_stale = True  # rebuilt when the tasks, their intervals, the criteria or their α change
+        self._tick_stale = True  # rebuilt when the tasks, their intervals or the criteria change
         self._halves_view: Mapping[str, NDArray[np.float64]] | None = None
         self._task_view: Mapping[str, Task] = MappingProxyType({})
         self._criteria: dict[str, _CriterionSlot] = {}
@@ -488,17 +488,19 @@ class Controller:
         if target is None and not isinstance(trajectory, Schedule):
             raise ParameterError(f"Controller.set_target: give a target for task {name!r} (or a Schedule trajectory)")
         gen = slot.generator
-        self._tick_stale = True  # the intervals may change
-        self._halves_view = None
+        half = slot.half
         if trajectory is None:  # a new goal for the current generator (it ends a running Schedule)
             goal, slot.half = self._goal(slot.task, target, name)
             gen.set_goal(goal, duration)
-            return
-        gen = make_generator(trajectory)
-        gen.periodic = slot.generator.periodic
-        gen.reset(slot.generator.value, slot.generator.velocity)
-        slot.half = self._aim(gen, slot.task, target, name, duration)
-        slot.generator = gen
+        else:
+            gen = make_generator(trajectory)
+            gen.periodic = slot.generator.periodic
+            gen.reset(slot.generator.value, slot.generator.velocity)
+            slot.half = self._aim(gen, slot.task, target, name, duration)
+            slot.generator = gen
+        if not (half is slot.half or (half is not None and slot.half is not None and np.array_equal(half, slot.half))):
+            self._tick_stale = True  # the intervals changed
+            self._halves_view = None
 
     def _aim(self, gen: TargetGenerator, task: Task, target: ArrayLike | None, name: str,
              duration: float | None) -> NDArray[np.float64] | None:
@@ -570,7 +572,6 @@ class Controller:
         except KeyError:
             raise UnknownNameError("criterion", name, self._criteria, where="this controller") from None
         slot.alpha = number(alpha, "alpha", "Controller", low=0.0, unit="1/s")
-        self._tick_stale = True
 
     # -- objects -------------------------------------------------------------------------------
     def set_object_pose(self, object_name: str, position: ArrayLike, rpy: ArrayLike = (0.0, 0.0, 0.0)) -> None:
@@ -667,8 +668,7 @@ class Controller:
         if not self._whole_plan or type(self.solver) is not Solver:
             return None
         assert self._plan is not None
-        return CompiledTick(self._plan, order, [(n, cs.criterion, cs.alpha) for n, cs in self._criteria.items()],
-                            self.solver)
+        return CompiledTick(self._plan, order, list(self._criteria.values()), self.solver)
 
     def _step_compiled(self, kin: Kinematics, dt: float, t1: float) -> StepResult:
         """:meth:`step` by the compiled tick: the same tick in one compiled call."""
@@ -682,8 +682,9 @@ class Controller:
         acts = [slot.activation_at(t1) if slot.ramp is not None else slot.activation for slot in order]
         known: dict[str, CriterionValue] = {}
         grads = []
-        for name, criterion, alpha in ct.python:
-            v = criterion.evaluate(kin)
+        for cs in ct.python:
+            name, alpha = cs.name, cs.alpha
+            v = cs.criterion.evaluate(kin)
             known[name] = v
             g = v.gradient
             if alpha > 0.0 and (type(g) is not np.ndarray or g.shape != self._q.shape or g.dtype != np.float64):

@@ -97,7 +97,7 @@ def _rows(e, half, gain, act, weight, row):
 #: the parts of the packed inputs (:mod:`actionframes.packing`, :func:`_tick`), in their order
 INT_PARTS = ("I", "ioff", "woff", "code", "row", "g1", "gF", "ecode", "kind", "index", "qj", "qoff", "priority",
              "cols", "body_node", "rot_dof")
-FLOAT_PARTS = ("wts", "half", "gain", "weight", "alpha", "qc", "qk", "qmin", "qmax", "com_local", "Winv", "no_vmax")
+FLOAT_PARTS = ("wts", "half", "gain", "weight", "qc", "qk", "qmin", "qmax", "com_local", "Winv", "no_vmax")
 #: the order of the tick's numbers at the end of its per-tick array (written by
 #: :meth:`CompiledTick.run`, read by :func:`_tick`)
 PARAMETERS = ("dt", "damping", "damping_min", "damping_max", "singular_threshold", "brake", "limit_margin",
@@ -108,18 +108,19 @@ PARAMETERS = ("dt", "damping", "damping_min", "damping_max", "singular_threshold
 def _tick(axes, anchors, Rn, pn, Pg, Gg, H, ints, floats, dyn, q, warm, G):
     """:func:`_tick_parts` of packed inputs: the plan's, rows', criteria's and solver's
     fixed arrays in ``ints`` and ``floats`` (:mod:`actionframes.packing`, parts
-    ``INT_PARTS`` and ``FLOAT_PARTS``), and per tick ``dyn`` = [commanded targets (dim,), the tasks'
-    activations, q̇Δt of the last step and the speed limits times Δt (n_c each), the
-    ``PARAMETERS``]. Returns what it returns, and the bodies' world COMs."""
+    ``INT_PARTS`` and ``FLOAT_PARTS``), and per tick ``dyn`` = [commanded targets (dim,),
+    the tasks' activations, the criteria's α, q̇Δt of the last step and the speed limits
+    times Δt (n_c each), the ``PARAMETERS``]. Returns what it returns, and the bodies' world COMs."""
     I, ioff, woff, code, row, g1, gF, ecode = [int_part(ints, k) for k in range(8)]
     kind, index, qj, qoff, priority, cols, body_node, rot_dof = [int_part(ints, k) for k in range(8, 16)]
-    wts, half, gain, weight, alpha, qc = [float_part(ints, floats, k) for k in range(6)]
-    qk, qmin, qmax, com_flat, Winv0, no_vmax = [float_part(ints, floats, k) for k in range(6, 12)]
+    wts, half, gain, weight, qc = [float_part(ints, floats, k) for k in range(5)]
+    qk, qmin, qmax, com_flat, Winv0, no_vmax = [float_part(ints, floats, k) for k in range(5, 11)]
     com_local = com_flat.reshape((body_node.shape[0], 3))
     dim, tasks, nc = row[-1], row.shape[0] - 1, cols.shape[0]
     xc = dyn[:dim]
     act = dyn[dim:dim + tasks]
-    o = dim + tasks
+    alpha = dyn[dim + tasks:dim + tasks + kind.shape[0]]
+    o = dim + tasks + kind.shape[0]
     vprev_dt, vmax_dt = dyn[o:o + nc], dyn[o + nc:o + 2 * nc]
     p = dyn[o + 2 * nc:]
     need_com = p[12] != 0.0
@@ -255,15 +256,15 @@ class CompiledTick:
     Args:
         plan: the tasks' plan, every task in stacking order, standard errors.
         slots: the task slots in stacking order (``gain``, ``half``, ``task.weight``).
-        criteria: (name, criterion, α) in the order they were added.
+        criteria: the criterion slots (``name``, ``criterion``, ``alpha``, read each tick) in
+            the order they were added.
         solver: the controller's solver.
 
-    The controller makes a new one when its tasks, their targets' intervals or gains, its
-    criteria or their α change.
+    The controller makes a new one when its tasks, their targets' intervals or its criteria
+    change.
     """
 
-    def __init__(self, plan: DescriptorPlan, slots: list[Any], criteria: list[tuple[str, Criterion, float]],
-                 solver: Solver):
+    def __init__(self, plan: DescriptorPlan, slots: list[Any], criteria: list[Any], solver: Solver):
         self.plan = plan
         self.solver = solver
         robot = solver.robot
@@ -273,16 +274,18 @@ class CompiledTick:
             if s.half is not None:
                 half[rows] = s.half
         kind, index, joints, centres, stiffness, offsets = [], [], [], [], [], [0]
-        #: (name, criterion, α) of the criteria evaluated in Python (not joint-space quadratics)
-        self.python: list[tuple[str, Criterion, float]] = []
+        self._criteria = criteria
+        #: the slots of the criteria evaluated in Python (not joint-space quadratics)
+        self.python: list[Any] = []
         #: name → criterion of the joint-space quadratics (their records are evaluated on access)
         self.quadratic: dict[str, Criterion] = {}
-        for name, criterion, a in criteria:
+        for slot in criteria:
+            name, criterion = slot.name, slot.criterion
             form = criterion.joint_quadratic()
             if form is None:
                 kind.append(1)
                 index.append(len(self.python))
-                self.python.append((name, criterion, a))
+                self.python.append(slot)
             else:
                 kind.append(0)
                 index.append(len(offsets) - 1)
@@ -302,7 +305,7 @@ class CompiledTick:
                    "body_node": robot._body_node_arr, "rot_dof": robot._rot_dof}
         parts_f = {"wts": plan._w, "half": half, "gain": np.array([s.gain for s in slots], dtype=np.float64),
                    "weight": np.concatenate([np.asarray(s.task.weight, dtype=np.float64) for s in slots]),
-                   "alpha": np.array([a for _, _, a in criteria], dtype=np.float64), "qc": qc, "qk": qk,
+                   "qc": qc, "qk": qk,
                    "qmin": robot.q_min, "qmax": robot.q_max, "com_local": robot._com_local, "Winv": solver._Winv,
                    "no_vmax": solver._no_vmax}
         self._ints, self._floats = pack([parts_i[k] for k in INT_PARTS], [parts_f[k] for k in FLOAT_PARTS])
@@ -321,6 +324,7 @@ class CompiledTick:
         q, in the body-rate convention) toward the tasks' commanded targets ``xcs``, with
         their activations ``act``, the gradients of :attr:`python` (unscaled, in their
         order; a zero placeholder for those at α = 0), the last q̇ and ``dt`` [s]."""
+        alphas = [slot.alpha for slot in self._criteria]
         sv = self.solver
         Pg, Gg = self.plan._frame_arrays(kin)
         if not gradients:
@@ -332,7 +336,7 @@ class CompiledTick:
         # the arrays whose write flag varies are passed read-only: one compiled signature
         G.flags.writeable = Pg.flags.writeable = Gg.flags.writeable = False
         vmax_dt, brake, vprev_dt, acc_dt2 = sv._tick_settings(dt, qd)
-        dyn = np.concatenate((*xcs, act, vprev_dt, vmax_dt,
+        dyn = np.concatenate((*xcs, act, alphas, vprev_dt, vmax_dt,
                               (dt, sv.damping, sv.damping_min, sv.damping_max, sv.singular_threshold, brake,
                                sv.limit_margin, sv.limit_zone, acc_dt2, sv.nullspace_damping, sv.adaptive,
                                sv.lock_limits, self._need_com)))

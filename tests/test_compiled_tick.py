@@ -198,3 +198,30 @@ def test_the_compiled_tick_keeps_hard_minimum_distances_as_the_tick_task_by_task
         bounded += da < 0.03 + 1e-3
     assert bounded > 10  # the hand was held at the bound (within 1 mm)
     assert min(d for _, d in fast) > 0.03 - 1e-4  # and kept
+
+
+def test_targets_and_alpha_changed_every_tick_take_effect():
+    """A new goal each tick keeps the compiled tick as it is (only a change of a target's
+    intervals makes it again); an interval set, then taken back, and α set to 0 all act."""
+    robot = actionframes.load_robot("humanoid")
+    c = Controller(robot)
+    hand = registry.load_task("position")(robot, effector="r_hand_tip")
+    c.add_task("l_foot", registry.load_task("pose")(robot, effector="l_sole"))
+    c.add_task("hand", hand)
+    c.add_criterion(registry.load_criterion("rest_posture")(robot), name="rest")
+    x0 = hand.value(c.kinematics)
+    for k in range(5):  # streamed goals
+        c.set_target("hand", x0 + (0.01 * k, 0.0, 0.0))
+        r = c.step(0.01)
+        np.testing.assert_allclose(r.errors["hand"], r.targets["hand"] - r.values["hand"], atol=1e-15)
+    x = r.values["hand"]
+    c.set_target("hand", [[x[0] - 0.05, x[0] + 0.05], x[1], x[2]])  # inside the interval in x
+    r = c.step(0.01)
+    assert r.errors["hand"][0] == 0.0 and c.interval("hand") is not None
+    c.set_target("hand", x + (0.1, 0.0, 0.0))  # plain again
+    r = c.step(0.01)
+    assert r.errors["hand"][0] > 0.05 and c.interval("hand") is None
+    c.set_alpha("rest", 0.0)
+    r = c.step(0.01)
+    np.testing.assert_array_equal(r.solver.nullspace_motion[robot.joint_index("l_elbow")], 0.0)
+    assert c.compiled
