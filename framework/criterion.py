@@ -82,6 +82,28 @@ class JointQuadratic:
     centre: NDArray[np.float64]
     stiffness: NDArray[np.float64]
 
+    def __post_init__(self) -> None:
+        """Read-only arrays of the right kinds, or a ParameterError naming the field."""
+        try:
+            j = np.array(self.joints).reshape(-1)
+            c = np.array(self.centre, dtype=float).reshape(-1)
+            k = np.array(self.stiffness, dtype=float).reshape(-1)
+        except (TypeError, ValueError) as exc:
+            raise ParameterError(f"JointQuadratic: joints, centre and stiffness must be numbers: {exc}") from None
+        if j.size and j.dtype.kind not in "iu":
+            raise ParameterError(f"JointQuadratic: joints must be dof indices (integers), got {j.tolist()[:5]}")
+        j = j.astype(np.int64)
+        if c.shape != j.shape or k.shape != j.shape:
+            raise ParameterError(f"JointQuadratic: joints, centre and stiffness must have one length, got "
+                                 f"{j.size}, {c.size} and {k.size}")
+        if np.unique(j).size != j.size or (j.size and j.min() < 0):
+            raise ParameterError(f"JointQuadratic: joints must be distinct dof indices >= 0, got {j.tolist()}")
+        if not (np.all(np.isfinite(c)) and np.all(np.isfinite(k)) and np.all(k >= 0)):
+            raise ParameterError("JointQuadratic: centre must be finite, stiffness finite and >= 0")
+        for name, a in (("joints", j), ("centre", c), ("stiffness", k)):
+            a.flags.writeable = False
+            object.__setattr__(self, name, a)
+
 
 class Criterion(ABC):
     """Base class of every null-space criterion.

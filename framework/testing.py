@@ -397,16 +397,11 @@ def check_criterion_gradient(
 def _quadratic_problem(form: Any, v: CriterionValue, q: NDArray[np.float64], dof: int) -> str | None:
     """What is wrong with a criterion's ``joint_quadratic`` at q against its ``evaluate``
     value v (the controller's compiled tick uses the form instead of ``evaluate``), or None."""
-    if not isinstance(form, JointQuadratic):
+    if not isinstance(form, JointQuadratic):  # (JointQuadratic checks its own fields)
         return f"joint_quadratic returned {type(form).__name__}, expected JointQuadratic or None"
-    j = np.asarray(form.joints)
-    c, k = np.asarray(form.centre, dtype=float), np.asarray(form.stiffness, dtype=float)
-    if j.dtype.kind not in "iu" or j.ndim != 1 or c.shape != j.shape or k.shape != j.shape:
-        return "joint_quadratic: joints, centre and stiffness must be 1-d of one length, joints integers"
-    if j.size and (j.min() < 0 or j.max() >= dof or np.unique(j).size != j.size):
-        return f"joint_quadratic: joints must be distinct dof indices in [0, {dof})"
-    if not (np.all(np.isfinite(c)) and np.all(np.isfinite(k)) and np.all(k >= 0)):
-        return "joint_quadratic: centre must be finite and stiffness finite and >= 0"
+    j, c, k = form.joints, form.centre, form.stiffness
+    if j.size and j.max() >= dof:
+        return f"joint_quadratic: joints must be dof indices in [0, {dof}), got {int(j.max())}"
     d = q[j] - c
     g = np.zeros(dof)
     g[j] = k * d

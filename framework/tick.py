@@ -42,11 +42,12 @@ from numpy.typing import NDArray
 from . import _kernels as K
 from ._relative_kernels import _plan_with_errors
 from .base_rotation import integrate_rotations
+from .criterion import Criterion, JointQuadratic
+from .errors import ConfigurationError
 from .packing import float_part, int_part, pack
 from .solver import MAX_ITERATIONS, _levels_kernel, _solve_kernel
 
 if TYPE_CHECKING:  # pragma: no cover
-    from .criterion import Criterion
     from .kinematics import Kinematics
     from .plan import DescriptorPlan
     from .solver import Solver
@@ -250,6 +251,21 @@ def _tick_parts(axes, anchors, Rn, pn, com_w, need_com, body_node, com_local,
             q1.copy(), dq / dt)
 
 
+def _joint_quadratic(criterion: Criterion, name: str, dof: int) -> JointQuadratic | None:
+    """The criterion's :meth:`~actionframes.criterion.Criterion.joint_quadratic`, checked
+    against the robot's dofs (the compiled call indexes q by its joints)."""
+    form = criterion.joint_quadratic()
+    if form is None:
+        return None
+    if not isinstance(form, JointQuadratic):
+        raise ConfigurationError(f"Controller: criterion {name!r} ({type(criterion).__name__}): joint_quadratic "
+                                 f"returned {type(form).__name__}, expected a JointQuadratic or None")
+    if form.joints.size and form.joints.max() >= dof:
+        raise ConfigurationError(f"Controller: criterion {name!r} ({type(criterion).__name__}): joint_quadratic "
+                                 f"names dof {int(form.joints.max())}; robot {criterion.robot.name!r} has {dof}")
+    return form
+
+
 class CompiledTick:
     """The fixed inputs of the compiled tick for one set of tasks and criteria.
 
@@ -281,7 +297,7 @@ class CompiledTick:
         self.quadratic: dict[str, Criterion] = {}
         for slot in criteria:
             name, criterion = slot.name, slot.criterion
-            form = criterion.joint_quadratic()
+            form = _joint_quadratic(criterion, name, robot.dof)
             if form is None:
                 kind.append(1)
                 index.append(len(self.python))

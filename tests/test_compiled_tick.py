@@ -10,7 +10,7 @@ import actionframes
 from actionframes import registry
 from actionframes.controller import Controller
 from actionframes.criterion import Criterion, CriterionValue, JointQuadratic
-from actionframes.errors import ConfigurationError
+from actionframes.errors import ConfigurationError, ParameterError
 from actionframes.geometry import Collision, Sphere
 from actionframes.solver import Solver
 from actionframes.testing import ConformanceError, check_criterion_gradient
@@ -225,3 +225,37 @@ def test_targets_and_alpha_changed_every_tick_take_effect():
     r = c.step(0.01)
     np.testing.assert_array_equal(r.solver.nullspace_motion[robot.joint_index("l_elbow")], 0.0)
     assert c.compiled
+
+
+@pytest.mark.parametrize("joints, centre, stiffness, match", [
+    ([0.5], [0.0], [1.0], "dof indices"),
+    ([1, 2], [0.0], [1.0, 1.0], "one length"),
+    ([3, 3], [0.0, 0.0], [1.0, 1.0], "distinct"),
+    ([-1], [0.0], [1.0], "distinct dof indices >= 0"),
+    ([1], [np.nan], [1.0], "finite"),
+    ([1], [0.0], [-2.0], ">= 0"),
+    (["a"], [0.0], [1.0], "dof indices"),
+])
+def test_a_bad_joint_quadratic_is_refused(joints, centre, stiffness, match):
+    with pytest.raises(ParameterError, match=match):
+        JointQuadratic(joints, centre, stiffness)
+
+
+def test_a_joint_quadratic_beyond_the_robot_is_named():
+    robot = actionframes.load_robot("humanoid")
+
+    class Far(_Quadratic):
+        def joint_quadratic(self):
+            return JointQuadratic([robot.dof + 3], [0.0], [1.0])
+
+    class Odd(_Quadratic):
+        def joint_quadratic(self):
+            return (self.j, self.c, self.k)
+
+    for cls, match in ((Far, r"criterion 'far' \(Far\): joint_quadratic names dof"),
+                       (Odd, r"criterion 'odd' \(Odd\): joint_quadratic returned tuple")):
+        c = Controller(robot)
+        c.add_task("l_foot", registry.load_task("pose")(robot, effector="l_sole"))
+        c.add_criterion(cls(robot, "r_elbow", 0.0, 1.0), name=cls.__name__.lower())
+        with pytest.raises(ConfigurationError, match=match):
+            c.step(0.01)
