@@ -134,22 +134,12 @@ class Recording:
     results: tuple[StepResult, ...] = field(repr=False)
 
 
-class _CriterionRecords(Mapping[str, CriterionValue]):
-    """Criterion name → its value at the tick's configuration. The compiled tick computes
-    the joint-space quadratics' gradients itself: their records are evaluated on first
-    access (the same values, from the same Kinematics)."""
+class _OnAccess(Mapping[str, Any]):
+    """A tick's record whose entries are made when read: the names in order (``_names``),
+    each entry from :meth:`__getitem__`."""
 
-    __slots__ = ("_kin", "_lazy", "_values", "_names")
-
-    def __init__(self, kin: Kinematics, lazy: Mapping[str, Criterion], values: dict[str, CriterionValue],
-                 names: Mapping[str, Any]):
-        self._kin, self._lazy, self._values, self._names = kin, lazy, values, names
-
-    def __getitem__(self, name: str) -> CriterionValue:
-        v = self._values.get(name)
-        if v is None:
-            v = self._values[name] = self._lazy[name].evaluate(self._kin)
-        return v
+    __slots__ = ("_names",)
+    _names: Mapping[str, Any]
 
     def __iter__(self) -> Iterator[str]:
         return iter(self._names)
@@ -161,47 +151,47 @@ class _CriterionRecords(Mapping[str, CriterionValue]):
         return repr(dict(self))
 
 
-class _TaskRows(Mapping[str, NDArray[np.float64]]):
+class _CriterionRecords(_OnAccess):
+    """Criterion name → its value at the tick's configuration. The compiled tick computes
+    the joint-space quadratics' gradients itself: their records are evaluated on first
+    access (the same values, from the same Kinematics)."""
+
+    __slots__ = ("_kin", "_lazy", "_values")
+
+    def __init__(self, kin: Kinematics, lazy: Mapping[str, Criterion], values: dict[str, CriterionValue],
+                 names: Mapping[str, Any]):
+        self._kin, self._lazy, self._values, self._names = kin, lazy, values, names
+
+    def __getitem__(self, name: str) -> CriterionValue:
+        v = self._values.get(name)
+        if v is None:
+            v = self._values[name] = self._lazy[name].evaluate(self._kin)
+        return v
+
+
+class _TaskRows(_OnAccess):
     """Task name → its rows of one stacked array (the compiled tick's x or Δe), read-only
     views made on access."""
 
-    __slots__ = ("_array", "_rows")
+    __slots__ = ("_array",)
 
     def __init__(self, array: NDArray[np.float64], rows: Mapping[str, slice]):
-        self._array, self._rows = array, rows
+        self._array, self._names = array, rows
 
     def __getitem__(self, name: str) -> NDArray[np.float64]:
-        return self._array[self._rows[name]]
-
-    def __iter__(self) -> Iterator[str]:
-        return iter(self._rows)
-
-    def __len__(self) -> int:
-        return len(self._rows)
-
-    def __repr__(self) -> str:
-        return repr(dict(self))
+        return self._array[self._names[name]]
 
 
-class _Costs(Mapping[str, float]):
+class _Costs(_OnAccess):
     """Criterion name → H, read from :class:`_CriterionRecords`."""
 
     __slots__ = ("_records",)
 
     def __init__(self, records: _CriterionRecords):
-        self._records = records
+        self._records, self._names = records, records._names
 
     def __getitem__(self, name: str) -> float:
         return self._records[name].cost
-
-    def __iter__(self) -> Iterator[str]:
-        return iter(self._records)
-
-    def __len__(self) -> int:
-        return len(self._records)
-
-    def __repr__(self) -> str:
-        return repr(dict(self))
 
 
 @dataclass
