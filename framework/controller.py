@@ -49,7 +49,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .criterion import Criterion, CriterionValue
+from .criterion import Criterion, CriterionValue, JointQuadratic
 from .errors import ConfigurationError, ParameterError, UnknownNameError
 from .kinematics import Kinematics
 from .min_distance import MIN_DISTANCE_TOLERANCE, keep_min_distances, stacked_rows
@@ -152,20 +152,26 @@ class _OnAccess(Mapping[str, Any]):
 
 
 class _CriterionRecords(_OnAccess):
-    """Criterion name → its value at the tick's configuration. The compiled tick computes
-    the joint-space quadratics' gradients itself: their records are evaluated on first
-    access (the same values, from the same Kinematics)."""
+    """Criterion name → its value at the tick's configuration q. The compiled tick
+    computes the joint-space quadratics' gradients itself: their records are made from
+    their forms on first access, with the operations of their ``evaluate`` (which the
+    conformance check holds to the form), and keep only q, not the tick's Kinematics."""
 
-    __slots__ = ("_kin", "_lazy", "_values")
+    __slots__ = ("_q", "_forms", "_values")
 
-    def __init__(self, kin: Kinematics, lazy: Mapping[str, Criterion], values: dict[str, CriterionValue],
-                 names: Mapping[str, Any]):
-        self._kin, self._lazy, self._values, self._names = kin, lazy, values, names
+    def __init__(self, q: NDArray[np.float64], forms: Mapping[str, JointQuadratic],
+                 values: dict[str, CriterionValue], names: Mapping[str, Any]):
+        self._q, self._forms, self._values, self._names = q, forms, values, names
 
     def __getitem__(self, name: str) -> CriterionValue:
         v = self._values.get(name)
         if v is None:
-            v = self._values[name] = self._lazy[name].evaluate(self._kin)
+            form = self._forms[name]
+            d = self._q[form.joints] - form.centre
+            gd = d * form.stiffness
+            g = np.zeros(self._q.shape[0])
+            g[form.joints] = gd
+            v = self._values[name] = CriterionValue(0.5 * float(d @ gd), g)
         return v
 
 
@@ -683,7 +689,7 @@ class Controller:
         qd_last = self._qd if sv.acceleration_limit is not None else None
         (finite, x, eI, dx, a, dq, tm, nm, achieved, locked, held, side, iterations, lam, scale, capped, q, q_record,
          qd) = ct.run(kin, xcs, acts, grads, self._q, qd_last, dt)
-        crit = _CriterionRecords(kin, ct.quadratic, known, self._criteria)
+        crit = _CriterionRecords(kin.q, ct.quadratic, known, self._criteria)
         if not finite:
             self._name_the_non_finite(crit)
         if sv.warm_start:

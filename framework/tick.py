@@ -293,8 +293,8 @@ class CompiledTick:
         self._criteria = criteria
         #: the slots of the criteria evaluated in Python (not joint-space quadratics)
         self.python: list[Any] = []
-        #: name → criterion of the joint-space quadratics (their records are evaluated on access)
-        self.quadratic: dict[str, Criterion] = {}
+        #: name → form of the joint-space quadratics (their records are made from it on access)
+        self.quadratic: dict[str, JointQuadratic] = {}
         for slot in criteria:
             name, criterion = slot.name, slot.criterion
             form = _joint_quadratic(criterion, name, robot.dof)
@@ -309,7 +309,7 @@ class CompiledTick:
                 centres.append(np.asarray(form.centre, dtype=np.float64))
                 stiffness.append(np.asarray(form.stiffness, dtype=np.float64))
                 offsets.append(offsets[-1] + joints[-1].size)
-                self.quadratic[name] = criterion
+                self.quadratic[name] = form
         qj = np.concatenate(joints) if joints else np.zeros(0, dtype=np.int64)
         qc = np.concatenate(centres) if centres else np.zeros(0)
         qk = np.concatenate(stiffness) if stiffness else np.zeros(0)
