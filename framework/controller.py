@@ -603,11 +603,13 @@ class Controller:
         """Advance one tick of ``dt`` seconds; see the module docstring."""
         if not (type(dt) is float and 0.0 < dt < math.inf):  # the loop's case, checked in one comparison
             dt = _seconds(dt, "dt", "Controller.step")
-        kin = self.kinematics
+        if self._q.size != self.robot.dof:
+            self._grow()
         self._refresh()
         t1 = self._t + dt
         if self._compiled is not None:
-            return self._step_compiled(kin, dt, t1)
+            return self._step_compiled(dt, t1)
+        kin = self.kinematics
         record: _TaskRecord = ({}, {}, {}, {}, {})
         if self._whole_plan:
             J, dx, w, act, levels = self._rows_of_plan(kin, dt, t1, record)
@@ -652,7 +654,7 @@ class Controller:
                                 and all(t is s.task and not t.velocity_level for t, s in zip(plan.tasks, order)))
             self._tick_stale = True
         ct = self._compiled
-        if self._tick_stale or (ct is not None and (ct.dof != self.robot.dof or ct.solver is not self.solver)):
+        if self._tick_stale or (ct is not None and (ct.tree is not self.robot._tree or ct.solver is not self.solver)):
             self._compiled = self._compiled_tick()
             self._tick_stale = False
 
@@ -666,10 +668,11 @@ class Controller:
         assert self._plan is not None
         return CompiledTick(self._plan, order, list(self._criteria.values()), self.solver)
 
-    def _step_compiled(self, kin: Kinematics, dt: float, t1: float) -> StepResult:
+    def _step_compiled(self, dt: float, t1: float) -> StepResult:
         """:meth:`step` by the compiled tick: the same tick in one compiled call."""
         ct = self._compiled
         assert ct is not None
+        kin = self.kinematics if ct.needs_kinematics else None
         sv = self.solver
         if sv._dof != self.robot.dof:  # objects were added to the robot
             sv._build()
@@ -689,7 +692,7 @@ class Controller:
         qd_last = self._qd if sv.acceleration_limit is not None else None
         (finite, x, eI, dx, a, dq, tm, nm, achieved, locked, held, side, iterations, lam, scale, capped, q, q_record,
          qd) = ct.run(kin, xcs, acts, grads, self._q, qd_last, dt)
-        crit = _CriterionRecords(kin.q, ct.quadratic, known, self._criteria)
+        crit = _CriterionRecords(self._q, ct.quadratic, known, self._criteria)  # q, never changed in place
         if not finite:
             self._name_the_non_finite(crit)
         if sv.warm_start:
@@ -698,7 +701,7 @@ class Controller:
                           speed_scale=float(scale), damping=float(lam), locked=sv._names_of(locked) if held else (),
                           iterations=int(iterations), N=None, capped=bool(capped))
         if self._bounding:  # the criteria's hard minimum distances (actionframes.min_distance)
-            bounded = self._keep_min_distances(kin, dt, t1, xcs, crit, res, qd_last)
+            bounded = self._keep_min_distances(self.kinematics, dt, t1, xcs, crit, res, qd_last)
             if bounded is not res:  # a bound was violated: the step of the bounded solve
                 res = bounded
                 q = self.robot.integrate(self._q, res.dq)

@@ -15,6 +15,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
+from .frame_form import FrameForm, as_form, form_arrays, form_blocks
+
 if TYPE_CHECKING:  # pragma: no cover
     from .kinematics import Kinematics
     from .robot import Robot
@@ -81,18 +83,33 @@ class Frame(ABC):
 class DerivedFrame(Frame):
     """A frame computed from several bodies (the support frame, the COM frame).
 
-    Subclasses implement :meth:`compute_blocks`; the blocks are computed once per
-    Kinematics and shared by every task in this frame (the relative kinematics read them
-    directly, see ``actionframes.relative.frame_blocks``).
+    Subclasses give its :meth:`form` (a :class:`~actionframes.frame_form.FrameForm`, the
+    weighted mean of points on bodies) or implement :meth:`compute_blocks`; with a form,
+    the controller's compiled tick computes the frame inside its call. The blocks are
+    computed once per Kinematics and shared by every task in this frame (the relative
+    kinematics read them directly, see ``actionframes.relative.frame_blocks``).
     """
 
     def __init__(self, robot: Robot):
         super().__init__(robot)
         self._cache: tuple | None = None
+        self._form_arrays: tuple | None = None
 
-    @abstractmethod
+    def form(self) -> FrameForm | None:
+        """The frame as a :class:`~actionframes.frame_form.FrameForm`, or None (the
+        default: :meth:`compute_blocks` gives its blocks)."""
+        return None
+
     def compute_blocks(self, kin: Kinematics) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """P (4, 3) = [R; p] (rotation frame→world, origin [m]) and G (6, dof) = [J_T; J_R]."""
+        """P (4, 3) = [R; p] (rotation frame→world, origin [m]) and G (6, dof) = [J_T; J_R];
+        by default those of :meth:`form`."""
+        if self._form_arrays is None:
+            name = type(self).__name__
+            form = as_form(self.form(), name)
+            if form is None:
+                raise NotImplementedError(f"{name}: a DerivedFrame gives its form() or implements compute_blocks")
+            self._form_arrays = form_arrays([form], self.robot, [name])
+        return form_blocks(self._form_arrays, kin)
 
     def blocks(self, kin: Kinematics) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """:meth:`compute_blocks` at ``kin``, cached for that Kinematics, read-only."""
@@ -113,4 +130,4 @@ class DerivedFrame(Frame):
         return FrameJacobians(G[:3], G[3:])
 
 
-__all__ = ["Frame", "DerivedFrame", "Pose", "FrameJacobians"]
+__all__ = ["Frame", "DerivedFrame", "FrameForm", "Pose", "FrameJacobians"]

@@ -3,11 +3,14 @@ in one compiled call.
 
 A controller takes it when every task is on the algebra (one
 :class:`~actionframes.plan.DescriptorPlan`, each task with its flavour's standard error)
-and the solver is a :class:`~actionframes.solver.Solver`. A tick is then: the Kinematics
-(one forward pass), the derived frames' blocks,
-``evaluate`` of the criteria that are not joint-space quadratics (the collision
-criterion), the target generators, and **one** call (:func:`_tick`) that
+and the solver is a :class:`~actionframes.solver.Solver`. A tick is then: the target
+generators, ``evaluate`` of the criteria that are not joint-space quadratics (the
+collision criterion), the blocks of the frames that have no
+:meth:`~actionframes.frame.DerivedFrame.form` - those two from a Kinematics made in
+Python, only when there are any - and **one** call (:func:`_tick`) that
 
+0. computes the Kinematics of q (one forward pass) and the blocks of the derived frames
+   given by their :class:`~actionframes.frame_form.FrameForm` (the support and COM frames);
 1. evaluates every task's x, J and error toward its commanded target (the plan's kernel);
 2. forms the rows: interval targets (``controller.interval_error``), gains, activations,
    weights; the rows of tasks at activation 0 are left out;
@@ -44,6 +47,8 @@ from ._relative_kernels import _plan_with_errors
 from .base_rotation import integrate_rotations
 from .criterion import Criterion, JointQuadratic
 from .errors import ConfigurationError
+from .frame import DerivedFrame
+from .frame_form import as_form, form_arrays, forms_kernel
 from .packing import float_part, int_part, pack
 from .solver import MAX_ITERATIONS, _levels_kernel, _solve_kernel
 
@@ -97,8 +102,9 @@ def _rows(e, half, gain, act, weight, row):
 
 #: the parts of the packed inputs (:mod:`actionframes.packing`, :func:`_tick`), in their order
 INT_PARTS = ("I", "ioff", "woff", "code", "row", "g1", "gF", "ecode", "kind", "index", "qj", "qoff", "priority",
-             "cols", "body_node", "rot_dof")
-FLOAT_PARTS = ("wts", "half", "gain", "weight", "qc", "qk", "qmin", "qmax", "com_local", "Winv", "no_vmax")
+             "cols", "body_node", "rot_dof", "tree", "fbody", "fheading", "fnode", "fchain_off", "fchain", "fslot")
+FLOAT_PARTS = ("wts", "half", "gain", "weight", "qc", "qk", "qmin", "qmax", "com_local", "Winv", "no_vmax",
+               "tree_offsets", "fpoint", "fweight")
 #: the order of the tick's numbers at the end of its per-tick array (written by
 #: :meth:`CompiledTick.run`, read by :func:`_tick`)
 PARAMETERS = ("dt", "damping", "damping_min", "damping_max", "singular_threshold", "brake", "limit_margin",
@@ -106,31 +112,83 @@ PARAMETERS = ("dt", "damping", "damping_min", "damping_max", "singular_threshold
 
 
 @njit(cache=True, nogil=True)
-def _tick(axes, anchors, Rn, pn, Pg, Gg, H, ints, floats, dyn, q, warm, G):
-    """:func:`_tick_parts` of packed inputs: the plan's, rows', criteria's and solver's
-    fixed arrays in ``ints`` and ``floats`` (:mod:`actionframes.packing`, parts
-    ``INT_PARTS`` and ``FLOAT_PARTS``), and per tick ``dyn`` = [commanded targets (dim,),
-    the tasks' activations, the criteria's α, q̇Δt of the last step and the speed limits
-    times Δt (n_c each), the ``PARAMETERS``]. Returns what it returns, and the bodies' world COMs."""
-    I, ioff, woff, code, row, g1, gF, ecode = [int_part(ints, k) for k in range(8)]
-    kind, index, qj, qoff, priority, cols, body_node, rot_dof = [int_part(ints, k) for k in range(8, 16)]
-    wts, half, gain, weight, qc = [float_part(ints, floats, k) for k in range(5)]
-    qk, qmin, qmax, com_flat, Winv0, no_vmax = [float_part(ints, floats, k) for k in range(5, 11)]
+def _tick(Pg0, Gg0, H, ints, floats, dyn, q, warm, G):
+    """:func:`_tick_parts` of packed inputs: the plan's, rows', criteria's, solver's,
+    tree's and frame forms' fixed arrays in ``ints`` and ``floats``
+    (:mod:`actionframes.packing`, parts ``INT_PARTS`` and ``FLOAT_PARTS``), and per tick
+    ``dyn`` = [commanded targets (dim,), the tasks' activations, the criteria's α, q̇Δt of
+    the last step and the speed limits times Δt (n_c each), the ``PARAMETERS``].
+
+    The Kinematics of q (the body-rate convention) and the blocks of the frames given
+    by their forms are computed here; ``Pg0``, ``Gg0`` hold the blocks of the other
+    frames (their slots of the forms are overwritten in a copy).
+
+    Returns the outputs packed into two arrays (one boxed array costs less than a tuple
+    of many; :func:`_unpack_outputs` takes them apart): floats [λ, speed scale, x, Δe (dim
+    each), Δx, activations, achieved (m each), dq, J#Δx, N z, q after the tick, its copy,
+    q̇ (dof each)] and ints [finite, held, iterations, capped, m, locked, the warm start
+    (n_c each)]."""
+    # one call each, not comprehensions: a list of arrays costs reference counting per element
+    I, ioff, woff, code = int_part(ints, 0), int_part(ints, 1), int_part(ints, 2), int_part(ints, 3)
+    row, g1, gF, ecode = int_part(ints, 4), int_part(ints, 5), int_part(ints, 6), int_part(ints, 7)
+    kind, index, qj, qoff = int_part(ints, 8), int_part(ints, 9), int_part(ints, 10), int_part(ints, 11)
+    priority, cols, body_node, rot_dof = int_part(ints, 12), int_part(ints, 13), int_part(ints, 14), int_part(ints, 15)
+    tree, fbody, fheading, fnode = int_part(ints, 16), int_part(ints, 17), int_part(ints, 18), int_part(ints, 19)
+    fchain_off, fchain, fslot = int_part(ints, 20), int_part(ints, 21), int_part(ints, 22)
+    wts, half, gain = float_part(ints, floats, 0), float_part(ints, floats, 1), float_part(ints, floats, 2)
+    weight, qc, qk = float_part(ints, floats, 3), float_part(ints, floats, 4), float_part(ints, floats, 5)
+    qmin, qmax, com_flat = float_part(ints, floats, 6), float_part(ints, floats, 7), float_part(ints, floats, 8)
+    Winv0, no_vmax, offsets = float_part(ints, floats, 9), float_part(ints, floats, 10), float_part(ints, floats, 11)
+    fpoint, fweight = float_part(ints, floats, 12), float_part(ints, floats, 13)
     com_local = com_flat.reshape((body_node.shape[0], 3))
-    dim, tasks, nc = row[-1], row.shape[0] - 1, cols.shape[0]
+    dim, tasks, nc, n = row[-1], row.shape[0] - 1, cols.shape[0], q.shape[0]
     xc = dyn[:dim]
     act = dyn[dim:dim + tasks]
     alpha = dyn[dim + tasks:dim + tasks + kind.shape[0]]
     o = dim + tasks + kind.shape[0]
     vprev_dt, vmax_dt = dyn[o:o + nc], dyn[o + nc:o + 2 * nc]
     p = dyn[o + 2 * nc:]
+    nn = offsets.shape[0] // 15  # the tree's nodes: R_off (9), p_off (3) and axis (3) each
+    Rn, pn = np.empty((nn, 3, 3)), np.empty((nn, 3))
+    axes, anchors = np.empty((n, 3)), np.empty((n, 3))
+    K.forward_packed(tree, offsets, q, Rn, pn, axes, anchors, True)
+    Pg, Gg = Pg0.copy(), Gg0.copy()
+    forms_kernel(axes, anchors, Rn, pn, fbody, fheading, fnode, fchain_off, fchain, fslot, fpoint, fweight, Pg, Gg)
     need_com = p[12] != 0.0
     com_w = np.empty((body_node.shape[0] if need_com else 0, 3))
-    out = _tick_parts(axes, anchors, Rn, pn, com_w, need_com, body_node, com_local, H, I, ioff, wts, woff, code, row,
-                      g1, gF, Pg, Gg, ecode, xc, half, gain, act, weight, priority, alpha, kind, index, qj, qoff, qc,
-                      qk, G, cols, q, qmin, qmax, p[0], Winv0, no_vmax, vmax_dt, p[1], p[10] != 0.0, p[2], p[3], p[4],
-                      p[11] != 0.0, p[5], p[6], p[7], warm, vprev_dt, p[8], p[9], rot_dof)
-    return out, com_w
+    (finite, x, eI, dx, a, dq, tm, nm, achieved, locked, held, side, iterations, lam, scale, capped, q1, _qrec,
+     qd) = _tick_parts(axes, anchors, Rn, pn, com_w, need_com, body_node, com_local, H, I, ioff, wts, woff, code, row,
+                       g1, gF, Pg, Gg, ecode, xc, half, gain, act, weight, priority, alpha, kind, index, qj, qoff, qc,
+                       qk, G, cols, q, qmin, qmax, p[0], Winv0, no_vmax, vmax_dt, p[1], p[10] != 0.0, p[2], p[3], p[4],
+                       p[11] != 0.0, p[5], p[6], p[7], warm, vprev_dt, p[8], p[9], rot_dof)
+    m = dx.shape[0]
+    fo = np.empty(2 + 2 * dim + 3 * m + 6 * n)
+    fo[0], fo[1] = lam, scale
+    k = 2
+    for v in (x, eI, dx, a, achieved, dq, tm, nm, q1, q1, qd):
+        fo[k:k + v.shape[0]] = v
+        k += v.shape[0]
+    io = np.empty(5 + 2 * nc, dtype=np.int64)
+    io[0], io[1], io[2], io[3], io[4] = finite, held, iterations, capped, m
+    for j in range(nc):
+        io[5 + j] = locked[j]
+        io[5 + nc + j] = side[j]
+    return fo, io
+
+
+def _unpack_outputs(fo: NDArray[np.float64], io: NDArray[np.int64], dim: int, n: int, nc: int) -> tuple:
+    """The outputs of :func:`_tick_parts` from :func:`_tick`'s two packed arrays, as views
+    (the controller's q, the writable one, first of the two q; ``locked`` as 0/1)."""
+    finite, held, iterations, capped, m = io[:5].tolist()
+    k = 2
+    views = []
+    for size in (dim, dim, m, m, m, n, n, n, n, n, n):
+        views.append(fo[k:k + size])
+        k += size
+    x, eI, dx, a, achieved, dq, tm, nm, q1, q_record, qd = views
+    lam, scale = fo[0], fo[1]
+    return (bool(finite), x, eI, dx, a, dq, tm, nm, achieved, io[5:5 + nc], held, io[5 + nc:],
+            iterations, lam, scale, bool(capped), q1, q_record, qd)
 
 
 @njit(cache=True, nogil=True)
@@ -314,54 +372,71 @@ class CompiledTick:
         qc = np.concatenate(centres) if centres else np.zeros(0)
         qk = np.concatenate(stiffness) if stiffness else np.zeros(0)
         self._need_com = bool(np.any(plan._code == 6))  # a COM effector: the bodies' COMs
+        # the derived frames given by their forms are computed in the call; the others in Python
+        forms = [as_form(f.form(), repr(f)) if isinstance(f, DerivedFrame) else None for f in plan._frames]
+        slots_f = [i for i, f in enumerate(forms) if f is not None]
+        (fbody, fheading, fnode, fchain_off, fchain, fslot), (fpoint, fweight) = form_arrays(
+            [f for f in forms if f is not None], robot, [repr(plan._frames[i]) for i in slots_f], slots_f)
+        #: whether some frames are computed in Python (from a Kinematics made before the call)
+        self.python_frames = len(slots_f) < len(forms)
+        #: whether a tick needs a Kinematics made in Python: for the Python criteria or frames
+        self.needs_kinematics = bool(self.python) or self.python_frames
+        g = max(len(forms), 1)
+        self._no_frames = np.zeros((g, 4, 3)), np.zeros((g, 6, robot.dof))
+        for a in self._no_frames:
+            a.flags.writeable = False
+        tree, tree_offsets = robot._tree
         parts_i = {"I": plan._I, "ioff": plan._ioff, "woff": plan._woff, "code": plan._code, "row": plan._row,
                    "g1": plan._g1, "gF": plan._gF, "ecode": plan._ecode, "kind": np.array(kind),
                    "index": np.array(index), "qj": qj, "qoff": np.array(offsets),
                    "priority": np.array([s.priority for s in slots]), "cols": solver.cols,
-                   "body_node": robot._body_node_arr, "rot_dof": robot._rot_dof}
+                   "body_node": robot._body_node_arr, "rot_dof": robot._rot_dof, "tree": tree, "fbody": fbody,
+                   "fheading": fheading, "fnode": fnode, "fchain_off": fchain_off, "fchain": fchain, "fslot": fslot}
         parts_f = {"wts": plan._w, "half": half, "gain": np.array([s.gain for s in slots], dtype=np.float64),
                    "weight": np.concatenate([np.asarray(s.task.weight, dtype=np.float64) for s in slots]),
                    "qc": qc, "qk": qk,
                    "qmin": robot.q_min, "qmax": robot.q_max, "com_local": robot._com_local, "Winv": solver._Winv,
-                   "no_vmax": solver._no_vmax}
+                   "no_vmax": solver._no_vmax, "tree_offsets": tree_offsets, "fpoint": fpoint, "fweight": fweight}
         self._ints, self._floats = pack([parts_i[k] for k in INT_PARTS], [parts_f[k] for k in FLOAT_PARTS])
         #: name → rows of every task, in stacking order
         self.rows = {s.name: r for s, r in zip(slots, plan.slices)}
         self.names = [s.name for s in slots]
-        #: the robot's dof count it was made for (objects added since: make a new one)
-        self.dof = robot.dof
+        #: the robot's tree it was made for (objects added since: make a new one)
+        self.tree = robot._tree
         self._no_gradients = np.zeros((0, robot.dof))
         self._no_gradients.flags.writeable = False
 
-    def run(self, kin: Kinematics, xcs: list[NDArray[np.float64]], act: list[float],
+    def run(self, kin: Kinematics | None, xcs: list[NDArray[np.float64]], act: list[float],
             gradients: list[NDArray[np.float64]], q: NDArray[np.float64], qd: NDArray[np.float64] | None,
             dt: float) -> tuple:
-        """The outputs of :func:`_tick_parts` for the tick from ``kin`` (the Kinematics of
-        q, in the body-rate convention) toward the tasks' commanded targets ``xcs``, with
-        their activations ``act``, the gradients of :attr:`python` (unscaled, in their
-        order; a zero placeholder for those at α = 0), the last q̇ and ``dt`` [s]."""
+        """The outputs of :func:`_tick_parts` for the tick from q toward the tasks' commanded
+        targets ``xcs``, with their activations ``act``, the gradients of :attr:`python`
+        (unscaled, in their order; a zero placeholder for those at α = 0), the last q̇ and
+        ``dt`` [s]; ``kin`` is the Kinematics of q (the body-rate convention) when
+        :attr:`needs_kinematics`, else None."""
         alphas = [slot.alpha for slot in self._criteria]
         sv = self.solver
-        Pg, Gg = self.plan._frame_arrays(kin)
+        if self.python_frames:
+            assert kin is not None
+            Pg, Gg = self.plan._frame_arrays(kin)
+            # the arrays whose write flag varies are passed read-only: one compiled signature
+            Pg.flags.writeable = Gg.flags.writeable = False
+        else:
+            Pg, Gg = self._no_frames
         if not gradients:
             G = self._no_gradients
         elif len(gradients) == 1:
             G = gradients[0].reshape(1, -1)
         else:
             G = np.stack(gradients)
-        # the arrays whose write flag varies are passed read-only: one compiled signature
-        G.flags.writeable = Pg.flags.writeable = Gg.flags.writeable = False
+        G.flags.writeable = False
         vmax_dt, brake, vprev_dt, acc_dt2 = sv._tick_settings(dt, qd)
         dyn = np.concatenate((*xcs, act, alphas, vprev_dt, vmax_dt,
                               (dt, sv.damping, sv.damping_min, sv.damping_max, sv.singular_threshold, brake,
                                sv.limit_margin, sv.limit_zone, acc_dt2, sv.nullspace_damping, sv.adaptive,
                                sv.lock_limits, self._need_com)))
-        out, com_w = _tick(kin._axes, kin._anchors, kin._R, kin._p, Pg, Gg, self.plan._H, self._ints, self._floats,
-                           dyn, q, sv._warm_side, G)
-        if self._need_com and kin._com_w is None:  # the Kinematics keeps them, as its body_coms would
-            com_w.flags.writeable = False
-            kin._com_w = com_w
-        return out
+        fo, io = _tick(Pg, Gg, self.plan._H, self._ints, self._floats, dyn, q, sv._warm_side, G)
+        return _unpack_outputs(fo, io, self.plan.dim, q.shape[0], sv.cols.shape[0])
 
 
 __all__ = ["CompiledTick", "INTERVAL_BLEND"]

@@ -8,15 +8,11 @@ import numpy as np
 
 from actionframes import parameters as par
 from actionframes.errors import ParameterError
-from actionframes.frame import DerivedFrame
-from actionframes.relative import RelativeKinematics
+from actionframes.frame import DerivedFrame, FrameForm
 
 if TYPE_CHECKING:  # pragma: no cover
-    from actionframes.kinematics import Kinematics
     from actionframes.robot import Robot
 
-
-_EYE = np.eye(3)
 
 
 def mass_bodies(robot: Robot, root: str | None, param: str, owner: str) -> np.ndarray:
@@ -51,18 +47,14 @@ class ComFrame(DerivedFrame):
         super().__init__(robot)
         bodies = mass_bodies(robot, root, "root", type(self).__name__)
         self.root = None if root is None else robot.bodies[robot.body_index(root)].name
-        self._com = RelativeKinematics(robot, None, "world", com_bodies=bodies, owner=type(self).__name__).evaluator(
-            "position")
+        masses = np.array([robot.bodies[b].mass for b in bodies])
+        self._form = FrameForm(bodies=bodies, points=np.array([robot.bodies[b].com for b in bodies]),
+                               weights=masses / masses.sum())
 
-    def compute_blocks(self, kin: Kinematics) -> tuple[np.ndarray, np.ndarray]:
-        """P (4, 3) = [I; c] and G (6, dof) = [J_c; 0]."""
-        c, Jc = self._com(kin)
-        P = np.empty((4, 3))
-        P[:3] = _EYE
-        P[3] = c
-        G = np.zeros((6, Jc.shape[1]))
-        G[:3] = Jc
-        return P, G
+    def form(self) -> FrameForm:
+        """The mass-weighted mean of the bodies' centres of mass, world axes: the
+        controller's compiled tick computes it."""
+        return self._form
 
     def __repr__(self) -> str:
         return "ComFrame()" if self.root is None else f"ComFrame(root={self.root!r})"
