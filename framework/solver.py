@@ -942,8 +942,18 @@ def _solve_kernel(Jfull, dx, w, a, cols, q, qmin, qmax, g, zs, Winv0, vmax_dt, l
 def _adaptive_damping(M, lam_min, lam_max, eps):
     """λ for M = B W⁻¹ Bᵀ (m ≥ 1 rows): lam_min while its smallest singular value
     σ_min = √λ_min(M) is at least eps, rising smoothly to √(lam_min² + lam_max²) as σ_min → 0."""
+    if eps == 0.0:
+        return lam_min
+    # σ_min > eps exactly when M − eps² I is positive definite: a Cholesky factorisation
+    # says so in a fraction of the eigenvalues' time, and away from singularities it does
+    m = M.shape[0]
+    S = M.copy()
+    for r in range(m):
+        S[r, r] -= eps * eps
+    if _cholesky(S, np.empty((m, m))):
+        return lam_min
     smin = np.sqrt(max(np.linalg.eigvalsh(M)[0], 0.0))
-    if smin >= eps or eps == 0.0:
+    if smin >= eps:
         return lam_min
     return np.sqrt(lam_min * lam_min + lam_max * lam_max * (1.0 - (smin / eps) ** 2))
 

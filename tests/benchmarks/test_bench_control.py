@@ -7,7 +7,8 @@ frame), the right hand's x, y, z, joint-limit avoidance and collision avoidance 
 body pairs; one Kinematics, the solver and the integration included (the set-up is
 ``bench_setups.humanoid_controller``; the tick with more pairs is in test_bench_scaling.py);
 the same tick in two priority levels (feet and COM above gaze and hand), and with a hard
-minimum distance ``d_min`` of 1 cm on its pairs (no bound active: what keeping it costs).
+minimum distance ``d_min`` of 1 cm on its pairs (no bound active: what keeping it costs),
+and with adaptive damping.
 
 Run: python -m pytest tests/benchmarks/test_bench_control.py --benchmark-enable
      (add --benchmark-json=BENCH.json, then python tests/benchmarks/table.py BENCH.json)
@@ -22,6 +23,7 @@ from bench_setups import DT, collision_setup, humanoid_controller
 from scipy.spatial.transform import Rotation
 
 from actionframes import distance as D
+from actionframes.solver import Solver
 from actionframes.spatial import matrix_to_quaternion
 
 
@@ -73,6 +75,24 @@ def test_bench_control_step_d_min(benchmark, d_min_controller):
     benchmark.group = "control tick"
     benchmark.extra_info["d_min"] = 0.01
     r = benchmark(d_min_controller.step, DT)
+    benchmark.extra_info["solves"] = r.solver.iterations
+    assert np.all(np.isfinite(r.q))
+
+
+@pytest.fixture(scope="module")
+def adaptive_controller():
+    """The same tick with adaptive damping (its smallest singular value tested each solve)."""
+    c = humanoid_controller()
+    c.solver = Solver(c.robot, damping="adaptive")
+    for _ in range(20):
+        c.step(DT)
+    return c
+
+
+def test_bench_control_step_adaptive(benchmark, adaptive_controller):
+    benchmark.group = "control tick"
+    benchmark.extra_info["damping"] = "adaptive"
+    r = benchmark(adaptive_controller.step, DT)
     benchmark.extra_info["solves"] = r.solver.iterations
     assert np.all(np.isfinite(r.q))
 
