@@ -10,6 +10,7 @@ defined - falls back to a folder in the system's temporary directory, with one w
 
 from __future__ import annotations
 
+import hashlib
 import os
 import tempfile
 import warnings
@@ -61,8 +62,43 @@ def _fallback_dir() -> str | None:
         return None
 
 
+def _stamp_with_all_sources(roots: list[Path]) -> None:
+    """Make the cache stamp of every kernel under ``roots`` one hash of all their files of
+    kernels.
+
+    numba stamps a kernel's cache with a hash of its own file only, but a kernel has the
+    kernels it calls from other modules compiled into it: after a change to those (an
+    edited checkout, an upgrade that leaves the caller's file as it was) its cache would
+    still hold the old code. With this stamp any change to a file of kernels recompiles
+    them all. Another numba, without ``caching._hash_source_file``, keeps its own stamps."""
+    from numba.core import caching
+
+    own = getattr(caching, "_hash_source_file", None)
+    if own is None or getattr(own, "all_sources", False):
+        return
+    prefixes = tuple(str(r) + os.sep for r in roots)
+    digest: list[bytes] = []
+
+    def stamp(path, st_mtime, st_size):
+        if not str(path).startswith(prefixes):
+            return own(path, st_mtime, st_size)
+        if not digest:
+            h = hashlib.sha256()
+            for root in roots:
+                for source in sorted(root.rglob("*.py")):
+                    text = source.read_bytes()
+                    if b"njit" in text:  # only kernels are compiled into kernels
+                        h.update(source.name.encode() + text)
+            digest.append(h.digest())
+        return digest[0]
+
+    stamp.all_sources = True  # type: ignore[attr-defined]
+    caching._hash_source_file = stamp  # type: ignore[assignment]  # numba's lru_cache wrapper in its place
+
+
 def configure() -> str | None:
-    """Make sure numba has somewhere to write the compiled kernels.
+    """Make sure numba has somewhere to write the compiled kernels, and that a kernel's
+    cache is used only with the sources it was compiled from (:func:`_stamp_with_all_sources`).
 
     Returns:
         The fallback folder when one had to be chosen (``numba.config.CACHE_DIR`` is set
@@ -70,6 +106,8 @@ def configure() -> str | None:
     """
     from numba.core import config
 
+    # installed, the plugins lie in actionframes/plugins; in a checkout, in ../plugins
+    _stamp_with_all_sources([_ROOT] if (_ROOT / "plugins").is_dir() else [_ROOT, _ROOT.parent / "plugins"])
     # the plugins' kernels sit in actionframes/plugins once installed, in ../plugins in a checkout
     sources = [_ROOT / "_kernels.py", _ROOT / "plugins" / "__init__.py", _ROOT.parent / "plugins" / "__init__.py"]
     sources = [s for s in sources if s.exists()] or [Path(__file__)]

@@ -443,6 +443,27 @@ def test_no_writable_kernel_cache_warns_once_and_falls_back_to_a_temporary_folde
     assert any(Path(folder.strip()).rglob("*.nbi"))  # the kernels were cached there
 
 
+def test_a_kernel_cache_is_stale_when_any_source_of_the_package_changed(tmp_path):
+    """A kernel has the kernels it calls from other modules compiled into it (the compiled
+    tick has the solver's): the cache stamp of every kernel file is one hash of all the
+    package's sources, so that an edit of solver.py recompiles the tick too. Files of
+    other packages keep numba's own stamp, their file's hash."""
+    import hashlib
+
+    from numba.core import caching
+
+    import actionframes.solver
+    import actionframes.tick
+
+    stamp = caching._hash_source_file
+    tick, solver = Path(actionframes.tick.__file__), Path(actionframes.solver.__file__)
+    assert stamp(str(tick), 0.0, 0) == stamp(str(solver), 1.0, 1)
+    assert stamp(str(tick), 0.0, 0) != hashlib.sha256(tick.read_bytes()).digest()
+    other = tmp_path / "other.py"
+    other.write_text("x = 1\n")
+    assert stamp(str(other), 0.0, 7) == hashlib.sha256(b"x = 1\n").digest()
+
+
 # ----------------------------------------------------------------------------------------
 # found beyond the list (by hand and by tests/test_bad_input_fuzz.py)
 # ----------------------------------------------------------------------------------------
