@@ -573,6 +573,28 @@ def _cho_solve(L, b, x):
         x[i] = t / L[i, i]
 
 
+@njit(cache=True, nogil=True)
+def _cho_solve2(L, b1, b2, x1, x2):
+    """:func:`_cho_solve` of two right-hand sides in one pass, each with the same
+    operations in the same order: two independent chains of dependent steps take about
+    the time of one."""
+    m = L.shape[0]
+    for i in range(m):
+        t1, t2 = b1[i], b2[i]
+        for k in range(i):
+            t1 -= L[i, k] * x1[k]
+            t2 -= L[i, k] * x2[k]
+        x1[i] = t1 / L[i, i]
+        x2[i] = t2 / L[i, i]
+    for i in range(m - 1, -1, -1):
+        t1, t2 = x1[i], x2[i]
+        for k in range(i + 1, m):
+            t1 -= L[k, i] * x1[k]
+            t2 -= L[k, i] * x2[k]
+        x1[i] = t1 / L[i, i]
+        x2[i] = t2 / L[i, i]
+
+
 #: Most solves of one step (the active-set iterations); a step that needs more (many joints
 #: on their bounds in a badly conflicting request) ends at a feasible point short of it.
 MAX_ITERATIONS = 48
@@ -898,8 +920,7 @@ def _solve_kernel(Jfull, dx, w, a, cols, q, qmin, qmax, g, zs, Winv0, vmax_dt, l
                 for j in range(nc):
                     t += B[r, j] * z[j]
                 bz[r] = t
-            _cho_solve(L, dxt, y1)
-            _cho_solve(L, bz, y2)
+            _cho_solve2(L, dxt, bz, y1, y2)
         else:
             y1[:] = 0.0
             y2[:] = 0.0

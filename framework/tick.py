@@ -128,39 +128,9 @@ def _tick(Pg0, Gg0, H, ints, floats, dyn, q, warm, G):
     each), Δx, activations, achieved (m each), dq, J#Δx, N z, q after the tick, its copy,
     q̇ (dof each)] and ints [finite, held, iterations, capped, m, locked, the warm start
     (n_c each)]."""
-    # one call each, not comprehensions: a list of arrays costs reference counting per element
-    I, ioff, woff, code = int_part(ints, 0), int_part(ints, 1), int_part(ints, 2), int_part(ints, 3)
-    row, g1, gF, ecode = int_part(ints, 4), int_part(ints, 5), int_part(ints, 6), int_part(ints, 7)
-    kind, index, qj, qoff = int_part(ints, 8), int_part(ints, 9), int_part(ints, 10), int_part(ints, 11)
-    priority, cols, body_node, rot_dof = int_part(ints, 12), int_part(ints, 13), int_part(ints, 14), int_part(ints, 15)
-    tree, fbody, fheading, fnode = int_part(ints, 16), int_part(ints, 17), int_part(ints, 18), int_part(ints, 19)
-    fchain_off, fchain, fslot = int_part(ints, 20), int_part(ints, 21), int_part(ints, 22)
-    wts, half, gain = float_part(ints, floats, 0), float_part(ints, floats, 1), float_part(ints, floats, 2)
-    weight, qc, qk = float_part(ints, floats, 3), float_part(ints, floats, 4), float_part(ints, floats, 5)
-    qmin, qmax, com_flat = float_part(ints, floats, 6), float_part(ints, floats, 7), float_part(ints, floats, 8)
-    Winv0, no_vmax, offsets = float_part(ints, floats, 9), float_part(ints, floats, 10), float_part(ints, floats, 11)
-    fpoint, fweight = float_part(ints, floats, 12), float_part(ints, floats, 13)
-    com_local = com_flat.reshape((body_node.shape[0], 3))
-    dim, tasks, nc, n = row[-1], row.shape[0] - 1, cols.shape[0], q.shape[0]
-    xc = dyn[:dim]
-    act = dyn[dim:dim + tasks]
-    alpha = dyn[dim + tasks:dim + tasks + kind.shape[0]]
-    o = dim + tasks + kind.shape[0]
-    vprev_dt, vmax_dt = dyn[o:o + nc], dyn[o + nc:o + 2 * nc]
-    p = dyn[o + 2 * nc:]
-    nn = offsets.shape[0] // 15  # the tree's nodes: R_off (9), p_off (3) and axis (3) each
-    Rn, pn = np.empty((nn, 3, 3)), np.empty((nn, 3))
-    axes, anchors = np.empty((n, 3)), np.empty((n, 3))
-    K.forward_packed(tree, offsets, q, Rn, pn, axes, anchors, True)
-    Pg, Gg = Pg0.copy(), Gg0.copy()
-    forms_kernel(axes, anchors, Rn, pn, fbody, fheading, fnode, fchain_off, fchain, fslot, fpoint, fweight, Pg, Gg)
-    need_com = p[12] != 0.0
-    com_w = np.empty((body_node.shape[0] if need_com else 0, 3))
-    (finite, x, eI, dx, a, dq, tm, nm, achieved, locked, held, side, iterations, lam, scale, capped, q1, _qrec,
-     qd) = _tick_parts(axes, anchors, Rn, pn, com_w, need_com, body_node, com_local, H, I, ioff, wts, woff, code, row,
-                       g1, gF, Pg, Gg, ecode, xc, half, gain, act, weight, priority, alpha, kind, index, qj, qoff, qc,
-                       qk, G, cols, q, qmin, qmax, p[0], Winv0, no_vmax, vmax_dt, p[1], p[10] != 0.0, p[2], p[3], p[4],
-                       p[11] != 0.0, p[5], p[6], p[7], warm, vprev_dt, p[8], p[9], rot_dof)
+    (finite, x, eI, dx, a, dq, tm, nm, achieved, locked, held, side, iterations, lam, scale, capped, q1,
+     qd) = _tick_parts(Pg0, Gg0, H, ints, floats, dyn, q, warm, G)
+    dim, n, nc = x.shape[0], q.shape[0], locked.shape[0]
     m = dx.shape[0]
     fo = np.empty(2 + 2 * dim + 3 * m + 6 * n)
     fo[0], fo[1] = lam, scale
@@ -241,23 +211,45 @@ def _gradient(q, alpha, kind, index, qj, qoff, qc, qk, G):
 
 
 @njit(cache=True, nogil=True)
-def _tick_parts(axes, anchors, Rn, pn, com_w, need_com, body_node, com_local,
-          H, I, ioff, wts, woff, code, row, g1, gF, Pg, Gg, ecode, xc,
-          half, gain, act, weight, priority, alpha, kind, index, qj, qoff, qc, qk, G,
-          cols, q, qmin, qmax, dt, Winv0, no_vmax, vmax_dt, lam, adaptive, lam_min, lam_max, eps, lock, brake, margin,
-          zone, warm, vprev_dt, acc_dt2, lam_n, rot_dof):
-    """One tick (see the module docstring), its inputs one by one (:func:`_tick` unpacks
-    them). Returns (finite, x and Δe after the intervals (dim,), Δx and the activations of
-    the active rows (m,), the solver kernel's dq, J#Δx, N z (dof,), achieved (m,), locked
-    (n_c,), how many are, their sides (0 elsewhere: the next warm start), iterations, λ,
-    speed scale, whether an iteration cap was hit, q after the tick and a copy of it, and
-    q̇ = dq/dt); when ``finite`` is False (a task or criterion gave NaN or inf) nothing is
-    solved and the rest are placeholders. With ``need_com`` the bodies' world COMs are
-    computed into com_w first."""
+def _tick_parts(Pg0, Gg0, H, ints, floats, dyn, q, warm, G):
+    """One tick (see the module docstring) of :func:`_tick`'s inputs. Returns (finite, x
+    and Δe after the intervals (dim,), Δx and the activations of the active rows (m,), the
+    solver kernel's dq, J#Δx, N z (dof,), achieved (m,), locked (n_c,), how many are,
+    their sides (0 elsewhere: the next warm start), iterations, λ, speed scale, whether an
+    iteration cap was hit, q after the tick and q̇ = dq/dt); when ``finite`` is False (a
+    task or criterion gave NaN or inf) nothing is solved and the rest are placeholders."""
+    # one call each, not comprehensions: a list of arrays costs reference counting per element
+    I, ioff, woff, code = int_part(ints, 0), int_part(ints, 1), int_part(ints, 2), int_part(ints, 3)
+    row, g1, gF, ecode = int_part(ints, 4), int_part(ints, 5), int_part(ints, 6), int_part(ints, 7)
+    kind, index, qj, qoff = int_part(ints, 8), int_part(ints, 9), int_part(ints, 10), int_part(ints, 11)
+    priority, cols, body_node, rot_dof = int_part(ints, 12), int_part(ints, 13), int_part(ints, 14), int_part(ints, 15)
+    tree, fbody, fheading, fnode = int_part(ints, 16), int_part(ints, 17), int_part(ints, 18), int_part(ints, 19)
+    fchain_off, fchain, fslot = int_part(ints, 20), int_part(ints, 21), int_part(ints, 22)
+    wts, half, gain = float_part(ints, floats, 0), float_part(ints, floats, 1), float_part(ints, floats, 2)
+    weight, qc, qk = float_part(ints, floats, 3), float_part(ints, floats, 4), float_part(ints, floats, 5)
+    qmin, qmax, com_flat = float_part(ints, floats, 6), float_part(ints, floats, 7), float_part(ints, floats, 8)
+    Winv0, no_vmax, offsets = float_part(ints, floats, 9), float_part(ints, floats, 10), float_part(ints, floats, 11)
+    fpoint, fweight = float_part(ints, floats, 12), float_part(ints, floats, 13)
+    com_local = com_flat.reshape((body_node.shape[0], 3))
+    dim, tasks, nc, n = row[-1], row.shape[0] - 1, cols.shape[0], q.shape[0]
+    xc = dyn[:dim]
+    act = dyn[dim:dim + tasks]
+    alpha = dyn[dim + tasks:dim + tasks + kind.shape[0]]
+    o = dim + tasks + kind.shape[0]
+    vprev_dt, vmax_dt = dyn[o:o + nc], dyn[o + nc:o + 2 * nc]
+    p = dyn[o + 2 * nc:]
+    nn = offsets.shape[0] // 15  # the tree's nodes: R_off (9), p_off (3) and axis (3) each
+    Rn, pn = np.empty((nn, 3, 3)), np.empty((nn, 3))
+    axes, anchors = np.empty((n, 3)), np.empty((n, 3))
+    K.forward_packed(tree, offsets, q, Rn, pn, axes, anchors, True)
+    Pg, Gg = Pg0.copy(), Gg0.copy()
+    forms_kernel(axes, anchors, Rn, pn, fbody, fheading, fnode, fchain_off, fchain, fslot, fpoint, fweight, Pg, Gg)
+    dt, lam, lam_min, lam_max, eps, brake, margin, zone, acc_dt2, lam_n = p[0], p[1], p[2], p[3], p[4], p[5], p[6], \
+        p[7], p[8], p[9]
+    adaptive, lock, need_com = p[10] != 0.0, p[11] != 0.0, p[12] != 0.0
+    com_w = np.empty((body_node.shape[0] if need_com else 0, 3))
     if need_com:
         K.body_coms(body_node, Rn, pn, com_local, com_w)
-    dim = row[-1]
-    n = q.shape[0]
     x = np.empty(dim)
     J = np.empty((dim, n))
     e = np.empty(dim)
@@ -282,7 +274,7 @@ def _tick_parts(axes, anchors, Rn, pn, com_w, need_com, body_node, com_local,
     if not np.isfinite(s):
         z, nb = np.zeros(n), np.zeros(cols.shape[0], dtype=np.bool_)
         return (False, x, eI, dx, a, z, z, z, np.zeros(m), nb, 0, np.zeros(cols.shape[0], dtype=np.int64), 0, 0.0, 0.0,
-                False, q, z, z)
+                False, q.copy(), z)
     ends = _level_ends(act, priority, row)
     zs = -dt if has_g else 0.0
     if ends.shape[0] > 1:
@@ -305,8 +297,7 @@ def _tick_parts(axes, anchors, Rn, pn, com_w, need_com, body_node, com_local,
         integrate_rotations(q, dq, rot_dof, q1)
     for j in range(n):
         q1[j] = min(max(q1[j], qmin[j]), qmax[j])
-    return (True, x, eI, dx, a, dq, tm, nm, achieved, locked, held, side, iterations, lam, scale, capped, q1,
-            q1.copy(), dq / dt)
+    return True, x, eI, dx, a, dq, tm, nm, achieved, locked, held, side, iterations, lam, scale, capped, q1, dq / dt
 
 
 def _joint_quadratic(criterion: Criterion, name: str, dof: int) -> JointQuadratic | None:
