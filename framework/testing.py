@@ -10,7 +10,8 @@ and compares its analytic derivatives with central finite differences:
 - :func:`check_criterion_gradient`: ``evaluate(kin).gradient`` against differences of
   ``evaluate(kin).cost``.
 - :func:`check_frame`: ``jacobians(kin).JT`` against differences of ``pose(kin).p``,
-  ``JR`` against the angular velocity from R(q+δ)R(q−δ)ᵀ, and ``pose(kin).R`` orthonormal.
+  ``JR`` against the angular velocity from R(q+δ)R(q−δ)ᵀ, ``pose(kin).R`` orthonormal, and
+  a derived frame's form against its own ``compute_blocks``.
 - :func:`check_plugin_class`: the class-level contract (base class, no abstract method
   left, keyword parameters each described in the docstring's ``Args:`` section).
 
@@ -42,13 +43,15 @@ from numpy.typing import ArrayLike, NDArray
 from . import registry
 from .criterion import Criterion, CriterionValue, JointQuadratic
 from .errors import PluginError
-from .frame import Frame, FrameJacobians, Pose
+from .frame import DerivedFrame, Frame, FrameJacobians, Pose
+from .frame_form import FrameForm, form_arrays, form_blocks
 from .spatial import rotation_vector
 from .task import Task
 
 if TYPE_CHECKING:  # pragma: no cover
     from importlib.metadata import PathDistribution
 
+    from .kinematics import Kinematics
     from .robot import Robot
 
 #: Configurations to test: how many random ones, or explicit joint vectors.
@@ -432,7 +435,9 @@ def check_frame(
 
     JT against (p(q+δe_i) − p(q−δe_i)) / 2δ; JR against the angular velocity
     log(R(q+δe_i)·R(q−δe_i)ᵀ)^∨ / 2δ (world coordinates); ``pose().R`` orthonormal with
-    determinant +1 (within ``orthonormal_tol``).
+    determinant +1 (within ``orthonormal_tol``); a derived frame that gives both its
+    :meth:`~actionframes.frame.DerivedFrame.form` and its own ``compute_blocks``: the two
+    agree (the controller's compiled tick uses the form).
 
     Args:
         frame: the reference frame.
@@ -488,8 +493,31 @@ def check_frame(
             fdR[:, c] = rotation_vector(np.asarray(pp.R) @ np.asarray(pm.R).T) / (2 * delta)
         tracker.compare("JT", np.asarray(jac.JT, dtype=float)[:, cols], fdT, cols, xyz, k, q)
         tracker.compare("JR", np.asarray(jac.JR, dtype=float)[:, cols], fdR, cols, xyz, k, q)
+        p = _form_problem(frame, kin, rtol, atol)
+        if p:
+            problems.append(f"{p} {where}")
+            break
     return _finish("frame", repr(frame), tracker, len(qs), problems,
                    "frame Jacobians do not match finite differences of its pose", "finite difference", seed)
+
+
+def _form_problem(frame: Frame, kin: Kinematics, rtol: float, atol: float) -> str | None:
+    """What is wrong with a derived frame's ``form()`` against its own ``compute_blocks``
+    at ``kin`` (the controller's compiled tick uses the form), or None; a frame that
+    leaves ``compute_blocks`` to its form has nothing to compare."""
+    if not isinstance(frame, DerivedFrame) or type(frame).compute_blocks is DerivedFrame.compute_blocks:
+        return None
+    form = frame.form()
+    if form is None:
+        return None
+    if not isinstance(form, FrameForm):
+        return f"form() returned {type(form).__name__}, expected a FrameForm or None"
+    P, G = frame.compute_blocks(kin)
+    Pf, Gf = form_blocks(form_arrays([form], frame.robot, [type(frame).__name__]), kin)
+    if not (np.allclose(P, Pf, rtol=rtol, atol=atol) and np.allclose(G, Gf, rtol=rtol, atol=atol)):
+        worst = max(float(np.abs(np.asarray(P) - Pf).max()), float(np.abs(np.asarray(G) - Gf).max()))
+        return f"form() and compute_blocks disagree by up to {worst:.3g} (the compiled tick uses the form)"
+    return None
 
 
 # ----------------------------------------------------------------------------------------

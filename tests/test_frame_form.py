@@ -16,7 +16,7 @@ from actionframes.controller import Controller
 from actionframes.errors import ConfigurationError, ParameterError
 from actionframes.frame import DerivedFrame, FrameForm
 from actionframes.solver import Solver
-from actionframes.testing import check_frame
+from actionframes.testing import ConformanceError, check_frame
 
 POINTS = ((0.0, 0.0, 0.02), (0.01, 0.0, 0.0))
 WEIGHTS = (0.3, 0.7)
@@ -142,3 +142,23 @@ def test_a_form_beyond_the_robot_and_frames_without_a_form_are_named(robot):
         Neither(robot).pose(kin)
     with pytest.raises(ConfigurationError, match="Junk: form\\(\\) returned str"):
         Junk(robot).pose(kin)
+
+
+def test_the_conformance_check_compares_a_form_with_the_frames_own_blocks(robot):
+    """The compiled tick uses the form, the tick task by task ``compute_blocks``: a frame
+    giving both must give the same."""
+
+    class Both(HandsFrame):
+        def __init__(self, robot, *, shift=0.0):
+            super().__init__(robot)
+            self.shift = shift
+
+        def compute_blocks(self, kin):
+            P, G = super().compute_blocks(kin)
+            P = P.copy()
+            P[3, 0] += self.shift  # a frame whose own blocks are elsewhere than its form
+            return P, G
+
+    assert check_frame(Both(robot), configurations=2).passed
+    with pytest.raises(ConformanceError, match="form\\(\\) and compute_blocks disagree by up to 0.01"):
+        check_frame(Both(robot, shift=0.01), configurations=2)
