@@ -94,7 +94,7 @@ def form_arrays(forms: Sequence[FrameForm], robot: Robot, owners: Sequence[str],
     for form, owner in zip(forms, owners):
         if form.bodies.max() >= nb:
             raise ConfigurationError(f"{owner}: form names body {int(form.bodies.max())}; robot {robot.name!r} has "
-                                     f"{nb}")
+                                     f"{nb} bodies")
         for b in form.bodies.tolist():
             i = robot._body_node[b]
             nodes.append(i)

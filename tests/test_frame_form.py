@@ -136,7 +136,8 @@ def test_a_form_beyond_the_robot_and_frames_without_a_form_are_named(robot):
             return "support"
 
     kin = robot.kinematics(robot.q_home)
-    with pytest.raises(ConfigurationError, match=f"Far: form names body {len(robot.bodies)}; robot 'humanoid'"):
+    with pytest.raises(ConfigurationError, match=f"Far: form names body {len(robot.bodies)}; robot 'humanoid' has "
+                       f"{len(robot.bodies)} bodies"):
         Far(robot).pose(kin)
     with pytest.raises(NotImplementedError, match="Neither: a DerivedFrame gives its form"):
         Neither(robot).pose(kin)
