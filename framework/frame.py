@@ -83,9 +83,9 @@ class Frame(ABC):
 class DerivedFrame(Frame):
     """A frame computed from several bodies (the support frame, the COM frame).
 
-    Subclasses give its :meth:`form` (a :class:`~actionframes.frame_form.FrameForm`, the
-    weighted mean of points on bodies) or implement :meth:`compute_blocks`; with a form,
-    the controller's compiled tick computes the frame inside its call. The blocks are
+    Subclasses give the frame's :meth:`form` (a :class:`~actionframes.frame_form.FrameForm`,
+    the weighted mean of points on bodies) or implement :meth:`compute_blocks`; with a
+    form, the controller's compiled tick computes the frame inside its call. The blocks are
     computed once per Kinematics and shared by every task in this frame (the relative
     kinematics read them directly, see ``actionframes.relative.frame_blocks``).
     """

@@ -4,7 +4,7 @@ A :class:`~actionframes.frame.DerivedFrame` that gives its :meth:`form
 <actionframes.frame.DerivedFrame.form>` needs no ``compute_blocks`` of its own: its
 blocks are computed from the form, by :func:`form_blocks` in Python and inside the
 controller's compiled tick, which then needs no Kinematics made in Python (see
-:mod:`actionframes.tick`). The support frame is one.
+:mod:`actionframes.tick`). The support and COM frames are such frames.
 """
 
 from __future__ import annotations

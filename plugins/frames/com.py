@@ -14,7 +14,6 @@ if TYPE_CHECKING:  # pragma: no cover
     from actionframes.robot import Robot
 
 
-
 def mass_bodies(robot: Robot, root: str | None, param: str, owner: str) -> np.ndarray:
     """Indices of the robot bodies (objects excluded) with mass in the subtree of ``root``
     (the whole robot when None), read-only int64."""
