@@ -9,8 +9,9 @@ collision criterion), the blocks of the frames that have no
 :meth:`~actionframes.frame.DerivedFrame.form` - those two from a Kinematics made in
 Python, only when there are any - and **one** call (:func:`_tick`) that
 
-0. computes the Kinematics of q (one forward pass) and the blocks of the derived frames
-   given by their :class:`~actionframes.frame_form.FrameForm` (the support and COM frames);
+0. computes the Kinematics of q (one forward pass; the one made in Python, when there is
+   one, is taken instead) and the blocks of the derived frames given by their
+   :class:`~actionframes.frame_form.FrameForm` (the support and COM frames);
 1. evaluates every task's x, J and error toward its commanded target (the plan's kernel);
 2. forms the rows: interval targets (``controller.interval_error``), gains, activations,
    weights; the rows of tasks at activation 0 are left out;
@@ -112,16 +113,17 @@ PARAMETERS = ("dt", "damping", "damping_min", "damping_max", "singular_threshold
 
 
 @njit(cache=True, nogil=True)
-def _tick(Pg0, Gg0, H, ints, floats, dyn, q, warm, G):
+def _tick(Rn0, pn0, axes0, anchors0, Pg0, Gg0, H, ints, floats, dyn, q, warm, G):
     """:func:`_tick_parts` of packed inputs: the plan's, rows', criteria's, solver's,
     tree's and frame forms' fixed arrays in ``ints`` and ``floats``
     (:mod:`actionframes.packing`, parts ``INT_PARTS`` and ``FLOAT_PARTS``), and per tick
     ``dyn`` = [commanded targets (dim,), the tasks' activations, the criteria's α, q̇Δt of
     the last step and the speed limits times Δt (n_c each), the ``PARAMETERS``].
 
-    The Kinematics of q (the body-rate convention) and the blocks of the frames given
-    by their forms are computed here; ``Pg0``, ``Gg0`` hold the blocks of the other
-    frames (their slots of the forms are overwritten in a copy).
+    The Kinematics of q (the body-rate convention) is computed here, unless one made in
+    Python is given (``Rn0``, ``pn0``, ``axes0``, ``anchors0``, its arrays; else empty);
+    so are the blocks of the frames given by their forms. ``Pg0``, ``Gg0`` hold the
+    blocks of the other frames (their slots of the forms are overwritten in a copy).
 
     Returns the outputs packed into two arrays (one boxed array costs less than a tuple
     of many; :func:`_unpack_outputs` takes them apart): floats [λ, speed scale, x, Δe (dim
@@ -129,7 +131,7 @@ def _tick(Pg0, Gg0, H, ints, floats, dyn, q, warm, G):
     q̇ (dof each)] and ints [finite, held, iterations, capped, m, locked, the warm start
     (n_c each)]."""
     (finite, x, eI, dx, a, dq, tm, nm, achieved, locked, held, side, iterations, lam, scale, capped, q1,
-     qd) = _tick_parts(Pg0, Gg0, H, ints, floats, dyn, q, warm, G)
+     qd) = _tick_parts(Rn0, pn0, axes0, anchors0, Pg0, Gg0, H, ints, floats, dyn, q, warm, G)
     dim, n, nc = x.shape[0], q.shape[0], locked.shape[0]
     m = dx.shape[0]
     fo = np.empty(2 + 2 * dim + 3 * m + 6 * n)
@@ -211,7 +213,7 @@ def _gradient(q, alpha, kind, index, qj, qoff, qc, qk, G):
 
 
 @njit(cache=True, nogil=True)
-def _tick_parts(Pg0, Gg0, H, ints, floats, dyn, q, warm, G):
+def _tick_parts(Rn0, pn0, axes0, anchors0, Pg0, Gg0, H, ints, floats, dyn, q, warm, G):
     """One tick (see the module docstring) of :func:`_tick`'s inputs. Returns (finite, x
     and Δe after the intervals (dim,), Δx and the activations of the active rows (m,), the
     solver kernel's dq, J#Δx, N z (dof,), achieved (m,), locked (n_c,), how many are,
@@ -238,10 +240,13 @@ def _tick_parts(Pg0, Gg0, H, ints, floats, dyn, q, warm, G):
     o = dim + tasks + kind.shape[0]
     vprev_dt, vmax_dt = dyn[o:o + nc], dyn[o + nc:o + 2 * nc]
     p = dyn[o + 2 * nc:]
-    nn = offsets.shape[0] // 15  # the tree's nodes: R_off (9), p_off (3) and axis (3) each
-    Rn, pn = np.empty((nn, 3, 3)), np.empty((nn, 3))
-    axes, anchors = np.empty((n, 3)), np.empty((n, 3))
-    K.forward_packed(tree, offsets, q, Rn, pn, axes, anchors, True)
+    if Rn0.shape[0]:  # the Kinematics made in Python (for its criteria or frames): its arrays
+        Rn, pn, axes, anchors = Rn0.copy(), pn0.copy(), axes0.copy(), anchors0.copy()
+    else:
+        nn = offsets.shape[0] // 15  # the tree's nodes: R_off (9), p_off (3) and axis (3) each
+        Rn, pn = np.empty((nn, 3, 3)), np.empty((nn, 3))
+        axes, anchors = np.empty((n, 3)), np.empty((n, 3))
+        K.forward_packed(tree, offsets, q, Rn, pn, axes, anchors, True)
     Pg, Gg = Pg0.copy(), Gg0.copy()
     forms_kernel(axes, anchors, Rn, pn, fbody, fheading, fnode, fchain_off, fchain, fslot, fpoint, fweight, Pg, Gg)
     dt, lam, lam_min, lam_max, eps, brake, margin, zone, acc_dt2, lam_n = p[0], p[1], p[2], p[3], p[4], p[5], p[6], \
@@ -374,7 +379,8 @@ class CompiledTick:
         self.needs_kinematics = bool(self.python) or self.python_frames
         g = max(len(forms), 1)
         self._no_frames = np.zeros((g, 4, 3)), np.zeros((g, 6, robot.dof))
-        for a in self._no_frames:
+        self._no_kinematics = np.zeros((0, 3, 3)), np.zeros((0, 3)), np.zeros((0, 3)), np.zeros((0, 3))
+        for a in (*self._no_frames, *self._no_kinematics):
             a.flags.writeable = False
         tree, tree_offsets = robot._tree
         parts_i = {"I": plan._I, "ioff": plan._ioff, "woff": plan._woff, "code": plan._code, "row": plan._row,
@@ -426,7 +432,8 @@ class CompiledTick:
                               (dt, sv.damping, sv.damping_min, sv.damping_max, sv.singular_threshold, brake,
                                sv.limit_margin, sv.limit_zone, acc_dt2, sv.nullspace_damping, sv.adaptive,
                                sv.lock_limits, self._need_com)))
-        fo, io = _tick(Pg, Gg, self.plan._H, self._ints, self._floats, dyn, q, sv._warm_side, G)
+        kin_arrays = self._no_kinematics if kin is None else (kin._R, kin._p, kin._axes, kin._anchors)
+        fo, io = _tick(*kin_arrays, Pg, Gg, self.plan._H, self._ints, self._floats, dyn, q, sv._warm_side, G)
         return _unpack_outputs(fo, io, self.plan.dim, q.shape[0], sv.cols.shape[0])
 
 
