@@ -19,10 +19,10 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import TextIO
 
-#: Rough time [s] to compile the kernels on a first run (measured on a shared 2-core machine:
-#: `actionframes demo` 18.9 s with an empty cache against 3.1 s cached; 16.0 s against 1.2 s
-#: with --no-physics).
-COMPILE_SECONDS = 20
+#: Rough time [s] to compile the kernels on a first run: `actionframes demo` took 69 s with an
+#: empty cache against 2.9 s cached on a shared 2-core Intel Xeon machine (on a 2-core AMD EPYC,
+#: before the compiled tick held the whole tick, 18.9 s against 3.1 s).
+COMPILE_SECONDS = 60
 
 _ROOT = Path(__file__).resolve().parent
 
