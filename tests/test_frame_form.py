@@ -163,3 +163,28 @@ def test_the_conformance_check_compares_a_form_with_the_frames_own_blocks(robot)
     assert check_frame(Both(robot), configurations=2).passed
     with pytest.raises(ConformanceError, match="form\\(\\) and compute_blocks disagree by up to 0.01"):
         check_frame(Both(robot, shift=0.01), configurations=2)
+
+
+def test_the_support_and_com_forms_on_a_public_humanoid():
+    """The Unitree G1 of example-robot-data (meshes, ``package://``, a floating base): the
+    support frame between its ankles and its COM frame pass the conformance check, and the
+    compiled tick with the COM over the support frame equals the tick task by task."""
+    from real_robots import G1_URDF
+
+    g1 = actionframes.load_robot(G1_URDF)
+    feet = {"left": "left_ankle_roll_link", "right": "right_ankle_roll_link"}
+    for frame in (registry.load_frame("support")(g1, **feet), registry.load_frame("com")(g1)):
+        assert check_frame(frame, configurations=2).passed
+    runs = []
+    for make in (Solver, TaskByTaskSolver):
+        c = Controller(g1, solver=make(g1))
+        for side, body in feet.items():
+            c.add_task(side, registry.load_task("pose")(g1, effector=body))
+        com = registry.load_task("com")(g1, components="xy", reference=registry.load_frame("support")(g1, **feet))
+        c.add_task("com", com, target=com.value(c.kinematics) + (0.02, -0.01))
+        c.add_criterion(registry.load_criterion("joint_limits")(g1))
+        assert c.compiled is (make is Solver)
+        runs.append([c.step(0.01) for _ in range(30)])
+    for a, b in zip(*runs):
+        assert np.allclose(a.q, b.q, rtol=0.0, atol=1e-12)
+    assert np.linalg.norm(runs[0][-1].errors["com"]) < 0.01  # the COM moved toward its target
