@@ -40,21 +40,23 @@ tasks are evaluated one by one. Both give the same tick.
 
 from __future__ import annotations
 
+import dataclasses
 import math
-from collections.abc import Callable, Iterator, Mapping
-from dataclasses import dataclass, field
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
 from types import MappingProxyType
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .criterion import Criterion, CriterionValue, JointQuadratic
+from .criterion import Criterion, CriterionValue
 from .errors import ConfigurationError, ParameterError, UnknownNameError
 from .kinematics import Kinematics
 from .min_distance import MIN_DISTANCE_TOLERANCE, keep_min_distances, stacked_rows
 from .parameters import number, read_only
 from .plan import DescriptorPlan, plan_for
+from .records import Recording, StepResult, _CriterionRecords, _PackedSolveResult, _PackedStepResult
 from .solver import Solver, SolveResult
 from .spatial import matrix_to_xyz_euler, rpy_to_matrix
 from .task import Task
@@ -63,141 +65,6 @@ from .trajectory import Schedule, TargetGenerator, make_generator
 
 if TYPE_CHECKING:  # pragma: no cover
     from .robot import Robot
-
-
-@dataclass(frozen=True, slots=True)
-class StepResult:
-    """The record of one control tick.
-
-    Attributes:
-        t: time at the end of the tick [s].
-        q: joint vector after the tick (dof,) [rad or m].
-        qd: joint velocities of the tick, Δq/Δt (dof,) [rad/s or m/s]; a floating body's rotational
-            entries are its body-frame angular velocity [rad/s] (see :class:`Kinematics`).
-        errors: task name → Δe (m,), the error toward the commanded target x_c(t), at the
-            configuration the tick started from.
-        values: task name → the task value x (m,) at that configuration.
-        targets: task name → the commanded target x_c(t) used this tick (m,).
-        goals: task name → the goal (the end of the task's trajectory) (m,).
-        activations: task name → activation a used this tick.
-        costs: criterion name → H (weights applied).
-        criteria: criterion name → its full value record (e.g. the collision distances).
-        solver: the solver's report (requested and achieved task motion, locked joints, ...).
-    """
-
-    t: float
-    q: NDArray[np.float64]
-    qd: NDArray[np.float64]
-    errors: Mapping[str, NDArray[np.float64]]
-    values: Mapping[str, NDArray[np.float64]]
-    targets: Mapping[str, NDArray[np.float64]]
-    goals: Mapping[str, NDArray[np.float64]]
-    activations: Mapping[str, float]
-    costs: Mapping[str, float]
-    criteria: Mapping[str, CriterionValue]
-    solver: SolveResult
-    tasks: Mapping[str, Task] = field(repr=False, default_factory=dict)
-    half_widths: Mapping[str, NDArray[np.float64]] = field(repr=False, default_factory=dict)
-
-    def _goal_error(self, name: str) -> NDArray[np.float64]:
-        e = np.asarray(self.tasks[name].error(self.goals[name], self.values[name]), dtype=float)
-        h = self.half_widths.get(name)
-        return e if h is None else np.sign(e) * np.maximum(np.abs(e) - h, 0.0)
-
-    @property
-    def goal_errors(self) -> dict[str, NDArray[np.float64]]:
-        """Task name → the task's error toward its goal, error(goal, x) (m,), at the
-        configuration the tick started from (computed on access); for an interval
-        component, the distance to the goal interval (0 inside)."""
-        return {n: self._goal_error(n) for n in self.values}
-
-    def goal_error(self, name: str) -> float:
-        """|error(goal, x)| of one task (intervals: the distance outside them)."""
-        return float(np.linalg.norm(self._goal_error(name)))
-
-
-@dataclass(frozen=True)
-class Recording:
-    """What :meth:`Controller.run` recorded, one row per tick.
-
-    Attributes:
-        t: (k,) [s]; q: (k, dof); qd: (k, dof).
-        goal_errors: task name → (k, m); costs: criterion name → (k,).
-        results: the :class:`StepResult` of every tick.
-    """
-
-    t: NDArray[np.float64]
-    q: NDArray[np.float64]
-    qd: NDArray[np.float64]
-    goal_errors: Mapping[str, NDArray[np.float64]]
-    costs: Mapping[str, NDArray[np.float64]]
-    results: tuple[StepResult, ...] = field(repr=False)
-
-
-class _OnAccess(Mapping[str, Any]):
-    """A tick's record whose entries are made when read: the names in order (``_names``),
-    each entry from :meth:`__getitem__`."""
-
-    __slots__ = ("_names",)
-    _names: Mapping[str, Any]
-
-    def __iter__(self) -> Iterator[str]:
-        return iter(self._names)
-
-    def __len__(self) -> int:
-        return len(self._names)
-
-    def __repr__(self) -> str:
-        return repr(dict(self))
-
-
-class _CriterionRecords(_OnAccess):
-    """Criterion name → its value at the tick's configuration q. The compiled tick
-    computes the joint-space quadratics' gradients itself: their records are made from
-    their forms on first access, with the operations of their ``evaluate`` (which the
-    conformance check holds to the form), and keep only q, not the tick's Kinematics."""
-
-    __slots__ = ("_q", "_forms", "_values")
-
-    def __init__(self, q: NDArray[np.float64], forms: Mapping[str, JointQuadratic],
-                 values: dict[str, CriterionValue], names: Mapping[str, Any]):
-        self._q, self._forms, self._values, self._names = q, forms, values, names
-
-    def __getitem__(self, name: str) -> CriterionValue:
-        v = self._values.get(name)
-        if v is None:
-            form = self._forms[name]
-            d = self._q[form.joints] - form.centre
-            gd = d * form.stiffness
-            g = np.zeros(self._q.shape[0])
-            g[form.joints] = gd
-            v = self._values[name] = CriterionValue(0.5 * float(d @ gd), g)
-        return v
-
-
-class _TaskRows(_OnAccess):
-    """Task name → its rows of one stacked array (the compiled tick's x or Δe), read-only
-    views made on access."""
-
-    __slots__ = ("_array",)
-
-    def __init__(self, array: NDArray[np.float64], rows: Mapping[str, slice]):
-        self._array, self._names = array, rows
-
-    def __getitem__(self, name: str) -> NDArray[np.float64]:
-        return self._array[self._names[name]]
-
-
-class _Costs(_OnAccess):
-    """Criterion name → H, read from :class:`_CriterionRecords`."""
-
-    __slots__ = ("_records",)
-
-    def __init__(self, records: _CriterionRecords):
-        self._records, self._names = records, records._names
-
-    def __getitem__(self, name: str) -> float:
-        return self._records[name].cost
 
 
 @dataclass
@@ -646,6 +513,8 @@ class Controller:
 
     def _refresh(self) -> None:
         """Make the plan and the compiled tick again if the tasks or criteria changed."""
+        if self.solver._dof != self.robot.dof:  # objects were added to the robot
+            self.solver._build()
         if self._plan_stale:  # the tasks on the algebra, evaluated together (actionframes.plan)
             plan = self._plan = plan_for([slot.task for slot in self._order], least=1)
             self._plan_stale = False
@@ -674,8 +543,6 @@ class Controller:
         assert ct is not None
         kin = self.kinematics if ct.needs_kinematics else None
         sv = self.solver
-        if sv._dof != self.robot.dof:  # objects were added to the robot
-            sv._build()
         order = self._order
         xcs = [slot.generator.step(dt) for slot in order]
         acts = [slot.activation_at(t1) if slot.ramp is not None else slot.activation for slot in order]
@@ -690,32 +557,29 @@ class Controller:
                 g = self._gradient(g, name)
             grads.append(g if alpha > 0.0 else self._zeros)
         qd_last = self._qd if sv.acceleration_limit is not None else None
-        (finite, x, eI, dx, a, dq, tm, nm, achieved, locked, held, side, iterations, lam, scale, capped, q, q_record,
-         qd) = ct.run(kin, xcs, acts, grads, self._q, qd_last, dt)
-        crit = _CriterionRecords(self._q, ct.quadratic, known, self._criteria)  # q, never changed in place
-        if not finite:
+        fo, io = ct.run(kin, xcs, acts, grads, self._q, qd_last, dt)
+        at = ct.outputs
+        # (the records keep self._q, which is never changed in place)
+        crit = _CriterionRecords(self._q, ct.quadratic, known, self._criteria, fo, at, ct.potentials)
+        if not io[0]:
             self._name_the_non_finite(crit)
         if sv.warm_start:
-            sv._warm_side = side
-        res = SolveResult(dq=dq, requested=dx, achieved=achieved, activation=a, task_motion=tm, nullspace_motion=nm,
-                          speed_scale=float(scale), damping=float(lam), locked=sv._names_of(locked) if held else (),
-                          iterations=int(iterations), N=None, capped=bool(capped))
+            sv._warm_side = io[5 + at.nc:]
+        res: SolveResult = _PackedSolveResult.make(fo, io, at, sv._col_names)
+        # the controller's q and q̇ share the record's memory: neither is ever changed in place
+        q, qd = fo[at.q], fo[at.qd]
+        record: StepResult = _PackedStepResult.make(t1, fo, at, ct.rows, ct.names, xcs,
+                                                   [slot.generator.goal for slot in order], acts, crit, res,
+                                                   self._task_view, self._halves)
         if self._bounding:  # the criteria's hard minimum distances (actionframes.min_distance)
             bounded = self._keep_min_distances(self.kinematics, dt, t1, xcs, crit, res, qd_last)
             if bounded is not res:  # a bound was violated: the step of the bounded solve
-                res = bounded
-                q = self.robot.integrate(self._q, res.dq)
+                q = self.robot.integrate(self._q, bounded.dq)
                 np.minimum(np.maximum(q, self.robot.q_min, out=q), self.robot.q_max, out=q)
-                q_record, qd = q.copy(), res.dq / dt
-        for arr in (x, eI, q_record, qd):  # the records hold them, and views of them
-            arr.flags.writeable = False
+                qd = bounded.dq / dt
+                record = dataclasses.replace(record, q=read_only(q.copy()), qd=read_only(qd), solver=bounded)
         self._q, self._qd, self._t, self._kin = q, qd, t1, None
-        names = ct.names
-        return StepResult(t=t1, q=q_record, qd=qd, errors=_TaskRows(eI, ct.rows), values=_TaskRows(x, ct.rows),
-                          targets=dict(zip(names, xcs)),
-                          goals={slot.name: slot.generator.goal for slot in order}, activations=dict(zip(names, acts)),
-                          costs=_Costs(crit), criteria=crit, solver=res, tasks=self._task_view,
-                          half_widths=self._halves)
+        return record
 
     def _keep_min_distances(self, kin: Kinematics, dt: float, t1: float, xcs: list[NDArray[np.float64]],
                             crit: Mapping[str, CriterionValue], res: SolveResult,

@@ -4,9 +4,10 @@ A criterion is a scalar cost H(q) ≥ 0 and its gradient ∂H/∂q (n,). The sol
 down the gradient inside the null space of the tasks (paper eq. 4). A criterion may also
 give hard minimum distances (:meth:`Criterion.min_distance_rows`), which the controller
 keeps besides the cost (:func:`actionframes.min_distance.keep_min_distances`), and may
-declare itself a quadratic in the joint coordinates (:meth:`Criterion.joint_quadratic`),
-which the controller's compiled tick then evaluates with the solve
-(:mod:`actionframes.tick`) instead of calling :meth:`Criterion.evaluate`.
+declare itself a quadratic in the joint coordinates (:meth:`Criterion.joint_quadratic`) or
+a collision potential over body pairs (:meth:`Criterion.collision_potential`), which the
+controller's compiled tick then evaluates with the solve (:mod:`actionframes.tick`)
+instead of calling :meth:`Criterion.evaluate`.
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ from numpy.typing import NDArray
 from .errors import ParameterError
 
 if TYPE_CHECKING:  # pragma: no cover
+    from .collision_potential import CollisionPotential
     from .kinematics import Kinematics
     from .robot import Robot
 
@@ -150,6 +152,19 @@ class Criterion(ABC):
         gradient at every q (the conformance check compares them), in the controller's
         body-rate convention too: return None when a floating body's angles are among the
         joints. The form is read when the criterion is added: it must not change after."""
+        return None
+
+    def collision_potential(self) -> CollisionPotential | None:
+        """The criterion as a :class:`~actionframes.collision_potential.CollisionPotential`
+        (paper eq. 7–15 over body pairs), or None (the default) when it is not one. A
+        criterion that gives one, and has no minimum distances (:attr:`has_min_distances`),
+        is evaluated inside the controller's compiled tick, from the forward pass made there
+        (no Kinematics made in Python, no Python call per tick); its record in
+        ``StepResult.criteria`` is then the form's
+        :class:`~actionframes.collision_potential.CollisionValue`. :meth:`evaluate` must give
+        the same cost and gradient (the conformance check compares them): the simplest is to
+        return the form's own ``evaluate``. The form is read when the criterion is added: it
+        must not change after."""
         return None
 
     def __repr__(self) -> str:

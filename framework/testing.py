@@ -41,6 +41,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import registry
+from .collision_potential import CollisionPotential
 from .criterion import Criterion, CriterionValue, JointQuadratic
 from .errors import PluginError
 from .frame import DerivedFrame, Frame, FrameJacobians, Pose
@@ -344,8 +345,10 @@ def check_criterion_gradient(
 
     Also checks that ``evaluate`` returns a :class:`~actionframes.criterion.CriterionValue`
     with a finite cost ≥ 0 and a finite gradient of shape (dof,), and that a
-    :meth:`~actionframes.criterion.Criterion.joint_quadratic` form, if the criterion gives
-    one, has the same cost and gradient (to 1e-9) as ``evaluate``.
+    :meth:`~actionframes.criterion.Criterion.joint_quadratic` or
+    :meth:`~actionframes.criterion.Criterion.collision_potential` form, if the criterion
+    gives one, has the same cost and gradient (to 1e-9) as ``evaluate``: the controller's
+    compiled tick computes the form instead.
 
     Args:
         criterion: the null-space criterion.
@@ -388,13 +391,36 @@ def check_criterion_gradient(
             fd[0, c] = (cost(qp) - cost(qm)) / (2 * delta)
         tracker.compare("gradient", np.asarray(v.gradient, dtype=float)[None, cols], fd, cols, ("H",), k, q)
         form = criterion.joint_quadratic()
-        if form is not None:
-            p = _quadratic_problem(form, v, q, robot.dof)
-            if p:
-                problems.append(f"{p} (configuration {k + 1}: q = {_fmt_q(q)})")
-                break
+        p = None if form is None else _quadratic_problem(form, v, q, robot.dof)
+        potential = criterion.collision_potential()
+        p = p or (None if potential is None else _potential_problem(potential, v, robot.kinematics(q), criterion))
+        if p:
+            problems.append(f"{p} (configuration {k + 1}: q = {_fmt_q(q)})")
+            break
     return _finish("criterion gradient", repr(criterion), tracker, len(qs), problems,
                    "gradient does not match finite differences of the cost", "finite difference", seed)
+
+
+def _potential_problem(form: Any, v: CriterionValue, kin: Kinematics, criterion: Criterion) -> str | None:
+    """What is wrong with a criterion's ``collision_potential`` at ``kin`` against its
+    ``evaluate`` value v, or None."""
+    if not isinstance(form, CollisionPotential):  # (CollisionPotential checks its own fields)
+        return f"collision_potential returned {type(form).__name__}, expected CollisionPotential or None"
+    if form.pairs.robot is not criterion.robot:
+        return "collision_potential: its pairs were made for another robot than the criterion's"
+    u = form.evaluate(kin)
+    return _agreement("collision_potential", u.cost, u.gradient, v)
+
+
+def _agreement(what: str, cost: float, g: NDArray[np.float64], v: CriterionValue) -> str | None:
+    """Whether a form's cost and gradient agree with ``evaluate``'s value v (to 1e-9)."""
+    scale = 1.0 + float(np.max(np.abs(v.gradient)))
+    if not (np.allclose(g, v.gradient, rtol=1e-9, atol=1e-12 * scale)
+            and math.isclose(cost, float(v.cost), rel_tol=1e-9, abs_tol=1e-12)):
+        worst = int(np.argmax(np.abs(g - np.asarray(v.gradient, dtype=float))))
+        return (f"{what} disagrees with evaluate: cost {cost:.9g} vs {float(v.cost):.9g}, gradient of dof "
+                f"{worst} {g[worst]:.9g} vs {float(v.gradient[worst]):.9g}")
+    return None
 
 
 def _quadratic_problem(form: Any, v: CriterionValue, q: NDArray[np.float64], dof: int) -> str | None:
@@ -408,14 +434,7 @@ def _quadratic_problem(form: Any, v: CriterionValue, q: NDArray[np.float64], dof
     d = q[j] - c
     g = np.zeros(dof)
     g[j] = k * d
-    cost = 0.5 * float(d @ (k * d))
-    scale = 1.0 + float(np.max(np.abs(v.gradient)))
-    if not (np.allclose(g, v.gradient, rtol=1e-9, atol=1e-12 * scale)
-            and math.isclose(cost, float(v.cost), rel_tol=1e-9, abs_tol=1e-12)):
-        worst = int(np.argmax(np.abs(g - np.asarray(v.gradient, dtype=float))))
-        return (f"joint_quadratic disagrees with evaluate: cost {cost:.9g} vs {float(v.cost):.9g}, gradient of dof "
-                f"{worst} {g[worst]:.9g} vs {float(v.gradient[worst]):.9g}")
-    return None
+    return _agreement("joint_quadratic", 0.5 * float(d @ (k * d)), g, v)
 
 
 # ----------------------------------------------------------------------------------------

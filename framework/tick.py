@@ -4,10 +4,11 @@ in one compiled call.
 A controller takes it when every task is on the algebra (one
 :class:`~actionframes.plan.DescriptorPlan`, each task with its flavour's standard error)
 and the solver is a :class:`~actionframes.solver.Solver`. A tick is then: the target
-generators, ``evaluate`` of the criteria that are not joint-space quadratics (the
-collision criterion), the blocks of the frames that have no
-:meth:`~actionframes.frame.DerivedFrame.form` - those two from a Kinematics made in
-Python, only when there are any - and **one** call (:func:`_tick`) that
+generators, ``evaluate`` of the criteria that the call does not compute (neither a
+joint-space quadratic nor a collision potential, or with minimum distances), the blocks
+of the frames that have no :meth:`~actionframes.frame.DerivedFrame.form` - those two
+from a Kinematics made in Python, only when there are any - and **one** call
+(:func:`_tick`) that
 
 0. computes the Kinematics of q (one forward pass; the one made in Python, when there is
    one, is taken instead) and the blocks of the derived frames given by their
@@ -17,7 +18,9 @@ Python, only when there are any - and **one** call (:func:`_tick`) that
    weights; the rows of tasks at activation 0 are left out;
 3. sums the criteria's gradients, in the order they were added, each times its α: the
    joint-space quadratics (:meth:`~actionframes.criterion.Criterion.joint_quadratic`)
-   computed there, the others given;
+   and the collision potentials
+   (:meth:`~actionframes.criterion.Criterion.collision_potential`) computed there, the
+   others given;
 4. solves (the solver's kernel; with two or more priority levels among the active tasks,
    its levels kernel) and integrates (a floating body on SO(3)), clipped to the
    joint limits.
@@ -46,6 +49,7 @@ from numpy.typing import NDArray
 from . import _kernels as K
 from ._relative_kernels import _plan_with_errors
 from .base_rotation import integrate_rotations
+from .collision_potential import CollisionPotential, potential_kernel
 from .criterion import Criterion, JointQuadratic
 from .errors import ConfigurationError
 from .frame import DerivedFrame
@@ -103,9 +107,10 @@ def _rows(e, half, gain, act, weight, row):
 
 #: the parts of the packed inputs (:mod:`actionframes.packing`, :func:`_tick`), in their order
 INT_PARTS = ("I", "ioff", "woff", "code", "row", "g1", "gF", "ecode", "kind", "index", "qj", "qoff", "priority",
-             "cols", "body_node", "rot_dof", "tree", "fbody", "fheading", "fnode", "fchain_off", "fchain", "fslot")
+             "cols", "body_node", "rot_dof", "tree", "fbody", "fheading", "fnode", "fchain_off", "fchain", "fslot",
+             "parent", "jtype", "dof", "cp_ints", "cp_ioff", "cp_foff", "cp_koff")
 FLOAT_PARTS = ("wts", "half", "gain", "weight", "qc", "qk", "qmin", "qmax", "com_local", "Winv", "no_vmax",
-               "tree_offsets", "fpoint", "fweight")
+               "tree_offsets", "fpoint", "fweight", "cp_floats", "cp_params")
 #: the order of the tick's numbers at the end of its per-tick array (written by
 #: :meth:`CompiledTick.run`, read by :func:`_tick`)
 PARAMETERS = ("dt", "damping", "damping_min", "damping_max", "singular_threshold", "brake", "limit_margin",
@@ -126,18 +131,21 @@ def _tick(Rn0, pn0, axes0, anchors0, Pg0, Gg0, H, ints, floats, dyn, q, warm, G)
     blocks of the other frames (their slots of the forms are overwritten in a copy).
 
     Returns the outputs packed into two arrays (one boxed array costs less than a tuple
-    of many; :func:`_unpack_outputs` takes them apart): floats [λ, speed scale, x, Δe (dim
-    each), Δx, activations, achieved (m each), dq, J#Δx, N z, q after the tick, its copy,
-    q̇ (dof each)] and ints [finite, held, iterations, capped, m, locked, the warm start
-    (n_c each)]."""
-    (finite, x, eI, dx, a, dq, tm, nm, achieved, locked, held, side, iterations, lam, scale, capped, q1,
-     qd) = _tick_parts(Rn0, pn0, axes0, anchors0, Pg0, Gg0, H, ints, floats, dyn, q, warm, G)
+    of many; :class:`TickOutputs` reads them): floats [λ, speed scale, q after the tick,
+    q̇, dq, J#Δx, N z (dof each), the collision potentials' costs, gradients (dof each),
+    distances, closest points a and b and normals (k, 3k, 3k, 3k over all pairs), x, Δe (dim
+    each), Δx, activations, achieved (m each)] and ints [finite, held, iterations, capped,
+    m, locked, the warm start (n_c each)]."""
+    (finite, x, eI, dx, a, dq, tm, nm, achieved, locked, held, side, iterations, lam, scale, capped, q1, qd,
+     pcost, pgrad, pdist, pxa, pxb, pnrm) = _tick_parts(Rn0, pn0, axes0, anchors0, Pg0, Gg0, H, ints, floats, dyn, q,
+                                                       warm, G)
     dim, n, nc = x.shape[0], q.shape[0], locked.shape[0]
     m = dx.shape[0]
-    fo = np.empty(2 + 2 * dim + 3 * m + 6 * n)
+    fo = np.empty(2 + 5 * n + pcost.shape[0] + pgrad.size + 10 * pdist.shape[0] + 2 * dim + 3 * m)
     fo[0], fo[1] = lam, scale
     k = 2
-    for v in (x, eI, dx, a, achieved, dq, tm, nm, q1, q1, qd):
+    for v in (q1, qd, dq, tm, nm, pcost, pgrad.reshape(-1), pdist, pxa.reshape(-1), pxb.reshape(-1),
+              pnrm.reshape(-1), x, eI, dx, a, achieved):
         fo[k:k + v.shape[0]] = v
         k += v.shape[0]
     io = np.empty(5 + 2 * nc, dtype=np.int64)
@@ -148,19 +156,34 @@ def _tick(Rn0, pn0, axes0, anchors0, Pg0, Gg0, H, ints, floats, dyn, q, warm, G)
     return fo, io
 
 
-def _unpack_outputs(fo: NDArray[np.float64], io: NDArray[np.int64], dim: int, n: int, nc: int) -> tuple:
-    """The outputs of :func:`_tick_parts` from :func:`_tick`'s two packed arrays, as views
-    (the controller's q, the writable one, first of the two q; ``locked`` as 0/1)."""
-    finite, held, iterations, capped, m = io[:5].tolist()
-    k = 2
-    views = []
-    for size in (dim, dim, m, m, m, n, n, n, n, n, n):
-        views.append(fo[k:k + size])
-        k += size
-    x, eI, dx, a, achieved, dq, tm, nm, q1, q_record, qd = views
-    lam, scale = fo[0], fo[1]
-    return (bool(finite), x, eI, dx, a, dq, tm, nm, achieved, io[5:5 + nc], held, io[5 + nc:],
-            iterations, lam, scale, bool(capped), q1, q_record, qd)
+class TickOutputs:
+    """Where :func:`_tick`'s outputs are in its two packed arrays, for a robot of ``n``
+    dofs, ``dim`` task rows and ``nc`` controlled dofs; the parts that depend on the
+    number m of active rows (``fo`` beyond ``x``) start at :attr:`rows`."""
+
+    __slots__ = ("n", "dim", "nc", "q", "qd", "dq", "task_motion", "nullspace_motion", "costs", "gradients",
+                 "distances", "points_a", "points_b", "normals", "x", "errors", "rows")
+
+    def __init__(self, n: int, dim: int, nc: int, potentials: int = 0, pairs: int = 0):
+        self.n, self.dim, self.nc = n, dim, nc
+        spans = [slice(2 + k * n, 2 + (k + 1) * n) for k in range(5)]
+        self.q, self.qd, self.dq, self.task_motion, self.nullspace_motion = spans
+        o = 2 + 5 * n
+        #: the collision potentials' parts: costs (potentials,), gradients (potentials × dof),
+        #: then over all their pairs distances (pairs,) and points a, b, normals (pairs × 3)
+        self.costs, o = slice(o, o + potentials), o + potentials
+        self.gradients, o = slice(o, o + potentials * n), o + potentials * n
+        self.distances, o = slice(o, o + pairs), o + pairs
+        self.points_a, self.points_b, self.normals = (slice(o + 3 * pairs * k, o + 3 * pairs * (k + 1))
+                                                       for k in range(3))
+        o += 9 * pairs
+        self.x, self.errors = slice(o, o + dim), slice(o + dim, o + 2 * dim)
+        self.rows = o + 2 * dim
+
+    def active(self, io: NDArray[np.int64]) -> tuple[slice, slice, slice]:
+        """The spans of Δx, the activations and the achieved motion (m each) in ``fo``."""
+        m, o = int(io[4]), self.rows
+        return slice(o, o + m), slice(o + m, o + 2 * m), slice(o + 2 * m, o + 3 * m)
 
 
 @njit(cache=True, nogil=True)
@@ -183,10 +206,11 @@ def _level_ends(act, priority, row):
 
 
 @njit(cache=True, nogil=True)
-def _gradient(q, alpha, kind, index, qj, qoff, qc, qk, G):
+def _gradient(q, alpha, kind, index, qj, qoff, qc, qk, G, GP):
     """Σ α_c ∂H_c/∂q over the criteria in their order (those with α > 0): kind 0, the
     joint-space quadratic ``index`` (its joints qj, centres qc, stiffnesses qk at
-    qoff[index]:qoff[index + 1]); kind 1, the given gradient G[index]. Returns (g, any)."""
+    qoff[index]:qoff[index + 1]); kind 1, the given gradient G[index]; kind 2, the
+    collision potential's GP[index]. Returns (g, any)."""
     n = q.shape[0]
     g = np.zeros(n)
     first = True
@@ -198,8 +222,10 @@ def _gradient(q, alpha, kind, index, qj, qoff, qc, qk, G):
             for t in range(qoff[index[c]], qoff[index[c] + 1]):
                 j = qj[t]
                 gc[j] = (q[j] - qc[t]) * qk[t]
-        else:
+        elif kind[c] == 1:
             gc[:] = G[index[c]]
+        else:
+            gc[:] = GP[index[c]]
         if alpha[c] != 1.0:
             for j in range(n):
                 gc[j] = alpha[c] * gc[j]
@@ -218,7 +244,9 @@ def _tick_parts(Rn0, pn0, axes0, anchors0, Pg0, Gg0, H, ints, floats, dyn, q, wa
     and Δe after the intervals (dim,), Δx and the activations of the active rows (m,), the
     solver kernel's dq, J#Δx, N z (dof,), achieved (m,), locked (n_c,), how many are,
     their sides (0 elsewhere: the next warm start), iterations, λ, speed scale, whether an
-    iteration cap was hit, q after the tick and q̇ = dq/dt); when ``finite`` is False (a
+    iteration cap was hit, q after the tick and q̇ = dq/dt, and the collision potentials'
+    costs, gradients (potentials, dof), distances (pairs,), points a, b and normals (pairs,
+    3)); when ``finite`` is False (a
     task or criterion gave NaN or inf) nothing is solved and the rest are placeholders."""
     # one call each, not comprehensions: a list of arrays costs reference counting per element
     I, ioff, woff, code = int_part(ints, 0), int_part(ints, 1), int_part(ints, 2), int_part(ints, 3)
@@ -227,11 +255,14 @@ def _tick_parts(Rn0, pn0, axes0, anchors0, Pg0, Gg0, H, ints, floats, dyn, q, wa
     priority, cols, body_node, rot_dof = int_part(ints, 12), int_part(ints, 13), int_part(ints, 14), int_part(ints, 15)
     tree, fbody, fheading, fnode = int_part(ints, 16), int_part(ints, 17), int_part(ints, 18), int_part(ints, 19)
     fchain_off, fchain, fslot = int_part(ints, 20), int_part(ints, 21), int_part(ints, 22)
+    parent, jtype, dof = int_part(ints, 23), int_part(ints, 24), int_part(ints, 25)
+    cp_ints, cp_ioff, cp_foff, cp_koff = int_part(ints, 26), int_part(ints, 27), int_part(ints, 28), int_part(ints, 29)
     wts, half, gain = float_part(ints, floats, 0), float_part(ints, floats, 1), float_part(ints, floats, 2)
     weight, qc, qk = float_part(ints, floats, 3), float_part(ints, floats, 4), float_part(ints, floats, 5)
     qmin, qmax, com_flat = float_part(ints, floats, 6), float_part(ints, floats, 7), float_part(ints, floats, 8)
     Winv0, no_vmax, offsets = float_part(ints, floats, 9), float_part(ints, floats, 10), float_part(ints, floats, 11)
     fpoint, fweight = float_part(ints, floats, 12), float_part(ints, floats, 13)
+    cp_floats, cp_params = float_part(ints, floats, 14), float_part(ints, floats, 15)
     com_local = com_flat.reshape((body_node.shape[0], 3))
     dim, tasks, nc, n = row[-1], row.shape[0] - 1, cols.shape[0], q.shape[0]
     xc = dyn[:dim]
@@ -268,7 +299,16 @@ def _tick_parts(Rn0, pn0, axes0, anchors0, Pg0, Gg0, H, ints, floats, dyn, q, wa
         Jm = np.empty((m, n))
         for i in range(m):
             Jm[i] = J[keep[i]]
-    g, has_g = _gradient(q, alpha, kind, index, qj, qoff, qc, qk, G)
+    npot, pairs = cp_ioff.shape[0] - 1, cp_koff[-1]
+    pcost, pgrad = np.empty(npot), np.empty((npot, n))
+    pdist, pxa, pxb, pnrm = np.empty(pairs), np.empty((pairs, 3)), np.empty((pairs, 3)), np.empty((pairs, 3))
+    for c in range(npot):  # the collision potentials, each from its packed geometry
+        k0, k1 = cp_koff[c], cp_koff[c + 1]
+        pcost[c] = potential_kernel(parent, jtype, dof, body_node, axes, anchors, Rn, pn,
+                                    cp_ints[cp_ioff[c]:cp_ioff[c + 1]], cp_floats[cp_foff[c]:cp_foff[c + 1]],
+                                    cp_params[4 * c:4 * c + 4], pdist[k0:k1], pxa[k0:k1], pxb[k0:k1], pnrm[k0:k1],
+                                    pgrad[c])
+    g, has_g = _gradient(q, alpha, kind, index, qj, qoff, qc, qk, G, pgrad)
     s = 0.0  # NaN or inf anywhere makes this sum of squares non-finite
     for i in range(m):
         s += dx[i] * dx[i]
@@ -279,7 +319,7 @@ def _tick_parts(Rn0, pn0, axes0, anchors0, Pg0, Gg0, H, ints, floats, dyn, q, wa
     if not np.isfinite(s):
         z, nb = np.zeros(n), np.zeros(cols.shape[0], dtype=np.bool_)
         return (False, x, eI, dx, a, z, z, z, np.zeros(m), nb, 0, np.zeros(cols.shape[0], dtype=np.int64), 0, 0.0, 0.0,
-                False, q.copy(), z)
+                False, q.copy(), z, pcost, pgrad, pdist, pxa, pxb, pnrm)
     ends = _level_ends(act, priority, row)
     zs = -dt if has_g else 0.0
     if ends.shape[0] > 1:
@@ -302,7 +342,25 @@ def _tick_parts(Rn0, pn0, axes0, anchors0, Pg0, Gg0, H, ints, floats, dyn, q, wa
         integrate_rotations(q, dq, rot_dof, q1)
     for j in range(n):
         q1[j] = min(max(q1[j], qmin[j]), qmax[j])
-    return True, x, eI, dx, a, dq, tm, nm, achieved, locked, held, side, iterations, lam, scale, capped, q1, dq / dt
+    return (True, x, eI, dx, a, dq, tm, nm, achieved, locked, held, side, iterations, lam, scale, capped, q1, dq / dt,
+            pcost, pgrad, pdist, pxa, pxb, pnrm)
+
+
+def _collision_potential(criterion: Criterion, name: str) -> CollisionPotential | None:
+    """The criterion's :meth:`~actionframes.criterion.Criterion.collision_potential`,
+    checked; None for a criterion with minimum distances (its rows need the Kinematics in
+    Python, and the distances of its own ``evaluate``)."""
+    form = criterion.collision_potential()
+    if form is None or criterion.has_min_distances:
+        return None
+    if not isinstance(form, CollisionPotential):
+        raise ConfigurationError(f"Controller: criterion {name!r} ({type(criterion).__name__}): collision_potential "
+                                 f"returned {type(form).__name__}, expected a CollisionPotential or None")
+    if form.pairs.robot is not criterion.robot:
+        raise ConfigurationError(f"Controller: criterion {name!r} ({type(criterion).__name__}): collision_potential's "
+                                 f"pairs were made for another robot than the criterion's "
+                                 f"({criterion.robot.name!r}): make them from the criterion's robot")
+    return form
 
 
 def _joint_quadratic(criterion: Criterion, name: str, dof: int) -> JointQuadratic | None:
@@ -349,10 +407,26 @@ class CompiledTick:
         self.python: list[Any] = []
         #: name → form of the joint-space quadratics (their records are made from it on access)
         self.quadratic: dict[str, JointQuadratic] = {}
+        #: name → (index, first and end pair, pair names) of the collision potentials computed in
+        #: the call (their records are made from its outputs on access)
+        self.potentials: dict[str, tuple[int, int, int, tuple[tuple[str, str], ...]]] = {}
+        cp_ints, cp_floats, cp_params, cp_ioff, cp_foff, cp_koff = [], [], [], [0], [0], [0]
         for slot in criteria:
             name, criterion = slot.name, slot.criterion
             form = _joint_quadratic(criterion, name, robot.dof)
-            if form is None:
+            potential = None if form is not None else _collision_potential(criterion, name)
+            if potential is not None:
+                kind.append(2)
+                index.append(len(self.potentials))
+                self.potentials[name] = (len(self.potentials), cp_koff[-1], cp_koff[-1] + len(potential.pairs),
+                                         potential.pairs.names)
+                cp_ints.append(potential.geometry[0])
+                cp_floats.append(potential.geometry[1])
+                cp_params.append(potential.parameters)
+                cp_ioff.append(cp_ioff[-1] + potential.geometry[0].size)
+                cp_foff.append(cp_foff[-1] + potential.geometry[1].size)
+                cp_koff.append(cp_koff[-1] + len(potential.pairs))
+            elif form is None:
                 kind.append(1)
                 index.append(len(self.python))
                 self.python.append(slot)
@@ -388,16 +462,23 @@ class CompiledTick:
                    "index": np.array(index), "qj": qj, "qoff": np.array(offsets),
                    "priority": np.array([s.priority for s in slots]), "cols": solver.cols,
                    "body_node": robot._body_node_arr, "rot_dof": robot._rot_dof, "tree": tree, "fbody": fbody,
-                   "fheading": fheading, "fnode": fnode, "fchain_off": fchain_off, "fchain": fchain, "fslot": fslot}
+                   "fheading": fheading, "fnode": fnode, "fchain_off": fchain_off, "fchain": fchain, "fslot": fslot,
+                   "parent": robot._parent, "jtype": robot._jtype, "dof": robot._dof,
+                   "cp_ints": np.concatenate(cp_ints) if cp_ints else np.zeros(0, dtype=np.int64),
+                   "cp_ioff": np.array(cp_ioff), "cp_foff": np.array(cp_foff), "cp_koff": np.array(cp_koff)}
         parts_f = {"wts": plan._w, "half": half, "gain": np.array([s.gain for s in slots], dtype=np.float64),
                    "weight": np.concatenate([np.asarray(s.task.weight, dtype=np.float64) for s in slots]),
                    "qc": qc, "qk": qk,
                    "qmin": robot.q_min, "qmax": robot.q_max, "com_local": robot._com_local, "Winv": solver._Winv,
-                   "no_vmax": solver._no_vmax, "tree_offsets": tree_offsets, "fpoint": fpoint, "fweight": fweight}
+                   "no_vmax": solver._no_vmax, "tree_offsets": tree_offsets, "fpoint": fpoint, "fweight": fweight,
+                   "cp_floats": np.concatenate(cp_floats) if cp_floats else np.zeros(0),
+                   "cp_params": np.concatenate(cp_params) if cp_params else np.zeros(0)}
         self._ints, self._floats = pack([parts_i[k] for k in INT_PARTS], [parts_f[k] for k in FLOAT_PARTS])
         #: name → rows of every task, in stacking order
         self.rows = {s.name: r for s, r in zip(slots, plan.slices)}
         self.names = [s.name for s in slots]
+        #: where the parts of :meth:`run`'s outputs are
+        self.outputs = TickOutputs(robot.dof, dim, solver.cols.shape[0], len(self.potentials), cp_koff[-1])
         #: the robot's tree it was made for (objects added since: make a new one)
         self.tree = robot._tree
         self._no_gradients = np.zeros((0, robot.dof))
@@ -405,8 +486,8 @@ class CompiledTick:
 
     def run(self, kin: Kinematics | None, xcs: list[NDArray[np.float64]], act: list[float],
             gradients: list[NDArray[np.float64]], q: NDArray[np.float64], qd: NDArray[np.float64] | None,
-            dt: float) -> tuple:
-        """The outputs of :func:`_tick_parts` for the tick from q toward the tasks' commanded
+            dt: float) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
+        """The packed outputs of :func:`_tick` (read by :attr:`outputs`) for the tick from q toward the tasks' commanded
         targets ``xcs``, with their activations ``act``, the gradients of :attr:`python`
         (unscaled, in their order; a zero placeholder for those at α = 0), the last q̇ and
         ``dt`` [s]; ``kin`` is the Kinematics of q (the body-rate convention) when
@@ -433,8 +514,7 @@ class CompiledTick:
                                sv.limit_margin, sv.limit_zone, acc_dt2, sv.nullspace_damping, sv.adaptive,
                                sv.lock_limits, self._need_com)))
         kin_arrays = self._no_kinematics if kin is None else (kin._R, kin._p, kin._axes, kin._anchors)
-        fo, io = _tick(*kin_arrays, Pg, Gg, self.plan._H, self._ints, self._floats, dyn, q, sv._warm_side, G)
-        return _unpack_outputs(fo, io, self.plan.dim, q.shape[0], sv.cols.shape[0])
+        return _tick(*kin_arrays, Pg, Gg, self.plan._H, self._ints, self._floats, dyn, q, sv._warm_side, G)
 
 
 __all__ = ["CompiledTick", "INTERVAL_BLEND"]

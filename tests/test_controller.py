@@ -11,6 +11,7 @@ import pytest
 
 import actionframes
 from actionframes.controller import Controller, Recording, StepResult
+from actionframes.criterion import Criterion, CriterionValue
 from actionframes.errors import ConfigurationError, ParameterError, UnknownNameError
 from actionframes.geometry import Collision, Sphere
 from actionframes.kinematics import Kinematics
@@ -71,11 +72,22 @@ def test_humanoid_reaches_while_the_arm_stays_off_the_body(robot):
     assert min(r.criteria["collision"].min_distance for r in blind.results) < 0.0
 
 
-def test_one_kinematics_per_tick(robot, monkeypatch):
-    c = reaching(robot, collision_alpha=1.0)
+class ZeroCriterion(Criterion):
+    """A criterion without a form: the compiled tick makes a Kinematics in Python for it."""
+
+    def evaluate(self, kin):
+        return CriterionValue(0.0, np.zeros(kin.q.shape[0]))
+
+
+@pytest.mark.parametrize("python_criterion", [False, True], ids=["all in the call", "a Python criterion"])
+def test_one_kinematics_per_tick(robot, monkeypatch, python_criterion):
+    c = reaching(robot, collision_alpha=1.0)  # the collision potential is computed in the compiled call
+    if python_criterion:
+        c.add_criterion(ZeroCriterion(robot))
     c.step(DT)
     calls = []
     original = Kinematics._compute  # every forward pass, however the Kinematics is made
+    per_tick = 1 if python_criterion else 0
 
     def counting(self, *args, **kwargs):
         calls.append(1)
@@ -84,11 +96,11 @@ def test_one_kinematics_per_tick(robot, monkeypatch):
     monkeypatch.setattr(Kinematics, "_compute", counting)
     for _ in range(5):
         c.step(DT)
-    assert len(calls) == 5
+    assert c.compiled and len(calls) == 5 * per_tick
     kin = c.kinematics
-    assert c.kinematics is kin and len(calls) == 6  # cached until q changes
+    assert c.kinematics is kin and len(calls) == 5 * per_tick + 1  # cached until q changes
     c.step(DT)
-    assert len(calls) == 6  # the step reuses it
+    assert len(calls) == 5 * per_tick + 1  # the step reuses it
 
 
 def test_activation_ramp_is_smooth(robot):

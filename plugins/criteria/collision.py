@@ -2,152 +2,21 @@
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from numba import njit
 from numpy.typing import NDArray
 
-from actionframes.criterion import Criterion, CriterionValue, MinDistanceRows
-from actionframes.distance import BodyPairs, body_pairs_kernel, pairs_between
+from actionframes.collision_potential import CollisionPotential, CollisionValue
+from actionframes.criterion import Criterion, MinDistanceRows
+from actionframes.distance import BodyPairs, pairs_between
 from actionframes.errors import ParameterError, UnknownNameError
-from actionframes.packing import float_part, int_part, pack
 from actionframes.parameters import number
-from actionframes.relative import kernel_arrays, points_jacobians_kernel, tree_arrays
 
 if TYPE_CHECKING:  # pragma: no cover
     from actionframes.kinematics import Kinematics
     from actionframes.robot import Robot
-
-
-@dataclass(frozen=True, slots=True)
-class CollisionValue(CriterionValue):
-    """Cost and gradient of the collision criterion, with the distances it saw.
-
-    Attributes:
-        cost: H_coll(q) (weights applied).
-        gradient: ∂H/∂q, (dof,).
-        distances: (k,) signed closest distance of each body pair [m]; a pair whose
-            bounding spheres are more than d_B apart is not computed and holds the spheres'
-            distance instead (a lower bound, above d_B: it costs nothing either way).
-        points_a, points_b: (k, 3) the closest points [m], world.
-        pairs: the (body_a, body_b) names, aligned with ``distances``.
-    """
-
-    distances: NDArray[np.float64]
-    points_a: NDArray[np.float64]
-    points_b: NDArray[np.float64]
-    pairs: tuple[tuple[str, str], ...]
-
-    @property
-    def min_distance(self) -> float:
-        """The smallest closest distance over all pairs [m]."""
-        return float(self.distances.min())
-
-    @property
-    def closest_pair(self) -> tuple[str, str]:
-        """The pair at :attr:`min_distance`."""
-        return self.pairs[int(np.argmin(self.distances))]
-
-
-#: the int and float parts of a criterion's packed geometry (``_geometry``): the arrays of
-#: ``BodyPairs.kernel_arguments``, then the body centres and pairs and the pair weights
-_INT_ARGS = (0, 3, 5, 6, 8, 9, 11, 12, 13, 14, 16)  # their positions in kernel_arguments
-_FLOAT_ARGS = (1, 2, 4, 7, 10, 15)
-
-
-@njit(cache=True, nogil=True)
-def collision_kernel(node_R, node_p, ints, floats, dist, xa, xb, n, d_B, s, kappa, points, bodies, forces, cutoff):
-    """Distances of all body pairs, the cost Σ w_i (g_p + κ g_c) and, for the active pairs
-    (d_p ≤ d_B), the points and 'forces' f with ∂H/∂q = Σ_points J_pᵀ f. The pairs'
-    geometry comes packed (:mod:`actionframes.packing`: ``_INT_ARGS``, then the centre
-    nodes, the centre slots and the pairs' bodies; ``_FLOAT_ARGS``, then the centres and
-    the pair weights).
-
-    Pairs whose bounding spheres are more than ``cutoff`` (≥ d_B) apart are culled: they
-    cost nothing whatever their exact distance, which is then only bounded from below.
-
-    Returns (cost, number of points written)."""
-    shape_node, shape_type, hull_start, hull_count, hull_adj_start, hull_adj, pair_start, pair_sa, pair_sb, \
-        bound_node, bound_slots = [int_part(ints, k) for k in range(11)]
-    center_node, center_slots, pairs = int_part(ints, 11), int_part(ints, 12), int_part(ints, 13)
-    shape_R, shape_p, shape_dims, hull_vertices, shape_bound, bound_sphere = [float_part(ints, floats, k)
-                                                                              for k in range(6)]
-    center_local, w = float_part(ints, floats, 6), float_part(ints, floats, 7)
-    ns = shape_node.shape[0]
-    center_local = center_local.reshape((-1, 3))
-    center_slot = center_slots.reshape((-1, 2))
-    body_ab = pairs.reshape((-1, 2))
-    body_pairs_kernel(node_R, node_p, shape_node, shape_R.reshape((ns, 3, 3)), shape_p.reshape((ns, 3)), shape_type,
-                      shape_dims.reshape((ns, -1)), hull_start, hull_count, hull_vertices.reshape((-1, 3)),
-                      hull_adj_start, hull_adj, shape_bound.reshape((ns, -1)), pair_start, pair_sa, pair_sb,
-                      bound_node, bound_sphere.reshape((bound_node.shape[0], -1)), bound_slots.reshape((-1, 2)),
-                      cutoff, np.empty((ns, 3, 3)), np.empty((ns, 3)), dist, xa, xb, n,
-                      np.empty(dist.shape[0], dtype=np.int64))
-    cost = 0.0
-    m = 0
-    for i in range(dist.shape[0]):
-        d = dist[i]
-        if d > d_B:
-            continue
-        # body centres (fixed points of the bodies' collision geometry)
-        sa = center_slot[i, 0]
-        sb = center_slot[i, 1]
-        na = center_node[sa]
-        nb = center_node[sb]
-        ca0 = (node_p[na, 0] + node_R[na, 0, 0] * center_local[sa, 0]
-               + node_R[na, 0, 1] * center_local[sa, 1] + node_R[na, 0, 2] * center_local[sa, 2])
-        ca1 = (node_p[na, 1] + node_R[na, 1, 0] * center_local[sa, 0]
-               + node_R[na, 1, 1] * center_local[sa, 1] + node_R[na, 1, 2] * center_local[sa, 2])
-        ca2 = (node_p[na, 2] + node_R[na, 2, 0] * center_local[sa, 0]
-               + node_R[na, 2, 1] * center_local[sa, 1] + node_R[na, 2, 2] * center_local[sa, 2])
-        cb0 = (node_p[nb, 0] + node_R[nb, 0, 0] * center_local[sb, 0]
-               + node_R[nb, 0, 1] * center_local[sb, 1] + node_R[nb, 0, 2] * center_local[sb, 2])
-        cb1 = (node_p[nb, 1] + node_R[nb, 1, 0] * center_local[sb, 0]
-               + node_R[nb, 1, 1] * center_local[sb, 1] + node_R[nb, 1, 2] * center_local[sb, 2])
-        cb2 = (node_p[nb, 2] + node_R[nb, 2, 0] * center_local[sb, 0]
-               + node_R[nb, 2, 1] * center_local[sb, 1] + node_R[nb, 2, 2] * center_local[sb, 2])
-        v0, v1, v2 = cb0 - ca0, cb1 - ca1, cb2 - ca2
-        dc = math.sqrt(v0 * v0 + v1 * v1 + v2 * v2)
-        ex = math.exp(-dc)
-        if d < 0.0:  # linear zone (penetration)
-            gp = s * d_B * (d_B - 2.0 * d)
-            dgp = -2.0 * s * d_B
-            gc = ex
-            dgc_dp = 0.0
-            dgc_dc = -ex
-        else:  # parabolic zone
-            gp = s * (d - d_B) * (d - d_B)
-            dgp = 2.0 * s * (d - d_B)
-            f = 1.0 - d / d_B
-            gc = f * ex
-            dgc_dp = -ex / d_B
-            dgc_dc = -f * ex
-        wi = w[i]
-        cost += wi * (gp + kappa * gc)
-        cd = wi * (dgp + kappa * dgc_dp)  # ∂H/∂d_p; ∂d_p/∂q = nᵀ(J_pb − J_pa), eq. (11)
-        cc = wi * kappa * dgc_dc  # ∂H/∂d_c; ∂d_c/∂q = uᵀ(J_Cb − J_Ca), u = (C_b − C_a)/d_c
-        for r in range(3):
-            points[m, r] = xa[i, r]
-            points[m + 1, r] = xb[i, r]
-            forces[m, r] = -cd * n[i, r]
-            forces[m + 1, r] = cd * n[i, r]
-        bodies[m] = body_ab[i, 0]
-        bodies[m + 1] = body_ab[i, 1]
-        m += 2
-        if cc != 0.0 and dc > 1e-12:
-            k = cc / dc
-            points[m, 0], points[m, 1], points[m, 2] = ca0, ca1, ca2
-            points[m + 1, 0], points[m + 1, 1], points[m + 1, 2] = cb0, cb1, cb2
-            forces[m, 0], forces[m, 1], forces[m, 2] = -k * v0, -k * v1, -k * v2
-            forces[m + 1, 0], forces[m + 1, 1], forces[m + 1, 2] = k * v0, k * v1, k * v2
-            bodies[m] = body_ab[i, 0]
-            bodies[m + 1] = body_ab[i, 1]
-            m += 2
-    return cost, m
 
 
 def _body(robot: Robot, value: Any, param: str, owner: str) -> str:
@@ -246,8 +115,9 @@ class CollisionAvoidance(Criterion):
     ∂d_c/∂q = uᵀ(J_Cb − J_Ca), u = (C_b − C_a)/d_c. A body that is fixed in the world has
     zero point Jacobians; one held by the robot (an object attached to a hand) moves
     with the hand's joints; the dofs of free objects get gradient entries too (the solver
-    leaves them out). All closest points' Jacobians come from one
-    ``Kinematics.points_jacobians`` call.
+    leaves them out). The cost and gradient are the framework's
+    :class:`~actionframes.collision_potential.CollisionPotential`, which the controller's
+    compiled tick computes in its own call when the criterion has no ``d_min``.
 
     With ``center_weight = 1`` H is the paper's eq. (9) literally; the default 0.1 keeps
     the closest-point term dominant near contact (its slope there, 2 s d_B = 20 with the
@@ -316,17 +186,14 @@ class CollisionAvoidance(Criterion):
         self.pairs = BodyPairs(robot, [(a, b) for a, b, _ in final], what=f"{owner} pairs")
         self.pair_weights = np.array([w for _, _, w in final]) * self.weight
         self.pair_weights.flags.writeable = False
-        geometry = self.pairs.kernel_arguments()  # packed: a call's arguments cost on every tick
-        self._geometry = pack([*(geometry[i] for i in _INT_ARGS), self.pairs.center_nodes, self.pairs.center_slots,
-                               self.pairs.pairs],
-                              [*(geometry[i] for i in _FLOAT_ARGS), self.pairs.centers_local, self.pair_weights])
         self.d_min = _min_distances(robot, d_min, final, owner)
         self.d_min.flags.writeable = False
         self._bounded = ~np.isnan(self.d_min)
         self._d_min_or_low = np.where(self._bounded, self.d_min, -np.inf)  # a pair without d_min is never near it
         self._near = self._d_min_or_low + self.d_B  # the distances [m] below which a pair gets a row
         self._near_max = float(self._near.max()) if len(self.d_min) else -np.inf
-        self._cutoff = max(self.d_B, self._near_max)  # evaluate's distances serve the d_min rows too
+        cutoff = max(self.d_B, self._near_max)  # evaluate's distances serve the d_min rows too
+        self._potential = CollisionPotential(self.pairs, self.pair_weights, self.d_B, self.s, kappa, cutoff)
         self._closest: tuple | None = None  # (kin, distances, points a, points b, normals) of the last evaluate
 
     @property
@@ -336,26 +203,14 @@ class CollisionAvoidance(Criterion):
 
     def evaluate(self, kin: Kinematics) -> CollisionValue:
         """H and ∂H/∂q (dof,) at ``kin`` (weights applied), with the pair distances."""
-        P = self.pairs
-        k = len(P)
-        dist = np.empty(k)
-        xa, xb, nrm = np.empty((k, 3)), np.empty((k, 3)), np.empty((k, 3))
-        points = np.empty((4 * k, 3))
-        forces = np.empty((4 * k, 3))
-        bodies = np.empty(4 * k, dtype=np.int64)
-        # mypy cannot map the unpacked arguments onto the numba Dispatcher's parameters
-        cost, m = collision_kernel(*kernel_arrays(kin)[2:], *self._geometry, dist, xa, xb, nrm,  # type: ignore[call-arg]
-                                   self.d_B, self.s, self.center_weight, points, bodies, forces, self._cutoff)
-        self._closest = (kin, dist, xa, xb, nrm)  # exact up to the cutoff: min_distance_rows reads them
-        if m:  # the points' Jacobians (m, 3, dof) in one call; the kernel's own output needs no checks
-            parent, jtype, dof, body_node = tree_arrays(self.robot)
-            axes, anchors = kernel_arrays(kin)[:2]
-            Jp = np.zeros((m, 3, kin.q.shape[0]))  # dofs now: objects may have been added
-            points_jacobians_kernel(parent, jtype, dof, axes, anchors, body_node[bodies[:m]], points[:m], Jp)
-            g = forces[:m].reshape(-1) @ Jp.reshape(3 * m, kin.q.shape[0])
-        else:
-            g = np.zeros(kin.q.shape[0])
-        return CollisionValue(float(cost), g, dist, xa, xb, P.names)
+        v = self._potential.evaluate(kin)
+        self._closest = (kin, v.distances, v.points_a, v.points_b, v.normals)  # min_distance_rows reads them
+        return v
+
+    def collision_potential(self) -> CollisionPotential:
+        """The criterion's form: the compiled tick computes it in its call (see
+        :meth:`~actionframes.criterion.Criterion.collision_potential`)."""
+        return self._potential
 
     @property
     def has_min_distances(self) -> bool:
