@@ -483,6 +483,8 @@ class CompiledTick:
         self.tree = robot._tree
         self._no_gradients = np.zeros((0, robot.dof))
         self._no_gradients.flags.writeable = False
+        self._parameters: tuple = ()  # the last tick's PARAMETERS, and as an array
+        self._parameter_array = np.zeros(0)
 
     def run(self, kin: Kinematics | None, xcs: list[NDArray[np.float64]], act: list[float],
             gradients: list[NDArray[np.float64]], q: NDArray[np.float64], qd: NDArray[np.float64] | None,
@@ -503,16 +505,15 @@ class CompiledTick:
             Pg, Gg = self._no_frames
         if not gradients:
             G = self._no_gradients
-        elif len(gradients) == 1:
-            G = gradients[0].reshape(1, -1)
         else:
-            G = np.stack(gradients)
-        G.flags.writeable = False
+            G = gradients[0].reshape(1, -1) if len(gradients) == 1 else np.stack(gradients)
+            G.flags.writeable = False
         vmax_dt, brake, vprev_dt, acc_dt2 = sv._tick_settings(dt, qd)
-        dyn = np.concatenate((*xcs, act, alphas, vprev_dt, vmax_dt,
-                              (dt, sv.damping, sv.damping_min, sv.damping_max, sv.singular_threshold, brake,
-                               sv.limit_margin, sv.limit_zone, acc_dt2, sv.nullspace_damping, sv.adaptive,
-                               sv.lock_limits, self._need_com)))
+        parameters = (dt, sv.damping, sv.damping_min, sv.damping_max, sv.singular_threshold, brake, sv.limit_margin,
+                      sv.limit_zone, acc_dt2, sv.nullspace_damping, sv.adaptive, sv.lock_limits, self._need_com)
+        if parameters != self._parameters:  # dt or the solver's settings changed (a tuple to an array: 1 µs)
+            self._parameters, self._parameter_array = parameters, np.array(parameters, dtype=np.float64)
+        dyn = np.concatenate((*xcs, act + alphas, vprev_dt, vmax_dt, self._parameter_array))
         kin_arrays = self._no_kinematics if kin is None else (kin._R, kin._p, kin._axes, kin._anchors)
         return _tick(*kin_arrays, Pg, Gg, self.plan._H, self._ints, self._floats, dyn, q, sv._warm_side, G)
 
