@@ -115,20 +115,26 @@ FLOAT_PARTS = ("wts", "half", "gain", "weight", "qc", "qk", "qmin", "qmax", "com
 #: :meth:`CompiledTick.run`, read by :func:`_tick`)
 PARAMETERS = ("dt", "damping", "damping_min", "damping_max", "singular_threshold", "brake", "limit_margin",
               "limit_zone", "acc_dt2", "nullspace_damping", "adaptive", "lock_limits", "need_com")
+_N_PARAMETERS = len(PARAMETERS)
 
 
 @njit(cache=True, nogil=True)
-def _tick(Rn0, pn0, axes0, anchors0, Pg0, Gg0, H, ints, floats, dyn, q, warm, G):
-    """:func:`_tick_parts` of packed inputs: the plan's, rows', criteria's, solver's,
-    tree's and frame forms' fixed arrays in ``ints`` and ``floats``
+def _tick(H, ints, floats, dyn, given):
+    """:func:`_tick_parts` of packed inputs (five arguments: from cold caches, each array
+    argument costs up to 1 µs to unbox): the plan's header H, the plan's, rows',
+    criteria's, solver's, tree's and frame forms' fixed arrays in ``ints`` and ``floats``
     (:mod:`actionframes.packing`, parts ``INT_PARTS`` and ``FLOAT_PARTS``), and per tick
     ``dyn`` = [commanded targets (dim,), the tasks' activations, the criteria's α, q̇Δt of
-    the last step and the speed limits times Δt (n_c each), the ``PARAMETERS``].
+    the last step and the speed limits times Δt (n_c each), the ``PARAMETERS``, q (dof,),
+    the warm start (n_c,)] and ``given`` = [whether a Kinematics is given, whether frame
+    blocks are, the number g of frame slots, the number k of gradients, then those given:
+    the Kinematics' node rotations (nodes, 3, 3) and positions (nodes, 3), joint axes and
+    anchors (dof, 3 each), the frames' blocks P (g, 4, 3) and G (g, 6, dof), the criteria's
+    gradients (k, dof), each flattened].
 
     The Kinematics of q (the body-rate convention) is computed here, unless one made in
-    Python is given (``Rn0``, ``pn0``, ``axes0``, ``anchors0``, its arrays; else empty);
-    so are the blocks of the frames given by their forms. ``Pg0``, ``Gg0`` hold the
-    blocks of the other frames (their slots of the forms are overwritten in a copy).
+    Python is given; so are the blocks of the frames given by their forms (the slots of
+    the forms are overwritten in a copy of the blocks given, or in zeros).
 
     Returns the outputs packed into two arrays (one boxed array costs less than a tuple
     of many; :class:`TickOutputs` reads them): floats [λ, speed scale, q after the tick,
@@ -137,9 +143,8 @@ def _tick(Rn0, pn0, axes0, anchors0, Pg0, Gg0, H, ints, floats, dyn, q, warm, G)
     each), Δx, activations, achieved (m each)] and ints [finite, held, iterations, capped,
     m, locked, the warm start (n_c each)]."""
     (finite, x, eI, dx, a, dq, tm, nm, achieved, locked, held, side, iterations, lam, scale, capped, q1, qd,
-     pcost, pgrad, pdist, pxa, pxb, pnrm) = _tick_parts(Rn0, pn0, axes0, anchors0, Pg0, Gg0, H, ints, floats, dyn, q,
-                                                       warm, G)
-    dim, n, nc = x.shape[0], q.shape[0], locked.shape[0]
+     pcost, pgrad, pdist, pxa, pxb, pnrm) = _tick_parts(H, ints, floats, dyn, given)
+    dim, n, nc = x.shape[0], q1.shape[0], locked.shape[0]
     m = dx.shape[0]
     fo = np.empty(2 + 5 * n + pcost.shape[0] + pgrad.size + 10 * pdist.shape[0] + 2 * dim + 3 * m)
     fo[0], fo[1] = lam, scale
@@ -239,7 +244,7 @@ def _gradient(q, alpha, kind, index, qj, qoff, qc, qk, G, GP):
 
 
 @njit(cache=True, nogil=True)
-def _tick_parts(Rn0, pn0, axes0, anchors0, Pg0, Gg0, H, ints, floats, dyn, q, warm, G):
+def _tick_parts(H, ints, floats, dyn, given):
     """One tick (see the module docstring) of :func:`_tick`'s inputs. Returns (finite, x
     and Δe after the intervals (dim,), Δx and the activations of the active rows (m,), the
     solver kernel's dq, J#Δx, N z (dof,), achieved (m,), locked (n_c,), how many are,
@@ -264,21 +269,39 @@ def _tick_parts(Rn0, pn0, axes0, anchors0, Pg0, Gg0, H, ints, floats, dyn, q, wa
     fpoint, fweight = float_part(ints, floats, 12), float_part(ints, floats, 13)
     cp_floats, cp_params = float_part(ints, floats, 14), float_part(ints, floats, 15)
     com_local = com_flat.reshape((body_node.shape[0], 3))
-    dim, tasks, nc, n = row[-1], row.shape[0] - 1, cols.shape[0], q.shape[0]
+    dim, tasks, nc, n = row[-1], row.shape[0] - 1, cols.shape[0], qmin.shape[0]
     xc = dyn[:dim]
     act = dyn[dim:dim + tasks]
     alpha = dyn[dim + tasks:dim + tasks + kind.shape[0]]
     o = dim + tasks + kind.shape[0]
     vprev_dt, vmax_dt = dyn[o:o + nc], dyn[o + nc:o + 2 * nc]
-    p = dyn[o + 2 * nc:]
-    if Rn0.shape[0]:  # the Kinematics made in Python (for its criteria or frames): its arrays
-        Rn, pn, axes, anchors = Rn0.copy(), pn0.copy(), axes0.copy(), anchors0.copy()
+    o += 2 * nc
+    p = dyn[o:o + _N_PARAMETERS]
+    o += _N_PARAMETERS
+    q = dyn[o:o + n]
+    warm = np.empty(nc, dtype=np.int64)
+    for j in range(nc):
+        warm[j] = int(dyn[o + n + j])
+    nn = offsets.shape[0] // 15  # the tree's nodes: R_off (9), p_off (3) and axis (3) each
+    g, k = int(given[2]), int(given[3])
+    o = 4
+    if given[0] != 0.0:  # the Kinematics made in Python (for its criteria or frames): its arrays
+        Rn = given[o:o + 9 * nn].copy().reshape((nn, 3, 3))
+        pn = given[o + 9 * nn:o + 12 * nn].copy().reshape((nn, 3))
+        axes = given[o + 12 * nn:o + 12 * nn + 3 * n].copy().reshape((n, 3))
+        anchors = given[o + 12 * nn + 3 * n:o + 12 * nn + 6 * n].copy().reshape((n, 3))
+        o += 12 * nn + 6 * n
     else:
-        nn = offsets.shape[0] // 15  # the tree's nodes: R_off (9), p_off (3) and axis (3) each
         Rn, pn = np.empty((nn, 3, 3)), np.empty((nn, 3))
         axes, anchors = np.empty((n, 3)), np.empty((n, 3))
         K.forward_packed(tree, offsets, q, Rn, pn, axes, anchors, True)
-    Pg, Gg = Pg0.copy(), Gg0.copy()
+    if given[1] != 0.0:  # the blocks of the frames computed in Python
+        Pg = given[o:o + 12 * g].copy().reshape((g, 4, 3))
+        Gg = given[o + 12 * g:o + 12 * g + 6 * g * n].copy().reshape((g, 6, n))
+        o += 12 * g + 6 * g * n
+    else:
+        Pg, Gg = np.zeros((g, 4, 3)), np.zeros((g, 6, n))
+    G = given[o:o + k * n].reshape((k, n))
     forms_kernel(axes, anchors, Rn, pn, fbody, fheading, fnode, fchain_off, fchain, fslot, fpoint, fweight, Pg, Gg)
     dt, lam, lam_min, lam_max, eps, brake, margin, zone, acc_dt2, lam_n = p[0], p[1], p[2], p[3], p[4], p[5], p[6], \
         p[7], p[8], p[9]
@@ -451,11 +474,8 @@ class CompiledTick:
         self.python_frames = len(slots_f) < len(forms)
         #: whether a tick needs a Kinematics made in Python: for the Python criteria or frames
         self.needs_kinematics = bool(self.python) or self.python_frames
-        g = max(len(forms), 1)
-        self._no_frames = np.zeros((g, 4, 3)), np.zeros((g, 6, robot.dof))
-        self._no_kinematics = np.zeros((0, 3, 3)), np.zeros((0, 3)), np.zeros((0, 3)), np.zeros((0, 3))
-        for a in (*self._no_frames, *self._no_kinematics):
-            a.flags.writeable = False
+        self._slots = max(len(forms), 1)  # the frames' slots of the blocks (one, unused, when none)
+        self._nothing_given = np.array([0.0, 0.0, self._slots, 0.0])  # _tick's ``given`` when nothing is
         tree, tree_offsets = robot._tree
         parts_i = {"I": plan._I, "ioff": plan._ioff, "woff": plan._woff, "code": plan._code, "row": plan._row,
                    "g1": plan._g1, "gF": plan._gF, "ecode": plan._ecode, "kind": np.array(kind),
@@ -481,8 +501,6 @@ class CompiledTick:
         self.outputs = TickOutputs(robot.dof, dim, solver.cols.shape[0], len(self.potentials), cp_koff[-1])
         #: the robot's tree it was made for (objects added since: make a new one)
         self.tree = robot._tree
-        self._no_gradients = np.zeros((0, robot.dof))
-        self._no_gradients.flags.writeable = False
         self._parameters: tuple = ()  # the last tick's PARAMETERS, and as an array
         self._parameter_array = np.zeros(0)
 
@@ -496,26 +514,24 @@ class CompiledTick:
         :attr:`needs_kinematics`, else None."""
         alphas = [slot.alpha for slot in self._criteria]
         sv = self.solver
-        if self.python_frames:
-            assert kin is not None
-            Pg, Gg = self.plan._frame_arrays(kin)
-            # the arrays whose write flag varies are passed read-only: one compiled signature
-            Pg.flags.writeable = Gg.flags.writeable = False
-        else:
-            Pg, Gg = self._no_frames
-        if not gradients:
-            G = self._no_gradients
-        else:
-            G = gradients[0].reshape(1, -1) if len(gradients) == 1 else np.stack(gradients)
-            G.flags.writeable = False
+        given = self._nothing_given
+        if kin is not None or gradients:
+            parts: list[Any] = [(kin is not None, self.python_frames, self._slots, len(gradients))]
+            if kin is not None:
+                parts += [kin._R.reshape(-1), kin._p.reshape(-1), kin._axes.reshape(-1), kin._anchors.reshape(-1)]
+            if self.python_frames:
+                assert kin is not None
+                Pg, Gg = self.plan._frame_arrays(kin)
+                parts += [Pg.reshape(-1), Gg.reshape(-1)]
+            parts += [gr.reshape(-1) for gr in gradients]
+            given = np.concatenate(parts)
         vmax_dt, brake, vprev_dt, acc_dt2 = sv._tick_settings(dt, qd)
         parameters = (dt, sv.damping, sv.damping_min, sv.damping_max, sv.singular_threshold, brake, sv.limit_margin,
                       sv.limit_zone, acc_dt2, sv.nullspace_damping, sv.adaptive, sv.lock_limits, self._need_com)
         if parameters != self._parameters:  # dt or the solver's settings changed (a tuple to an array: 1 µs)
             self._parameters, self._parameter_array = parameters, np.array(parameters, dtype=np.float64)
-        dyn = np.concatenate((*xcs, act + alphas, vprev_dt, vmax_dt, self._parameter_array))
-        kin_arrays = self._no_kinematics if kin is None else (kin._R, kin._p, kin._axes, kin._anchors)
-        return _tick(*kin_arrays, Pg, Gg, self.plan._H, self._ints, self._floats, dyn, q, sv._warm_side, G)
+        dyn = np.concatenate((*xcs, act + alphas, vprev_dt, vmax_dt, self._parameter_array, q, sv._warm_side))
+        return _tick(self.plan._H, self._ints, self._floats, dyn, given)
 
 
 __all__ = ["CompiledTick", "INTERVAL_BLEND"]
