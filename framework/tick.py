@@ -133,8 +133,8 @@ def _tick(H, ints, floats, dyn, given):
     gradients (k, dof), each flattened].
 
     The Kinematics of q (the body-rate convention) is computed here, unless one made in
-    Python is given; so are the blocks of the frames given by their forms (the slots of
-    the forms are overwritten in a copy of the blocks given, or in zeros).
+    Python is given; so are the blocks of the frames given by their forms (written into
+    their slots of the blocks given, or of zeros).
 
     Returns the outputs packed into two arrays (one boxed array costs less than a tuple
     of many; :class:`TickOutputs` reads them): floats [λ, speed scale, q after the tick,
@@ -251,8 +251,8 @@ def _tick_parts(H, ints, floats, dyn, given):
     their sides (0 elsewhere: the next warm start), iterations, λ, speed scale, whether an
     iteration cap was hit, q after the tick and q̇ = dq/dt, and the collision potentials'
     costs, gradients (potentials, dof), distances (pairs,), points a, b and normals (pairs,
-    3)); when ``finite`` is False (a
-    task or criterion gave NaN or inf) nothing is solved and the rest are placeholders."""
+    3)); when ``finite`` is False (a task or criterion gave NaN or inf) nothing is solved
+    and the rest are placeholders."""
     # one call each, not comprehensions: a list of arrays costs reference counting per element
     I, ioff, woff, code = int_part(ints, 0), int_part(ints, 1), int_part(ints, 2), int_part(ints, 3)
     row, g1, gF, ecode = int_part(ints, 4), int_part(ints, 5), int_part(ints, 6), int_part(ints, 7)
@@ -286,18 +286,19 @@ def _tick_parts(H, ints, floats, dyn, given):
     g, k = int(given[2]), int(given[3])
     o = 4
     if given[0] != 0.0:  # the Kinematics made in Python (for its criteria or frames): its arrays
-        Rn = given[o:o + 9 * nn].copy().reshape((nn, 3, 3))
-        pn = given[o + 9 * nn:o + 12 * nn].copy().reshape((nn, 3))
-        axes = given[o + 12 * nn:o + 12 * nn + 3 * n].copy().reshape((n, 3))
-        anchors = given[o + 12 * nn + 3 * n:o + 12 * nn + 6 * n].copy().reshape((n, 3))
+        Rn = given[o:o + 9 * nn].reshape((nn, 3, 3))
+        pn = given[o + 9 * nn:o + 12 * nn].reshape((nn, 3))
+        axes = given[o + 12 * nn:o + 12 * nn + 3 * n].reshape((n, 3))
+        anchors = given[o + 12 * nn + 3 * n:o + 12 * nn + 6 * n].reshape((n, 3))
         o += 12 * nn + 6 * n
     else:
         Rn, pn = np.empty((nn, 3, 3)), np.empty((nn, 3))
         axes, anchors = np.empty((n, 3)), np.empty((n, 3))
         K.forward_packed(tree, offsets, q, Rn, pn, axes, anchors, True)
-    if given[1] != 0.0:  # the blocks of the frames computed in Python
-        Pg = given[o:o + 12 * g].copy().reshape((g, 4, 3))
-        Gg = given[o + 12 * g:o + 12 * g + 6 * g * n].copy().reshape((g, 6, n))
+    if given[1] != 0.0:  # the blocks of the frames computed in Python (the forms' slots are written
+        # over: ``given`` is made for this tick)
+        Pg = given[o:o + 12 * g].reshape((g, 4, 3))
+        Gg = given[o + 12 * g:o + 12 * g + 6 * g * n].reshape((g, 6, n))
         o += 12 * g + 6 * g * n
     else:
         Pg, Gg = np.zeros((g, 4, 3)), np.zeros((g, 6, n))
@@ -507,11 +508,12 @@ class CompiledTick:
     def run(self, kin: Kinematics | None, xcs: list[NDArray[np.float64]], act: list[float],
             gradients: list[NDArray[np.float64]], q: NDArray[np.float64], qd: NDArray[np.float64] | None,
             dt: float) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
-        """The packed outputs of :func:`_tick` (read by :attr:`outputs`) for the tick from q toward the tasks' commanded
-        targets ``xcs``, with their activations ``act``, the gradients of :attr:`python`
-        (unscaled, in their order; a zero placeholder for those at α = 0), the last q̇ and
-        ``dt`` [s]; ``kin`` is the Kinematics of q (the body-rate convention) when
-        :attr:`needs_kinematics`, else None."""
+        """The packed outputs of :func:`_tick` (:attr:`outputs` says where each part is) for
+        the tick from q toward the tasks' commanded targets ``xcs``, with their activations
+        ``act``, the gradients of :attr:`python` (unscaled, in their order; a zero
+        placeholder for those at α = 0), the last q̇ and ``dt`` [s]; ``kin`` is the
+        Kinematics of q (the body-rate convention) when :attr:`needs_kinematics`, else
+        None."""
         alphas = [slot.alpha for slot in self._criteria]
         sv = self.solver
         given = self._nothing_given
