@@ -191,8 +191,8 @@ def potential_kernel(parent, jtype, dof, body_node, axes, anchors, node_R, node_
     points = np.empty((4 * k, 3))
     forces = np.empty((4 * k, 3))
     bodies = np.empty(4 * k, dtype=np.int64)
-    cost, m = potential_points_kernel(node_R, node_p, ints, floats, dist, xa, xb, nrm, params[0], params[1], params[2],
-                                points, bodies, forces, params[3])
+    cost, m = potential_points_kernel(node_R, node_p, ints, floats, dist, xa, xb, nrm, params[0], params[1],
+                                      params[2], points, bodies, forces, params[3])
     n = g.shape[0]
     g[:] = 0.0
     if m:  # g = Σ_points J_pᵀ f, the points' Jacobians in one call

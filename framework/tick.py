@@ -120,9 +120,11 @@ _N_PARAMETERS = len(PARAMETERS)
 
 @njit(cache=True, nogil=True)
 def _tick(H, ints, floats, dyn, given):
-    """:func:`_tick_parts` of packed inputs (five arguments: from cold caches, each array
-    argument costs up to 1 µs to unbox): the plan's header H, the plan's, rows',
-    criteria's, solver's, tree's and frame forms' fixed arrays in ``ints`` and ``floats``
+    """:func:`_tick_parts` of packed inputs, for a tick without collision potentials (the
+    distance code is not compiled into it; :func:`_tick_with_potentials` has it). Five
+    arguments, since from cold caches each array argument costs up to 1 µs to unbox: the
+    plan's header H, the plan's, rows', criteria's, solver's, tree's and frame forms' fixed
+    arrays in ``ints`` and ``floats``
     (:mod:`actionframes.packing`, parts ``INT_PARTS`` and ``FLOAT_PARTS``), and per tick
     ``dyn`` = [commanded targets (dim,), the tasks' activations, the criteria's α, q̇Δt of
     the last step and the speed limits times Δt (n_c each), the ``PARAMETERS``, q (dof,),
@@ -142,8 +144,25 @@ def _tick(H, ints, floats, dyn, given):
     distances, closest points a and b and normals (k, 3k, 3k, 3k over all pairs), x, Δe (dim
     each), Δx, activations, achieved (m each)] and ints [finite, held, iterations, capped,
     m, locked, the warm start (n_c each)]."""
-    (finite, x, eI, dx, a, dq, tm, nm, achieved, locked, held, side, iterations, lam, scale, capped, q1, qd,
-     pcost, pgrad, pdist, pxa, pxb, pnrm) = _tick_parts(H, ints, floats, dyn, given)
+    Rn, pn, axes, anchors = _kinematics(ints, floats, dyn, given)
+    n = axes.shape[0]
+    return _pack_outputs(*_tick_parts(H, ints, floats, dyn, given, Rn, pn, axes, anchors, np.zeros(0),
+                                      np.zeros((0, n)), np.zeros(0), np.zeros((0, 3)), np.zeros((0, 3)),
+                                      np.zeros((0, 3))))
+
+
+@njit(cache=True, nogil=True)
+def _tick_with_potentials(H, ints, floats, dyn, given):
+    """:func:`_tick` with the collision potentials computed in the call."""
+    Rn, pn, axes, anchors = _kinematics(ints, floats, dyn, given)
+    return _pack_outputs(*_tick_parts(H, ints, floats, dyn, given, Rn, pn, axes, anchors,
+                                      *_potentials(ints, floats, Rn, pn, axes, anchors)))
+
+
+@njit(cache=True, nogil=True)
+def _pack_outputs(finite, x, eI, dx, a, dq, tm, nm, achieved, locked, held, side, iterations, lam, scale, capped, q1,
+                  qd, pcost, pgrad, pdist, pxa, pxb, pnrm):
+    """:func:`_tick_parts`'s outputs in :func:`_tick`'s two arrays."""
     dim, n, nc = x.shape[0], q1.shape[0], locked.shape[0]
     m = dx.shape[0]
     fo = np.empty(2 + 5 * n + pcost.shape[0] + pgrad.size + 10 * pdist.shape[0] + 2 * dim + 3 * m)
@@ -244,8 +263,56 @@ def _gradient(q, alpha, kind, index, qj, qoff, qc, qk, G, GP):
 
 
 @njit(cache=True, nogil=True)
-def _tick_parts(H, ints, floats, dyn, given):
-    """One tick (see the module docstring) of :func:`_tick`'s inputs. Returns (finite, x
+def _q_start(ints):
+    """Where q starts in the per-tick numbers ``dyn`` (see :func:`_tick`)."""
+    row, kind, cols = int_part(ints, 4), int_part(ints, 8), int_part(ints, 13)
+    return row[-1] + row.shape[0] - 1 + kind.shape[0] + 2 * cols.shape[0] + _N_PARAMETERS
+
+
+@njit(cache=True, nogil=True)
+def _kinematics(ints, floats, dyn, given):
+    """The Kinematics of the tick's q as the kernels read it (node rotations and positions,
+    joint axes and anchors): the one given, else one forward pass."""
+    tree, offsets, qmin = int_part(ints, 16), float_part(ints, floats, 11), float_part(ints, floats, 6)
+    n, nn = qmin.shape[0], offsets.shape[0] // 15  # the tree's nodes: R_off (9), p_off (3) and axis (3) each
+    if given[0] != 0.0:  # the Kinematics made in Python (for its criteria or frames): its arrays
+        o = 4
+        return (given[o:o + 9 * nn].reshape((nn, 3, 3)), given[o + 9 * nn:o + 12 * nn].reshape((nn, 3)),
+                given[o + 12 * nn:o + 12 * nn + 3 * n].reshape((n, 3)),
+                given[o + 12 * nn + 3 * n:o + 12 * nn + 6 * n].reshape((n, 3)))
+    o = _q_start(ints)
+    Rn, pn = np.empty((nn, 3, 3)), np.empty((nn, 3))
+    axes, anchors = np.empty((n, 3)), np.empty((n, 3))
+    K.forward_packed(tree, offsets, dyn[o:o + n], Rn, pn, axes, anchors, True)
+    return Rn, pn, axes, anchors
+
+
+@njit(cache=True, nogil=True)
+def _potentials(ints, floats, Rn, pn, axes, anchors):
+    """The collision potentials at the tick's Kinematics, each from its packed geometry:
+    costs (potentials,), gradients (potentials, dof), and over all their pairs distances
+    (pairs,), points a, b and normals (pairs, 3)."""
+    parent, jtype, dof, body_node = int_part(ints, 23), int_part(ints, 24), int_part(ints, 25), int_part(ints, 14)
+    cp_ints, cp_ioff, cp_foff, cp_koff = int_part(ints, 26), int_part(ints, 27), int_part(ints, 28), int_part(ints, 29)
+    cp_floats, cp_params = float_part(ints, floats, 14), float_part(ints, floats, 15)
+    n = axes.shape[0]
+    npot, pairs = cp_ioff.shape[0] - 1, cp_koff[-1]
+    pcost, pgrad = np.empty(npot), np.empty((npot, n))
+    pdist, pxa, pxb, pnrm = np.empty(pairs), np.empty((pairs, 3)), np.empty((pairs, 3)), np.empty((pairs, 3))
+    for c in range(npot):
+        k0, k1 = cp_koff[c], cp_koff[c + 1]
+        pcost[c] = potential_kernel(parent, jtype, dof, body_node, axes, anchors, Rn, pn,
+                                    cp_ints[cp_ioff[c]:cp_ioff[c + 1]], cp_floats[cp_foff[c]:cp_foff[c + 1]],
+                                    cp_params[4 * c:4 * c + 4], pdist[k0:k1], pxa[k0:k1], pxb[k0:k1], pnrm[k0:k1],
+                                    pgrad[c])
+    return pcost, pgrad, pdist, pxa, pxb, pnrm
+
+
+@njit(cache=True, nogil=True)
+def _tick_parts(H, ints, floats, dyn, given, Rn, pn, axes, anchors, pcost, pgrad, pdist, pxa, pxb, pnrm):
+    """One tick (see the module docstring) of :func:`_tick`'s inputs, at the Kinematics of
+    :func:`_kinematics` and with the collision potentials of :func:`_potentials` (or none:
+    apart, so that a tick without them does not compile the distance code). Returns (finite, x
     and Δe after the intervals (dim,), Δx and the activations of the active rows (m,), the
     solver kernel's dq, J#Δx, N z (dof,), achieved (m,), locked (n_c,), how many are,
     their sides (0 elsewhere: the next warm start), iterations, λ, speed scale, whether an
@@ -258,16 +325,13 @@ def _tick_parts(H, ints, floats, dyn, given):
     row, g1, gF, ecode = int_part(ints, 4), int_part(ints, 5), int_part(ints, 6), int_part(ints, 7)
     kind, index, qj, qoff = int_part(ints, 8), int_part(ints, 9), int_part(ints, 10), int_part(ints, 11)
     priority, cols, body_node, rot_dof = int_part(ints, 12), int_part(ints, 13), int_part(ints, 14), int_part(ints, 15)
-    tree, fbody, fheading, fnode = int_part(ints, 16), int_part(ints, 17), int_part(ints, 18), int_part(ints, 19)
+    fbody, fheading, fnode = int_part(ints, 17), int_part(ints, 18), int_part(ints, 19)
     fchain_off, fchain, fslot = int_part(ints, 20), int_part(ints, 21), int_part(ints, 22)
-    parent, jtype, dof = int_part(ints, 23), int_part(ints, 24), int_part(ints, 25)
-    cp_ints, cp_ioff, cp_foff, cp_koff = int_part(ints, 26), int_part(ints, 27), int_part(ints, 28), int_part(ints, 29)
     wts, half, gain = float_part(ints, floats, 0), float_part(ints, floats, 1), float_part(ints, floats, 2)
     weight, qc, qk = float_part(ints, floats, 3), float_part(ints, floats, 4), float_part(ints, floats, 5)
     qmin, qmax, com_flat = float_part(ints, floats, 6), float_part(ints, floats, 7), float_part(ints, floats, 8)
     Winv0, no_vmax, offsets = float_part(ints, floats, 9), float_part(ints, floats, 10), float_part(ints, floats, 11)
     fpoint, fweight = float_part(ints, floats, 12), float_part(ints, floats, 13)
-    cp_floats, cp_params = float_part(ints, floats, 14), float_part(ints, floats, 15)
     com_local = com_flat.reshape((body_node.shape[0], 3))
     dim, tasks, nc, n = row[-1], row.shape[0] - 1, cols.shape[0], qmin.shape[0]
     xc = dyn[:dim]
@@ -284,17 +348,7 @@ def _tick_parts(H, ints, floats, dyn, given):
         warm[j] = int(dyn[o + n + j])
     nn = offsets.shape[0] // 15  # the tree's nodes: R_off (9), p_off (3) and axis (3) each
     g, k = int(given[2]), int(given[3])
-    o = 4
-    if given[0] != 0.0:  # the Kinematics made in Python (for its criteria or frames): its arrays
-        Rn = given[o:o + 9 * nn].reshape((nn, 3, 3))
-        pn = given[o + 9 * nn:o + 12 * nn].reshape((nn, 3))
-        axes = given[o + 12 * nn:o + 12 * nn + 3 * n].reshape((n, 3))
-        anchors = given[o + 12 * nn + 3 * n:o + 12 * nn + 6 * n].reshape((n, 3))
-        o += 12 * nn + 6 * n
-    else:
-        Rn, pn = np.empty((nn, 3, 3)), np.empty((nn, 3))
-        axes, anchors = np.empty((n, 3)), np.empty((n, 3))
-        K.forward_packed(tree, offsets, q, Rn, pn, axes, anchors, True)
+    o = 4 + (12 * nn + 6 * n if given[0] != 0.0 else 0)  # past the Kinematics given
     if given[1] != 0.0:  # the blocks of the frames computed in Python (the forms' slots are written
         # over: ``given`` is made for this tick)
         Pg = given[o:o + 12 * g].reshape((g, 4, 3))
@@ -323,15 +377,6 @@ def _tick_parts(H, ints, floats, dyn, given):
         Jm = np.empty((m, n))
         for i in range(m):
             Jm[i] = J[keep[i]]
-    npot, pairs = cp_ioff.shape[0] - 1, cp_koff[-1]
-    pcost, pgrad = np.empty(npot), np.empty((npot, n))
-    pdist, pxa, pxb, pnrm = np.empty(pairs), np.empty((pairs, 3)), np.empty((pairs, 3)), np.empty((pairs, 3))
-    for c in range(npot):  # the collision potentials, each from its packed geometry
-        k0, k1 = cp_koff[c], cp_koff[c + 1]
-        pcost[c] = potential_kernel(parent, jtype, dof, body_node, axes, anchors, Rn, pn,
-                                    cp_ints[cp_ioff[c]:cp_ioff[c + 1]], cp_floats[cp_foff[c]:cp_foff[c + 1]],
-                                    cp_params[4 * c:4 * c + 4], pdist[k0:k1], pxa[k0:k1], pxb[k0:k1], pnrm[k0:k1],
-                                    pgrad[c])
     g, has_g = _gradient(q, alpha, kind, index, qj, qoff, qc, qk, G, pgrad)
     s = 0.0  # NaN or inf anywhere makes this sum of squares non-finite
     for i in range(m):
@@ -533,7 +578,8 @@ class CompiledTick:
         if parameters != self._parameters:  # dt or the solver's settings changed (a tuple to an array: 1 µs)
             self._parameters, self._parameter_array = parameters, np.array(parameters, dtype=np.float64)
         dyn = np.concatenate((*xcs, act + alphas, vprev_dt, vmax_dt, self._parameter_array, q, sv._warm_side))
-        return _tick(self.plan._H, self._ints, self._floats, dyn, given)
+        tick = _tick_with_potentials if self.potentials else _tick
+        return tick(self.plan._H, self._ints, self._floats, dyn, given)
 
 
 __all__ = ["CompiledTick", "INTERVAL_BLEND"]
