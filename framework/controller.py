@@ -726,11 +726,12 @@ class Controller:
             results.append(r)
             if callback is not None and callback(r) is True:
                 break
+        goal_errors = [r.goal_errors for r in results]  # once per tick: each is computed on access
         return Recording(
             t=np.array([r.t for r in results]),
             q=np.array([r.q for r in results]),
             qd=np.array([r.qd for r in results]),
-            goal_errors={n: np.array([ge[n] for ge in (r.goal_errors for r in results)]) for n in self._tasks},
+            goal_errors={n: np.array([ge[n] for ge in goal_errors]) for n in self._tasks},
             costs={n: np.array([r.costs[n] for r in results]) for n in self._criteria},
             results=tuple(results),
         )

@@ -59,21 +59,24 @@ class StepResult:
     tasks: Mapping[str, Task] = field(repr=False, default_factory=dict)
     half_widths: Mapping[str, NDArray[np.float64]] = field(repr=False, default_factory=dict)
 
-    def _goal_error(self, name: str) -> NDArray[np.float64]:
-        e = np.asarray(self.tasks[name].error(self.goals[name], self.values[name]), dtype=float)
-        h = self.half_widths.get(name)
-        return e if h is None else np.sign(e) * np.maximum(np.abs(e) - h, 0.0)
-
     @property
     def goal_errors(self) -> dict[str, NDArray[np.float64]]:
         """Task name → the task's error toward its goal, error(goal, x) (m,), at the
         configuration the tick started from (computed on access); for an interval
         component, the distance to the goal interval (0 inside)."""
-        return {n: self._goal_error(n) for n in self.values}
+        tasks, goals, values, halves = self.tasks, self.goals, self.values, self.half_widths
+        return {n: _goal_error(tasks[n], goals[n], values[n], halves.get(n)) for n in values}
 
     def goal_error(self, name: str) -> float:
         """|error(goal, x)| of one task (intervals: the distance outside them)."""
-        return float(np.linalg.norm(self._goal_error(name)))
+        return float(np.linalg.norm(_goal_error(self.tasks[name], self.goals[name], self.values[name],
+                                                self.half_widths.get(name))))
+
+
+def _goal_error(task: Task, goal: NDArray[np.float64], x: NDArray[np.float64],
+                half: NDArray[np.float64] | None) -> NDArray[np.float64]:
+    e = np.asarray(task.error(goal, x), dtype=float)
+    return e if half is None else np.sign(e) * np.maximum(np.abs(e) - half, 0.0)
 
 
 @dataclass(frozen=True)

@@ -228,8 +228,9 @@ def run(
                         v.update(sim, sim.t)
             if tick == 0 or (tick + 1) % report_every == 0 or tick + 1 == ticks:
                 task_t.append(tick * dt)  # goal errors are those of the q the tick started from
+                goal_errors = result.goal_errors  # computed on access: once
                 for name in task_err:
-                    e = result.goal_errors.get(name)
+                    e = goal_errors.get(name)
                     task_err[name].append(float(np.linalg.norm(e)) if e is not None else math.nan)
                     task_val[name].append(result.values[name])
             if tick + 1 in frame_ticks:
