@@ -6,8 +6,10 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import os
 
 import numpy as np
+import pybullet_data
 import pytest
 
 import actionframes
@@ -18,6 +20,7 @@ from actionframes.criterion import Criterion
 from actionframes.distance import BodyPairs
 from actionframes.errors import ConfigurationError, ParameterError
 from actionframes.geometry import Collision, Sphere
+from actionframes.robot import Robot
 from actionframes.solver import Solver, SolveResult
 from actionframes.testing import ConformanceError, check_criterion_gradient
 
@@ -167,3 +170,31 @@ def test_the_compiled_ticks_records_behave_as_the_plain_records():
     np.testing.assert_array_equal(other.q, r.q)
     assert other.goal_errors.keys() == r.goal_errors.keys() and other.costs == dict(r.costs)
     assert "StepResult(t=0.01" in repr(r) and "SolveResult(dq=" in repr(r.solver)
+
+
+def test_the_potential_on_a_public_robots_mesh_hulls_equals_the_tick_task_by_task():
+    """The Panda (pybullet_data: OBJ meshes, collided as their convex hulls) reaching beside
+    its base, with the collision criterion on its arm against its base: the compiled tick,
+    which computes the potential in its call, against the tick task by task."""
+    urdf = os.path.join(pybullet_data.getDataPath(), "franka_panda", "panda.urdf")
+    arm = ["panda_link5", "panda_link6", "panda_link7", "panda_hand", "panda_leftfinger", "panda_rightfinger"]
+    runs = []
+    for compiled in (True, False):
+        robot = Robot.from_urdf(urdf, floating_base=False)
+        c = Controller(robot, solver=(Solver if compiled else TaskByTaskSolver)(robot),
+                       q0=(0.0, -0.4, 0.0, -2.2, 0.0, 1.9, 0.8, 0.02, 0.02))
+        c.add_task("hand", registry.load_task("position")(robot, effector="panda_hand"), target=(0.12, 0.10, 0.08),
+                   trajectory="attractor")
+        c.add_criterion(registry.load_criterion("collision")(robot, groups=[arm, ["panda_link0", "panda_link1"]],
+                                                             d_B=0.08), alpha=3.0, name="collision")
+        assert c.compiled is compiled
+        runs.append([c.step(0.01) for _ in range(150)])
+    active = 0
+    for a, b in zip(*runs):
+        np.testing.assert_allclose(a.q, b.q, rtol=0, atol=1e-12)
+        va, vb = a.criteria["collision"], b.criteria["collision"]
+        assert va.cost == pytest.approx(vb.cost, rel=1e-12, abs=1e-15)
+        for field in ("gradient", "distances", "points_a", "points_b", "normals"):
+            np.testing.assert_allclose(getattr(va, field), getattr(vb, field), rtol=0, atol=1e-12, err_msg=field)
+        active += va.cost > 0.0
+    assert active > 10  # the hand came within d_B of the base: the potential pushed, on mesh hulls
