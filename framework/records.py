@@ -125,15 +125,15 @@ class _CriterionRecords(_OnAccess):
     __slots__ = ("_q", "_forms", "_values", "_fo", "_at", "_potentials")
 
     def __init__(self, q: NDArray[np.float64], forms: Mapping[str, JointQuadratic],
-                 values: dict[str, CriterionValue], names: Mapping[str, Any], fo: NDArray[np.float64] | None = None,
-                 at: TickOutputs | None = None, potentials: Mapping[str, tuple] | None = None):
+                 values: dict[str, CriterionValue], names: Mapping[str, Any], fo: NDArray[np.float64],
+                 at: TickOutputs, potentials: Mapping[str, tuple]):
         self._q, self._forms, self._values, self._names = q, forms, values, names
         self._fo, self._at, self._potentials = fo, at, potentials
 
     def __getitem__(self, name: str) -> CriterionValue:
         v = self._values.get(name)
         if v is None:
-            potential = None if self._potentials is None else self._potentials.get(name)
+            potential = self._potentials.get(name)
             v = self._values[name] = self._quadratic(name) if potential is None else self._potential(*potential)
         return v
 
@@ -147,7 +147,6 @@ class _CriterionRecords(_OnAccess):
 
     def _potential(self, c: int, k0: int, k1: int, pairs: tuple[tuple[str, str], ...]) -> CollisionValue:
         fo, at = self._fo, self._at
-        assert fo is not None and at is not None
         n = at.n
         costs, grads, dist = fo[at.costs], fo[at.gradients], fo[at.distances]
         xa, xb, nrm = (fo[span].reshape(-1, 3) for span in (at.points_a, at.points_b, at.normals))
