@@ -240,6 +240,31 @@ def _core(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, pe, JTe, doT, doR, S, W):
                 WT[2, j] += c0 * w1 - c1 * w0
 
 
+#: the flavours' scratch: S (SCRATCH_ROWS, 3) for poses and vectors, W (WORK_ROWS, n) for
+#: Jacobian rows; the plan passes one pair to all its tasks, the entry points make their own
+SCRATCH_ROWS, WORK_ROWS = 21, 9
+
+
+@njit(cache=True, nogil=True)
+def _S():
+    return np.empty((SCRATCH_ROWS, 3))
+
+
+@njit(cache=True, nogil=True)
+def _W(J):
+    return np.empty((WORK_ROWS, J.shape[1]))
+
+
+@njit(cache=True, nogil=True)
+def _zeroed(W, rows):
+    """W[:rows], zeroed."""
+    Wr = W[:rows]
+    for r in range(rows):
+        for j in range(W.shape[1]):
+            Wr[r, j] = 0.0
+    return Wr
+
+
 @njit(cache=True, nogil=True)
 def _rotate_rows(A, W, wrow, J, row):
     """J[row + k, :] = A[:, k]ᵀ W[wrow:wrow+3] for k = 0..2, i.e. Aᵀ W into rows row..row+2."""
@@ -268,18 +293,15 @@ def _out_position(H, I, S, W, x, J):
 
 
 @njit(cache=True, nogil=True)
-def _f_position(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, x, J):
-    S = np.empty((12, 3))
-    W = np.zeros((6, J.shape[1]))
+def _f_position(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, x, J, S, W):
+    W = _zeroed(W, 6)
     _core(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, S[0], W, True, False, S, W)
     _out_position(H, I, S, W, x, J)
 
 
 @njit(cache=True, nogil=True)
-def _f_com_position(axes, anchors, Rn, pn, H, I, wts, P1, G1, PF, GF, com_w, x, J):
-    n = J.shape[1]
-    S = np.empty((13, 3))
-    W = np.zeros((9, n))
+def _f_com_position(axes, anchors, Rn, pn, H, I, wts, P1, G1, PF, GF, com_w, x, J, S, W):
+    W = _zeroed(W, 9)
     _com_point(H, I, wts, axes, anchors, com_w, S[12], W[6:9])
     _core(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, S[12], W[6:9], True, False, S, W[0:6])
     _out_position(H, I, S, W, x, J)
@@ -287,12 +309,12 @@ def _f_com_position(axes, anchors, Rn, pn, H, I, wts, P1, G1, PF, GF, com_w, x, 
 
 @njit(cache=True, nogil=True)
 def _k_com_position(axes, anchors, Rn, pn, H, I, wts, P1, G1, PF, GF, com_w, x, J):
-    _f_com_position(axes, anchors, Rn, pn, H, I, wts, P1, G1, PF, GF, com_w, x, J)
+    _f_com_position(axes, anchors, Rn, pn, H, I, wts, P1, G1, PF, GF, com_w, x, J, _S(), _W(J))
 
 
 @njit(cache=True, nogil=True)
 def _kb_com_position(axes, anchors, Rn, pn, H, I, wts, com_w, x, J):
-    _f_com_position(axes, anchors, Rn, pn, H, I, wts, _NO_P, _NO_G, _NO_P, _NO_G, com_w, x, J)
+    _f_com_position(axes, anchors, Rn, pn, H, I, wts, _NO_P, _NO_G, _NO_P, _NO_G, com_w, x, J, _S(), _W(J))
 
 
 @njit(cache=True, nogil=True)
@@ -304,9 +326,8 @@ def _relative_rotation(S, Rr):
 
 
 @njit(cache=True, nogil=True)
-def _f_euler(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, x, J):
-    S = np.empty((15, 3))
-    W = np.zeros((6, J.shape[1]))
+def _f_euler(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, x, J, S, W):
+    W = _zeroed(W, 6)
     _core(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, S[0], W, False, True, S, W)
     _relative_rotation(S, S[12:15])
     euler_from_matrix(S[12:15], x, 0)
@@ -314,9 +335,8 @@ def _f_euler(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, x, J):
 
 
 @njit(cache=True, nogil=True)
-def _f_pose(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, x, J):
-    S = np.empty((15, 3))
-    W = np.zeros((6, J.shape[1]))
+def _f_pose(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, x, J, S, W):
+    W = _zeroed(W, 6)
     _core(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, S[0], W, True, True, S, W)
     for r in range(3):
         x[r] = S[0, r] * S[11, 0] + S[1, r] * S[11, 1] + S[2, r] * S[11, 2]
@@ -327,10 +347,9 @@ def _f_pose(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, x, J):
 
 
 @njit(cache=True, nogil=True)
-def _f_polar(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, x, J):
+def _f_polar(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, x, J, S, W):
     n = J.shape[1]
-    S = np.empty((18, 3))
-    W = np.zeros((6, n))
+    W = _zeroed(W, 6)
     _core(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, S[0], W, False, True, S, W)
     ax2 = H[0].ax2
     R1 = S[0:3]
@@ -361,10 +380,9 @@ def _f_polar(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, x, J):
 
 
 @njit(cache=True, nogil=True)
-def _f_inclination(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, x, J):
+def _f_inclination(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, x, J, S, W):
     n = J.shape[1]
-    S = np.empty((14, 3))
-    W = np.zeros((6, n))
+    W = _zeroed(W, 6)
     _core(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, S[0], W, False, True, S, W)
     ax1, ax2 = H[0].ax1, H[0].ax2
     R1 = S[0:3]
@@ -403,59 +421,58 @@ def _f_inclination(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, x, J):
 # costs ~0.1 µs of dispatch, more than the arithmetic of a task)
 @njit(cache=True, nogil=True)
 def _k_position(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, x, J):
-    _f_position(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, x, J)
+    _f_position(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, x, J, _S(), _W(J))
 
 
 @njit(cache=True, nogil=True)
 def _kb_position(axes, anchors, Rn, pn, H, I, x, J):
-    _f_position(axes, anchors, Rn, pn, H, I, _NO_P, _NO_G, _NO_P, _NO_G, x, J)
+    _f_position(axes, anchors, Rn, pn, H, I, _NO_P, _NO_G, _NO_P, _NO_G, x, J, _S(), _W(J))
 
 
 @njit(cache=True, nogil=True)
 def _k_euler(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, x, J):
-    _f_euler(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, x, J)
+    _f_euler(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, x, J, _S(), _W(J))
 
 
 @njit(cache=True, nogil=True)
 def _kb_euler(axes, anchors, Rn, pn, H, I, x, J):
-    _f_euler(axes, anchors, Rn, pn, H, I, _NO_P, _NO_G, _NO_P, _NO_G, x, J)
+    _f_euler(axes, anchors, Rn, pn, H, I, _NO_P, _NO_G, _NO_P, _NO_G, x, J, _S(), _W(J))
 
 
 @njit(cache=True, nogil=True)
 def _k_pose(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, x, J):
-    _f_pose(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, x, J)
+    _f_pose(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, x, J, _S(), _W(J))
 
 
 @njit(cache=True, nogil=True)
 def _kb_pose(axes, anchors, Rn, pn, H, I, x, J):
-    _f_pose(axes, anchors, Rn, pn, H, I, _NO_P, _NO_G, _NO_P, _NO_G, x, J)
+    _f_pose(axes, anchors, Rn, pn, H, I, _NO_P, _NO_G, _NO_P, _NO_G, x, J, _S(), _W(J))
 
 
 @njit(cache=True, nogil=True)
 def _k_polar(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, x, J):
-    _f_polar(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, x, J)
+    _f_polar(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, x, J, _S(), _W(J))
 
 
 @njit(cache=True, nogil=True)
 def _kb_polar(axes, anchors, Rn, pn, H, I, x, J):
-    _f_polar(axes, anchors, Rn, pn, H, I, _NO_P, _NO_G, _NO_P, _NO_G, x, J)
+    _f_polar(axes, anchors, Rn, pn, H, I, _NO_P, _NO_G, _NO_P, _NO_G, x, J, _S(), _W(J))
 
 
 @njit(cache=True, nogil=True)
 def _k_inclination(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, x, J):
-    _f_inclination(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, x, J)
+    _f_inclination(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, x, J, _S(), _W(J))
 
 
 @njit(cache=True, nogil=True)
 def _kb_inclination(axes, anchors, Rn, pn, H, I, x, J):
-    _f_inclination(axes, anchors, Rn, pn, H, I, _NO_P, _NO_G, _NO_P, _NO_G, x, J)
+    _f_inclination(axes, anchors, Rn, pn, H, I, _NO_P, _NO_G, _NO_P, _NO_G, x, J, _S(), _W(J))
 
 
 @njit(cache=True, nogil=True)
-def _f_transform(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, P, G):
+def _f_transform(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, P, G, S, W):
     """P (4, 3) = [A_12; A_F0 r_12], G (6, n) = [A_F0 (J_T2 − J_T1 + r̃_12 J_RF); A_F0 (J_R2 − J_R1)]."""
-    S = np.empty((15, 3))
-    W = np.zeros((6, G.shape[1]))
+    W = _zeroed(W, 6)
     _core(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, S[0], W, True, True, S, W)
     RF = S[6:9]
     for r in range(3):
@@ -466,14 +483,13 @@ def _f_transform(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, P, G):
 
 
 @njit(cache=True, nogil=True)
-def _f_euler_in(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, x, J):
+def _f_euler_in(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, x, J, S, W):
     """Euler angles of M = A_F1 A_12 A_1F (the relative rotation in F's axes) and
     J = A_F0 (J_R2 − J_R1 + (I − N)(J_R1 − J_RF)), N = R_2 R_1ᵀ.
 
     Ṁ = Ω̃ M with Ω = A_F0 (ω_2 − ω_F − N (ω_1 − ω_F)): differentiate R_Fᵀ N R_F."""
     n = J.shape[1]
-    S = np.empty((21, 3))
-    W = np.zeros((9, n))
+    W = _zeroed(W, 9)
     _core(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, S[0], W[0:3], False, True, S, W[0:6])
     D = W[6:9]  # J_R1 − J_RF
     h = H[0]
@@ -512,22 +528,22 @@ def _f_euler_in(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, x, J):
 
 @njit(cache=True, nogil=True)
 def _k_transform(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, x, J):
-    _f_transform(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, x, J)
+    _f_transform(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, x, J, _S(), _W(J))
 
 
 @njit(cache=True, nogil=True)
 def _kb_transform(axes, anchors, Rn, pn, H, I, x, J):
-    _f_transform(axes, anchors, Rn, pn, H, I, _NO_P, _NO_G, _NO_P, _NO_G, x, J)
+    _f_transform(axes, anchors, Rn, pn, H, I, _NO_P, _NO_G, _NO_P, _NO_G, x, J, _S(), _W(J))
 
 
 @njit(cache=True, nogil=True)
 def _k_euler_in(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, x, J):
-    _f_euler_in(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, x, J)
+    _f_euler_in(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, x, J, _S(), _W(J))
 
 
 @njit(cache=True, nogil=True)
 def _kb_euler_in(axes, anchors, Rn, pn, H, I, x, J):
-    _f_euler_in(axes, anchors, Rn, pn, H, I, _NO_P, _NO_G, _NO_P, _NO_G, x, J)
+    _f_euler_in(axes, anchors, Rn, pn, H, I, _NO_P, _NO_G, _NO_P, _NO_G, x, J, _S(), _W(J))
 
 
 
@@ -548,10 +564,11 @@ PLAN_CODES = {"position": 0, "euler": 1, "pose": 2, "polar": 3, "inclination": 4
 
 
 @njit(cache=True, nogil=True)
-def _plan(axes, anchors, Rn, pn, com_w, H, I, ioff, wts, woff, code, row, g1, gF, Pg, Gg, x, J):
+def _plan(axes, anchors, Rn, pn, com_w, H, I, ioff, wts, woff, code, row, g1, gF, Pg, Gg, x, J, S, W):
     """Descriptor k (H[k], its ints I[ioff[k]:ioff[k+1]], COM weights wts[woff[k]:woff[k+1]])
     of flavour ``code[k]`` into x[row[k]:row[k+1]] and J[row[k]:row[k+1]]; g1, gF index the
-    blocks (Pg (g, 4, 3), Gg (g, 6, n)) of its generic reference and F, −1 for none."""
+    blocks (Pg (g, 4, 3), Gg (g, 6, n)) of its generic reference and F, −1 for none; S
+    (SCRATCH_ROWS, 3) and W (WORK_ROWS, n) are scratch."""
     for k in range(H.shape[0]):
         Hk = H[k:k + 1]
         Ik = I[ioff[k]:ioff[k + 1]]
@@ -561,20 +578,20 @@ def _plan(axes, anchors, Rn, pn, com_w, H, I, ioff, wts, woff, code, row, g1, gF
         r0, r1 = row[k], row[k + 1]
         c = code[k]
         if c == 0:
-            _f_position(axes, anchors, Rn, pn, Hk, Ik, P1, G1, PF, GF, x[r0:r1], J[r0:r1])
+            _f_position(axes, anchors, Rn, pn, Hk, Ik, P1, G1, PF, GF, x[r0:r1], J[r0:r1], S, W)
         elif c == 1:
-            _f_euler(axes, anchors, Rn, pn, Hk, Ik, P1, G1, PF, GF, x[r0:r1], J[r0:r1])
+            _f_euler(axes, anchors, Rn, pn, Hk, Ik, P1, G1, PF, GF, x[r0:r1], J[r0:r1], S, W)
         elif c == 2:
-            _f_pose(axes, anchors, Rn, pn, Hk, Ik, P1, G1, PF, GF, x[r0:r1], J[r0:r1])
+            _f_pose(axes, anchors, Rn, pn, Hk, Ik, P1, G1, PF, GF, x[r0:r1], J[r0:r1], S, W)
         elif c == 3:
-            _f_polar(axes, anchors, Rn, pn, Hk, Ik, P1, G1, PF, GF, x[r0:r1], J[r0:r1])
+            _f_polar(axes, anchors, Rn, pn, Hk, Ik, P1, G1, PF, GF, x[r0:r1], J[r0:r1], S, W)
         elif c == 4:
-            _f_inclination(axes, anchors, Rn, pn, Hk, Ik, P1, G1, PF, GF, x[r0:r1], J[r0:r1])
+            _f_inclination(axes, anchors, Rn, pn, Hk, Ik, P1, G1, PF, GF, x[r0:r1], J[r0:r1], S, W)
         elif c == 5:
-            _f_euler_in(axes, anchors, Rn, pn, Hk, Ik, P1, G1, PF, GF, x[r0:r1], J[r0:r1])
+            _f_euler_in(axes, anchors, Rn, pn, Hk, Ik, P1, G1, PF, GF, x[r0:r1], J[r0:r1], S, W)
         elif c == 6:
             _f_com_position(axes, anchors, Rn, pn, Hk, Ik, wts[woff[k]:woff[k + 1]], P1, G1, PF, GF, com_w,
-                            x[r0:r1], J[r0:r1])
+                            x[r0:r1], J[r0:r1], S, W)
 
 
 #: error codes of a plan (``_plan_errors``): the standard error of each flavour
@@ -602,7 +619,7 @@ def _plan_errors(code, row, xc, x, e):
 
 @njit(cache=True, nogil=True)
 def _plan_with_errors(axes, anchors, Rn, pn, com_w, H, I, ioff, wts, woff, code, row, g1, gF, Pg, Gg, x, J, ecode,
-                      xc, e):
+                      xc, e, S, W):
     """:func:`_plan`, then :func:`_plan_errors` toward the commanded targets xc: one call."""
-    _plan(axes, anchors, Rn, pn, com_w, H, I, ioff, wts, woff, code, row, g1, gF, Pg, Gg, x, J)
+    _plan(axes, anchors, Rn, pn, com_w, H, I, ioff, wts, woff, code, row, g1, gF, Pg, Gg, x, J, S, W)
     _plan_errors(ecode, row, xc, x, e)

@@ -18,7 +18,16 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
-from ._relative_kernels import ERROR_CODES, HEADER, PLAN_CODES, _plan, _plan_errors, _plan_with_errors
+from ._relative_kernels import (
+    ERROR_CODES,
+    HEADER,
+    PLAN_CODES,
+    SCRATCH_ROWS,
+    WORK_ROWS,
+    _plan,
+    _plan_errors,
+    _plan_with_errors,
+)
 from .errors import ParameterError
 from .relative import Evaluation, RelativeKinematics, frame_blocks
 
@@ -135,7 +144,7 @@ class DescriptorPlan:
         x = np.empty(self.dim)
         J = np.empty((self.dim, kin._axes.shape[0]))
         _plan(kin._axes, kin._anchors, kin._R, kin._p, kin.body_coms, self._H, self._I, self._ioff, self._w,
-              self._woff, self._code, self._row, self._g1, self._gF, Pg, Gg, x, J)
+              self._woff, self._code, self._row, self._g1, self._gF, Pg, Gg, x, J, *_scratch(J))
         return Evaluation(x, J)
 
     def evaluate_errors(self, kin: Kinematics, xc: NDArray[np.float64]) -> tuple[NDArray[np.float64], ...]:
@@ -154,7 +163,8 @@ class DescriptorPlan:
         J = np.empty((self.dim, kin._axes.shape[0]))
         e = np.empty(self.dim)
         _plan_with_errors(kin._axes, kin._anchors, kin._R, kin._p, kin.body_coms, self._H, self._I, self._ioff, self._w,
-                          self._woff, self._code, self._row, self._g1, self._gF, Pg, Gg, x, J, self._ecode, xc, e)
+                          self._woff, self._code, self._row, self._g1, self._gF, Pg, Gg, x, J, self._ecode, xc, e,
+                          *_scratch(J))
         return x, J, e
 
     def prime(self, kin: Kinematics) -> NDArray[np.float64]:
@@ -208,6 +218,11 @@ def plan_for(tasks: list[Task], least: int = 2) -> DescriptorPlan | None:
 
     chosen = [t for t in tasks if isinstance(t, EvaluatedTask) and algebra_of(t) is not None]
     return DescriptorPlan(chosen) if chosen and len(chosen) >= least else None
+
+
+def _scratch(J: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """The plan kernel's scratch for a J of J.shape[1] dofs."""
+    return np.empty((SCRATCH_ROWS, 3)), np.empty((WORK_ROWS, J.shape[1]))
 
 
 def _read_only(a: NDArray) -> NDArray:

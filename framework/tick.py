@@ -47,8 +47,9 @@ from numba import njit
 from numpy.typing import NDArray
 
 from . import _kernels as K
-from ._relative_kernels import _plan_with_errors
+from ._relative_kernels import SCRATCH_ROWS, WORK_ROWS, _plan_with_errors
 from .base_rotation import integrate_rotations
+from .borrowed import borrowed
 from .collision_potential import CollisionPotential, potential_kernel
 from .criterion import Criterion, JointQuadratic
 from .errors import ConfigurationError
@@ -68,12 +69,11 @@ INTERVAL_BLEND = 0.2
 
 
 @njit(cache=True, nogil=True)
-def _rows(e, half, gain, act, weight, row):
-    """Δe after the interval targets (dim,), and the active tasks' rows: their indices in
-    the stacked x (m,), Δx = gain·Δe, weights and activations (m,) (see ``_tick``)."""
+def _rows(e, half, gain, act, weight, row, J, eI, dx, w, a):
+    """Δe after the interval targets into eI (dim,), and the active tasks' rows: Δx =
+    gain·Δe, weights and activations into the first m of dx, w, a (dim,), and their rows of
+    J (dim, n) moved up to its first m. Returns m (see ``_tick``)."""
     dim = e.shape[0]
-    eI = np.empty(dim)
-    ra = np.empty(dim)
     for r in range(dim):
         h = half[r]
         if h > 0.0:
@@ -81,28 +81,21 @@ def _rows(e, half, gain, act, weight, row):
             eI[r] = np.sign(e[r]) * max(d, 0.0)
             zone = INTERVAL_BLEND * h
             s = min(max(-d / zone, 0.0), 1.0) if zone > 0.0 else 0.0
-            ra[r] = 1.0 - s * s * (3.0 - 2.0 * s)
+            a[r] = 1.0 - s * s * (3.0 - 2.0 * s)  # the row's blend, times the activation below
         else:
             eI[r] = e[r]
-            ra[r] = 1.0
-    m = 0
-    for k in range(act.shape[0]):
-        if act[k] > 0.0:
-            m += row[k + 1] - row[k]
-    keep = np.empty(m, dtype=np.int64)
-    dx = np.empty(m)
-    w = np.empty(m)
-    a = np.empty(m)
+            a[r] = 1.0
     i = 0
     for k in range(act.shape[0]):
         if act[k] > 0.0:
-            for r in range(row[k], row[k + 1]):
-                keep[i] = r
+            for r in range(row[k], row[k + 1]):  # i ≤ r: what row i is written over was read
                 dx[i] = eI[r] * gain[k] if gain[k] != 1.0 else eI[r]
                 w[i] = weight[r]
-                a[i] = act[k] * ra[r]
+                a[i] = act[k] * a[r]
+                if i != r:
+                    J[i] = J[r]
                 i += 1
-    return eI, keep, dx, w, a
+    return i
 
 
 #: the parts of the packed inputs (:mod:`actionframes.packing`, :func:`_tick`), in their order
@@ -119,9 +112,9 @@ _N_PARAMETERS = len(PARAMETERS)
 
 
 @njit(cache=True, nogil=True)
-def _tick(H, ints, floats, dyn, given):
+def _tick(H, ints, floats, dyn, given, work):
     """:func:`_tick_parts` of packed inputs, for a tick without collision potentials (the
-    distance code is not compiled into it; :func:`_tick_with_potentials` has it). Five
+    distance code is not compiled into it; :func:`_tick_with_potentials` has it). Six
     arguments, since from cold caches each array argument costs up to 1 µs to unbox: the
     plan's header H, the plan's, rows', criteria's, solver's, tree's and frame forms' fixed
     arrays in ``ints`` and ``floats``
@@ -132,7 +125,12 @@ def _tick(H, ints, floats, dyn, given):
     blocks are, the number g of frame slots, the number k of gradients, then those given:
     the Kinematics' node rotations (nodes, 3, 3) and positions (nodes, 3), joint axes and
     anchors (dof, 3 each), the frames' blocks P (g, 4, 3) and G (g, 6, dof), the criteria's
-    gradients (k, dof), each flattened].
+    gradients (k, dof), each flattened], and ``work``, the call's scratch (its parts:
+    :func:`work_sizes`; its contents on entry do not matter).
+
+    The arguments are :func:`~actionframes.borrowed.borrowed` on entry, and every
+    scratch array is a part of ``work``: the kernels then pass and view arrays that are
+    not reference counted (counting cost about a fifth of the call).
 
     The Kinematics of q (the body-rate convention) is computed here, unless one made in
     Python is given; so are the blocks of the frames given by their forms (written into
@@ -144,19 +142,50 @@ def _tick(H, ints, floats, dyn, given):
     distances, closest points a and b and normals (k, 3k, 3k, 3k over all pairs), x, Δe (dim
     each), Δx, activations, achieved (m each)] and ints [finite, held, iterations, capped,
     m, locked, the warm start (n_c each)]."""
-    Rn, pn, axes, anchors = _kinematics(ints, floats, dyn, given)
-    n = axes.shape[0]
-    return _pack_outputs(*_tick_parts(H, ints, floats, dyn, given, Rn, pn, axes, anchors, np.zeros(0),
-                                      np.zeros((0, n)), np.zeros(0), np.zeros((0, 3)), np.zeros((0, 3)),
-                                      np.zeros((0, 3))))
+    H, ints, floats, dyn, given, work = _borrowed_inputs(H, ints, floats, dyn, given, work)
+    Rn, pn, axes, anchors = _kinematics(ints, floats, dyn, given, work)
+    none, n = work[:0], axes.shape[0]  # no potentials: empty views
+    return _pack_outputs(*_tick_parts(H, ints, floats, dyn, given, work, Rn, pn, axes, anchors, none,
+                                      none.reshape((0, n)), none, none.reshape((0, 3)), none.reshape((0, 3)),
+                                      none.reshape((0, 3))))
 
 
 @njit(cache=True, nogil=True)
-def _tick_with_potentials(H, ints, floats, dyn, given):
+def _tick_with_potentials(H, ints, floats, dyn, given, work):
     """:func:`_tick` with the collision potentials computed in the call."""
-    Rn, pn, axes, anchors = _kinematics(ints, floats, dyn, given)
-    return _pack_outputs(*_tick_parts(H, ints, floats, dyn, given, Rn, pn, axes, anchors,
+    H, ints, floats, dyn, given, work = _borrowed_inputs(H, ints, floats, dyn, given, work)
+    Rn, pn, axes, anchors = _kinematics(ints, floats, dyn, given, work)
+    return _pack_outputs(*_tick_parts(H, ints, floats, dyn, given, work, Rn, pn, axes, anchors,
                                       *_potentials(ints, floats, Rn, pn, axes, anchors)))
+
+
+@njit(cache=True, nogil=True)
+def _borrowed_inputs(H, ints, floats, dyn, given, work):
+    """The tick's arguments :func:`~actionframes.borrowed.borrowed`: they outlive the call,
+    and nothing it returns is a view of them."""
+    return borrowed(H), borrowed(ints), borrowed(floats), borrowed(dyn), borrowed(given), borrowed(work)
+
+
+@njit(cache=True, nogil=True)
+def work_sizes(ints, floats, slots):
+    """The sizes of the parts of the tick's workspace (see :func:`_tick`), in their order:
+    the Kinematics (node rotations and positions, joint axes and anchors), the bodies'
+    COMs, the frames' blocks P and G (``slots`` of them), x, J, e, the plan's S and W, Δe,
+    Δx, weights, activations (dim each), and two gradients (dof each)."""
+    body_node, row, qmin, offsets = int_part(ints, 14), int_part(ints, 4), float_part(ints, floats, 6), \
+        float_part(ints, floats, 11)
+    nn, n, dim = offsets.shape[0] // 15, qmin.shape[0], row[-1]
+    return (12 * nn + 6 * n, 3 * body_node.shape[0], 12 * slots, 6 * slots * n, dim, dim * n, dim,
+            3 * SCRATCH_ROWS, WORK_ROWS * n, dim, dim, dim, dim, n, n)
+
+
+@njit(cache=True, nogil=True)
+def _work_part(work, sizes, k):
+    """Part k of the workspace (1-d; see :func:`work_sizes`)."""
+    o = 0
+    for i in range(k):
+        o += sizes[i]
+    return work[o:o + sizes[k]]
 
 
 @njit(cache=True, nogil=True)
@@ -230,19 +259,18 @@ def _level_ends(act, priority, row):
 
 
 @njit(cache=True, nogil=True)
-def _gradient(q, alpha, kind, index, qj, qoff, qc, qk, G, GP):
-    """Σ α_c ∂H_c/∂q over the criteria in their order (those with α > 0): kind 0, the
-    joint-space quadratic ``index`` (its joints qj, centres qc, stiffnesses qk at
-    qoff[index]:qoff[index + 1]); kind 1, the given gradient G[index]; kind 2, the
-    collision potential's GP[index]. Returns (g, any)."""
+def _gradient(q, alpha, kind, index, qj, qoff, qc, qk, G, GP, g, gc):
+    """Σ α_c ∂H_c/∂q over the criteria in their order (those with α > 0) into g (dof,), gc
+    (dof,) scratch: kind 0, the joint-space quadratic ``index`` (its joints qj, centres qc,
+    stiffnesses qk at qoff[index]:qoff[index + 1]); kind 1, the given gradient G[index];
+    kind 2, the collision potential's GP[index]. Returns whether any criterion counted."""
     n = q.shape[0]
-    g = np.zeros(n)
     first = True
     for c in range(alpha.shape[0]):
         if alpha[c] <= 0.0:
             continue
-        gc = np.zeros(n)
         if kind[c] == 0:
+            gc[:] = 0.0
             for t in range(qoff[index[c]], qoff[index[c] + 1]):
                 j = qj[t]
                 gc[j] = (q[j] - qc[t]) * qk[t]
@@ -253,13 +281,12 @@ def _gradient(q, alpha, kind, index, qj, qoff, qc, qk, G, GP):
         if alpha[c] != 1.0:
             for j in range(n):
                 gc[j] = alpha[c] * gc[j]
-        if first:
-            g = gc
-            first = False
-        else:
-            for j in range(n):
-                g[j] = g[j] + gc[j]
-    return g, not first
+        for j in range(n):
+            g[j] = gc[j] if first else g[j] + gc[j]
+        first = False
+    if first:
+        g[:] = 0.0
+    return not first
 
 
 @njit(cache=True, nogil=True)
@@ -270,9 +297,9 @@ def _q_start(ints):
 
 
 @njit(cache=True, nogil=True)
-def _kinematics(ints, floats, dyn, given):
+def _kinematics(ints, floats, dyn, given, work):
     """The Kinematics of the tick's q as the kernels read it (node rotations and positions,
-    joint axes and anchors): the one given, else one forward pass."""
+    joint axes and anchors): the one given, else one forward pass into the workspace."""
     tree, offsets, qmin = int_part(ints, 16), float_part(ints, floats, 11), float_part(ints, floats, 6)
     n, nn = qmin.shape[0], offsets.shape[0] // 15  # the tree's nodes: R_off (9), p_off (3) and axis (3) each
     if given[0] != 0.0:  # the Kinematics made in Python (for its criteria or frames): its arrays
@@ -281,8 +308,8 @@ def _kinematics(ints, floats, dyn, given):
                 given[o + 12 * nn:o + 12 * nn + 3 * n].reshape((n, 3)),
                 given[o + 12 * nn + 3 * n:o + 12 * nn + 6 * n].reshape((n, 3)))
     o = _q_start(ints)
-    Rn, pn = np.empty((nn, 3, 3)), np.empty((nn, 3))
-    axes, anchors = np.empty((n, 3)), np.empty((n, 3))
+    Rn, pn = work[:9 * nn].reshape((nn, 3, 3)), work[9 * nn:12 * nn].reshape((nn, 3))
+    axes, anchors = work[12 * nn:12 * nn + 3 * n].reshape((n, 3)), work[12 * nn + 3 * n:12 * nn + 6 * n].reshape((n, 3))
     K.forward_packed(tree, offsets, dyn[o:o + n], Rn, pn, axes, anchors, True)
     return Rn, pn, axes, anchors
 
@@ -309,7 +336,7 @@ def _potentials(ints, floats, Rn, pn, axes, anchors):
 
 
 @njit(cache=True, nogil=True)
-def _tick_parts(H, ints, floats, dyn, given, Rn, pn, axes, anchors, pcost, pgrad, pdist, pxa, pxb, pnrm):
+def _tick_parts(H, ints, floats, dyn, given, work, Rn, pn, axes, anchors, pcost, pgrad, pdist, pxa, pxb, pnrm):
     """One tick (see the module docstring) of :func:`_tick`'s inputs, at the Kinematics of
     :func:`_kinematics` and with the collision potentials of :func:`_potentials` (or none:
     apart, so that a tick without them does not compile the distance code). Returns (finite, x
@@ -348,6 +375,8 @@ def _tick_parts(H, ints, floats, dyn, given, Rn, pn, axes, anchors, pcost, pgrad
         warm[j] = int(dyn[o + n + j])
     nn = offsets.shape[0] // 15  # the tree's nodes: R_off (9), p_off (3) and axis (3) each
     g, k = int(given[2]), int(given[3])
+    sizes = work_sizes(ints, floats, g)
+    com_w = _work_part(work, sizes, 1).reshape((body_node.shape[0], 3))
     o = 4 + (12 * nn + 6 * n if given[0] != 0.0 else 0)  # past the Kinematics given
     if given[1] != 0.0:  # the blocks of the frames computed in Python (the forms' slots are written
         # over: ``given`` is made for this tick)
@@ -355,29 +384,26 @@ def _tick_parts(H, ints, floats, dyn, given, Rn, pn, axes, anchors, pcost, pgrad
         Gg = given[o + 12 * g:o + 12 * g + 6 * g * n].reshape((g, 6, n))
         o += 12 * g + 6 * g * n
     else:
-        Pg, Gg = np.zeros((g, 4, 3)), np.zeros((g, 6, n))
+        Pg, Gg = _work_part(work, sizes, 2).reshape((g, 4, 3)), _work_part(work, sizes, 3).reshape((g, 6, n))
+        Pg[:] = 0.0
+        Gg[:] = 0.0
     G = given[o:o + k * n].reshape((k, n))
+    x, J, e = _work_part(work, sizes, 4), _work_part(work, sizes, 5).reshape((dim, n)), _work_part(work, sizes, 6)
+    S, W = _work_part(work, sizes, 7).reshape((SCRATCH_ROWS, 3)), _work_part(work, sizes, 8).reshape((WORK_ROWS, n))
+    eI, dx, w, a = (_work_part(work, sizes, 9), _work_part(work, sizes, 10), _work_part(work, sizes, 11),
+                    _work_part(work, sizes, 12))
+    g, gc = _work_part(work, sizes, 13), _work_part(work, sizes, 14)
     forms_kernel(axes, anchors, Rn, pn, fbody, fheading, fnode, fchain_off, fchain, fslot, fpoint, fweight, Pg, Gg)
     dt, lam, lam_min, lam_max, eps, brake, margin, zone, acc_dt2, lam_n = p[0], p[1], p[2], p[3], p[4], p[5], p[6], \
         p[7], p[8], p[9]
     adaptive, lock, need_com = p[10] != 0.0, p[11] != 0.0, p[12] != 0.0
-    com_w = np.empty((body_node.shape[0] if need_com else 0, 3))
     if need_com:
         K.body_coms(body_node, Rn, pn, com_local, com_w)
-    x = np.empty(dim)
-    J = np.empty((dim, n))
-    e = np.empty(dim)
     _plan_with_errors(axes, anchors, Rn, pn, com_w, H, I, ioff, wts, woff, code, row, g1, gF, Pg, Gg, x, J, ecode,
-                      xc, e)
-    eI, keep, dx, w, a = _rows(e, half, gain, act, weight, row)
-    m = keep.shape[0]
-    if m == dim:
-        Jm = J
-    else:
-        Jm = np.empty((m, n))
-        for i in range(m):
-            Jm[i] = J[keep[i]]
-    g, has_g = _gradient(q, alpha, kind, index, qj, qoff, qc, qk, G, pgrad)
+                      xc, e, S, W)
+    m = _rows(e, half, gain, act, weight, row, J, eI, dx, w, a)
+    Jm, dx, w, a = J[:m], dx[:m], w[:m], a[:m]
+    has_g = _gradient(q, alpha, kind, index, qj, qoff, qc, qk, G, pgrad, g, gc)
     s = 0.0  # NaN or inf anywhere makes this sum of squares non-finite
     for i in range(m):
         s += dx[i] * dx[i]
@@ -547,6 +573,9 @@ class CompiledTick:
         self.outputs = TickOutputs(robot.dof, dim, solver.cols.shape[0], len(self.potentials), cp_koff[-1])
         #: the robot's tree it was made for (objects added since: make a new one)
         self.tree = robot._tree
+        #: the call's scratch (its parts: :func:`work_sizes`), held here so that the call can
+        #: pass its views without reference counting (:mod:`actionframes.borrowed`)
+        self._work = np.empty(sum(work_sizes(self._ints, self._floats, self._slots)))
         self._parameters: tuple = ()  # the last tick's PARAMETERS, and as an array
         self._parameter_array = np.zeros(0)
 
@@ -579,7 +608,7 @@ class CompiledTick:
             self._parameters, self._parameter_array = parameters, np.array(parameters, dtype=np.float64)
         dyn = np.concatenate((*xcs, act + alphas, vprev_dt, vmax_dt, self._parameter_array, q, sv._warm_side))
         tick = _tick_with_potentials if self.potentials else _tick
-        return tick(self.plan._H, self._ints, self._floats, dyn, given)
+        return tick(self.plan._H, self._ints, self._floats, dyn, given, self._work)
 
 
 __all__ = ["CompiledTick", "INTERVAL_BLEND"]
