@@ -128,6 +128,7 @@ import scipy.linalg
 from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
+from .borrowed import borrowed
 from .errors import ParameterError
 from .parameters import number, read_only
 from .robot import UNBOUNDED_RANGE
@@ -619,23 +620,19 @@ def _set_mobility(Mb, BW, B, Winv, j, value):
 
 
 @njit(cache=True, nogil=True)
-def _bounds(cols, q, qmin, qmax, g, zs, Winv0, brake, margin, zone, vprev_dt, acc_dt2, vmax_dt):
-    """The per-joint data of the active-set method (see the module docstring): the
-    null-space step of the nominal metric z0, the braking bounds lo, hi of the step and
-    the metric factors fup, fdn (W⁰_j/W_j) of joint j moving up and down, all (n_c,).
+def _bounds(cols, q, qmin, qmax, g, zs, Winv0, brake, margin, zone, vprev_dt, acc_dt2, vmax_dt, z0, lo, hi, fup, fdn):
+    """The per-joint data of the active-set method (see the module docstring) into z0,
+    lo, hi, fup, fdn (n_c each): the null-space step of the nominal metric z0, the
+    braking bounds lo, hi of the step and the metric factors fup, fdn (W⁰_j/W_j) of joint
+    j moving up and down.
 
     With a finite ``acc_dt2`` = a_max Δt², the bounds also keep the step within a_max Δt²
     of the last step ``vprev_dt`` (q̇ Δt) and within the speed limit ``vmax_dt``; where
     that box and the position bounds do not meet, the position bounds win."""
-    nc = cols.shape[0]
-    z0 = np.empty(nc)  # the null-space step of the nominal metric; z = z0·f on piece f
-    lo = np.empty(nc)
-    hi = np.empty(nc)
-    fup = np.ones(nc)  # metric factor W⁰_j/W_j of joint j moving up, and moving down
-    fdn = np.ones(nc)
-    for j in range(nc):
+    for j in range(cols.shape[0]):
         c = cols[j]
-        z0[j] = zs * Winv0[j] * g[c]
+        z0[j] = zs * Winv0[j] * g[c]  # z = z0·f on piece f
+        fup[j] = fdn[j] = 1.0  # the metric factor of joint j moving up, and moving down
         dl = max(q[c] - qmin[c] - margin, 0.0)  # distances to the limits, less the margin
         du = max(qmax[c] - q[c] - margin, 0.0)
         if du < zone:
@@ -659,7 +656,6 @@ def _bounds(cols, q, qmin, qmax, g, zs, Winv0, brake, margin, zone, vprev_dt, ac
             else:
                 lo[j] = max(lo[j], alo)
                 hi[j] = min(hi[j], ahi)
-    return z0, lo, hi, fup, fdn
 
 
 @njit(cache=True, nogil=True)
@@ -840,19 +836,31 @@ def _solve_kernel(Jfull, dx, w, a, cols, q, qmin, qmax, g, zs, Winv0, vmax_dt, l
     m = Jfull.shape[0]
     n = Jfull.shape[1]
     nc = cols.shape[0]
-    J = np.empty((m, nc))
+    # one allocation: M, BW and B (returned) are views of it; the scratch is its borrowed
+    # rest (not reference counted: see actionframes.borrowed), and so are the aliases the
+    # loops below use
+    block = np.empty(3 * m * nc + 3 * m * m + 5 * m + 13 * nc)
+    M_out = block[:m * m].reshape((m, m))
+    BW_out = block[m * m:m * m + m * nc].reshape((m, nc))
+    B_out = block[m * m + m * nc:m * m + 2 * m * nc].reshape((m, nc))
+    M, BW, B = borrowed(M_out), borrowed(BW_out), borrowed(B_out)
+    rest = borrowed(block)[m * m + 2 * m * nc:]
+    J, rest = rest[:m * nc].reshape((m, nc)), rest[m * nc:]
+    Mb, L, rest = rest[:m * m].reshape((m, m)), rest[m * m:2 * m * m].reshape((m, m)), rest[2 * m * m:]
+    dxt, diagA, y1, y2, bz = rest[:m], rest[m:2 * m], rest[2 * m:3 * m], rest[3 * m:4 * m], rest[4 * m:5 * m]
+    rest = rest[5 * m:]
+    Winv, z, fcur, x, dq = rest[:nc], rest[nc:2 * nc], rest[2 * nc:3 * nc], rest[3 * nc:4 * nc], rest[4 * nc:5 * nc]
+    t_part, neww, u = rest[5 * nc:6 * nc], rest[6 * nc:7 * nc], rest[7 * nc:8 * nc]
+    z0, lo, hi = rest[8 * nc:9 * nc], rest[9 * nc:10 * nc], rest[10 * nc:11 * nc]
+    fup, fdn = rest[11 * nc:12 * nc], rest[12 * nc:13 * nc]
     for r in range(m):
         for j in range(nc):
             J[r, j] = Jfull[r, cols[j]]
-    Winv = Winv0.copy()
-    z0, lo, hi, fup, fdn = _bounds(cols, q, qmin, qmax, g, zs, Winv0, brake, margin, zone, vprev_dt, acc_dt2, vmax_dt)
-    z = z0.copy()
-    fcur = np.ones(nc)  # the piece each free joint is on
-    B = np.empty((m, nc))
-    BW = np.empty((m, nc))
-    M = np.empty((m, m))
-    dxt = np.empty(m)
-    diagA = np.empty(m)  # of the nominal metric: activation blending does not change with the weighting
+    Winv[:] = Winv0
+    _bounds(cols, q, qmin, qmax, g, zs, Winv0, brake, margin, zone, vprev_dt, acc_dt2, vmax_dt, z0, lo, hi, fup, fdn)
+    z[:] = z0
+    fcur[:] = 1.0  # the piece each free joint is on
+    # diagA: of the nominal metric (activation blending does not change with the weighting)
     for r in range(m):
         sw = np.sqrt(w[r])
         s = sw * np.sqrt(a[r])
@@ -862,8 +870,7 @@ def _solve_kernel(Jfull, dx, w, a, cols, q, qmin, qmax, g, zs, Winv0, vmax_dt, l
             B[r, j] = s * J[r, j]
             t += J[r, j] * J[r, j] * Winv0[j]
         diagA[r] = w[r] * t
-    # B W⁻¹ Bᵀ, kept up to date by rank-one changes as joints change metric, are held or released
-    Mb = np.empty((m, m))
+    # B W⁻¹ Bᵀ (Mb), kept up to date by rank-one changes as joints change metric, are held or released
     for r in range(m):
         for j in range(nc):
             BW[r, j] = B[r, j] * Winv[j]
@@ -874,17 +881,13 @@ def _solve_kernel(Jfull, dx, w, a, cols, q, qmin, qmax, g, zs, Winv0, vmax_dt, l
                 t += BW[r, j] * B[c, j]
             Mb[r, c] = t
             Mb[c, r] = t
-    L = np.empty((m, m))
-    y1 = np.empty(m)
-    y2 = np.empty(m)
-    bz = np.empty(m)
-    x = np.zeros(nc)  # the current (feasible) step
-    dq = np.empty(nc)  # the minimiser of the current working set and pieces
-    t_part = np.empty(nc)
+    # x: the current (feasible) step; dq: the minimiser of the current working set and
+    # pieces; neww: the new mobility W⁻¹ of the joints an advance changed (−1: unchanged);
+    # u: the tasks' pull on each held joint
+    x[:] = 0.0
+    u[:] = 0.0
     locked = np.zeros(nc, dtype=np.bool_)
     side = np.zeros(nc, dtype=np.int64)  # of a held joint: +1 on its upper bound, −1 on its lower
-    neww = np.empty(nc)  # the new mobility W⁻¹ of the joints an advance changed (−1: unchanged)
-    u = np.zeros(nc)  # the tasks' pull on each held joint
     releases = np.zeros(nc, dtype=np.int64)
     frozen = np.zeros(nc, dtype=np.bool_)
     for j in range(nc):  # a feasible start: 0, or the nearest bound when they exclude it
@@ -956,7 +959,7 @@ def _solve_kernel(Jfull, dx, w, a, cols, q, qmin, qmax, g, zs, Winv0, vmax_dt, l
         frozen[k] = releases[k] >= 2
         _set_mobility(Mb, BW, B, Winv, k, Winv0[k] * fcur[k])
     dq_full, tm, nm, achieved, scale = _finish(x, dq, t_part, lo, hi, vmax_dt, J, cols, n)
-    return dq_full, tm, nm, achieved, locked, side, M, BW, B, iterations, lam, scale
+    return dq_full, tm, nm, achieved, locked, side, M_out, BW_out, B_out, iterations, lam, scale
 
 
 @njit(cache=True, nogil=True)
@@ -1230,7 +1233,9 @@ def _levels_kernel(J, ends, dx, w, a, cols, q, qmin, qmax, g, zs, Winv0, no_vmax
     (dq0, tm0, _nm0, _ach0, locked, side, _M, _BW, _B, it0, lam0, _s) = _solve_kernel(
         J[:e0], dx[:e0], w[:e0], a[:e0], cols, q, qmin, qmax, np.zeros(n), 0.0, Winv0, no_vmax, lam, adaptive,
         lam_min, lam_max, eps, lock, brake, margin, zone, warm, vprev_dt, acc_dt2)
-    _z0, lo, hi, fup, fdn = _bounds(cols, q, qmin, qmax, g, zs, Winv0, brake, margin, zone, vprev_dt, acc_dt2, vmax_dt)
+    nc = cols.shape[0]
+    _z0, lo, hi, fup, fdn = np.empty(nc), np.empty(nc), np.empty(nc), np.empty(nc), np.empty(nc)
+    _bounds(cols, q, qmin, qmax, g, zs, Winv0, brake, margin, zone, vprev_dt, acc_dt2, vmax_dt, _z0, lo, hi, fup, fdn)
     blo, bhi = lo, hi
     if not lock:  # clipped at the end instead
         lo, hi = np.full_like(lo, -np.inf), np.full_like(hi, np.inf)
