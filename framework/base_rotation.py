@@ -28,26 +28,30 @@ _numba_cache.configure()  # before the first @njit(cache=True)
 LOCK_THRESHOLD = 1e-9
 
 
+# The 3 × 3 products are written out in scalars: the step of a tick integrates each
+# floating body, and small arrays and matrix products cost ten times the arithmetic.
 @njit(cache=True, nogil=True)
 def _exp(w0, w1, w2):
-    """exp(ŵ) (Rodrigues; second-order series below |w| = 1e-6), (3, 3)."""
+    """exp(ŵ) = I + s ŵ + c ŵ² row by row (9,) (Rodrigues, ŵ² = w wᵀ − |w|² I; second-order
+    series below |w| = 1e-6)."""
     th2 = w0 * w0 + w1 * w1 + w2 * w2
     if th2 < 1e-12:
         s, c = 1.0, 0.5
     else:
         th = math.sqrt(th2)
         s, c = math.sin(th) / th, (1.0 - math.cos(th)) / th2
-    K = np.array([[0.0, -w2, w1], [w2, 0.0, -w0], [-w1, w0, 0.0]])
-    return np.eye(3) + s * K + c * (K @ K)
+    return (1.0 - c * (w1 * w1 + w2 * w2), -s * w2 + c * w0 * w1, s * w1 + c * w0 * w2,
+            s * w2 + c * w0 * w1, 1.0 - c * (w0 * w0 + w2 * w2), -s * w0 + c * w1 * w2,
+            -s * w1 + c * w0 * w2, s * w0 + c * w1 * w2, 1.0 - c * (w0 * w0 + w1 * w1))
 
 
 @njit(cache=True, nogil=True)
 def _xyz(a, b, c):
-    """Rx(a)·Ry(b)·Rz(c), (3, 3)."""
+    """Rx(a)·Ry(b)·Rz(c) row by row (9,)."""
     ca, sa, cb, sb, cc, sc = math.cos(a), math.sin(a), math.cos(b), math.sin(b), math.cos(c), math.sin(c)
-    return np.array([[cb * cc, -cb * sc, sb],
-                     [sa * sb * cc + ca * sc, -sa * sb * sc + ca * cc, -sa * cb],
-                     [-ca * sb * cc + sa * sc, ca * sb * sc + sa * cc, ca * cb]])
+    return (cb * cc, -cb * sc, sb,
+            sa * sb * cc + ca * sc, -sa * sb * sc + ca * cc, -sa * cb,
+            -ca * sb * cc + sa * sc, ca * sb * sc + sa * cc, ca * cb)
 
 
 @njit(cache=True, nogil=True)
@@ -89,18 +93,22 @@ def integrate_rotations(q, dq, rot_dof, out):
     """For every floating body whose rotation starts at q[d] (d in rot_dof): out[d:d+3] =
     the angles of R(q[d:d+3])·exp(dq[d:d+3]^) nearest q[d:d+3]; bodies with a zero step
     keep their angles exactly."""
+    R = np.empty((3, 3))
     for k in range(rot_dof.shape[0]):
         d = rot_dof[k]
         if dq[d] == 0.0 and dq[d + 1] == 0.0 and dq[d + 2] == 0.0:
             continue
-        R = _xyz(q[d], q[d + 1], q[d + 2]) @ _exp(dq[d], dq[d + 1], dq[d + 2])
+        X, E = _xyz(q[d], q[d + 1], q[d + 2]), _exp(dq[d], dq[d + 1], dq[d + 2])
+        for r in range(3):
+            for c in range(3):
+                R[r, c] = X[3 * r] * E[c] + X[3 * r + 1] * E[3 + c] + X[3 * r + 2] * E[6 + c]
         _read_back(R, q[d], q[d + 1], q[d + 2], out[d:d + 3])
 
 
 def exp_rotation(w: ArrayLike) -> NDArray[np.float64]:
     """exp(ŵ) for a rotation vector w [rad] (3,), (3, 3)."""
     w = np.asarray(w, dtype=float)
-    return _exp(float(w[0]), float(w[1]), float(w[2]))
+    return np.array(_exp(float(w[0]), float(w[1]), float(w[2]))).reshape(3, 3)
 
 
 def xyz_euler_near(R: ArrayLike, prev: ArrayLike) -> NDArray[np.float64]:
