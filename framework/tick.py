@@ -130,7 +130,7 @@ def _tick(H, ints, floats, dyn, given, work):
 
     The arguments are :func:`~actionframes.borrowed.borrowed` on entry, and every
     scratch array is a part of ``work``: the kernels then pass and view arrays that are
-    not reference counted (counting cost about a fifth of the call).
+    not reference counted (counting took about 40% of the call's time).
 
     The Kinematics of q (the body-rate convention) is computed here, unless one made in
     Python is given; so are the blocks of the frames given by their forms (written into
