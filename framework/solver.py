@@ -388,9 +388,10 @@ class Solver:
             raise ParameterError(f"Solver.solve: dt must be > 0, got {dt!r}")
         q = np.asarray(q, dtype=float)
         if activation is None:
-            a = self._ones(m)
-        else:
-            a = np.clip(np.asarray(activation, dtype=float).reshape(-1), 0.0, 1.0)
+            a = given_a = self._ones(m)
+        else:  # clipped to [0, 1]; checked as given (an infinite activation is a caller's bug)
+            given_a = np.asarray(activation, dtype=float).reshape(-1)
+            a = np.clip(given_a, 0.0, 1.0)
         w = self._ones(m) if task_weights is None else np.asarray(task_weights, dtype=float).reshape(-1)
         if a.shape != (m,) or w.shape != (m,):
             raise ParameterError(f"Solver.solve: activation and task_weights must have {m} elements")
@@ -406,10 +407,12 @@ class Solver:
             zs = -float(alpha) * dt
         if q.shape != (n,):
             raise ParameterError(f"Solver.solve: q must have shape ({n},), got {q.shape}")
-        for name, value in (("J", J), ("dx", dx), ("gradient", g), ("q", q), ("activation", a), ("task_weights", w),
-                            ("alpha", np.float64(zs))):  # zs = −α Δt: α only counts with a gradient
-            if not np.all(np.isfinite(value)):
-                raise ParameterError(f"Solver.solve: {name} must be finite, got non-finite entries")
+        # one compiled call, then which one; zs = −α Δt: α only counts with a gradient
+        if not (_all_finite(J, dx, g, q, given_a, w) and math.isfinite(zs)):
+            for name, value in (("J", J), ("dx", dx), ("gradient", g), ("q", q), ("activation", given_a),
+                                ("task_weights", w), ("alpha", np.float64(zs))):
+                if not np.all(np.isfinite(value)):
+                    raise ParameterError(f"Solver.solve: {name} must be finite, got non-finite entries")
         ends = None if levels is None else self._level_ends(levels, m)
         v = None
         if self.acceleration_limit is not None and qd is not None:
@@ -534,6 +537,24 @@ class Solver:
         d = "adaptive" if self.adaptive else f"{self.damping:g}"
         return (f"Solver({self.cols.size} controlled dofs, damping={d}, speed_fraction={self.speed_fraction}, "
                 f"limit_rate={self.limit_rate}, limit_zone={self.limit_zone:g})")
+
+
+@njit(cache=True, nogil=True)
+def _finite(v):
+    for x in v:
+        if not math.isfinite(x):
+            return False
+    return True
+
+
+@njit(cache=True, nogil=True)
+def _all_finite(J, dx, g, q, a, w):
+    """Whether every entry of :meth:`Solver.solve`'s arrays is finite, in one call (from
+    Python, a check per array cost more than the solve)."""
+    for r in range(J.shape[0]):
+        if not _finite(J[r]):
+            return False
+    return _finite(dx) and _finite(g) and _finite(q) and _finite(a) and _finite(w)
 
 
 @njit(cache=True, nogil=True)

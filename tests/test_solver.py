@@ -514,3 +514,23 @@ def test_non_finite_inputs_are_refused(what):
     {"J": J[0], "dx": dx, "gradient": g}[what][0] = np.nan
     with pytest.raises(ParameterError, match=f"{what} must be finite"):
         Solver(robot).solve(J, dx, q=robot.q_home, dt=0.01, gradient=g)
+
+
+@pytest.mark.parametrize("culprit", ["J", "dx", "gradient", "q", "activation", "task_weights", "alpha"])
+@pytest.mark.parametrize("bad", [np.nan, np.inf])
+def test_a_non_finite_input_is_named(robot, culprit, bad):
+    """One compiled call checks all the inputs; the error still names the one at fault."""
+    n, m = robot.dof, 3
+    args = {"J": np.full((m, n), 0.1), "dx": np.full(m, 1e-3), "gradient": np.full(n, 0.01),
+            "q": robot.random_configuration(0, margin=0.1), "activation": np.ones(m), "task_weights": np.ones(m),
+            "alpha": 1.0}
+    if culprit == "alpha":
+        args["alpha"] = bad
+    else:
+        args[culprit] = args[culprit].copy()
+        args[culprit].reshape(-1)[-1] = bad
+    J, dx, q = args.pop("J"), args.pop("dx"), args.pop("q")
+    # (a NaN weight fails the check for weights > 0 first, which names it too)
+    said = "must be > 0" if culprit == "task_weights" and np.isnan(bad) else "must be finite"
+    with pytest.raises(ParameterError, match=rf"Solver.solve: {culprit} {said}"):
+        Solver(robot).solve(J, dx, q=q, dt=DT, **args)
