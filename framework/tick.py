@@ -308,6 +308,7 @@ def _kinematics(ints, floats, dyn, given, work):
                 given[o + 12 * nn:o + 12 * nn + 3 * n].reshape((n, 3)),
                 given[o + 12 * nn + 3 * n:o + 12 * nn + 6 * n].reshape((n, 3)))
     o = _q_start(ints)
+    # part 0 of the workspace (work_sizes)
     Rn, pn = work[:9 * nn].reshape((nn, 3, 3)), work[9 * nn:12 * nn].reshape((nn, 3))
     axes, anchors = work[12 * nn:12 * nn + 3 * n].reshape((n, 3)), work[12 * nn + 3 * n:12 * nn + 6 * n].reshape((n, 3))
     K.forward_packed(tree, offsets, dyn[o:o + n], Rn, pn, axes, anchors, True)
@@ -374,17 +375,18 @@ def _tick_parts(H, ints, floats, dyn, given, work, Rn, pn, axes, anchors, pcost,
     for j in range(nc):
         warm[j] = int(dyn[o + n + j])
     nn = offsets.shape[0] // 15  # the tree's nodes: R_off (9), p_off (3) and axis (3) each
-    g, k = int(given[2]), int(given[3])
-    sizes = work_sizes(ints, floats, g)
+    slots, k = int(given[2]), int(given[3])  # frame slots, given gradients
+    sizes = work_sizes(ints, floats, slots)
     com_w = _work_part(work, sizes, 1).reshape((body_node.shape[0], 3))
     o = 4 + (12 * nn + 6 * n if given[0] != 0.0 else 0)  # past the Kinematics given
     if given[1] != 0.0:  # the blocks of the frames computed in Python (the forms' slots are written
         # over: ``given`` is made for this tick)
-        Pg = given[o:o + 12 * g].reshape((g, 4, 3))
-        Gg = given[o + 12 * g:o + 12 * g + 6 * g * n].reshape((g, 6, n))
-        o += 12 * g + 6 * g * n
+        Pg = given[o:o + 12 * slots].reshape((slots, 4, 3))
+        Gg = given[o + 12 * slots:o + 12 * slots + 6 * slots * n].reshape((slots, 6, n))
+        o += 12 * slots + 6 * slots * n
     else:
-        Pg, Gg = _work_part(work, sizes, 2).reshape((g, 4, 3)), _work_part(work, sizes, 3).reshape((g, 6, n))
+        Pg, Gg = (_work_part(work, sizes, 2).reshape((slots, 4, 3)),
+                  _work_part(work, sizes, 3).reshape((slots, 6, n)))
         Pg[:] = 0.0
         Gg[:] = 0.0
     G = given[o:o + k * n].reshape((k, n))
