@@ -143,9 +143,10 @@ def _tick(H, ints, floats, dyn, given, work):
     each), Δx, activations, achieved (m each)] and ints [finite, held, iterations, capped,
     m, locked, the warm start (n_c each)]."""
     H, ints, floats, dyn, given, work = _borrowed_inputs(H, ints, floats, dyn, given, work)
-    Rn, pn, axes, anchors = _kinematics(ints, floats, dyn, given, work)
+    sizes = work_sizes(ints, floats, int(given[2]))
+    Rn, pn, axes, anchors = _kinematics(ints, floats, dyn, given, work, sizes)
     none, n = work[:0], axes.shape[0]  # no potentials: empty views
-    return _pack_outputs(*_tick_parts(H, ints, floats, dyn, given, work, Rn, pn, axes, anchors, none,
+    return _pack_outputs(*_tick_parts(H, ints, floats, dyn, given, work, sizes, Rn, pn, axes, anchors, none,
                                       none.reshape((0, n)), none, none.reshape((0, 3)), none.reshape((0, 3)),
                                       none.reshape((0, 3))))
 
@@ -154,8 +155,9 @@ def _tick(H, ints, floats, dyn, given, work):
 def _tick_with_potentials(H, ints, floats, dyn, given, work):
     """:func:`_tick` with the collision potentials computed in the call."""
     H, ints, floats, dyn, given, work = _borrowed_inputs(H, ints, floats, dyn, given, work)
-    Rn, pn, axes, anchors = _kinematics(ints, floats, dyn, given, work)
-    return _pack_outputs(*_tick_parts(H, ints, floats, dyn, given, work, Rn, pn, axes, anchors,
+    sizes = work_sizes(ints, floats, int(given[2]))
+    Rn, pn, axes, anchors = _kinematics(ints, floats, dyn, given, work, sizes)
+    return _pack_outputs(*_tick_parts(H, ints, floats, dyn, given, work, sizes, Rn, pn, axes, anchors,
                                       *_potentials(ints, floats, Rn, pn, axes, anchors)))
 
 
@@ -297,9 +299,10 @@ def _q_start(ints):
 
 
 @njit(cache=True, nogil=True)
-def _kinematics(ints, floats, dyn, given, work):
+def _kinematics(ints, floats, dyn, given, work, sizes):
     """The Kinematics of the tick's q as the kernels read it (node rotations and positions,
-    joint axes and anchors): the one given, else one forward pass into the workspace."""
+    joint axes and anchors): the one given, else one forward pass into part 0 of the
+    workspace (``sizes``: :func:`work_sizes`)."""
     tree, offsets, qmin = int_part(ints, 16), float_part(ints, floats, 11), float_part(ints, floats, 6)
     n, nn = qmin.shape[0], offsets.shape[0] // 15  # the tree's nodes: R_off (9), p_off (3) and axis (3) each
     if given[0] != 0.0:  # the Kinematics made in Python (for its criteria or frames): its arrays
@@ -308,9 +311,9 @@ def _kinematics(ints, floats, dyn, given, work):
                 given[o + 12 * nn:o + 12 * nn + 3 * n].reshape((n, 3)),
                 given[o + 12 * nn + 3 * n:o + 12 * nn + 6 * n].reshape((n, 3)))
     o = _q_start(ints)
-    # part 0 of the workspace (work_sizes)
-    Rn, pn = work[:9 * nn].reshape((nn, 3, 3)), work[9 * nn:12 * nn].reshape((nn, 3))
-    axes, anchors = work[12 * nn:12 * nn + 3 * n].reshape((n, 3)), work[12 * nn + 3 * n:12 * nn + 6 * n].reshape((n, 3))
+    w = _work_part(work, sizes, 0)
+    Rn, pn = w[:9 * nn].reshape((nn, 3, 3)), w[9 * nn:12 * nn].reshape((nn, 3))
+    axes, anchors = w[12 * nn:12 * nn + 3 * n].reshape((n, 3)), w[12 * nn + 3 * n:].reshape((n, 3))
     K.forward_packed(tree, offsets, dyn[o:o + n], Rn, pn, axes, anchors, True)
     return Rn, pn, axes, anchors
 
@@ -337,8 +340,10 @@ def _potentials(ints, floats, Rn, pn, axes, anchors):
 
 
 @njit(cache=True, nogil=True)
-def _tick_parts(H, ints, floats, dyn, given, work, Rn, pn, axes, anchors, pcost, pgrad, pdist, pxa, pxb, pnrm):
-    """One tick (see the module docstring) of :func:`_tick`'s inputs, at the Kinematics of
+def _tick_parts(H, ints, floats, dyn, given, work, sizes, Rn, pn, axes, anchors, pcost, pgrad, pdist, pxa, pxb,
+                pnrm):
+    """One tick (see the module docstring) of :func:`_tick`'s inputs (the workspace's part
+    sizes: :func:`work_sizes`, computed once per call), at the Kinematics of
     :func:`_kinematics` and with the collision potentials of :func:`_potentials` (or none:
     apart, so that a tick without them does not compile the distance code). Returns (finite, x
     and Δe after the intervals (dim,), Δx and the activations of the active rows (m,), the
@@ -376,7 +381,6 @@ def _tick_parts(H, ints, floats, dyn, given, work, Rn, pn, axes, anchors, pcost,
         warm[j] = int(dyn[o + n + j])
     nn = offsets.shape[0] // 15  # the tree's nodes: R_off (9), p_off (3) and axis (3) each
     slots, k = int(given[2]), int(given[3])  # frame slots, given gradients
-    sizes = work_sizes(ints, floats, slots)
     com_w = _work_part(work, sizes, 1).reshape((body_node.shape[0], 3))
     o = 4 + (12 * nn + 6 * n if given[0] != 0.0 else 0)  # past the Kinematics given
     if given[1] != 0.0:  # the blocks of the frames computed in Python (the forms' slots are written
