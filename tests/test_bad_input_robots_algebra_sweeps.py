@@ -1,5 +1,5 @@
-"""Bad input to this wave's features (SRDF, package_dirs, meshes in physics, the descriptor
-algebra, sweeps): each gives an error of the library's family naming the culprit."""
+"""Bad input to the real-robot loading (SRDF, package_dirs, meshes in physics), the descriptor
+algebra, the validators and sweeps: each gives an error of the library's family naming the culprit."""
 
 from __future__ import annotations
 
