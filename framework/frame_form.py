@@ -26,7 +26,7 @@ if TYPE_CHECKING:  # pragma: no cover
     from .robot import Robot
 
 #: the axes a form's frame can have
-FORM_AXES = ("world", "heading")
+FORM_AXES = ("world", "heading", "pair")
 
 
 @dataclass(frozen=True)
@@ -49,7 +49,7 @@ class FrameForm:
             names with :func:`actionframes.parameters.body_index`).
         points: (k, 3) p_i in the coordinates of body i [m].
         weights: (k,) w_i ≥ 0, summing to 1.
-        axes: one of ``FORM_AXES``.
+        axes: one of ``FORM_AXES`` ("pair" needs two or more bodies).
     """
 
     bodies: NDArray[np.int64]
@@ -77,6 +77,8 @@ class FrameForm:
                                  f"weights {w.tolist()}")
         if self.axes not in FORM_AXES:
             raise ParameterError(f"FrameForm: axes must be one of {', '.join(FORM_AXES)}; got {self.axes!r}")
+        if self.axes == "pair" and b.size < 2:
+            raise ParameterError(f"FrameForm: axes 'pair' turns with the first two bodies; got {b.size} body")
         for name, a in (("bodies", b), ("points", p), ("weights", w)):
             a.flags.writeable = False
             object.__setattr__(self, name, a)
@@ -115,6 +117,15 @@ def form_arrays(forms: Sequence[FrameForm], robot: Robot, owners: Sequence[str],
 
 
 @njit(cache=True, nogil=True)
+def _world_point(Rn, pn, nd, point, i):
+    """Body node nd's point i (point[3i:3i+3], body coordinates) in the world [m]."""
+    x, y, z = point[3 * i], point[3 * i + 1], point[3 * i + 2]
+    return (pn[nd, 0] + Rn[nd, 0, 0] * x + Rn[nd, 0, 1] * y + Rn[nd, 0, 2] * z,
+            pn[nd, 1] + Rn[nd, 1, 0] * x + Rn[nd, 1, 1] * y + Rn[nd, 1, 2] * z,
+            pn[nd, 2] + Rn[nd, 2, 0] * x + Rn[nd, 2, 1] * y + Rn[nd, 2, 2] * z)
+
+
+@njit(cache=True, nogil=True)
 def forms_kernel(axes, anchors, Rn, pn, body_off, heading, node, chain_off, chain, slot, point, weight, Pg, Gg):
     """The blocks of the forms packed by :func:`form_arrays`: form f's P (4, 3) = [R; p]
     into Pg[slot[f]] and G (6, n) = [J_T; J_R] into Gg[slot[f]]; Kinematics arrays as the
@@ -124,19 +135,22 @@ def forms_kernel(axes, anchors, Rn, pn, body_off, heading, node, chain_off, chai
         G[:, :] = 0.0
         b0, b1 = body_off[f], body_off[f + 1]
         turn = heading[f] == 1
+        pair = heading[f] == 2
         last = node[b1 - 1]
         xk, yk = Rn[last, 0, 0], Rn[last, 1, 0]
         yaw = math.atan2(yk, xk)
+        dx = dy = hp = 0.0
+        if pair:  # the line from the second point to the first
+            u0, u1, _ = _world_point(Rn, pn, node[b0], point, b0)
+            v0, v1, _ = _world_point(Rn, pn, node[b0 + 1], point, b0 + 1)
+            dx, dy = u0 - v0, u1 - v1
+            hp = dx * dx + dy * dy
+            yaw = math.atan2(-dx, dy)
         for r in range(3):
             P[3, r] = 0.0
         for i in range(b0, b1):
             nd, w = node[i], weight[i]
-            p0 = pn[nd, 0] + Rn[nd, 0, 0] * point[3 * i] + Rn[nd, 0, 1] * point[3 * i + 1] \
-                + Rn[nd, 0, 2] * point[3 * i + 2]
-            p1 = pn[nd, 1] + Rn[nd, 1, 0] * point[3 * i] + Rn[nd, 1, 1] * point[3 * i + 1] \
-                + Rn[nd, 1, 2] * point[3 * i + 2]
-            p2 = pn[nd, 2] + Rn[nd, 2, 0] * point[3 * i] + Rn[nd, 2, 1] * point[3 * i + 1] \
-                + Rn[nd, 2, 2] * point[3 * i + 2]
+            p0, p1, p2 = _world_point(Rn, pn, nd, point, i)
             P[3, 0] += w * p0
             P[3, 1] += w * p1
             P[3, 2] += w * p2
@@ -146,21 +160,27 @@ def forms_kernel(axes, anchors, Rn, pn, body_off, heading, node, chain_off, chai
                 h2 = X0 * X0 + X1 * X1
                 g0, g1 = -X2 * X0 / h2, -X2 * X1 / h2
                 yaw += w * math.atan2(xk * X1 - yk * X0, xk * X0 + yk * X1)
+            sign = 0.0  # ψ̇ = (d_x ḋ_y − d_y ḋ_x) / hp, ḋ = ṙ_first − ṙ_second
+            if pair and i == b0:
+                sign = 1.0 / hp
+            elif pair and i == b0 + 1:
+                sign = -1.0 / hp
             for t in range(chain_off[i], chain_off[i + 1]):
                 j = chain[2 * t]
                 a0, a1, a2 = axes[j, 0], axes[j, 1], axes[j, 2]
                 if chain[2 * t + 1] == REVOLUTE:
                     d0, d1, d2 = p0 - anchors[j, 0], p1 - anchors[j, 1], p2 - anchors[j, 2]
-                    G[0, j] += w * (a1 * d2 - a2 * d1)
-                    G[1, j] += w * (a2 * d0 - a0 * d2)
-                    G[2, j] += w * (a0 * d1 - a1 * d0)
+                    c0, c1, c2 = a1 * d2 - a2 * d1, a2 * d0 - a0 * d2, a0 * d1 - a1 * d0
                     if turn:
                         G[5, j] += w * (g0 * a0 + g1 * a1 + a2)
                 else:  # prismatic: translation only
-                    G[0, j] += w * a0
-                    G[1, j] += w * a1
-                    G[2, j] += w * a2
-        c, s = (math.cos(yaw), math.sin(yaw)) if turn else (1.0, 0.0)
+                    c0, c1, c2 = a0, a1, a2
+                G[0, j] += w * c0
+                G[1, j] += w * c1
+                G[2, j] += w * c2
+                if sign != 0.0:
+                    G[5, j] += sign * (dx * c1 - dy * c0)
+        c, s = (math.cos(yaw), math.sin(yaw)) if turn or pair else (1.0, 0.0)
         P[0, 0], P[0, 1], P[0, 2] = c, -s, 0.0
         P[1, 0], P[1, 1], P[1, 2] = s, c, 0.0
         P[2, 0], P[2, 1], P[2, 2] = 0.0, 0.0, 1.0

@@ -117,6 +117,7 @@ def test_a_fixed_object_added_after_the_first_tick_makes_the_compiled_tick_again
     (dict(bodies=[1, 2], points=np.zeros((2, 3)), weights=[1.5, -0.5]), ">= 0"),
     (dict(bodies=[1], points=[[np.nan, 0, 0]], weights=[1.0]), "finite"),
     (dict(bodies=[1], points=[[0, 0, 0]], weights=[1.0], axes="yaw"), "one of world, heading"),
+    (dict(bodies=[1], points=[[0, 0, 0]], weights=[1.0], axes="pair"), "first two bodies"),
 ])
 def test_a_bad_form_is_refused(fields, match):
     with pytest.raises(ParameterError, match=match):

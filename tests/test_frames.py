@@ -19,7 +19,8 @@ FRAMES = {
     "world": [{}],
     "body": [{"body": "l_hand"}, {"body": "r_hand_tip", "position": (0.02, -0.01, 0.03), "rpy": (0.4, -0.3, 1.2)},
              {"body": "upper_body", "rpy": (0.0, 0.0, math.pi)}],
-    "support": [{}, {"left": "l_hand", "right": "r_foot"}],
+    "support": [{}, {"left": "l_hand", "right": "r_foot"},
+                {"feet": ["l_hand", "r_foot", "l_sole"], "heading": ["l_hand", "r_foot"]}, {"feet": ["r_hand", "l_foot"]}],
     "gaze": [{}, {"position": (0.06, 0.03, 0.02), "rpy": (0.0, 0.1, 0.0)}],
     "com": [{}, {"root": "l_hip_yaw_link"}],
 }
@@ -170,6 +171,46 @@ def test_support_frame_bad_parameters(robot):
         make(robot, "support", {"left": "l_sole", "right": "l_sole"})
     with pytest.raises(UnknownNameError, match="parameter 'right' of SupportFrame"):
         make(robot, "support", {"right": "r_sol"})
+
+
+def test_support_frame_on_any_number_of_feet(robot):
+    """feet = [...]: origin at the feet's mean, y axis from the pair's right foot to its left
+    one (horizontal), Jacobians against finite differences, the compiled form among them."""
+    feet = ["l_sole", "r_sole", "l_hand", "r_hand"]
+    frame = make(robot, "support", {"feet": feet, "heading": ["l_hand", "r_hand"]})
+    rng = np.random.default_rng(5)
+    configurations = []
+    for _ in range(4):
+        q = robot.q_home + rng.uniform(-0.4, 0.4, robot.dof)
+        kin = robot.kinematics(q)
+        pose = frame.pose(kin)
+        np.testing.assert_allclose(pose.p, np.mean([kin.position(f) for f in feet], axis=0), atol=1e-14)
+        d = kin.position("l_hand") - kin.position("r_hand")
+        y = np.array([d[0], d[1], 0.0]) / math.hypot(d[0], d[1])
+        np.testing.assert_allclose(pose.R[:, 1], y, atol=1e-12)
+        np.testing.assert_allclose(pose.R[:, 2], [0.0, 0.0, 1.0], atol=0.0)
+        configurations.append(q)
+    check_frame(frame, robot, configurations=configurations)
+    # two feet: the heading pair defaults to them; left/right keep the soles' own heading
+    two = make(robot, "support", {"feet": ["l_sole", "r_sole"]})
+    assert two.heading == ("l_sole", "r_sole") and repr(two).startswith("SupportFrame(feet=")
+    kin = robot.kinematics(robot.q_home)
+    np.testing.assert_allclose(two.pose(kin).p, make(robot, "support", {}).pose(kin).p, atol=1e-15)
+
+
+@pytest.mark.parametrize("params, match", [
+    ({"feet": ["l_sole"]}, "two or more"),
+    ({"feet": "l_sole"}, "must be a list of body names"),
+    ({"feet": ["l_sole", "r_sole", "l_hand"]}, r"heading = \[left, right\]"),
+    ({"feet": ["l_sole", "r_sole", "l_hand"], "heading": ["l_sole", "head"]}, "two different bodies of feet"),
+    ({"feet": ["l_sole", "r_sole"], "heading": ["l_sole", "l_sole"]}, "two different bodies of feet"),
+    ({"feet": ["l_sole", "l_sole"]}, "names a body twice"),
+    ({"feet": ["l_sole", "r_sole"], "left": "l_sole"}, "not both"),
+    ({"heading": ["l_sole", "r_sole"]}, "goes with 'feet"),
+])
+def test_support_frame_bad_feet(robot, params, match):
+    with pytest.raises(ParameterError, match=match):
+        make(robot, "support", params)
 
 
 # -- resolve_frame ------------------------------------------------------------------------------
