@@ -12,7 +12,7 @@ Format (every table but ``[robot]`` and ``[[tasks]]`` is optional)::
     name = "humanoid"            # a shipped robot ... or:  urdf = "arm.urdf" (relative to this file)
     floating_base = true         # default: the shipped robot's setting (false for a plain URDF)
     package_dirs = ["ros_ws/src"]  # folders searched first for package:// meshes (relative to this file)
-    srdf = "robot.srdf"          # named poses and collision exclusions (relative to this file)
+    srdf = "robot.srdf"          # named poses and collision exclusions (relative to this file, or package://)
     home = "half_sitting"        # a group_state of the SRDF as the home pose
     base_pose = [0, 0, 0.8, 0, 0, 0]  # root x, y, z [m], roll, pitch, yaw [rad]; default: standing on z = 0
     [robot.initial]              # joint → value overriding the home pose [rad or m]; a floating
@@ -54,6 +54,9 @@ Format (every table but ``[robot]`` and ``[[tasks]]`` is optional)::
     target = [0.3, -0.2, 0.8]    # initial target (default: the value at the start); a component
                                  # may be an interval [lo, hi]: it pulls only while outside
     schedule = [{ time = 1.5, target = [0.35, -0.1, 0.9], duration = 1.0 }]   # later targets
+    # offset = [0.1, 0, 0] instead of (or beside) a target, here or in a schedule entry: the
+    # target is the task's value at the start plus the offset (intervals allowed); a target
+    # given beside an offset must equal it
     # an entry may also (or instead of a target) blend the activation over its duration:
     # { time = 2.0, activation = 0.0, duration = 0.5 }
     trajectory = "min_jerk"      # step, attractor, min_jerk or jerk (default: min_jerk with a schedule, else step)
@@ -191,6 +194,7 @@ class Waypoint:
     target: tuple[float, ...] | tuple[tuple[float, float], ...] | None
     duration: float | None = None
     activation: float | None = None
+    offset: tuple[float, ...] | tuple[tuple[float, float], ...] | None = None
 
 
 @dataclass(frozen=True)
@@ -234,6 +238,7 @@ class TaskSpec:
     trajectory: str | None = None
     where: str = ""
     priority: int = 0
+    offset: tuple[float, ...] | tuple[tuple[float, float], ...] | None = None
 
 
 @dataclass(frozen=True)
@@ -566,7 +571,7 @@ def _robot(file: str, raw: Any, base: Path) -> RobotSpec:
     srdf = t.string("srdf")
     srdf_path = None
     if srdf is not None:
-        srdf_path = (base / srdf).resolve()
+        srdf_path = _package_file(t, srdf, "srdf") if srdf.startswith("package://") else (base / srdf).resolve()
         if not srdf_path.is_file():
             raise t.error("srdf", f"{'is a folder, not a file' if srdf_path.is_dir() else 'no such file'} "
                           f"{str(srdf_path)!r}")
@@ -617,14 +622,14 @@ def _simulation(file: str, raw: Any) -> SimulationSpec:
     return spec
 
 
-def _package_file(t: _Table, uri: str) -> Path:
-    """The file a ``package://PKG/...`` URI names (for ``[robot] urdf``)."""
+def _package_file(t: _Table, uri: str, key: str = "urdf") -> Path:
+    """The file a ``package://PKG/...`` URI names (for ``[robot] urdf`` or ``srdf``)."""
     from .packages import resolve_uri
 
     try:
-        return resolve_uri(uri, what="URDF")
+        return resolve_uri(uri, what=key.upper())
     except ActionFramesError as exc:
-        raise t.error("urdf", str(exc)) from None
+        raise t.error(key, str(exc)) from None
 
 
 def _schedule_times(t: _Table, key: str, entries: list, duration: float) -> None:
@@ -706,7 +711,7 @@ def _sched_time(t: _Table, e: Mapping, label: str) -> float:
     return float(v)
 
 
-_TASK_KEYS = ("name", "type", "target", "schedule", "activation", "gain", "trajectory", "priority")
+_TASK_KEYS = ("name", "type", "target", "offset", "schedule", "activation", "gain", "trajectory", "priority")
 #: Target generators a task may name (``trajectory``); see :mod:`actionframes.trajectory`.
 TRAJECTORIES = ("step", "attractor", "min_jerk", "jerk")
 
@@ -736,6 +741,7 @@ def _task(file: str, i: int, raw: Any, duration: float) -> TaskSpec:
     ttype = t.string("type", required=True)
     name = t.string("name", f"{ttype}{i + 1}")
     target = _target(t, "target", t.raw("target")) if t.has("target") else None
+    offset = _target(t, "offset", t.raw("offset")) if t.has("offset") else None
     activation = t.number("activation", 1.0, lo=0.0, hi=1.0)
     gain = t.number("gain", 1.0, lo=0.0, lo_open=True, hi=1.0)
     priority = t.integer("priority", 0, lo=0)
@@ -744,7 +750,7 @@ def _task(file: str, i: int, raw: Any, duration: float) -> TaskSpec:
     if not isinstance(raw_schedule, list):
         raise t.error("schedule", "must be an array of tables { time, target, duration }")
     points = []
-    keys = ("time", "target", "duration", "activation")
+    keys = ("time", "target", "offset", "duration", "activation")
     for k, e in enumerate(raw_schedule):
         if not isinstance(e, dict):
             raise t.error(f"schedule[{k}]", "must be a table { time, target, duration, activation }")
@@ -752,9 +758,10 @@ def _task(file: str, i: int, raw: Any, duration: float) -> TaskSpec:
         if unknown:
             raise t.error(f"schedule[{k}].{unknown[0]}", f"unknown key{suggest(unknown[0], keys)}")
         tm = _sched_time(t, e, f"schedule[{k}]")
-        if "target" not in e and "activation" not in e:
-            raise t.error(f"schedule[{k}].target", "is required (or an activation)")
+        if "target" not in e and "offset" not in e and "activation" not in e:
+            raise t.error(f"schedule[{k}].target", "is required (or an offset or an activation)")
         tg = _target(t, f"schedule[{k}].target", e["target"]) if "target" in e else None
+        off = _target(t, f"schedule[{k}].offset", e["offset"]) if "offset" in e else None
         act = None
         if "activation" in e:
             av = e["activation"]
@@ -767,13 +774,13 @@ def _task(file: str, i: int, raw: Any, duration: float) -> TaskSpec:
             if isinstance(dv, bool) or not isinstance(dv, (int, float)) or not math.isfinite(dv) or dv < 0:
                 raise t.error(f"schedule[{k}].duration", f"must be a number ≥ 0 [s], got {dv!r}")
             dur = float(dv)
-        points.append(Waypoint(tm, tg, dur, act))
+        points.append(Waypoint(tm, tg, dur, act, off))
     _schedule_times(t, "schedule", [{"time": p.time} for p in points], duration)
     params = {k: v for k, v in t.data.items() if k not in _TASK_KEYS}
     if trajectory is None and points:
         trajectory = "min_jerk"
     return TaskSpec(name, ttype, params, target, tuple(points), float(activation), float(gain), trajectory, where,
-                    priority)
+                    priority, offset)
 
 
 def _criterion(file: str, i: int, raw: Any) -> CriterionSpec:
@@ -936,7 +943,8 @@ def build(scenario: Scenario) -> Built:
     robot, q0 = build_robot(scenario)
     tasks: dict[str, Any] = {}
     for spec in scenario.tasks:
-        tasks[spec.name] = (_make_task(spec, robot, file), _initial_and_schedule(spec))
+        task = _make_task(spec, robot, file)
+        tasks[spec.name] = (task, _initial_and_schedule(_with_offsets_applied(spec, task, robot, q0, file)))
     criteria = [(spec, _make_criterion(spec, robot, file)) for spec in scenario.criteria]
     try:
         from .controller import Controller
@@ -970,6 +978,9 @@ def build(scenario: Scenario) -> Built:
             controller.add_criterion(criterion, **kwargs)
         except ActionFramesError as exc:
             raise _located(cspec.where, file, "alpha", exc) from None
+    from .setup_checks import warn_setup
+
+    warn_setup(controller, q0 if robot.floating_base else None, where=file)  # over-constrained levels, tilted soles
     return Built(scenario, robot, controller, tasks, [c for _, c in criteria], q0)
 
 
@@ -991,13 +1002,53 @@ def _make_task(spec: TaskSpec, robot: Robot, file: str) -> Task:
     except (ActionFramesError, TypeError, ValueError) as exc:
         raise _located(spec.where, file, _culprit(exc, spec.params), exc) from None
     targets = ([("target", spec.target)] if spec.target is not None else []) + \
-              [(f"schedule[{k}].target", p.target) for k, p in enumerate(spec.schedule) if p.target is not None]
+              [(f"schedule[{k}].target", p.target) for k, p in enumerate(spec.schedule) if p.target is not None] + \
+              ([("offset", spec.offset)] if spec.offset is not None else []) + \
+              [(f"schedule[{k}].offset", p.offset) for k, p in enumerate(spec.schedule) if p.offset is not None]
     for key, target in targets:
         if len(target) != task.dim:
             comps = ", ".join(task.component_names)
             raise ScenarioError(f"{file}: {spec.where} key '{key}': must have {task.dim} element(s) "
                                 f"({comps}) for the {spec.type} task, got {len(target)}")
     return task
+
+
+def _offset_target(start: NDArray[np.float64], target: tuple | None, offset: tuple, key: str, where: str,
+                   file: str) -> tuple:
+    """start + offset (component by component; an interval offset [lo, hi] gives the interval
+    [start + lo, start + hi]), checked against a target given beside it."""
+    def fmt(v: tuple) -> str:
+        return "[" + ", ".join(f"[{x[0]:.6g}, {x[1]:.6g}]" if isinstance(x, tuple) else f"{x:.6g}" for x in v) + "]"
+
+    if offset and isinstance(offset[0], tuple):
+        absolute: tuple = tuple((float(s + lo), float(s + hi)) for s, (lo, hi) in zip(start, offset))
+    else:
+        absolute = tuple(float(s + o) for s, o in zip(start, offset))
+    if target is not None:
+        same = len(target) == len(absolute) and all(
+            np.allclose(np.ravel(a), np.ravel(b), rtol=0.0, atol=1e-9) for a, b in zip(target, absolute))
+        if not same:
+            raise ScenarioError(f"{file}: {where} key '{key}': the target {fmt(target)} and the offset {fmt(offset)} "
+                                f"disagree: the value at the start is {fmt(tuple(float(v) for v in start))}, so the "
+                                f"offset gives {fmt(absolute)}; give one of them")
+    return absolute
+
+
+def _with_offsets_applied(spec: TaskSpec, task: Task, robot: Robot, q0: NDArray[np.float64], file: str) -> TaskSpec:
+    """The spec with its offsets turned into targets: the task's value at q0 plus the offset."""
+    import dataclasses
+
+    if spec.offset is None and all(p.offset is None for p in spec.schedule):
+        return spec
+    start = np.asarray(task.value(robot.kinematics(q0)), dtype=float)
+    target = spec.target
+    if spec.offset is not None:
+        target = _offset_target(start, spec.target, spec.offset, "offset", spec.where, file)
+    schedule = tuple(
+        p if p.offset is None else dataclasses.replace(
+            p, target=_offset_target(start, p.target, p.offset, f"schedule[{k}].offset", spec.where, file), offset=None)
+        for k, p in enumerate(spec.schedule))
+    return dataclasses.replace(spec, target=target, schedule=schedule, offset=None)
 
 
 def _initial_and_schedule(spec: TaskSpec) -> tuple[tuple[float, ...] | tuple[tuple[float, float], ...] | None,

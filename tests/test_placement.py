@@ -190,3 +190,63 @@ def test_a_shipped_robot_with_another_home_stands_at_it():
     assert crouched.q_home[crouched.joint_index("l_hip_pitch")] == default.q_home[default.joint_index("l_hip_pitch")]
     assert crouched.q_home[2] < default.q_home[2] - 0.02
     assert lowest_point(crouched, crouched.q_home).z == pytest.approx(0.0, abs=1e-12)
+
+
+# -- standing on flat soles -------------------------------------------------------------------
+ANKLES = ("left_ankle_pitch_joint", "right_ankle_pitch_joint")
+
+
+def _sole_bottom_span(robot, q, foot):
+    """Height difference [m] between the foot spheres' bottoms (0 on a flat sole)."""
+    from actionframes.contact_geometry import floor_candidates
+
+    kin = robot.kinematics(q)
+    b = robot.body(foot)
+    z = [floor_candidates(c, kin.rotation(b.index), kin.position(b.index))[0, 2] for c in b.collisions]
+    return max(z) - min(z)
+
+
+def test_a_home_pose_that_pitches_both_soles_stands_on_flat_soles():
+    """The G1's home with both ankles pitched 0.063 rad (as a real robot's SRDF pose does):
+    the base is pitched back so that the four spheres under each foot touch the floor; a
+    level base would leave it on its toes (10 mm higher at the heels)."""
+    from actionframes.placement import sole_tilts, support_bodies
+
+    home = dict.fromkeys(ANKLES, 0.063)
+    robot = load_robot(G1_URDF, floating_base=True, home=home)
+    q = robot.q_home
+    assert q[4] == pytest.approx(-0.063, abs=1e-12) and q[3] == 0.0 and q[5] == 0.0
+    feet = ["left_ankle_roll_link", "right_ankle_roll_link"]
+    assert [t.body for t in sole_tilts(robot, q)] == feet
+    assert max(t.tilt for t in sole_tilts(robot, q)) < 1e-12
+    for foot in feet:
+        assert _sole_bottom_span(robot, q, foot) < 1e-12
+    assert support_bodies(robot, q) == feet and lowest_point(robot, q).z == pytest.approx(0.0, abs=1e-15)
+    level = q.copy()
+    level[4] = 0.0
+    assert _sole_bottom_span(robot, standing_configuration(robot, level, level=False), feet[0]) > 0.008
+
+
+def test_soles_tilted_unlike_each_other_share_the_residual_tilt():
+    from actionframes.placement import sole_tilts
+    from actionframes.setup_checks import tilted_soles
+
+    robot = load_robot(G1_URDF, floating_base=True, home={ANKLES[0]: 0.063})
+    assert robot.q_home[4] == pytest.approx(-0.0315, abs=1e-12)
+    assert [round(t.tilt, 12) for t in sole_tilts(robot, robot.q_home)] == [0.0315, 0.0315]
+    message = tilted_soles(robot, robot.q_home)
+    assert "left_ankle_roll_link 0.032 rad" in message and "right_ankle_roll_link 0.032 rad" in message
+    assert tilted_soles(load_robot(G1_URDF, floating_base=True), load_robot(G1_URDF, floating_base=True).q_home) \
+        is None
+
+
+def test_point_feet_are_not_levelled():
+    """A quadruped's ball feet (meshes) have no sole: the base stays level."""
+    from actionframes.placement import is_point_foot, sole_tilts, support_bodies
+
+    robot = load_robot(PACKAGE / "robots" / "solo_description" / "robots" / "solo12.urdf", floating_base=True)
+    feet = support_bodies(robot, robot.q_home)
+    assert feet == ["FL_FOOT", "FR_FOOT", "HL_FOOT", "HR_FOOT"] and all(is_point_foot(robot, f) for f in feet)
+    assert sole_tilts(robot, robot.q_home) == () and np.array_equal(robot.q_home[3:6], [0.0, 0.0, 0.0])
+    g1 = load_robot(G1_URDF, floating_base=True)
+    assert not is_point_foot(g1, "left_ankle_roll_link")  # four small spheres span the sole

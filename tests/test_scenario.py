@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import textwrap
 
+import numpy as np
 import pytest
 
 from actionframes import scenario as sc
@@ -148,7 +149,7 @@ def test_the_demo_scenario_ships_and_parses():
         ('[robot]\nname = "humanoid"\n[[tasks]]\ntype = "com"\nschedule = [{ time = 9.0, target = [0, 0, 0] }]',
          ["schedule[0].time", "after the end"]),
         ('[robot]\nname = "humanoid"\n[[tasks]]\ntype = "com"\nschedule = [{ time = 0.5, duration = 1.0 }]',
-         ["key 'schedule[0].target'", "required (or an activation)"]),
+         ["key 'schedule[0].target'", "required (or an offset or an activation)"]),
         ('[robot]\nname = "humanoid"\n[[tasks]]\ntype = "com"\nschedule = [{ time = 0.5, activation = 2 }]',
          ["key 'schedule[0].activation'", "[0, 1]"]),
         ('[robot]\nname = "humanoid"\n[validators]\nbalanse = true', ["[validators] key 'balanse'", "'balance'"]),
@@ -177,3 +178,56 @@ def test_schedule_entries_may_blend_the_activation():
 def test_missing_file(tmp_path):
     with pytest.raises(ScenarioError, match="no such scenario file"):
         sc.load(tmp_path / "nope.toml")
+
+
+OFFSETS = """
+[robot]
+name = "humanoid"
+[[tasks]]
+name = "reach"
+type = "position"
+effector = "r_hand_tip"
+offset = [0.1, 0.0, [-0.02, 0.02]]
+schedule = [{ time = 0.5, offset = [0.15, -0.05, 0.1], duration = 1.0 },
+            { time = 1.5, target = [0.3, -0.2, 0.8] }]
+"""
+
+
+def test_offsets_are_targets_relative_to_the_start_value():
+    built = sc.build(parse(OFFSETS))
+    c = built.controller
+    start = built.tasks["reach"][0].value(built.robot.kinematics(built.q0))
+    assert np.array_equal(start, c.kinematics.position("r_hand_tip"))  # the value at the start
+    np.testing.assert_allclose(c.goals["reach"], start + (0.1, 0.0, 0.0), rtol=0, atol=1e-15)  # the centre
+    np.testing.assert_allclose(c.interval("reach"), (0.0, 0.0, 0.02), rtol=0, atol=1e-15)  # half widths
+    first, second = built.tasks["reach"][1]
+    np.testing.assert_allclose(first.target, start + (0.15, -0.05, 0.1), rtol=0, atol=1e-15)
+    assert first.offset is None and second.target == (0.3, -0.2, 0.8)  # an absolute one beside it
+    assert parse(OFFSETS).tasks[0].offset == ((0.1, 0.1), (0.0, 0.0), (-0.02, 0.02))
+
+
+def test_a_target_beside_an_offset_must_agree_with_it():
+    built = sc.build(parse(OFFSETS))
+    start = built.tasks["reach"][0].value(built.robot.kinematics(built.q0))
+    same = ", ".join(f"{v!r}" for v in (start + (0.0, 0.1, 0.0)).tolist())
+    ok = OFFSETS.replace("offset = [0.1, 0.0, [-0.02, 0.02]]\n", f"offset = [0.0, 0.1, 0.0]\ntarget = [{same}]\n")
+    np.testing.assert_allclose(sc.build(parse(ok)).controller.goals["reach"], start + (0.0, 0.1, 0.0), atol=1e-12)
+    bad = ok.replace("offset = [0.0, 0.1, 0.0]", "offset = [0.0, 0.2, 0.0]")
+    with pytest.raises(ScenarioError) as info:
+        sc.build(parse(bad))
+    message = str(info.value)
+    assert message.startswith("s.toml: [[tasks]] #1 ('reach') key 'offset': the target [") and "disagree" in message
+    assert "the value at the start is [" in message and "give one of them" in message
+    bad = OFFSETS.replace("offset = [0.15, -0.05, 0.1]", "offset = [0.15, -0.05, 0.1], target = [1, 1, 1]")
+    with pytest.raises(ScenarioError, match=r"key 'schedule\[0\].offset': the target \[1, 1, 1\]"):
+        sc.build(parse(bad))
+
+
+@pytest.mark.parametrize("change, key", [
+    (("offset = [0.1, 0.0, [-0.02, 0.02]]", "offset = [0.1, 0.0]"), "key 'offset': must have 3 element"),
+    (("offset = [0.15, -0.05, 0.1]", "offset = [0.15]"), r"key 'schedule\[0\].offset': must have 3"),
+    (("offset = [0.15, -0.05, 0.1]", "offset = 'up'"), r"key 'schedule\[0\].offset'"),
+])
+def test_bad_offsets_name_their_key(change, key):
+    with pytest.raises(ScenarioError, match=key):
+        sc.build(parse(OFFSETS.replace(*change)))

@@ -1,0 +1,110 @@
+"""Checks of a controller's set-up that find trouble before a run: priority levels with more
+task rows than the robot has dofs (the tasks cannot all be met), and a floating robot
+starting on tilted soles (it starts on its heels or toes).
+
+Each finding is a :class:`SetupWarning` (a ``UserWarning``); :func:`warn_setup` issues them,
+the scenario set-up calls it.
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .controller import Controller
+    from .robot import Robot
+
+#: A sole tilted more than this [rad] at the start is warned about (1 mm over a 10 cm sole).
+MAX_SOLE_TILT = 0.01
+
+
+class SetupWarning(UserWarning):
+    """A set-up that is likely to fail, found before the run."""
+
+
+@dataclass(frozen=True)
+class OverconstrainedLevel:
+    """A priority level whose tasks have more rows than the robot has controlled dofs.
+
+    Attributes:
+        priority: the level (0 the highest).
+        rows: the number of task rows at that level.
+        rank: the rank of their stacked Jacobian at the start (≤ dofs).
+        dofs: the robot's controlled dofs.
+        tasks: (name, rows) of the level's tasks, in stacking order.
+    """
+
+    priority: int
+    rows: int
+    rank: int
+    dofs: int
+    tasks: tuple[tuple[str, int], ...]
+
+    def message(self) -> str:
+        """One line naming the level's tasks and their rows."""
+        names = ", ".join(f"{n} {r}" for n, r in self.tasks)
+        return (f"priority level {self.priority} is over-constrained: {self.rows} task rows for {self.dofs} "
+                f"controlled dofs (rank {self.rank}; rows: {names}): the tasks cannot all be met and fight each "
+                f"other; drop rows (e.g. 'position' instead of 'pose' for point feet, 'components') or move tasks "
+                f"to a lower priority")
+
+
+def overconstrained_levels(controller: Controller) -> tuple[OverconstrainedLevel, ...]:
+    """The controller's priority levels whose active tasks (activation > 0 at the start) have
+    more rows than the robot's controlled dofs, with the rank of their Jacobian at the
+    controller's current q."""
+    robot = controller.robot
+    controlled = np.asarray(getattr(robot, "controlled", np.ones(robot.dof, dtype=bool)), dtype=bool)
+    dofs = int(controlled.sum())
+    kin = controller.kinematics
+    levels: dict[int, list[str]] = {}
+    for name in controller.tasks:
+        if controller.activation(name) > 0.0:
+            levels.setdefault(controller.priority(name), []).append(name)
+    out = []
+    for level in sorted(levels):
+        names = levels[level]
+        rows = [(n, int(controller.tasks[n].dim)) for n in names]
+        total = sum(r for _, r in rows)
+        if total <= dofs:
+            continue
+        J = np.vstack([np.asarray(controller.tasks[n].jacobian(kin), dtype=float)[:, controlled] for n in names])
+        out.append(OverconstrainedLevel(level, total, int(np.linalg.matrix_rank(J)), dofs, tuple(rows)))
+    return tuple(out)
+
+
+def tilted_soles(robot: Robot, q: ArrayLike, limit: float = MAX_SOLE_TILT) -> str | None:
+    """A message naming the soles tilted more than ``limit`` [rad] at q (a floating robot
+    on the floor), or None."""
+    if not robot.floating_base:
+        return None
+    from .placement import sole_tilts
+
+    tilted = [t for t in sole_tilts(robot, q) if t.tilt > limit]
+    if not tilted:
+        return None
+    soles = ", ".join(f"{t.body} {t.tilt:.3f} rad" for t in tilted)
+    return (f"the soles are not flat at the start ({soles}): the robot starts on an edge of its feet; level them "
+            f"in the home pose (the ankles, e.g. [robot.initial]) or leave the base orientation to the placement")
+
+
+def warn_setup(controller: Controller, q0: ArrayLike | None = None, where: str = "") -> list[str]:
+    """Issue a :class:`SetupWarning` for every finding of the checks above (the sole check at
+    ``q0`` when given); returns their messages."""
+    messages = [lv.message() for lv in overconstrained_levels(controller)]
+    if q0 is not None:
+        soles = tilted_soles(controller.robot, q0)
+        if soles is not None:
+            messages.append(soles)
+    for m in messages:
+        warnings.warn(SetupWarning(f"{where}: {m}" if where else m), stacklevel=2)
+    return messages
+
+
+__all__ = ["SetupWarning", "OverconstrainedLevel", "overconstrained_levels", "tilted_soles", "warn_setup",
+           "MAX_SOLE_TILT"]
