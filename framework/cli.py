@@ -19,8 +19,10 @@ import argparse
 import json
 import math
 import os
+import re
 import sys
 import traceback
+import warnings
 from collections.abc import Callable, Sequence
 from typing import Any, TextIO
 
@@ -177,11 +179,17 @@ def add_info_parser(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser(
         "info",
         help="describe a robot: joints with their ranges, bodies with their joints, masses and shapes, frames",
-        description="Describe a robot given by a shipped name or a URDF path: its joints (ranges, home), its "
-                    "bodies (parent, the joint attaching it, mass, collision shapes) and its named frames "
-                    "(massless bodies on fixed joints, e.g. soles and hand tips).",
+        description="Describe a robot given by a shipped name or a URDF path: what its loading warned about, "
+                    "its joints (ranges, home), its bodies (parent, the joint attaching it, mass, collision "
+                    "shapes), its named frames (massless bodies on fixed joints, e.g. soles and hand tips), every "
+                    "body's position at the home pose and, floating, the feet it stands on.",
     )
     p.add_argument("robot", metavar="ROBOT", help="a shipped robot's name or the path of a URDF file")
+    p.add_argument("--srdf", metavar="FILE", help="an SRDF file: named poses and collision exclusions")
+    p.add_argument("--home", metavar="NAME", help="a group_state of the SRDF as the home pose (e.g. half_sitting)")
+    p.add_argument("--floating-base", action="store_true", default=None,
+                   help="float the root (placed standing on z = 0; default: the shipped robot's setting, "
+                        "fixed for a plain URDF)")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=cmd_info)
 
@@ -271,7 +279,14 @@ def cmd_info(args: argparse.Namespace, out: TextIO | None = None) -> int:
     from . import load_robot
 
     out = sys.stdout if out is None else out
-    robot = load_robot(args.robot)
+    if getattr(args, "home", None) is not None and getattr(args, "srdf", None) is None:
+        raise ActionFramesError(f"--home {args.home!r} names a group_state of an SRDF: give --srdf FILE too")
+    robot = load_robot(args.robot, srdf=getattr(args, "srdf", None), home=getattr(args, "home", None),
+                       floating_base=getattr(args, "floating_base", None))
+    warnings_ = [{"file": str(getattr(w, "file", "")), "element": str(getattr(w, "element", "")),
+                  "message": str(getattr(w, "message", w))} for w in getattr(robot, "load_warnings", ())]
+    home = home_rows(robot)
+    feet = feet_rows(robot)
     names = list(robot.joint_names)
     q_min, q_max, q_home = (np.asarray(a, dtype=float) for a in (robot.q_min, robot.q_max, robot.q_home))
     controlled = np.asarray(getattr(robot, "controlled", np.ones(robot.dof, dtype=bool)), dtype=bool)
@@ -300,11 +315,19 @@ def cmd_info(args: argparse.Namespace, out: TextIO | None = None) -> int:
                 ],
                 "body_details": [{k: v for k, v in r.items() if not k.startswith("_")} for r in rows],
                 "frames": [{"name": r["name"], "parent": r["parent"]} for r in rows if r["frame"]],
+                "load_warnings": warnings_,
+                "home_positions": {r["name"]: r["position"] for r in home},
+                "feet": feet,
             },
             out,
         )
         return 0
     out.write(f"robot:   {robot.name}\n")
+    if warnings_:
+        out.write(f"load warnings ({len(warnings_)}):\n")
+        for w in warnings_:
+            where = ", ".join(x for x in (os.path.basename(w["file"]), w["element"]) if x)
+            out.write(f"  {where}: {w['message']}\n" if where else f"  {w['message']}\n")
     out.write(f"dof:     {robot.dof} ({int(controlled.sum())} controlled)\n")
     out.write(f"bodies:  {len(bodies)}\n")
     out.write(f"mass:    {float(robot.mass):.3f} kg\n")
@@ -325,7 +348,41 @@ def cmd_info(args: argparse.Namespace, out: TextIO | None = None) -> int:
                       f"{r['mass']:7.3f} kg  {r['_shapes'] or '-'}\n".rstrip() + "\n")
         frames = [f"{r['name']} (on {r['parent']})" for r in rows if r["frame"]]
         out.write(f"frames:  {', '.join(frames) if frames else '(none)'}\n")
+    if home:
+        out.write("bodies at home (world position [m]):\n")
+        w_name = max(len(r["name"]) for r in home)
+        for r in home:
+            x, y, z = r["position"]
+            out.write(f"  {r['name']:<{w_name}}  {x:8.4f} {y:8.4f} {z:8.4f}\n")
+    if robot.floating_base:
+        if feet:
+            out.write("feet (the bodies it stands on at home; sole tilt from flat):\n")
+            for f in feet:
+                tilt = "point foot" if f["tilt"] is None else f"tilt {f['tilt']:.4f} rad"
+                out.write(f"  {f['name']}  {tilt}\n")
+        else:
+            out.write("feet:    (none: no collision geometry)\n")
     return 0
+
+
+def home_rows(robot: Any) -> list[dict[str, Any]]:
+    """Every body's world position [m] at the home pose (objects left out)."""
+    kin = robot.kinematics(robot.q_home)
+    return [{"name": b.name, "position": [float(v) for v in kin.position(b.index)]}
+            for b in robot.bodies if not b.is_object]
+
+
+def feet_rows(robot: Any) -> list[dict[str, Any]]:
+    """A floating robot's feet at home: the bodies it stands on, with their sole tilt [rad]
+    (None for a point foot)."""
+    if not robot.floating_base:
+        return []
+    from .placement import is_point_foot, sole_tilts, support_bodies
+
+    names = support_bodies(robot, robot.q_home)
+    tilts = {t.body: t.tilt for t in sole_tilts(robot, robot.q_home, [n for n in names
+                                                                       if not is_point_foot(robot, n)])}
+    return [{"name": n, "tilt": tilts.get(n)} for n in names]
 
 
 # ----------------------------------------------------------------------------------------
@@ -360,11 +417,59 @@ def add_run_parser(subparsers: argparse._SubParsersAction) -> None:
     p.set_defaults(func=cmd_run)
 
 
+_ROLE = re.compile(r":[a-z]+(?::[a-z]+)?:`(~?)([^`<]*?)\s*(<[^`>]*>)?`")
+
+
+def plain_text(doc: str) -> str:
+    """reStructuredText as plain text: roles (:class:`~a.B` → B, :func:`text <a.f>` → text,
+    :mod:`a.b` → a.b), ``literals`` → literals, a paragraph's closing "::" → ":"."""
+    def role(m: re.Match) -> str:
+        tilde, text, target = m.groups()
+        return text.rsplit(".", 1)[-1] if tilde and not target else text
+
+    out = _ROLE.sub(role, doc).replace("``", "")
+    return re.sub(r"(\S)::$", r"\1:", out, flags=re.M)
+
+
+def _toml(value: Any) -> str:
+    """A default value as TOML writes it (lists for sequences, true / false)."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(_toml(v) for v in value) + "]"
+    return json.dumps(value) if isinstance(value, str) else repr(value)
+
+
+def validator_keys() -> str:
+    """Every validator's keys under [validators] with their defaults (thresholds) and meaning."""
+    from . import registry
+    from .physics.validators import VALIDATORS
+
+    lines = ["Validators: the keys of each table under [validators], with their defaults (e.g.",
+             "balance = { min_cop_margin = 0.02 }):", ""]
+    for name, cls in VALIDATORS.items():
+        lines.append(f"  {name}")
+        for p in registry.parameters(cls):
+            default = "(required)" if p.required else "(unset)" if p.default is None else _toml(p.default)
+            lines.append(f"    {p.name} = {default}")
+            words, line = plain_text(p.description).split(), "        "
+            for w in words:
+                if len(line) + len(w) > 90:
+                    lines.append(line.rstrip())
+                    line = "        "
+                line += w + " "
+            if words:
+                lines.append(line.rstrip())
+        lines.append("")
+    return "\n".join(lines)
+
+
 def scenario_format() -> str:
-    """The scenario file format: the documentation of :mod:`actionframes.scenario`."""
+    """The scenario file format as plain text: the documentation of
+    :mod:`actionframes.scenario`, then every validator's keys and thresholds."""
     from . import scenario
 
-    return (scenario.__doc__ or "").strip() + "\n"
+    return plain_text((scenario.__doc__ or "").strip()) + "\n\n" + validator_keys().rstrip() + "\n"
 
 
 def cmd_run(args: argparse.Namespace, out: TextIO | None = None) -> int:
@@ -491,6 +596,17 @@ def _quiet_stdout() -> None:
         pass
 
 
+def _show_warning(message: Warning | str, category: type[Warning], filename: str, lineno: int,
+                  file: TextIO | None = None, line: str | None = None) -> None:
+    """Set-up warnings as ``actionframes: warning: ...`` lines on stderr; others as Python shows them."""
+    from .setup_checks import SetupWarning
+
+    if issubclass(category, SetupWarning):
+        print(f"{PROG}: warning: {one_line(message)}", file=sys.stderr if file is None else file)
+    else:
+        (file or sys.stderr).write(warnings.formatwarning(message, category, filename, lineno, line))
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line tool; returns the exit status (see :data:`EXIT_STATUSES`).
 
@@ -504,7 +620,9 @@ def main(argv: Sequence[str] | None = None) -> int:
             args = parser.parse_args(argv)
         except SystemExit as exc:  # --help, --version, usage errors: argparse has printed
             return exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 2)
-        return int(args.func(args) or 0)
+        with warnings.catch_warnings():
+            warnings.showwarning = _show_warning  # a set-up warning as one line
+            return int(args.func(args) or 0)
     except ActionFramesError as exc:
         if debug:
             traceback.print_exc()
