@@ -48,7 +48,7 @@ PLOTS = {
 }
 PATHS = {"fig7_reach_effector_frame.toml": "hand_path", "fig7_reach_object_frame.toml": "hand_path"}
 #: examples on real robots: key frames and the verdicts (no claims.py entry)
-REAL_ROBOTS = ("g1_stand_and_reach.toml",)
+REAL_ROBOTS = ("g1_stand_and_reach.toml", "solo12_crouch_and_shift.toml")
 
 
 def project(points: np.ndarray, spec, width: int, height: int) -> np.ndarray:

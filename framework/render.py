@@ -4,6 +4,7 @@ with Pillow."""
 from __future__ import annotations
 
 import io
+import weakref
 from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -20,6 +21,9 @@ if TYPE_CHECKING:
     from .physics import Simulation
 
 
+_NEUTRAL: weakref.WeakSet = weakref.WeakSet()
+
+
 def snapshot(
     sim: Simulation,
     *,
@@ -31,7 +35,8 @@ def snapshot(
     target: Sequence[float] = (0.1, 0.0, 0.7),
     fov: float = 50.0,
 ) -> NDArray[np.uint8]:
-    """A picture of the simulation's current state, (height, width, 3) uint8 RGB.
+    """A picture of the simulation's current state, (height, width, 3) uint8 RGB; the robot's
+    visuals without a material drawn grey (:func:`actionframes.camera.neutral_visuals`).
 
     Args:
         sim: a :class:`~actionframes.physics.Simulation`.
@@ -42,6 +47,11 @@ def snapshot(
         target: the point looked at [m].
         fov: vertical field of view [deg].
     """
+    if sim not in _NEUTRAL:  # once per simulation: visuals without a material in grey, not white
+        from .camera import neutral_visuals
+
+        neutral_visuals(sim)
+        _NEUTRAL.add(sim)
     view = pb.computeViewMatrixFromYawPitchRoll(list(map(float, target)), float(distance), float(yaw), float(pitch),
                                                 0.0, 2, physicsClientId=sim.client)
     proj = pb.computeProjectionMatrixFOV(float(fov), width / height, 0.05, 20.0, physicsClientId=sim.client)

@@ -157,3 +157,35 @@ def test_the_path_overlay_projects_the_camera_target_to_the_image_centre():
     spec = claims.load("fig7_reach_effector_frame.toml").render
     px = make_pictures.project(np.array([spec.target]), spec, spec.width, spec.height)
     np.testing.assert_allclose(px[0], (spec.width / 2, spec.height / 2), atol=1e-6)
+
+
+# -- a quadruped ------------------------------------------------------------------------------------
+SOLO = EXAMPLES / "solo12_crouch_and_shift.toml"
+SOLO_FEET = ["FL_FOOT", "FR_FOOT", "HL_FOOT", "HR_FOOT"]
+
+
+def test_a_quadruped_crouches_and_shifts_on_its_four_feet():
+    """Solo-12: four point feet held, the trunk 3 cm down and the COM 2 cm forward then 1 cm
+    back over the support frame between the four feet (offset targets); every check passes."""
+    from actionframes import runner
+
+    result = runner.run(scenario.load(SOLO))
+    all_pass({v.name: v for v in result.verdicts})
+    balance = result.verdicts[0].figures
+    assert balance["feet"] == SOLO_FEET and balance["planted"] == SOLO_FEET and balance["min_cop_margin"] > 0.1
+    tasks = result.report["tasks"]
+    assert tasks["trunk_height"]["max_error"] == pytest.approx(0.03, abs=1e-3) and \
+        tasks["trunk_height"]["final_error"] < 1e-3  # it crouched 3 cm
+    assert tasks["balance"]["max_error"] > 0.019 and tasks["balance"]["final_error"] < 1e-3
+    base_z = np.array(result.report["series"]["balance"]["base_height"])  # in physics
+    assert base_z[0] - base_z.min() == pytest.approx(0.03, abs=2e-3)
+
+
+def test_the_quadruped_with_its_motors_off_fails_balance():
+    from actionframes import runner
+
+    text = SOLO.read_text().replace("physics_rate = 1000", "physics_rate = 1000\nmotors = false")
+    result = runner.run(scenario.parse(text.replace("duration = 3.0", "duration = 2.0"), path=str(SOLO)))
+    balance = result.verdicts[0]
+    assert balance.name == "balance" and not balance.passed and not result.passed
+    assert balance.figures["max_height_drop"] > 0.05 or balance.figures["fell"]

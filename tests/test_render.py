@@ -70,3 +70,34 @@ def test_snapshot_shows_the_robot_and_strips_join_frames():
     joined = render.strip([image, image, image], gap=4)
     assert joined.shape == (72, 3 * 96 + 8, 3)
     assert np.all(joined[:, 96:100] == 255)
+
+
+TWO_BOXES = """<robot name="boxes">
+  <material name="red"><color rgba="0.9 0.1 0.1 1"/></material>
+  <link name="base">
+    <inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01"/></inertial>
+    <visual><origin xyz="0 -0.3 0.2"/><geometry><box size="0.3 0.3 0.3"/></geometry><material name="red"/></visual>
+    <visual><origin xyz="0 0.3 0.2"/><geometry><box size="0.3 0.3 0.3"/></geometry></visual>
+    <visual><origin xyz="0 0.9 0.2"/><geometry><box size="0.3 0.3 0.3"/></geometry>
+      <material name="own"><color rgba="1 1 1 1"/></material></visual>
+  </link>
+</robot>"""
+
+
+def test_visuals_without_a_material_are_drawn_grey(tmp_path):
+    """The visual without a material turns neutral grey; the red one (a named material) and
+    the explicitly white one keep their colours (pixels of the three boxes, seen from the
+    front: red, grey, white shaded)."""
+    from actionframes.camera import uncoloured_visuals
+
+    path = tmp_path / "boxes.urdf"
+    path.write_text(TWO_BOXES)
+    assert uncoloured_visuals(path) == {"base": [False, True, False]}
+    robot = af.load_robot(path)
+    with Simulation(robot) as sim:
+        sim.reset(robot.q_home)
+        image = render.snapshot(sim, width=240, height=120, distance=2.5, yaw=90.0, pitch=0.0, target=(0, 0.3, 0.2))
+    red, bare, white = (image[56:61, x - 2:x + 3].reshape(-1, 3).mean(axis=0) for x in (88, 120, 152))
+    assert red[0] > 120 and red[1] < 60 and red[2] < 60, red
+    assert np.ptp(bare) < 25 and 90 < bare.mean() < white.mean() - 20, (bare, white)  # grey, darker than white
+    assert np.ptp(white) < 10, white

@@ -4,7 +4,7 @@
 name           checks
 =============  ==========================================================================
 ``balance``    no fall; centre of pressure and COM projection inside the support polygon
-               of the loaded soles (margins in m); no foot slip or lift
+               of the loaded feet (margins in m); no foot slip or lift
 ``collisions`` no contact outside the allowed pairs; minimum distances of chosen pairs
 ``tracking``   simulated against commanded joints and base
 =============  ==========================================================================

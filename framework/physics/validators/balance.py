@@ -9,7 +9,8 @@ points (DESIGN §7). The feet are the robot bodies touching the floor at the sta
 The centre of pressure (CoP) comes from the summed normal forces of the feet's floor
 contacts. Margins are signed distances to the polygon's edges [m]: positive inside. A CoP
 at the edge means the robot starts to tip; dynamic motions fall where the CoP (ZMP)
-leaves the sole, even while the static COM projection is inside.
+leaves the support polygon, even while the static COM projection is inside. Any number of
+feet: two soles, four point feet, a hand on the floor.
 
 Fall: the root link drops more than ``max_height_drop`` below, or tilts more than
 ``max_tilt`` away from, its commanded pose (the controller's base; the initial pose when
@@ -39,7 +40,7 @@ TOUCHING = 0.003
 def convex_hull(points: NDArray[np.float64]) -> NDArray[np.float64]:
     """Counter-clockwise convex hull of 2-d points (Andrew's monotone chain), (k, 2).
 
-    Plain floats: for the dozen corners of two soles this is faster than numpy calls.
+    Plain floats: for the dozen corners of a few feet this is faster than numpy calls.
     """
     pts = sorted(set(map(tuple, np.asarray(points, dtype=float)[:, :2].tolist())))
     if len(pts) <= 2:
@@ -103,7 +104,7 @@ class BalanceValidator(Validator):
         max_height_drop: fall if the root link is this much [m] below its commanded height.
         max_tilt: fall if the root link's orientation is this far [rad] from the commanded one.
         max_slip: largest horizontal motion [m] of a loaded foot since it was set down.
-        max_lift: largest height [m] of a planted foot's sole centre above the floor.
+        max_lift: largest height [m] of a planted foot's contact centre above the floor.
         load_fraction: share of the robot's weight from which a foot counts as loaded.
         sole_height: the support polygon is the hull of the loaded feet's geometry points
             at most this high [m] above the floor.
@@ -193,7 +194,7 @@ class BalanceValidator(Validator):
         return np.concatenate([floor_candidates(col, R, p) for col in self._shapes[foot]])
 
     def _sole(self, sim: Simulation, foot: str) -> NDArray[np.float64]:
-        """World position of the foot's sole centre (its lowest points' centre at the start)."""
+        """World position of the foot's contact centre (its lowest points' centre at the start)."""
         R, p = sim.link_pose(foot)
         return p + R @ self._sole_local[foot]
 
@@ -319,7 +320,7 @@ class BalanceValidator(Validator):
             failures.append(f"fell at t={first['fell']:.3f} s (tilt up to {figures['max_tilt']:.2f} rad, "
                             f"drop up to {figures['max_height_drop']:.3f} m)")
         if first["unsupported"] is not None:
-            failures.append(f"no loaded sole at t={first['unsupported']:.3f} s")
+            failures.append(f"no loaded foot (of {len(self._feet)}) at t={first['unsupported']:.3f} s")
         if first["cop"] is not None:
             failures.append(f"CoP margin {fmt(figures['min_cop_margin'])} m < {self.min_cop_margin} m "
                             f"first at t={first['cop']:.3f} s")
@@ -327,10 +328,12 @@ class BalanceValidator(Validator):
             failures.append(f"COM margin {fmt(figures['min_com_margin'])} m < {self.min_com_margin} m "
                             f"first at t={first['com']:.3f} s")
         if first["slip"] is not None:
-            failures.append(f"foot slip {figures['max_slip']:.4f} m > {self.max_slip} m "
+            worst = max(self._worst_slip, key=self._worst_slip.__getitem__)
+            failures.append(f"foot slip {figures['max_slip']:.4f} m ({worst}) > {self.max_slip} m "
                             f"first at t={first['slip']:.3f} s")
         if first["lift"] is not None:
-            failures.append(f"foot lift {figures['max_lift']:.4f} m > {self.max_lift} m "
+            worst = max(self._worst_lift, key=self._worst_lift.__getitem__)
+            failures.append(f"foot lift {figures['max_lift']:.4f} m ({worst}) > {self.max_lift} m "
                             f"first at t={first['lift']:.3f} s")
         return Verdict(self.name, not failures, figures, s, tuple(failures))
 
