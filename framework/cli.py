@@ -184,8 +184,10 @@ def add_info_parser(subparsers: argparse._SubParsersAction) -> None:
                     "shapes), its named frames (massless bodies on fixed joints, e.g. soles and hand tips), every "
                     "body's position at the home pose and, floating, the feet it stands on.",
     )
-    p.add_argument("robot", metavar="ROBOT", help="a shipped robot's name or the path of a URDF file")
-    p.add_argument("--srdf", metavar="FILE", help="an SRDF file: named poses and collision exclusions")
+    p.add_argument("robot", metavar="ROBOT",
+                   help="a shipped robot's name, the path of a URDF file or its package://PKG/... URI")
+    p.add_argument("--srdf", metavar="FILE", help="an SRDF file (path or package:// URI): named poses and collision "
+                                                  "exclusions")
     p.add_argument("--home", metavar="NAME", help="a group_state of the SRDF as the home pose (e.g. half_sitting)")
     p.add_argument("--floating-base", action="store_true", default=None,
                    help="float the root (placed standing on z = 0; default: the shipped robot's setting, "
@@ -281,8 +283,13 @@ def cmd_info(args: argparse.Namespace, out: TextIO | None = None) -> int:
     out = sys.stdout if out is None else out
     if getattr(args, "home", None) is not None and getattr(args, "srdf", None) is None:
         raise ActionFramesError(f"--home {args.home!r} names a group_state of an SRDF: give --srdf FILE too")
-    robot = load_robot(args.robot, srdf=getattr(args, "srdf", None), home=getattr(args, "home", None),
-                       floating_base=getattr(args, "floating_base", None))
+    from .packages import resolve_uri
+
+    def path(value: str | None, what: str) -> str | None:  # package:// URIs as a scenario takes them
+        return str(resolve_uri(value, what=what)) if value is not None and value.startswith("package://") else value
+
+    robot = load_robot(path(args.robot, "URDF") or args.robot, srdf=path(getattr(args, "srdf", None), "SRDF"),
+                       home=getattr(args, "home", None), floating_base=getattr(args, "floating_base", None))
     warnings_ = [{"file": str(getattr(w, "file", "")), "element": str(getattr(w, "element", "")),
                   "message": str(getattr(w, "message", w))} for w in getattr(robot, "load_warnings", ())]
     home = home_rows(robot)

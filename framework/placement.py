@@ -150,12 +150,26 @@ def _up_in_body(robot: Robot) -> dict[int, NDArray[np.float64]]:
     return {b.index: kin.rotation(b.index)[2].copy() for b in robot.bodies}
 
 
+def _outermost(robot: Robot, names: list[str]) -> list[str]:
+    """``names`` without the bodies that carry another of them (a shank above its foot)."""
+    index = {robot.body(n).index for n in names}
+    carriers = set()
+    for i in index:
+        j = robot.bodies[i].parent
+        while j >= 0:
+            carriers.add(j)
+            j = robot.bodies[j].parent
+    return [n for n in names if robot.body(n).index not in carriers]
+
+
 def sole_tilts(robot: Robot, q: ArrayLike, feet: list[str] | None = None) -> tuple[SoleTilt, ...]:
     """The tilt of each sole at q: of ``feet``, or of the bodies whose lowest point lies within
-    ``FEET_SEARCH`` of the robot's lowest and that are not point feet (see the module doc)."""
+    ``FEET_SEARCH`` of the robot's lowest, that carry no other such body (a shank above its
+    foot) and that are not point feet (see the module doc)."""
     q = robot.check_q(q)
     if feet is None:
-        names = [f for f in support_bodies(robot, q, FEET_SEARCH) if not is_point_foot(robot, f)]
+        near = support_bodies(robot, q, FEET_SEARCH)
+        names = [f for f in _outermost(robot, near) if not is_point_foot(robot, f)]
     else:
         names = list(feet)
     up = _up_in_body(robot)
