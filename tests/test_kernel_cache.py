@@ -1,0 +1,131 @@
+"""The compiled kernels are kept once per machine: two installs of the same sources share
+them, a changed source compiles anew (never the old code), and a read-only preferred
+folder falls back to a temporary one."""
+
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+#: A kernel file added to each copy: a kernel calling a kernel of another file, so that a
+#: stale cache would show (numba stamps a kernel with its own file only).
+PROBE = '''
+import numpy as np
+from numba import njit
+
+from . import _numba_cache
+
+_numba_cache.configure()
+from ._rotation_kernels import matrix_from_euler  # noqa: E402
+
+
+@njit(cache=True)
+def probe(e):
+    R = np.empty((3, 3))
+    matrix_from_euler(e, 0, R)
+    return R
+'''
+
+#: Run in each copy: how many of the package's kernels compiled, and the probe's result.
+RUN = '''
+import numpy as np
+from numba.core import event
+
+compiled = []
+
+
+class Count(event.Listener):
+    def on_start(self, ev):
+        f = getattr(ev.data.get("dispatcher"), "py_func", None)
+        if f is not None and f.__module__.startswith("actionframes"):
+            compiled.append(f.__qualname__)
+
+    def on_end(self, ev):
+        pass
+
+
+event.register("numba:compile", Count())
+import actionframes
+from actionframes._probe_kernels import probe
+
+R = probe(np.array([0.1, 0.2, 0.3]))
+print(actionframes.__file__)
+print(len(compiled))
+print(repr(R.tolist()))
+'''
+
+
+def _install(where: Path) -> Path:
+    """A copy of the package laid out as pip installs it (plugins inside), plus the probe."""
+    package = where / "actionframes"
+    shutil.copytree(ROOT / "framework", package, ignore=shutil.ignore_patterns("__pycache__"))
+    shutil.copytree(ROOT / "plugins", package / "plugins", ignore=shutil.ignore_patterns("__pycache__"))
+    (package / "_probe_kernels.py").write_text(PROBE)
+    return where
+
+
+def _run(site: Path, env: dict) -> tuple[str, int, str]:
+    proc = subprocess.run([sys.executable, "-c", RUN], cwd=site, env={**env, "PYTHONPATH": str(site)},
+                          capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    path, count, result = proc.stdout.split("\n")[:3]
+    return path, int(count), result
+
+
+@pytest.fixture
+def clean_env(tmp_path):
+    """No cache settings of the caller's (the test suite's own NUMBA_CACHE_DIR, locators)."""
+    env = {k: v for k, v in os.environ.items()
+           if k not in ("NUMBA_CACHE_DIR", "NUMBA_CACHE_LOCATOR_CLASSES", "ACTIONFRAMES_KERNEL_CACHE")}
+    env["XDG_CACHE_HOME"] = str(tmp_path / "user-cache")
+    return env
+
+
+def test_two_installs_of_the_same_sources_share_one_cache_and_a_changed_source_compiles_anew(tmp_path, clean_env):
+    shared = tmp_path / "kernels"
+    env = {**clean_env, "ACTIONFRAMES_KERNEL_CACHE": str(shared)}
+    first, second, edited = (_install(tmp_path / name) for name in ("venv-a", "venv-b", "venv-c"))
+    path, count, result = _run(first, env)
+    assert path.startswith(str(first)) and count >= 2  # the probe and the callee were compiled
+    path, count, again = _run(second, env)
+    assert path.startswith(str(second)) and count == 0 and again == result  # loaded: nothing compiled
+    # a changed callee in another file: the probe must not come from the cache with the old one in it
+    with open(edited / "actionframes" / "_rotation_kernels.py", "a") as f:
+        f.write("\n\n@njit(cache=True)\ndef matrix_from_euler(e, o, R):  # changed\n    R[:] = 7.0\n")
+    path, count, changed = _run(edited, env)
+    assert count >= 2 and changed == repr([[7.0] * 3] * 3)
+    assert len([p for p in shared.iterdir() if p.is_dir()]) == 2  # one folder per state of the sources
+    assert _run(first, env)[1:] == (0, result)  # the first sources' kernels are still there
+    assert not (Path(clean_env["XDG_CACHE_HOME"])).exists()  # nothing went to the default folder
+
+
+def test_the_default_folder_is_the_users_cache_folder(tmp_path, clean_env):
+    site = _install(tmp_path / "venv")
+    path, count, _ = _run(site, clean_env)
+    assert count >= 2
+    kernels = Path(clean_env["XDG_CACHE_HOME"]) / "actionframes" / "kernels"
+    folders = [p for p in kernels.iterdir() if p.is_dir()]
+    assert len(folders) == 1 and any(folders[0].glob("_probe_kernels.probe-*.nbi"))
+    assert not any((site / "actionframes").rglob("*.nbi"))  # nothing beside the sources
+
+
+def test_an_unwritable_kernel_folder_warns_once_and_falls_back_to_a_temporary_one(tmp_path, clean_env):
+    """As root, read-only permissions cannot be simulated: the folders lie under a regular file."""
+    blocker = tmp_path / "a_file"
+    blocker.write_text("")
+    scratch = tmp_path / "tmp"
+    scratch.mkdir()
+    env = {**clean_env, "ACTIONFRAMES_KERNEL_CACHE": str(blocker / "kernels"), "NUMBA_CACHE_DIR": str(blocker / "nb"),
+           "XDG_CACHE_HOME": str(blocker / "cache"), "HOME": str(blocker / "home"), "TMPDIR": str(scratch)}
+    site = _install(tmp_path / "venv")
+    proc = subprocess.run([sys.executable, "-W", "always", "-c", RUN], cwd=site, env={**env, "PYTHONPATH": str(site)},
+                          capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stderr.count("KernelCacheWarning") == 1, proc.stderr
+    assert f"ACTIONFRAMES_KERNEL_CACHE={str(blocker / 'kernels')!r}" in proc.stderr
+    assert any(scratch.rglob("_probe_kernels.probe-*.nbi"))  # the kernels were cached there
