@@ -119,7 +119,7 @@ def _events(built: Built) -> list[tuple[float, int, str, str, Any]]:
     return sorted(out, key=lambda e: (e[0], e[1]))
 
 
-def _make_validators(scenario: Scenario, sim) -> list:
+def _make_validators(scenario: Scenario, sim, walk=None) -> list:
     from .physics.validators import VALIDATORS
 
     out = []
@@ -127,6 +127,8 @@ def _make_validators(scenario: Scenario, sim) -> list:
         if name not in scenario.validators:
             continue
         params = scenario.validators[name]
+        if name == "balance" and walk is not None:  # judge the support the gait means to have
+            params = {**params, "schedule": walk.schedule()}
         try:
             v = VALIDATORS[name](**params)
             v.start(sim)
@@ -183,7 +185,7 @@ def run(
                              gains=Gains(sim_spec.gain, sim_spec.velocity_gain), gravity=sim_spec.gravity,
                              friction=sim_spec.friction, self_collision=sim_spec.self_collision)
             sim.reset(built.q0)
-        validators = _make_validators(scenario, sim) if physics else []
+        validators = _make_validators(scenario, sim, built.walk) if physics else []
         if physics and sim is not None and not sim_spec.motors:  # physics implies a simulation
             sim.disable_motors()
         dt = 1.0 / sim_spec.control_rate
@@ -214,6 +216,8 @@ def run(
             while next_event < len(events) and events[next_event][0] <= t + 1e-9:
                 _apply_event(scenario, controller, events[next_event])
                 next_event += 1
+            if built.walk is not None:
+                built.walk.update(t + dt)
             try:
                 result = controller.step(dt)
             except ConfigurationError as exc:  # NaN or inf from finite but extreme input

@@ -119,7 +119,7 @@ MAX_MAGNITUDE = 1e6
 #: Upper bound of ``[simulation] solver_iterations`` (PyBullet's default is 50; a huge count
 #: overflows in PyBullet or never ends).
 MAX_SOLVER_ITERATIONS = 10000
-TABLES = ("robot", "simulation", "solver", "objects", "tasks", "criteria", "validators", "report", "render")
+TABLES = ("robot", "simulation", "solver", "objects", "tasks", "criteria", "validators", "report", "render", "walk")
 
 
 # ----------------------------------------------------------------------------------------
@@ -281,6 +281,7 @@ class Scenario:
     validators: Mapping[str, Mapping[str, Any]]
     report_rate: float
     render: RenderSpec
+    walk: Any = None  # a WalkSpec (actionframes.walking.walk_table) when the file has a [walk] table
 
     @property
     def label(self) -> str:
@@ -519,8 +520,13 @@ def parse(text: str, *, path: str | Path | None = None) -> Scenario:
     report_rate = report.number("rate", 100.0, lo=0.0, lo_open=True)
     report.finish()
     render = _render(file, data.get("render", {}))
+    walk = None
+    if "walk" in data:
+        from .walking.walk_table import parse_walk
+
+        walk = parse_walk(file, data["walk"])
     return Scenario(path, text, data, robot, simulation, solver, objects, tasks, criteria, validators,
-                    float(report_rate), render)
+                    float(report_rate), render, walk)
 
 
 def _array(file: str, data: Mapping, key: str) -> list:
@@ -843,6 +849,7 @@ class Built:
     tasks: dict[str, Any]
     criteria: list[Any]
     q0: np.ndarray
+    walk: Any = None  # the Walk driver of a [walk] table
 
 
 def _located(spec_where: str, file: str, key: str | None, exc: Exception) -> ScenarioError:
@@ -970,7 +977,13 @@ def build(scenario: Scenario) -> Built:
             controller.add_criterion(criterion, **kwargs)
         except ActionFramesError as exc:
             raise _located(cspec.where, file, "alpha", exc) from None
-    return Built(scenario, robot, controller, tasks, [c for _, c in criteria], q0)
+    walk = None
+    if scenario.walk is not None:
+        from .walking.walk_table import build_walk
+
+        walk = build_walk(scenario.walk, controller, q0, file, scenario.simulation.duration,
+                          {spec.name: spec.priority for spec in scenario.tasks})
+    return Built(scenario, robot, controller, tasks, [c for _, c in criteria], q0, walk)
 
 
 def _make_task(spec: TaskSpec, robot: Robot, file: str) -> Task:

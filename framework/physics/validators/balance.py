@@ -14,12 +14,21 @@ leaves the sole, even while the static COM projection is inside.
 Fall: the root link drops more than ``max_height_drop`` below, or tilts more than
 ``max_tilt`` away from, its commanded pose (the controller's base; the initial pose when
 nothing was commanded), or a body other than a foot rests on the floor.
+
+Gaits: given a contact ``schedule`` (:class:`actionframes.walking.ContactSchedule`) the
+feet that must stay planted are, at each instant, those the schedule means to be down;
+a swing foot may lift, but must not carry load; within ``transition`` of a scheduled
+lift-off or touch-down either is accepted. The support polygon is that of the loaded
+feet the schedule allows. Per landing the touch-down time (the foot's first load) and
+the placement (its frame's floor position and heading after ``transition``) are compared
+with the plan; the CoP margin is reported per phase of the schedule.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -109,6 +118,10 @@ class BalanceValidator(Validator):
             at most this high [m] above the floor.
         grace: time [s] at the start during which margins are recorded but not judged
             (the contacts settle).
+        schedule: a walk's contact schedule (see the module docstring); None: standing.
+        transition: time [s] around a scheduled lift-off or touch-down when a foot may be
+            either up or down.
+        max_placement_error: largest distance [m] between a planned and an actual footstep.
     """
 
     name = "balance"
@@ -127,6 +140,9 @@ class BalanceValidator(Validator):
         load_fraction: float = 0.02,
         sole_height: float = 0.005,
         grace: float = 0.02,
+        schedule: Any = None,
+        transition: float = 0.08,
+        max_placement_error: float = 0.03,
     ):
         owner = "balance validator"
         self.feet = _body_names(feet, "feet", owner)
@@ -142,6 +158,16 @@ class BalanceValidator(Validator):
         self.load_fraction = number(load_fraction, "load_fraction", owner, low=0.0, open_low=True)
         self.sole_height = number(sole_height, "sole_height", owner, low=0.0, open_low=True)
         self.grace = number(grace, "grace", owner, low=0.0)
+        self.schedule = schedule
+        self.transition = number(transition, "transition", owner, low=0.0)
+        self.max_placement_error = number(max_placement_error, "max_placement_error", owner, low=0.0, open_low=True)
+        if schedule is not None:
+            from ...walking.schedule import ContactSchedule
+
+            if not isinstance(schedule, ContactSchedule):
+                raise ParameterError(f"{owner}: schedule must be a ContactSchedule, got {type(schedule).__name__}")
+            if self.feet is None:
+                self.feet = list(schedule.feet.values())
         self._applicable = True
 
     def __repr__(self) -> str:
@@ -182,10 +208,13 @@ class BalanceValidator(Validator):
             self._anchor[f] = self._sole(sim, f)[:2] if f in self._planted else None
         self.rec = Recorder("base_height", "height_drop", "tilt", "cop_x", "cop_y", "com_x", "com_y", "cop_margin",
                             "com_margin", "normal_force", "loaded_feet", "slip", "lift", "other_floor_force")
-        self._times: dict[str, list[float]] = {k: [] for k in ("fell", "cop", "com", "slip", "lift", "unsupported")}
+        self._times: dict[str, list[float]] = {k: [] for k in ("fell", "cop", "com", "slip", "lift", "unsupported",
+                                                               "scuff")}
         self._worst_slip = {f: 0.0 for f in self._feet}
         self._worst_lift = {f: 0.0 for f in self._feet}
         self._t0 = sim.t
+        if self.schedule is not None:
+            self._gait = _GaitRecord(self.schedule, self._feet, self.transition)
 
     def _points(self, sim: Simulation, foot: str) -> NDArray[np.float64]:
         """The foot geometry's points that can touch the floor, world [m], (k, 3)."""
@@ -201,6 +230,9 @@ class BalanceValidator(Validator):
     def update(self, sim: Simulation, t: float) -> None:
         if not self._applicable:
             return
+        gait = self._gait if self.schedule is not None else None
+        if gait is not None:  # the feet meant to be down now, and those that may be
+            self._planted, allowed = gait.meant(t)
         contacts = sim.contacts(FLOOR)
         force = {f: 0.0 for f in self._feet}
         other = 0.0
@@ -216,6 +248,12 @@ class BalanceValidator(Validator):
         total = sum(force.values())
         loaded = [f for f in self._feet if force[f] > self.load_fraction * self._weight]
         support = []
+        if gait is not None:
+            scuffing = [f for f in loaded if f not in allowed]
+            if scuffing and t - self._t0 >= self.grace:
+                self._times["scuff"].append(t)
+                gait.scuffs.append((t, scuffing[0]))
+            loaded = [f for f in loaded if f in allowed]
         for f in loaded:
             pts = self._points(sim, f)
             support.append(pts[pts[:, 2] <= self.sole_height])
@@ -248,6 +286,8 @@ class BalanceValidator(Validator):
                 slip = max(slip, s)
             elif f not in self._planted:
                 self._anchor[f] = None
+            if gait is not None and f in force:
+                gait.observe(t, f, force[f] > self.load_fraction * self._weight, sim.link_pose(f))
             if f in self._planted:
                 h = float(sole[2])
                 self._worst_lift[f] = max(self._worst_lift[f], h)
@@ -269,6 +309,8 @@ class BalanceValidator(Validator):
             times["slip"].append(t)
         if lift > self.max_lift:
             times["lift"].append(t)
+        if gait is not None:
+            gait.margin(t, cop_margin)
 
     # -- verdict ---------------------------------------------------------------------------
     def verdict(self) -> Verdict:
@@ -332,7 +374,92 @@ class BalanceValidator(Validator):
         if first["lift"] is not None:
             failures.append(f"foot lift {figures['max_lift']:.4f} m > {self.max_lift} m "
                             f"first at t={first['lift']:.3f} s")
+        if self.schedule is not None:
+            gait = self._gait.figures()
+            figures["gait"] = gait
+            worst = gait["max_placement_error"]
+            if worst is not None and worst > self.max_placement_error:
+                k = gait["worst_placement_step"]
+                failures.append(f"footstep {k} placed {worst * 1000:.1f} mm from the plan > "
+                                f"{self.max_placement_error * 1000:.1f} mm")
+            missing = [g["index"] for g in gait["footsteps"] if g["touchdown"] is None]
+            if missing:
+                failures.append(f"footstep {missing[0]} never touched down")
+            if first["scuff"] is not None:
+                t, foot = self._gait.scuffs[0]
+                failures.append(f"swing foot {foot} loaded at t={t:.3f} s while meant to be in the air")
         return Verdict(self.name, not failures, figures, s, tuple(failures))
+
+
+class _GaitRecord:
+    """What a walk's feet did against its contact schedule: touch-downs, placements, margins per phase."""
+
+    def __init__(self, schedule, feet: list[str], transition: float):
+        self.schedule = schedule
+        self.transition = transition
+        unknown = [b for b in schedule.feet.values() if b not in feet]
+        if unknown:
+            raise ParameterError(f"balance validator: the schedule's foot {unknown[0]!r} is not among the feet {feet}")
+        self.changes = [iv.t0 for iv in schedule.intervals[1:]]
+        self.scuffs: list[tuple[float, str]] = []
+        self.touchdown: dict[int, float | None] = {g.index: None for g in schedule.landings}
+        self.placed: dict[int, tuple[float, float, float] | None] = {g.index: None for g in schedule.landings}
+        self.phase_margin = [math.inf] * len(schedule.intervals)
+
+    def meant(self, t: float) -> tuple[set[str], set[str]]:
+        """The feet that must be down at t, and those that may be (near a scheduled change)."""
+        sets = [set(self.schedule.down_at(t))]
+        for c in self.changes:
+            if abs(t - c) <= self.transition:
+                sets += [set(self.schedule.down_at(c - 1e-9)), set(self.schedule.down_at(c + 1e-9))]
+        return set.intersection(*sets), set.union(*sets)
+
+    def observe(self, t: float, foot: str, loaded: bool, pose) -> None:
+        for g in self.schedule.landings:
+            if g.body != foot:
+                continue
+            lift_off = self._lift_off(g)
+            if loaded and self.touchdown[g.index] is None and t > lift_off + self.transition \
+                    and t > g.time - 0.5 * (g.time - lift_off):
+                self.touchdown[g.index] = t
+            if self.placed[g.index] is None and t >= g.time + self.transition:
+                R, p = pose
+                self.placed[g.index] = (float(p[0]), float(p[1]), math.atan2(float(R[1, 0]), float(R[0, 0])))
+
+    def _lift_off(self, g) -> float:
+        """The start of the interval in which the landing's foot swings."""
+        for iv in self.schedule.intervals:
+            if iv.t1 >= g.time - 1e-9 and g.body not in iv.down:
+                return iv.t0
+        return g.time
+
+    def margin(self, t: float, m: float) -> None:
+        k = self.schedule.interval_at(t)
+        near = any(abs(t - c) <= self.transition for c in self.changes)
+        if not near:  # the margin of a phase, away from its changes of support
+            self.phase_margin[k] = min(self.phase_margin[k], m)
+
+    def figures(self) -> dict:
+        steps = []
+        worst, worst_k = None, None
+        for g in self.schedule.landings:
+            placed, td = self.placed[g.index], self.touchdown[g.index]
+            err = yaw_err = None
+            if placed is not None:
+                err = math.hypot(placed[0] - g.step.x, placed[1] - g.step.y)
+                yaw_err = abs(math.remainder(placed[2] - g.step.yaw, 2.0 * math.pi))
+                if worst is None or err > worst:
+                    worst, worst_k = err, g.index
+            steps.append({"index": g.index, "foot": g.body, "planned": [g.step.x, g.step.y, g.step.yaw],
+                          "actual": None if placed is None else list(placed), "placement_error": err,
+                          "yaw_error": yaw_err, "planned_touchdown": g.time, "touchdown": td,
+                          "touchdown_delay": None if td is None else td - g.time})
+        phases = [{"phase": iv.label, "t0": iv.t0, "t1": iv.t1, "support": list(iv.down),
+                   "min_cop_margin": None if not math.isfinite(m) and m > 0 else m}
+                  for iv, m in zip(self.schedule.intervals, self.phase_margin)]
+        delays = [abs(s["touchdown_delay"]) for s in steps if s["touchdown_delay"] is not None]
+        return {"footsteps": steps, "phases": phases, "max_placement_error": worst, "worst_placement_step": worst_k,
+                "max_touchdown_delay": max(delays) if delays else None}
 
 
 __all__ = ["BalanceValidator", "convex_hull", "polygon_margin"]

@@ -1,0 +1,222 @@
+"""A walk pattern: footsteps, timing and the COM, sampled at any instant.
+
+``WalkPattern(plan, feet, timing, com0)`` checks the plan against the feet (geometry,
+reach, pace), builds the phases and the DCM pattern of the COM, and checks that the ZMP
+reference keeps ``margin`` inside every phase's support polygon. :meth:`WalkPattern.at`
+gives the feet, the COM and the heading at time t: what the whole-body controller tracks.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ..parameters import number
+from ..physics.validators.balance import convex_hull, polygon_margin
+from .dcm import GRAVITY, DcmPattern
+from .feet import Feet
+from .footsteps import SIDES, Footstep, FootstepPlan, WalkPlanError, wrap_angle
+from .limits import StepLimits, check_plan, describe
+from .schedule import ContactInterval, ContactSchedule, Landing
+from .swing import min_jerk, peak_speed, swing_point
+from .timing import Phase, Timing, phases_of
+
+
+@dataclass(frozen=True)
+class PaceLimits:
+    """How fast a walk may be for the legs.
+
+    Attributes:
+        max_swing_speed: largest floor speed [m/s] of a swing foot.
+        max_com_offset: largest horizontal distance [m] between the COM and the centre of
+            a sole on the floor (beyond it the stance leg cannot reach at the pendulum height).
+    """
+
+    max_swing_speed: float = 2.0
+    max_com_offset: float = 0.25
+
+    def __post_init__(self) -> None:
+        number(self.max_swing_speed, "max_swing_speed", "PaceLimits", low=0.0, open_low=True, unit="m/s")
+        number(self.max_com_offset, "max_com_offset", "PaceLimits", low=0.0, open_low=True, unit="m")
+
+
+@dataclass(frozen=True)
+class WalkSample:
+    """The pattern at one instant.
+
+    Attributes:
+        t: time [s] since the walk's start.
+        feet: side → (position (3,) [m], rotation (3, 3)) of the foot frame, world.
+        com: the COM, world (3,) [m].
+        zmp: the pattern's ZMP, world (2,) [m].
+        heading: the mean heading of the feet [rad] (for the upper body).
+        phase: index into the pattern's phases.
+    """
+
+    t: float
+    feet: dict[str, tuple[NDArray[np.float64], NDArray[np.float64]]]
+    com: NDArray[np.float64]
+    zmp: NDArray[np.float64]
+    heading: float
+    phase: int
+
+
+def _phase_name(phases: tuple[Phase, ...], i: int, plan: FootstepPlan) -> str:
+    p = phases[i]
+    if p.swing is not None:
+        return f"the single support of {describe(p.swing, plan.steps[p.swing])}"
+    if i == 0:
+        return "the start (double support)"
+    if i == len(phases) - 1:
+        return "the settling at the end"
+    prev = phases[i - 1].swing
+    return f"the double support after step {prev}"
+
+
+def support_polygon(feet: Feet, support: dict[str, Footstep]) -> NDArray[np.float64]:
+    """The convex hull of the sole rectangles of the feet on the floor, (k, 2) [m]."""
+    return convex_hull(np.concatenate([feet.soles[s].corners(f) for s, f in support.items()]))
+
+
+class WalkPattern:
+    """Footsteps, phases, the COM and the swing feet of one walk.
+
+    Args:
+        plan: the footsteps.
+        feet: the robot's feet (:func:`~actionframes.walking.feet.feet_of`).
+        timing: durations and swing height.
+        com0: the standing COM, world (3,) [m].
+        com_lower: how much [m] the COM is lowered during the start for walking (bent knees).
+        margin: least distance [m] of the ZMP reference inside every support polygon.
+        limits: bounds of each step (:class:`~actionframes.walking.limits.StepLimits`).
+        pace: bounds of speed (:class:`PaceLimits`).
+        check: False skips the step and pace checks (to try a plan the checks refuse in
+            physics); the ZMP margin is always checked.
+        gravity: [m/s²], positive.
+
+    Raises:
+        WalkPlanError: a step the feet cannot make, a pace the legs cannot keep, a ZMP
+            reference closer than ``margin`` to a support edge; each names the step or phase.
+    """
+
+    def __init__(self, plan: FootstepPlan, feet: Feet, timing: Timing, com0: ArrayLike, *, com_lower: float = 0.0,
+                 margin: float = 0.01, limits: StepLimits | None = None, pace: PaceLimits | None = None,
+                 check: bool = True, gravity: float = GRAVITY):
+        owner = "WalkPattern"
+        self.plan, self.feet, self.timing = plan, feet, timing
+        self.limits = StepLimits() if limits is None else limits
+        self.pace = PaceLimits() if pace is None else pace
+        self.margin = number(margin, "margin", owner, low=0.0, unit="m")
+        self.com_lower = number(com_lower, "com_lower", owner, low=0.0, unit="m")
+        com0 = np.asarray(com0, dtype=float).reshape(3)
+        self.com0 = com0
+        if check:
+            check_plan(plan, feet, self.limits)
+        self.phases = phases_of(plan, feet, timing)
+        self.height = float(com0[2] - feet.floor - self.com_lower)
+        if self.height <= 0.05:
+            raise WalkPlanError(f"{owner}: the pendulum height {self.height:.3f} m is too low (com_lower "
+                                f"{self.com_lower:g} m from a COM {com0[2] - feet.floor:.3f} m above the floor)")
+        self.dcm = DcmPattern(self.phases, com0[:2], self.height, gravity)
+        self.polygons = tuple(support_polygon(feet, p.support) for p in self.phases)
+        self.zmp_margins = self._check_zmp()
+        if check:
+            self._check_pace()
+        self.duration = self.dcm.duration
+
+    # -- checks ----------------------------------------------------------------------------
+    def _check_zmp(self) -> tuple[float, ...]:
+        """Margin of the ZMP reference in each phase (linear in a convex polygon: the worst is an end)."""
+        out = []
+        for i, (p, poly) in enumerate(zip(self.phases, self.polygons)):
+            a = self.dcm.p0[i]
+            b = a + self.dcm.slope[i] * (p.t1 - p.t0)
+            m = min(polygon_margin(poly, a), polygon_margin(poly, b))
+            if m < self.margin:
+                raise WalkPlanError(f"{_phase_name(self.phases, i, self.plan)}: the ZMP reference comes "
+                                    f"{m * 1000:.1f} mm from the support polygon's edge, less than the margin "
+                                    f"{self.margin * 1000:.1f} mm (the soles are too small or too far apart for it)")
+            out.append(m)
+        return tuple(out)
+
+    def _check_pace(self) -> None:
+        ts = self.timing
+        for k, step in enumerate(self.plan.steps):
+            v = peak_speed(self.plan.previous(k), step, ts.single_support)
+            if v > self.pace.max_swing_speed:
+                raise WalkPlanError(f"{describe(k, step)}: the swing foot would move at {v:.2f} m/s in "
+                                    f"{ts.single_support:g} s of single support, faster than max_swing_speed "
+                                    f"{self.pace.max_swing_speed:g} m/s (shorten the step or give it more time)")
+        for i, p in enumerate(self.phases):
+            for t in np.linspace(p.t0, p.t1, 12):
+                c = self.dcm.at(float(t)).com
+                for side, f in p.support.items():
+                    d = float(np.hypot(*(c - self.feet.soles[side].centre_at(f))))
+                    if d > self.pace.max_com_offset:
+                        raise WalkPlanError(f"{_phase_name(self.phases, i, self.plan)}: the COM passes {d:.3f} m "
+                                            f"from the {side} sole at t={t:.2f} s, beyond max_com_offset "
+                                            f"{self.pace.max_com_offset:g} m (the step is too long for its timing)")
+
+    # -- sampling --------------------------------------------------------------------------
+    def at(self, t: float) -> WalkSample:
+        """The pattern at t [s] since the walk's start (standing before 0, standing still after the end)."""
+        t = float(t)
+        i = self.dcm.phase_index(max(t, 0.0))
+        phase = self.phases[i]
+        where: dict[str, tuple[float, float, float, float]] = {}
+        for side, f in phase.support.items():
+            where[side] = (f.x, f.y, 0.0, f.yaw)
+        if phase.swing is not None:
+            k = phase.swing
+            step = self.plan.steps[k]
+            s = (t - phase.t0) / (phase.t1 - phase.t0)
+            where[step.side] = swing_point(self.plan.previous(k), step, s, self.timing.swing_height)
+        feet = {}
+        for side in SIDES:
+            x, y, z, yaw = where[side]
+            feet[side] = (np.array([x, y, self.feet.floor + self.feet.height[side] + z]),
+                          self.feet.rotation(side, yaw))
+        c = self.dcm.at(t)
+        # the COM lowers over the first half of the start, and rises back over the settling
+        first = self.phases[0]
+        down = min_jerk(t / (0.5 * (first.t1 - first.t0)))
+        last = self.phases[-1]
+        up = min_jerk((t - last.t0) / max(last.t1 - last.t0, 1e-9))
+        z = self.com0[2] - self.com_lower * (down - up)
+        left, right = where["left"][3], where["right"][3]
+        heading = right + 0.5 * wrap_angle(left - right)
+        return WalkSample(t, feet, np.array([c.com[0], c.com[1], z]), c.zmp, heading, i)
+
+    def schedule(self) -> ContactSchedule:
+        """Which feet are meant to be down when, and the touch-downs (for the physics check)."""
+        body = self.feet.bodies
+        intervals = []
+        for i, p in enumerate(self.phases):
+            t1 = p.t1 if i + 1 < len(self.phases) else math.inf
+            intervals.append(ContactInterval(p.t0, t1, tuple(body[s] for s in p.stance), _phase_label(self.phases, i)))
+        landings = tuple(Landing(p.swing, body[self.plan.steps[p.swing].side], p.t1, self.plan.steps[p.swing])
+                         for p in self.phases if p.swing is not None)
+        return ContactSchedule(dict(body), tuple(intervals), landings, dict(self.feet.height))
+
+    def __repr__(self) -> str:
+        return (f"WalkPattern({len(self.plan.steps)} steps, {self.duration:.2f} s, pendulum {self.height:.3f} m, "
+                f"single support {self.timing.single_support:g} s)")
+
+
+def _phase_label(phases: tuple[Phase, ...], i: int) -> str:
+    p = phases[i]
+    if p.swing is not None:
+        return f"step {p.swing}"
+    if i == 0:
+        return "start"
+    if i == len(phases) - 1:
+        return "settle"
+    if i == len(phases) - 2:
+        return "end"
+    return f"double support {phases[i - 1].swing}"
+
+
+__all__ = ["WalkPattern", "WalkSample", "PaceLimits", "support_polygon"]
