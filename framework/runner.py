@@ -394,7 +394,8 @@ def _key_figures(v) -> str:
             return "not applicable (fixed base or no floor)"
         return (f"min CoP margin {_fmt(f['min_cop_margin'], ' mm', 1000, 1)}, "
                 f"min COM margin {_fmt(f['min_com_margin'], ' mm', 1000, 1)}, tilt ≤ {_fmt(f['max_tilt'], ' rad')}, "
-                f"slip ≤ {_fmt(f['max_slip'], ' mm', 1000, 1)}, lift ≤ {_fmt(f['max_lift'], ' mm', 1000, 1)}")
+                f"slip ≤ {_fmt(f['max_slip'], ' mm', 1000, 1)}, lift ≤ {_fmt(f['max_lift'], ' mm', 1000, 1)}"
+                + (f", placement ≤ {_fmt(f['gait']['max_placement_error'], ' mm', 1000, 1)}" if "gait" in f else ""))
     if v.name == "collisions":
         text = f"{f['violating_pairs']} violating pair(s)"
         if f["violating_pairs"]:
@@ -428,6 +429,12 @@ def summary(result: RunResult) -> str:
         lines.append(f"  {'check':<{width}}  verdict  figures")
         for v in result.verdicts:
             lines.append(f"  {v.name:<{width}}  {'pass' if v.passed else 'FAIL':<7}  {_key_figures(v)}")
+        gait = next((v.figures["gait"] for v in result.verdicts if v.name == "balance" and "gait" in v.figures), None)
+        if gait is not None:
+            from .walking.report_text import gait_lines
+
+            lines.append("")
+            lines.extend(gait_lines(gait))
         failures = [(v.name, f) for v in result.verdicts for f in v.failures]
         if failures:
             lines.append("")

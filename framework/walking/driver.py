@@ -1,10 +1,15 @@
 """The walk driver: the pattern's feet, COM and heading as the whole-body controller's targets, tick by tick.
 
 ``Walk(controller, pattern)`` adds four tasks at priority 0 (the highest): the two feet's
-poses, the COM (x, y, z, world) and the upper body's orientation; before each
+poses, the COM and the upper body's orientation; before each
 ``controller.step(dt)`` call ``walk.update(t + dt)`` with the time the tick ends at (the
 controller tracks the commanded target of the tick's end). Everything else (a gaze, a
 hand) goes at priority ≥ 1: it moves in the null space of the walk.
+
+The COM is steered through the floating base (``com_through="base"``, the default): the
+root body's position task gets the target p_root(q) + c*(t) − c(q) each tick, so the legs
+carry the COM and the arms and head stay free for the tasks below; a COM task at
+priority 0 (``com_through="com"``) would swing the arms to move the COM.
 """
 
 from __future__ import annotations
@@ -32,16 +37,18 @@ class Walk:
         upper_body: the body kept upright and turned with the feet (None: no such task).
         begin: controller time [s] at which the walk starts (standing before).
         names: task names by role (``left``, ``right``, ``com``, ``upper_body``).
+        com_through: ``"base"`` (the root body's position) or ``"com"`` (a COM task).
 
     Raises:
         ParameterError: a task name in use, an unknown upper body.
     """
 
     def __init__(self, controller, pattern: WalkPattern, *, upper_body: str | None = None, begin: float = 0.0,
-                 names: dict[str, str] | None = None):
+                 names: dict[str, str] | None = None, com_through: str = "base"):
         from ..plugins.tasks.com import ComTask
         from ..plugins.tasks.euler import EulerTask
         from ..plugins.tasks.pose import PoseTask
+        from ..plugins.tasks.position import PositionTask
 
         self.controller, self.pattern = controller, pattern
         self.begin = number(begin, "begin", "Walk", low=0.0, unit="s")
@@ -52,7 +59,14 @@ class Walk:
                 raise ParameterError(f"Walk: a task named {name!r} exists already (the walk's {role} task)")
         for side in SIDES:
             controller.add_task(self.names[side], PoseTask(robot, effector=pattern.feet.bodies[side]), priority=0)
-        controller.add_task(self.names["com"], ComTask(robot, components="xyz"), priority=0)
+        if com_through not in ("base", "com"):
+            raise ParameterError(f"Walk: com_through must be 'base' or 'com', got {com_through!r}")
+        self.com_through = com_through
+        self._root = robot.bodies[0].name
+        if com_through == "base":
+            controller.add_task(self.names["com"], PositionTask(robot, effector=self._root), priority=0)
+        else:
+            controller.add_task(self.names["com"], ComTask(robot, components="xyz"), priority=0)
         self.upper_body = upper_body
         if upper_body is not None:
             controller.add_task(self.names["upper_body"], EulerTask(robot, effector=upper_body), priority=0)
@@ -69,7 +83,11 @@ class Walk:
         for side in SIDES:
             p, R = s.feet[side]
             out[self.names[side]] = np.concatenate([p, matrix_to_xyz_euler(R)])
-        out[self.names["com"]] = s.com
+        if self.com_through == "base":
+            kin = self.controller.kinematics
+            out[self.names["com"]] = np.asarray(kin.position(self._root)) + s.com - np.asarray(kin.com())
+        else:
+            out[self.names["com"]] = s.com
         if self.upper_body is not None:
             out[self.names["upper_body"]] = matrix_to_xyz_euler(rot_z(s.heading) @ self._upper_tilt)
         return out

@@ -21,7 +21,9 @@ a swing foot may lift, but must not carry load; within ``transition`` of a sched
 lift-off or touch-down either is accepted. The support polygon is that of the loaded
 feet the schedule allows. Per landing the touch-down time (the foot's first load) and
 the placement (its frame's floor position and heading after ``transition``) are compared
-with the plan; the CoP margin is reported per phase of the schedule.
+with the plan; the CoP margin is reported per phase of the schedule. The COM margin is
+recorded but not judged: a walking COM passes outside the stance sole by design (the LIPM
+keeps the ZMP, not the COM, over it).
 """
 
 from __future__ import annotations
@@ -303,13 +305,13 @@ class BalanceValidator(Validator):
                 times["unsupported"].append(t)
             if cop_margin < self.min_cop_margin:
                 times["cop"].append(t)
-            if com_margin < self.min_com_margin:
+            if com_margin < self.min_com_margin and gait is None:  # a gait's COM leaves the stance sole by design
                 times["com"].append(t)
         if slip > self.max_slip:
             times["slip"].append(t)
         if lift > self.max_lift:
             times["lift"].append(t)
-        if gait is not None:
+        if gait is not None and t - self._t0 >= self.grace:
             gait.margin(t, cop_margin)
 
     # -- verdict ---------------------------------------------------------------------------
