@@ -119,7 +119,7 @@ def _events(built: Built) -> list[tuple[float, int, str, str, Any]]:
     return sorted(out, key=lambda e: (e[0], e[1]))
 
 
-def _make_validators(scenario: Scenario, sim) -> list:
+def _make_validators(scenario: Scenario, sim, walk=None) -> list:
     from .physics.validators import VALIDATORS
 
     out = []
@@ -127,6 +127,8 @@ def _make_validators(scenario: Scenario, sim) -> list:
         if name not in scenario.validators:
             continue
         params = scenario.validators[name]
+        if name == "balance" and walk is not None:  # judge the support the gait means to have
+            params = {**params, "schedule": walk.schedule()}
         try:
             v = VALIDATORS[name](**params)
             v.start(sim)
@@ -183,7 +185,7 @@ def run(
                              gains=Gains(sim_spec.gain, sim_spec.velocity_gain), gravity=sim_spec.gravity,
                              friction=sim_spec.friction, self_collision=sim_spec.self_collision)
             sim.reset(built.q0)
-        validators = _make_validators(scenario, sim) if physics else []
+        validators = _make_validators(scenario, sim, built.walk) if physics else []
         if physics and sim is not None and not sim_spec.motors:  # physics implies a simulation
             sim.disable_motors()
         dt = 1.0 / sim_spec.control_rate
@@ -214,6 +216,8 @@ def run(
             while next_event < len(events) and events[next_event][0] <= t + 1e-9:
                 _apply_event(scenario, controller, events[next_event])
                 next_event += 1
+            if built.walk is not None:
+                built.walk.update(t + dt)
             try:
                 result = controller.step(dt)
             except ConfigurationError as exc:  # NaN or inf from finite but extreme input
@@ -390,7 +394,8 @@ def _key_figures(v) -> str:
             return "not applicable (fixed base or no floor)"
         return (f"min CoP margin {_fmt(f['min_cop_margin'], ' mm', 1000, 1)}, "
                 f"min COM margin {_fmt(f['min_com_margin'], ' mm', 1000, 1)}, tilt ≤ {_fmt(f['max_tilt'], ' rad')}, "
-                f"slip ≤ {_fmt(f['max_slip'], ' mm', 1000, 1)}, lift ≤ {_fmt(f['max_lift'], ' mm', 1000, 1)}")
+                f"slip ≤ {_fmt(f['max_slip'], ' mm', 1000, 1)}, lift ≤ {_fmt(f['max_lift'], ' mm', 1000, 1)}"
+                + (f", placement ≤ {_fmt(f['gait']['max_placement_error'], ' mm', 1000, 1)}" if "gait" in f else ""))
     if v.name == "collisions":
         text = f"{f['violating_pairs']} violating pair(s)"
         if f["violating_pairs"]:
@@ -424,6 +429,12 @@ def summary(result: RunResult) -> str:
         lines.append(f"  {'check':<{width}}  verdict  figures")
         for v in result.verdicts:
             lines.append(f"  {v.name:<{width}}  {'pass' if v.passed else 'FAIL':<7}  {_key_figures(v)}")
+        gait = next((v.figures["gait"] for v in result.verdicts if v.name == "balance" and "gait" in v.figures), None)
+        if gait is not None:
+            from .walking.report_text import gait_lines
+
+            lines.append("")
+            lines.extend(gait_lines(gait))
         failures = [(v.name, f) for v in result.verdicts for f in v.failures]
         if failures:
             lines.append("")
