@@ -16,6 +16,7 @@ from typing import Any
 from .errors import (
     ActionFramesError,
     ConfigurationError,
+    LoadWarning,
     ParameterError,
     PluginError,
     ScenarioError,
@@ -141,6 +142,7 @@ __all__ = [
     "Kinematics",
     "ActionFramesError",
     "ConfigurationError",
+    "LoadWarning",
     "ParameterError",
     "PluginError",
     "ScenarioError",

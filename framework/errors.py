@@ -61,6 +61,36 @@ class ScenarioError(ActionFramesError):
     """A scenario file is malformed; the message names the file, table and key."""
 
 
+class LoadWarning(UserWarning):
+    """Something in a robot description was not used as written, and what was done instead.
+
+    The robot loads all the same (what Pinocchio builds, we build): an unphysical inertia
+    kept for the kinematics, a missing visual mesh left out, an SRDF entry naming a link or
+    joint the URDF lacks skipped. Collected on ``Robot.load_warnings``.
+
+    Attributes:
+        file: the description file (URDF or SRDF) it concerns.
+        element: the link, joint or entry at fault, e.g. ``"link 'sensor_mount_link'"``.
+        message: what is wrong and what was done.
+    """
+
+    def __init__(self, file: object, element: str, message: str):
+        self.file = str(file)
+        self.element = element
+        self.message = message
+        super().__init__(f"{self.file}: {element}: {message}")
+
+    def __reduce__(self):  # picklable (process pools, multiprocessing) with its three fields
+        return (type(self), (self.file, self.element, self.message))
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, LoadWarning) and (self.file, self.element, self.message) == (
+            other.file, other.element, other.message)
+
+    def __hash__(self) -> int:
+        return hash((self.file, self.element, self.message))
+
+
 __all__ = [
     "ActionFramesError",
     "suggest",
@@ -70,4 +100,5 @@ __all__ = [
     "ConfigurationError",
     "PluginError",
     "ScenarioError",
+    "LoadWarning",
 ]

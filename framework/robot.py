@@ -26,6 +26,7 @@ from ._kernels import FIXED, PRISMATIC, REVOLUTE
 from .base_rotation import integrate_rotations
 from .errors import (
     ConfigurationError,
+    LoadWarning,
     ParameterError,
     UnknownNameError,
     URDFError,
@@ -37,7 +38,7 @@ from .packages import package_folders
 from .parameters import number, read_only, vector
 from .spatial import matrix_to_rpy, matrix_to_xyz_euler, quaternion_to_matrix, rpy_to_matrix
 from .srdf import SRDFModel, parse_srdf
-from .urdf import JointSpec, URDFModel, check_inertial, parse_urdf
+from .urdf import INERTIA_KEPT, JointSpec, URDFModel, inertia_problem, issue, parse_urdf
 
 #: Names of the six virtual joints of a floating body, appended to its prefix.
 FLOATING_SUFFIXES = ("x", "y", "z", "rx", "ry", "rz")
@@ -59,14 +60,18 @@ def _base_pose(base_pose: Sequence[float], where: str) -> NDArray[np.float64]:
     return pose
 
 
-def _load_srdf(srdf: str | Path | SRDFModel | None, model: URDFModel, where: str) -> SRDFModel | None:
-    """The SRDF, its names checked against the URDF's."""
+def _load_srdf(srdf: str | Path | SRDFModel | None, model: URDFModel,
+               sink: list[LoadWarning]) -> SRDFModel | None:
+    """The SRDF without the entries naming what the URDF lacks (each a warning in ``sink``)."""
     if srdf is None:
         return None
     srdf_model = srdf if isinstance(srdf, SRDFModel) else parse_srdf(srdf)
     movable = [j.name for j in model.joints if j.type not in ("fixed", "floating")]
     fixed = [j.name for j in model.joints if j.type == "fixed"]
-    srdf_model.check_names([link.name for link in model.links], movable, fixed)
+    mimic = {j.name: j.mimic for j in model.joints if j.mimic is not None and j.type not in ("fixed", "floating")}
+    srdf_model, found = srdf_model.usable([link.name for link in model.links], movable, fixed, mimic)
+    for warning in found:
+        issue(warning, sink)
     return srdf_model
 
 
@@ -182,6 +187,8 @@ class Robot:
         placed_standing: True when the home base pose comes from standing placement (not given).
         collision_exclusions: link pairs never checked for collision, (a, b) sorted
             alphabetically → reason (the SRDF's ``disable_collisions``; empty without one).
+        load_warnings: what of the URDF and SRDF was not used as written, and what was
+            done instead (:class:`~actionframes.errors.LoadWarning`; empty when all was).
     """
 
     def __init__(self, name: str):
@@ -194,6 +201,7 @@ class Robot:
         self.floating_base = False
         self.placed_standing = False
         self.collision_exclusions: dict[tuple[str, str], str] = {}
+        self.load_warnings: tuple[LoadWarning, ...] = ()
         self._nodes: list[_Node] = []
         self._body_node: list[int] = []
         self._rotation_dofs: list[int] = []  # the first rotational dof (<name>_rx) of every floating body
@@ -235,8 +243,15 @@ class Robot:
             srdf: an SRDF file (or parsed model): its group_states name home poses, its
                 ``disable_collisions`` fill :attr:`collision_exclusions`.
 
+        What Pinocchio builds loads: an unphysical inertia, a missing visual mesh, an SRDF
+        entry naming a link or joint the URDF lacks (or a fixed joint) are each a
+        :class:`~actionframes.errors.LoadWarning` (issued once, collected on
+        :attr:`load_warnings`), not an error.
+
         Raises:
-            URDFError: the URDF or SRDF is malformed or inconsistent (names the file and culprit).
+            URDFError: the URDF or SRDF is malformed or inconsistent (names the file and
+                culprit): what would make results wrong or undefined (a non-finite number,
+                a negative mass, a missing collision mesh, a joint tree that is not a tree).
             ParameterError: a bad base_pose, home, srdf or package_dirs value.
         """
         dirs = package_folders(package_dirs)
@@ -265,15 +280,21 @@ class Robot:
         roots = [link.name for link in model.links if link.name not in child_of]
         if len(roots) != 1:
             raise URDFError(f"{where}: the links must form one tree; roots found: {roots or 'none (a cycle)'}")
+        found = list(model.warnings)
+        warned = {w.element for w in model.warnings}
         for link in model.links:  # a model built by hand has not been through the parser's checks
-            check_inertial(link.inertial.mass, link.inertial.inertia, f"{where}: link {link.name!r} <inertia>")
+            problem = inertia_problem(link.inertial.mass, link.inertial.inertia,
+                                      f"{where}: link {link.name!r} <inertia>")
+            if problem is not None and f"link {link.name!r}" not in warned:
+                issue(LoadWarning(where, f"link {link.name!r}", f"{problem}; {INERTIA_KEPT}"), found)
         if floating_base:
             clash = [j.name for j in model.joints if j.name in {f"base_{s}" for s in FLOATING_SUFFIXES}]
             if clash:
                 raise URDFError(f"{where}: joint {clash[0]!r} has the name of a floating-base dof "
                                 f"(base_x … base_rz); load it with floating_base=False or rename the joint")
 
-        srdf_model = _load_srdf(srdf, model, where)
+        srdf_model = _load_srdf(srdf, model, found)
+        robot.load_warnings = tuple(found)
         home_values, root_pose = _home_values(home, srdf_model, where)
         stand = floating_base and base_pose is None
         if base_pose is None and root_pose is not None:

@@ -12,6 +12,7 @@ and orientation quaternion in the world.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 import xml.etree.ElementTree as ET
@@ -22,7 +23,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-from .errors import ParameterError, URDFError, suggest
+from .errors import LoadWarning, ParameterError, URDFError, suggest
 from .urdf import read_xml
 
 #: The floating root's name when the SRDF declares no virtual joint (Pinocchio's default).
@@ -102,6 +103,51 @@ class SRDFModel:
                 if joint not in joints:
                     raise URDFError(f"{self.path}: group_state {state.name!r}: unknown joint {joint!r}"
                                     f"{suggest(joint, joints | set(self.floating_joints))}")
+
+
+    def usable(self, links: Iterable[str], joints: Iterable[str], fixed: Iterable[str] = (),
+               mimic: Mapping[str, str] | None = None) -> tuple[SRDFModel, tuple[LoadWarning, ...]]:
+        """The SRDF without the entries naming links or joints the URDF lacks, and a warning
+        for each entry left out (Pinocchio and MoveIt skip them the same way).
+
+        Args:
+            links: the URDF's link names; joints: its movable joint names; fixed: its fixed
+                ones; mimic: its mimic joints → the joint each follows (their values are
+                kept: the loader makes them independent dofs, as Pinocchio does by default).
+
+        Returns:
+            The filtered model, and one :class:`~actionframes.errors.LoadWarning` per
+            skipped ``disable_collisions`` entry, group_state joint value, and kept mimic value.
+        """
+        links, joints, fixed = set(links), set(joints), set(fixed)
+        mimic = dict(mimic or {})
+        found: list[LoadWarning] = []
+        exclusions = {}
+        for (a, b), reason in self.collision_exclusions.items():
+            unknown = [link for link in (a, b) if link not in links]
+            if unknown:
+                found.append(LoadWarning(self.path, f"<disable_collisions> {a!r}-{b!r}",
+                                         f"unknown link {unknown[0]!r}{suggest(unknown[0], links)}; entry skipped"))
+            else:
+                exclusions[(a, b)] = reason
+        states = {}
+        for state in self.group_states.values():
+            values = {}
+            for joint, value in state.joints.items():
+                where = f"group_state {state.name!r} joint {joint!r}"
+                if joint in fixed:
+                    found.append(LoadWarning(self.path, where, "the joint is fixed in the URDF and takes no value; "
+                                                               "value skipped"))
+                elif joint not in joints:
+                    found.append(LoadWarning(self.path, where, "unknown joint"
+                                             f"{suggest(joint, joints | set(self.floating_joints))}; value skipped"))
+                else:
+                    if joint in mimic:
+                        found.append(LoadWarning(self.path, where, f"the joint mimics {mimic[joint]!r} in the URDF; "
+                                                 "value kept (the loader makes it an independent dof)"))
+                    values[joint] = value
+            states[state.name] = dataclasses.replace(state, joints=values)
+        return dataclasses.replace(self, group_states=states, collision_exclusions=exclusions), tuple(found)
 
 
 def _values(text: str | None, where: str) -> tuple[float, ...]:

@@ -3,13 +3,22 @@
 Only what the kinematics, dynamics checks and collision criteria need is kept:
 links with inertia and collision shapes, joints with origin, axis and limits. Mesh
 filenames (``package://``, ``file://``, relative) are resolved to absolute paths when the
-file is read (:mod:`actionframes.packages`). Every number must be finite and every
-inertia physical. Errors name the file and the element at fault.
+file is read (:mod:`actionframes.packages`). Errors name the file and the element at fault.
+
+What Pinocchio builds, this builds. Refused (a :class:`~actionframes.errors.URDFError`),
+because the results would be wrong or undefined: malformed XML, a non-finite number, a
+negative mass, a non-symmetric tensor, a joint without limits or axis, a missing or unreadable
+collision mesh. Loaded with a :class:`~actionframes.errors.LoadWarning` instead (collected on
+:attr:`URDFModel.warnings`): an unphysical inertia (a negative or triangle-violating
+principal moment: kept as written, as Pinocchio keeps it; the kinematics and the COM do not
+depend on it and the simulation gives such links the inertia of their collision geometry),
+a missing visual mesh (left out: visuals do not enter any result).
 """
 
 from __future__ import annotations
 
 import math
+import warnings
 import xml.etree.ElementTree as ET
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -19,7 +28,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .capsules import merge_capsules
-from .errors import ParameterError, URDFError
+from .errors import LoadWarning, ParameterError, URDFError
 from .geometry import Box, Capsule, Collision, Cylinder, Mesh, Sphere
 from .packages import package_folders, resolve_uri
 from .spatial import rpy_to_matrix
@@ -67,6 +76,8 @@ class JointSpec:
         lower, upper: position limits [rad or m] (±inf for continuous and floating).
         velocity: speed limit [rad/s or m/s] (inf when not given).
         effort: force/torque limit [N·m or N] (inf when not given).
+        mimic: the joint this one mimics (``<mimic joint=...>``), None for none; the loader
+            makes a mimic joint an independent dof (as Pinocchio does by default).
     """
 
     name: str
@@ -80,6 +91,7 @@ class JointSpec:
     upper: float = math.inf
     velocity: float = math.inf
     effort: float = math.inf
+    mimic: str | None = None
 
 
 @dataclass(frozen=True)
@@ -92,20 +104,36 @@ class URDFModel:
     joints: tuple[JointSpec, ...]
     path: Path | None = None
     package_dirs: tuple[Path, ...] = ()
+    #: what was loaded other than as written (each also issued once with ``warnings.warn``).
+    warnings: tuple[LoadWarning, ...] = ()
 
 
 def check_inertial(mass: float, inertia: NDArray[np.float64], where: str) -> None:
-    """Refuse unphysical mass properties.
-
-    The mass must be finite and ≥ 0; the tensor finite and symmetric, its principal moments
-    non-negative and obeying the triangle inequality (each at most the sum of the other
-    two), within :data:`INERTIA_TOLERANCE` of the largest (plus 1e-12 kg m² of rounding
-    noise). Semi-definite tensors are accepted: point masses and thin rods are the limits
-    real descriptions use for sensor frames and dummy links; links under
-    :data:`PLACEHOLDER_MASS` are not asked the triangle inequality.
+    """Refuse unphysical mass properties (:func:`inertia_problem`, its findings as errors).
 
     Raises:
         URDFError: naming ``where`` and the offending quantity.
+    """
+    problem = inertia_problem(mass, inertia, where)
+    if problem is not None:
+        raise URDFError(f"{where}: {problem}")
+
+
+def inertia_problem(mass: float, inertia: NDArray[np.float64], where: str) -> str | None:
+    """What is unphysical about a link's mass properties, or None.
+
+    The mass must be finite and ≥ 0, the tensor 3 × 3, finite and symmetric (else an
+    error: nothing meaningful can be made of it). Its principal moments should be
+    non-negative and obey the triangle inequality (each at most the sum of the other two),
+    within :data:`INERTIA_TOLERANCE` of the largest (plus 1e-12 kg m² of rounding noise);
+    a tensor that does not is described in the returned text (no rigid body has it, but the
+    kinematics does not need it). Semi-definite tensors are accepted: point masses and thin
+    rods are the limits real descriptions use for sensor frames and dummy links; links
+    under :data:`PLACEHOLDER_MASS` are not asked the triangle inequality.
+
+    Raises:
+        URDFError: a non-finite or negative mass, a non-finite or non-symmetric tensor;
+            naming ``where`` and the offending quantity.
     """
     if not math.isfinite(mass) or mass < 0:
         raise URDFError(f"{where}: mass must be a finite number >= 0, got {mass}")
@@ -114,18 +142,30 @@ def check_inertial(mass: float, inertia: NDArray[np.float64], where: str) -> Non
         raise URDFError(f"{where}: the inertia tensor must be 3 x 3 finite numbers, got {I.tolist()}")
     scale = float(np.max(np.abs(I))) if I.size else 0.0
     if scale == 0.0:
-        return
+        return None
     if not np.allclose(I, I.T, rtol=0.0, atol=INERTIA_TOLERANCE * scale):
         raise URDFError(f"{where}: the inertia tensor is not symmetric: {I.tolist()}")
     moments = np.linalg.eigvalsh(0.5 * (I + I.T))
     tol = INERTIA_TOLERANCE * scale + 1e-12  # absolute part: rounding noise (icub's head has ±2e-35)
     if moments[0] < -tol:
-        raise URDFError(f"{where}: the inertia tensor has a negative principal moment: {moments.tolist()} kg m²")
+        return f"the inertia tensor has a negative principal moment: {moments.tolist()} kg m²"
     a, b, c = moments
     # the largest against the two others is the only inequality that can fail
     if c > a + b + tol and mass >= PLACEHOLDER_MASS:
-        raise URDFError(f"{where}: the principal moments {moments.tolist()} kg m² violate the triangle inequality "
-                        f"({c:g} > {a:g} + {b:g}): no rigid body has them")
+        return (f"the principal moments {moments.tolist()} kg m² violate the triangle inequality "
+                f"({c:g} > {a:g} + {b:g}): no rigid body has them")
+    return None
+
+
+#: What is done with an unphysical inertia (the text of its LoadWarning).
+INERTIA_KEPT = ("kept as written for the kinematics and the COM (as Pinocchio does); the simulation gives the "
+                "link the inertia of its collision geometry ([simulation] inertia = \"repair\")")
+
+
+def issue(warning: LoadWarning, sink: list[LoadWarning]) -> None:
+    """Collect a load warning and issue it once with :func:`warnings.warn`."""
+    sink.append(warning)
+    warnings.warn(warning, stacklevel=3)
 
 
 def _floats(text: str | None, n: int, where: str, default: tuple[float, ...]) -> NDArray[np.float64]:
@@ -170,6 +210,7 @@ class _Context:
     source: str
     path: Path | None
     package_dirs: tuple[Path, ...]
+    warnings: list[LoadWarning] = field(default_factory=list)
 
 
 def _geometry(el: ET.Element, where: str, ctx: _Context):
@@ -227,7 +268,9 @@ def _link(el: ET.Element, ctx: _Context) -> LinkSpec:
                 _number(ine, k, f"{where} <inertia>", 0.0) for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
             )
             I = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
-        check_inertial(mass, I, f"{where} <inertia>")
+        problem = inertia_problem(mass, I, f"{where} <inertia>")
+        if problem is not None:
+            issue(LoadWarning(source, f"link {name!r}", f"{problem}; {INERTIA_KEPT}"), ctx.warnings)
         inertial = Inertial(mass, p, R @ I @ R.T)  # tensor re-expressed in the link axes
     collisions = []
     for k, cel in enumerate(el.findall("collision")):
@@ -239,8 +282,13 @@ def _link(el: ET.Element, ctx: _Context) -> LinkSpec:
         mel = vel.find("geometry/mesh")
         filename = None if mel is None else mel.get("filename")
         if filename:
-            resolve_uri(filename, urdf_path=ctx.path, package_dirs=ctx.package_dirs,
-                        what=f"link {name!r} <visual #{k}> <mesh filename>")
+            try:
+                resolve_uri(filename, urdf_path=ctx.path, package_dirs=ctx.package_dirs,
+                            what=f"<visual #{k}> <mesh filename>")
+            except URDFError as exc:
+                reason = str(exc).removeprefix(f"{source}: ")
+                issue(LoadWarning(source, f"link {name!r}", f"{reason}; the visual is left out (the physics copy "
+                                  "drops it; visuals enter no result)"), ctx.warnings)
     return LinkSpec(name, inertial, merge_capsules(collisions))  # standard-URDF capsules back to one shape
 
 
@@ -279,8 +327,9 @@ def _joint(el: ET.Element, source: str) -> JointSpec:
         raise URDFError(f"{where}: a {jtype} joint needs a <limit> element")
     if lower > upper:
         raise URDFError(f"{where}: <limit> lower {lower} exceeds upper {upper}")
+    mimic = el.find("mimic")
     return JointSpec(name, jtype, parent.get("link", ""), child.get("link", ""), R, p, axis, lower, upper, velocity,
-                     effort)
+                     effort, None if mimic is None else mimic.get("joint"))
 
 
 def parse_urdf(source: str | Path, *, package_dirs: Sequence[str | Path] = ()) -> URDFModel:
@@ -292,8 +341,10 @@ def parse_urdf(source: str | Path, *, package_dirs: Sequence[str | Path] = ()) -
             :func:`actionframes.packages.resolve_uri` for the rest of the search).
 
     Raises:
-        URDFError: the file is missing or malformed, a number is not finite, an inertia is
-            unphysical, a mesh file cannot be found; the message names the file and element.
+        URDFError: the file is missing or malformed, a number is not finite, a mass is
+            negative, a collision mesh file cannot be found; the message names the file and
+            element. An unphysical inertia or a missing visual mesh is a
+            :class:`~actionframes.errors.LoadWarning` (see :attr:`URDFModel.warnings`).
     """
     path = Path(source)
     root = read_xml(path, "URDF")
@@ -338,8 +389,9 @@ def _parse_root(root: ET.Element, ctx: _Context) -> URDFModel:
             if name in seen:
                 raise URDFError(f"{source}: {kind} {name!r} is defined twice")
             seen.add(name)
-    return URDFModel(root.get("name", path.stem if path else "robot"), links, joints, path, ctx.package_dirs)
+    return URDFModel(root.get("name", path.stem if path else "robot"), links, joints, path, ctx.package_dirs,
+                     tuple(ctx.warnings))
 
 
 __all__ = ["Inertial", "LinkSpec", "JointSpec", "URDFModel", "parse_urdf", "parse_urdf_string", "check_inertial",
-           "read_xml", "JOINT_TYPES", "INERTIA_TOLERANCE", "PLACEHOLDER_MASS"]
+           "inertia_problem", "read_xml", "INERTIA_KEPT", "JOINT_TYPES", "INERTIA_TOLERANCE", "PLACEHOLDER_MASS"]

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from real_robots import PANDA_SRDF, PANDA_URDF, TALOS_SRDF, TALOS_URDF
 
-from actionframes import ParameterError, Robot, URDFError, load_robot
+from actionframes import LoadWarning, ParameterError, Robot, URDFError, load_robot
 from actionframes import scenario as scenario_mod
 from actionframes.placement import lowest_point
 from actionframes.spatial import quaternion_to_matrix
@@ -120,20 +120,41 @@ def test_the_floating_root_maps_onto_the_base_joints(arm, tmp_path):
     assert np.allclose(given.kinematics(given.q_home).position("base"), [0, 0, 2])  # an explicit pose wins
 
 
-def test_unknown_names_in_the_srdf_are_named_with_suggestions(arm, tmp_path):
-    srdf = write(tmp_path, srdf_text("<group_state name='s' group='g'><joint name='elbw' value='0'/></group_state>"))
-    with pytest.raises(URDFError, match=rf"{srdf}: group_state 's': unknown joint 'elbw'; did you mean 'elbow'"):
-        Robot.from_urdf(arm, srdf=srdf)
+def test_unknown_names_in_the_srdf_are_skipped_with_a_warning_and_suggestions(arm, tmp_path):
+    # Pinocchio and MoveIt skip them (Romeo's half_sitting names toe and eye joints its URDF lacks)
+    srdf = write(tmp_path, srdf_text("<group_state name='s' group='g'><joint name='elbw' value='0.7'/>"
+                                     "<joint name='elbow' value='0.3'/></group_state>"))
+    with pytest.warns(LoadWarning, match=rf"{srdf}: group_state 's' joint 'elbw': unknown joint; did you mean "
+                                         r"'elbow'.*value skipped"):
+        robot = Robot.from_urdf(arm, srdf=srdf, home="s")
+    assert [w.element for w in robot.load_warnings] == ["group_state 's' joint 'elbw'"]
+    assert robot.q_home[robot.joint_index("elbow")] == 0.3  # the rest of the pose is used
     with_fixed = tmp_path / "arm_tip.urdf"
     with_fixed.write_text(ARM.replace("</robot>", "<link name='tip'/><joint name='tip_mount' type='fixed'>"
                                                   "<parent link='lower'/><child link='tip'/></joint></robot>"))
     srdf = write(tmp_path, srdf_text("<group_state name='s' group='g'><joint name='tip_mount' value='0'/></group_state>"))
-    with pytest.raises(URDFError, match=rf"{srdf}: group_state 's': joint 'tip_mount' is fixed in the URDF"):
-        Robot.from_urdf(with_fixed, srdf=srdf)
-    srdf = write(tmp_path, srdf_text(exclusions="<disable_collisions link1='upper' link2='lowr' reason='Never'/>"))
-    with pytest.raises(URDFError, match=rf"{srdf}: <disable_collisions> 'lowr'-'upper': unknown link 'lowr'; "
-                                        r"did you mean 'lower'"):
-        Robot.from_urdf(arm, srdf=srdf)
+    with pytest.warns(LoadWarning, match=rf"{srdf}: group_state 's' joint 'tip_mount': the joint is fixed in the URDF"):
+        assert len(Robot.from_urdf(with_fixed, srdf=srdf, home="s").load_warnings) == 1
+    srdf = write(tmp_path, srdf_text(exclusions="<disable_collisions link1='upper' link2='lowr' reason='Never'/>"
+                                                "<disable_collisions link1='upper' link2='lower' reason='Adjacent'/>"))
+    with pytest.warns(LoadWarning, match=rf"{srdf}: <disable_collisions> 'lowr'-'upper': unknown link 'lowr'; "
+                                         r"did you mean 'lower'.*entry skipped"):
+        robot = Robot.from_urdf(arm, srdf=srdf)
+    assert robot.collision_exclusions == {("lower", "upper"): "Adjacent"}
+    mimic = tmp_path / "arm_mimic.urdf"
+    mimic.write_text(ARM.replace("</robot>", "<link name='tip'/><joint name='tip' type='revolute'><parent link='lower'/>"
+                                             "<child link='tip'/><axis xyz='0 0 1'/><limit lower='-1' upper='1'/>"
+                                             "<mimic joint='elbow'/></joint></robot>"))
+    srdf = write(tmp_path, srdf_text("<group_state name='s' group='g'><joint name='tip' value='0.2'/></group_state>"))
+    with pytest.warns(LoadWarning, match=r"group_state 's' joint 'tip': the joint mimics 'elbow'.*value kept"):
+        robot = Robot.from_urdf(mimic, srdf=srdf, home="s")
+    assert robot.q_home[robot.joint_index("tip")] == 0.2
+
+
+def test_check_names_still_refuses_what_the_urdf_lacks(arm, tmp_path):
+    srdf = write(tmp_path, srdf_text("<group_state name='s' group='g'><joint name='elbw' value='0'/></group_state>"))
+    with pytest.raises(URDFError, match=rf"{srdf}: group_state 's': unknown joint 'elbw'; did you mean 'elbow'"):
+        parse_srdf(srdf).check_names(["base", "upper", "lower"], ["elbow"])
 
 
 def test_a_missing_group_state_lists_the_valid_ones(arm, tmp_path):

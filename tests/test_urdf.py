@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import struct
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -11,7 +12,7 @@ import pytest
 import trimesh
 from real_robots import G1_URDF, PACKAGE, TALOS_URDF
 
-from actionframes import ConfigurationError, ParameterError, Robot, UnknownNameError, URDFError, load_robot
+from actionframes import ConfigurationError, LoadWarning, ParameterError, Robot, UnknownNameError, URDFError, load_robot
 from actionframes.geometry import Box, Capsule, Collision, Mesh, Sphere
 from actionframes.meshes import convex_hull
 from actionframes.urdf import Inertial, parse_urdf, parse_urdf_string
@@ -154,8 +155,9 @@ def write_mesh(path, fmt):
     elif fmt == "obj":
         path.write_text("".join(f"v {x} {y} {z}\n" for x, y, z in BOX.vertices)
                         + "".join(f"f {a + 1} {b + 1} {c + 1}\n" for a, b, c in BOX.faces))
-    else:
+    else:  # trimesh writes <up_axis>Y_UP</up_axis> with the coordinates as given: say Z_UP, as meant
         BOX.export(path, file_type="dae")
+        path.write_text(path.read_text().replace("<up_axis>Y_UP</up_axis>", "<up_axis>Z_UP</up_axis>"))
     return path
 
 
@@ -269,24 +271,42 @@ def revolute(limit: str) -> str:
         (one_link("<mass value='1'/><inertia ixx='nan' iyy='1' izz='1'/>"),
          r"link 'a' <inertia>: attribute 'ixx' must be a finite number"),
         (one_link("<mass value='-2'/>"), r"link 'a' <mass>: negative mass -2"),
-        (one_link("<mass value='1'/><inertia ixx='-0.1' iyy='0.1' izz='0.1'/>"),
-         r"link 'a' <inertia>: the inertia tensor has a negative principal moment"),
-        (one_link("<mass value='1'/><inertia ixx='0.1' ixy='0.2' iyy='0.1' izz='0.1'/>"),  # moments −0.1, 0.1, 0.3
-         r"link 'a' <inertia>: the inertia tensor has a negative principal moment"),
-        (one_link("<mass value='1'/><inertia ixx='0.01' iyy='0.01' izz='0.1'/>"),
-         r"link 'a' <inertia>: the principal moments .* violate the triangle inequality \(0.1 > 0.01 \+ 0.01\)"),
         ("<robot name='x'><link name='a'><collision><origin xyz='0 nan 0'/><geometry><sphere radius='1'/></geometry>"
          "</collision></link></robot>", r"link 'a' <collision #0> <origin xyz>: expected 3 finite numbers"),
         ("<robot name='x'><link name='a'><collision><geometry><sphere radius='inf'/></geometry></collision></link>"
          "</robot>", r"link 'a' <collision #0> <sphere>: attribute 'radius' must be a finite number"),
     ],
 )
-def test_non_finite_and_unphysical_numbers_name_the_element(text, match, tmp_path):
+def test_non_finite_numbers_name_the_element(text, match, tmp_path):
     path = tmp_path / "bad.urdf"
     path.write_text(text)
     with pytest.raises(URDFError, match=match) as info:
         Robot.from_urdf(path)
     assert str(path) in str(info.value)
+
+
+@pytest.mark.parametrize(
+    "inertial, match",
+    [
+        ("<mass value='1'/><inertia ixx='-0.1' iyy='0.1' izz='0.1'/>", r"a negative principal moment"),
+        ("<mass value='1'/><inertia ixx='0.1' ixy='0.2' iyy='0.1' izz='0.1'/>",  # moments −0.1, 0.1, 0.3
+         r"a negative principal moment"),
+        ("<mass value='1'/><inertia ixx='0.01' iyy='0.01' izz='0.1'/>",
+         r"the principal moments .* violate the triangle inequality \(0.1 > 0.01 \+ 0.01\)"),
+    ],
+)
+def test_an_unphysical_inertia_loads_with_one_warning_naming_file_and_link(inertial, match, tmp_path):
+    # Pinocchio builds such files (PR2's sensor_mount_link, Tiago's antenna): so do we, and say so
+    path = tmp_path / "bad.urdf"
+    path.write_text(one_link(inertial))
+    with pytest.warns(LoadWarning, match=match) as record:
+        robot = Robot.from_urdf(path)
+    assert len(record) == 1
+    (warning,) = robot.load_warnings
+    assert warning.file == str(path) and warning.element == "link 'a'"
+    assert "kept as written" in warning.message and str(path) in str(warning)
+    assert record[0].message == warning
+    assert robot.bodies[0].mass == 1.0  # the mass and tensor are kept as written
 
 
 @pytest.mark.parametrize(
@@ -301,7 +321,9 @@ def test_non_finite_and_unphysical_numbers_name_the_element(text, match, tmp_pat
     ],
 )
 def test_physical_limits_of_inertia_are_accepted(inertial):
-    parse_urdf_string(one_link(inertial))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert parse_urdf_string(one_link(inertial)).warnings == ()
 
 
 def test_a_cycle_detached_from_the_root_is_named(tmp_path):
@@ -360,18 +382,28 @@ def test_from_urdf_checks_its_other_arguments(tmp_path):
             Robot.from_urdf(path, base_pose=bad)
     model = parse_urdf_string(TWO_LINK)  # a model edited by hand is checked like a file
     bad_link = dataclasses.replace(model.links[0], inertial=Inertial(1.0, np.zeros(3), -np.eye(3)))
-    with pytest.raises(URDFError, match="link 'base' <inertia>: the inertia tensor has a negative principal moment"):
+    with pytest.warns(LoadWarning, match="link 'base': the inertia tensor has a negative principal moment"):
+        robot = Robot.from_urdf(dataclasses.replace(model, links=(bad_link, *model.links[1:])))
+    assert [w.element for w in robot.load_warnings] == ["link 'base'"]
+    bad_link = dataclasses.replace(model.links[0], inertial=Inertial(-1.0, np.zeros(3), np.eye(3)))
+    with pytest.raises(URDFError, match="link 'base' <inertia>: mass must be a finite number >= 0"):
         Robot.from_urdf(dataclasses.replace(model, links=(bad_link, *model.links[1:])))
 
 
-def test_a_missing_visual_mesh_is_named_too(tmp_path):
-    # PyBullet refuses the whole URDF ("Cannot load URDF file") when a visual mesh is missing
+def test_a_missing_visual_mesh_is_a_warning_and_left_out_of_the_physics_copy(tmp_path):
+    # PyBullet refuses the whole URDF ("Cannot load URDF file") when a visual mesh is missing:
+    # the robot loads, the copy PyBullet reads has no such visual (Romeo's naoqi-sdk paths)
+    from actionframes.physics import Simulation
+
     path = tmp_path / "vis.urdf"
-    path.write_text("<robot name='v'><link name='a'><visual><geometry><mesh filename='meshes/look.dae'/></geometry>"
-                    "</visual></link></robot>")
-    with pytest.raises(URDFError, match=rf"{path}: link 'a' <visual #0> <mesh filename> 'meshes/look.dae': file not "
-                                        "found"):
-        Robot.from_urdf(path)
+    path.write_text("<robot name='v'><link name='a'><inertial><mass value='1'/><inertia ixx='0.1' iyy='0.1' izz='0.1'/>"
+                    "</inertial><visual><geometry><mesh filename='meshes/look.dae'/></geometry></visual>"
+                    "<visual><geometry><box size='0.1 0.1 0.1'/></geometry></visual></link></robot>")
+    with pytest.warns(LoadWarning, match=r"<visual #0> <mesh filename> 'meshes/look.dae': file not found.*left out"):
+        robot = Robot.from_urdf(path)
+    assert [w.element for w in robot.load_warnings] == ["link 'a'"]
+    with Simulation(robot, floor=False) as sim:  # PyBullet would refuse the file as written
+        assert sim.uid >= 0
 
 
 def test_random_configuration_checks_its_margin(tmp_path):

@@ -21,7 +21,10 @@ from their collision shapes:
   not colliding with the link that holds them.
 
 The URDF PyBullet loads is a copy (:mod:`.urdf_copy`) naming every mesh by its absolute
-path, with a negligible mass for links without one (PyBullet would give them 1 kg).
+path (converted where PyBullet would read it differently), with a negligible mass for links
+without one (PyBullet would give them 1 kg) and, for links whose inertia PyBullet would set
+to zero, the inertia of their collision geometry (:attr:`Simulation.inertia_repairs`).
+What PyBullet prints while loading it is kept in :attr:`Simulation.pybullet_messages`.
 
 Self-collision is on, except for the pairs of :mod:`.self_collision` (``setCollisionFilterPair``,
 :attr:`Simulation.exclusions` with the reasons): adjacent links (across the shapeless links
@@ -49,7 +52,8 @@ from ..spatial import (
     quaternion_to_matrix,
     xyz_euler_to_matrix,
 )
-from ._pybullet import pb
+from ._pybullet import captured_stderr, pb
+from .inertia import InertiaRepair
 from .motors import motor_forces
 from .self_collision import DEFAULT, listed_exclusions, pair, structural_exclusions
 from .urdf_copy import PyBulletURDF
@@ -59,6 +63,9 @@ if TYPE_CHECKING:
 
 #: Name of the ground plane in contacts and allowed pairs.
 FLOOR = "floor"
+
+#: The most links PyBullet reports the state of in one body (its shared-memory message size).
+MAX_LINKS = 128
 
 #: Default position stiffness [1/s]: PyBullet's position gain divided by the time step.
 STIFFNESS = 24.0
@@ -154,6 +161,22 @@ def _euler_rates(angles: NDArray[np.float64], omega: Sequence[float]) -> list[fl
     return [wx - sb * cd, bd, cd]
 
 
+def _messages(lines: Sequence[str]) -> tuple[str, ...]:
+    """PyBullet's printed lines as messages: a ``b3Warning[file,line]:`` location line joined
+    with the text after it (the location dropped), repeats left out."""
+    out: list[str] = []
+    pending = ""
+    for line in lines:
+        if line.startswith("b3") and line.endswith("]:"):
+            pending = line.split("[", 1)[0] + ": "
+            continue
+        text = pending + line
+        pending = ""
+        if text not in out:
+            out.append(text)
+    return tuple(out)
+
+
 def _cross(u: NDArray[np.float64], v: NDArray[np.float64]) -> NDArray[np.float64]:
     return np.array([u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]])
 
@@ -192,6 +215,15 @@ class Simulation:
             effort limits, derived from the robot's weight where it gives none:
             :mod:`.motors`), a scalar or (n_actuated,) in the order of :attr:`actuated`.
         object_colors: RGBA of the objects' visuals.
+        inertia: ``"repair"`` (default): links whose inertia PyBullet would set to zero, or
+            that have none for their mass, get the inertia of their collision geometry
+            (their mass and COM kept), listed in :attr:`inertia_repairs`; ``"strict"``:
+            such links are refused (a :class:`~actionframes.errors.URDFError` naming them).
+
+    Attributes:
+        inertia_repairs: the links simulated with the inertia of their geometry.
+        pybullet_messages: what PyBullet printed while loading the robot (its warnings),
+            one line each, in order, without repeats.
 
     The client is released by :meth:`close` (or use the simulation as a context manager).
     """
@@ -210,6 +242,7 @@ class Simulation:
         self_collision: bool = True,
         max_forces: ArrayLike | None = None,
         object_colors: Sequence[float] = (0.9, 0.6, 0.1, 1.0),
+        inertia: str = "repair",
     ):
         if robot.urdf_path is None:
             raise ParameterError(f"robot {robot.name!r} has no urdf_path: the simulation loads the URDF file")
@@ -235,6 +268,9 @@ class Simulation:
         self.steps = 0
         self.motors_enabled = True
         self._cache: dict = {}
+        self.inertia_mode = inertia
+        self.inertia_repairs: tuple[InertiaRepair, ...] = ()
+        self.pybullet_messages: tuple[str, ...] = ()
         self.client = pb.connect(pb.DIRECT)
         try:
             self._setup(gravity, floor, self_collision, max_forces, object_colors)
@@ -256,10 +292,18 @@ class Simulation:
             pb.changeDynamics(self.floor_id, -1, lateralFriction=self.friction, physicsClientId=c)
         flags = pb.URDF_USE_INERTIA_FROM_FILE | (pb.URDF_USE_SELF_COLLISION if self_collision else 0)
         self.floating = bool(robot.floating_base)
-        with PyBulletURDF(robot) as urdf:
+        with PyBulletURDF(robot, self.inertia_mode) as urdf, captured_stderr() as printed:
             self.light_links = urdf.light_links
+            self.inertia_repairs = tuple(urdf.inertia_repairs)
             self.uid = pb.loadURDF(str(urdf.path), useFixedBase=not self.floating, flags=flags, physicsClientId=c)
+        self.pybullet_messages = _messages(printed)
         n = pb.getNumJoints(self.uid, physicsClientId=c)
+        try:
+            pb.getBasePositionAndOrientation(self.uid, physicsClientId=c)
+        except pb.error:  # its state no longer fits PyBullet's messages: every query would fail
+            raise ParameterError(f"{robot.urdf_path}: PyBullet loads the robot's {n + 1} links but returns no state "
+                                 f"for a body of more than {MAX_LINKS} links; simulate a reduced model "
+                                 "(fewer links, e.g. without the hands' fixed frames)") from None
         infos = [pb.getJointInfo(self.uid, j, physicsClientId=c) for j in range(n)]
         root = pb.getBodyInfo(self.uid, physicsClientId=c)[0].decode()
         #: body name → (PyBullet body id, link index) for every robot link and object.
@@ -712,4 +756,4 @@ class Simulation:
         return [n for n, (uid, _) in self.links.items() if not robot_only or uid == self.uid]
 
 
-__all__ = ["Simulation", "SimState", "Gains", "Contact", "FLOOR", "STIFFNESS"]
+__all__ = ["Simulation", "SimState", "Gains", "Contact", "FLOOR", "STIFFNESS", "MAX_LINKS"]
