@@ -35,30 +35,39 @@ pb = _import_quietly()
 
 
 @contextmanager
-def captured_stderr() -> Iterator[list[str]]:
-    """Catch what C code writes to file descriptor 2 inside the block (PyBullet's
-    b3Warning lines: "Bad inertia tensor properties ...", unknown URDF tags, ...).
+def captured_output() -> Iterator[list[str]]:
+    """Catch what C code prints to file descriptors 1 and 2 inside the block (PyBullet's
+    b3Warning lines, "Bad inertia tensor properties ..." among them, go to standard output).
 
     Yields:
-        A list, filled on leaving the block with the non-empty lines written, in order.
+        A list, filled on leaving the block with the non-empty lines printed, in order
+        (standard output's, then standard error's).
     """
     lines: list[str] = []
-    try:
-        saved = os.dup(2)
-    except OSError:  # no stderr descriptor: nothing to catch
-        yield lines
-        return
-    sys.stderr.flush()
-    with tempfile.TemporaryFile(mode="w+b") as sink:
-        os.dup2(sink.fileno(), 2)
+    saved: dict[int, int] = {}
+    for stream in (sys.stdout, sys.stderr):
         try:
-            yield lines
-        finally:
-            os.dup2(saved, 2)
-            os.close(saved)
+            stream.flush()
+        except (AttributeError, ValueError):
+            pass
+    sinks = {fd: tempfile.TemporaryFile(mode="w+b") for fd in (1, 2)}
+    try:
+        for fd, sink in sinks.items():
+            try:
+                saved[fd] = os.dup(fd)
+            except OSError:  # no such descriptor: nothing to catch there
+                continue
+            os.dup2(sink.fileno(), fd)
+        yield lines
+    finally:
+        for fd, old in saved.items():
+            os.dup2(old, fd)
+            os.close(old)
+        for fd, sink in sinks.items():
             sink.seek(0)
             text = sink.read().decode("utf-8", errors="replace")
+            sink.close()
             lines.extend(line.strip() for line in text.splitlines() if line.strip())
 
 
-__all__ = ["pb", "captured_stderr"]
+__all__ = ["pb", "captured_output"]

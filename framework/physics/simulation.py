@@ -52,7 +52,7 @@ from ..spatial import (
     quaternion_to_matrix,
     xyz_euler_to_matrix,
 )
-from ._pybullet import captured_stderr, pb
+from ._pybullet import captured_output, pb
 from .inertia import InertiaRepair
 from .motors import motor_forces
 from .self_collision import DEFAULT, listed_exclusions, pair, structural_exclusions
@@ -292,7 +292,7 @@ class Simulation:
             pb.changeDynamics(self.floor_id, -1, lateralFriction=self.friction, physicsClientId=c)
         flags = pb.URDF_USE_INERTIA_FROM_FILE | (pb.URDF_USE_SELF_COLLISION if self_collision else 0)
         self.floating = bool(robot.floating_base)
-        with PyBulletURDF(robot, self.inertia_mode) as urdf, captured_stderr() as printed:
+        with PyBulletURDF(robot, self.inertia_mode) as urdf, captured_output() as printed:
             self.light_links = urdf.light_links
             self.inertia_repairs = tuple(urdf.inertia_repairs)
             self.uid = pb.loadURDF(str(urdf.path), useFixedBase=not self.floating, flags=flags, physicsClientId=c)
