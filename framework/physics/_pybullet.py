@@ -63,7 +63,7 @@ def captured_output() -> Iterator[list[str]]:
         for fd, old in saved.items():
             os.dup2(old, fd)
             os.close(old)
-        for fd, sink in sinks.items():
+        for sink in sinks.values():
             sink.seek(0)
             text = sink.read().decode("utf-8", errors="replace")
             sink.close()
