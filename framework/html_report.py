@@ -148,7 +148,7 @@ def report_html(result: Any, *, animation: bytes | None = None, strip_png: bytes
         animation: GIF bytes of the run (see :mod:`actionframes.animation`), inlined when given.
         strip_png: PNG bytes of the key-frame strip, inlined when given.
     """
-    from .runner import _key_figures, record_only_tasks
+    from .runner import _key_figures, physics_model_lines, record_only_tasks
 
     s = result.scenario
     sim = s.simulation
@@ -176,6 +176,10 @@ def report_html(result: Any, *, animation: bytes | None = None, strip_png: bytes
         if failures:
             out.append("<h3>Failures</h3><ul>" + "".join(
                 f"<li><b>{html.escape(n)}</b>: {html.escape(f)}</li>" for n, f in failures) + "</ul>")
+    notes = physics_model_lines(result.report)
+    if notes:
+        out.append('<h2>Physics model</h2><ul id="physics-model">'
+                   + "".join(f"<li>{html.escape(line)}</li>" for line in notes) + "</ul>")
     if animation is not None:
         out.append(f'<h2>The run</h2><img id="animation" alt="animation of the run" '
                    f'src="{_data_uri(animation, "image/gif")}">')

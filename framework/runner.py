@@ -181,7 +181,8 @@ def run(
             sim = Simulation(built.robot, time_step=1.0 / sim_spec.physics_rate,
                              solver_iterations=sim_spec.solver_iterations, solver_residual=sim_spec.solver_residual,
                              gains=Gains(sim_spec.gain, sim_spec.velocity_gain), gravity=sim_spec.gravity,
-                             friction=sim_spec.friction, self_collision=sim_spec.self_collision)
+                             friction=sim_spec.friction, self_collision=sim_spec.self_collision,
+                             inertia=sim_spec.inertia)
             sim.reset(built.q0)
         validators = _make_validators(scenario, sim) if physics else []
         if physics and sim is not None and not sim_spec.motors:  # physics implies a simulation
@@ -244,10 +245,12 @@ def run(
         wall = time.perf_counter() - start if start is not None else 0.0
         verdicts = [v.verdict() for v in validators]
         final_q = sim.state().q if physics and sim is not None else q
+        physics_model = _physics_model(sim)
     finally:
         if sim is not None:
             sim.close()
     report = _report(scenario, built, verdicts, physics, task_t, task_err, task_val, final_q, result)
+    report["simulation"].update(physics_model)
     return RunResult(scenario, verdicts, report, physics, wall, (sim_spec.ticks - 1) / sim_spec.control_rate, images,
                      image_times)
 
@@ -276,6 +279,28 @@ def _picture(sim, scenario: Scenario, q, physics: bool):
     if not physics:
         sim.reset(q)
     return scenario_picture(sim, scenario)
+
+
+def _physics_model(sim) -> dict:
+    """What the simulated robot differs in from the described one, and what PyBullet said."""
+    if sim is None:
+        return {}
+    return {"inertia_repairs": [{"link": r.link, "reason": r.reason, "mass": r.mass, "moments": list(r.moments),
+                                 "repaired": list(r.repaired), "source": r.source} for r in sim.inertia_repairs],
+            "pybullet_messages": list(sim.pybullet_messages)}
+
+
+def physics_model_lines(report: dict) -> list[str]:
+    """The report's inertia repairs and PyBullet messages as lines of text (none when none)."""
+    simulation = report.get("simulation", {})
+    repairs = simulation.get("inertia_repairs") or []
+    lines = []
+    if repairs:
+        lines.append(f"inertia of {len(repairs)} link(s) taken from their collision geometry (PyBullet could not "
+                     "simulate it as written; [simulation] inertia = \"strict\" refuses): " + ", ".join(
+                         f"{r['link']} ({r['reason']})" for r in repairs))
+    lines.extend(f"PyBullet: {m}" for m in simulation.get("pybullet_messages") or [])
+    return lines
 
 
 def _report(scenario: Scenario, built: Built, verdicts, physics: bool, task_t, task_err, task_val, final_q,
@@ -440,6 +465,10 @@ def summary(result: RunResult) -> str:
     if recorded:
         names = ", ".join(n for n in result.report["tasks"] if n in recorded)
         lines.append(f"  recorded only (not controlled): {names}")
+    notes = physics_model_lines(result.report)
+    if notes:
+        lines.append("")
+        lines.extend(f"  {line}" for line in notes)
     lines.append("")
     if not result.physics:
         lines.append("no physics: nothing checked")
@@ -549,4 +578,4 @@ def run_file(path: str | Path, *, report: str | Path | None = None,
     return 0 if result.passed else 1
 
 
-__all__ += ["ProgressBar", "summary", "check_outputs", "run_file", "record_only_tasks"]
+__all__ += ["ProgressBar", "summary", "check_outputs", "run_file", "record_only_tasks", "physics_model_lines"]

@@ -33,6 +33,8 @@ Format (every table but ``[robot]`` and ``[[tasks]]`` is optional)::
     gravity = -9.81              # [m/s²]
     self_collision = true
     motors = true                # false: every joint limp (a check that must fail)
+    inertia = "repair"           # links PyBullet would simulate without inertia get their collision
+                                 # geometry's (listed in the report); "strict" refuses them
 
     [solver]                     # keyword arguments of the solver (actionframes.solver.Solver)
 
@@ -158,6 +160,7 @@ class SimulationSpec:
     gravity: float = -9.81
     self_collision: bool = True
     motors: bool = True
+    inertia: str = "repair"
 
     @property
     def substeps(self) -> int:
@@ -612,6 +615,7 @@ def _simulation(file: str, raw: Any) -> SimulationSpec:
         gravity=t.number("gravity", d.gravity),
         self_collision=t.boolean("self_collision", d.self_collision),
         motors=t.boolean("motors", d.motors),
+        inertia=t.string("inertia", d.inertia, choices=("repair", "strict")),
     )
     t.finish()
     return spec

@@ -133,3 +133,50 @@ def test_the_child_size_humanoid_is_simulated_with_inertia_on_every_moving_link(
                 uid, link = sim.links[body.name]
                 moments = pb.getDynamicsInfo(uid, link, physicsClientId=sim.client)[2]
                 assert max(moments) >= body.mass * 1e-6, body.name
+
+
+SCENARIO = """
+[robot]
+urdf = "arm.urdf"
+
+[simulation]
+duration = 0.05
+control_rate = 200
+physics_rate = 200
+{extra}
+
+[[tasks]]
+name = "hold"
+type = "joint"
+joints = ["shoulder"]
+
+[validators]
+balance = false
+"""
+
+
+def test_the_report_summary_and_page_list_the_repairs_and_strict_refuses(tmp_path):
+    from actionframes import runner
+    from actionframes import scenario as scenario_mod
+    from actionframes.html_report import report_html
+
+    (tmp_path / "arm.urdf").write_text(arm(BAD))
+    path = tmp_path / "s.toml"
+    path.write_text(SCENARIO.format(extra=""))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        result = runner.run(scenario_mod.load(path))
+    (repair,) = result.report["simulation"]["inertia_repairs"]
+    assert repair["link"] == "upper" and "triangle" in repair["reason"] and repair["mass"] == 2.0
+    line = "inertia of 1 link(s) taken from their collision geometry"
+    assert line in runner.summary(result) and "upper (principal moments violating" in runner.summary(result)
+    page = report_html(result)
+    assert 'id="physics-model"' in page and line in page
+    path.write_text(SCENARIO.format(extra='inertia = "strict"'))
+    with pytest.raises(URDFError, match=r"PyBullet cannot simulate the inertia of 1 link\(s\).*'upper'"):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            runner.run(scenario_mod.load(path))
+    path.write_text(SCENARIO.format(extra='inertia = "fix"'))
+    with pytest.raises(Exception, match=r"\[simulation\].*'inertia'.*unknown value 'fix'"):
+        scenario_mod.load(path)
