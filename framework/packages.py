@@ -20,6 +20,7 @@ import os
 import re
 import sysconfig
 from collections.abc import Iterable, Sequence
+from functools import cache
 from pathlib import Path
 from urllib.parse import unquote, urlparse
 
@@ -44,6 +45,12 @@ def _is_package(folder: Path, pkg: str) -> bool:
     return folder.is_dir() and (_package_name(folder) == pkg or folder.name == pkg)
 
 
+@cache
+def _environment_share() -> Path:
+    """The Python environment's ``cmeel.prefix/share`` (sysconfig is slow: asked once)."""
+    return Path(sysconfig.get_paths()["purelib"]) / "cmeel.prefix" / "share"
+
+
 def _search_roots(pkg: str, package_dirs: Sequence[str | Path], urdf_dir: Path | None) -> Iterable[tuple[str, Path]]:
     """Candidate package folders for ``pkg``, in resolution order, with where each came from."""
     for d in package_dirs:
@@ -60,7 +67,7 @@ def _search_roots(pkg: str, package_dirs: Sequence[str | Path], urdf_dir: Path |
     for d in filter(None, os.environ.get("AMENT_PREFIX_PATH", "").split(os.pathsep)):
         yield "AMENT_PREFIX_PATH", Path(d) / "share" / pkg
     # robot-description wheels built with cmeel (example-robot-data, ...) install ROS packages here
-    yield "the Python environment", Path(sysconfig.get_paths()["purelib"]) / "cmeel.prefix" / "share" / pkg
+    yield "the Python environment", _environment_share() / pkg
     if urdf_dir is not None:
         for d in (urdf_dir, *urdf_dir.parents):
             yield "the folders above the URDF", d

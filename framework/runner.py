@@ -182,7 +182,7 @@ def run(
                              solver_iterations=sim_spec.solver_iterations, solver_residual=sim_spec.solver_residual,
                              gains=Gains(sim_spec.gain, sim_spec.velocity_gain), gravity=sim_spec.gravity,
                              friction=sim_spec.friction, self_collision=sim_spec.self_collision,
-                             inertia=sim_spec.inertia)
+                             inertia=sim_spec.inertia, visuals=bool(frames))
             sim.reset(built.q0)
         validators = _make_validators(scenario, sim) if physics else []
         if physics and sim is not None and not sim_spec.motors:  # physics implies a simulation

@@ -224,3 +224,19 @@ def test_motor_forces_are_the_effort_limits_or_what_holding_the_robot_takes(tmp_
         # twice the 3 kg robot's weight at the farthest centre of mass each joint moves:
         # j1 (z = 0.1) moves lower's (z = 0.5), j2 and j3 (z = 0.5) only massless or on-axis ones
         assert sim.max_forces == pytest.approx([2 * 3 * 9.81 * 0.4, 2 * 3 * 9.81 * 0.05, 2 * 3 * 9.81 * 0.05])
+
+
+def test_without_visuals_the_same_robot_is_simulated_showing_its_collision_shapes():
+    # visuals cost most of a large robot's loading (a 61-dof humanoid: 1.7 of 1.8 s) and no physics
+    robot = af.load_robot(G1_URDF, floating_base=True)
+    finals = []
+    for visuals in (True, False):
+        with Simulation(robot, visuals=visuals) as sim:
+            shown = {v[4] for v in pb.getVisualShapeData(sim.uid, physicsClientId=sim.client) if v[4]}
+            colliding = {c[4] for j in range(-1, pb.getNumJoints(sim.uid, physicsClientId=sim.client))
+                         for c in pb.getCollisionShapeData(sim.uid, j, physicsClientId=sim.client) if c[4]}
+            assert (shown <= colliding) != visuals  # without its own, PyBullet shows the collision shapes
+            sim.reset(robot.q_home)
+            sim.step(200)
+            finals.append(sim.state().q)
+    assert np.array_equal(finals[0], finals[1])

@@ -219,6 +219,8 @@ class Simulation:
             that have none for their mass, get the inertia of their collision geometry
             (their mass and COM kept), listed in :attr:`inertia_repairs`; ``"strict"``:
             such links are refused (a :class:`~actionframes.errors.URDFError` naming them).
+        visuals: load the robot's visual shapes (needed for pictures only; without them a
+            large robot loads many times faster).
 
     Attributes:
         inertia_repairs: the links simulated with the inertia of their geometry.
@@ -243,6 +245,7 @@ class Simulation:
         max_forces: ArrayLike | None = None,
         object_colors: Sequence[float] = (0.9, 0.6, 0.1, 1.0),
         inertia: str = "repair",
+        visuals: bool = True,
     ):
         if robot.urdf_path is None:
             raise ParameterError(f"robot {robot.name!r} has no urdf_path: the simulation loads the URDF file")
@@ -269,6 +272,7 @@ class Simulation:
         self.motors_enabled = True
         self._cache: dict = {}
         self.inertia_mode = inertia
+        self.visuals = bool(visuals)
         self.inertia_repairs: tuple[InertiaRepair, ...] = ()
         self.pybullet_messages: tuple[str, ...] = ()
         self.client = pb.connect(pb.DIRECT)
@@ -292,7 +296,7 @@ class Simulation:
             pb.changeDynamics(self.floor_id, -1, lateralFriction=self.friction, physicsClientId=c)
         flags = pb.URDF_USE_INERTIA_FROM_FILE | (pb.URDF_USE_SELF_COLLISION if self_collision else 0)
         self.floating = bool(robot.floating_base)
-        with PyBulletURDF(robot, self.inertia_mode) as urdf, captured_output() as printed:
+        with PyBulletURDF(robot, self.inertia_mode, self.visuals) as urdf, captured_output() as printed:
             self.light_links = urdf.light_links
             self.inertia_repairs = tuple(urdf.inertia_repairs)
             self.uid = pb.loadURDF(str(urdf.path), useFixedBase=not self.floating, flags=flags, physicsClientId=c)

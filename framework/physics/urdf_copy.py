@@ -171,9 +171,12 @@ def pybullet_urdf_text(robot: Robot, inertia: str = "repair") -> tuple[str, list
     return text, light
 
 
-def pybullet_copy(robot: Robot, inertia: str = "repair") -> tuple[str, list[str], list[InertiaRepair]]:
+def pybullet_copy(robot: Robot, inertia: str = "repair", visuals: bool = True
+                  ) -> tuple[str, list[str], list[InertiaRepair]]:
     """The URDF text PyBullet should load, the links given negligible mass, and the links
-    given the inertia of their geometry (``inertia="repair"``).
+    given the inertia of their geometry (``inertia="repair"``). Without ``visuals`` the
+    copy has no ``<visual>`` elements: PyBullet's loading of a robot's visual meshes takes
+    most of its ``loadURDF`` (1.7 of 1.8 s for a 61-dof humanoid) and no physics needs them.
 
     Raises:
         ParameterError: ``inertia`` is not one of :data:`~.inertia.INERTIA_MODES`.
@@ -205,6 +208,9 @@ def pybullet_copy(robot: Robot, inertia: str = "repair") -> tuple[str, list[str]
             if filename:
                 shape.set("filename", collision_file(mesh_path(robot, filename, f"collision mesh of link {name!r}")))
         for visual in link.findall("visual"):
+            if not visuals:
+                link.remove(visual)
+                continue
             mesh = visual.find("geometry/mesh")
             filename = None if mesh is None else mesh.get("filename")
             if mesh is None or not filename:
@@ -242,6 +248,7 @@ class PyBulletURDF:
         inertia: ``"repair"`` gives the links whose inertia PyBullet would zero (or that
             have none for their mass) the inertia of their collision geometry with the
             link's mass and COM; ``"strict"`` refuses them.
+        visuals: keep the ``<visual>`` elements (for pictures; physics does not need them).
 
     Attributes:
         path: the temporary file (valid inside the block).
@@ -249,8 +256,8 @@ class PyBulletURDF:
         inertia_repairs: the links given the inertia of their geometry, with the reason.
     """
 
-    def __init__(self, robot: Robot, inertia: str = "repair") -> None:
-        self.text, self.light_links, self.inertia_repairs = pybullet_copy(robot, inertia)
+    def __init__(self, robot: Robot, inertia: str = "repair", visuals: bool = True) -> None:
+        self.text, self.light_links, self.inertia_repairs = pybullet_copy(robot, inertia, visuals)
         self._dir: tempfile.TemporaryDirectory | None = None
         self.path: Path | None = None
         assert robot.urdf_path is not None  # pybullet_urdf_text refuses a robot without one
