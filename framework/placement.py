@@ -13,7 +13,8 @@ R_b(q) u_b and e_z. The soles are those of the bodies whose lowest point lies wi
 ``FEET_SEARCH`` of the robot's lowest point (with the base level); point feet (a ball or a rounded tip) have no sole to
 level (:func:`is_point_foot`). The base is turned by the smallest rotation taking the soles' mean up vector to e_z
 (a home pose that pitches both soles alike leaves them flat); what is left — soles tilted
-unlike each other — is the residual tilt :func:`sole_tilts` reports.
+unlike each other — is the residual tilt :func:`sole_tilts` reports, or that
+:func:`level_soles` removes by turning the joints the user allows (the ankles).
 """
 
 from __future__ import annotations
@@ -178,7 +179,7 @@ def sole_tilts(robot: Robot, q: ArrayLike, feet: list[str] | None = None) -> tup
     for name in names:
         i = robot.body(name).index
         u = kin.rotation(i) @ up[i]
-        out.append(SoleTilt(name, float(np.arccos(np.clip(u[2], -1.0, 1.0))), u))
+        out.append(SoleTilt(name, float(np.arctan2(np.hypot(u[0], u[1]), u[2])), u))  # exact near 0, unlike arccos
     return tuple(out)
 
 
@@ -198,6 +199,54 @@ def _turn_onto_soles(robot: Robot, q: NDArray[np.float64]) -> None:
     K = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
     turn = np.eye(3) + s * K + (1.0 - c) * (K @ K)  # Rodrigues: m onto e_z
     q[_ROTATION] = xyz_euler_near(turn @ xyz_euler_to_matrix(q[_ROTATION]), q[_ROTATION])
+
+
+def level_soles(robot: Robot, q: ArrayLike, joints: list[str], feet: list[str] | None = None,
+                iterations: int = 20) -> NDArray[np.float64]:
+    """q with the given joints (the ankles the user allows) turned so that the soles are flat.
+
+    Gauss–Newton on the horizontal components of the soles' up vectors (2 rows per sole,
+    finite-difference Jacobian, steps clipped to the joints' ranges); the base and the other
+    joints stay. The robot is not re-placed: call :func:`standing_configuration` with
+    ``level=False`` afterwards.
+
+    Args:
+        robot: the robot.
+        q: joint values, (dof,).
+        joints: names of the joints that may turn (e.g. both ankles' pitch and roll).
+        feet: the soles (default: those :func:`sole_tilts` finds at q).
+
+    Raises:
+        ParameterError: an unknown joint, or none given.
+    """
+    out = robot.check_q(q)
+    if isinstance(joints, str) or not joints:
+        raise ParameterError(f"level_soles: joints must be a non-empty list of joint names, got {joints!r}")
+    unknown = [j for j in joints if j not in robot.joint_names]
+    if unknown:
+        raise ParameterError(f"level_soles: unknown joint {unknown[0]!r} of robot {robot.name!r}")
+    idx = [robot.joint_index(j) for j in joints]
+    soles = [t.body for t in sole_tilts(robot, out)] if feet is None else list(feet)
+    if not soles:
+        return out
+
+    def residual(x: NDArray[np.float64]) -> NDArray[np.float64]:
+        return np.concatenate([t.up[:2] for t in sole_tilts(robot, x, soles)])
+
+    lo, hi = np.asarray(robot.q_min)[idx], np.asarray(robot.q_max)[idx]
+    h = 1e-7
+    for _ in range(iterations):
+        r = residual(out)
+        if np.max(np.abs(r)) < 1e-13:
+            break
+        J = np.empty((r.size, len(idx)))
+        for k, i in enumerate(idx):
+            x = out.copy()
+            x[i] += h
+            J[:, k] = (residual(x) - r) / h
+        step = np.linalg.lstsq(J, -r, rcond=1e-9)[0]
+        out[idx] = np.clip(out[idx] + step, lo, hi)
+    return out
 
 
 def standing_configuration(robot: Robot, q: ArrayLike, *, level: bool = True) -> NDArray[np.float64]:
@@ -230,5 +279,5 @@ def standing_configuration(robot: Robot, q: ArrayLike, *, level: bool = True) ->
     return out
 
 
-__all__ = ["LowestPoint", "SoleTilt", "lowest_point", "standing_configuration", "support_bodies", "sole_tilts",
-           "is_point_foot", "TOUCHING", "SOLE_DEPTH", "MIN_SOLE_AREA"]
+__all__ = ["LowestPoint", "SoleTilt", "lowest_point", "standing_configuration", "level_soles", "support_bodies",
+           "sole_tilts", "is_point_foot", "TOUCHING", "SOLE_DEPTH", "MIN_SOLE_AREA"]

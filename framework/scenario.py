@@ -14,6 +14,7 @@ Format (every table but ``[robot]`` and ``[[tasks]]`` is optional)::
     package_dirs = ["ros_ws/src"]  # folders searched first for package:// meshes (relative to this file)
     srdf = "robot.srdf"          # named poses and collision exclusions (relative to this file, or package://)
     home = "half_sitting"        # a group_state of the SRDF as the home pose
+    ankles = ["l_ankle", "r_ankle"]  # joints the placement may turn to make the soles flat
     base_pose = [0, 0, 0.8, 0, 0, 0]  # root x, y, z [m], roll, pitch, yaw [rad]; default: standing on z = 0
     [robot.initial]              # joint → value overriding the home pose [rad or m]; a floating
     l_knee = 0.4                 # robot is placed standing at these values (unless base_pose is given)
@@ -141,6 +142,7 @@ class RobotSpec:
     srdf: Path | None = None
     home: str | None = None
     base_pose: tuple[float, ...] | None = None
+    ankles: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -535,7 +537,7 @@ def _array(file: str, data: Mapping, key: str) -> list:
     return v
 
 
-ROBOT_KEYS = ("name", "urdf", "floating_base", "initial", "package_dirs", "srdf", "home", "base_pose")
+ROBOT_KEYS = ("name", "urdf", "floating_base", "initial", "package_dirs", "srdf", "home", "base_pose", "ankles")
 
 
 def _robot(file: str, raw: Any, base: Path) -> RobotSpec:
@@ -582,7 +584,11 @@ def _robot(file: str, raw: Any, base: Path) -> RobotSpec:
     initial_raw = t.raw("initial", {})
     init = _Table(file, "[robot.initial]", initial_raw)
     initial = {k: init.number(k, required=True) for k in init.data}
-    return RobotSpec(name, urdf_path, floating, initial, tuple(package_dirs), srdf_path, home, base_pose)
+    ankles = t.raw("ankles", [])
+    if not isinstance(ankles, list) or not all(isinstance(a, str) for a in ankles):
+        raise t.error("ankles", f"must be an array of joint names, got {ankles!r}")
+    return RobotSpec(name, urdf_path, floating, initial, tuple(package_dirs), srdf_path, home, base_pose,
+                     tuple(ankles))
 
 
 def _simulation(file: str, raw: Any) -> SimulationSpec:
@@ -909,7 +915,24 @@ def build_robot(scenario: Scenario) -> tuple[Robot, NDArray[np.float64]]:
         from .placement import standing_configuration
 
         q0 = standing_configuration(robot, q0, level=False)  # the home's base orientation, new height
+    if spec.ankles:
+        q0 = _level_ankles(robot, q0, spec, file)
     return robot, q0
+
+
+def _level_ankles(robot: Robot, q0: NDArray[np.float64], spec: RobotSpec, file: str) -> NDArray[np.float64]:
+    """q0 with the soles made flat by the ``ankles`` joints, placed standing again."""
+    from .placement import level_soles, standing_configuration
+
+    for joint in spec.ankles:
+        if joint not in robot.joint_names:
+            raise ScenarioError(f"{file}: [robot] key 'ankles': unknown joint {joint!r}"
+                                f"{suggest(joint, robot.joint_names)}")
+    if not robot.floating_base:
+        raise ScenarioError(f"{file}: [robot] key 'ankles': levels the soles of a standing robot; this one has a "
+                            f"fixed base (floating_base = true?)")
+    q0 = level_soles(robot, q0, list(spec.ankles))
+    return standing_configuration(robot, q0, level=False) if spec.base_pose is None else q0
 
 
 def _check_params(cls: type, params: Mapping[str, Any], where: str, file: str, kind: str, extra: Sequence[str]) -> None:

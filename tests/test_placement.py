@@ -250,3 +250,31 @@ def test_point_feet_are_not_levelled():
     assert sole_tilts(robot, robot.q_home) == () and np.array_equal(robot.q_home[3:6], [0.0, 0.0, 0.0])
     g1 = load_robot(G1_URDF, floating_base=True)
     assert not is_point_foot(g1, "left_ankle_roll_link")  # four small spheres span the sole
+
+
+def test_the_ankles_the_user_allows_make_the_soles_flat():
+    """A bent left knee tilts the left sole by the knee angle; with the ankles allowed, the
+    ankle pitch takes it back (−0.3 rad) and the robot stands on both flat soles, no warning."""
+    import warnings
+
+    from actionframes.placement import level_soles, sole_tilts
+    from actionframes.setup_checks import SetupWarning
+
+    ankles = ["left_ankle_pitch_joint", "left_ankle_roll_joint", "right_ankle_pitch_joint", "right_ankle_roll_joint"]
+    text = (f'[robot]\nurdf = "{G1_URDF}"\nfloating_base = true\nankles = {ankles!r}\n'.replace("'", '"')
+            + '[robot.initial]\nleft_knee_joint = 0.3\n[[tasks]]\ntype = "com"\n')
+    robot, q0 = scenario_mod.build_robot(scenario_mod.parse(text, path="g1.toml"))
+    assert max(t.tilt for t in sole_tilts(robot, q0)) < 1e-9
+    ankle = q0[robot.joint_index("left_ankle_pitch_joint")] - robot.q_home[robot.joint_index("left_ankle_pitch_joint")]
+    assert ankle == pytest.approx(-0.3, abs=1e-9) and lowest_point(robot, q0).z == pytest.approx(0.0, abs=1e-15)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", SetupWarning)
+        scenario_mod.build(scenario_mod.parse(text, path="g1.toml"))
+    without = scenario_mod.parse(text.replace("ankles = ", "# "), path="g1.toml")
+    with pytest.warns(SetupWarning, match="left_ankle_roll_link 0.300 rad"):
+        scenario_mod.build(without)
+    with pytest.raises(scenario_mod.ScenarioError, match=r"\[robot\] key 'ankles': unknown joint 'left_ankle'"):
+        scenario_mod.build_robot(scenario_mod.parse(text.replace('"left_ankle_roll_joint"', '"left_ankle"'),
+                                                    path="g1.toml"))
+    with pytest.raises(ParameterError, match="non-empty list"):
+        level_soles(robot, q0, [])
