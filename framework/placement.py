@@ -183,22 +183,24 @@ def sole_tilts(robot: Robot, q: ArrayLike, feet: list[str] | None = None) -> tup
     return tuple(out)
 
 
-def _turn_onto_soles(robot: Robot, q: NDArray[np.float64]) -> None:
+def _turn_onto_soles(robot: Robot, q: NDArray[np.float64], passes: int = 4) -> None:
     """Turn the base (in place, q's rotation dofs) by the smallest rotation that makes the
-    soles' mean up vector vertical."""
-    tilts = sole_tilts(robot, q)
-    if not tilts:
-        return
-    m = np.sum([t.up for t in tilts], axis=0)
-    m /= np.linalg.norm(m)
-    axis = np.cross(m, (0.0, 0.0, 1.0))
-    s, c = float(np.linalg.norm(axis)), float(m[2])
-    if s < FLAT:
-        return
-    k = axis / s
-    K = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
-    turn = np.eye(3) + s * K + (1.0 - c) * (K @ K)  # Rodrigues: m onto e_z
-    q[_ROTATION] = xyz_euler_near(turn @ xyz_euler_to_matrix(q[_ROTATION]), q[_ROTATION])
+    soles' mean up vector vertical; again while the soles found change with the turn (a
+    body near the floor before it that is not near it after)."""
+    for _ in range(passes):
+        tilts = sole_tilts(robot, q)
+        if not tilts:
+            return
+        m = np.sum([t.up for t in tilts], axis=0)
+        m /= np.linalg.norm(m)
+        axis = np.cross(m, (0.0, 0.0, 1.0))
+        s, c = float(np.linalg.norm(axis)), float(m[2])
+        if s < FLAT:
+            return
+        k = axis / s
+        K = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
+        turn = np.eye(3) + s * K + (1.0 - c) * (K @ K)  # Rodrigues: m onto e_z
+        q[_ROTATION] = xyz_euler_near(turn @ xyz_euler_to_matrix(q[_ROTATION]), q[_ROTATION])
 
 
 def level_soles(robot: Robot, q: ArrayLike, joints: list[str], feet: list[str] | None = None,
@@ -249,15 +251,18 @@ def level_soles(robot: Robot, q: ArrayLike, joints: list[str], feet: list[str] |
     return out
 
 
-def standing_configuration(robot: Robot, q: ArrayLike, *, level: bool = True) -> NDArray[np.float64]:
+def standing_configuration(robot: Robot, q: ArrayLike, *, level: bool | str = True) -> NDArray[np.float64]:
     """q with the floating base turned onto flat soles and lowered (or raised) onto the floor z = 0.
 
     Args:
         robot: a robot with a floating base (its first six dofs).
         q: joint values, (dof,); the base's x and y are kept.
-        level: turn the base so that the soles it stands on are flat (from a level base:
-            its roll and pitch zeroed, then turned by the soles' mean tilt; a level base when
-            it stands on point feet only); False: keep its orientation as in q.
+        level: True: turn the base so that the soles it stands on are flat (from a level
+            base: its roll and pitch zeroed, then turned by the soles' mean tilt; a level base
+            when it stands on point feet only); "soles": turn it from its orientation in q by
+            the soles' mean tilt when that orientation is level (an SRDF pose's heading kept;
+            a tilted one is kept whole; unchanged on point feet);
+            False: keep its orientation as in q.
 
     Returns:
         A new q, (dof,). A robot without collision geometry keeps its base height.
@@ -267,10 +272,13 @@ def standing_configuration(robot: Robot, q: ArrayLike, *, level: bool = True) ->
     """
     if not robot.floating_base:
         raise ParameterError(f"robot {robot.name!r} has a fixed base: standing placement needs a floating base")
-    if not isinstance(level, (bool, np.bool_)):  # "no" would level the base
-        raise ParameterError(f"standing placement: level must be True or False, got {level!r}")
+    if not isinstance(level, (bool, np.bool_)) and level != "soles":  # "no" would level the base
+        raise ParameterError(f"standing placement: level must be True, False or 'soles', got {level!r}")
     out = robot.check_q(q)
-    if level:
+    if isinstance(level, str):  # "soles": from a level orientation in q (a tilted one is meant)
+        if xyz_euler_to_matrix(out[_ROTATION])[2, 2] >= 1.0 - 1e-12:
+            _turn_onto_soles(robot, out)
+    elif level:
         out[list(_ROLL_PITCH)] = 0.0
         _turn_onto_soles(robot, out)
     lowest = lowest_point(robot, out)

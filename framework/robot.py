@@ -333,12 +333,13 @@ class Robot:
             robot.collision_exclusions = dict(srdf_model.collision_exclusions)
         robot._finalize()
         if stand:
-            robot.place_standing(level=root_pose is None)
+            robot.place_standing(level=True if root_pose is None else "soles")  # an SRDF root: its heading kept
         return robot
 
-    def place_standing(self, *, level: bool = True) -> None:
-        """Make the home pose stand: lowest collision point on z = 0, base level (or, with
-        ``level=False``, its home orientation kept).
+    def place_standing(self, *, level: bool | str = True) -> None:
+        """Make the home pose stand: lowest collision point on z = 0, soles flat (or, with
+        ``level="soles"``, turned from its home orientation onto the soles; ``level=False``,
+        its home orientation kept).
 
         See :func:`actionframes.placement.standing_configuration`; afterwards
         :attr:`placed_standing` is True.

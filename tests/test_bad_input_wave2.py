@@ -251,7 +251,7 @@ def test_convex_mesh_of_text():
 def test_standing_level_must_be_a_bool(humanoid, level):
     from actionframes.placement import standing_configuration
 
-    with pytest.raises(ParameterError, match="level must be True or False"):
+    with pytest.raises(ParameterError, match="level must be True, False or"):
         standing_configuration(humanoid, humanoid.q_home, level=level)
 
 

@@ -278,3 +278,24 @@ def test_the_ankles_the_user_allows_make_the_soles_flat():
                                                     path="g1.toml"))
     with pytest.raises(ParameterError, match="non-empty list"):
         level_soles(robot, q0, [])
+
+
+def test_an_srdf_pose_keeps_its_heading_and_stands_on_flat_soles():
+    """iCub's SRDF "half_sitting" (its root turned by π about z) pitches both soles by
+    0.063 rad: the base keeps the SRDF's heading and is pitched so that the soles are flat,
+    but for the 1.8 mrad by which the pose rolls them apart."""
+    from real_robots import ROBOTS
+
+    from actionframes.placement import sole_tilts
+
+    urdf = ROBOTS / "icub_description" / "robots" / "icub.urdf"
+    srdf = ROBOTS / "icub_description" / "srdf" / "icub.srdf"
+    raw = load_robot(urdf, floating_base=True, srdf=srdf, home="half_sitting", base_pose=(0, 0, 1, 0, 0, np.pi))
+    assert [round(t.tilt, 4) for t in sole_tilts(raw, raw.q_home)] == [0.0634, 0.0634]  # as the SRDF puts it
+    robot = load_robot(urdf, floating_base=True, srdf=srdf, home="half_sitting")
+    left, right = sole_tilts(robot, robot.q_home)
+    mean = left.up + right.up
+    assert np.hypot(mean[0], mean[1]) < 1e-12  # their mean up is vertical; what is left is their 1.8 mrad
+    assert left.tilt == pytest.approx(right.tilt, abs=1e-12) and left.tilt < 0.001  # shared (rolled apart)
+    assert np.arccos(left.up @ right.up) == pytest.approx(2 * left.tilt, abs=1e-9)
+    assert abs(robot.q_home[4]) == pytest.approx(0.0634, abs=1e-4) and abs(abs(robot.q_home[5]) - np.pi) < 1e-3

@@ -53,8 +53,10 @@ def test_talos_half_sitting_is_the_home_pose_and_its_exclusions_are_kept():
     for joint, value in values.items():
         if joint != "root_joint":
             assert robot.q_home[robot.joint_index(joint)] == value[0], joint
-    # the root's x, y and orientation (identity) are the SRDF's; its height stands the robot
-    assert robot.q_home[[0, 1, 3, 4, 5]].tolist() == [0.0] * 5
+    # the root's x, y and heading are the SRDF's; its height stands the robot, and it is rolled
+    # by the 0.0017 rad both ankle rolls (leg_*_6_joint) give the soles, which stand flat
+    assert robot.q_home[[0, 1, 4, 5]].tolist() == [0.0] * 4
+    assert robot.q_home[3] == pytest.approx(-values["leg_left_6_joint"][0], abs=1e-12) == 0.001708
     assert abs(robot.q_home[2] - values["root_joint"][2]) < 1e-3  # the SRDF's soles-on-floor height, within 1 mm
     assert lowest_point(robot, robot.q_home).z == pytest.approx(0.0, abs=1e-12)
     pairs = [(el.get("link1"), el.get("link2"), el.get("reason")) for el in xml.iter("disable_collisions")]
