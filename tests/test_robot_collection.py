@@ -53,6 +53,8 @@ CASES = {
                  (0.03, 0.02, 0.03),  # bent as it works, its tip above the floor (straight it reaches into it)
                  robot="[robot.initial]\nfinger_upper_to_middle_joint = 0.9\nfinger_middle_to_lower_joint = -1.7"),
     "arm": Case("arm (Unitree Z1)", "z1_description/urdf/z1.urdf", "gripperMover", (0.08, 0.05, 0.06)),
+    "allegro_hand": Case("hand (Allegro, right)", "allegro_hand_description/urdf/allegro_right_hand.urdf",
+                         "link_3.0_tip", (0.0, 0.01, 0.01), robot="base_pose = [0, 0, 0.3, 0, 0, 0]"),
 }
 
 
@@ -86,12 +88,13 @@ def run(case: Case, **kwargs) -> runner.RunResult:
 #: (read raw, its thighs point forward) and 14 of its links with mass have an all-zero
 #: inertia that PyBullet zeroes: it falls. Both are loader fixes; strict, so that the test
 #: says when they land.
-LOADER_FIXES_PENDING = {"child_humanoid"}
+LOADER_FIXES_PENDING = {"child_humanoid", "allegro_hand"}  # the Allegro hand: refused for its inertias
 
 
-@pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.xfail(
-    strict=True, reason="COLLADA up_axis and inertia repair not in the loader yet")) if n in LOADER_FIXES_PENDING
-    else n for n in CASES])
+PENDING = pytest.mark.xfail(strict=True, reason="COLLADA up_axis and inertia repair not in the loader yet")
+
+
+@pytest.mark.parametrize("name", [pytest.param(n, marks=PENDING) if n in LOADER_FIXES_PENDING else n for n in CASES])
 def test_stands_or_holds_its_base_and_moves_under_every_check(name):
     case = CASES[name]
     result = run(case)
