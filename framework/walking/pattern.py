@@ -173,7 +173,8 @@ class WalkPattern:
             k = phase.swing
             step = self.plan.steps[k]
             s = (t - phase.t0) / (phase.t1 - phase.t0)
-            where[step.side] = swing_point(self.plan.previous(k), step, s, self.timing.swing_height)
+            where[step.side] = swing_point(self.plan.previous(k), step, s, self.timing.swing_height,
+                                           order=self.timing.swing_order)
         feet = {}
         for side in SIDES:
             x, y, z, yaw = where[side]

@@ -31,6 +31,8 @@ class Timing:
         start: duration [s] of the first double support (the weight moves onto the first stance foot).
         end: duration [s] of the last double support (the weight moves back to the middle).
         settle: time [s] after the end during which the COM comes to rest (the plan's duration counts it).
+        swing_order: n of the swing height profile h·(4s(1 − s))ⁿ, 2 or 3
+            (:mod:`actionframes.walking.swing`).
     """
 
     single_support: float = 0.6
@@ -39,6 +41,7 @@ class Timing:
     start: float = 1.0
     end: float = 0.6
     settle: float = 1.0
+    swing_order: int = 2
 
     def __post_init__(self) -> None:
         owner = "Timing"
@@ -48,6 +51,8 @@ class Timing:
         number(self.start, "start", owner, low=0.1, unit="s")
         number(self.end, "end", owner, low=0.1, unit="s")
         number(self.settle, "settle", owner, low=0.0, unit="s")
+        if self.swing_order not in (2, 3) or isinstance(self.swing_order, bool):
+            raise WalkPlanError(f"{owner}: swing_order must be 2 or 3, got {self.swing_order!r}")
 
     @property
     def double_support(self) -> float:

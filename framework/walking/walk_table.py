@@ -17,6 +17,7 @@ Format::
     single_support = 0.6         # [s] of a swing
     double_support_ratio = 0.25  # share of a step period with both feet down
     swing_height = 0.04          # [m]
+    swing_order = 2              # n of the swing height profile h·(4s(1 − s))ⁿ: 2 or 3
     start = 1.0                  # [s] of the first double support
     end = 0.6                    # [s] of the last one
     settle = 1.0                 # [s] for the COM to come to rest
@@ -44,7 +45,8 @@ from typing import Any
 from ..errors import ActionFramesError, ScenarioError
 
 KEYS = ("left", "right", "upper_body", "begin", "dx", "dy", "dyaw", "steps", "first", "footsteps",
-        "single_support", "double_support_ratio", "swing_height", "start", "end", "settle", "com_lower", "margin",
+        "single_support", "double_support_ratio", "swing_height", "swing_order", "start", "end", "settle",
+        "com_lower", "margin",
         "check", "min_lateral", "max_lateral", "max_forward", "max_step", "max_turn", "max_swing_speed",
         "max_com_offset")
 _TIMING = ("single_support", "double_support_ratio", "swing_height", "start", "end", "settle")
@@ -62,7 +64,7 @@ class WalkSpec:
     begin: float
     repeated: Mapping[str, Any] | None
     footsteps: tuple[Mapping[str, Any], ...] | None
-    timing: Mapping[str, float]
+    timing: Mapping[str, Any]
     limits: Mapping[str, float]
     pace: Mapping[str, float]
     com_lower: float
@@ -94,9 +96,11 @@ def parse_walk(file: str, raw: Any) -> WalkSpec:
         repeated = {"dx": t.number("dx", 0.0), "dy": t.number("dy", 0.0), "dyaw": t.number("dyaw", 0.0),
                     "steps": t.integer("steps", 1, lo=1, hi=1000),
                     "first": t.string("first", choices=("left", "right"))}
-    timing = {k: t.number(k) for k in _TIMING if t.has(k)}
-    limits = {k: t.number(k) for k in _LIMITS if t.has(k)}
-    pace = {k: t.number(k) for k in _PACE if t.has(k)}
+    timing: dict[str, Any] = {k: t.number(k) for k in _TIMING if t.has(k)}
+    if t.has("swing_order"):
+        timing["swing_order"] = t.integer("swing_order", 2, lo=2, hi=3)
+    limits = {k: t.number(k, required=True) for k in _LIMITS if t.has(k)}
+    pace = {k: t.number(k, required=True) for k in _PACE if t.has(k)}
     com_lower = t.number("com_lower", 0.0, lo=0.0)
     margin = t.number("margin", 0.01, lo=0.0)
     check = t.boolean("check", True)

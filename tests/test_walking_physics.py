@@ -1,0 +1,82 @@
+"""Walks judged in PyBullet: the balance check follows the contact schedule, and fails when it must."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from actionframes.runner import run, summary
+from actionframes.scenario import load
+
+HERE = Path(__file__).parent
+SCENARIOS = HERE / "scenarios"
+EXAMPLES = HERE.parent / "examples"
+
+
+def _verdicts(path: Path):
+    result = run(load(path))
+    return result, {v.name: v for v in result.verdicts}
+
+
+@pytest.fixture(scope="module")
+def three_steps():
+    return _verdicts(SCENARIOS / "walk_three_steps.toml")
+
+
+def test_three_steps_land_where_planned(three_steps):
+    result, v = three_steps
+    balance = v["balance"].figures
+    gait = balance["gait"]
+    assert v["tracking"].passed and v["collisions"].passed
+    assert not balance["fell"] and balance["unsupported_at"] is None
+    assert balance["min_cop_margin"] > 0.0  # the CoP never leaves the scheduled support
+    assert [s["index"] for s in gait["footsteps"]] == [0, 1, 2, 3]
+    assert gait["max_placement_error"] < 0.005
+    assert gait["max_touchdown_delay"] < 0.1
+    assert balance["max_slip"] < 0.002 and balance["max_lift"] < 0.002  # stance feet planted
+    labels = [p["phase"] for p in gait["phases"]]
+    assert labels[:3] == ["start", "step 0", "double support 0"] and labels[-2:] == ["end", "settle"]
+    assert all(p["min_cop_margin"] is not None for p in gait["phases"])
+    assert "min CoP margin per phase" in summary(result)
+
+
+def test_the_walk_with_motors_off_fails_balance():
+    _, v = _verdicts(SCENARIOS / "walk_motors_off.toml")
+    assert not v["balance"].passed and v["balance"].figures["fell"]
+
+
+def test_steps_too_long_for_their_timing_fail_balance():
+    _, v = _verdicts(SCENARIOS / "walk_step_too_long.toml")
+    balance = v["balance"]
+    assert not balance.passed
+    assert balance.figures["fell"] or balance.figures["unsupported_at"] is not None
+    assert balance.figures["gait"]["max_placement_error"] > 0.03
+
+
+def test_the_schedule_tells_the_swing_foot_from_a_planted_one():
+    """The feet that must be down, and those that may be, around a scheduled change of support."""
+    from actionframes.physics.validators.balance import _GaitRecord
+    from actionframes.walking import ContactInterval, ContactSchedule
+
+    both = ("l", "r")
+    schedule = ContactSchedule({"left": "l", "right": "r"},
+                               (ContactInterval(0.0, 1.0, both, "start"), ContactInterval(1.0, 1.6, ("l",), "step 0"),
+                                ContactInterval(1.6, float("inf"), both, "end")), (), {"left": 0.08, "right": 0.08})
+    gait = _GaitRecord(schedule, ["l", "r"], transition=0.05)
+    assert gait.meant(0.5) == ({"l", "r"}, {"l", "r"})
+    assert gait.meant(1.3) == ({"l"}, {"l"})  # mid-swing: r may lift, and must not carry load
+    assert gait.meant(0.97) == ({"l"}, {"l", "r"})  # lifting off: r may be up or down
+    assert gait.meant(1.62) == ({"l"}, {"l", "r"})  # touching down
+    with pytest.raises(Exception, match="not among the feet"):
+        _GaitRecord(schedule, ["l"], transition=0.05)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["walk_forward.toml", "walk_turn_in_place.toml", "g1_walk_forward.toml"])
+def test_the_walking_examples_walk(name):
+    result, v = _verdicts(EXAMPLES / name)
+    balance = v["balance"].figures
+    assert v["tracking"].passed and v["collisions"].passed
+    assert not balance["fell"] and balance["unsupported_at"] is None
+    assert balance["gait"]["max_placement_error"] < 0.01
