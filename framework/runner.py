@@ -216,8 +216,6 @@ def run(
             while next_event < len(events) and events[next_event][0] <= t + 1e-9:
                 _apply_event(scenario, controller, events[next_event])
                 next_event += 1
-            if built.walk is not None:
-                built.walk.update(t + dt)
             try:
                 result = controller.step(dt)
             except ConfigurationError as exc:  # NaN or inf from finite but extreme input
