@@ -34,7 +34,7 @@ class PatternTargets:
                  upper_tilt: NDArray[np.float64] | None = None):
         self.controller, self.pattern, self.begin, self.root = controller, pattern, begin, root
         self.upper_tilt = upper_tilt
-        self._t = None
+        self._t: float | None = None
         self._values: dict[str, NDArray[np.float64]] = {}
 
     def at(self, t: float) -> dict[str, NDArray[np.float64]]:
