@@ -87,10 +87,13 @@ class DcmPattern:
         self.d = xi_end - p1 - self.slope / w
         # forward: K per phase from the COM at its start
         self.K = np.zeros((n, 2))
+        self._T = self.T.tolist()
+        self._rows: list = [None] * n  # per phase: ZMP start, ZMP slope, d, K as float pairs
         c = c0
         for i in range(n):
             base = p0[i] + 0.5 * self.d[i] * math.exp(-w * self.T[i])
             self.K[i] = c - base
+            self._rows[i] = tuple((float(a[i, 0]), float(a[i, 1])) for a in (p0, self.slope, self.d, self.K))
             c = self._com(i, self.T[i])[0]
         self._last = 0
 
@@ -100,14 +103,15 @@ class DcmPattern:
         return p0 + s / w + (xi1 - p1 - s / w) * math.exp(-w * T)
 
     def _com(self, i: int, tau: float) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+        # plain floats: a dozen numpy calls on (2,) arrays cost more than the arithmetic
         w = self.omega
-        s, d, K = self.slope[i], self.d[i], self.K[i]
-        eu = 0.5 * math.exp(w * (tau - self.T[i]))
+        (px, py), (sx, sy), (dx, dy), (kx, ky) = self._rows[i]
+        eu = 0.5 * math.exp(w * (tau - self._T[i]))
         es = math.exp(-w * tau)
-        c = self.p0[i] + s * tau + d * eu + K * es
-        cd = s + w * d * eu - w * K * es
-        cdd = w * w * (d * eu + K * es)
-        return c, cd, cdd
+        ax, ay = dx * eu + kx * es, dy * eu + ky * es  # the exponential parts
+        bx, by = dx * eu - kx * es, dy * eu - ky * es
+        return (np.array([px + sx * tau + ax, py + sy * tau + ay]), np.array([sx + w * bx, sy + w * by]),
+                np.array([w * w * ax, w * w * ay]))
 
     def phase_index(self, t: float) -> int:
         """The phase that holds time t (the first before the start, the last after the end)."""
