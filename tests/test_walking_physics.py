@@ -56,20 +56,20 @@ def test_steps_too_long_for_their_timing_fail_balance():
 
 def test_the_schedule_tells_the_swing_foot_from_a_planted_one():
     """The feet that must be down, and those that may be, around a scheduled change of support."""
-    from actionframes.physics.validators.balance import _GaitRecord
+    from actionframes.physics.validators.balance import GaitRecord
     from actionframes.walking import ContactInterval, ContactSchedule
 
     both = ("l", "r")
     schedule = ContactSchedule({"left": "l", "right": "r"},
                                (ContactInterval(0.0, 1.0, both, "start"), ContactInterval(1.0, 1.6, ("l",), "step 0"),
                                 ContactInterval(1.6, float("inf"), both, "end")), (), {"left": 0.08, "right": 0.08})
-    gait = _GaitRecord(schedule, ["l", "r"], transition=0.05)
+    gait = GaitRecord(schedule, ["l", "r"], transition=0.05)
     assert gait.meant(0.5) == ({"l", "r"}, {"l", "r"})
     assert gait.meant(1.3) == ({"l"}, {"l"})  # mid-swing: r may lift, and must not carry load
     assert gait.meant(0.97) == ({"l"}, {"l", "r"})  # lifting off: r may be up or down
     assert gait.meant(1.62) == ({"l"}, {"l", "r"})  # touching down
     with pytest.raises(Exception, match="not among the feet"):
-        _GaitRecord(schedule, ["l"], transition=0.05)
+        GaitRecord(schedule, ["l"], transition=0.05)
 
 
 @pytest.mark.slow

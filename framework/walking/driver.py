@@ -14,6 +14,8 @@ priority 0 (``com_through="com"``) would swing the arms to move the COM.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -24,6 +26,9 @@ from .footsteps import SIDES
 from .pattern import WalkPattern
 from .schedule import ContactSchedule
 from .targets import PatternTarget, PatternTargets
+
+if TYPE_CHECKING:  # pragma: no cover
+    from ..controller import Controller
 
 #: The names of the tasks a walk adds, by role.
 TASK_NAMES = {"left": "walk_left_foot", "right": "walk_right_foot", "com": "walk_com", "upper_body": "walk_upper_body"}
@@ -44,8 +49,8 @@ class Walk:
         ParameterError: a task name in use, an unknown upper body.
     """
 
-    def __init__(self, controller, pattern: WalkPattern, *, upper_body: str | None = None, begin: float = 0.0,
-                 names: dict[str, str] | None = None, com_through: str = "base"):
+    def __init__(self, controller: Controller, pattern: WalkPattern, *, upper_body: str | None = None,
+                 begin: float = 0.0, names: dict[str, str] | None = None, com_through: str = "base"):
         from ..plugins.tasks.com import ComTask
         from ..plugins.tasks.euler import EulerTask
         from ..plugins.tasks.pose import PoseTask

@@ -8,12 +8,17 @@ controller steps these generators itself like any other.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 from numpy.typing import NDArray
 
 from ..spatial import matrix_to_xyz_euler, rot_z
 from ..trajectory import TargetGenerator
 from .pattern import WalkPattern
+
+if TYPE_CHECKING:  # pragma: no cover
+    from ..controller import Controller
 
 #: The roles a generator can play.
 ROLES = ("left", "right", "com", "base", "upper_body")
@@ -30,7 +35,7 @@ class PatternTargets:
         upper_tilt: the upper body's rotation without its heading, (3, 3) (for ``upper_body``).
     """
 
-    def __init__(self, controller, pattern: WalkPattern, begin: float, root: str,
+    def __init__(self, controller: Controller, pattern: WalkPattern, begin: float, root: str,
                  upper_tilt: NDArray[np.float64] | None = None):
         self.controller, self.pattern, self.begin, self.root = controller, pattern, begin, root
         self.upper_tilt = upper_tilt

@@ -40,9 +40,15 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+from numpy.typing import ArrayLike
 
 from ..errors import ActionFramesError, ScenarioError
+
+if TYPE_CHECKING:  # pragma: no cover
+    from ..controller import Controller
+    from .driver import Walk
 
 KEYS = ("left", "right", "upper_body", "begin", "dx", "dy", "dyaw", "steps", "first", "footsteps",
         "single_support", "double_support_ratio", "swing_height", "swing_order", "start", "end", "settle",
@@ -115,7 +121,8 @@ def _key_of(message: str, keys: tuple[str, ...]) -> str | None:
     return None
 
 
-def build_walk(spec: WalkSpec, controller, q0, file: str, duration: float, tasks: Mapping[str, int]):
+def build_walk(spec: WalkSpec, controller: Controller, q0: ArrayLike, file: str, duration: float,
+               tasks: Mapping[str, int]) -> Walk:
     """The :class:`~actionframes.walking.driver.Walk` of a scenario, its tasks added to the controller.
 
     Args:

@@ -30,7 +30,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -42,6 +42,9 @@ from ...spatial import xyz_euler_to_matrix
 from ..simulation import FLOOR, Simulation
 from ..urdf_copy import resolved_collisions
 from .base import Recorder, Validator, Verdict
+
+if TYPE_CHECKING:  # pragma: no cover
+    from ...walking.schedule import ContactSchedule
 
 #: A body this close to the floor [m] at the start touches it (a foot, by default).
 TOUCHING = 0.003
@@ -216,7 +219,7 @@ class BalanceValidator(Validator):
         self._worst_lift = {f: 0.0 for f in self._feet}
         self._t0 = sim.t
         if self.schedule is not None:
-            self._gait = _GaitRecord(self.schedule, self._feet, self.transition)
+            self._gait = GaitRecord(self.schedule, self._feet, self.transition)
 
     def _points(self, sim: Simulation, foot: str) -> NDArray[np.float64]:
         """The foot geometry's points that can touch the floor, world [m], (k, 3)."""
@@ -393,10 +396,10 @@ class BalanceValidator(Validator):
         return Verdict(self.name, not failures, figures, s, tuple(failures))
 
 
-class _GaitRecord:
+class GaitRecord:
     """What a walk's feet did against its contact schedule: touch-downs, placements, margins per phase."""
 
-    def __init__(self, schedule, feet: list[str], transition: float):
+    def __init__(self, schedule: ContactSchedule, feet: list[str], transition: float):
         self.schedule = schedule
         self.transition = transition
         unknown = [b for b in schedule.feet.values() if b not in feet]
@@ -416,7 +419,8 @@ class _GaitRecord:
                 sets += [set(self.schedule.down_at(c - 1e-9)), set(self.schedule.down_at(c + 1e-9))]
         return set.intersection(*sets), set.union(*sets)
 
-    def observe(self, t: float, foot: str, loaded: bool, pose) -> None:
+    def observe(self, t: float, foot: str, loaded: bool,
+                pose: tuple[NDArray[np.float64], NDArray[np.float64]]) -> None:
         for g in self.schedule.landings:
             if g.body != foot:
                 continue
@@ -442,7 +446,9 @@ class _GaitRecord:
             self.phase_margin[k] = min(self.phase_margin[k], m)
 
     def figures(self) -> dict:
-        steps = []
+        """Per footstep the planned and actual pose and touch-down; per phase the least CoP margin."""
+        steps: list[dict[str, Any]] = []
+        delays: list[float] = []
         worst, worst_k = None, None
         for g in self.schedule.landings:
             placed, td = self.placed[g.index], self.touchdown[g.index]
@@ -456,12 +462,13 @@ class _GaitRecord:
                           "actual": None if placed is None else list(placed), "placement_error": err,
                           "yaw_error": yaw_err, "planned_touchdown": g.time, "touchdown": td,
                           "touchdown_delay": None if td is None else td - g.time})
+            if td is not None:
+                delays.append(abs(td - g.time))
         phases = [{"phase": iv.label, "t0": iv.t0, "t1": iv.t1, "support": list(iv.down),
                    "min_cop_margin": None if not math.isfinite(m) and m > 0 else m}
                   for iv, m in zip(self.schedule.intervals, self.phase_margin)]
-        delays = [abs(s["touchdown_delay"]) for s in steps if s["touchdown_delay"] is not None]
         return {"footsteps": steps, "phases": phases, "max_placement_error": worst, "worst_placement_step": worst_k,
                 "max_touchdown_delay": max(delays) if delays else None}
 
 
-__all__ = ["BalanceValidator", "convex_hull", "polygon_margin"]
+__all__ = ["BalanceValidator", "GaitRecord", "convex_hull", "polygon_margin"]
