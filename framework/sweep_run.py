@@ -1,20 +1,25 @@
-"""Running a sweep: every variant headless, in-process or on Dask, results streamed to disk.
+"""Running a sweep: every variant headless, in its own process, on Dask or one after the other.
 
 :func:`run_variant` runs one variant and returns its *record*: plain JSON data holding the
 variant, its status and the run's report. It never raises: a variant whose scenario cannot
 be built is recorded with status 2, one that crashes or runs past the sweep's timeout with
 status 3 (the exit statuses of ``actionframes run``), so one variant never stops a sweep.
+:func:`run_isolated` runs it in a child process forked for it, with a hard wall-clock
+timeout: what the variant does there (hang inside compiled code, crash the interpreter,
+be killed for its memory) ends the child only, and is recorded as that variant's status.
 
 :func:`run_sweep` sends the variants to a local Dask cluster (one single-threaded worker
-process per core), to an existing cluster by address, or runs them one after the other in
-this process (``workers=1``, no Dask needed). As each finishes, its record is written to
+process per core), to an existing cluster by address, or runs them one after the other
+from this process (``workers=1``, no Dask needed); either way each variant runs isolated.
+As each finishes, its record is written to
 ``OUT/reports/<variant>.json`` and its row appended to ``OUT/results.csv`` (both written
 so that a reader never sees half a file); at the end ``results.csv`` is rewritten in
 variant order and ``map.png`` drawn. A record depends on the variant alone (the reports
 hold no wall-clock figures but ``wall_time``), so the results are the same whatever the
 workers or the scheduler. Dask reruns a variant whose worker died (up to
 ``distributed.scheduler.allowed-failures`` times) and each worker loads the compiled
-kernels once, before its first variant (:class:`WarmUp`).
+kernels once, before its first variant (:class:`WarmUp`); the variants' processes,
+forked from it, inherit them.
 """
 
 from __future__ import annotations
@@ -25,6 +30,9 @@ import io
 import json
 import math
 import os
+import select
+import signal
+import sys
 import time
 import traceback
 from collections.abc import Callable, Iterable, Mapping, Sequence
@@ -93,6 +101,103 @@ def run_variant(task: Mapping[str, Any]) -> dict[str, Any]:
         error = _one_line(f"{type(exc).__name__}: {exc}") + f" (at {_where(exc)})"
     return {"variant": task["variant"], "values": task["values"], "status": status, "outcome": outcome,
             "error": error, "wall_time": time.perf_counter() - started, "report": report}
+
+
+#: Seconds a variant's process gets beyond the sweep's timeout (its own check, between
+#: ticks, normally stops it first and reports cleanly) before it is killed.
+GRACE = 1.0
+
+
+def hard_timeout(timeout: float) -> float:
+    """The wall-clock time [s] after which a variant's process is killed."""
+    return timeout * 1.1 + GRACE
+
+
+def run_isolated(task: Mapping[str, Any]) -> dict[str, Any]:
+    """:func:`run_variant` in a child process forked for this variant (which inherits the
+    loaded kernels); never raises.
+
+    The child sends its record back through a pipe. One that sends none is recorded with
+    status 3: ``timeout`` when it was still running after :func:`hard_timeout` of the
+    sweep's timeout (a hang inside compiled code, which the run's own check between
+    ticks never sees; it is killed), ``crashed`` when it died (the signal named: a
+    segmentation fault, a SIGKILL as from the out-of-memory killer) or exited without one.
+    Without ``os.fork`` (Windows) the variant runs in this process.
+    """
+    if not hasattr(os, "fork"):  # pragma: no cover - POSIX has fork
+        return run_variant(task)
+    started = time.perf_counter()
+    limit = hard_timeout(float(task["timeout"]))
+    for stream in (sys.stdout, sys.stderr):  # nothing buffered is written twice
+        stream.flush()
+    read_end, write_end = os.pipe()
+    pid = os.fork()
+    if pid == 0:  # the variant's process
+        code = 1
+        try:
+            os.close(read_end)
+            data = json.dumps(run_variant(task)).encode("utf-8")
+            with os.fdopen(write_end, "wb") as fh:
+                fh.write(data)
+            code = 0
+        finally:
+            os._exit(code)  # no cleanup of the parent's state (atexit, buffers, Dask's threads)
+    os.close(write_end)
+    chunks: list[bytes] = []
+    timed_out = False
+    try:
+        while True:
+            left = limit - (time.perf_counter() - started)
+            if left <= 0:
+                timed_out = True
+                break
+            ready, _, _ = select.select([read_end], [], [], left)
+            if ready:
+                chunk = os.read(read_end, 1 << 20)
+                if not chunk:  # the child closed its end: done, or dead
+                    break
+                chunks.append(chunk)
+    finally:
+        os.close(read_end)
+        if timed_out:
+            _kill(pid)
+        _, wait_status = os.waitpid(pid, 0)
+    wall = time.perf_counter() - started
+    if timed_out:
+        return _unfinished(task, "timeout", f"killed after {wall:.3g} s, still running (the sweep's timeout is "
+                                             f"{float(task['timeout']):g} s)", wall)
+    if os.WIFSIGNALED(wait_status):
+        return _unfinished(task, "crashed", f"its process was killed by {_signal_name(os.WTERMSIG(wait_status))}",
+                           wall)
+    try:
+        record = json.loads(b"".join(chunks).decode("utf-8"))
+    except ValueError:
+        code = os.WEXITSTATUS(wait_status) if os.WIFEXITED(wait_status) else -1
+        return _unfinished(task, "crashed", f"its process exited with status {code} without a result", wall)
+    return dict(record)
+
+
+def _kill(pid: int) -> None:
+    try:
+        os.kill(pid, signal.SIGKILL)
+    except ProcessLookupError:  # pragma: no cover - it ended just now
+        pass
+
+
+def _signal_name(number: int) -> str:
+    try:
+        name = signal.Signals(number).name
+    except ValueError:  # pragma: no cover - a real-time signal
+        return f"signal {number}"
+    what = {"SIGSEGV": "a segmentation fault", "SIGKILL": "perhaps the out-of-memory killer",
+            "SIGABRT": "an abort", "SIGBUS": "a bus error", "SIGFPE": "a floating-point exception"}.get(name)
+    return f"{name} ({what})" if what else name
+
+
+def _unfinished(task: Mapping[str, Any], outcome: str, message: str, wall: float) -> dict[str, Any]:
+    """The record of a variant whose process sent no result."""
+    return {"variant": task["variant"], "values": task["values"], "status": CRASHED, "outcome": outcome,
+            "error": message, "wall_time": wall, "report": None}
 
 
 def _where(exc: BaseException) -> str:
@@ -392,10 +497,10 @@ def _tasks(sweep: Sweep, variants: Sequence, physics: bool) -> list[dict[str, An
              "physics": physics, "timeout": sweep.timeout} for v in variants]
 
 
-def _in_process(tasks: Sequence[Mapping[str, Any]], done: Callable[[dict], None]) -> None:
-    warm_up()  # as on a Dask worker
+def _one_by_one(tasks: Sequence[Mapping[str, Any]], done: Callable[[dict], None]) -> None:
+    warm_up()  # as on a Dask worker: the variants' processes inherit the loaded kernels
     for task in tasks:
-        done(run_variant(task))
+        done(run_isolated(task))
 
 
 def connect(scheduler: str | None, workers: int | None) -> Any:
@@ -431,7 +536,7 @@ def _on_dask(client, tasks: Sequence[Mapping[str, Any]], done: Callable[[dict], 
     token = hashlib.sha256(repr(time.time_ns()).encode()).hexdigest()[:8]
     futures = {}
     for task in tasks:
-        fut = client.submit(run_variant, task, key=f"actionframes-{task['variant']}-{token}", pure=False)
+        fut = client.submit(run_isolated, task, key=f"actionframes-{task['variant']}-{token}", pure=False)
         futures[fut.key] = (fut, task)
     for fut in as_completed([f for f, _ in futures.values()]):
         task = futures.pop(fut.key)[1]
@@ -451,7 +556,8 @@ def run_sweep(sweep: Sweep, out: str | Path, *, workers: int | None = None, sche
         sweep: a loaded sweep (:func:`actionframes.sweep.load`).
         out: the output folder (made if missing).
         workers: worker processes of the local cluster (default one per core; at most one
-            per variant); 1 runs the variants in this process, without Dask.
+            per variant); 1 runs the variants one after the other from this process, without
+            Dask (each still in its own process).
         scheduler: the address of an existing Dask scheduler (``tcp://host:8786``) instead.
         resume: keep the variants ``out`` already has a verdict for, run the others.
         physics: False runs the controller alone (no verdicts).
@@ -491,7 +597,7 @@ def run_sweep(sweep: Sweep, out: str | Path, *, workers: int | None = None, sche
 
         try:
             if tasks and in_process:
-                _in_process(tasks, done)
+                _one_by_one(tasks, done)
             elif tasks:
                 _on_dask(client, tasks, done)
         finally:
@@ -540,6 +646,7 @@ def summary(result: SweepResult, sweep: Sweep) -> str:
     return "\n".join(lines)
 
 
-__all__ = ["summary", "run_variant", "run_sweep", "connect", "columns", "row", "fingerprint", "warm_up", "lost",
+__all__ = ["summary", "run_variant", "run_isolated", "hard_timeout", "run_sweep", "connect", "columns", "row",
+           "fingerprint", "warm_up", "lost",
            "Results",
            "Progress", "SweepResult", "HEADLINES", "PASSED", "FAILED", "REJECTED", "CRASHED"]

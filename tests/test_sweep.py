@@ -287,8 +287,8 @@ def test_crash_and_timeout_are_recorded_and_the_sweep_goes_on(tmp_path, capsys, 
 
     real = runner.run
 
-    def flaky(scenario, **kw):
-        if scenario.data["tasks"][3]["schedule"][0]["target"][0] == 0.23:
+    def flaky(scenario, **kw):  # (the sweep's warm-up runs first, with other scenarios)
+        if _reach_target(scenario)[0] == 0.23:
             raise RuntimeError("solver exploded")
         return real(scenario, **kw)
 
@@ -474,3 +474,107 @@ def test_without_a_default_figure_the_map_has_the_outcome_only():
         "balance.min_cop_margin"]
     assert figures_to_map(s, ["variant", "tasks.reach.final_error"]) == ["tasks.reach.final_error"]
     assert figures_to_map(s, ["variant", "collisions.violating_pairs"]) == []  # no figure named None
+
+
+# ----------------------------------------------------------------------------------------
+# a variant that hangs inside compiled code, crashes the interpreter or runs out of memory
+# ----------------------------------------------------------------------------------------
+TWO = """
+[[sweep.axes]]
+key = "tasks.reach.schedule.0.target.0"
+name = "x"
+values = [0.2, 0.23]
+"""
+
+
+def _reach_target(scenario):
+    tasks = scenario.data["tasks"]
+    return tasks[3]["schedule"][0]["target"] if len(tasks) > 3 and "schedule" in tasks[3] else [None] * 3
+
+
+def _misbehaving_run(kind: str, z: float | None = None, real=None):
+    """``runner.run`` for the variant with x = 0.23 (and ``z``, if given) doing ``kind``; the
+    others go on to ``real`` (default: the real run)."""
+    from actionframes import runner
+
+    real = real or getattr(runner.run, "real", runner.run)
+
+    def run(scenario, **kw):
+        target = _reach_target(scenario)
+        if target[0] == 0.23 and z in (None, target[2]):
+            if kind == "hang":
+                time.sleep(600)  # blocked in C: no tick ends, the run's own check never runs
+            elif kind == "segfault":
+                os.kill(os.getpid(), signal.SIGSEGV)
+            elif kind == "killed":  # what the out-of-memory killer does
+                os.kill(os.getpid(), signal.SIGKILL)
+            elif kind == "out of memory":  # a real allocation beyond the process' address-space limit
+                import resource
+
+                size = next(int(line.split()[1]) * 1024 for line in open("/proc/self/status")
+                            if line.startswith("VmSize:"))
+                resource.setrlimit(resource.RLIMIT_AS, (size + (256 << 20), resource.RLIM_INFINITY))
+                bytearray(1 << 30)
+        return real(scenario, **kw)
+
+    run.real = real
+    return run
+
+
+MISBEHAVIOURS = {"hang": ("timeout", "killed after"), "segfault": ("crashed", "SIGSEGV (a segmentation fault)"),
+                 "killed": ("crashed", "SIGKILL (perhaps the out-of-memory killer)"),
+                 "out of memory": ("crashed", "MemoryError")}
+
+
+@pytest.mark.parametrize("kind", sorted(MISBEHAVIOURS))
+def test_a_variant_that_hangs_in_c_crashes_or_runs_out_of_memory_is_recorded_and_the_sweep_goes_on(
+        tmp_path, capsys, monkeypatch, kind):
+    from actionframes import runner
+
+    if kind == "out of memory" and not Path("/proc/self/status").exists():
+        pytest.skip("needs /proc (Linux)")
+    monkeypatch.setattr(runner, "run", _misbehaving_run(kind))
+    path = write_sweep(tmp_path, head="timeout = 1.0\n", axes=TWO)
+    started = time.perf_counter()
+    status, text, err = run_cli(capsys, path, "--out", tmp_path / "out", "--workers", "1", "--no-physics")
+    rows = {r["x"]: r for r in read_csv(tmp_path / "out" / "results.csv")}
+    outcome, words = MISBEHAVIOURS[kind]
+    assert status == 3 and len(rows) == 2
+    assert (rows["0.2"]["status"], rows["0.2"]["outcome"]) == ("0", "ran")  # the other variant, after it
+    bad = rows["0.23"]
+    assert (bad["status"], bad["outcome"]) == ("3", outcome) and words in bad["error"], bad
+    if kind == "hang":  # killed at the hard timeout, not after the 600 s
+        assert sweep_run.hard_timeout(1.0) <= float(bad["wall_time"]) < sweep_run.hard_timeout(1.0) + 5
+        assert time.perf_counter() - started < 120
+    assert f"v0001 {outcome}: " in text
+
+
+def test_on_dask_too_a_hang_or_a_segfault_is_the_variants_status(tmp_path):
+    pytest.importorskip("distributed")
+    import logging
+
+    from distributed import Client, LocalCluster
+
+    path = write_sweep(tmp_path, head="timeout = 1.0\n", axes=TWO + """
+        [[sweep.axes]]
+        key = "tasks.reach.schedule.0.target.2"
+        name = "z"
+        values = [0.8, 0.9]
+    """)
+    loaded = sweep.load(path)
+
+    def misbehave():  # on each worker: z = 0.8 hangs, z = 0.9 segfaults (for x = 0.23)
+        from actionframes import runner
+
+        runner.run = _misbehaving_run("segfault", z=0.9, real=_misbehaving_run("hang", z=0.8))
+
+    with LocalCluster(n_workers=2, threads_per_worker=1, dashboard_address=":0",
+                      silence_logs=logging.CRITICAL) as cluster, Client(cluster) as client:
+        client.run(misbehave)
+        result = sweep_run.run_sweep(loaded, tmp_path / "out", scheduler=cluster.scheduler_address, physics=False)
+        assert len(client.run(os.getpid)) == 2  # no worker died
+    by = {(r["values"]["x"], r["values"]["z"]): r for r in result.records}
+    assert [by[0.2, z]["outcome"] for z in (0.8, 0.9)] == ["ran", "ran"]
+    assert by[0.23, 0.8]["outcome"] == "timeout" and "killed after" in by[0.23, 0.8]["error"]
+    assert by[0.23, 0.9]["outcome"] == "crashed" and "SIGSEGV" in by[0.23, 0.9]["error"]
+    assert result.status == 3

@@ -138,7 +138,7 @@ def test_bench_sweep_scheduler_overhead(benchmark, clusters, tmp_path):
     assert len(result) == 16 and all(r["status"] == 0 for r in result)
     in_variant = sum(r["wall_time"] for r in result)  # the runs themselves, timed on the worker
     start = time.perf_counter()
-    sweep_run._in_process(tasks, records.append)
+    sweep_run._one_by_one(tasks, records.append)
     in_process = time.perf_counter() - start
     if benchmark.stats:
         benchmark.extra_info["variant_ms"] = in_variant / 16 * 1e3
