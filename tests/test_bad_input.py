@@ -564,20 +564,41 @@ def test_the_readme_lists_the_exit_statuses_of_the_command():
     assert "NUMBA_CACHE_DIR" in section and "--debug" in section and "ACTIONFRAMES_DEBUG=1" in section
 
 
+#: ``actionframes run`` whose run, once under way, waits for the signal: its first progress
+#: line says so and then the progress callback blocks, so the run cannot end before the
+#: signal comes however fast the machine (a real Ctrl-C, not one raced against a timer).
+_WAITING_RUN = """
+import sys, time
+from actionframes import cli, runner
+
+shown = runner.ProgressBar.__call__
+
+
+def waiting(self, fraction):
+    shown(self, fraction)
+    if fraction > 0 and not getattr(self, "waited", False):
+        self.waited = True
+        self.stream.write("test: the run is under way\\n")
+        self.stream.flush()
+        time.sleep(600)
+
+
+runner.ProgressBar.__call__ = waiting
+sys.exit(cli.main(sys.argv[1:]))
+"""
+
+
 def test_a_real_ctrl_c_during_a_run_exits_130_without_traceback_or_report(tmp_path):
     import signal
-    import time
 
     report = tmp_path / "r.json"
-    path = scenario(tmp_path, duration=30.0)  # long enough to be interrupted
-    proc = subprocess.Popen([sys.executable, "-m", "actionframes.cli", "run", path, "--no-physics", "--report",
+    path = scenario(tmp_path, duration=1.0)
+    proc = subprocess.Popen([sys.executable, "-c", _WAITING_RUN, "run", path, "--no-physics", "--report",
                              str(report)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     err = ""
-    deadline = time.monotonic() + 300
-    while "10% after" not in err and time.monotonic() < deadline:  # the run has started
+    while "test: the run is under way" not in err:  # the state the signal needs, however long it takes
         line = proc.stderr.readline()
-        if not line:
-            break
+        assert line, f"the run ended before it was under way: {err}"
         err += line
     proc.send_signal(signal.SIGINT)
     out, rest = proc.communicate(timeout=120)
