@@ -16,6 +16,7 @@ Run (long form, 10⁵ ticks at 1 kHz, about 2 min per 10⁴ ticks on one core)::
 
     python examples/random_long_run.py --steps 100000 --dt 0.001
     python examples/random_long_run.py --flat --no-acceleration-limit   # one level, no bound
+    python examples/random_long_run.py --acceleration-limit 500          # a tighter bound
 
 tests/test_random_long_run.py runs a short form and asserts the figures.
 """
@@ -55,12 +56,15 @@ class Report:
 
 
 def run(steps: int = 100_000, dt: float = 0.001, seed: int = 0, priorities: bool = True,
-        acceleration_limit: float | None = 500.0) -> Report:
-    """Run ``steps`` ticks of ``dt`` [s] with random, often infeasible commands."""
+        acceleration_limit: float | None | str = "default") -> Report:
+    """Run ``steps`` ticks of ``dt`` [s] with random, often infeasible commands; the
+    controller's default solver (its acceleration bound derived from the robot, 2000 rad/s²
+    for the humanoid) unless ``acceleration_limit`` is given (None: no bound)."""
     rng = np.random.default_rng(seed)
     robot = actionframes.load_robot("humanoid")
     robot.add_object("ball", [Collision(Sphere(0.04))], position=(0.6, 0.0, 1.2), free=True)
-    ctrl = Controller(robot, solver=Solver(robot, acceleration_limit=acceleration_limit))
+    ctrl = Controller(robot) if acceleration_limit == "default" else \
+        Controller(robot, solver=Solver(robot, acceleration_limit=acceleration_limit))
     low = {"priority": 1} if priorities else {}
     feet = {n: PoseTask(robot, effector=b) for n, b in (("l_foot", "l_sole"), ("r_foot", "r_sole"))}
     for n, t in feet.items():
@@ -125,9 +129,11 @@ def main() -> None:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--flat", action="store_true", help="every task at priority 0 (no hierarchy)")
     p.add_argument("--no-acceleration-limit", action="store_true", help="the solver without an acceleration bound")
+    p.add_argument("--acceleration-limit", type=float, default=None,
+                   help="this bound [rad/s²] instead of the controller's default (2000 rad/s² for the humanoid)")
     a = p.parse_args()
     rep = run(a.steps, a.dt, a.seed, priorities=not a.flat,
-              acceleration_limit=None if a.no_acceleration_limit else 500.0)
+              acceleration_limit=None if a.no_acceleration_limit else a.acceleration_limit or "default")
     for k, v in asdict(rep).items():
         print(f"{k:18s} {v:.6g}" if isinstance(v, float) and not math.isnan(v) else f"{k:18s} {v}")
 

@@ -140,6 +140,22 @@ def _figures_table(figures: Mapping[str, Any]) -> str:
     return "<table>" + "".join(rows) + "</table>"
 
 
+def _goals_table(f: Mapping[str, Any]) -> str:
+    """Each task's worst goal: which, when, its error against its tolerance."""
+    rows = ['<h2>Goals</h2><table id="goals"><tr><th>task</th><th>goal</th><th>t [s]</th><th>error</th>'
+            "<th>tolerance</th><th>judged on</th><th>verdict</th></tr>"]
+    for name, j in f["worst_by_task"].items():
+        scale, unit = (1000.0, "mm") if j["unit"] == "m" else (1.0, "rad")
+        cls, word = ("pass", "pass") if j["passed"] else ("fail", "MISSED")
+        rows.append(f"<tr><td>{html.escape(name)}</td><td>{html.escape(j['goal'])}</td><td>{j['time']:.3f}</td>"
+                    f"<td>{j['error'] * scale:.4g} {unit}</td><td>{j['tolerance'] * scale:.4g} {unit}</td>"
+                    f'<td>{html.escape(j["source"])}</td><td class="{cls}">{word}</td></tr>')
+    for name, why in f.get("not_judged", {}).items():
+        rows.append(f'<tr><td>{html.escape(name)}</td><td class="recorded" colspan="6">not judged: '
+                    f"{html.escape(why)}</td></tr>")
+    return "".join(rows) + "</table>"
+
+
 def report_html(result: Any, *, animation: bytes | None = None, strip_png: bytes | None = None) -> str:
     """The page for a :class:`~actionframes.runner.RunResult`.
 
@@ -153,8 +169,11 @@ def report_html(result: Any, *, animation: bytes | None = None, strip_png: bytes
     s = result.scenario
     sim = s.simulation
     label = html.escape(Path(s.label).name)
-    if not result.physics:
+    if not result.physics and not result.verdicts:
         overall, bg = "NOT CHECKED (physics off)", "#eee"
+    elif not result.physics:
+        overall, bg = ("GOALS REACHED (physics off: the controller alone)" if result.passed else
+                       "GOALS MISSED (physics off: the controller alone)"), PASS_BG if result.passed else FAIL_BG
     elif result.passed:
         overall, bg = "ALL CHECKS PASS", PASS_BG
     else:
@@ -204,6 +223,9 @@ def report_html(result: Any, *, animation: bytes | None = None, strip_png: bytes
     plots = [p for p in plots if p]
     if plots:
         out.append('<h2>Plots</h2><div id="plots">' + "\n".join(plots) + "</div>")
+    goals = next((v for v in result.verdicts if v.name == "goals"), None)
+    if goals is not None and goals.figures.get("judgements"):
+        out.append(_goals_table(goals.figures))
     if result.verdicts:
         out.append("<h2>Figures</h2>")
         for v in result.verdicts:

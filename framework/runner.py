@@ -10,6 +10,10 @@ The report's ``series.tasks`` holds, at the report rate, each task's value x
 (``<task>.value``) and the norm of its error toward its goal (``<task>.error``) at the
 configuration each tick started from.
 
+The ``goals`` check is the runner's own: it knows every task's schedule, so it judges each
+controlled task at its deadlines (see :mod:`actionframes.physics.validators.goals`), on
+PyBullet's state with physics and on the controller's without.
+
 The report holds no wall-clock figures, so the same scenario gives the same report twice
 (PyBullet is deterministic in a fresh DIRECT client).
 """
@@ -41,8 +45,8 @@ class RunResult:
 
     Attributes:
         scenario: the scenario that ran.
-        verdicts: the validators' verdicts, in the order of ``VALIDATOR_NAMES`` (empty
-            without physics).
+        verdicts: the validators' verdicts, in the order of ``VALIDATOR_NAMES`` (without
+            physics only ``goals``, judged on the controller's state).
         report: the JSON-ready report.
         physics: whether the physics ran.
         wall_time: [s] of the control loop (controller, physics, validators, pictures)
@@ -119,17 +123,19 @@ def _events(built: Built) -> list[tuple[float, int, str, str, Any]]:
     return sorted(out, key=lambda e: (e[0], e[1]))
 
 
-def _make_validators(scenario: Scenario, sim) -> list:
-    from .physics.validators import VALIDATORS
+def _make_validators(scenario: Scenario, sim, physics: bool) -> list:
+    """The enabled validators, started: the physics ones with physics, ``goals`` always."""
+    from .physics.validators import validator_class
+    from .scenario import VALIDATOR_NAMES
 
     out = []
-    for name in ("balance", "collisions", "tracking"):
-        if name not in scenario.validators:
+    for name in VALIDATOR_NAMES:
+        if name not in scenario.validators or (not physics and name != "goals"):
             continue
         params = scenario.validators[name]
         try:
-            v = VALIDATORS[name](**params)
-            v.start(sim)
+            v = validator_class(name)(**params)
+            v.start(sim if physics else None)  # type: ignore[arg-type]  # (goals judges the controller alone)
         except TypeError as exc:
             raise ScenarioError(f"{scenario.label}: [validators] {name}: {exc}") from None
         except ActionFramesError as exc:
@@ -162,13 +168,15 @@ def run(
 
     Args:
         scenario: a loaded scenario (:func:`actionframes.scenario.load`).
-        physics: False runs the controller alone (no verdicts; pictures show the commanded q).
+        physics: False runs the controller alone (only the goals check, on the controller's
+            state; pictures show the commanded q).
         progress: called with the fraction done (0 … 1) now and then.
         frames: how many key frames to take (default none; ``scenario.render`` sets the camera).
 
     Raises:
         ScenarioError: the scenario cannot be built (see :func:`actionframes.scenario.build`).
     """
+    from .goal_watch import GoalWatch
     from .physics import Gains, Simulation
 
     sim_spec = scenario.simulation
@@ -183,7 +191,9 @@ def run(
                              gains=Gains(sim_spec.gain, sim_spec.velocity_gain), gravity=sim_spec.gravity,
                              friction=sim_spec.friction, self_collision=sim_spec.self_collision)
             sim.reset(built.q0)
-        validators = _make_validators(scenario, sim) if physics else []
+        validators = _make_validators(scenario, sim, physics)
+        goals = next((v for v in validators if v.name == "goals"), None)
+        watch = GoalWatch(scenario, built, goals, 1.0 / sim_spec.control_rate) if goals is not None else None
         if physics and sim is not None and not sim_spec.motors:  # physics implies a simulation
             sim.disable_motors()
         dt = 1.0 / sim_spec.control_rate
@@ -213,6 +223,8 @@ def run(
             t = tick * dt
             while next_event < len(events) and events[next_event][0] <= t + 1e-9:
                 _apply_event(scenario, controller, events[next_event])
+                if watch is not None and events[next_event][2] == "target":
+                    watch.moved(events[next_event], t, controller)
                 next_event += 1
             try:
                 result = controller.step(dt)
@@ -226,6 +238,8 @@ def run(
                 if (tick + 1) % every == 0 or tick + 1 == ticks:
                     for v in validators:
                         v.update(sim, sim.t)
+            if watch is not None:
+                watch.after_tick(tick, tick + 1 == ticks, controller, sim if physics else None)
             if tick == 0 or (tick + 1) % report_every == 0 or tick + 1 == ticks:
                 task_t.append(tick * dt)  # goal errors are those of the q the tick started from
                 goal_errors = result.goal_errors  # computed on access: once
@@ -313,7 +327,7 @@ def _report(scenario: Scenario, built: Built, verdicts, physics: bool, task_t, t
             "solver_iterations": scenario.simulation.solver_iterations,
             "solver_residual": scenario.simulation.solver_residual,
         },
-        "passed": (bool(verdicts) and all(v.passed for v in verdicts)) if physics else None,
+        "passed": (bool(verdicts) and all(v.passed for v in verdicts)) if physics or verdicts else None,
         "verdicts": [
             {"name": v.name, "passed": v.passed, "failures": list(v.failures), "figures": jsonable(v.figures),
              "events": jsonable(list(v.events))}
@@ -398,11 +412,26 @@ def _key_figures(v) -> str:
         for pair, d in f["min_distances"].items():
             text += f", {pair} ≥ {_fmt(d, ' mm', 1000, 1)}"
         return text
+    if v.name == "goals":
+        return goals_figures(f)
     if v.name == "tracking":
         worst = next(iter(f["worst_joints"]), "")
         return (f"joint error ≤ {_fmt(f['max_joint_error'], ' rad', 1, 4)} ({worst}), "
                 f"base ≤ {_fmt(f['max_base_error'], ' mm', 1000, 1)} / {_fmt(f['max_base_rotation'], ' rad', 1, 4)}")
     return ""
+
+
+def goals_figures(f: Mapping[str, Any]) -> str:
+    """The goals check's key figures: how many goals were judged, on which state, the worst."""
+    def length(x: float, unit: str) -> str:
+        return _fmt(x, " mm", 1000, 1) if unit == "m" else _fmt(x, " rad", 1, 4)
+
+    text = f"{f['judged']} goal(s) of {len(f['tasks'])} task(s) judged on the {f['source']}'s state"
+    w = f.get("worst")
+    if w:
+        text += (f", worst {w['task']} ({w['goal']}) {length(w['error'], w['unit'])} "
+                 f"{'≤' if w['passed'] else '>'} {length(w['tolerance'], w['unit'])} at t={w['time']:.3f} s")
+    return text
 
 
 def record_only_tasks(scenario: Scenario) -> set[str]:
@@ -441,13 +470,14 @@ def summary(result: RunResult) -> str:
         names = ", ".join(n for n in result.report["tasks"] if n in recorded)
         lines.append(f"  recorded only (not controlled): {names}")
     lines.append("")
-    if not result.physics:
+    if not result.physics and not result.verdicts:
         lines.append("no physics: nothing checked")
     elif not result.verdicts:
         lines.append("no checks ran: every validator is off in [validators], so nothing was verified")
     else:
-        lines.append("all checks pass" if result.passed else
-                     f"{sum(not v.passed for v in result.verdicts)} of {len(result.verdicts)} check(s) failed")
+        lines.append(("all checks pass" if result.passed else
+                      f"{sum(not v.passed for v in result.verdicts)} of {len(result.verdicts)} check(s) failed")
+                     + ("" if result.physics else " (no physics: only the goals, on the controller's state)"))
     return "\n".join(lines)
 
 
@@ -485,7 +515,8 @@ def run_file(path: str | Path, *, report: str | Path | None = None,
              frames: int | None = None, out: TextIO | None = None, err: TextIO | None = None,
              html: str | Path | None = None) -> int:
     """What ``actionframes run`` does; returns the exit status (0 every check passed,
-    1 a check failed or, with physics, no check ran).
+    1 a check failed or, with physics, no check ran; without physics only the goals
+    check runs, on the controller's state).
 
     The output paths are checked before the run; the files are written atomically after it.
 
@@ -544,7 +575,7 @@ def run_file(path: str | Path, *, report: str | Path | None = None,
         out.write(f"{kind}: {picture} ({shown} frame(s))\n")
     if html is not None:
         out.write(f"html report: {html}\n")
-    if not result.physics:
+    if not result.physics and not result.verdicts:
         return 0
     return 0 if result.passed else 1
 

@@ -34,7 +34,8 @@ Format (every table but ``[robot]`` and ``[[tasks]]`` is optional)::
     self_collision = true
     motors = true                # false: every joint limp (a check that must fail)
 
-    [solver]                     # keyword arguments of the solver (actionframes.solver.Solver)
+    [solver]                     # keyword arguments of the solver (actionframes.solver.Solver);
+                                 # acceleration_limit defaults to the robot's (motion_limits)
 
     [[objects]]                  # environment objects, bodies of the robot's tree
     name = "ball"
@@ -56,19 +57,24 @@ Format (every table but ``[robot]`` and ``[[tasks]]`` is optional)::
     schedule = [{ time = 1.5, target = [0.35, -0.1, 0.9], duration = 1.0 }]   # later targets
     # an entry may also (or instead of a target) blend the activation over its duration:
     # { time = 2.0, activation = 0.0, duration = 0.5 }
-    trajectory = "min_jerk"      # step, attractor, min_jerk or jerk (default: min_jerk with a schedule, else step)
+    trajectory = "min_jerk"      # step, attractor, min_jerk, jerk or approach (default: min_jerk with
+                                 # a schedule, else approach: a target that would jump is approached
+                                 # at ≤ 0.2 m/s² and ≤ 1 rad/s² peak, see actionframes.trajectory)
     activation = 1.0             # controller keys: activation in [0, 1] and gain in (0, 1]
     gain = 1.0
     priority = 0                 # strict priority level, 0 (default) the highest
+    goal = { position_tolerance = 0.02 }  # this task's goals check (keys as [validators] goals);
+                                 # goal = false: its goals are not judged
 
     [[criteria]]
     type = "joint_limits"        # a criterion plugin; alpha = step width; other keys: its parameters
     alpha = 0.1
 
-    [validators]                 # default: all three with their defaults; false disables one
+    [validators]                 # default: all four with their defaults; false disables one
     balance = true
     collisions = { allowed = [["ball", "r_hand"]], pairs = [["r_hand", "upper_body"]] }
     tracking = { max_joint_error = 0.1 }
+    goals = { position_tolerance = 0.01, angle_tolerance = 0.02, settling_time = 0.5 }  # [m], [rad], [s]
 
     [report]
     rate = 100                   # [Hz] of the time series in the JSON report
@@ -113,7 +119,7 @@ else:  # pragma: no cover - Python 3.10
     import tomli as tomllib
 
 SHAPES = ("box", "sphere", "cylinder", "capsule")
-VALIDATOR_NAMES = ("balance", "collisions", "tracking")
+VALIDATOR_NAMES = ("balance", "collisions", "tracking", "goals")
 #: Largest magnitude of a coordinate in a scenario's arrays (targets, positions, angles).
 MAX_MAGNITUDE = 1e6
 #: Upper bound of ``[simulation] solver_iterations`` (PyBullet's default is 50; a huge count
@@ -234,6 +240,7 @@ class TaskSpec:
     trajectory: str | None = None
     where: str = ""
     priority: int = 0
+    goal: Mapping[str, float] | None = field(default_factory=dict)  # tolerances; None: goals not judged
 
 
 @dataclass(frozen=True)
@@ -706,9 +713,9 @@ def _sched_time(t: _Table, e: Mapping, label: str) -> float:
     return float(v)
 
 
-_TASK_KEYS = ("name", "type", "target", "schedule", "activation", "gain", "trajectory", "priority")
+_TASK_KEYS = ("name", "type", "target", "schedule", "activation", "gain", "trajectory", "priority", "goal")
 #: Target generators a task may name (``trajectory``); see :mod:`actionframes.trajectory`.
-TRAJECTORIES = ("step", "attractor", "min_jerk", "jerk")
+TRAJECTORIES = ("step", "attractor", "min_jerk", "jerk", "approach")
 
 
 def _target(t: _Table, label: str, value: Any) -> tuple:
@@ -772,8 +779,34 @@ def _task(file: str, i: int, raw: Any, duration: float) -> TaskSpec:
     params = {k: v for k, v in t.data.items() if k not in _TASK_KEYS}
     if trajectory is None and points:
         trajectory = "min_jerk"
+    goal = _goal(t, t.raw("goal", True))
     return TaskSpec(name, ttype, params, target, tuple(points), float(activation), float(gain), trajectory, where,
-                    priority)
+                    priority, goal)
+
+
+def _goal(t: _Table, raw: Any) -> dict[str, float] | None:
+    """A task's ``goal``: true (the defaults), false (not judged: None) or a table of
+    tolerances (the keys of ``[validators] goals``)."""
+    from .physics.validators.goals import TOLERANCE_KEYS
+
+    if raw is True:
+        return {}
+    if raw is False:
+        return None
+    keys = tuple(TOLERANCE_KEYS)
+    if not isinstance(raw, dict):
+        raise t.error("goal", f"must be true, false or a table of {', '.join(keys)}, got {_type_name(raw)} {raw!r}")
+    out = {}
+    for k, v in raw.items():
+        if k not in keys:
+            raise t.error(f"goal.{k}", f"unknown key{suggest(k, keys)}")
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) \
+                or v < 0 or (v == 0 and k != "settling_time"):
+            unit = "[s]" if k == "settling_time" else "[m]" if k == "position_tolerance" else "[rad]"
+            bound = "≥ 0" if k == "settling_time" else "> 0"
+            raise t.error(f"goal.{k}", f"must be a number {bound} {unit}, got {v!r}")
+        out[k] = float(v)
+    return out
 
 
 def _criterion(file: str, i: int, raw: Any) -> CriterionSpec:
@@ -802,10 +835,10 @@ def _validators(file: str, raw: Any) -> dict[str, dict[str, Any]]:
         else:
             raise t.error(name, f"must be true, false or a table of parameters, got {_type_name(v)} {v!r}")
     t.finish()
-    from .physics.validators import VALIDATORS
+    from .physics.validators import validator_class
 
     for name, params in out.items():
-        valid = [p for p in inspect.signature(VALIDATORS[name].__init__).parameters if p != "self"]
+        valid = [p for p in inspect.signature(validator_class(name).__init__).parameters if p != "self"]
         for k in params:
             if k not in valid:
                 raise ScenarioError(f"{file}: [validators] {name} key '{k}': unknown parameter{suggest(k, valid)}")
@@ -944,11 +977,13 @@ def build(scenario: Scenario) -> Built:
         raise ScenarioError(f"{file}: the controller (actionframes.controller) is not available: {exc}") from None
     solver = None
     if scenario.solver:
+        from .motion_limits import default_acceleration_limit
         from .solver import Solver
 
         _check_params(Solver, scenario.solver, "[solver]", file, "solver", ())
+        params = {"acceleration_limit": default_acceleration_limit(robot), **scenario.solver}
         try:
-            solver = Solver(robot, **scenario.solver)
+            solver = Solver(robot, **params)
         except (ActionFramesError, TypeError, ValueError) as exc:
             raise _located("[solver]", file, _culprit(exc, scenario.solver), exc) from None
     try:
@@ -959,7 +994,7 @@ def build(scenario: Scenario) -> Built:
         task, (initial, rest) = tasks[spec.name]
         try:
             controller.add_task(spec.name, task, target=None if initial is None else np.array(initial),
-                                trajectory=spec.trajectory, activation=spec.activation, gain=spec.gain,
+                                trajectory=task_generator(spec, task), activation=spec.activation, gain=spec.gain,
                                 priority=spec.priority)
         except ActionFramesError as exc:
             raise _located(spec.where, file, None, exc) from None
@@ -971,6 +1006,20 @@ def build(scenario: Scenario) -> Built:
         except ActionFramesError as exc:
             raise _located(cspec.where, file, "alpha", exc) from None
     return Built(scenario, robot, controller, tasks, [c for _, c in criteria], q0)
+
+
+def task_generator(spec: TaskSpec, task: Task) -> Any:
+    """The trajectory a task of a scenario follows: its ``trajectory`` kind, or (none given,
+    no schedule) an :class:`~actionframes.trajectory.Approach` at the default peak
+    accelerations of its length and angle components, so that a target that would jump
+    (the initial ``target``) is approached."""
+    if spec.trajectory is not None or task.velocity_level:  # (a rate target: a step)
+        return spec.trajectory
+    from .physics.validators.goals import component_units
+    from .trajectory import APPROACH_ANGLE_ACCELERATION, APPROACH_LENGTH_ACCELERATION, Approach
+
+    return Approach([APPROACH_ANGLE_ACCELERATION if u == "rad" else APPROACH_LENGTH_ACCELERATION
+                     for u in component_units(task)])
 
 
 def _make_task(spec: TaskSpec, robot: Robot, file: str) -> Task:
@@ -1039,5 +1088,5 @@ def _culprit(exc: Exception, params: Mapping[str, Any]) -> str | None:
 
 
 __all__ = ["Scenario", "RobotSpec", "SimulationSpec", "ObjectSpec", "ObjectMove", "TaskSpec", "Waypoint",
-           "CriterionSpec", "RenderSpec", "Built", "load", "parse", "build", "build_robot", "SHAPES",
+           "CriterionSpec", "RenderSpec", "Built", "load", "parse", "build", "build_robot", "task_generator", "SHAPES",
            "VALIDATOR_NAMES"]

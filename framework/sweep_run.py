@@ -41,6 +41,7 @@ HEADLINES = {
     "balance": ("fell", "min_cop_margin", "min_com_margin", "max_tilt", "max_slip", "max_lift"),
     "collisions": ("violating_pairs", "max_depth"),
     "tracking": ("max_joint_error", "max_base_error"),
+    "goals": ("judged",),
 }
 RESULTS, REPORTS, MANIFEST, MAP = "results.csv", "reports", "sweep.json", "map.png"
 

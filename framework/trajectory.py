@@ -27,6 +27,8 @@ Generators (all :class:`TargetGenerator`):
   keeps position, velocity and acceleration within the limits, so the target passes the
   span of its position and goal at most by its braking distance, about v²/(2 a_max) +
   v a_max/(2 j_max) per component.
+- :class:`Approach`: a minimum-jerk move whose duration follows from its length and a
+  peak acceleration per component (the scenario's default for a target that would jump).
 - :class:`Schedule`: keyframes — (time, target) or (target, duration) — fed one after
   the other to any of the above.
 """
@@ -297,6 +299,60 @@ class MinimumJerk(TargetGenerator):
         return f"MinimumJerk(duration={self.duration:g}, overshoot={self.overshoot:g})"
 
 
+#: Peak acceleration of a minimum-jerk move of length Δ in time T, over Δ/T² (10/√3, at t = T/2 ∓ T/(2√3)).
+MIN_JERK_PEAK = 10.0 / math.sqrt(3.0)
+#: [m/s²] default peak acceleration of an :class:`Approach` of a length component. A COM
+#: accelerating at a at height h moves the ZMP by h·a/g (16 mm at 0.2 m/s² and 0.8 m), but
+#: in physics a whole robot on its soles does worse: the Unitree G1 takes a 3 cm COM move
+#: in 0.8 s (0.27 m/s² peak) with its static CoP margin (54 mm) and reaches its sole's edge
+#: in 0.59 s (0.5 m/s²).
+APPROACH_LENGTH_ACCELERATION = 0.2
+#: [rad/s²] default peak acceleration of an :class:`Approach` of an angle component.
+APPROACH_ANGLE_ACCELERATION = 1.0
+
+
+class Approach(MinimumJerk):
+    """A target that would jump, approached instead: a minimum-jerk move whose duration
+    follows from its length, so that no component accelerates beyond its bound.
+
+    Without a ``duration``, a move of Δ_i per component takes
+    T = max_i √(MIN_JERK_PEAK·|Δ_i| / a_i) (the minimum-jerk peak acceleration is
+    MIN_JERK_PEAK·Δ/T²): a 3 cm COM step at 0.2 m/s² takes 0.93 s. With one, it is a
+    :class:`MinimumJerk` move of that duration. Re-goaled while moving, it keeps position
+    and velocity as :class:`MinimumJerk` does.
+
+    Args:
+        max_acceleration: a_i > 0 [task units/s²], a number or one per component.
+            Default :data:`APPROACH_LENGTH_ACCELERATION`.
+        overshoot: as :class:`MinimumJerk`'s.
+    """
+
+    def __init__(self, max_acceleration: ArrayLike = APPROACH_LENGTH_ACCELERATION, overshoot: float = 0.01):
+        super().__init__(1.0, overshoot)
+        a = _vec(max_acceleration, "Approach: max_acceleration")
+        if a.size == 0 or np.any(a <= 0):
+            raise ParameterError(f"Approach: max_acceleration must be > 0, got {max_acceleration!r}")
+        self.max_acceleration = a
+
+    def _reset(self) -> None:
+        if self.max_acceleration.size not in (1, self.dim):
+            raise ParameterError(f"Approach: max_acceleration has {self.max_acceleration.size} elements; the task "
+                                 f"has {self.dim} components")
+        super()._reset()
+
+    def time_for(self, start: ArrayLike, goal: ArrayLike) -> float:
+        """[s] the duration of a move from ``start`` to ``goal`` (dim,) without a given one."""
+        d = np.abs(np.asarray(goal, dtype=float) - np.asarray(start, dtype=float))
+        return float(np.sqrt(MIN_JERK_PEAK * d / self.max_acceleration).max()) if d.size else 0.0
+
+    def _set_goal(self, duration: float | None) -> None:
+        super()._set_goal(self.time_for(self.value, self.goal) if duration is None else duration)
+
+    def __repr__(self) -> str:
+        a = self.max_acceleration
+        return f"Approach(max_acceleration={a.tolist() if a.size > 1 else float(a[0])}, overshoot={self.overshoot:g})"
+
+
 class JerkLimited(TargetGenerator):
     """Time-optimal jerk-limited profiles from ruckig, per component limits.
 
@@ -478,7 +534,32 @@ KINDS = {
     "attractor": LinearAttractor,
     "min_jerk": MinimumJerk,
     "jerk": JerkLimited,
+    "approach": Approach,
 }
+
+
+def move_duration(kind: str | TargetGenerator | None, duration: float | None, start: ArrayLike,
+                  goal: ArrayLike) -> float:
+    """How long [s] a generator (a kind with its default parameters, or an instance like
+    the one a task uses) takes from ``start`` at rest to ``goal`` when given ``duration``
+    (None: its default): 0 for a step, 3τ (95 % of the way) for the attractor, the
+    duration for minimum jerk, the length-derived time of an approach, ruckig's profile
+    time for the jerk-limited kind."""
+    gen = kind if isinstance(kind, TargetGenerator) else make_generator(kind)  # (an instance is not moved)
+    if isinstance(gen, Step):
+        return 0.0
+    if isinstance(gen, LinearAttractor):
+        return float(duration) if duration else 3.0 * gen.tau
+    if isinstance(gen, Approach) and duration is None:
+        return gen.time_for(start, goal)
+    if isinstance(gen, MinimumJerk):
+        return float(duration) if duration is not None else gen.duration
+    if isinstance(gen, JerkLimited):
+        probe = JerkLimited(**gen.limits)
+        probe.reset(start)
+        probe.set_goal(goal, duration)
+        return probe.duration
+    return float(duration or 0.0)
 
 
 def make_generator(spec: str | TargetGenerator | None) -> TargetGenerator:
@@ -501,7 +582,9 @@ __all__ = [
     "LinearAttractor",
     "MinimumJerk",
     "JerkLimited",
+    "Approach",
     "Schedule",
     "KINDS",
     "make_generator",
+    "move_duration",
 ]

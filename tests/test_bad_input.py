@@ -232,7 +232,7 @@ def test_a_one_tick_run_reports_no_infinite_real_time_factor(tmp_path, capsys):
 
 
 def test_a_physics_run_without_validators_is_not_a_pass(tmp_path, capsys):
-    path = scenario(tmp_path, extra="[validators]\nbalance = false\ncollisions = false\ntracking = false")
+    path = scenario(tmp_path, extra="[validators]\nbalance = false\ncollisions = false\ntracking = false\ngoals = false")
     report = tmp_path / "r.json"
     code, out, err = run(capsys, "run", path, "--report", str(report))
     assert code == 1, out + err

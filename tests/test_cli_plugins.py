@@ -280,4 +280,4 @@ def test_a_malformed_plugin_does_not_break_a_scenario_that_does_not_use_it(tmp_p
                         'physics_rate = 100\n[[tasks]]\ntype = "position"\neffector = "r_hand"\n', encoding="utf-8")
     rc, out, err = run(capsys, "run", str(scenario), "--no-physics")
     assert rc == 0, err
-    assert "no physics: nothing checked" in out
+    assert "no physics: only the goals" in out

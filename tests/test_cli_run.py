@@ -68,7 +68,7 @@ def test_run_passes_writes_report_and_picture(tmp_path, capsys):
     assert "balance" in out and "collisions" in out and "tracking" in out and "all checks pass" in out
     data = json.loads(report.read_text())
     assert data["passed"] is True
-    assert [v["name"] for v in data["verdicts"]] == ["balance", "collisions", "tracking"]
+    assert [v["name"] for v in data["verdicts"]] == ["balance", "collisions", "tracking", "goals"]
     assert data["versions"]["pybullet"] and data["versions"]["actionframes"]
     assert data["scenario"]["content"]["robot"] == {"name": "humanoid"}
     assert set(data["tasks"]) == {"left_foot", "right_foot", "cog", "reach"}
@@ -121,7 +121,9 @@ def test_a_failed_physics_check_exits_1(tmp_path, capsys):
 
 def test_no_physics_runs_the_controller_only(tmp_path, capsys):
     assert cli.main(["run", short(tmp_path), "--no-physics"]) == 0
-    assert "nothing checked" in capsys.readouterr().out
+    out = capsys.readouterr().out
+    assert "no physics: only the goals, on the controller's state" in out and "goals" in out
+    assert "balance" not in out
 
 
 @pytest.mark.parametrize(
@@ -223,6 +225,11 @@ def test_hand_into_torso_is_reported_as_self_collision(capsys):
     pairs = [tuple(e["bodies"]) for e in verdicts["collisions"].events]
     assert any("upper_body" in p and ("r_hand" in p or "r_forearm" in p) for p in pairs), pairs
     assert verdicts["collisions"].figures["min_distances"]["r_hand|upper_body"] <= 0.0
+    # the controller put the hand tip inside the torso; the body in the physics stopped it: a missed goal
+    goals = verdicts["goals"]
+    assert not goals.passed and goals.figures["failed_tasks"] == ["reach"]
+    worst = goals.figures["worst"]
+    assert worst["error"] > 0.1 and worst["controller_error"] < 1e-3 and worst["source"] == "physics"
 
 
 def test_free_objects_follow_their_schedule_and_held_ones_the_hand(tmp_path):

@@ -39,7 +39,7 @@ def runs():
 def all_pass(verdicts):
     failed = {n: v.failures for n, v in verdicts.items() if not v.passed}
     assert not failed, failed
-    assert set(verdicts) == {"balance", "collisions", "tracking"}
+    assert set(verdicts) == {"balance", "collisions", "tracking", "goals"}
 
 
 # -- Fig. 3 ----------------------------------------------------------------------------------------

@@ -90,7 +90,10 @@ def test_render_and_html_write_the_animation_strip_and_report(limp_run, capsys):
     assert re.search(r'src="data:image/gif;base64,R0lGOD', page)  # the animation, inlined
     assert "http://" not in page.replace('xmlns="http://www.w3.org/2000/svg"', "") and "https://" not in page
     assert "recorded only (not controlled)" in page
-    assert page.count('class="fail"') == 2 and page.count('class="pass"') == 1
+    table = page.split('<table id="verdicts">')[1].split("</table>")[0]
+    assert table.count('class="fail"') == 3 and table.count('class="pass"') == 1  # balance, collisions, goals
+    goals = page.split('<table id="goals">')[1].split("</table>")[0]  # the limp robot's gaze missed
+    assert "<td>look</td>" in goals and 'class="fail">MISSED' in goals and "physics" in goals
     assert len(page.encode()) < 600_000
 
 

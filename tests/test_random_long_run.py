@@ -22,7 +22,7 @@ def script():
 
 
 def test_priorities_and_an_acceleration_bound_keep_the_robot_sane(script):
-    rep = script.run(steps=2000, dt=0.001, seed=1)
+    rep = script.run(steps=2000, dt=0.001, seed=1, acceleration_limit=500.0)
     assert rep.non_finite == 0 and rep.limit_violations == 0
     assert rep.feet_drift < 1e-3  # [m or rad]
     assert rep.com_drift < 5e-3  # [m]
@@ -35,3 +35,9 @@ def test_without_them_the_same_run_drags_the_feet_and_chatters(script):
     rep = script.run(steps=600, dt=0.001, seed=1, priorities=False, acceleration_limit=None)
     assert rep.non_finite == 0 and rep.limit_violations == 0
     assert rep.feet_drift > 1e-2 and rep.max_qdd > 2000.0
+
+
+def test_the_controllers_default_bound_holds_the_accelerations(script):
+    rep = script.run(steps=2000, dt=0.001, seed=1)  # the controller's default: 2000 rad/s² for the humanoid
+    assert rep.non_finite == 0 and rep.limit_violations == 0 and rep.feet_drift < 1e-3
+    assert rep.max_qdd <= 2000.0 * (1 + 1e-9)  # [rad/s²]; 1.05e4 without a bound

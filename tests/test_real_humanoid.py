@@ -120,7 +120,7 @@ EXAMPLE = Path(__file__).resolve().parent.parent / "examples" / "g1_stand_and_re
 def test_the_example_reaches_with_a_hand_while_feet_and_com_are_held(g1):
     result = runner.run(sc.load(EXAMPLE))  # its URDF by package:// URI, in the robot-description wheel
     assert result.scenario.robot.urdf == G1_URDF.resolve()
-    assert [v.name for v in result.verdicts] == ["balance", "collisions", "tracking"]
+    assert [v.name for v in result.verdicts] == ["balance", "collisions", "tracking", "goals"]
     for v in result.verdicts:
         assert v.passed, (v.name, v.failures)
     tasks = result.report["tasks"]

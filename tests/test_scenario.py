@@ -85,7 +85,7 @@ def test_a_full_scenario_parses_into_records():
     assert foot.type == "pose" and foot.params == {"effector": "l_sole"} and foot.target is None
     assert reach.params == {"effector": "r_hand_tip", "components": "xyz"}
     assert reach.schedule[1] == sc.Waypoint(1.5, (0.35, -0.1, 0.9), 0.4)
-    assert s.validators == {"balance": {}, "collisions": {"allowed": [["ball", "r_hand"]]}}
+    assert s.validators == {"balance": {}, "collisions": {"allowed": [["ball", "r_hand"]]}, "goals": {}}
     assert s.report_rate == 50.0
 
 
@@ -99,7 +99,7 @@ def test_the_robot_gets_its_objects_and_initial_pose():
 
 def test_defaults_validators_all_on():
     s = parse('[robot]\nname = "humanoid"\n')
-    assert set(s.validators) == {"balance", "collisions", "tracking"}
+    assert set(s.validators) == {"balance", "collisions", "tracking", "goals"}
     assert s.tasks == () and s.simulation == sc.SimulationSpec()
 
 

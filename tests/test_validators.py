@@ -213,10 +213,11 @@ def test_support_polygon_geometry():
 
 
 @pytest.mark.parametrize("table, on", [
-    ("", ["balance", "collisions", "tracking"]),
-    ("[validators]\ncollisions = { pairs = [['r_hand', 'upper_body']] }", ["balance", "collisions", "tracking"]),
-    ("[validators]\ntracking = { max_joint_error = 0.2 }\nbalance = false", ["collisions", "tracking"]),
-    ("[validators]\nbalance = false\ncollisions = false\ntracking = false", []),
+    ("", ["balance", "collisions", "goals", "tracking"]),
+    ("[validators]\ncollisions = { pairs = [['r_hand', 'upper_body']] }", ["balance", "collisions", "goals", "tracking"]),
+    ("[validators]\ntracking = { max_joint_error = 0.2 }\nbalance = false", ["collisions", "goals", "tracking"]),
+    ("[validators]\nbalance = false\ncollisions = false\ntracking = false", ["goals"]),
+    ("[validators]\nbalance = false\ncollisions = false\ntracking = false\ngoals = false", []),
 ])
 def test_every_validator_runs_unless_turned_off_by_name(table, on):
     s = scenario.parse(f'[robot]\nname = "humanoid"\n{table}\n', path="s.toml")
