@@ -288,12 +288,15 @@ def cmd_info(args: argparse.Namespace, out: TextIO | None = None) -> int:
     def path(value: str | None, what: str) -> str | None:  # package:// URIs as a scenario takes them
         return str(resolve_uri(value, what=what)) if value is not None and value.startswith("package://") else value
 
-    robot = load_robot(path(args.robot, "URDF") or args.robot, srdf=path(getattr(args, "srdf", None), "SRDF"),
-                       home=getattr(args, "home", None), floating_base=getattr(args, "floating_base", None))
+    options = {k: v for k, v in (("srdf", path(getattr(args, "srdf", None), "SRDF")),
+                                 ("home", getattr(args, "home", None)),
+                                 ("floating_base", getattr(args, "floating_base", None))) if v is not None}
+    robot = load_robot(path(args.robot, "URDF") or args.robot, **options)
     warnings_ = [{"file": str(getattr(w, "file", "")), "element": str(getattr(w, "element", "")),
                   "message": str(getattr(w, "message", w))} for w in getattr(robot, "load_warnings", ())]
-    home = home_rows(robot)
-    feet = feet_rows(robot)
+    described = hasattr(robot, "bodies") and hasattr(robot, "kinematics")  # a Robot (a stand-in may lack them)
+    home = home_rows(robot) if described else []
+    feet = feet_rows(robot) if described else []
     names = list(robot.joint_names)
     q_min, q_max, q_home = (np.asarray(a, dtype=float) for a in (robot.q_min, robot.q_max, robot.q_home))
     controlled = np.asarray(getattr(robot, "controlled", np.ones(robot.dof, dtype=bool)), dtype=bool)
@@ -361,7 +364,7 @@ def cmd_info(args: argparse.Namespace, out: TextIO | None = None) -> int:
         for r in home:
             x, y, z = r["position"]
             out.write(f"  {r['name']:<{w_name}}  {x:8.4f} {y:8.4f} {z:8.4f}\n")
-    if robot.floating_base:
+    if described and robot.floating_base:
         if feet:
             out.write("feet (the bodies it stands on at home; sole tilt from flat):\n")
             for f in feet:

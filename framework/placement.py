@@ -10,11 +10,12 @@ A sole is flat when its body is turned as at the description's zero configuratio
 level base (the convention of robot descriptions: legs straight, soles on the floor), so its
 "up" in body coordinates is u_b = R_b(q_zero)ᵀ e_z and its tilt at q the angle between
 R_b(q) u_b and e_z. The soles are those of the bodies whose lowest point lies within
-``FEET_SEARCH`` of the robot's lowest point (with the base level); point feet (a ball or a rounded tip) have no sole to
-level (:func:`is_point_foot`). The base is turned by the smallest rotation taking the soles' mean up vector to e_z
-(a home pose that pitches both soles alike leaves them flat); what is left — soles tilted
-unlike each other — is the residual tilt :func:`sole_tilts` reports, or that
-:func:`level_soles` removes by turning the joints the user allows (the ankles).
+``FEET_SEARCH`` of the robot's lowest point (with the base level); point feet (a ball or a
+rounded tip) have no sole to level (:func:`is_point_foot`). The base is turned by the
+smallest rotation taking the soles' mean up vector to e_z (a home pose that pitches both
+soles alike leaves them flat); what is left — soles tilted unlike each other — is the
+residual tilt :func:`sole_tilts` reports, or that :func:`level_soles` removes by turning
+the joints the user allows (the ankles).
 """
 
 from __future__ import annotations
