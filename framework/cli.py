@@ -288,7 +288,7 @@ def cmd_info(args: argparse.Namespace, out: TextIO | None = None) -> int:
     def path(value: str | None, what: str) -> str | None:  # package:// URIs as a scenario takes them
         return str(resolve_uri(value, what=what)) if value is not None and value.startswith("package://") else value
 
-    options = {k: v for k, v in (("srdf", path(getattr(args, "srdf", None), "SRDF")),
+    options: dict[str, Any] = {k: v for k, v in (("srdf", path(getattr(args, "srdf", None), "SRDF")),
                                  ("home", getattr(args, "home", None)),
                                  ("floating_base", getattr(args, "floating_base", None))) if v is not None}
     robot = load_robot(path(args.robot, "URDF") or args.robot, **options)
