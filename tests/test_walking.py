@@ -183,3 +183,21 @@ def test_walk_table_builds_the_driver_and_names_bad_keys():
     with pytest.raises(ScenarioError, match="'hand': has priority 0, the walk's own level"):
         build(parse(hand))
     assert "hand" in build(parse(hand + "priority = 1\n")).controller.tasks
+
+
+def test_the_stride_sweep_and_the_walking_examples_build():
+    from pathlib import Path
+
+    from actionframes import sweep
+    from actionframes.scenario import load
+
+    examples = Path(__file__).resolve().parents[1] / "examples"
+    s = sweep.load(examples / "walk_stride_map.toml")  # every variant parsed, every axis value built
+    assert s.shape == (5, 4)
+    for name in ("walk_forward.toml", "walk_turn_in_place.toml", "g1_walk_forward.toml"):
+        walk = build(load(examples / name)).walk
+        assert walk.end <= load(examples / name).simulation.duration
+    final = build(load(examples / "walk_forward.toml")).walk.pattern.plan.final()
+    assert final["left"].x == pytest.approx(2.0) and final["right"].x == pytest.approx(2.0)
+    turned = build(load(examples / "walk_turn_in_place.toml")).walk.pattern.plan.final()
+    assert turned["left"].yaw == pytest.approx(math.pi / 2)
