@@ -47,6 +47,7 @@ class GoalWatch:
         self._tolerance: dict[str, GoalTolerance] = {}
         self._due: dict[str, tuple[float, str]] = {}  # task → (time due [s], which goal)
         self._last: dict[str, str] = {}  # task → its last move's goal
+        self._schedule: dict[str, tuple] = {}  # task → its waypoints after the start, as built
         recorded = record_only_tasks(scenario)
         controller = built.controller
         for spec in scenario.tasks:
@@ -63,7 +64,9 @@ class GoalWatch:
                 self._tolerance[spec.name] = dataclasses.replace(
                     goals.tolerance, **{TOLERANCE_KEYS[k]: v for k, v in spec.goal.items()})
                 goals.watch(spec.name)
-                if spec.target is not None or (spec.schedule and spec.schedule[0] not in built.tasks[spec.name][1]):
+                later = built.tasks[spec.name][1]  # the later waypoints, offsets resolved
+                self._schedule[spec.name] = later
+                if spec.target is not None or spec.offset is not None or len(spec.schedule) > len(later):
                     self._start(spec.name, "target", 0.0, None, controller)
                 else:  # it holds its value: judged at the end
                     self._last[spec.name] = "hold"
@@ -85,8 +88,8 @@ class GoalWatch:
         if due is not None and due[0] > t + 1e-9:
             self.goals.skip(f"{name} {due[1]}", f"superseded at t={t:g} s before it was due "
                                                 f"(t={due[0]:g} s)")
-        spec = self._specs[name]
-        k = spec.schedule.index(waypoint)
+        later = self._schedule[name]  # numbered as in the scenario (a first entry at t=0 may be the start)
+        k = later.index(waypoint) + len(self._specs[name].schedule) - len(later)
         self._start(name, f"schedule[{k}]", t, waypoint.duration, controller)
 
     def after_tick(self, tick: int, last: bool, controller: Any, sim: Any) -> None:

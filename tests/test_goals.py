@@ -134,6 +134,18 @@ def test_scheduled_goals_are_judged_when_due_and_superseded_ones_listed():
     assert r.passed
 
 
+def test_goals_given_as_offsets_are_judged_like_targets():
+    """An offset (in a schedule entry, or as the initial target) is judged as the target it
+    resolves to: the start value plus the offset."""
+    cog = "schedule = [{ time = 0.1, offset = [0.0, -0.02], duration = 0.3 }]"
+    r = runner.run(stand(cog, duration=1.5), physics=False)
+    f = r.verdicts[0].figures
+    assert [j["goal"] for j in f["judgements"] if j["task"] == "cog"] == ["schedule[0]", "final, schedule[0]"]
+    assert r.passed
+    far = runner.run(stand("offset = [0.0, -0.3]"), physics=False)  # beyond the feet: missed
+    assert "cog" in far.verdicts[0].figures["failed_tasks"]
+
+
 # -- with physics: the check judges what PyBullet did ------------------------------------------------
 def test_with_physics_the_goals_are_those_of_the_simulated_state():
     r = runner.run(stand("target = [0.0, -0.03]"))

@@ -98,7 +98,7 @@ PENDING = pytest.mark.xfail(strict=True, reason="COLLADA up_axis and inertia rep
 def test_stands_or_holds_its_base_and_moves_under_every_check(name):
     case = CASES[name]
     result = run(case)
-    assert [v.name for v in result.verdicts] == ["balance", "collisions", "tracking"]
+    assert [v.name for v in result.verdicts] == ["balance", "collisions", "tracking", "goals"]
     for v in result.verdicts:
         assert v.passed, (case.kind, v.name, v.failures)
     move = result.report["tasks"]["move"]
