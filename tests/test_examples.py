@@ -98,6 +98,7 @@ def test_fig7_the_reach_in_the_hands_frame_stays_clear(runs):
 def test_fig7_the_reach_in_the_targets_frame_collides(runs):
     _, verdicts, f = runs("fig7_reach_object_frame.toml")
     assert not verdicts["collisions"].passed
+    assert verdicts["goals"].figures["failed_tasks"] == ["reach"]  # the pole stops the hand short of the can
     assert ("obstacle", "r_hand") in f["contacts"]  # the physics check reports the contact
     assert f["hand_distance"] <= 0.0
     assert f["bend"] < 0.002  # a straight line in Cartesian coordinates
