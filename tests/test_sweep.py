@@ -429,7 +429,9 @@ def test_the_example_sweep_is_valid_and_maps_over_100_targets():
 
 
 def test_two_targets_of_the_example_map_as_the_readme_says(tmp_path, capsys):
-    """A near target passes every check; a far one at shoulder height makes the robot fall."""
+    """A near target passes every check; a far one at shoulder height tips the robot onto its
+    soles' edges (with the controller's default acceleration bound it has not fallen by the
+    end, 3 s; without it, it falls at 2.6 s)."""
     example = (ROOT / "examples" / "reach_balance_map.toml").read_text(encoding="utf-8")
     example = example.replace("[sweep]\n", "[sweep]\ncombine = \"zip\"\n")
     example = example.replace("grid = { start = 0.1, stop = 0.6, num = 11 }", "values = [0.2, 0.55]")
@@ -440,7 +442,8 @@ def test_two_targets_of_the_example_map_as_the_readme_says(tmp_path, capsys):
     assert status == 1
     assert near["outcome"] == "passed" and float(near["balance.min_cop_margin"]) >= 0.022
     assert float(near["tasks.reach.final_error"]) < 1e-12
-    assert far["outcome"] == "failed" and far["balance.fell"] == "true"
+    assert far["outcome"] == "failed" and far["balance"] == "FAIL"
+    assert float(far["balance.min_cop_margin"]) < 1e-3 and far["goals"] == "FAIL"
 
 
 def test_without_physics_the_map_leaves_out_the_checks_figures(tmp_path, capsys):
