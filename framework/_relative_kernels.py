@@ -561,6 +561,9 @@ _FLAVOURS = {
 # -- a plan: many descriptors in one call --------------------------------------------------------
 #: flavour codes of a plan (``_plan``); "com" is the position of a centre-of-mass effector
 PLAN_CODES = {"position": 0, "euler": 1, "pose": 2, "polar": 3, "inclination": 4, "euler_in": 5, "com": 6}
+#: the flavour and error code of a task evaluated in Python: the kernels leave its rows as
+#: they are (the caller fills them)
+GIVEN = -1
 
 
 @njit(cache=True, nogil=True)
@@ -568,7 +571,8 @@ def _plan(axes, anchors, Rn, pn, com_w, H, I, ioff, wts, woff, code, row, g1, gF
     """Descriptor k (H[k], its ints I[ioff[k]:ioff[k+1]], COM weights wts[woff[k]:woff[k+1]])
     of flavour ``code[k]`` into x[row[k]:row[k+1]] and J[row[k]:row[k+1]]; g1, gF index the
     blocks (Pg (g, 4, 3), Gg (g, 6, n)) of its generic reference and F, −1 for none; S
-    (SCRATCH_ROWS, 3) and W (WORK_ROWS, n) are scratch."""
+    (SCRATCH_ROWS, 3) and W (WORK_ROWS, n) are scratch. Rows of code ``GIVEN`` are not
+    touched."""
     for k in range(H.shape[0]):
         Hk = H[k:k + 1]
         Ik = I[ioff[k]:ioff[k + 1]]
@@ -602,7 +606,8 @@ ERROR_CODES = {"difference": 0, "euler": 1, "pose": 2, "polar": 3}
 def _plan_errors(code, row, xc, x, e):
     """Descriptor k's standard error toward its commanded target, error(xc_k, x_k), into
     e[row[k]:row[k+1]] (code[k] of ``ERROR_CODES``: the difference, the rotation vector
-    between Euler triples, both for a pose, the rotation between polar axes)."""
+    between Euler triples, both for a pose, the rotation between polar axes; ``GIVEN``:
+    not touched)."""
     for k in range(code.shape[0]):
         r0, r1 = row[k], row[k + 1]
         c = code[k]
@@ -613,7 +618,7 @@ def _plan_errors(code, row, xc, x, e):
             euler_error(xc[r0:r1], x[r0:r1], e[r0:r1])
         elif c == 2:
             pose_error(xc[r0:r1], x[r0:r1], e[r0:r1])
-        else:
+        elif c == 3:
             polar_error(xc[r0:r1], x[r0:r1], e[r0:r1])
 
 

@@ -33,9 +33,16 @@ activation that is 1 outside and at the bounds and falls (smoothstep) to 0 over
 ``INTERVAL_BLEND``·h inside them (:func:`interval_error`), so the row pulls only outside
 and leaves its freedom to the others inside.
 
-When every task is on the descriptor algebra, all of this after the Kinematics is one
-compiled call (:mod:`actionframes.tick`, :attr:`Controller.compiled`); otherwise the
-tasks are evaluated one by one. Both give the same tick.
+All of this after the Kinematics is one compiled call (:mod:`actionframes.tick`): the
+tasks on the descriptor algebra are computed there; the others (a third party's
+``value``/``jacobian``/``error``, a velocity-level task), the frames without a compiled
+form and the criteria without one are evaluated in Python and their rows and gradients
+passed in, while the errors' intervals, gains, weights, activations, priority levels, the
+solve, the limits and the integration stay in the call for every row
+(:meth:`Controller.evaluated_in_python` lists what is evaluated in Python, and why). The
+tick task by task is the reference it is tested against
+(:func:`actionframes.testing.reference_step`); a solver whose class overrides the solve
+gets that tick, with its own solve.
 """
 
 from __future__ import annotations
@@ -55,12 +62,12 @@ from .errors import ConfigurationError, ParameterError, UnknownNameError
 from .kinematics import Kinematics
 from .min_distance import MIN_DISTANCE_TOLERANCE, keep_min_distances, stacked_rows
 from .parameters import number, read_only
-from .plan import DescriptorPlan, plan_for
+from .plan import DescriptorPlan
 from .records import Recording, StepResult, _CriterionRecords, _PackedSolveResult, _PackedStepResult
 from .solver import Solver, SolveResult
 from .spatial import matrix_to_xyz_euler, rpy_to_matrix
 from .task import Task
-from .tick import INTERVAL_BLEND, CompiledTick
+from .tick import INTERVAL_BLEND, IO_FINITE, CompiledTick
 from .trajectory import Schedule, TargetGenerator, make_generator
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -121,7 +128,6 @@ class Controller:
         self._tasks: dict[str, _TaskSlot] = {}
         self._plan: DescriptorPlan | None = None
         self._plan_stale = True  # rebuilt when the set of tasks changes
-        self._whole_plan = False  # the plan holds every task, in stacking order, with standard errors
         self._compiled: CompiledTick | None = None  # the compiled tick (actionframes.tick), when it applies
         self._tick_stale = True  # rebuilt when the tasks, their intervals or the criteria change
         self._halves_view: Mapping[str, NDArray[np.float64]] | None = None
@@ -202,12 +208,46 @@ class Controller:
 
     @property
     def compiled(self) -> bool:
-        """True when a tick runs as one compiled call (:mod:`actionframes.tick`): every task
-        is on the algebra with its flavour's standard error and the solver is a
-        :class:`Solver`. Otherwise the tick evaluates the tasks one by one: the same
-        results, a few tens of µs slower."""
+        """True when a tick runs as one compiled call (:mod:`actionframes.tick`): always,
+        unless the solver's class overrides :meth:`Solver.solve` or its internal solve (the
+        call runs :class:`Solver`'s own numerics), when the tick is evaluated task by task
+        in Python (:func:`actionframes.testing.reference_step`) and the solver's own solve
+        is called with the stacked rows. What the call does not compute itself is
+        evaluated in Python and passed in: :meth:`evaluated_in_python` says what and why."""
         self._refresh()
         return self._compiled is not None
+
+    def evaluated_in_python(self) -> dict[str, dict[str, str]]:
+        """What each tick evaluates in Python rather than in the compiled call, and why.
+
+        Returns:
+            ``{"tasks": {name: why}, "frames": {frame: why}, "criteria": {name: why}}``. Each
+            entry costs its own Python calls per tick (a task's ``value``, ``jacobian``,
+            ``error``; a frame's blocks; a criterion's ``evaluate``), and any entry makes the
+            tick compute the Kinematics in Python too (a few µs); everything else of the
+            tick (errors, intervals, weights, stacking, priorities, the solve, the limits,
+            the integration) stays compiled for every row. With a solver whose class
+            overrides the solve, everything is (``"tick"``).
+        """
+        self._refresh()
+        ct = self._compiled
+        if ct is None:
+            why = f"the solver's class {type(self.solver).__name__} overrides the solve: the tick is task by task"
+            return {"tasks": {n: why for n in self._tasks}, "frames": {}, "criteria": {n: why for n in self._criteria},
+                    "tick": {"tick": why}}
+        tasks = dict(ct.task_reasons)
+        frames = {repr(f): "a derived frame without a compiled form (DerivedFrame.form)" for f in ct.frames_in_python}
+        return {"tasks": tasks, "frames": frames, "criteria": dict(ct.reasons)}
+
+    def explain(self) -> str:
+        """:meth:`evaluated_in_python` as text, a line each (or a line saying that
+        everything is compiled)."""
+        parts = self.evaluated_in_python()
+        if "tick" in parts:
+            return f"the tick is evaluated task by task in Python: {parts['tick']['tick']}"
+        lines = [f"{what[:-1]} {name!r}: in Python, {why}" for what in ("tasks", "frames", "criteria")
+                 for name, why in parts[what].items()]
+        return "\n".join(lines) if lines else "every task, frame and criterion is in the compiled tick"
 
     def activation(self, name: str) -> float:
         """The current activation of a task."""
@@ -473,54 +513,19 @@ class Controller:
         if self._q.size != self.robot.dof:
             self._grow()
         self._refresh()
-        t1 = self._t + dt
-        if self._compiled is not None:
-            return self._step_compiled(dt, t1)
-        kin = self.kinematics
-        record: _TaskRecord = ({}, {}, {}, {}, {})
-        if self._whole_plan:
-            J, dx, w, act, levels = self._rows_of_plan(kin, dt, t1, record)
-        else:
-            J, dx, w, act, levels = self._rows_of_tasks(kin, dt, t1, record)
-        costs: dict[str, float] = {}
-        crit: dict[str, CriterionValue] = {}
-        grad = None
-        for name, cs in self._criteria.items():
-            v = cs.criterion.evaluate(kin)
-            costs[name] = v.cost
-            crit[name] = v
-            if cs.alpha > 0.0:
-                g = v.gradient
-                if type(g) is not np.ndarray or g.shape != self._q.shape or g.dtype != np.float64:
-                    g = self._gradient(g, name)
-                g = g if cs.alpha == 1.0 else cs.alpha * g
-                grad = g if grad is None else grad + g
-        flat = J.reshape(-1)  # NaN or inf anywhere makes these squared norms non-finite
-        if not math.isfinite(float(flat @ flat) + float(dx @ dx) + (0.0 if grad is None else float(grad @ grad))):
-            self._name_the_non_finite(crit)  # a task or criterion gave NaN or inf: say which
-        qd_last = self._qd if self.solver.acceleration_limit is not None else None
-        res = self.solver._solve(J, dx, w, act, self._q, dt, grad, levels if len(levels) > 1 else None, qd_last)
-        if self._bounding:  # the criteria's hard minimum distances (actionframes.min_distance)
-            res = keep_min_distances(self.solver, res, kin, self._bounding, J, dx, w, act, levels, dt, grad, qd_last)
-        q = self.robot.integrate(self._q, res.dq)  # a floating body turns on SO(3)
-        np.minimum(np.maximum(q, self.robot.q_min, out=q), self.robot.q_max, out=q)
-        qd = res.dq / dt
-        self._q, self._qd, self._t, self._kin = q, qd, t1, None
-        errors, values, targets, goals, acts = record
-        return StepResult(t=t1, q=read_only(q.copy()), qd=read_only(qd), errors=errors, values=values, targets=targets,
-                          goals=goals, activations=acts, costs=costs, criteria=crit, solver=res,
-                          tasks=self._task_view, half_widths=self._halves)
+        if self._compiled is None:  # a solver with a solve of its own: the tick task by task
+            from .testing import reference_step
+
+            return reference_step(self, dt)
+        return self._step_compiled(dt, self._t + dt)
 
     def _refresh(self) -> None:
         """Make the plan and the compiled tick again if the tasks or criteria changed."""
         if self.solver._dof != self.robot.dof:  # objects were added to the robot
             self.solver._build()
-        if self._plan_stale:  # the tasks on the algebra, evaluated together (actionframes.plan)
-            plan = self._plan = plan_for([slot.task for slot in self._order], least=1)
+        if self._plan_stale:  # every task, those on the algebra evaluated together (actionframes.plan)
+            self._plan = DescriptorPlan([slot.task for slot in self._order], given=True)
             self._plan_stale = False
-            order = self._order
-            self._whole_plan = (plan is not None and plan.standard_errors and len(plan.tasks) == len(order)
-                                and all(t is s.task and not t.velocity_level for t, s in zip(plan.tasks, order)))
             self._tick_stale = True
         ct = self._compiled
         if self._tick_stale or (ct is not None and (ct.tree is not self.robot._tree or ct.solver is not self.solver)):
@@ -528,14 +533,12 @@ class Controller:
             self._tick_stale = False
 
     def _compiled_tick(self) -> CompiledTick | None:
-        """The compiled tick of the current tasks and criteria, or None when it does not
-        apply (see :mod:`actionframes.tick`): a task off the plan or with its own error, or a
-        solver of another class."""
-        order = self._order
-        if not self._whole_plan or type(self.solver) is not Solver:
+        """The compiled tick of the current tasks and criteria; None for a solver whose class
+        overrides the solve (the compiled call runs :class:`Solver`'s own)."""
+        if _own_solve(type(self.solver)):
             return None
         assert self._plan is not None
-        return CompiledTick(self._plan, order, list(self._criteria.values()), self.solver)
+        return CompiledTick(self._plan, self._order, list(self._criteria.values()), self.solver)
 
     def _step_compiled(self, dt: float, t1: float) -> StepResult:
         """:meth:`step` by the compiled tick: the same tick in one compiled call."""
@@ -556,15 +559,16 @@ class Controller:
             if alpha > 0.0 and (type(g) is not np.ndarray or g.shape != self._q.shape or g.dtype != np.float64):
                 g = self._gradient(g, name)
             grads.append(g if alpha > 0.0 else self._zeros)
+        task_rows = self._python_rows(ct, kin, xcs, acts) if ct.given_tasks else ([], [], [])
         qd_last = self._qd if sv.acceleration_limit is not None else None
-        fo, io = ct.run(kin, xcs, acts, grads, self._q, qd_last, dt)
+        fo, io = ct.run(kin, xcs, acts, grads, self._q, qd_last, dt, task_rows, self._qd)
         at = ct.outputs
         # (the records keep self._q, which is never changed in place)
         crit = _CriterionRecords(self._q, ct.quadratic, known, self._criteria, fo, at, ct.potentials)
-        if not io[0]:
+        if not io[IO_FINITE]:
             self._name_the_non_finite(crit)
         if sv.warm_start:
-            sv._warm_side = io[5 + at.nc:]
+            sv._warm_side = io[at.warm_start()]
         res: SolveResult = _PackedSolveResult.make(fo, io, at, sv._col_names)
         # the controller's q and q̇ share the record's memory: neither is ever changed in place
         q, qd = fo[at.q], fo[at.qd]
@@ -572,7 +576,7 @@ class Controller:
                                                    [slot.generator.goal for slot in order], acts, crit, res,
                                                    self._task_view, self._halves)
         if self._bounding:  # the criteria's hard minimum distances (actionframes.min_distance)
-            bounded = self._keep_min_distances(self.kinematics, dt, t1, xcs, crit, res, qd_last)
+            bounded = self._keep_min_distances(ct, fo, io, dt, crit, res, acts, qd_last)
             if bounded is not res:  # a bound was violated: the step of the bounded solve
                 q = self.robot.integrate(self._q, bounded.dq)
                 np.minimum(np.maximum(q, self.robot.q_min, out=q), self.robot.q_max, out=q)
@@ -581,16 +585,41 @@ class Controller:
         self._q, self._qd, self._t, self._kin = q, qd, t1, None
         return record
 
-    def _keep_min_distances(self, kin: Kinematics, dt: float, t1: float, xcs: list[NDArray[np.float64]],
-                            crit: Mapping[str, CriterionValue], res: SolveResult,
+    def _python_rows(self, ct: CompiledTick, kin: Kinematics | None, xcs: list[NDArray[np.float64]],
+                     acts: list[float]) -> tuple[list[Any], list[Any], list[Any]]:
+        """The values, Jacobians and errors of the tasks the compiled call does not compute
+        (:attr:`CompiledTick.given_tasks`), each checked for its shape; a task at activation
+        0 is not asked for its Jacobian (its rows are left out)."""
+        assert kin is not None
+        xs: list[Any] = []
+        Js: list[Any] = []
+        es: list[Any] = []
+        n = self._q.size
+        for slot, _ in ct.given_tasks:
+            task, k = slot.task, ct.index[slot.name]
+            x = task.value(kin)
+            e = task.error(xcs[k], x)
+            J = task.jacobian(kin) if acts[k] > 0.0 else ct.no_jacobian(task.dim)
+            for what, a, shape in (("value", x, (task.dim,)), ("jacobian", J, (task.dim, n)),
+                                   ("error", e, (task.dim,))):
+                if type(a) is not np.ndarray or a.shape != shape or a.dtype != np.float64:
+                    a = _checked_array(a, shape, slot.name, what, task)
+                (xs if what == "value" else Js if what == "jacobian" else es).append(a)
+        return xs, Js, es
+
+    def _keep_min_distances(self, ct: CompiledTick, fo: NDArray[np.float64], io: NDArray[np.int64], dt: float,
+                            crit: Mapping[str, CriterionValue], res: SolveResult, acts: list[float],
                             qd_last: NDArray[np.float64] | None) -> SolveResult:
         """The compiled tick's step ``res`` with the hard minimum distances kept: ``res``
-        itself when no bound is violated, else :func:`keep_min_distances` on the tick's
-        rows and gradient, formed again in Python (the same, to rounding)."""
+        itself when no bound is violated, else :func:`keep_min_distances` on the rows the
+        call solved (read from its workspace) and the criteria's gradient."""
+        kin = self.kinematics
         Jd, b = stacked_rows(kin, self._bounding)
         if b.shape[0] == 0 or not np.any(b - Jd @ res.dq > MIN_DISTANCE_TOLERANCE):
             return res
-        J, dx, w, act, levels = self._rows_of_plan(kin, dt, t1, ({}, {}, {}, {}, {}), xcs)
+        J, w, act = ct.active_rows(io)
+        dx = fo[ct.outputs.active(io)[0]].copy()
+        levels = level_sizes([(slot.priority, slot.task.dim) for slot, a in zip(self._order, acts) if a > 0.0])
         grad = None
         for name, cs in self._criteria.items():
             if cs.alpha > 0.0:
@@ -598,79 +627,6 @@ class Controller:
                 g = g if cs.alpha == 1.0 else cs.alpha * g
                 grad = g if grad is None else grad + g
         return keep_min_distances(self.solver, res, kin, self._bounding, J, dx, w, act, levels, dt, grad, qd_last)
-
-    def _rows_of_plan(self, kin: Kinematics, dt: float, t1: float, record: _TaskRecord,
-                      xcs: list[NDArray[np.float64]] | None = None) -> _Rows:
-        """Every task from the plan's one call (values, Jacobians and errors), recorded; the
-        rows of the active ones, their weights and activations (None: all 1), the rows per
-        level. The commanded targets ``xcs`` are the generators' next ones unless given."""
-        plan = self._plan
-        assert plan is not None
-        order = self._order
-        if xcs is None:
-            xcs = [slot.generator.step(dt) for slot in order]
-        x, J, e = plan.evaluate_errors(kin, xcs[0] if len(xcs) == 1 else np.concatenate(xcs))
-        x.flags.writeable = False  # the results hold views
-        e.flags.writeable = False
-        dx = e.copy()
-        errors, values, targets, goals, acts = record
-        mask = None  # the rows of the active tasks, when some are off
-        row_as = []
-        for slot, rows, xc in zip(order, plan.slices, xcs):
-            name = slot.name
-            a = slot.activation_at(t1) if slot.ramp is not None else slot.activation
-            ek = e[rows]
-            row_a = None
-            if slot.half is not None:
-                ek, row_a = interval_error(ek, slot.half)
-                dx[rows] = ek
-            if slot.gain != 1.0:
-                dx[rows] *= slot.gain
-            errors[name] = ek
-            values[name] = x[rows]
-            targets[name] = xc
-            goals[name] = slot.generator.goal
-            acts[name] = a
-            if a > 0.0:
-                row_as.append((slot, a, row_a))
-            else:
-                if mask is None:
-                    mask = np.ones(plan.dim, dtype=bool)
-                mask[rows] = False
-        if mask is not None:
-            J, dx = J[mask], dx[mask]
-        return (J, dx, *_weights_and_levels(row_as))
-
-    def _rows_of_tasks(self, kin: Kinematics, dt: float, t1: float, record: _TaskRecord) -> _Rows:
-        """:meth:`_rows_of_plan` task by task (the plan, if any, primes its tasks first)."""
-        if self._plan is not None:
-            self._plan.prime(kin)
-        errors, values, targets, goals, acts = record
-        Js, dxs, row_as = [], [], []  # row_as: (slot, activation, row activations or None) of the active tasks
-        for slot in self._order:
-            name, task = slot.name, slot.task
-            a = slot.activation_at(t1) if slot.ramp is not None else slot.activation
-            gen = slot.generator
-            xc = gen.step(dt)
-            x = task.value(kin)
-            e = task.error(xc, x)
-            row_a = None
-            if slot.half is not None:
-                e, row_a = interval_error(e, slot.half)
-            errors[name] = e
-            values[name] = x
-            targets[name] = xc
-            goals[name] = gen.goal
-            acts[name] = a
-            if a > 0.0:
-                Js.append(task.jacobian(kin))
-                dxs.append(xc * dt if task.velocity_level else (e if slot.gain == 1.0 else slot.gain * e))
-                row_as.append((slot, a, row_a))
-        if not Js:
-            return self._no_rows, np.zeros(0), None, None, []
-        J = Js[0] if len(Js) == 1 else np.concatenate(Js)
-        dx = dxs[0] if len(dxs) == 1 else np.concatenate(dxs)
-        return (J, dx, *_weights_and_levels(row_as))
 
     def _name_the_non_finite(self, values: Mapping[str, CriterionValue]) -> None:
         """Raise a ConfigurationError naming the tasks and criteria whose value, error,
@@ -741,32 +697,35 @@ class Controller:
                 f"t={self._t:g})")
 
 
-#: what a tick records of its tasks: errors, values, targets, goals (name → (dim,)), activations
-_TaskRecord = tuple[dict[str, NDArray[np.float64]], dict[str, NDArray[np.float64]], dict[str, NDArray[np.float64]],
-                    dict[str, NDArray[np.float64]], dict[str, float]]
-#: the solver's rows of a tick: J, Δx, weights and activations (None: all 1), rows per priority level
-_Rows = tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64] | None, NDArray[np.float64] | None,
-              list[int]]
-
-
-def _weights_and_levels(row_as: list) -> tuple[NDArray[np.float64] | None, NDArray[np.float64] | None, list[int]]:
-    """The per-row weights and activations of the active tasks, stacked (None, None when
-    every row has weight 1 and activation 1), and their rows per priority level, highest
-    first; ``row_as`` holds (slot, activation, row activations or None) in stacking order."""
+def level_sizes(active: list[tuple[int, int]]) -> list[int]:
+    """The rows per priority level, highest first, of the active tasks given as (priority,
+    rows) in stacking order: a level per run of tasks of one priority."""
     levels: list[int] = []
     last_level = -1
-    plain = True
-    for slot, a, ra in row_as:
-        if slot.priority != last_level:
+    for priority, rows in active:
+        if priority != last_level:
             levels.append(0)
-            last_level = slot.priority
-        levels[-1] += slot.task.dim
-        plain = plain and a == 1.0 and slot.unit_weight and ra is None
-    if plain:
-        return None, None, levels
-    w = np.concatenate([slot.task.weight for slot, _, _ in row_as])
-    act = np.concatenate([np.full(slot.task.dim, a) if ra is None else a * ra for slot, a, ra in row_as])
-    return w, act, levels
+            last_level = priority
+        levels[-1] += rows
+    return levels
+
+
+def _own_solve(cls: type[Solver]) -> bool:
+    """Whether a Solver subclass overrides the solve (the compiled tick runs Solver's own)."""
+    return cls.solve is not Solver.solve or cls._solve is not Solver._solve
+
+
+def _checked_array(a: object, shape: tuple[int, ...], name: str, what: str, task: Task) -> NDArray[np.float64]:
+    """A task's value, Jacobian or error as a float array of ``shape``, or an error naming it."""
+    try:
+        arr = np.asarray(a, dtype=np.float64)
+    except (TypeError, ValueError):
+        arr = None
+    if arr is None or arr.shape != shape:
+        got = "a non-numeric value" if arr is None else f"shape {arr.shape}"
+        raise ConfigurationError(f"Controller.step: task {name!r} ({type(task).__name__}): its {what} has {got}; "
+                                 f"it must have shape {shape}")
+    return arr
 
 
 def interval_error(e: NDArray[np.float64],

@@ -20,6 +20,7 @@ from numpy.typing import NDArray
 
 from ._relative_kernels import (
     ERROR_CODES,
+    GIVEN,
     HEADER,
     PLAN_CODES,
     SCRATCH_ROWS,
@@ -35,6 +36,31 @@ if TYPE_CHECKING:  # pragma: no cover
     from .frame import Frame
     from .kinematics import Kinematics
     from .task import Task
+
+
+def _compiled_spec(task: Task) -> tuple[tuple[RelativeKinematics, str] | None, str | None]:
+    """The task's ``(RelativeKinematics, flavour)`` when a plan can compute it, else
+    (None, why not)."""
+    if task.velocity_level:
+        return None, "a velocity-level task (its value depends on q̇)"
+    spec = algebra_of(task)
+    if spec is None:
+        return None, f"{type(task).__name__} declares no 'algebra' (its own value and jacobian)"
+    return spec, None
+
+
+def _plan_flavour(task: Task, rel: RelativeKinematics, flavour: str) -> str:
+    """The plan's flavour of a task on the algebra: "com" for a centre of mass, "euler_in"
+    for Euler angles expressed in another frame than the reference."""
+    if rel.is_com:
+        if flavour != "position":
+            raise ParameterError(f"DescriptorPlan: {type(task).__name__}: a centre of mass has position only")
+        return "com"
+    if flavour == "euler" and not rel._same:
+        return "euler_in"
+    if flavour == "pose" and not rel._same:
+        raise ParameterError(f"DescriptorPlan: {type(task).__name__}: the pose flavour needs F = the reference")
+    return flavour
 
 
 def algebra_of(task: Task) -> tuple[RelativeKinematics, str] | None:
@@ -54,60 +80,78 @@ class DescriptorPlan:
 
     Args:
         tasks: tasks that declare an ``algebra`` (see :func:`algebra_of`), of one robot.
+        given: allow any task: those the call cannot compute (no ``algebra``, a
+            velocity-level task, and, here, an error of its own) are evaluated in Python,
+            their rows left to the caller by the kernels (flavour and error code ``GIVEN``)
+            and filled by :meth:`evaluate` and :meth:`evaluate_errors` (the controller's
+            compiled tick passes them in; :attr:`reasons` says why each is).
 
     Raises:
         ParameterError: a task without ``algebra``, or tasks of different robots.
     """
 
-    def __init__(self, tasks: Sequence[Task]):
+    def __init__(self, tasks: Sequence[Task], *, given: bool = False):
         self.tasks = list(tasks)
-        if not self.tasks:
+        if not self.tasks and not given:
             raise ParameterError("DescriptorPlan: give at least one task")
         from .task import Task
 
         wrong = next((t for t in self.tasks if not isinstance(t, Task)), None)
         if wrong is not None:
             raise ParameterError(f"DescriptorPlan: every task must be a Task, got {type(wrong).__name__} {wrong!r}")
-        self.robot = self.tasks[0].robot
+        self.robot = self.tasks[0].robot if self.tasks else None
         headers, ints, weights, codes, rows, g1, gF, errors = [], [], [], [], [0], [], [], []
         ioff, woff = [0], [0]
         self._frames: list[Frame] = []
         self._no_frames: tuple[NDArray[np.float64], NDArray[np.float64]] | None = None
+        #: why each task evaluated in Python is (None: compiled), in the tasks' order
+        self.reasons: list[str | None] = []
         for task in self.tasks:
-            spec = algebra_of(task)
-            if spec is None:
-                raise ParameterError(f"DescriptorPlan: {type(task).__name__} declares no 'algebra'")
             if task.robot is not self.robot:
                 raise ParameterError(f"DescriptorPlan: {type(task).__name__} is a task of another robot")
-            rel, flavour = spec
-            if rel.is_com:
-                if flavour != "position":
-                    raise ParameterError(f"DescriptorPlan: {type(task).__name__}: a centre of mass has position only")
-                flavour = "com"
-            elif flavour == "euler" and not rel._same:
-                flavour = "euler_in"
-            elif flavour == "pose" and not rel._same:
-                raise ParameterError(f"DescriptorPlan: {type(task).__name__}: the pose flavour needs F = the reference")
+            spec, reason = _compiled_spec(task)
+            if spec is not None:
+                rel, flavour = spec
+                flavour = _plan_flavour(task, rel, flavour)
+                error = standard_error_code(task, flavour)
+                if error < 0 and given:
+                    spec, reason = None, "its error is its own, not its flavour's standard one"
+            if spec is None:
+                if not given:
+                    raise ParameterError(f"DescriptorPlan: {type(task).__name__} declares no 'algebra'")
+                self.reasons.append(reason)
+                headers.append(np.zeros(1, dtype=HEADER))
+                ioff.append(ioff[-1])
+                woff.append(woff[-1])
+                codes.append(GIVEN)
+                errors.append(GIVEN)
+                rows.append(rows[-1] + task.dim)
+                g1.append(-1)
+                gF.append(-1)
+                continue
+            self.reasons.append(None)
             headers.append(rel._H)
             ints.append(rel._I)
             weights.append(rel._w)
             ioff.append(ioff[-1] + rel._I.shape[0])
             woff.append(woff[-1] + rel._w.shape[0])
             codes.append(PLAN_CODES[flavour])
-            errors.append(_standard_error(task, flavour))
+            errors.append(error)
             rows.append(rows[-1] + task.dim)
             g1.append(self._frame_slot(rel._ref_frame))
             gF.append(self._frame_slot(rel._f_frame))
         ro = lambda a, t: _read_only(np.asarray(a, dtype=t))  # noqa: E731
-        self._H = _read_only(np.concatenate(headers).astype(HEADER))
+        self._H = _read_only(np.concatenate(headers).astype(HEADER) if headers else np.zeros(0, dtype=HEADER))
         self._I = ro(np.concatenate(ints) if ints else np.zeros(0), np.int64)
-        self._w = ro(np.concatenate(weights), np.float64)
+        self._w = ro(np.concatenate(weights) if weights else np.zeros(0), np.float64)
         self._ioff, self._woff = ro(ioff, np.int64), ro(woff, np.int64)
         self._code, self._row = ro(codes, np.int64), ro(rows, np.int64)
         self._g1, self._gF = ro(g1, np.int64), ro(gF, np.int64)
         #: whether every task's ``error`` is its flavour's standard one (checked on sample
         #: values), so that :meth:`evaluate_errors` can compute them all in the same call
-        self.standard_errors = all(c >= 0 for c in errors)
+        self.standard_errors = all(e >= 0 for e, c in zip(errors, codes) if c != GIVEN)
+        #: whether some tasks are evaluated in Python (a plan made with ``given=True``)
+        self.has_given = any(c == GIVEN for c in codes)
         self._ecode = ro(errors, np.int64)
         #: rows of each task in the stacked x and J
         self.slices = tuple(slice(int(a), int(b)) for a, b in zip(rows[:-1], rows[1:]))
@@ -145,7 +189,13 @@ class DescriptorPlan:
         J = np.empty((self.dim, kin._axes.shape[0]))
         _plan(kin._axes, kin._anchors, kin._R, kin._p, kin.body_coms, self._H, self._I, self._ioff, self._w,
               self._woff, self._code, self._row, self._g1, self._gF, Pg, Gg, x, J, *_scratch(J))
+        for task, rows in self._given():
+            x[rows], J[rows] = task.value(kin), task.jacobian(kin)
         return Evaluation(x, J)
+
+    def _given(self) -> list[tuple[Task, slice]]:
+        """(task, rows) of the tasks evaluated in Python."""
+        return [(t, r) for t, r, why in zip(self.tasks, self.slices, self.reasons) if why is not None]
 
     def evaluate_errors(self, kin: Kinematics, xc: NDArray[np.float64]) -> tuple[NDArray[np.float64], ...]:
         """x (dim,), J (dim, dof) and the errors e (dim,) of all tasks toward their commanded
@@ -165,6 +215,9 @@ class DescriptorPlan:
         _plan_with_errors(kin._axes, kin._anchors, kin._R, kin._p, kin.body_coms, self._H, self._I, self._ioff, self._w,
                           self._woff, self._code, self._row, self._g1, self._gF, Pg, Gg, x, J, self._ecode, xc, e,
                           *_scratch(J))
+        for task, rows in self._given():
+            x[rows], J[rows] = task.value(kin), task.jacobian(kin)
+            e[rows] = task.error(xc[rows].copy(), x[rows].copy())
         return x, J, e
 
     def prime(self, kin: Kinematics) -> NDArray[np.float64]:
@@ -175,20 +228,23 @@ class DescriptorPlan:
         instead of stacking the tasks' rows again)."""
         x, J = self.evaluate(kin)
         x.flags.writeable = False
-        for task, rows in zip(self.tasks, self.slices):
+        for task, rows, why in zip(self.tasks, self.slices, self.reasons):
+            if why is not None:
+                continue
             Jt = J[rows]
             Jt.flags.writeable = False
             task._cache = (kin, x[rows], Jt)  # type: ignore[attr-defined]  # read by EvaluatedTask.value
         return J
 
     def __repr__(self) -> str:
-        return f"DescriptorPlan({len(self.tasks)} tasks, dim={self.dim})"
+        given = sum(why is not None for why in self.reasons)
+        return f"DescriptorPlan({len(self.tasks)} tasks, dim={self.dim}{f', {given} given' if given else ''})"
 
 
 _SAMPLES = 3  # sample pairs on which a task's error is compared with its flavour's standard one
 
 
-def _standard_error(task: Task, flavour: str) -> int:
+def standard_error_code(task: Task, flavour: str) -> int:
     """The ``ERROR_CODES`` entry of the flavour's standard error when ``task.error`` gives
     the same on sample (target, value) pairs (to 1e-12), else −1 (its own error)."""
     kind = {"euler": "euler", "euler_in": "euler", "pose": "pose", "polar": "polar"}.get(flavour, "difference")

@@ -19,6 +19,7 @@ from numpy.typing import NDArray
 from .collision_potential import CollisionValue
 from .criterion import CriterionValue, JointQuadratic
 from .solver import SolveResult
+from .tick import FO_DAMPING, FO_SPEED_SCALE, IO_CAPPED, IO_HELD, IO_ITERATIONS
 
 if TYPE_CHECKING:  # pragma: no cover
     from .task import Task
@@ -225,18 +226,18 @@ class _PackedSolveResult(_Packed, SolveResult):
     requested = property(lambda self: _read_only_view(self._r[0], self._r[2].active(self._r[1])[0]))
     activation = property(lambda self: _read_only_view(self._r[0], self._r[2].active(self._r[1])[1]))
     achieved = property(lambda self: _read_only_view(self._r[0], self._r[2].active(self._r[1])[2]))
-    speed_scale = property(lambda self: float(self._r[0][1]))
-    damping = property(lambda self: float(self._r[0][0]))
-    iterations = property(lambda self: int(self._r[1][2]))
-    capped = property(lambda self: bool(self._r[1][3]))
+    speed_scale = property(lambda self: float(self._r[0][FO_SPEED_SCALE]))
+    damping = property(lambda self: float(self._r[0][FO_DAMPING]))
+    iterations = property(lambda self: int(self._r[1][IO_ITERATIONS]))
+    capped = property(lambda self: bool(self._r[1][IO_CAPPED]))
     N = property(lambda self: None)
 
     @property
     def locked(self) -> tuple[str, ...]:
         fo, io, at, names = self._r
-        if not io[1]:
+        if not io[IO_HELD]:
             return ()
-        return tuple(names[j] for j in np.flatnonzero(io[5:5 + at.nc]).tolist())
+        return tuple(names[j] for j in np.flatnonzero(io[at.locked()]).tolist())
 
 
 class _PackedStepResult(_Packed, StepResult):

@@ -20,6 +20,7 @@ from .errors import ParameterError
 if TYPE_CHECKING:  # pragma: no cover
     from .kinematics import Kinematics
     from .robot import Robot
+    from .task_form import TaskForm
 
 
 class Task(ABC):
@@ -75,6 +76,13 @@ class Task(ABC):
         difference; angle tasks override it with a relative rotation measure.
         """
         return np.asarray(target, dtype=float) - np.asarray(value, dtype=float)
+
+    def compiled_form(self) -> TaskForm | None:
+        """The :class:`~actionframes.task_form.TaskForm` the controller's compiled tick
+        computes x and J from, for a task off the descriptor algebra (the built-in joint
+        and momentum tasks); None (the default): the tick calls ``value`` and
+        ``jacobian`` in Python (a task on the algebra declares ``algebra`` instead)."""
+        return None
 
     # -- helpers for subclasses --------------------------------------------------------
     def check_vector(self, name: str, v: ArrayLike) -> NDArray[np.float64]:

@@ -46,12 +46,14 @@ from .criterion import Criterion, CriterionValue, JointQuadratic
 from .errors import PluginError
 from .frame import DerivedFrame, Frame, FrameJacobians, Pose
 from .frame_form import FrameForm, form_arrays, form_blocks
+from .solver import Solver, SolveResult
 from .spatial import rotation_vector
 from .task import Task
 
 if TYPE_CHECKING:  # pragma: no cover
     from importlib.metadata import PathDistribution
 
+    from .controller import Controller, StepResult
     from .kinematics import Kinematics
     from .robot import Robot
 
@@ -642,6 +644,99 @@ def fake_distribution(
     return PathDistribution(info)
 
 
+# ----------------------------------------------------------------------------------------
+# the reference tick
+# ----------------------------------------------------------------------------------------
+class ReferenceSolver(Solver):
+    """The :class:`~actionframes.solver.Solver`, unchanged, as a class that overrides the
+    solve: a :class:`~actionframes.controller.Controller` with it steps by
+    :func:`reference_step` (the compiled tick runs Solver's own numerics, so a solver
+    whose class overrides the solve gets the tick task by task), to compare the two."""
+
+    def _solve(self, *args: Any, **kwargs: Any) -> SolveResult:
+        return super()._solve(*args, **kwargs)
+
+
+def reference_step(controller: Controller, dt: float) -> StepResult:
+    """One tick of ``controller`` task by task in Python: the reference the compiled tick
+    (:mod:`actionframes.tick`) is tested against, to 1e-12.
+
+    Each task gives its value, Jacobian (when active) and error toward its commanded
+    target by its own methods; the rows are formed, stacked and handed to the solver's
+    ``_solve`` in Python; the criteria are evaluated, the hard minimum distances kept
+    (:func:`~actionframes.min_distance.keep_min_distances`) and q integrated. It advances
+    the controller as :meth:`~actionframes.controller.Controller.step` does.
+
+    Args:
+        controller: the controller to advance.
+        dt: tick length [s] (> 0).
+    """
+    from .controller import StepResult, interval_error, level_sizes
+    from .min_distance import keep_min_distances
+    from .parameters import read_only
+
+    c = controller
+    if c._q.size != c.robot.dof:
+        c._grow()
+    c._refresh()
+    t1 = c._t + dt
+    kin = c.kinematics
+    errors: dict[str, NDArray[np.float64]] = {}
+    values: dict[str, NDArray[np.float64]] = {}
+    targets: dict[str, NDArray[np.float64]] = {}
+    goals: dict[str, NDArray[np.float64]] = {}
+    acts: dict[str, float] = {}
+    Js, dxs, row_as = [], [], []  # row_as: (slot, activation, row activations or None) of the active tasks
+    for slot in c._order:
+        name, task = slot.name, slot.task
+        a = slot.activation_at(t1) if slot.ramp is not None else slot.activation
+        gen = slot.generator
+        xc = gen.step(dt)
+        x = task.value(kin)
+        e = task.error(xc, x)
+        row_a = None
+        if slot.half is not None:
+            e, row_a = interval_error(e, slot.half)
+        errors[name], values[name], targets[name], goals[name], acts[name] = e, x, xc, gen.goal, a
+        if a > 0.0:
+            Js.append(task.jacobian(kin))
+            dxs.append(xc * dt if task.velocity_level else (e if slot.gain == 1.0 else slot.gain * e))
+            row_as.append((slot, a, row_a))
+    n = c._q.size
+    J = np.concatenate(Js) if Js else np.zeros((0, n))
+    dx = np.concatenate(dxs) if dxs else np.zeros(0)
+    levels = level_sizes([(slot.priority, slot.task.dim) for slot, _, _ in row_as])
+    w = act = None
+    if not all(a == 1.0 and slot.unit_weight and ra is None for slot, a, ra in row_as):
+        w = np.concatenate([slot.task.weight for slot, _, _ in row_as])
+        act = np.concatenate([np.full(slot.task.dim, a) if ra is None else a * ra for slot, a, ra in row_as])
+    costs: dict[str, float] = {}
+    crit: dict[str, CriterionValue] = {}
+    grad = None
+    for name, cs in c._criteria.items():
+        v = cs.criterion.evaluate(kin)
+        costs[name], crit[name] = v.cost, v
+        if cs.alpha > 0.0:
+            g = c._gradient(v.gradient, name)
+            g = g if cs.alpha == 1.0 else cs.alpha * g
+            grad = g if grad is None else grad + g
+    flat = J.reshape(-1)  # NaN or inf anywhere makes these squared norms non-finite
+    if not math.isfinite(float(flat @ flat) + float(dx @ dx) + (0.0 if grad is None else float(grad @ grad))):
+        c._name_the_non_finite(crit)
+    sv = c.solver
+    qd_last = c._qd if sv.acceleration_limit is not None else None
+    res = sv._solve(J, dx, w, act, c._q, dt, grad, levels if len(levels) > 1 else None, qd_last)
+    if c._bounding:
+        res = keep_min_distances(sv, res, kin, c._bounding, J, dx, w, act, levels, dt, grad, qd_last)
+    q = c.robot.integrate(c._q, res.dq)  # a floating body turns on SO(3)
+    np.minimum(np.maximum(q, c.robot.q_min, out=q), c.robot.q_max, out=q)
+    qd = res.dq / dt
+    c._q, c._qd, c._t, c._kin = q, qd, t1, None
+    return StepResult(t=t1, q=read_only(q.copy()), qd=read_only(qd), errors=errors, values=values, targets=targets,
+                      goals=goals, activations=acts, costs=costs, criteria=crit, solver=res, tasks=c.tasks,
+                      half_widths=c._halves)
+
+
 __all__ = [
     "ConformanceError",
     "ConformanceReport",
@@ -654,4 +749,6 @@ __all__ = [
     "check_plugin_class",
     "rotation_vector",
     "fake_distribution",
+    "ReferenceSolver",
+    "reference_step",
 ]

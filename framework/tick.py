@@ -47,7 +47,7 @@ from numba import njit
 from numpy.typing import NDArray
 
 from . import _kernels as K
-from ._relative_kernels import SCRATCH_ROWS, WORK_ROWS, _plan_with_errors
+from ._relative_kernels import PLAN_CODES, SCRATCH_ROWS, WORK_ROWS, _plan_with_errors
 from .base_rotation import integrate_rotations
 from .borrowed import borrowed
 from .collision_potential import CollisionPotential, potential_kernel
@@ -56,7 +56,9 @@ from .errors import ConfigurationError
 from .frame import DerivedFrame
 from .frame_form import as_form, form_arrays, forms_kernel
 from .packing import float_part, int_part, pack
+from .plan import standard_error_code
 from .solver import MAX_ITERATIONS, _levels_kernel, _solve_kernel
+from .task_form import FORM_CODES, checked_form, task_forms_kernel
 
 if TYPE_CHECKING:  # pragma: no cover
     from .kinematics import Kinematics
@@ -69,10 +71,11 @@ INTERVAL_BLEND = 0.2
 
 
 @njit(cache=True, nogil=True)
-def _rows(e, half, gain, act, weight, row, J, eI, dx, w, a):
+def _rows(e, half, gain, act, weight, row, velocity, xc, dt, J, eI, dx, w, a):
     """Δe after the interval targets into eI (dim,), and the active tasks' rows: Δx =
-    gain·Δe, weights and activations into the first m of dx, w, a (dim,), and their rows of
-    J (dim, n) moved up to its first m. Returns m (see ``_tick``)."""
+    gain·Δe (a velocity-level task: Δx = x_c·Δt), weights and activations into the first m
+    of dx, w, a (dim,), and their rows of J (dim, n) moved up to its first m. Returns m (see
+    ``_tick``)."""
     dim = e.shape[0]
     for r in range(dim):
         h = half[r]
@@ -89,7 +92,10 @@ def _rows(e, half, gain, act, weight, row, J, eI, dx, w, a):
     for k in range(act.shape[0]):
         if act[k] > 0.0:
             for r in range(row[k], row[k + 1]):  # i ≤ r: what row i is written over was read
-                dx[i] = eI[r] * gain[k] if gain[k] != 1.0 else eI[r]
+                if velocity[k]:
+                    dx[i] = xc[r] * dt
+                else:
+                    dx[i] = eI[r] * gain[k] if gain[k] != 1.0 else eI[r]
                 w[i] = weight[r]
                 a[i] = act[k] * a[r]
                 if i != r:
@@ -101,9 +107,17 @@ def _rows(e, half, gain, act, weight, row, J, eI, dx, w, a):
 #: the parts of the packed inputs (:mod:`actionframes.packing`, :func:`_tick`), in their order
 INT_PARTS = ("I", "ioff", "woff", "code", "row", "g1", "gF", "ecode", "kind", "index", "qj", "qoff", "priority",
              "cols", "body_node", "rot_dof", "tree", "fbody", "fheading", "fnode", "fchain_off", "fchain", "fslot",
-             "parent", "jtype", "dof", "cp_ints", "cp_ioff", "cp_foff", "cp_koff")
+             "parent", "jtype", "dof", "cp_ints", "cp_ioff", "cp_foff", "cp_koff", "velocity", "given_rows",
+             "tf_code", "tf_ints", "tf_off", "tf_row0", "tf_row1")
 FLOAT_PARTS = ("wts", "half", "gain", "weight", "qc", "qk", "qmin", "qmax", "com_local", "Winv", "no_vmax",
-               "tree_offsets", "fpoint", "fweight", "cp_floats", "cp_params")
+               "tree_offsets", "fpoint", "fweight", "cp_floats", "cp_params", "mass", "inertia_local")
+#: each part's index, by name: module-level integers, constants in the compiled code
+(P_I, P_IOFF, P_WOFF, P_CODE, P_ROW, P_G1, P_GF, P_ECODE, P_KIND, P_INDEX, P_QJ, P_QOFF, P_PRIORITY, P_COLS,
+ P_BODY_NODE, P_ROT_DOF, P_TREE, P_FBODY, P_FHEADING, P_FNODE, P_FCHAIN_OFF, P_FCHAIN, P_FSLOT, P_PARENT, P_JTYPE,
+ P_DOF, P_CP_INTS, P_CP_IOFF, P_CP_FOFF, P_CP_KOFF, P_VELOCITY, P_GIVEN_ROWS, P_TF_CODE, P_TF_INTS, P_TF_OFF, P_TF_ROW0,
+ P_TF_ROW1) = range(len(INT_PARTS))
+(P_WTS, P_HALF, P_GAIN, P_WEIGHT, P_QC, P_QK, P_QMIN, P_QMAX, P_COM_LOCAL, P_WINV, P_NO_VMAX, P_TREE_OFFSETS,
+ P_FPOINT, P_FWEIGHT, P_CP_FLOATS, P_CP_PARAMS, P_MASS, P_INERTIA_LOCAL) = range(len(FLOAT_PARTS))
 #: the order of the tick's numbers at the end of its per-tick array (written by
 #: :meth:`CompiledTick.run`, read by :func:`_tick`)
 PARAMETERS = ("dt", "damping", "damping_min", "damping_max", "singular_threshold", "brake", "limit_margin",
@@ -168,14 +182,25 @@ def _borrowed_inputs(H, ints, floats, dyn, given, work):
     return borrowed(H), borrowed(ints), borrowed(floats), borrowed(dyn), borrowed(given), borrowed(work)
 
 
+#: the workspace's parts (:func:`work_sizes`), by name
+(W_KINEMATICS, W_COMS, W_P, W_G, W_X, W_J, W_E, W_S, W_W, W_EI, W_DX, W_WEIGHTS, W_ACTIVATIONS, W_GRADIENT,
+ W_GRADIENT_SCRATCH) = range(15)
+#: the int outputs (:func:`_pack_outputs`): finite, held, iterations, capped, m, then the
+#: locked joints and the warm start (n_c each) from ``IO_LOCKED``
+IO_FINITE, IO_HELD, IO_ITERATIONS, IO_CAPPED, IO_M, IO_LOCKED = range(6)
+#: the float outputs' first two: the damping λ and the speed scale (the parts after them:
+#: :class:`TickOutputs`)
+FO_DAMPING, FO_SPEED_SCALE, _FO_PARTS = range(3)
+
+
 @njit(cache=True, nogil=True)
 def work_sizes(ints, floats, slots):
     """The sizes of the parts of the tick's workspace (see :func:`_tick`), in their order:
     the Kinematics (node rotations and positions, joint axes and anchors), the bodies'
     COMs, the frames' blocks P and G (``slots`` of them), x, J, e, the plan's S and W, Δe,
     Δx, weights, activations (dim each), and two gradients (dof each)."""
-    body_node, row, qmin, offsets = int_part(ints, 14), int_part(ints, 4), float_part(ints, floats, 6), \
-        float_part(ints, floats, 11)
+    body_node, row, qmin, offsets = int_part(ints, P_BODY_NODE), int_part(ints, P_ROW), \
+        float_part(ints, floats, P_QMIN), float_part(ints, floats, P_TREE_OFFSETS)
     nn, n, dim = offsets.shape[0] // 15, qmin.shape[0], row[-1]
     return (12 * nn + 6 * n, 3 * body_node.shape[0], 12 * slots, 6 * slots * n, dim, dim * n, dim,
             3 * SCRATCH_ROWS, WORK_ROWS * n, dim, dim, dim, dim, n, n)
@@ -196,18 +221,18 @@ def _pack_outputs(finite, x, eI, dx, a, dq, tm, nm, achieved, locked, held, side
     """:func:`_tick_parts`'s outputs in :func:`_tick`'s two arrays."""
     dim, n, nc = x.shape[0], q1.shape[0], locked.shape[0]
     m = dx.shape[0]
-    fo = np.empty(2 + 5 * n + pcost.shape[0] + pgrad.size + 10 * pdist.shape[0] + 2 * dim + 3 * m)
-    fo[0], fo[1] = lam, scale
-    k = 2
+    fo = np.empty(_FO_PARTS + 5 * n + pcost.shape[0] + pgrad.size + 10 * pdist.shape[0] + 2 * dim + 3 * m)
+    fo[FO_DAMPING], fo[FO_SPEED_SCALE] = lam, scale
+    k = _FO_PARTS
     for v in (q1, qd, dq, tm, nm, pcost, pgrad.reshape(-1), pdist, pxa.reshape(-1), pxb.reshape(-1),
               pnrm.reshape(-1), x, eI, dx, a, achieved):
         fo[k:k + v.shape[0]] = v
         k += v.shape[0]
-    io = np.empty(5 + 2 * nc, dtype=np.int64)
-    io[0], io[1], io[2], io[3], io[4] = finite, held, iterations, capped, m
+    io = np.empty(IO_LOCKED + 2 * nc, dtype=np.int64)
+    io[IO_FINITE], io[IO_HELD], io[IO_ITERATIONS], io[IO_CAPPED], io[IO_M] = finite, held, iterations, capped, m
     for j in range(nc):
-        io[5 + j] = locked[j]
-        io[5 + nc + j] = side[j]
+        io[IO_LOCKED + j] = locked[j]
+        io[IO_LOCKED + nc + j] = side[j]
     return fo, io
 
 
@@ -221,9 +246,9 @@ class TickOutputs:
 
     def __init__(self, n: int, dim: int, nc: int, potentials: int = 0, pairs: int = 0):
         self.n, self.dim, self.nc = n, dim, nc
-        spans = [slice(2 + k * n, 2 + (k + 1) * n) for k in range(5)]
+        spans = [slice(_FO_PARTS + k * n, _FO_PARTS + (k + 1) * n) for k in range(5)]
         self.q, self.qd, self.dq, self.task_motion, self.nullspace_motion = spans
-        o = 2 + 5 * n
+        o = _FO_PARTS + 5 * n
         #: the collision potentials' parts: costs (potentials,), gradients (potentials × dof),
         #: then over all their pairs distances (pairs,) and points a, b, normals (pairs × 3)
         self.costs, o = slice(o, o + potentials), o + potentials
@@ -235,9 +260,17 @@ class TickOutputs:
         self.x, self.errors = slice(o, o + dim), slice(o + dim, o + 2 * dim)
         self.rows = o + 2 * dim
 
+    def locked(self) -> slice:
+        """The span of the locked joints' flags (n_c,) in ``io``."""
+        return slice(IO_LOCKED, IO_LOCKED + self.nc)
+
+    def warm_start(self) -> slice:
+        """The span of the next tick's warm start (n_c,) in ``io``."""
+        return slice(IO_LOCKED + self.nc, IO_LOCKED + 2 * self.nc)
+
     def active(self, io: NDArray[np.int64]) -> tuple[slice, slice, slice]:
         """The spans of Δx, the activations and the achieved motion (m each) in ``fo``."""
-        m, o = int(io[4]), self.rows
+        m, o = int(io[IO_M]), self.rows
         return slice(o, o + m), slice(o + m, o + 2 * m), slice(o + 2 * m, o + 3 * m)
 
 
@@ -294,7 +327,7 @@ def _gradient(q, alpha, kind, index, qj, qoff, qc, qk, G, GP, g, gc):
 @njit(cache=True, nogil=True)
 def _q_start(ints):
     """Where q starts in the per-tick numbers ``dyn`` (see :func:`_tick`)."""
-    row, kind, cols = int_part(ints, 4), int_part(ints, 8), int_part(ints, 13)
+    row, kind, cols = int_part(ints, P_ROW), int_part(ints, P_KIND), int_part(ints, P_COLS)
     return row[-1] + row.shape[0] - 1 + kind.shape[0] + 2 * cols.shape[0] + _N_PARAMETERS
 
 
@@ -303,7 +336,8 @@ def _kinematics(ints, floats, dyn, given, work, sizes):
     """The Kinematics of the tick's q as the kernels read it (node rotations and positions,
     joint axes and anchors): the one given, else one forward pass into part 0 of the
     workspace (``sizes``: :func:`work_sizes`)."""
-    tree, offsets, qmin = int_part(ints, 16), float_part(ints, floats, 11), float_part(ints, floats, 6)
+    tree, offsets = int_part(ints, P_TREE), float_part(ints, floats, P_TREE_OFFSETS)
+    qmin = float_part(ints, floats, P_QMIN)
     n, nn = qmin.shape[0], offsets.shape[0] // 15  # the tree's nodes: R_off (9), p_off (3) and axis (3) each
     if given[0] != 0.0:  # the Kinematics made in Python (for its criteria or frames): its arrays
         o = 4
@@ -311,7 +345,7 @@ def _kinematics(ints, floats, dyn, given, work, sizes):
                 given[o + 12 * nn:o + 12 * nn + 3 * n].reshape((n, 3)),
                 given[o + 12 * nn + 3 * n:o + 12 * nn + 6 * n].reshape((n, 3)))
     o = _q_start(ints)
-    w = _work_part(work, sizes, 0)
+    w = _work_part(work, sizes, W_KINEMATICS)
     Rn, pn = w[:9 * nn].reshape((nn, 3, 3)), w[9 * nn:12 * nn].reshape((nn, 3))
     axes, anchors = w[12 * nn:12 * nn + 3 * n].reshape((n, 3)), w[12 * nn + 3 * n:].reshape((n, 3))
     K.forward_packed(tree, offsets, dyn[o:o + n], Rn, pn, axes, anchors, True)
@@ -323,9 +357,11 @@ def _potentials(ints, floats, Rn, pn, axes, anchors):
     """The collision potentials at the tick's Kinematics, each from its packed geometry:
     costs (potentials,), gradients (potentials, dof), and over all their pairs distances
     (pairs,), points a, b and normals (pairs, 3)."""
-    parent, jtype, dof, body_node = int_part(ints, 23), int_part(ints, 24), int_part(ints, 25), int_part(ints, 14)
-    cp_ints, cp_ioff, cp_foff, cp_koff = int_part(ints, 26), int_part(ints, 27), int_part(ints, 28), int_part(ints, 29)
-    cp_floats, cp_params = float_part(ints, floats, 14), float_part(ints, floats, 15)
+    parent, jtype, dof = int_part(ints, P_PARENT), int_part(ints, P_JTYPE), int_part(ints, P_DOF)
+    body_node = int_part(ints, P_BODY_NODE)
+    cp_ints, cp_ioff = int_part(ints, P_CP_INTS), int_part(ints, P_CP_IOFF)
+    cp_foff, cp_koff = int_part(ints, P_CP_FOFF), int_part(ints, P_CP_KOFF)
+    cp_floats, cp_params = float_part(ints, floats, P_CP_FLOATS), float_part(ints, floats, P_CP_PARAMS)
     n = axes.shape[0]
     npot, pairs = cp_ioff.shape[0] - 1, cp_koff[-1]
     pcost, pgrad = np.empty(npot), np.empty((npot, n))
@@ -354,17 +390,23 @@ def _tick_parts(H, ints, floats, dyn, given, work, sizes, Rn, pn, axes, anchors,
     3)); when ``finite`` is False (a task or criterion gave NaN or inf) nothing is solved
     and the rest are placeholders."""
     # one call each, not comprehensions: a list of arrays costs reference counting per element
-    I, ioff, woff, code = int_part(ints, 0), int_part(ints, 1), int_part(ints, 2), int_part(ints, 3)
-    row, g1, gF, ecode = int_part(ints, 4), int_part(ints, 5), int_part(ints, 6), int_part(ints, 7)
-    kind, index, qj, qoff = int_part(ints, 8), int_part(ints, 9), int_part(ints, 10), int_part(ints, 11)
-    priority, cols, body_node, rot_dof = int_part(ints, 12), int_part(ints, 13), int_part(ints, 14), int_part(ints, 15)
-    fbody, fheading, fnode = int_part(ints, 17), int_part(ints, 18), int_part(ints, 19)
-    fchain_off, fchain, fslot = int_part(ints, 20), int_part(ints, 21), int_part(ints, 22)
-    wts, half, gain = float_part(ints, floats, 0), float_part(ints, floats, 1), float_part(ints, floats, 2)
-    weight, qc, qk = float_part(ints, floats, 3), float_part(ints, floats, 4), float_part(ints, floats, 5)
-    qmin, qmax, com_flat = float_part(ints, floats, 6), float_part(ints, floats, 7), float_part(ints, floats, 8)
-    Winv0, no_vmax, offsets = float_part(ints, floats, 9), float_part(ints, floats, 10), float_part(ints, floats, 11)
-    fpoint, fweight = float_part(ints, floats, 12), float_part(ints, floats, 13)
+    I, ioff, woff, code = int_part(ints, P_I), int_part(ints, P_IOFF), int_part(ints, P_WOFF), int_part(ints, P_CODE)
+    row, g1, gF, ecode = int_part(ints, P_ROW), int_part(ints, P_G1), int_part(ints, P_GF), int_part(ints, P_ECODE)
+    kind, index, qj = int_part(ints, P_KIND), int_part(ints, P_INDEX), int_part(ints, P_QJ)
+    qoff, priority, cols = int_part(ints, P_QOFF), int_part(ints, P_PRIORITY), int_part(ints, P_COLS)
+    body_node, rot_dof = int_part(ints, P_BODY_NODE), int_part(ints, P_ROT_DOF)
+    fbody, fheading, fnode = int_part(ints, P_FBODY), int_part(ints, P_FHEADING), int_part(ints, P_FNODE)
+    fchain_off, fchain, fslot = int_part(ints, P_FCHAIN_OFF), int_part(ints, P_FCHAIN), int_part(ints, P_FSLOT)
+    velocity, given_rows = int_part(ints, P_VELOCITY), int_part(ints, P_GIVEN_ROWS)
+    tf_code, tf_ints, tf_off = int_part(ints, P_TF_CODE), int_part(ints, P_TF_INTS), int_part(ints, P_TF_OFF)
+    tf_row0, tf_row1 = int_part(ints, P_TF_ROW0), int_part(ints, P_TF_ROW1)
+    wts, half = float_part(ints, floats, P_WTS), float_part(ints, floats, P_HALF)
+    gain, weight = float_part(ints, floats, P_GAIN), float_part(ints, floats, P_WEIGHT)
+    qc, qk = float_part(ints, floats, P_QC), float_part(ints, floats, P_QK)
+    qmin, qmax = float_part(ints, floats, P_QMIN), float_part(ints, floats, P_QMAX)
+    com_flat, Winv0 = float_part(ints, floats, P_COM_LOCAL), float_part(ints, floats, P_WINV)
+    no_vmax, offsets = float_part(ints, floats, P_NO_VMAX), float_part(ints, floats, P_TREE_OFFSETS)
+    fpoint, fweight = float_part(ints, floats, P_FPOINT), float_part(ints, floats, P_FWEIGHT)
     com_local = com_flat.reshape((body_node.shape[0], 3))
     dim, tasks, nc, n = row[-1], row.shape[0] - 1, cols.shape[0], qmin.shape[0]
     xc = dyn[:dim]
@@ -379,9 +421,10 @@ def _tick_parts(H, ints, floats, dyn, given, work, sizes, Rn, pn, axes, anchors,
     warm = np.empty(nc, dtype=np.int64)
     for j in range(nc):
         warm[j] = int(dyn[o + n + j])
+    qd_now = dyn[o + n + nc:o + 2 * n + nc]  # the Kinematics' q̇ (the momenta's x = J q̇)
     nn = offsets.shape[0] // 15  # the tree's nodes: R_off (9), p_off (3) and axis (3) each
     slots, k = int(given[2]), int(given[3])  # frame slots, given gradients
-    com_w = _work_part(work, sizes, 1).reshape((body_node.shape[0], 3))
+    com_w = _work_part(work, sizes, W_COMS).reshape((body_node.shape[0], 3))
     o = 4 + (12 * nn + 6 * n if given[0] != 0.0 else 0)  # past the Kinematics given
     if given[1] != 0.0:  # the blocks of the frames computed in Python (the forms' slots are written
         # over: ``given`` is made for this tick)
@@ -389,16 +432,20 @@ def _tick_parts(H, ints, floats, dyn, given, work, sizes, Rn, pn, axes, anchors,
         Gg = given[o + 12 * slots:o + 12 * slots + 6 * slots * n].reshape((slots, 6, n))
         o += 12 * slots + 6 * slots * n
     else:
-        Pg, Gg = (_work_part(work, sizes, 2).reshape((slots, 4, 3)),
-                  _work_part(work, sizes, 3).reshape((slots, 6, n)))
+        Pg, Gg = (_work_part(work, sizes, W_P).reshape((slots, 4, 3)),
+                  _work_part(work, sizes, W_G).reshape((slots, 6, n)))
         Pg[:] = 0.0
         Gg[:] = 0.0
     G = given[o:o + k * n].reshape((k, n))
-    x, J, e = _work_part(work, sizes, 4), _work_part(work, sizes, 5).reshape((dim, n)), _work_part(work, sizes, 6)
-    S, W = _work_part(work, sizes, 7).reshape((SCRATCH_ROWS, 3)), _work_part(work, sizes, 8).reshape((WORK_ROWS, n))
-    eI, dx, w, a = (_work_part(work, sizes, 9), _work_part(work, sizes, 10), _work_part(work, sizes, 11),
-                    _work_part(work, sizes, 12))
-    g, gc = _work_part(work, sizes, 13), _work_part(work, sizes, 14)
+    o += k * n
+    rg = given_rows.shape[0]  # the rows of the tasks evaluated in Python: x, J, e
+    gx, gJ = given[o:o + rg], given[o + rg:o + rg + rg * n].reshape((rg, n))
+    ge = given[o + rg + rg * n:o + 2 * rg + rg * n]
+    x, J, e = _work_part(work, sizes, W_X), _work_part(work, sizes, W_J).reshape((dim, n)), _work_part(work, sizes, W_E)
+    S, W = _work_part(work, sizes, W_S).reshape((SCRATCH_ROWS, 3)), _work_part(work, sizes, W_W).reshape((WORK_ROWS, n))
+    eI, dx, w, a = (_work_part(work, sizes, W_EI), _work_part(work, sizes, W_DX), _work_part(work, sizes, W_WEIGHTS),
+                    _work_part(work, sizes, W_ACTIVATIONS))
+    g, gc = _work_part(work, sizes, W_GRADIENT), _work_part(work, sizes, W_GRADIENT_SCRATCH)
     forms_kernel(axes, anchors, Rn, pn, fbody, fheading, fnode, fchain_off, fchain, fslot, fpoint, fweight, Pg, Gg)
     dt, lam, lam_min, lam_max, eps, brake, margin, zone, acc_dt2, lam_n = p[0], p[1], p[2], p[3], p[4], p[5], p[6], \
         p[7], p[8], p[9]
@@ -407,7 +454,20 @@ def _tick_parts(H, ints, floats, dyn, given, work, sizes, Rn, pn, axes, anchors,
         K.body_coms(body_node, Rn, pn, com_local, com_w)
     _plan_with_errors(axes, anchors, Rn, pn, com_w, H, I, ioff, wts, woff, code, row, g1, gF, Pg, Gg, x, J, ecode,
                       xc, e, S, W)
-    m = _rows(e, half, gain, act, weight, row, J, eI, dx, w, a)
+    if tf_code.shape[0]:  # the tasks of a compiled form of their own (actionframes.task_form)
+        parent, jtype, dof = int_part(ints, P_PARENT), int_part(ints, P_JTYPE), int_part(ints, P_DOF)
+        mass = float_part(ints, floats, P_MASS)
+        inertia_local = float_part(ints, floats, P_INERTIA_LOCAL).reshape((body_node.shape[0], 3, 3))
+        task_forms_kernel(tf_code, tf_ints, tf_off, tf_row0, parent, jtype, dof, body_node, mass, inertia_local, axes,
+                          anchors, Rn, com_w, q, qd_now, x, J, np.empty((3, n)))
+        for k in range(tf_code.shape[0]):  # their error: the difference
+            for r in range(tf_row0[k], tf_row1[k]):
+                e[r] = xc[r] - x[r]
+    for i in range(rg):
+        r = given_rows[i]
+        x[r], e[r] = gx[i], ge[i]
+        J[r] = gJ[i]
+    m = _rows(e, half, gain, act, weight, row, velocity, xc, dt, J, eI, dx, w, a)
     Jm, dx, w, a = J[:m], dx[:m], w[:m], a[:m]
     has_g = _gradient(q, alpha, kind, index, qj, qoff, qc, qk, G, pgrad, g, gc)
     s = 0.0  # NaN or inf anywhere makes this sum of squares non-finite
@@ -483,7 +543,9 @@ class CompiledTick:
     """The fixed inputs of the compiled tick for one set of tasks and criteria.
 
     Args:
-        plan: the tasks' plan, every task in stacking order, standard errors.
+        plan: the tasks' plan (made with ``given=True``), every task in stacking order: those
+            it does not compute (:attr:`~actionframes.plan.DescriptorPlan.reasons`) are
+            evaluated in Python each tick and their rows passed in (:meth:`run`).
         slots: the task slots in stacking order (``gain``, ``half``, ``task.weight``).
         criteria: the criterion slots (``name``, ``criterion``, ``alpha``, read each tick) in
             the order they were added.
@@ -506,6 +568,8 @@ class CompiledTick:
         self._criteria = criteria
         #: the slots of the criteria evaluated in Python (not joint-space quadratics)
         self.python: list[Any] = []
+        #: name → why the criterion is evaluated in Python (those that are)
+        self.reasons: dict[str, str] = {}
         #: name → form of the joint-space quadratics (their records are made from it on access)
         self.quadratic: dict[str, JointQuadratic] = {}
         #: name → (index, first and end pair, pair names) of the collision potentials computed in
@@ -531,6 +595,9 @@ class CompiledTick:
                 kind.append(1)
                 index.append(len(self.python))
                 self.python.append(slot)
+                self.reasons[name] = ("it gives hard minimum distances (its evaluate and rows are Python's)"
+                                      if criterion.has_min_distances else
+                                      "it has no compiled form (neither joint_quadratic nor collision_potential)")
             else:
                 kind.append(0)
                 index.append(len(offsets) - 1)
@@ -542,7 +609,28 @@ class CompiledTick:
         qj = np.concatenate(joints) if joints else np.zeros(0, dtype=np.int64)
         qc = np.concatenate(centres) if centres else np.zeros(0)
         qk = np.concatenate(stiffness) if stiffness else np.zeros(0)
-        self._need_com = bool(np.any(plan._code == 6))  # a COM effector: the bodies' COMs
+        #: the slots of the tasks evaluated in Python, with their rows, in stacking order
+        self.given_tasks: list[tuple[Any, slice]] = []
+        #: task name → why it is evaluated in Python (those that are)
+        self.task_reasons: dict[str, str] = {}
+        task_forms: list[tuple[Any, slice, Any]] = []  # the tasks of a compiled form of their own
+        for s, r, why in zip(slots, plan.slices, plan.reasons):
+            if why is None:
+                continue
+            declared = s.task.compiled_form()
+            if declared is not None:
+                tf = checked_form(declared, s.name, s.task, robot.dof, len(robot.bodies))
+                if standard_error_code(s.task, "position") >= 0:
+                    task_forms.append((s, r, tf))
+                    continue
+                why = "its error is its own, not the difference its compiled form has"
+            self.given_tasks.append((s, r))
+            self.task_reasons[s.name] = why
+        given_rows = np.array([i for _, r in self.given_tasks for i in range(r.start, r.stop)], dtype=np.int64)
+        tf_ints = [f.ints() for _, _, f in task_forms]
+        # a COM effector or a momentum: the bodies' COMs
+        self._need_com = (bool(np.any(plan._code == PLAN_CODES["com"]))
+                          or any(f.kind != "joint" for _, _, f in task_forms))
         # the derived frames given by their forms are computed in the call; the others in Python
         forms = [as_form(f.form(), repr(f)) if isinstance(f, DerivedFrame) else None for f in plan._frames]
         slots_f = [i for i, f in enumerate(forms) if f is not None]
@@ -550,8 +638,10 @@ class CompiledTick:
             [f for f in forms if f is not None], robot, [repr(plan._frames[i]) for i in slots_f], slots_f)
         #: whether some frames are computed in Python (from a Kinematics made before the call)
         self.python_frames = len(slots_f) < len(forms)
+        #: the frames computed in Python
+        self.frames_in_python = [f for f, form in zip(plan._frames, forms) if form is None]
         #: whether a tick needs a Kinematics made in Python: for the Python criteria or frames
-        self.needs_kinematics = bool(self.python) or self.python_frames
+        self.needs_kinematics = bool(self.python) or self.python_frames or bool(self.given_tasks)
         self._slots = max(len(forms), 1)  # the frames' slots of the blocks (one, unused, when none)
         self._nothing_given = np.array([0.0, 0.0, self._slots, 0.0])  # _tick's ``given`` when nothing is
         tree, tree_offsets = robot._tree
@@ -563,37 +653,70 @@ class CompiledTick:
                    "fheading": fheading, "fnode": fnode, "fchain_off": fchain_off, "fchain": fchain, "fslot": fslot,
                    "parent": robot._parent, "jtype": robot._jtype, "dof": robot._dof,
                    "cp_ints": np.concatenate(cp_ints) if cp_ints else np.zeros(0, dtype=np.int64),
-                   "cp_ioff": np.array(cp_ioff), "cp_foff": np.array(cp_foff), "cp_koff": np.array(cp_koff)}
+                   "cp_ioff": np.array(cp_ioff), "cp_foff": np.array(cp_foff), "cp_koff": np.array(cp_koff),
+                   "velocity": np.array([s.task.velocity_level for s in slots], dtype=np.int64),
+                   "given_rows": given_rows,
+                   "tf_code": np.array([FORM_CODES[f.kind] for _, _, f in task_forms], dtype=np.int64),
+                   "tf_ints": np.concatenate(tf_ints) if tf_ints else np.zeros(0, dtype=np.int64),
+                   "tf_off": np.cumsum([0] + [a.size for a in tf_ints]),
+                   "tf_row0": np.array([r.start for _, r, _ in task_forms], dtype=np.int64),
+                   "tf_row1": np.array([r.stop for _, r, _ in task_forms], dtype=np.int64)}
         parts_f = {"wts": plan._w, "half": half, "gain": np.array([s.gain for s in slots], dtype=np.float64),
-                   "weight": np.concatenate([np.asarray(s.task.weight, dtype=np.float64) for s in slots]),
+                   "weight": np.concatenate([np.asarray(s.task.weight, dtype=np.float64) for s in slots]
+                                            or [np.zeros(0)]),
                    "qc": qc, "qk": qk,
                    "qmin": robot.q_min, "qmax": robot.q_max, "com_local": robot._com_local, "Winv": solver._Winv,
                    "no_vmax": solver._no_vmax, "tree_offsets": tree_offsets, "fpoint": fpoint, "fweight": fweight,
                    "cp_floats": np.concatenate(cp_floats) if cp_floats else np.zeros(0),
-                   "cp_params": np.concatenate(cp_params) if cp_params else np.zeros(0)}
+                   "cp_params": np.concatenate(cp_params) if cp_params else np.zeros(0),
+                   "mass": robot._mass, "inertia_local": robot._inertia_local}
         self._ints, self._floats = pack([parts_i[k] for k in INT_PARTS], [parts_f[k] for k in FLOAT_PARTS])
         #: name → rows of every task, in stacking order
         self.rows = {s.name: r for s, r in zip(slots, plan.slices)}
         self.names = [s.name for s in slots]
+        #: name → the task's place in the stacking order
+        self.index = {name: k for k, name in enumerate(self.names)}
+        self._no_jacobians: dict[int, NDArray[np.float64]] = {}
         #: where the parts of :meth:`run`'s outputs are
         self.outputs = TickOutputs(robot.dof, dim, solver.cols.shape[0], len(self.potentials), cp_koff[-1])
         #: the robot's tree it was made for (objects added since: make a new one)
         self.tree = robot._tree
         #: the call's scratch (its parts: :func:`work_sizes`), held here so that the call can
         #: pass its views without reference counting (:mod:`actionframes.borrowed`)
-        self._work = np.empty(sum(work_sizes(self._ints, self._floats, self._slots)))
+        self._sizes = work_sizes(self._ints, self._floats, self._slots)
+        self._work = np.empty(sum(self._sizes))
         self._parameters: tuple = ()  # the last tick's PARAMETERS, and as an array
         self._parameter_array = np.zeros(0)
 
+    def no_jacobian(self, dim: int) -> NDArray[np.float64]:
+        """Zeros (dim, dof), read-only: the Jacobian passed for a task at activation 0 (its
+        rows are left out)."""
+        Z = self._no_jacobians.get(dim)
+        if Z is None:
+            Z = self._no_jacobians[dim] = np.zeros((dim, self.solver.robot.dof))
+            Z.flags.writeable = False
+        return Z
+
+    def active_rows(self, io: NDArray[np.int64]) -> tuple[NDArray[np.float64], ...]:
+        """Copies of the rows the last :meth:`run` solved: J (m, dof), weights and
+        activations (m,) (read from the call's workspace)."""
+        m, n = int(io[IO_M]), self.solver.robot.dof
+        ends = np.cumsum(self._sizes)
+        part = lambda k: self._work[ends[k] - self._sizes[k]:ends[k]]  # noqa: E731
+        return (part(W_J)[:m * n].reshape((m, n)).copy(), part(W_WEIGHTS)[:m].copy(),
+                part(W_ACTIVATIONS)[:m].copy())
+
     def run(self, kin: Kinematics | None, xcs: list[NDArray[np.float64]], act: list[float],
             gradients: list[NDArray[np.float64]], q: NDArray[np.float64], qd: NDArray[np.float64] | None,
-            dt: float) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
+            dt: float, task_rows: tuple[list[Any], list[Any], list[Any]] = ([], [], []),
+            qd_now: NDArray[np.float64] | None = None) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
         """The packed outputs of :func:`_tick` (:attr:`outputs` says where each part is) for
         the tick from q toward the tasks' commanded targets ``xcs``, with their activations
         ``act``, the gradients of :attr:`python` (unscaled, in their order; a zero
         placeholder for those at α = 0), the last q̇ and ``dt`` [s]; ``kin`` is the
         Kinematics of q (the body-rate convention) when :attr:`needs_kinematics`, else
-        None."""
+        None; ``task_rows`` = (values, Jacobians, errors) of :attr:`given_tasks`, in their
+        order; ``qd_now`` the Kinematics' q̇ (default zeros), for the momenta."""
         alphas = [slot.alpha for slot in self._criteria]
         sv = self.solver
         given = self._nothing_given
@@ -606,15 +729,21 @@ class CompiledTick:
                 Pg, Gg = self.plan._frame_arrays(kin)
                 parts += [Pg.reshape(-1), Gg.reshape(-1)]
             parts += [gr.reshape(-1) for gr in gradients]
+            xs, Js, es = task_rows
+            parts += xs
+            parts += [Jt.reshape(-1) for Jt in Js]
+            parts += es
             given = np.concatenate(parts)
         vmax_dt, brake, vprev_dt, acc_dt2 = sv._tick_settings(dt, qd)
         parameters = (dt, sv.damping, sv.damping_min, sv.damping_max, sv.singular_threshold, brake, sv.limit_margin,
                       sv.limit_zone, acc_dt2, sv.nullspace_damping, sv.adaptive, sv.lock_limits, self._need_com)
         if parameters != self._parameters:  # dt or the solver's settings changed (a tuple to an array: 1 µs)
             self._parameters, self._parameter_array = parameters, np.array(parameters, dtype=np.float64)
-        dyn = np.concatenate((*xcs, act + alphas, vprev_dt, vmax_dt, self._parameter_array, q, sv._warm_side))
+        dyn = np.concatenate((*xcs, act + alphas, vprev_dt, vmax_dt, self._parameter_array, q, sv._warm_side,
+                              np.zeros(q.shape[0]) if qd_now is None else qd_now))
         tick = _tick_with_potentials if self.potentials else _tick
         return tick(self.plan._H, self._ints, self._floats, dyn, given, self._work)
 
 
-__all__ = ["CompiledTick", "INTERVAL_BLEND"]
+__all__ = ["CompiledTick", "INTERVAL_BLEND", "IO_FINITE", "IO_HELD", "IO_ITERATIONS", "IO_CAPPED", "IO_M",
+           "FO_DAMPING", "FO_SPEED_SCALE"]

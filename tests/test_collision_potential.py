@@ -22,7 +22,7 @@ from actionframes.errors import ConfigurationError, ParameterError
 from actionframes.geometry import Collision, Sphere
 from actionframes.robot import Robot
 from actionframes.solver import Solver, SolveResult
-from actionframes.testing import ConformanceError, check_criterion_gradient
+from actionframes.testing import ConformanceError, ReferenceSolver, check_criterion_gradient
 
 PAIRS = [("r_hand", "l_thigh"), ("r_forearm", "upper_body"), ("r_hand", "ball")]
 
@@ -41,10 +41,6 @@ class Avoid(Criterion):
         return self.form
 
 
-class TaskByTaskSolver(Solver):
-    """The same solver; a subclass, so that the controller evaluates the tasks one by one."""
-
-
 def _robot():
     robot = actionframes.load_robot("humanoid")
     robot.add_object("ball", [Collision(Sphere(0.04))], position=(0.35, -0.25, 0.75))
@@ -52,7 +48,7 @@ def _robot():
 
 
 def _controller(robot, compiled: bool) -> Controller:
-    c = Controller(robot, solver=(Solver if compiled else TaskByTaskSolver)(robot))
+    c = Controller(robot, solver=(Solver if compiled else ReferenceSolver)(robot))
     load = registry.load_task
     c.add_task("l_foot", load("pose")(robot, effector="l_sole"))
     c.add_task("r_foot", load("pose")(robot, effector="r_sole"))
@@ -181,7 +177,7 @@ def test_the_potential_on_a_public_robots_mesh_hulls_equals_the_tick_task_by_tas
     runs = []
     for compiled in (True, False):
         robot = Robot.from_urdf(urdf, floating_base=False)
-        c = Controller(robot, solver=(Solver if compiled else TaskByTaskSolver)(robot),
+        c = Controller(robot, solver=(Solver if compiled else ReferenceSolver)(robot),
                        q0=(0.0, -0.4, 0.0, -2.2, 0.0, 1.9, 0.8, 0.02, 0.02))
         c.add_task("hand", registry.load_task("position")(robot, effector="panda_hand"), target=(0.12, 0.10, 0.08),
                    trajectory="attractor")

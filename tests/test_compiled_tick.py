@@ -13,13 +13,10 @@ from actionframes.criterion import Criterion, CriterionValue, JointQuadratic
 from actionframes.errors import ConfigurationError, ParameterError
 from actionframes.geometry import Collision, Sphere
 from actionframes.solver import Solver
-from actionframes.testing import ConformanceError, check_criterion_gradient
+from actionframes.task import Task
+from actionframes.testing import ConformanceError, ReferenceSolver, check_criterion_gradient
 
 GROUPS = [["r_upper_arm", "r_forearm", "r_hand"], ["upper_body", "l_thigh", "r_thigh", "head"]]
-
-
-class TaskByTaskSolver(Solver):
-    """The same solver; a subclass, so that the controller evaluates the tasks one by one."""
 
 
 def _run(compiled: bool, priority: int = 0, ticks: int = 60) -> tuple[Controller, list]:
@@ -30,7 +27,7 @@ def _run(compiled: bool, priority: int = 0, ticks: int = 60) -> tuple[Controller
     are a level below the others."""
     robot = actionframes.load_robot("humanoid")
     robot.add_object("ball", [Collision(Sphere(0.03))], position=(1.0, 0.2, 1.0))
-    make = Solver if compiled else TaskByTaskSolver
+    make = Solver if compiled else ReferenceSolver
     c = Controller(robot, solver=make(robot, acceleration_limit=300.0, damping=0.02))
     load = registry.load_task
     c.add_task("l_foot", load("pose")(robot, effector="l_sole"))
@@ -83,7 +80,7 @@ def test_the_compiled_tick_equals_the_tick_task_by_task(priority):
     assert fast[25].solver.requested.size == 12 + 2 + 2 + 3 + 3  # ... and blend in
 
 
-def test_the_tick_leaves_the_compiled_path_when_it_does_not_apply():
+def test_every_tick_is_compiled_unless_the_solver_solves_in_its_own_way():
     robot = actionframes.load_robot("humanoid")
     c = Controller(robot)
     load = registry.load_task
@@ -95,9 +92,171 @@ def test_the_tick_leaves_the_compiled_path_when_it_does_not_apply():
     c.add_criterion(registry.load_criterion("joint_limits")(robot))
     assert c.compiled
     d = Controller(robot)
-    d.add_task("joint", load("joint")(robot, joints=["r_elbow"]))  # a task off the algebra
-    assert not d.compiled
-    d.step(0.01)  # and it steps task by task
+    d.add_task("height", _Height(robot))  # a task off the algebra: evaluated in Python, rows passed in
+    assert d.compiled
+    d.step(0.01)
+    assert Controller(robot, solver=_PlainSubclass(robot)).compiled  # a subclass keeps Solver's solve
+    e = Controller(robot, solver=ReferenceSolver(robot))  # a solve of its own: the tick task by task
+    e.add_task("height", _Height(robot))
+    assert not e.compiled
+    e.step(0.01)
+
+
+class _PlainSubclass(Solver):
+    """A Solver subclass that does not change the solve."""
+
+
+class _Height(Task):
+    """A third party's task in numpy: the z of a body's origin (one row), ``value`` and
+    ``jacobian`` of its own."""
+
+    dim = 1
+
+    def __init__(self, robot, body: str = "r_hand", **kwargs):
+        self.body = body
+        super().__init__(robot, **kwargs)
+
+    def value(self, kin):
+        return kin.position(self.body)[2:]
+
+    def jacobian(self, kin):
+        return kin.translational_jacobian(self.body)[2:]
+
+
+class _Spread(Task):
+    """Six rows in numpy, with an error of its own (a damped difference): both hands'
+    positions relative to the head."""
+
+    dim = 6
+
+    def value(self, kin):
+        head = kin.position("head")
+        return np.concatenate([kin.position("r_hand") - head, kin.position("l_hand") - head])
+
+    def jacobian(self, kin):
+        h = kin.translational_jacobian("head")
+        return np.concatenate([kin.translational_jacobian("r_hand") - h, kin.translational_jacobian("l_hand") - h])
+
+    def error(self, target, value):
+        return 0.8 * (np.asarray(target) - np.asarray(value))
+
+
+class _OwnError(Task):
+    """A task on the algebra (the built-in position) whose error is not the standard one."""
+
+    def __init__(self, robot):
+        self.inner = registry.load_task("position")(robot, effector="l_hand_tip", components="xz")
+        self.dim = 2
+        super().__init__(robot)
+        self.algebra = self.inner.algebra
+
+    def value(self, kin):
+        return self.inner.value(kin)
+
+    def jacobian(self, kin):
+        return self.inner.jacobian(kin)
+
+    def error(self, target, value):
+        return np.tanh(np.asarray(target) - np.asarray(value))
+
+
+def _mixed(reference: bool, priority: int) -> tuple[Controller, list]:
+    """Plan tasks mixed with tasks evaluated in Python (a numpy task of one and of six rows,
+    one with its own error on the algebra, the joint and momentum tasks, a distance
+    recorded only), with an interval on one, gains, a ramp, priorities, a criterion with
+    hard minimum distances. (No acceleration bound: with it, the solver's rounding in the
+    compiled call and in Python, 1e-14 apart, grows past 1e-12 in this scene within 40
+    ticks; the test above has one.)"""
+    robot = actionframes.load_robot("humanoid")
+    robot.add_object("ball", [Collision(Sphere(0.05))], position=(0.35, -0.25, 0.75))
+    sv = (ReferenceSolver if reference else Solver)(robot, damping=0.02)
+    c = Controller(robot, solver=sv)
+    load = registry.load_task
+    c.add_task("l_foot", load("pose")(robot, effector="l_sole"))
+    c.add_task("height", _Height(robot), target=([0.85, 0.95],), priority=priority)
+    c.add_task("r_foot", load("pose")(robot, effector="r_sole"))
+    c.add_task("spread", _Spread(robot), gain=0.5, priority=priority, activation=0.0)
+    c.add_task("own", _OwnError(robot), priority=priority)
+    hand = load("position")(robot, effector="r_hand_tip")
+    c.add_task("hand", hand, target=hand.value(c.kinematics) + (0.1, -0.05, 0.1), trajectory="min_jerk",
+               priority=2 * priority)
+    c.add_task("elbow", load("joint")(robot, joints=["l_elbow"]), target=(0.6,), trajectory="attractor",
+               priority=priority)
+    c.add_task("momentum", load("linear_momentum")(robot, components="xy"), target=(0.0, 0.0),
+               priority=2 * priority)
+    c.add_task("spin", load("angular_momentum")(robot), activation=0.0)
+    c.add_task("clearance", load("distance")(robot, effector="r_hand", reference="ball"), activation=0.0)
+    c.add_criterion(registry.load_criterion("joint_limits")(robot), alpha=0.5)
+    c.add_criterion(registry.load_criterion("collision")(robot, groups=GROUPS, d_min=0.01), alpha=1.0)
+    assert c.compiled is not reference
+    records = []
+    for k in range(40):
+        if k == 10:
+            c.set_activation("spread", 1.0, duration=0.1)
+        records.append(c.step(0.01))
+    return c, records
+
+
+@pytest.mark.parametrize("priority", [0, 1], ids=["one level", "three levels"])
+def test_tasks_evaluated_in_python_enter_the_compiled_tick_as_the_reference_tick_has_them(priority):
+    (cc, fast), (_, slow) = _mixed(False, priority), _mixed(True, priority)
+    python = cc.evaluated_in_python()
+    # the built-ins joint and momenta are compiled (the distance not yet)
+    assert set(python["tasks"]) == {"height", "spread", "own", "clearance"}
+    assert "no 'algebra'" in python["tasks"]["height"] and "error is its own" in python["tasks"]["own"]
+    for a, b in zip(fast, slow):
+        np.testing.assert_allclose(a.q, b.q, rtol=0, atol=1e-12)
+        for name in a.errors:
+            np.testing.assert_allclose(a.errors[name], b.errors[name], rtol=0, atol=1e-12, err_msg=name)
+            np.testing.assert_allclose(a.values[name], b.values[name], rtol=0, atol=1e-12, err_msg=name)
+            assert a.activations[name] == b.activations[name]
+        sa, sb = a.solver, b.solver
+        for field in ("dq", "requested", "achieved", "activation", "task_motion", "nullspace_motion"):
+            np.testing.assert_allclose(getattr(sa, field), getattr(sb, field), rtol=0, atol=1e-12, err_msg=field)
+        assert (sa.locked, sa.iterations, sa.capped) == (sb.locked, sb.iterations, sb.capped)
+    assert fast[5].solver.requested.size == 12 + 1 + 2 + 3 + 1 + 2  # the spread, spin and clearance are off
+    assert fast[-1].solver.requested.size == 12 + 1 + 6 + 2 + 3 + 1 + 2  # ... the spread blended in
+    assert abs(fast[-1].values["elbow"][0] - 0.6) < abs(fast[0].values["elbow"][0] - 0.6)  # it moved
+
+
+def test_a_momentum_in_another_frame_and_a_joint_task_on_a_floating_bodys_angle_are_evaluated_in_python():
+    robot = actionframes.load_robot("humanoid")
+    c = Controller(robot)
+    load = registry.load_task
+    c.add_task("spin", load("angular_momentum")(robot, expressed_in="upper_body"))
+    c.add_task("yaw", load("joint")(robot, joints=["base_rz", "r_elbow"]))
+    c.add_task("elbow", load("joint")(robot, joints=["r_elbow"]))
+    assert set(c.evaluated_in_python()["tasks"]) == {"spin", "yaw"}
+    assert "'spin'" in c.explain() and "'elbow'" not in c.explain()
+    c.step(0.01)
+
+
+def test_a_wrong_compiled_form_is_named():
+    from actionframes.task_form import TaskForm
+
+    robot = actionframes.load_robot("humanoid")
+
+    class Wrong(_Height):
+        def compiled_form(self):
+            return TaskForm("joint", dofs=np.array([0, 1]))  # two rows; the task has one
+
+    c = Controller(robot)
+    c.add_task("wrong", Wrong(robot))
+    with pytest.raises(ConfigurationError, match=r"task 'wrong' \(Wrong\): compiled_form has 2 row"):
+        c.step(0.01)
+
+
+def test_a_python_task_of_the_wrong_shape_is_named():
+    robot = actionframes.load_robot("humanoid")
+
+    class Flat(_Height):
+        def jacobian(self, kin):
+            return np.zeros(robot.dof)  # (dof,), not (1, dof)
+
+    c = Controller(robot)
+    c.add_task("flat", Flat(robot))
+    with pytest.raises(ConfigurationError, match=r"task 'flat' \(Flat\): its jacobian has shape"):
+        c.step(0.01)
 
 
 class _Quadratic(Criterion):
@@ -173,7 +332,7 @@ def _push(compiled: bool) -> list:
     robot = actionframes.load_robot("humanoid")
     tip = robot.kinematics(robot.q_home).position("r_hand_tip")
     robot.add_object("ball", [Collision(Sphere(0.04))], position=tip + (0.15, 0.0, 0.0))
-    make = Solver if compiled else TaskByTaskSolver
+    make = Solver if compiled else ReferenceSolver
     c = Controller(robot, solver=make(robot))
     load = registry.load_task
     c.add_task("l_foot", load("pose")(robot, effector="l_sole"))

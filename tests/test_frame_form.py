@@ -16,7 +16,7 @@ from actionframes.controller import Controller
 from actionframes.errors import ConfigurationError, ParameterError
 from actionframes.frame import DerivedFrame, FrameForm
 from actionframes.solver import Solver
-from actionframes.testing import ConformanceError, check_frame
+from actionframes.testing import ConformanceError, ReferenceSolver, check_frame
 
 POINTS = ((0.0, 0.0, 0.02), (0.01, 0.0, 0.0))
 WEIGHTS = (0.3, 0.7)
@@ -34,10 +34,6 @@ class HandsFrame(DerivedFrame):
 
     def form(self):
         return FrameForm(bodies=self._bodies, points=POINTS, weights=WEIGHTS, axes=self.axes)
-
-
-class TaskByTaskSolver(Solver):
-    """The same solver; a subclass, so that the controller evaluates the tasks one by one."""
 
 
 @pytest.fixture(scope="module")
@@ -70,7 +66,7 @@ def test_a_form_gives_the_weighted_mean_of_its_points_and_the_mean_heading(robot
 
 
 def _controller(robot, compiled):
-    c = Controller(robot, solver=(Solver if compiled else TaskByTaskSolver)(robot))
+    c = Controller(robot, solver=(Solver if compiled else ReferenceSolver)(robot))
     load = registry.load_task
     c.add_task("l_foot", load("pose")(robot, effector="l_sole"))
     c.add_task("r_foot", load("pose")(robot, effector="r_sole"))
@@ -176,7 +172,7 @@ def test_the_support_and_com_forms_on_a_public_humanoid():
     for frame in (registry.load_frame("support")(g1, **feet), registry.load_frame("com")(g1)):
         assert check_frame(frame, configurations=2).passed
     runs = []
-    for make in (Solver, TaskByTaskSolver):
+    for make in (Solver, ReferenceSolver):
         c = Controller(g1, solver=make(g1))
         for side, body in feet.items():
             c.add_task(side, registry.load_task("pose")(g1, effector=body))

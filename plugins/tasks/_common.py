@@ -13,6 +13,7 @@ from actionframes import descriptor
 from actionframes.frame import Frame
 from actionframes.frames import resolve_frame
 from actionframes.relative import Evaluation
+from actionframes.task_form import TaskForm
 
 if TYPE_CHECKING:  # pragma: no cover
     from actionframes.kinematics import Kinematics
@@ -71,6 +72,7 @@ class MomentumTask(EvaluatedTask):
         bodies = mass_bodies(robot, root, "root", owner)  # checks that some body has mass
         # None: the whole robot, the Kinematics' cached fast path
         self._body_list = None if root is None else [int(b) for b in bodies]
+        self._bodies = bodies  # those with mass (the others add nothing)
         self.root = None if root is None else robot.bodies[robot.body_index(root)].name
         self.expressed_in = self._frame(robot, expressed_in, "expressed_in")
         self._world = type(self.expressed_in).__name__ == "WorldFrame"
@@ -83,6 +85,16 @@ class MomentumTask(EvaluatedTask):
     @abstractmethod
     def _jacobian(self, kin: Kinematics) -> NDArray[np.float64]:
         """The momentum Jacobian in world axes, (3, dof)."""
+
+    #: the momentum's form kind (``"linear_momentum"``, ``"angular_momentum"``)
+    form_kind: str
+
+    def compiled_form(self) -> TaskForm | None:
+        """The momentum over the task's bodies in world axes; None when expressed in
+        another frame (its rotation is not part of the form)."""
+        if not self._world:
+            return None
+        return TaskForm(self.form_kind, bodies=self._bodies, rows=self._rows)
 
     def evaluate(self, kin: Kinematics) -> Evaluation:
         """J = (A_F0 W)[rows] with W = :meth:`_jacobian`, x = J q̇."""

@@ -10,6 +10,7 @@ from numpy.typing import ArrayLike
 from actionframes import parameters as par
 from actionframes.base_rotation import angle_rates
 from actionframes.relative import Evaluation
+from actionframes.task_form import TaskForm
 
 from ._common import EvaluatedTask
 
@@ -56,6 +57,11 @@ class JointTask(EvaluatedTask):
         S[np.arange(self.dim), self._index] = 1.0
         S.flags.writeable = False
         return S
+
+    def compiled_form(self) -> TaskForm | None:
+        """x = q[joints], J the selection; None when a row names a floating body's angle
+        (its row depends on the angles, see the class docstring)."""
+        return None if self._angles else TaskForm("joint", dofs=self._index)
 
     def evaluate(self, kin: Kinematics) -> Evaluation:
         S = self._S

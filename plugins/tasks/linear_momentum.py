@@ -31,6 +31,8 @@ class LinearMomentumTask(MomentumTask):
         weight: weight of the rows, scalar or one per component.
     """
 
+    form_kind = "linear_momentum"
+
     def __init__(self, robot: Robot, *, root: str | None = None, components: str = "xyz",
                  expressed_in: Any = "world", target: ArrayLike | None = None, weight: ArrayLike = 1.0):
         self._setup(robot, root, components, expressed_in)
