@@ -607,6 +607,30 @@ class Controller:
                 (xs if what == "value" else Js if what == "jacobian" else es).append(a)
         return xs, Js, es
 
+    def _active_rows(self, kin: Kinematics, dt: float, acts: list[float]) -> tuple[Any, ...]:
+        """The rows the tick solved, formed again in Python (the same, to rounding; the
+        call's own are overwritten by its solve): J (m, dof), Δx, weights and activations
+        (m,), and the rows per priority level."""
+        plan = self._plan
+        assert plan is not None
+        order = self._order
+        xcs = [slot.generator.value for slot in order]
+        _, J, e = plan.evaluate_errors(kin, np.concatenate(xcs) if xcs else np.zeros(0))
+        keep, dxs, ws, row_as = [], [], [], []
+        for slot, rows, xc, a in zip(order, plan.slices, xcs, acts):
+            if a <= 0.0:
+                continue
+            ek, row_a = (e[rows], np.ones(slot.task.dim)) if slot.half is None else interval_error(e[rows], slot.half)
+            keep.append(np.arange(rows.start, rows.stop))
+            dxs.append(xc * dt if slot.task.velocity_level else (ek if slot.gain == 1.0 else slot.gain * ek))
+            ws.append(slot.task.weight)
+            row_as.append(a * row_a)
+        levels = level_sizes([(slot.priority, slot.task.dim) for slot, a in zip(order, acts) if a > 0.0])
+        if not keep:
+            return self._no_rows, np.zeros(0), None, None, levels
+        idx = np.concatenate(keep)
+        return J[idx], np.concatenate(dxs), np.concatenate(ws), np.concatenate(row_as), levels
+
     def _keep_min_distances(self, ct: CompiledTick, fo: NDArray[np.float64], io: NDArray[np.int64], dt: float,
                             crit: Mapping[str, CriterionValue], res: SolveResult, acts: list[float],
                             qd_last: NDArray[np.float64] | None) -> SolveResult:
@@ -617,9 +641,7 @@ class Controller:
         Jd, b = stacked_rows(kin, self._bounding)
         if b.shape[0] == 0 or not np.any(b - Jd @ res.dq > MIN_DISTANCE_TOLERANCE):
             return res
-        J, w, act = ct.active_rows(io)
-        dx = fo[ct.outputs.active(io)[0]].copy()
-        levels = level_sizes([(slot.priority, slot.task.dim) for slot, a in zip(self._order, acts) if a > 0.0])
+        J, dx, w, act, levels = self._active_rows(kin, dt, acts)
         grad = None
         for name, cs in self._criteria.items():
             if cs.alpha > 0.0:

@@ -71,24 +71,27 @@ def test_a_third_party_task_on_the_algebra_joins_the_plan(robot):
     np.testing.assert_allclose(J[plan.slices[1]], height.jacobian(kin), atol=1e-14)
 
 
-def test_the_controller_evaluates_its_algebra_tasks_in_one_plan(robot):
+def test_a_plan_primes_its_algebra_tasks_from_one_call_and_the_controller_compiles_them_all(robot):
     from actionframes.controller import Controller
 
-    c = Controller(robot)
     feet = [registry.load_task("pose")(robot, effector=f) for f in ("l_sole", "r_sole")]
     hand = registry.load_task("position")(robot, effector="r_hand_tip")
     joint = registry.load_task("joint")(robot, joints="head_pan")
-    for name, task in zip(("l", "r", "hand", "head"), (*feet, hand, joint)):
-        c.add_task(name, task)
-    kin = c.kinematics
-    c.step(0.01)
+    plan = DescriptorPlan([*feet, hand, joint], given=True)  # the joint task: off the algebra, given
+    assert plan.reasons[:3] == [None, None, None] and "no 'algebra'" in plan.reasons[3]
+    kin = robot.kinematics(robot.q_home)
+    plan.prime(kin)
     bases = [t._cache[1].base for t in (*feet, hand)]  # one call served all three: views of one x
     assert bases[0] is not None and all(b is bases[0] for b in bases)
     assert all(t._cache[0] is kin for t in (*feet, hand)) and joint._cache[1].base is not bases[0]
-    c.remove_task("r")  # a new plan for the new set of tasks
-    kin = c.kinematics
+    x, J = plan.evaluate(kin)
+    np.testing.assert_array_equal(x[plan.slices[3]], joint.value(kin))  # the given rows, from the task
+    np.testing.assert_array_equal(J[plan.slices[3]], joint.jacobian(kin))
+    c = Controller(robot)
+    for name, task in zip(("l", "r", "hand", "head"), (*feet, hand, joint)):
+        c.add_task(name, task)
     c.step(0.01)
-    assert feet[1]._cache[0] is not kin and feet[0]._cache[0] is kin and hand._cache[0] is kin
+    assert c.compiled and c.evaluated_in_python()["tasks"] == {}  # the joint task by its compiled form
 
 
 def test_the_plan_computes_every_standard_error_in_its_call(robot):
@@ -127,20 +130,12 @@ def test_a_task_with_an_error_of_its_own_keeps_it(robot):
 
 
 def _reach(robot, whole: bool, monkeypatch):
-    """The tick with every task in one plan call, or (``whole=False``) task by task."""
+    """The tick with every task in one plan call (the compiled tick), or (``whole=False``)
+    the reference tick task by task."""
     from actionframes import controller as C
+    from actionframes.testing import ReferenceSolver
 
-    if not whole:
-        plan_for = C.plan_for
-
-        def one_by_one(tasks, **kwargs):
-            plan = plan_for(tasks, **kwargs)
-            if plan is not None:
-                plan.standard_errors = False
-            return plan
-
-        monkeypatch.setattr(C, "plan_for", one_by_one)
-    c = C.Controller(robot)
+    c = C.Controller(robot) if whole else C.Controller(robot, solver=ReferenceSolver(robot))
     load = registry.load_task
     c.add_task("l_foot", load("pose")(robot, effector="l_sole"))
     c.add_task("r_foot", load("pose")(robot, effector="r_sole"))
@@ -155,8 +150,7 @@ def _reach(robot, whole: bool, monkeypatch):
         if k == 20:
             c.set_activation("tilt", 1.0, duration=0.2)
         records.append(c.step(0.01))
-    assert c._whole_plan is whole  # the path under test was taken
-    monkeypatch.undo()
+    assert c.compiled is whole  # the path under test was taken
     return records
 
 

@@ -68,7 +68,7 @@ def _add(kind: str, c) -> None:
     elif kind == "numpy_1_row":
         c.add_task("more", NumpyHeight(robot, "l_hand"), gain=0.5)
     elif kind == "numpy_6_rows":
-        c.add_task("more", NumpyHands(robot), gain=0.5, priority=1)
+        c.add_task("more", NumpyHands(robot), gain=0.5)
     else:
         assert kind == "baseline"
 
