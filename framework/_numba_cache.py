@@ -25,6 +25,7 @@ import hashlib
 import os
 import sys
 import tempfile
+import time
 import warnings
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -262,6 +263,34 @@ def _stamp_with_all_sources() -> None:
     caching._hash_source_file = stamp  # type: ignore[assignment]  # numba's lru_cache wrapper in its place
 
 
+def _compile_once_per_type() -> None:
+    """Make a kernel of ours called from another kernel with a constant int or bool compile
+    once for the argument's type, not once per constant: numba types a constant argument as
+    a literal first, so ``int_part(ints, 3)`` compiled a ``int_part`` for every part index
+    (23 of them in the demo). After inlining, the constant folds the same. A kernel that
+    needs the literal (a heterogeneous tuple indexed by it) still gets it."""
+    from numba.core import dispatcher, errors, types
+
+    own = dispatcher.Dispatcher.get_call_template
+    if getattr(own, "once_per_type", False):
+        return
+
+    def plain(t):
+        return types.unliteral(t) if isinstance(t, (types.IntegerLiteral, types.BooleanLiteral)) else t
+
+    def get_call_template(self, args, kws):
+        if getattr(self.py_func, "__module__", "").startswith("actionframes") and any(
+                plain(a) is not a for a in (*args, *kws.values())):
+            try:
+                return own(self, tuple(plain(a) for a in args), {k: plain(v) for k, v in kws.items()})
+            except errors.TypingError:
+                pass
+        return own(self, args, kws)
+
+    get_call_template.once_per_type = True  # type: ignore[attr-defined]
+    dispatcher.Dispatcher.get_call_template = get_call_template  # type: ignore[method-assign]
+
+
 _CONFIGURED: list[str | None] = []
 
 
@@ -278,6 +307,7 @@ def configure() -> str | None:
     from numba.core import caching, config
 
     _stamp_with_all_sources()
+    _compile_once_per_type()
     chosen = None
     if not config.CACHE_LOCATOR_CLASSES:
         tried = _preferred_folders()
@@ -326,27 +356,55 @@ def configure() -> str | None:
 COMPILING_NOTE = f"compiling kernels (first run only, ~{COMPILE_SECONDS} s)"
 
 
+_COMPILING = [0.0, 0, 0.0]  # seconds spent compiling (outermost compiles), depth, start of the current one
+
+
+def compile_seconds() -> float:
+    """Seconds spent so far compiling kernels inside :func:`note_compilation` blocks (the
+    outermost compiles: a kernel's callees compile within it), the current one included;
+    progress estimates take it out of the running time."""
+    total, depth, start = _COMPILING
+    return total + (time.perf_counter() - start if depth else 0.0)
+
+
 @contextmanager
 def note_compilation(stream: TextIO) -> Iterator[None]:
     """Within the block, say :data:`COMPILING_NOTE` on ``stream`` when numba starts compiling
-    (never when every kernel comes from the cache), once."""
+    (never when every kernel comes from the cache), once; on a terminal, the line then names
+    the kernel being compiled. The time spent compiling is counted (:func:`compile_seconds`)."""
     from numba.core import event
+
+    terminal = bool(getattr(stream, "isatty", lambda: False)())
 
     class Note(event.Listener):
         said = False
 
         def on_start(self, ev) -> None:
-            if not self.said:
-                self.said = True
-                stream.write(COMPILING_NOTE + "\n")
+            if _COMPILING[1] == 0:
+                _COMPILING[2] = time.perf_counter()
+                func = getattr(ev.data.get("dispatcher"), "py_func", None)
+                if not self.said:
+                    self.said = True
+                    stream.write(COMPILING_NOTE + ("" if terminal else "\n"))
+                elif terminal and func is not None:
+                    stream.write(f"\r{COMPILING_NOTE}: {func.__module__.rsplit('.', 1)[-1]}.{func.__name__}"
+                                 f" ({compile_seconds():.0f} s)\033[K")
                 stream.flush()
+            _COMPILING[1] += 1
 
         def on_end(self, ev) -> None:
-            pass
+            _COMPILING[1] -= 1
+            if _COMPILING[1] == 0:
+                _COMPILING[0] += time.perf_counter() - _COMPILING[2]
 
     with event.install_listener("numba:compile", Note()):
         yield
 
 
+def compiled_note(seconds: float) -> str:
+    """The line saying how long the kernels took to compile (after :data:`COMPILING_NOTE`)."""
+    return f"kernels compiled in {seconds:.0f} s (cached for the next runs)"
+
+
 __all__ = ["COMPILE_SECONDS", "COMPILING_NOTE", "ENV_FOLDER", "KernelCacheWarning", "cache_key", "configure",
-           "kernel_folder", "note_compilation", "sources_digest"]
+           "compile_seconds", "compiled_note", "kernel_folder", "note_compilation", "sources_digest"]

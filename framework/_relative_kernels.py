@@ -563,7 +563,7 @@ _FLAVOURS = {
 PLAN_CODES = {"position": 0, "euler": 1, "pose": 2, "polar": 3, "inclination": 4, "euler_in": 5, "com": 6}
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, inline="always")
 def _plan(axes, anchors, Rn, pn, com_w, H, I, ioff, wts, woff, code, row, g1, gF, Pg, Gg, x, J, S, W):
     """Descriptor k (H[k], its ints I[ioff[k]:ioff[k+1]], COM weights wts[woff[k]:woff[k+1]])
     of flavour ``code[k]`` into x[row[k]:row[k+1]] and J[row[k]:row[k+1]]; g1, gF index the
@@ -617,7 +617,7 @@ def _plan_errors(code, row, xc, x, e):
             polar_error(xc[r0:r1], x[r0:r1], e[r0:r1])
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, inline="always")
 def _plan_with_errors(axes, anchors, Rn, pn, com_w, H, I, ioff, wts, woff, code, row, g1, gF, Pg, Gg, x, J, ecode,
                       xc, e, S, W):
     """:func:`_plan`, then :func:`_plan_errors` toward the commanded targets xc: one call."""

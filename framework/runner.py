@@ -28,6 +28,7 @@ from typing import Any, TextIO
 
 import numpy as np
 
+from ._numba_cache import compile_seconds, compiled_note
 from .errors import ActionFramesError, ConfigurationError, ScenarioError
 from .scenario import Built, Scenario, build
 
@@ -350,25 +351,36 @@ class ProgressBar:
         self.terminal = bool(getattr(stream, "isatty", lambda: False)())
         self.started = time.perf_counter()
         self._next_line = step
+        self._compiled = compile_seconds()  # compiling is not running: the estimates leave it out
+        self._first: tuple[float, float] | None = None  # (fraction, running time) at the first call
 
-    def _left(self, fraction: float, elapsed: float) -> str:
-        if fraction <= 0 or fraction >= 1:
+    def _left(self, fraction: float, running: float) -> str:
+        """The time left at the rate since the first call (the first tick loads the kernels)."""
+        if self._first is None or fraction >= 1 or fraction <= self._first[0]:
             return ""
-        return f", {elapsed * (1 - fraction) / fraction:.0f} s left"
+        f0, t0 = self._first
+        return f", {(running - t0) * (1 - fraction) / (fraction - f0):.0f} s left"
 
     def __call__(self, fraction: float) -> None:
         elapsed = time.perf_counter() - self.started
+        compiled = compile_seconds() - self._compiled
+        if compiled > 0 and self._first is None:  # the kernels compiled before the first tick ended
+            self.stream.write(("\r" if self.terminal else "") + compiled_note(compiled)
+                              + ("\033[K\n" if self.terminal else "\n"))
+        running = elapsed - compiled
+        left = self._left(fraction, running)
+        if self._first is None:
+            self._first = (fraction, running)
         if not self.terminal:
             if fraction + 1e-12 >= self._next_line:
                 while self._next_line <= fraction + 1e-12:
                     self._next_line += self.step
-                self.stream.write(f"{self.label}: {fraction * 100:3.0f}% after {elapsed:.1f} s"
-                                  f"{self._left(fraction, elapsed)}\n")
+                self.stream.write(f"{self.label}: {fraction * 100:3.0f}% after {elapsed:.1f} s{left}\n")
                 self.stream.flush()
             return
         filled = int(round(fraction * self.width))
         text = (f"\r{self.label} [{'#' * filled}{'.' * (self.width - filled)}] {fraction * 100:5.1f}% "
-                f"{elapsed:5.1f} s{self._left(fraction, elapsed)}   ")
+                f"{elapsed:5.1f} s{left}   ")
         self.stream.write(text)
         if fraction >= 1.0:
             self.stream.write("\r" + " " * len(text) + "\r")

@@ -829,7 +829,7 @@ def _release(x, locked, side, fcur, fup, fdn, z, z0, Winv0, zs, g, cols, u, froz
     return k
 
 
-@njit(cache=True, nogil=True, fastmath={"reassoc", "contract", "nsz"})
+@njit(cache=True, nogil=True)
 def _solve_kernel(Jfull, dx, w, a, cols, q, qmin, qmax, g, zs, Winv0, vmax_dt, lam, adaptive, lam_min, lam_max,
                   eps, lock, brake, margin, zone, warm, vprev_dt, acc_dt2):
     """The solver's numerics (see the module docstring) on the controlled columns ``cols``.
@@ -1077,7 +1077,7 @@ def _project_out(N, Winv, v):
     return True
 
 
-@njit(cache=True, nogil=True, fastmath={"reassoc", "contract", "nsz"})
+@njit(cache=True, nogil=True, inline="always")
 def _lower_levels_kernel(Jfull, ends, dx, w, a, cols, x0, held0, zs, g, Winv0, fup, fdn, lo, hi, lam0, adaptive,
                          lam_min, lam_max, eps, lam_n, max_sat, want_n):
     """The levels below the top one, in the null space of the levels above, keeping the
@@ -1240,7 +1240,7 @@ def _spd_solve(M: NDArray[np.float64], rhs: NDArray[np.float64]) -> NDArray[np.f
     return scipy.linalg.cho_solve(c, rhs, check_finite=False)
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, inline="always")
 def _levels_kernel(J, ends, dx, w, a, cols, q, qmin, qmax, g, zs, Winv0, no_vmax, vmax_dt, lam, adaptive, lam_min,
                    lam_max, eps, lock, brake, margin, zone, warm, vprev_dt, acc_dt2, lam_n, want_n):
     """Two or more priority levels (rows up to ends[0], ends[1], ...; see the module

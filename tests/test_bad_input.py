@@ -274,8 +274,41 @@ def test_progress_on_a_terminal_shows_the_time_left():
             pass
 
     bar = runner.ProgressBar(Terminal(), "demo.toml")
+    bar(0.25)  # the rate is known from the second call on
     bar(0.5)
     assert "50.0%" in Terminal.text and "s left" in Terminal.text
+
+
+def test_the_time_left_leaves_the_compiling_out(monkeypatch):
+    """99 s of compiling before the first tick, then 10 s for 9 % of the run: 100 s left, not 990."""
+
+    class Clock:
+        now = 0.0
+
+        @staticmethod
+        def perf_counter():
+            return Clock.now
+
+    class Log:
+        text = ""
+
+        def write(self, s):
+            Log.text += s
+
+        def flush(self):
+            pass
+
+    compiled = [0.0]
+    monkeypatch.setattr(runner, "time", Clock)
+    monkeypatch.setattr(runner, "compile_seconds", lambda: compiled[0])
+    bar = runner.ProgressBar(Log(), "demo.toml", step=0.05)
+    Clock.now, compiled[0] = 100.0, 99.0
+    bar(0.01)
+    Clock.now = 110.0
+    bar(0.1)
+    lines = Log.text.splitlines()
+    assert lines[0] == "kernels compiled in 99 s (cached for the next runs)"
+    assert lines[1] == "demo.toml:  10% after 110.0 s, 100 s left"
 
 
 def test_the_note_comes_when_numba_compiles_and_only_then():
@@ -622,7 +655,8 @@ def test_only_the_first_run_says_the_kernels_compile_and_before_building(tmp_pat
                            capture_output=True, text=True, timeout=600) for _ in range(2)]
     assert [r.returncode for r in runs] == [0, 0], runs[0].stderr
     first, second = (r.stderr.splitlines() for r in runs)
-    assert first[0].startswith("compiling kernels (first run only, ~") and first[1].startswith("s.toml:  20% after")
+    assert first[0].startswith("compiling kernels (first run only, ~") and first[1].startswith("kernels compiled in ")
+    assert first[2].startswith("s.toml:  20% after")
     assert not any("compiling" in line for line in second) and second[0].startswith("s.toml:  20% after")
 
 

@@ -34,7 +34,8 @@ SOURCES = sorted((ROOT / "examples").glob("*.toml")) + sorted((ROOT / "framework
 DURATION = 0.03  # [s]: a few ticks, so that each run is short
 
 #: The progress lines on a non-terminal stderr, and the first run's note.
-PROGRESS = re.compile(r"^(\S+: +\d+% after \d+\.\d s(, \d+ s left)?|compiling kernels \(first run only, ~\d+ s\))$")
+PROGRESS = re.compile(r"^(\S+: +\d+% after \d+\.\d s(, \d+ s left)?|compiling kernels \(first run only, ~\d+ s\)"
+                      r"|kernels compiled in \d+ s \(cached for the next runs\))$")
 
 LONG = int(os.environ.get("ACTIONFRAMES_FUZZ_EXAMPLES", "0") or 0)
 
