@@ -157,8 +157,10 @@ def _tick_with_potentials(H, ints, floats, dyn, given, work):
     H, ints, floats, dyn, given, work = _borrowed_inputs(H, ints, floats, dyn, given, work)
     sizes = work_sizes(ints, floats, int(given[2]))
     Rn, pn, axes, anchors = _kinematics(ints, floats, dyn, given, work, sizes)
-    return _pack_outputs(*_tick_parts(H, ints, floats, dyn, given, work, sizes, Rn, pn, axes, anchors,
-                                      *_potentials(ints, floats, Rn, pn, axes, anchors)))
+    # named, not *_potentials(...): numba inlines _tick_parts only into a call without *args
+    pcost, pgrad, pdist, pxa, pxb, pnrm = _potentials(ints, floats, Rn, pn, axes, anchors)
+    return _pack_outputs(*_tick_parts(H, ints, floats, dyn, given, work, sizes, Rn, pn, axes, anchors, pcost, pgrad,
+                                      pdist, pxa, pxb, pnrm))
 
 
 @njit(cache=True, nogil=True)
@@ -339,7 +341,7 @@ def _potentials(ints, floats, Rn, pn, axes, anchors):
     return pcost, pgrad, pdist, pxa, pxb, pnrm
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, inline="always")
 def _tick_parts(H, ints, floats, dyn, given, work, sizes, Rn, pn, axes, anchors, pcost, pgrad, pdist, pxa, pxb,
                 pnrm):
     """One tick (see the module docstring) of :func:`_tick`'s inputs (the workspace's part
