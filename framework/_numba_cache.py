@@ -94,11 +94,14 @@ def sources_digest() -> bytes:
 def _cpu() -> str:
     """The CPU the kernels are compiled for (numba's ``NUMBA_CPU_NAME`` and
     ``NUMBA_CPU_FEATURES`` when set): its name and a hash of its features."""
-    import llvmlite.binding as ll
+    import llvmlite.binding as ll  # type: ignore[import-untyped]
     from numba.core import config
 
-    name = config.CPU_NAME or ll.get_host_cpu_name()
-    features = config.CPU_FEATURES if config.CPU_FEATURES is not None else ll.get_host_cpu_features().flatten()
+    # numba's config attributes are set at run time
+    name = getattr(config, "CPU_NAME", None) or ll.get_host_cpu_name()
+    features = getattr(config, "CPU_FEATURES", None)
+    if features is None:
+        features = ll.get_host_cpu_features().flatten()
     return f"{name}-{hashlib.sha256(features.encode()).hexdigest()[:8]}"
 
 
@@ -309,7 +312,7 @@ def configure() -> str | None:
     _stamp_with_all_sources()
     _compile_once_per_type()
     chosen = None
-    if not config.CACHE_LOCATOR_CLASSES:
+    if not getattr(config, "CACHE_LOCATOR_CLASSES", None):
         tried = _preferred_folders()
         base = next((folder for _, folder in tried if _writable(folder / cache_key())), None)
         if base is None:
@@ -328,7 +331,7 @@ def configure() -> str | None:
             _FOLDER.append(base / cache_key())
             locators = caching.CacheImpl._locator_classes
             if not any(getattr(c, "__name__", "") == "KernelLocator" for c in locators):
-                locators.insert(0, _make_locator())
+                locators.insert(0, _make_locator())  # type: ignore[arg-type]  # numba's list is untyped
             _lock_index_writes()
         _CONFIGURED.append(chosen)
         return chosen

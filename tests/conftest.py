@@ -1,5 +1,57 @@
+import inspect
 import os
+import re
 import sys
+
+import pytest
 
 # the PyBullet reference helper lives beside the tests
 sys.path.insert(0, os.path.dirname(__file__))
+
+#: Tests that take more than about 5 s each with warm kernels on a 2-core machine (measured
+#: with ``--durations``), by file and name prefix; ``pytest -m "not slow"`` leaves them out.
+SLOW = {
+    "test_kernel_cache.py": ("test_kernels_compiled_in_the_process",),
+}
+
+#: What in a test (its own source or its fixtures') says it runs the physics check, or
+#: loads a third-party robot description (tests/real_robots.py).
+PHYSICS = re.compile(r"\bSimulation\(|physics=True|pybullet|\bp\.connect\b|\brun_file\(|\brun_variant\(|"
+                     r"\brun_sweep\(|\"run\", |'run', |\"demo\"|'demo'|\bsweep\(")
+REAL_ROBOT = re.compile(r"\breal_robots\b|TALOS_|PANDA_|\bG1_|example-robot-data|example_robot_data")
+
+
+def _sources(item) -> str:
+    """The test function's source and that of the fixtures it uses (defined in tests/)."""
+    texts = []
+    for func in [getattr(item, "function", None)] + [
+            d.func for defs in getattr(item, "_fixtureinfo", None).name2fixturedefs.values() for d in defs]:
+        try:
+            if func is not None and os.path.dirname(inspect.getfile(func)) == os.path.dirname(__file__):
+                texts.append(inspect.getsource(func))
+        except (OSError, TypeError):
+            pass
+    return "\n".join(texts)
+
+
+def pytest_collection_modifyitems(config, items):
+    """Mark each test ``slow``, ``physics`` or ``real_robot`` (setup.cfg lists the markers),
+    so that a contributor can run a quick subset: ``pytest -m "not slow"``."""
+    for item in items:
+        name = os.path.basename(str(item.fspath))
+        if any(item.name.startswith(prefix) for prefix in SLOW.get(name, ())):
+            item.add_marker(pytest.mark.slow)
+        text = _sources(item)
+        if PHYSICS.search(text):
+            item.add_marker(pytest.mark.physics)
+        if REAL_ROBOT.search(text):
+            item.add_marker(pytest.mark.real_robot)
+
+
+@pytest.hookimpl(tryfirst=True)
+def pytest_cmdline_main(config):
+    """Benchmarks run in this one process: pytest-benchmark turns itself off in pytest-xdist's
+    workers (setup.cfg's default ``-n auto``), and timings want a quiet core anyway."""
+    if getattr(config.option, "benchmark_enable", False) and hasattr(config.option, "numprocesses"):
+        config.option.numprocesses = 0
+        config.option.dist = "no"

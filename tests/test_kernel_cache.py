@@ -129,3 +129,46 @@ def test_an_unwritable_kernel_folder_warns_once_and_falls_back_to_a_temporary_on
     assert proc.stderr.count("KernelCacheWarning") == 1, proc.stderr
     assert f"ACTIONFRAMES_KERNEL_CACHE={str(blocker / 'kernels')!r}" in proc.stderr
     assert any(scratch.rglob("_probe_kernels.probe-*.nbi"))  # the kernels were cached there
+
+
+#: The demo's controller (two priority levels, the compiled tick) for 40 ticks without
+#: physics: every q, to the last bit.
+TICKS = '''
+from importlib import resources
+
+from actionframes.scenario import build, load
+
+scenario = load(str(resources.files("actionframes") / "scenarios" / "demo.toml"))
+controller = build(scenario).controller
+assert controller.compiled
+bits = []
+for _ in range(40):
+    result = controller.step(1.0 / scenario.simulation.control_rate)
+    bits.extend(float(v).hex() for v in result.q)
+print(" ".join(bits))
+'''
+
+
+@pytest.mark.slow
+def test_kernels_compiled_in_the_process_and_loaded_from_the_cache_agree_bit_for_bit(tmp_path):
+    """Three ways to the same kernels: all compiled in the process (an empty cache), all
+    loaded from it, and the tick compiled anew against callees loaded from the cache (which
+    it then cannot inline)."""
+    env = {k: v for k, v in os.environ.items() if k not in ("NUMBA_CACHE_DIR", "NUMBA_CACHE_LOCATOR_CLASSES")}
+    env["ACTIONFRAMES_KERNEL_CACHE"] = str(tmp_path / "kernels")
+
+    def ticks() -> str:
+        proc = subprocess.run([sys.executable, "-c", TICKS], env=env, capture_output=True, text=True, timeout=1800)
+        assert proc.returncode == 0, proc.stderr
+        return proc.stdout
+
+    compiled = ticks()
+    loaded = ticks()
+    tick_files = [p for p in (tmp_path / "kernels").rglob("tick._tick-*") if p.suffix in (".nbi", ".nbc")]
+    assert tick_files
+    for p in tick_files:
+        p.unlink()
+    relinked = ticks()
+    assert compiled.strip() and len(compiled.split()) % 40 == 0
+    assert loaded == compiled
+    assert relinked == compiled
