@@ -33,6 +33,7 @@ import numpy as np
 import actionframes
 from actionframes.controller import Controller
 from actionframes.geometry import Collision, Sphere
+from actionframes.motion_limits import default_acceleration_limit
 from actionframes.plugins.criteria.joint_limits import JointLimits
 from actionframes.plugins.tasks.com import ComTask
 from actionframes.plugins.tasks.pose import PoseTask
@@ -57,14 +58,15 @@ class Report:
 
 def run(steps: int = 100_000, dt: float = 0.001, seed: int = 0, priorities: bool = True,
         acceleration_limit: float | None | str = "default") -> Report:
-    """Run ``steps`` ticks of ``dt`` [s] with random, often infeasible commands; the
-    controller's default solver (its acceleration bound derived from the robot, 2000 rad/s²
-    for the humanoid) unless ``acceleration_limit`` is given (None: no bound)."""
+    """Run ``steps`` ticks of ``dt`` [s] with random, often infeasible commands; the solver
+    bounds accelerations as a scenario's does (derived from the robot, 2000 rad/s² for the
+    humanoid) unless ``acceleration_limit`` is given (None: no bound)."""
     rng = np.random.default_rng(seed)
     robot = actionframes.load_robot("humanoid")
     robot.add_object("ball", [Collision(Sphere(0.04))], position=(0.6, 0.0, 1.2), free=True)
-    ctrl = Controller(robot) if acceleration_limit == "default" else \
-        Controller(robot, solver=Solver(robot, acceleration_limit=acceleration_limit))
+    if acceleration_limit == "default":  # what a scenario's controller gets
+        acceleration_limit = default_acceleration_limit(robot)
+    ctrl = Controller(robot, solver=Solver(robot, acceleration_limit=acceleration_limit))
     low = {"priority": 1} if priorities else {}
     feet = {n: PoseTask(robot, effector=b) for n, b in (("l_foot", "l_sole"), ("r_foot", "r_sole"))}
     for n, t in feet.items():

@@ -54,7 +54,6 @@ from .criterion import Criterion, CriterionValue
 from .errors import ConfigurationError, ParameterError, UnknownNameError
 from .kinematics import Kinematics
 from .min_distance import MIN_DISTANCE_TOLERANCE, keep_min_distances, stacked_rows
-from .motion_limits import default_acceleration_limit
 from .parameters import number, read_only
 from .plan import DescriptorPlan, plan_for
 from .records import Recording, StepResult, _CriterionRecords, _PackedSolveResult, _PackedStepResult
@@ -106,14 +105,13 @@ class Controller:
 
     Args:
         robot: the kinematic tree.
-        solver: the :class:`~actionframes.solver.Solver` (default: ``Solver(robot)`` with the
-            robot's default acceleration bound, :func:`~actionframes.motion_limits.default_acceleration_limit`).
+        solver: the :class:`~actionframes.solver.Solver` (default: ``Solver(robot)``).
         q0: initial joint vector (dof,) inside the joint limits (default: the home pose).
     """
 
     def __init__(self, robot: Robot, *, solver: Solver | None = None, q0: ArrayLike | None = None):
         self.robot = robot
-        self.solver = Solver(robot, acceleration_limit=default_acceleration_limit(robot)) if solver is None else solver
+        self.solver = Solver(robot) if solver is None else solver
         if self.solver.robot is not robot:
             raise ParameterError("Controller: the solver was made for another robot")
         self._q = self._check_q(robot.q_home if q0 is None else q0, "q0")

@@ -1,4 +1,4 @@
-"""Safe defaults derived from the robot: the joint acceleration bound of a controller.
+"""Safe defaults derived from the robot: the joint acceleration bound of a scenario's controller.
 
 A controller asked for the impossible (a target out of reach, conflicting tasks) or for a
 jump (a target that steps) would otherwise command whatever the active set gives tick by

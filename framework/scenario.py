@@ -975,17 +975,15 @@ def build(scenario: Scenario) -> Built:
         from .controller import Controller
     except ImportError as exc:  # pragma: no cover - during development
         raise ScenarioError(f"{file}: the controller (actionframes.controller) is not available: {exc}") from None
-    solver = None
-    if scenario.solver:
-        from .motion_limits import default_acceleration_limit
-        from .solver import Solver
+    from .motion_limits import default_acceleration_limit
+    from .solver import Solver
 
-        _check_params(Solver, scenario.solver, "[solver]", file, "solver", ())
-        params = {"acceleration_limit": default_acceleration_limit(robot), **scenario.solver}
-        try:
-            solver = Solver(robot, **params)
-        except (ActionFramesError, TypeError, ValueError) as exc:
-            raise _located("[solver]", file, _culprit(exc, scenario.solver), exc) from None
+    _check_params(Solver, scenario.solver, "[solver]", file, "solver", ())
+    params = {"acceleration_limit": default_acceleration_limit(robot), **scenario.solver}  # the robot's bound
+    try:
+        solver = Solver(robot, **params)
+    except (ActionFramesError, TypeError, ValueError) as exc:
+        raise _located("[solver]", file, _culprit(exc, scenario.solver), exc) from None
     try:
         controller = Controller(robot, solver=solver, q0=q0)
     except ActionFramesError as exc:

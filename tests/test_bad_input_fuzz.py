@@ -150,7 +150,7 @@ def check_contract(name: str, doc: dict, done: list) -> int:
             code = cli.main(["run", str(scenario), "--no-physics", "--report", str(report)])
         out, err = out.getvalue(), err.getvalue()
         context = f"{name} after {done}: exit {code}\n{err}"
-        assert code in (0, 2), context  # without physics nothing is checked: never 1, never 3
+        assert code in (0, 1, 2), context  # without physics only the goals are checked (1: one missed); never 3
         assert "Traceback" not in out + err, context
         messages = [line for line in err.splitlines() if not PROGRESS.match(line)]
         if code == 2:  # one line (after the progress lines when the trouble shows only during the run)
@@ -158,7 +158,8 @@ def check_contract(name: str, doc: dict, done: list) -> int:
             assert err.endswith(messages[0] + "\n"), context
             assert not report.exists(), context
         else:
-            json.loads(report.read_text(encoding="utf-8"))  # a whole report
+            data = json.loads(report.read_text(encoding="utf-8"))  # a whole report
+            assert (code == 1) == (data["passed"] is False), context  # 1 only for a goal the report says missed
         leftovers = [p.name for p in folder.iterdir() if p.name not in (name, "report.json")]
         assert leftovers == [], context
     return code

@@ -150,7 +150,10 @@ def test_with_physics_the_goals_are_those_of_the_simulated_state():
 def test_the_default_acceleration_bound_is_derived_from_the_speed_limits():
     robot = actionframes.load_robot("humanoid")
     assert default_acceleration_limit(robot) == pytest.approx(4.0 / 0.002)  # its slowest joint: 4 rad/s
-    assert Controller(robot).solver.acceleration_limit == pytest.approx(2000.0)
+    built = sc.build(stand(""))
+    assert built.controller.solver.acceleration_limit == pytest.approx(2000.0)  # a scenario's controller
+    assert sc.build(stand("", extra="[solver]\nacceleration_limit = 500.0\n")).controller.solver.acceleration_limit \
+        == 500.0
     assert Solver(robot).acceleration_limit is None  # the solver alone keeps its plain steps
 
 
@@ -229,7 +232,8 @@ def _unreachable_hand(controller):
 def test_an_unreachable_hand_at_priority_1_no_longer_whips_the_legs():
     """Feet and COM at priority 0, the hand at priority 1 sent out of reach, 1 kHz."""
     robot = actionframes.load_robot("humanoid")
-    peak, late = _unreachable_hand(Controller(robot))
+    peak, late = _unreachable_hand(Controller(robot, solver=Solver(robot,
+                                                                   acceleration_limit=default_acceleration_limit(robot))))
     robot = actionframes.load_robot("humanoid")
     peak_free, late_free = _unreachable_hand(Controller(robot, solver=Solver(robot)))
     assert peak_free > 5000.0 and late_free > 1000.0  # without a bound: 1.2e4 peak, 1.9e3 mean

@@ -37,7 +37,7 @@ def test_without_them_the_same_run_drags_the_feet_and_chatters(script):
     assert rep.feet_drift > 1e-2 and rep.max_qdd > 2000.0
 
 
-def test_the_controllers_default_bound_holds_the_accelerations(script):
-    rep = script.run(steps=2000, dt=0.001, seed=1)  # the controller's default: 2000 rad/s² for the humanoid
+def test_the_default_bound_holds_the_accelerations(script):
+    rep = script.run(steps=2000, dt=0.001, seed=1)  # a scenario's default bound: 2000 rad/s² for the humanoid
     assert rep.non_finite == 0 and rep.limit_violations == 0 and rep.feet_drift < 1e-3
     assert rep.max_qdd <= 2000.0 * (1 + 1e-9)  # [rad/s²]; 1.05e4 without a bound
