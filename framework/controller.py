@@ -576,7 +576,7 @@ class Controller:
                                                    [slot.generator.goal for slot in order], acts, crit, res,
                                                    self._task_view, self._halves)
         if self._bounding:  # the criteria's hard minimum distances (actionframes.min_distance)
-            bounded = self._keep_min_distances(ct, fo, io, dt, crit, res, acts, qd_last)
+            bounded = self._keep_min_distances(dt, xcs, crit, res, acts, qd_last)
             if bounded is not res:  # a bound was violated: the step of the bounded solve
                 q = self.robot.integrate(self._q, bounded.dq)
                 np.minimum(np.maximum(q, self.robot.q_min, out=q), self.robot.q_max, out=q)
@@ -607,19 +607,21 @@ class Controller:
                 (xs if what == "value" else Js if what == "jacobian" else es).append(a)
         return xs, Js, es
 
-    def _active_rows(self, kin: Kinematics, dt: float, acts: list[float]) -> tuple[Any, ...]:
+    def _active_rows(self, kin: Kinematics, dt: float, xcs: list[NDArray[np.float64]],
+                     acts: list[float]) -> tuple[Any, ...]:
         """The rows the tick solved, formed again in Python (the same, to rounding; the
         call's own are overwritten by its solve): J (m, dof), Δx, weights and activations
         (m,), and the rows per priority level."""
         plan = self._plan
         assert plan is not None
         order = self._order
-        xcs = [slot.generator.value for slot in order]
         _, J, e = plan.evaluate_errors(kin, np.concatenate(xcs) if xcs else np.zeros(0))
         keep, dxs, ws, row_as = [], [], [], []
+        plain = True  # every row of weight 1 and activation 1: the solver's plain case (None, None)
         for slot, rows, xc, a in zip(order, plan.slices, xcs, acts):
             if a <= 0.0:
                 continue
+            plain = plain and a == 1.0 and slot.unit_weight and slot.half is None
             ek, row_a = (e[rows], np.ones(slot.task.dim)) if slot.half is None else interval_error(e[rows], slot.half)
             keep.append(np.arange(rows.start, rows.stop))
             dxs.append(xc * dt if slot.task.velocity_level else (ek if slot.gain == 1.0 else slot.gain * ek))
@@ -629,19 +631,20 @@ class Controller:
         if not keep:
             return self._no_rows, np.zeros(0), None, None, levels
         idx = np.concatenate(keep)
+        if plain:
+            return J[idx], np.concatenate(dxs), None, None, levels
         return J[idx], np.concatenate(dxs), np.concatenate(ws), np.concatenate(row_as), levels
 
-    def _keep_min_distances(self, ct: CompiledTick, fo: NDArray[np.float64], io: NDArray[np.int64], dt: float,
-                            crit: Mapping[str, CriterionValue], res: SolveResult, acts: list[float],
-                            qd_last: NDArray[np.float64] | None) -> SolveResult:
+    def _keep_min_distances(self, dt: float, xcs: list[NDArray[np.float64]], crit: Mapping[str, CriterionValue],
+                            res: SolveResult, acts: list[float], qd_last: NDArray[np.float64] | None) -> SolveResult:
         """The compiled tick's step ``res`` with the hard minimum distances kept: ``res``
-        itself when no bound is violated, else :func:`keep_min_distances` on the rows the
-        call solved (read from its workspace) and the criteria's gradient."""
+        itself when no bound is violated, else :func:`keep_min_distances` on the tick's
+        rows and gradient, formed again in Python (the same, to rounding)."""
         kin = self.kinematics
         Jd, b = stacked_rows(kin, self._bounding)
         if b.shape[0] == 0 or not np.any(b - Jd @ res.dq > MIN_DISTANCE_TOLERANCE):
             return res
-        J, dx, w, act, levels = self._active_rows(kin, dt, acts)
+        J, dx, w, act, levels = self._active_rows(kin, dt, xcs, acts)
         grad = None
         for name, cs in self._criteria.items():
             if cs.alpha > 0.0:
