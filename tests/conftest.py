@@ -8,11 +8,14 @@ import pytest
 # the PyBullet reference helper lives beside the tests
 sys.path.insert(0, os.path.dirname(__file__))
 
-#: Tests that take more than about 5 s each with warm kernels on a 2-core machine (measured
-#: with ``--durations``), by file and name prefix; ``pytest -m "not slow"`` leaves them out.
+#: Tests that take more than about 5 s each with warm kernels on a 2-core machine, by file
+#: and name prefix, besides those marked slow for what they do (:data:`SUBPROCESS`, physics,
+#: real robots); ``pytest -m "not slow"`` leaves them out.
 SLOW = {
-    "test_kernel_cache.py": ("test_kernels_compiled_in_the_process",),
+    "test_kernel_cache.py": ("test_",),
 }
+#: A test that starts Python processes: each imports the package and loads (or compiles) its kernels.
+SUBPROCESS = re.compile(r"\bsubprocess\.|sys\.executable|\bPopen\(|LocalCluster|--workers")
 
 #: What in a test (its own source or its fixtures') says it runs the physics check, or
 #: loads a third-party robot description (tests/real_robots.py).
@@ -39,13 +42,14 @@ def pytest_collection_modifyitems(config, items):
     so that a contributor can run a quick subset: ``pytest -m "not slow"``."""
     for item in items:
         name = os.path.basename(str(item.fspath))
-        if any(item.name.startswith(prefix) for prefix in SLOW.get(name, ())):
-            item.add_marker(pytest.mark.slow)
         text = _sources(item)
-        if PHYSICS.search(text):
+        physics, real = PHYSICS.search(text), REAL_ROBOT.search(text)
+        if physics:
             item.add_marker(pytest.mark.physics)
-        if REAL_ROBOT.search(text):
+        if real:
             item.add_marker(pytest.mark.real_robot)
+        if physics or real or SUBPROCESS.search(text) or any(item.name.startswith(p) for p in SLOW.get(name, ())):
+            item.add_marker(pytest.mark.slow)
 
 
 @pytest.hookimpl(tryfirst=True)
