@@ -64,8 +64,11 @@ Beyond the paper, what a real controller needs:
      ½ ΔqᵀWΔq + αΔt (∂H/∂q)Δq plus the damped, activation-weighted squared task residual
      (whose unconstrained minimiser is the formula above), with the direction-dependent
      metric of 1 (a strictly convex, continuously differentiable piecewise quadratic),
-     subject to the bounds of 2. A primal active-set method finds it: from Δq = 0 (the
-     joints held at the end of the previous step held on their bounds: ``warm_start``), step
+     subject to the bounds of 2. A primal active-set method finds it: from Δq = 0 (or, with
+     ``warm_start``, from the joints held at the end of the previous step held on their
+     bounds: a guess, verified at the end against the optimality conditions and solved
+     again from Δq = 0 when it does not meet them, so the step never depends on what was
+     solved before; the final step is formed afresh from the final working set), step
      toward the minimiser of the current working set until a joint meets its bound (it
      is held there, W⁻¹_ii = 0, and the rest solved again: the lock of the plain scheme)
      or crosses 0 onto its other metric; once there, release a held joint that would move
@@ -154,7 +157,8 @@ class SolveResult:
         locked: names of the joints held on a bound this tick: the braking bound before a
             position limit, or the limit itself (see the module docstring).
         iterations: number of solves (1, and one per joint that changed metric, was
-            locked or was released).
+            locked or was released) of the active set that gave the step (a warm start
+            given up for a cold one is not counted).
         N: the null-space projector (dof, dof) of the final solve when asked for, else None.
         capped: the active set (or, below the top priority level, the saturation) was cut
             short at ``MAX_ITERATIONS``: the step is feasible but not the minimiser.
@@ -224,8 +228,12 @@ class Solver:
             a joint braking for its position limit may exceed it. None (default): no bound.
         warm_start: start the active set of a step from the joints held at the end of the
             previous one (the same minimiser, found in fewer solves when the same joints
-            stay on their bounds from tick to tick); False: every step starts with none
-            held. :meth:`reset` forgets it.
+            stay on their bounds from tick to tick). It is only a guess: the end is checked
+            against the optimality conditions (each held joint's multiplier of the right
+            sign, each free joint within its bounds) and, failing them, or not converged
+            within ``WARM_ITERATIONS`` solves, the step is solved again with none held; so
+            a step is the same whatever the solver solved before. False: every step
+            starts with none held. :meth:`reset` forgets it.
     """
 
     def __init__(
@@ -408,11 +416,12 @@ class Solver:
         if q.shape != (n,):
             raise ParameterError(f"Solver.solve: q must have shape ({n},), got {q.shape}")
         # one compiled call, then which one; zs = −α Δt: α only counts with a gradient
-        if not (_all_finite(J, dx, g, q, given_a, w) and math.isfinite(zs)):
+        if not (_inputs_fit(J, dx, g, q, given_a, w, zs, self._Winv, self.cols) and math.isfinite(zs)):
             for name, value in (("J", J), ("dx", dx), ("gradient", g), ("q", q), ("activation", given_a),
                                 ("task_weights", w), ("alpha", np.float64(zs))):
                 if not np.all(np.isfinite(value)):
                     raise ParameterError(f"Solver.solve: {name} must be finite, got non-finite entries")
+            self._refuse_overflow(J, dx, g, w, zs)
         ends = None if levels is None else self._level_ends(levels, m)
         v = None
         if self.acceleration_limit is not None and qd is not None:
@@ -420,6 +429,25 @@ class Solver:
             if v.shape != (n,) or not np.all(np.isfinite(v)):
                 raise ParameterError(f"Solver.solve: qd must be {n} finite numbers, got shape {v.shape}")
         return self._checked_solve(J, dx, w, a, q, dt, g, zs, ends, v, nullspace)
+
+    def _refuse_overflow(self, J: NDArray[np.float64], dx: NDArray[np.float64], g: NDArray[np.float64],
+                         w: NDArray[np.float64], zs: float) -> None:
+        """Raise the error naming the inputs whose products leave the range of floats (see
+        :func:`_inputs_fit`)."""
+        c = self.cols
+        big = {"J": _largest(J[:, c]), "dx": _largest(dx), "gradient": _largest(g[c]), "task_weights": _largest(w),
+               "alpha": abs(zs)}
+        winv = float(np.max(self._Winv))
+        for names, size in ((("J", "task_weights"), _gram_size(big["J"], big["task_weights"], winv, c.size)),
+                            (("dx", "task_weights"), _request_size(big["dx"], big["task_weights"])),
+                            (("alpha", "gradient", "J", "task_weights"),
+                             _criteria_size(big["alpha"], big["gradient"], big["J"], big["task_weights"], winv,
+                                            c.size))):
+            if not size <= PRODUCT_LIMIT:
+                said = ", ".join(f"{n} (largest {big[n]:.3g})" for n in names if big[n] > 1.0) or names[0]
+                raise ParameterError(f"Solver.solve: the products of {said} exceed {PRODUCT_LIMIT:g}, beyond what "
+                                     f"the solve can represent: give the tasks (or criteria) other units or scale")
+        raise ParameterError("Solver.solve: the inputs' products exceed the range of floats")  # pragma: no cover
 
     def _solve(self, J: NDArray[np.float64], dx: NDArray[np.float64], w: NDArray[np.float64] | None,
                a: NDArray[np.float64] | None, q: NDArray[np.float64], dt: float, gradient: NDArray[np.float64] | None,
@@ -547,14 +575,61 @@ def _finite(v):
     return True
 
 
+#: Largest size of the products the solve forms (of B W⁻¹ Bᵀ, of the weighted request, of
+#: the criteria's step through the tasks): below the largest float (1.8e308) with room for
+#: the sums and the factorisation.
+PRODUCT_LIMIT = 1e300
+
+
 @njit(cache=True, nogil=True)
-def _all_finite(J, dx, g, q, a, w):
-    """Whether every entry of :meth:`Solver.solve`'s arrays is finite, in one call (from
-    Python, a check per array cost more than the solve)."""
+def _largest(v):
+    """max |v| over a vector or matrix (0 when empty)."""
+    t = 0.0
+    for x in v.ravel():
+        t = max(t, abs(x))
+    return t
+
+
+@njit(cache=True, nogil=True)
+def _gram_size(jmax, wmax, winv, nc):
+    """A bound of the entries of B W⁻¹ Bᵀ."""
+    return jmax * jmax * wmax * winv * nc
+
+
+@njit(cache=True, nogil=True)
+def _request_size(dxmax, wmax):
+    """A bound of the weighted request √w Δx."""
+    return dxmax * np.sqrt(wmax)
+
+
+@njit(cache=True, nogil=True)
+def _criteria_size(zs, gmax, jmax, wmax, winv, nc):
+    """A bound of B z, z = zs W⁻¹ ∂H/∂qᵀ."""
+    return zs * winv * gmax * jmax * np.sqrt(wmax) * nc
+
+
+@njit(cache=True, nogil=True)
+def _inputs_fit(J, dx, g, q, a, w, zs, Winv, cols):
+    """Whether every entry of :meth:`Solver.solve`'s arrays is finite and the products the
+    solve forms of them stay below ``PRODUCT_LIMIT``, in one call (from Python, a check per
+    array cost more than the solve)."""
+    jmax = 0.0
     for r in range(J.shape[0]):
         if not _finite(J[r]):
             return False
-    return _finite(dx) and _finite(g) and _finite(q) and _finite(a) and _finite(w)
+        for j in cols:
+            jmax = max(jmax, abs(J[r, j]))
+    if not (_finite(dx) and _finite(g) and _finite(q) and _finite(a) and _finite(w)):
+        return False
+    wmax = _largest(w)
+    gmax = 0.0
+    winv = 0.0
+    for k in range(cols.shape[0]):
+        gmax = max(gmax, abs(g[cols[k]]))
+        winv = max(winv, Winv[k])
+    nc = cols.shape[0]
+    return (_gram_size(jmax, wmax, winv, nc) <= PRODUCT_LIMIT and _request_size(_largest(dx), wmax) <= PRODUCT_LIMIT
+            and _criteria_size(abs(zs), gmax, jmax, wmax, winv, nc) <= PRODUCT_LIMIT)
 
 
 @njit(cache=True, nogil=True)
@@ -620,6 +695,15 @@ def _cho_solve2(L, b1, b2, x1, x2):
 #: Most solves of one step (the active-set iterations); a step that needs more (many joints
 #: on their bounds in a badly conflicting request) ends at a feasible point short of it.
 MAX_ITERATIONS = 48
+#: Most solves a warm-started active set gets before it is given up for a cold start (the
+#: joints held from tick to tick of a smooth motion converge in one to three).
+WARM_ITERATIONS = 16
+#: Condition of M beyond which a warm start's minimiser is not trusted to equal a cold
+#: start's (the rounding of their different paths, magnified by it, would differ).
+CONDITION_LIMIT = 1e8
+#: Restarts of a cold start that stopped short of the optimality conditions, each from
+#: the end of the one before.
+REPAIRS = 2
 
 
 @njit(cache=True, nogil=True)
@@ -792,6 +876,41 @@ def _advance(x, dq, locked, side, fcur, fup, fdn, lo, hi, z, z0, Winv0, lock, ne
     return True
 
 
+#: A held joint is released when its gradient points inside by more than this fraction
+#: of the gradient's size (below it, rounding).
+RELEASE_TOLERANCE = 1e-9
+
+
+@njit(cache=True, nogil=True)
+def _pull(x, j, fup, fdn, Winv0, zs, g, cols, u):
+    """∂F/∂x_j of held joint j and the size of the terms it sums (for a relative test);
+    ``u[j]`` is the tasks' pull on it (see :func:`_release`)."""
+    t = u[j]
+    G = -zs * g[cols[j]] - t  # ∂F/∂x_j
+    size = abs(zs * g[cols[j]]) + abs(t)
+    if x[j] != 0.0:
+        f = fup[j] if x[j] > 0.0 else fdn[j]
+        wd = x[j] / (Winv0[j] * f)
+        G += wd
+        size += abs(wd)
+    return G, size
+
+
+@njit(cache=True, nogil=True)
+def _optimal(x, locked, side, fup, fdn, lo, hi, Winv0, zs, g, cols, u):
+    """Whether x, the minimiser of its working set, satisfies the optimality conditions of
+    the bounded problem: every free joint within its bounds, every held joint's gradient
+    pointing outward (its multiplier of the right sign, to ``RELEASE_TOLERANCE``)."""
+    for j in range(x.shape[0]):
+        if locked[j]:
+            G, size = _pull(x, j, fup, fdn, Winv0, zs, g, cols, u)
+            if size > 0.0 and G * side[j] > RELEASE_TOLERANCE * size:
+                return False
+        elif not lo[j] - 1e-15 <= x[j] <= hi[j] + 1e-15:
+            return False
+    return True
+
+
 @njit(cache=True, nogil=True)
 def _release(x, locked, side, fcur, fup, fdn, z, z0, Winv0, zs, g, cols, u, frozen):
     """At the minimiser of the working set: release the held joint whose gradient points
@@ -801,19 +920,12 @@ def _release(x, locked, side, fcur, fup, fdn, z, z0, Winv0, zs, g, cols, u, froz
     (its piece ``fcur`` and null-space step ``z`` set; its mobility is W⁻¹₀·fcur) or −1:
     x is the minimiser."""
     nc = x.shape[0]
-    best = 1e-9
+    best = RELEASE_TOLERANCE
     k = -1
     for j in range(nc):
         if not locked[j] or frozen[j]:
             continue
-        t = u[j]
-        G = -zs * g[cols[j]] - t  # ∂F/∂x_j
-        size = abs(zs * g[cols[j]]) + abs(t)
-        if x[j] != 0.0:
-            f = fup[j] if x[j] > 0.0 else fdn[j]
-            wd = x[j] / (Winv0[j] * f)
-            G += wd
-            size += abs(wd)
+        G, size = _pull(x, j, fup, fdn, Winv0, zs, g, cols, u)
         if size > 0.0 and G * side[j] > best * size:
             best = G * side[j] / size
             k = j
@@ -827,6 +939,63 @@ def _release(x, locked, side, fcur, fup, fdn, z, z0, Winv0, zs, g, cols, u, froz
     fcur[k] = f
     z[k] = z0[k] * f
     return k
+
+
+@njit(cache=True, nogil=True)
+def _gram(BW, B, Mb):
+    """Mb = BW Bᵀ (m, m), formed afresh (exactly symmetric)."""
+    m, nc = B.shape
+    for r in range(m):
+        for c in range(r + 1):
+            t = 0.0
+            for j in range(nc):
+                t += BW[r, j] * B[c, j]
+            Mb[r, c] = t
+            Mb[c, r] = t
+
+
+@njit(cache=True, nogil=True, fastmath={"reassoc", "contract", "nsz"})
+def _working_solve(Mb, M, L, B, BW, a, diagA, dxt, z, lam, adaptive, lam_min, lam_max, eps, bz, y1, y2, t_part, dq):
+    """The minimiser dq (n_c,) of the current working set (held joints: mobility 0 in BW and
+    Mb = B W⁻¹ Bᵀ, their step in z) and its task part t_part; returns the λ used and whether
+    M was singular or nearly so (a ridge made it factorisable, or its condition, estimated
+    from the factor's diagonal, exceeds ``CONDITION_LIMIT``: the minimiser is then not
+    unique, or not determined beyond the rounding of the way it was reached)."""
+    m, nc = B.shape
+    for r in range(m):
+        for c in range(m):
+            M[r, c] = Mb[r, c]
+        M[r, r] += (1.0 - a[r]) * diagA[r]
+    if adaptive and m > 0:
+        lam = _adaptive_damping(M, lam_min, lam_max, eps)
+    for r in range(m):
+        M[r, r] += lam * lam
+    singular = False
+    if m > 0:
+        singular = _factorise(M, L)
+        lmin, lmax = np.inf, 0.0
+        for r in range(m):
+            lmin = min(lmin, L[r, r])
+            lmax = max(lmax, L[r, r])
+        singular = singular or not lmax * lmax <= CONDITION_LIMIT * lmin * lmin
+        for r in range(m):
+            t = 0.0
+            for j in range(nc):
+                t += B[r, j] * z[j]
+            bz[r] = t
+        _cho_solve2(L, dxt, bz, y1, y2)
+    else:
+        y1[:] = 0.0
+        y2[:] = 0.0
+    for j in range(nc):
+        t1 = 0.0
+        t2 = 0.0
+        for r in range(m):
+            t1 += BW[r, j] * y1[r]
+            t2 += BW[r, j] * y2[r]
+        t_part[j] = t1
+        dq[j] = t1 + z[j] - t2
+    return lam, singular
 
 
 @njit(cache=True, nogil=True, fastmath={"reassoc", "contract", "nsz"})
@@ -851,9 +1020,55 @@ def _solve_kernel(Jfull, dx, w, a, cols, q, qmin, qmax, g, zs, Winv0, vmax_dt, l
     step, so the result is the constrained minimiser, unique, and continuous in the data:
     it does not depend on the order in which joints meet their bounds.
 
+    A warm start (``warm``: the side of each joint held at the end of the previous step, 0
+    for the free ones) is only a guess: its active set gets ``WARM_ITERATIONS`` solves to
+    converge and its end is verified against the optimality conditions (:func:`_optimal`)
+    and for uniqueness (M not singular); when either fails, the step is solved again from
+    a cold start. A cold start that stops
+    short of them (a joint released and held again by rounding, or the cap) is restarted
+    from its own end, up to ``REPAIRS`` times. The final step is formed afresh from the
+    final working set (:func:`_active_set`), so it depends on that set alone: the same
+    step whatever came before, at the cost of one verification when the guess was right.
+
     Returns (dq, J#Δx, N z (all (n,), of the last solve, before speed scaling), achieved
     J·dq (m,), locked (n_c,), the final M, W⁻¹-scaled B (as BW) and B (for N),
-    iterations, λ, speed scale)."""
+    iterations (of the solve that gave the step), λ, speed scale)."""
+    warmed = False
+    if lock:
+        for j in range(cols.shape[0]):
+            warmed = warmed or warm[j] != 0
+    if warmed:
+        (dq, tm, nm, achieved, locked, side, M, BW, B, iterations, lam_used, scale, verified) = _active_set(
+            Jfull, dx, w, a, cols, q, qmin, qmax, g, zs, Winv0, vmax_dt, lam, adaptive, lam_min, lam_max, eps, lock,
+            brake, margin, zone, warm, vprev_dt, acc_dt2, WARM_ITERATIONS)
+        if verified == 2:
+            return dq, tm, nm, achieved, locked, side, M, BW, B, iterations, lam_used, scale
+    (dq, tm, nm, achieved, locked, side, M, BW, B, iterations, lam_used, scale, verified) = _active_set(
+        Jfull, dx, w, a, cols, q, qmin, qmax, g, zs, Winv0, vmax_dt, lam, adaptive, lam_min, lam_max, eps, lock, brake,
+        margin, zone, np.zeros(cols.shape[0], dtype=np.int64), vprev_dt, acc_dt2, MAX_ITERATIONS)
+    if verified > 0 or not lock:
+        return dq, tm, nm, achieved, locked, side, M, BW, B, iterations, lam_used, scale
+    # the cold start stopped short (a joint released and held again by rounding, or the cap):
+    # its end is a guess as good as any, and a function of this step's data alone
+    start = side * locked
+    for _ in range(REPAIRS):
+        (dq2, tm2, nm2, achieved2, locked2, side2, M2, BW2, B2, iterations2, lam2, scale2, verified2) = _active_set(
+            Jfull, dx, w, a, cols, q, qmin, qmax, g, zs, Winv0, vmax_dt, lam, adaptive, lam_min, lam_max, eps, lock,
+            brake, margin, zone, start, vprev_dt, acc_dt2, WARM_ITERATIONS)
+        if verified2 > 0:
+            return dq2, tm2, nm2, achieved2, locked2, side2, M2, BW2, B2, iterations2, lam2, scale2
+        start = side2 * locked2
+    return dq, tm, nm, achieved, locked, side, M, BW, B, iterations, lam_used, scale
+
+
+@njit(cache=True, nogil=True, fastmath={"reassoc", "contract", "nsz"})
+def _active_set(Jfull, dx, w, a, cols, q, qmin, qmax, g, zs, Winv0, vmax_dt, lam, adaptive, lam_min, lam_max,
+                eps, lock, brake, margin, zone, warm, vprev_dt, acc_dt2, max_iterations):
+    """:func:`_solve_kernel`'s active-set method from the working set ``warm`` (the side of
+    each joint that starts held, 0: free), at most ``max_iterations`` solves. Returns what
+    :func:`_solve_kernel` does and what is verified of its end: 0 not optimal (not
+    converged within the solves, or failing :func:`_optimal`), 1 optimal but M singular
+    (the minimiser not unique), 2 the unique minimiser."""
     m = Jfull.shape[0]
     n = Jfull.shape[1]
     nc = cols.shape[0]
@@ -895,13 +1110,7 @@ def _solve_kernel(Jfull, dx, w, a, cols, q, qmin, qmax, g, zs, Winv0, vmax_dt, l
     for r in range(m):
         for j in range(nc):
             BW[r, j] = B[r, j] * Winv[j]
-    for r in range(m):
-        for c in range(r + 1):
-            t = 0.0
-            for j in range(nc):
-                t += BW[r, j] * B[c, j]
-            Mb[r, c] = t
-            Mb[c, r] = t
+    _gram(BW, B, Mb)
     # x: the current (feasible) step; dq: the minimiser of the current working set and
     # pieces; neww: the new mobility W⁻¹ of the joints an advance changed (−1: unchanged);
     # u: the tasks' pull on each held joint
@@ -911,12 +1120,14 @@ def _solve_kernel(Jfull, dx, w, a, cols, q, qmin, qmax, g, zs, Winv0, vmax_dt, l
     side = np.zeros(nc, dtype=np.int64)  # of a held joint: +1 on its upper bound, −1 on its lower
     releases = np.zeros(nc, dtype=np.int64)
     frozen = np.zeros(nc, dtype=np.bool_)
+    updated = False  # whether Mb was changed by rank-one updates
     for j in range(nc):  # a feasible start: 0, or the nearest bound when they exclude it
         x[j] = min(max(0.0, lo[j]), hi[j])
         if x[j] != 0.0:
             fcur[j] = fup[j] if x[j] > 0.0 else fdn[j]
             z[j] = z0[j] * fcur[j]
             _set_mobility(Mb, BW, B, Winv, j, Winv0[j] * fcur[j])
+            updated = True
     if lock:  # warm start: the joints held at the end of the previous step start held
         for j in range(nc):
             if warm[j] != 0:
@@ -926,46 +1137,28 @@ def _solve_kernel(Jfull, dx, w, a, cols, q, qmin, qmax, g, zs, Winv0, vmax_dt, l
                 fcur[j] = fup[j] if x[j] > 0.0 or (x[j] == 0.0 and warm[j] > 0) else fdn[j]
                 z[j] = x[j]
                 _set_mobility(Mb, BW, B, Winv, j, 0.0)
+                updated = True
     iterations = 0
+    verified = False
+    singular = False
+    lam_used = lam
+    at_minimiser = False  # x is the minimiser of the final working set
     while True:
         iterations += 1
-        for r in range(m):
-            for c in range(m):
-                M[r, c] = Mb[r, c]
-            M[r, r] += (1.0 - a[r]) * diagA[r]
-        if adaptive and m > 0:
-            lam = _adaptive_damping(M, lam_min, lam_max, eps)
-        for r in range(m):
-            M[r, r] += lam * lam
-        if m > 0:
-            _factorise(M, L)
-            for r in range(m):
-                t = 0.0
-                for j in range(nc):
-                    t += B[r, j] * z[j]
-                bz[r] = t
-            _cho_solve2(L, dxt, bz, y1, y2)
-        else:
-            y1[:] = 0.0
-            y2[:] = 0.0
-        for j in range(nc):
-            t1 = 0.0
-            t2 = 0.0
-            for r in range(m):
-                t1 += BW[r, j] * y1[r]
-                t2 += BW[r, j] * y2[r]
-            t_part[j] = t1
-            dq[j] = t1 + z[j] - t2
+        lam_used, singular = _working_solve(Mb, M, L, B, BW, a, diagA, dxt, z, lam, adaptive, lam_min, lam_max, eps,
+                                            bz, y1, y2, t_part, dq)
         if _advance(x, dq, locked, side, fcur, fup, fdn, lo, hi, z, z0, Winv0, lock, neww):
             for j in range(nc):
                 if neww[j] >= 0.0:
                     _set_mobility(Mb, BW, B, Winv, j, neww[j])
-            if iterations >= MAX_ITERATIONS:
+                    updated = True
+            if iterations >= max_iterations:
                 break
             continue
         for j in range(nc):
             x[j] = dq[j]
-        if iterations >= MAX_ITERATIONS:
+        at_minimiser = True
+        if iterations >= max_iterations:
             break
         for j in range(nc):
             if locked[j]:
@@ -975,12 +1168,40 @@ def _solve_kernel(Jfull, dx, w, a, cols, q, qmin, qmax, g, zs, Winv0, vmax_dt, l
                 u[j] = t
         k = _release(x, locked, side, fcur, fup, fdn, z, z0, Winv0, zs, g, cols, u, frozen)
         if k < 0:
+            verified = _optimal(x, locked, side, fup, fdn, lo, hi, Winv0, zs, g, cols, u)
             break
+        at_minimiser = False
         releases[k] += 1
         frozen[k] = releases[k] >= 2
         _set_mobility(Mb, BW, B, Winv, k, Winv0[k] * fcur[k])
+        updated = True
+    if at_minimiser and m > 0:
+        # the minimiser of the final working set once more, from B W⁻¹ Bᵀ formed afresh: the
+        # rank-one updates leave rounding that depends on the path (the order in which joints
+        # were held and released), which a nearly singular M (no damping, joints held) would
+        # turn into differences far above it; and a free joint on 0 takes the nominal metric
+        # whichever piece it came from; so the step depends on the final set alone
+        for j in range(nc):
+            if not locked[j]:
+                f = fup[j] if x[j] > 0.0 else fdn[j] if x[j] < 0.0 else 1.0
+                if Winv[j] != Winv0[j] * f:
+                    fcur[j] = f
+                    z[j] = z0[j] * f
+                    Winv[j] = Winv0[j] * f
+                    for r in range(m):
+                        BW[r, j] = B[r, j] * Winv[j]
+                    updated = True
+    if updated and at_minimiser and m > 0:
+        _gram(BW, B, Mb)
+        lam_used, singular = _working_solve(Mb, M, L, B, BW, a, diagA, dxt, z, lam, adaptive, lam_min, lam_max, eps,
+                                            bz, y1, y2, t_part, dq)
+        for j in range(nc):
+            x[j] = dq[j]
+    # a singular M (no damping, more task rows than free joints) has many minimisers: which
+    # one the ridge picks depends on the set's path, so only a cold start's is the step
+    optimal = 0 if not verified else 1 if singular else 2
     dq_full, tm, nm, achieved, scale = _finish(x, dq, t_part, lo, hi, vmax_dt, J, cols, n)
-    return dq_full, tm, nm, achieved, locked, side, M_out, BW_out, B_out, iterations, lam, scale
+    return dq_full, tm, nm, achieved, locked, side, M_out, BW_out, B_out, iterations, lam_used, scale, optimal
 
 
 @njit(cache=True, nogil=True)
@@ -1006,9 +1227,10 @@ def _adaptive_damping(M, lam_min, lam_max, eps):
 @njit(cache=True, nogil=True)
 def _factorise(M, L):
     """L Lᵀ = M for symmetric positive semidefinite M; a singular M gets the smallest
-    ridge (in steps of 100) that makes it factorisable (M is changed accordingly)."""
+    ridge (in steps of 100) that makes it factorisable (M is changed accordingly).
+    Returns whether it needed one."""
     if _cholesky(M, L):
-        return
+        return False
     mk = M.shape[0]
     tr = 0.0
     for r in range(mk):
@@ -1018,9 +1240,10 @@ def _factorise(M, L):
         for r in range(mk):
             M[r, r] += ridge
         if _cholesky(M, L):
-            return
+            return True
         ridge *= 100.0
     L[:, :] = np.nan
+    return True
 
 
 @njit(cache=True, nogil=True)

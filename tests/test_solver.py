@@ -534,3 +534,115 @@ def test_a_non_finite_input_is_named(robot, culprit, bad):
     said = "must be > 0" if culprit == "task_weights" and np.isnan(bad) else "must be finite"
     with pytest.raises(ParameterError, match=rf"Solver.solve: {culprit} {said}"):
         Solver(robot).solve(J, dx, q=q, dt=DT, **args)
+
+
+# ----------------------------------------------------------------------------------------
+# the step does not depend on what the solver solved before
+# ----------------------------------------------------------------------------------------
+#: Solver settings of the history test: damping 0 (the exact solution, where a wrong set
+#: shows most), damped, adaptive, with an acceleration bound (the bounds then exclude 0).
+HISTORY_SOLVERS = {"undamped": {"damping": 0.0}, "damped": {}, "adaptive": {"damping": "adaptive"},
+                   "accelerating": {"acceleration_limit": 200.0}}
+HISTORY_LEVELS = (None, [12, 5], [6, 8, 3])
+HISTORY_STATES = 48
+
+
+def _history_states(robot, tasks):
+    """Unrelated states (J, dx, q, qd, gradient): random configurations with a quarter of
+    the joints in their weighting zone, requests from 0.3 mm to 30 mm per tick, so that
+    from a few to most joints end on a bound."""
+    if _STATES:
+        return _STATES
+    rng = np.random.default_rng(2910)
+    out = _STATES
+    finite = np.isfinite(robot.q_max - robot.q_min)
+    for _ in range(HISTORY_STATES):
+        q = robot.random_configuration(rng)
+        near = (rng.random(robot.dof) < 0.25) & finite
+        lower = rng.random(robot.dof) < 0.5
+        q = np.where(near & lower, robot.q_min + rng.uniform(0, 0.2, robot.dof), q)
+        q = np.where(near & ~lower, robot.q_max - rng.uniform(0, 0.2, robot.dof), q)
+        kin = robot.kinematics(q)
+        J, _ = stack(tasks, kin)
+        dx = rng.normal(size=J.shape[0]) * 10 ** rng.uniform(-3.5, -1.5)
+        qd = rng.normal(size=robot.dof) * 0.5
+        out.append((J, dx, q, qd, JointLimits(robot).gradient(kin) * rng.uniform(0, 3)))
+    return out
+
+
+def _history_step(solver, state, levels):
+    J, dx, q, qd, g = state
+    return solver.solve(J, dx, q=q, dt=DT, gradient=g, levels=levels, qd=qd)
+
+
+def test_a_right_guess_is_kept_and_a_wrong_one_repaired(robot, tasks):
+    """The same state solved again (the warm start is that state's own held joints: a right
+    guess, verified and kept, in fewer solves) and a state after an unrelated one (whose
+    held joints are a wrong guess) both give the cold step."""
+    rng = np.random.default_rng(29)
+    cold_solves = warm_solves = held = 0
+    previous = None
+    for _ in range(20):
+        q = robot.random_configuration(rng)
+        kin = robot.kinematics(q)
+        J, _ = stack(tasks, kin)
+        dx = rng.normal(size=J.shape[0]) * 0.01
+        g = JointLimits(robot).gradient(kin)
+        cold = Solver(robot, damping=0.0).solve(J, dx, q=q, dt=DT, gradient=g)
+        s = Solver(robot, damping=0.0)
+        s.solve(J, dx, q=q, dt=DT, gradient=g)
+        again = s.solve(J, dx, q=q, dt=DT, gradient=g)
+        np.testing.assert_allclose(again.dq, cold.dq, rtol=0, atol=1e-12)
+        cold_solves += cold.iterations
+        warm_solves += again.iterations
+        held += len(cold.locked)
+        if previous is not None:
+            s.solve(**previous)
+            np.testing.assert_allclose(s.solve(J, dx, q=q, dt=DT, gradient=g).dq, cold.dq, rtol=0, atol=1e-12)
+        previous = {"J": J, "dx": -dx, "q": q, "dt": DT, "gradient": -g}
+    assert held > 20 and warm_solves < cold_solves
+
+
+@settings(max_examples=1000, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(kind=st.sampled_from(sorted(HISTORY_SOLVERS)), levels=st.sampled_from(range(len(HISTORY_LEVELS))),
+       sequence=st.lists(st.integers(0, HISTORY_STATES - 1), min_size=2, max_size=6))
+def test_a_shared_solver_gives_every_state_the_step_of_a_fresh_one(robot, tasks, kind, levels, sequence):
+    """A solver reused over unrelated states (a reset, set_state, an IK loop over many
+    starts) steps exactly as a fresh solver on each: the warm start is only a guess."""
+    settings_ = HISTORY_SOLVERS[kind]
+    lv = HISTORY_LEVELS[levels]
+    history_states = _history_states(robot, tasks)
+    shared = Solver(robot, **settings_)
+    for i in sequence:
+        key = (kind, levels, i)
+        if key not in _FRESH:
+            _FRESH[key] = _history_step(Solver(robot, **settings_), history_states[i], lv)
+        fresh = _FRESH[key]
+        got = _history_step(shared, history_states[i], lv)
+        np.testing.assert_allclose(got.dq, fresh.dq, rtol=0, atol=1e-12, err_msg=f"state {i} of {sequence}")
+
+
+_FRESH: dict = {}
+_STATES: list = []
+
+
+@pytest.mark.parametrize(("culprit", "big"), [("J", 1e200), ("J", 1e160), ("dx", 1e305), ("gradient", 1e305),
+                                              ("task_weights", 1e305), ("alpha", 1e305)])
+def test_inputs_whose_products_overflow_are_refused_and_named(robot, culprit, big):
+    """Finite inputs whose products leave the floats' range (a Jacobian of 1e200 entries
+    gives NaN steps otherwise) are refused, the error naming them; the same inputs scaled
+    into range are solved."""
+    n, m = robot.dof, 3
+    args = {"J": np.full((m, n), 0.1), "dx": np.full(m, 1e-3), "gradient": np.full(n, 0.01),
+            "task_weights": np.ones(m), "alpha": 1.0}
+    q = robot.random_configuration(0, margin=0.1)
+    fine = Solver(robot).solve(args.pop("J"), args.pop("dx"), q=q, dt=DT, **args)
+    assert np.all(np.isfinite(fine.dq))
+    args = {"J": np.full((m, n), 0.1), "dx": np.full(m, 1e-3), "gradient": np.full(n, 0.01),
+            "task_weights": np.ones(m), "alpha": 1.0}
+    args[culprit] = args[culprit] * big
+    J, dx = args.pop("J"), args.pop("dx")
+    with pytest.raises(ParameterError, match=rf"Solver.solve: the products of .*{culprit} \(largest"):
+        Solver(robot).solve(J, dx, q=q, dt=DT, **args)
+    with pytest.raises(ParameterError, match=culprit):
+        Solver(robot).solve(J, dx, q=q, dt=DT, levels=[1, 2], **args)
