@@ -26,6 +26,18 @@ TASKS = [
 ]
 
 
+#: The plan (compiled) and a task (numpy) compute the same quantities in different orders, so
+#: they agree to some hundred roundings of the largest magnitude involved, not to the last
+#: bit (and a compiled kernel can round differently as compiled or loaded from the cache).
+ROUNDING = 1e-13
+
+
+def assert_same(got, want, what):
+    want = np.asarray(want)
+    scale = max(1.0, float(np.abs(want).max(initial=0.0)))
+    np.testing.assert_allclose(got, want, rtol=0, atol=ROUNDING * scale, err_msg=what)
+
+
 @pytest.fixture(scope="module")
 def robot():
     return actionframes.load_robot("humanoid")
@@ -39,8 +51,8 @@ def test_plan_equals_the_tasks_one_by_one(robot):
         kin = robot.kinematics(robot.random_configuration(seed))
         x, J = plan.evaluate(kin)
         for task, rows in zip(tasks, plan.slices):
-            np.testing.assert_allclose(x[rows], task.value(kin), rtol=0, atol=1e-14, err_msg=repr(task))
-            np.testing.assert_allclose(J[rows], task.jacobian(kin), rtol=0, atol=1e-14, err_msg=repr(task))
+            assert_same(x[rows], task.value(kin), repr(task))
+            assert_same(J[rows], task.jacobian(kin), repr(task))
 
 
 def test_every_builtin_on_the_algebra_declares_it(robot):
@@ -67,8 +79,8 @@ def test_a_third_party_task_on_the_algebra_joins_the_plan(robot):
     plan = DescriptorPlan([hand, height])
     kin = robot.kinematics(robot.random_configuration(8))
     x, J = plan.evaluate(kin)
-    np.testing.assert_allclose(x[plan.slices[1]], height.value(kin), atol=1e-14)
-    np.testing.assert_allclose(J[plan.slices[1]], height.jacobian(kin), atol=1e-14)
+    assert_same(x[plan.slices[1]], height.value(kin), "height")
+    assert_same(J[plan.slices[1]], height.jacobian(kin), "height")
 
 
 def test_the_controller_evaluates_its_algebra_tasks_in_one_plan(robot):
@@ -101,7 +113,7 @@ def test_the_plan_computes_every_standard_error_in_its_call(robot):
         xc = plan.evaluate(kin).x + rng.normal(0.0, 0.3, plan.dim)
         x, J, e = plan.evaluate_errors(kin, xc)
         for task, rows in zip(tasks, plan.slices):
-            np.testing.assert_allclose(e[rows], task.error(xc[rows], x[rows]), rtol=0, atol=1e-14, err_msg=repr(task))
+            assert_same(e[rows], task.error(xc[rows], x[rows]), repr(task))
     with pytest.raises(ParameterError, match=rf"xc must have shape \({plan.dim},\)"):
         plan.evaluate_errors(kin, xc[:-1])
 
