@@ -5,7 +5,7 @@ The tree is a list of *nodes* in topological order. Node i has a parent node
 frame, and at most one scalar joint (type 0 fixed, 1 revolute, 2 prismatic) with a
 unit axis in the joint frame and an index into q. Bodies are nodes; a floating base
 is a chain of six nodes. Plain loops over nodes cost ~2 µs here against ~80 µs for the
-same pass batched in numpy, whose cost is call overhead (DESIGN §9).
+same pass batched in numpy, whose cost is call overhead (docs/design.md §9).
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""The whole-body controller: tasks, criteria, targets and one control tick (DESIGN §3).
+"""The whole-body controller: tasks, criteria, targets and one control tick (docs/design.md §3).
 
 One :meth:`Controller.step` computes the Kinematics of the current q **once**; every
 task reads its value x, Jacobian J and error Δe = error(x_c(t + Δt), x) from it, where

@@ -6,7 +6,7 @@ A task built on :class:`~actionframes.relative.RelativeKinematics` says so with 
 tasks precomputes, once, the stacked headers, joint paths and rows of all of them; per
 Kinematics it computes each derived frame's blocks once (the support frame...) and then x
 (Σ dim,) and J (Σ dim, dof) of every task with one call, instead of one Python round trip
-and one compiled call per task (DESIGN §13). Make a new plan when the set of tasks changes;
+and one compiled call per task (docs/design.md §3). Make a new plan when the set of tasks changes;
 the controller does (:func:`plan_for`, :meth:`DescriptorPlan.prime`).
 """
 

@@ -4,7 +4,7 @@ Edit this file, not the XML, then run ``python robots/humanoid_urdf.py`` (or
 ``python -m actionframes.robots.humanoid_urdf``) to rewrite ``humanoid.urdf`` next to it;
 ``tests/test_robots.py`` fails while the two disagree.
 
-The robot is about 1.3 m tall and weighs about 48 kg (DESIGN §10). Units: m, kg, rad, N·m,
+The robot is about 1.3 m tall and weighs about 48 kg (docs/design.md §10). Units: m, kg, rad, N·m,
 rad/s. Frames: x forward, y left, z up. The root link ``upper_body`` (torso and pelvis) is
 meant to float, so the file has no world link. At zero joint angles every link frame is
 parallel to the ``upper_body`` frame: legs and arms hang straight down and the head looks

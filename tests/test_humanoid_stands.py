@@ -1,4 +1,4 @@
-"""The humanoid stands under PyBullet position control, and falls without it (DESIGN §7).
+"""The humanoid stands under PyBullet position control, and falls without it (docs/design.md §7).
 
 Plain PyBullet and the robot registry only: these settings are the reference the physics
 module reuses. A balance check that cannot fail proves nothing, hence the motors-off test.

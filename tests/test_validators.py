@@ -1,4 +1,4 @@
-"""Each physics validator can fail and can pass (DESIGN §7: a check that cannot fail proves nothing).
+"""Each physics validator can fail and can pass (docs/design.md §7: a check that cannot fail proves nothing).
 
 The motions are joint targets computed directly (no controller): the home pose held, the
 motors off, a smooth lateral weight shift, a lateral sway far too fast for the humanoid, and

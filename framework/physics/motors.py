@@ -7,7 +7,7 @@ robot's whole weight at the distance from the joint to the farthest centre of ma
 (revolute) or the weight itself (prismatic), at the home pose.
 
 PyBullet's position control is a velocity constraint solved for whatever force it takes up
-to this limit, so the gains themselves need no scaling with mass (DESIGN §7): the G1 (33 kg)
+to this limit, so the gains themselves need no scaling with mass (docs/design.md §7): the G1 (33 kg)
 and Talos (93 kg) stand with the same stiffness as the shipped 47 kg humanoid.
 """
 

@@ -2,7 +2,7 @@
 
 PyBullet's ``URDF_USE_SELF_COLLISION`` excludes parent–child pairs only. Real descriptions
 overlap elsewhere: a link fixed to the pelvis of the Unitree G1 overlaps both hip pitch
-links by 1.3 mm at the standing pose, and those two contacts alone make it fall (DESIGN
+links by 1.3 mm at the standing pose, and those two contacts alone make it fall (docs/design.md
 §11). The excluded pairs, each with its reason (MoveIt's words where they exist):
 
 ``Adjacent``

@@ -1,13 +1,13 @@
 """The robot and its scene in PyBullet (DIRECT mode), driven by joint targets.
 
-The same URDF is loaded with the settings under which the humanoid stands (DESIGN §7):
+The same URDF is loaded with the settings under which the humanoid stands (docs/design.md §7):
 gravity −9.81 m/s², ``numSolverIterations`` 50, position control with velocity gain 1.0
 and a position gain scaled to the time step (:class:`Gains`), motor forces up to the URDF
 effort limits, friction 1.0 on the
 floor and the soles, inertias from the file. PyBullet's default joint motors are switched
 off before control starts, so an uncommanded robot falls.
 
-State goes in and out as our joint vector q (DESIGN §4): a floating base is the root
+State goes in and out as our joint vector q (docs/design.md §4): a floating base is the root
 *link frame* (not PyBullet's base COM frame) as ``base_x, base_y, base_z`` [m] and the
 intrinsic x-y'-z'' angles ``base_rx, base_ry, base_rz`` [rad].
 

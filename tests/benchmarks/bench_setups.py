@@ -60,7 +60,7 @@ def humanoid_pairs(robot: Robot, pairs: int, obstacles: list[str]) -> list[tuple
 
 
 def humanoid_controller(pairs: int | None = None, d_min: float | None = None) -> Controller:
-    """The full tick (DESIGN §9 budget: ≤ 100 µs) on the humanoid: both feet held by 6d
+    """The full tick (docs/design.md §9 budget: ≤ 100 µs) on the humanoid: both feet held by 6d
     ``pose`` tasks, the COM's x, y over the support frame, gaze y, z on an object (a
     ``position`` task in the ``gaze`` frame), the right hand's x, y, z, joint-limit
     avoidance and collision avoidance over the 20 pairs of ``GROUPS`` — or over ``pairs``

@@ -1,7 +1,7 @@
 """Benchmarks of whole-body control: one full control tick of the humanoid, its parts, the
 collision criterion by number of pairs, and our distance kernels against PyBullet.
 
-The full tick (DESIGN §9 budget: ≤ 100 µs): both feet held by 6d ``pose`` tasks, the COM's
+The full tick (docs/design.md §9 budget: ≤ 100 µs): both feet held by 6d ``pose`` tasks, the COM's
 x, y over the support frame, gaze y, z on an object (a ``position`` task in the ``gaze``
 frame), the right hand's x, y, z, joint-limit avoidance and collision avoidance over 20
 body pairs; one Kinematics, the solver and the integration included (the set-up is

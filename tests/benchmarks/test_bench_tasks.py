@@ -2,7 +2,7 @@
 
 The forward pass is shared and not counted: two Kinematics of the home pose alternate, so
 every call evaluates afresh (a task computes x and J once per Kinematics), frames
-included. Budget (DESIGN §9, 1 kHz loop): a few µs per task.
+included. Budget (docs/design.md §9, 1 kHz loop): a few µs per task.
 
 Run: python -m pytest tests/benchmarks --benchmark-enable -k tasks
 """

@@ -5,7 +5,7 @@ carrying more than ``load_fraction`` of the robot's weight): the points of their
 shapes that can touch the floor (box corners, sphere and capsule bottoms, cylinder rims,
 mesh hull vertices: :func:`actionframes.contact_geometry.floor_candidates`) within
 ``sole_height`` of it, at the measured pose. Not a hull of PyBullet's flickering contact
-points (DESIGN §7). The feet are the robot bodies touching the floor at the start, or named.
+points (docs/design.md §7). The feet are the robot bodies touching the floor at the start, or named.
 The centre of pressure (CoP) comes from the summed normal forces of the feet's floor
 contacts. Margins are signed distances to the polygon's edges [m]: positive inside. A CoP
 at the edge means the robot starts to tip; dynamic motions fall where the CoP (ZMP)
