@@ -954,7 +954,7 @@ def _gram(BW, B, Mb):
             Mb[c, r] = t
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, fastmath={"reassoc", "contract", "nsz"})
 def _working_solve(Mb, M, L, B, BW, a, diagA, dxt, z, lam, adaptive, lam_min, lam_max, eps, bz, y1, y2, t_part, dq):
     """The minimiser dq (n_c,) of the current working set (held joints: mobility 0 in BW and
     Mb = B W⁻¹ Bᵀ, their step in z) and its task part t_part; returns the λ used and whether
@@ -998,7 +998,7 @@ def _working_solve(Mb, M, L, B, BW, a, diagA, dxt, z, lam, adaptive, lam_min, la
     return lam, singular
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, fastmath={"reassoc", "contract", "nsz"})
 def _solve_kernel(Jfull, dx, w, a, cols, q, qmin, qmax, g, zs, Winv0, vmax_dt, lam, adaptive, lam_min, lam_max,
                   eps, lock, brake, margin, zone, warm, vprev_dt, acc_dt2):
     """The solver's numerics (see the module docstring) on the controlled columns ``cols``.
@@ -1061,7 +1061,7 @@ def _solve_kernel(Jfull, dx, w, a, cols, q, qmin, qmax, g, zs, Winv0, vmax_dt, l
     return dq, tm, nm, achieved, locked, side, M, BW, B, iterations, lam_used, scale
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, fastmath={"reassoc", "contract", "nsz"})
 def _active_set(Jfull, dx, w, a, cols, q, qmin, qmax, g, zs, Winv0, vmax_dt, lam, adaptive, lam_min, lam_max,
                 eps, lock, brake, margin, zone, warm, vprev_dt, acc_dt2, max_iterations):
     """:func:`_solve_kernel`'s active-set method from the working set ``warm`` (the side of
@@ -1300,7 +1300,7 @@ def _project_out(N, Winv, v):
     return True
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True, fastmath={"reassoc", "contract", "nsz"})
 def _lower_levels_kernel(Jfull, ends, dx, w, a, cols, x0, held0, zs, g, Winv0, fup, fdn, lo, hi, lam0, adaptive,
                          lam_min, lam_max, eps, lam_n, max_sat, want_n):
     """The levels below the top one, in the null space of the levels above, keeping the
@@ -1463,7 +1463,7 @@ def _spd_solve(M: NDArray[np.float64], rhs: NDArray[np.float64]) -> NDArray[np.f
     return scipy.linalg.cho_solve(c, rhs, check_finite=False)
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True)
 def _levels_kernel(J, ends, dx, w, a, cols, q, qmin, qmax, g, zs, Winv0, no_vmax, vmax_dt, lam, adaptive, lam_min,
                    lam_max, eps, lock, brake, margin, zone, warm, vprev_dt, acc_dt2, lam_n, want_n):
     """Two or more priority levels (rows up to ends[0], ends[1], ...; see the module
