@@ -84,17 +84,17 @@ def run(case: Case, **kwargs) -> runner.RunResult:
     return runner.run(sc.parse(scenario_text(case, **kwargs), path=f"{case.urdf.split('/')[-1]}.toml"))
 
 
-#: Read as published, iCub's collision meshes are COLLADA files with <up_axis>Y_UP</up_axis>
-#: (read raw, its thighs point forward) and 14 of its links with mass have an all-zero
-#: inertia that PyBullet zeroes: it falls. Both are loader fixes; strict, so that the test
-#: says when they land.
-LOADER_FIXES_PENDING = {"child_humanoid", "allegro_hand"}  # the Allegro hand: refused for its inertias
+#: iCub (COLLADA meshes with <up_axis>Y_UP</up_axis>, 14 links with mass and an all-zero
+#: inertia) and the Allegro hand (inertias violating the triangle inequality) load now, with
+#: their meshes turned Z-up and the geometry inertias in physics, but still fail this test's
+#: checks: why is the next thing to find out. Strict, so that the test says when they pass.
+STILL_FAILING = {"child_humanoid", "allegro_hand"}
 
 
-PENDING = pytest.mark.xfail(strict=True, reason="COLLADA up_axis and inertia repair not in the loader yet")
+PENDING = pytest.mark.xfail(strict=True, reason="loads with the repairs, still fails the checks")
 
 
-@pytest.mark.parametrize("name", [pytest.param(n, marks=PENDING) if n in LOADER_FIXES_PENDING else n for n in CASES])
+@pytest.mark.parametrize("name", [pytest.param(n, marks=PENDING) if n in STILL_FAILING else n for n in CASES])
 def test_stands_or_holds_its_base_and_moves_under_every_check(name):
     case = CASES[name]
     result = run(case)
@@ -111,7 +111,7 @@ def test_stands_or_holds_its_base_and_moves_under_every_check(name):
         assert balance["applicable"] is False  # a fixed base has nothing to balance
 
 
-@pytest.mark.parametrize("name", [n for n, c in CASES.items() if c.floating and n not in LOADER_FIXES_PENDING])
+@pytest.mark.parametrize("name", [n for n, c in CASES.items() if c.floating and n not in STILL_FAILING])
 def test_with_its_motors_off_the_balance_check_fails(name):
     result = run(CASES[name], motors=False, duration=1.5)
     balance = result.verdicts[0]
