@@ -160,13 +160,14 @@ class _OwnError(Task):
         return np.tanh(np.asarray(target) - np.asarray(value))
 
 
-def _mixed(reference: bool, priority: int, ticks: int = 40) -> tuple[Controller, list]:
+def _mixed(reference: bool, priority: int, ticks: int = 40, follow: list | None = None) -> tuple[Controller, list]:
     """Plan tasks mixed with tasks evaluated in Python (a numpy task of one and of six rows,
     one with its own error on the algebra, the joint and momentum tasks, a distance
     recorded only), with an interval on one, gains, a ramp, priorities, a criterion with
     hard minimum distances. (No acceleration bound: with it, the solver's rounding in the
     compiled call and in Python, 1e-14 apart, grows past 1e-12 in this scene within 40
-    ticks; the test above has one.)"""
+    ticks; the test above has one.) With ``follow`` (another run's records), each tick starts
+    from the state that run had before it, so that the two are compared tick by tick."""
     robot = actionframes.load_robot("humanoid")
     robot.add_object("ball", [Collision(Sphere(0.05))], position=(0.35, -0.25, 0.75))
     sv = (ReferenceSolver if reference else Solver)(robot, damping=0.02)
@@ -192,16 +193,22 @@ def _mixed(reference: bool, priority: int, ticks: int = 40) -> tuple[Controller,
     for k in range(ticks):
         if k == 10:
             c.set_activation("spread", 1.0, duration=0.1)
+        if follow is not None and k > 0:
+            c.set_q(follow[k - 1].q)
+            c._qd = follow[k - 1].qd.copy()  # (the momenta read q̇; set_q would zero it)
         records.append(c.step(0.01))
     return c, records
 
 
 @pytest.mark.parametrize("priority", [0, 1], ids=["one level", "two levels"])
 def test_tasks_evaluated_in_python_enter_the_compiled_tick_as_the_reference_tick_has_them(priority):
-    # with two levels, 14 ticks: then a saturation of the lower level hinges on the last bits
-    # of the solve (compiled into the call, or called from Python) and the steps part
+    # with two levels, tick by tick from the same states: over a run, a saturation of the
+    # lower level hinges on the last bits of the solve (compiled into the call, or called
+    # from Python, and whether a kernel was compiled in this process or loaded from the
+    # cache), and the two runs part after a few ticks
     ticks = 40 if priority == 0 else 14
-    (cc, fast), (_, slow) = _mixed(False, priority, ticks), _mixed(True, priority, ticks)
+    cc, fast = _mixed(False, priority, ticks)
+    _, slow = _mixed(True, priority, ticks, follow=fast if priority else None)
     python = cc.evaluated_in_python()
     # the built-ins joint and momenta are compiled (the distance not yet)
     assert set(python["tasks"]) == {"height", "spread", "own", "clearance"}
