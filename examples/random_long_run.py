@@ -59,7 +59,7 @@ class Report:
 def run(steps: int = 100_000, dt: float = 0.001, seed: int = 0, priorities: bool = True,
         acceleration_limit: float | None | str = "default") -> Report:
     """Run ``steps`` ticks of ``dt`` [s] with random, often infeasible commands; the solver
-    bounds accelerations as a scenario's does (derived from the robot, 2000 rad/s² for the
+    bounds accelerations as a scenario's does (derived from the robot, 500 rad/s² for the
     humanoid) unless ``acceleration_limit`` is given (None: no bound)."""
     rng = np.random.default_rng(seed)
     robot = actionframes.load_robot("humanoid")

@@ -20,7 +20,7 @@ if TYPE_CHECKING:  # pragma: no cover
 
 #: [s] the time in which the default acceleration bound takes the slowest joint of a robot
 #: from rest to its speed limit.
-RAMP_TIME = 0.002
+RAMP_TIME = 0.008
 
 
 def default_acceleration_limit(robot: Robot) -> float | None:
@@ -28,9 +28,7 @@ def default_acceleration_limit(robot: Robot) -> float | None:
     speed limit of its real (not virtual) controlled joints over :data:`RAMP_TIME`; None
     when none of them has a finite, positive speed limit (no bound).
 
-    The shipped humanoid: 4 rad/s / 0.002 s = 2000 rad/s²; the Unitree G1: 10⁴ rad/s².
-    (A tighter bound, 500 rad/s² on the humanoid, turns the demo's gaze-and-reach at 1 kHz
-    into a fall: at gain 1 the bounded step cannot brake in time and the legs oscillate.)
+    The shipped humanoid: 4 rad/s / 0.008 s = 500 rad/s²; the Unitree G1: 2500 rad/s².
     """
     idx = [j.index for j in robot.joints if j.controlled and not j.virtual]
     v = np.asarray(robot.velocity_limits, dtype=float)[idx] if idx else np.zeros(0)

@@ -1325,8 +1325,8 @@ def _lower_levels_kernel(Jfull, ends, dx, w, a, cols, x0, held0, zs, g, Winv0, f
     nc = cols.shape[0]
     nl = ends.shape[0]
     Winv = np.empty(nc)
-    for j in range(nc):
-        Winv[j] = 0.0 if held0[j] else Winv0[j] * min(fup[j], fdn[j])
+    for j in range(nc):  # a joint the top level holds may still move back inside its bounds
+        Winv[j] = Winv0[j] * min(fup[j], fdn[j])
     N = np.zeros((nc, nc))
     for i in range(nc):
         N[i, i] = 1.0
@@ -1402,6 +1402,15 @@ def _lower_levels_kernel(Jfull, ends, dx, w, a, cols, x0, held0, zs, g, Winv0, f
                     for r in range(mk):
                         t += BP[r, j] * y[r]
                     delta[j] = t
+            # joints on a bound that δ pushes outward are kept still, all at once, and δ solved again
+            pushed = False
+            for j in range(nc):
+                if (delta[j] > 1e-300 and x[j] >= hi[j]) or (delta[j] < -1e-300 and x[j] <= lo[j]):
+                    if _project_out(N, Winv, j):
+                        pushed = True
+                        identity = False
+            if pushed:
+                continue
             # as far as the bounds allow
             s = 1.0
             jmin = -1

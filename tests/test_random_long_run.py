@@ -38,6 +38,6 @@ def test_without_them_the_same_run_drags_the_feet_and_chatters(script):
 
 
 def test_the_default_bound_holds_the_accelerations(script):
-    rep = script.run(steps=2000, dt=0.001, seed=1)  # a scenario's default bound: 2000 rad/s² for the humanoid
+    rep = script.run(steps=2000, dt=0.001, seed=1)  # a scenario's default bound: 500 rad/s² for the humanoid
     assert rep.non_finite == 0 and rep.limit_violations == 0 and rep.feet_drift < 1e-3
-    assert rep.max_qdd <= 2000.0 * (1 + 1e-9)  # [rad/s²]; 1.05e4 without a bound
+    assert rep.max_qdd <= 500.0 * (1 + 1e-9)  # [rad/s²]; 1.05e4 without a bound
