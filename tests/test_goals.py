@@ -161,11 +161,11 @@ def test_with_physics_the_goals_are_those_of_the_simulated_state():
 # -- safe defaults ---------------------------------------------------------------------------------
 def test_the_default_acceleration_bound_is_derived_from_the_speed_limits():
     robot = actionframes.load_robot("humanoid")
-    assert default_acceleration_limit(robot) == pytest.approx(4.0 / 0.002)  # its slowest joint: 4 rad/s
+    assert default_acceleration_limit(robot) == pytest.approx(4.0 / 0.008)  # its slowest joint: 4 rad/s
     built = sc.build(stand(""))
-    assert built.controller.solver.acceleration_limit == pytest.approx(2000.0)  # a scenario's controller
-    assert sc.build(stand("", extra="[solver]\nacceleration_limit = 500.0\n")).controller.solver.acceleration_limit \
-        == 500.0
+    assert built.controller.solver.acceleration_limit == pytest.approx(500.0)  # a scenario's controller
+    assert sc.build(stand("", extra="[solver]\nacceleration_limit = 800.0\n")).controller.solver.acceleration_limit \
+        == 800.0
     assert Solver(robot).acceleration_limit is None  # the solver alone keeps its plain steps
 
 
@@ -249,5 +249,53 @@ def test_an_unreachable_hand_at_priority_1_no_longer_whips_the_legs():
     robot = actionframes.load_robot("humanoid")
     peak_free, late_free = _unreachable_hand(Controller(robot, solver=Solver(robot)))
     assert peak_free > 5000.0 and late_free > 1000.0  # without a bound: 1.2e4 peak, 1.9e3 mean
-    assert peak <= 2000.0 * (1 + 1e-9)  # the default bound holds on the legs
+    assert peak <= 500.0 * (1 + 1e-9)  # the default bound holds on the legs
     assert late < late_free / 5  # and the residual oscillation is 8.5× smaller (225 rad/s²)
+
+
+UNREACHABLE = """
+[robot]
+name = "humanoid"
+[simulation]
+duration = 2.0
+control_rate = 1000
+physics_rate = 1000
+[[tasks]]
+name = "left_foot"
+type = "pose"
+effector = "l_sole"
+[[tasks]]
+name = "right_foot"
+type = "pose"
+effector = "r_sole"
+[[tasks]]
+name = "balance"
+type = "com"
+reference = "support"
+components = "xy"
+[[tasks]]
+name = "hand"
+type = "position"
+effector = "r_hand_tip"
+priority = 1
+target = [0.35, -0.6, 1.2]
+{trajectory}
+[[criteria]]
+type = "joint_limits"
+{solver}
+"""
+
+
+def test_an_unreachable_hand_keeps_the_humanoid_balanced_in_physics_and_fails_its_goal():
+    """The same command in PyBullet: with the defaults (the target approached, the
+    acceleration bound) the humanoid stands and only the hand's goal fails, by name; sent
+    as a jump without a bound, the arm's whip takes the CoP off the soles at 0.02 s."""
+    calm = runner.run(sc.parse(UNREACHABLE.format(solver="", trajectory="")))
+    verdicts = {v.name: v for v in calm.verdicts}
+    assert verdicts["balance"].passed and verdicts["collisions"].passed, verdicts["balance"].failures
+    assert verdicts["tracking"].passed, verdicts["tracking"].failures
+    assert not verdicts["goals"].passed and any("'hand'" in f for f in verdicts["goals"].failures)
+    assert not any("'balance'" in f or "_foot'" in f for f in verdicts["goals"].failures)
+    whip = runner.run(sc.parse(UNREACHABLE.format(solver="[solver]\nacceleration_limit = 1e9",
+                                                  trajectory='trajectory = "step"')))
+    assert not {v.name: v for v in whip.verdicts}["balance"].passed
