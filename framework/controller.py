@@ -659,15 +659,22 @@ class Controller:
         NaN): they would make the step NaN, or the solver's factorisations fail."""
         kin = self.kinematics
         bad = []
-        finite = lambda a: bool(np.all(np.isfinite(np.asarray(a, dtype=float))))  # noqa: E731
+
+        def fault(a: object) -> str | None:  # what the compiled tick refuses: non-finite, or beyond its range
+            a = np.abs(np.asarray(a, dtype=float))
+            return "not finite" if not np.all(np.isfinite(a)) else "beyond 1e150" if np.any(a > 1e150) else None
+
         for slot in self._order:
             task = slot.task
             x = task.value(kin)
-            what = ("value" if not finite(x) else "Jacobian" if not finite(task.jacobian(kin))
-                    else "error" if not finite(task.error(slot.generator.value, x)) else None)
-            if what is not None:
-                bad.append(f"task {slot.name!r} ({what})")
-        bad += [f"criterion {name!r} (gradient)" for name, v in values.items() if not finite(v.gradient)]
+            for part, get in (("value", lambda: x), ("Jacobian", lambda: task.jacobian(kin)),
+                              ("error", lambda: task.error(slot.generator.value, x))):
+                why = fault(get())
+                if why is not None:
+                    bad.append(f"task {slot.name!r} ({part} {why})")
+                    break
+        bad += [f"criterion {name!r} (gradient {why})" for name, v in values.items()
+                if (why := fault(v.gradient)) is not None]
         joints = ", ".join(f"{j.name}={v:.6g}" for j, v in zip(self.robot.joints, self._q))
         raise ConfigurationError(f"Controller.step: not finite at t={self._t:g} s: "
                                  f"{', '.join(bad) or 'entries of the tasks or criteria beyond 1e150'} "

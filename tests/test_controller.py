@@ -382,11 +382,22 @@ def test_a_non_finite_task_or_criterion_is_named_not_solved(robot):
 
     c = Controller(robot)
     c.add_criterion(NanGradient(robot), name="nan")
-    with pytest.raises(ConfigurationError, match=r"not finite at t=0 s: criterion 'nan' \(gradient\)"):
+    with pytest.raises(ConfigurationError, match=r"not finite at t=0 s: criterion 'nan' \(gradient not finite\)"):
         c.step(DT)
     c = Controller(robot)
     c.add_task("hand", PositionTask(robot, effector="r_hand_tip"))
     c.add_task("bad", InfJacobian(robot), target=(0.1,))
-    with pytest.raises(ConfigurationError, match=r"not finite at t=0 s: task 'bad' \(Jacobian\)"):
+    with pytest.raises(ConfigurationError, match=r"not finite at t=0 s: task 'bad' \(Jacobian not finite\)"):
         c.step(DT)
     assert np.array_equal(c.q, robot.q_home)  # nothing moved
+
+
+def test_a_target_beyond_the_range_of_the_step_is_refused_naming_the_task(robot):
+    """Finite but overflowing: the step's products would leave the range of floats."""
+    c = Controller(robot)
+    c.add_task("feet", PoseTask(robot, effector="l_sole"))
+    c.add_task("far", PositionTask(robot, effector="r_hand_tip"), target=(1e200, 0.0, 0.0))
+    with pytest.raises(ConfigurationError, match=r"task 'far' \(error beyond 1e150\)") as err:
+        c.step(DT)
+    assert "'feet'" not in str(err.value)
+    assert np.array_equal(c.q, robot.q_home)
