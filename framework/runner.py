@@ -305,6 +305,8 @@ def _physics_model(sim) -> dict:
         return {}
     return {"inertia_repairs": [{"link": r.link, "reason": r.reason, "mass": r.mass, "moments": list(r.moments),
                                  "repaired": list(r.repaired), "source": r.source} for r in sim.inertia_repairs],
+            "damping_caps": [{"joint": d.joint, "damping": d.damping, "inertia": d.inertia, "capped": d.capped}
+                             for d in sim.damping_caps],
             "pybullet_messages": list(sim.pybullet_messages)}
 
 
@@ -317,6 +319,11 @@ def physics_model_lines(report: dict) -> list[str]:
         lines.append(f"inertia of {len(repairs)} link(s) taken from their collision geometry (PyBullet could not "
                      "simulate it as written; [simulation] inertia = \"strict\" refuses): " + ", ".join(
                          f"{r['link']} ({r['reason']})" for r in repairs))
+    caps = simulation.get("damping_caps") or []
+    if caps:
+        lines.append(f"damping of {len(caps)} joint(s) lowered to what the physics step can integrate (PyBullet "
+                     "applies it explicitly; the URDF's would make them spin away): " + ", ".join(
+                         f"{d['joint']} ({d['damping']:g} → {d['capped']:.3g})" for d in caps))
     lines.extend(f"PyBullet: {m}" for m in simulation.get("pybullet_messages") or [])
     return lines
 

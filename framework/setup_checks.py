@@ -1,6 +1,8 @@
 """Checks of a controller's set-up that find trouble before a run: priority levels with more
-task rows than the robot has dofs (the tasks cannot all be met), and a floating robot
-starting on tilted soles (it starts on its heels or toes).
+task rows than the robot has dofs (the tasks cannot all be met), task components no joint
+can move at the start (a straight finger asked to move sideways), a floating robot
+starting on tilted soles (it starts on its heels or toes) or facing away from +x (its world
+targets and offsets then point elsewhere than the user reads them).
 
 Each finding is a :class:`SetupWarning` (a ``UserWarning``); :func:`warn_setup` issues them,
 the scenario set-up calls it.
@@ -21,6 +23,10 @@ if TYPE_CHECKING:  # pragma: no cover
 
 #: A sole tilted more than this [rad] at the start is warned about (1 mm over a 10 cm sole).
 MAX_SOLE_TILT = 0.01
+#: A task row whose Jacobian's norm is below this [task unit per rad or m] cannot move.
+STUCK_ROW = 1e-9
+#: Soles whose mean forward (their bodies' x axes) is turned more than this [rad] from +x.
+MAX_HEADING = np.pi / 4
 
 
 class SetupWarning(UserWarning):
@@ -78,6 +84,48 @@ def overconstrained_levels(controller: Controller) -> tuple[OverconstrainedLevel
     return tuple(out)
 
 
+def stuck_components(controller: Controller) -> tuple[str, ...]:
+    """One message per active task with components that no controlled joint moves at the
+    controller's current q (their Jacobian rows are zero: a singular pose)."""
+    robot = controller.robot
+    controlled = np.asarray(getattr(robot, "controlled", np.ones(robot.dof, dtype=bool)), dtype=bool)
+    kin = controller.kinematics
+    out = []
+    for name, task in controller.tasks.items():
+        if controller.activation(name) <= 0.0:
+            continue
+        J = np.asarray(task.jacobian(kin), dtype=float)[:, controlled]
+        stuck = [c for c, row in zip(task.component_names, J) if np.linalg.norm(row) < STUCK_ROW]
+        if stuck:
+            out.append(f"task {name!r} cannot move along {', '.join(map(str, stuck))} at the start: no joint moves "
+                       f"those components there (a singular pose, e.g. a straight arm or finger); bend its joints "
+                       f"in [robot.initial], or leave those components out ('components')")
+    return tuple(out)
+
+
+def facing_away(robot: Robot, q: ArrayLike, limit: float = MAX_HEADING) -> str | None:
+    """A message when the soles of a floating robot at q point their x axes (a foot's usual
+    forward) more than ``limit`` [rad] away from the world's +x, or None."""
+    if not robot.floating_base:
+        return None
+    from .placement import sole_tilts
+
+    soles = [t.body for t in sole_tilts(robot, q)]
+    if not soles:
+        return None
+    kin = robot.kinematics(q)
+    forward = np.sum([kin.rotation(robot.body_index(b))[:2, 0] for b in soles], axis=0)
+    if np.linalg.norm(forward) < 1e-9:
+        return None
+    heading = float(np.arctan2(forward[1], forward[0]))
+    if abs(heading) <= limit:
+        return None
+    return (f"the robot faces {np.degrees(heading):.0f}° from +x at the start: its soles ({', '.join(soles)}) point "
+            f"their x axes along ({np.cos(heading):.2f}, {np.sin(heading):.2f}); targets and offsets are in the world "
+            f"frame, so +x is not its forward; turn it (an SRDF pose that turns its root, or [robot.initial] base_rz = "
+            f"{-heading:.4f}) or give them in its direction")
+
+
 def tilted_soles(robot: Robot, q: ArrayLike, limit: float = MAX_SOLE_TILT) -> str | None:
     """A message naming the soles tilted more than ``limit`` [rad] at q (a floating robot
     on the floor), or None."""
@@ -97,14 +145,15 @@ def warn_setup(controller: Controller, q0: ArrayLike | None = None, where: str =
     """Issue a :class:`SetupWarning` for every finding of the checks above (the sole check at
     ``q0`` when given); returns their messages."""
     messages = [lv.message() for lv in overconstrained_levels(controller)]
+    messages.extend(stuck_components(controller))
     if q0 is not None:
-        soles = tilted_soles(controller.robot, q0)
-        if soles is not None:
-            messages.append(soles)
+        for found in (tilted_soles(controller.robot, q0), facing_away(controller.robot, q0)):
+            if found is not None:
+                messages.append(found)
     for m in messages:
         warnings.warn(SetupWarning(f"{where}: {m}" if where else m), stacklevel=2)
     return messages
 
 
-__all__ = ["SetupWarning", "OverconstrainedLevel", "overconstrained_levels", "tilted_soles", "warn_setup",
-           "MAX_SOLE_TILT"]
+__all__ = ["SetupWarning", "OverconstrainedLevel", "overconstrained_levels", "stuck_components", "facing_away",
+           "tilted_soles", "warn_setup", "MAX_SOLE_TILT", "STUCK_ROW", "MAX_HEADING"]

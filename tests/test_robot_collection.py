@@ -45,16 +45,23 @@ CASES = {
     "legged_manipulator": Case("legged manipulator (ANYmal B with a Kinova arm)",
                                "anymal_b_simple_description/robots/anymal-kinova.urdf", "j2s6s200_end_effector",
                                (0.1, 0.0, 0.05), floating=True, feet=("LF_FOOT", "RF_FOOT", "LH_FOOT", "RH_FOOT")),
+    # iCub's root_link has x backward: the collection's SRDF pose turns it to face +x (and holds the arms
+    # off the thighs, into which they hang at q = 0). Not up: leaning back 0.03 rad, the lap belt's collision
+    # hull (torso_1) enters the hips' (l_hip_1, r_hip_1), 40 mm deep at torso_pitch's lower limit.
     "child_humanoid": Case("child-size humanoid (iCub, 1 m)", "icub_description/robots/icub_reduced.urdf",
-                           "r_gripper", (0.06, 0.0, 0.04), floating=True, feet=("l_sole", "r_sole"), soles=True),
+                           "r_gripper", (0.06, 0.0, 0.0), floating=True, feet=("l_sole", "r_sole"), soles=True,
+                           robot=f'srdf = "{ERD}icub_description/srdf/icub.srdf"\nhome = "half_sitting"'),
     "mobile_manipulator": Case("mobile manipulator (TIAGo Pro, base held)", "tiago_pro_description/robots/tiago_pro.urdf",
                                "arm_right_tool_link", (0.0, -0.06, 0.06)),
     "hand": Case("hand (the TriFinger edu finger)", "finger_edu_description/robots/finger_edu.urdf", "finger_tip_link",
                  (0.03, 0.02, 0.03),  # bent as it works, its tip above the floor (straight it reaches into it)
                  robot="[robot.initial]\nfinger_upper_to_middle_joint = 0.9\nfinger_middle_to_lower_joint = -1.7"),
     "arm": Case("arm (Unitree Z1)", "z1_description/urdf/z1.urdf", "gripperMover", (0.08, 0.05, 0.06)),
+    # bent: a straight finger cannot move its tip sideways or along itself (the Jacobian's rows are zero)
     "allegro_hand": Case("hand (Allegro, right)", "allegro_hand_description/urdf/allegro_right_hand.urdf",
-                         "link_3.0_tip", (0.0, 0.01, 0.01), robot="base_pose = [0, 0, 0.3, 0, 0, 0]"),
+                         "link_3.0_tip", (0.0, 0.01, 0.01),
+                         robot='base_pose = [0, 0, 0.3, 0, 0, 0]\n[robot.initial]\n"joint_1.0" = 0.5\n'
+                               '"joint_2.0" = 0.5\n"joint_3.0" = 0.5'),
 }
 
 
@@ -84,17 +91,7 @@ def run(case: Case, **kwargs) -> runner.RunResult:
     return runner.run(sc.parse(scenario_text(case, **kwargs), path=f"{case.urdf.split('/')[-1]}.toml"))
 
 
-#: iCub (COLLADA meshes with <up_axis>Y_UP</up_axis>, 14 links with mass and an all-zero
-#: inertia) and the Allegro hand (inertias violating the triangle inequality) load now, with
-#: their meshes turned Z-up and the geometry inertias in physics, but still fail this test's
-#: checks: why is the next thing to find out. Strict, so that the test says when they pass.
-STILL_FAILING = {"child_humanoid", "allegro_hand"}
-
-
-PENDING = pytest.mark.xfail(strict=True, reason="loads with the repairs, still fails the checks")
-
-
-@pytest.mark.parametrize("name", [pytest.param(n, marks=PENDING) if n in STILL_FAILING else n for n in CASES])
+@pytest.mark.parametrize("name", CASES)
 def test_stands_or_holds_its_base_and_moves_under_every_check(name):
     case = CASES[name]
     result = run(case)
@@ -111,7 +108,7 @@ def test_stands_or_holds_its_base_and_moves_under_every_check(name):
         assert balance["applicable"] is False  # a fixed base has nothing to balance
 
 
-@pytest.mark.parametrize("name", [n for n, c in CASES.items() if c.floating and n not in STILL_FAILING])
+@pytest.mark.parametrize("name", [n for n, c in CASES.items() if c.floating])
 def test_with_its_motors_off_the_balance_check_fails(name):
     result = run(CASES[name], motors=False, duration=1.5)
     balance = result.verdicts[0]

@@ -58,3 +58,33 @@ def test_tilted_soles_are_warned_about_before_the_run(tmp_path, capsys):
     cli.main(["run", str(path), "--no-physics"])
     err = capsys.readouterr().err
     assert "actionframes: warning: " in err and "left_ankle_roll_link 0.100 rad" in err and "warnings.warn" not in err
+
+
+ICUB = ROBOTS / "icub_description" / "robots" / "icub_reduced.urdf"
+ALLEGRO = ROBOTS / "allegro_hand_description" / "urdf" / "allegro_right_hand.urdf"
+
+
+def _setup_messages(text: str) -> list[str]:
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        sc.build(sc.parse(textwrap.dedent(text), path="s.toml"))
+    return [str(w.message) for w in caught if isinstance(w.message, SetupWarning)]
+
+
+def test_a_robot_whose_soles_point_backwards_is_said_to_face_away_from_x():
+    # iCub's root_link has x backward: at a level base its feet point along -x
+    robot = f'[robot]\nurdf = "{ICUB}"\nfloating_base = true\n'
+    task = '[[tasks]]\nname = "l"\ntype = "pose"\neffector = "l_sole"\n'
+    (message,) = [m for m in _setup_messages(robot + task) if "faces" in m]
+    assert "faces 180° from +x" in message and "l_foot, r_foot" in message and "base_rz = " in message
+    turned = robot + "[robot.initial]\nbase_rz = 3.1416\n" + task
+    assert not [m for m in _setup_messages(turned) if "faces" in m]
+
+
+def test_components_no_joint_moves_at_the_start_are_named():
+    # a straight Allegro finger: its tip moves along x only (flexion), not sideways or along itself
+    text = (f'[robot]\nurdf = "{ALLEGRO}"\n[[tasks]]\nname = "tip"\ntype = "position"\neffector = "link_3.0_tip"\n')
+    (message,) = [m for m in _setup_messages(text) if "cannot move" in m]
+    assert message.startswith("s.toml: task 'tip' cannot move along y, z at the start")
+    bent = text.replace("[[tasks]]", '[robot.initial]\n"joint_1.0" = 0.5\n[[tasks]]', 1)
+    assert not [m for m in _setup_messages(bent) if "cannot move" in m]

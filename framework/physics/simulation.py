@@ -54,6 +54,7 @@ from ..spatial import (
 )
 from ._pybullet import captured_output, pb
 from .inertia import InertiaRepair
+from .joint_damping import DampingCap, damping_caps
 from .motors import motor_forces
 from .self_collision import DEFAULT, listed_exclusions, pair, structural_exclusions
 from .urdf_copy import PyBulletURDF
@@ -224,6 +225,8 @@ class Simulation:
 
     Attributes:
         inertia_repairs: the links simulated with the inertia of their geometry.
+        damping_caps: the joints simulated with less damping than the URDF gives, because
+            PyBullet's explicit step would blow up with it (:mod:`.joint_damping`).
         pybullet_messages: what PyBullet printed while loading the robot (its warnings),
             one line each, in order, without repeats.
 
@@ -274,6 +277,7 @@ class Simulation:
         self.inertia_mode = inertia
         self.visuals = bool(visuals)
         self.inertia_repairs: tuple[InertiaRepair, ...] = ()
+        self.damping_caps: tuple[DampingCap, ...] = ()
         self.pybullet_messages: tuple[str, ...] = ()
         self.client = pb.connect(pb.DIRECT)
         try:
@@ -331,6 +335,7 @@ class Simulation:
             effort = np.broadcast_to(np.asarray(max_forces, dtype=float), effort.shape).copy()
         self.max_forces = effort
         self._forces_list = effort.tolist()
+        self._cap_damping(infos)
         self._kp = [self.gains.position] * len(self.actuated)
         self._kd = [self.gains.velocity] * len(self.actuated)
         self.base_dofs = np.array([robot.joint_index(f"base_{s}") for s in ("x", "y", "z", "rx", "ry", "rz")],
@@ -364,6 +369,20 @@ class Simulation:
         self._free_dofs = np.array([d for _, _, dofs in self._objects for d in dofs], dtype=np.int64)
         self._q_cmd = robot.q_home.copy()
         self._qd_cmd = np.zeros(robot.dof)
+
+    def _cap_damping(self, infos) -> None:
+        """Lower the URDF damping that PyBullet's explicit step cannot integrate (:mod:`.joint_damping`)."""
+        c = self.client
+        movable = [info for info in infos if info[2] in (pb.JOINT_REVOLUTE, pb.JOINT_PRISMATIC)]
+        damping = [float(info[6]) for info in movable]
+        if not any(d > 0.0 for d in damping):
+            return
+        home = [float(v) for v in self.robot.q_home[self.q_index]]
+        M = pb.calculateMassMatrix(self.uid, home, physicsClientId=c)
+        self.damping_caps = tuple(damping_caps([info[1].decode() for info in movable], damping, M, self.time_step))
+        index = {info[1].decode(): info[0] for info in movable}
+        for cap in self.damping_caps:
+            pb.changeDynamics(self.uid, index[cap.joint], jointDamping=cap.capped, physicsClientId=c)
 
     def _exclude(self, pairs: dict[tuple[str, str], str]) -> None:
         for (a, b), reason in pairs.items():
