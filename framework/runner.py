@@ -307,6 +307,8 @@ def _physics_model(sim) -> dict:
                                  "repaired": list(r.repaired), "source": r.source} for r in sim.inertia_repairs],
             "damping_caps": [{"joint": d.joint, "damping": d.damping, "inertia": d.inertia, "capped": d.capped}
                              for d in sim.damping_caps],
+            "range_overlaps": [{"links": list(o.links), "depth": o.depth, "at": dict(o.at), "note": str(o)}
+                               for o in sim.range_overlaps],
             "pybullet_messages": list(sim.pybullet_messages)}
 
 
@@ -324,6 +326,7 @@ def physics_model_lines(report: dict) -> list[str]:
         lines.append(f"damping of {len(caps)} joint(s) lowered to what the physics step can integrate (PyBullet "
                      "applies it explicitly; the URDF's would make them spin away): " + ", ".join(
                          f"{d['joint']} ({d['damping']:g} → {d['capped']:.3g})" for d in caps))
+    lines.extend(o["note"] for o in simulation.get("range_overlaps") or [])
     lines.extend(f"PyBullet: {m}" for m in simulation.get("pybullet_messages") or [])
     return lines
 

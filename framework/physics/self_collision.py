@@ -22,10 +22,41 @@ Pairs are sorted name pairs ``(a, b)`` with ``a < b``.
 from __future__ import annotations
 
 from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
 
 ADJACENT = "Adjacent"
 RIGID = "Rigid"
 DEFAULT = "Default"
+
+
+#: Two links overlapping deeper than this [m] somewhere in their joints' ranges are reported.
+RANGE_DEPTH = 0.005
+#: Values per joint of the scanned ranges (both ends included).
+RANGE_SAMPLES = 7
+
+
+@dataclass(frozen=True)
+class RangeOverlap:
+    """Two links whose collision shapes overlap within their joints' ranges (the other
+    joints at the start pose).
+
+    Attributes:
+        links: the sorted pair of link names.
+        depth: the deepest overlap found [m].
+        at: (joint name, value [rad or m]) of the two joints where it is deepest.
+    """
+
+    links: tuple[str, str]
+    depth: float
+    at: tuple[tuple[str, float], ...]
+
+    def __str__(self) -> str:
+        where = ", ".join(f"{j} = {v:.3g}" for j, v in self.at)
+        a, b = self.links
+        return (f"the collision shapes of {a!r} and {b!r} overlap by up to {self.depth * 1000:.0f} mm within their "
+                f"joints' ranges (deepest at {where}): the collisions check fails wherever a motion goes there; if "
+                f"the parts cannot touch there, the shapes are coarser than the parts (the description's; an SRDF "
+                f"<disable_collisions link1=\"{a}\" link2=\"{b}\"/> excludes the pair)")
 
 
 def pair(a: str, b: str) -> tuple[str, str]:
@@ -70,6 +101,41 @@ def structural_exclusions(parent: Mapping[int, int], fixed: Mapping[int, bool], 
     return out
 
 
+def sibling_pairs(parent: Mapping[int, int], fixed: Mapping[int, bool], shaped: Iterable[int],
+                  excluded: Iterable[tuple[str, str]], names: Mapping[int, str]) -> list[tuple[int, int, int, int]]:
+    """The pairs of shaped links on two rigid bodies that hang by one movable joint each from
+    the same rigid body (two hips on a pelvis, a hip and the lap belt), not excluded: what
+    moves them apart is those two joints alone, so their ranges can be scanned.
+
+    Returns:
+        (link a, link b, joint of a's body, joint of b's body) in PyBullet link indices
+        (a joint's index is that of the link below it).
+    """
+    excluded = set(excluded)
+
+    def group(j: int) -> int:
+        while j >= 0 and fixed.get(j, False):
+            j = parent[j]
+        return j
+
+    by_group: dict[int, list[int]] = {}
+    for j in sorted(shaped):
+        by_group.setdefault(group(j), []).append(j)
+    hanging: dict[int, list[int]] = {}  # rigid body → the movable bodies (their first link) hanging from it
+    for g in by_group:
+        if g >= 0:
+            hanging.setdefault(group(parent[g]), []).append(g)
+    out = []
+    for children in hanging.values():
+        for i, ga in enumerate(children):
+            for gb in children[i + 1:]:
+                for a in by_group[ga]:
+                    for b in by_group[gb]:
+                        if pair(names[a], names[b]) not in excluded:
+                            out.append((a, b, ga, gb))
+    return out
+
+
 def listed_exclusions(exclusions: Mapping[tuple[str, str], str],
                       shaped_names: Iterable[str]) -> dict[tuple[str, str], str]:
     """The robot's own exclusions (an SRDF's) between links that have shapes."""
@@ -78,4 +144,5 @@ def listed_exclusions(exclusions: Mapping[tuple[str, str], str],
             if a in shaped_names and b in shaped_names and a != b}
 
 
-__all__ = ["structural_exclusions", "listed_exclusions", "pair", "ADJACENT", "RIGID", "DEFAULT"]
+__all__ = ["structural_exclusions", "listed_exclusions", "sibling_pairs", "RangeOverlap", "RANGE_DEPTH",
+           "RANGE_SAMPLES", "pair", "ADJACENT", "RIGID", "DEFAULT"]

@@ -56,7 +56,16 @@ from ._pybullet import captured_output, pb
 from .inertia import InertiaRepair
 from .joint_damping import DampingCap, damping_caps
 from .motors import motor_forces
-from .self_collision import DEFAULT, listed_exclusions, pair, structural_exclusions
+from .self_collision import (
+    DEFAULT,
+    RANGE_DEPTH,
+    RANGE_SAMPLES,
+    RangeOverlap,
+    listed_exclusions,
+    pair,
+    sibling_pairs,
+    structural_exclusions,
+)
 from .urdf_copy import PyBulletURDF
 
 if TYPE_CHECKING:
@@ -178,6 +187,18 @@ def _messages(lines: Sequence[str]) -> tuple[str, ...]:
     return tuple(out)
 
 
+def _mimic_joints(text: str) -> set[str]:
+    """The joints of a URDF text that mimic another, and those they mimic."""
+    import xml.etree.ElementTree as ET
+
+    out = set()
+    for joint in ET.fromstring(text).iter("joint"):
+        mimic = joint.find("mimic")
+        if mimic is not None:
+            out.update((joint.get("name", ""), mimic.get("joint", "")))
+    return out
+
+
 def _cross(u: NDArray[np.float64], v: NDArray[np.float64]) -> NDArray[np.float64]:
     return np.array([u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]])
 
@@ -227,6 +248,8 @@ class Simulation:
         inertia_repairs: the links simulated with the inertia of their geometry.
         damping_caps: the joints simulated with less damping than the URDF gives, because
             PyBullet's explicit step would blow up with it (:mod:`.joint_damping`).
+        range_overlaps: after the first :meth:`reset` (with self-collision), the links hanging
+            from the same body whose shapes overlap within their two joints' ranges.
         pybullet_messages: what PyBullet printed while loading the robot (its warnings),
             one line each, in order, without repeats.
 
@@ -278,6 +301,7 @@ class Simulation:
         self.visuals = bool(visuals)
         self.inertia_repairs: tuple[InertiaRepair, ...] = ()
         self.damping_caps: tuple[DampingCap, ...] = ()
+        self.range_overlaps: tuple[RangeOverlap, ...] = ()
         self.pybullet_messages: tuple[str, ...] = ()
         self.client = pb.connect(pb.DIRECT)
         try:
@@ -302,6 +326,7 @@ class Simulation:
         self.floating = bool(robot.floating_base)
         with PyBulletURDF(robot, self.inertia_mode, self.visuals) as urdf, captured_output() as printed:
             self.light_links = urdf.light_links
+            self._mimic = _mimic_joints(urdf.text)
             self.inertia_repairs = tuple(urdf.inertia_repairs)
             self.uid = pb.loadURDF(str(urdf.path), useFixedBase=not self.floating, flags=flags, physicsClientId=c)
         self.pybullet_messages = _messages(printed)
@@ -401,6 +426,8 @@ class Simulation:
         names = {v[1]: k for k, v in self.links.items()}
         fixed = {info[0]: info[2] == pb.JOINT_FIXED for info in infos}
         self._shaped = shaped
+        self._fixed = fixed
+        self._joint_infos = {info[0]: info for info in infos}
         self._exclude(structural_exclusions(self._link_parent, fixed, shaped, names))
         listed = getattr(self.robot, "collision_exclusions", None) or {}
         self._exclude(listed_exclusions(listed, [names[j] for j in shaped]))
@@ -420,6 +447,40 @@ class Simulation:
                 if any(p[8] < 0.0 for p in points):
                     overlapping[key] = DEFAULT
         self._exclude(overlapping)
+
+    def _scan_ranges(self) -> None:
+        """Find the sibling links (:func:`.self_collision.sibling_pairs`) whose shapes overlap
+        within their two joints' ranges, the others at the pose just set (:attr:`range_overlaps`)."""
+        c, uid = self.client, self.uid
+        names = {v[1]: k for k, v in self.links.items() if v[0] == uid}
+        found: dict[tuple[str, str], RangeOverlap] = {}
+        for a, b, ja, jb in sibling_pairs(self._link_parent, self._fixed, self._shaped, self.exclusions, names):
+            if {self._joint_infos[j][1].decode() for j in (ja, jb)} & self._mimic:
+                continue  # a linkage (a gripper's): its joints move together, not across their ranges
+            start = {j: pb.getJointState(uid, j, physicsClientId=c)[0] for j in (ja, jb)}
+            values = {j: self._range(j) for j in (ja, jb)}
+            deepest = (0.0, 0.0, 0.0)
+            for va in values[ja]:
+                pb.resetJointState(uid, ja, va, 0.0, physicsClientId=c)
+                for vb in values[jb]:
+                    pb.resetJointState(uid, jb, vb, 0.0, physicsClientId=c)
+                    points = pb.getClosestPoints(uid, uid, 0.0, a, b, physicsClientId=c)
+                    depth = max((-p[8] for p in points), default=0.0)
+                    if depth > deepest[0]:
+                        deepest = (depth, va, vb)
+            for j, v in start.items():
+                pb.resetJointState(uid, j, v, 0.0, physicsClientId=c)
+            key = pair(names[a], names[b])
+            if deepest[0] > RANGE_DEPTH and (key not in found or deepest[0] > found[key].depth):
+                at = ((self._joint_infos[ja][1].decode(), deepest[1]), (self._joint_infos[jb][1].decode(), deepest[2]))
+                found[key] = RangeOverlap(key, float(deepest[0]), at)
+        self.range_overlaps = tuple(found[k] for k in sorted(found))
+
+    def _range(self, joint: int) -> list[float]:
+        lo, hi = float(self._joint_infos[joint][8]), float(self._joint_infos[joint][9])
+        if not (lo <= hi and math.isfinite(lo) and math.isfinite(hi)):  # continuous
+            lo, hi = -math.pi, math.pi
+        return [float(v) for v in np.linspace(lo, hi, RANGE_SAMPLES)]
 
     def keep_colliding(self, pairs: Iterable[Sequence[str]]) -> dict[tuple[str, str], str]:
         """Let pairs of robot links collide even where they would be excluded (a scenario
@@ -594,6 +655,7 @@ class Simulation:
         if not self._start_checked:
             self._start_checked = True
             self._exclude_overlapping_pairs()
+            self._scan_ranges()
         if self.motors_enabled:
             self._send(q, None)
 
