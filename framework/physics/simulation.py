@@ -191,7 +191,7 @@ def _mimic_joints(text: str) -> set[str]:
     """The joints of a URDF text that mimic another, and those they mimic."""
     import xml.etree.ElementTree as ET
 
-    out = set()
+    out: set[str] = set()
     for joint in ET.fromstring(text).iter("joint"):
         mimic = joint.find("mimic")
         if mimic is not None:
