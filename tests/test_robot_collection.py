@@ -101,6 +101,9 @@ def test_stands_or_holds_its_base_and_moves_under_every_check(name):
     move = result.report["tasks"]["move"]
     size = sum(v * v for v in case.offset) ** 0.5
     assert move["max_error"] == pytest.approx(size, rel=0.05) and move["final_error"] < 0.005, move  # it moved
+    if name == "allegro_hand":  # the URDF's finger damping, PyBullet's explicit step would spin them away
+        caps = {d["joint"] for d in result.report["simulation"]["damping_caps"]}
+        assert {"joint_1.0", "joint_2.0", "joint_3.0"} <= caps, caps
     balance = result.verdicts[0].figures
     if case.floating:
         assert balance["min_cop_margin"] > 0.01 and balance["max_slip"] < 0.01
