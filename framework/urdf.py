@@ -382,7 +382,8 @@ def _parse_root(root: ET.Element, ctx: _Context) -> URDFModel:
     links = tuple(_link(el, ctx) for el in root.findall("link"))
     joints = tuple(_joint(el, source) for el in root.findall("joint"))
     if not links:
-        raise URDFError(f"{source}: no <link> elements")
+        raise URDFError(f"{source}: no <link> elements: the file describes no robot (xacro writes such a file for "
+                        "a file of macros that calls none)")
     for kind, names in (("link", [link.name for link in links]), ("joint", [j.name for j in joints])):
         seen: set[str] = set()
         for name in names:
