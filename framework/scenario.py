@@ -1031,8 +1031,10 @@ def build(scenario: Scenario) -> Built:
         controller = Controller(robot, solver=solver, q0=q0)
     except ActionFramesError as exc:
         raise _located("[robot]", file, None, exc) from None
+    given: dict[str, list[tuple[float, ...]]] = {}  # the set-up check's: what each task is asked to reach
     for spec in scenario.tasks:
         task, (initial, rest) = tasks[spec.name]
+        given[spec.name] = _plain_targets(initial, rest)
         try:
             controller.add_task(spec.name, task, target=None if initial is None else np.array(initial),
                                 trajectory=task_generator(spec, task), activation=spec.activation, gain=spec.gain,
@@ -1048,7 +1050,7 @@ def build(scenario: Scenario) -> Built:
             raise _located(cspec.where, file, "alpha", exc) from None
     from .setup_checks import warn_setup
 
-    warn_setup(controller, q0 if robot.floating_base else None, where=file)  # over-constrained levels, tilted soles
+    warn_setup(controller, q0 if robot.floating_base else None, where=file, targets=given)
     walk = None
     if scenario.walk is not None:
         from .walking.walk_table import build_walk
@@ -1137,6 +1139,13 @@ def _with_offsets_applied(spec: TaskSpec, task: Task, robot: Robot, q0: NDArray[
             p, target=_offset_target(start, p.target, p.offset, f"schedule[{k}].offset", spec.where, file), offset=None)
         for k, p in enumerate(spec.schedule))
     return dataclasses.replace(spec, target=target, schedule=schedule, offset=None)
+
+
+def _plain_targets(initial: Any, rest: Sequence[Waypoint]) -> list[tuple[float, ...]]:
+    """The plain targets (no intervals) of a task: its initial one, its schedule's."""
+    given = [initial] + [w.target for w in rest]
+    return [tuple(float(v) for v in t) for t in given
+            if t is not None and all(isinstance(v, (int, float)) for v in t)]
 
 
 def _initial_and_schedule(spec: TaskSpec) -> tuple[tuple[float, ...] | tuple[tuple[float, float], ...] | None,

@@ -11,6 +11,7 @@ the scenario set-up calls it.
 from __future__ import annotations
 
 import warnings
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -84,9 +85,17 @@ def overconstrained_levels(controller: Controller) -> tuple[OverconstrainedLevel
     return tuple(out)
 
 
-def stuck_components(controller: Controller) -> tuple[str, ...]:
+def stuck_components(controller: Controller,
+                     targets: Mapping[str, Sequence[ArrayLike]] | None = None) -> tuple[str, ...]:
     """One message per active task with components that no controlled joint moves at the
-    controller's current q (their Jacobian rows are zero: a singular pose)."""
+    controller's current q (their Jacobian rows are zero: a singular pose).
+
+    Args:
+        controller: the controller at its start q.
+        targets: task name → the targets it will be given (its initial one and its
+            schedule's, (dim,) each); given, only components some target moves from the
+            start value are named (a straight arm asked to hold its tip is fine).
+    """
     robot = controller.robot
     controlled = np.asarray(getattr(robot, "controlled", np.ones(robot.dof, dtype=bool)), dtype=bool)
     kin = controller.kinematics
@@ -95,7 +104,14 @@ def stuck_components(controller: Controller) -> tuple[str, ...]:
         if controller.activation(name) <= 0.0:
             continue
         J = np.asarray(task.jacobian(kin), dtype=float)[:, controlled]
-        stuck = [c for c, row in zip(task.component_names, J) if np.linalg.norm(row) < STUCK_ROW]
+        zero = np.array([np.linalg.norm(row) < STUCK_ROW for row in J])
+        if targets is not None and zero.any():
+            value = np.asarray(task.value(kin), dtype=float)
+            moved = np.zeros(len(zero), dtype=bool)
+            for target in targets.get(name, ()):
+                moved |= np.abs(np.asarray(task.error(np.asarray(target, dtype=float), value), dtype=float)) > 1e-9
+            zero &= moved
+        stuck = [c for c, z in zip(task.component_names, zero) if z]
         if stuck:
             out.append(f"task {name!r} cannot move along {', '.join(map(str, stuck))} at the start: no joint moves "
                        f"those components there (a singular pose, e.g. a straight arm or finger); bend its joints "
@@ -141,11 +157,14 @@ def tilted_soles(robot: Robot, q: ArrayLike, limit: float = MAX_SOLE_TILT) -> st
             f"in the home pose (the ankles, e.g. [robot.initial]) or leave the base orientation to the placement")
 
 
-def warn_setup(controller: Controller, q0: ArrayLike | None = None, where: str = "") -> list[str]:
-    """Issue a :class:`SetupWarning` for every finding of the checks above (the sole check at
-    ``q0`` when given); returns their messages."""
+def warn_setup(controller: Controller, q0: ArrayLike | None = None, where: str = "",
+               targets: Mapping[str, Sequence[ArrayLike]] | None = None) -> list[str]:
+    """Issue a :class:`SetupWarning` for every finding of the checks above (the sole checks at
+    ``q0`` when given, the stuck components when ``targets`` are, see
+    :func:`stuck_components`); returns their messages."""
     messages = [lv.message() for lv in overconstrained_levels(controller)]
-    messages.extend(stuck_components(controller))
+    if targets is not None:
+        messages.extend(stuck_components(controller, targets))
     if q0 is not None:
         for found in (tilted_soles(controller.robot, q0), facing_away(controller.robot, q0)):
             if found is not None:

@@ -84,7 +84,12 @@ def test_a_robot_whose_soles_point_backwards_is_said_to_face_away_from_x():
 def test_components_no_joint_moves_at_the_start_are_named():
     # a straight Allegro finger: its tip moves along x only (flexion), not sideways or along itself
     text = (f'[robot]\nurdf = "{ALLEGRO}"\n[[tasks]]\nname = "tip"\ntype = "position"\neffector = "link_3.0_tip"\n')
-    (message,) = [m for m in _setup_messages(text) if "cannot move" in m]
+    moved = text + "schedule = [{ time = 0.5, offset = [0.0, 0.01, 0.01], duration = 1.0 }]\n"
+    (message,) = [m for m in _setup_messages(moved) if "cannot move" in m]
     assert message.startswith("s.toml: task 'tip' cannot move along y, z at the start")
-    bent = text.replace("[[tasks]]", '[robot.initial]\n"joint_1.0" = 0.5\n[[tasks]]', 1)
+    only_z = moved.replace("0.0, 0.01, 0.01", "0.0, 0.0, 0.01")
+    assert [m for m in _setup_messages(only_z) if "cannot move" in m][0].startswith("s.toml: task 'tip' cannot "
+                                                                                      "move along z at")
+    assert not [m for m in _setup_messages(text) if "cannot move" in m]  # held where it is: nothing to move
+    bent = moved.replace("[[tasks]]", '[robot.initial]\n"joint_1.0" = 0.5\n[[tasks]]', 1)
     assert not [m for m in _setup_messages(bent) if "cannot move" in m]
