@@ -56,7 +56,7 @@ class RangeOverlap:
         return (f"the collision shapes of {a!r} and {b!r} overlap by up to {self.depth * 1000:.0f} mm within their "
                 f"joints' ranges (deepest at {where}): the collisions check fails wherever a motion goes there; if "
                 f"the parts cannot touch there, the shapes are coarser than the parts (the description's; an SRDF "
-                f"<disable_collisions link1=\"{a}\" link2=\"{b}\"/> excludes the pair)")
+                f"<disable_collisions link1=\"{a}\" link2=\"{b}\" reason=\"User\"/> excludes the pair)")
 
 
 def pair(a: str, b: str) -> tuple[str, str]:
