@@ -152,6 +152,33 @@ def test_swing_lifts_travels_and_lands_flat_at_rest(humanoid):
     assert pattern.at(swing.t0 + 0.1).feet["left"][0] == pytest.approx([0.0, 0.09, 0.08])  # the stance holds
 
 
+def test_the_legs_deflection_is_compensated_by_each_foots_share_of_the_weight(humanoid):
+    """A loaded foot reaches deflection/2 deeper, an unloaded one deflection/2 higher; the
+    share follows the ZMP reference from sole to sole in double support."""
+    _, feet, com = humanoid
+    plan = repeated_steps(feet.standing, dx=0.1, steps=2)
+    rigid = WalkPattern(plan, feet, Timing(), com)
+    d = 0.0005
+    soft = WalkPattern(plan, feet, Timing(), com, deflection=d)
+    start, swing, double = soft.phases[0], soft.phases[1], soft.phases[2]
+    assert soft.load_share(0.0) == pytest.approx({"left": 0.5, "right": 0.5})  # standing: no offset
+    assert soft.at(0.0).feet["left"][0] == pytest.approx(rigid.at(0.0).feet["left"][0])
+    mid = 0.5 * (swing.t0 + swing.t1)  # the right foot swings, the left carries it all
+    assert soft.load_share(mid) == {"left": 1.0, "right": 0.0}
+    for side, dz in (("left", -0.5 * d), ("right", 0.5 * d)):
+        assert soft.at(mid).feet[side][0][2] - rigid.at(mid).feet[side][0][2] == pytest.approx(dz)
+    half = soft.load_share(0.5 * (double.t0 + double.t1))  # the ZMP halfway from the left sole to the right
+    assert half["right"] == pytest.approx(0.5, abs=0.01) and sum(half.values()) == pytest.approx(1.0)
+    assert soft.load_share(start.t1 - 1e-6)["left"] == pytest.approx(1.0, abs=1e-3)
+    for t in np.linspace(0.0, soft.duration, 400):  # the offset moves the feet without a jump
+        for side in ("left", "right"):
+            step = soft.at(t + 1e-3).feet[side][0][2] - soft.at(t).feet[side][0][2]
+            rstep = rigid.at(t + 1e-3).feet[side][0][2] - rigid.at(t).feet[side][0][2]
+            assert abs(step - rstep) < 1e-5
+    with pytest.raises(Exception, match="deflection"):
+        WalkPattern(plan, feet, Timing(), com, deflection=-0.001)
+
+
 WALK = """
 [robot]
 name = "humanoid"
@@ -183,6 +210,9 @@ def test_walk_table_builds_the_driver_and_names_bad_keys():
     with pytest.raises(ScenarioError, match="'hand': has priority 0, the walk's own level"):
         build(parse(hand))
     assert "hand" in build(parse(hand + "priority = 1\n")).controller.tasks
+    assert build(parse(WALK + "deflection = 0.0004\n")).walk.pattern.deflection == pytest.approx(0.0004)
+    with pytest.raises(ScenarioError, match=r"\[walk\] key 'deflection'"):
+        parse(WALK + "deflection = 0.5\n")
 
 
 def test_the_stride_sweep_and_the_walking_examples_build():

@@ -95,6 +95,14 @@ class WalkPattern:
         pace: bounds of speed (:class:`PaceLimits`).
         check: False skips the step and pace checks (to try a plan the checks refuse in
             physics); the ZMP margin is always checked.
+        deflection: how far [m] a leg yields under the robot's whole weight (a position-
+            controlled leg is not rigid: its servos give a little under load). Each foot's
+            height target is offset by deflection·(½ − its share of the weight), the share
+            read from the ZMP reference: the loaded legs reach a little deeper, an unloaded
+            swing foot lands a little higher, and the body stays where the pattern puts it.
+            Without it (0) a swing foot meets the floor early, while still descending, and
+            the legs then press the body up: the weight jumps onto the landing foot and back
+            (see :meth:`WalkPattern.load_share`).
         gravity: [m/s²], positive.
 
     Raises:
@@ -104,8 +112,9 @@ class WalkPattern:
 
     def __init__(self, plan: FootstepPlan, feet: Feet, timing: Timing, com0: ArrayLike, *, com_lower: float = 0.0,
                  margin: float = 0.01, limits: StepLimits | None = None, pace: PaceLimits | None = None,
-                 check: bool = True, gravity: float = GRAVITY):
+                 check: bool = True, deflection: float = 0.0, gravity: float = GRAVITY):
         owner = "WalkPattern"
+        self.deflection = number(deflection, "deflection", owner, low=0.0, high=0.02, unit="m")
         self.plan, self.feet, self.timing = plan, feet, timing
         self.limits = StepLimits() if limits is None else limits
         self.pace = PaceLimits() if pace is None else pace
@@ -175,12 +184,14 @@ class WalkPattern:
             s = (t - phase.t0) / (phase.t1 - phase.t0)
             where[step.side] = swing_point(self.plan.previous(k), step, s, self.timing.swing_height,
                                            order=self.timing.swing_order)
+        c = self.dcm.at(t)
+        share = self.load_share(t) if self.deflection > 0 else {"left": 0.5, "right": 0.5}
         feet = {}
         for side in SIDES:
             x, y, z, yaw = where[side]
+            z += self.deflection * (0.5 - share[side])
             feet[side] = (np.array([x, y, self.feet.floor + self.feet.height[side] + z]),
                           self.feet.rotation(side, yaw))
-        c = self.dcm.at(t)
         # the COM lowers over the first half of the start, and rises back over the settling
         first = self.phases[0]
         down = min_jerk(t / (0.5 * (first.t1 - first.t0)))
@@ -190,6 +201,33 @@ class WalkPattern:
         left, right = where["left"][3], where["right"][3]
         heading = right + 0.5 * wrap_angle(left - right)
         return WalkSample(t, feet, np.array([c.com[0], c.com[1], z]), c.zmp, heading, i)
+
+    def load_share(self, t: float) -> dict[str, float]:
+        """Each foot's share of the weight at t [s], as the ZMP reference sets it.
+
+        In single support the stance foot carries it all; with both feet down the share of
+        a foot is where the ZMP reference lies between the two soles' centres (projected on
+        the segment joining them, clipped to [0, 1]), shifting from one foot to the other as
+        the ZMP moves over in a double support. Standing it is ½ each; during the start it
+        moves at a constant rate onto the first stance foot (the start's ZMP reference begins
+        off the middle, set for a COM at rest: read as a share it would jump at the start).
+        """
+        i = self.dcm.phase_index(max(float(t), 0.0))
+        phase = self.phases[i]
+        if phase.swing is not None:
+            stance = phase.stance[0]
+            return {s: 1.0 if s == stance else 0.0 for s in SIDES}
+        a = self.feet.soles["left"].centre_at(phase.support["left"])
+        b = self.feet.soles["right"].centre_at(phase.support["right"])
+        d = b - a
+        n = float(d @ d)
+        if i == 0:  # the start: from standing (½ each) to the first stance foot, in time
+            share = 1.0 if self.plan.stance_before(0).side == "right" else 0.0
+            s = min(max(float(t) - phase.t0, 0.0) / (phase.t1 - phase.t0), 1.0)
+            u = 0.5 + (share - 0.5) * s
+        else:
+            u = 0.5 if n <= 0 else float(np.clip((self.dcm.zmp_reference(float(t)) - a) @ d / n, 0.0, 1.0))
+        return {"left": 1.0 - u, "right": u}
 
     def schedule(self) -> ContactSchedule:
         """Which feet are meant to be down when, and the touch-downs (for the physics check)."""

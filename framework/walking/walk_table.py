@@ -23,6 +23,8 @@ Format::
     settle = 1.0                 # [s] for the COM to come to rest
     com_lower = 0.02             # [m] the COM is lowered for walking
     margin = 0.01                # [m] least ZMP-reference distance inside each support polygon
+    deflection = 0.0             # [m] how far a leg yields under the whole weight (feet targets
+                                 # offset by deflection·(½ − the foot's share of the weight))
     check = true                 # false: skip the step and pace limits (to try such a plan in physics)
     min_lateral = 0.13           # step limits [m, rad] (StepLimits) and pace limits (PaceLimits)
     max_lateral = 0.4
@@ -52,7 +54,7 @@ if TYPE_CHECKING:  # pragma: no cover
 
 KEYS = ("left", "right", "upper_body", "begin", "dx", "dy", "dyaw", "steps", "first", "footsteps",
         "single_support", "double_support_ratio", "swing_height", "swing_order", "start", "end", "settle",
-        "com_lower", "margin",
+        "com_lower", "margin", "deflection",
         "check", "min_lateral", "max_lateral", "max_forward", "max_step", "max_turn", "max_swing_speed",
         "max_com_offset")
 _TIMING = ("single_support", "double_support_ratio", "swing_height", "start", "end", "settle")
@@ -76,6 +78,7 @@ class WalkSpec:
     com_lower: float
     margin: float
     check: bool
+    deflection: float = 0.0
 
 
 def parse_walk(file: str, raw: Any) -> WalkSpec:
@@ -110,8 +113,10 @@ def parse_walk(file: str, raw: Any) -> WalkSpec:
     com_lower = t.number("com_lower", 0.0, lo=0.0)
     margin = t.number("margin", 0.01, lo=0.0)
     check = t.boolean("check", True)
+    deflection = t.number("deflection", 0.0, lo=0.0, hi=0.02)
     t.finish()
-    return WalkSpec(left, right, upper, begin, repeated, footsteps, timing, limits, pace, com_lower, margin, check)
+    return WalkSpec(left, right, upper, begin, repeated, footsteps, timing, limits, pace, com_lower, margin, check,
+                    deflection)
 
 
 def _key_of(message: str, keys: tuple[str, ...]) -> str | None:
@@ -174,7 +179,8 @@ def build_walk(spec: WalkSpec, controller: Controller, q0: ArrayLike, file: str,
         raise fail(_key_of(str(exc), KEYS), exc) from None
     try:
         pattern = WalkPattern(plan, feet, timing, Kinematics(robot, q0).com(), com_lower=spec.com_lower,
-                              margin=spec.margin, limits=limits, pace=pace, check=spec.check)
+                              margin=spec.margin, limits=limits, pace=pace, check=spec.check,
+                              deflection=spec.deflection)
     except ActionFramesError as exc:
         raise fail(None, exc) from None
     if spec.begin + pattern.duration > duration + 1e-9:
