@@ -49,6 +49,8 @@ PLOTS = {
 PATHS = {"fig7_reach_effector_frame.toml": "hand_path", "fig7_reach_object_frame.toml": "hand_path"}
 #: examples on real robots: key frames and the verdicts (no claims.py entry)
 REAL_ROBOTS = ("g1_stand_and_reach.toml", "solo12_crouch_and_shift.toml")
+#: The walks: pictured with their summary (planned and actual footsteps, CoP margin per phase).
+WALKS = ("walk_forward.toml", "walk_turn_in_place.toml", "walk_sideways.toml", "g1_walk_forward.toml")
 
 
 def project(points: np.ndarray, spec, width: int, height: int) -> np.ndarray:
@@ -161,7 +163,7 @@ def main(argv=None) -> int:
         made = plot(name, result, args.out / f"{stem}_plot.png")
         if made:
             print(f"  picture: {made}")
-    for name in REAL_ROBOTS:
+    for name in REAL_ROBOTS + WALKS:
         if only and name not in only:
             continue
         scenario = claims.load(name)

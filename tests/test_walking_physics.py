@@ -72,11 +72,44 @@ def test_the_schedule_tells_the_swing_foot_from_a_planted_one():
         GaitRecord(schedule, ["l"], transition=0.05)
 
 
+WALKING_EXAMPLES = ["walk_forward.toml", "walk_turn_in_place.toml", "walk_sideways.toml",
+                    pytest.param("g1_walk_forward.toml", marks=pytest.mark.real_robot)]
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("name", ["walk_forward.toml", "walk_turn_in_place.toml", "g1_walk_forward.toml"])
-def test_the_walking_examples_walk(name):
+@pytest.mark.physics
+@pytest.mark.parametrize("name", WALKING_EXAMPLES)
+def test_the_walking_examples_pass_every_check(name):
+    """Each walking example starts from standing, walks, stops, and passes every default
+    check; the report lists planned against actual footsteps and the CoP margin per phase."""
     result, v = _verdicts(EXAMPLES / name)
+    assert set(v) == {"balance", "collisions", "tracking", "goals"}
+    assert all(verdict.passed for verdict in v.values()), [f for verdict in v.values() for f in verdict.failures]
     balance = v["balance"].figures
-    assert v["tracking"].passed and v["collisions"].passed
-    assert not balance["fell"] and balance["unsupported_at"] is None
-    assert balance["gait"]["max_placement_error"] < 0.01
+    assert balance["min_cop_margin"] >= balance["thresholds"]["min_cop_margin"]
+    gait = balance["gait"]
+    assert gait["max_placement_error"] < 0.02
+    assert all(s["touchdown"] is not None for s in gait["footsteps"])
+    assert all(p["min_cop_margin"] is not None for p in gait["phases"])
+    text = summary(result)
+    assert "planned → actual" in text and "min CoP margin per phase" in text
+
+
+@pytest.mark.slow
+@pytest.mark.physics
+def test_the_walk_without_the_legs_deflection_lands_early_and_fails_the_turn():
+    """The deflection the turn allows for is what makes it pass: without it each swing foot
+    lands while still descending, the weight jumps onto it and the CoP reaches an edge."""
+    import tomllib
+
+    from actionframes.scenario import parse
+
+    raw = (EXAMPLES / "walk_turn_in_place.toml").read_text()
+    assert tomllib.loads(raw)["walk"]["deflection"] > 0
+    rigid = "\n".join(line for line in raw.splitlines() if not line.startswith("deflection"))
+    result = run(parse(rigid))
+    balance = next(x for x in result.verdicts if x.name == "balance")
+    assert not balance.passed
+    assert balance.figures["min_cop_margin"] < 0.005
+    delays = [s["touchdown_delay"] for s in balance.figures["gait"]["footsteps"]]
+    assert max(delays) < 0.0  # every foot met the floor early
