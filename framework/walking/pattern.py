@@ -135,6 +135,7 @@ class WalkPattern:
         if check:
             self._check_pace()
         self.duration = self.dcm.duration
+        self._share_rows: list[tuple | None] = [None] * len(self.phases)
 
     # -- checks ----------------------------------------------------------------------------
     def _check_zmp(self) -> tuple[float, ...]:
@@ -212,22 +213,38 @@ class WalkPattern:
         moves at a constant rate onto the first stance foot (the start's ZMP reference begins
         off the middle, set for a COM at rest: read as a share it would jump at the start).
         """
-        i = self.dcm.phase_index(max(float(t), 0.0))
+        t = max(float(t), 0.0)
+        i = self.dcm.phase_index(t)
+        row = self._share_rows[i]
+        if row is None:
+            row = self._share_rows[i] = self._share_row(i)
+        if row[0] == "single":
+            return {s: 1.0 if s == row[1] else 0.0 for s in SIDES}
+        phase = self.phases[i]
+        tau = t - phase.t0
+        if row[0] == "start":  # from standing (½ each) to the first stance foot, in time
+            u = 0.5 + (row[1] - 0.5) * min(tau / (phase.t1 - phase.t0), 1.0)
+        else:  # the ZMP reference (linear in the phase) projected on the segment between the soles
+            _, ax, ay, gx, gy, px, py, sx, sy, T = row
+            tau = min(tau, T)
+            u = min(max((px + sx * tau - ax) * gx + (py + sy * tau - ay) * gy, 0.0), 1.0)
+        return {"left": 1.0 - u, "right": u}
+
+    def _share_row(self, i: int) -> tuple:
+        """What :meth:`load_share` needs of phase i, as plain floats."""
         phase = self.phases[i]
         if phase.swing is not None:
-            stance = phase.stance[0]
-            return {s: 1.0 if s == stance else 0.0 for s in SIDES}
+            return ("single", phase.stance[0])
+        if i == 0:
+            return ("start", 1.0 if self.plan.stance_before(0).side == "right" else 0.0)
         a = self.feet.soles["left"].centre_at(phase.support["left"])
-        b = self.feet.soles["right"].centre_at(phase.support["right"])
-        d = b - a
+        d = self.feet.soles["right"].centre_at(phase.support["right"]) - a
         n = float(d @ d)
-        if i == 0:  # the start: from standing (½ each) to the first stance foot, in time
-            share = 1.0 if self.plan.stance_before(0).side == "right" else 0.0
-            s = min(max(float(t) - phase.t0, 0.0) / (phase.t1 - phase.t0), 1.0)
-            u = 0.5 + (share - 0.5) * s
-        else:
-            u = 0.5 if n <= 0 else float(np.clip((self.dcm.zmp_reference(float(t)) - a) @ d / n, 0.0, 1.0))
-        return {"left": 1.0 - u, "right": u}
+        g = d / n if n > 0 else np.zeros(2)
+        p0, slope = self.dcm.p0[i], self.dcm.slope[i]
+        T = math.inf if i + 1 == len(self.phases) else phase.t1 - phase.t0
+        return ("double", float(a[0]), float(a[1]), float(g[0]), float(g[1]), float(p0[0]), float(p0[1]),
+                float(slope[0]), float(slope[1]), T)
 
     def schedule(self) -> ContactSchedule:
         """Which feet are meant to be down when, and the touch-downs (for the physics check)."""
