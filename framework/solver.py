@@ -1475,7 +1475,7 @@ def _levels_kernel(J, ends, dx, w, a, cols, q, qmin, qmax, g, zs, Winv0, no_vmax
     n = q.shape[0]
     e0 = ends[0]
     (dq0, tm0, _nm0, _ach0, locked, side, _M, _BW, _B, it0, lam0, _s) = _solve_kernel(
-        J[:e0], dx[:e0], w[:e0], a[:e0], cols, q, qmin, qmax, np.zeros(n), 0.0, Winv0, no_vmax, lam, adaptive,
+        J[:e0], dx[:e0], w[:e0], a[:e0], cols, q, qmin, qmax, np.zeros(n), 0.0, Winv0, no_vmax.copy(), lam, adaptive,
         lam_min, lam_max, eps, lock, brake, margin, zone, warm, vprev_dt, acc_dt2)
     nc = cols.shape[0]
     _z0, lo, hi, fup, fdn = np.empty(nc), np.empty(nc), np.empty(nc), np.empty(nc), np.empty(nc)
