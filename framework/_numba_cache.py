@@ -309,8 +309,11 @@ def configure() -> str | None:
         return _CONFIGURED[0]
     from numba.core import caching, config
 
+    from . import _compile_ahead
+
     _stamp_with_all_sources()
     _compile_once_per_type()
+    _compile_ahead.install_claims()
     chosen = None
     if not getattr(config, "CACHE_LOCATOR_CLASSES", None):
         tried = _preferred_folders()
@@ -364,35 +367,60 @@ _COMPILING = [0.0, 0, 0.0]  # seconds spent compiling (outermost compiles), dept
 
 def compile_seconds() -> float:
     """Seconds spent so far compiling kernels inside :func:`note_compilation` blocks (the
-    outermost compiles: a kernel's callees compile within it), the current one included;
-    progress estimates take it out of the running time."""
+    outermost compiles: a kernel's callees compile within it; waiting for another process's
+    compile of the tick counts too), the current one included; progress estimates take it
+    out of the running time."""
     total, depth, start = _COMPILING
     return total + (time.perf_counter() - start if depth else 0.0)
 
 
 @contextmanager
+def counted_as_compiling() -> Iterator[None]:
+    """Count the block's time as compiling (:func:`compile_seconds`), once when nested."""
+    if _COMPILING[1] == 0:
+        _COMPILING[2] = time.perf_counter()
+    _COMPILING[1] += 1
+    try:
+        yield
+    finally:
+        _COMPILING[1] -= 1
+        if _COMPILING[1] == 0:
+            _COMPILING[0] += time.perf_counter() - _COMPILING[2]
+
+
+@contextmanager
 def note_compilation(stream: TextIO) -> Iterator[None]:
     """Within the block, say :data:`COMPILING_NOTE` on ``stream`` when numba starts compiling
-    (never when every kernel comes from the cache), once; on a terminal, the line then names
-    the kernel being compiled. The time spent compiling is counted (:func:`compile_seconds`)."""
+    (never when every kernel comes from the cache), once, and start compiling the control
+    tick in a second process (:mod:`actionframes._compile_ahead`); on a terminal, the line then
+    names the kernel being compiled, or the one this process waits for. The time spent
+    compiling is counted (:func:`compile_seconds`)."""
     from numba.core import event
+
+    from . import _compile_ahead
 
     terminal = bool(getattr(stream, "isatty", lambda: False)())
 
     class Note(event.Listener):
         said = False
+        waited = False
+
+        def say(self, what: str | None, ahead: bool = True) -> None:
+            if not self.said:
+                self.said = True
+                stream.write(COMPILING_NOTE + ("" if terminal else "\n"))
+                if ahead:  # unless the tick is in the cache
+                    _compile_ahead.start()
+            elif terminal and what is not None:
+                stream.write(f"\r{COMPILING_NOTE}: {what} ({compile_seconds():.0f} s)\033[K")
+            stream.flush()
 
         def on_start(self, ev) -> None:
             if _COMPILING[1] == 0:
-                _COMPILING[2] = time.perf_counter()
                 func = getattr(ev.data.get("dispatcher"), "py_func", None)
-                if not self.said:
-                    self.said = True
-                    stream.write(COMPILING_NOTE + ("" if terminal else "\n"))
-                elif terminal and func is not None:
-                    stream.write(f"\r{COMPILING_NOTE}: {func.__module__.rsplit('.', 1)[-1]}.{func.__name__}"
-                                 f" ({compile_seconds():.0f} s)\033[K")
-                stream.flush()
+                self.say(None if func is None else f"{func.__module__.rsplit('.', 1)[-1]}.{func.__name__}")
+            if _COMPILING[1] == 0:
+                _COMPILING[2] = time.perf_counter()
             _COMPILING[1] += 1
 
         def on_end(self, ev) -> None:
@@ -400,8 +428,21 @@ def note_compilation(stream: TextIO) -> Iterator[None]:
             if _COMPILING[1] == 0:
                 _COMPILING[0] += time.perf_counter() - _COMPILING[2]
 
-    with event.install_listener("numba:compile", Note()):
-        yield
+        def waiting(self, name: str, seconds: float) -> None:
+            if not self.said or terminal:
+                self.say(f"{name}, in another process", ahead=False)
+            elif not self.waited:
+                stream.write(f"compiling {name} in another process: waiting for it\n")
+                stream.flush()
+            self.waited = True
+
+    note = Note()
+    _compile_ahead.WAITING.append(note.waiting)
+    try:
+        with event.install_listener("numba:compile", note):
+            yield
+    finally:
+        _compile_ahead.WAITING.remove(note.waiting)
 
 
 def compiled_note(seconds: float) -> str:
@@ -410,4 +451,5 @@ def compiled_note(seconds: float) -> str:
 
 
 __all__ = ["COMPILE_SECONDS", "COMPILING_NOTE", "ENV_FOLDER", "KernelCacheWarning", "cache_key", "configure",
-           "compile_seconds", "compiled_note", "kernel_folder", "note_compilation", "sources_digest"]
+           "compile_seconds", "counted_as_compiling", "compiled_note", "kernel_folder", "note_compilation",
+           "sources_digest"]

@@ -172,3 +172,80 @@ def test_kernels_compiled_in_the_process_and_loaded_from_the_cache_agree_bit_for
     assert compiled.strip() and len(compiled.split()) % 40 == 0
     assert loaded == compiled
     assert relinked == compiled
+
+
+def test_a_claimed_tick_compile_waits_for_the_process_holding_the_claim_and_says_so():
+    """Two holders of the claim on compiling the tick (two open files: what two processes
+    hold): the second waits until the first lets go, telling the note that it waits."""
+    import threading
+    import time
+
+    from actionframes import _compile_ahead
+
+    assert _compile_ahead._claim_path("actionframes.tick", "_tick") is not None  # a kernel folder of ours
+    told: list[tuple[str, float]] = []
+    entered: list[float] = []
+
+    def second() -> None:
+        with _compile_ahead.claimed("actionframes.tick", "_tick"):
+            entered.append(time.perf_counter())
+
+    _compile_ahead.WAITING.append(lambda name, seconds: told.append((name, seconds)))
+    try:
+        with _compile_ahead.claimed("actionframes.tick", "_tick"):
+            released = time.perf_counter() + 1.0
+            thread = threading.Thread(target=second)
+            thread.start()
+            time.sleep(1.0)
+            assert not entered
+        thread.join(timeout=30)
+    finally:
+        _compile_ahead.WAITING.pop()
+    assert entered and entered[0] >= released - 0.05
+    assert told and told[0][0] == "tick._tick"
+
+
+def test_the_second_process_is_started_once_only_when_the_tick_is_not_cached(monkeypatch):
+    from actionframes import _compile_ahead
+
+    started: list[tuple[list[str], dict]] = []
+
+    class Child:
+        def __init__(self, args, env, **kw):
+            started.append((args, env))
+
+        def poll(self):
+            return 0
+
+        def wait(self):
+            return 0
+
+    monkeypatch.setattr(_compile_ahead.subprocess, "Popen", Child)
+    monkeypatch.setattr(_compile_ahead, "_STARTED", [])
+    monkeypatch.delenv(_compile_ahead.ENV_SWITCH, raising=False)
+    monkeypatch.setattr(_compile_ahead, "_tick_cached", lambda: True)
+    assert _compile_ahead.start() is None and not started
+    monkeypatch.setattr(_compile_ahead, "_tick_cached", lambda: False)
+    monkeypatch.setenv(_compile_ahead.ENV_SWITCH, "0")
+    assert _compile_ahead.start() is None and not started
+    monkeypatch.delenv(_compile_ahead.ENV_SWITCH)
+    assert _compile_ahead.start() is not None
+    assert _compile_ahead.start() is None  # once per process
+    (args, env), = started
+    assert args[1:] == ["-m", "actionframes._compile_ahead"] and env[_compile_ahead.ENV_SWITCH] == "0"
+
+
+@pytest.mark.slow
+def test_the_tick_compiled_ahead_is_the_one_the_controller_calls():
+    """The second process compiles the tick for :func:`tick_signature`: the types the demo's
+    controller calls it with (or it would compile for nothing)."""
+    from importlib import resources
+
+    from actionframes import _compile_ahead, tick
+    from actionframes.scenario import build, load
+
+    scenario = load(str(resources.files("actionframes") / "scenarios" / "demo.toml"))
+    controller = build(scenario).controller
+    controller.step(1.0 / scenario.simulation.control_rate)
+    called = [tuple(s) for d in (tick._tick, tick._tick_with_potentials) for s in d.signatures]
+    assert called == [_compile_ahead.tick_signature()]
