@@ -107,7 +107,7 @@ def install_claims() -> None:
     if getattr(own, "claimed", False):
         return
 
-    def compile(self, sig):  # type: ignore[no-untyped-def]
+    def compile(self, sig):
         func = self.py_func
         if (func.__module__, func.__name__) not in CLAIMED or self._cache is None:
             return own(self, sig)

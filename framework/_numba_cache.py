@@ -32,10 +32,10 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any, TextIO
 
-#: Rough time [s] to compile the kernels on a first run: `actionframes demo` took 69 s with an
-#: empty cache against 2.9 s cached on a shared 2-core Intel Xeon machine (on a 2-core AMD EPYC,
-#: before the compiled tick held the whole tick, 18.9 s against 3.1 s).
-COMPILE_SECONDS = 60
+#: Rough time [s] to compile the kernels on a first run: `actionframes demo` took 110 s with an
+#: empty cache (90 s of CPU) against 3.8 s cached on a quiet 2-core AMD EPYC, before the tick was
+#: compiled in a second process (docs/cold_start.md).
+COMPILE_SECONDS = 90
 
 #: The environment variable naming the kernel folder (a cluster's shared folder).
 ENV_FOLDER = "ACTIONFRAMES_KERNEL_CACHE"
@@ -389,12 +389,13 @@ def counted_as_compiling() -> Iterator[None]:
 
 
 @contextmanager
-def note_compilation(stream: TextIO) -> Iterator[None]:
+def note_compilation(stream: TextIO, ahead: bool = False) -> Iterator[None]:
     """Within the block, say :data:`COMPILING_NOTE` on ``stream`` when numba starts compiling
-    (never when every kernel comes from the cache), once, and start compiling the control
-    tick in a second process (:mod:`actionframes._compile_ahead`); on a terminal, the line then
-    names the kernel being compiled, or the one this process waits for. The time spent
-    compiling is counted (:func:`compile_seconds`)."""
+    (never when every kernel comes from the cache), once, and with ``ahead`` (a run that
+    will call the control tick) start compiling the tick in a second process
+    (:mod:`actionframes._compile_ahead`); on a terminal, the line then names the kernel being
+    compiled, or the one this process waits for. The time spent compiling is counted
+    (:func:`compile_seconds`)."""
     from numba.core import event
 
     from . import _compile_ahead
@@ -405,11 +406,11 @@ def note_compilation(stream: TextIO) -> Iterator[None]:
         said = False
         waited = False
 
-        def say(self, what: str | None, ahead: bool = True) -> None:
+        def say(self, what: str | None, start_ahead: bool = True) -> None:
             if not self.said:
                 self.said = True
                 stream.write(COMPILING_NOTE + ("" if terminal else "\n"))
-                if ahead:  # unless the tick is in the cache
+                if ahead and start_ahead:  # unless the tick is in the cache
                     _compile_ahead.start()
             elif terminal and what is not None:
                 stream.write(f"\r{COMPILING_NOTE}: {what} ({compile_seconds():.0f} s)\033[K")
@@ -430,7 +431,7 @@ def note_compilation(stream: TextIO) -> Iterator[None]:
 
         def waiting(self, name: str, seconds: float) -> None:
             if not self.said or terminal:
-                self.say(f"{name}, in another process", ahead=False)
+                self.say(f"{name}, in another process", start_ahead=False)
             elif not self.waited:
                 stream.write(f"compiling {name} in another process: waiting for it\n")
                 stream.flush()
