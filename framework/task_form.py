@@ -9,10 +9,16 @@ The forms are those of the built-in descriptors off the algebra:
   angles);
 - ``"linear_momentum"``: J = (M J_c)[rows] over ``bodies``, x = J q̇ (world axes);
 - ``"angular_momentum"``: J = (Σ_b m_b (c̃_b − c̃) J_T(c_b) + I_b J_R,b)[rows] about the COM
-  c of ``bodies``, x = J q̇ (world axes).
+  c of ``bodies``, x = J q̇ (world axes);
+- ``"distance"``: x = d, the signed closest distance of the body pair ``bodies`` (a, b)
+  over their collision shapes, J = nᵀ(J_pb − J_pa) at the closest points, n the unit
+  normal from a to b; ``geometry`` is the pair's packed geometry, as a collision
+  potential's (:attr:`~actionframes.collision_potential.CollisionPotential.geometry`).
 
 Their error is the plain difference (a task whose ``error`` differs is evaluated in
-Python). :func:`task_forms_kernel` computes them all, each into its rows.
+Python). :func:`task_forms_kernel` computes the joint and momentum forms, each into its
+rows; :func:`distance_forms_kernel` the distances (apart: the distance code is compiled
+only into the ticks that have some).
 """
 
 from __future__ import annotations
@@ -24,11 +30,12 @@ from numba import njit
 from numpy.typing import NDArray
 
 from . import _kernels as K
+from .collision_potential import potential_points_kernel
 from .errors import ConfigurationError
 
 #: the kinds of form and their codes in the compiled call
-FORM_CODES = {"joint": 0, "linear_momentum": 1, "angular_momentum": 2}
-JOINT, LINEAR_MOMENTUM, ANGULAR_MOMENTUM = 0, 1, 2
+FORM_CODES = {"joint": 0, "linear_momentum": 1, "angular_momentum": 2, "distance": 3}
+JOINT, LINEAR_MOMENTUM, ANGULAR_MOMENTUM, DISTANCE = 0, 1, 2, 3
 
 
 @dataclass(frozen=True)
@@ -36,19 +43,26 @@ class TaskForm:
     """What the compiled tick computes a task's x and J from.
 
     Args:
-        kind: ``"joint"``, ``"linear_momentum"`` or ``"angular_momentum"``.
+        kind: ``"joint"``, ``"linear_momentum"``, ``"angular_momentum"`` or ``"distance"``.
         dofs: for ``"joint"``, the dofs whose values are x (one per row).
-        bodies: for the momenta, the bodies that count (indices).
+        bodies: for the momenta, the bodies that count (indices); for ``"distance"``, the
+            pair (a, b).
         rows: for the momenta, the selected components (0, 1, 2 for x, y, z), one per row.
+        geometry: for ``"distance"``, the pair's packed geometry (ints, floats), as
+            :attr:`~actionframes.collision_potential.CollisionPotential.geometry` packs it
+            for that one pair.
     """
 
     kind: str
     dofs: NDArray[np.int64] = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
     bodies: NDArray[np.int64] = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
     rows: NDArray[np.int64] = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+    geometry: tuple[NDArray[np.int64], NDArray[np.float64]] | None = None
 
     def dim(self) -> int:
         """The number of rows."""
+        if self.kind == "distance":
+            return 1
         return int(self.dofs.size if self.kind == "joint" else self.rows.size)
 
     def ints(self) -> NDArray[np.int64]:
@@ -67,6 +81,8 @@ def checked_form(form: object, name: str, task: object, dof: int, nbodies: int) 
         raise ConfigurationError(f"{where} returned {type(form).__name__}, expected a TaskForm or None")
     if form.kind not in FORM_CODES:
         raise ConfigurationError(f"{where}: kind {form.kind!r} is not one of {', '.join(FORM_CODES)}")
+    if form.kind == "distance" and (form.geometry is None or np.asarray(form.bodies).size != 2):
+        raise ConfigurationError(f"{where}: a distance form needs its pair's two bodies and geometry")
     dim = getattr(task, "dim", None)
     if form.dim() != dim:
         raise ConfigurationError(f"{where} has {form.dim()} row(s); the task has {dim}")
@@ -129,4 +145,28 @@ def task_forms_kernel(code, ints, off, row0, parent, jtype, dof, body_node, mass
             x[r0 + i] = s
 
 
-__all__ = ["TaskForm", "FORM_CODES", "checked_form", "task_forms_kernel"]
+@njit(cache=True, nogil=True)
+def distance_forms_kernel(parent, jtype, dof, body_node, axes, anchors, Rn, pn, pairs, ints, ioff, floats, foff, x,
+                          J):
+    """Distance form k (its pair's bodies ``pairs[k]`` (a, b), its geometry
+    ``ints[ioff[k]:ioff[k + 1]]``, ``floats[foff[k]:foff[k + 1]]``) into x[k] and J[k]
+    (k, n): as :class:`~actionframes.plugins.tasks.distance.DistanceTask` computes them."""
+    n = axes.shape[0]
+    dist, xa, xb, nrm = np.empty(1), np.empty((1, 3)), np.empty((1, 3)), np.empty((1, 3))
+    points, forces, bodies = np.empty((4, 3)), np.empty((4, 3)), np.empty(4, dtype=np.int64)
+    nodes, at, Jp = np.empty(2, dtype=np.int64), np.empty((2, 3)), np.empty((2, 3, n))
+    for k in range(pairs.shape[0]):
+        # the potential's distances with no pair costing (d_B = -inf), none culled (cutoff inf)
+        potential_points_kernel(Rn, pn, ints[ioff[k]:ioff[k + 1]], floats[foff[k]:foff[k + 1]], dist, xa, xb, nrm,
+                                -np.inf, 1.0, 0.0, points, bodies, forces, np.inf)
+        nodes[0], nodes[1] = body_node[pairs[k, 0]], body_node[pairs[k, 1]]
+        at[0], at[1] = xa[0], xb[0]
+        Jp[:] = 0.0
+        K.points_jacobians(parent, jtype, dof, axes, anchors, nodes, at, Jp)
+        x[k] = dist[0]
+        for j in range(n):
+            J[k, j] = (nrm[0, 0] * (Jp[1, 0, j] - Jp[0, 0, j]) + nrm[0, 1] * (Jp[1, 1, j] - Jp[0, 1, j])
+                       + nrm[0, 2] * (Jp[1, 2, j] - Jp[0, 2, j]))
+
+
+__all__ = ["TaskForm", "FORM_CODES", "checked_form", "task_forms_kernel", "distance_forms_kernel"]

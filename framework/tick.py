@@ -58,7 +58,7 @@ from .frame_form import as_form, form_arrays, forms_kernel
 from .packing import float_part, int_part, pack
 from .plan import standard_error_code
 from .solver import MAX_ITERATIONS, _levels_kernel, _solve_kernel
-from .task_form import FORM_CODES, checked_form, task_forms_kernel
+from .task_form import FORM_CODES, checked_form, distance_forms_kernel, task_forms_kernel
 
 if TYPE_CHECKING:  # pragma: no cover
     from .kinematics import Kinematics
@@ -108,16 +108,17 @@ def _rows(e, half, gain, act, weight, row, velocity, xc, dt, J, eI, dx, w, a):
 INT_PARTS = ("I", "ioff", "woff", "code", "row", "g1", "gF", "ecode", "kind", "index", "qj", "qoff", "priority",
              "cols", "body_node", "rot_dof", "tree", "fbody", "fheading", "fnode", "fchain_off", "fchain", "fslot",
              "parent", "jtype", "dof", "cp_ints", "cp_ioff", "cp_foff", "cp_koff", "velocity", "given_rows",
-             "tf_code", "tf_ints", "tf_off", "tf_row0", "tf_row1")
+             "tf_code", "tf_ints", "tf_off", "tf_row0", "tf_row1", "td_pairs", "td_ints", "td_ioff", "td_foff",
+             "td_row")
 FLOAT_PARTS = ("wts", "half", "gain", "weight", "qc", "qk", "qmin", "qmax", "com_local", "Winv", "no_vmax",
-               "tree_offsets", "fpoint", "fweight", "cp_floats", "cp_params", "mass", "inertia_local")
+               "tree_offsets", "fpoint", "fweight", "cp_floats", "cp_params", "mass", "inertia_local", "td_floats")
 #: each part's index, by name: module-level integers, constants in the compiled code
 (P_I, P_IOFF, P_WOFF, P_CODE, P_ROW, P_G1, P_GF, P_ECODE, P_KIND, P_INDEX, P_QJ, P_QOFF, P_PRIORITY, P_COLS,
  P_BODY_NODE, P_ROT_DOF, P_TREE, P_FBODY, P_FHEADING, P_FNODE, P_FCHAIN_OFF, P_FCHAIN, P_FSLOT, P_PARENT, P_JTYPE,
  P_DOF, P_CP_INTS, P_CP_IOFF, P_CP_FOFF, P_CP_KOFF, P_VELOCITY, P_GIVEN_ROWS, P_TF_CODE, P_TF_INTS, P_TF_OFF, P_TF_ROW0,
- P_TF_ROW1) = range(len(INT_PARTS))
+ P_TF_ROW1, P_TD_PAIRS, P_TD_INTS, P_TD_IOFF, P_TD_FOFF, P_TD_ROW) = range(len(INT_PARTS))
 (P_WTS, P_HALF, P_GAIN, P_WEIGHT, P_QC, P_QK, P_QMIN, P_QMAX, P_COM_LOCAL, P_WINV, P_NO_VMAX, P_TREE_OFFSETS,
- P_FPOINT, P_FWEIGHT, P_CP_FLOATS, P_CP_PARAMS, P_MASS, P_INERTIA_LOCAL) = range(len(FLOAT_PARTS))
+ P_FPOINT, P_FWEIGHT, P_CP_FLOATS, P_CP_PARAMS, P_MASS, P_INERTIA_LOCAL, P_TD_FLOATS) = range(len(FLOAT_PARTS))
 #: the order of the tick's numbers at the end of its per-tick array (written by
 #: :meth:`CompiledTick.run`, read by :func:`_tick`)
 PARAMETERS = ("dt", "damping", "damping_min", "damping_max", "singular_threshold", "brake", "limit_margin",
@@ -159,22 +160,24 @@ def _tick(H, ints, floats, dyn, given, work):
     H, ints, floats, dyn, given, work = _borrowed_inputs(H, ints, floats, dyn, given, work)
     sizes = work_sizes(ints, floats, int(given[2]))
     Rn, pn, axes, anchors = _kinematics(ints, floats, dyn, given, work, sizes)
-    none, n = work[:0], axes.shape[0]  # no potentials: empty views
+    none, n = work[:0], axes.shape[0]  # no potentials, no distance tasks: empty views
     return _pack_outputs(*_tick_parts(H, ints, floats, dyn, given, work, sizes, Rn, pn, axes, anchors, none,
                                       none.reshape((0, n)), none, none.reshape((0, 3)), none.reshape((0, 3)),
-                                      none.reshape((0, 3))))
+                                      none.reshape((0, 3)), none, none.reshape((0, n))))
 
 
 @njit(cache=True, nogil=True)
 def _tick_with_potentials(H, ints, floats, dyn, given, work):
-    """:func:`_tick` with the collision potentials computed in the call."""
+    """:func:`_tick` with the collision potentials and the distance tasks
+    (:func:`~actionframes.task_form.distance_forms_kernel`) computed in the call."""
     H, ints, floats, dyn, given, work = _borrowed_inputs(H, ints, floats, dyn, given, work)
     sizes = work_sizes(ints, floats, int(given[2]))
     Rn, pn, axes, anchors = _kinematics(ints, floats, dyn, given, work, sizes)
     # named, not *_potentials(...): numba inlines _tick_parts only into a call without *args
     pcost, pgrad, pdist, pxa, pxb, pnrm = _potentials(ints, floats, Rn, pn, axes, anchors)
+    dist_x, dist_J = _distances(ints, floats, Rn, pn, axes, anchors)
     return _pack_outputs(*_tick_parts(H, ints, floats, dyn, given, work, sizes, Rn, pn, axes, anchors, pcost, pgrad,
-                                      pdist, pxa, pxb, pnrm))
+                                      pdist, pxa, pxb, pnrm, dist_x, dist_J))
 
 
 @njit(cache=True, nogil=True)
@@ -377,13 +380,26 @@ def _potentials(ints, floats, Rn, pn, axes, anchors):
     return pcost, pgrad, pdist, pxa, pxb, pnrm
 
 
+@njit(cache=True, nogil=True)
+def _distances(ints, floats, Rn, pn, axes, anchors):
+    """The distance tasks' x (k,) and J (k, dof) at the tick's Kinematics."""
+    pairs = int_part(ints, P_TD_PAIRS).reshape((-1, 2))
+    x, J = np.empty(pairs.shape[0]), np.empty((pairs.shape[0], axes.shape[0]))
+    distance_forms_kernel(int_part(ints, P_PARENT), int_part(ints, P_JTYPE), int_part(ints, P_DOF),
+                          int_part(ints, P_BODY_NODE), axes, anchors, Rn, pn, pairs, int_part(ints, P_TD_INTS),
+                          int_part(ints, P_TD_IOFF), float_part(ints, floats, P_TD_FLOATS), int_part(ints, P_TD_FOFF),
+                          x, J)
+    return x, J
+
+
 @njit(cache=True, nogil=True, inline="always")
 def _tick_parts(H, ints, floats, dyn, given, work, sizes, Rn, pn, axes, anchors, pcost, pgrad, pdist, pxa, pxb,
-                pnrm):
+                pnrm, dist_x, dist_J):
     """One tick (see the module docstring) of :func:`_tick`'s inputs (the workspace's part
     sizes: :func:`work_sizes`, computed once per call), at the Kinematics of
-    :func:`_kinematics` and with the collision potentials of :func:`_potentials` (or none:
-    apart, so that a tick without them does not compile the distance code). Returns (finite, x
+    :func:`_kinematics` and with the collision potentials of :func:`_potentials` and the
+    distance tasks' x and J of :func:`_distances` (or none: apart, so that a tick without
+    them does not compile the distance code). Returns (finite, x
     and Δe after the intervals (dim,), Δx and the activations of the active rows (m,), the
     solver kernel's dq, J#Δx, N z (dof,), achieved (m,), locked (n_c,), how many are,
     their sides (0 elsewhere: the next warm start), iterations, λ, speed scale, whether an
@@ -465,6 +481,13 @@ def _tick_parts(H, ints, floats, dyn, given, work, sizes, Rn, pn, axes, anchors,
         for k in range(tf_code.shape[0]):  # their error: the difference
             for r in range(tf_row0[k], tf_row1[k]):
                 e[r] = xc[r] - x[r]
+    if dist_x.shape[0]:  # the distance tasks (computed in _tick_with_potentials)
+        td_row = int_part(ints, P_TD_ROW)
+        for k in range(dist_x.shape[0]):
+            r = td_row[k]
+            x[r] = dist_x[k]
+            J[r] = dist_J[k]
+            e[r] = xc[r] - x[r]
     for i in range(rg):
         r = given_rows[i]
         x[r], e[r] = gx[i], ge[i]
@@ -629,6 +652,12 @@ class CompiledTick:
             self.given_tasks.append((s, r))
             self.task_reasons[s.name] = why
         given_rows = np.array([i for _, r in self.given_tasks for i in range(r.start, r.stop)], dtype=np.int64)
+        distances = [(r, f) for _, r, f in task_forms if f.kind == "distance"]  # computed apart (_distances)
+        task_forms = [(s, r, f) for s, r, f in task_forms if f.kind != "distance"]
+        td_ints = [f.geometry[0] for _, f in distances]
+        td_floats = [f.geometry[1] for _, f in distances]
+        #: whether there are distance tasks (the call with the distance code computes them)
+        self.with_distances = bool(distances)
         tf_ints = [f.ints() for _, _, f in task_forms]
         # a COM effector or a momentum: the bodies' COMs
         self._need_com = (bool(np.any(plan._code == PLAN_CODES["com"]))
@@ -662,7 +691,12 @@ class CompiledTick:
                    "tf_ints": np.concatenate(tf_ints) if tf_ints else np.zeros(0, dtype=np.int64),
                    "tf_off": np.cumsum([0] + [a.size for a in tf_ints]),
                    "tf_row0": np.array([r.start for _, r, _ in task_forms], dtype=np.int64),
-                   "tf_row1": np.array([r.stop for _, r, _ in task_forms], dtype=np.int64)}
+                   "tf_row1": np.array([r.stop for _, r, _ in task_forms], dtype=np.int64),
+                   "td_pairs": np.array([f.bodies for _, f in distances], dtype=np.int64).reshape(-1),
+                   "td_ints": np.concatenate(td_ints) if td_ints else np.zeros(0, dtype=np.int64),
+                   "td_ioff": np.cumsum([0] + [a.size for a in td_ints]),
+                   "td_foff": np.cumsum([0] + [a.size for a in td_floats]),
+                   "td_row": np.array([r.start for r, _ in distances], dtype=np.int64)}
         parts_f = {"wts": plan._w, "half": half, "gain": np.array([s.gain for s in slots], dtype=np.float64),
                    "weight": np.concatenate([np.asarray(s.task.weight, dtype=np.float64) for s in slots]
                                             or [np.zeros(0)]),
@@ -671,7 +705,8 @@ class CompiledTick:
                    "no_vmax": solver._no_vmax, "tree_offsets": tree_offsets, "fpoint": fpoint, "fweight": fweight,
                    "cp_floats": np.concatenate(cp_floats) if cp_floats else np.zeros(0),
                    "cp_params": np.concatenate(cp_params) if cp_params else np.zeros(0),
-                   "mass": robot._mass, "inertia_local": robot._inertia_local}
+                   "mass": robot._mass, "inertia_local": robot._inertia_local,
+                   "td_floats": np.concatenate(td_floats) if td_floats else np.zeros(0)}
         self._ints, self._floats = pack([parts_i[k] for k in INT_PARTS], [parts_f[k] for k in FLOAT_PARTS])
         #: name → rows of every task, in stacking order
         self.rows = {s.name: r for s, r in zip(slots, plan.slices)}
@@ -743,7 +778,7 @@ class CompiledTick:
             self._parameters, self._parameter_array = parameters, np.array(parameters, dtype=np.float64)
         dyn = np.concatenate((*xcs, act + alphas, vprev_dt, vmax_dt, self._parameter_array, q, sv._warm_side,
                               np.zeros(q.shape[0]) if qd_now is None else qd_now))
-        tick = _tick_with_potentials if self.potentials else _tick
+        tick = _tick_with_potentials if self.potentials or self.with_distances else _tick
         return tick(self.plan._H, self._ints, self._floats, dyn, given, self._work)
 
 

@@ -210,8 +210,8 @@ def test_tasks_evaluated_in_python_enter_the_compiled_tick_as_the_reference_tick
     cc, fast = _mixed(False, priority, ticks)
     _, slow = _mixed(True, priority, ticks, follow=fast if priority else None)
     python = cc.evaluated_in_python()
-    # the built-ins joint and momenta are compiled (the distance not yet)
-    assert set(python["tasks"]) == {"height", "spread", "own", "clearance"}
+    # the built-ins joint, momenta and distance are compiled
+    assert set(python["tasks"]) == {"height", "spread", "own"}
     assert "no 'algebra'" in python["tasks"]["height"] and "error is its own" in python["tasks"]["own"]
     for a, b in zip(fast, slow):
         np.testing.assert_allclose(a.q, b.q, rtol=0, atol=1e-12)
@@ -230,6 +230,42 @@ def test_tasks_evaluated_in_python_enter_the_compiled_tick_as_the_reference_tick
     assert fast[-1].solver.requested.size == 12 + 1 + 6 + 2 + 3 + 1  # ... the spread blended in
     assert fast[-1].solver.activation[14] < 1.0 or priority == 0  # (still blending in)
     assert abs(fast[-1].values["elbow"][0] - 0.6) < abs(fast[0].values["elbow"][0] - 0.6)  # it moved
+
+
+def _clearance(reference: bool, ticks: int = 40) -> tuple[Controller, list]:
+    """The right hand kept at a clearance from a ball (an active distance task, the tick
+    without collision potentials) while it is driven toward it, and a held object's distance
+    to the other hand recorded."""
+    robot = actionframes.load_robot("humanoid")
+    tip = robot.kinematics(robot.q_home).position("r_hand_tip")
+    robot.add_object("ball", [Collision(Sphere(0.05))], position=tip + (0.2, 0.0, 0.0))
+    robot.add_object("cup", [Collision(Sphere(0.03))], position=(0.3, 0.3, 0.9))
+    c = Controller(robot, solver=(ReferenceSolver if reference else Solver)(robot, damping=0.02))
+    load = registry.load_task
+    c.add_task("l_foot", load("pose")(robot, effector="l_sole"))
+    c.add_task("r_foot", load("pose")(robot, effector="r_sole"))
+    hand = load("position")(robot, effector="r_hand_tip")
+    c.add_task("hand", hand, target=hand.value(c.kinematics) + (0.3, 0.0, 0.0), trajectory="attractor", priority=1)
+    c.add_task("clearance", load("distance")(robot, effector="r_hand", reference="ball"), target=(0.08,),
+               trajectory="attractor")
+    c.add_task("cup", load("distance")(robot, effector="cup", reference="l_hand"), activation=0.0)
+    assert c.compiled is not reference
+    return c, [c.step(0.01) for _ in range(ticks)]
+
+
+def test_distance_tasks_are_computed_in_the_compiled_tick_as_the_reference_tick_has_them():
+    cc, fast = _clearance(False)
+    _, slow = _clearance(True)
+    assert not cc.evaluated_in_python()["tasks"]
+    for a, b in zip(fast, slow):
+        np.testing.assert_allclose(a.q, b.q, rtol=0, atol=1e-12)
+        for name in ("clearance", "cup", "hand"):
+            np.testing.assert_allclose(a.values[name], b.values[name], rtol=0, atol=1e-12, err_msg=name)
+            np.testing.assert_allclose(a.errors[name], b.errors[name], rtol=0, atol=1e-12, err_msg=name)
+        for field in ("dq", "requested", "achieved"):
+            np.testing.assert_allclose(getattr(a.solver, field), getattr(b.solver, field), rtol=0, atol=1e-12)
+    d = [r.values["clearance"][0] for r in fast]
+    assert d[0] > 0.1 and abs(d[-1] - 0.08) < abs(d[0] - 0.08)  # the hand approached the clearance
 
 
 def test_a_momentum_in_another_frame_and_a_joint_task_on_a_floating_bodys_angle_are_evaluated_in_python():

@@ -7,9 +7,11 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from actionframes.collision_potential import CollisionPotential
 from actionframes.distance import BodyPairs, collision_bodies
 from actionframes.errors import ParameterError, UnknownNameError
 from actionframes.task import Task
+from actionframes.task_form import TaskForm
 
 if TYPE_CHECKING:  # pragma: no cover
     from actionframes.kinematics import Kinematics
@@ -67,7 +69,16 @@ class DistanceTask(Task):
         self._pairs = BodyPairs(robot, [tuple(names)], what="DistanceTask")
         self._bodies = np.array([robot.body_index(n) for n in names], dtype=np.int64)
         self._cache: tuple[Any, ...] | None = None
+        self._form: TaskForm | None = None
         super().__init__(robot, target=target, weight=weight)
+
+    def compiled_form(self) -> TaskForm:
+        """The pair's distance, computed in the compiled tick from the pair's geometry
+        packed as a collision potential packs it (its weight unused)."""
+        if self._form is None:
+            geometry = CollisionPotential(self._pairs, np.zeros(1)).geometry
+            self._form = TaskForm("distance", bodies=self._bodies, geometry=geometry)
+        return self._form
 
     def _evaluate(self, kin: Kinematics) -> tuple[Any, ...]:
         c = self._cache
