@@ -595,16 +595,22 @@ class Controller:
         Js: list[Any] = []
         es: list[Any] = []
         n = self._q.size
-        for slot, _ in ct.given_tasks:
-            task, k = slot.task, ct.index[slot.name]
+        for (slot, _), own, k in zip(ct.given_tasks, ct.own_error, ct.given_index):
+            task = slot.task
+            dim = task.dim
             x = task.value(kin)
-            e = task.error(xcs[k], x)
-            J = task.jacobian(kin) if acts[k] > 0.0 else ct.no_jacobian(task.dim)
-            for what, a, shape in (("value", x, (task.dim,)), ("jacobian", J, (task.dim, n)),
-                                   ("error", e, (task.dim,))):
-                if type(a) is not np.ndarray or a.shape != shape or a.dtype != np.float64:
-                    a = _checked_array(a, shape, slot.name, what, task)
-                (xs if what == "value" else Js if what == "jacobian" else es).append(a)
+            if type(x) is not np.ndarray or x.shape != (dim,) or x.dtype != np.float64:
+                x = _checked_array(x, (dim,), slot.name, "value", task)
+            xs.append(x)
+            J = task.jacobian(kin) if acts[k] > 0.0 else ct.no_jacobian(dim)
+            if type(J) is not np.ndarray or J.shape != (dim, n) or J.dtype != np.float64:
+                J = _checked_array(J, (dim, n), slot.name, "jacobian", task)
+            Js.append(J)
+            if own:  # (else the compiled call takes the difference)
+                e = task.error(xcs[k], x)
+                if type(e) is not np.ndarray or e.shape != (dim,) or e.dtype != np.float64:
+                    e = _checked_array(e, (dim,), slot.name, "error", task)
+                es.append(e)
         return xs, Js, es
 
     def _active_rows(self, kin: Kinematics, dt: float, xcs: list[NDArray[np.float64]],

@@ -70,8 +70,18 @@ class Kinematics:
         kin._compute(robot, q.copy(), None if qd is None else qd.copy(), base_velocity)
         return kin
 
+    @classmethod
+    def _of_checked_into(cls, robot: Robot, q: NDArray[np.float64], qd: NDArray[np.float64] | None,
+                         base_velocity: str, block: NDArray[np.float64]) -> Kinematics:
+        """:meth:`_of_checked` with the node rotations and positions, joint axes and anchors
+        written into ``block`` (nodes·12 + dof·6,) in that order, as views of it (the
+        compiled tick passes the block whole). Nothing may write over the block later."""
+        kin = cls.__new__(cls)
+        kin._compute(robot, q.copy(), None if qd is None else qd.copy(), base_velocity, block)
+        return kin
+
     def _compute(self, robot: Robot, q: NDArray[np.float64], qd: NDArray[np.float64] | None,
-                 base_velocity: str) -> None:
+                 base_velocity: str, block: NDArray[np.float64] | None = None) -> None:
         self.robot = robot
         self.q = q
         if qd is None:
@@ -79,20 +89,22 @@ class Kinematics:
             if qd is None:
                 qd = _ZERO_CACHE.setdefault(robot.dof, read_only(np.zeros(robot.dof)))
         self.qd = qd
-        nn = robot._parent.shape[0]
-        self._R = np.empty((nn, 3, 3))
-        self._p = np.empty((nn, 3))
-        self._axes = np.empty((robot.dof, 3))
-        self._anchors = np.empty((robot.dof, 3))
+        nn, n = robot._parent.shape[0], q.shape[0]
+        if block is None:
+            self._R = np.empty((nn, 3, 3))
+            self._p = np.empty((nn, 3))
+            self._axes = np.empty((n, 3))
+            self._anchors = np.empty((n, 3))
+        else:
+            self._R = block[:9 * nn].reshape((nn, 3, 3))
+            self._p = block[9 * nn:12 * nn].reshape((nn, 3))
+            self._axes = block[12 * nn:12 * nn + 3 * n].reshape((n, 3))
+            self._anchors = block[12 * nn + 3 * n:12 * nn + 6 * n].reshape((n, 3))
         # with "body", a floating body's own axes; its anchors are its origin already
         K.forward_packed(*robot._tree, self.q, self._R, self._p, self._axes, self._anchors, base_velocity == "body")
         self.base_velocity = base_velocity
-        self.q.flags.writeable = False
-        self.qd.flags.writeable = False
-        self._R.flags.writeable = False
-        self._p.flags.writeable = False
-        self._axes.flags.writeable = False
-        self._anchors.flags.writeable = False
+        for a in (self.q, self.qd, self._R, self._p, self._axes, self._anchors):
+            a.setflags(write=False)  # (half the time of flags.writeable)
         self._com_w: NDArray[np.float64] | None = None
         self._inertia_w: NDArray[np.float64] | None = None
         self._com: NDArray[np.float64] | None = None
@@ -145,8 +157,9 @@ class Kinematics:
     def jacobian(self, body: str | int, point: ArrayLike = _ORIGIN) -> NDArray[np.float64]:
         """Jacobian of a point on a body: rows (ṙ [m/s], ω [rad/s]) = J·q̇, (6, dof)."""
         i = self._node(body)
-        r = self._p[i] + self._R[i] @ self._point(point, "point", "jacobian")
-        out = np.zeros((6, self.robot.dof))
+        # (a copy at the origin: the kernel's signature takes a writeable point)
+        r = self._p[i].copy() if point is _ORIGIN else self._p[i] + self._R[i] @ self._point(point, "point", "jacobian")
+        out = np.zeros((6, self.q.shape[0]))
         r_ = self.robot
         K.point_jacobian(r_._parent, r_._jtype, r_._dof, self._axes, self._anchors, i, r, out)
         return out

@@ -58,6 +58,7 @@ from .frame_form import as_form, form_arrays, forms_kernel
 from .packing import float_part, int_part, pack
 from .plan import standard_error_code
 from .solver import MAX_ITERATIONS, _levels_kernel, _solve_kernel
+from .task import Task
 from .task_form import FORM_CODES, checked_form, distance_forms_kernel, task_forms_kernel
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -105,9 +106,9 @@ def _rows(e, half, gain, act, weight, row, velocity, xc, dt, J, eI, dx, w, a):
 
 
 #: the parts of the packed inputs (:mod:`actionframes.packing`, :func:`_tick`), in their order
-INT_PARTS = ("I", "ioff", "woff", "code", "row", "g1", "gF", "ecode", "kind", "index", "qj", "qoff", "priority",
-             "cols", "body_node", "rot_dof", "tree", "fbody", "fheading", "fnode", "fchain_off", "fchain", "fslot",
-             "parent", "jtype", "dof", "cp_ints", "cp_ioff", "cp_foff", "cp_koff", "velocity", "given_rows",
+INT_PARTS = ("I", "ioff", "woff", "code", "row", "g1", "gF", "ecode", "kind", "index", "qj", "qoff", "priority", "cols",
+             "body_node", "rot_dof", "tree", "fbody", "fheading", "fnode", "fchain_off", "fchain", "fslot", "parent",
+             "jtype", "dof", "cp_ints", "cp_ioff", "cp_foff", "cp_koff", "velocity", "given_rows", "given_own",
              "tf_code", "tf_ints", "tf_off", "tf_row0", "tf_row1", "td_pairs", "td_ints", "td_ioff", "td_foff",
              "td_row")
 FLOAT_PARTS = ("wts", "half", "gain", "weight", "qc", "qk", "qmin", "qmax", "com_local", "Winv", "no_vmax",
@@ -115,8 +116,8 @@ FLOAT_PARTS = ("wts", "half", "gain", "weight", "qc", "qk", "qmin", "qmax", "com
 #: each part's index, by name: module-level integers, constants in the compiled code
 (P_I, P_IOFF, P_WOFF, P_CODE, P_ROW, P_G1, P_GF, P_ECODE, P_KIND, P_INDEX, P_QJ, P_QOFF, P_PRIORITY, P_COLS,
  P_BODY_NODE, P_ROT_DOF, P_TREE, P_FBODY, P_FHEADING, P_FNODE, P_FCHAIN_OFF, P_FCHAIN, P_FSLOT, P_PARENT, P_JTYPE,
- P_DOF, P_CP_INTS, P_CP_IOFF, P_CP_FOFF, P_CP_KOFF, P_VELOCITY, P_GIVEN_ROWS, P_TF_CODE, P_TF_INTS, P_TF_OFF, P_TF_ROW0,
- P_TF_ROW1, P_TD_PAIRS, P_TD_INTS, P_TD_IOFF, P_TD_FOFF, P_TD_ROW) = range(len(INT_PARTS))
+ P_DOF, P_CP_INTS, P_CP_IOFF, P_CP_FOFF, P_CP_KOFF, P_VELOCITY, P_GIVEN_ROWS, P_GIVEN_OWN, P_TF_CODE, P_TF_INTS,
+ P_TF_OFF, P_TF_ROW0, P_TF_ROW1, P_TD_PAIRS, P_TD_INTS, P_TD_IOFF, P_TD_FOFF, P_TD_ROW) = range(len(INT_PARTS))
 (P_WTS, P_HALF, P_GAIN, P_WEIGHT, P_QC, P_QK, P_QMIN, P_QMAX, P_COM_LOCAL, P_WINV, P_NO_VMAX, P_TREE_OFFSETS,
  P_FPOINT, P_FWEIGHT, P_CP_FLOATS, P_CP_PARAMS, P_MASS, P_INERTIA_LOCAL, P_TD_FLOATS) = range(len(FLOAT_PARTS))
 #: the order of the tick's numbers at the end of its per-tick array (written by
@@ -415,7 +416,8 @@ def _tick_parts(H, ints, floats, dyn, given, work, sizes, Rn, pn, axes, anchors,
     body_node, rot_dof = int_part(ints, P_BODY_NODE), int_part(ints, P_ROT_DOF)
     fbody, fheading, fnode = int_part(ints, P_FBODY), int_part(ints, P_FHEADING), int_part(ints, P_FNODE)
     fchain_off, fchain, fslot = int_part(ints, P_FCHAIN_OFF), int_part(ints, P_FCHAIN), int_part(ints, P_FSLOT)
-    velocity, given_rows = int_part(ints, P_VELOCITY), int_part(ints, P_GIVEN_ROWS)
+    velocity, given_rows, given_own = int_part(ints, P_VELOCITY), int_part(ints, P_GIVEN_ROWS), \
+        int_part(ints, P_GIVEN_OWN)
     tf_code, tf_ints, tf_off = int_part(ints, P_TF_CODE), int_part(ints, P_TF_INTS), int_part(ints, P_TF_OFF)
     tf_row0, tf_row1 = int_part(ints, P_TF_ROW0), int_part(ints, P_TF_ROW1)
     wts, half = float_part(ints, floats, P_WTS), float_part(ints, floats, P_HALF)
@@ -456,9 +458,9 @@ def _tick_parts(H, ints, floats, dyn, given, work, sizes, Rn, pn, axes, anchors,
         Gg[:] = 0.0
     G = given[o:o + k * n].reshape((k, n))
     o += k * n
-    rg = given_rows.shape[0]  # the rows of the tasks evaluated in Python: x, J, e
+    rg = given_rows.shape[0]  # the rows of the tasks evaluated in Python: x, J, e (those of an error of their own)
     gx, gJ = given[o:o + rg], given[o + rg:o + rg + rg * n].reshape((rg, n))
-    ge = given[o + rg + rg * n:o + 2 * rg + rg * n]
+    ge = given[o + rg + rg * n:]
     x, J, e = _work_part(work, sizes, W_X), _work_part(work, sizes, W_J).reshape((dim, n)), _work_part(work, sizes, W_E)
     S, W = _work_part(work, sizes, W_S).reshape((SCRATCH_ROWS, 3)), _work_part(work, sizes, W_W).reshape((WORK_ROWS, n))
     eI, dx, w, a = (_work_part(work, sizes, W_EI), _work_part(work, sizes, W_DX), _work_part(work, sizes, W_WEIGHTS),
@@ -488,10 +490,16 @@ def _tick_parts(H, ints, floats, dyn, given, work, sizes, Rn, pn, axes, anchors,
             x[r] = dist_x[k]
             J[r] = dist_J[k]
             e[r] = xc[r] - x[r]
+    o = 0
     for i in range(rg):
         r = given_rows[i]
-        x[r], e[r] = gx[i], ge[i]
+        x[r] = gx[i]
         J[r] = gJ[i]
+        if given_own[i]:
+            e[r] = ge[o]
+            o += 1
+        else:  # Task's own error: the difference
+            e[r] = xc[r] - x[r]
     m = _rows(e, half, gain, act, weight, row, velocity, xc, dt, J, eI, dx, w, a)
     Jm, dx, w, a = J[:m], dx[:m], w[:m], a[:m]
     has_g = _gradient(q, alpha, kind, index, qj, qoff, qc, qk, G, pgrad, g, gc)
@@ -652,6 +660,11 @@ class CompiledTick:
             self.given_tasks.append((s, r))
             self.task_reasons[s.name] = why
         given_rows = np.array([i for _, r in self.given_tasks for i in range(r.start, r.stop)], dtype=np.int64)
+        #: per task of :attr:`given_tasks`, whether its error is its own (else the call takes
+        #: the difference, as Task.error: its ``error`` is not called)
+        self.own_error = [type(s.task).error is not Task.error for s, _ in self.given_tasks]
+        given_own = np.array([own for (_, r), own in zip(self.given_tasks, self.own_error)
+                              for _ in range(r.start, r.stop)], dtype=np.int64)
         distances = [(r, f) for _, r, f in task_forms if f.kind == "distance"]  # computed apart (_distances)
         task_forms = [(s, r, f) for s, r, f in task_forms if f.kind != "distance"]
         td_ints = [f.geometry[0] for _, f in distances]
@@ -675,6 +688,9 @@ class CompiledTick:
         self.needs_kinematics = bool(self.python) or self.python_frames or bool(self.given_tasks)
         self._slots = max(len(forms), 1)  # the frames' slots of the blocks (one, unused, when none)
         self._nothing_given = np.array([0.0, 0.0, self._slots, 0.0])  # _tick's ``given`` when nothing is
+        # ``given``'s head with a Kinematics and the gradients of the Python criteria (a tuple
+        # to an array in the concatenation costs a µs)
+        self._given_head = np.array([1.0, self.python_frames, self._slots, len(self.python)])
         tree, tree_offsets = robot._tree
         parts_i = {"I": plan._I, "ioff": plan._ioff, "woff": plan._woff, "code": plan._code, "row": plan._row,
                    "g1": plan._g1, "gF": plan._gF, "ecode": plan._ecode, "kind": np.array(kind),
@@ -686,7 +702,7 @@ class CompiledTick:
                    "cp_ints": np.concatenate(cp_ints) if cp_ints else np.zeros(0, dtype=np.int64),
                    "cp_ioff": np.array(cp_ioff), "cp_foff": np.array(cp_foff), "cp_koff": np.array(cp_koff),
                    "velocity": np.array([s.task.velocity_level for s in slots], dtype=np.int64),
-                   "given_rows": given_rows,
+                   "given_rows": given_rows, "given_own": given_own,
                    "tf_code": np.array([FORM_CODES[f.kind] for _, _, f in task_forms], dtype=np.int64),
                    "tf_ints": np.concatenate(tf_ints) if tf_ints else np.zeros(0, dtype=np.int64),
                    "tf_off": np.cumsum([0] + [a.size for a in tf_ints]),
@@ -713,6 +729,8 @@ class CompiledTick:
         self.names = [s.name for s in slots]
         #: name → the task's place in the stacking order
         self.index = {name: k for k, name in enumerate(self.names)}
+        #: the places of :attr:`given_tasks` in the stacking order
+        self.given_index = [self.index[s.name] for s, _ in self.given_tasks]
         self._no_jacobians: dict[int, NDArray[np.float64]] = {}
         #: where the parts of :meth:`run`'s outputs are
         self.outputs = TickOutputs(robot.dof, dim, solver.cols.shape[0], len(self.potentials), cp_koff[-1])
@@ -753,12 +771,15 @@ class CompiledTick:
         placeholder for those at α = 0), the last q̇ and ``dt`` [s]; ``kin`` is the
         Kinematics of q (the body-rate convention) when :attr:`needs_kinematics`, else
         None; ``task_rows`` = (values, Jacobians, errors) of :attr:`given_tasks`, in their
-        order; ``qd_now`` the Kinematics' q̇ (default zeros), for the momenta."""
+        order (the errors of those whose :attr:`own_error` is True only); ``qd_now`` the
+        Kinematics' q̇ (default zeros), for the momenta."""
         alphas = [slot.alpha for slot in self._criteria]
         sv = self.solver
         given = self._nothing_given
         if kin is not None or gradients:
-            parts: list[Any] = [(kin is not None, self.python_frames, self._slots, len(gradients))]
+            head = self._given_head if kin is not None and len(gradients) == len(self.python) else \
+                np.array([kin is not None, self.python_frames, self._slots, len(gradients)], dtype=float)
+            parts: list[Any] = [head]
             if kin is not None:
                 parts += [kin._R.reshape(-1), kin._p.reshape(-1), kin._axes.reshape(-1), kin._anchors.reshape(-1)]
             if self.python_frames:

@@ -234,8 +234,9 @@ def test_tasks_evaluated_in_python_enter_the_compiled_tick_as_the_reference_tick
 
 def _clearance(reference: bool, ticks: int = 40) -> tuple[Controller, list]:
     """The right hand kept at a clearance from a ball (an active distance task, the tick
-    without collision potentials) while it is driven toward it, and a held object's distance
-    to the other hand recorded."""
+    without collision potentials) while it is driven toward it with a lower weight, and an
+    object's distance to the other hand recorded. (One priority level: with two, a lower
+    level's saturation hinges on the last bits of the solve, see above.)"""
     robot = actionframes.load_robot("humanoid")
     tip = robot.kinematics(robot.q_home).position("r_hand_tip")
     robot.add_object("ball", [Collision(Sphere(0.05))], position=tip + (0.2, 0.0, 0.0))
@@ -244,8 +245,8 @@ def _clearance(reference: bool, ticks: int = 40) -> tuple[Controller, list]:
     load = registry.load_task
     c.add_task("l_foot", load("pose")(robot, effector="l_sole"))
     c.add_task("r_foot", load("pose")(robot, effector="r_sole"))
-    hand = load("position")(robot, effector="r_hand_tip")
-    c.add_task("hand", hand, target=hand.value(c.kinematics) + (0.3, 0.0, 0.0), trajectory="attractor", priority=1)
+    hand = load("position")(robot, effector="r_hand_tip", weight=0.1)
+    c.add_task("hand", hand, target=hand.value(c.kinematics) + (0.3, 0.0, 0.0), trajectory="attractor")
     c.add_task("clearance", load("distance")(robot, effector="r_hand", reference="ball"), target=(0.08,),
                trajectory="attractor")
     c.add_task("cup", load("distance")(robot, effector="cup", reference="l_hand"), activation=0.0)
