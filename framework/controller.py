@@ -124,6 +124,8 @@ class Controller:
         self._q = self._check_q(robot.q_home if q0 is None else q0, "q0")
         self._qd = np.zeros(robot.dof)
         self._kin: Kinematics | None = None
+        # (q, its forward pass) made by the last compiled tick, for the next Kinematics
+        self._forward_pass: tuple[NDArray[np.float64], NDArray[np.float64]] | None = None
         self._t = 0.0
         self._tasks: dict[str, _TaskSlot] = {}
         self._plan: DescriptorPlan | None = None
@@ -183,7 +185,11 @@ class Controller:
         if self._q.size != self.robot.dof:
             self._grow()
         if self._kin is None:
-            self._kin = Kinematics._of_checked(self.robot, self._q, self._qd, "body")
+            done = self._forward_pass
+            if done is not None and done[0] is self._q:  # q is the last tick's (never changed in place)
+                self._kin = Kinematics._of_forward_pass(self.robot, self._q, self._qd, "body", done[1])
+            else:
+                self._kin = Kinematics._of_checked(self.robot, self._q, self._qd, "body")
         return self._kin
 
     @property
@@ -572,6 +578,7 @@ class Controller:
         res: SolveResult = _PackedSolveResult.make(fo, io, at, sv._col_names)
         # the controller's q and q̇ share the record's memory: neither is ever changed in place
         q, qd = fo[at.q], fo[at.qd]
+        fo_q = q
         record: StepResult = _PackedStepResult.make(t1, fo, at, ct.rows, ct.names, xcs,
                                                    [slot.generator.goal for slot in order], acts, crit, res,
                                                    self._task_view, self._halves)
@@ -583,6 +590,9 @@ class Controller:
                 qd = bounded.dq / dt
                 record = dataclasses.replace(record, q=read_only(q.copy()), qd=read_only(qd), solver=bounded)
         self._q, self._qd, self._t, self._kin = q, qd, t1, None
+        # the call's forward pass at its q, for the next tick's Kinematics (not if q was bounded since)
+        self._forward_pass = ((q, fo[at.next_kinematics(io)]) if ct.needs_kinematics and q is fo_q and io[IO_FINITE]
+                              else None)
         return record
 
     def _python_rows(self, ct: CompiledTick, kin: Kinematics | None, xcs: list[NDArray[np.float64]],

@@ -71,17 +71,19 @@ class Kinematics:
         return kin
 
     @classmethod
-    def _of_checked_into(cls, robot: Robot, q: NDArray[np.float64], qd: NDArray[np.float64] | None,
+    def _of_forward_pass(cls, robot: Robot, q: NDArray[np.float64], qd: NDArray[np.float64],
                          base_velocity: str, block: NDArray[np.float64]) -> Kinematics:
-        """:meth:`_of_checked` with the node rotations and positions, joint axes and anchors
-        written into ``block`` (nodes·12 + dof·6,) in that order, as views of it (the
-        compiled tick passes the block whole). Nothing may write over the block later."""
+        """The Kinematics of a forward pass made already (the compiled tick's, of the q after
+        it): ``block`` (nodes·12 + dof·6,) holds the node rotations and positions, joint axes
+        and anchors in that order, and becomes its arrays as views, as q and q̇ do (not
+        copied: their owner never changes them in place)."""
         kin = cls.__new__(cls)
-        kin._compute(robot, q.copy(), None if qd is None else qd.copy(), base_velocity, block)
+        kin._compute(robot, q, qd, base_velocity, block)
         return kin
 
     def _compute(self, robot: Robot, q: NDArray[np.float64], qd: NDArray[np.float64] | None,
                  base_velocity: str, block: NDArray[np.float64] | None = None) -> None:
+        """The forward pass at q, or its results in ``block`` (see :meth:`_of_forward_pass`)."""
         self.robot = robot
         self.q = q
         if qd is None:
@@ -95,13 +97,14 @@ class Kinematics:
             self._p = np.empty((nn, 3))
             self._axes = np.empty((n, 3))
             self._anchors = np.empty((n, 3))
+            # with "body", a floating body's own axes; its anchors are its origin already
+            K.forward_packed(*robot._tree, self.q, self._R, self._p, self._axes, self._anchors,
+                             base_velocity == "body")
         else:
             self._R = block[:9 * nn].reshape((nn, 3, 3))
             self._p = block[9 * nn:12 * nn].reshape((nn, 3))
             self._axes = block[12 * nn:12 * nn + 3 * n].reshape((n, 3))
             self._anchors = block[12 * nn + 3 * n:12 * nn + 6 * n].reshape((n, 3))
-        # with "body", a floating body's own axes; its anchors are its origin already
-        K.forward_packed(*robot._tree, self.q, self._R, self._p, self._axes, self._anchors, base_velocity == "body")
         self.base_velocity = base_velocity
         for a in (self.q, self.qd, self._R, self._p, self._axes, self._anchors):
             a.setflags(write=False)  # (half the time of flags.writeable)
@@ -112,8 +115,12 @@ class Kinematics:
     # -- poses ---------------------------------------------------------------------------
     def _node(self, body: str | int) -> int:
         nodes = self.robot._body_node
-        if type(body) is int and 0 <= body < len(nodes):  # the fast path of the inner loops
+        if type(body) is int and 0 <= body < len(nodes):  # the fast paths of the inner loops
             return nodes[body]
+        if type(body) is str:
+            i = self.robot._body_by_name.get(body)
+            if i is not None:
+                return nodes[i]
         return nodes[self.robot.body_index(body)]
 
     def _point(self, point: ArrayLike, param: str, method: str) -> NDArray[np.float64]:

@@ -123,7 +123,8 @@ FLOAT_PARTS = ("wts", "half", "gain", "weight", "qc", "qk", "qmin", "qmax", "com
 #: the order of the tick's numbers at the end of its per-tick array (written by
 #: :meth:`CompiledTick.run`, read by :func:`_tick`)
 PARAMETERS = ("dt", "damping", "damping_min", "damping_max", "singular_threshold", "brake", "limit_margin",
-              "limit_zone", "acc_dt2", "nullspace_damping", "adaptive", "lock_limits", "need_com")
+              "limit_zone", "acc_dt2", "nullspace_damping", "adaptive", "lock_limits", "need_com",
+              "next_kinematics")
 _N_PARAMETERS = len(PARAMETERS)
 
 
@@ -223,15 +224,16 @@ def _work_part(work, sizes, k):
 
 @njit(cache=True, nogil=True)
 def _pack_outputs(finite, x, eI, dx, a, dq, tm, nm, achieved, locked, held, side, iterations, lam, scale, capped, q1,
-                  qd, pcost, pgrad, pdist, pxa, pxb, pnrm):
+                  qd, pcost, pgrad, pdist, pxa, pxb, pnrm, kin_next):
     """:func:`_tick_parts`'s outputs in :func:`_tick`'s two arrays."""
     dim, n, nc = x.shape[0], q1.shape[0], locked.shape[0]
     m = dx.shape[0]
-    fo = np.empty(_FO_PARTS + 5 * n + pcost.shape[0] + pgrad.size + 10 * pdist.shape[0] + 2 * dim + 3 * m)
+    fo = np.empty(_FO_PARTS + 5 * n + pcost.shape[0] + pgrad.size + 10 * pdist.shape[0] + 2 * dim + 3 * m
+                  + kin_next.shape[0])
     fo[FO_DAMPING], fo[FO_SPEED_SCALE] = lam, scale
     k = _FO_PARTS
     for v in (q1, qd, dq, tm, nm, pcost, pgrad.reshape(-1), pdist, pxa.reshape(-1), pxb.reshape(-1),
-              pnrm.reshape(-1), x, eI, dx, a, achieved):
+              pnrm.reshape(-1), x, eI, dx, a, achieved, kin_next):
         fo[k:k + v.shape[0]] = v
         k += v.shape[0]
     io = np.empty(IO_LOCKED + 2 * nc, dtype=np.int64)
@@ -278,6 +280,13 @@ class TickOutputs:
         """The spans of Δx, the activations and the achieved motion (m each) in ``fo``."""
         m, o = int(io[IO_M]), self.rows
         return slice(o, o + m), slice(o + m, o + 2 * m), slice(o + 2 * m, o + 3 * m)
+
+    def next_kinematics(self, io: NDArray[np.int64]) -> slice:
+        """The span in ``fo`` of the forward pass at the q after the tick (the Kinematics'
+        node rotations and positions, joint axes and anchors, flattened), empty unless the
+        tick was asked for it (parameter ``next_kinematics``) and solved."""
+        o = self.rows + 3 * int(io[IO_M])
+        return slice(o, None)
 
 
 @njit(cache=True, nogil=True)
@@ -513,7 +522,7 @@ def _tick_parts(H, ints, floats, dyn, given, work, sizes, Rn, pn, axes, anchors,
     if not np.isfinite(s):
         z, nb = np.zeros(n), np.zeros(cols.shape[0], dtype=np.bool_)
         return (False, x, eI, dx, a, z, z, z, np.zeros(m), nb, 0, np.zeros(cols.shape[0], dtype=np.int64), 0, 0.0, 0.0,
-                False, q.copy(), z, pcost, pgrad, pdist, pxa, pxb, pnrm)
+                False, q.copy(), z, pcost, pgrad, pdist, pxa, pxb, pnrm, work[:0])
     ends = _level_ends(act, priority, row)
     zs = -dt if has_g else 0.0
     if ends.shape[0] > 1:
@@ -536,8 +545,14 @@ def _tick_parts(H, ints, floats, dyn, given, work, sizes, Rn, pn, axes, anchors,
         integrate_rotations(q, dq, rot_dof, q1)
     for j in range(n):
         q1[j] = min(max(q1[j], qmin[j]), qmax[j])
+    kin_next = work[:0]
+    if p[13] != 0.0:  # the forward pass at q1, for the next tick's Kinematics in Python (into a part now free)
+        kin_next = _work_part(work, sizes, W_KINEMATICS)
+        K.forward_packed(int_part(ints, P_TREE), offsets, q1, kin_next[:9 * nn].reshape((nn, 3, 3)),
+                         kin_next[9 * nn:12 * nn].reshape((nn, 3)), kin_next[12 * nn:12 * nn + 3 * n].reshape((n, 3)),
+                         kin_next[12 * nn + 3 * n:].reshape((n, 3)), True)
     return (True, x, eI, dx, a, dq, tm, nm, achieved, locked, held, side, iterations, lam, scale, capped, q1, dq / dt,
-            pcost, pgrad, pdist, pxa, pxb, pnrm)
+            pcost, pgrad, pdist, pxa, pxb, pnrm, kin_next)
 
 
 def _collision_potential(criterion: Criterion, name: str) -> CollisionPotential | None:
@@ -794,7 +809,8 @@ class CompiledTick:
             given = np.concatenate(parts)
         vmax_dt, brake, vprev_dt, acc_dt2 = sv._tick_settings(dt, qd)
         parameters = (dt, sv.damping, sv.damping_min, sv.damping_max, sv.singular_threshold, brake, sv.limit_margin,
-                      sv.limit_zone, acc_dt2, sv.nullspace_damping, sv.adaptive, sv.lock_limits, self._need_com)
+                      sv.limit_zone, acc_dt2, sv.nullspace_damping, sv.adaptive, sv.lock_limits, self._need_com,
+                      self.needs_kinematics)
         if parameters != self._parameters:  # dt or the solver's settings changed (a tuple to an array: 1 µs)
             self._parameters, self._parameter_array = parameters, np.array(parameters, dtype=np.float64)
         dyn = np.concatenate((*xcs, act + alphas, vprev_dt, vmax_dt, self._parameter_array, q, sv._warm_side,

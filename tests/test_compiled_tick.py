@@ -468,3 +468,27 @@ def test_a_joint_quadratic_beyond_the_robot_is_named():
         c.add_criterion(cls(robot, "r_elbow", 0.0, 1.0), name=cls.__name__.lower())
         with pytest.raises(ConfigurationError, match=match):
             c.step(0.01)
+
+
+def test_the_kinematics_after_a_tick_with_python_tasks_is_the_calls_own_forward_pass_and_exact():
+    """The call computes the forward pass at the q after the tick for the next tick's
+    Python tasks; it is the one a Kinematics of that q computes."""
+    from actionframes.kinematics import Kinematics
+
+    robot = actionframes.load_robot("humanoid")
+    c = Controller(robot)
+    c.add_task("l_foot", registry.load_task("pose")(robot, effector="l_sole"))
+    c.add_task("height", _Height(robot), target=(0.8,))
+    for _ in range(3):
+        c.step(0.01)
+        kin, fresh = c.kinematics, Kinematics(robot, c.q, c.qd, base_velocity="body")
+        assert kin.q is c._q  # made from the call's outputs, not computed again
+        for body in robot.body_names:
+            np.testing.assert_array_equal(kin.rotation(body), fresh.rotation(body))
+            np.testing.assert_array_equal(kin.position(body), fresh.position(body))
+        np.testing.assert_array_equal(kin.joint_axes, fresh.joint_axes)
+        np.testing.assert_array_equal(kin.joint_anchors, fresh.joint_anchors)
+        assert not kin.joint_axes.flags.writeable
+    c.set_q(robot.q_home)  # a new q: a Kinematics of its own
+    assert c.kinematics.q is not c._q
+    np.testing.assert_array_equal(c.kinematics.q, robot.q_home)
