@@ -16,6 +16,10 @@ instead: :func:`pack` once, when the arrays are made, and :func:`int_part` and
 
 from __future__ import annotations
 
+from collections import namedtuple
+from collections.abc import Sequence
+from typing import Any
+
 import numpy as np
 from numba import njit
 from numpy.typing import ArrayLike, NDArray
@@ -44,6 +48,14 @@ def pack(ints: list[ArrayLike], floats: list[ArrayLike]) -> tuple[NDArray[np.int
     return int_blob, float_blob
 
 
+def indices(what: str, names: Sequence[str]) -> Any:
+    """Each name's place in an order of parts, as an attribute: ``indices("Ints", ("row",
+    "cols")).cols == 1``. A named tuple of ints: at module level, compiled code reads its
+    fields as constants, so a layout is written once, in its order of names, and read by
+    name (``int_part(ints, INTS.cols)``); ``len`` of it is the number of parts."""
+    return namedtuple(what, names)(*range(len(names)))
+
+
 @njit(cache=True, nogil=True)
 def int_part(ints, k):
     """Int part k of a :func:`pack` (1-d, a view)."""
@@ -57,4 +69,4 @@ def float_part(ints, floats, k):
     return floats[ints[o]:ints[o + 1]]
 
 
-__all__ = ["pack", "int_part", "float_part"]
+__all__ = ["pack", "indices", "int_part", "float_part"]

@@ -55,8 +55,9 @@ from .criterion import Criterion, JointQuadratic
 from .errors import ConfigurationError
 from .frame import DerivedFrame
 from .frame_form import as_form, form_arrays, forms_kernel
-from .packing import float_part, int_part, pack
+from .packing import float_part, indices, int_part, pack
 from .plan import standard_error_code
+from .relative import kernel_arrays, tree_arrays
 from .solver import MAX_ITERATIONS, _levels_kernel, _solve_kernel
 from .task import Task
 from .task_form import FORM_CODES, checked_form, distance_forms_kernel, task_forms_kernel
@@ -113,19 +114,21 @@ INT_PARTS = ("I", "ioff", "woff", "code", "row", "g1", "gF", "ecode", "kind", "i
              "td_row")
 FLOAT_PARTS = ("wts", "half", "gain", "weight", "qc", "qk", "qmin", "qmax", "com_local", "Winv", "no_vmax",
                "tree_offsets", "fpoint", "fweight", "cp_floats", "cp_params", "mass", "inertia_local", "td_floats")
-#: each part's index, by name: module-level integers, constants in the compiled code
-(P_I, P_IOFF, P_WOFF, P_CODE, P_ROW, P_G1, P_GF, P_ECODE, P_KIND, P_INDEX, P_QJ, P_QOFF, P_PRIORITY, P_COLS,
- P_BODY_NODE, P_ROT_DOF, P_TREE, P_FBODY, P_FHEADING, P_FNODE, P_FCHAIN_OFF, P_FCHAIN, P_FSLOT, P_PARENT, P_JTYPE,
- P_DOF, P_CP_INTS, P_CP_IOFF, P_CP_FOFF, P_CP_KOFF, P_VELOCITY, P_GIVEN_ROWS, P_GIVEN_OWN, P_TF_CODE, P_TF_INTS,
- P_TF_OFF, P_TF_ROW0, P_TF_ROW1, P_TD_PAIRS, P_TD_INTS, P_TD_IOFF, P_TD_FOFF, P_TD_ROW) = range(len(INT_PARTS))
-(P_WTS, P_HALF, P_GAIN, P_WEIGHT, P_QC, P_QK, P_QMIN, P_QMAX, P_COM_LOCAL, P_WINV, P_NO_VMAX, P_TREE_OFFSETS,
- P_FPOINT, P_FWEIGHT, P_CP_FLOATS, P_CP_PARAMS, P_MASS, P_INERTIA_LOCAL, P_TD_FLOATS) = range(len(FLOAT_PARTS))
+#: each part's index, by name (``INTS.row``): constants in the compiled code
+INTS, FLOATS = indices("IntParts", INT_PARTS), indices("FloatParts", FLOAT_PARTS)
 #: the order of the tick's numbers at the end of its per-tick array (written by
 #: :meth:`CompiledTick.run`, read by :func:`_tick`)
 PARAMETERS = ("dt", "damping", "damping_min", "damping_max", "singular_threshold", "brake", "limit_margin",
               "limit_zone", "acc_dt2", "nullspace_damping", "adaptive", "lock_limits", "need_com",
               "next_kinematics")
 _N_PARAMETERS = len(PARAMETERS)
+PARAM = indices("Parameters", PARAMETERS)
+#: the head of the per-tick ``given`` array (:func:`_tick`): whether a Kinematics is given,
+#: whether frame blocks are, the number of frame slots, the number of gradients given
+GIVEN = indices("GivenHead", ("kinematics", "frames", "slots", "gradients"))
+_GIVEN_HEAD = len(GIVEN)
+#: the floats per node of the packed tree (``Robot``'s tree offsets): R_off (9), p_off (3), axis (3)
+_NODE_FLOATS = 15
 
 
 @njit(cache=True, nogil=True)
@@ -160,7 +163,7 @@ def _tick(H, ints, floats, dyn, given, work):
     each), Δx, activations, achieved (m each)] and ints [finite, held, iterations, capped,
     m, locked, the warm start (n_c each)]."""
     H, ints, floats, dyn, given, work = _borrowed_inputs(H, ints, floats, dyn, given, work)
-    sizes = work_sizes(ints, floats, int(given[2]))
+    sizes = work_sizes(ints, floats, int(given[GIVEN.slots]))
     Rn, pn, axes, anchors = _kinematics(ints, floats, dyn, given, work, sizes)
     none, n = work[:0], axes.shape[0]  # no potentials, no distance tasks: empty views
     return _pack_outputs(*_tick_parts(H, ints, floats, dyn, given, work, sizes, Rn, pn, axes, anchors, none,
@@ -173,7 +176,7 @@ def _tick_with_potentials(H, ints, floats, dyn, given, work):
     """:func:`_tick` with the collision potentials and the distance tasks
     (:func:`~actionframes.task_form.distance_forms_kernel`) computed in the call."""
     H, ints, floats, dyn, given, work = _borrowed_inputs(H, ints, floats, dyn, given, work)
-    sizes = work_sizes(ints, floats, int(given[2]))
+    sizes = work_sizes(ints, floats, int(given[GIVEN.slots]))
     Rn, pn, axes, anchors = _kinematics(ints, floats, dyn, given, work, sizes)
     # named, not *_potentials(...): numba inlines _tick_parts only into a call without *args
     pcost, pgrad, pdist, pxa, pxb, pnrm = _potentials(ints, floats, Rn, pn, axes, anchors)
@@ -190,8 +193,8 @@ def _borrowed_inputs(H, ints, floats, dyn, given, work):
 
 
 #: the workspace's parts (:func:`work_sizes`), by name
-(W_KINEMATICS, W_COMS, W_P, W_G, W_X, W_J, W_E, W_S, W_W, W_EI, W_DX, W_WEIGHTS, W_ACTIVATIONS, W_GRADIENT,
- W_GRADIENT_SCRATCH) = range(15)
+WORK = indices("WorkParts", ("kinematics", "coms", "P", "G", "x", "J", "e", "S", "W", "eI", "dx", "weights",
+                             "activations", "gradient", "gradient_scratch"))
 #: the int outputs (:func:`_pack_outputs`): finite, held, iterations, capped, m, then the
 #: locked joints and the warm start (n_c each) from ``IO_LOCKED``
 IO_FINITE, IO_HELD, IO_ITERATIONS, IO_CAPPED, IO_M, IO_LOCKED = range(6)
@@ -202,13 +205,13 @@ FO_DAMPING, FO_SPEED_SCALE, _FO_PARTS = range(3)
 
 @njit(cache=True, nogil=True)
 def work_sizes(ints, floats, slots):
-    """The sizes of the parts of the tick's workspace (see :func:`_tick`), in their order:
-    the Kinematics (node rotations and positions, joint axes and anchors), the bodies'
+    """The sizes of the parts of the tick's workspace (see :func:`_tick`), in the order of
+    ``WORK``: the Kinematics (node rotations and positions, joint axes and anchors), the bodies'
     COMs, the frames' blocks P and G (``slots`` of them), x, J, e, the plan's S and W, Δe,
     Δx, weights, activations (dim each), and two gradients (dof each)."""
-    body_node, row, qmin, offsets = int_part(ints, P_BODY_NODE), int_part(ints, P_ROW), \
-        float_part(ints, floats, P_QMIN), float_part(ints, floats, P_TREE_OFFSETS)
-    nn, n, dim = offsets.shape[0] // 15, qmin.shape[0], row[-1]
+    body_node, row, qmin, offsets = int_part(ints, INTS.body_node), int_part(ints, INTS.row), \
+        float_part(ints, floats, FLOATS.qmin), float_part(ints, floats, FLOATS.tree_offsets)
+    nn, n, dim = offsets.shape[0] // _NODE_FLOATS, qmin.shape[0], row[-1]
     return (12 * nn + 6 * n, 3 * body_node.shape[0], 12 * slots, 6 * slots * n, dim, dim * n, dim,
             3 * SCRATCH_ROWS, WORK_ROWS * n, dim, dim, dim, dim, n, n)
 
@@ -342,7 +345,7 @@ def _gradient(q, alpha, kind, index, qj, qoff, qc, qk, G, GP, g, gc):
 @njit(cache=True, nogil=True)
 def _q_start(ints):
     """Where q starts in the per-tick numbers ``dyn`` (see :func:`_tick`)."""
-    row, kind, cols = int_part(ints, P_ROW), int_part(ints, P_KIND), int_part(ints, P_COLS)
+    row, kind, cols = int_part(ints, INTS.row), int_part(ints, INTS.kind), int_part(ints, INTS.cols)
     return row[-1] + row.shape[0] - 1 + kind.shape[0] + 2 * cols.shape[0] + _N_PARAMETERS
 
 
@@ -351,16 +354,16 @@ def _kinematics(ints, floats, dyn, given, work, sizes):
     """The Kinematics of the tick's q as the kernels read it (node rotations and positions,
     joint axes and anchors): the one given, else one forward pass into part 0 of the
     workspace (``sizes``: :func:`work_sizes`)."""
-    tree, offsets = int_part(ints, P_TREE), float_part(ints, floats, P_TREE_OFFSETS)
-    qmin = float_part(ints, floats, P_QMIN)
-    n, nn = qmin.shape[0], offsets.shape[0] // 15  # the tree's nodes: R_off (9), p_off (3) and axis (3) each
-    if given[0] != 0.0:  # the Kinematics made in Python (for its criteria or frames): its arrays
-        o = 4
+    tree, offsets = int_part(ints, INTS.tree), float_part(ints, floats, FLOATS.tree_offsets)
+    qmin = float_part(ints, floats, FLOATS.qmin)
+    n, nn = qmin.shape[0], offsets.shape[0] // _NODE_FLOATS  # the tree's nodes: R_off (9), p_off (3) and axis (3) each
+    if given[GIVEN.kinematics] != 0.0:  # the Kinematics made in Python (for its criteria or frames): its arrays
+        o = _GIVEN_HEAD
         return (given[o:o + 9 * nn].reshape((nn, 3, 3)), given[o + 9 * nn:o + 12 * nn].reshape((nn, 3)),
                 given[o + 12 * nn:o + 12 * nn + 3 * n].reshape((n, 3)),
                 given[o + 12 * nn + 3 * n:o + 12 * nn + 6 * n].reshape((n, 3)))
     o = _q_start(ints)
-    w = _work_part(work, sizes, W_KINEMATICS)
+    w = _work_part(work, sizes, WORK.kinematics)
     Rn, pn = w[:9 * nn].reshape((nn, 3, 3)), w[9 * nn:12 * nn].reshape((nn, 3))
     axes, anchors = w[12 * nn:12 * nn + 3 * n].reshape((n, 3)), w[12 * nn + 3 * n:].reshape((n, 3))
     K.forward_packed(tree, offsets, dyn[o:o + n], Rn, pn, axes, anchors, True)
@@ -372,11 +375,11 @@ def _potentials(ints, floats, Rn, pn, axes, anchors):
     """The collision potentials at the tick's Kinematics, each from its packed geometry:
     costs (potentials,), gradients (potentials, dof), and over all their pairs distances
     (pairs,), points a, b and normals (pairs, 3)."""
-    parent, jtype, dof = int_part(ints, P_PARENT), int_part(ints, P_JTYPE), int_part(ints, P_DOF)
-    body_node = int_part(ints, P_BODY_NODE)
-    cp_ints, cp_ioff = int_part(ints, P_CP_INTS), int_part(ints, P_CP_IOFF)
-    cp_foff, cp_koff = int_part(ints, P_CP_FOFF), int_part(ints, P_CP_KOFF)
-    cp_floats, cp_params = float_part(ints, floats, P_CP_FLOATS), float_part(ints, floats, P_CP_PARAMS)
+    parent, jtype, dof = int_part(ints, INTS.parent), int_part(ints, INTS.jtype), int_part(ints, INTS.dof)
+    body_node = int_part(ints, INTS.body_node)
+    cp_ints, cp_ioff = int_part(ints, INTS.cp_ints), int_part(ints, INTS.cp_ioff)
+    cp_foff, cp_koff = int_part(ints, INTS.cp_foff), int_part(ints, INTS.cp_koff)
+    cp_floats, cp_params = float_part(ints, floats, FLOATS.cp_floats), float_part(ints, floats, FLOATS.cp_params)
     n = axes.shape[0]
     npot, pairs = cp_ioff.shape[0] - 1, cp_koff[-1]
     pcost, pgrad = np.empty(npot), np.empty((npot, n))
@@ -393,12 +396,12 @@ def _potentials(ints, floats, Rn, pn, axes, anchors):
 @njit(cache=True, nogil=True)
 def _distances(ints, floats, Rn, pn, axes, anchors):
     """The distance tasks' x (k,) and J (k, dof) at the tick's Kinematics."""
-    pairs = int_part(ints, P_TD_PAIRS).reshape((-1, 2))
+    pairs = int_part(ints, INTS.td_pairs).reshape((-1, 2))
     x, J = np.empty(pairs.shape[0]), np.empty((pairs.shape[0], axes.shape[0]))
-    distance_forms_kernel(int_part(ints, P_PARENT), int_part(ints, P_JTYPE), int_part(ints, P_DOF),
-                          int_part(ints, P_BODY_NODE), axes, anchors, Rn, pn, pairs, int_part(ints, P_TD_INTS),
-                          int_part(ints, P_TD_IOFF), float_part(ints, floats, P_TD_FLOATS), int_part(ints, P_TD_FOFF),
-                          x, J)
+    distance_forms_kernel(int_part(ints, INTS.parent), int_part(ints, INTS.jtype), int_part(ints, INTS.dof),
+                          int_part(ints, INTS.body_node), axes, anchors, Rn, pn, pairs, int_part(ints, INTS.td_ints),
+                          int_part(ints, INTS.td_ioff), float_part(ints, floats, FLOATS.td_floats),
+                          int_part(ints, INTS.td_foff), x, J)
     return x, J
 
 
@@ -418,24 +421,25 @@ def _tick_parts(H, ints, floats, dyn, given, work, sizes, Rn, pn, axes, anchors,
     3)); when ``finite`` is False (a task or criterion gave NaN or inf) nothing is solved
     and the rest are placeholders."""
     # one call each, not comprehensions: a list of arrays costs reference counting per element
-    I, ioff, woff, code = int_part(ints, P_I), int_part(ints, P_IOFF), int_part(ints, P_WOFF), int_part(ints, P_CODE)
-    row, g1, gF, ecode = int_part(ints, P_ROW), int_part(ints, P_G1), int_part(ints, P_GF), int_part(ints, P_ECODE)
-    kind, index, qj = int_part(ints, P_KIND), int_part(ints, P_INDEX), int_part(ints, P_QJ)
-    qoff, priority, cols = int_part(ints, P_QOFF), int_part(ints, P_PRIORITY), int_part(ints, P_COLS)
-    body_node, rot_dof = int_part(ints, P_BODY_NODE), int_part(ints, P_ROT_DOF)
-    fbody, fheading, fnode = int_part(ints, P_FBODY), int_part(ints, P_FHEADING), int_part(ints, P_FNODE)
-    fchain_off, fchain, fslot = int_part(ints, P_FCHAIN_OFF), int_part(ints, P_FCHAIN), int_part(ints, P_FSLOT)
-    velocity, given_rows, given_own = int_part(ints, P_VELOCITY), int_part(ints, P_GIVEN_ROWS), \
-        int_part(ints, P_GIVEN_OWN)
-    tf_code, tf_ints, tf_off = int_part(ints, P_TF_CODE), int_part(ints, P_TF_INTS), int_part(ints, P_TF_OFF)
-    tf_row0, tf_row1 = int_part(ints, P_TF_ROW0), int_part(ints, P_TF_ROW1)
-    wts, half = float_part(ints, floats, P_WTS), float_part(ints, floats, P_HALF)
-    gain, weight = float_part(ints, floats, P_GAIN), float_part(ints, floats, P_WEIGHT)
-    qc, qk = float_part(ints, floats, P_QC), float_part(ints, floats, P_QK)
-    qmin, qmax = float_part(ints, floats, P_QMIN), float_part(ints, floats, P_QMAX)
-    com_flat, Winv0 = float_part(ints, floats, P_COM_LOCAL), float_part(ints, floats, P_WINV)
-    no_vmax, offsets = float_part(ints, floats, P_NO_VMAX), float_part(ints, floats, P_TREE_OFFSETS)
-    fpoint, fweight = float_part(ints, floats, P_FPOINT), float_part(ints, floats, P_FWEIGHT)
+    I, ioff, woff = int_part(ints, INTS.I), int_part(ints, INTS.ioff), int_part(ints, INTS.woff)
+    code, row, g1 = int_part(ints, INTS.code), int_part(ints, INTS.row), int_part(ints, INTS.g1)
+    gF, ecode = int_part(ints, INTS.gF), int_part(ints, INTS.ecode)
+    kind, index, qj = int_part(ints, INTS.kind), int_part(ints, INTS.index), int_part(ints, INTS.qj)
+    qoff, priority, cols = int_part(ints, INTS.qoff), int_part(ints, INTS.priority), int_part(ints, INTS.cols)
+    body_node, rot_dof = int_part(ints, INTS.body_node), int_part(ints, INTS.rot_dof)
+    fbody, fheading, fnode = int_part(ints, INTS.fbody), int_part(ints, INTS.fheading), int_part(ints, INTS.fnode)
+    fchain_off, fchain, fslot = int_part(ints, INTS.fchain_off), int_part(ints, INTS.fchain), int_part(ints, INTS.fslot)
+    velocity, given_rows, given_own = int_part(ints, INTS.velocity), int_part(ints, INTS.given_rows), \
+        int_part(ints, INTS.given_own)
+    tf_code, tf_ints, tf_off = int_part(ints, INTS.tf_code), int_part(ints, INTS.tf_ints), int_part(ints, INTS.tf_off)
+    tf_row0, tf_row1 = int_part(ints, INTS.tf_row0), int_part(ints, INTS.tf_row1)
+    wts, half = float_part(ints, floats, FLOATS.wts), float_part(ints, floats, FLOATS.half)
+    gain, weight = float_part(ints, floats, FLOATS.gain), float_part(ints, floats, FLOATS.weight)
+    qc, qk = float_part(ints, floats, FLOATS.qc), float_part(ints, floats, FLOATS.qk)
+    qmin, qmax = float_part(ints, floats, FLOATS.qmin), float_part(ints, floats, FLOATS.qmax)
+    com_flat, Winv0 = float_part(ints, floats, FLOATS.com_local), float_part(ints, floats, FLOATS.Winv)
+    no_vmax, offsets = float_part(ints, floats, FLOATS.no_vmax), float_part(ints, floats, FLOATS.tree_offsets)
+    fpoint, fweight = float_part(ints, floats, FLOATS.fpoint), float_part(ints, floats, FLOATS.fweight)
     com_local = com_flat.reshape((body_node.shape[0], 3))
     dim, tasks, nc, n = row[-1], row.shape[0] - 1, cols.shape[0], qmin.shape[0]
     xc = dyn[:dim]
@@ -451,18 +455,18 @@ def _tick_parts(H, ints, floats, dyn, given, work, sizes, Rn, pn, axes, anchors,
     for j in range(nc):
         warm[j] = int(dyn[o + n + j])
     qd_now = dyn[o + n + nc:o + 2 * n + nc]  # the Kinematics' q̇ (the momenta's x = J q̇)
-    nn = offsets.shape[0] // 15  # the tree's nodes: R_off (9), p_off (3) and axis (3) each
-    slots, k = int(given[2]), int(given[3])  # frame slots, given gradients
-    com_w = _work_part(work, sizes, W_COMS).reshape((body_node.shape[0], 3))
-    o = 4 + (12 * nn + 6 * n if given[0] != 0.0 else 0)  # past the Kinematics given
-    if given[1] != 0.0:  # the blocks of the frames computed in Python (the forms' slots are written
+    nn = offsets.shape[0] // _NODE_FLOATS  # the tree's nodes: R_off (9), p_off (3) and axis (3) each
+    slots, k = int(given[GIVEN.slots]), int(given[GIVEN.gradients])  # frame slots, given gradients
+    com_w = _work_part(work, sizes, WORK.coms).reshape((body_node.shape[0], 3))
+    o = _GIVEN_HEAD + (12 * nn + 6 * n if given[GIVEN.kinematics] != 0.0 else 0)  # past the Kinematics given
+    if given[GIVEN.frames] != 0.0:  # the blocks of the frames computed in Python (the forms' slots are written
         # over: ``given`` is made for this tick)
         Pg = given[o:o + 12 * slots].reshape((slots, 4, 3))
         Gg = given[o + 12 * slots:o + 12 * slots + 6 * slots * n].reshape((slots, 6, n))
         o += 12 * slots + 6 * slots * n
     else:
-        Pg, Gg = (_work_part(work, sizes, W_P).reshape((slots, 4, 3)),
-                  _work_part(work, sizes, W_G).reshape((slots, 6, n)))
+        Pg, Gg = (_work_part(work, sizes, WORK.P).reshape((slots, 4, 3)),
+                  _work_part(work, sizes, WORK.G).reshape((slots, 6, n)))
         Pg[:] = 0.0
         Gg[:] = 0.0
     G = given[o:o + k * n].reshape((k, n))
@@ -470,30 +474,33 @@ def _tick_parts(H, ints, floats, dyn, given, work, sizes, Rn, pn, axes, anchors,
     rg = given_rows.shape[0]  # the rows of the tasks evaluated in Python: x, J, e (those of an error of their own)
     gx, gJ = given[o:o + rg], given[o + rg:o + rg + rg * n].reshape((rg, n))
     ge = given[o + rg + rg * n:]
-    x, J, e = _work_part(work, sizes, W_X), _work_part(work, sizes, W_J).reshape((dim, n)), _work_part(work, sizes, W_E)
-    S, W = _work_part(work, sizes, W_S).reshape((SCRATCH_ROWS, 3)), _work_part(work, sizes, W_W).reshape((WORK_ROWS, n))
-    eI, dx, w, a = (_work_part(work, sizes, W_EI), _work_part(work, sizes, W_DX), _work_part(work, sizes, W_WEIGHTS),
-                    _work_part(work, sizes, W_ACTIVATIONS))
-    g, gc = _work_part(work, sizes, W_GRADIENT), _work_part(work, sizes, W_GRADIENT_SCRATCH)
+    x, e = _work_part(work, sizes, WORK.x), _work_part(work, sizes, WORK.e)
+    J = _work_part(work, sizes, WORK.J).reshape((dim, n))
+    S = _work_part(work, sizes, WORK.S).reshape((SCRATCH_ROWS, 3))
+    W = _work_part(work, sizes, WORK.W).reshape((WORK_ROWS, n))
+    eI, dx = _work_part(work, sizes, WORK.eI), _work_part(work, sizes, WORK.dx)
+    w, a = _work_part(work, sizes, WORK.weights), _work_part(work, sizes, WORK.activations)
+    g, gc = _work_part(work, sizes, WORK.gradient), _work_part(work, sizes, WORK.gradient_scratch)
     forms_kernel(axes, anchors, Rn, pn, fbody, fheading, fnode, fchain_off, fchain, fslot, fpoint, fweight, Pg, Gg)
-    dt, lam, lam_min, lam_max, eps, brake, margin, zone, acc_dt2, lam_n = p[0], p[1], p[2], p[3], p[4], p[5], p[6], \
-        p[7], p[8], p[9]
-    adaptive, lock, need_com = p[10] != 0.0, p[11] != 0.0, p[12] != 0.0
+    dt, lam, lam_min, lam_max = p[PARAM.dt], p[PARAM.damping], p[PARAM.damping_min], p[PARAM.damping_max]
+    eps, brake, margin, zone = p[PARAM.singular_threshold], p[PARAM.brake], p[PARAM.limit_margin], p[PARAM.limit_zone]
+    acc_dt2, lam_n = p[PARAM.acc_dt2], p[PARAM.nullspace_damping]
+    adaptive, lock, need_com = p[PARAM.adaptive] != 0.0, p[PARAM.lock_limits] != 0.0, p[PARAM.need_com] != 0.0
     if need_com:
         K.body_coms(body_node, Rn, pn, com_local, com_w)
     _plan_with_errors(axes, anchors, Rn, pn, com_w, H, I, ioff, wts, woff, code, row, g1, gF, Pg, Gg, x, J, ecode,
                       xc, e, S, W)
     if tf_code.shape[0]:  # the tasks of a compiled form of their own (actionframes.task_form)
-        parent, jtype, dof = int_part(ints, P_PARENT), int_part(ints, P_JTYPE), int_part(ints, P_DOF)
-        mass = float_part(ints, floats, P_MASS)
-        inertia_local = float_part(ints, floats, P_INERTIA_LOCAL).reshape((body_node.shape[0], 3, 3))
+        parent, jtype, dof = int_part(ints, INTS.parent), int_part(ints, INTS.jtype), int_part(ints, INTS.dof)
+        mass = float_part(ints, floats, FLOATS.mass)
+        inertia_local = float_part(ints, floats, FLOATS.inertia_local).reshape((body_node.shape[0], 3, 3))
         task_forms_kernel(tf_code, tf_ints, tf_off, tf_row0, parent, jtype, dof, body_node, mass, inertia_local, axes,
                           anchors, Rn, com_w, q, qd_now, x, J, np.empty((3, n)))
         for k in range(tf_code.shape[0]):  # their error: the difference
             for r in range(tf_row0[k], tf_row1[k]):
                 e[r] = xc[r] - x[r]
     if dist_x.shape[0]:  # the distance tasks (computed in _tick_with_potentials)
-        td_row = int_part(ints, P_TD_ROW)
+        td_row = int_part(ints, INTS.td_row)
         for k in range(dist_x.shape[0]):
             r = td_row[k]
             x[r] = dist_x[k]
@@ -546,9 +553,10 @@ def _tick_parts(H, ints, floats, dyn, given, work, sizes, Rn, pn, axes, anchors,
     for j in range(n):
         q1[j] = min(max(q1[j], qmin[j]), qmax[j])
     kin_next = work[:0]
-    if p[13] != 0.0:  # the forward pass at q1, for the next tick's Kinematics in Python (into a part now free)
-        kin_next = _work_part(work, sizes, W_KINEMATICS)
-        K.forward_packed(int_part(ints, P_TREE), offsets, q1, kin_next[:9 * nn].reshape((nn, 3, 3)),
+    if p[PARAM.next_kinematics] != 0.0:  # the forward pass at q1, for the next tick's Kinematics in Python
+        # (into a workspace part free now)
+        kin_next = _work_part(work, sizes, WORK.kinematics)
+        K.forward_packed(int_part(ints, INTS.tree), offsets, q1, kin_next[:9 * nn].reshape((nn, 3, 3)),
                          kin_next[9 * nn:12 * nn].reshape((nn, 3)), kin_next[12 * nn:12 * nn + 3 * n].reshape((n, 3)),
                          kin_next[12 * nn + 3 * n:].reshape((n, 3)), True)
     return (True, x, eI, dx, a, dq, tm, nm, achieved, locked, held, side, iterations, lam, scale, capped, q1, dq / dt,
@@ -585,6 +593,14 @@ def _joint_quadratic(criterion: Criterion, name: str, dof: int) -> JointQuadrati
         raise ConfigurationError(f"Controller: criterion {name!r} ({type(criterion).__name__}): joint_quadratic "
                                  f"names dof {int(form.joints.max())}; robot {criterion.robot.name!r} has {dof}")
     return form
+
+
+def _given_head(kinematics: bool, frames: bool, slots: int, gradients: int) -> NDArray[np.float64]:
+    """The head (``GIVEN``) of :func:`_tick`'s ``given`` array."""
+    head = np.empty(_GIVEN_HEAD)
+    head[GIVEN.kinematics], head[GIVEN.frames], head[GIVEN.slots], head[GIVEN.gradients] = (kinematics, frames, slots,
+                                                                                          gradients)
+    return head
 
 
 class CompiledTick:
@@ -702,18 +718,19 @@ class CompiledTick:
         #: whether a tick needs a Kinematics made in Python: for the Python criteria or frames
         self.needs_kinematics = bool(self.python) or self.python_frames or bool(self.given_tasks)
         self._slots = max(len(forms), 1)  # the frames' slots of the blocks (one, unused, when none)
-        self._nothing_given = np.array([0.0, 0.0, self._slots, 0.0])  # _tick's ``given`` when nothing is
+        self._nothing_given = _given_head(False, False, self._slots, 0)  # _tick's ``given`` when nothing is
         # ``given``'s head with a Kinematics and the gradients of the Python criteria (a tuple
         # to an array in the concatenation costs a µs)
-        self._given_head = np.array([1.0, self.python_frames, self._slots, len(self.python)])
+        self._given_head = _given_head(True, self.python_frames, self._slots, len(self.python))
         tree, tree_offsets = robot._tree
+        parent, jtype, dof, body_node = tree_arrays(robot)
         parts_i = {"I": plan._I, "ioff": plan._ioff, "woff": plan._woff, "code": plan._code, "row": plan._row,
                    "g1": plan._g1, "gF": plan._gF, "ecode": plan._ecode, "kind": np.array(kind),
                    "index": np.array(index), "qj": qj, "qoff": np.array(offsets),
                    "priority": np.array([s.priority for s in slots]), "cols": solver.cols,
-                   "body_node": robot._body_node_arr, "rot_dof": robot._rot_dof, "tree": tree, "fbody": fbody,
+                   "body_node": body_node, "rot_dof": robot._rot_dof, "tree": tree, "fbody": fbody,
                    "fheading": fheading, "fnode": fnode, "fchain_off": fchain_off, "fchain": fchain, "fslot": fslot,
-                   "parent": robot._parent, "jtype": robot._jtype, "dof": robot._dof,
+                   "parent": parent, "jtype": jtype, "dof": dof,
                    "cp_ints": np.concatenate(cp_ints) if cp_ints else np.zeros(0, dtype=np.int64),
                    "cp_ioff": np.array(cp_ioff), "cp_foff": np.array(cp_foff), "cp_koff": np.array(cp_koff),
                    "velocity": np.array([s.task.velocity_level for s in slots], dtype=np.int64),
@@ -773,8 +790,8 @@ class CompiledTick:
         m, n = int(io[IO_M]), self.solver.robot.dof
         ends = np.cumsum(self._sizes)
         part = lambda k: self._work[ends[k] - self._sizes[k]:ends[k]]  # noqa: E731
-        return (part(W_J)[:m * n].reshape((m, n)).copy(), part(W_WEIGHTS)[:m].copy(),
-                part(W_ACTIVATIONS)[:m].copy())
+        return (part(WORK.J)[:m * n].reshape((m, n)).copy(), part(WORK.weights)[:m].copy(),
+                part(WORK.activations)[:m].copy())
 
     def run(self, kin: Kinematics | None, xcs: list[NDArray[np.float64]], act: list[float],
             gradients: list[NDArray[np.float64]], q: NDArray[np.float64], qd: NDArray[np.float64] | None,
@@ -793,10 +810,11 @@ class CompiledTick:
         given = self._nothing_given
         if kin is not None or gradients:
             head = self._given_head if kin is not None and len(gradients) == len(self.python) else \
-                np.array([kin is not None, self.python_frames, self._slots, len(gradients)], dtype=float)
+                _given_head(kin is not None, self.python_frames, self._slots, len(gradients))
             parts: list[Any] = [head]
             if kin is not None:
-                parts += [kin._R.reshape(-1), kin._p.reshape(-1), kin._axes.reshape(-1), kin._anchors.reshape(-1)]
+                axes, anchors, R, p = kernel_arrays(kin)
+                parts += [R.reshape(-1), p.reshape(-1), axes.reshape(-1), anchors.reshape(-1)]
             if self.python_frames:
                 assert kin is not None
                 Pg, Gg = self.plan._frame_arrays(kin)
@@ -819,5 +837,5 @@ class CompiledTick:
         return tick(self.plan._H, self._ints, self._floats, dyn, given, self._work)
 
 
-__all__ = ["CompiledTick", "INTERVAL_BLEND", "IO_FINITE", "IO_HELD", "IO_ITERATIONS", "IO_CAPPED", "IO_M",
-           "FO_DAMPING", "FO_SPEED_SCALE"]
+__all__ = ["CompiledTick", "INTERVAL_BLEND", "INTS", "FLOATS", "PARAM", "GIVEN", "WORK", "IO_FINITE", "IO_HELD",
+           "IO_ITERATIONS", "IO_CAPPED", "IO_M", "FO_DAMPING", "FO_SPEED_SCALE"]

@@ -492,3 +492,27 @@ def test_the_kinematics_after_a_tick_with_python_tasks_is_the_calls_own_forward_
     c.set_q(robot.q_home)  # a new q: a Kinematics of its own
     assert c.kinematics.q is not c._q
     np.testing.assert_array_equal(c.kinematics.q, robot.q_home)
+
+
+def test_the_tick_reads_its_packed_layouts_by_name():
+    """No literal part index in actionframes.tick: the parts of the packed inputs, the
+    workspace, ``given``'s head and the parameters are read through their layouts
+    (``INTS.row``, ``WORK.J``, ``GIVEN.slots``, ``PARAM.dt``), written once each."""
+    import ast
+    from pathlib import Path
+
+    from actionframes import tick
+
+    tree = ast.parse(Path(tick.__file__).read_text(encoding="utf-8"))
+    found = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and \
+                node.func.id in ("int_part", "float_part", "_work_part", "part"):
+            if isinstance(node.args[-1], ast.Constant):
+                found.append(f"{node.lineno}: {ast.unparse(node)}")
+        if isinstance(node, ast.Subscript) and isinstance(node.value, ast.Name) and \
+                node.value.id in ("given", "p", "io", "fo") and isinstance(node.slice, ast.Constant):
+            found.append(f"{node.lineno}: {ast.unparse(node)}")
+    assert not found, "literal part indices in tick.py:\n" + "\n".join(found)
+    assert tick.INTS.row == tick.INT_PARTS.index("row") and len(tick.INTS) == len(tick.INT_PARTS)
+    assert tick.PARAM.next_kinematics == len(tick.PARAMETERS) - 1
