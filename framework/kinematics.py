@@ -92,6 +92,10 @@ class Kinematics:
                 qd = _ZERO_CACHE.setdefault(robot.dof, read_only(np.zeros(robot.dof)))
         self.qd = qd
         nn, n = robot._parent.shape[0], q.shape[0]
+        self._R: NDArray[np.float64]
+        self._p: NDArray[np.float64]
+        self._axes: NDArray[np.float64]
+        self._anchors: NDArray[np.float64]
         if block is None:
             self._R = np.empty((nn, 3, 3))
             self._p = np.empty((nn, 3))
