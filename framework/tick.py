@@ -1,19 +1,21 @@
 """The controller's compiled tick: the tasks, the criteria, the solve and the integration
 in one compiled call.
 
-A controller takes it when every task is on the algebra (one
-:class:`~actionframes.plan.DescriptorPlan`, each task with its flavour's standard error)
-and the solver is a :class:`~actionframes.solver.Solver`. A tick is then: the target
-generators, ``evaluate`` of the criteria that the call does not compute (neither a
-joint-space quadratic nor a collision potential, or with minimum distances), the blocks
-of the frames that have no :meth:`~actionframes.frame.DerivedFrame.form` - those two
-from a Kinematics made in Python, only when there are any - and **one** call
+Every controller ticks by it, unless its solver's class overrides the solve. A tick is:
+the target generators; in Python, from a Kinematics of q (views of the forward pass the
+previous call made at its q after the tick, when nothing changed q since), the tasks the
+call does not compute (``value``/``jacobian`` of their own, or an error of their own), the
+criteria it does not compute (neither a joint-space quadratic nor a collision potential,
+or with minimum distances) and the blocks of the frames that have no
+:meth:`~actionframes.frame.DerivedFrame.form` - only when there are any - and **one** call
 (:func:`_tick`) that
 
 0. computes the Kinematics of q (one forward pass; the one made in Python, when there is
    one, is taken instead) and the blocks of the derived frames given by their
    :class:`~actionframes.frame_form.FrameForm` (the support and COM frames);
-1. evaluates every task's x, J and error toward its commanded target (the plan's kernel);
+1. evaluates every task's x, J and error toward its commanded target: those on the algebra
+   by the plan's kernel, the joint, momentum and distance tasks by their
+   :class:`~actionframes.task_form.TaskForm`, the others from the rows given;
 2. forms the rows: interval targets (``controller.interval_error``), gains, activations,
    weights; the rows of tasks at activation 0 are left out;
 3. sums the criteria's gradients, in the order they were added, each times its α: the
@@ -23,7 +25,9 @@ from a Kinematics made in Python, only when there are any - and **one** call
    others given;
 4. solves (the solver's kernel; with two or more priority levels among the active tasks,
    its levels kernel) and integrates (a floating body on SO(3)), clipped to the
-   joint limits.
+   joint limits;
+5. when a tick needs a Kinematics in Python, makes the forward pass at the q after the tick
+   for the next one.
 
 Then the criteria that give hard minimum distances are asked for their rows, and a tick
 whose step would violate one is solved again with them, in Python
@@ -141,11 +145,13 @@ def _tick(H, ints, floats, dyn, given, work):
     (:mod:`actionframes.packing`, parts ``INT_PARTS`` and ``FLOAT_PARTS``), and per tick
     ``dyn`` = [commanded targets (dim,), the tasks' activations, the criteria's α, q̇Δt of
     the last step and the speed limits times Δt (n_c each), the ``PARAMETERS``, q (dof,),
-    the warm start (n_c,)] and ``given`` = [whether a Kinematics is given, whether frame
-    blocks are, the number g of frame slots, the number k of gradients, then those given:
-    the Kinematics' node rotations (nodes, 3, 3) and positions (nodes, 3), joint axes and
-    anchors (dof, 3 each), the frames' blocks P (g, 4, 3) and G (g, 6, dof), the criteria's
-    gradients (k, dof), each flattened], and ``work``, the call's scratch (its parts:
+    the warm start (n_c,), the Kinematics' q̇ (dof,)] and ``given`` = [its head ``GIVEN``:
+    whether a Kinematics is given, whether frame blocks are, the number g of frame slots,
+    the number k of gradients; then those given: the Kinematics' node rotations (nodes, 3,
+    3) and positions (nodes, 3), joint axes and anchors (dof, 3 each), the frames' blocks P
+    (g, 4, 3) and G (g, 6, dof), the criteria's gradients (k, dof), the Python tasks' x and
+    J (their rows), and the errors of those of an error of their own, each flattened], and
+    ``work``, the call's scratch (its parts:
     :func:`work_sizes`; its contents on entry do not matter).
 
     The arguments are :func:`~actionframes.borrowed.borrowed` on entry, and every
@@ -160,7 +166,8 @@ def _tick(H, ints, floats, dyn, given, work):
     of many; :class:`TickOutputs` reads them): floats [λ, speed scale, q after the tick,
     q̇, dq, J#Δx, N z (dof each), the collision potentials' costs, gradients (dof each),
     distances, closest points a and b and normals (k, 3k, 3k, 3k over all pairs), x, Δe (dim
-    each), Δx, activations, achieved (m each)] and ints [finite, held, iterations, capped,
+    each), Δx, activations, achieved (m each), the forward pass at q after the tick when
+    parameter ``next_kinematics`` asks for it] and ints [finite, held, iterations, capped,
     m, locked, the warm start (n_c each)]."""
     H, ints, floats, dyn, given, work = _borrowed_inputs(H, ints, floats, dyn, given, work)
     sizes = work_sizes(ints, floats, int(given[GIVEN.slots]))

@@ -3,14 +3,16 @@
 ratio to the same tick without it (the table's ratio column).
 
 The kinds: a built-in ``position`` (on the algebra) and ``joint`` task, a ``distance`` and
-an ``angular_momentum`` task recorded only (activation 0), and a third party's task whose
+an ``angular_momentum`` task recorded only (activation 0; both computed in the compiled
+call, by forms of their own), and a third party's task whose
 ``value`` and ``jacobian`` are numpy (of one row, recorded only and active, and of six
 rows, active). The timing is interleaved as in ``test_bench_peers.py``: every timed round
 of one controller follows one untimed step of each other, so that all run with the caches
 as cold as the others leave them, under the same load. The aims: a built-in ≤ 1.10×, the
 third party's task ≤ 1.30× (its numpy included).
 
-Run: python -m pytest tests/benchmarks/test_bench_one_more_task.py --benchmark-enable -p no:randomly
+Run: python -m pytest tests/benchmarks/test_bench_one_more_task.py --benchmark-enable -p no:randomly -n 0
+(``-n 0``: the benchmarks do not run under pytest-xdist's workers)
 """
 
 from __future__ import annotations
