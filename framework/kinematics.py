@@ -104,14 +104,17 @@ class Kinematics:
             # with "body", a floating body's own axes; its anchors are its origin already
             K.forward_packed(*robot._tree, self.q, self._R, self._p, self._axes, self._anchors,
                              base_velocity == "body")
+            for a in (self._R, self._p, self._axes, self._anchors):
+                a.setflags(write=False)  # (half the time of flags.writeable)
         else:
+            block.setflags(write=False)  # its views are read-only
             self._R = block[:9 * nn].reshape((nn, 3, 3))
             self._p = block[9 * nn:12 * nn].reshape((nn, 3))
             self._axes = block[12 * nn:12 * nn + 3 * n].reshape((n, 3))
             self._anchors = block[12 * nn + 3 * n:12 * nn + 6 * n].reshape((n, 3))
         self.base_velocity = base_velocity
-        for a in (self.q, self.qd, self._R, self._p, self._axes, self._anchors):
-            a.setflags(write=False)  # (half the time of flags.writeable)
+        self.q.setflags(write=False)
+        self.qd.setflags(write=False)
         self._com_w: NDArray[np.float64] | None = None
         self._inertia_w: NDArray[np.float64] | None = None
         self._com: NDArray[np.float64] | None = None
