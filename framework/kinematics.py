@@ -70,8 +70,20 @@ class Kinematics:
         kin._compute(robot, q.copy(), None if qd is None else qd.copy(), base_velocity)
         return kin
 
+    @classmethod
+    def _of_forward_pass(cls, robot: Robot, q: NDArray[np.float64], qd: NDArray[np.float64],
+                         base_velocity: str, block: NDArray[np.float64]) -> Kinematics:
+        """The Kinematics of a forward pass made already (the compiled tick's, of the q after
+        it): ``block`` (nodes·12 + dof·6,) holds the node rotations and positions, joint axes
+        and anchors in that order, and becomes its arrays as views, as q and q̇ do (not
+        copied: their owner never changes them in place)."""
+        kin = cls.__new__(cls)
+        kin._compute(robot, q, qd, base_velocity, block)
+        return kin
+
     def _compute(self, robot: Robot, q: NDArray[np.float64], qd: NDArray[np.float64] | None,
-                 base_velocity: str) -> None:
+                 base_velocity: str, block: NDArray[np.float64] | None = None) -> None:
+        """The forward pass at q, or its results in ``block`` (see :meth:`_of_forward_pass`)."""
         self.robot = robot
         self.q = q
         if qd is None:
@@ -79,20 +91,30 @@ class Kinematics:
             if qd is None:
                 qd = _ZERO_CACHE.setdefault(robot.dof, read_only(np.zeros(robot.dof)))
         self.qd = qd
-        nn = robot._parent.shape[0]
-        self._R = np.empty((nn, 3, 3))
-        self._p = np.empty((nn, 3))
-        self._axes = np.empty((robot.dof, 3))
-        self._anchors = np.empty((robot.dof, 3))
-        # with "body", a floating body's own axes; its anchors are its origin already
-        K.forward_packed(*robot._tree, self.q, self._R, self._p, self._axes, self._anchors, base_velocity == "body")
+        nn, n = robot._parent.shape[0], q.shape[0]
+        self._R: NDArray[np.float64]
+        self._p: NDArray[np.float64]
+        self._axes: NDArray[np.float64]
+        self._anchors: NDArray[np.float64]
+        if block is None:
+            self._R = np.empty((nn, 3, 3))
+            self._p = np.empty((nn, 3))
+            self._axes = np.empty((n, 3))
+            self._anchors = np.empty((n, 3))
+            # with "body", a floating body's own axes; its anchors are its origin already
+            K.forward_packed(*robot._tree, self.q, self._R, self._p, self._axes, self._anchors,
+                             base_velocity == "body")
+            for a in (self._R, self._p, self._axes, self._anchors):
+                a.setflags(write=False)  # (half the time of flags.writeable)
+        else:
+            block.setflags(write=False)  # its views are read-only
+            self._R = block[:9 * nn].reshape((nn, 3, 3))
+            self._p = block[9 * nn:12 * nn].reshape((nn, 3))
+            self._axes = block[12 * nn:12 * nn + 3 * n].reshape((n, 3))
+            self._anchors = block[12 * nn + 3 * n:12 * nn + 6 * n].reshape((n, 3))
         self.base_velocity = base_velocity
-        self.q.flags.writeable = False
-        self.qd.flags.writeable = False
-        self._R.flags.writeable = False
-        self._p.flags.writeable = False
-        self._axes.flags.writeable = False
-        self._anchors.flags.writeable = False
+        self.q.setflags(write=False)
+        self.qd.setflags(write=False)
         self._com_w: NDArray[np.float64] | None = None
         self._inertia_w: NDArray[np.float64] | None = None
         self._com: NDArray[np.float64] | None = None
@@ -100,8 +122,12 @@ class Kinematics:
     # -- poses ---------------------------------------------------------------------------
     def _node(self, body: str | int) -> int:
         nodes = self.robot._body_node
-        if type(body) is int and 0 <= body < len(nodes):  # the fast path of the inner loops
+        if type(body) is int and 0 <= body < len(nodes):  # the fast paths of the inner loops
             return nodes[body]
+        if type(body) is str:
+            i = self.robot._body_by_name.get(body)
+            if i is not None:
+                return nodes[i]
         return nodes[self.robot.body_index(body)]
 
     def _point(self, point: ArrayLike, param: str, method: str) -> NDArray[np.float64]:
@@ -145,8 +171,9 @@ class Kinematics:
     def jacobian(self, body: str | int, point: ArrayLike = _ORIGIN) -> NDArray[np.float64]:
         """Jacobian of a point on a body: rows (ṙ [m/s], ω [rad/s]) = J·q̇, (6, dof)."""
         i = self._node(body)
-        r = self._p[i] + self._R[i] @ self._point(point, "point", "jacobian")
-        out = np.zeros((6, self.robot.dof))
+        # (a copy at the origin: the kernel's signature takes a writeable point)
+        r = self._p[i].copy() if point is _ORIGIN else self._p[i] + self._R[i] @ self._point(point, "point", "jacobian")
+        out = np.zeros((6, self.q.shape[0]))
         r_ = self.robot
         K.point_jacobian(r_._parent, r_._jtype, r_._dof, self._axes, self._anchors, i, r, out)
         return out

@@ -1,19 +1,21 @@
 """The controller's compiled tick: the tasks, the criteria, the solve and the integration
 in one compiled call.
 
-A controller takes it when every task is on the algebra (one
-:class:`~actionframes.plan.DescriptorPlan`, each task with its flavour's standard error)
-and the solver is a :class:`~actionframes.solver.Solver`. A tick is then: the target
-generators, ``evaluate`` of the criteria that the call does not compute (neither a
-joint-space quadratic nor a collision potential, or with minimum distances), the blocks
-of the frames that have no :meth:`~actionframes.frame.DerivedFrame.form` - those two
-from a Kinematics made in Python, only when there are any - and **one** call
+Every controller ticks by it, unless its solver's class overrides the solve. A tick is:
+the target generators; in Python, from a Kinematics of q (views of the forward pass the
+previous call made at its q after the tick, when nothing changed q since), the tasks the
+call does not compute (``value``/``jacobian`` of their own, or an error of their own), the
+criteria it does not compute (neither a joint-space quadratic nor a collision potential,
+or with minimum distances) and the blocks of the frames that have no
+:meth:`~actionframes.frame.DerivedFrame.form` - only when there are any - and **one** call
 (:func:`_tick`) that
 
 0. computes the Kinematics of q (one forward pass; the one made in Python, when there is
    one, is taken instead) and the blocks of the derived frames given by their
    :class:`~actionframes.frame_form.FrameForm` (the support and COM frames);
-1. evaluates every task's x, J and error toward its commanded target (the plan's kernel);
+1. evaluates every task's x, J and error toward its commanded target: those on the algebra
+   by the plan's kernel, the joint, momentum and distance tasks by their
+   :class:`~actionframes.task_form.TaskForm`, the others from the rows given;
 2. forms the rows: interval targets (``controller.interval_error``), gains, activations,
    weights; the rows of tasks at activation 0 are left out;
 3. sums the criteria's gradients, in the order they were added, each times its α: the
@@ -23,7 +25,9 @@ from a Kinematics made in Python, only when there are any - and **one** call
    others given;
 4. solves (the solver's kernel; with two or more priority levels among the active tasks,
    its levels kernel) and integrates (a floating body on SO(3)), clipped to the
-   joint limits.
+   joint limits;
+5. when a tick needs a Kinematics in Python, makes the forward pass at the q after the tick
+   for the next one.
 
 Then the criteria that give hard minimum distances are asked for their rows, and a tick
 whose step would violate one is solved again with them, in Python
@@ -55,10 +59,12 @@ from .criterion import Criterion, JointQuadratic
 from .errors import ConfigurationError
 from .frame import DerivedFrame
 from .frame_form import as_form, form_arrays, forms_kernel
-from .packing import float_part, int_part, pack
+from .packing import float_part, indices, int_part, pack
 from .plan import standard_error_code
+from .relative import kernel_arrays, tree_arrays
 from .solver import MAX_ITERATIONS, _levels_kernel, _solve_kernel
-from .task_form import FORM_CODES, checked_form, task_forms_kernel
+from .task import Task
+from .task_form import FORM_CODES, checked_form, distance_forms_kernel, task_forms_kernel
 
 if TYPE_CHECKING:  # pragma: no cover
     from .kinematics import Kinematics
@@ -105,24 +111,28 @@ def _rows(e, half, gain, act, weight, row, velocity, xc, dt, J, eI, dx, w, a):
 
 
 #: the parts of the packed inputs (:mod:`actionframes.packing`, :func:`_tick`), in their order
-INT_PARTS = ("I", "ioff", "woff", "code", "row", "g1", "gF", "ecode", "kind", "index", "qj", "qoff", "priority",
-             "cols", "body_node", "rot_dof", "tree", "fbody", "fheading", "fnode", "fchain_off", "fchain", "fslot",
-             "parent", "jtype", "dof", "cp_ints", "cp_ioff", "cp_foff", "cp_koff", "velocity", "given_rows",
-             "tf_code", "tf_ints", "tf_off", "tf_row0", "tf_row1")
+INT_PARTS = ("I", "ioff", "woff", "code", "row", "g1", "gF", "ecode", "kind", "index", "qj", "qoff", "priority", "cols",
+             "body_node", "rot_dof", "tree", "fbody", "fheading", "fnode", "fchain_off", "fchain", "fslot", "parent",
+             "jtype", "dof", "cp_ints", "cp_ioff", "cp_foff", "cp_koff", "velocity", "given_rows", "given_own",
+             "tf_code", "tf_ints", "tf_off", "tf_row0", "tf_row1", "td_pairs", "td_ints", "td_ioff", "td_foff",
+             "td_row")
 FLOAT_PARTS = ("wts", "half", "gain", "weight", "qc", "qk", "qmin", "qmax", "com_local", "Winv", "no_vmax",
-               "tree_offsets", "fpoint", "fweight", "cp_floats", "cp_params", "mass", "inertia_local")
-#: each part's index, by name: module-level integers, constants in the compiled code
-(P_I, P_IOFF, P_WOFF, P_CODE, P_ROW, P_G1, P_GF, P_ECODE, P_KIND, P_INDEX, P_QJ, P_QOFF, P_PRIORITY, P_COLS,
- P_BODY_NODE, P_ROT_DOF, P_TREE, P_FBODY, P_FHEADING, P_FNODE, P_FCHAIN_OFF, P_FCHAIN, P_FSLOT, P_PARENT, P_JTYPE,
- P_DOF, P_CP_INTS, P_CP_IOFF, P_CP_FOFF, P_CP_KOFF, P_VELOCITY, P_GIVEN_ROWS, P_TF_CODE, P_TF_INTS, P_TF_OFF, P_TF_ROW0,
- P_TF_ROW1) = range(len(INT_PARTS))
-(P_WTS, P_HALF, P_GAIN, P_WEIGHT, P_QC, P_QK, P_QMIN, P_QMAX, P_COM_LOCAL, P_WINV, P_NO_VMAX, P_TREE_OFFSETS,
- P_FPOINT, P_FWEIGHT, P_CP_FLOATS, P_CP_PARAMS, P_MASS, P_INERTIA_LOCAL) = range(len(FLOAT_PARTS))
+               "tree_offsets", "fpoint", "fweight", "cp_floats", "cp_params", "mass", "inertia_local", "td_floats")
+#: each part's index, by name (``INTS.row``): constants in the compiled code
+INTS, FLOATS = indices("IntParts", INT_PARTS), indices("FloatParts", FLOAT_PARTS)
 #: the order of the tick's numbers at the end of its per-tick array (written by
 #: :meth:`CompiledTick.run`, read by :func:`_tick`)
 PARAMETERS = ("dt", "damping", "damping_min", "damping_max", "singular_threshold", "brake", "limit_margin",
-              "limit_zone", "acc_dt2", "nullspace_damping", "adaptive", "lock_limits", "need_com")
+              "limit_zone", "acc_dt2", "nullspace_damping", "adaptive", "lock_limits", "need_com",
+              "next_kinematics")
 _N_PARAMETERS = len(PARAMETERS)
+PARAM = indices("Parameters", PARAMETERS)
+#: the head of the per-tick ``given`` array (:func:`_tick`): whether a Kinematics is given,
+#: whether frame blocks are, the number of frame slots, the number of gradients given
+GIVEN = indices("GivenHead", ("kinematics", "frames", "slots", "gradients"))
+_GIVEN_HEAD = len(GIVEN)
+#: the floats per node of the packed tree (``Robot``'s tree offsets): R_off (9), p_off (3), axis (3)
+_NODE_FLOATS = 15
 
 
 @njit(cache=True, nogil=True)
@@ -135,11 +145,13 @@ def _tick(H, ints, floats, dyn, given, work):
     (:mod:`actionframes.packing`, parts ``INT_PARTS`` and ``FLOAT_PARTS``), and per tick
     ``dyn`` = [commanded targets (dim,), the tasks' activations, the criteria's α, q̇Δt of
     the last step and the speed limits times Δt (n_c each), the ``PARAMETERS``, q (dof,),
-    the warm start (n_c,)] and ``given`` = [whether a Kinematics is given, whether frame
-    blocks are, the number g of frame slots, the number k of gradients, then those given:
-    the Kinematics' node rotations (nodes, 3, 3) and positions (nodes, 3), joint axes and
-    anchors (dof, 3 each), the frames' blocks P (g, 4, 3) and G (g, 6, dof), the criteria's
-    gradients (k, dof), each flattened], and ``work``, the call's scratch (its parts:
+    the warm start (n_c,), the Kinematics' q̇ (dof,)] and ``given`` = [its head ``GIVEN``:
+    whether a Kinematics is given, whether frame blocks are, the number g of frame slots,
+    the number k of gradients; then those given: the Kinematics' node rotations (nodes, 3,
+    3) and positions (nodes, 3), joint axes and anchors (dof, 3 each), the frames' blocks P
+    (g, 4, 3) and G (g, 6, dof), the criteria's gradients (k, dof), the Python tasks' x and
+    J (their rows), and the errors of those of an error of their own, each flattened], and
+    ``work``, the call's scratch (its parts:
     :func:`work_sizes`; its contents on entry do not matter).
 
     The arguments are :func:`~actionframes.borrowed.borrowed` on entry, and every
@@ -154,27 +166,30 @@ def _tick(H, ints, floats, dyn, given, work):
     of many; :class:`TickOutputs` reads them): floats [λ, speed scale, q after the tick,
     q̇, dq, J#Δx, N z (dof each), the collision potentials' costs, gradients (dof each),
     distances, closest points a and b and normals (k, 3k, 3k, 3k over all pairs), x, Δe (dim
-    each), Δx, activations, achieved (m each)] and ints [finite, held, iterations, capped,
+    each), Δx, activations, achieved (m each), the forward pass at q after the tick when
+    parameter ``next_kinematics`` asks for it] and ints [finite, held, iterations, capped,
     m, locked, the warm start (n_c each)]."""
     H, ints, floats, dyn, given, work = _borrowed_inputs(H, ints, floats, dyn, given, work)
-    sizes = work_sizes(ints, floats, int(given[2]))
+    sizes = work_sizes(ints, floats, int(given[GIVEN.slots]))
     Rn, pn, axes, anchors = _kinematics(ints, floats, dyn, given, work, sizes)
-    none, n = work[:0], axes.shape[0]  # no potentials: empty views
+    none, n = work[:0], axes.shape[0]  # no potentials, no distance tasks: empty views
     return _pack_outputs(*_tick_parts(H, ints, floats, dyn, given, work, sizes, Rn, pn, axes, anchors, none,
                                       none.reshape((0, n)), none, none.reshape((0, 3)), none.reshape((0, 3)),
-                                      none.reshape((0, 3))))
+                                      none.reshape((0, 3)), none, none.reshape((0, n))))
 
 
 @njit(cache=True, nogil=True)
 def _tick_with_potentials(H, ints, floats, dyn, given, work):
-    """:func:`_tick` with the collision potentials computed in the call."""
+    """:func:`_tick` with the collision potentials and the distance tasks
+    (:func:`~actionframes.task_form.distance_forms_kernel`) computed in the call."""
     H, ints, floats, dyn, given, work = _borrowed_inputs(H, ints, floats, dyn, given, work)
-    sizes = work_sizes(ints, floats, int(given[2]))
+    sizes = work_sizes(ints, floats, int(given[GIVEN.slots]))
     Rn, pn, axes, anchors = _kinematics(ints, floats, dyn, given, work, sizes)
     # named, not *_potentials(...): numba inlines _tick_parts only into a call without *args
     pcost, pgrad, pdist, pxa, pxb, pnrm = _potentials(ints, floats, Rn, pn, axes, anchors)
+    dist_x, dist_J = _distances(ints, floats, Rn, pn, axes, anchors)
     return _pack_outputs(*_tick_parts(H, ints, floats, dyn, given, work, sizes, Rn, pn, axes, anchors, pcost, pgrad,
-                                      pdist, pxa, pxb, pnrm))
+                                      pdist, pxa, pxb, pnrm, dist_x, dist_J))
 
 
 @njit(cache=True, nogil=True)
@@ -185,8 +200,8 @@ def _borrowed_inputs(H, ints, floats, dyn, given, work):
 
 
 #: the workspace's parts (:func:`work_sizes`), by name
-(W_KINEMATICS, W_COMS, W_P, W_G, W_X, W_J, W_E, W_S, W_W, W_EI, W_DX, W_WEIGHTS, W_ACTIVATIONS, W_GRADIENT,
- W_GRADIENT_SCRATCH) = range(15)
+WORK = indices("WorkParts", ("kinematics", "coms", "P", "G", "x", "J", "e", "S", "W", "eI", "dx", "weights",
+                             "activations", "gradient", "gradient_scratch"))
 #: the int outputs (:func:`_pack_outputs`): finite, held, iterations, capped, m, then the
 #: locked joints and the warm start (n_c each) from ``IO_LOCKED``
 IO_FINITE, IO_HELD, IO_ITERATIONS, IO_CAPPED, IO_M, IO_LOCKED = range(6)
@@ -197,13 +212,13 @@ FO_DAMPING, FO_SPEED_SCALE, _FO_PARTS = range(3)
 
 @njit(cache=True, nogil=True)
 def work_sizes(ints, floats, slots):
-    """The sizes of the parts of the tick's workspace (see :func:`_tick`), in their order:
-    the Kinematics (node rotations and positions, joint axes and anchors), the bodies'
+    """The sizes of the parts of the tick's workspace (see :func:`_tick`), in the order of
+    ``WORK``: the Kinematics (node rotations and positions, joint axes and anchors), the bodies'
     COMs, the frames' blocks P and G (``slots`` of them), x, J, e, the plan's S and W, Δe,
     Δx, weights, activations (dim each), and two gradients (dof each)."""
-    body_node, row, qmin, offsets = int_part(ints, P_BODY_NODE), int_part(ints, P_ROW), \
-        float_part(ints, floats, P_QMIN), float_part(ints, floats, P_TREE_OFFSETS)
-    nn, n, dim = offsets.shape[0] // 15, qmin.shape[0], row[-1]
+    body_node, row, qmin, offsets = int_part(ints, INTS.body_node), int_part(ints, INTS.row), \
+        float_part(ints, floats, FLOATS.qmin), float_part(ints, floats, FLOATS.tree_offsets)
+    nn, n, dim = offsets.shape[0] // _NODE_FLOATS, qmin.shape[0], row[-1]
     return (12 * nn + 6 * n, 3 * body_node.shape[0], 12 * slots, 6 * slots * n, dim, dim * n, dim,
             3 * SCRATCH_ROWS, WORK_ROWS * n, dim, dim, dim, dim, n, n)
 
@@ -219,15 +234,16 @@ def _work_part(work, sizes, k):
 
 @njit(cache=True, nogil=True)
 def _pack_outputs(finite, x, eI, dx, a, dq, tm, nm, achieved, locked, held, side, iterations, lam, scale, capped, q1,
-                  qd, pcost, pgrad, pdist, pxa, pxb, pnrm):
+                  qd, pcost, pgrad, pdist, pxa, pxb, pnrm, kin_next):
     """:func:`_tick_parts`'s outputs in :func:`_tick`'s two arrays."""
     dim, n, nc = x.shape[0], q1.shape[0], locked.shape[0]
     m = dx.shape[0]
-    fo = np.empty(_FO_PARTS + 5 * n + pcost.shape[0] + pgrad.size + 10 * pdist.shape[0] + 2 * dim + 3 * m)
+    fo = np.empty(_FO_PARTS + 5 * n + pcost.shape[0] + pgrad.size + 10 * pdist.shape[0] + 2 * dim + 3 * m
+                  + kin_next.shape[0])
     fo[FO_DAMPING], fo[FO_SPEED_SCALE] = lam, scale
     k = _FO_PARTS
     for v in (q1, qd, dq, tm, nm, pcost, pgrad.reshape(-1), pdist, pxa.reshape(-1), pxb.reshape(-1),
-              pnrm.reshape(-1), x, eI, dx, a, achieved):
+              pnrm.reshape(-1), x, eI, dx, a, achieved, kin_next):
         fo[k:k + v.shape[0]] = v
         k += v.shape[0]
     io = np.empty(IO_LOCKED + 2 * nc, dtype=np.int64)
@@ -274,6 +290,13 @@ class TickOutputs:
         """The spans of Δx, the activations and the achieved motion (m each) in ``fo``."""
         m, o = int(io[IO_M]), self.rows
         return slice(o, o + m), slice(o + m, o + 2 * m), slice(o + 2 * m, o + 3 * m)
+
+    def next_kinematics(self, io: NDArray[np.int64]) -> slice:
+        """The span in ``fo`` of the forward pass at the q after the tick (the Kinematics'
+        node rotations and positions, joint axes and anchors, flattened), empty unless the
+        tick was asked for it (parameter ``next_kinematics``) and solved."""
+        o = self.rows + 3 * int(io[IO_M])
+        return slice(o, None)
 
 
 @njit(cache=True, nogil=True)
@@ -329,7 +352,7 @@ def _gradient(q, alpha, kind, index, qj, qoff, qc, qk, G, GP, g, gc):
 @njit(cache=True, nogil=True)
 def _q_start(ints):
     """Where q starts in the per-tick numbers ``dyn`` (see :func:`_tick`)."""
-    row, kind, cols = int_part(ints, P_ROW), int_part(ints, P_KIND), int_part(ints, P_COLS)
+    row, kind, cols = int_part(ints, INTS.row), int_part(ints, INTS.kind), int_part(ints, INTS.cols)
     return row[-1] + row.shape[0] - 1 + kind.shape[0] + 2 * cols.shape[0] + _N_PARAMETERS
 
 
@@ -338,16 +361,16 @@ def _kinematics(ints, floats, dyn, given, work, sizes):
     """The Kinematics of the tick's q as the kernels read it (node rotations and positions,
     joint axes and anchors): the one given, else one forward pass into part 0 of the
     workspace (``sizes``: :func:`work_sizes`)."""
-    tree, offsets = int_part(ints, P_TREE), float_part(ints, floats, P_TREE_OFFSETS)
-    qmin = float_part(ints, floats, P_QMIN)
-    n, nn = qmin.shape[0], offsets.shape[0] // 15  # the tree's nodes: R_off (9), p_off (3) and axis (3) each
-    if given[0] != 0.0:  # the Kinematics made in Python (for its criteria or frames): its arrays
-        o = 4
+    tree, offsets = int_part(ints, INTS.tree), float_part(ints, floats, FLOATS.tree_offsets)
+    qmin = float_part(ints, floats, FLOATS.qmin)
+    n, nn = qmin.shape[0], offsets.shape[0] // _NODE_FLOATS  # the tree's nodes: R_off (9), p_off (3) and axis (3) each
+    if given[GIVEN.kinematics] != 0.0:  # the Kinematics made in Python (for its criteria or frames): its arrays
+        o = _GIVEN_HEAD
         return (given[o:o + 9 * nn].reshape((nn, 3, 3)), given[o + 9 * nn:o + 12 * nn].reshape((nn, 3)),
                 given[o + 12 * nn:o + 12 * nn + 3 * n].reshape((n, 3)),
                 given[o + 12 * nn + 3 * n:o + 12 * nn + 6 * n].reshape((n, 3)))
     o = _q_start(ints)
-    w = _work_part(work, sizes, W_KINEMATICS)
+    w = _work_part(work, sizes, WORK.kinematics)
     Rn, pn = w[:9 * nn].reshape((nn, 3, 3)), w[9 * nn:12 * nn].reshape((nn, 3))
     axes, anchors = w[12 * nn:12 * nn + 3 * n].reshape((n, 3)), w[12 * nn + 3 * n:].reshape((n, 3))
     K.forward_packed(tree, offsets, dyn[o:o + n], Rn, pn, axes, anchors, True)
@@ -359,11 +382,11 @@ def _potentials(ints, floats, Rn, pn, axes, anchors):
     """The collision potentials at the tick's Kinematics, each from its packed geometry:
     costs (potentials,), gradients (potentials, dof), and over all their pairs distances
     (pairs,), points a, b and normals (pairs, 3)."""
-    parent, jtype, dof = int_part(ints, P_PARENT), int_part(ints, P_JTYPE), int_part(ints, P_DOF)
-    body_node = int_part(ints, P_BODY_NODE)
-    cp_ints, cp_ioff = int_part(ints, P_CP_INTS), int_part(ints, P_CP_IOFF)
-    cp_foff, cp_koff = int_part(ints, P_CP_FOFF), int_part(ints, P_CP_KOFF)
-    cp_floats, cp_params = float_part(ints, floats, P_CP_FLOATS), float_part(ints, floats, P_CP_PARAMS)
+    parent, jtype, dof = int_part(ints, INTS.parent), int_part(ints, INTS.jtype), int_part(ints, INTS.dof)
+    body_node = int_part(ints, INTS.body_node)
+    cp_ints, cp_ioff = int_part(ints, INTS.cp_ints), int_part(ints, INTS.cp_ioff)
+    cp_foff, cp_koff = int_part(ints, INTS.cp_foff), int_part(ints, INTS.cp_koff)
+    cp_floats, cp_params = float_part(ints, floats, FLOATS.cp_floats), float_part(ints, floats, FLOATS.cp_params)
     n = axes.shape[0]
     npot, pairs = cp_ioff.shape[0] - 1, cp_koff[-1]
     pcost, pgrad = np.empty(npot), np.empty((npot, n))
@@ -377,13 +400,26 @@ def _potentials(ints, floats, Rn, pn, axes, anchors):
     return pcost, pgrad, pdist, pxa, pxb, pnrm
 
 
+@njit(cache=True, nogil=True)
+def _distances(ints, floats, Rn, pn, axes, anchors):
+    """The distance tasks' x (k,) and J (k, dof) at the tick's Kinematics."""
+    pairs = int_part(ints, INTS.td_pairs).reshape((-1, 2))
+    x, J = np.empty(pairs.shape[0]), np.empty((pairs.shape[0], axes.shape[0]))
+    distance_forms_kernel(int_part(ints, INTS.parent), int_part(ints, INTS.jtype), int_part(ints, INTS.dof),
+                          int_part(ints, INTS.body_node), axes, anchors, Rn, pn, pairs, int_part(ints, INTS.td_ints),
+                          int_part(ints, INTS.td_ioff), float_part(ints, floats, FLOATS.td_floats),
+                          int_part(ints, INTS.td_foff), x, J)
+    return x, J
+
+
 @njit(cache=True, nogil=True, inline="always")
 def _tick_parts(H, ints, floats, dyn, given, work, sizes, Rn, pn, axes, anchors, pcost, pgrad, pdist, pxa, pxb,
-                pnrm):
+                pnrm, dist_x, dist_J):
     """One tick (see the module docstring) of :func:`_tick`'s inputs (the workspace's part
     sizes: :func:`work_sizes`, computed once per call), at the Kinematics of
-    :func:`_kinematics` and with the collision potentials of :func:`_potentials` (or none:
-    apart, so that a tick without them does not compile the distance code). Returns (finite, x
+    :func:`_kinematics` and with the collision potentials of :func:`_potentials` and the
+    distance tasks' x and J of :func:`_distances` (or none: apart, so that a tick without
+    them does not compile the distance code). Returns (finite, x
     and Δe after the intervals (dim,), Δx and the activations of the active rows (m,), the
     solver kernel's dq, J#Δx, N z (dof,), achieved (m,), locked (n_c,), how many are,
     their sides (0 elsewhere: the next warm start), iterations, λ, speed scale, whether an
@@ -392,23 +428,25 @@ def _tick_parts(H, ints, floats, dyn, given, work, sizes, Rn, pn, axes, anchors,
     3)); when ``finite`` is False (a task or criterion gave NaN or inf) nothing is solved
     and the rest are placeholders."""
     # one call each, not comprehensions: a list of arrays costs reference counting per element
-    I, ioff, woff, code = int_part(ints, P_I), int_part(ints, P_IOFF), int_part(ints, P_WOFF), int_part(ints, P_CODE)
-    row, g1, gF, ecode = int_part(ints, P_ROW), int_part(ints, P_G1), int_part(ints, P_GF), int_part(ints, P_ECODE)
-    kind, index, qj = int_part(ints, P_KIND), int_part(ints, P_INDEX), int_part(ints, P_QJ)
-    qoff, priority, cols = int_part(ints, P_QOFF), int_part(ints, P_PRIORITY), int_part(ints, P_COLS)
-    body_node, rot_dof = int_part(ints, P_BODY_NODE), int_part(ints, P_ROT_DOF)
-    fbody, fheading, fnode = int_part(ints, P_FBODY), int_part(ints, P_FHEADING), int_part(ints, P_FNODE)
-    fchain_off, fchain, fslot = int_part(ints, P_FCHAIN_OFF), int_part(ints, P_FCHAIN), int_part(ints, P_FSLOT)
-    velocity, given_rows = int_part(ints, P_VELOCITY), int_part(ints, P_GIVEN_ROWS)
-    tf_code, tf_ints, tf_off = int_part(ints, P_TF_CODE), int_part(ints, P_TF_INTS), int_part(ints, P_TF_OFF)
-    tf_row0, tf_row1 = int_part(ints, P_TF_ROW0), int_part(ints, P_TF_ROW1)
-    wts, half = float_part(ints, floats, P_WTS), float_part(ints, floats, P_HALF)
-    gain, weight = float_part(ints, floats, P_GAIN), float_part(ints, floats, P_WEIGHT)
-    qc, qk = float_part(ints, floats, P_QC), float_part(ints, floats, P_QK)
-    qmin, qmax = float_part(ints, floats, P_QMIN), float_part(ints, floats, P_QMAX)
-    com_flat, Winv0 = float_part(ints, floats, P_COM_LOCAL), float_part(ints, floats, P_WINV)
-    no_vmax, offsets = float_part(ints, floats, P_NO_VMAX), float_part(ints, floats, P_TREE_OFFSETS)
-    fpoint, fweight = float_part(ints, floats, P_FPOINT), float_part(ints, floats, P_FWEIGHT)
+    I, ioff, woff = int_part(ints, INTS.I), int_part(ints, INTS.ioff), int_part(ints, INTS.woff)
+    code, row, g1 = int_part(ints, INTS.code), int_part(ints, INTS.row), int_part(ints, INTS.g1)
+    gF, ecode = int_part(ints, INTS.gF), int_part(ints, INTS.ecode)
+    kind, index, qj = int_part(ints, INTS.kind), int_part(ints, INTS.index), int_part(ints, INTS.qj)
+    qoff, priority, cols = int_part(ints, INTS.qoff), int_part(ints, INTS.priority), int_part(ints, INTS.cols)
+    body_node, rot_dof = int_part(ints, INTS.body_node), int_part(ints, INTS.rot_dof)
+    fbody, fheading, fnode = int_part(ints, INTS.fbody), int_part(ints, INTS.fheading), int_part(ints, INTS.fnode)
+    fchain_off, fchain, fslot = int_part(ints, INTS.fchain_off), int_part(ints, INTS.fchain), int_part(ints, INTS.fslot)
+    velocity, given_rows, given_own = int_part(ints, INTS.velocity), int_part(ints, INTS.given_rows), \
+        int_part(ints, INTS.given_own)
+    tf_code, tf_ints, tf_off = int_part(ints, INTS.tf_code), int_part(ints, INTS.tf_ints), int_part(ints, INTS.tf_off)
+    tf_row0, tf_row1 = int_part(ints, INTS.tf_row0), int_part(ints, INTS.tf_row1)
+    wts, half = float_part(ints, floats, FLOATS.wts), float_part(ints, floats, FLOATS.half)
+    gain, weight = float_part(ints, floats, FLOATS.gain), float_part(ints, floats, FLOATS.weight)
+    qc, qk = float_part(ints, floats, FLOATS.qc), float_part(ints, floats, FLOATS.qk)
+    qmin, qmax = float_part(ints, floats, FLOATS.qmin), float_part(ints, floats, FLOATS.qmax)
+    com_flat, Winv0 = float_part(ints, floats, FLOATS.com_local), float_part(ints, floats, FLOATS.Winv)
+    no_vmax, offsets = float_part(ints, floats, FLOATS.no_vmax), float_part(ints, floats, FLOATS.tree_offsets)
+    fpoint, fweight = float_part(ints, floats, FLOATS.fpoint), float_part(ints, floats, FLOATS.fweight)
     com_local = com_flat.reshape((body_node.shape[0], 3))
     dim, tasks, nc, n = row[-1], row.shape[0] - 1, cols.shape[0], qmin.shape[0]
     xc = dyn[:dim]
@@ -424,51 +462,67 @@ def _tick_parts(H, ints, floats, dyn, given, work, sizes, Rn, pn, axes, anchors,
     for j in range(nc):
         warm[j] = int(dyn[o + n + j])
     qd_now = dyn[o + n + nc:o + 2 * n + nc]  # the Kinematics' q̇ (the momenta's x = J q̇)
-    nn = offsets.shape[0] // 15  # the tree's nodes: R_off (9), p_off (3) and axis (3) each
-    slots, k = int(given[2]), int(given[3])  # frame slots, given gradients
-    com_w = _work_part(work, sizes, W_COMS).reshape((body_node.shape[0], 3))
-    o = 4 + (12 * nn + 6 * n if given[0] != 0.0 else 0)  # past the Kinematics given
-    if given[1] != 0.0:  # the blocks of the frames computed in Python (the forms' slots are written
+    nn = offsets.shape[0] // _NODE_FLOATS  # the tree's nodes: R_off (9), p_off (3) and axis (3) each
+    slots, k = int(given[GIVEN.slots]), int(given[GIVEN.gradients])  # frame slots, given gradients
+    com_w = _work_part(work, sizes, WORK.coms).reshape((body_node.shape[0], 3))
+    o = _GIVEN_HEAD + (12 * nn + 6 * n if given[GIVEN.kinematics] != 0.0 else 0)  # past the Kinematics given
+    if given[GIVEN.frames] != 0.0:  # the blocks of the frames computed in Python (the forms' slots are written
         # over: ``given`` is made for this tick)
         Pg = given[o:o + 12 * slots].reshape((slots, 4, 3))
         Gg = given[o + 12 * slots:o + 12 * slots + 6 * slots * n].reshape((slots, 6, n))
         o += 12 * slots + 6 * slots * n
     else:
-        Pg, Gg = (_work_part(work, sizes, W_P).reshape((slots, 4, 3)),
-                  _work_part(work, sizes, W_G).reshape((slots, 6, n)))
+        Pg, Gg = (_work_part(work, sizes, WORK.P).reshape((slots, 4, 3)),
+                  _work_part(work, sizes, WORK.G).reshape((slots, 6, n)))
         Pg[:] = 0.0
         Gg[:] = 0.0
     G = given[o:o + k * n].reshape((k, n))
     o += k * n
-    rg = given_rows.shape[0]  # the rows of the tasks evaluated in Python: x, J, e
+    rg = given_rows.shape[0]  # the rows of the tasks evaluated in Python: x, J, e (those of an error of their own)
     gx, gJ = given[o:o + rg], given[o + rg:o + rg + rg * n].reshape((rg, n))
-    ge = given[o + rg + rg * n:o + 2 * rg + rg * n]
-    x, J, e = _work_part(work, sizes, W_X), _work_part(work, sizes, W_J).reshape((dim, n)), _work_part(work, sizes, W_E)
-    S, W = _work_part(work, sizes, W_S).reshape((SCRATCH_ROWS, 3)), _work_part(work, sizes, W_W).reshape((WORK_ROWS, n))
-    eI, dx, w, a = (_work_part(work, sizes, W_EI), _work_part(work, sizes, W_DX), _work_part(work, sizes, W_WEIGHTS),
-                    _work_part(work, sizes, W_ACTIVATIONS))
-    g, gc = _work_part(work, sizes, W_GRADIENT), _work_part(work, sizes, W_GRADIENT_SCRATCH)
+    ge = given[o + rg + rg * n:]
+    x, e = _work_part(work, sizes, WORK.x), _work_part(work, sizes, WORK.e)
+    J = _work_part(work, sizes, WORK.J).reshape((dim, n))
+    S = _work_part(work, sizes, WORK.S).reshape((SCRATCH_ROWS, 3))
+    W = _work_part(work, sizes, WORK.W).reshape((WORK_ROWS, n))
+    eI, dx = _work_part(work, sizes, WORK.eI), _work_part(work, sizes, WORK.dx)
+    w, a = _work_part(work, sizes, WORK.weights), _work_part(work, sizes, WORK.activations)
+    g, gc = _work_part(work, sizes, WORK.gradient), _work_part(work, sizes, WORK.gradient_scratch)
     forms_kernel(axes, anchors, Rn, pn, fbody, fheading, fnode, fchain_off, fchain, fslot, fpoint, fweight, Pg, Gg)
-    dt, lam, lam_min, lam_max, eps, brake, margin, zone, acc_dt2, lam_n = p[0], p[1], p[2], p[3], p[4], p[5], p[6], \
-        p[7], p[8], p[9]
-    adaptive, lock, need_com = p[10] != 0.0, p[11] != 0.0, p[12] != 0.0
+    dt, lam, lam_min, lam_max = p[PARAM.dt], p[PARAM.damping], p[PARAM.damping_min], p[PARAM.damping_max]
+    eps, brake, margin, zone = p[PARAM.singular_threshold], p[PARAM.brake], p[PARAM.limit_margin], p[PARAM.limit_zone]
+    acc_dt2, lam_n = p[PARAM.acc_dt2], p[PARAM.nullspace_damping]
+    adaptive, lock, need_com = p[PARAM.adaptive] != 0.0, p[PARAM.lock_limits] != 0.0, p[PARAM.need_com] != 0.0
     if need_com:
         K.body_coms(body_node, Rn, pn, com_local, com_w)
     _plan_with_errors(axes, anchors, Rn, pn, com_w, H, I, ioff, wts, woff, code, row, g1, gF, Pg, Gg, x, J, ecode,
                       xc, e, S, W)
     if tf_code.shape[0]:  # the tasks of a compiled form of their own (actionframes.task_form)
-        parent, jtype, dof = int_part(ints, P_PARENT), int_part(ints, P_JTYPE), int_part(ints, P_DOF)
-        mass = float_part(ints, floats, P_MASS)
-        inertia_local = float_part(ints, floats, P_INERTIA_LOCAL).reshape((body_node.shape[0], 3, 3))
+        parent, jtype, dof = int_part(ints, INTS.parent), int_part(ints, INTS.jtype), int_part(ints, INTS.dof)
+        mass = float_part(ints, floats, FLOATS.mass)
+        inertia_local = float_part(ints, floats, FLOATS.inertia_local).reshape((body_node.shape[0], 3, 3))
         task_forms_kernel(tf_code, tf_ints, tf_off, tf_row0, parent, jtype, dof, body_node, mass, inertia_local, axes,
                           anchors, Rn, com_w, q, qd_now, x, J, np.empty((3, n)))
         for k in range(tf_code.shape[0]):  # their error: the difference
             for r in range(tf_row0[k], tf_row1[k]):
                 e[r] = xc[r] - x[r]
+    if dist_x.shape[0]:  # the distance tasks (computed in _tick_with_potentials)
+        td_row = int_part(ints, INTS.td_row)
+        for k in range(dist_x.shape[0]):
+            r = td_row[k]
+            x[r] = dist_x[k]
+            J[r] = dist_J[k]
+            e[r] = xc[r] - x[r]
+    o = 0
     for i in range(rg):
         r = given_rows[i]
-        x[r], e[r] = gx[i], ge[i]
+        x[r] = gx[i]
         J[r] = gJ[i]
+        if given_own[i]:
+            e[r] = ge[o]
+            o += 1
+        else:  # Task's own error: the difference
+            e[r] = xc[r] - x[r]
     m = _rows(e, half, gain, act, weight, row, velocity, xc, dt, J, eI, dx, w, a)
     Jm, dx, w, a = J[:m], dx[:m], w[:m], a[:m]
     has_g = _gradient(q, alpha, kind, index, qj, qoff, qc, qk, G, pgrad, g, gc)
@@ -482,7 +536,7 @@ def _tick_parts(H, ints, floats, dyn, given, work, sizes, Rn, pn, axes, anchors,
     if not np.isfinite(s):
         z, nb = np.zeros(n), np.zeros(cols.shape[0], dtype=np.bool_)
         return (False, x, eI, dx, a, z, z, z, np.zeros(m), nb, 0, np.zeros(cols.shape[0], dtype=np.int64), 0, 0.0, 0.0,
-                False, q.copy(), z, pcost, pgrad, pdist, pxa, pxb, pnrm)
+                False, q.copy(), z, pcost, pgrad, pdist, pxa, pxb, pnrm, work[:0])
     ends = _level_ends(act, priority, row)
     zs = -dt if has_g else 0.0
     if ends.shape[0] > 1:
@@ -505,8 +559,15 @@ def _tick_parts(H, ints, floats, dyn, given, work, sizes, Rn, pn, axes, anchors,
         integrate_rotations(q, dq, rot_dof, q1)
     for j in range(n):
         q1[j] = min(max(q1[j], qmin[j]), qmax[j])
+    kin_next = work[:0]
+    if p[PARAM.next_kinematics] != 0.0:  # the forward pass at q1, for the next tick's Kinematics in Python
+        # (into a workspace part free now)
+        kin_next = _work_part(work, sizes, WORK.kinematics)
+        K.forward_packed(int_part(ints, INTS.tree), offsets, q1, kin_next[:9 * nn].reshape((nn, 3, 3)),
+                         kin_next[9 * nn:12 * nn].reshape((nn, 3)), kin_next[12 * nn:12 * nn + 3 * n].reshape((n, 3)),
+                         kin_next[12 * nn + 3 * n:].reshape((n, 3)), True)
     return (True, x, eI, dx, a, dq, tm, nm, achieved, locked, held, side, iterations, lam, scale, capped, q1, dq / dt,
-            pcost, pgrad, pdist, pxa, pxb, pnrm)
+            pcost, pgrad, pdist, pxa, pxb, pnrm, kin_next)
 
 
 def _collision_potential(criterion: Criterion, name: str) -> CollisionPotential | None:
@@ -539,6 +600,14 @@ def _joint_quadratic(criterion: Criterion, name: str, dof: int) -> JointQuadrati
         raise ConfigurationError(f"Controller: criterion {name!r} ({type(criterion).__name__}): joint_quadratic "
                                  f"names dof {int(form.joints.max())}; robot {criterion.robot.name!r} has {dof}")
     return form
+
+
+def _given_head(kinematics: bool, frames: bool, slots: int, gradients: int) -> NDArray[np.float64]:
+    """The head (``GIVEN``) of :func:`_tick`'s ``given`` array."""
+    head = np.empty(_GIVEN_HEAD)
+    head[GIVEN.kinematics], head[GIVEN.frames], head[GIVEN.slots], head[GIVEN.gradients] = (kinematics, frames, slots,
+                                                                                          gradients)
+    return head
 
 
 class CompiledTick:
@@ -629,6 +698,17 @@ class CompiledTick:
             self.given_tasks.append((s, r))
             self.task_reasons[s.name] = why
         given_rows = np.array([i for _, r in self.given_tasks for i in range(r.start, r.stop)], dtype=np.int64)
+        #: per task of :attr:`given_tasks`, whether its error is its own (else the call takes
+        #: the difference, as Task.error: its ``error`` is not called)
+        self.own_error = [type(s.task).error is not Task.error for s, _ in self.given_tasks]
+        given_own = np.array([own for (_, r), own in zip(self.given_tasks, self.own_error)
+                              for _ in range(r.start, r.stop)], dtype=np.int64)
+        distances = [(r, f) for _, r, f in task_forms if f.kind == "distance"]  # computed apart (_distances)
+        task_forms = [(s, r, f) for s, r, f in task_forms if f.kind != "distance"]
+        td_ints = [f.geometry[0] for _, f in distances]
+        td_floats = [f.geometry[1] for _, f in distances]
+        #: whether there are distance tasks (the call with the distance code computes them)
+        self.with_distances = bool(distances)
         tf_ints = [f.ints() for _, _, f in task_forms]
         # a COM effector or a momentum: the bodies' COMs
         self._need_com = (bool(np.any(plan._code == PLAN_CODES["com"]))
@@ -645,24 +725,33 @@ class CompiledTick:
         #: whether a tick needs a Kinematics made in Python: for the Python criteria or frames
         self.needs_kinematics = bool(self.python) or self.python_frames or bool(self.given_tasks)
         self._slots = max(len(forms), 1)  # the frames' slots of the blocks (one, unused, when none)
-        self._nothing_given = np.array([0.0, 0.0, self._slots, 0.0])  # _tick's ``given`` when nothing is
+        self._nothing_given = _given_head(False, False, self._slots, 0)  # _tick's ``given`` when nothing is
+        # ``given``'s head with a Kinematics and the gradients of the Python criteria (a tuple
+        # to an array in the concatenation costs a µs)
+        self._given_head = _given_head(True, self.python_frames, self._slots, len(self.python))
         tree, tree_offsets = robot._tree
+        parent, jtype, dof, body_node = tree_arrays(robot)
         parts_i = {"I": plan._I, "ioff": plan._ioff, "woff": plan._woff, "code": plan._code, "row": plan._row,
                    "g1": plan._g1, "gF": plan._gF, "ecode": plan._ecode, "kind": np.array(kind),
                    "index": np.array(index), "qj": qj, "qoff": np.array(offsets),
                    "priority": np.array([s.priority for s in slots]), "cols": solver.cols,
-                   "body_node": robot._body_node_arr, "rot_dof": robot._rot_dof, "tree": tree, "fbody": fbody,
+                   "body_node": body_node, "rot_dof": robot._rot_dof, "tree": tree, "fbody": fbody,
                    "fheading": fheading, "fnode": fnode, "fchain_off": fchain_off, "fchain": fchain, "fslot": fslot,
-                   "parent": robot._parent, "jtype": robot._jtype, "dof": robot._dof,
+                   "parent": parent, "jtype": jtype, "dof": dof,
                    "cp_ints": np.concatenate(cp_ints) if cp_ints else np.zeros(0, dtype=np.int64),
                    "cp_ioff": np.array(cp_ioff), "cp_foff": np.array(cp_foff), "cp_koff": np.array(cp_koff),
                    "velocity": np.array([s.task.velocity_level for s in slots], dtype=np.int64),
-                   "given_rows": given_rows,
+                   "given_rows": given_rows, "given_own": given_own,
                    "tf_code": np.array([FORM_CODES[f.kind] for _, _, f in task_forms], dtype=np.int64),
                    "tf_ints": np.concatenate(tf_ints) if tf_ints else np.zeros(0, dtype=np.int64),
                    "tf_off": np.cumsum([0] + [a.size for a in tf_ints]),
                    "tf_row0": np.array([r.start for _, r, _ in task_forms], dtype=np.int64),
-                   "tf_row1": np.array([r.stop for _, r, _ in task_forms], dtype=np.int64)}
+                   "tf_row1": np.array([r.stop for _, r, _ in task_forms], dtype=np.int64),
+                   "td_pairs": np.array([f.bodies for _, f in distances], dtype=np.int64).reshape(-1),
+                   "td_ints": np.concatenate(td_ints) if td_ints else np.zeros(0, dtype=np.int64),
+                   "td_ioff": np.cumsum([0] + [a.size for a in td_ints]),
+                   "td_foff": np.cumsum([0] + [a.size for a in td_floats]),
+                   "td_row": np.array([r.start for r, _ in distances], dtype=np.int64)}
         parts_f = {"wts": plan._w, "half": half, "gain": np.array([s.gain for s in slots], dtype=np.float64),
                    "weight": np.concatenate([np.asarray(s.task.weight, dtype=np.float64) for s in slots]
                                             or [np.zeros(0)]),
@@ -671,13 +760,16 @@ class CompiledTick:
                    "no_vmax": solver._no_vmax, "tree_offsets": tree_offsets, "fpoint": fpoint, "fweight": fweight,
                    "cp_floats": np.concatenate(cp_floats) if cp_floats else np.zeros(0),
                    "cp_params": np.concatenate(cp_params) if cp_params else np.zeros(0),
-                   "mass": robot._mass, "inertia_local": robot._inertia_local}
+                   "mass": robot._mass, "inertia_local": robot._inertia_local,
+                   "td_floats": np.concatenate(td_floats) if td_floats else np.zeros(0)}
         self._ints, self._floats = pack([parts_i[k] for k in INT_PARTS], [parts_f[k] for k in FLOAT_PARTS])
         #: name → rows of every task, in stacking order
         self.rows = {s.name: r for s, r in zip(slots, plan.slices)}
         self.names = [s.name for s in slots]
         #: name → the task's place in the stacking order
         self.index = {name: k for k, name in enumerate(self.names)}
+        #: the places of :attr:`given_tasks` in the stacking order
+        self.given_index = [self.index[s.name] for s, _ in self.given_tasks]
         self._no_jacobians: dict[int, NDArray[np.float64]] = {}
         #: where the parts of :meth:`run`'s outputs are
         self.outputs = TickOutputs(robot.dof, dim, solver.cols.shape[0], len(self.potentials), cp_koff[-1])
@@ -705,8 +797,8 @@ class CompiledTick:
         m, n = int(io[IO_M]), self.solver.robot.dof
         ends = np.cumsum(self._sizes)
         part = lambda k: self._work[ends[k] - self._sizes[k]:ends[k]]  # noqa: E731
-        return (part(W_J)[:m * n].reshape((m, n)).copy(), part(W_WEIGHTS)[:m].copy(),
-                part(W_ACTIVATIONS)[:m].copy())
+        return (part(WORK.J)[:m * n].reshape((m, n)).copy(), part(WORK.weights)[:m].copy(),
+                part(WORK.activations)[:m].copy())
 
     def run(self, kin: Kinematics | None, xcs: list[NDArray[np.float64]], act: list[float],
             gradients: list[NDArray[np.float64]], q: NDArray[np.float64], qd: NDArray[np.float64] | None,
@@ -718,14 +810,18 @@ class CompiledTick:
         placeholder for those at α = 0), the last q̇ and ``dt`` [s]; ``kin`` is the
         Kinematics of q (the body-rate convention) when :attr:`needs_kinematics`, else
         None; ``task_rows`` = (values, Jacobians, errors) of :attr:`given_tasks`, in their
-        order; ``qd_now`` the Kinematics' q̇ (default zeros), for the momenta."""
+        order (the errors of those whose :attr:`own_error` is True only); ``qd_now`` the
+        Kinematics' q̇ (default zeros), for the momenta."""
         alphas = [slot.alpha for slot in self._criteria]
         sv = self.solver
         given = self._nothing_given
         if kin is not None or gradients:
-            parts: list[Any] = [(kin is not None, self.python_frames, self._slots, len(gradients))]
+            head = self._given_head if kin is not None and len(gradients) == len(self.python) else \
+                _given_head(kin is not None, self.python_frames, self._slots, len(gradients))
+            parts: list[Any] = [head]
             if kin is not None:
-                parts += [kin._R.reshape(-1), kin._p.reshape(-1), kin._axes.reshape(-1), kin._anchors.reshape(-1)]
+                axes, anchors, R, p = kernel_arrays(kin)
+                parts += [R.reshape(-1), p.reshape(-1), axes.reshape(-1), anchors.reshape(-1)]
             if self.python_frames:
                 assert kin is not None
                 Pg, Gg = self.plan._frame_arrays(kin)
@@ -738,14 +834,15 @@ class CompiledTick:
             given = np.concatenate(parts)
         vmax_dt, brake, vprev_dt, acc_dt2 = sv._tick_settings(dt, qd)
         parameters = (dt, sv.damping, sv.damping_min, sv.damping_max, sv.singular_threshold, brake, sv.limit_margin,
-                      sv.limit_zone, acc_dt2, sv.nullspace_damping, sv.adaptive, sv.lock_limits, self._need_com)
+                      sv.limit_zone, acc_dt2, sv.nullspace_damping, sv.adaptive, sv.lock_limits, self._need_com,
+                      self.needs_kinematics)
         if parameters != self._parameters:  # dt or the solver's settings changed (a tuple to an array: 1 µs)
             self._parameters, self._parameter_array = parameters, np.array(parameters, dtype=np.float64)
         dyn = np.concatenate((*xcs, act + alphas, vprev_dt, vmax_dt, self._parameter_array, q, sv._warm_side,
                               np.zeros(q.shape[0]) if qd_now is None else qd_now))
-        tick = _tick_with_potentials if self.potentials else _tick
+        tick = _tick_with_potentials if self.potentials or self.with_distances else _tick
         return tick(self.plan._H, self._ints, self._floats, dyn, given, self._work)
 
 
-__all__ = ["CompiledTick", "INTERVAL_BLEND", "IO_FINITE", "IO_HELD", "IO_ITERATIONS", "IO_CAPPED", "IO_M",
-           "FO_DAMPING", "FO_SPEED_SCALE"]
+__all__ = ["CompiledTick", "INTERVAL_BLEND", "INTS", "FLOATS", "PARAM", "GIVEN", "WORK", "IO_FINITE", "IO_HELD",
+           "IO_ITERATIONS", "IO_CAPPED", "IO_M", "FO_DAMPING", "FO_SPEED_SCALE"]

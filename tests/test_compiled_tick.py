@@ -210,8 +210,8 @@ def test_tasks_evaluated_in_python_enter_the_compiled_tick_as_the_reference_tick
     cc, fast = _mixed(False, priority, ticks)
     _, slow = _mixed(True, priority, ticks, follow=fast if priority else None)
     python = cc.evaluated_in_python()
-    # the built-ins joint and momenta are compiled (the distance not yet)
-    assert set(python["tasks"]) == {"height", "spread", "own", "clearance"}
+    # the built-ins joint, momenta and distance are compiled
+    assert set(python["tasks"]) == {"height", "spread", "own"}
     assert "no 'algebra'" in python["tasks"]["height"] and "error is its own" in python["tasks"]["own"]
     for a, b in zip(fast, slow):
         np.testing.assert_allclose(a.q, b.q, rtol=0, atol=1e-12)
@@ -230,6 +230,43 @@ def test_tasks_evaluated_in_python_enter_the_compiled_tick_as_the_reference_tick
     assert fast[-1].solver.requested.size == 12 + 1 + 6 + 2 + 3 + 1  # ... the spread blended in
     assert fast[-1].solver.activation[14] < 1.0 or priority == 0  # (still blending in)
     assert abs(fast[-1].values["elbow"][0] - 0.6) < abs(fast[0].values["elbow"][0] - 0.6)  # it moved
+
+
+def _clearance(reference: bool, ticks: int = 40) -> tuple[Controller, list]:
+    """The right hand kept at a clearance from a ball (an active distance task, the tick
+    without collision potentials) while it is driven toward it with a lower weight, and an
+    object's distance to the other hand recorded. (One priority level: with two, a lower
+    level's saturation hinges on the last bits of the solve, see above.)"""
+    robot = actionframes.load_robot("humanoid")
+    tip = robot.kinematics(robot.q_home).position("r_hand_tip")
+    robot.add_object("ball", [Collision(Sphere(0.05))], position=tip + (0.2, 0.0, 0.0))
+    robot.add_object("cup", [Collision(Sphere(0.03))], position=(0.3, 0.3, 0.9))
+    c = Controller(robot, solver=(ReferenceSolver if reference else Solver)(robot, damping=0.02))
+    load = registry.load_task
+    c.add_task("l_foot", load("pose")(robot, effector="l_sole"))
+    c.add_task("r_foot", load("pose")(robot, effector="r_sole"))
+    hand = load("position")(robot, effector="r_hand_tip", weight=0.1)
+    c.add_task("hand", hand, target=hand.value(c.kinematics) + (0.3, 0.0, 0.0), trajectory="attractor")
+    c.add_task("clearance", load("distance")(robot, effector="r_hand", reference="ball"), target=(0.08,),
+               trajectory="attractor")
+    c.add_task("cup", load("distance")(robot, effector="cup", reference="l_hand"), activation=0.0)
+    assert c.compiled is not reference
+    return c, [c.step(0.01) for _ in range(ticks)]
+
+
+def test_distance_tasks_are_computed_in_the_compiled_tick_as_the_reference_tick_has_them():
+    cc, fast = _clearance(False)
+    _, slow = _clearance(True)
+    assert not cc.evaluated_in_python()["tasks"]
+    for a, b in zip(fast, slow):
+        np.testing.assert_allclose(a.q, b.q, rtol=0, atol=1e-12)
+        for name in ("clearance", "cup", "hand"):
+            np.testing.assert_allclose(a.values[name], b.values[name], rtol=0, atol=1e-12, err_msg=name)
+            np.testing.assert_allclose(a.errors[name], b.errors[name], rtol=0, atol=1e-12, err_msg=name)
+        for field in ("dq", "requested", "achieved"):
+            np.testing.assert_allclose(getattr(a.solver, field), getattr(b.solver, field), rtol=0, atol=1e-12)
+    d = [r.values["clearance"][0] for r in fast]
+    assert d[0] > 0.1 and abs(d[-1] - 0.08) < abs(d[0] - 0.08)  # the hand approached the clearance
 
 
 def test_a_momentum_in_another_frame_and_a_joint_task_on_a_floating_bodys_angle_are_evaluated_in_python():
@@ -431,3 +468,51 @@ def test_a_joint_quadratic_beyond_the_robot_is_named():
         c.add_criterion(cls(robot, "r_elbow", 0.0, 1.0), name=cls.__name__.lower())
         with pytest.raises(ConfigurationError, match=match):
             c.step(0.01)
+
+
+def test_the_kinematics_after_a_tick_with_python_tasks_is_the_calls_own_forward_pass_and_exact():
+    """The call computes the forward pass at the q after the tick for the next tick's
+    Python tasks; it is the one a Kinematics of that q computes."""
+    from actionframes.kinematics import Kinematics
+
+    robot = actionframes.load_robot("humanoid")
+    c = Controller(robot)
+    c.add_task("l_foot", registry.load_task("pose")(robot, effector="l_sole"))
+    c.add_task("height", _Height(robot), target=(0.8,))
+    for _ in range(3):
+        c.step(0.01)
+        kin, fresh = c.kinematics, Kinematics(robot, c.q, c.qd, base_velocity="body")
+        assert kin.q is c._q  # made from the call's outputs, not computed again
+        for body in robot.body_names:
+            np.testing.assert_array_equal(kin.rotation(body), fresh.rotation(body))
+            np.testing.assert_array_equal(kin.position(body), fresh.position(body))
+        np.testing.assert_array_equal(kin.joint_axes, fresh.joint_axes)
+        np.testing.assert_array_equal(kin.joint_anchors, fresh.joint_anchors)
+        assert not kin.joint_axes.flags.writeable
+    c.set_q(robot.q_home)  # a new q: a Kinematics of its own
+    assert c.kinematics.q is not c._q
+    np.testing.assert_array_equal(c.kinematics.q, robot.q_home)
+
+
+def test_the_tick_reads_its_packed_layouts_by_name():
+    """No literal part index in actionframes.tick: the parts of the packed inputs, the
+    workspace, ``given``'s head and the parameters are read through their layouts
+    (``INTS.row``, ``WORK.J``, ``GIVEN.slots``, ``PARAM.dt``), written once each."""
+    import ast
+    from pathlib import Path
+
+    from actionframes import tick
+
+    tree = ast.parse(Path(tick.__file__).read_text(encoding="utf-8"))
+    found = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and \
+                node.func.id in ("int_part", "float_part", "_work_part", "part"):
+            if isinstance(node.args[-1], ast.Constant):
+                found.append(f"{node.lineno}: {ast.unparse(node)}")
+        if isinstance(node, ast.Subscript) and isinstance(node.value, ast.Name) and \
+                node.value.id in ("given", "p", "io", "fo") and isinstance(node.slice, ast.Constant):
+            found.append(f"{node.lineno}: {ast.unparse(node)}")
+    assert not found, "literal part indices in tick.py:\n" + "\n".join(found)
+    assert tick.INTS.row == tick.INT_PARTS.index("row") and len(tick.INTS) == len(tick.INT_PARTS)
+    assert tick.PARAM.next_kinematics == len(tick.PARAMETERS) - 1
