@@ -683,12 +683,14 @@ class Controller:
         for slot in self._order:
             task = slot.task
             x = task.value(kin)
-            for part, get in (("value", lambda: x), ("Jacobian", lambda: task.jacobian(kin)),
-                              ("error", lambda: task.error(slot.generator.value, x))):
-                why = fault(get())
-                if why is not None:
-                    bad.append(f"task {slot.name!r} ({part} {why})")
-                    break
+            why = fault(x)
+            part = "value"
+            if why is None:
+                why, part = fault(task.jacobian(kin)), "Jacobian"
+            if why is None:
+                why, part = fault(task.error(slot.generator.value, x)), "error"
+            if why is not None:
+                bad.append(f"task {slot.name!r} ({part} {why})")
         bad += [f"criterion {name!r} (gradient {why})" for name, v in values.items()
                 if (why := fault(v.gradient)) is not None]
         joints = ", ".join(f"{j.name}={v:.6g}" for j, v in zip(self.robot.joints, self._q))

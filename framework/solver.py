@@ -233,7 +233,10 @@ class Solver:
             sign, each free joint within its bounds) and, failing them, or not converged
             within ``WARM_ITERATIONS`` solves, the step is solved again with none held; so
             a step is the same whatever the solver solved before. False: every step
-            starts with none held. :meth:`reset` forgets it.
+            starts with none held. :meth:`reset` forgets it. With ``damping="adaptive"``
+            every step starts cold whatever this says: the damping is computed from the
+            working set, so a warm and a cold start could each end in a set that is optimal
+            for its own damping.
     """
 
     def __init__(
@@ -293,7 +296,9 @@ class Solver:
                                  f"got {base_weights!r}")
         self._overrides = joint_weights
         self._base_weights = (float(bw[0]), float(bw[1]))
-        self.warm_start = bool(warm_start)
+        # adaptive damping depends on the working set, so two sets can each be optimal for their
+        # own damping: only a cold start makes the step a function of this step's data alone
+        self.warm_start = bool(warm_start) and not self.adaptive
         self._ones_cache: dict[int, NDArray[np.float64]] = {}
         self._metric(joint_weights, self._base_weights)  # check the overrides now
         self._build()

@@ -371,7 +371,7 @@ def test_a_non_finite_criterion_is_named_on_the_compiled_path():
     c.add_criterion(Bad(robot), name="bad")
     assert c.compiled
     q = c.q
-    with pytest.raises(ConfigurationError, match=r"criterion 'bad' \(gradient\)"):
+    with pytest.raises(ConfigurationError, match=r"criterion 'bad' \(gradient not finite\)"):
         c.step(0.01)
     np.testing.assert_array_equal(c.q, q)  # nothing was stepped
 
