@@ -24,11 +24,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .physics._pybullet import pb
+from .visual_colours import NEUTRAL_RGBA, neutral_visuals, uncoloured_visuals
 
 TARGET_RGBA = (0.15, 0.75, 0.3, 1.0)
 OBSTACLE_RGBA = (0.55, 0.3, 0.75, 1.0)
 FOV = 50.0  # vertical field of view [deg]
-NEUTRAL_RGBA = (0.62, 0.63, 0.66, 1.0)
 
 
 @dataclass(frozen=True)
@@ -114,7 +114,7 @@ def scenario_picture(sim: Any, scenario: Any) -> NDArray[np.uint8]:
     The camera is fitted at the first picture of a simulation and kept for the later ones;
     objects are coloured as targets and obstacles.
     """
-    from . import render
+    from . import render  # PIL, only when a picture is taken
 
     camera = _CAMERAS.get(sim)
     if camera is None:
@@ -151,48 +151,6 @@ def colour_objects(sim: Any, scenario: Any) -> None:
         uid, link = sim.links[obj.name]
         rgba = TARGET_RGBA if obj.name in targets else OBSTACLE_RGBA
         pb.changeVisualShape(uid, link, rgbaColor=list(rgba), physicsClientId=sim.client)
-
-
-def uncoloured_visuals(urdf_path: Any) -> dict[str, list[bool]]:
-    """Per link of a URDF file, per visual in order: True when it has no material that gives
-    a colour or a texture (inline, or by the name of a top-level material)."""
-    import xml.etree.ElementTree as ET
-
-    root = ET.parse(str(urdf_path)).getroot()
-
-    def coloured(material: Any) -> bool:
-        return material is not None and (material.find("color") is not None or material.find("texture") is not None)
-
-    named = {m.get("name"): coloured(m) for m in root.findall("material")}
-    out: dict[str, list[bool]] = {}
-    for link in root.findall("link"):
-        flags = []
-        for visual in link.findall("visual"):
-            m = visual.find("material")
-            flags.append(not (coloured(m) or (m is not None and named.get(m.get("name"), False))))
-        out[str(link.get("name"))] = flags
-    return out
-
-
-def neutral_visuals(sim: Any) -> int:
-    """Draw the robot's visuals that have no material in ``NEUTRAL_RGBA`` in ``sim`` (those
-    PyBullet shows in its default white); returns how many were recoloured."""
-    path = getattr(sim.robot, "urdf_path", None)
-    if path is None:
-        return 0
-    flags = uncoloured_visuals(path)
-    seen: dict[int, int] = {}
-    names = {link: name for name, (uid, link) in sim.links.items() if uid == sim.uid}
-    count = 0
-    for data in pb.getVisualShapeData(sim.uid, physicsClientId=sim.client):
-        link = int(data[1])
-        k = seen.get(link, 0)
-        seen[link] = k + 1
-        bare = flags.get(names.get(link, ""), [])
-        if k < len(bare) and bare[k] and tuple(data[7]) == (1.0, 1.0, 1.0, 1.0):
-            pb.changeVisualShape(sim.uid, link, shapeIndex=k, rgbaColor=list(NEUTRAL_RGBA), physicsClientId=sim.client)
-            count += 1
-    return count
 
 
 __all__ = ["Camera", "fit", "scenario_picture", "scene_boxes", "scenario_camera", "target_objects", "colour_objects",

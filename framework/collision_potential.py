@@ -40,7 +40,7 @@ from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
 from . import _kernels as K
-from .criterion import CriterionValue
+from .criterion_value import CriterionValue
 from .distance import BodyPairs, body_pairs_kernel
 from .errors import ParameterError
 from .packing import float_part, int_part, pack

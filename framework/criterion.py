@@ -19,25 +19,13 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
+from .criterion_value import CriterionValue
 from .errors import ParameterError
 
 if TYPE_CHECKING:  # pragma: no cover
     from .collision_potential import CollisionPotential
     from .kinematics import Kinematics
     from .robot import Robot
-
-
-@dataclass(frozen=True, slots=True)
-class CriterionValue:
-    """Cost and gradient of a criterion at one configuration.
-
-    Attributes:
-        cost: H(q), dimensionless, ≥ 0.
-        gradient: ∂H/∂q, (dof,).
-    """
-
-    cost: float
-    gradient: NDArray[np.float64]
 
 
 @dataclass(frozen=True, slots=True)

@@ -19,6 +19,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from .physics.validators.goals import TOLERANCE_KEYS, GoalsValidator, GoalTolerance, component_units, goal_error
+from .report_figures import record_only_tasks
 from .trajectory import move_duration
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -36,8 +37,6 @@ class GoalWatch:
     """
 
     def __init__(self, scenario: Scenario, built: Built, goals: GoalsValidator, dt: float):
-        from .runner import record_only_tasks
-
         self.goals = goals
         self.dt = dt
         self.robot = built.robot

@@ -17,6 +17,8 @@ from typing import Any
 
 import numpy as np
 
+from .report_figures import key_figures, physics_model_lines, record_only_tasks
+
 PASS_BG = "#c9f0d2"
 FAIL_BG = "#f8c9c9"
 PALETTE = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2", "#17becf")
@@ -164,8 +166,6 @@ def report_html(result: Any, *, animation: bytes | None = None, strip_png: bytes
         animation: GIF bytes of the run (see :mod:`actionframes.animation`), inlined when given.
         strip_png: PNG bytes of the key-frame strip, inlined when given.
     """
-    from .runner import _key_figures, physics_model_lines, record_only_tasks
-
     s = result.scenario
     sim = s.simulation
     label = html.escape(Path(s.label).name)
@@ -189,7 +189,7 @@ def report_html(result: Any, *, animation: bytes | None = None, strip_png: bytes
         for v in result.verdicts:
             cls, word = ("pass", "pass") if v.passed else ("fail", "FAIL")
             out.append(f'<tr><td>{html.escape(v.name)}</td><td class="{cls}">{word}</td>'
-                       f"<td>{html.escape(_key_figures(v))}</td></tr>")
+                       f"<td>{html.escape(key_figures(v))}</td></tr>")
         out.append("</table>")
         failures = [(v.name, f) for v in result.verdicts for f in v.failures]
         if failures:

@@ -16,6 +16,7 @@ from PIL import Image, ImageDraw, ImageFont
 from .errors import ParameterError
 from .outputs import write_atomic
 from .physics._pybullet import pb
+from .visual_colours import neutral_visuals
 
 if TYPE_CHECKING:
     from .physics import Simulation
@@ -36,7 +37,7 @@ def snapshot(
     fov: float = 50.0,
 ) -> NDArray[np.uint8]:
     """A picture of the simulation's current state, (height, width, 3) uint8 RGB; the robot's
-    visuals without a material drawn grey (:func:`actionframes.camera.neutral_visuals`).
+    visuals without a material drawn grey (:func:`actionframes.visual_colours.neutral_visuals`).
 
     Args:
         sim: a :class:`~actionframes.physics.Simulation`.
@@ -48,8 +49,6 @@ def snapshot(
         fov: vertical field of view [deg].
     """
     if sim not in _NEUTRAL:  # once per simulation: visuals without a material in grey, not white
-        from .camera import neutral_visuals
-
         neutral_visuals(sim)
         _NEUTRAL.add(sim)
     view = pb.computeViewMatrixFromYawPitchRoll(list(map(float, target)), float(distance), float(yaw), float(pitch),

@@ -34,6 +34,7 @@ import numpy as np
 
 from ._numba_cache import compile_seconds, compiled_note
 from .errors import ActionFramesError, ConfigurationError, ScenarioError
+from .report_figures import fmt, key_figures, physics_model_lines, record_only_tasks
 from .scenario import Built, Scenario, build
 
 #: Distributions whose versions the report records.
@@ -312,25 +313,6 @@ def _physics_model(sim) -> dict:
             "pybullet_messages": list(sim.pybullet_messages)}
 
 
-def physics_model_lines(report: dict) -> list[str]:
-    """The report's inertia repairs and PyBullet messages as lines of text (none when none)."""
-    simulation = report.get("simulation", {})
-    repairs = simulation.get("inertia_repairs") or []
-    lines = []
-    if repairs:
-        lines.append(f"inertia of {len(repairs)} link(s) taken from their collision geometry (PyBullet could not "
-                     "simulate it as written; [simulation] inertia = \"strict\" refuses): " + ", ".join(
-                         f"{r['link']} ({r['reason']})" for r in repairs))
-    caps = simulation.get("damping_caps") or []
-    if caps:
-        lines.append(f"damping of {len(caps)} joint(s) lowered to what the physics step can integrate (PyBullet "
-                     "applies it explicitly; the URDF's would make them spin away): " + ", ".join(
-                         f"{d['joint']} ({d['damping']:g} → {d['capped']:.3g})" for d in caps))
-    lines.extend(o["note"] for o in simulation.get("range_overlaps") or [])
-    lines.extend(f"PyBullet: {m}" for m in simulation.get("pybullet_messages") or [])
-    return lines
-
-
 def _report(scenario: Scenario, built: Built, verdicts, physics: bool, task_t, task_err, task_val, final_q,
             result) -> dict:
     rate = scenario.report_rate
@@ -439,58 +421,6 @@ class ProgressBar:
         self.stream.flush()
 
 
-def _fmt(x: Any, unit: str = "", scale: float = 1.0, digits: int = 3) -> str:
-    if x is None:
-        return "–"
-    if isinstance(x, float) and not math.isfinite(x):
-        return "none (support lost)" if x < 0 else str(x)
-    return f"{x * scale:.{digits}f}{unit}"
-
-
-def _key_figures(v) -> str:
-    f = v.figures
-    if v.name == "balance":
-        if f.get("applicable") is False:
-            return "not applicable (fixed base or no floor)"
-        return (f"min CoP margin {_fmt(f['min_cop_margin'], ' mm', 1000, 1)}, "
-                f"min COM margin {_fmt(f['min_com_margin'], ' mm', 1000, 1)}, tilt ≤ {_fmt(f['max_tilt'], ' rad')}, "
-                f"slip ≤ {_fmt(f['max_slip'], ' mm', 1000, 1)}, lift ≤ {_fmt(f['max_lift'], ' mm', 1000, 1)}"
-                + (f", placement ≤ {_fmt(f['gait']['max_placement_error'], ' mm', 1000, 1)}" if "gait" in f else ""))
-    if v.name == "collisions":
-        text = f"{f['violating_pairs']} violating pair(s)"
-        if f["violating_pairs"]:
-            text += f", depth ≤ {_fmt(f['max_depth'], ' mm', 1000, 1)}"
-        for pair, d in f["min_distances"].items():
-            text += f", {pair} ≥ {_fmt(d, ' mm', 1000, 1)}"
-        return text
-    if v.name == "goals":
-        return goals_figures(f)
-    if v.name == "tracking":
-        worst = next(iter(f["worst_joints"]), "")
-        return (f"joint error ≤ {_fmt(f['max_joint_error'], ' rad', 1, 4)} ({worst}), "
-                f"base ≤ {_fmt(f['max_base_error'], ' mm', 1000, 1)} / {_fmt(f['max_base_rotation'], ' rad', 1, 4)}")
-    return ""
-
-
-def goals_figures(f: Mapping[str, Any]) -> str:
-    """The goals check's key figures: how many goals were judged, on which state, the worst."""
-    def length(x: float, unit: str) -> str:
-        return _fmt(x, " mm", 1000, 1) if unit == "m" else _fmt(x, " rad", 1, 4)
-
-    text = f"{f['judged']} goal(s) of {len(f['tasks'])} task(s) judged on the {f['source']}'s state"
-    w = f.get("worst")
-    if w:
-        text += (f", worst {w['task']} ({w['goal']}) {length(w['error'], w['unit'])} "
-                 f"{'≤' if w['passed'] else '>'} {length(w['tolerance'], w['unit'])} at t={w['time']:.3f} s")
-    return text
-
-
-def record_only_tasks(scenario: Scenario) -> set[str]:
-    """Names of the tasks that only record a value: activation 0 and never blended in."""
-    return {t.name for t in scenario.tasks
-            if t.activation == 0.0 and not any((w.activation or 0.0) > 0.0 for w in t.schedule)}
-
-
 def summary(result: RunResult) -> str:
     """The verdict table, the failures and the tasks' final errors, as text."""
     s = result.scenario
@@ -503,7 +433,7 @@ def summary(result: RunResult) -> str:
         lines.append("")
         lines.append(f"  {'check':<{width}}  verdict  figures")
         for v in result.verdicts:
-            lines.append(f"  {v.name:<{width}}  {'pass' if v.passed else 'FAIL':<7}  {_key_figures(v)}")
+            lines.append(f"  {v.name:<{width}}  {'pass' if v.passed else 'FAIL':<7}  {key_figures(v)}")
         gait = next((v.figures["gait"] for v in result.verdicts if v.name == "balance" and "gait" in v.figures), None)
         if gait is not None:
             from .walking.report_text import gait_lines
@@ -522,7 +452,7 @@ def summary(result: RunResult) -> str:
     if tasks:
         lines.append("")
         lines.append("  task errors (final / largest): " + ", ".join(
-            f"{n} {_fmt(t['final_error'], '', 1, 4)} / {_fmt(t['max_error'], '', 1, 4)}" for n, t in tasks.items()))
+            f"{n} {fmt(t['final_error'], '', 1, 4)} / {fmt(t['max_error'], '', 1, 4)}" for n, t in tasks.items()))
     if recorded:
         names = ", ".join(n for n in result.report["tasks"] if n in recorded)
         lines.append(f"  recorded only (not controlled): {names}")

@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 
 from .sweep import Sweep, SweepError, toml_value
+from .sweep_table import row
 
 #: Outcome → (code, colour) of the outcome maps.
 OUTCOMES = {"passed": (0, "#3a9d5d"), "failed": (1, "#d1495b"), "ran": (2, "#6c8ebf"), "rejected": (3, "#edae49"),
@@ -72,8 +73,6 @@ def _number(v: Any) -> float:
 
 
 def _figure_value(record: Mapping[str, Any], column: str) -> float:
-    from .sweep_run import row
-
     cell = row(record, [column])[0]
     if cell in ("", "true", "false"):
         return {"": math.nan, "true": 1.0, "false": 0.0}[cell]

@@ -41,6 +41,7 @@ from pathlib import Path
 from typing import Any, TextIO
 
 from .sweep import Sweep, SweepError, _one_line
+from .sweep_table import row
 
 #: Status of a variant, as the exit status of ``actionframes run``.
 PASSED, FAILED, REJECTED, CRASHED = 0, 1, 2, 3
@@ -296,44 +297,6 @@ def columns(sweep: Sweep, physics: bool) -> list[str]:
         raise SweepError(f"{sweep.label}: [[sweep.axes]]: the axis name {clash!r} is also a column of "
                          f"{RESULTS}; give the axis another name")
     return cols
-
-
-def _cell(value: Any) -> str:
-    if value is None:
-        return ""
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, float):
-        return repr(value)
-    if isinstance(value, (list, dict)):
-        return json.dumps(value, separators=(", ", ": "))
-    return str(value)
-
-
-def row(record: Mapping[str, Any], cols: Sequence[str]) -> list[str]:
-    """The results.csv row of a record."""
-    report = record.get("report") or {}
-    verdicts = {v["name"]: v for v in report.get("verdicts", [])}
-    tasks = report.get("tasks", {})
-    out = []
-    for c in cols:
-        if c in record["values"]:
-            value = record["values"][c]
-        elif c in ("variant", "status", "outcome", "error", "wall_time"):
-            value = record[c]
-        elif c == "passed":
-            value = report.get("passed")
-        elif c in verdicts:
-            value = "pass" if verdicts[c]["passed"] else "FAIL"
-        elif c.startswith("tasks.") and c.endswith(".final_error"):
-            value = tasks.get(c[len("tasks."):-len(".final_error")], {}).get("final_error")
-        elif "." in c and c.split(".", 1)[0] in verdicts:
-            name, figure = c.split(".", 1)
-            value = verdicts[name]["figures"].get(figure)
-        else:
-            value = None
-        out.append(_cell(value))
-    return out
 
 
 def _atomic_write(path: Path, text: str) -> None:
