@@ -15,17 +15,12 @@ from __future__ import annotations
 import xml.etree.ElementTree as ET
 from functools import cache
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
 
 from .errors import URDFError
 from .geometry import ConvexMesh, Mesh
-
-if TYPE_CHECKING:  # pragma: no cover
-    from .robot import Robot
-
 
 #: COLLADA's ``<up_axis>`` → the rotation taking the file's coordinates to Z-up ones. The
 #: axes of each convention (COLLADA 1.4 spec, ``asset``): Y_UP right +x, up +y, in +z; X_UP
@@ -114,7 +109,7 @@ def _hull(filename: str, scale: tuple[float, float, float]) -> ConvexMesh:
     return ConvexMesh(points, str(path))
 
 
-def body_hull(robot: Robot, body: str, mesh: Mesh) -> ConvexMesh:
+def body_hull(robot: object, body: str, mesh: Mesh) -> ConvexMesh:
     """The convex hull of a body's collision mesh, its file found from the robot's URDF.
 
     The URDF loader stores meshes with absolute paths; a relative, ``file://`` or
@@ -122,7 +117,7 @@ def body_hull(robot: Robot, body: str, mesh: Mesh) -> ConvexMesh:
     :func:`actionframes.packages.resolve_uri` against the robot's URDF and package_dirs.
 
     Args:
-        robot: the robot (its ``urdf_path`` and ``package_dirs``, if any, are used).
+        robot: the robot (only its ``urdf_path`` and ``package_dirs``, if any, are read).
         body: the body's name, for messages.
         mesh: the collision mesh.
 

@@ -13,15 +13,12 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from typing import TYPE_CHECKING
+from typing import Protocol
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .errors import ParameterError, UnknownNameError
-
-if TYPE_CHECKING:  # pragma: no cover
-    from .robot import Robot
 
 #: Unit axes by name, for ``axis="x"``, ``"-z"``, ...
 AXES: dict[str, tuple[float, float, float]] = {
@@ -66,12 +63,33 @@ def number(value: object, param: str, owner: str, *, low: float | None = None, h
     return x
 
 
-def _where(param: str, owner: str, robot: Robot | None = None) -> str:
+class RobotNames(Protocol):
+    """What the body and joint checks read of a robot (a :class:`~actionframes.robot.Robot`,
+    typed by what it offers so that these checks sit beneath the model they check)."""
+
+    @property
+    def name(self) -> str: ...
+
+    @property
+    def dof(self) -> int: ...
+
+    @property
+    def body_names(self) -> list[str]: ...
+
+    @property
+    def joint_names(self) -> list[str]: ...
+
+    def body_index(self, body: str | int) -> int: ...
+
+    def joint_index(self, joint: str | int) -> int: ...
+
+
+def _where(param: str, owner: str, robot: RobotNames | None = None) -> str:
     text = f"parameter {param!r} of {owner}"
     return f"{text} (robot {robot.name!r})" if robot is not None else text
 
 
-def body_index(robot: Robot, value: object, param: str, owner: str) -> int:
+def body_index(robot: RobotNames, value: object, param: str, owner: str) -> int:
     """Index of the body named ``value`` (or given by index).
 
     Raises:
@@ -80,18 +98,18 @@ def body_index(robot: Robot, value: object, param: str, owner: str) -> int:
     """
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (str, int, np.integer)):
         raise ParameterError(f"{owner}: parameter {param!r} must be a body name, got {value!r}")
+    names = robot.body_names
     if isinstance(value, str):
-        index = robot._body_by_name.get(value)
-        if index is None:
-            raise UnknownNameError("body", value, robot._body_by_name, where=_where(param, owner, robot))
-        return index
-    if not 0 <= int(value) < len(robot.bodies):
+        if value not in names:
+            raise UnknownNameError("body", value, names, where=_where(param, owner, robot))
+        return robot.body_index(value)
+    if not 0 <= int(value) < len(names):
         raise ParameterError(f"{owner}: parameter {param!r}: body index {int(value)} is outside "
-                             f"[0, {len(robot.bodies)}) of robot {robot.name!r}")
+                             f"[0, {len(names)}) of robot {robot.name!r}")
     return int(value)
 
 
-def joint_indices(robot: Robot, value: object, param: str, owner: str) -> tuple[int, ...]:
+def joint_indices(robot: RobotNames, value: object, param: str, owner: str) -> tuple[int, ...]:
     """Indices into q of one joint name (a string) or a sequence of names, unique, in order.
 
     Raises:
@@ -103,20 +121,21 @@ def joint_indices(robot: Robot, value: object, param: str, owner: str) -> tuple[
         raise ParameterError(f"{owner}: parameter {param!r} must be a joint name or a non-empty list of "
                              f"joint names, got {value!r}")
     out: list[int] = []
+    joint_names = robot.joint_names
     for name in names:
         if isinstance(name, (bool, np.bool_)):
             raise ParameterError(f"{owner}: parameter {param!r} holds {name!r}, not a joint name")
         if isinstance(name, str):
-            index = robot._joint_by_name.get(name)
-            if index is None:
-                raise UnknownNameError("joint", name, robot._joint_by_name, where=_where(param, owner, robot))
+            if name not in joint_names:
+                raise UnknownNameError("joint", name, joint_names, where=_where(param, owner, robot))
+            index = robot.joint_index(name)
         elif isinstance(name, (int, np.integer)) and 0 <= int(name) < robot.dof:
             index = int(name)
         else:
             raise ParameterError(f"{owner}: parameter {param!r} holds {name!r}, "
                                  f"not a joint name of robot {robot.name!r}")
         if index in out:
-            raise ParameterError(f"{owner}: parameter {param!r} names joint {robot.joints[index].name!r} twice")
+            raise ParameterError(f"{owner}: parameter {param!r} names joint {joint_names[index]!r} twice")
         out.append(index)
     return tuple(out)
 

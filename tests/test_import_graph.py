@@ -25,9 +25,8 @@ KNOWN_CIRCLES: list[frozenset[str]] = [
     frozenset({"actionframes.controller", "actionframes.testing"}),
     # the [walk] table reads the scenario's table reader
     frozenset({"actionframes.scenario", "actionframes.walking.walk_table"}),
-    # the model: Robot builds Kinematics and places itself; those are typed on Robot
-    frozenset({"actionframes.robot", "actionframes.kinematics", "actionframes.parameters", "actionframes.placement",
-               "actionframes.base_rotation", "actionframes.meshes", "actionframes.contact_geometry"}),
+    # the model: Robot builds its Kinematics and places itself standing; both are typed on Robot
+    frozenset({"actionframes.robot", "actionframes.kinematics", "actionframes.placement"}),
 ]
 
 
