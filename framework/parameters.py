@@ -63,7 +63,7 @@ def number(value: object, param: str, owner: str, *, low: float | None = None, h
     return x
 
 
-class RobotNames(Protocol):
+class _RobotNames(Protocol):
     """What the body and joint checks read of a robot (a :class:`~actionframes.robot.Robot`,
     typed by what it offers so that these checks sit beneath the model they check)."""
 
@@ -84,12 +84,12 @@ class RobotNames(Protocol):
     def joint_index(self, joint: str | int) -> int: ...
 
 
-def _where(param: str, owner: str, robot: RobotNames | None = None) -> str:
+def _where(param: str, owner: str, robot: _RobotNames | None = None) -> str:
     text = f"parameter {param!r} of {owner}"
     return f"{text} (robot {robot.name!r})" if robot is not None else text
 
 
-def body_index(robot: RobotNames, value: object, param: str, owner: str) -> int:
+def body_index(robot: _RobotNames, value: object, param: str, owner: str) -> int:
     """Index of the body named ``value`` (or given by index).
 
     Raises:
@@ -109,7 +109,7 @@ def body_index(robot: RobotNames, value: object, param: str, owner: str) -> int:
     return int(value)
 
 
-def joint_indices(robot: RobotNames, value: object, param: str, owner: str) -> tuple[int, ...]:
+def joint_indices(robot: _RobotNames, value: object, param: str, owner: str) -> tuple[int, ...]:
     """Indices into q of one joint name (a string) or a sequence of names, unique, in order.
 
     Raises:
