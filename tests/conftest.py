@@ -52,6 +52,21 @@ def pytest_collection_modifyitems(config, items):
             item.add_marker(pytest.mark.slow)
 
 
+@pytest.fixture(scope="module")
+def humanoid():
+    """The shipped humanoid (floating base, standing), one per test module: robots are
+    mutable (objects are added, poses placed), so a module's changes stay in that module."""
+    from actionframes import load_robot
+
+    return load_robot("humanoid")
+
+
+@pytest.fixture(scope="module")
+def robot(humanoid):
+    """The robot a module's tests use: the humanoid, unless the module defines its own."""
+    return humanoid
+
+
 @pytest.hookimpl(tryfirst=True)
 def pytest_cmdline_main(config):
     """Benchmarks run in this one process: pytest-benchmark turns itself off in pytest-xdist's

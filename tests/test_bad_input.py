@@ -374,10 +374,6 @@ def test_an_object_schedule_still_takes_its_keys(tmp_path):
 # ----------------------------------------------------------------------------------------
 # robot queries, objects and shapes
 # ----------------------------------------------------------------------------------------
-@pytest.fixture(scope="module")
-def humanoid():
-    return load_robot("humanoid")
-
 
 @pytest.mark.parametrize(("call", "error", "message"), [
     (lambda r: r.body_index(-1), UnknownNameError, r"body index -1 is out of range for robot 'humanoid': "

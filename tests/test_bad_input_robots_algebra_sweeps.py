@@ -18,11 +18,6 @@ INERTIAL = ('<inertial><mass value="1"/><inertia ixx="0.1" iyy="0.1" izz="0.1" i
             '</inertial>')
 
 
-@pytest.fixture(scope="module")
-def humanoid():
-    return af.load_robot("humanoid")
-
-
 def _two_links(tmp_path, mesh):
     """A fixed arm whose base link's collision is ``mesh``."""
     urdf = tmp_path / "arm.urdf"

@@ -19,11 +19,6 @@ ARM = ["r_upper_arm", "r_forearm", "r_hand"]
 BODY = ["upper_body", "l_thigh", "r_thigh"]
 
 
-@pytest.fixture(scope="module")
-def humanoid():
-    return actionframes.load_robot("humanoid")
-
-
 def fresh():
     return actionframes.load_robot("humanoid")
 

@@ -9,7 +9,6 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
-import actionframes
 from actionframes import distance as D
 from actionframes.errors import ParameterError, UnknownNameError
 from actionframes.geometry import Box, Capsule, Collision, Cylinder, Mesh, Sphere
@@ -281,10 +280,6 @@ def test_unsupported_shapes_are_reported():
 # ---------------------------------------------------------------------------------------
 # body pairs of the humanoid
 # ---------------------------------------------------------------------------------------
-@pytest.fixture(scope="module")
-def humanoid():
-    return actionframes.load_robot("humanoid")
-
 
 def test_adjacency(humanoid):
     assert D.adjacent(humanoid, "upper_body", "l_thigh")  # through the hip's dummy links

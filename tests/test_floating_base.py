@@ -22,11 +22,6 @@ from actionframes.spatial import matrix_to_xyz_euler, rot_z, xyz_euler_to_matrix
 from actionframes.testing import rotation_vector
 
 
-@pytest.fixture(scope="module")
-def robot():
-    return load_robot("humanoid")
-
-
 def _wrap(x: float) -> float:
     return math.atan2(math.sin(x), math.cos(x))
 
@@ -266,7 +261,6 @@ def test_a_joint_task_on_the_base_angles_is_right_in_the_body_convention(robot, 
     coordinates = robot.kinematics(q)  # the ∂/∂q convention keeps the plain selection
     d = robot.joint_index("base_rx")
     assert np.array_equal(task.jacobian(coordinates)[:3, d:d + 3], np.eye(3))
-
 
 
 def test_a_rest_posture_on_the_base_angles_has_its_gradient_in_body_rates(robot):

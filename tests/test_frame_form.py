@@ -36,11 +36,6 @@ class HandsFrame(DerivedFrame):
         return FrameForm(bodies=self._bodies, points=POINTS, weights=WEIGHTS, axes=self.axes)
 
 
-@pytest.fixture(scope="module")
-def robot():
-    return actionframes.load_robot("humanoid")
-
-
 @pytest.mark.parametrize("axes", ["world", "heading"])
 def test_a_form_gives_the_weighted_mean_of_its_points_and_the_mean_heading(robot, axes):
     frame = HandsFrame(robot, axes=axes)

@@ -26,11 +26,6 @@ FRAMES = {
 }
 
 
-@pytest.fixture(scope="module")
-def robot():
-    return actionframes.load_robot("humanoid")
-
-
 def make(robot, name, params):
     return registry.load_frame(name)(robot, **params)
 

@@ -7,7 +7,6 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-import actionframes
 from actionframes.controller import INTERVAL_BLEND, Controller, interval_error
 from actionframes.errors import ParameterError, ScenarioError
 from actionframes.plugins.tasks.angular_momentum import AngularMomentumTask
@@ -17,11 +16,6 @@ from actionframes.plugins.tasks.position import PositionTask
 
 DT = 0.01
 BOX = ([-0.03, 0.03], [-0.02, 0.02])  # the COM anywhere in a box over the middle of the feet [m]
-
-
-@pytest.fixture(scope="module")
-def robot():
-    return actionframes.load_robot("humanoid")
 
 
 def test_interval_error_is_zero_inside_the_distance_outside_and_continuous():

@@ -5,14 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-import actionframes
 from actionframes import parameters as par
 from actionframes.errors import ParameterError, UnknownNameError
-
-
-@pytest.fixture(scope="module")
-def robot():
-    return actionframes.load_robot("humanoid")
 
 
 def test_body_index(robot):

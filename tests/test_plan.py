@@ -38,11 +38,6 @@ def assert_same(got, want, what):
     np.testing.assert_allclose(got, want, rtol=0, atol=ROUNDING * scale, err_msg=what)
 
 
-@pytest.fixture(scope="module")
-def robot():
-    return actionframes.load_robot("humanoid")
-
-
 def test_plan_equals_the_tasks_one_by_one(robot):
     tasks = [registry.load_task(name)(robot, **params) for name, params in TASKS]
     plan = DescriptorPlan(tasks)

@@ -28,11 +28,6 @@ def _clean(monkeypatch):
     registry.refresh()
 
 
-@pytest.fixture(scope="module")
-def robot():
-    return actionframes.load_robot("humanoid")
-
-
 def test_found_by_name_with_its_distribution():
     records = [r for r in registry.find(registry.TASKS) if r.name == "height"]
     assert [(r.distribution, r.version, r.target) for r in records] == [

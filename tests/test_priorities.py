@@ -10,7 +10,6 @@ import numpy as np
 import pytest
 from scipy.optimize import minimize
 
-import actionframes
 from actionframes.controller import Controller
 from actionframes.errors import ParameterError
 from actionframes.plugins.criteria.joint_limits import JointLimits
@@ -23,11 +22,6 @@ from actionframes.trajectory import LinearAttractor
 DT = 0.01
 FAR = np.array((1.5, -0.5, 1.2))  # 1.5 m from the right hand: out of reach with the feet planted
 FREE = dict(lock_limits=False, limit_rate=None, limit_zone=0.0, speed_fraction=None)  # the plain formulas
-
-
-@pytest.fixture(scope="module")
-def robot():
-    return actionframes.load_robot("humanoid")
 
 
 def stacked(robot, q):

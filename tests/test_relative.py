@@ -41,11 +41,6 @@ from actionframes.spatial import (
 SEEDS = range(4)
 
 
-@pytest.fixture(scope="module")
-def robot():
-    return actionframes.load_robot("humanoid")
-
-
 class MidHandsFrame(Frame):
     """A frame the relative kinematics knows nothing about (no attachment, no blocks):
     origin midway between the hands, axes of the head."""

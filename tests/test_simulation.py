@@ -16,11 +16,6 @@ from actionframes.physics import pybullet as pb
 from actionframes.physics.urdf_copy import NEGLIGIBLE_MASS
 
 
-@pytest.fixture(scope="module")
-def humanoid():
-    return af.load_robot("humanoid")
-
-
 def test_reset_and_state_round_trip_q_and_qd(humanoid):
     rng = np.random.default_rng(3)
     with Simulation(humanoid, floor=False) as sim:

@@ -22,11 +22,6 @@ DT = 0.01
 
 
 @pytest.fixture(scope="module")
-def robot():
-    return actionframes.load_robot("humanoid")
-
-
-@pytest.fixture(scope="module")
 def tasks(robot):
     return [PoseTask(robot, effector="l_sole"), PoseTask(robot, effector="r_sole"),
             ComTask(robot, components="xy", reference="support"), PositionTask(robot, effector="r_hand_tip")]

@@ -64,11 +64,6 @@ def _id(case):
     return f"{name}({text})"
 
 
-@pytest.fixture(scope="module")
-def robot():
-    return actionframes.load_robot("humanoid")
-
-
 def make(robot, name, **params):
     return registry.load_task(name)(robot, **params)
 

@@ -8,7 +8,6 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-import actionframes
 from actionframes import registry
 from actionframes.criterion import Criterion, CriterionValue
 from actionframes.frame import Frame, FrameJacobians, Pose
@@ -23,11 +22,6 @@ from actionframes.testing import (
     check_task_jacobian,
     rotation_vector,
 )
-
-
-@pytest.fixture(scope="module")
-def robot():
-    return actionframes.load_robot("humanoid")
 
 
 # -- sample plugins -----------------------------------------------------------------------
