@@ -13,7 +13,19 @@ sys.path.insert(0, os.path.dirname(__file__))
 #: real robots); ``pytest -m "not slow"`` leaves them out.
 SLOW = {
     "test_kernel_cache.py": ("test_",),
+    # hypothesis runs of 1000 and 2000 examples
+    "test_solver.py": ("test_solver_output_is_finite_and_inside_the_limits",
+                       "test_inputs_whose_products_overflow_are_refused_and_named",
+                       "test_a_shared_solver_gives_every_state_the_step_of_a_fresh_one"),
+    "test_walking_physics.py": ("test_",),  # walks through the runner imported by name
+    "test_sweep.py": ("test_unknown_scheduler_address_exits_2",),  # waits out Dask's connect timeout
 }
+#: A test that runs a whole scenario (the runner, with or without physics, or a paper
+#: experiment of examples/): seconds each.
+SCENARIO_RUN = re.compile(r"\brunner\.run\(|\bclaims\.run\(")
+#: Folders whose every test is slow: the benchmark suite (its timed calls run once each,
+#: benchmarks disabled, in the full run; ``pytest tests/benchmarks --benchmark-enable`` times them).
+SLOW_FOLDERS = ("benchmarks",)
 #: A test that starts Python processes: each imports the package and loads (or compiles) its kernels.
 SUBPROCESS = re.compile(r"\bsubprocess\.|sys\.executable|\bPopen\(|LocalCluster|--workers")
 
@@ -25,15 +37,28 @@ REAL_ROBOT = re.compile(r"\breal_robots\b|TALOS_|PANDA_|\bG1_|example-robot-data
 
 
 def _sources(item) -> str:
-    """The test function's source and that of the fixtures it uses (defined in tests/)."""
+    """The test function's source, that of the fixtures it uses (defined in tests/) and that
+    of the test module's functions they call, however deep (a test that runs the physics
+    through a helper of its file runs the physics)."""
     texts = []
-    for func in [getattr(item, "function", None)] + [
-            d.func for defs in getattr(item, "_fixtureinfo", None).name2fixturedefs.values() for d in defs]:
+    funcs = [getattr(item, "function", None)] + [
+        d.func for defs in getattr(item, "_fixtureinfo", None).name2fixturedefs.values() for d in defs]
+    module = getattr(item, "module", None)
+    helpers = {n: f for n, f in vars(module).items() if inspect.isfunction(f)} if module is not None else {}
+    seen: set = set()
+    while funcs:
+        func = funcs.pop()
+        if func is None or func in seen:
+            continue
+        seen.add(func)
         try:
-            if func is not None and os.path.dirname(inspect.getfile(func)) == os.path.dirname(__file__):
-                texts.append(inspect.getsource(func))
+            if os.path.dirname(inspect.getfile(func)) != os.path.dirname(__file__):
+                continue
+            text = inspect.getsource(func)
         except (OSError, TypeError):
-            pass
+            continue
+        texts.append(text)
+        funcs += [helpers[n] for n in set(re.findall(r"\b\w+\b", text)) if n in helpers]
     return "\n".join(texts)
 
 
@@ -48,7 +73,9 @@ def pytest_collection_modifyitems(config, items):
             item.add_marker(pytest.mark.physics)
         if real:
             item.add_marker(pytest.mark.real_robot)
-        if physics or real or SUBPROCESS.search(text) or any(item.name.startswith(p) for p in SLOW.get(name, ())):
+        folder = os.path.basename(os.path.dirname(str(item.fspath)))
+        if (physics or real or SUBPROCESS.search(text) or SCENARIO_RUN.search(text) or folder in SLOW_FOLDERS
+                or any(item.name.startswith(p) for p in SLOW.get(name, ()))):
             item.add_marker(pytest.mark.slow)
 
 
