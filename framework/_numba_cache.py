@@ -27,7 +27,7 @@ import sys
 import tempfile
 import time
 import warnings
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any, TextIO
@@ -309,11 +309,11 @@ def configure() -> str | None:
         return _CONFIGURED[0]
     from numba.core import caching, config
 
-    from . import _compile_ahead
+    from . import _compile_claims
 
     _stamp_with_all_sources()
     _compile_once_per_type()
-    _compile_ahead.install_claims()
+    _compile_claims.install_claims(kernel_folder, counted_as_compiling)
     chosen = None
     if not getattr(config, "CACHE_LOCATOR_CLASSES", None):
         tried = _preferred_folders()
@@ -389,16 +389,16 @@ def counted_as_compiling() -> Iterator[None]:
 
 
 @contextmanager
-def note_compilation(stream: TextIO, ahead: bool = False) -> Iterator[None]:
+def note_compilation(stream: TextIO, ahead: Callable[[], object] | None = None) -> Iterator[None]:
     """Within the block, say :data:`COMPILING_NOTE` on ``stream`` when numba starts compiling
-    (never when every kernel comes from the cache), once, and with ``ahead`` (a run that
-    will call the control tick) start compiling the tick in a second process
-    (:mod:`actionframes._compile_ahead`); on a terminal, the line then names the kernel being
+    (never when every kernel comes from the cache), once, and then call ``ahead`` (a run that
+    will call the control tick starts compiling the tick in a second process:
+    :func:`actionframes._compile_ahead.start`); on a terminal, the line then names the kernel being
     compiled, or the one this process waits for. The time spent compiling is counted
     (:func:`compile_seconds`)."""
     from numba.core import event
 
-    from . import _compile_ahead
+    from . import _compile_claims
 
     terminal = bool(getattr(stream, "isatty", lambda: False)())
 
@@ -410,8 +410,8 @@ def note_compilation(stream: TextIO, ahead: bool = False) -> Iterator[None]:
             if not self.said:
                 self.said = True
                 stream.write(COMPILING_NOTE + ("" if terminal else "\n"))
-                if ahead and start_ahead:  # unless the tick is in the cache
-                    _compile_ahead.start()
+                if ahead is not None and start_ahead:
+                    ahead()
             elif terminal and what is not None:
                 stream.write(f"\r{COMPILING_NOTE}: {what} ({compile_seconds():.0f} s)\033[K")
             stream.flush()
@@ -438,12 +438,12 @@ def note_compilation(stream: TextIO, ahead: bool = False) -> Iterator[None]:
             self.waited = True
 
     note = Note()
-    _compile_ahead.WAITING.append(note.waiting)
+    _compile_claims.WAITING.append(note.waiting)
     try:
         with event.install_listener("numba:compile", note):
             yield
     finally:
-        _compile_ahead.WAITING.remove(note.waiting)
+        _compile_claims.WAITING.remove(note.waiting)
 
 
 def compiled_note(seconds: float) -> str:

@@ -542,7 +542,9 @@ def run_file(path: str | Path, *, report: str | Path | None = None,
     moving = html is not None or any(Path(p).suffix.lower() == ".gif" for p in pictures)
     n_frames = animation.frame_count(scenario.simulation.duration) if moving else n_keys if pictures else None
     # from the first kernel compiled (loading the robot compiles the forward pass); the run calls the tick
-    with note_compilation(err, ahead=True):
+    from ._compile_ahead import start as compile_tick_ahead
+
+    with note_compilation(err, ahead=compile_tick_ahead):
         result = run(scenario, physics=physics, progress=ProgressBar(err, Path(str(path)).name), frames=n_frames)
     if report is not None:
         text = json.dumps(result.report, indent=1, allow_nan=False, ensure_ascii=False) + "\n"

@@ -180,19 +180,19 @@ def test_a_claimed_tick_compile_waits_for_the_process_holding_the_claim_and_says
     import threading
     import time
 
-    from actionframes import _compile_ahead
+    from actionframes import _compile_claims
 
-    assert _compile_ahead._claim_path("actionframes.tick", "_tick") is not None  # a kernel folder of ours
+    assert _compile_claims._claim_path("actionframes.tick", "_tick") is not None  # a kernel folder of ours
     told: list[tuple[str, float]] = []
     entered: list[float] = []
 
     def second() -> None:
-        with _compile_ahead.claimed("actionframes.tick", "_tick"):
+        with _compile_claims.claimed("actionframes.tick", "_tick"):
             entered.append(time.perf_counter())
 
-    _compile_ahead.WAITING.append(lambda name, seconds: told.append((name, seconds)))
+    _compile_claims.WAITING.append(lambda name, seconds: told.append((name, seconds)))
     try:
-        with _compile_ahead.claimed("actionframes.tick", "_tick"):
+        with _compile_claims.claimed("actionframes.tick", "_tick"):
             released = time.perf_counter() + 1.0
             thread = threading.Thread(target=second)
             thread.start()
@@ -200,7 +200,7 @@ def test_a_claimed_tick_compile_waits_for_the_process_holding_the_claim_and_says
             assert not entered
         thread.join(timeout=30)
     finally:
-        _compile_ahead.WAITING.pop()
+        _compile_claims.WAITING.pop()
     assert entered and entered[0] >= released - 0.05
     assert told and told[0][0] == "tick._tick"
 

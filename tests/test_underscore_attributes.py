@@ -19,6 +19,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 #: file → the number of reads of other objects' underscore attributes it still has
 KNOWN = {
+    "framework/_compile_ahead.py": 2,
     "framework/_numba_cache.py": 3,
     "framework/borrowed.py": 1,
     "framework/cli.py": 6,
@@ -28,7 +29,6 @@ KNOWN = {
     "framework/frame_form.py": 9,
     "framework/frames.py": 2,
     "framework/kinematics.py": 39,
-    "framework/parameters.py": 4,
     "framework/plan.py": 21,
     "framework/records.py": 1,
     "framework/registry.py": 1,
