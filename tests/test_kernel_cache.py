@@ -247,5 +247,5 @@ def test_the_tick_compiled_ahead_is_the_one_the_controller_calls():
     scenario = load(str(resources.files("actionframes") / "scenarios" / "demo.toml"))
     controller = build(scenario).controller
     controller.step(1.0 / scenario.simulation.control_rate)
-    called = [tuple(s) for d in (tick._tick, tick._tick_with_potentials) for s in d.signatures]
-    assert called == [_compile_ahead.tick_signature()]
+    called = {tuple(s) for d in (tick._tick, tick._tick_with_potentials) for s in d.signatures}
+    assert called == {_compile_ahead.tick_signature()}  # (both variants, when this process ran both)

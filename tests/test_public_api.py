@@ -68,6 +68,8 @@ OUTSIDE = ["plugins", "robots", "examples", "tests"]
 #: Known exceptions, each with its reason (to be removed when the reason goes).
 KNOWN = {
     "tests/test_bad_input.py": "tests the kernels' compile note itself (actionframes._numba_cache)",
+    "tests/test_kernel_cache.py": "tests the compile claims and the tick compiled ahead themselves "
+                                  "(actionframes._compile_claims, actionframes._compile_ahead)",
 }
 
 
