@@ -74,6 +74,7 @@ def test_the_schedule_tells_the_swing_foot_from_a_planted_one():
 
 WALKING_EXAMPLES = ["walk_forward.toml", "walk_turn_in_place.toml", "walk_sideways.toml",
                     pytest.param("g1_walk_forward.toml", marks=pytest.mark.real_robot),
+                    pytest.param("g1_walk_turn_in_place.toml", marks=pytest.mark.real_robot),
                     pytest.param("g1_walk_sideways.toml", marks=pytest.mark.real_robot)]
 
 
