@@ -1306,18 +1306,21 @@ def _project_out(N, Winv, v):
 
 
 @njit(cache=True, nogil=True, fastmath={"reassoc", "contract", "nsz"})
-def _lower_levels_kernel(Jfull, ends, dx, w, a, cols, x0, held0, zs, g, Winv0, fup, fdn, lo, hi, lam0, adaptive,
+def _lower_levels_kernel(Jfull, ends, dx, w, a, cols, x0, zs, g, Winv0, fup, fdn, lo, hi, lam0, adaptive,
                          lam_min, lam_max, eps, lam_n, max_sat, want_n):
     """The levels below the top one, in the null space of the levels above, keeping the
     braking bounds lo ≤ x ≤ hi by saturation (after Flacco, De Luca & Khatib 2012's SNS).
 
-    From the top level's feasible step x0 (n_c,) and its held joints ``held0``, with the
-    metric W⁻¹_j = W⁻¹₀_j·min(fup_j, fdn_j) (0 for the held ones), N₀ the projector of the
-    top level (rows 0:ends[0]) and P = N W⁻¹, level k (rows ends[k−1]:ends[k]) takes
+    From the top level's feasible step x0 (n_c,), with the metric W⁻¹_j = W⁻¹₀_j·min(fup_j,
+    fdn_j), N₀ the projector of the top level (rows 0:ends[0]) and P = N W⁻¹, level k (rows
+    ends[k−1]:ends[k]) takes
 
         δ = P B_kᵀ (B_k P B_kᵀ + diag((1 − a) ⊙ diag A) + λ_k² E)⁻¹ (Δx̃_k − B_k x)
 
-    as far as the first joint meeting its bound (x += s δ, s ≤ 1); that joint is then kept
+    (joints on a bound that δ would push further out, such as those the top level holds,
+    are first kept still, all at once, and δ solved again; one it holds while
+    braking toward rest may so move back inside its bounds) as far as the first joint
+    meeting its bound (x += s δ, s ≤ 1); that joint is then kept
     still for this and the lower levels (N ← N with e_j projected out) and the rest of the
     level's request solved again, until δ fits (s = 1), the joint has no freedom left in N
     or ``max_sat`` saturations were spent. Then N_k = N − P B_kᵀ M_N⁻¹ B_k N (λ_N of
@@ -1499,7 +1502,7 @@ def _levels_kernel(J, ends, dx, w, a, cols, q, qmin, qmax, g, zs, Winv0, no_vmax
         lo, hi = np.full_like(lo, -np.inf), np.full_like(hi, np.inf)
     x0 = dq0[cols]
     x, low_t, _low_z, Nc, sats, lam1 = _lower_levels_kernel(
-        J, ends, dx, w, a, cols, x0, locked, zs, g, Winv0, fup, fdn, lo, hi, lam, adaptive, lam_min, lam_max, eps,
+        J, ends, dx, w, a, cols, x0, zs, g, Winv0, fup, fdn, lo, hi, lam, adaptive, lam_min, lam_max, eps,
         lam_n, MAX_ITERATIONS, want_n)
     xs, scale = _speed_first(x0, x, vmax_dt)  # the lower levels and the criteria give way first
     if not lock:
