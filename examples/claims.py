@@ -2,7 +2,7 @@
 
 ``tests/test_examples.py`` asserts them and ``make_pictures.py`` prints them (the figures
 quoted in ``README.md``). Each ``measure_*`` function takes a
-:class:`~actionframes.runner.RunResult` and returns a dict of named figures (SI units: m,
+:class:`~actionframes.run.runner.RunResult` and returns a dict of named figures (SI units: m,
 rad, s); :func:`sentences` turns them into one sentence per claim.
 """
 
@@ -13,7 +13,8 @@ from pathlib import Path
 
 import numpy as np
 
-from actionframes import runner, scenario
+from actionframes.run import runner
+from actionframes.scenario import definition as scenario
 
 HERE = Path(__file__).resolve().parent
 

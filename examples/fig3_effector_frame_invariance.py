@@ -33,8 +33,7 @@ from pathlib import Path
 import numpy as np
 
 import actionframes
-from actionframes.controller import Controller
-from actionframes.geometry import Collision, Sphere
+from actionframes import Collision, Controller, Sphere
 from actionframes.plugins.tasks.euler import EulerTask
 from actionframes.plugins.tasks.position import PositionTask
 
@@ -191,8 +190,8 @@ def summary(result: Result) -> str:
 
 def pictures(result: Result, folder: Path, width: int = 240, height: int = 240) -> list[Path]:
     """A top view of each final pose (TinyRenderer) and, with matplotlib, the values over time."""
-    from actionframes import render
     from actionframes.physics import Simulation
+    from actionframes.report import render
 
     robot = make_robot()
     folder.mkdir(parents=True, exist_ok=True)

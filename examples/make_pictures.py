@@ -28,8 +28,10 @@ from importlib import resources  # noqa: E402
 
 import claims  # noqa: E402
 
-from actionframes import animation, html_report, render, runner  # noqa: E402
-from actionframes import scenario as scenario_module  # noqa: E402
+from actionframes.report import animation, render  # noqa: E402
+from actionframes.report import html as html_report  # noqa: E402
+from actionframes.run import runner  # noqa: E402
+from actionframes.scenario import definition as scenario_module  # noqa: E402
 
 FIG7_DISTANCES = [("collisions", "distance:r_hand|obstacle", "hand–pole distance (physics)"),
                   ("collisions", "distance:r_forearm|obstacle", "forearm–pole distance (physics)")]

@@ -25,12 +25,11 @@ from pathlib import Path
 import numpy as np
 import pybullet_data
 
-from actionframes.controller import Controller
+from actionframes import Controller, Robot
+from actionframes.control.trajectory import LinearAttractor
 from actionframes.plugins.criteria.collision import CollisionAvoidance
 from actionframes.plugins.criteria.joint_limits import JointLimits
 from actionframes.plugins.tasks.position import PositionTask
-from actionframes.robot import Robot
-from actionframes.trajectory import LinearAttractor
 
 URDF = os.path.join(pybullet_data.getDataPath(), "franka_panda", "panda.urdf")
 ARM = ["panda_link5", "panda_link6", "panda_link7", "panda_hand", "panda_leftfinger", "panda_rightfinger"]
@@ -98,8 +97,8 @@ def summary(runs: tuple[Run, Run]) -> str:
 
 def pictures(runs: tuple[Run, Run], folder: Path, width: int = 320, height: int = 280) -> list[Path]:
     """The final pose of each run, side by side (PyBullet's TinyRenderer)."""
-    from actionframes import render
     from actionframes.physics import Simulation
+    from actionframes.report import render
 
     folder.mkdir(parents=True, exist_ok=True)
     frames = []

@@ -31,15 +31,14 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 import actionframes
-from actionframes.controller import Controller
-from actionframes.geometry import Collision, Sphere
-from actionframes.motion_limits import default_acceleration_limit
+from actionframes import Collision, Controller, Sphere
+from actionframes.control.motion_limits import default_acceleration_limit
+from actionframes.control.solver import Solver
+from actionframes.control.trajectory import LinearAttractor, MinimumJerk, Step
 from actionframes.plugins.criteria.joint_limits import JointLimits
 from actionframes.plugins.tasks.com import ComTask
 from actionframes.plugins.tasks.pose import PoseTask
 from actionframes.plugins.tasks.position import PositionTask
-from actionframes.solver import Solver
-from actionframes.trajectory import LinearAttractor, MinimumJerk, Step
 
 
 @dataclass

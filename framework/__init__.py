@@ -13,7 +13,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from .errors import (
+from actionframes.errors import (
     ActionFramesError,
     ConfigurationError,
     LoadWarning,
@@ -23,30 +23,30 @@ from .errors import (
     UnknownNameError,
     URDFError,
 )
-from .kinematics import Kinematics
-from .robot import Body, Joint, Robot
+from actionframes.model.kinematics import Kinematics
+from actionframes.model.robot import Body, Joint, Robot
 
 __version__ = "0.1.0"
 
 # Imported on first use (PEP 562), so that ``import actionframes`` stays light and the
 # plugin modules, which import from actionframes, never meet a half-initialised package.
 _LAZY = {
-    "Controller": "controller",
+    "Controller": "control.controller",
     "load_task": "registry",
     "load_criterion": "registry",
     "load_frame": "registry",
-    "Task": "task",
-    "Criterion": "criterion",
-    "Frame": "frame",
-    "RelativeKinematics": "relative",
-    "resolve_frame": "frames",
-    "Box": "geometry",
-    "Sphere": "geometry",
-    "Cylinder": "geometry",
-    "Capsule": "geometry",
-    "Mesh": "geometry",
-    "ConvexMesh": "geometry",
-    "Collision": "geometry",
+    "Task": "descriptors.task",
+    "Criterion": "descriptors.criterion",
+    "Frame": "descriptors.frame",
+    "RelativeKinematics": "descriptors.relative",
+    "resolve_frame": "descriptors.frame_resolver",
+    "Box": "model.geometry",
+    "Sphere": "model.geometry",
+    "Cylinder": "model.geometry",
+    "Capsule": "model.geometry",
+    "Mesh": "model.geometry",
+    "ConvexMesh": "model.geometry",
+    "Collision": "model.geometry",
 }
 
 
@@ -97,7 +97,7 @@ def load_robot(
     """
     import numpy as np
 
-    from . import robots
+    from actionframes import robots
 
     if floating_base is not None and not isinstance(floating_base, (bool, np.bool_)):
         # bool("false") is True: a string here would silently float the robot

@@ -28,8 +28,8 @@ from typing import Any, TextIO
 
 import numpy as np
 
-from . import registry
-from .errors import ActionFramesError
+from actionframes import registry
+from actionframes.errors import ActionFramesError
 
 PROG = "actionframes"
 
@@ -213,7 +213,7 @@ def _range_text(lo: float, hi: float, jtype: str) -> str:
 
 def shape_text(shape: Any) -> str:
     """A collision shape in a few words, sizes in metres."""
-    from .geometry import Box, Capsule, ConvexMesh, Cylinder, Mesh, Sphere
+    from actionframes.model.geometry import Box, Capsule, ConvexMesh, Cylinder, Mesh, Sphere
 
     if isinstance(shape, Box):
         return "box " + "×".join(f"{v:.3g}" for v in shape.size)
@@ -247,7 +247,7 @@ def body_rows(robot: Any) -> list[dict[str, Any]]:
     bodies = [b for b in getattr(robot, "bodies", ()) if not b.is_object]
     urdf_joints: dict[str, tuple[str, str]] = {}
     if getattr(robot, "urdf_path", None) is not None:
-        from .urdf import parse_urdf
+        from actionframes.model.urdf import parse_urdf
 
         urdf_joints = {j.child: (j.name, j.type) for j in parse_urdf(robot.urdf_path).joints}
     moving: dict[int, list[Any]] = {}
@@ -278,12 +278,12 @@ def body_rows(robot: Any) -> list[dict[str, Any]]:
 
 
 def cmd_info(args: argparse.Namespace, out: TextIO | None = None) -> int:
-    from . import load_robot
+    from actionframes import load_robot
 
     out = sys.stdout if out is None else out
     if getattr(args, "home", None) is not None and getattr(args, "srdf", None) is None:
         raise ActionFramesError(f"--home {args.home!r} names a group_state of an SRDF: give --srdf FILE too")
-    from .packages import resolve_uri
+    from actionframes.model.packages import resolve_uri
 
     def path(value: str | None, what: str) -> str | None:  # package:// URIs as a scenario takes them
         return str(resolve_uri(value, what=what)) if value is not None and value.startswith("package://") else value
@@ -387,7 +387,7 @@ def feet_rows(robot: Any) -> list[dict[str, Any]]:
     (None for a point foot)."""
     if not robot.floating_base:
         return []
-    from .placement import is_point_foot, sole_tilts, support_bodies
+    from actionframes.model.placement import is_point_foot, sole_tilts, support_bodies
 
     names = support_bodies(robot, robot.q_home)
     tilts = {t.body: t.tilt for t in sole_tilts(robot, robot.q_home, [n for n in names
@@ -452,8 +452,8 @@ def _toml(value: Any) -> str:
 
 def validator_keys() -> str:
     """Every validator's keys under [validators] with their defaults (thresholds) and meaning."""
-    from . import registry
-    from .physics.validators import VALIDATORS
+    from actionframes import registry
+    from actionframes.physics.validators import VALIDATORS
 
     lines = ["Validators: the keys of each table under [validators], with their defaults (e.g.",
              "balance = { min_cop_margin = 0.02 }):", ""]
@@ -476,14 +476,14 @@ def validator_keys() -> str:
 
 def scenario_format() -> str:
     """The scenario file format as plain text: the documentation of
-    :mod:`actionframes.scenario`, then every validator's keys and thresholds."""
-    from . import scenario
+    :mod:`actionframes.scenario.definition`, then every validator's keys and thresholds."""
+    from actionframes.scenario import definition as scenario
 
     return plain_text((scenario.__doc__ or "").strip()) + "\n\n" + validator_keys().rstrip() + "\n"
 
 
 def cmd_run(args: argparse.Namespace, out: TextIO | None = None) -> int:
-    from .runner import run_file
+    from actionframes.run.runner import run_file
 
     if getattr(args, "help_format", False):
         (sys.stdout if out is None else out).write(scenario_format())
@@ -539,7 +539,8 @@ def add_sweep_parser(subparsers: argparse._SubParsersAction) -> None:
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
-    from . import sweep, sweep_run
+    from actionframes.sweep import definition as sweep
+    from actionframes.sweep import execution as sweep_run
 
     loaded = sweep.load(args.sweep)
     result = sweep_run.run_sweep(loaded, args.out, workers=args.workers, scheduler=args.scheduler,
@@ -568,7 +569,7 @@ def _exit_status_text() -> str:
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser with every subcommand of :data:`SUBCOMMANDS`."""
     try:
-        from . import __version__ as version
+        from actionframes import __version__ as version
     except ImportError:  # pragma: no cover - package __init__ not importable
         version = "unknown"
     parser = argparse.ArgumentParser(
@@ -609,7 +610,7 @@ def _quiet_stdout() -> None:
 def _show_warning(message: Warning | str, category: type[Warning], filename: str, lineno: int,
                   file: TextIO | None = None, line: str | None = None) -> None:
     """Set-up warnings as ``actionframes: warning: ...`` lines on stderr; others as Python shows them."""
-    from .setup_checks import SetupWarning
+    from actionframes.scenario.setup_checks import SetupWarning
 
     if issubclass(category, SetupWarning):
         print(f"{PROG}: warning: {one_line(message)}", file=sys.stderr if file is None else file)

@@ -18,7 +18,7 @@ from typing import Protocol
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .errors import ParameterError, UnknownNameError
+from actionframes.errors import ParameterError, UnknownNameError
 
 #: Unit axes by name, for ``axis="x"``, ``"-z"``, ...
 AXES: dict[str, tuple[float, float, float]] = {
@@ -64,7 +64,7 @@ def number(value: object, param: str, owner: str, *, low: float | None = None, h
 
 
 class _RobotNames(Protocol):
-    """What the body and joint checks read of a robot (a :class:`~actionframes.robot.Robot`,
+    """What the body and joint checks read of a robot (a :class:`~actionframes.model.robot.Robot`,
     typed by what it offers so that these checks sit beneath the model they check)."""
 
     @property

@@ -5,9 +5,9 @@ Plugins are Python entry points in three groups:
 =========================  ==========================================  ====================
 group                      contract (base class)                       convenience loader
 =========================  ==========================================  ====================
-``actionframes.tasks``     :class:`actionframes.task.Task`             :func:`load_task`
-``actionframes.criteria``  :class:`actionframes.criterion.Criterion`   :func:`load_criterion`
-``actionframes.frames``    :class:`actionframes.frame.Frame`           :func:`load_frame`
+``actionframes.tasks``     :class:`actionframes.descriptors.task.Task`             :func:`load_task`
+``actionframes.criteria``  :class:`actionframes.descriptors.criterion.Criterion`   :func:`load_criterion`
+``actionframes.frames``    :class:`actionframes.descriptors.frame.Frame`           :func:`load_frame`
 =========================  ==========================================  ====================
 
 The entry point *name* is the name a user writes (``position``, ``height``, ...); the
@@ -57,7 +57,7 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
-from .errors import PluginError, UnknownNameError
+from actionframes.errors import PluginError, UnknownNameError
 
 TASKS = "actionframes.tasks"
 CRITERIA = "actionframes.criteria"
@@ -68,9 +68,9 @@ GROUPS: tuple[str, ...] = (TASKS, CRITERIA, FRAMES)
 
 #: The base class (module, attribute) each group's plugins must subclass.
 BASES: Mapping[str, tuple[str, str]] = {
-    TASKS: ("actionframes.task", "Task"),
-    CRITERIA: ("actionframes.criterion", "Criterion"),
-    FRAMES: ("actionframes.frame", "Frame"),
+    TASKS: ("actionframes.descriptors.task", "Task"),
+    CRITERIA: ("actionframes.descriptors.criterion", "Criterion"),
+    FRAMES: ("actionframes.descriptors.frame", "Frame"),
 }
 
 #: What one plugin of each group is called in messages.

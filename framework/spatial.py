@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from . import _rotation_kernels as rk
+from actionframes import _rotation_kernels as rk
 
 
 def skew(v: ArrayLike) -> NDArray[np.float64]:

@@ -40,22 +40,22 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from . import registry
-from .collision_potential import CollisionPotential
-from .criterion import Criterion, CriterionValue, JointQuadratic
-from .errors import PluginError
-from .frame import DerivedFrame, Frame, FrameJacobians, Pose
-from .frame_form import FrameForm, form_arrays, form_blocks
-from .solver import Solver, SolveResult
-from .spatial import rotation_vector
-from .task import Task
+from actionframes import registry
+from actionframes.collision.potential import CollisionPotential
+from actionframes.control.solver import Solver, SolveResult
+from actionframes.descriptors.criterion import Criterion, CriterionValue, JointQuadratic
+from actionframes.descriptors.frame import DerivedFrame, Frame, FrameJacobians, Pose
+from actionframes.descriptors.frame_form import FrameForm, form_arrays, form_blocks
+from actionframes.descriptors.task import Task
+from actionframes.errors import PluginError
+from actionframes.spatial import rotation_vector
 
 if TYPE_CHECKING:  # pragma: no cover
     from importlib.metadata import PathDistribution
 
-    from .controller import Controller, StepResult
-    from .kinematics import Kinematics
-    from .robot import Robot
+    from actionframes.control.controller import Controller, StepResult
+    from actionframes.model.kinematics import Kinematics
+    from actionframes.model.robot import Robot
 
 #: Configurations to test: how many random ones, or explicit joint vectors.
 Configurations = int | Iterable[ArrayLike]
@@ -345,10 +345,10 @@ def check_criterion_gradient(
 ) -> ConformanceReport:
     """Check a criterion's gradient against central differences of its cost.
 
-    Also checks that ``evaluate`` returns a :class:`~actionframes.criterion.CriterionValue`
+    Also checks that ``evaluate`` returns a :class:`~actionframes.descriptors.criterion.CriterionValue`
     with a finite cost ≥ 0 and a finite gradient of shape (dof,), and that a
-    :meth:`~actionframes.criterion.Criterion.joint_quadratic` or
-    :meth:`~actionframes.criterion.Criterion.collision_potential` form, if the criterion
+    :meth:`~actionframes.descriptors.criterion.Criterion.joint_quadratic` or
+    :meth:`~actionframes.descriptors.criterion.Criterion.collision_potential` form, if the criterion
     gives one, has the same cost and gradient (to 1e-9) as ``evaluate``: the controller's
     compiled tick computes the form instead.
 
@@ -457,7 +457,7 @@ def check_frame(
     JT against (p(q+δe_i) − p(q−δe_i)) / 2δ; JR against the angular velocity
     log(R(q+δe_i)·R(q−δe_i)ᵀ)^∨ / 2δ (world coordinates); ``pose().R`` orthonormal with
     determinant +1 (within ``orthonormal_tol``); a derived frame that gives both its
-    :meth:`~actionframes.frame.DerivedFrame.form` and its own ``compute_blocks``: the two
+    :meth:`~actionframes.descriptors.frame.DerivedFrame.form` and its own ``compute_blocks``: the two
     agree (the controller's compiled tick uses the form).
 
     Args:
@@ -648,8 +648,8 @@ def fake_distribution(
 # the reference tick
 # ----------------------------------------------------------------------------------------
 class ReferenceSolver(Solver):
-    """The :class:`~actionframes.solver.Solver`, unchanged, as a class that overrides the
-    solve: a :class:`~actionframes.controller.Controller` with it steps by
+    """The :class:`~actionframes.control.solver.Solver`, unchanged, as a class that overrides the
+    solve: a :class:`~actionframes.control.controller.Controller` with it steps by
     :func:`reference_step` (the compiled tick runs Solver's own numerics, so a solver
     whose class overrides the solve gets the tick task by task), to compare the two."""
 
@@ -659,21 +659,21 @@ class ReferenceSolver(Solver):
 
 def reference_step(controller: Controller, dt: float) -> StepResult:
     """One tick of ``controller`` task by task in Python: the reference the compiled tick
-    (:mod:`actionframes.tick`) is tested against, to 1e-12.
+    (:mod:`actionframes.control._tick`) is tested against, to 1e-12.
 
     Each task gives its value, Jacobian (when active) and error toward its commanded
     target by its own methods; the rows are formed, stacked and handed to the solver's
     ``_solve`` in Python; the criteria are evaluated, the hard minimum distances kept
-    (:func:`~actionframes.min_distance.keep_min_distances`) and q integrated. It advances
-    the controller as :meth:`~actionframes.controller.Controller.step` does.
+    (:func:`~actionframes.control.min_distance.keep_min_distances`) and q integrated. It advances
+    the controller as :meth:`~actionframes.control.controller.Controller.step` does.
 
     Args:
         controller: the controller to advance.
         dt: tick length [s] (> 0).
     """
-    from .controller import StepResult, interval_error, level_sizes
-    from .min_distance import keep_min_distances
-    from .parameters import read_only
+    from actionframes.control.controller import StepResult, interval_error, level_sizes
+    from actionframes.control.min_distance import keep_min_distances
+    from actionframes.parameters import read_only
 
     c = controller
     if c._q.size != c.robot.dof:

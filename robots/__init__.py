@@ -67,9 +67,9 @@ class RobotDescription:
 # --- Placing a floating robot on the floor -------------------------------------------------
 def _standing_base_pose(urdf: Path, home: Mapping[str, float]) -> BasePose:
     """The root link pose above the origin that stands the robot at ``home``: base level,
-    the lowest point of its collision geometry on z = 0 (:mod:`actionframes.placement`,
+    the lowest point of its collision geometry on z = 0 (:mod:`actionframes.model.placement`,
     the code that places every floating robot)."""
-    from actionframes.robot import Robot  # the registry is imported lazily by actionframes
+    from actionframes.model.robot import Robot  # the registry is imported lazily by actionframes
     from actionframes.spatial import matrix_to_rpy, xyz_euler_to_matrix
 
     base = Robot.from_urdf(urdf, floating_base=True, home=home).q_home[:6]

@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from actionframes import animation
 from actionframes.errors import ParameterError
+from actionframes.report import animation
 
 PASSED = SimpleNamespace(name="collisions", passed=True, figures={"first_violation_at": None})
 FELL = SimpleNamespace(name="balance", passed=False, figures={"fell_at": 0.6, "cop_margin_failed_at": 0.4,

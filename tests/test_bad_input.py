@@ -14,9 +14,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from actionframes import cli, load_robot, outputs, render, runner
+from actionframes import cli, load_robot
 from actionframes.errors import ConfigurationError, ParameterError, ScenarioError, UnknownNameError
-from actionframes.geometry import Box, Capsule, Collision, ConvexMesh, Cylinder, Mesh, Sphere
+from actionframes.model.geometry import Box, Capsule, Collision, ConvexMesh, Cylinder, Mesh, Sphere
+from actionframes.report import outputs, render
+from actionframes.run import runner
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -316,7 +318,7 @@ def test_the_note_comes_when_numba_compiles_and_only_then():
 
     from numba import njit
 
-    from actionframes import _numba_cache
+    from actionframes._jit import cache as _numba_cache
 
     @njit(cache=False)
     def never_compiled_before(x):
@@ -355,7 +357,7 @@ def test_scenario_keys_are_checked_before_values_and_from_above(tmp_path, capsys
 
 
 def test_an_object_schedule_still_takes_its_keys(tmp_path):
-    from actionframes.scenario import parse
+    from actionframes.scenario.definition import parse
 
     text = TINY.format(duration=1.0, simulation="", extra="") + textwrap.dedent("""
         [[objects]]
@@ -481,11 +483,11 @@ def test_a_kernel_cache_is_stale_when_any_source_of_the_package_changed(tmp_path
 
     from numba.core import caching
 
-    import actionframes.solver
-    import actionframes.tick
+    import actionframes.control._tick
+    import actionframes.control.solver
 
     stamp = caching._hash_source_file
-    tick, solver = Path(actionframes.tick.__file__), Path(actionframes.solver.__file__)
+    tick, solver = Path(actionframes.control._tick.__file__), Path(actionframes.control.solver.__file__)
     assert stamp(str(tick), 0.0, 0) == stamp(str(solver), 1.0, 1)
     assert stamp(str(tick), 0.0, 0) != hashlib.sha256(tick.read_bytes()).digest()
     other = tmp_path / "other.py"
@@ -549,7 +551,7 @@ def test_an_error_of_a_scheduled_entry_names_the_file_the_task_and_the_time(tmp_
 
 def test_a_move_too_long_to_compute_is_refused_by_the_trajectory():
     """T⁵ in the minimum-jerk coefficients raised a bare OverflowError (exit 3)."""
-    from actionframes.trajectory import MinimumJerk
+    from actionframes.control.trajectory import MinimumJerk
 
     gen = MinimumJerk()
     gen.reset(np.zeros(2))

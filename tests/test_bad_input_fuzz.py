@@ -26,8 +26,8 @@ from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
 from actionframes import cli
-from actionframes.scenario import tomllib  # tomli before Python 3.11
-from actionframes.sweep import toml_dumps
+from actionframes.scenario.definition import tomllib  # tomli before Python 3.11
+from actionframes.sweep.definition import toml_dumps
 
 ROOT = Path(__file__).resolve().parents[1]
 SOURCES = sorted((ROOT / "examples").glob("*.toml")) + sorted((ROOT / "framework" / "scenarios").glob("*.toml"))

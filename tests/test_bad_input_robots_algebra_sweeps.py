@@ -7,12 +7,12 @@ import numpy as np
 import pytest
 
 import actionframes as af
+from actionframes.descriptors.relative import RelativeKinematics
 from actionframes.errors import ActionFramesError, ParameterError, URDFError
-from actionframes.packages import package_folders
-from actionframes.relative import RelativeKinematics
-from actionframes.srdf import parse_srdf
-from actionframes.sweep import SweepError
-from actionframes.sweep import load as load_sweep
+from actionframes.model.packages import package_folders
+from actionframes.model.srdf import parse_srdf
+from actionframes.sweep.definition import SweepError
+from actionframes.sweep.definition import load as load_sweep
 
 INERTIAL = ('<inertial><mass value="1"/><inertia ixx="0.1" iyy="0.1" izz="0.1" ixy="0" ixz="0" iyz="0"/>'
             '</inertial>')
@@ -170,7 +170,7 @@ def test_sweep_empty_key_named_as_the_key(tmp_path):
 
 def test_sweep_workers_capped_at_the_variant_count(tmp_path, monkeypatch):
     # --workers 100000 started a local cluster of 100000 processes for one variant
-    from actionframes import sweep_run
+    from actionframes.sweep import execution as sweep_run
 
     f = _sweep(tmp_path, '[[sweep.axes]]\nkey = "simulation.control_rate"\nvalues = [1000]\n')
     sweep = load_sweep(f)
@@ -220,23 +220,23 @@ _TET = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1.0]])
     ((np.diag([1.0, 1.0, -1.0]), np.zeros(3)), "not a rotation matrix"),
 ])
 def test_closest_points_pose_checked(pose, message):
-    from actionframes.distance import closest_points
-    from actionframes.geometry import ConvexMesh, Sphere
+    from actionframes.collision.distance import closest_points
+    from actionframes.model.geometry import ConvexMesh, Sphere
 
     with pytest.raises(ParameterError, match=f"pose_b.*{message}|{message}.*pose_b|R of pose_b is {message}"):
         closest_points(ConvexMesh(_TET), (np.eye(3), np.zeros(3)), Sphere(0.1), pose)
 
 
 def test_closest_points_still_measures():
-    from actionframes.distance import closest_points
-    from actionframes.geometry import ConvexMesh, Sphere
+    from actionframes.collision.distance import closest_points
+    from actionframes.model.geometry import ConvexMesh, Sphere
 
     far = closest_points(ConvexMesh(_TET), np.eye(4), Sphere(0.1), (np.eye(3), np.array([3.0, 0, 0])))
     assert abs(far.distance - 1.9) < 1e-9
 
 
 def test_convex_mesh_of_text():
-    from actionframes.geometry import ConvexMesh
+    from actionframes.model.geometry import ConvexMesh
 
     with pytest.raises(ParameterError, match=r"vertices must be \(k, 3\) finite numbers"):
         ConvexMesh("abc")
@@ -244,14 +244,14 @@ def test_convex_mesh_of_text():
 
 @pytest.mark.parametrize("level", ["no", 0, None])
 def test_standing_level_must_be_a_bool(humanoid, level):
-    from actionframes.placement import standing_configuration
+    from actionframes.model.placement import standing_configuration
 
     with pytest.raises(ParameterError, match="level must be True, False or"):
         standing_configuration(humanoid, humanoid.q_home, level=level)
 
 
 def test_plan_of_non_tasks(humanoid):
-    from actionframes.plan import DescriptorPlan
+    from actionframes.control._plan import DescriptorPlan
     from actionframes.registry import load_task
 
     with pytest.raises(ParameterError, match="every task must be a Task, got int 1"):
@@ -298,7 +298,7 @@ def test_balance_validator_nothing_planted_allowed():
     ("http://example.com/arm.stl", "unsupported URI scheme 'http'"),
 ])
 def test_malformed_uris(tmp_path, uri, message):
-    from actionframes.packages import resolve_uri
+    from actionframes.model.packages import resolve_uri
 
     with pytest.raises(URDFError, match=message):
         resolve_uri(uri, urdf_path=tmp_path / "r.urdf", what="collision mesh of link 'arm'")
@@ -306,7 +306,7 @@ def test_malformed_uris(tmp_path, uri, message):
 
 @pytest.mark.parametrize("uri", [5, None])
 def test_uri_of_another_type(uri):
-    from actionframes.packages import resolve_uri
+    from actionframes.model.packages import resolve_uri
 
     with pytest.raises(ParameterError, match="the URI must be a string"):
         resolve_uri(uri)
@@ -316,7 +316,7 @@ def test_uri_of_another_type(uri):
 
 def test_scenario_package_dirs_entry_that_is_a_file(tmp_path):
     from actionframes.errors import ScenarioError
-    from actionframes.scenario import load
+    from actionframes.scenario.definition import load
 
     (tmp_path / "a_file").write_text("")
     (tmp_path / "folder.srdf").mkdir()

@@ -1,4 +1,4 @@
-"""actionframes.borrowed: an array's alias that compiled code does not reference count."""
+"""actionframes._jit.borrowed: an array's alias that compiled code does not reference count."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ from numba import njit
 from numba.core.errors import TypingError
 from numba.core.unsafe.refcount import get_refcount
 
-from actionframes.borrowed import borrowed
+from actionframes._jit.borrowed import borrowed
 
 
 @njit

@@ -7,8 +7,9 @@ import pybullet as pb
 import pytest
 
 import actionframes as af
-from actionframes import camera, scenario
 from actionframes.physics import Simulation
+from actionframes.report import camera
+from actionframes.scenario import definition as scenario
 
 
 def ndc(points, cam: camera.Camera, aspect: float) -> np.ndarray:

@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from actionframes.capsules import merge_capsules
-from actionframes.geometry import Box, Capsule, Collision, Cylinder, Sphere
+from actionframes.model.capsules import merge_capsules
+from actionframes.model.geometry import Box, Capsule, Collision, Cylinder, Sphere
+from actionframes.model.urdf import parse_urdf_string
 from actionframes.spatial import rpy_to_matrix
-from actionframes.urdf import parse_urdf_string
 
 R = rpy_to_matrix(np.array([0.3, -1.1, 0.7]))
 P = np.array([0.1, -0.2, 0.3])

@@ -21,8 +21,8 @@ import pytest
 from real_robots import ROBOTS
 
 from actionframes import ParameterError, Robot
-from actionframes.geometry import Box, Capsule, Cylinder, Mesh, Sphere
-from actionframes.meshes import body_hull
+from actionframes.model.geometry import Box, Capsule, Cylinder, Mesh, Sphere
+from actionframes.model.meshes import body_hull
 from actionframes.physics import Simulation
 from actionframes.physics import pybullet as pb
 from actionframes.spatial import quaternion_to_matrix

@@ -8,7 +8,7 @@ import pytest
 
 import actionframes
 from actionframes import cli, robots
-from actionframes.urdf import parse_urdf
+from actionframes.model.urdf import parse_urdf
 
 
 def info(capsys, *args):

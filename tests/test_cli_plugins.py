@@ -19,7 +19,7 @@ from actionframes.testing import fake_distribution
 
 PLUGIN_SOURCE = '''
     import numpy as np
-    from actionframes.criterion import Criterion, CriterionValue
+    from actionframes.descriptors.criterion import Criterion, CriterionValue
 
 
     class Rest(Criterion):

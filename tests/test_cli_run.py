@@ -9,7 +9,8 @@ import textwrap
 
 import pytest
 
-from actionframes import cli, render
+from actionframes import cli
+from actionframes.report import render
 
 SHORT = """
 [robot]
@@ -79,7 +80,8 @@ def test_run_passes_writes_report_and_picture(tmp_path, capsys):
 
 
 def test_a_schedule_blends_a_task_in_and_the_report_has_task_values(tmp_path):
-    from actionframes import runner, scenario
+    from actionframes.run import runner
+    from actionframes.scenario import definition as scenario
 
     text = SHORT.format(extra="", reach="") + textwrap.dedent("""
         [[tasks]]
@@ -186,7 +188,8 @@ SCENARIOS = __import__("pathlib").Path(__file__).parent / "scenarios"
 
 
 def verdicts_of(name):
-    from actionframes import runner, scenario
+    from actionframes.run import runner
+    from actionframes.scenario import definition as scenario
 
     result = runner.run(scenario.load(SCENARIOS / name))
     return result, {v.name: v for v in result.verdicts}
@@ -233,7 +236,8 @@ def test_hand_into_torso_is_reported_as_self_collision(capsys):
 
 
 def test_free_objects_follow_their_schedule_and_held_ones_the_hand(tmp_path):
-    from actionframes import runner, scenario
+    from actionframes.run import runner
+    from actionframes.scenario import definition as scenario
 
     text = SHORT.format(extra="", reach="") + textwrap.dedent("""
         [[objects]]

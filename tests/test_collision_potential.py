@@ -1,4 +1,4 @@
-"""The collision potential as a criterion's form (actionframes.collision_potential): a
+"""The collision potential as a criterion's form (actionframes.collision.potential): a
 third-party criterion on it is computed inside the compiled tick, and the compiled
 tick's records, read from its packed outputs, behave as the plain records."""
 
@@ -14,14 +14,14 @@ import pytest
 
 import actionframes
 from actionframes import registry
-from actionframes.collision_potential import CollisionPotential, CollisionValue
-from actionframes.controller import Controller, StepResult
-from actionframes.criterion import Criterion
-from actionframes.distance import BodyPairs
+from actionframes.collision.distance import BodyPairs
+from actionframes.collision.potential import CollisionPotential, CollisionValue
+from actionframes.control.controller import Controller, StepResult
+from actionframes.control.solver import Solver, SolveResult
+from actionframes.descriptors.criterion import Criterion
 from actionframes.errors import ConfigurationError, ParameterError
-from actionframes.geometry import Collision, Sphere
-from actionframes.robot import Robot
-from actionframes.solver import Solver, SolveResult
+from actionframes.model.geometry import Collision, Sphere
+from actionframes.model.robot import Robot
 from actionframes.testing import ConformanceError, ReferenceSolver, check_criterion_gradient
 
 PAIRS = [("r_hand", "l_thigh"), ("r_forearm", "upper_body"), ("r_hand", "ball")]

@@ -1,4 +1,4 @@
-"""The compiled tick (actionframes.tick) against the tick task by task, and the
+"""The compiled tick (actionframes.control._tick) against the tick task by task, and the
 joint-space quadratic form of the criteria it evaluates itself."""
 
 from __future__ import annotations
@@ -8,12 +8,12 @@ import pytest
 
 import actionframes
 from actionframes import registry
-from actionframes.controller import Controller
-from actionframes.criterion import Criterion, CriterionValue, JointQuadratic
+from actionframes.control.controller import Controller
+from actionframes.control.solver import Solver
+from actionframes.descriptors.criterion import Criterion, CriterionValue, JointQuadratic
+from actionframes.descriptors.task import Task
 from actionframes.errors import ConfigurationError, ParameterError
-from actionframes.geometry import Collision, Sphere
-from actionframes.solver import Solver
-from actionframes.task import Task
+from actionframes.model.geometry import Collision, Sphere
 from actionframes.testing import ConformanceError, ReferenceSolver, check_criterion_gradient
 
 GROUPS = [["r_upper_arm", "r_forearm", "r_hand"], ["upper_body", "l_thigh", "r_thigh", "head"]]
@@ -282,7 +282,7 @@ def test_a_momentum_in_another_frame_and_a_joint_task_on_a_floating_bodys_angle_
 
 
 def test_a_wrong_compiled_form_is_named():
-    from actionframes.task_form import TaskForm
+    from actionframes.descriptors.task_form import TaskForm
 
     robot = actionframes.load_robot("humanoid")
 
@@ -473,7 +473,7 @@ def test_a_joint_quadratic_beyond_the_robot_is_named():
 def test_the_kinematics_after_a_tick_with_python_tasks_is_the_calls_own_forward_pass_and_exact():
     """The call computes the forward pass at the q after the tick for the next tick's
     Python tasks; it is the one a Kinematics of that q computes."""
-    from actionframes.kinematics import Kinematics
+    from actionframes.model.kinematics import Kinematics
 
     robot = actionframes.load_robot("humanoid")
     c = Controller(robot)
@@ -495,13 +495,13 @@ def test_the_kinematics_after_a_tick_with_python_tasks_is_the_calls_own_forward_
 
 
 def test_the_tick_reads_its_packed_layouts_by_name():
-    """No literal part index in actionframes.tick: the parts of the packed inputs, the
+    """No literal part index in actionframes.control._tick: the parts of the packed inputs, the
     workspace, ``given``'s head and the parameters are read through their layouts
     (``INTS.row``, ``WORK.J``, ``GIVEN.slots``, ``PARAM.dt``), written once each."""
     import ast
     from pathlib import Path
 
-    from actionframes import tick
+    from actionframes.control import _tick as tick
 
     tree = ast.parse(Path(tick.__file__).read_text(encoding="utf-8"))
     found = []

@@ -10,19 +10,19 @@ import numpy as np
 import pytest
 
 import actionframes
-from actionframes.controller import Controller, Recording, StepResult
-from actionframes.criterion import Criterion, CriterionValue
+from actionframes.control.controller import Controller, Recording, StepResult
+from actionframes.control.solver import Solver
+from actionframes.control.trajectory import JerkLimited, LinearAttractor, MinimumJerk, Schedule
+from actionframes.descriptors.criterion import Criterion, CriterionValue
 from actionframes.errors import ConfigurationError, ParameterError, UnknownNameError
-from actionframes.geometry import Collision, Sphere
-from actionframes.kinematics import Kinematics
+from actionframes.model.geometry import Collision, Sphere
+from actionframes.model.kinematics import Kinematics
 from actionframes.plugins.criteria.collision import CollisionAvoidance
 from actionframes.plugins.criteria.joint_limits import JointLimits
 from actionframes.plugins.tasks.com import ComTask
 from actionframes.plugins.tasks.linear_momentum import LinearMomentumTask
 from actionframes.plugins.tasks.pose import PoseTask
 from actionframes.plugins.tasks.position import PositionTask
-from actionframes.solver import Solver
-from actionframes.trajectory import JerkLimited, LinearAttractor, MinimumJerk, Schedule
 
 DT = 0.01
 ARM = ["r_upper_arm", "r_forearm", "r_hand"]
@@ -345,7 +345,7 @@ def test_run_and_step_check_their_inputs(call, param):
 
 @pytest.mark.parametrize("gradient, got", [(np.zeros(3), r"shape \(3,\)"), ("up", "a non-numeric value")])
 def test_a_criterion_with_a_wrong_gradient_is_named(robot, gradient, got):
-    from actionframes.criterion import Criterion, CriterionValue
+    from actionframes.descriptors.criterion import Criterion, CriterionValue
 
     class Broken(Criterion):
         def evaluate(self, kin):
@@ -359,8 +359,8 @@ def test_a_criterion_with_a_wrong_gradient_is_named(robot, gradient, got):
 
 def test_a_non_finite_task_or_criterion_is_named_not_solved(robot):
     """NaN from a criterion made q NaN silently; inf in a Jacobian hung the solver."""
-    from actionframes.criterion import Criterion, CriterionValue
-    from actionframes.task import Task
+    from actionframes.descriptors.criterion import Criterion, CriterionValue
+    from actionframes.descriptors.task import Task
 
     class NanGradient(Criterion):
         def evaluate(self, kin):

@@ -8,7 +8,7 @@ import pytest
 
 import actionframes
 from actionframes.errors import ParameterError, UnknownNameError
-from actionframes.geometry import Box, Collision, Sphere
+from actionframes.model.geometry import Box, Collision, Sphere
 from actionframes.plugins.criteria.collision import CollisionAvoidance, CollisionValue
 from actionframes.plugins.criteria.joint_limits import JointLimits
 from actionframes.plugins.criteria.rest_posture import RestPosture
@@ -290,7 +290,7 @@ def panda():
 
     import pybullet_data
 
-    from actionframes.robot import Robot
+    from actionframes.model.robot import Robot
 
     return Robot.from_urdf(os.path.join(pybullet_data.getDataPath(), "franka_panda", "panda.urdf"), floating_base=False)
 
@@ -335,10 +335,10 @@ def test_collision_criterion_keeps_a_mesh_arm_off_the_torso():
     elbow goes into the torso; with it the arm stays clear and the hand still arrives."""
     from real_robots import G1_URDF
 
-    from actionframes.controller import Controller
+    from actionframes.control.controller import Controller
+    from actionframes.control.trajectory import LinearAttractor
+    from actionframes.model.robot import Robot
     from actionframes.plugins.tasks.position import PositionTask
-    from actionframes.robot import Robot
-    from actionframes.trajectory import LinearAttractor
 
     g1 = Robot.from_urdf(G1_URDF, floating_base=False)
     arm = ["right_elbow_link", "right_wrist_roll_link", "right_wrist_pitch_link", "right_wrist_yaw_link"]

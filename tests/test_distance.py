@@ -9,9 +9,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
-from actionframes import distance as D
+from actionframes.collision import distance as D
 from actionframes.errors import ParameterError, UnknownNameError
-from actionframes.geometry import Box, Capsule, Collision, Cylinder, Mesh, Sphere
+from actionframes.model.geometry import Box, Capsule, Collision, Cylinder, Mesh, Sphere
 from actionframes.spatial import matrix_to_quaternion
 
 

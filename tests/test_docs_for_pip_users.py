@@ -5,7 +5,8 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-from actionframes import cli, scenario
+from actionframes import cli
+from actionframes.scenario import definition as scenario
 
 ROOT = Path(__file__).resolve().parents[1]
 USER_DOCS = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
@@ -20,7 +21,7 @@ def test_user_docs_name_no_source_paths():
 
 
 def test_the_source_path_check_catches_one():
-    assert SOURCE_PATH.search("see `framework/scenario.py`")
+    assert SOURCE_PATH.search("see `framework/scenario/definition.py`")
     assert not SOURCE_PATH.search("examples/plugin_example/ and actionframes.plugins.tasks")
 
 
@@ -47,8 +48,8 @@ def test_help_format_prints_the_scenario_format(capsys):
 
 def test_plain_text_reads_roles_as_their_text():
     assert cli.plain_text(":class:`~actionframes.errors.ScenarioError` and :func:`load <a.load>`, "
-                          ":mod:`actionframes.scenario`, ``x = 1``; format::") == \
-        "ScenarioError and load, actionframes.scenario, x = 1; format:"
+                          ":mod:`actionframes.scenario.definition`, ``x = 1``; format::") == \
+        "ScenarioError and load, actionframes.scenario.definition, x = 1; format:"
 
 
 def test_run_help_points_to_the_format_and_the_new_options(capsys):

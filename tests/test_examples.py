@@ -14,7 +14,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from actionframes import cli, scenario
+from actionframes import cli
+from actionframes.scenario import definition as scenario
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 sys.path.insert(0, str(EXAMPLES))
@@ -168,7 +169,7 @@ SOLO_FEET = ["FL_FOOT", "FR_FOOT", "HL_FOOT", "HR_FOOT"]
 def test_a_quadruped_crouches_and_shifts_on_its_four_feet():
     """Solo-12: four point feet held, the trunk 3 cm down and the COM 2 cm forward then 1 cm
     back over the support frame between the four feet (offset targets); every check passes."""
-    from actionframes import runner
+    from actionframes.run import runner
 
     result = runner.run(scenario.load(SOLO))
     all_pass({v.name: v for v in result.verdicts})
@@ -183,7 +184,7 @@ def test_a_quadruped_crouches_and_shifts_on_its_four_feet():
 
 
 def test_the_quadruped_with_its_motors_off_fails_balance():
-    from actionframes import runner
+    from actionframes.run import runner
 
     text = SOLO.read_text().replace("physics_rate = 1000", "physics_rate = 1000\nmotors = false")
     result = runner.run(scenario.parse(text.replace("duration = 3.0", "duration = 2.0"), path=str(SOLO)))

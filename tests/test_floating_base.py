@@ -2,7 +2,7 @@
 
 The controller solves for the base's body-frame angular velocity (the ``"body"``
 columns of Kinematics), turns the base on SO(3) and reads the six named coordinates
-back continuously (actionframes.base_rotation).
+back continuously (actionframes.model.base_rotation).
 """
 
 from __future__ import annotations
@@ -13,10 +13,10 @@ import numpy as np
 import pytest
 
 from actionframes import load_robot
-from actionframes.base_rotation import exp_rotation, step_rotation, xyz_euler_near
-from actionframes.controller import Controller
+from actionframes.control.controller import Controller
 from actionframes.errors import ParameterError
-from actionframes.geometry import Box, Collision
+from actionframes.model.base_rotation import exp_rotation, step_rotation, xyz_euler_near
+from actionframes.model.geometry import Box, Collision
 from actionframes.plugins.tasks.euler import EulerTask
 from actionframes.spatial import matrix_to_xyz_euler, rot_z, xyz_euler_to_matrix
 from actionframes.testing import rotation_vector
@@ -210,10 +210,10 @@ ARM = """<robot name="arm">
 def test_an_unbounded_dof_counts_with_the_same_range_in_the_metric_and_the_criteria(tmp_path):
     """A continuous joint: the solver's W and rest_posture take its range as 2π (the
     base's rotation alike); joint_limits leaves it out and refuses it by name."""
+    from actionframes.control.solver import Solver
+    from actionframes.model.robot import UNBOUNDED_RANGE, Robot
     from actionframes.plugins.criteria.joint_limits import JointLimits
     from actionframes.plugins.criteria.rest_posture import RestPosture
-    from actionframes.robot import UNBOUNDED_RANGE, Robot
-    from actionframes.solver import Solver
 
     path = tmp_path / "arm.urdf"
     path.write_text(ARM)
@@ -234,7 +234,7 @@ def test_an_unbounded_dof_counts_with_the_same_range_in_the_metric_and_the_crite
 
 
 def test_angle_rates_match_finite_differences_on_so3():
-    from actionframes.base_rotation import angle_rates
+    from actionframes.model.base_rotation import angle_rates
 
     rng = np.random.default_rng(4)
     for _ in range(50):
@@ -281,7 +281,7 @@ def test_a_rest_posture_on_the_base_angles_has_its_gradient_in_body_rates(robot)
 
 @pytest.mark.parametrize("angles, match", [([1.0, 2.0], "3 element"), ([0.0, np.nan, 0.0], "finite"), ("x", "3 numbers")])
 def test_angle_rates_refuses_bad_angles(angles, match):
-    from actionframes.base_rotation import angle_rates
+    from actionframes.model.base_rotation import angle_rates
 
     with pytest.raises(ParameterError, match=f"angle_rates: parameter 'angles' must .*{match}"):
         angle_rates(angles)

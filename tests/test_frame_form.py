@@ -1,4 +1,4 @@
-"""Derived frames given by their form (actionframes.frame_form): their blocks against
+"""Derived frames given by their form (actionframes.descriptors.frame_form): their blocks against
 the Kinematics' own poses and Jacobians, the compiled tick computing them in its call,
 and bad forms refused."""
 
@@ -12,10 +12,10 @@ import pytest
 import actionframes
 from actionframes import parameters as par
 from actionframes import registry
-from actionframes.controller import Controller
+from actionframes.control.controller import Controller
+from actionframes.control.solver import Solver
+from actionframes.descriptors.frame import DerivedFrame, FrameForm
 from actionframes.errors import ConfigurationError, ParameterError
-from actionframes.frame import DerivedFrame, FrameForm
-from actionframes.solver import Solver
 from actionframes.testing import ConformanceError, ReferenceSolver, check_frame
 
 POINTS = ((0.0, 0.0, 0.02), (0.01, 0.0, 0.0))

@@ -9,9 +9,9 @@ import pytest
 
 import actionframes
 from actionframes import registry
+from actionframes.descriptors.frame import Frame
+from actionframes.descriptors.frame_resolver import frame_plugin_names, resolve_frame
 from actionframes.errors import ParameterError, UnknownNameError
-from actionframes.frame import Frame
-from actionframes.frames import frame_plugin_names, resolve_frame
 from actionframes.spatial import rot_z, rpy_to_matrix
 from actionframes.testing import check_frame, check_plugin_class
 

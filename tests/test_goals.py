@@ -10,18 +10,19 @@ import numpy as np
 import pytest
 
 import actionframes
-from actionframes import cli, runner
-from actionframes import scenario as sc
-from actionframes.controller import Controller
+from actionframes import cli
+from actionframes.control.controller import Controller
+from actionframes.control.motion_limits import default_acceleration_limit
+from actionframes.control.solver import Solver
+from actionframes.control.trajectory import Approach, move_duration
 from actionframes.errors import ScenarioError
-from actionframes.motion_limits import default_acceleration_limit
 from actionframes.physics.validators.goals import GoalsValidator, GoalTolerance, component_units
 from actionframes.plugins.criteria.joint_limits import JointLimits
 from actionframes.plugins.tasks.com import ComTask
 from actionframes.plugins.tasks.pose import PoseTask
 from actionframes.plugins.tasks.position import PositionTask
-from actionframes.solver import Solver
-from actionframes.trajectory import Approach, move_duration
+from actionframes.run import runner
+from actionframes.scenario import definition as sc
 
 STAND = """
 [robot]

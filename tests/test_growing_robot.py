@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 import actionframes
-from actionframes.controller import Controller
-from actionframes.geometry import Collision, Sphere
+from actionframes.control.controller import Controller
+from actionframes.model.geometry import Collision, Sphere
 from actionframes.plugins.criteria.collision import CollisionAvoidance
 from actionframes.plugins.criteria.joint_limits import JointLimits
 from actionframes.plugins.criteria.rest_posture import RestPosture

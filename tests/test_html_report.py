@@ -17,7 +17,8 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from actionframes import cli, html_report
+from actionframes import cli
+from actionframes.report import html as html_report
 
 # The robot stands limp for 0.6 s: it falls (balance and collisions fail); tracking is
 # judged so loosely that it passes.

@@ -22,11 +22,9 @@ PACKAGES = {"framework": "actionframes", "plugins": "actionframes.plugins", "rob
 #: is gone (then remove it here), and on any other circle.
 KNOWN_CIRCLES: list[frozenset[str]] = [
     # the controller's task-by-task check imports the testing helper, which drives a Controller
-    frozenset({"actionframes.controller", "actionframes.testing"}),
-    # the [walk] table reads the scenario's table reader
-    frozenset({"actionframes.scenario", "actionframes.walking.walk_table"}),
+    frozenset({"actionframes.control.controller", "actionframes.testing"}),
     # the model: Robot builds its Kinematics and places itself standing; both are typed on Robot
-    frozenset({"actionframes.robot", "actionframes.kinematics", "actionframes.placement"}),
+    frozenset({"actionframes.model.robot", "actionframes.model.kinematics", "actionframes.model.placement"}),
 ]
 
 
@@ -125,9 +123,9 @@ def test_the_graph_sees_every_kind_of_import():
     """Module level, local and TYPE_CHECKING imports are all edges (a graph without them
     would find no circle and prove nothing)."""
     graph = import_graph()
-    assert "actionframes.scenario" in graph["actionframes.runner"]  # module level
-    assert "actionframes.html_report" in graph["actionframes.runner"]  # inside a function
-    assert "actionframes.collision_potential" in graph["actionframes.criterion"]  # TYPE_CHECKING
+    assert "actionframes.scenario.definition" in graph["actionframes.run.runner"]  # module level
+    assert "actionframes.report.html" in graph["actionframes.run.runner"]  # inside a function
+    assert "actionframes.collision.potential" in graph["actionframes.descriptors.criterion"]  # TYPE_CHECKING
     assert "actionframes.parameters" in graph["actionframes.plugins.tasks.position"]  # from actionframes import m
 
 

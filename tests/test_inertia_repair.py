@@ -10,7 +10,7 @@ import trimesh
 from real_robots import ROBOTS
 
 from actionframes import Robot, URDFError
-from actionframes.geometry import Box, Capsule, Collision, ConvexMesh, Cylinder, Mesh, Sphere
+from actionframes.model.geometry import Box, Capsule, Collision, ConvexMesh, Cylinder, Mesh, Sphere
 from actionframes.physics import Simulation
 from actionframes.physics import pybullet as pb
 from actionframes.physics.inertia import geometry_inertia, pybullet_problem
@@ -156,9 +156,9 @@ balance = false
 
 
 def test_the_report_summary_and_page_list_the_repairs_and_strict_refuses(tmp_path):
-    from actionframes import runner
-    from actionframes import scenario as scenario_mod
-    from actionframes.html_report import report_html
+    from actionframes.report.html import report_html
+    from actionframes.run import runner
+    from actionframes.scenario import definition as scenario_mod
 
     (tmp_path / "arm.urdf").write_text(arm(BAD))
     path = tmp_path / "s.toml"

@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from actionframes.controller import INTERVAL_BLEND, Controller, interval_error
+from actionframes.control.controller import INTERVAL_BLEND, Controller, interval_error
 from actionframes.errors import ParameterError, ScenarioError
 from actionframes.plugins.tasks.angular_momentum import AngularMomentumTask
 from actionframes.plugins.tasks.com import ComTask
@@ -92,7 +92,7 @@ def test_velocity_level_tasks_take_no_interval(robot):
 
 
 def test_intervals_in_a_scenario(tmp_path):
-    from actionframes.scenario import build, load
+    from actionframes.scenario.definition import build, load
 
     text = """
 [robot]

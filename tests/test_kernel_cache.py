@@ -136,7 +136,7 @@ def test_an_unwritable_kernel_folder_warns_once_and_falls_back_to_a_temporary_on
 TICKS = '''
 from importlib import resources
 
-from actionframes.scenario import build, load
+from actionframes.scenario.definition import build, load
 
 scenario = load(str(resources.files("actionframes") / "scenarios" / "demo.toml"))
 controller = build(scenario).controller
@@ -180,19 +180,19 @@ def test_a_claimed_tick_compile_waits_for_the_process_holding_the_claim_and_says
     import threading
     import time
 
-    from actionframes import _compile_claims
+    from actionframes._jit import claims as _compile_claims
 
-    assert _compile_claims._claim_path("actionframes.tick", "_tick") is not None  # a kernel folder of ours
+    assert _compile_claims._claim_path("actionframes.control._tick", "_tick") is not None  # a kernel folder of ours
     told: list[tuple[str, float]] = []
     entered: list[float] = []
 
     def second() -> None:
-        with _compile_claims.claimed("actionframes.tick", "_tick"):
+        with _compile_claims.claimed("actionframes.control._tick", "_tick"):
             entered.append(time.perf_counter())
 
     _compile_claims.WAITING.append(lambda name, seconds: told.append((name, seconds)))
     try:
-        with _compile_claims.claimed("actionframes.tick", "_tick"):
+        with _compile_claims.claimed("actionframes.control._tick", "_tick"):
             released = time.perf_counter() + 1.0
             thread = threading.Thread(target=second)
             thread.start()
@@ -206,7 +206,7 @@ def test_a_claimed_tick_compile_waits_for_the_process_holding_the_claim_and_says
 
 
 def test_the_second_process_is_started_once_only_when_the_tick_is_not_cached(monkeypatch):
-    from actionframes import _compile_ahead
+    from actionframes.control import compile_ahead as _compile_ahead
 
     started: list[tuple[list[str], dict]] = []
 
@@ -232,7 +232,7 @@ def test_the_second_process_is_started_once_only_when_the_tick_is_not_cached(mon
     assert _compile_ahead.start() is not None
     assert _compile_ahead.start() is None  # once per process
     (args, env), = started
-    assert args[1:] == ["-m", "actionframes._compile_ahead"] and env[_compile_ahead.ENV_SWITCH] == "0"
+    assert args[1:] == ["-m", "actionframes.control.compile_ahead"] and env[_compile_ahead.ENV_SWITCH] == "0"
 
 
 @pytest.mark.slow
@@ -241,8 +241,9 @@ def test_the_tick_compiled_ahead_is_the_one_the_controller_calls():
     controller calls it with (or it would compile for nothing)."""
     from importlib import resources
 
-    from actionframes import _compile_ahead, tick
-    from actionframes.scenario import build, load
+    from actionframes.control import _tick as tick
+    from actionframes.control import compile_ahead as _compile_ahead
+    from actionframes.scenario.definition import build, load
 
     scenario = load(str(resources.files("actionframes") / "scenarios" / "demo.toml"))
     controller = build(scenario).controller

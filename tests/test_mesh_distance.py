@@ -15,11 +15,11 @@ from pybullet_model import PyBulletModel
 from real_robots import G1_URDF, PACKAGE
 from scipy.spatial.transform import Rotation
 
-from actionframes import distance as D
+from actionframes.collision import distance as D
 from actionframes.errors import URDFError
-from actionframes.geometry import Box, Capsule, Collision, ConvexMesh, Cylinder, Mesh, Sphere
-from actionframes.meshes import body_hull
-from actionframes.robot import Robot
+from actionframes.model.geometry import Box, Capsule, Collision, ConvexMesh, Cylinder, Mesh, Sphere
+from actionframes.model.meshes import body_hull
+from actionframes.model.robot import Robot
 from actionframes.spatial import matrix_to_quaternion
 
 PANDA_URDF = os.path.join(pybullet_data.getDataPath(), "franka_panda", "panda.urdf")

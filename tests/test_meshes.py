@@ -10,8 +10,8 @@ import trimesh
 from real_robots import ROBOTS
 
 from actionframes import Robot, URDFError
-from actionframes.geometry import Mesh
-from actionframes.meshes import UP_AXIS_ROTATIONS, collada_frame, convex_hull, file_vertices
+from actionframes.model.geometry import Mesh
+from actionframes.model.meshes import UP_AXIS_ROTATIONS, collada_frame, convex_hull, file_vertices
 from actionframes.physics.mesh_files import collision_file, is_binary_stl, visual_file
 
 ICUB_URDF = ROBOTS / "icub_description" / "robots" / "icub.urdf"

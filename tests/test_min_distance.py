@@ -1,5 +1,5 @@
 """The collision criterion's hard minimum distance ``d_min``: kept over a whole run by the
-active set of actionframes.min_distance (its rows joined to the top priority level) with
+active set of actionframes.control.min_distance (its rows joined to the top priority level) with
 the feet held, winning over the feet when they conflict, without effect on pairs beyond
 it, its rows against finite differences, the scenario key and bad values."""
 
@@ -9,17 +9,17 @@ import numpy as np
 import pytest
 
 import actionframes
-from actionframes.controller import Controller
-from actionframes.criterion import Criterion, CriterionValue, MinDistanceRows
+from actionframes.control.controller import Controller
+from actionframes.control.min_distance import keep_min_distances
+from actionframes.control.solver import Solver
+from actionframes.control.trajectory import LinearAttractor
+from actionframes.descriptors.criterion import Criterion, CriterionValue, MinDistanceRows
 from actionframes.errors import ParameterError, ScenarioError
-from actionframes.geometry import Collision, Sphere
-from actionframes.min_distance import keep_min_distances
+from actionframes.model.geometry import Collision, Sphere
 from actionframes.plugins.criteria.collision import CollisionAvoidance
 from actionframes.plugins.tasks.pose import PoseTask
 from actionframes.plugins.tasks.position import PositionTask
-from actionframes.scenario import build, parse
-from actionframes.solver import Solver
-from actionframes.trajectory import LinearAttractor
+from actionframes.scenario.definition import build, parse
 
 DT = 0.01
 D_MIN = 0.03

@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 from actionframes.errors import URDFError
-from actionframes.packages import find_package, resolve_uri
+from actionframes.model.packages import find_package, resolve_uri
 
 
 def make_package(folder: Path, name: str | None = None, mesh: str = "meshes/foot.stl") -> Path:

@@ -1,11 +1,11 @@
-"""actionframes.packing: many arrays as two for a compiled call, read back as views."""
+"""actionframes._jit.packing: many arrays as two for a compiled call, read back as views."""
 
 from __future__ import annotations
 
 import numpy as np
 from numba import njit
 
-from actionframes.packing import float_part, int_part, pack
+from actionframes._jit.packing import float_part, int_part, pack
 
 
 @njit

@@ -40,11 +40,11 @@ def test_the_example_runs_and_draws(tmp_path, capsys):
 def test_a_hard_minimum_distance_holds_between_mesh_links(runs):
     """The same reach with the potential off and ``d_min`` = 2 cm on the arm-base mesh pairs:
     the fingers stop at the bound (the blind reach goes 2 cm into the base)."""
-    from actionframes.controller import Controller
+    from actionframes.control.controller import Controller
+    from actionframes.control.trajectory import LinearAttractor
     from actionframes.plugins.criteria.collision import CollisionAvoidance
     from actionframes.plugins.criteria.joint_limits import JointLimits
     from actionframes.plugins.tasks.position import PositionTask
-    from actionframes.trajectory import LinearAttractor
 
     robot = panda.make_robot()
     c = Controller(robot, q0=panda.HOME)

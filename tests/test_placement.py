@@ -11,9 +11,9 @@ from pybullet_model import PyBulletModel
 from real_robots import G1_URDF, PACKAGE
 
 from actionframes import ParameterError, Robot, load_robot, robots
-from actionframes import scenario as scenario_mod
-from actionframes.geometry import Box, Cylinder, Mesh, Sphere
-from actionframes.placement import lowest_point, standing_configuration
+from actionframes.model.geometry import Box, Cylinder, Mesh, Sphere
+from actionframes.model.placement import lowest_point, standing_configuration
+from actionframes.scenario import definition as scenario_mod
 from actionframes.spatial import rpy_to_matrix
 
 CYL_RPY = (0.3, 0.2, 0.1)  # a generic tilt: the rim's lowest point is none of the 16 rim samples
@@ -198,7 +198,7 @@ ANKLES = ("left_ankle_pitch_joint", "right_ankle_pitch_joint")
 
 def _sole_bottom_span(robot, q, foot):
     """Height difference [m] between the foot spheres' bottoms (0 on a flat sole)."""
-    from actionframes.contact_geometry import floor_candidates
+    from actionframes.model.contact_geometry import floor_candidates
 
     kin = robot.kinematics(q)
     b = robot.body(foot)
@@ -210,7 +210,7 @@ def test_a_home_pose_that_pitches_both_soles_stands_on_flat_soles():
     """The G1's home with both ankles pitched 0.063 rad (as a real robot's SRDF pose does):
     the base is pitched back so that the four spheres under each foot touch the floor; a
     level base would leave it on its toes (10 mm higher at the heels)."""
-    from actionframes.placement import sole_tilts, support_bodies
+    from actionframes.model.placement import sole_tilts, support_bodies
 
     home = dict.fromkeys(ANKLES, 0.063)
     robot = load_robot(G1_URDF, floating_base=True, home=home)
@@ -228,8 +228,8 @@ def test_a_home_pose_that_pitches_both_soles_stands_on_flat_soles():
 
 
 def test_soles_tilted_unlike_each_other_share_the_residual_tilt():
-    from actionframes.placement import sole_tilts
-    from actionframes.setup_checks import tilted_soles
+    from actionframes.model.placement import sole_tilts
+    from actionframes.scenario.setup_checks import tilted_soles
 
     robot = load_robot(G1_URDF, floating_base=True, home={ANKLES[0]: 0.063})
     assert robot.q_home[4] == pytest.approx(-0.0315, abs=1e-12)
@@ -242,7 +242,7 @@ def test_soles_tilted_unlike_each_other_share_the_residual_tilt():
 
 def test_point_feet_are_not_levelled():
     """A quadruped's ball feet (meshes) have no sole: the base stays level."""
-    from actionframes.placement import is_point_foot, sole_tilts, support_bodies
+    from actionframes.model.placement import is_point_foot, sole_tilts, support_bodies
 
     robot = load_robot(PACKAGE / "robots" / "solo_description" / "robots" / "solo12.urdf", floating_base=True)
     feet = support_bodies(robot, robot.q_home)
@@ -257,8 +257,8 @@ def test_the_ankles_the_user_allows_make_the_soles_flat():
     ankle pitch takes it back (−0.3 rad) and the robot stands on both flat soles, no warning."""
     import warnings
 
-    from actionframes.placement import level_soles, sole_tilts
-    from actionframes.setup_checks import SetupWarning
+    from actionframes.model.placement import level_soles, sole_tilts
+    from actionframes.scenario.setup_checks import SetupWarning
 
     ankles = ["left_ankle_pitch_joint", "left_ankle_roll_joint", "right_ankle_pitch_joint", "right_ankle_roll_joint"]
     text = (f'[robot]\nurdf = "{G1_URDF}"\nfloating_base = true\nankles = {ankles!r}\n'.replace("'", '"')
@@ -286,7 +286,7 @@ def test_an_srdf_pose_keeps_its_heading_and_stands_on_flat_soles():
     but for the 1.8 mrad by which the pose rolls them apart."""
     from real_robots import ROBOTS
 
-    from actionframes.placement import sole_tilts
+    from actionframes.model.placement import sole_tilts
 
     urdf = ROBOTS / "icub_description" / "robots" / "icub.urdf"
     srdf = ROBOTS / "icub_description" / "srdf" / "icub.srdf"

@@ -7,9 +7,9 @@ import pytest
 
 import actionframes
 from actionframes import registry
+from actionframes.control._plan import DescriptorPlan, algebra_of
+from actionframes.descriptors.relative import RelativeKinematics
 from actionframes.errors import ParameterError
-from actionframes.plan import DescriptorPlan, algebra_of
-from actionframes.relative import RelativeKinematics
 
 TASKS = [
     ("pose", {"effector": "l_sole"}),
@@ -79,7 +79,7 @@ def test_a_third_party_task_on_the_algebra_joins_the_plan(robot):
 
 
 def test_a_plan_primes_its_algebra_tasks_from_one_call_and_the_controller_compiles_them_all(robot):
-    from actionframes.controller import Controller
+    from actionframes.control.controller import Controller
 
     feet = [registry.load_task("pose")(robot, effector=f) for f in ("l_sole", "r_sole")]
     hand = registry.load_task("position")(robot, effector="r_hand_tip")
@@ -122,7 +122,7 @@ class _HalfError(registry.load_task("position")):  # a task on the algebra with 
 
 
 def test_a_task_with_an_error_of_its_own_keeps_it(robot):
-    from actionframes.controller import Controller
+    from actionframes.control.controller import Controller
 
     own = _HalfError(robot, effector="r_hand_tip")
     plan = DescriptorPlan([registry.load_task("com")(robot), own])
@@ -139,7 +139,7 @@ def test_a_task_with_an_error_of_its_own_keeps_it(robot):
 def _reach(robot, whole: bool, monkeypatch):
     """The tick with every task in one plan call (the compiled tick), or (``whole=False``)
     the reference tick task by task."""
-    from actionframes import controller as C
+    from actionframes.control import controller as C
     from actionframes.testing import ReferenceSolver
 
     c = C.Controller(robot) if whole else C.Controller(robot, solver=ReferenceSolver(robot))

@@ -64,7 +64,7 @@ def test_left_out_when_autoload_is_disabled(monkeypatch):
 def test_used_by_the_whole_body_controller(robot):
     """The third-party task next to built-ins in one solve: the humanoid crouches until its
     head is 5 cm lower, feet and balance held."""
-    from actionframes.controller import Controller
+    from actionframes.control.controller import Controller
 
     Height = registry.load_task("height")
     head_home = robot.kinematics(robot.q_home).position("head")[2]

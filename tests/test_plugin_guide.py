@@ -66,8 +66,8 @@ def test_criteria_table_with_alpha_builds_the_guide_criterion():
     constructor of the guide's CentreJoints."""
     import numpy as np
 
-    from actionframes import scenario
-    from actionframes.controller import Controller
+    from actionframes.control.controller import Controller
+    from actionframes.scenario import definition as scenario
 
     text = GUIDE.read_text(encoding="utf-8")
     (table,) = [b for b in re.findall(r"^```toml\n(.*?)^```", text, flags=re.S | re.M) if "[[criteria]]" in b]

@@ -10,14 +10,14 @@ import numpy as np
 import pytest
 from scipy.optimize import minimize
 
-from actionframes.controller import Controller
+from actionframes.control.controller import Controller
+from actionframes.control.solver import Solver
+from actionframes.control.trajectory import LinearAttractor
 from actionframes.errors import ParameterError
 from actionframes.plugins.criteria.joint_limits import JointLimits
 from actionframes.plugins.tasks.com import ComTask
 from actionframes.plugins.tasks.pose import PoseTask
 from actionframes.plugins.tasks.position import PositionTask
-from actionframes.solver import Solver
-from actionframes.trajectory import LinearAttractor
 
 DT = 0.01
 FAR = np.array((1.5, -0.5, 1.2))  # 1.5 m from the right hand: out of reach with the feet planted
@@ -176,7 +176,7 @@ def test_priorities_are_validated(robot):
 
 def test_priority_in_a_scenario(tmp_path):
     from actionframes.errors import ScenarioError
-    from actionframes.scenario import build, load
+    from actionframes.scenario.definition import build, load
 
     text = """
 [robot]

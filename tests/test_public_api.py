@@ -41,8 +41,8 @@ def test_documented_entry_points_exist():
 
 
 def test_the_top_level_carries_what_the_readme_uses():
-    from actionframes.controller import Controller
-    from actionframes.geometry import Collision, Sphere
+    from actionframes.control.controller import Controller
+    from actionframes.model.geometry import Collision, Sphere
     from actionframes.registry import load_criterion, load_frame, load_task
 
     assert actionframes.Controller is Controller and actionframes.Collision is Collision
@@ -67,15 +67,21 @@ ROOT = Path(__file__).resolve().parents[1]
 OUTSIDE = ["plugins", "robots", "examples", "tests"]
 #: Known exceptions, each with its reason (to be removed when the reason goes).
 KNOWN = {
-    "tests/test_bad_input.py": "tests the kernels' compile note itself (actionframes._numba_cache)",
+    "tests/test_bad_input.py": "tests the kernels' compile note itself (actionframes._jit.cache)",
     "tests/test_kernel_cache.py": "tests the compile claims and the tick compiled ahead themselves "
-                                  "(actionframes._compile_claims, actionframes._compile_ahead)",
+                                  "(actionframes._jit.claims, actionframes.control.compile_ahead)",
+    "tests/test_plan.py": "tests the plan of the compiled tick itself (actionframes.control._plan)",
+    "tests/test_packing.py": "tests the packed arrays themselves (actionframes._jit.packing)",
+    "tests/test_borrowed.py": "tests the borrowed kernels themselves (actionframes._jit.borrowed)",
+    "tests/test_bad_input_robots_algebra_sweeps.py": "tests the plan's bad input (actionframes.control._plan)",
+    "tests/test_compiled_tick.py": "tests the compiled tick itself (actionframes.control._tick)",
+    "tests/benchmarks/test_bench_plan.py": "times the plan's kernel itself (actionframes.control._plan)",
 }
 
 
 def _private_imports(path: Path) -> list[str]:
     """``from M import _x`` of another module's underscore name, and imports of a
-    framework-private module (``actionframes._kernels``, ``from actionframes import _kernels``).
+    framework-private module (``actionframes.model._kernels``, ``from actionframes import _kernels``).
     A plugin package's own helper module (``from ._common import ...``) is its own business."""
     found = []
     for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"), filename=str(path))):
@@ -111,8 +117,8 @@ def test_no_module_outside_the_framework_imports_private_names():
 def test_the_private_import_check_finds_them(tmp_path, monkeypatch):
     monkeypatch.setattr(sys.modules[__name__], "ROOT", tmp_path)
     bad = tmp_path / "bad.py"
-    bad.write_text("from actionframes import _kernels\nfrom actionframes.relative import _core\n"
-                   "import actionframes._kernels\nfrom ._common import helper\n", encoding="utf-8")
+    bad.write_text("from actionframes import _kernels\nfrom actionframes.descriptors.relative import _core\n"
+                   "import actionframes.model._kernels\nfrom ._common import helper\n", encoding="utf-8")
     assert len(_private_imports(bad)) == 3
 
 

@@ -10,7 +10,7 @@ from real_robots import G1_URDF, ROBOTS
 
 from actionframes import Robot
 from actionframes.physics import Simulation
-from actionframes.runner import physics_model_lines
+from actionframes.run.runner import physics_model_lines
 
 ICUB = ROBOTS / "icub_description" / "robots" / "icub_reduced.urdf"
 

@@ -20,15 +20,15 @@ import numpy as np
 import pytest
 from real_robots import G1_URDF, TALOS_URDF
 
-from actionframes import runner
-from actionframes import scenario as sc
-from actionframes.contact_geometry import floor_candidates
 from actionframes.errors import ScenarioError
+from actionframes.model.contact_geometry import floor_candidates
+from actionframes.model.robot import Robot
 from actionframes.physics import FLOOR, Simulation
 from actionframes.physics import pybullet as pb
 from actionframes.physics.urdf_copy import resolved_collisions
 from actionframes.physics.validators import BalanceValidator, CollisionValidator, TrackingValidator
-from actionframes.robot import Robot
+from actionframes.run import runner
+from actionframes.scenario import definition as sc
 from actionframes.spatial import xyz_euler_to_matrix
 
 FEET = ["left_ankle_roll_link", "right_ankle_roll_link"]

@@ -12,18 +12,18 @@ from pathlib import Path
 import pytest
 
 from actionframes import registry
-from actionframes.criterion import Criterion
+from actionframes.descriptors.criterion import Criterion
+from actionframes.descriptors.frame import Frame
+from actionframes.descriptors.task import Task
 from actionframes.errors import ActionFramesError, PluginError, UnknownNameError
-from actionframes.frame import Frame
 from actionframes.registry import CRITERIA, FRAMES, TASKS, AutoloadPolicy, PluginRecord
-from actionframes.task import Task
 from actionframes.testing import fake_distribution
 
 EVERYTHING = AutoloadPolicy.everything()
 
 TASK_MODULE = '''
     import numpy as np
-    from actionframes.task import Task
+    from actionframes.descriptors.task import Task
 
 
     class Height(Task):
@@ -170,7 +170,7 @@ def test_plugin_of_the_wrong_base_class(site):
     with pytest.raises(PluginError) as info:
         registry.load(TASKS, "nota", [d], policy=EVERYTHING)
     assert str(info.value) == (
-        "wrong-dist[nota] (actionframes.tasks): wrong_mod.NotATask is not a subclass of actionframes.task.Task"
+        "wrong-dist[nota] (actionframes.tasks): wrong_mod.NotATask is not a subclass of actionframes.descriptors.task.Task"
     )
 
 
@@ -180,7 +180,7 @@ def test_task_registered_as_a_criterion_is_the_wrong_base_class(site):
         registry.load_criterion("height", distributions=[d], policy=EVERYTHING)
     assert str(info.value) == (
         "mixed-dist[height] (actionframes.criteria): mixed_mod.Height is not a subclass of "
-        "actionframes.criterion.Criterion"
+        "actionframes.descriptors.criterion.Criterion"
     )
 
 
@@ -190,7 +190,7 @@ def test_plugin_that_is_not_a_class(site):
         registry.load(TASKS, "fn", [d], policy=EVERYTHING)
     assert str(info.value) == (
         "func-dist[fn] (actionframes.tasks): make_task is not a class (got function); "
-        "expected a subclass of actionframes.task.Task"
+        "expected a subclass of actionframes.descriptors.task.Task"
     )
 
 

@@ -10,10 +10,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import actionframes
-from actionframes.errors import ParameterError, UnknownNameError
-from actionframes.frame import Frame, FrameJacobians, Pose
-from actionframes.frames import resolve_frame
-from actionframes.relative import (
+from actionframes.descriptors.frame import Frame, FrameJacobians, Pose
+from actionframes.descriptors.frame_resolver import resolve_frame
+from actionframes.descriptors.relative import (
     Evaluation,
     RelativeKinematics,
     frame_blocks,
@@ -24,6 +23,7 @@ from actionframes.relative import (
     transform_kernel,
     tree_arrays,
 )
+from actionframes.errors import ParameterError, UnknownNameError
 from actionframes.spatial import (
     axis_angle_to_matrix,
     euler_error,
@@ -303,7 +303,7 @@ def test_compiled_kernels_with_packs_equal_the_methods(robot):
 def test_points_jacobians_kernel_equals_the_checked_method(robot):
     """The points' Jacobians from the compiled kernel and tree_arrays, as a criterion's
     own code calls them, are the Kinematics method's, exactly; after objects are added too."""
-    from actionframes.geometry import Collision, Sphere
+    from actionframes.model.geometry import Collision, Sphere
 
     for grown in (False, True):
         r = actionframes.load_robot("humanoid")

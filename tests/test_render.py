@@ -10,9 +10,9 @@ import pytest
 from PIL import Image
 
 import actionframes as af
-from actionframes import render
 from actionframes.errors import ParameterError
 from actionframes.physics import Simulation
+from actionframes.report import render
 
 
 def test_png_round_trip_and_format(tmp_path):
@@ -88,7 +88,7 @@ def test_visuals_without_a_material_are_drawn_grey(tmp_path):
     """The visual without a material turns neutral grey; the red one (a named material) and
     the explicitly white one keep their colours (pixels of the three boxes, seen from the
     front: red, grey, white shaded)."""
-    from actionframes.camera import uncoloured_visuals
+    from actionframes.report.camera import uncoloured_visuals
 
     path = tmp_path / "boxes.urdf"
     path.write_text(TWO_BOXES)

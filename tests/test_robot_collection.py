@@ -14,8 +14,8 @@ from dataclasses import dataclass
 
 import pytest
 
-from actionframes import runner
-from actionframes import scenario as sc
+from actionframes.run import runner
+from actionframes.scenario import definition as sc
 
 ERD = "package://example-robot-data/robots/"
 

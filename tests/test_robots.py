@@ -358,8 +358,8 @@ def test_planar_arm_tip_is_at_the_known_position(client):
 
 # --- Placement: the humanoid's base pose is derived, not written down ---------------------
 def test_humanoid_base_pose_is_derived_by_standing_placement():
-    from actionframes.placement import lowest_point
-    from actionframes.robot import Robot
+    from actionframes.model.placement import lowest_point
+    from actionframes.model.robot import Robot
 
     desc = robots.get("humanoid")
     crouched = {**desc.home, **{f"{s}_{j}": v for s in "lr"

@@ -7,8 +7,8 @@ import textwrap
 import numpy as np
 import pytest
 
-from actionframes import scenario as sc
 from actionframes.errors import ScenarioError
+from actionframes.scenario import definition as sc
 
 GOOD = """
 [robot]

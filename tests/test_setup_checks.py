@@ -1,4 +1,4 @@
-"""Set-up checks (actionframes.setup_checks): an over-constrained priority level and tilted
+"""Set-up checks (actionframes.scenario.setup_checks): an over-constrained priority level and tilted
 soles are warned about at scenario set-up, naming the tasks and the soles."""
 
 from __future__ import annotations
@@ -10,8 +10,8 @@ import pytest
 from real_robots import G1_URDF, ROBOTS
 
 from actionframes import cli
-from actionframes import scenario as sc
-from actionframes.setup_checks import SetupWarning, overconstrained_levels
+from actionframes.scenario import definition as sc
+from actionframes.scenario.setup_checks import SetupWarning, overconstrained_levels
 
 SOLO = ROBOTS / "solo_description" / "robots" / "solo12.urdf"
 FEET = ("FL_FOOT", "FR_FOOT", "HL_FOOT", "HR_FOOT")

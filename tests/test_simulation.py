@@ -10,7 +10,7 @@ from real_robots import G1_URDF
 
 import actionframes as af
 from actionframes.errors import ParameterError, UnknownNameError, URDFError
-from actionframes.geometry import Box, Collision, Sphere
+from actionframes.model.geometry import Box, Collision, Sphere
 from actionframes.physics import FLOOR, Gains, Simulation
 from actionframes.physics import pybullet as pb
 from actionframes.physics.urdf_copy import NEGLIGIBLE_MASS

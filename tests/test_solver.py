@@ -10,13 +10,13 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import actionframes
+from actionframes.control.solver import Solver, SolveResult
 from actionframes.errors import ParameterError, UnknownNameError
 from actionframes.plugins.criteria.collision import CollisionAvoidance
 from actionframes.plugins.criteria.joint_limits import JointLimits
 from actionframes.plugins.tasks.com import ComTask
 from actionframes.plugins.tasks.pose import PoseTask
 from actionframes.plugins.tasks.position import PositionTask
-from actionframes.solver import Solver, SolveResult
 
 DT = 0.01
 
@@ -123,7 +123,7 @@ def test_metric_overrides(robot):
 
 def test_uncontrolled_dofs_stay_put():
     robot = actionframes.load_robot("humanoid")
-    from actionframes.geometry import Collision, Sphere
+    from actionframes.model.geometry import Collision, Sphere
 
     robot.add_object("ball", [Collision(Sphere(0.1))], position=(0.5, 0.0, 0.8), free=True)
     task = PositionTask(robot, effector="ball", reference="r_hand_tip")  # moves only through the arm

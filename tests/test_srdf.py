@@ -10,10 +10,10 @@ import pytest
 from real_robots import PANDA_SRDF, PANDA_URDF, TALOS_SRDF, TALOS_URDF
 
 from actionframes import LoadWarning, ParameterError, Robot, URDFError, load_robot
-from actionframes import scenario as scenario_mod
-from actionframes.placement import lowest_point
+from actionframes.model.placement import lowest_point
+from actionframes.model.srdf import parse_srdf
+from actionframes.scenario import definition as scenario_mod
 from actionframes.spatial import quaternion_to_matrix
-from actionframes.srdf import parse_srdf
 
 ARM = """<robot name="arm">
   <link name="base"><collision><geometry><box size="0.2 0.2 0.1"/></geometry></collision></link>

@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 
 from actionframes import Robot, robots
-from actionframes.geometry import Box, Capsule, Sphere
-from actionframes.urdf import parse_urdf
+from actionframes.model.geometry import Box, Capsule, Sphere
+from actionframes.model.urdf import parse_urdf
 
 pin = pytest.importorskip("pinocchio")
 mujoco = pytest.importorskip("mujoco")

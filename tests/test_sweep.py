@@ -18,8 +18,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from actionframes import cli, sweep, sweep_run
-from actionframes.scenario import parse
+from actionframes import cli
+from actionframes.scenario.definition import parse
+from actionframes.sweep import definition as sweep
+from actionframes.sweep import execution as sweep_run
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -283,7 +285,7 @@ def _png_pixels(path):
 
 
 def test_crash_and_timeout_are_recorded_and_the_sweep_goes_on(tmp_path, capsys, monkeypatch):
-    from actionframes import runner
+    from actionframes.run import runner
 
     real = runner.run
 
@@ -470,7 +472,7 @@ def test_one_axis_and_zipped_axes_draw_their_maps(tmp_path, capsys):
 def test_without_a_default_figure_the_map_has_the_outcome_only():
     from dataclasses import replace
 
-    from actionframes.sweep_map import figures_to_map
+    from actionframes.sweep.maps import figures_to_map
 
     s = replace(sweep.load(ROOT / "examples" / "reach_balance_map.toml"), map=())
     assert figures_to_map(s, ["variant", "tasks.reach.final_error", "balance.min_cop_margin"]) == [
@@ -498,7 +500,7 @@ def _reach_target(scenario):
 def _misbehaving_run(kind: str, z: float | None = None, real=None):
     """``runner.run`` for the variant with x = 0.23 (and ``z``, if given) doing ``kind``; the
     others go on to ``real`` (default: the real run)."""
-    from actionframes import runner
+    from actionframes.run import runner
 
     real = real or getattr(runner.run, "real", runner.run)
 
@@ -532,7 +534,7 @@ MISBEHAVIOURS = {"hang": ("timeout", "killed after"), "segfault": ("crashed", "S
 @pytest.mark.parametrize("kind", sorted(MISBEHAVIOURS))
 def test_a_variant_that_hangs_in_c_crashes_or_runs_out_of_memory_is_recorded_and_the_sweep_goes_on(
         tmp_path, capsys, monkeypatch, kind):
-    from actionframes import runner
+    from actionframes.run import runner
 
     if kind == "out of memory" and not Path("/proc/self/status").exists():
         pytest.skip("needs /proc (Linux)")
@@ -567,7 +569,7 @@ def test_on_dask_too_a_hang_or_a_segfault_is_the_variants_status(tmp_path):
     loaded = sweep.load(path)
 
     def misbehave():  # on each worker: z = 0.8 hangs, z = 0.9 segfaults (for x = 0.23)
-        from actionframes import runner
+        from actionframes.run import runner
 
         runner.run = _misbehaving_run("segfault", z=0.9, real=_misbehaving_run("hang", z=0.8))
 

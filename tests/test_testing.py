@@ -9,9 +9,9 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from actionframes import registry
-from actionframes.criterion import Criterion, CriterionValue
-from actionframes.frame import Frame, FrameJacobians, Pose
-from actionframes.task import Task
+from actionframes.descriptors.criterion import Criterion, CriterionValue
+from actionframes.descriptors.frame import Frame, FrameJacobians, Pose
+from actionframes.descriptors.task import Task
 from actionframes.testing import (
     ConformanceError,
     ConformanceReport,
@@ -246,5 +246,5 @@ def test_plugin_class_contract():
     with pytest.raises(ConformanceError, match="parameter 'level' is positional-only"):
         check_plugin_class(Positional, registry.CRITERIA)
 
-    with pytest.raises(ConformanceError, match=r"test_testing.HandPosition is not a subclass of actionframes.frame.Frame"):
+    with pytest.raises(ConformanceError, match=r"test_testing.HandPosition is not a subclass of actionframes.descriptors.frame.Frame"):
         check_plugin_class(HandPosition, registry.FRAMES)

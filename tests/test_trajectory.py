@@ -8,8 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from actionframes.errors import ParameterError, UnknownNameError
-from actionframes.trajectory import (
+from actionframes.control.trajectory import (
     JerkLimited,
     LinearAttractor,
     MinimumJerk,
@@ -18,6 +17,7 @@ from actionframes.trajectory import (
     TargetGenerator,
     make_generator,
 )
+from actionframes.errors import ParameterError, UnknownNameError
 
 DT = 0.001
 
@@ -219,7 +219,7 @@ def test_angle_goals_are_reached_the_short_way(kind):
 
 def test_the_controller_marks_angle_components():
     import actionframes
-    from actionframes.controller import Controller
+    from actionframes.control.controller import Controller
     from actionframes.plugins.tasks.euler import EulerTask
     from actionframes.plugins.tasks.position import PositionTask
 

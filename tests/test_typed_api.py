@@ -14,7 +14,7 @@ import pkgutil
 import actionframes
 
 #: Modules that are run as scripts or only hold kernels, not API.
-SKIPPED = {"actionframes._kernels", "actionframes.physics._pybullet"}
+SKIPPED = {"actionframes.model._kernels", "actionframes.physics._pybullet"}
 
 
 def public_modules() -> list[str]:
@@ -51,7 +51,7 @@ def public_api_gaps(module_name: str) -> list[str]:
                     member = member.__func__
                 elif isinstance(member, property):
                     member = member.fget
-                if inspect.isfunction(member):
+                if inspect.isfunction(member) and member.__module__ == module_name:  # not typing.Protocol's __init__
                     gaps += missing_annotations(member, f"{module_name}.{name}.{attr}")
         elif inspect.isfunction(value):
             gaps += missing_annotations(value, f"{module_name}.{name}")

@@ -13,9 +13,9 @@ import trimesh
 from real_robots import G1_URDF, PACKAGE, TALOS_URDF
 
 from actionframes import ConfigurationError, LoadWarning, ParameterError, Robot, UnknownNameError, URDFError, load_robot
-from actionframes.geometry import Box, Capsule, Collision, Mesh, Sphere
-from actionframes.meshes import convex_hull
-from actionframes.urdf import Inertial, parse_urdf, parse_urdf_string
+from actionframes.model.geometry import Box, Capsule, Collision, Mesh, Sphere
+from actionframes.model.meshes import convex_hull
+from actionframes.model.urdf import Inertial, parse_urdf, parse_urdf_string
 
 TWO_LINK = """<robot name="two">
   <link name="base"><inertial><mass value="1"/><inertia ixx="0.1" iyy="0.1" izz="0.1"/></inertial>

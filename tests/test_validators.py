@@ -14,7 +14,6 @@ import numpy as np
 import pytest
 
 import actionframes as af
-from actionframes import scenario
 from actionframes.errors import ParameterError, UnknownNameError
 from actionframes.physics import Simulation
 from actionframes.physics.validators import (
@@ -25,6 +24,7 @@ from actionframes.physics.validators import (
     Verdict,
 )
 from actionframes.physics.validators.balance import convex_hull, polygon_margin
+from actionframes.scenario import definition as scenario
 from actionframes.spatial import matrix_to_xyz_euler
 
 ROBOT = af.load_robot("humanoid")

@@ -10,9 +10,9 @@ from real_robots import G1_URDF
 
 import actionframes
 from actionframes.errors import ScenarioError
-from actionframes.kinematics import Kinematics
+from actionframes.model.kinematics import Kinematics
 from actionframes.physics.validators.balance import polygon_margin
-from actionframes.scenario import build, parse
+from actionframes.scenario.definition import build, parse
 from actionframes.walking import (
     Footstep,
     PaceLimits,
@@ -218,8 +218,8 @@ def test_walk_table_builds_the_driver_and_names_bad_keys():
 def test_the_stride_sweep_and_the_walking_examples_build():
     from pathlib import Path
 
-    from actionframes import sweep
-    from actionframes.scenario import load
+    from actionframes.scenario.definition import load
+    from actionframes.sweep import definition as sweep
 
     examples = Path(__file__).resolve().parents[1] / "examples"
     s = sweep.load(examples / "walk_stride_map.toml")  # every variant parsed, every axis value built

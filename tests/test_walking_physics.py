@@ -6,8 +6,8 @@ from pathlib import Path
 
 import pytest
 
-from actionframes.runner import run, summary
-from actionframes.scenario import load
+from actionframes.run.runner import run, summary
+from actionframes.scenario.definition import load
 
 HERE = Path(__file__).parent
 SCENARIOS = HERE / "scenarios"
@@ -104,7 +104,7 @@ def test_the_walk_without_the_legs_deflection_lands_early_and_fails_the_turn():
     lands while still descending, the weight jumps onto it and the CoP reaches an edge."""
     import tomllib
 
-    from actionframes.scenario import parse
+    from actionframes.scenario.definition import parse
 
     raw = (EXAMPLES / "walk_turn_in_place.toml").read_text()
     assert tomllib.loads(raw)["walk"]["deflection"] > 0

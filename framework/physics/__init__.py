@@ -3,8 +3,8 @@ validators that judge what it did (balance, collisions, tracking)."""
 
 from __future__ import annotations
 
-from ._pybullet import pb as pybullet  # PyBullet, imported without its build-time banner
-from .inertia import InertiaRepair
-from .simulation import FLOOR, STIFFNESS, Contact, Gains, SimState, Simulation
+from actionframes.physics._pybullet import pb as pybullet  # PyBullet, imported without its build-time banner
+from actionframes.physics.inertia import InertiaRepair
+from actionframes.physics.simulation import FLOOR, STIFFNESS, Contact, Gains, SimState, Simulation
 
 __all__ = ["Simulation", "SimState", "Gains", "Contact", "FLOOR", "STIFFNESS", "InertiaRepair", "pybullet"]

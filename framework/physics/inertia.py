@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from ..geometry import Box, Capsule, Collision, ConvexMesh, Cylinder, Mesh, Sphere
+from actionframes.model.geometry import Box, Capsule, Collision, ConvexMesh, Cylinder, Mesh, Sphere
 
 #: A link whose largest principal moment is below mass × this² [m] has, for its mass, no
 #: rotational inertia (a radius of gyration under a millimetre): a point mass.

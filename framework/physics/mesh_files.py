@@ -1,11 +1,11 @@
 """Mesh files PyBullet reads as the controller does: anything else written out as binary STL.
 
 PyBullet reads a binary STL as the convex hull of its vertices, like
-:mod:`actionframes.meshes`. Other files it reads differently: a COLLADA file without its
+:mod:`actionframes.model.meshes`. Other files it reads differently: a COLLADA file without its
 ``<up_axis>`` and ``<unit>`` (a Y-up humanoid's thighs point forward), an OBJ as one hull
 per object instead of one for the file, an ASCII STL not at all. For those the physics copy
 names a binary STL holding what the controller uses: the hull of the file's vertices as
-:func:`actionframes.meshes.file_vertices` reads them (collision), or the whole mesh turned
+:func:`actionframes.model.meshes.file_vertices` reads them (collision), or the whole mesh turned
 and scaled the same way (visual; only where the file's conventions change its geometry).
 
 The files are cached (``ACTIONFRAMES_CACHE``, else ``$XDG_CACHE_HOME/actionframes`` or
@@ -25,9 +25,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import URDFError
-from ..geometry import Mesh
-from ..meshes import collada_frame, convex_hull, file_vertices
+from actionframes.errors import URDFError
+from actionframes.model.geometry import Mesh
+from actionframes.model.meshes import collada_frame, convex_hull, file_vertices
 
 #: Bumped when the written files change, so that older cached ones are not reused.
 FORMAT_VERSION = "1"

@@ -19,7 +19,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 if TYPE_CHECKING:  # pragma: no cover
-    from ..robot import Robot
+    from actionframes.model.robot import Robot
 
 #: Holding torque margin over the whole weight at the lever of the moved subtree.
 MARGIN = 2.0

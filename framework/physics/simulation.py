@@ -44,19 +44,13 @@ import numpy as np
 import pybullet_data
 from numpy.typing import ArrayLike, NDArray
 
-from ..errors import ParameterError, UnknownNameError
-from ..geometry import Box, Capsule, Cylinder, Mesh, Sphere
-from ..spatial import (
-    matrix_to_quaternion,
-    matrix_to_xyz_euler,
-    quaternion_to_matrix,
-    xyz_euler_to_matrix,
-)
-from ._pybullet import captured_output, pb
-from .inertia import InertiaRepair
-from .joint_damping import DampingCap, damping_caps
-from .motors import motor_forces
-from .self_collision import (
+from actionframes.errors import ParameterError, UnknownNameError
+from actionframes.model.geometry import Box, Capsule, Cylinder, Mesh, Sphere
+from actionframes.physics._pybullet import captured_output, pb
+from actionframes.physics.inertia import InertiaRepair
+from actionframes.physics.joint_damping import DampingCap, damping_caps
+from actionframes.physics.motors import motor_forces
+from actionframes.physics.self_collision import (
     DEFAULT,
     RANGE_DEPTH,
     RANGE_SAMPLES,
@@ -66,10 +60,11 @@ from .self_collision import (
     sibling_pairs,
     structural_exclusions,
 )
-from .urdf_copy import PyBulletURDF
+from actionframes.physics.urdf_copy import PyBulletURDF
+from actionframes.spatial import matrix_to_quaternion, matrix_to_xyz_euler, quaternion_to_matrix, xyz_euler_to_matrix
 
 if TYPE_CHECKING:
-    from ..robot import Robot
+    from actionframes.model.robot import Robot
 
 #: Name of the ground plane in contacts and allowed pairs.
 FLOOR = "floor"

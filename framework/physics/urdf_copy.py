@@ -4,7 +4,7 @@ What in real URDFs makes PyBullet load a different robot, and what the copy does
 
 * mesh references (``package://PKG/...``, ``file://``, paths relative to the URDF) that
   PyBullet cannot resolve: it fails with an opaque "Cannot load URDF file". The copy names
-  every mesh by its absolute path (:func:`actionframes.packages.resolve_uri`, with the
+  every mesh by its absolute path (:func:`actionframes.model.packages.resolve_uri`, with the
   robot's ``urdf_path`` and ``package_dirs``); a missing mesh is a
   :class:`~actionframes.errors.URDFError` naming the mesh, the link and where it looked.
 * links without ``<inertial>`` get 1 kg and unit inertia in PyBullet (the Unitree G1 has
@@ -32,16 +32,16 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..errors import ParameterError, URDFError
-from ..geometry import Mesh
-from ..meshes import body_hull
-from ..packages import resolve_uri
-from ..spatial import rpy_to_matrix
-from .inertia import INERTIA_MODES, InertiaRepair, geometry_inertia, pybullet_problem
-from .mesh_files import collision_file, visual_file
+from actionframes.errors import ParameterError, URDFError
+from actionframes.model.geometry import Mesh
+from actionframes.model.meshes import body_hull
+from actionframes.model.packages import resolve_uri
+from actionframes.physics.inertia import INERTIA_MODES, InertiaRepair, geometry_inertia, pybullet_problem
+from actionframes.physics.mesh_files import collision_file, visual_file
+from actionframes.spatial import rpy_to_matrix
 
 if TYPE_CHECKING:  # pragma: no cover
-    from ..robot import Robot
+    from actionframes.model.robot import Robot
 
 #: Mass [kg] given to links without one: PyBullet would give them 1 kg.
 NEGLIGIBLE_MASS = 1e-3

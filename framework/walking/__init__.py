@@ -2,13 +2,13 @@
 pendulum), swing trajectories, and a driver that gives the whole-body controller its
 feet and COM targets tick by tick."""
 
-from .dcm import ComSample, DcmPattern
-from .feet import Feet, SoleRectangle, feet_of
-from .footsteps import Footstep, FootstepPlan, WalkPlanError, explicit_steps, repeated_steps
-from .limits import StepLimits, check_plan
-from .pattern import PaceLimits, WalkPattern, WalkSample, support_polygon
-from .schedule import ContactInterval, ContactSchedule, Landing
-from .timing import Phase, Timing, phases_of
+from actionframes.walking.dcm import ComSample, DcmPattern
+from actionframes.walking.feet import Feet, SoleRectangle, feet_of
+from actionframes.walking.footsteps import Footstep, FootstepPlan, WalkPlanError, explicit_steps, repeated_steps
+from actionframes.walking.limits import StepLimits, check_plan
+from actionframes.walking.pattern import PaceLimits, WalkPattern, WalkSample, support_polygon
+from actionframes.walking.schedule import ContactInterval, ContactSchedule, Landing
+from actionframes.walking.timing import Phase, Timing, phases_of
 
 __all__ = ["ComSample", "DcmPattern", "Feet", "SoleRectangle", "feet_of", "Footstep", "FootstepPlan",
            "WalkPlanError", "explicit_steps", "repeated_steps", "StepLimits", "check_plan", "PaceLimits",

@@ -28,8 +28,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..parameters import number
-from .timing import Phase
+from actionframes.parameters import number
+from actionframes.walking.timing import Phase
 
 GRAVITY = 9.81
 

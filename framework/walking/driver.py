@@ -19,16 +19,16 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
-from ..errors import ParameterError
-from ..parameters import number
-from ..spatial import rot_z
-from .footsteps import SIDES
-from .pattern import WalkPattern
-from .schedule import ContactSchedule
-from .targets import PatternTarget, PatternTargets
+from actionframes.errors import ParameterError
+from actionframes.parameters import number
+from actionframes.spatial import rot_z
+from actionframes.walking.footsteps import SIDES
+from actionframes.walking.pattern import WalkPattern
+from actionframes.walking.schedule import ContactSchedule
+from actionframes.walking.targets import PatternTarget, PatternTargets
 
 if TYPE_CHECKING:  # pragma: no cover
-    from ..controller import Controller
+    from actionframes.control.controller import Controller
 
 #: The names of the tasks a walk adds, by role.
 TASK_NAMES = {"left": "walk_left_foot", "right": "walk_right_foot", "com": "walk_com", "upper_body": "walk_upper_body"}
@@ -51,10 +51,10 @@ class Walk:
 
     def __init__(self, controller: Controller, pattern: WalkPattern, *, upper_body: str | None = None,
                  begin: float = 0.0, names: dict[str, str] | None = None, com_through: str = "base"):
-        from ..plugins.tasks.com import ComTask
-        from ..plugins.tasks.euler import EulerTask
-        from ..plugins.tasks.pose import PoseTask
-        from ..plugins.tasks.position import PositionTask
+        from actionframes.plugins.tasks.com import ComTask
+        from actionframes.plugins.tasks.euler import EulerTask
+        from actionframes.plugins.tasks.pose import PoseTask
+        from actionframes.plugins.tasks.position import PositionTask
 
         self.controller, self.pattern = controller, pattern
         self.begin = number(begin, "begin", "Walk", low=0.0, unit="s")
@@ -70,7 +70,7 @@ class Walk:
         tilt = None
         if upper_body is not None:
             if upper_body not in robot.body_names:
-                from ..errors import UnknownNameError
+                from actionframes.errors import UnknownNameError
 
                 raise UnknownNameError("upper body", upper_body, list(robot.body_names), where="the walk")
             R0 = np.asarray(controller.kinematics.rotation(upper_body))

@@ -15,13 +15,13 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..contact_geometry import floor_candidates
-from ..errors import UnknownNameError
-from ..kinematics import Kinematics
-from ..physics.urdf_copy import resolved_collisions
-from ..robot import Robot
-from ..spatial import rot_z
-from .footsteps import SIDES, Footstep, WalkPlanError
+from actionframes.errors import UnknownNameError
+from actionframes.model.contact_geometry import floor_candidates
+from actionframes.model.kinematics import Kinematics
+from actionframes.model.robot import Robot
+from actionframes.physics.urdf_copy import resolved_collisions
+from actionframes.spatial import rot_z
+from actionframes.walking.footsteps import SIDES, Footstep, WalkPlanError
 
 
 @dataclass(frozen=True)

@@ -16,8 +16,8 @@ from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from ..errors import ParameterError
-from ..parameters import number
+from actionframes.errors import ParameterError
+from actionframes.parameters import number
 
 #: The two sides a footstep can belong to.
 SIDES = ("left", "right")

@@ -13,9 +13,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..parameters import number
-from .feet import Feet
-from .footsteps import Footstep, FootstepPlan, WalkPlanError
+from actionframes.parameters import number
+from actionframes.walking.feet import Feet
+from actionframes.walking.footsteps import Footstep, FootstepPlan, WalkPlanError
 
 #: Rounding allowance of the bounds [m, rad]: a step of exactly the bound passes.
 EPS = 1e-9

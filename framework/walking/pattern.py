@@ -14,15 +14,15 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..parameters import number
-from ..physics.validators.balance import convex_hull, polygon_margin
-from .dcm import GRAVITY, DcmPattern
-from .feet import Feet
-from .footsteps import SIDES, Footstep, FootstepPlan, WalkPlanError, wrap_angle
-from .limits import StepLimits, check_plan, describe
-from .schedule import ContactInterval, ContactSchedule, Landing
-from .swing import min_jerk, peak_speed, swing_point
-from .timing import Phase, Timing, phases_of
+from actionframes.parameters import number
+from actionframes.physics.validators.balance import convex_hull, polygon_margin
+from actionframes.walking.dcm import GRAVITY, DcmPattern
+from actionframes.walking.feet import Feet
+from actionframes.walking.footsteps import SIDES, Footstep, FootstepPlan, WalkPlanError, wrap_angle
+from actionframes.walking.limits import StepLimits, check_plan, describe
+from actionframes.walking.schedule import ContactInterval, ContactSchedule, Landing
+from actionframes.walking.swing import min_jerk, peak_speed, swing_point
+from actionframes.walking.timing import Phase, Timing, phases_of
 
 
 @dataclass(frozen=True)

@@ -9,7 +9,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass, replace
 
-from .footsteps import Footstep
+from actionframes.walking.footsteps import Footstep
 
 
 @dataclass(frozen=True)

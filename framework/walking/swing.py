@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import math
 
-from .footsteps import Footstep, wrap_angle
+from actionframes.walking.footsteps import Footstep, wrap_angle
 
 #: Share of the swing, at each end, during which the foot only rises or lands.
 LIFT_SHARE = 0.15

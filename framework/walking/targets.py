@@ -13,12 +13,12 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
-from ..spatial import matrix_to_xyz_euler, rot_z
-from ..trajectory import TargetGenerator
-from .pattern import WalkPattern
+from actionframes.control.trajectory import TargetGenerator
+from actionframes.spatial import matrix_to_xyz_euler, rot_z
+from actionframes.walking.pattern import WalkPattern
 
 if TYPE_CHECKING:  # pragma: no cover
-    from ..controller import Controller
+    from actionframes.control.controller import Controller
 
 #: The roles a generator can play.
 ROLES = ("left", "right", "com", "base", "upper_body")

@@ -14,9 +14,9 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from ..parameters import number
-from .feet import Feet
-from .footsteps import Footstep, FootstepPlan, WalkPlanError
+from actionframes.parameters import number
+from actionframes.walking.feet import Feet
+from actionframes.walking.footsteps import Footstep, FootstepPlan, WalkPlanError
 
 
 @dataclass(frozen=True)

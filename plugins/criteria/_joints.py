@@ -9,13 +9,12 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
-from actionframes.base_rotation import angle_rates
-from actionframes.errors import ParameterError, UnknownNameError
-from actionframes.robot import UNBOUNDED_RANGE
+from actionframes.model.base_rotation import angle_rates
+from actionframes.model.robot import UNBOUNDED_RANGE
+from actionframes.plugin_api import ParameterError, UnknownNameError
 
 if TYPE_CHECKING:  # pragma: no cover
-    from actionframes.kinematics import Kinematics
-    from actionframes.robot import Robot
+    from actionframes.plugin_api import Kinematics, Robot
 
 
 def readonly(a: NDArray) -> NDArray:
@@ -99,7 +98,7 @@ def touched_angles(robot: Robot, idx: NDArray[np.int64]) -> tuple[int, ...]:
 def in_body_rates(kin: Kinematics, g: NDArray[np.float64], angles: tuple[int, ...]) -> None:
     """Turn the gradient's entries for floating bodies' angles (∂H/∂(a, b, c)) into the
     controller's body-rate convention, ∂H/∂ω = Tᵀ ∂H/∂(a, b, c) (T of
-    :func:`~actionframes.base_rotation.angle_rates`), in place; nothing for a
+    :func:`~actionframes.model.base_rotation.angle_rates`), in place; nothing for a
     ``"coordinates"`` Kinematics."""
     if kin.base_velocity == "body":
         for d in angles:

@@ -8,15 +8,20 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from actionframes.collision_potential import CollisionPotential, CollisionValue
-from actionframes.criterion import Criterion, MinDistanceRows
-from actionframes.distance import BodyPairs, pairs_between
-from actionframes.errors import ParameterError, UnknownNameError
 from actionframes.parameters import number
+from actionframes.plugin_api import (
+    BodyPairs,
+    CollisionPotential,
+    CollisionValue,
+    Criterion,
+    MinDistanceRows,
+    ParameterError,
+    UnknownNameError,
+    pairs_between,
+)
 
 if TYPE_CHECKING:  # pragma: no cover
-    from actionframes.kinematics import Kinematics
-    from actionframes.robot import Robot
+    from actionframes.plugin_api import Kinematics, Robot
 
 
 def _body(robot: Robot, value: Any, param: str, owner: str) -> str:
@@ -116,7 +121,7 @@ class CollisionAvoidance(Criterion):
     zero point Jacobians; one held by the robot (an object attached to a hand) moves
     with the hand's joints; the dofs of free objects get gradient entries too (the solver
     leaves them out). The cost and gradient are the framework's
-    :class:`~actionframes.collision_potential.CollisionPotential`, which the controller's
+    :class:`~actionframes.collision.potential.CollisionPotential`, which the controller's
     compiled tick computes in its own call when the criterion has no ``d_min``.
 
     With ``center_weight = 1`` H is the paper's eq. (9) literally; the default 0.1 keeps
@@ -144,7 +149,7 @@ class CollisionAvoidance(Criterion):
             mapping; pairs not named have none). The controller keeps d + J_d Δq ≥ d_min
             for these pairs as equalities while they bind, solved with the top priority level
             (above it when there is one level only; see
-            :meth:`min_distance_rows` and :mod:`actionframes.min_distance`). None
+            :meth:`min_distance_rows` and :mod:`actionframes.control.min_distance`). None
             (default): no hard minimum.
     """
 
@@ -209,7 +214,7 @@ class CollisionAvoidance(Criterion):
 
     def collision_potential(self) -> CollisionPotential:
         """The criterion's form: the compiled tick computes it in its call (see
-        :meth:`~actionframes.criterion.Criterion.collision_potential`)."""
+        :meth:`~actionframes.descriptors.criterion.Criterion.collision_potential`)."""
         return self._potential
 
     @property

@@ -7,14 +7,12 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from actionframes.criterion import Criterion, CriterionValue, JointQuadratic
-from actionframes.errors import ParameterError
+from actionframes.plugin_api import Criterion, CriterionValue, JointQuadratic, ParameterError
 
 from ._joints import in_body_rates, joint_list, per_joint, ranges, readonly, touched_angles
 
 if TYPE_CHECKING:  # pragma: no cover
-    from actionframes.kinematics import Kinematics
-    from actionframes.robot import Robot
+    from actionframes.plugin_api import Kinematics, Robot
 
 
 class JointLimits(Criterion):

@@ -8,13 +8,11 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from actionframes import parameters as par
-from actionframes.frame import Frame, FrameJacobians, Pose
-from actionframes.relative import Attachment
+from actionframes.plugin_api import Attachment, Frame, FrameJacobians, Pose
 from actionframes.spatial import rpy_to_matrix
 
 if TYPE_CHECKING:  # pragma: no cover
-    from actionframes.kinematics import Kinematics
-    from actionframes.robot import Robot
+    from actionframes.plugin_api import Kinematics, Robot
 
 
 class BodyFrame(Frame):

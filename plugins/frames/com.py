@@ -7,11 +7,10 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from actionframes import parameters as par
-from actionframes.errors import ParameterError
-from actionframes.frame import DerivedFrame, FrameForm
+from actionframes.plugin_api import DerivedFrame, FrameForm, ParameterError
 
 if TYPE_CHECKING:  # pragma: no cover
-    from actionframes.robot import Robot
+    from actionframes.plugin_api import Robot
 
 
 def mass_bodies(robot: Robot, root: str | None, param: str, owner: str) -> np.ndarray:

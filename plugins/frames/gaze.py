@@ -6,12 +6,11 @@ from typing import TYPE_CHECKING
 
 from numpy.typing import ArrayLike
 
-from actionframes.frame import Frame
-
-from .body import BodyFrame
+from actionframes.plugin_api import Frame
+from actionframes.plugins.frames.body import BodyFrame
 
 if TYPE_CHECKING:  # pragma: no cover
-    from actionframes.robot import Robot
+    from actionframes.plugin_api import Robot
 
 
 class GazeFrame(BodyFrame):

@@ -8,11 +8,10 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from actionframes import parameters as par
-from actionframes.errors import ParameterError
-from actionframes.frame import DerivedFrame, FrameForm
+from actionframes.plugin_api import DerivedFrame, FrameForm, ParameterError
 
 if TYPE_CHECKING:  # pragma: no cover
-    from actionframes.robot import Robot
+    from actionframes.plugin_api import Robot
 
 
 def _names(value: object, key: str, owner: str) -> list[str]:

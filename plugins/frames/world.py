@@ -6,13 +6,11 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from actionframes.frame import Frame, FrameJacobians, Pose
 from actionframes.parameters import read_only
-from actionframes.relative import Attachment
+from actionframes.plugin_api import Attachment, Frame, FrameJacobians, Pose
 
 if TYPE_CHECKING:  # pragma: no cover
-    from actionframes.kinematics import Kinematics
-    from actionframes.robot import Robot
+    from actionframes.plugin_api import Kinematics, Robot
 
 
 _POSE = Pose(read_only(np.eye(3)), read_only(np.zeros(3)))

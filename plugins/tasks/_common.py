@@ -1,5 +1,5 @@
 """What the built-in task descriptors share (not a plugin): parameter helpers on top of
-:class:`actionframes.descriptor.EvaluatedTask`, and the momentum tasks' common part."""
+:class:`actionframes.descriptors.evaluated_task.EvaluatedTask`, and the momentum tasks' common part."""
 
 from __future__ import annotations
 
@@ -9,19 +9,15 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from actionframes import descriptor
-from actionframes.frame import Frame
-from actionframes.frames import resolve_frame
-from actionframes.relative import Evaluation
-from actionframes.task_form import TaskForm
+from actionframes.descriptors import evaluated_task as descriptor
+from actionframes.plugin_api import Evaluation, Frame, TaskForm, resolve_frame
 
 if TYPE_CHECKING:  # pragma: no cover
-    from actionframes.kinematics import Kinematics
-    from actionframes.robot import Robot
+    from actionframes.plugin_api import Kinematics, Robot
 
 
 class EvaluatedTask(descriptor.EvaluatedTask):
-    """:class:`actionframes.descriptor.EvaluatedTask` with the built-ins' parameter helpers."""
+    """:class:`actionframes.descriptors.evaluated_task.EvaluatedTask` with the built-ins' parameter helpers."""
 
     # -- shared parameter handling -----------------------------------------------------------
     def _frame(self, robot: Robot, spec: Any, param: str) -> Frame:

@@ -8,14 +8,13 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from actionframes import parameters as par
+from actionframes.plugin_api import RelativeKinematics, same_rotation
 from actionframes.plugins.frames.com import mass_bodies
-from actionframes.relative import RelativeKinematics, same_rotation
 
 from ._common import EvaluatedTask, frame_text
 
 if TYPE_CHECKING:  # pragma: no cover
-    from actionframes.kinematics import Kinematics
-    from actionframes.robot import Robot
+    from actionframes.plugin_api import Kinematics, Robot
 
 
 class ComTask(EvaluatedTask):
@@ -54,7 +53,7 @@ class ComTask(EvaluatedTask):
         self._rel = RelativeKinematics(robot, None, self.reference, self.expressed_in, com_bodies=bodies, rows=rows,
                                        owner=owner)
         self._run = self._rel.evaluator("position")
-        self.algebra = (self._rel, "position")  # for plans (actionframes.plan)
+        self.algebra = (self._rel, "position")  # for plans (actionframes.control._plan)
 
     def evaluate(self, kin: Kinematics) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         return self._run(kin)

@@ -7,15 +7,18 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from actionframes.collision_potential import CollisionPotential
-from actionframes.distance import BodyPairs, collision_bodies
-from actionframes.errors import ParameterError, UnknownNameError
-from actionframes.task import Task
-from actionframes.task_form import TaskForm
+from actionframes.plugin_api import (
+    BodyPairs,
+    CollisionPotential,
+    ParameterError,
+    Task,
+    TaskForm,
+    UnknownNameError,
+    collision_bodies,
+)
 
 if TYPE_CHECKING:  # pragma: no cover
-    from actionframes.kinematics import Kinematics
-    from actionframes.robot import Robot
+    from actionframes.plugin_api import Kinematics, Robot
 
 
 class DistanceTask(Task):

@@ -8,14 +8,13 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from actionframes import parameters as par
-from actionframes.relative import RelativeKinematics, same_rotation
+from actionframes.plugin_api import RelativeKinematics, same_rotation
 from actionframes.spatial import euler_error
 
 from ._common import EvaluatedTask, frame_text
 
 if TYPE_CHECKING:  # pragma: no cover
-    from actionframes.kinematics import Kinematics
-    from actionframes.robot import Robot
+    from actionframes.plugin_api import Kinematics, Robot
 
 
 class EulerTask(EvaluatedTask):
@@ -60,7 +59,7 @@ class EulerTask(EvaluatedTask):
         super().__init__(robot, target=target, weight=weight)
         self._rel = RelativeKinematics(robot, self.effector, self.reference, self.expressed_in, owner=owner)
         self._run = self._rel.evaluator("euler")
-        self.algebra = (self._rel, "euler")  # for plans (actionframes.plan)
+        self.algebra = (self._rel, "euler")  # for plans (actionframes.control._plan)
 
     def evaluate(self, kin: Kinematics) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         return self._run(kin)

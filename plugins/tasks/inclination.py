@@ -9,14 +9,12 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from actionframes import parameters as par
-from actionframes.errors import ParameterError
-from actionframes.relative import RelativeKinematics
+from actionframes.plugin_api import ParameterError, RelativeKinematics
 
 from ._common import EvaluatedTask, frame_text
 
 if TYPE_CHECKING:  # pragma: no cover
-    from actionframes.kinematics import Kinematics
-    from actionframes.robot import Robot
+    from actionframes.plugin_api import Kinematics, Robot
 
 
 class InclinationTask(EvaluatedTask):
@@ -57,7 +55,7 @@ class InclinationTask(EvaluatedTask):
         self._rel = RelativeKinematics(robot, self.effector, self.reference, effector_axis=self.axis,
                                        reference_axis=self.reference_axis, owner=owner)
         self._run = self._rel.evaluator("inclination")
-        self.algebra = (self._rel, "inclination")  # for plans (actionframes.plan)
+        self.algebra = (self._rel, "inclination")  # for plans (actionframes.control._plan)
 
     def evaluate(self, kin: Kinematics) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         return self._run(kin)

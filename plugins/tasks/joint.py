@@ -8,15 +8,13 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from actionframes import parameters as par
-from actionframes.base_rotation import angle_rates
-from actionframes.relative import Evaluation
-from actionframes.task_form import TaskForm
+from actionframes.model.base_rotation import angle_rates
+from actionframes.plugin_api import Evaluation, TaskForm
 
 from ._common import EvaluatedTask
 
 if TYPE_CHECKING:  # pragma: no cover
-    from actionframes.kinematics import Kinematics
-    from actionframes.robot import Robot
+    from actionframes.plugin_api import Kinematics, Robot
 
 
 class JointTask(EvaluatedTask):
@@ -28,7 +26,7 @@ class JointTask(EvaluatedTask):
 
     A floating body's rotational dofs (``base_rz``...) are x-y'-z'' angles; in the
     controller's ``"body"`` convention their columns are body-frame rotations, so their rows
-    are those of :func:`~actionframes.base_rotation.angle_rates` (J·q̇ is still the rate
+    are those of :func:`~actionframes.model.base_rotation.angle_rates` (J·q̇ is still the rate
     of the angle).
 
     Args:

@@ -10,8 +10,7 @@ from numpy.typing import ArrayLike, NDArray
 from ._common import MomentumTask
 
 if TYPE_CHECKING:  # pragma: no cover
-    from actionframes.kinematics import Kinematics
-    from actionframes.robot import Robot
+    from actionframes.plugin_api import Kinematics, Robot
 
 
 class LinearMomentumTask(MomentumTask):

@@ -8,14 +8,13 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from actionframes import parameters as par
-from actionframes.relative import RelativeKinematics, same_rotation
+from actionframes.plugin_api import RelativeKinematics, same_rotation
 from actionframes.spatial import polar_error
 
 from ._common import EvaluatedTask, frame_text
 
 if TYPE_CHECKING:  # pragma: no cover
-    from actionframes.kinematics import Kinematics
-    from actionframes.robot import Robot
+    from actionframes.plugin_api import Kinematics, Robot
 
 
 class PolarTask(EvaluatedTask):
@@ -65,7 +64,7 @@ class PolarTask(EvaluatedTask):
         # the angles of a direction depend on the axes only: F is the reference of the algebra
         self._rel = RelativeKinematics(robot, self.effector, self.expressed_in, effector_axis=self.axis, owner=owner)
         self._run = self._rel.evaluator("polar")
-        self.algebra = (self._rel, "polar")  # for plans (actionframes.plan)
+        self.algebra = (self._rel, "polar")  # for plans (actionframes.control._plan)
 
     def evaluate(self, kin: Kinematics) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         return self._run(kin)

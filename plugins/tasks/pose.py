@@ -8,14 +8,13 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from actionframes import parameters as par
-from actionframes.relative import RelativeKinematics
+from actionframes.plugin_api import RelativeKinematics
 from actionframes.spatial import pose_error
 
 from ._common import EvaluatedTask, frame_text
 
 if TYPE_CHECKING:  # pragma: no cover
-    from actionframes.kinematics import Kinematics
-    from actionframes.robot import Robot
+    from actionframes.plugin_api import Kinematics, Robot
 
 
 class PoseTask(EvaluatedTask):
@@ -50,7 +49,7 @@ class PoseTask(EvaluatedTask):
         super().__init__(robot, target=target, weight=weight)
         self._rel = RelativeKinematics(robot, self.effector, self.reference, point=self.point, owner=owner)
         self._run = self._rel.evaluator("pose")
-        self.algebra = (self._rel, "pose")  # for plans (actionframes.plan)
+        self.algebra = (self._rel, "pose")  # for plans (actionframes.control._plan)
 
     def evaluate(self, kin: Kinematics) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         return self._run(kin)

@@ -7,16 +7,16 @@ import numpy as np
 
 import actionframes
 from actionframes import Robot
-from actionframes import distance as D
-from actionframes.controller import Controller
-from actionframes.geometry import Box, Collision, Sphere
+from actionframes.collision import distance as D
+from actionframes.control.controller import Controller
+from actionframes.control.trajectory import LinearAttractor
+from actionframes.model.geometry import Box, Collision, Sphere
+from actionframes.model.urdf import parse_urdf_string
 from actionframes.plugins.criteria.collision import CollisionAvoidance
 from actionframes.plugins.criteria.joint_limits import JointLimits
 from actionframes.plugins.tasks.com import ComTask
 from actionframes.plugins.tasks.pose import PoseTask
 from actionframes.plugins.tasks.position import PositionTask
-from actionframes.trajectory import LinearAttractor
-from actionframes.urdf import parse_urdf_string
 
 DT = 0.01
 #: the arms against the trunk, the legs and the head: 20 pairs once adjacent ones are left out

@@ -38,8 +38,8 @@ import numpy as np
 from bench_setups import DT, GROUPS
 
 import actionframes
-from actionframes import distance as D
-from actionframes.controller import Controller
+from actionframes.collision import distance as D
+from actionframes.control.controller import Controller
 from actionframes.plugins.criteria.collision import CollisionAvoidance
 from actionframes.plugins.criteria.joint_limits import JointLimits
 from actionframes.plugins.criteria.rest_posture import RestPosture

@@ -16,7 +16,8 @@ from importlib import resources
 
 import pytest
 
-from actionframes import runner, scenario
+from actionframes.run import runner
+from actionframes.scenario import definition as scenario
 
 DURATION = 2.0  # [s] simulated
 

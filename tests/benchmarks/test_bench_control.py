@@ -22,8 +22,8 @@ import pytest
 from bench_setups import DT, collision_setup, humanoid_controller
 from scipy.spatial.transform import Rotation
 
-from actionframes import distance as D
-from actionframes.solver import Solver
+from actionframes.collision import distance as D
+from actionframes.control.solver import Solver
 from actionframes.spatial import matrix_to_quaternion
 
 

@@ -42,8 +42,8 @@ import pytest
 
 import actionframes
 from actionframes import Robot, robots
+from actionframes.control.solver import Solver
 from actionframes.plugins.tasks.position import PositionTask
-from actionframes.solver import Solver
 
 TOL = 1e-4  # [m]
 MAX_STEP = 0.1  # [m] the task-space step of one of our iterations is clamped to this length

@@ -27,9 +27,9 @@ import pybullet_data
 import pytest
 from real_robots import G1_URDF
 
-from actionframes import distance as D
+from actionframes.collision import distance as D
+from actionframes.model.robot import Robot
 from actionframes.plugins.criteria.collision import CollisionAvoidance
-from actionframes.robot import Robot
 
 PANDA_URDF = os.path.join(pybullet_data.getDataPath(), "franka_panda", "panda.urdf")
 

@@ -22,7 +22,7 @@ import pytest
 from bench_setups import DT, humanoid_controller
 
 from actionframes import registry
-from actionframes.task import Task
+from actionframes.descriptors.task import Task
 
 
 class NumpyHeight(Task):

@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 from bench_setups import humanoid_controller
 
-from actionframes.plan import DescriptorPlan
+from actionframes.control._plan import DescriptorPlan
 
 
 @pytest.fixture(scope="module")

@@ -63,7 +63,7 @@ def test_bench_plugin_height(benchmark, humanoid, case):
 def _tick_with(robot, task):
     """The feet, the COM over the support frame and ``task`` (the head's height over the
     support frame), joint limits: a controller on the compiled tick, stepped into place."""
-    from actionframes.controller import Controller
+    from actionframes.control.controller import Controller
 
     c = Controller(robot)
     c.add_task("l_foot", registry.load_task("pose")(robot, effector="l_sole"))

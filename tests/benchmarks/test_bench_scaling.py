@@ -19,9 +19,9 @@ import numpy as np
 import pytest
 from bench_setups import CHAIN_Q0, DT, chain_controller, chain_robot, humanoid_controller
 
+from actionframes.control.solver import Solver
 from actionframes.plugins.criteria.joint_limits import JointLimits
 from actionframes.plugins.tasks.position import PositionTask
-from actionframes.solver import Solver
 
 DOFS = (7, 14, 28, 56, 112)
 PAIRS = (10, 20, 50, 100, 200)

@@ -23,7 +23,8 @@ import time
 
 import pytest
 
-from actionframes import sweep, sweep_run
+from actionframes.sweep import definition as sweep
+from actionframes.sweep import execution as sweep_run
 
 distributed = pytest.importorskip("distributed")
 

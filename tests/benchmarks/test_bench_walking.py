@@ -16,9 +16,10 @@ from __future__ import annotations
 from pathlib import Path
 
 import actionframes
-from actionframes import runner, scenario
-from actionframes.controller import Controller
-from actionframes.kinematics import Kinematics
+from actionframes.control.controller import Controller
+from actionframes.model.kinematics import Kinematics
+from actionframes.run import runner
+from actionframes.scenario import definition as scenario
 from actionframes.walking import Timing, WalkPattern, feet_of, repeated_steps
 from actionframes.walking.driver import Walk
 

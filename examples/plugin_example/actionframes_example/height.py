@@ -8,14 +8,10 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from actionframes import parameters
-from actionframes.descriptor import EvaluatedTask
-from actionframes.errors import ParameterError
-from actionframes.frames import resolve_frame
-from actionframes.relative import Evaluation, RelativeKinematics
+from actionframes.plugin_api import EvaluatedTask, Evaluation, ParameterError, RelativeKinematics, resolve_frame
 
 if TYPE_CHECKING:  # pragma: no cover
-    from actionframes.kinematics import Kinematics
-    from actionframes.robot import Robot
+    from actionframes.plugin_api import Kinematics, Robot
 
 
 class HeightTask(EvaluatedTask):

@@ -7,7 +7,7 @@ import pytest
 
 import actionframes
 from actionframes import registry
-from actionframes.errors import ParameterError, UnknownNameError
+from actionframes.plugin_api import ParameterError, UnknownNameError
 from actionframes.testing import check_plugin_class, check_task_jacobian
 from actionframes_example import HeightTask
 

@@ -14,11 +14,11 @@ name           checks
 
 from __future__ import annotations
 
-from .balance import BalanceValidator
-from .base import Recorder, Validator, Verdict
-from .collisions import CollisionValidator
-from .goals import GoalsValidator
-from .tracking import TrackingValidator
+from actionframes.physics.validators.balance import BalanceValidator
+from actionframes.physics.validators.base import Recorder, Validator, Verdict
+from actionframes.physics.validators.collisions import CollisionValidator
+from actionframes.physics.validators.goals import GoalsValidator
+from actionframes.physics.validators.tracking import TrackingValidator
 
 #: The physics validators' classes by the name a scenario uses (``goals`` is
 #: :class:`GoalsValidator`, see :func:`validator_class`).

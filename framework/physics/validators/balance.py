@@ -3,7 +3,7 @@
 The support polygon is the convex hull of the foot geometry of the *loaded* feet (those
 carrying more than ``load_fraction`` of the robot's weight): the points of their collision
 shapes that can touch the floor (box corners, sphere and capsule bottoms, cylinder rims,
-mesh hull vertices: :func:`actionframes.contact_geometry.floor_candidates`) within
+mesh hull vertices: :func:`actionframes.model.contact_geometry.floor_candidates`) within
 ``sole_height`` of it, at the measured pose. Not a hull of PyBullet's flickering contact
 points (docs/design.md §7). The feet are the robot bodies touching the floor at the start, or named.
 The centre of pressure (CoP) comes from the summed normal forces of the feet's floor
@@ -30,22 +30,36 @@ keeps the ZMP, not the COM, over it).
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
-from typing import TYPE_CHECKING, Any
+from collections.abc import Mapping, Sequence
+from typing import Any, Protocol
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ...contact_geometry import floor_candidates
-from ...errors import ParameterError, UnknownNameError
-from ...parameters import number
-from ...spatial import xyz_euler_to_matrix
-from ..simulation import FLOOR, Simulation
-from ..urdf_copy import resolved_collisions
-from .base import Recorder, Validator, Verdict
+from actionframes.errors import ParameterError, UnknownNameError
+from actionframes.model.contact_geometry import floor_candidates
+from actionframes.parameters import number
+from actionframes.physics.simulation import FLOOR, Simulation
+from actionframes.physics.urdf_copy import resolved_collisions
+from actionframes.physics.validators.base import Recorder, Validator, Verdict
+from actionframes.spatial import xyz_euler_to_matrix
 
-if TYPE_CHECKING:  # pragma: no cover
-    from ...walking.schedule import ContactSchedule
+
+class ContactSchedule(Protocol):
+    """What the check reads of a walk's contact plan (:class:`actionframes.walking.ContactSchedule`
+    is one): a protocol, so that the physics check does not depend on the walking layer above it."""
+
+    feet: Mapping[str, str]  # side -> foot body
+    intervals: Sequence[Any]  # contiguous, in time order: .t0, .t1, .down (feet), .name
+    landings: Sequence[Any]  # touch-downs in time order: .index, .body, .time, .step (.x, .y, .yaw)
+
+    def down_at(self, t: float) -> tuple[str, ...]: ...
+
+    def interval_at(self, t: float) -> int: ...
+
+
+#: What a schedule must have (the protocol's members), for the error naming what is missing.
+_SCHEDULE_MEMBERS = ("feet", "intervals", "landings", "down_at", "interval_at")
 
 #: A body this close to the floor [m] at the start touches it (a foot, by default).
 TOUCHING = 0.003
@@ -168,10 +182,10 @@ class BalanceValidator(Validator):
         self.transition = number(transition, "transition", owner, low=0.0)
         self.max_placement_error = number(max_placement_error, "max_placement_error", owner, low=0.0, open_low=True)
         if schedule is not None:
-            from ...walking.schedule import ContactSchedule
-
-            if not isinstance(schedule, ContactSchedule):
-                raise ParameterError(f"{owner}: schedule must be a ContactSchedule, got {type(schedule).__name__}")
+            missing = [m for m in _SCHEDULE_MEMBERS if not hasattr(schedule, m)]
+            if missing:
+                raise ParameterError(f"{owner}: schedule must be a contact schedule (actionframes.walking."
+                                     f"ContactSchedule), got {type(schedule).__name__} without {', '.join(missing)}")
             if self.feet is None:
                 self.feet = list(schedule.feet.values())
         self._applicable = True

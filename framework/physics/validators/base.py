@@ -12,7 +12,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 if TYPE_CHECKING:  # pragma: no cover
-    from ..simulation import Simulation
+    from actionframes.physics.simulation import Simulation
 
 
 @dataclass(frozen=True)

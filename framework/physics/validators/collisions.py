@@ -16,10 +16,10 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
-from ...errors import ParameterError, UnknownNameError
-from ...parameters import number
-from ..simulation import FLOOR, Simulation
-from .base import Recorder, Validator, Verdict
+from actionframes.errors import ParameterError, UnknownNameError
+from actionframes.parameters import number
+from actionframes.physics.simulation import FLOOR, Simulation
+from actionframes.physics.validators.base import Recorder, Validator, Verdict
 
 
 def _pair(a: str, b: str) -> tuple[str, str]:

@@ -25,13 +25,13 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ...errors import ParameterError
-from ...parameters import number
-from .base import Validator, Verdict
+from actionframes.errors import ParameterError
+from actionframes.parameters import number
+from actionframes.physics.validators.base import Validator, Verdict
 
 if TYPE_CHECKING:  # pragma: no cover
-    from ...task import Task
-    from ..simulation import Simulation
+    from actionframes.descriptors.task import Task
+    from actionframes.physics.simulation import Simulation
 
 #: Default tolerance of the length components [m] (the norm of their error).
 POSITION_TOLERANCE = 0.01

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...parameters import number
-from ...spatial import rotation_vector, xyz_euler_to_matrix
-from ..simulation import Simulation
-from .base import Recorder, Validator, Verdict
+from actionframes.parameters import number
+from actionframes.physics.simulation import Simulation
+from actionframes.physics.validators.base import Recorder, Validator, Verdict
+from actionframes.spatial import rotation_vector, xyz_euler_to_matrix
 
 
 class TrackingValidator(Validator):

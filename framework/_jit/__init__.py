@@ -1,0 +1,1 @@
+"""The numba plumbing: the kernel cache, compile claims, packed arrays, borrowed kernels."""

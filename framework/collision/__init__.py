@@ -1,0 +1,1 @@
+"""Distances between bodies, and the collision potential built on them."""

@@ -1,0 +1,1 @@
+"""The controller: trajectories, the solver, records, and the compiled tick."""

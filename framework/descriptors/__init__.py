@@ -1,0 +1,1 @@
+"""The plugin contracts (task, frame, criterion) and the relative-kinematics algebra."""

@@ -1,0 +1,326 @@
+"""Kinematics of one configuration: computed once per tick, read by everything else.
+
+One forward pass from the root gives every body's world rotation and position and
+every joint's world axis and anchor. Jacobians, the COM and the momentum Jacobians
+reuse those results (paper §2): nothing recomputes forward kinematics.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from actionframes.errors import ParameterError
+from actionframes.model import _kernels as K
+from actionframes.parameters import read_only, vector
+
+if TYPE_CHECKING:  # pragma: no cover
+    from actionframes.model.robot import Robot
+
+
+_ORIGIN = read_only(np.zeros(3))
+_ZERO_CACHE: dict[int, NDArray[np.float64]] = {}  # read-only q̇ = 0 per dof count
+
+
+class Kinematics:
+    """World poses, Jacobians and mass quantities of a robot at one configuration.
+
+    Args:
+        robot: the kinematic tree.
+        q: joint vector (dof,) [rad or m].
+        qd: joint velocities (dof,) [rad/s or m/s]; zero when not given.
+        base_velocity: the meaning of a floating body's three rotational columns
+            (``<name>_rx, _ry, _rz``, and of their entries of qd). ``"coordinates"``
+            (default): the rates of the x-y'-z'' angles, J = ∂x/∂q, singular at pitch
+            ±π/2 (the x and z'' axes align). ``"body"``: the body-frame angular velocity
+            ω about the body's own x, y, z axes, never singular; the controller solves in
+            this convention and integrates with :meth:`Robot.integrate`. Poses are the same
+            in both; only those three columns (and :attr:`joint_axes`) differ.
+
+    Bodies are given by name or by index in ``robot.bodies`` (0 ≤ index < n_bodies;
+    negative indices are refused, not counted from the end). Jacobians are world-frame,
+    (·, dof), with the translational rows first; a ``point`` is in the body's own
+    coordinates [m], 3 finite numbers. Returned arrays of poses are read-only views;
+    Jacobians are fresh arrays.
+
+    Raises (every method):
+        UnknownNameError: an unknown body name or an index out of range.
+        ParameterError: a point that is not 3 finite numbers.
+    """
+
+    __slots__ = ("robot", "q", "qd", "base_velocity", "_R", "_p", "_axes", "_anchors", "_com_w", "_inertia_w", "_com")
+
+    def __init__(self, robot: Robot, q: ArrayLike, qd: ArrayLike | None = None, *, base_velocity: str = "coordinates"):
+        if base_velocity not in ("coordinates", "body"):
+            raise ParameterError(f"Kinematics: base_velocity must be 'coordinates' or 'body', got {base_velocity!r}")
+        qd_ = None if qd is None else robot.check_q(qd, "qd")
+        self._compute(robot, robot.check_q(q), qd_, base_velocity)  # copies, so freezing them leaves the caller's alone
+
+    @classmethod
+    def _of_checked(cls, robot: Robot, q: NDArray[np.float64], qd: NDArray[np.float64] | None,
+                    base_velocity: str) -> Kinematics:
+        """The Kinematics of a q (and q̇) the caller has checked already (the controller's
+        own state, each tick): the same as the constructor without its checks; q and q̇
+        are copied."""
+        kin = cls.__new__(cls)
+        kin._compute(robot, q.copy(), None if qd is None else qd.copy(), base_velocity)
+        return kin
+
+    @classmethod
+    def _of_forward_pass(cls, robot: Robot, q: NDArray[np.float64], qd: NDArray[np.float64],
+                         base_velocity: str, block: NDArray[np.float64]) -> Kinematics:
+        """The Kinematics of a forward pass made already (the compiled tick's, of the q after
+        it): ``block`` (nodes·12 + dof·6,) holds the node rotations and positions, joint axes
+        and anchors in that order, and becomes its arrays as views, as q and q̇ do (not
+        copied: their owner never changes them in place)."""
+        kin = cls.__new__(cls)
+        kin._compute(robot, q, qd, base_velocity, block)
+        return kin
+
+    def _compute(self, robot: Robot, q: NDArray[np.float64], qd: NDArray[np.float64] | None,
+                 base_velocity: str, block: NDArray[np.float64] | None = None) -> None:
+        """The forward pass at q, or its results in ``block`` (see :meth:`_of_forward_pass`)."""
+        self.robot = robot
+        self.q = q
+        if qd is None:
+            qd = _ZERO_CACHE.get(robot.dof)
+            if qd is None:
+                qd = _ZERO_CACHE.setdefault(robot.dof, read_only(np.zeros(robot.dof)))
+        self.qd = qd
+        nn, n = robot._parent.shape[0], q.shape[0]
+        self._R: NDArray[np.float64]
+        self._p: NDArray[np.float64]
+        self._axes: NDArray[np.float64]
+        self._anchors: NDArray[np.float64]
+        if block is None:
+            self._R = np.empty((nn, 3, 3))
+            self._p = np.empty((nn, 3))
+            self._axes = np.empty((n, 3))
+            self._anchors = np.empty((n, 3))
+            # with "body", a floating body's own axes; its anchors are its origin already
+            K.forward_packed(*robot._tree, self.q, self._R, self._p, self._axes, self._anchors,
+                             base_velocity == "body")
+            for a in (self._R, self._p, self._axes, self._anchors):
+                a.setflags(write=False)  # (half the time of flags.writeable)
+        else:
+            block.setflags(write=False)  # its views are read-only
+            self._R = block[:9 * nn].reshape((nn, 3, 3))
+            self._p = block[9 * nn:12 * nn].reshape((nn, 3))
+            self._axes = block[12 * nn:12 * nn + 3 * n].reshape((n, 3))
+            self._anchors = block[12 * nn + 3 * n:12 * nn + 6 * n].reshape((n, 3))
+        self.base_velocity = base_velocity
+        self.q.setflags(write=False)
+        self.qd.setflags(write=False)
+        self._com_w: NDArray[np.float64] | None = None
+        self._inertia_w: NDArray[np.float64] | None = None
+        self._com: NDArray[np.float64] | None = None
+
+    # -- poses ---------------------------------------------------------------------------
+    def _node(self, body: str | int) -> int:
+        nodes = self.robot._body_node
+        if type(body) is int and 0 <= body < len(nodes):  # the fast paths of the inner loops
+            return nodes[body]
+        if type(body) is str:
+            i = self.robot._body_by_name.get(body)
+            if i is not None:
+                return nodes[i]
+        return nodes[self.robot.body_index(body)]
+
+    def _point(self, point: ArrayLike, param: str, method: str) -> NDArray[np.float64]:
+        if point is _ORIGIN:
+            return _ORIGIN
+        if type(point) is np.ndarray and point.shape == (3,) and point.dtype == np.float64 \
+                and math.isfinite(point[0] + point[1] + point[2]):  # the inner loops' case, in 0.4 µs
+            return point
+        return vector(point, 3, param, f"Kinematics.{method}")
+
+    def rotation(self, body: str | int) -> NDArray[np.float64]:
+        """Rotation A_0b from the body's frame to the world, (3, 3), read-only."""
+        return self._R[self._node(body)]
+
+    def position(self, body: str | int, point: ArrayLike | None = None) -> NDArray[np.float64]:
+        """World position [m] of the body's origin, or of a ``point`` on it, (3,)."""
+        i = self._node(body)
+        if point is None:
+            return self._p[i]
+        return self._p[i] + self._R[i] @ self._point(point, "point", "position")
+
+    def transform(self, body: str | int) -> NDArray[np.float64]:
+        """Homogeneous transform body→world, (4, 4)."""
+        i = self._node(body)
+        T = np.eye(4)
+        T[:3, :3] = self._R[i]
+        T[:3, 3] = self._p[i]
+        return T
+
+    @property
+    def joint_axes(self) -> NDArray[np.float64]:
+        """World axis of every dof, (dof, 3), read-only."""
+        return self._axes
+
+    @property
+    def joint_anchors(self) -> NDArray[np.float64]:
+        """World anchor (a point on the axis) of every dof [m], (dof, 3), read-only."""
+        return self._anchors
+
+    # -- Jacobians -------------------------------------------------------------------------
+    def jacobian(self, body: str | int, point: ArrayLike = _ORIGIN) -> NDArray[np.float64]:
+        """Jacobian of a point on a body: rows (ṙ [m/s], ω [rad/s]) = J·q̇, (6, dof)."""
+        i = self._node(body)
+        # (a copy at the origin: the kernel's signature takes a writeable point)
+        r = self._p[i].copy() if point is _ORIGIN else self._p[i] + self._R[i] @ self._point(point, "point", "jacobian")
+        out = np.zeros((6, self.q.shape[0]))
+        r_ = self.robot
+        K.point_jacobian(r_._parent, r_._jtype, r_._dof, self._axes, self._anchors, i, r, out)
+        return out
+
+    def jacobian_world_point(self, body: str | int, point_w: ArrayLike) -> NDArray[np.float64]:
+        """Like :meth:`jacobian`, for a point given in world coordinates that moves with the body."""
+        out = np.zeros((6, self.robot.dof))
+        r_ = self.robot
+        K.point_jacobian(r_._parent, r_._jtype, r_._dof, self._axes, self._anchors, self._node(body),
+                         self._point(point_w, "point_w", "jacobian_world_point"), out)
+        return out
+
+    def body_jacobians(self) -> NDArray[np.float64]:
+        """Jacobians of every body's origin in one pass, (n_bodies, 6, dof)."""
+        r_ = self.robot
+        out = np.zeros((len(r_.bodies), 6, r_.dof))
+        K.body_jacobians(r_._parent, r_._jtype, r_._dof, self._axes, self._anchors, r_._body_node_arr, self._p, out)
+        return out
+
+    def translational_jacobian(self, body: str | int, point: ArrayLike = _ORIGIN) -> NDArray[np.float64]:
+        """J_T of a point on a body, (3, dof)."""
+        return self.jacobian(body, point)[:3]
+
+    def rotational_jacobian(self, body: str | int) -> NDArray[np.float64]:
+        """J_R of a body, (3, dof)."""
+        return self.jacobian(body)[3:]
+
+    def points_jacobians(self, bodies: Sequence[int] | NDArray[np.int64], points_w: ArrayLike) -> NDArray[np.float64]:
+        """Translational Jacobians of k world points, point k moving with body bodies[k]:
+        (k, 3, dof). One call for many points (collision pairs).
+
+        Raises:
+            ParameterError: bodies not k indices in range, points not (k, 3) finite numbers
+                (checked here: the compiled kernel does not check its bounds).
+        """
+        r_ = self.robot
+        try:
+            idx = np.asarray(bodies)
+            pts = np.ascontiguousarray(points_w, dtype=float)
+        except (TypeError, ValueError) as exc:
+            raise ParameterError(f"Kinematics.points_jacobians: bodies must be body indices and points_w (k, 3) "
+                                 f"numbers: {exc}") from None
+        if pts.ndim == 1 and pts.size == 3:
+            pts = pts.reshape(1, 3)
+        idx = idx.reshape(-1) if idx.ndim == 0 else idx
+        if idx.size == 0:
+            idx = idx.astype(np.int64)  # np.asarray([]) is float
+        if idx.ndim != 1 or (idx.size and idx.dtype.kind not in "iu"):
+            raise ParameterError("Kinematics.points_jacobians: bodies must be a sequence of body indices, "
+                                 f"got {bodies!r}")
+        if pts.ndim != 2 or pts.shape[1] != 3 or pts.shape[0] != idx.size:
+            raise ParameterError(f"Kinematics.points_jacobians: points_w must have shape ({idx.size}, 3), one point "
+                                 f"per body, got {pts.shape}")
+        n = len(r_.bodies)
+        try:
+            if idx.size and idx.min() < 0:  # numpy would count it from the end
+                raise IndexError
+            nodes = r_._body_node_arr[idx]  # IndexError above the range
+        except IndexError:
+            raise ParameterError(f"Kinematics.points_jacobians: body indices must lie in [0, {n}) "
+                                 f"of robot {r_.name!r}, got {idx.min()} .. {idx.max()}") from None
+        if not math.isfinite(pts.sum()) and not np.isfinite(pts).all():  # the sum: 3x faster when all is well
+            raise ParameterError("Kinematics.points_jacobians: points_w must be finite")
+        out = np.zeros((pts.shape[0], 3, r_.dof))
+        K.points_jacobians(r_._parent, r_._jtype, r_._dof, self._axes, self._anchors, nodes, pts, out)
+        return out
+
+    # -- mass quantities ---------------------------------------------------------------------
+    def _bodies(self, bodies: Sequence[str | int] | None) -> NDArray[np.int64]:
+        if bodies is None:
+            return self.robot._robot_bodies
+        if isinstance(bodies, (str, bytes, int, np.integer)) or not isinstance(bodies, (Sequence, np.ndarray)):
+            raise ParameterError(f"Kinematics: bodies must be a list of body names or indices (or None for the "
+                                 f"whole robot), got {bodies!r}")
+        return np.array([self.robot.body_index(b) for b in bodies], dtype=np.int64)
+
+    @property
+    def body_coms(self) -> NDArray[np.float64]:
+        """World centre of mass of every body [m], (n_bodies, 3), read-only."""
+        if self._com_w is None:
+            r_ = self.robot
+            com_w = np.empty((len(r_.bodies), 3))
+            K.body_coms(r_._body_node_arr, self._R, self._p, r_._com_local, com_w)
+            com_w.flags.writeable = False
+            self._com_w = com_w
+        return self._com_w
+
+    def com(self, bodies: Sequence[str | int] | None = None) -> NDArray[np.float64]:
+        """Centre of mass [m] of the robot (objects excluded), or of the listed bodies, (3,)."""
+        if bodies is None and self._com is not None:
+            return self._com
+        idx = self._bodies(bodies)
+        if self.robot._mass[idx].sum() <= 0:
+            raise ParameterError(f"the bodies {[self.robot.bodies[i].name for i in idx][:6]} have no mass: "
+                                 "no centre of mass")
+        c = K.mass_center(self.robot._mass, self.body_coms, idx)
+        if bodies is None:
+            c.flags.writeable = False
+            self._com = c
+        return c
+
+    def com_jacobian(self, bodies: Sequence[str | int] | None = None) -> NDArray[np.float64]:
+        """Jacobian of :meth:`com` [m/s per unit q̇], (3, dof)."""
+        idx = self._bodies(bodies)
+        r_ = self.robot
+        out = np.zeros((3, r_.dof))
+        K.com_jacobian(r_._parent, r_._jtype, r_._dof, self._axes, self._anchors, r_._body_node_arr, r_._mass,
+                       self.body_coms, idx, out)
+        out /= r_._mass[idx].sum()
+        return out
+
+    def linear_momentum_jacobian(self, bodies: Sequence[str | int] | None = None) -> NDArray[np.float64]:
+        """Jacobian of the linear momentum P = J·q̇ [kg m/s], (3, dof)."""
+        idx = self._bodies(bodies)
+        return self.com_jacobian(bodies) * self.robot._mass[idx].sum()
+
+    @property
+    def body_inertias(self) -> NDArray[np.float64]:
+        """World-axes inertia tensor of every body about its COM [kg m²], (n_bodies, 3, 3)."""
+        if self._inertia_w is None:
+            r_ = self.robot
+            Rb = self._R[r_._body_node_arr]
+            I = Rb @ r_._inertia_local @ Rb.transpose(0, 2, 1)
+            I.flags.writeable = False
+            self._inertia_w = I
+        return self._inertia_w
+
+    def angular_momentum_jacobian(self, bodies: Sequence[str | int] | None = None) -> NDArray[np.float64]:
+        """Jacobian of the angular momentum about the COM, L = J·q̇ [kg m²/s], (3, dof)."""
+        idx = self._bodies(bodies)
+        r_ = self.robot
+        out = np.zeros((3, r_.dof))
+        c = self.com(bodies)
+        K.angular_momentum_jacobian(r_._parent, r_._jtype, r_._dof, self._axes, self._anchors, r_._body_node_arr,
+                                    r_._mass, self.body_coms, self.body_inertias, idx, c, out)
+        return out
+
+    def linear_momentum(self) -> NDArray[np.float64]:
+        """Linear momentum of the robot at (q, q̇) [kg m/s], (3,)."""
+        return self.linear_momentum_jacobian() @ self.qd
+
+    def angular_momentum(self) -> NDArray[np.float64]:
+        """Angular momentum of the robot about its COM at (q, q̇) [kg m²/s], (3,)."""
+        return self.angular_momentum_jacobian() @ self.qd
+
+    def __repr__(self) -> str:
+        return f"Kinematics({self.robot.name!r}, dof={self.robot.dof})"
+
+
+__all__ = ["Kinematics"]

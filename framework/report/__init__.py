@@ -1,0 +1,1 @@
+"""What a run shows: figures, pictures, animations, the HTML report, output files."""

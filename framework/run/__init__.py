@@ -1,0 +1,1 @@
+"""Running a scenario: the runner and the goals watch."""

@@ -1,0 +1,1 @@
+"""Scenario files: their reading, the set-up checks, the walking table."""
