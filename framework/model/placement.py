@@ -20,8 +20,9 @@ the joints the user allows (the ankles).
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import Any, Protocol
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -29,10 +30,33 @@ from numpy.typing import ArrayLike, NDArray
 from actionframes.errors import ParameterError
 from actionframes.model.base_rotation import xyz_euler_near
 from actionframes.model.contact_geometry import floor_candidates
+from actionframes.model.kinematics import Kinematics
 from actionframes.spatial import xyz_euler_to_matrix
 
-if TYPE_CHECKING:
-    from actionframes.model.robot import Robot
+
+class StandingRobot(Protocol):
+    """What the placement reads of a robot (:class:`actionframes.model.robot.Robot` is one): a
+    protocol, so that the robot, which places itself standing, and its placement need not
+    import each other."""
+
+    @property
+    def name(self) -> str: ...
+    @property
+    def dof(self) -> int: ...
+    @property
+    def floating_base(self) -> bool: ...
+    @property
+    def bodies(self) -> Sequence[Any]: ...  # Body records: .index, .name, .parent, .collisions
+    @property
+    def joint_names(self) -> Sequence[str]: ...
+    @property
+    def q_min(self) -> NDArray[np.float64]: ...
+    @property
+    def q_max(self) -> NDArray[np.float64]: ...
+    def body(self, body: str | int) -> Any: ...
+    def joint_index(self, joint: str | int) -> int: ...
+    def check_q(self, q: ArrayLike, name: str = "q") -> NDArray[np.float64]: ...
+    def kinematics(self, q: ArrayLike) -> Kinematics: ...
 
 #: Base dofs zeroed to level the base: base_rx, base_ry (q indices of a floating base).
 _ROLL_PITCH = (3, 4)
@@ -64,7 +88,7 @@ class LowestPoint:
     body: str
 
 
-def lowest_point(robot: Robot, q: ArrayLike) -> LowestPoint | None:
+def lowest_point(robot: StandingRobot, q: ArrayLike) -> LowestPoint | None:
     """The lowest collision point of the robot's own bodies at q (None without collision shapes)."""
     kin = robot.kinematics(q)
     best: LowestPoint | None = None
@@ -95,7 +119,7 @@ class SoleTilt:
     up: NDArray[np.float64]
 
 
-def support_bodies(robot: Robot, q: ArrayLike, tolerance: float = TOUCHING) -> list[str]:
+def support_bodies(robot: StandingRobot, q: ArrayLike, tolerance: float = TOUCHING) -> list[str]:
     """The robot's bodies whose lowest collision point lies within ``tolerance`` [m] of the
     robot's lowest point at q (the bodies it stands on, once placed), in body order."""
     kin = robot.kinematics(q)
@@ -131,7 +155,7 @@ def _area(xy: NDArray[np.float64]) -> float:
     return 0.5 * abs(float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1))))
 
 
-def is_point_foot(robot: Robot, body: str) -> bool:
+def is_point_foot(robot: StandingRobot, body: str) -> bool:
     """True for a body that touches the floor in a point, not on a sole: turned as at the zero
     configuration, its collision points within ``SOLE_DEPTH`` of its lowest one span less
     than ``MIN_SOLE_AREA`` (a ball, a sphere or a rounded tip; four small spheres under a foot
@@ -145,14 +169,14 @@ def is_point_foot(robot: Robot, body: str) -> bool:
     return _area(low[:, :2]) < MIN_SOLE_AREA
 
 
-def _up_in_body(robot: Robot) -> dict[int, NDArray[np.float64]]:
+def _up_in_body(robot: StandingRobot) -> dict[int, NDArray[np.float64]]:
     """Every body's sole up vector u_b in its own coordinates: R_b(q_zero)ᵀ e_z."""
     q_zero = np.zeros(robot.dof)
     kin = robot.kinematics(q_zero)
     return {b.index: kin.rotation(b.index)[2].copy() for b in robot.bodies}
 
 
-def _outermost(robot: Robot, names: list[str]) -> list[str]:
+def _outermost(robot: StandingRobot, names: list[str]) -> list[str]:
     """``names`` without the bodies that carry another of them (a shank above its foot)."""
     index = {robot.body(n).index for n in names}
     carriers = set()
@@ -164,7 +188,7 @@ def _outermost(robot: Robot, names: list[str]) -> list[str]:
     return [n for n in names if robot.body(n).index not in carriers]
 
 
-def sole_tilts(robot: Robot, q: ArrayLike, feet: list[str] | None = None) -> tuple[SoleTilt, ...]:
+def sole_tilts(robot: StandingRobot, q: ArrayLike, feet: list[str] | None = None) -> tuple[SoleTilt, ...]:
     """The tilt of each sole at q: of ``feet``, or of the bodies whose lowest point lies within
     ``FEET_SEARCH`` of the robot's lowest, that carry no other such body (a shank above its
     foot) and that are not point feet (see the module doc)."""
@@ -184,7 +208,7 @@ def sole_tilts(robot: Robot, q: ArrayLike, feet: list[str] | None = None) -> tup
     return tuple(out)
 
 
-def _turn_onto_soles(robot: Robot, q: NDArray[np.float64], passes: int = 4) -> None:
+def _turn_onto_soles(robot: StandingRobot, q: NDArray[np.float64], passes: int = 4) -> None:
     """Turn the base (in place, q's rotation dofs) by the smallest rotation that makes the
     soles' mean up vector vertical; again while the soles found change with the turn (a
     body near the floor before it that is not near it after)."""
@@ -204,7 +228,7 @@ def _turn_onto_soles(robot: Robot, q: NDArray[np.float64], passes: int = 4) -> N
         q[_ROTATION] = xyz_euler_near(turn @ xyz_euler_to_matrix(q[_ROTATION]), q[_ROTATION])
 
 
-def level_soles(robot: Robot, q: ArrayLike, joints: list[str], feet: list[str] | None = None,
+def level_soles(robot: StandingRobot, q: ArrayLike, joints: list[str], feet: list[str] | None = None,
                 iterations: int = 20) -> NDArray[np.float64]:
     """q with the given joints (the ankles the user allows) turned so that the soles are flat.
 
@@ -252,7 +276,7 @@ def level_soles(robot: Robot, q: ArrayLike, joints: list[str], feet: list[str] |
     return out
 
 
-def standing_configuration(robot: Robot, q: ArrayLike, *, level: bool | str = True) -> NDArray[np.float64]:
+def standing_configuration(robot: StandingRobot, q: ArrayLike, *, level: bool | str = True) -> NDArray[np.float64]:
     """q with the floating base turned onto flat soles and lowered (or raised) onto the floor z = 0.
 
     Args:
