@@ -2,7 +2,7 @@
 
 With an empty kernel cache a run compiles, one after the other, the kernels of the Python
 path (loading the robot, each task's first value: about 16 % of the compile) and then the
-control tick (``tick._tick``, the rest); numba compiles in one thread. The tick's arguments
+control tick (``tick.TICK_KERNEL``, the rest); numba compiles in one thread. The tick's arguments
 are six packed arrays whose types do not depend on the robot or the scenario
 (:func:`tick_signature`), so a second process can compile it (into the shared kernel
 folder) from the start: :func:`start`, called when the first kernel is being compiled.
@@ -47,7 +47,7 @@ def _tick_cached() -> bool:
     """Whether the kernel folder has an index for ``_tick`` (it is compiled for one signature)."""
     from . import tick
 
-    cache = getattr(tick._tick, "_cache", None)
+    cache = getattr(tick.TICK_KERNEL, "_cache", None)
     index = getattr(getattr(cache, "_cache_file", None), "_index_path", None)
     return index is None or os.path.exists(index)
 
@@ -82,7 +82,7 @@ def main() -> int:
     """Compile ``_tick`` for :func:`tick_signature` into the kernel cache (the second process)."""
     from . import tick
 
-    tick._tick.compile(tick_signature())
+    tick.TICK_KERNEL.compile(tick_signature())
     return 0
 
 

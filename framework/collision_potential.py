@@ -43,7 +43,7 @@ from . import _kernels as K
 from .criterion_value import CriterionValue
 from .distance import BodyPairs, body_pairs_kernel
 from .errors import ParameterError
-from .packing import float_part, int_part, pack
+from .packing import float_part, indices, int_part, pack
 
 if TYPE_CHECKING:  # pragma: no cover
     from .kinematics import Kinematics
@@ -83,10 +83,22 @@ class CollisionValue(CriterionValue):
         return self.pairs[int(np.argmin(self.distances))]
 
 
-#: the int and float parts of a potential's packed geometry (:attr:`CollisionPotential.geometry`):
-#: the arrays of ``BodyPairs.kernel_arguments``, then the body centres and pairs and the weights
-_INT_ARGS = (0, 3, 5, 6, 8, 9, 11, 12, 13, 14, 16)  # their positions in kernel_arguments
-_FLOAT_ARGS = (1, 2, 4, 7, 10, 15)
+#: the names of the arrays ``BodyPairs.kernel_arguments`` gives, in its order
+KERNEL_ARGUMENTS = ("shape_node", "shape_R", "shape_p", "shape_type", "shape_dims", "hull_start", "hull_count",
+                    "hull_vertices", "hull_adj_start", "hull_adj", "shape_bound", "pair_start", "pair_sa", "pair_sb",
+                    "bound_node", "bound_sphere", "bound_slots")
+#: the int parts of a potential's packed geometry (:attr:`CollisionPotential.geometry`), in their
+#: order: the int arrays of the body pairs, then the body centres' nodes and slots and the pairs' bodies
+GEOMETRY_INT_PARTS = ("shape_node", "shape_type", "hull_start", "hull_count", "hull_adj_start", "hull_adj",
+                      "pair_start", "pair_sa", "pair_sb", "bound_node", "bound_slots", "center_node", "center_slots",
+                      "pairs")
+#: its float parts, in their order: the float arrays of the body pairs, then the centres and the weights
+GEOMETRY_FLOAT_PARTS = ("shape_R", "shape_p", "shape_dims", "hull_vertices", "shape_bound", "bound_sphere",
+                        "center_local", "weights")
+#: each part's index, by name (``GEOMETRY_INTS.pairs``): constants in the compiled code
+GEOMETRY_INTS = indices("GeometryInts", GEOMETRY_INT_PARTS)
+GEOMETRY_FLOATS = indices("GeometryFloats", GEOMETRY_FLOAT_PARTS)
+_GI, _GF = GEOMETRY_INTS, GEOMETRY_FLOATS  # (short names for the kernel's lines)
 
 
 @dataclass(frozen=True)
@@ -131,9 +143,10 @@ class CollisionPotential:
             raise ParameterError(f"CollisionPotential: cutoff must be >= d_B = {d_B:g} m, got {cutoff!r}")
         w.flags.writeable = False
         P = self.pairs
-        g = P.kernel_arguments()
-        geometry = pack([*(g[i] for i in _INT_ARGS), P.center_nodes, P.center_slots, P.pairs],
-                        [*(g[i] for i in _FLOAT_ARGS), P.centers_local, w])
+        parts = dict(zip(KERNEL_ARGUMENTS, P.kernel_arguments(), strict=True))
+        parts.update(center_node=P.center_nodes, center_slots=P.center_slots, pairs=P.pairs,
+                     center_local=P.centers_local, weights=w)
+        geometry = pack([parts[k] for k in GEOMETRY_INT_PARTS], [parts[k] for k in GEOMETRY_FLOAT_PARTS])
         for name, v in (("weights", w), ("d_B", d_B), ("s", s), ("center_weight", kappa), ("cutoff", cutoff),
                         ("geometry", geometry)):
             object.__setattr__(self, name, v)
@@ -149,13 +162,14 @@ class CollisionPotential:
         k, n = len(self.pairs), kin.q.shape[0]  # dofs now: objects may have been added
         dist, xa, xb, nrm = np.empty(k), np.empty((k, 3)), np.empty((k, 3)), np.empty((k, 3))
         points, forces, bodies = np.empty((4 * k, 3)), np.empty((4 * k, 3)), np.empty(4 * k, dtype=np.int64)
-        cost, m = potential_points_kernel(kin._R, kin._p, *self.geometry, dist, xa, xb, nrm, self.d_B, self.s,
-                                          self.center_weight, points, bodies, forces, self.cutoff)
+        cost, m = potential_points_kernel(kin.node_rotations, kin.node_positions, *self.geometry, dist, xa, xb, nrm,
+                                          self.d_B, self.s, self.center_weight, points, bodies, forces, self.cutoff)
         if m:  # the points' Jacobians (m, 3, dof) in one call; the kernel's own output needs no checks
             robot = self.pairs.robot
             Jp = np.zeros((m, 3, n))
-            K.points_jacobians(robot._parent, robot._jtype, robot._dof, kin._axes, kin._anchors,
-                               robot._body_node_arr[bodies[:m]], points[:m], Jp)
+            tree = robot.tree
+            K.points_jacobians(tree.parent, tree.joint_type, tree.node_dof, kin.joint_axes, kin.joint_anchors,
+                               tree.body_node[bodies[:m]], points[:m], Jp)
             g = forces[:m].reshape(-1) @ Jp.reshape(3 * m, n)
         else:
             g = np.zeros(n)
@@ -210,20 +224,25 @@ def potential_points_kernel(node_R, node_p, ints, floats, dist, xa, xb, n, d_B, 
                             cutoff):
     """Distances of all body pairs, the cost Σ w_i (g_p + κ g_c) and, for the active pairs
     (d_p ≤ d_B), the points and 'forces' f with ∂H/∂q = Σ_points J_pᵀ f. The pairs'
-    geometry comes packed (:mod:`actionframes.packing`: ``_INT_ARGS``, then the centre
-    nodes, the centre slots and the pairs' bodies; ``_FLOAT_ARGS``, then the centres and
-    the pair weights).
+    geometry comes packed (:mod:`actionframes.packing`, in the layouts
+    :data:`GEOMETRY_INT_PARTS` and :data:`GEOMETRY_FLOAT_PARTS`).
 
     Pairs whose bounding spheres are more than ``cutoff`` (≥ d_B) apart are culled: they
     cost nothing whatever their exact distance, which is then only bounded from below.
 
     Returns (cost, number of points written)."""
-    shape_node, shape_type, hull_start, hull_count, hull_adj_start, hull_adj, pair_start, pair_sa, pair_sb, \
-        bound_node, bound_slots = [int_part(ints, k) for k in range(11)]
-    center_node, center_slots, pairs = int_part(ints, 11), int_part(ints, 12), int_part(ints, 13)
-    shape_R, shape_p, shape_dims, hull_vertices, shape_bound, bound_sphere = [float_part(ints, floats, k)
-                                                                              for k in range(6)]
-    center_local, w = float_part(ints, floats, 6), float_part(ints, floats, 7)
+    shape_node, shape_type = int_part(ints, _GI.shape_node), int_part(ints, _GI.shape_type)
+    hull_start, hull_count = int_part(ints, _GI.hull_start), int_part(ints, _GI.hull_count)
+    hull_adj_start, hull_adj = int_part(ints, _GI.hull_adj_start), int_part(ints, _GI.hull_adj)
+    pair_start, pair_sa = int_part(ints, _GI.pair_start), int_part(ints, _GI.pair_sa)
+    pair_sb = int_part(ints, _GI.pair_sb)
+    bound_node, bound_slots = int_part(ints, _GI.bound_node), int_part(ints, _GI.bound_slots)
+    center_node, center_slots, pairs = (int_part(ints, _GI.center_node), int_part(ints, _GI.center_slots),
+                                        int_part(ints, _GI.pairs))
+    shape_R, shape_p = float_part(ints, floats, _GF.shape_R), float_part(ints, floats, _GF.shape_p)
+    shape_dims, hull_vertices = float_part(ints, floats, _GF.shape_dims), float_part(ints, floats, _GF.hull_vertices)
+    shape_bound, bound_sphere = float_part(ints, floats, _GF.shape_bound), float_part(ints, floats, _GF.bound_sphere)
+    center_local, w = float_part(ints, floats, _GF.center_local), float_part(ints, floats, _GF.weights)
     ns = shape_node.shape[0]
     center_local = center_local.reshape((-1, 3))
     center_slot = center_slots.reshape((-1, 2))
@@ -297,4 +316,5 @@ def potential_points_kernel(node_R, node_p, ints, floats, dist, xa, xb, n, d_B, 
     return cost, m
 
 
-__all__ = ["CollisionPotential", "CollisionValue", "potential_kernel", "potential_points_kernel"]
+__all__ = ["CollisionPotential", "CollisionValue", "potential_kernel", "potential_points_kernel", "KERNEL_ARGUMENTS",
+           "GEOMETRY_INT_PARTS", "GEOMETRY_FLOAT_PARTS", "GEOMETRY_INTS", "GEOMETRY_FLOATS"]

@@ -63,7 +63,7 @@ from .kinematics import Kinematics
 from .min_distance import MIN_DISTANCE_TOLERANCE, keep_min_distances, stacked_rows
 from .parameters import number, read_only
 from .plan import DescriptorPlan
-from .records import Recording, StepResult, _CriterionRecords, _PackedSolveResult, _PackedStepResult
+from .records import CriterionRecords, PackedSolveResult, PackedStepResult, Recording, StepResult
 from .solver import Solver, SolveResult
 from .spatial import matrix_to_xyz_euler, rpy_to_matrix
 from .task import Task
@@ -187,9 +187,9 @@ class Controller:
         if self._kin is None:
             done = self._forward_pass
             if done is not None and done[0] is self._q:  # q is the last tick's (never changed in place)
-                self._kin = Kinematics._of_forward_pass(self.robot, self._q, self._qd, "body", done[1])
+                self._kin = Kinematics.of_forward_pass(self.robot, self._q, self._qd, "body", done[1])
             else:
-                self._kin = Kinematics._of_checked(self.robot, self._q, self._qd, "body")
+                self._kin = Kinematics.of_checked(self.robot, self._q, self._qd, "body")
         return self._kin
 
     @property
@@ -496,10 +496,10 @@ class Controller:
         r = self.robot
         body = r.body(object_name)
         names = [f"{body.name}_{s}" for s in ("x", "y", "z", "rx", "ry", "rz")]
-        idx = [r._joint_by_name.get(n) for n in names]
+        idx = [r.tree.joint_by_name.get(n) for n in names]
         if (not body.is_object or any(i is None for i in idx)
                 or any(r.joints[i].controlled for i in idx if i is not None)):
-            free = [b.name for b in r.bodies if b.is_object and f"{b.name}_x" in r._joint_by_name]
+            free = [b.name for b in r.bodies if b.is_object and f"{b.name}_x" in r.tree.joint_by_name]
             raise ParameterError(f"Controller.set_object_pose: {object_name!r} is not a free object "
                                  f"(free objects: {', '.join(free) or 'none'})")
         p = np.asarray(position, dtype=float).reshape(-1)
@@ -527,14 +527,15 @@ class Controller:
 
     def _refresh(self) -> None:
         """Make the plan and the compiled tick again if the tasks or criteria changed."""
-        if self.solver._dof != self.robot.dof:  # objects were added to the robot
-            self.solver._build()
+        if self.solver.dof != self.robot.dof:  # objects were added to the robot
+            self.solver.rebuild()
         if self._plan_stale:  # every task, those on the algebra evaluated together (actionframes.plan)
             self._plan = DescriptorPlan([slot.task for slot in self._order], given=True)
             self._plan_stale = False
             self._tick_stale = True
         ct = self._compiled
-        if self._tick_stale or (ct is not None and (ct.tree is not self.robot._tree or ct.solver is not self.solver)):
+        if self._tick_stale or (ct is not None and (ct.tree is not self.robot.tree.forward
+                                                    or ct.solver is not self.solver)):
             self._compiled = self._compiled_tick()
             self._tick_stale = False
 
@@ -570,16 +571,16 @@ class Controller:
         fo, io = ct.run(kin, xcs, acts, grads, self._q, qd_last, dt, task_rows, self._qd)
         at = ct.outputs
         # (the records keep self._q, which is never changed in place)
-        crit = _CriterionRecords(self._q, ct.quadratic, known, self._criteria, fo, at, ct.potentials)
+        crit = CriterionRecords(self._q, ct.quadratic, known, self._criteria, fo, at, ct.potentials)
         if not io[IO_FINITE]:
             self._name_the_non_finite(crit)
         if sv.warm_start:
-            sv._warm_side = io[at.warm_start()]
-        res: SolveResult = _PackedSolveResult.make(fo, io, at, sv._col_names)
+            sv.warm_side = io[at.warm_start()]
+        res: SolveResult = PackedSolveResult.make(fo, io, at, sv.column_names)
         # the controller's q and q̇ share the record's memory: neither is ever changed in place
         q, qd = fo[at.q], fo[at.qd]
         fo_q = q
-        record: StepResult = _PackedStepResult.make(t1, fo, at, ct.rows, ct.names, xcs,
+        record: StepResult = PackedStepResult.make(t1, fo, at, ct.rows, ct.names, xcs,
                                                    [slot.generator.goal for slot in order], acts, crit, res,
                                                    self._task_view, self._halves)
         if self._bounding:  # the criteria's hard minimum distances (actionframes.min_distance)
@@ -711,6 +712,50 @@ class Controller:
                                      f"shape ({n},), one entry per dof of robot {self.robot.name!r}")
         return a
 
+    # -- the tick's parts, for a tick made outside (actionframes.testing.reference_step) -----
+    def prepare(self) -> None:
+        """Bring the set-up up to date for a tick: the dofs of objects added to the robot
+        (at their home values, at rest), the plan and the compiled tick of changed tasks
+        and criteria (what :meth:`step` does first)."""
+        if self._q.size != self.robot.dof:
+            self._grow()
+        self._refresh()
+
+    @property
+    def task_slots(self) -> tuple[_TaskSlot, ...]:
+        """Every task's slot (its name, task, target generator, activation and ramp, gain,
+        priority and interval half widths), in stacking order; the tick's own records."""
+        return tuple(self._order)
+
+    @property
+    def criterion_slots(self) -> Mapping[str, _CriterionSlot]:
+        """Name → every criterion's slot (its criterion and α), read-only."""
+        return MappingProxyType(self._criteria)
+
+    @property
+    def bounding(self) -> tuple[Criterion, ...]:
+        """The criteria that give hard minimum-distance rows (:mod:`actionframes.min_distance`)."""
+        return tuple(self._bounding)
+
+    @property
+    def half_widths(self) -> Mapping[str, NDArray[np.float64]]:
+        """Name → the half widths of every task with a target interval, read-only."""
+        return self._halves
+
+    def checked_gradient(self, g: object, name: str) -> NDArray[np.float64]:
+        """Criterion ``name``'s gradient ``g`` as a float array (dof,), or a ConfigurationError naming it."""
+        return self._gradient(g, name)
+
+    def raise_not_finite(self, values: Mapping[str, CriterionValue]) -> None:
+        """Raise the ConfigurationError that names the tasks and criteria (their ``values``)
+        not finite at the current q, as :meth:`step` does."""
+        self._name_the_non_finite(values)
+
+    def advance(self, q: NDArray[np.float64], qd: NDArray[np.float64], t: float) -> None:
+        """Take the state after a tick made outside: q and q̇ (dof,), kept as they are
+        (never change them in place afterwards), at time t [s]."""
+        self._q, self._qd, self._t, self._kin = q, qd, t, None
+
     def run(self, duration: float, dt: float, callback: Callable[[StepResult], Any] | None = None) -> Recording:
         """Step for ``duration`` seconds and record every tick.
 
@@ -762,7 +807,7 @@ def level_sizes(active: list[tuple[int, int]]) -> list[int]:
 
 def _own_solve(cls: type[Solver]) -> bool:
     """Whether a Solver subclass overrides the solve (the compiled tick runs Solver's own)."""
-    return cls.solve is not Solver.solve or cls._solve is not Solver._solve
+    return cls.solve is not Solver.solve or cls.solve_prepared is not Solver.solve_prepared
 
 
 def _checked_array(a: object, shape: tuple[int, ...], name: str, what: str, task: Task) -> NDArray[np.float64]:

@@ -45,6 +45,12 @@ class EvaluatedTask(Task):
             self._cache = c  # one assignment: safe when threads share the task
         return c
 
+    def serve(self, kin: Kinematics, x: NDArray[np.float64], J: NDArray[np.float64]) -> None:
+        """Take x (dim,) and J (dim, dof), read-only, evaluated elsewhere at ``kin`` (a
+        :class:`~actionframes.plan.DescriptorPlan`'s one call for many tasks), as this task's
+        evaluation there: :meth:`value` and :meth:`jacobian` at ``kin`` return them."""
+        self._cache = (kin, x, J)  # one assignment: safe when threads share the task
+
     def value(self, kin: Kinematics) -> NDArray[np.float64]:
         """Current task value x, (dim,), read-only."""
         return self._evaluation(kin)[1]

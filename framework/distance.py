@@ -1491,7 +1491,7 @@ class BodyPairs:
                         start, V = hull_offset[id(shape)]
                         count = len(V)
                     body_shapes[x].append(len(codes))
-                    node.append(robot._body_node[x])
+                    node.append(robot.tree.body_nodes[x])
                     R_loc.append(np.asarray(c.R, dtype=float))
                     p_loc.append(np.asarray(c.p, dtype=float))
                     codes.append(code)
@@ -1536,7 +1536,7 @@ class BodyPairs:
         self.bounds_local = ro(np.array([self._body_bound(body_shapes[x]) for x in order]).reshape(-1, 4))
         slot = {x: i for i, x in enumerate(order)}
         self.center_slots = ro(np.array([[slot[a], slot[b]] for a, b in idx_pairs], dtype=np.int64))
-        self.center_nodes = ro(np.array([robot._body_node[x] for x in order], dtype=np.int64))
+        self.center_nodes = ro(np.array([robot.tree.body_nodes[x] for x in order], dtype=np.int64))
         self.n_shapes = len(codes)
 
     def _body_bound(self, shapes: list[int]) -> NDArray[np.float64]:
@@ -1570,7 +1570,7 @@ class BodyPairs:
         xa, xb, n = np.empty((k, 3)), np.empty((k, 3)), np.empty((k, 3))
         which = np.zeros(k, dtype=np.int64)
         # mypy cannot map the unpacked arguments onto the numba Dispatcher's parameters
-        body_pairs_kernel(kin._R, kin._p, *self.kernel_arguments(),  # type: ignore[call-arg]
+        body_pairs_kernel(kin.node_rotations, kin.node_positions, *self.kernel_arguments(),  # type: ignore[call-arg]
                           float(cutoff), np.empty((self.n_shapes, 3, 3)),
                           np.empty((self.n_shapes, 3)), dist, xa, xb, n, which)
         return BodyPairDistances(dist, xa, xb, n, which)

@@ -98,13 +98,13 @@ def form_arrays(forms: Sequence[FrameForm], robot: Robot, owners: Sequence[str],
             raise ConfigurationError(f"{owner}: form names body {int(form.bodies.max())}; robot {robot.name!r} has "
                                      f"{nb} bodies")
         for b in form.bodies.tolist():
-            i = robot._body_node[b]
+            i = robot.tree.body_nodes[b]
             nodes.append(i)
             while i >= 0:  # the joints between the world and the body
-                t = int(robot._jtype[i])
+                t = int(robot.tree.joint_type[i])
                 if t != FIXED:
-                    chain += [int(robot._dof[i]), t]
-                i = int(robot._parent[i])
+                    chain += [int(robot.tree.node_dof[i]), t]
+                i = int(robot.tree.parent[i])
             chain_off.append(len(chain) // 2)
         body_off.append(len(nodes))
         heading.append(FORM_AXES.index(form.axes))
@@ -190,9 +190,9 @@ def form_blocks(arrays: tuple[list, list], kin: Kinematics) -> tuple[NDArray[np.
     """P (4, 3) and G (6, dof) of one form packed by :func:`form_arrays`, at ``kin``."""
     (body_off, heading, nodes, chain_off, chain, slots), (points, weights) = arrays
     P = np.empty((1, 4, 3))
-    G = np.empty((1, 6, kin._axes.shape[0]))
-    forms_kernel(kin._axes, kin._anchors, kin._R, kin._p, body_off, heading, nodes, chain_off, chain, slots, points,
-                 weights, P, G)
+    G = np.empty((1, 6, kin.joint_axes.shape[0]))
+    forms_kernel(kin.joint_axes, kin.joint_anchors, kin.node_rotations, kin.node_positions, body_off, heading, nodes,
+                 chain_off, chain, slots, points, weights, P, G)
     return P[0], G[0]
 
 

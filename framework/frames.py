@@ -102,7 +102,7 @@ def resolve_frame(robot: Robot, spec: Any, *, parameter: str = "reference", owne
 def _from_name(robot: Robot, name: str, parameter: str, owner: str) -> Frame:
     if name == "world":
         return _load("world")(robot)
-    if name in robot._body_by_name:
+    if name in robot.tree.body_by_name:
         return _load("body")(robot, body=name)
     plugins = frame_plugin_names()
     if name in plugins:
@@ -114,7 +114,7 @@ def _from_name(robot: Robot, name: str, parameter: str, owner: str) -> Frame:
                 f"{owner}: parameter {parameter!r}: frame plugin {name!r} needs parameters ({exc}); "
                 f"give a table such as {{frame = {name!r}, ...}} or a Frame instance") from exc
     err = UnknownNameError("frame", name, [], where=f"parameter {parameter!r} of {owner}")
-    bodies = suggest(name, robot._body_by_name)
+    bodies = suggest(name, robot.tree.body_by_name)
     err.args = (f"unknown frame {name!r} for parameter {parameter!r} of {owner}: give 'world', a frame "
                 f"plugin ({', '.join(p for p in plugins if p != 'world')}) or a body of robot "
                 f"{robot.name!r}{bodies}",)

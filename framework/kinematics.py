@@ -47,12 +47,26 @@ class Kinematics:
     coordinates [m], 3 finite numbers. Returned arrays of poses are read-only views;
     Jacobians are fresh arrays.
 
+    Attributes:
+        robot: the robot it was computed for; q, qd: its joint positions and velocities
+            (dof,), read-only.
+        base_velocity: as given.
+        node_rotations: the world rotation of every tree node (``robot.tree``), (nodes, 3, 3).
+        node_positions: the world position of every tree node [m], (nodes, 3).
+        joint_axes: the world axis of every dof, (dof, 3) (in the ``"body"`` convention a
+            floating body's own axes for its three rotational dofs).
+        joint_anchors: the world anchor (a point on the axis) of every dof [m], (dof, 3).
+
+    The four arrays are what the compiled kernels read (with ``robot.tree``); all are
+    read-only and never change after construction: read them, don't assign them.
+
     Raises (every method):
         UnknownNameError: an unknown body name or an index out of range.
         ParameterError: a point that is not 3 finite numbers.
     """
 
-    __slots__ = ("robot", "q", "qd", "base_velocity", "_R", "_p", "_axes", "_anchors", "_com_w", "_inertia_w", "_com")
+    __slots__ = ("robot", "q", "qd", "base_velocity", "node_rotations", "node_positions", "joint_axes", "joint_anchors",
+                 "_com_w", "_inertia_w", "_com")
 
     def __init__(self, robot: Robot, q: ArrayLike, qd: ArrayLike | None = None, *, base_velocity: str = "coordinates"):
         if base_velocity not in ("coordinates", "body"):
@@ -61,7 +75,7 @@ class Kinematics:
         self._compute(robot, robot.check_q(q), qd_, base_velocity)  # copies, so freezing them leaves the caller's alone
 
     @classmethod
-    def _of_checked(cls, robot: Robot, q: NDArray[np.float64], qd: NDArray[np.float64] | None,
+    def of_checked(cls, robot: Robot, q: NDArray[np.float64], qd: NDArray[np.float64] | None,
                     base_velocity: str) -> Kinematics:
         """The Kinematics of a q (and q̇) the caller has checked already (the controller's
         own state, each tick): the same as the constructor without its checks; q and q̇
@@ -71,7 +85,7 @@ class Kinematics:
         return kin
 
     @classmethod
-    def _of_forward_pass(cls, robot: Robot, q: NDArray[np.float64], qd: NDArray[np.float64],
+    def of_forward_pass(cls, robot: Robot, q: NDArray[np.float64], qd: NDArray[np.float64],
                          base_velocity: str, block: NDArray[np.float64]) -> Kinematics:
         """The Kinematics of a forward pass made already (the compiled tick's, of the q after
         it): ``block`` (nodes·12 + dof·6,) holds the node rotations and positions, joint axes
@@ -83,7 +97,7 @@ class Kinematics:
 
     def _compute(self, robot: Robot, q: NDArray[np.float64], qd: NDArray[np.float64] | None,
                  base_velocity: str, block: NDArray[np.float64] | None = None) -> None:
-        """The forward pass at q, or its results in ``block`` (see :meth:`_of_forward_pass`)."""
+        """The forward pass at q, or its results in ``block`` (see :meth:`of_forward_pass`)."""
         self.robot = robot
         self.q = q
         if qd is None:
@@ -91,27 +105,27 @@ class Kinematics:
             if qd is None:
                 qd = _ZERO_CACHE.setdefault(robot.dof, read_only(np.zeros(robot.dof)))
         self.qd = qd
-        nn, n = robot._parent.shape[0], q.shape[0]
-        self._R: NDArray[np.float64]
-        self._p: NDArray[np.float64]
-        self._axes: NDArray[np.float64]
-        self._anchors: NDArray[np.float64]
+        nn, n = robot.tree.parent.shape[0], q.shape[0]
+        self.node_rotations: NDArray[np.float64]
+        self.node_positions: NDArray[np.float64]
+        self.joint_axes: NDArray[np.float64]
+        self.joint_anchors: NDArray[np.float64]
         if block is None:
-            self._R = np.empty((nn, 3, 3))
-            self._p = np.empty((nn, 3))
-            self._axes = np.empty((n, 3))
-            self._anchors = np.empty((n, 3))
+            self.node_rotations = np.empty((nn, 3, 3))
+            self.node_positions = np.empty((nn, 3))
+            self.joint_axes = np.empty((n, 3))
+            self.joint_anchors = np.empty((n, 3))
             # with "body", a floating body's own axes; its anchors are its origin already
-            K.forward_packed(*robot._tree, self.q, self._R, self._p, self._axes, self._anchors,
-                             base_velocity == "body")
-            for a in (self._R, self._p, self._axes, self._anchors):
+            K.forward_packed(*robot.tree.forward, self.q, self.node_rotations, self.node_positions, self.joint_axes,
+                             self.joint_anchors, base_velocity == "body")
+            for a in (self.node_rotations, self.node_positions, self.joint_axes, self.joint_anchors):
                 a.setflags(write=False)  # (half the time of flags.writeable)
         else:
             block.setflags(write=False)  # its views are read-only
-            self._R = block[:9 * nn].reshape((nn, 3, 3))
-            self._p = block[9 * nn:12 * nn].reshape((nn, 3))
-            self._axes = block[12 * nn:12 * nn + 3 * n].reshape((n, 3))
-            self._anchors = block[12 * nn + 3 * n:12 * nn + 6 * n].reshape((n, 3))
+            self.node_rotations = block[:9 * nn].reshape((nn, 3, 3))
+            self.node_positions = block[9 * nn:12 * nn].reshape((nn, 3))
+            self.joint_axes = block[12 * nn:12 * nn + 3 * n].reshape((n, 3))
+            self.joint_anchors = block[12 * nn + 3 * n:12 * nn + 6 * n].reshape((n, 3))
         self.base_velocity = base_velocity
         self.q.setflags(write=False)
         self.qd.setflags(write=False)
@@ -121,11 +135,12 @@ class Kinematics:
 
     # -- poses ---------------------------------------------------------------------------
     def _node(self, body: str | int) -> int:
-        nodes = self.robot._body_node
+        tree = self.robot.tree
+        nodes = tree.body_nodes
         if type(body) is int and 0 <= body < len(nodes):  # the fast paths of the inner loops
             return nodes[body]
         if type(body) is str:
-            i = self.robot._body_by_name.get(body)
+            i = tree.body_by_name.get(body)
             if i is not None:
                 return nodes[i]
         return nodes[self.robot.body_index(body)]
@@ -140,57 +155,52 @@ class Kinematics:
 
     def rotation(self, body: str | int) -> NDArray[np.float64]:
         """Rotation A_0b from the body's frame to the world, (3, 3), read-only."""
-        return self._R[self._node(body)]
+        return self.node_rotations[self._node(body)]
 
     def position(self, body: str | int, point: ArrayLike | None = None) -> NDArray[np.float64]:
         """World position [m] of the body's origin, or of a ``point`` on it, (3,)."""
         i = self._node(body)
         if point is None:
-            return self._p[i]
-        return self._p[i] + self._R[i] @ self._point(point, "point", "position")
+            return self.node_positions[i]
+        return self.node_positions[i] + self.node_rotations[i] @ self._point(point, "point", "position")
 
     def transform(self, body: str | int) -> NDArray[np.float64]:
         """Homogeneous transform body→world, (4, 4)."""
         i = self._node(body)
         T = np.eye(4)
-        T[:3, :3] = self._R[i]
-        T[:3, 3] = self._p[i]
+        T[:3, :3] = self.node_rotations[i]
+        T[:3, 3] = self.node_positions[i]
         return T
-
-    @property
-    def joint_axes(self) -> NDArray[np.float64]:
-        """World axis of every dof, (dof, 3), read-only."""
-        return self._axes
-
-    @property
-    def joint_anchors(self) -> NDArray[np.float64]:
-        """World anchor (a point on the axis) of every dof [m], (dof, 3), read-only."""
-        return self._anchors
 
     # -- Jacobians -------------------------------------------------------------------------
     def jacobian(self, body: str | int, point: ArrayLike = _ORIGIN) -> NDArray[np.float64]:
         """Jacobian of a point on a body: rows (ṙ [m/s], ω [rad/s]) = J·q̇, (6, dof)."""
         i = self._node(body)
         # (a copy at the origin: the kernel's signature takes a writeable point)
-        r = self._p[i].copy() if point is _ORIGIN else self._p[i] + self._R[i] @ self._point(point, "point", "jacobian")
+        p = self.node_positions[i]
+        r = p.copy() if point is _ORIGIN else p + self.node_rotations[i] @ self._point(point, "point", "jacobian")
         out = np.zeros((6, self.q.shape[0]))
         r_ = self.robot
-        K.point_jacobian(r_._parent, r_._jtype, r_._dof, self._axes, self._anchors, i, r, out)
+        t = r_.tree
+        K.point_jacobian(t.parent, t.joint_type, t.node_dof, self.joint_axes, self.joint_anchors, i, r, out)
         return out
 
     def jacobian_world_point(self, body: str | int, point_w: ArrayLike) -> NDArray[np.float64]:
         """Like :meth:`jacobian`, for a point given in world coordinates that moves with the body."""
         out = np.zeros((6, self.robot.dof))
         r_ = self.robot
-        K.point_jacobian(r_._parent, r_._jtype, r_._dof, self._axes, self._anchors, self._node(body),
+        t = r_.tree
+        K.point_jacobian(t.parent, t.joint_type, t.node_dof, self.joint_axes, self.joint_anchors, self._node(body),
                          self._point(point_w, "point_w", "jacobian_world_point"), out)
         return out
 
     def body_jacobians(self) -> NDArray[np.float64]:
         """Jacobians of every body's origin in one pass, (n_bodies, 6, dof)."""
         r_ = self.robot
+        t = r_.tree
         out = np.zeros((len(r_.bodies), 6, r_.dof))
-        K.body_jacobians(r_._parent, r_._jtype, r_._dof, self._axes, self._anchors, r_._body_node_arr, self._p, out)
+        K.body_jacobians(t.parent, t.joint_type, t.node_dof, self.joint_axes, self.joint_anchors, t.body_node,
+                         self.node_positions, out)
         return out
 
     def translational_jacobian(self, body: str | int, point: ArrayLike = _ORIGIN) -> NDArray[np.float64]:
@@ -210,6 +220,7 @@ class Kinematics:
                 (checked here: the compiled kernel does not check its bounds).
         """
         r_ = self.robot
+        t = r_.tree
         try:
             idx = np.asarray(bodies)
             pts = np.ascontiguousarray(points_w, dtype=float)
@@ -231,20 +242,20 @@ class Kinematics:
         try:
             if idx.size and idx.min() < 0:  # numpy would count it from the end
                 raise IndexError
-            nodes = r_._body_node_arr[idx]  # IndexError above the range
+            nodes = t.body_node[idx]  # IndexError above the range
         except IndexError:
             raise ParameterError(f"Kinematics.points_jacobians: body indices must lie in [0, {n}) "
                                  f"of robot {r_.name!r}, got {idx.min()} .. {idx.max()}") from None
         if not math.isfinite(pts.sum()) and not np.isfinite(pts).all():  # the sum: 3x faster when all is well
             raise ParameterError("Kinematics.points_jacobians: points_w must be finite")
         out = np.zeros((pts.shape[0], 3, r_.dof))
-        K.points_jacobians(r_._parent, r_._jtype, r_._dof, self._axes, self._anchors, nodes, pts, out)
+        K.points_jacobians(t.parent, t.joint_type, t.node_dof, self.joint_axes, self.joint_anchors, nodes, pts, out)
         return out
 
     # -- mass quantities ---------------------------------------------------------------------
     def _bodies(self, bodies: Sequence[str | int] | None) -> NDArray[np.int64]:
         if bodies is None:
-            return self.robot._robot_bodies
+            return self.robot.tree.robot_bodies
         if isinstance(bodies, (str, bytes, int, np.integer)) or not isinstance(bodies, (Sequence, np.ndarray)):
             raise ParameterError(f"Kinematics: bodies must be a list of body names or indices (or None for the "
                                  f"whole robot), got {bodies!r}")
@@ -255,8 +266,9 @@ class Kinematics:
         """World centre of mass of every body [m], (n_bodies, 3), read-only."""
         if self._com_w is None:
             r_ = self.robot
+            t = r_.tree
             com_w = np.empty((len(r_.bodies), 3))
-            K.body_coms(r_._body_node_arr, self._R, self._p, r_._com_local, com_w)
+            K.body_coms(t.body_node, self.node_rotations, self.node_positions, t.com_local, com_w)
             com_w.flags.writeable = False
             self._com_w = com_w
         return self._com_w
@@ -266,10 +278,10 @@ class Kinematics:
         if bodies is None and self._com is not None:
             return self._com
         idx = self._bodies(bodies)
-        if self.robot._mass[idx].sum() <= 0:
+        if self.robot.tree.mass[idx].sum() <= 0:
             raise ParameterError(f"the bodies {[self.robot.bodies[i].name for i in idx][:6]} have no mass: "
                                  "no centre of mass")
-        c = K.mass_center(self.robot._mass, self.body_coms, idx)
+        c = K.mass_center(self.robot.tree.mass, self.body_coms, idx)
         if bodies is None:
             c.flags.writeable = False
             self._com = c
@@ -279,24 +291,26 @@ class Kinematics:
         """Jacobian of :meth:`com` [m/s per unit q̇], (3, dof)."""
         idx = self._bodies(bodies)
         r_ = self.robot
+        t = r_.tree
         out = np.zeros((3, r_.dof))
-        K.com_jacobian(r_._parent, r_._jtype, r_._dof, self._axes, self._anchors, r_._body_node_arr, r_._mass,
+        K.com_jacobian(t.parent, t.joint_type, t.node_dof, self.joint_axes, self.joint_anchors, t.body_node, t.mass,
                        self.body_coms, idx, out)
-        out /= r_._mass[idx].sum()
+        out /= t.mass[idx].sum()
         return out
 
     def linear_momentum_jacobian(self, bodies: Sequence[str | int] | None = None) -> NDArray[np.float64]:
         """Jacobian of the linear momentum P = J·q̇ [kg m/s], (3, dof)."""
         idx = self._bodies(bodies)
-        return self.com_jacobian(bodies) * self.robot._mass[idx].sum()
+        return self.com_jacobian(bodies) * self.robot.tree.mass[idx].sum()
 
     @property
     def body_inertias(self) -> NDArray[np.float64]:
         """World-axes inertia tensor of every body about its COM [kg m²], (n_bodies, 3, 3)."""
         if self._inertia_w is None:
             r_ = self.robot
-            Rb = self._R[r_._body_node_arr]
-            I = Rb @ r_._inertia_local @ Rb.transpose(0, 2, 1)
+            t = r_.tree
+            Rb = self.node_rotations[t.body_node]
+            I = Rb @ t.inertia_local @ Rb.transpose(0, 2, 1)
             I.flags.writeable = False
             self._inertia_w = I
         return self._inertia_w
@@ -305,10 +319,11 @@ class Kinematics:
         """Jacobian of the angular momentum about the COM, L = J·q̇ [kg m²/s], (3, dof)."""
         idx = self._bodies(bodies)
         r_ = self.robot
+        t = r_.tree
         out = np.zeros((3, r_.dof))
         c = self.com(bodies)
-        K.angular_momentum_jacobian(r_._parent, r_._jtype, r_._dof, self._axes, self._anchors, r_._body_node_arr,
-                                    r_._mass, self.body_coms, self.body_inertias, idx, c, out)
+        K.angular_momentum_jacobian(t.parent, t.joint_type, t.node_dof, self.joint_axes, self.joint_anchors,
+                                    t.body_node, t.mass, self.body_coms, self.body_inertias, idx, c, out)
         return out
 
     def linear_momentum(self) -> NDArray[np.float64]:

@@ -13,7 +13,7 @@ the controller does (:func:`plan_for`, :meth:`DescriptorPlan.prime`).
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -56,9 +56,10 @@ def _plan_flavour(task: Task, rel: RelativeKinematics, flavour: str) -> str:
         if flavour != "position":
             raise ParameterError(f"DescriptorPlan: {type(task).__name__}: a centre of mass has position only")
         return "com"
-    if flavour == "euler" and not rel._same:
+    same = rel.algebra_inputs.same_rotation
+    if flavour == "euler" and not same:
         return "euler_in"
-    if flavour == "pose" and not rel._same:
+    if flavour == "pose" and not same:
         raise ParameterError(f"DescriptorPlan: {type(task).__name__}: the pose flavour needs F = the reference")
     return flavour
 
@@ -73,6 +74,32 @@ def algebra_of(task: Task) -> tuple[RelativeKinematics, str] | None:
         raise ParameterError(f"{type(task).__name__}: 'algebra' must be (RelativeKinematics, flavour) with a flavour "
                              f"of position, euler, pose, polar, inclination; got {spec!r}")
     return rel, flavour
+
+
+class PlanArrays(NamedTuple):
+    """A plan's stacked inputs of the compiled kernels (``_relative_kernels._plan``), one
+    entry per task where not said otherwise; read-only arrays, made once by the plan."""
+
+    #: every task's header (tasks,) of dtype ``HEADER``
+    header: NDArray[np.void]
+    #: the tasks' int parts (joint paths, rows, COM tables) concatenated
+    ints: NDArray[np.int64]
+    #: where each task's int part starts in ``ints`` (tasks + 1,)
+    ioff: NDArray[np.int64]
+    #: the tasks' COM weights concatenated
+    weights: NDArray[np.float64]
+    #: where each task's weights start in ``weights`` (tasks + 1,)
+    woff: NDArray[np.int64]
+    #: every task's flavour code (``PLAN_CODES``; ``GIVEN``: evaluated in Python)
+    code: NDArray[np.int64]
+    #: where each task's rows start in the stacked x and J (tasks + 1,)
+    row: NDArray[np.int64]
+    #: every task's reference slot in :attr:`DescriptorPlan.frames` (−1: none)
+    g1: NDArray[np.int64]
+    #: every task's F slot in :attr:`DescriptorPlan.frames` (−1: none)
+    gF: NDArray[np.int64]
+    #: every task's error code (``ERROR_CODES``; −1: its own error)
+    ecode: NDArray[np.int64]
 
 
 class DescriptorPlan:
@@ -130,16 +157,17 @@ class DescriptorPlan:
                 gF.append(-1)
                 continue
             self.reasons.append(None)
-            headers.append(rel._H)
-            ints.append(rel._I)
-            weights.append(rel._w)
-            ioff.append(ioff[-1] + rel._I.shape[0])
-            woff.append(woff[-1] + rel._w.shape[0])
+            inputs = rel.algebra_inputs
+            headers.append(inputs.header)
+            ints.append(inputs.ints)
+            weights.append(inputs.weights)
+            ioff.append(ioff[-1] + inputs.ints.shape[0])
+            woff.append(woff[-1] + inputs.weights.shape[0])
             codes.append(PLAN_CODES[flavour])
             errors.append(error)
             rows.append(rows[-1] + task.dim)
-            g1.append(self._frame_slot(rel._ref_frame))
-            gF.append(self._frame_slot(rel._f_frame))
+            g1.append(self._frame_slot(inputs.reference_frame))
+            gF.append(self._frame_slot(inputs.expressed_frame))
         ro = lambda a, t: _read_only(np.asarray(a, dtype=t))  # noqa: E731
         self._H = _read_only(np.concatenate(headers).astype(HEADER) if headers else np.zeros(0, dtype=HEADER))
         self._I = ro(np.concatenate(ints) if ints else np.zeros(0), np.int64)
@@ -156,6 +184,15 @@ class DescriptorPlan:
         #: rows of each task in the stacked x and J
         self.slices = tuple(slice(int(a), int(b)) for a, b in zip(rows[:-1], rows[1:]))
         self.dim = int(rows[-1])
+        #: the stacked kernel inputs (:class:`PlanArrays`), read-only
+        self.arrays = PlanArrays(self._H, self._I, self._ioff, self._w, self._woff, self._code, self._row,
+                                 self._g1, self._gF, self._ecode)
+
+    @property
+    def frames(self) -> tuple[Frame, ...]:
+        """The derived frames the tasks use (references and F evaluated through their
+        methods), in the order of their slots (``arrays.g1``, ``arrays.gF``)."""
+        return tuple(self._frames)
 
     def _frame_slot(self, frame: Frame | None) -> int:
         if frame is None:
@@ -166,9 +203,9 @@ class DescriptorPlan:
         self._frames.append(frame)
         return len(self._frames) - 1
 
-    def _frame_arrays(self, kin: Kinematics) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    def frame_arrays(self, kin: Kinematics) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """The blocks of the derived frames the tasks use, stacked: (g, 4, 3), (g, 6, dof)."""
-        n = kin._axes.shape[0]
+        n = kin.joint_axes.shape[0]
         if not self._frames:
             if self._no_frames is None or self._no_frames[1].shape[2] != n:
                 self._no_frames = (np.zeros((1, 4, 3)), np.zeros((1, 6, n)))
@@ -184,11 +221,12 @@ class DescriptorPlan:
 
     def evaluate(self, kin: Kinematics) -> Evaluation:
         """x (dim,) and J (dim, dof) of all tasks stacked in their order, fresh arrays."""
-        Pg, Gg = self._frame_arrays(kin)
+        Pg, Gg = self.frame_arrays(kin)
         x = np.empty(self.dim)
-        J = np.empty((self.dim, kin._axes.shape[0]))
-        _plan(kin._axes, kin._anchors, kin._R, kin._p, kin.body_coms, self._H, self._I, self._ioff, self._w,
-              self._woff, self._code, self._row, self._g1, self._gF, Pg, Gg, x, J, *_scratch(J))
+        J = np.empty((self.dim, kin.joint_axes.shape[0]))
+        _plan(kin.joint_axes, kin.joint_anchors, kin.node_rotations, kin.node_positions, kin.body_coms, self._H,
+              self._I, self._ioff, self._w, self._woff, self._code, self._row, self._g1, self._gF, Pg, Gg, x, J,
+              *_scratch(J))
         for task, rows in self._given():
             x[rows], J[rows] = task.value(kin), task.jacobian(kin)
         return Evaluation(x, J)
@@ -208,13 +246,13 @@ class DescriptorPlan:
         xc = np.asarray(xc, dtype=np.float64)
         if xc.shape != (self.dim,):
             raise ParameterError(f"DescriptorPlan.evaluate_errors: xc must have shape ({self.dim},), got {xc.shape}")
-        Pg, Gg = self._frame_arrays(kin)
+        Pg, Gg = self.frame_arrays(kin)
         x = np.empty(self.dim)
-        J = np.empty((self.dim, kin._axes.shape[0]))
+        J = np.empty((self.dim, kin.joint_axes.shape[0]))
         e = np.empty(self.dim)
-        _plan_with_errors(kin._axes, kin._anchors, kin._R, kin._p, kin.body_coms, self._H, self._I, self._ioff, self._w,
-                          self._woff, self._code, self._row, self._g1, self._gF, Pg, Gg, x, J, self._ecode, xc, e,
-                          *_scratch(J))
+        _plan_with_errors(kin.joint_axes, kin.joint_anchors, kin.node_rotations, kin.node_positions, kin.body_coms,
+                          self._H, self._I, self._ioff, self._w, self._woff, self._code, self._row, self._g1, self._gF,
+                          Pg, Gg, x, J, self._ecode, xc, e, *_scratch(J))
         for task, rows in self._given():
             x[rows], J[rows] = task.value(kin), task.jacobian(kin)
             e[rows] = task.error(xc[rows].copy(), x[rows].copy())
@@ -233,7 +271,7 @@ class DescriptorPlan:
                 continue
             Jt = J[rows]
             Jt.flags.writeable = False
-            task._cache = (kin, x[rows], Jt)  # type: ignore[attr-defined]  # read by EvaluatedTask.value
+            task.serve(kin, x[rows], Jt)  # type: ignore[attr-defined]  # an EvaluatedTask (its algebra says so)
         return J
 
     def __repr__(self) -> str:
@@ -286,4 +324,4 @@ def _read_only(a: NDArray) -> NDArray:
     return a
 
 
-__all__ = ["DescriptorPlan", "algebra_of", "plan_for"]
+__all__ = ["DescriptorPlan", "PlanArrays", "algebra_of", "plan_for"]

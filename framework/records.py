@@ -115,7 +115,7 @@ class _OnAccess(Mapping[str, Any]):
         return repr(dict(self))
 
 
-class _CriterionRecords(_OnAccess):
+class CriterionRecords(_OnAccess):
     """Criterion name → its value at the tick's configuration q. The compiled tick
     computes the joint-space quadratics' gradients itself: their records are made from
     their forms on first access, with the operations of their ``evaluate`` (which the
@@ -172,12 +172,12 @@ class _TaskRows(_OnAccess):
 
 
 class _Costs(_OnAccess):
-    """Criterion name → H, read from :class:`_CriterionRecords`."""
+    """Criterion name → H, read from :class:`CriterionRecords`."""
 
     __slots__ = ("_records",)
 
-    def __init__(self, records: _CriterionRecords):
-        self._records, self._names = records, records._names
+    def __init__(self, records: CriterionRecords):
+        self._records, self._names = records, records  # the names in order: the records' own
 
     def __getitem__(self, name: str) -> float:
         return self._records[name].cost
@@ -204,7 +204,7 @@ class _Packed:
         return self._plain, tuple(getattr(self, f.name) for f in fields(self._plain))
 
 
-class _PackedSolveResult(_Packed, SolveResult):
+class PackedSolveResult(_Packed, SolveResult):
     """A :class:`~actionframes.solver.SolveResult` read from the compiled tick's outputs
     ``fo``, ``io`` (:class:`~actionframes.tick.TickOutputs` says where each part is)."""
 
@@ -214,7 +214,7 @@ class _PackedSolveResult(_Packed, SolveResult):
 
     @classmethod
     def make(cls, fo: NDArray[np.float64], io: NDArray[np.int64], at: TickOutputs,
-             col_names: tuple[str, ...]) -> _PackedSolveResult:
+             col_names: tuple[str, ...]) -> PackedSolveResult:
         """The record of outputs ``fo``, ``io``; ``col_names``: the controlled joints' names."""
         record = object.__new__(cls)
         _SET_SOLVE(record, (fo, io, at, col_names))
@@ -240,9 +240,9 @@ class _PackedSolveResult(_Packed, SolveResult):
         return tuple(names[j] for j in np.flatnonzero(io[at.locked()]).tolist())
 
 
-class _PackedStepResult(_Packed, StepResult):
+class PackedStepResult(_Packed, StepResult):
     """A :class:`StepResult` read from the compiled tick's outputs (see
-    :class:`_PackedSolveResult`) and the tick's inputs."""
+    :class:`PackedSolveResult`) and the tick's inputs."""
 
     __slots__ = ("_r",)
     _r: tuple
@@ -251,8 +251,8 @@ class _PackedStepResult(_Packed, StepResult):
     @classmethod
     def make(cls, t: float, fo: NDArray[np.float64], at: TickOutputs, rows: Mapping[str, slice], names: list[str],
              targets: list[NDArray[np.float64]], goals: list[NDArray[np.float64]], activations: list[float],
-             criteria: _CriterionRecords, solver: SolveResult, tasks: Mapping[str, Task],
-             half_widths: Mapping[str, NDArray[np.float64]]) -> _PackedStepResult:
+             criteria: CriterionRecords, solver: SolveResult, tasks: Mapping[str, Task],
+             half_widths: Mapping[str, NDArray[np.float64]]) -> PackedStepResult:
         """The record of the tick that ended at ``t`` [s]; ``names`` in stacking order,
         with their commanded ``targets``, ``goals`` and ``activations`` of the tick."""
         record = object.__new__(cls)
@@ -275,8 +275,8 @@ class _PackedStepResult(_Packed, StepResult):
 
 
 # the slot's own setter: the frozen dataclasses' __setattr__ refuses every name
-_SET_SOLVE = _PackedSolveResult.__dict__["_r"].__set__
-_SET_STEP = _PackedStepResult.__dict__["_r"].__set__
+_SET_SOLVE = PackedSolveResult.__dict__["_r"].__set__
+_SET_STEP = PackedStepResult.__dict__["_r"].__set__
 
 
 __all__ = ["StepResult", "Recording"]

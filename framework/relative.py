@@ -152,12 +152,12 @@ class RelativeTransform(NamedTuple):
 def _path(robot: Robot, body: int) -> list[tuple[int, int]]:
     """(dof, joint type) of every joint between the world and ``body``, body first."""
     out = []
-    i = robot._body_node[body]
+    i = robot.tree.body_nodes[body]
     while i >= 0:
-        t = int(robot._jtype[i])
+        t = int(robot.tree.joint_type[i])
         if t != FIXED:
-            out.append((int(robot._dof[i]), t))
-        i = int(robot._parent[i])
+            out.append((int(robot.tree.node_dof[i]), t))
+        i = int(robot.tree.parent[i])
     return out
 
 
@@ -174,7 +174,7 @@ def frame_blocks(frame: Frame, kin: Kinematics) -> tuple[NDArray[np.float64], ND
     P = np.empty((4, 3))
     P[:3] = pose.R
     P[3] = pose.p
-    G = np.zeros((6, kin._axes.shape[0]))
+    G = np.zeros((6, kin.joint_axes.shape[0]))
     if not frame.fixed:
         jac = frame.jacobians(kin)
         G[:3] = jac.JT
@@ -202,6 +202,25 @@ def same_rotation(a: Frame, b: Frame) -> bool:
         return True
     ra, rb = _rotation(a), _rotation(b)
     return ra is not None and rb is not None and ra[0] == rb[0] and bool(np.array_equal(ra[1], rb[1]))
+
+
+class AlgebraInputs(NamedTuple):
+    """What a :class:`RelativeKinematics` hands the compiled plan (:class:`~actionframes.plan.DescriptorPlan`):
+    its precomputed kernel inputs and the frames the kernels cannot evaluate. Read-only
+    arrays, made once in the constructor."""
+
+    #: the typed header, a one-element structured array of dtype :data:`HEADER`
+    header: NDArray[np.void]
+    #: the joint paths, rows and COM table, (k,) int
+    ints: NDArray[np.int64]
+    #: the COM table's body masses, normalised, (m,)
+    weights: NDArray[np.float64]
+    #: whether the reference and F turn alike (F is the reference or fixed to it)
+    same_rotation: bool
+    #: the reference when it is a frame evaluated through its methods (else None)
+    reference_frame: Frame | None
+    #: F when it turns otherwise than the reference and is evaluated through its methods (else None)
+    expressed_frame: Frame | None
 
 
 class RelativeKinematics:
@@ -293,7 +312,7 @@ class RelativeKinematics:
                 raise ParameterError(f"{owner}: give an effector body or com_bodies")
             bodies = [par.body_index(robot, b, "com_bodies", owner)
                       for b in np.asarray(com_bodies).reshape(-1).tolist()]
-            mass = robot._mass[bodies]
+            mass = robot.tree.mass[bodies]
             if not mass.sum() > 0.0:
                 raise ParameterError(f"{owner}: the bodies of the centre of mass have no mass")
             weights = mass / mass.sum()
@@ -302,7 +321,7 @@ class RelativeKinematics:
             h["k2"], h["n2"] = COM, -1
             path2: list[tuple[int, int]] = []
         else:
-            h["k2"], h["n2"] = BODY, robot._body_node[effector]
+            h["k2"], h["n2"] = BODY, robot.tree.body_nodes[effector]
             path2 = _path(robot, effector)
         self.is_com = effector is None
 
@@ -315,7 +334,7 @@ class RelativeKinematics:
                 if att.body is None:
                     h[kind], h[node] = WORLD, -1
                     return []
-                h[kind], h[node] = BODY, robot._body_node[att.body]
+                h[kind], h[node] = BODY, robot.tree.body_nodes[att.body]
                 return _path(robot, att.body)
             h[kind], h[node] = (GENERIC_FIXED if frame.fixed else GENERIC), -1
             return None
@@ -381,8 +400,9 @@ class RelativeKinematics:
             if ref is None and ff is None:
                 def run_com_body(kin):
                     x = empty(m)
-                    J = empty((m, kin._axes.shape[0]))
-                    _kb_com_position(kin._axes, kin._anchors, kin._R, kin._p, H, I, w, kin.body_coms, x, J)
+                    J = empty((m, kin.joint_axes.shape[0]))
+                    _kb_com_position(kin.joint_axes, kin.joint_anchors, kin.node_rotations, kin.node_positions, H, I, w,
+                                     kin.body_coms, x, J)
                     return x, J
 
                 return run_com_body
@@ -391,16 +411,17 @@ class RelativeKinematics:
             def run_com(kin):
                 P1, G1, PF, GF = _reference_blocks(ref, ff, kin)
                 x = empty(m)
-                J = empty((m, kin._axes.shape[0]))
-                com_kernel(kin._axes, kin._anchors, kin._R, kin._p, H, I, w, P1, G1, PF, GF, kin.body_coms, x, J)
+                J = empty((m, kin.joint_axes.shape[0]))
+                com_kernel(kin.joint_axes, kin.joint_anchors, kin.node_rotations, kin.node_positions, H, I, w, P1, G1,
+                           PF, GF, kin.body_coms, x, J)
                 return x, J
 
             return run_com
         if ref is None and ff is None:
             def run(kin):
                 x = empty(m)
-                J = empty((m, kin._axes.shape[0]))
-                body_kernel(kin._axes, kin._anchors, kin._R, kin._p, H, I, x, J)
+                J = empty((m, kin.joint_axes.shape[0]))
+                body_kernel(kin.joint_axes, kin.joint_anchors, kin.node_rotations, kin.node_positions, H, I, x, J)
                 return x, J
 
             return run
@@ -408,11 +429,17 @@ class RelativeKinematics:
         def run_generic(kin):
             P1, G1, PF, GF = _reference_blocks(ref, ff, kin)
             x = empty(m)
-            J = empty((m, kin._axes.shape[0]))
-            kernel(kin._axes, kin._anchors, kin._R, kin._p, H, I, P1, G1, PF, GF, x, J)
+            J = empty((m, kin.joint_axes.shape[0]))
+            kernel(kin.joint_axes, kin.joint_anchors, kin.node_rotations, kin.node_positions, H, I, P1, G1, PF, GF, x,
+                   J)
             return x, J
 
         return run_generic
+
+    @property
+    def algebra_inputs(self) -> AlgebraInputs:
+        """Its precomputed kernel inputs and Python-evaluated frames (:class:`AlgebraInputs`)."""
+        return AlgebraInputs(self._H, self._I, self._w, self._same, self._ref_frame, self._f_frame)
 
     @property
     def packs(self) -> tuple[NDArray[np.void], NDArray[np.int64]]:
@@ -439,8 +466,8 @@ class RelativeKinematics:
         if ref is None and ff is None:
             def run(kin):
                 P = empty((4, 3))
-                G = empty((6, kin._axes.shape[0]))
-                _kb_transform(kin._axes, kin._anchors, kin._R, kin._p, H, I, P, G)
+                G = empty((6, kin.joint_axes.shape[0]))
+                _kb_transform(kin.joint_axes, kin.joint_anchors, kin.node_rotations, kin.node_positions, H, I, P, G)
                 return P, G
 
             return run
@@ -448,8 +475,9 @@ class RelativeKinematics:
         def run_generic(kin):
             P1, G1, PF, GF = _reference_blocks(ref, ff, kin)
             P = empty((4, 3))
-            G = empty((6, kin._axes.shape[0]))
-            _k_transform(kin._axes, kin._anchors, kin._R, kin._p, H, I, P1, G1, PF, GF, P, G)
+            G = empty((6, kin.joint_axes.shape[0]))
+            _k_transform(kin.joint_axes, kin.joint_anchors, kin.node_rotations, kin.node_positions, H, I, P1, G1, PF,
+                         GF, P, G)
             return P, G
 
         return run_generic
@@ -536,7 +564,7 @@ def kernel_arrays(kin: Kinematics) -> tuple[NDArray[np.float64], ...]:
     """The Kinematics arrays the compiled kernels read: joint axes (dof, 3), joint anchors
     (dof, 3) [m], and the rotation (nodes, 3, 3) and position (nodes, 3) [m] of every tree
     node, all read-only, in the order the kernels take them."""
-    return kin._axes, kin._anchors, kin._R, kin._p
+    return kin.joint_axes, kin.joint_anchors, kin.node_rotations, kin.node_positions
 
 
 def tree_arrays(robot: Robot) -> tuple[NDArray[np.int64], ...]:
@@ -544,7 +572,7 @@ def tree_arrays(robot: Robot) -> tuple[NDArray[np.int64], ...]:
     the root), joint type and dof index, and every body's node, read-only int arrays in the
     order :data:`points_jacobians_kernel` takes them. They are made again when objects are
     added: take them per evaluation."""
-    return robot._parent, robot._jtype, robot._dof, robot._body_node_arr
+    return robot.tree.parent, robot.tree.joint_type, robot.tree.node_dof, robot.tree.body_node
 
 
 #: numba kernel ``(parent, jtype, dof, axes, anchors, nodes, points, out)``: the
@@ -564,6 +592,7 @@ transform_kernel = _kb_transform
 
 __all__ = [
     "RelativeKinematics",
+    "AlgebraInputs",
     "Evaluation",
     "Rotation",
     "RelativeTransform",

@@ -18,6 +18,7 @@ import math
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from types import MappingProxyType
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -164,6 +165,51 @@ class _Node:
 FREE_OBJECT_REACH = 10.0
 
 
+@dataclass(frozen=True, slots=True)
+class RobotTree:
+    """The robot's tree as flat read-only arrays, the contract of the compiled kernels and
+    of every module that evaluates the tree (:class:`~actionframes.kinematics.Kinematics`,
+    the tick, the collision potential). A node is a body's frame or a joint's frame of the
+    tree, parents before children; ``Robot.tree`` is made again when objects are added, so
+    read it per set-up, not once for the robot's life.
+
+    Attributes:
+        parent: every node's parent node, −1 at the root, (nodes,) int.
+        joint_type: every node's joint type (``FIXED``, ``REVOLUTE``, ``PRISMATIC`` of
+            :mod:`actionframes._kernels`), (nodes,) int.
+        node_dof: every node's dof index into q, −1 for a fixed node, (nodes,) int.
+        body_node: every body's node, (bodies,) int.
+        body_nodes: the same as Python ints (for indexing from Python, faster than the array).
+        body_by_name: body name → body index (read-only mapping).
+        joint_by_name: dof name → index into q (read-only mapping).
+        rotation_dof: the first rotational dof of every floating body, (floating,) int.
+        rotation_node: the node of every floating body, (floating,) int.
+        forward: the two packed arrays the forward pass takes (``_kernels.forward_packed``):
+            the ints (parent, joint type, node dof, rotation dof, rotation node) and the floats
+            (fixed rotations, fixed offsets [m], joint axes), concatenated.
+        mass: every body's mass [kg], (bodies,).
+        com_local: every body's centre of mass in its own frame [m], (bodies, 3).
+        inertia_local: every body's inertia about its centre of mass in its own axes
+            [kg m²], (bodies, 3, 3).
+        robot_bodies: the indices of the robot's own bodies (objects excluded), (k,) int.
+    """
+
+    parent: NDArray[np.int64]
+    joint_type: NDArray[np.int64]
+    node_dof: NDArray[np.int64]
+    body_node: NDArray[np.int64]
+    body_nodes: tuple[int, ...]
+    body_by_name: Mapping[str, int]
+    joint_by_name: Mapping[str, int]
+    rotation_dof: NDArray[np.int64]
+    rotation_node: NDArray[np.int64]
+    forward: tuple[NDArray[np.int64], NDArray[np.float64]]
+    mass: NDArray[np.float64]
+    com_local: NDArray[np.float64]
+    inertia_local: NDArray[np.float64]
+    robot_bodies: NDArray[np.int64]
+
+
 def _index_error(kind: str, index: int, n: int, robot: str) -> UnknownNameError:
     err = UnknownNameError(kind, index, ())
     err.args = (f"{kind} {index} is out of range for robot {robot!r}: valid indices are 0 .. {n - 1} "
@@ -189,6 +235,8 @@ class Robot:
             alphabetically → reason (the SRDF's ``disable_collisions``; empty without one).
         load_warnings: what of the URDF and SRDF was not used as written, and what was
             done instead (:class:`~actionframes.errors.LoadWarning`; empty when all was).
+        tree: the tree as flat read-only arrays (:class:`RobotTree`), made again when an
+            object is added.
     """
 
     def __init__(self, name: str):
@@ -489,6 +537,10 @@ class Robot:
         self._com_local = read_only(np.array([b.com for b in self.bodies], dtype=float).reshape(-1, 3))
         self._inertia_local = read_only(np.array([b.inertia for b in self.bodies], dtype=float).reshape(-1, 3, 3))
         self._robot_bodies = read_only(np.array([b.index for b in self.bodies if not b.is_object], dtype=np.int64))
+        self.tree = RobotTree(self._parent, self._jtype, self._dof, self._body_node_arr, tuple(self._body_node),
+                              MappingProxyType(self._body_by_name), MappingProxyType(self._joint_by_name),
+                              self._rot_dof, self._rot_node, self._tree,
+                              self._mass, self._com_local, self._inertia_local, self._robot_bodies)
         self.q_min = read_only(np.array([j.lower for j in self.joints], dtype=float))
         self.q_max = read_only(np.array([j.upper for j in self.joints], dtype=float))
         self.q_home = read_only(np.array(self._home, dtype=float))
@@ -661,4 +713,4 @@ class Robot:
                 f"mass={self.mass:.2f} kg)")
 
 
-__all__ = ["Robot", "Body", "Joint", "FLOATING_SUFFIXES", "FLOATING_LIMITS", "UNBOUNDED_RANGE"]
+__all__ = ["Robot", "RobotTree", "Body", "Joint", "FLOATING_SUFFIXES", "FLOATING_LIMITS", "UNBOUNDED_RANGE"]

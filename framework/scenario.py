@@ -313,7 +313,7 @@ def _type_name(v: Any) -> str:
             dict: "a table"}.get(type(v), type(v).__name__)
 
 
-class _Table:
+class TableReader:
     """Typed getters over one TOML table; errors name the file, the table and the key."""
 
     def __init__(self, file: str, where: str, data: Any, keys: Sequence[str] | None = None):
@@ -519,7 +519,7 @@ def parse(text: str, *, path: str | Path | None = None) -> Scenario:
     base = path.parent if path else Path.cwd()
     robot = _robot(file, data["robot"], base)
     simulation = _simulation(file, data.get("simulation", {}))
-    solver = _Table(file, "[solver]", data.get("solver", {})).data
+    solver = TableReader(file, "[solver]", data.get("solver", {})).data
     objects = tuple(_object(file, i, o, simulation.duration) for i, o in enumerate(_array(file, data, "objects")))
     names = [o.name for o in objects]
     dup = next((n for n in names if names.count(n) > 1), None)
@@ -533,7 +533,7 @@ def parse(text: str, *, path: str | Path | None = None) -> Scenario:
         raise ScenarioError(f"{file}: [[tasks]]: two tasks are named {dup!r}")
     criteria = tuple(_criterion(file, i, c) for i, c in enumerate(_array(file, data, "criteria")))
     validators = _validators(file, data.get("validators", None))
-    report = _Table(file, "[report]", data.get("report", {}), ("rate",))
+    report = TableReader(file, "[report]", data.get("report", {}), ("rate",))
     report_rate = report.number("rate", 100.0, lo=0.0, lo_open=True)
     report.finish()
     render = _render(file, data.get("render", {}))
@@ -559,7 +559,7 @@ ROBOT_KEYS = ("name", "urdf", "floating_base", "initial", "package_dirs", "srdf"
 def _robot(file: str, raw: Any, base: Path) -> RobotSpec:
     from . import robots
 
-    t = _Table(file, "[robot]", raw, ROBOT_KEYS)
+    t = TableReader(file, "[robot]", raw, ROBOT_KEYS)
     t.finish()  # a misspelt key is named before any value is judged
     name = t.string("name")
     urdf = t.string("urdf")
@@ -598,7 +598,7 @@ def _robot(file: str, raw: Any, base: Path) -> RobotSpec:
         raise t.error("home", f"names a group_state ({home!r}) of an SRDF: give srdf = \"...\" too")
     base_pose = t.vector("base_pose", 6)
     initial_raw = t.raw("initial", {})
-    init = _Table(file, "[robot.initial]", initial_raw)
+    init = TableReader(file, "[robot.initial]", initial_raw)
     initial = {k: init.number(k, required=True) for k in init.data}
     ankles = t.raw("ankles", [])
     if not isinstance(ankles, list) or not all(isinstance(a, str) for a in ankles):
@@ -609,7 +609,7 @@ def _robot(file: str, raw: Any, base: Path) -> RobotSpec:
 
 def _simulation(file: str, raw: Any) -> SimulationSpec:
     keys = tuple(f.name for f in SimulationSpec.__dataclass_fields__.values())
-    t = _Table(file, "[simulation]", raw, keys)
+    t = TableReader(file, "[simulation]", raw, keys)
     d = SimulationSpec()
     duration = t.number("duration", d.duration, lo=0.0, lo_open=True, hi=3600.0)
     control = t.number("control_rate", d.control_rate, lo=1.0, hi=100000.0)
@@ -645,7 +645,7 @@ def _simulation(file: str, raw: Any) -> SimulationSpec:
     return spec
 
 
-def _package_file(t: _Table, uri: str, key: str = "urdf") -> Path:
+def _package_file(t: TableReader, uri: str, key: str = "urdf") -> Path:
     """The file a ``package://PKG/...`` URI names (for ``[robot] urdf`` or ``srdf``)."""
     from .packages import resolve_uri
 
@@ -655,7 +655,7 @@ def _package_file(t: _Table, uri: str, key: str = "urdf") -> Path:
         raise t.error(key, str(exc)) from None
 
 
-def _schedule_times(t: _Table, key: str, entries: list, duration: float) -> None:
+def _schedule_times(t: TableReader, key: str, entries: list, duration: float) -> None:
     last = -math.inf
     for i, e in enumerate(entries):
         time = e["time"]
@@ -669,7 +669,7 @@ def _schedule_times(t: _Table, key: str, entries: list, duration: float) -> None
 def _object(file: str, i: int, raw: Any, duration: float) -> ObjectSpec:
     name = raw.get("name") if isinstance(raw, dict) else None
     where = f"[[objects]] #{i + 1}" + (f" ({name!r})" if isinstance(name, str) else "")
-    t = _Table(file, where, raw, ("name", "shape", "size", "radius", "length", "position", "rpy", "free", "parent",
+    t = TableReader(file, where, raw, ("name", "shape", "size", "radius", "length", "position", "rpy", "free", "parent",
                                   "mass", "schedule"))
     name = t.string("name", required=True)
     shape = t.string("shape", required=True, choices=SHAPES)
@@ -705,7 +705,7 @@ def _object(file: str, i: int, raw: Any, duration: float) -> ObjectSpec:
     for k, e in enumerate(raw_schedule):
         if not isinstance(e, dict):
             raise t.error(f"schedule[{k}]", "must be a table { time, position, rpy }")
-        et = _Table(file, where, e)  # its keys are checked just below, with their full names
+        et = TableReader(file, where, e)  # its keys are checked just below, with their full names
         unknown = [x for x in e if x not in ("time", "position", "rpy")]
         if unknown:
             raise t.error(f"schedule[{k}].{unknown[0]}",
@@ -725,7 +725,7 @@ def _object(file: str, i: int, raw: Any, duration: float) -> ObjectSpec:
     return ObjectSpec(name, shape, size, radius, length, position, rpy, free, parent, mass, tuple(moves), where)
 
 
-def _sched_time(t: _Table, e: Mapping, label: str) -> float:
+def _sched_time(t: TableReader, e: Mapping, label: str) -> float:
     if "time" not in e:
         raise t.error(f"{label}.time", "is required")
     v = e["time"]
@@ -740,7 +740,7 @@ _TASK_KEYS = ("name", "type", "target", "offset", "schedule", "activation", "gai
 TRAJECTORIES = ("step", "attractor", "min_jerk", "jerk", "approach")
 
 
-def _target(t: _Table, label: str, value: Any) -> tuple:
+def _target(t: TableReader, label: str, value: Any) -> tuple:
     """A task target: numbers, or with intervals ``[lo, hi]`` among them a (lo, hi) pair
     for every component (a plain one as (x, x)), which the controller takes as bounds."""
     if isinstance(value, list) and any(isinstance(v, list) for v in value):
@@ -761,7 +761,7 @@ def _target(t: _Table, label: str, value: Any) -> tuple:
 def _task(file: str, i: int, raw: Any, duration: float) -> TaskSpec:
     name = raw.get("name") if isinstance(raw, dict) else None
     where = f"[[tasks]] #{i + 1}" + (f" ({name!r})" if isinstance(name, str) else "")
-    t = _Table(file, where, raw)
+    t = TableReader(file, where, raw)
     ttype = t.string("type", required=True)
     name = t.string("name", f"{ttype}{i + 1}")
     target = _target(t, "target", t.raw("target")) if t.has("target") else None
@@ -808,7 +808,7 @@ def _task(file: str, i: int, raw: Any, duration: float) -> TaskSpec:
                     priority, offset, goal)
 
 
-def _goal(t: _Table, raw: Any) -> dict[str, float] | None:
+def _goal(t: TableReader, raw: Any) -> dict[str, float] | None:
     """A task's ``goal``: true (the defaults), false (not judged: None) or a table of
     tolerances (the keys of ``[validators] goals``)."""
     from .physics.validators.goals import TOLERANCE_KEYS
@@ -836,7 +836,7 @@ def _goal(t: _Table, raw: Any) -> dict[str, float] | None:
 def _criterion(file: str, i: int, raw: Any) -> CriterionSpec:
     ctype = raw.get("type") if isinstance(raw, dict) else None
     where = f"[[criteria]] #{i + 1}" + (f" ({ctype!r})" if isinstance(ctype, str) else "")
-    t = _Table(file, where, raw)
+    t = TableReader(file, where, raw)
     ctype = t.string("type", required=True)
     alpha = t.number("alpha", None, lo=0.0, hi=MAX_MAGNITUDE)
     params = {k: v for k, v in t.data.items() if k not in ("type", "alpha")}
@@ -846,7 +846,7 @@ def _criterion(file: str, i: int, raw: Any) -> CriterionSpec:
 def _validators(file: str, raw: Any) -> dict[str, dict[str, Any]]:
     if raw is None:
         return {n: {} for n in VALIDATOR_NAMES}
-    t = _Table(file, "[validators]", raw, VALIDATOR_NAMES)
+    t = TableReader(file, "[validators]", raw, VALIDATOR_NAMES)
     out: dict[str, dict[str, Any]] = {}
     for name in VALIDATOR_NAMES:
         v = t.raw(name, None)
@@ -871,7 +871,7 @@ def _validators(file: str, raw: Any) -> dict[str, dict[str, Any]]:
 
 def _render(file: str, raw: Any) -> RenderSpec:
     keys = tuple(RenderSpec.__dataclass_fields__)
-    t = _Table(file, "[render]", raw, keys)
+    t = TableReader(file, "[render]", raw, keys)
     d = RenderSpec()
     spec = RenderSpec(
         width=t.integer("width", d.width, lo=16, hi=4096),

@@ -301,10 +301,11 @@ class Solver:
         self.warm_start = bool(warm_start) and not self.adaptive
         self._ones_cache: dict[int, NDArray[np.float64]] = {}
         self._metric(joint_weights, self._base_weights)  # check the overrides now
-        self._build()
+        self.rebuild()
 
-    def _build(self) -> None:
-        """The arrays that depend on the robot's dofs (again when objects were added)."""
+    def rebuild(self) -> None:
+        """Make the arrays that depend on the robot's dofs again (after objects were added
+        to the robot; :meth:`solve` does it itself when it sees them)."""
         robot = self.robot
         self._dof = robot.dof
         self.cols = read_only(np.flatnonzero(robot.controlled).astype(np.int64))
@@ -387,7 +388,7 @@ class Solver:
             nullspace: also return the projector N (dof, dof) (of all levels).
         """
         if self.robot.dof != self._dof:  # objects were added to the robot
-            self._build()
+            self.rebuild()
         n = self.robot.dof
         J = np.asarray(J, dtype=float)
         if J.ndim != 2 or J.shape[1] != n:
@@ -454,22 +455,22 @@ class Solver:
                                      f"the solve can represent: give the tasks (or criteria) other units or scale")
         raise ParameterError("Solver.solve: the inputs' products exceed the range of floats")  # pragma: no cover
 
-    def _solve(self, J: NDArray[np.float64], dx: NDArray[np.float64], w: NDArray[np.float64] | None,
+    def solve_prepared(self, J: NDArray[np.float64], dx: NDArray[np.float64], w: NDArray[np.float64] | None,
                a: NDArray[np.float64] | None, q: NDArray[np.float64], dt: float, gradient: NDArray[np.float64] | None,
                levels: list[int] | None, qd: NDArray[np.float64] | None) -> SolveResult:
         """:meth:`solve` (α = 1) of arguments its caller has made right: the controller's
         tick (J (m, dof), dx (m,), weights and activations (m,) in [0, 1] or None, q and
         qd of the robot's current dof, level row counts summing to m)."""
         if self.robot.dof != self._dof:  # objects were added to the robot
-            self._build()
+            self.rebuild()
         m = J.shape[0]
         g, zs = (self._zeros_n, 0.0) if gradient is None else (gradient, -dt)
         ends = None if levels is None else np.cumsum(np.array([c for c in levels if c > 0], dtype=np.int64))
         return self._checked_solve(J, dx, self._ones(m) if w is None else w, self._ones(m) if a is None else a,
                                    q, dt, g, zs, ends, qd, False)
 
-    def _tick_settings(self, dt: float, qd: NDArray[np.float64] | None) -> tuple[Any, float, Any, float]:
-        """The kernels' inputs that depend on the tick: the speed limits times dt (n_c,), the
+    def tick_settings(self, dt: float, qd: NDArray[np.float64] | None) -> tuple[Any, float, Any, float]:
+        """The kernels' inputs that depend on the tick (read-only, in this order): the speed limits times dt (n_c,), the
         braking factor min(1, kΔt), the last step q̇Δt (n_c,) and the acceleration bound
         times dt² (inf without one); q̇ is the last tick's (dof,) or None."""
         acc_dt2 = np.inf
@@ -483,12 +484,12 @@ class Solver:
 
     def _checked_solve(self, J, dx, w, a, q, dt, g, zs, ends, qd, nullspace) -> SolveResult:
         n, cols, m = self.robot.dof, self.cols, J.shape[0]
-        vmax_dt, brake, vprev_dt, acc_dt2 = self._tick_settings(dt, qd)
+        vmax_dt, brake, vprev_dt, acc_dt2 = self.tick_settings(dt, qd)
         N = None
         if ends is not None and ends.size > 1:
             return self._solve_levels(J, dx, w, a, q, dt, g, zs, ends, brake, nullspace, vprev_dt, acc_dt2)
         else:
-            (dq, tm, nm, achieved, locked, side, M, BW, B, iterations, lam, scale) = _solve_kernel(
+            (dq, tm, nm, achieved, locked, side, M, BW, B, iterations, lam, scale) = solve_kernel(
                 J, dx, w, a, cols, q, self.robot.q_min, self.robot.q_max, g, zs, self._Winv, vmax_dt,
                 self.damping, self.adaptive, self.damping_min, self.damping_max, self.singular_threshold,
                 self.lock_limits, brake, self.limit_margin, self.limit_zone, self._warm_side, vprev_dt, acc_dt2)
@@ -506,9 +507,9 @@ class Solver:
                            iterations=int(iterations), N=N, capped=bool(iterations >= MAX_ITERATIONS))
 
     def _solve_levels(self, J, dx, w, a, q, dt, g, zs, ends, brake, nullspace, vprev_dt, acc_dt2) -> SolveResult:
-        """Two or more priority levels (see the module docstring and :func:`_levels_kernel`)."""
+        """Two or more priority levels (see the module docstring and :func:`levels_kernel`)."""
         n, cols, robot = self.robot.dof, self.cols, self.robot
-        (dq, tm, nm, achieved, locked, side, iterations, lam, scale, capped, Nc) = _levels_kernel(
+        (dq, tm, nm, achieved, locked, side, iterations, lam, scale, capped, Nc) = levels_kernel(
             J, ends, dx, w, a, cols, q, robot.q_min, robot.q_max, g, zs, self._Winv, self._no_vmax, self._vmax_dt(dt),
             self.damping, self.adaptive, self.damping_min, self.damping_max, self.singular_threshold, self.lock_limits,
             brake, self.limit_margin, self.limit_zone, self._warm_side, vprev_dt, acc_dt2, self.nullspace_damping,
@@ -533,6 +534,32 @@ class Solver:
             return ()
         names = self._col_names
         return tuple(names[i] for i in np.flatnonzero(locked).tolist())
+
+    @property
+    def dof(self) -> int:
+        """The robot's dof count its arrays were made for (:meth:`rebuild` when it differs)."""
+        return self._dof
+
+    @property
+    def inverse_weights(self) -> NDArray[np.float64]:
+        """W⁻¹ of the controlled dofs, 1 / W[cols], (n_c,), read-only."""
+        return self._Winv
+
+    @property
+    def column_names(self) -> tuple[str, ...]:
+        """The names of the controlled dofs, one per column of the solve (``cols``)."""
+        return self._col_names
+
+    @property
+    def warm_side(self) -> NDArray[np.int64]:
+        """The warm start: the side (−1 lower, +1 upper, 0 free) of each controlled dof held
+        on a bound at the end of the last step, (n_c,) int; not to be changed in place. A
+        compiled tick that solves with the same settings sets it from its own step's end."""
+        return self._warm_side
+
+    @warm_side.setter
+    def warm_side(self, side: NDArray[np.int64]) -> None:
+        self._warm_side = side
 
     def reset(self) -> None:
         """Forget the warm start (the joints held at the end of the last step)."""
@@ -1004,7 +1031,7 @@ def _working_solve(Mb, M, L, B, BW, a, diagA, dxt, z, lam, adaptive, lam_min, la
 
 
 @njit(cache=True, nogil=True, fastmath={"reassoc", "contract", "nsz"})
-def _solve_kernel(Jfull, dx, w, a, cols, q, qmin, qmax, g, zs, Winv0, vmax_dt, lam, adaptive, lam_min, lam_max,
+def solve_kernel(Jfull, dx, w, a, cols, q, qmin, qmax, g, zs, Winv0, vmax_dt, lam, adaptive, lam_min, lam_max,
                   eps, lock, brake, margin, zone, warm, vprev_dt, acc_dt2):
     """The solver's numerics (see the module docstring) on the controlled columns ``cols``.
 
@@ -1069,9 +1096,9 @@ def _solve_kernel(Jfull, dx, w, a, cols, q, qmin, qmax, g, zs, Winv0, vmax_dt, l
 @njit(cache=True, nogil=True, fastmath={"reassoc", "contract", "nsz"})
 def _active_set(Jfull, dx, w, a, cols, q, qmin, qmax, g, zs, Winv0, vmax_dt, lam, adaptive, lam_min, lam_max,
                 eps, lock, brake, margin, zone, warm, vprev_dt, acc_dt2, max_iterations):
-    """:func:`_solve_kernel`'s active-set method from the working set ``warm`` (the side of
+    """:func:`solve_kernel`'s active-set method from the working set ``warm`` (the side of
     each joint that starts held, 0: free), at most ``max_iterations`` solves. Returns what
-    :func:`_solve_kernel` does and what is verified of its end: 0 not optimal (not
+    :func:`solve_kernel` does and what is verified of its end: 0 not optimal (not
     converged within the solves, or failing :func:`_optimal`), 1 optimal but M singular
     (the minimiser not unique), 2 the unique minimiser."""
     m = Jfull.shape[0]
@@ -1481,7 +1508,7 @@ def _spd_solve(M: NDArray[np.float64], rhs: NDArray[np.float64]) -> NDArray[np.f
 
 
 @njit(cache=True, nogil=True)
-def _levels_kernel(J, ends, dx, w, a, cols, q, qmin, qmax, g, zs, Winv0, no_vmax, vmax_dt, lam, adaptive, lam_min,
+def levels_kernel(J, ends, dx, w, a, cols, q, qmin, qmax, g, zs, Winv0, no_vmax, vmax_dt, lam, adaptive, lam_min,
                    lam_max, eps, lock, brake, margin, zone, warm, vprev_dt, acc_dt2, lam_n, want_n):
     """Two or more priority levels (rows up to ends[0], ends[1], ...; see the module
     docstring): the top level by the active-set kernel (without the criteria, without speed
@@ -1491,7 +1518,7 @@ def _levels_kernel(J, ends, dx, w, a, cols, q, qmin, qmax, g, zs, Winv0, no_vmax
     iteration cap was hit, and N on the controlled columns (n_c, n_c) when ``want_n``)."""
     n = q.shape[0]
     e0 = ends[0]
-    (dq0, tm0, _nm0, _ach0, locked, side, _M, _BW, _B, it0, lam0, _s) = _solve_kernel(
+    (dq0, tm0, _nm0, _ach0, locked, side, _M, _BW, _B, it0, lam0, _s) = solve_kernel(
         J[:e0], dx[:e0], w[:e0], a[:e0], cols, q, qmin, qmax, np.zeros(n), 0.0, Winv0, no_vmax.copy(), lam, adaptive,
         lam_min, lam_max, eps, lock, brake, margin, zone, warm, vprev_dt, acc_dt2)
     nc = cols.shape[0]

@@ -460,7 +460,7 @@ def _validate(sweep: Sweep) -> tuple[Variant, ...]:
                 build(parse(text, path=sweep.scenario_path))
             except ActionFramesError as exc:
                 raise SweepError(f"{file}: {axis.where} value {_short(value)} (variant {first.id}): "
-                                 f"{_one_line(exc)}") from None
+                                 f"{one_line(exc)}") from None
     out = []
     for variant in sweep.variants:
         assignments = [(a.key, a.values[k]) for a, k in zip(sweep.axes, variant.index)]
@@ -469,7 +469,7 @@ def _validate(sweep: Sweep) -> tuple[Variant, ...]:
             parse(text, path=sweep.scenario_path)
         except ActionFramesError as exc:
             values = ", ".join(f"{n} = {_short(v)}" for n, v in variant.values.items())
-            raise SweepError(f"{file}: variant {variant.id} ({values}): {_one_line(exc)}") from None
+            raise SweepError(f"{file}: variant {variant.id} ({values}): {one_line(exc)}") from None
         out.append(dataclasses.replace(variant, text=text))
     return tuple(out)
 
@@ -479,7 +479,8 @@ def _short(value: Any) -> str:
     return text if len(text) <= 60 else text[:57] + "..."
 
 
-def _one_line(message: object) -> str:
+def one_line(message: object) -> str:
+    """A message on one line: its non-empty lines stripped and joined by "; " (for a table cell)."""
     return "; ".join(part.strip() for part in str(message).splitlines() if part.strip())
 
 

@@ -40,7 +40,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, TextIO
 
-from .sweep import Sweep, SweepError, _one_line
+from .sweep import Sweep, SweepError, one_line
 from .sweep_table import row
 
 #: Status of a variant, as the exit status of ``actionframes run``.
@@ -98,9 +98,9 @@ def run_variant(task: Mapping[str, Any]) -> dict[str, Any]:
     except _Timeout:
         outcome, error = "timeout", f"stopped after {timeout:g} s (the sweep's timeout)"
     except ScenarioError as exc:
-        status, outcome, error = REJECTED, "rejected", _one_line(exc)
+        status, outcome, error = REJECTED, "rejected", one_line(exc)
     except Exception as exc:  # recorded, never raised: one variant must not stop a sweep
-        error = _one_line(f"{type(exc).__name__}: {exc}") + f" (at {_where(exc)})"
+        error = one_line(f"{type(exc).__name__}: {exc}") + f" (at {_where(exc)})"
     return {"variant": task["variant"], "values": task["values"], "status": status, "outcome": outcome,
             "error": error, "wall_time": time.perf_counter() - started, "report": report}
 
@@ -486,7 +486,7 @@ def connect(scheduler: str | None, workers: int | None) -> Any:
             return Client(scheduler, timeout="10s")
         except (OSError, TimeoutError, ValueError, TypeError) as exc:
             raise SweepError(f"--scheduler {scheduler}: cannot reach a Dask scheduler there "
-                             f"({_one_line(exc)[:200]})") from None
+                             f"({one_line(exc)[:200]})") from None
     cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
                            dashboard_address=":0", silence_logs=logging.ERROR)
     return Client(cluster)
@@ -507,7 +507,7 @@ def _on_dask(client, tasks: Sequence[Mapping[str, Any]], done: Callable[[dict], 
         try:
             record = fut.result()
         except Exception as exc:  # KilledWorker (its worker died every time it ran), a lost task
-            record = lost(task, f"{type(exc).__name__}: {_one_line(exc)[:300]}")
+            record = lost(task, f"{type(exc).__name__}: {one_line(exc)[:300]}")
         fut.release()
         done(record)
 

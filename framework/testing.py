@@ -653,8 +653,8 @@ class ReferenceSolver(Solver):
     :func:`reference_step` (the compiled tick runs Solver's own numerics, so a solver
     whose class overrides the solve gets the tick task by task), to compare the two."""
 
-    def _solve(self, *args: Any, **kwargs: Any) -> SolveResult:
-        return super()._solve(*args, **kwargs)
+    def solve_prepared(self, *args: Any, **kwargs: Any) -> SolveResult:
+        return super().solve_prepared(*args, **kwargs)
 
 
 def reference_step(controller: Controller, dt: float) -> StepResult:
@@ -663,7 +663,7 @@ def reference_step(controller: Controller, dt: float) -> StepResult:
 
     Each task gives its value, Jacobian (when active) and error toward its commanded
     target by its own methods; the rows are formed, stacked and handed to the solver's
-    ``_solve`` in Python; the criteria are evaluated, the hard minimum distances kept
+    ``solve_prepared`` in Python; the criteria are evaluated, the hard minimum distances kept
     (:func:`~actionframes.min_distance.keep_min_distances`) and q integrated. It advances
     the controller as :meth:`~actionframes.controller.Controller.step` does.
 
@@ -676,10 +676,8 @@ def reference_step(controller: Controller, dt: float) -> StepResult:
     from .parameters import read_only
 
     c = controller
-    if c._q.size != c.robot.dof:
-        c._grow()
-    c._refresh()
-    t1 = c._t + dt
+    c.prepare()
+    t1 = c.t + dt
     kin = c.kinematics
     errors: dict[str, NDArray[np.float64]] = {}
     values: dict[str, NDArray[np.float64]] = {}
@@ -687,7 +685,7 @@ def reference_step(controller: Controller, dt: float) -> StepResult:
     goals: dict[str, NDArray[np.float64]] = {}
     acts: dict[str, float] = {}
     Js, dxs, row_as = [], [], []  # row_as: (slot, activation, row activations or None) of the active tasks
-    for slot in c._order:
+    for slot in c.task_slots:
         name, task = slot.name, slot.task
         a = slot.activation_at(t1) if slot.ramp is not None else slot.activation
         gen = slot.generator
@@ -702,7 +700,7 @@ def reference_step(controller: Controller, dt: float) -> StepResult:
             Js.append(task.jacobian(kin))
             dxs.append(xc * dt if task.velocity_level else (e if slot.gain == 1.0 else slot.gain * e))
             row_as.append((slot, a, row_a))
-    n = c._q.size
+    n = c.robot.dof
     J = np.concatenate(Js) if Js else np.zeros((0, n))
     dx = np.concatenate(dxs) if dxs else np.zeros(0)
     levels = level_sizes([(slot.priority, slot.task.dim) for slot, _, _ in row_as])
@@ -713,28 +711,29 @@ def reference_step(controller: Controller, dt: float) -> StepResult:
     costs: dict[str, float] = {}
     crit: dict[str, CriterionValue] = {}
     grad = None
-    for name, cs in c._criteria.items():
+    for name, cs in c.criterion_slots.items():
         v = cs.criterion.evaluate(kin)
         costs[name], crit[name] = v.cost, v
         if cs.alpha > 0.0:
-            g = c._gradient(v.gradient, name)
+            g = c.checked_gradient(v.gradient, name)
             g = g if cs.alpha == 1.0 else cs.alpha * g
             grad = g if grad is None else grad + g
     flat = J.reshape(-1)  # NaN or inf anywhere makes these squared norms non-finite
     if not math.isfinite(float(flat @ flat) + float(dx @ dx) + (0.0 if grad is None else float(grad @ grad))):
-        c._name_the_non_finite(crit)
+        c.raise_not_finite(crit)
     sv = c.solver
-    qd_last = c._qd if sv.acceleration_limit is not None else None
-    res = sv._solve(J, dx, w, act, c._q, dt, grad, levels if len(levels) > 1 else None, qd_last)
-    if c._bounding:
-        res = keep_min_distances(sv, res, kin, c._bounding, J, dx, w, act, levels, dt, grad, qd_last)
-    q = c.robot.integrate(c._q, res.dq)  # a floating body turns on SO(3)
+    q0 = c.q.copy()  # (a writeable copy, as the solver's kernels take q)
+    qd_last = c.qd if sv.acceleration_limit is not None else None
+    res = sv.solve_prepared(J, dx, w, act, q0, dt, grad, levels if len(levels) > 1 else None, qd_last)
+    if c.bounding:
+        res = keep_min_distances(sv, res, kin, c.bounding, J, dx, w, act, levels, dt, grad, qd_last)
+    q = c.robot.integrate(q0, res.dq)  # a floating body turns on SO(3)
     np.minimum(np.maximum(q, c.robot.q_min, out=q), c.robot.q_max, out=q)
     qd = res.dq / dt
-    c._q, c._qd, c._t, c._kin = q, qd, t1, None
+    c.advance(q, qd, t1)
     return StepResult(t=t1, q=read_only(q.copy()), qd=read_only(qd), errors=errors, values=values, targets=targets,
                       goals=goals, activations=acts, costs=costs, criteria=crit, solver=res, tasks=c.tasks,
-                      half_widths=c._halves)
+                      half_widths=c.half_widths)
 
 
 __all__ = [

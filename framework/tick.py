@@ -62,7 +62,9 @@ from .frame_form import as_form, form_arrays, forms_kernel
 from .packing import float_part, indices, int_part, pack
 from .plan import standard_error_code
 from .relative import kernel_arrays, tree_arrays
-from .solver import MAX_ITERATIONS, _levels_kernel, _solve_kernel
+from .solver import MAX_ITERATIONS
+from .solver import levels_kernel as _levels_kernel
+from .solver import solve_kernel as _solve_kernel
 from .task import Task
 from .task_form import FORM_CODES, checked_form, distance_forms_kernel, task_forms_kernel
 
@@ -711,17 +713,17 @@ class CompiledTick:
         self.with_distances = bool(distances)
         tf_ints = [f.ints() for _, _, f in task_forms]
         # a COM effector or a momentum: the bodies' COMs
-        self._need_com = (bool(np.any(plan._code == PLAN_CODES["com"]))
+        self._need_com = (bool(np.any(plan.arrays.code == PLAN_CODES["com"]))
                           or any(f.kind != "joint" for _, _, f in task_forms))
         # the derived frames given by their forms are computed in the call; the others in Python
-        forms = [as_form(f.form(), repr(f)) if isinstance(f, DerivedFrame) else None for f in plan._frames]
+        forms = [as_form(f.form(), repr(f)) if isinstance(f, DerivedFrame) else None for f in plan.frames]
         slots_f = [i for i, f in enumerate(forms) if f is not None]
         (fbody, fheading, fnode, fchain_off, fchain, fslot), (fpoint, fweight) = form_arrays(
-            [f for f in forms if f is not None], robot, [repr(plan._frames[i]) for i in slots_f], slots_f)
+            [f for f in forms if f is not None], robot, [repr(plan.frames[i]) for i in slots_f], slots_f)
         #: whether some frames are computed in Python (from a Kinematics made before the call)
         self.python_frames = len(slots_f) < len(forms)
         #: the frames computed in Python
-        self.frames_in_python = [f for f, form in zip(plan._frames, forms) if form is None]
+        self.frames_in_python = [f for f, form in zip(plan.frames, forms) if form is None]
         #: whether a tick needs a Kinematics made in Python: for the Python criteria or frames
         self.needs_kinematics = bool(self.python) or self.python_frames or bool(self.given_tasks)
         self._slots = max(len(forms), 1)  # the frames' slots of the blocks (one, unused, when none)
@@ -729,13 +731,13 @@ class CompiledTick:
         # ``given``'s head with a Kinematics and the gradients of the Python criteria (a tuple
         # to an array in the concatenation costs a µs)
         self._given_head = _given_head(True, self.python_frames, self._slots, len(self.python))
-        tree, tree_offsets = robot._tree
+        tree, tree_offsets = robot.tree.forward
         parent, jtype, dof, body_node = tree_arrays(robot)
-        parts_i = {"I": plan._I, "ioff": plan._ioff, "woff": plan._woff, "code": plan._code, "row": plan._row,
-                   "g1": plan._g1, "gF": plan._gF, "ecode": plan._ecode, "kind": np.array(kind),
+        parts_i = {"I": (pa := plan.arrays).ints, "ioff": pa.ioff, "woff": pa.woff, "code": pa.code, "row": pa.row,
+                   "g1": pa.g1, "gF": pa.gF, "ecode": pa.ecode, "kind": np.array(kind),
                    "index": np.array(index), "qj": qj, "qoff": np.array(offsets),
                    "priority": np.array([s.priority for s in slots]), "cols": solver.cols,
-                   "body_node": body_node, "rot_dof": robot._rot_dof, "tree": tree, "fbody": fbody,
+                   "body_node": body_node, "rot_dof": robot.tree.rotation_dof, "tree": tree, "fbody": fbody,
                    "fheading": fheading, "fnode": fnode, "fchain_off": fchain_off, "fchain": fchain, "fslot": fslot,
                    "parent": parent, "jtype": jtype, "dof": dof,
                    "cp_ints": np.concatenate(cp_ints) if cp_ints else np.zeros(0, dtype=np.int64),
@@ -752,15 +754,16 @@ class CompiledTick:
                    "td_ioff": np.cumsum([0] + [a.size for a in td_ints]),
                    "td_foff": np.cumsum([0] + [a.size for a in td_floats]),
                    "td_row": np.array([r.start for r, _ in distances], dtype=np.int64)}
-        parts_f = {"wts": plan._w, "half": half, "gain": np.array([s.gain for s in slots], dtype=np.float64),
+        parts_f = {"wts": pa.weights, "half": half, "gain": np.array([s.gain for s in slots], dtype=np.float64),
                    "weight": np.concatenate([np.asarray(s.task.weight, dtype=np.float64) for s in slots]
                                             or [np.zeros(0)]),
                    "qc": qc, "qk": qk,
-                   "qmin": robot.q_min, "qmax": robot.q_max, "com_local": robot._com_local, "Winv": solver._Winv,
-                   "no_vmax": solver._no_vmax, "tree_offsets": tree_offsets, "fpoint": fpoint, "fweight": fweight,
+                   "qmin": robot.q_min, "qmax": robot.q_max, "com_local": robot.tree.com_local,
+                   "Winv": solver.inverse_weights, "no_vmax": np.full(solver.cols.size, np.inf),
+                   "tree_offsets": tree_offsets, "fpoint": fpoint, "fweight": fweight,
                    "cp_floats": np.concatenate(cp_floats) if cp_floats else np.zeros(0),
                    "cp_params": np.concatenate(cp_params) if cp_params else np.zeros(0),
-                   "mass": robot._mass, "inertia_local": robot._inertia_local,
+                   "mass": robot.tree.mass, "inertia_local": robot.tree.inertia_local,
                    "td_floats": np.concatenate(td_floats) if td_floats else np.zeros(0)}
         self._ints, self._floats = pack([parts_i[k] for k in INT_PARTS], [parts_f[k] for k in FLOAT_PARTS])
         #: name → rows of every task, in stacking order
@@ -774,7 +777,7 @@ class CompiledTick:
         #: where the parts of :meth:`run`'s outputs are
         self.outputs = TickOutputs(robot.dof, dim, solver.cols.shape[0], len(self.potentials), cp_koff[-1])
         #: the robot's tree it was made for (objects added since: make a new one)
-        self.tree = robot._tree
+        self.tree = robot.tree.forward
         #: the call's scratch (its parts: :func:`work_sizes`), held here so that the call can
         #: pass its views without reference counting (:mod:`actionframes.borrowed`)
         self._sizes = work_sizes(self._ints, self._floats, self._slots)
@@ -824,7 +827,7 @@ class CompiledTick:
                 parts += [R.reshape(-1), p.reshape(-1), axes.reshape(-1), anchors.reshape(-1)]
             if self.python_frames:
                 assert kin is not None
-                Pg, Gg = self.plan._frame_arrays(kin)
+                Pg, Gg = self.plan.frame_arrays(kin)
                 parts += [Pg.reshape(-1), Gg.reshape(-1)]
             parts += [gr.reshape(-1) for gr in gradients]
             xs, Js, es = task_rows
@@ -832,17 +835,20 @@ class CompiledTick:
             parts += [Jt.reshape(-1) for Jt in Js]
             parts += es
             given = np.concatenate(parts)
-        vmax_dt, brake, vprev_dt, acc_dt2 = sv._tick_settings(dt, qd)
+        vmax_dt, brake, vprev_dt, acc_dt2 = sv.tick_settings(dt, qd)
         parameters = (dt, sv.damping, sv.damping_min, sv.damping_max, sv.singular_threshold, brake, sv.limit_margin,
                       sv.limit_zone, acc_dt2, sv.nullspace_damping, sv.adaptive, sv.lock_limits, self._need_com,
                       self.needs_kinematics)
         if parameters != self._parameters:  # dt or the solver's settings changed (a tuple to an array: 1 µs)
             self._parameters, self._parameter_array = parameters, np.array(parameters, dtype=np.float64)
-        dyn = np.concatenate((*xcs, act + alphas, vprev_dt, vmax_dt, self._parameter_array, q, sv._warm_side,
+        dyn = np.concatenate((*xcs, act + alphas, vprev_dt, vmax_dt, self._parameter_array, q, sv.warm_side,
                               np.zeros(q.shape[0]) if qd_now is None else qd_now))
         tick = _tick_with_potentials if self.potentials or self.with_distances else _tick
-        return tick(self.plan._H, self._ints, self._floats, dyn, given, self._work)
+        return tick(self.plan.arrays.header, self._ints, self._floats, dyn, given, self._work)
 
+
+#: the compiled tick without potentials: the kernel :mod:`actionframes._compile_ahead` compiles ahead
+TICK_KERNEL = _tick
 
 __all__ = ["CompiledTick", "INTERVAL_BLEND", "INTS", "FLOATS", "PARAM", "GIVEN", "WORK", "IO_FINITE", "IO_HELD",
            "IO_ITERATIONS", "IO_CAPPED", "IO_M", "FO_DAMPING", "FO_SPEED_SCALE"]

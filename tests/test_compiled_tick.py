@@ -494,25 +494,42 @@ def test_the_kinematics_after_a_tick_with_python_tasks_is_the_calls_own_forward_
     np.testing.assert_array_equal(c.kinematics.q, robot.q_home)
 
 
-def test_the_tick_reads_its_packed_layouts_by_name():
-    """No literal part index in actionframes.tick: the parts of the packed inputs, the
-    workspace, ``given``'s head and the parameters are read through their layouts
-    (``INTS.row``, ``WORK.J``, ``GIVEN.slots``, ``PARAM.dt``), written once each."""
+def _literal_part_indices(source: str) -> list[str]:
+    """The reads of packed parts by a literal index in ``source``: ``int_part(ints, 3)``, a
+    part taken by a loop over positions (``[int_part(ints, k) for k in range(11)]``), ``io[5]``."""
     import ast
-    from pathlib import Path
 
-    from actionframes import tick
-
-    tree = ast.parse(Path(tick.__file__).read_text(encoding="utf-8"))
     found = []
-    for node in ast.walk(tree):
+    for node in ast.walk(ast.parse(source)):
         if isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and \
                 node.func.id in ("int_part", "float_part", "_work_part", "part"):
             if isinstance(node.args[-1], ast.Constant):
                 found.append(f"{node.lineno}: {ast.unparse(node)}")
+        if isinstance(node, (ast.ListComp, ast.GeneratorExp)) and isinstance(node.elt, ast.Call) and \
+                isinstance(node.elt.func, ast.Name) and node.elt.func.id in ("int_part", "float_part") and \
+                any(isinstance(g.iter, ast.Call) and ast.unparse(g.iter.func) == "range" for g in node.generators):
+            found.append(f"{node.lineno}: {ast.unparse(node)}")
         if isinstance(node, ast.Subscript) and isinstance(node.value, ast.Name) and \
                 node.value.id in ("given", "p", "io", "fo") and isinstance(node.slice, ast.Constant):
             found.append(f"{node.lineno}: {ast.unparse(node)}")
-    assert not found, "literal part indices in tick.py:\n" + "\n".join(found)
+    return found
+
+
+def test_the_tick_reads_its_packed_layouts_by_name():
+    """No literal part index in actionframes.tick and the collision potential: the parts of
+    the packed inputs, the workspace, ``given``'s head, the parameters and a potential's
+    geometry are read through their layouts (``INTS.row``, ``WORK.J``, ``GIVEN.slots``,
+    ``PARAM.dt``, ``GEOMETRY_INTS.pairs``), written once each."""
+    from pathlib import Path
+
+    from actionframes import collision_potential, tick
+
+    for module in (tick, collision_potential):
+        found = _literal_part_indices(Path(module.__file__).read_text(encoding="utf-8"))
+        assert not found, f"literal part indices in {module.__name__}:\n" + "\n".join(found)
+    assert _literal_part_indices("a = int_part(ints, 3)\nb = [float_part(i, f, k) for k in range(6)]\n"
+                                 "c = io[5]\nd = int_part(ints, INTS.row)\n") == [
+        "1: int_part(ints, 3)", "2: [float_part(i, f, k) for k in range(6)]", "3: io[5]"]
+    assert collision_potential.GEOMETRY_INTS.pairs == len(collision_potential.GEOMETRY_INT_PARTS) - 1
     assert tick.INTS.row == tick.INT_PARTS.index("row") and len(tick.INTS) == len(tick.INT_PARTS)
     assert tick.PARAM.next_kinematics == len(tick.PARAMETERS) - 1

@@ -83,9 +83,9 @@ class WalkSpec:
 
 def parse_walk(file: str, raw: Any) -> WalkSpec:
     """Read a ``[walk]`` table; errors name the file and the key."""
-    from ..scenario import _Table
+    from ..scenario import TableReader
 
-    t = _Table(file, "[walk]", raw, KEYS)
+    t = TableReader(file, "[walk]", raw, KEYS)
     left = t.string("left", required=True)
     right = t.string("right", required=True)
     upper = t.string("upper_body")

@@ -61,7 +61,7 @@ def kernel_call(bp, kin, cutoff):
     k, n = len(bp), bp.n_shapes
     out = (np.empty((n, 3, 3)), np.empty((n, 3)), np.empty(k), np.empty((k, 3)), np.empty((k, 3)), np.empty((k, 3)),
            np.empty(k, dtype=np.int64))
-    args = (kin._R, kin._p, *bp.kernel_arguments(), float(cutoff), *out)
+    args = (kin.node_rotations, kin.node_positions, *bp.kernel_arguments(), float(cutoff), *out)
     return lambda: D.body_pairs_kernel(*args), out
 
 
