@@ -47,6 +47,8 @@ def public_api_gaps(module_name: str) -> list[str]:
             for attr, member in vars(value).items():
                 if attr.startswith("_") and attr != "__init__":
                     continue
+                if attr != "__init__" and any(attr in vars(base) for base in value.__mro__[1:-1]):
+                    continue  # an override: typed where the base class declares it
                 if isinstance(member, (staticmethod, classmethod)):
                     member = member.__func__
                 elif isinstance(member, property):
