@@ -73,6 +73,9 @@ from .trajectory import Schedule, TargetGenerator, make_generator
 if TYPE_CHECKING:  # pragma: no cover
     from .robot import Robot
 
+#: the dtype of float arrays (numpy's own, one object: ``a.dtype is _FLOAT`` is the cheap test)
+_FLOAT = np.dtype(np.float64)
+
 
 @dataclass
 class _TaskSlot:
@@ -138,7 +141,6 @@ class Controller:
         self._bounding: list[Criterion] = []  # the criteria that give minimum-distance rows
         self._order: list[_TaskSlot] = []
         self._no_rows = np.zeros((0, robot.dof))
-        self._zeros = read_only(np.zeros(robot.dof))
 
     # -- state -------------------------------------------------------------------------------
     def _check_q(self, q: ArrayLike, name: str) -> NDArray[np.float64]:
@@ -174,7 +176,6 @@ class Controller:
         self._q = np.concatenate([self._q, r.q_home[old:]])
         self._qd = np.concatenate([self._qd, np.zeros(r.dof - old)])
         self._no_rows = np.zeros((0, r.dof))
-        self._zeros = read_only(np.zeros(r.dof))
         self._kin = None
 
     @property
@@ -556,18 +557,20 @@ class Controller:
         xcs = [slot.generator.step(dt) for slot in order]
         acts = [slot.activation_at(t1) if slot.ramp is not None else slot.activation for slot in order]
         known: dict[str, CriterionValue] = {}
-        grads = []
-        for cs in ct.python:
-            name, alpha = cs.name, cs.alpha
+        for cs, into in zip(ct.python, ct.gradients):
+            name = cs.name
             v = cs.criterion.evaluate(kin)
             known[name] = v
-            g = v.gradient
-            if alpha > 0.0 and (type(g) is not np.ndarray or g.shape != self._q.shape or g.dtype != np.float64):
-                g = self._gradient(g, name)
-            grads.append(g if alpha > 0.0 else self._zeros)
-        task_rows = self._python_rows(ct, kin, xcs, acts) if ct.given_tasks else ([], [], [])
+            if cs.alpha > 0.0:
+                g = v.gradient
+                if type(g) is not np.ndarray or g.shape != self._q.shape or g.dtype is not _FLOAT:
+                    g = self._gradient(g, name)
+                into[...] = g
+        if ct.given:
+            self._python_rows(ct, kin, xcs, acts)
         qd_last = self._qd if sv.acceleration_limit is not None else None
-        fo, io = ct.run(kin, xcs, acts, grads, self._q, qd_last, dt, task_rows, self._qd)
+        fo, io = ct.run(kin, xcs, acts, self._q, qd_last, dt, self._qd)
+        fo.setflags(write=False)  # the record's, q's, q̇'s and the next Kinematics' memory: never changed
         at = ct.outputs
         # (the records keep self._q, which is never changed in place)
         crit = _CriterionRecords(self._q, ct.quadratic, known, self._criteria, fo, at, ct.potentials)
@@ -591,37 +594,33 @@ class Controller:
                 record = dataclasses.replace(record, q=read_only(q.copy()), qd=read_only(qd), solver=bounded)
         self._q, self._qd, self._t, self._kin = q, qd, t1, None
         # the call's forward pass at its q, for the next tick's Kinematics (not if q was bounded since)
-        self._forward_pass = ((q, fo[at.next_kinematics(io)]) if ct.needs_kinematics and q is fo_q and io[IO_FINITE]
+        self._forward_pass = ((q, fo[at.next_kinematics]) if ct.needs_kinematics and q is fo_q and io[IO_FINITE]
                               else None)
         return record
 
     def _python_rows(self, ct: CompiledTick, kin: Kinematics | None, xcs: list[NDArray[np.float64]],
-                     acts: list[float]) -> tuple[list[Any], list[Any], list[Any]]:
+                     acts: list[float]) -> None:
         """The values, Jacobians and errors of the tasks the compiled call does not compute
-        (:attr:`CompiledTick.given_tasks`), each checked for its shape; a task at activation
-        0 is not asked for its Jacobian (its rows are left out)."""
+        (:attr:`CompiledTick.given`), each checked for its shape and written into the call's
+        views; a task at activation 0 is not asked for its Jacobian (its rows are left out)."""
         assert kin is not None
-        xs: list[Any] = []
-        Js: list[Any] = []
-        es: list[Any] = []
-        n = self._q.size
-        for (slot, _), own, k in zip(ct.given_tasks, ct.own_error, ct.given_index):
-            task = slot.task
-            dim = task.dim
+        for g in ct.given:
+            task = g.task
             x = task.value(kin)
-            if type(x) is not np.ndarray or x.shape != (dim,) or x.dtype != np.float64:
-                x = _checked_array(x, (dim,), slot.name, "value", task)
-            xs.append(x)
-            J = task.jacobian(kin) if acts[k] > 0.0 else ct.no_jacobian(dim)
-            if type(J) is not np.ndarray or J.shape != (dim, n) or J.dtype != np.float64:
-                J = _checked_array(J, (dim, n), slot.name, "jacobian", task)
-            Js.append(J)
-            if own:  # (else the compiled call takes the difference)
+            if type(x) is not np.ndarray or x.shape != g.x_shape or x.dtype is not _FLOAT:
+                x = _checked_array(x, g.x_shape, g.name, "value", task)
+            g.x[...] = x
+            k = g.index
+            if acts[k] > 0.0:
+                J = task.jacobian(kin)
+                if type(J) is not np.ndarray or J.shape != g.J_shape or J.dtype is not _FLOAT:
+                    J = _checked_array(J, g.J_shape, g.name, "jacobian", task)
+                g.J[...] = J
+            if g.own_error:  # (else the compiled call takes the difference)
                 e = task.error(xcs[k], x)
-                if type(e) is not np.ndarray or e.shape != (dim,) or e.dtype != np.float64:
-                    e = _checked_array(e, (dim,), slot.name, "error", task)
-                es.append(e)
-        return xs, Js, es
+                if type(e) is not np.ndarray or e.shape != g.x_shape or e.dtype is not _FLOAT:
+                    e = _checked_array(e, g.x_shape, g.name, "error", task)
+                g.e[...] = e  # type: ignore[index]
 
     def _active_rows(self, kin: Kinematics, dt: float, xcs: list[NDArray[np.float64]],
                      acts: list[float]) -> tuple[Any, ...]:

@@ -76,14 +76,29 @@ class Kinematics:
         """The Kinematics of a forward pass made already (the compiled tick's, of the q after
         it): ``block`` (nodes·12 + dof·6,) holds the node rotations and positions, joint axes
         and anchors in that order, and becomes its arrays as views, as q and q̇ do (not
-        copied: their owner never changes them in place)."""
+        copied: their owner never changes them in place, and made all three read-only)."""
         kin = cls.__new__(cls)
         kin._compute(robot, q, qd, base_velocity, block)
         return kin
 
+    def _views(self, robot: Robot, q: NDArray[np.float64], qd: NDArray[np.float64], base_velocity: str,
+               block: NDArray[np.float64]) -> None:
+        """:meth:`_of_forward_pass`'s arrays: the least a tick's Python tasks pay for."""
+        n = q.shape[0]
+        nn = (block.shape[0] - 6 * n) // 12
+        self.robot, self.q, self.qd, self.base_velocity = robot, q, qd, base_velocity
+        self._R = block[:9 * nn].reshape((nn, 3, 3))
+        self._p = block[9 * nn:12 * nn].reshape((nn, 3))
+        self._axes = block[12 * nn:12 * nn + 3 * n].reshape((n, 3))
+        self._anchors = block[12 * nn + 3 * n:12 * nn + 6 * n].reshape((n, 3))
+        self._com_w = self._inertia_w = self._com = None
+
     def _compute(self, robot: Robot, q: NDArray[np.float64], qd: NDArray[np.float64] | None,
                  base_velocity: str, block: NDArray[np.float64] | None = None) -> None:
         """The forward pass at q, or its results in ``block`` (see :meth:`_of_forward_pass`)."""
+        if block is not None:
+            assert qd is not None
+            return self._views(robot, q, qd, base_velocity, block)
         self.robot = robot
         self.q = q
         if qd is None:
@@ -96,22 +111,14 @@ class Kinematics:
         self._p: NDArray[np.float64]
         self._axes: NDArray[np.float64]
         self._anchors: NDArray[np.float64]
-        if block is None:
-            self._R = np.empty((nn, 3, 3))
-            self._p = np.empty((nn, 3))
-            self._axes = np.empty((n, 3))
-            self._anchors = np.empty((n, 3))
-            # with "body", a floating body's own axes; its anchors are its origin already
-            K.forward_packed(*robot._tree, self.q, self._R, self._p, self._axes, self._anchors,
-                             base_velocity == "body")
-            for a in (self._R, self._p, self._axes, self._anchors):
-                a.setflags(write=False)  # (half the time of flags.writeable)
-        else:
-            block.setflags(write=False)  # its views are read-only
-            self._R = block[:9 * nn].reshape((nn, 3, 3))
-            self._p = block[9 * nn:12 * nn].reshape((nn, 3))
-            self._axes = block[12 * nn:12 * nn + 3 * n].reshape((n, 3))
-            self._anchors = block[12 * nn + 3 * n:12 * nn + 6 * n].reshape((n, 3))
+        self._R = np.empty((nn, 3, 3))
+        self._p = np.empty((nn, 3))
+        self._axes = np.empty((n, 3))
+        self._anchors = np.empty((n, 3))
+        # with "body", a floating body's own axes; its anchors are its origin already
+        K.forward_packed(*robot._tree, self.q, self._R, self._p, self._axes, self._anchors, base_velocity == "body")
+        for a in (self._R, self._p, self._axes, self._anchors):
+            a.setflags(write=False)  # (half the time of flags.writeable)
         self.base_velocity = base_velocity
         self.q.setflags(write=False)
         self.qd.setflags(write=False)

@@ -61,7 +61,7 @@ from .frame import DerivedFrame
 from .frame_form import as_form, form_arrays, forms_kernel
 from .packing import float_part, indices, int_part, pack
 from .plan import standard_error_code
-from .relative import kernel_arrays, tree_arrays
+from .relative import tree_arrays
 from .solver import MAX_ITERATIONS, _levels_kernel, _solve_kernel
 from .task import Task
 from .task_form import FORM_CODES, checked_form, distance_forms_kernel, task_forms_kernel
@@ -127,9 +127,9 @@ PARAMETERS = ("dt", "damping", "damping_min", "damping_max", "singular_threshold
               "next_kinematics")
 _N_PARAMETERS = len(PARAMETERS)
 PARAM = indices("Parameters", PARAMETERS)
-#: the head of the per-tick ``given`` array (:func:`_tick`): whether a Kinematics is given,
-#: whether frame blocks are, the number of frame slots, the number of gradients given
-GIVEN = indices("GivenHead", ("kinematics", "frames", "slots", "gradients"))
+#: the head of the per-tick ``given`` array (:func:`_tick`): whether frame blocks are given,
+#: the number of frame slots, the number of gradients given
+GIVEN = indices("GivenHead", ("frames", "slots", "gradients"))
 _GIVEN_HEAD = len(GIVEN)
 #: the floats per node of the packed tree (``Robot``'s tree offsets): R_off (9), p_off (3), axis (3)
 _NODE_FLOATS = 15
@@ -166,12 +166,12 @@ def _tick(H, ints, floats, dyn, given, work):
     of many; :class:`TickOutputs` reads them): floats [λ, speed scale, q after the tick,
     q̇, dq, J#Δx, N z (dof each), the collision potentials' costs, gradients (dof each),
     distances, closest points a and b and normals (k, 3k, 3k, 3k over all pairs), x, Δe (dim
-    each), Δx, activations, achieved (m each), the forward pass at q after the tick when
-    parameter ``next_kinematics`` asks for it] and ints [finite, held, iterations, capped,
+    each), the forward pass at q after the tick when parameter ``next_kinematics`` asks for
+    it (zeros if nothing was solved), Δx, activations, achieved (m each)] and ints [finite, held, iterations, capped,
     m, locked, the warm start (n_c each)]."""
     H, ints, floats, dyn, given, work = _borrowed_inputs(H, ints, floats, dyn, given, work)
     sizes = work_sizes(ints, floats, int(given[GIVEN.slots]))
-    Rn, pn, axes, anchors = _kinematics(ints, floats, dyn, given, work, sizes)
+    Rn, pn, axes, anchors = _kinematics(ints, floats, dyn, work, sizes)
     none, n = work[:0], axes.shape[0]  # no potentials, no distance tasks: empty views
     return _pack_outputs(*_tick_parts(H, ints, floats, dyn, given, work, sizes, Rn, pn, axes, anchors, none,
                                       none.reshape((0, n)), none, none.reshape((0, 3)), none.reshape((0, 3)),
@@ -184,7 +184,7 @@ def _tick_with_potentials(H, ints, floats, dyn, given, work):
     (:func:`~actionframes.task_form.distance_forms_kernel`) computed in the call."""
     H, ints, floats, dyn, given, work = _borrowed_inputs(H, ints, floats, dyn, given, work)
     sizes = work_sizes(ints, floats, int(given[GIVEN.slots]))
-    Rn, pn, axes, anchors = _kinematics(ints, floats, dyn, given, work, sizes)
+    Rn, pn, axes, anchors = _kinematics(ints, floats, dyn, work, sizes)
     # named, not *_potentials(...): numba inlines _tick_parts only into a call without *args
     pcost, pgrad, pdist, pxa, pxb, pnrm = _potentials(ints, floats, Rn, pn, axes, anchors)
     dist_x, dist_J = _distances(ints, floats, Rn, pn, axes, anchors)
@@ -243,7 +243,7 @@ def _pack_outputs(finite, x, eI, dx, a, dq, tm, nm, achieved, locked, held, side
     fo[FO_DAMPING], fo[FO_SPEED_SCALE] = lam, scale
     k = _FO_PARTS
     for v in (q1, qd, dq, tm, nm, pcost, pgrad.reshape(-1), pdist, pxa.reshape(-1), pxb.reshape(-1),
-              pnrm.reshape(-1), x, eI, dx, a, achieved, kin_next):
+              pnrm.reshape(-1), x, eI, kin_next, dx, a, achieved):
         fo[k:k + v.shape[0]] = v
         k += v.shape[0]
     io = np.empty(IO_LOCKED + 2 * nc, dtype=np.int64)
@@ -257,12 +257,14 @@ def _pack_outputs(finite, x, eI, dx, a, dq, tm, nm, achieved, locked, held, side
 class TickOutputs:
     """Where :func:`_tick`'s outputs are in its two packed arrays, for a robot of ``n``
     dofs, ``dim`` task rows and ``nc`` controlled dofs; the parts that depend on the
-    number m of active rows (``fo`` beyond ``x``) start at :attr:`rows`."""
+    number m of active rows start at :attr:`rows`; ``kinematics``: the size of the forward
+    pass after the tick (:attr:`next_kinematics`), 0 when not asked for."""
 
     __slots__ = ("n", "dim", "nc", "q", "qd", "dq", "task_motion", "nullspace_motion", "costs", "gradients",
-                 "distances", "points_a", "points_b", "normals", "x", "errors", "rows")
+                 "distances", "points_a", "points_b", "normals", "x", "errors", "next_kinematics",
+                 "rows")
 
-    def __init__(self, n: int, dim: int, nc: int, potentials: int = 0, pairs: int = 0):
+    def __init__(self, n: int, dim: int, nc: int, potentials: int = 0, pairs: int = 0, kinematics: int = 0):
         self.n, self.dim, self.nc = n, dim, nc
         spans = [slice(_FO_PARTS + k * n, _FO_PARTS + (k + 1) * n) for k in range(5)]
         self.q, self.qd, self.dq, self.task_motion, self.nullspace_motion = spans
@@ -276,7 +278,11 @@ class TickOutputs:
                                                        for k in range(3))
         o += 9 * pairs
         self.x, self.errors = slice(o, o + dim), slice(o + dim, o + 2 * dim)
-        self.rows = o + 2 * dim
+        o += 2 * dim
+        #: the span of the forward pass at the q after the tick (the Kinematics' node
+        #: rotations and positions, joint axes and anchors, flattened)
+        self.next_kinematics = slice(o, o + kinematics)
+        self.rows = o + kinematics
 
     def locked(self) -> slice:
         """The span of the locked joints' flags (n_c,) in ``io``."""
@@ -290,13 +296,6 @@ class TickOutputs:
         """The spans of Δx, the activations and the achieved motion (m each) in ``fo``."""
         m, o = int(io[IO_M]), self.rows
         return slice(o, o + m), slice(o + m, o + 2 * m), slice(o + 2 * m, o + 3 * m)
-
-    def next_kinematics(self, io: NDArray[np.int64]) -> slice:
-        """The span in ``fo`` of the forward pass at the q after the tick (the Kinematics'
-        node rotations and positions, joint axes and anchors, flattened), empty unless the
-        tick was asked for it (parameter ``next_kinematics``) and solved."""
-        o = self.rows + 3 * int(io[IO_M])
-        return slice(o, None)
 
 
 @njit(cache=True, nogil=True)
@@ -357,18 +356,14 @@ def _q_start(ints):
 
 
 @njit(cache=True, nogil=True)
-def _kinematics(ints, floats, dyn, given, work, sizes):
+def _kinematics(ints, floats, dyn, work, sizes):
     """The Kinematics of the tick's q as the kernels read it (node rotations and positions,
-    joint axes and anchors): the one given, else one forward pass into part 0 of the
-    workspace (``sizes``: :func:`work_sizes`)."""
+    joint axes and anchors): one forward pass into its part of the workspace (``sizes``:
+    :func:`work_sizes`). (A Kinematics made in Python of the same q is this one to the
+    bit, the same kernel of the same arrays: passing it in would cost more than this.)"""
     tree, offsets = int_part(ints, INTS.tree), float_part(ints, floats, FLOATS.tree_offsets)
     qmin = float_part(ints, floats, FLOATS.qmin)
     n, nn = qmin.shape[0], offsets.shape[0] // _NODE_FLOATS  # the tree's nodes: R_off (9), p_off (3) and axis (3) each
-    if given[GIVEN.kinematics] != 0.0:  # the Kinematics made in Python (for its criteria or frames): its arrays
-        o = _GIVEN_HEAD
-        return (given[o:o + 9 * nn].reshape((nn, 3, 3)), given[o + 9 * nn:o + 12 * nn].reshape((nn, 3)),
-                given[o + 12 * nn:o + 12 * nn + 3 * n].reshape((n, 3)),
-                given[o + 12 * nn + 3 * n:o + 12 * nn + 6 * n].reshape((n, 3)))
     o = _q_start(ints)
     w = _work_part(work, sizes, WORK.kinematics)
     Rn, pn = w[:9 * nn].reshape((nn, 3, 3)), w[9 * nn:12 * nn].reshape((nn, 3))
@@ -465,7 +460,7 @@ def _tick_parts(H, ints, floats, dyn, given, work, sizes, Rn, pn, axes, anchors,
     nn = offsets.shape[0] // _NODE_FLOATS  # the tree's nodes: R_off (9), p_off (3) and axis (3) each
     slots, k = int(given[GIVEN.slots]), int(given[GIVEN.gradients])  # frame slots, given gradients
     com_w = _work_part(work, sizes, WORK.coms).reshape((body_node.shape[0], 3))
-    o = _GIVEN_HEAD + (12 * nn + 6 * n if given[GIVEN.kinematics] != 0.0 else 0)  # past the Kinematics given
+    o = _GIVEN_HEAD
     if given[GIVEN.frames] != 0.0:  # the blocks of the frames computed in Python (the forms' slots are written
         # over: ``given`` is made for this tick)
         Pg = given[o:o + 12 * slots].reshape((slots, 4, 3))
@@ -535,8 +530,9 @@ def _tick_parts(H, ints, floats, dyn, given, work, sizes, Rn, pn, axes, anchors,
         s += g[j] * g[j]
     if not np.isfinite(s):
         z, nb = np.zeros(n), np.zeros(cols.shape[0], dtype=np.bool_)
+        kin_none = np.zeros(12 * nn + 6 * n if p[PARAM.next_kinematics] != 0.0 else 0)  # (the outputs' layout)
         return (False, x, eI, dx, a, z, z, z, np.zeros(m), nb, 0, np.zeros(cols.shape[0], dtype=np.int64), 0, 0.0, 0.0,
-                False, q.copy(), z, pcost, pgrad, pdist, pxa, pxb, pnrm, work[:0])
+                False, q.copy(), z, pcost, pgrad, pdist, pxa, pxb, pnrm, kin_none)
     ends = _level_ends(act, priority, row)
     zs = -dt if has_g else 0.0
     if ends.shape[0] > 1:
@@ -602,12 +598,28 @@ def _joint_quadratic(criterion: Criterion, name: str, dof: int) -> JointQuadrati
     return form
 
 
-def _given_head(kinematics: bool, frames: bool, slots: int, gradients: int) -> NDArray[np.float64]:
+def _given_head(frames: bool, slots: int, gradients: int) -> NDArray[np.float64]:
     """The head (``GIVEN``) of :func:`_tick`'s ``given`` array."""
     head = np.empty(_GIVEN_HEAD)
-    head[GIVEN.kinematics], head[GIVEN.frames], head[GIVEN.slots], head[GIVEN.gradients] = (kinematics, frames, slots,
-                                                                                          gradients)
+    head[GIVEN.frames], head[GIVEN.slots], head[GIVEN.gradients] = frames, slots, gradients
     return head
+
+
+class GivenTask:
+    """A task the compiled call does not compute, as :meth:`CompiledTick.run` takes its rows:
+    its slot's ``name`` and ``task``, its place ``index`` in the stacking order, whether its
+    error is its own (``own_error``; else the call takes the difference), the shapes its
+    value and Jacobian must have, and the views of the call's ``given`` array that its
+    value ``x`` (dim,), Jacobian ``J`` (dim, dof) and own error ``e`` (dim,) (None when
+    not its own) are written into, each tick."""
+
+    __slots__ = ("name", "task", "index", "own_error", "x_shape", "J_shape", "x", "J", "e")
+
+    def __init__(self, name: str, task: Task, index: int, own_error: bool, x: NDArray[np.float64],
+                 J: NDArray[np.float64], e: NDArray[np.float64] | None):
+        self.name, self.task, self.index, self.own_error = name, task, index, own_error
+        self.x_shape, self.J_shape = x.shape, J.shape
+        self.x, self.J, self.e = x, J, e
 
 
 class CompiledTick:
@@ -725,10 +737,7 @@ class CompiledTick:
         #: whether a tick needs a Kinematics made in Python: for the Python criteria or frames
         self.needs_kinematics = bool(self.python) or self.python_frames or bool(self.given_tasks)
         self._slots = max(len(forms), 1)  # the frames' slots of the blocks (one, unused, when none)
-        self._nothing_given = _given_head(False, False, self._slots, 0)  # _tick's ``given`` when nothing is
-        # ``given``'s head with a Kinematics and the gradients of the Python criteria (a tuple
-        # to an array in the concatenation costs a µs)
-        self._given_head = _given_head(True, self.python_frames, self._slots, len(self.python))
+        self._nothing_given = _given_head(False, self._slots, 0)  # _tick's ``given`` when nothing is
         tree, tree_offsets = robot._tree
         parent, jtype, dof, body_node = tree_arrays(robot)
         parts_i = {"I": plan._I, "ioff": plan._ioff, "woff": plan._woff, "code": plan._code, "row": plan._row,
@@ -770,9 +779,10 @@ class CompiledTick:
         self.index = {name: k for k, name in enumerate(self.names)}
         #: the places of :attr:`given_tasks` in the stacking order
         self.given_index = [self.index[s.name] for s, _ in self.given_tasks]
-        self._no_jacobians: dict[int, NDArray[np.float64]] = {}
         #: where the parts of :meth:`run`'s outputs are
-        self.outputs = TickOutputs(robot.dof, dim, solver.cols.shape[0], len(self.potentials), cp_koff[-1])
+        self.outputs = TickOutputs(robot.dof, dim, solver.cols.shape[0], len(self.potentials), cp_koff[-1],
+                                   12 * (tree_offsets.shape[0] // _NODE_FLOATS) + 6 * robot.dof
+                                   if self.needs_kinematics else 0)
         #: the robot's tree it was made for (objects added since: make a new one)
         self.tree = robot._tree
         #: the call's scratch (its parts: :func:`work_sizes`), held here so that the call can
@@ -781,15 +791,31 @@ class CompiledTick:
         self._work = np.empty(sum(self._sizes))
         self._parameters: tuple = ()  # the last tick's PARAMETERS, and as an array
         self._parameter_array = np.zeros(0)
-
-    def no_jacobian(self, dim: int) -> NDArray[np.float64]:
-        """Zeros (dim, dof), read-only: the Jacobian passed for a task at activation 0 (its
-        rows are left out)."""
-        Z = self._no_jacobians.get(dim)
-        if Z is None:
-            Z = self._no_jacobians[dim] = np.zeros((dim, self.solver.robot.dof))
-            Z.flags.writeable = False
-        return Z
+        # ``given``, made once: what Python evaluates is written into its views each tick (the
+        # call only reads it, but for the frames' blocks, all written again each tick)
+        n, slots = robot.dof, self._slots
+        frame_size = (12 + 6 * n) * slots if self.python_frames else 0
+        rg, re = given_rows.shape[0], int(given_own.sum())
+        buf = np.zeros(_GIVEN_HEAD + frame_size + len(self.python) * n + rg * (1 + n) + re)
+        buf[:_GIVEN_HEAD] = _given_head(self.python_frames, slots, len(self.python))
+        self._given = buf if self.needs_kinematics else self._nothing_given
+        o = _GIVEN_HEAD
+        if self.python_frames:
+            self._given_P = buf[o:o + 12 * slots].reshape((slots, 4, 3))
+            self._given_G = buf[o + 12 * slots:o + frame_size].reshape((slots, 6, n))
+        o += frame_size
+        #: per criterion of :attr:`python`, the view (dof,) of ``given`` its gradient is
+        #: written into (left as it is at α = 0: the call skips it)
+        self.gradients = [buf[o + i * n:o + (i + 1) * n] for i in range(len(self.python))]
+        o += len(self.python) * n
+        ox, oJ, oe = o, o + rg, o + rg * (1 + n)
+        #: the tasks evaluated in Python with their views of ``given``, in stacking order
+        self.given: list[GivenTask] = []
+        for (s, r), own, k in zip(self.given_tasks, self.own_error, self.given_index):
+            d = r.stop - r.start
+            self.given.append(GivenTask(s.name, s.task, k, own, buf[ox:ox + d], buf[oJ:oJ + d * n].reshape((d, n)),
+                                        buf[oe:oe + d] if own else None))
+            ox, oJ, oe = ox + d, oJ + d * n, oe + (d if own else 0)
 
     def active_rows(self, io: NDArray[np.int64]) -> tuple[NDArray[np.float64], ...]:
         """Copies of the rows the last :meth:`run` solved: J (m, dof), weights and
@@ -801,37 +827,23 @@ class CompiledTick:
                 part(WORK.activations)[:m].copy())
 
     def run(self, kin: Kinematics | None, xcs: list[NDArray[np.float64]], act: list[float],
-            gradients: list[NDArray[np.float64]], q: NDArray[np.float64], qd: NDArray[np.float64] | None,
-            dt: float, task_rows: tuple[list[Any], list[Any], list[Any]] = ([], [], []),
+            q: NDArray[np.float64], qd: NDArray[np.float64] | None, dt: float,
             qd_now: NDArray[np.float64] | None = None) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
         """The packed outputs of :func:`_tick` (:attr:`outputs` says where each part is) for
         the tick from q toward the tasks' commanded targets ``xcs``, with their activations
-        ``act``, the gradients of :attr:`python` (unscaled, in their order; a zero
-        placeholder for those at α = 0), the last q̇ and ``dt`` [s]; ``kin`` is the
-        Kinematics of q (the body-rate convention) when :attr:`needs_kinematics`, else
-        None; ``task_rows`` = (values, Jacobians, errors) of :attr:`given_tasks`, in their
-        order (the errors of those whose :attr:`own_error` is True only); ``qd_now`` the
-        Kinematics' q̇ (default zeros), for the momenta."""
+        ``act``, the last q̇ and ``dt`` [s]; ``kin`` is the Kinematics of q (the body-rate
+        convention) when :attr:`needs_kinematics`, else None; ``qd_now`` the Kinematics' q̇
+        (default zeros), for the momenta. Before it, the caller writes the gradients of
+        :attr:`python` (unscaled, in their order; those at α > 0) into :attr:`gradients`, and
+        the values, Jacobians (those active) and own errors of :attr:`given` into their
+        views."""
         alphas = [slot.alpha for slot in self._criteria]
         sv = self.solver
-        given = self._nothing_given
-        if kin is not None or gradients:
-            head = self._given_head if kin is not None and len(gradients) == len(self.python) else \
-                _given_head(kin is not None, self.python_frames, self._slots, len(gradients))
-            parts: list[Any] = [head]
-            if kin is not None:
-                axes, anchors, R, p = kernel_arrays(kin)
-                parts += [R.reshape(-1), p.reshape(-1), axes.reshape(-1), anchors.reshape(-1)]
-            if self.python_frames:
-                assert kin is not None
-                Pg, Gg = self.plan._frame_arrays(kin)
-                parts += [Pg.reshape(-1), Gg.reshape(-1)]
-            parts += [gr.reshape(-1) for gr in gradients]
-            xs, Js, es = task_rows
-            parts += xs
-            parts += [Jt.reshape(-1) for Jt in Js]
-            parts += es
-            given = np.concatenate(parts)
+        if self.python_frames:
+            assert kin is not None
+            Pg, Gg = self.plan._frame_arrays(kin)
+            self._given_P[...] = Pg
+            self._given_G[...] = Gg
         vmax_dt, brake, vprev_dt, acc_dt2 = sv._tick_settings(dt, qd)
         parameters = (dt, sv.damping, sv.damping_min, sv.damping_max, sv.singular_threshold, brake, sv.limit_margin,
                       sv.limit_zone, acc_dt2, sv.nullspace_damping, sv.adaptive, sv.lock_limits, self._need_com,
@@ -841,7 +853,7 @@ class CompiledTick:
         dyn = np.concatenate((*xcs, act + alphas, vprev_dt, vmax_dt, self._parameter_array, q, sv._warm_side,
                               np.zeros(q.shape[0]) if qd_now is None else qd_now))
         tick = _tick_with_potentials if self.potentials or self.with_distances else _tick
-        return tick(self.plan._H, self._ints, self._floats, dyn, given, self._work)
+        return tick(self.plan._H, self._ints, self._floats, dyn, self._given, self._work)
 
 
 __all__ = ["CompiledTick", "INTERVAL_BLEND", "INTS", "FLOATS", "PARAM", "GIVEN", "WORK", "IO_FINITE", "IO_HELD",
