@@ -64,10 +64,10 @@ from .min_distance import MIN_DISTANCE_TOLERANCE, keep_min_distances, stacked_ro
 from .parameters import number, read_only
 from .plan import DescriptorPlan
 from .records import Recording, StepResult, _CriterionRecords, _PackedSolveResult, _PackedStepResult
-from .solver import Solver, SolveResult
+from .solver import Solver, SolveResult, level_ends
 from .spatial import matrix_to_xyz_euler, rpy_to_matrix
 from .task import Task
-from .tick import INTERVAL_BLEND, IO_FINITE, CompiledTick
+from .tick import INTERVAL_BLEND, IO_FINITE, CompiledTick, interval_error, weighted_gradient
 from .trajectory import Schedule, TargetGenerator, make_generator
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -660,12 +660,11 @@ class Controller:
         if b.shape[0] == 0 or not np.any(b - Jd @ res.dq > MIN_DISTANCE_TOLERANCE):
             return res
         J, dx, w, act, levels = self._active_rows(kin, dt, xcs, acts)
+        counted = [(cs.alpha, crit[name].gradient) for name, cs in self._criteria.items() if cs.alpha > 0.0]
         grad = None
-        for name, cs in self._criteria.items():
-            if cs.alpha > 0.0:
-                g = np.asarray(crit[name].gradient, dtype=float)
-                g = g if cs.alpha == 1.0 else cs.alpha * g
-                grad = g if grad is None else grad + g
+        if counted:  # the call's sum, again
+            grad = np.empty(self._q.size)
+            weighted_gradient(np.array([a for a, _ in counted]), np.array([g for _, g in counted], dtype=float), grad)
         return keep_min_distances(self.solver, res, kin, self._bounding, J, dx, w, act, levels, dt, grad, qd_last)
 
     def _name_the_non_finite(self, values: Mapping[str, CriterionValue]) -> None:
@@ -748,15 +747,12 @@ class Controller:
 
 def level_sizes(active: list[tuple[int, int]]) -> list[int]:
     """The rows per priority level, highest first, of the active tasks given as (priority,
-    rows) in stacking order: a level per run of tasks of one priority."""
-    levels: list[int] = []
-    last_level = -1
-    for priority, rows in active:
-        if priority != last_level:
-            levels.append(0)
-            last_level = priority
-        levels[-1] += rows
-    return levels
+    rows) in stacking order: a level per run of tasks of one priority (the compiled tick's
+    :func:`~actionframes.solver.level_ends`)."""
+    priority = np.array([p for p, _ in active], dtype=np.int64)
+    row = np.cumsum([0] + [r for _, r in active], dtype=np.int64)
+    ends = level_ends(np.ones(priority.shape[0]), priority, row)
+    return np.diff(ends, prepend=0).tolist()
 
 
 def _own_solve(cls: type[Solver]) -> bool:
@@ -775,30 +771,6 @@ def _checked_array(a: object, shape: tuple[int, ...], name: str, what: str, task
         raise ConfigurationError(f"Controller.step: task {name!r} ({type(task).__name__}): its {what} has {got}; "
                                  f"it must have shape {shape}")
     return arr
-
-
-def interval_error(e: NDArray[np.float64],
-                   half: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """The error and row activation of interval components.
-
-    Args:
-        e: the error toward the interval's centre (dim,).
-        half: the half widths h (dim,) (0: a plain component, passed through).
-
-    Returns:
-        (Δe, a), both (dim,): Δe = 0 inside, the distance to the nearer bound outside
-        (sign(e)·(|e| − h)); a = 1 outside and at the bound, 0 deeper inside than
-        ``INTERVAL_BLEND``·h, smoothstep in between, so a row blends in continuously as
-        the value nears a bound and drops out (leaving its freedom to the other tasks)
-        inside.
-    """
-    d = np.abs(e) - half  # > 0 outside
-    out = np.where(half > 0, np.sign(e) * np.maximum(d, 0.0), e)
-    zone = INTERVAL_BLEND * half
-    with np.errstate(divide="ignore", invalid="ignore"):
-        s = np.clip(np.where(zone > 0, -d / zone, 0.0), 0.0, 1.0)  # depth inside the zone, 0..1
-    a = np.where(half > 0, 1.0 - s * s * (3.0 - 2.0 * s), 1.0)
-    return out, a
 
 
 def _split_target(task: Task, target: ArrayLike, name: str) -> tuple[list[float], NDArray[np.float64] | None]:
@@ -850,4 +822,4 @@ def _priority(priority: object, name: str) -> int:
     return int(priority)
 
 
-__all__ = ["Controller", "StepResult", "Recording"]
+__all__ = ["Controller", "StepResult", "Recording", "INTERVAL_BLEND", "interval_error", "level_sizes"]

@@ -12,6 +12,7 @@ from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
 import numpy as np
+from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
 from . import _kernels as K
@@ -81,18 +82,6 @@ class Kinematics:
         kin._compute(robot, q, qd, base_velocity, block)
         return kin
 
-    def _views(self, robot: Robot, q: NDArray[np.float64], qd: NDArray[np.float64], base_velocity: str,
-               block: NDArray[np.float64]) -> None:
-        """:meth:`_of_forward_pass`'s arrays: the least a tick's Python tasks pay for."""
-        n = q.shape[0]
-        nn = (block.shape[0] - 6 * n) // 12
-        self.robot, self.q, self.qd, self.base_velocity = robot, q, qd, base_velocity
-        self._R = block[:9 * nn].reshape((nn, 3, 3))
-        self._p = block[9 * nn:12 * nn].reshape((nn, 3))
-        self._axes = block[12 * nn:12 * nn + 3 * n].reshape((n, 3))
-        self._anchors = block[12 * nn + 3 * n:12 * nn + 6 * n].reshape((n, 3))
-        self._com_w = self._inertia_w = self._com = None
-
     def _compute(self, robot: Robot, q: NDArray[np.float64], qd: NDArray[np.float64] | None,
                  base_velocity: str, block: NDArray[np.float64] | None = None) -> None:
         """The forward pass at q, or its results in ``block`` (see :meth:`_of_forward_pass`)."""
@@ -125,6 +114,18 @@ class Kinematics:
         self._com_w: NDArray[np.float64] | None = None
         self._inertia_w: NDArray[np.float64] | None = None
         self._com: NDArray[np.float64] | None = None
+
+    def _views(self, robot: Robot, q: NDArray[np.float64], qd: NDArray[np.float64], base_velocity: str,
+               block: NDArray[np.float64]) -> None:
+        """:meth:`_of_forward_pass`'s arrays: the least a tick's Python tasks pay for."""
+        n = q.shape[0]
+        nn = (block.shape[0] - 6 * n) // 12
+        self.robot, self.q, self.qd, self.base_velocity = robot, q, qd, base_velocity
+        self._R = block[:9 * nn].reshape((nn, 3, 3))
+        self._p = block[9 * nn:12 * nn].reshape((nn, 3))
+        self._axes = block[12 * nn:12 * nn + 3 * n].reshape((n, 3))
+        self._anchors = block[12 * nn + 3 * n:12 * nn + 6 * n].reshape((n, 3))
+        self._com_w = self._inertia_w = self._com = None
 
     # -- poses ---------------------------------------------------------------------------
     def _node(self, body: str | int) -> int:
@@ -177,13 +178,19 @@ class Kinematics:
     # -- Jacobians -------------------------------------------------------------------------
     def jacobian(self, body: str | int, point: ArrayLike = _ORIGIN) -> NDArray[np.float64]:
         """Jacobian of a point on a body: rows (ṙ [m/s], ω [rad/s]) = J·q̇, (6, dof)."""
+        return self._jacobian(body, point, 6)
+
+    def _jacobian(self, body: str | int, point: ArrayLike, rows: int) -> NDArray[np.float64]:
+        """The first ``rows`` rows of :meth:`jacobian` (of a fresh array)."""
         i = self._node(body)
-        # (a copy at the origin: the kernel's signature takes a writeable point)
-        r = self._p[i].copy() if point is _ORIGIN else self._p[i] + self._R[i] @ self._point(point, "point", "jacobian")
-        out = np.zeros((6, self.q.shape[0]))
         r_ = self.robot
-        K.point_jacobian(r_._parent, r_._jtype, r_._dof, self._axes, self._anchors, i, r, out)
-        return out
+        parent, jtype, dof = r_._parent, r_._jtype, r_._dof
+        if point is _ORIGIN:  # one compiled call (a plugin's task in Python calls it each tick)
+            return _origin_jacobian(parent, jtype, dof, self._axes, self._anchors, self._p, i, rows)
+        r = self._p[i] + self._R[i] @ self._point(point, "point", "jacobian")
+        out = np.zeros((6, self.q.shape[0]))
+        K.point_jacobian(parent, jtype, dof, self._axes, self._anchors, i, r, out)
+        return out if rows == 6 else out[:rows]
 
     def jacobian_world_point(self, body: str | int, point_w: ArrayLike) -> NDArray[np.float64]:
         """Like :meth:`jacobian`, for a point given in world coordinates that moves with the body."""
@@ -202,7 +209,7 @@ class Kinematics:
 
     def translational_jacobian(self, body: str | int, point: ArrayLike = _ORIGIN) -> NDArray[np.float64]:
         """J_T of a point on a body, (3, dof)."""
-        return self.jacobian(body, point)[:3]
+        return self._jacobian(body, point, 3)
 
     def rotational_jacobian(self, body: str | int) -> NDArray[np.float64]:
         """J_R of a body, (3, dof)."""
@@ -328,6 +335,14 @@ class Kinematics:
 
     def __repr__(self) -> str:
         return f"Kinematics({self.robot.name!r}, dof={self.robot.dof})"
+
+
+@njit(cache=True, nogil=True)
+def _origin_jacobian(parent, jtype, dof, axes, anchors, p, node, rows):
+    """The first ``rows`` rows of the Jacobian (6, dof) of tree node ``node``'s origin p[node]."""
+    out = np.zeros((6, axes.shape[0]))
+    K.point_jacobian(parent, jtype, dof, axes, anchors, node, p[node], out)
+    return out[:rows]
 
 
 __all__ = ["Kinematics"]

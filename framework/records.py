@@ -19,7 +19,7 @@ from numpy.typing import NDArray
 from .collision_potential import CollisionValue
 from .criterion import CriterionValue, JointQuadratic
 from .solver import SolveResult
-from .tick import FO_DAMPING, FO_SPEED_SCALE, IO_CAPPED, IO_HELD, IO_ITERATIONS
+from .tick import FO_DAMPING, FO_SPEED_SCALE, IO_CAPPED, IO_HELD, IO_ITERATIONS, interval_error
 
 if TYPE_CHECKING:  # pragma: no cover
     from .task import Task
@@ -77,7 +77,7 @@ class StepResult:
 def _goal_error(task: Task, goal: NDArray[np.float64], x: NDArray[np.float64],
                 half: NDArray[np.float64] | None) -> NDArray[np.float64]:
     e = np.asarray(task.error(goal, x), dtype=float)
-    return e if half is None else np.sign(e) * np.maximum(np.abs(e) - half, 0.0)
+    return e if half is None else interval_error(e, half)[0]
 
 
 @dataclass(frozen=True)

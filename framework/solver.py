@@ -464,7 +464,7 @@ class Solver:
             self._build()
         m = J.shape[0]
         g, zs = (self._zeros_n, 0.0) if gradient is None else (gradient, -dt)
-        ends = None if levels is None else np.cumsum(np.array([c for c in levels if c > 0], dtype=np.int64))
+        ends = None if levels is None else self._level_ends(levels, m)
         return self._checked_solve(J, dx, self._ones(m) if w is None else w, self._ones(m) if a is None else a,
                                    q, dt, g, zs, ends, qd, False)
 
@@ -570,6 +570,42 @@ class Solver:
         d = "adaptive" if self.adaptive else f"{self.damping:g}"
         return (f"Solver({self.cols.size} controlled dofs, damping={d}, speed_fraction={self.speed_fraction}, "
                 f"limit_rate={self.limit_rate}, limit_zone={self.limit_zone:g})")
+
+
+@njit(cache=True, nogil=True)
+def level_ends(act, priority, row):
+    """The row ends of the priority levels among the active rows, highest first: a level
+    per run of active tasks (act (tasks,) > 0) of one priority (priority (tasks,), the
+    tasks sorted by it), task k having the rows row[k]:row[k + 1]. The compiled tick's and
+    the Python code's one copy (``controller.level_sizes``)."""
+    ends = np.empty(act.shape[0], dtype=np.int64)
+    count = 0
+    m = 0
+    last = -1
+    for k in range(act.shape[0]):
+        if act[k] > 0.0:
+            if count and priority[k] == last:
+                count -= 1
+            m += row[k + 1] - row[k]
+            ends[count] = m
+            count += 1
+            last = priority[k]
+    return ends[:count]
+
+
+@njit(cache=True, nogil=True)
+def squares_finite(J, dx, g):
+    """Whether ΣJ² + Σdx² + Σg² of the rows J (m, dof), requests dx (m,) and gradient g
+    (dof,) is finite: no NaN or inf anywhere and no entry beyond about 1e154 (its square
+    would overflow). The tick's check of what it hands the solve, in one pass."""
+    s = 0.0
+    for i in range(J.shape[0]):
+        s += dx[i] * dx[i]
+        for j in range(J.shape[1]):
+            s += J[i, j] * J[i, j]
+    for j in range(g.shape[0]):
+        s += g[j] * g[j]
+    return math.isfinite(s)
 
 
 @njit(cache=True, nogil=True)

@@ -16,9 +16,10 @@ or with minimum distances) and the blocks of the frames that have no
 1. evaluates every task's x, J and error toward its commanded target: those on the algebra
    by the plan's kernel, the joint, momentum and distance tasks by their
    :class:`~actionframes.task_form.TaskForm`, the others from the rows given;
-2. forms the rows: interval targets (``controller.interval_error``), gains, activations,
+2. forms the rows: interval targets (:func:`interval_rows`), gains, activations,
    weights; the rows of tasks at activation 0 are left out;
-3. sums the criteria's gradients, in the order they were added, each times its α: the
+3. sums the criteria's gradients (:func:`weighted_gradient`'s terms), in the order they
+   were added, each times its α: the
    joint-space quadratics (:meth:`~actionframes.criterion.Criterion.joint_quadratic`)
    and the collision potentials
    (:meth:`~actionframes.criterion.Criterion.collision_potential`) computed there, the
@@ -62,7 +63,7 @@ from .frame_form import as_form, form_arrays, forms_kernel
 from .packing import float_part, indices, int_part, pack
 from .plan import standard_error_code
 from .relative import tree_arrays
-from .solver import MAX_ITERATIONS, _levels_kernel, _solve_kernel
+from .solver import MAX_ITERATIONS, _levels_kernel, _solve_kernel, level_ends, squares_finite
 from .task import Task
 from .task_form import FORM_CODES, checked_form, distance_forms_kernel, task_forms_kernel
 
@@ -77,23 +78,69 @@ INTERVAL_BLEND = 0.2
 
 
 @njit(cache=True, nogil=True)
+def interval_rows(e, half, eI, a):
+    """The error and row activation of interval components, into eI and a (dim,): with
+    e the error toward the interval's centre (dim,) and half its half widths h (dim,; 0: a
+    plain component, passed through with activation 1), Δe = 0 inside, the distance to the
+    nearer bound outside (sign(e)·(|e| − h)); a = 1 outside and at the bound, 0 deeper
+    inside than ``INTERVAL_BLEND``·h, smoothstep in between, so a row blends in
+    continuously as the value nears a bound and drops out (leaving its freedom to the
+    other tasks) inside. The compiled tick's and the Python code's one copy
+    (:func:`interval_error`)."""
+    for r in range(e.shape[0]):
+        h = half[r]
+        if h > 0.0:
+            d = abs(e[r]) - h  # > 0 outside
+            eI[r] = np.sign(e[r]) * max(d, 0.0)
+            zone = INTERVAL_BLEND * h
+            s = min(max(-d / zone, 0.0), 1.0) if zone > 0.0 else 0.0  # depth inside the zone, 0..1
+            a[r] = 1.0 - s * s * (3.0 - 2.0 * s)
+        else:
+            eI[r] = e[r]
+            a[r] = 1.0
+
+
+def interval_error(e: NDArray[np.float64],
+                   half: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """(Δe, a), both (dim,): :func:`interval_rows` of the error e (dim,) toward the
+    interval's centre and the half widths ``half`` (dim,), as new arrays."""
+    e = np.ascontiguousarray(e, dtype=np.float64)
+    out, a = np.empty(e.shape[0]), np.empty(e.shape[0])
+    interval_rows(e, np.ascontiguousarray(half, dtype=np.float64), out, a)
+    return out, a
+
+
+@njit(cache=True, nogil=True)
+def _add_weighted(g, gc, alpha, first):
+    """g ← α·gc when ``first``, else g + α·gc (dof,): one criterion's term of the sum of
+    the gradients, α = 1 not multiplied."""
+    for j in range(g.shape[0]):
+        v = gc[j] if alpha == 1.0 else alpha * gc[j]
+        g[j] = v if first else g[j] + v
+
+
+@njit(cache=True, nogil=True)
+def weighted_gradient(alpha, G, g):
+    """Σ α_c G[c] into g (dof,) over the criteria c (their gradients G (k, dof), their α
+    (k,)) in their order, those with α > 0 only (g = 0 when none is). Returns whether any
+    counted. The compiled tick sums its criteria by the same terms (:func:`_gradient`)."""
+    first = True
+    for c in range(alpha.shape[0]):
+        if alpha[c] > 0.0:
+            _add_weighted(g, G[c], alpha[c], first)
+            first = False
+    if first:
+        g[:] = 0.0
+    return not first
+
+
+@njit(cache=True, nogil=True)
 def _rows(e, half, gain, act, weight, row, velocity, xc, dt, J, eI, dx, w, a):
     """Δe after the interval targets into eI (dim,), and the active tasks' rows: Δx =
     gain·Δe (a velocity-level task: Δx = x_c·Δt), weights and activations into the first m
     of dx, w, a (dim,), and their rows of J (dim, n) moved up to its first m. Returns m (see
     ``_tick``)."""
-    dim = e.shape[0]
-    for r in range(dim):
-        h = half[r]
-        if h > 0.0:
-            d = abs(e[r]) - h
-            eI[r] = np.sign(e[r]) * max(d, 0.0)
-            zone = INTERVAL_BLEND * h
-            s = min(max(-d / zone, 0.0), 1.0) if zone > 0.0 else 0.0
-            a[r] = 1.0 - s * s * (3.0 - 2.0 * s)  # the row's blend, times the activation below
-        else:
-            eI[r] = e[r]
-            a[r] = 1.0
+    interval_rows(e, half, eI, a)  # a: the rows' blends, times the activations below
     i = 0
     for k in range(act.shape[0]):
         if act[k] > 0.0:
@@ -299,31 +346,11 @@ class TickOutputs:
 
 
 @njit(cache=True, nogil=True)
-def _level_ends(act, priority, row):
-    """The row ends of the priority levels among the active rows: a level per run of
-    active tasks of one priority (the tasks are sorted by priority)."""
-    ends = np.empty(act.shape[0], dtype=np.int64)
-    count = 0
-    m = 0
-    last = -1
-    for k in range(act.shape[0]):
-        if act[k] > 0.0:
-            if count and priority[k] == last:
-                count -= 1
-            m += row[k + 1] - row[k]
-            ends[count] = m
-            count += 1
-            last = priority[k]
-    return ends[:count]
-
-
-@njit(cache=True, nogil=True)
 def _gradient(q, alpha, kind, index, qj, qoff, qc, qk, G, GP, g, gc):
     """Σ α_c ∂H_c/∂q over the criteria in their order (those with α > 0) into g (dof,), gc
     (dof,) scratch: kind 0, the joint-space quadratic ``index`` (its joints qj, centres qc,
     stiffnesses qk at qoff[index]:qoff[index + 1]); kind 1, the given gradient G[index];
     kind 2, the collision potential's GP[index]. Returns whether any criterion counted."""
-    n = q.shape[0]
     first = True
     for c in range(alpha.shape[0]):
         if alpha[c] <= 0.0:
@@ -337,11 +364,7 @@ def _gradient(q, alpha, kind, index, qj, qoff, qc, qk, G, GP, g, gc):
             gc[:] = G[index[c]]
         else:
             gc[:] = GP[index[c]]
-        if alpha[c] != 1.0:
-            for j in range(n):
-                gc[j] = alpha[c] * gc[j]
-        for j in range(n):
-            g[j] = gc[j] if first else g[j] + gc[j]
+        _add_weighted(g, gc, alpha[c], first)
         first = False
     if first:
         g[:] = 0.0
@@ -521,19 +544,12 @@ def _tick_parts(H, ints, floats, dyn, given, work, sizes, Rn, pn, axes, anchors,
     m = _rows(e, half, gain, act, weight, row, velocity, xc, dt, J, eI, dx, w, a)
     Jm, dx, w, a = J[:m], dx[:m], w[:m], a[:m]
     has_g = _gradient(q, alpha, kind, index, qj, qoff, qc, qk, G, pgrad, g, gc)
-    s = 0.0  # NaN or inf anywhere makes this sum of squares non-finite
-    for i in range(m):
-        s += dx[i] * dx[i]
-        for j in range(n):
-            s += Jm[i, j] * Jm[i, j]
-    for j in range(n):
-        s += g[j] * g[j]
-    if not np.isfinite(s):
+    if not squares_finite(Jm, dx, g):
         z, nb = np.zeros(n), np.zeros(cols.shape[0], dtype=np.bool_)
         kin_none = np.zeros(12 * nn + 6 * n if p[PARAM.next_kinematics] != 0.0 else 0)  # (the outputs' layout)
         return (False, x, eI, dx, a, z, z, z, np.zeros(m), nb, 0, np.zeros(cols.shape[0], dtype=np.int64), 0, 0.0, 0.0,
                 False, q.copy(), z, pcost, pgrad, pdist, pxa, pxb, pnrm, kin_none)
-    ends = _level_ends(act, priority, row)
+    ends = level_ends(act, priority, row)
     zs = -dt if has_g else 0.0
     if ends.shape[0] > 1:
         dq, tm, nm, achieved, locked, side, iterations, lam, scale, capped, _N = _levels_kernel(
@@ -793,16 +809,16 @@ class CompiledTick:
         self._parameter_array = np.zeros(0)
         # ``given``, made once: what Python evaluates is written into its views each tick (the
         # call only reads it, but for the frames' blocks, all written again each tick)
-        n, slots = robot.dof, self._slots
-        frame_size = (12 + 6 * n) * slots if self.python_frames else 0
+        n, nslots = robot.dof, self._slots
+        frame_size = (12 + 6 * n) * nslots if self.python_frames else 0
         rg, re = given_rows.shape[0], int(given_own.sum())
         buf = np.zeros(_GIVEN_HEAD + frame_size + len(self.python) * n + rg * (1 + n) + re)
-        buf[:_GIVEN_HEAD] = _given_head(self.python_frames, slots, len(self.python))
+        buf[:_GIVEN_HEAD] = _given_head(self.python_frames, nslots, len(self.python))
         self._given = buf if self.needs_kinematics else self._nothing_given
         o = _GIVEN_HEAD
         if self.python_frames:
-            self._given_P = buf[o:o + 12 * slots].reshape((slots, 4, 3))
-            self._given_G = buf[o + 12 * slots:o + frame_size].reshape((slots, 6, n))
+            self._given_P = buf[o:o + 12 * nslots].reshape((nslots, 4, 3))
+            self._given_G = buf[o + 12 * nslots:o + frame_size].reshape((nslots, 6, n))
         o += frame_size
         #: per criterion of :attr:`python`, the view (dof,) of ``given`` its gradient is
         #: written into (left as it is at α = 0: the call skips it)
@@ -856,5 +872,6 @@ class CompiledTick:
         return tick(self.plan._H, self._ints, self._floats, dyn, self._given, self._work)
 
 
-__all__ = ["CompiledTick", "INTERVAL_BLEND", "INTS", "FLOATS", "PARAM", "GIVEN", "WORK", "IO_FINITE", "IO_HELD",
-           "IO_ITERATIONS", "IO_CAPPED", "IO_M", "FO_DAMPING", "FO_SPEED_SCALE"]
+__all__ = ["CompiledTick", "INTERVAL_BLEND", "interval_rows", "interval_error", "weighted_gradient", "INTS", "FLOATS",
+           "PARAM", "GIVEN", "WORK", "IO_FINITE", "IO_HELD", "IO_ITERATIONS", "IO_CAPPED", "IO_M", "FO_DAMPING",
+           "FO_SPEED_SCALE"]
