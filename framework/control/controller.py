@@ -58,10 +58,10 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from actionframes.control._plan import DescriptorPlan
-from actionframes.control._tick import INTERVAL_BLEND, IO_FINITE, CompiledTick
+from actionframes.control._tick import INTERVAL_BLEND, IO_FINITE, CompiledTick, interval_error, weighted_gradient
 from actionframes.control.min_distance import MIN_DISTANCE_TOLERANCE, keep_min_distances, stacked_rows
 from actionframes.control.records import CriterionRecords, PackedSolveResult, PackedStepResult, Recording, StepResult
-from actionframes.control.solver import Solver, SolveResult
+from actionframes.control.solver import Solver, SolveResult, level_ends
 from actionframes.control.trajectory import Schedule, TargetGenerator, make_generator
 from actionframes.descriptors.criterion import Criterion, CriterionValue
 from actionframes.descriptors.task import Task
@@ -72,6 +72,9 @@ from actionframes.spatial import matrix_to_xyz_euler, rpy_to_matrix
 
 if TYPE_CHECKING:  # pragma: no cover
     from actionframes.model.robot import Robot
+
+#: the dtype of float arrays (numpy's own, one object: ``a.dtype is _FLOAT`` is the cheap test)
+_FLOAT = np.dtype(np.float64)
 
 
 @dataclass
@@ -138,7 +141,6 @@ class Controller:
         self._bounding: list[Criterion] = []  # the criteria that give minimum-distance rows
         self._order: list[_TaskSlot] = []
         self._no_rows = np.zeros((0, robot.dof))
-        self._zeros = read_only(np.zeros(robot.dof))
 
     # -- state -------------------------------------------------------------------------------
     def _check_q(self, q: ArrayLike, name: str) -> NDArray[np.float64]:
@@ -174,7 +176,6 @@ class Controller:
         self._q = np.concatenate([self._q, r.q_home[old:]])
         self._qd = np.concatenate([self._qd, np.zeros(r.dof - old)])
         self._no_rows = np.zeros((0, r.dof))
-        self._zeros = read_only(np.zeros(r.dof))
         self._kin = None
 
     @property
@@ -557,18 +558,20 @@ class Controller:
         xcs = [slot.generator.step(dt) for slot in order]
         acts = [slot.activation_at(t1) if slot.ramp is not None else slot.activation for slot in order]
         known: dict[str, CriterionValue] = {}
-        grads = []
-        for cs in ct.python:
-            name, alpha = cs.name, cs.alpha
+        for cs, into in zip(ct.python, ct.gradients):
+            name = cs.name
             v = cs.criterion.evaluate(kin)
             known[name] = v
-            g = v.gradient
-            if alpha > 0.0 and (type(g) is not np.ndarray or g.shape != self._q.shape or g.dtype != np.float64):
-                g = self._gradient(g, name)
-            grads.append(g if alpha > 0.0 else self._zeros)
-        task_rows = self._python_rows(ct, kin, xcs, acts) if ct.given_tasks else ([], [], [])
+            if cs.alpha > 0.0:
+                g = v.gradient
+                if type(g) is not np.ndarray or g.shape != self._q.shape or g.dtype is not _FLOAT:
+                    g = self._gradient(g, name)
+                into[...] = g
+        if ct.given:
+            self._python_rows(ct, kin, xcs, acts)
         qd_last = self._qd if sv.acceleration_limit is not None else None
-        fo, io = ct.run(kin, xcs, acts, grads, self._q, qd_last, dt, task_rows, self._qd)
+        fo, io = ct.run(kin, xcs, acts, self._q, qd_last, dt, self._qd)
+        fo.setflags(write=False)  # the record's, q's, q̇'s and the next Kinematics' memory: never changed
         at = ct.outputs
         # (the records keep self._q, which is never changed in place)
         crit = CriterionRecords(self._q, ct.quadratic, known, self._criteria, fo, at, ct.potentials)
@@ -592,37 +595,33 @@ class Controller:
                 record = dataclasses.replace(record, q=read_only(q.copy()), qd=read_only(qd), solver=bounded)
         self._q, self._qd, self._t, self._kin = q, qd, t1, None
         # the call's forward pass at its q, for the next tick's Kinematics (not if q was bounded since)
-        self._forward_pass = ((q, fo[at.next_kinematics(io)]) if ct.needs_kinematics and q is fo_q and io[IO_FINITE]
+        self._forward_pass = ((q, fo[at.next_kinematics]) if ct.needs_kinematics and q is fo_q and io[IO_FINITE]
                               else None)
         return record
 
     def _python_rows(self, ct: CompiledTick, kin: Kinematics | None, xcs: list[NDArray[np.float64]],
-                     acts: list[float]) -> tuple[list[Any], list[Any], list[Any]]:
+                     acts: list[float]) -> None:
         """The values, Jacobians and errors of the tasks the compiled call does not compute
-        (:attr:`CompiledTick.given_tasks`), each checked for its shape; a task at activation
-        0 is not asked for its Jacobian (its rows are left out)."""
+        (:attr:`CompiledTick.given`), each checked for its shape and written into the call's
+        views; a task at activation 0 is not asked for its Jacobian (its rows are left out)."""
         assert kin is not None
-        xs: list[Any] = []
-        Js: list[Any] = []
-        es: list[Any] = []
-        n = self._q.size
-        for (slot, _), own, k in zip(ct.given_tasks, ct.own_error, ct.given_index):
-            task = slot.task
-            dim = task.dim
+        for g in ct.given:
+            task = g.task
             x = task.value(kin)
-            if type(x) is not np.ndarray or x.shape != (dim,) or x.dtype != np.float64:
-                x = _checked_array(x, (dim,), slot.name, "value", task)
-            xs.append(x)
-            J = task.jacobian(kin) if acts[k] > 0.0 else ct.no_jacobian(dim)
-            if type(J) is not np.ndarray or J.shape != (dim, n) or J.dtype != np.float64:
-                J = _checked_array(J, (dim, n), slot.name, "jacobian", task)
-            Js.append(J)
-            if own:  # (else the compiled call takes the difference)
+            if type(x) is not np.ndarray or x.shape != g.x_shape or x.dtype is not _FLOAT:
+                x = _checked_array(x, g.x_shape, g.name, "value", task)
+            g.x[...] = x
+            k = g.index
+            if acts[k] > 0.0:
+                J = task.jacobian(kin)
+                if type(J) is not np.ndarray or J.shape != g.J_shape or J.dtype is not _FLOAT:
+                    J = _checked_array(J, g.J_shape, g.name, "jacobian", task)
+                g.J[...] = J
+            if g.own_error:  # (else the compiled call takes the difference)
                 e = task.error(xcs[k], x)
-                if type(e) is not np.ndarray or e.shape != (dim,) or e.dtype != np.float64:
-                    e = _checked_array(e, (dim,), slot.name, "error", task)
-                es.append(e)
-        return xs, Js, es
+                if type(e) is not np.ndarray or e.shape != g.x_shape or e.dtype is not _FLOAT:
+                    e = _checked_array(e, g.x_shape, g.name, "error", task)
+                g.e[...] = e  # type: ignore[index]
 
     def _active_rows(self, kin: Kinematics, dt: float, xcs: list[NDArray[np.float64]],
                      acts: list[float]) -> tuple[Any, ...]:
@@ -662,12 +661,11 @@ class Controller:
         if b.shape[0] == 0 or not np.any(b - Jd @ res.dq > MIN_DISTANCE_TOLERANCE):
             return res
         J, dx, w, act, levels = self._active_rows(kin, dt, xcs, acts)
+        counted = [(cs.alpha, crit[name].gradient) for name, cs in self._criteria.items() if cs.alpha > 0.0]
         grad = None
-        for name, cs in self._criteria.items():
-            if cs.alpha > 0.0:
-                g = np.asarray(crit[name].gradient, dtype=float)
-                g = g if cs.alpha == 1.0 else cs.alpha * g
-                grad = g if grad is None else grad + g
+        if counted:  # the call's sum, again
+            grad = np.empty(self._q.size)
+            weighted_gradient(np.array([a for a, _ in counted]), np.array([g for _, g in counted], dtype=float), grad)
         return keep_min_distances(self.solver, res, kin, self._bounding, J, dx, w, act, levels, dt, grad, qd_last)
 
     def _name_the_non_finite(self, values: Mapping[str, CriterionValue]) -> None:
@@ -794,15 +792,12 @@ class Controller:
 
 def level_sizes(active: list[tuple[int, int]]) -> list[int]:
     """The rows per priority level, highest first, of the active tasks given as (priority,
-    rows) in stacking order: a level per run of tasks of one priority."""
-    levels: list[int] = []
-    last_level = -1
-    for priority, rows in active:
-        if priority != last_level:
-            levels.append(0)
-            last_level = priority
-        levels[-1] += rows
-    return levels
+    rows) in stacking order: a level per run of tasks of one priority (the compiled tick's
+    :func:`~actionframes.control.solver.level_ends`)."""
+    priority = np.array([p for p, _ in active], dtype=np.int64)
+    row = np.cumsum([0] + [r for _, r in active], dtype=np.int64)
+    ends = level_ends(np.ones(priority.shape[0]), priority, row)
+    return np.diff(ends, prepend=0).tolist()
 
 
 def _own_solve(cls: type[Solver]) -> bool:
@@ -821,30 +816,6 @@ def _checked_array(a: object, shape: tuple[int, ...], name: str, what: str, task
         raise ConfigurationError(f"Controller.step: task {name!r} ({type(task).__name__}): its {what} has {got}; "
                                  f"it must have shape {shape}")
     return arr
-
-
-def interval_error(e: NDArray[np.float64],
-                   half: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """The error and row activation of interval components.
-
-    Args:
-        e: the error toward the interval's centre (dim,).
-        half: the half widths h (dim,) (0: a plain component, passed through).
-
-    Returns:
-        (Δe, a), both (dim,): Δe = 0 inside, the distance to the nearer bound outside
-        (sign(e)·(|e| − h)); a = 1 outside and at the bound, 0 deeper inside than
-        ``INTERVAL_BLEND``·h, smoothstep in between, so a row blends in continuously as
-        the value nears a bound and drops out (leaving its freedom to the other tasks)
-        inside.
-    """
-    d = np.abs(e) - half  # > 0 outside
-    out = np.where(half > 0, np.sign(e) * np.maximum(d, 0.0), e)
-    zone = INTERVAL_BLEND * half
-    with np.errstate(divide="ignore", invalid="ignore"):
-        s = np.clip(np.where(zone > 0, -d / zone, 0.0), 0.0, 1.0)  # depth inside the zone, 0..1
-    a = np.where(half > 0, 1.0 - s * s * (3.0 - 2.0 * s), 1.0)
-    return out, a
 
 
 def _split_target(task: Task, target: ArrayLike, name: str) -> tuple[list[float], NDArray[np.float64] | None]:
@@ -896,4 +867,4 @@ def _priority(priority: object, name: str) -> int:
     return int(priority)
 
 
-__all__ = ["Controller", "StepResult", "Recording"]
+__all__ = ["Controller", "StepResult", "Recording", "INTERVAL_BLEND", "interval_error", "level_sizes"]

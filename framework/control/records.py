@@ -17,7 +17,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from actionframes.collision.potential import CollisionValue
-from actionframes.control._tick import FO_DAMPING, FO_SPEED_SCALE, IO_CAPPED, IO_HELD, IO_ITERATIONS
+from actionframes.control._tick import FO_DAMPING, FO_SPEED_SCALE, IO_CAPPED, IO_HELD, IO_ITERATIONS, interval_error
 from actionframes.control.solver import SolveResult
 from actionframes.descriptors.criterion import CriterionValue, JointQuadratic
 
@@ -77,7 +77,7 @@ class StepResult:
 def _goal_error(task: Task, goal: NDArray[np.float64], x: NDArray[np.float64],
                 half: NDArray[np.float64] | None) -> NDArray[np.float64]:
     e = np.asarray(task.error(goal, x), dtype=float)
-    return e if half is None else np.sign(e) * np.maximum(np.abs(e) - half, 0.0)
+    return e if half is None else interval_error(e, half)[0]
 
 
 @dataclass(frozen=True)

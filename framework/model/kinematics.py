@@ -12,6 +12,7 @@ from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
 import numpy as np
+from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
 from actionframes.errors import ParameterError
@@ -90,7 +91,7 @@ class Kinematics:
         """The Kinematics of a forward pass made already (the compiled tick's, of the q after
         it): ``block`` (nodes·12 + dof·6,) holds the node rotations and positions, joint axes
         and anchors in that order, and becomes its arrays as views, as q and q̇ do (not
-        copied: their owner never changes them in place)."""
+        copied: their owner never changes them in place, and made all three read-only)."""
         kin = cls.__new__(cls)
         kin._compute(robot, q, qd, base_velocity, block)
         return kin
@@ -98,6 +99,9 @@ class Kinematics:
     def _compute(self, robot: Robot, q: NDArray[np.float64], qd: NDArray[np.float64] | None,
                  base_velocity: str, block: NDArray[np.float64] | None = None) -> None:
         """The forward pass at q, or its results in ``block`` (see :meth:`of_forward_pass`)."""
+        if block is not None:
+            assert qd is not None
+            return self._views(robot, q, qd, base_velocity, block)
         self.robot = robot
         self.q = q
         if qd is None:
@@ -110,28 +114,33 @@ class Kinematics:
         self.node_positions: NDArray[np.float64]
         self.joint_axes: NDArray[np.float64]
         self.joint_anchors: NDArray[np.float64]
-        if block is None:
-            self.node_rotations = np.empty((nn, 3, 3))
-            self.node_positions = np.empty((nn, 3))
-            self.joint_axes = np.empty((n, 3))
-            self.joint_anchors = np.empty((n, 3))
-            # with "body", a floating body's own axes; its anchors are its origin already
-            K.forward_packed(*robot.tree.forward, self.q, self.node_rotations, self.node_positions, self.joint_axes,
-                             self.joint_anchors, base_velocity == "body")
-            for a in (self.node_rotations, self.node_positions, self.joint_axes, self.joint_anchors):
-                a.setflags(write=False)  # (half the time of flags.writeable)
-        else:
-            block.setflags(write=False)  # its views are read-only
-            self.node_rotations = block[:9 * nn].reshape((nn, 3, 3))
-            self.node_positions = block[9 * nn:12 * nn].reshape((nn, 3))
-            self.joint_axes = block[12 * nn:12 * nn + 3 * n].reshape((n, 3))
-            self.joint_anchors = block[12 * nn + 3 * n:12 * nn + 6 * n].reshape((n, 3))
+        self.node_rotations = np.empty((nn, 3, 3))
+        self.node_positions = np.empty((nn, 3))
+        self.joint_axes = np.empty((n, 3))
+        self.joint_anchors = np.empty((n, 3))
+        # with "body", a floating body's own axes; its anchors are its origin already
+        K.forward_packed(*robot.tree.forward, self.q, self.node_rotations, self.node_positions, self.joint_axes,
+                         self.joint_anchors, base_velocity == "body")
+        for a in (self.node_rotations, self.node_positions, self.joint_axes, self.joint_anchors):
+            a.setflags(write=False)  # (half the time of flags.writeable)
         self.base_velocity = base_velocity
         self.q.setflags(write=False)
         self.qd.setflags(write=False)
         self._com_w: NDArray[np.float64] | None = None
         self._inertia_w: NDArray[np.float64] | None = None
         self._com: NDArray[np.float64] | None = None
+
+    def _views(self, robot: Robot, q: NDArray[np.float64], qd: NDArray[np.float64], base_velocity: str,
+               block: NDArray[np.float64]) -> None:
+        """:meth:`of_forward_pass`'s arrays: the least a tick's Python tasks pay for."""
+        n = q.shape[0]
+        nn = (block.shape[0] - 6 * n) // 12
+        self.robot, self.q, self.qd, self.base_velocity = robot, q, qd, base_velocity
+        self.node_rotations = block[:9 * nn].reshape((nn, 3, 3))
+        self.node_positions = block[9 * nn:12 * nn].reshape((nn, 3))
+        self.joint_axes = block[12 * nn:12 * nn + 3 * n].reshape((n, 3))
+        self.joint_anchors = block[12 * nn + 3 * n:12 * nn + 6 * n].reshape((n, 3))
+        self._com_w = self._inertia_w = self._com = None
 
     # -- poses ---------------------------------------------------------------------------
     def _node(self, body: str | int) -> int:
@@ -175,15 +184,19 @@ class Kinematics:
     # -- Jacobians -------------------------------------------------------------------------
     def jacobian(self, body: str | int, point: ArrayLike = _ORIGIN) -> NDArray[np.float64]:
         """Jacobian of a point on a body: rows (ṙ [m/s], ω [rad/s]) = J·q̇, (6, dof)."""
+        return self._jacobian(body, point, 6)
+
+    def _jacobian(self, body: str | int, point: ArrayLike, rows: int) -> NDArray[np.float64]:
+        """The first ``rows`` rows of :meth:`jacobian` (of a fresh array)."""
         i = self._node(body)
-        # (a copy at the origin: the kernel's signature takes a writeable point)
-        p = self.node_positions[i]
-        r = p.copy() if point is _ORIGIN else p + self.node_rotations[i] @ self._point(point, "point", "jacobian")
+        t = self.robot.tree
+        if point is _ORIGIN:  # one compiled call (a plugin's task in Python calls it each tick)
+            return _origin_jacobian(t.parent, t.joint_type, t.node_dof, self.joint_axes, self.joint_anchors,
+                                    self.node_positions, i, rows)
+        r = self.node_positions[i] + self.node_rotations[i] @ self._point(point, "point", "jacobian")
         out = np.zeros((6, self.q.shape[0]))
-        r_ = self.robot
-        t = r_.tree
         K.point_jacobian(t.parent, t.joint_type, t.node_dof, self.joint_axes, self.joint_anchors, i, r, out)
-        return out
+        return out if rows == 6 else out[:rows]
 
     def jacobian_world_point(self, body: str | int, point_w: ArrayLike) -> NDArray[np.float64]:
         """Like :meth:`jacobian`, for a point given in world coordinates that moves with the body."""
@@ -205,7 +218,7 @@ class Kinematics:
 
     def translational_jacobian(self, body: str | int, point: ArrayLike = _ORIGIN) -> NDArray[np.float64]:
         """J_T of a point on a body, (3, dof)."""
-        return self.jacobian(body, point)[:3]
+        return self._jacobian(body, point, 3)
 
     def rotational_jacobian(self, body: str | int) -> NDArray[np.float64]:
         """J_R of a body, (3, dof)."""
@@ -336,6 +349,14 @@ class Kinematics:
 
     def __repr__(self) -> str:
         return f"Kinematics({self.robot.name!r}, dof={self.robot.dof})"
+
+
+@njit(cache=True, nogil=True)
+def _origin_jacobian(parent, jtype, dof, axes, anchors, p, node, rows):
+    """The first ``rows`` rows of the Jacobian (6, dof) of tree node ``node``'s origin p[node]."""
+    out = np.zeros((6, axes.shape[0]))
+    K.point_jacobian(parent, jtype, dof, axes, anchors, node, p[node], out)
+    return out[:rows]
 
 
 __all__ = ["Kinematics"]
