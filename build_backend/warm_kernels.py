@@ -1,0 +1,67 @@
+"""Compile what a first run compiles into this machine's kernel cache (run by the build backend).
+
+Run with the unpacked wheel first on ``PYTHONPATH``: the package then computes the same
+kernel folder and key as once installed. The control tick compiles in a second process
+(the package's compile-ahead) while this one builds the shipped demo scenario and steps its
+controller, which compiles the Python path's kernels (loading the robot, each task's first
+value, the goal errors); at its tick it waits for the second process and loads its tick.
+The demo uses the built-in frames (world, support, gaze) and the pose, com and position
+tasks; the tick's kernels are the same for every scenario.
+
+Exit status 0 when the kernels are in the cache (a marker file in the kernel folder then
+records it, so a second build on the machine skips the compile), non-zero otherwise.
+"""
+
+from __future__ import annotations
+
+import importlib
+import sys
+import time
+
+#: The package's modules this script uses, by name in one place (they may move).
+CACHE_MODULE = "actionframes._numba_cache"
+AHEAD_MODULE = "actionframes._compile_ahead"
+KERNELS_MODULE = "actionframes._kernels"  # importing it configures the kernel folder
+
+#: The marker written into the kernel folder once the kernels are compiled.
+MARKER = ".compiled-at-install"
+
+#: Control ticks stepped: the first compiles the tick, the second any kernel of a later tick.
+TICKS = 2
+
+
+def _say(message: str) -> None:
+    sys.stderr.write(f"actionframes-build: {message}\n")
+    sys.stderr.flush()
+
+
+def main() -> int:
+    importlib.import_module(KERNELS_MODULE)
+    cache = importlib.import_module(CACHE_MODULE)
+    folder = cache.kernel_folder()
+    if folder is None:
+        _say("no kernel folder of the package's (NUMBA_CACHE_LOCATOR_CLASSES set?): nothing compiled ahead")
+        return 0
+    marker = folder / MARKER
+    if marker.exists():
+        _say(f"kernels already in {folder}: nothing to compile")
+        return 0
+    _say(f"compiling the kernels into {folder} (about 90 s of CPU, two processes)")
+    start = time.perf_counter()
+    importlib.import_module(AHEAD_MODULE).start()  # the tick, in a second process
+    from importlib import resources
+
+    from actionframes.scenario import build, load
+
+    built = build(load(str(resources.files("actionframes") / "scenarios" / "demo.toml")))
+    dt = 1.0 / built.scenario.simulation.control_rate
+    for _ in range(TICKS):
+        result = built.controller.step(dt)
+        result.goal_errors  # noqa: B018  # computed on access: compiles its kernels
+    marker.write_text(f"compiled in {time.perf_counter() - start:.0f} s by the build of the wheel\n")
+    _say(f"compiled in {time.perf_counter() - start:.0f} s")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
