@@ -2,9 +2,11 @@
 
 Run with the unpacked wheel first on ``PYTHONPATH``: the package then computes the same
 kernel folder and key as once installed. The control tick compiles in a second process
-(the package's compile-ahead) while this one builds the shipped demo scenario and steps its
-controller, which compiles the Python path's kernels (loading the robot, each task's first
-value, the goal errors); at its tick it waits for the second process and loads its tick.
+(the package's compile-ahead) while this one runs the shipped demo scenario as
+``actionframes demo`` does, without output (3 s simulated, in PyBullet): it compiles the
+Python path's kernels (loading the robot, each task's first value, the goals judged on the
+physics's state); at its first tick it waits for the second process and loads its tick.
+Stepping the controller alone missed the goal check's kernels (2 s of a first demo).
 The demo uses the built-in frames (world, support, gaze) and the pose, com and position
 tasks; the tick's kernels are the same for every scenario.
 
@@ -25,10 +27,6 @@ KERNELS_MODULE = "actionframes._kernels"  # importing it configures the kernel f
 
 #: The marker written into the kernel folder once the kernels are compiled.
 MARKER = ".compiled-at-install"
-
-#: Control ticks stepped: the first compiles the tick, the second any kernel of a later tick.
-TICKS = 2
-
 
 def _say(message: str) -> None:
     sys.stderr.write(f"actionframes-build: {message}\n")
@@ -51,13 +49,10 @@ def main() -> int:
     importlib.import_module(AHEAD_MODULE).start()  # the tick, in a second process
     from importlib import resources
 
-    from actionframes.scenario import build, load
+    from actionframes.runner import run
+    from actionframes.scenario import load
 
-    built = build(load(str(resources.files("actionframes") / "scenarios" / "demo.toml")))
-    dt = 1.0 / built.scenario.simulation.control_rate
-    for _ in range(TICKS):
-        result = built.controller.step(dt)
-        result.goal_errors  # noqa: B018  # computed on access: compiles its kernels
+    run(load(str(resources.files("actionframes") / "scenarios" / "demo.toml")), physics=True)
     marker.write_text(f"compiled in {time.perf_counter() - start:.0f} s by the build of the wheel\n")
     _say(f"compiled in {time.perf_counter() - start:.0f} s")
     return 0
