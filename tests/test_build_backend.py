@@ -139,6 +139,10 @@ def test_a_marked_kernel_folder_is_not_compiled_again(tmp_path):
 def test_building_a_wheel_fills_the_kernel_cache(tmp_path):
     """The real thing: setuptools' wheel, then the demo's kernels compiled into an empty kernel
     cache (a few minutes on a 2-core machine); the tick's kernel is then in it."""
+    import setuptools
+
+    if importlib.util.find_spec("wheel") is None and int(setuptools.__version__.split(".")[0]) < 70:
+        pytest.skip("building a wheel needs setuptools >= 70.1 or the wheel package (pip's build environment has them)")
     cache = tmp_path / "kernels"
     env = dict(os.environ, ACTIONFRAMES_KERNEL_CACHE=str(cache))
     env.pop("ACTIONFRAMES_BUILD_KERNELS", None)
