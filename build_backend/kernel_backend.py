@@ -2,7 +2,7 @@
 
 The kernels are numba functions compiled on first use (about 90 s of CPU for a first
 ``actionframes demo``) and cached in one folder per machine and user, keyed on what the
-compiled code depends on (``actionframes._numba_cache.cache_key``: the version, Python,
+compiled code depends on (``actionframes._jit.cache.cache_key``: the version, Python,
 numba, the CPU and a hash of the kernels' sources; its files name the kernels by their path
 inside the package). A wheel built here is built on the machine it will run on, so after
 building it this backend unpacks it into a temporary folder and, in a subprocess with that

@@ -21,9 +21,9 @@ import sys
 import time
 
 #: The package's modules this script uses, by name in one place (they may move).
-CACHE_MODULE = "actionframes._numba_cache"
-AHEAD_MODULE = "actionframes._compile_ahead"
-KERNELS_MODULE = "actionframes._kernels"  # importing it configures the kernel folder
+CACHE_MODULE = "actionframes._jit.cache"
+AHEAD_MODULE = "actionframes.control.compile_ahead"
+KERNELS_MODULE = "actionframes.model._kernels"  # importing it configures the kernel folder
 
 #: The marker written into the kernel folder once the kernels are compiled.
 MARKER = ".compiled-at-install"
@@ -49,8 +49,8 @@ def main() -> int:
     importlib.import_module(AHEAD_MODULE).start()  # the tick, in a second process
     from importlib import resources
 
-    from actionframes.runner import run
-    from actionframes.scenario import load
+    from actionframes.run.runner import run
+    from actionframes.scenario.definition import load
 
     run(load(str(resources.files("actionframes") / "scenarios" / "demo.toml")), physics=True)
     marker.write_text(f"compiled in {time.perf_counter() - start:.0f} s by the build of the wheel\n")

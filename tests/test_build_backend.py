@@ -122,7 +122,7 @@ def test_the_build_environment_gets_what_compiling_imports(backend, monkeypatch)
 
 @pytest.mark.slow
 def test_a_marked_kernel_folder_is_not_compiled_again(tmp_path):
-    from actionframes import _numba_cache
+    from actionframes._jit import cache as _numba_cache
 
     folder = tmp_path / _numba_cache.cache_key()
     folder.mkdir()
