@@ -658,83 +658,15 @@ class ReferenceSolver(Solver):
 
 
 def reference_step(controller: Controller, dt: float) -> StepResult:
-    """One tick of ``controller`` task by task in Python: the reference the compiled tick
-    (:mod:`actionframes.control._tick`) is tested against, to 1e-12.
-
-    Each task gives its value, Jacobian (when active) and error toward its commanded
-    target by its own methods; the rows are formed, stacked and handed to the solver's
-    ``solve_prepared`` in Python; the criteria are evaluated, the hard minimum distances kept
-    (:func:`~actionframes.control.min_distance.keep_min_distances`) and q integrated. It advances
-    the controller as :meth:`~actionframes.control.controller.Controller.step` does.
+    """One tick of ``controller`` task by task in Python
+    (:meth:`~actionframes.control.controller.Controller.step_task_by_task`): the reference the
+    compiled tick (:mod:`actionframes.control._tick`) is tested against, to 1e-12.
 
     Args:
         controller: the controller to advance.
         dt: tick length [s] (> 0).
     """
-    from actionframes.control.controller import StepResult, interval_error, level_sizes
-    from actionframes.control.min_distance import keep_min_distances
-    from actionframes.parameters import read_only
-
-    c = controller
-    c.prepare()
-    t1 = c.t + dt
-    kin = c.kinematics
-    errors: dict[str, NDArray[np.float64]] = {}
-    values: dict[str, NDArray[np.float64]] = {}
-    targets: dict[str, NDArray[np.float64]] = {}
-    goals: dict[str, NDArray[np.float64]] = {}
-    acts: dict[str, float] = {}
-    Js, dxs, row_as = [], [], []  # row_as: (slot, activation, row activations or None) of the active tasks
-    for slot in c.task_slots:
-        name, task = slot.name, slot.task
-        a = slot.activation_at(t1) if slot.ramp is not None else slot.activation
-        gen = slot.generator
-        xc = gen.step(dt)
-        x = task.value(kin)
-        e = task.error(xc, x)
-        row_a = None
-        if slot.half is not None:
-            e, row_a = interval_error(e, slot.half)
-        errors[name], values[name], targets[name], goals[name], acts[name] = e, x, xc, gen.goal, a
-        if a > 0.0:
-            Js.append(task.jacobian(kin))
-            dxs.append(xc * dt if task.velocity_level else (e if slot.gain == 1.0 else slot.gain * e))
-            row_as.append((slot, a, row_a))
-    n = c.robot.dof
-    J = np.concatenate(Js) if Js else np.zeros((0, n))
-    dx = np.concatenate(dxs) if dxs else np.zeros(0)
-    levels = level_sizes([(slot.priority, slot.task.dim) for slot, _, _ in row_as])
-    w = act = None
-    if not all(a == 1.0 and slot.unit_weight and ra is None for slot, a, ra in row_as):
-        w = np.concatenate([slot.task.weight for slot, _, _ in row_as])
-        act = np.concatenate([np.full(slot.task.dim, a) if ra is None else a * ra for slot, a, ra in row_as])
-    costs: dict[str, float] = {}
-    crit: dict[str, CriterionValue] = {}
-    grad = None
-    for name, cs in c.criterion_slots.items():
-        v = cs.criterion.evaluate(kin)
-        costs[name], crit[name] = v.cost, v
-        if cs.alpha > 0.0:
-            g = c.checked_gradient(v.gradient, name)
-            g = g if cs.alpha == 1.0 else cs.alpha * g
-            grad = g if grad is None else grad + g
-    flat = J.reshape(-1)  # NaN or inf anywhere makes these squared norms non-finite
-    if not math.isfinite(float(flat @ flat) + float(dx @ dx) + (0.0 if grad is None else float(grad @ grad))):
-        c.raise_not_finite(crit)
-    sv = c.solver
-    q0 = c.q.copy()  # (a writeable copy, as the solver's kernels take q)
-    qd_last = c.qd if sv.acceleration_limit is not None else None
-    res = sv.solve_prepared(J, dx, w, act, q0, dt, grad, levels if len(levels) > 1 else None, qd_last)
-    if c.bounding:
-        res = keep_min_distances(sv, res, kin, c.bounding, J, dx, w, act, levels, dt, grad, qd_last)
-    q = c.robot.integrate(q0, res.dq)  # a floating body turns on SO(3)
-    np.minimum(np.maximum(q, c.robot.q_min, out=q), c.robot.q_max, out=q)
-    qd = res.dq / dt
-    c.advance(q, qd, t1)
-    return StepResult(t=t1, q=read_only(q.copy()), qd=read_only(qd), errors=errors, values=values, targets=targets,
-                      goals=goals, activations=acts, costs=costs, criteria=crit, solver=res, tasks=c.tasks,
-                      half_widths=c.half_widths)
-
+    return controller.step_task_by_task(dt)
 
 __all__ = [
     "ConformanceError",

@@ -18,15 +18,6 @@ ROOT = Path(__file__).resolve().parent.parent
 #: Source folder → package name (setup.cfg's package_dir).
 PACKAGES = {"framework": "actionframes", "plugins": "actionframes.plugins", "robots": "actionframes.robots"}
 
-#: Circles still to be cut, each a set of modules; the test fails when one grows, shrinks or
-#: is gone (then remove it here), and on any other circle.
-KNOWN_CIRCLES: list[frozenset[str]] = [
-    # the controller's task-by-task check imports the testing helper, which drives a Controller
-    frozenset({"actionframes.control.controller", "actionframes.testing"}),
-    # the model: Robot builds its Kinematics and places itself standing; both are typed on Robot
-    frozenset({"actionframes.model.robot", "actionframes.model.kinematics", "actionframes.model.placement"}),
-]
-
 
 def modules(root: Path = ROOT) -> dict[str, Path]:
     """Module name → source file of every module of the installed package."""
@@ -137,11 +128,7 @@ def test_circles_are_found():
 def test_no_import_circle():
     graph = import_graph()
     found = circles(graph)
-    new = [c for c in found if c not in KNOWN_CIRCLES]
-    assert not new, "import circle(s): " + "; ".join(_describe(c, graph) for c in new)
-    gone = [c for c in KNOWN_CIRCLES if c not in found]
-    assert not gone, "no longer a circle, remove from KNOWN_CIRCLES: " + "; ".join(
-        "{" + ", ".join(sorted(c)) + "}" for c in gone)
+    assert not found, "import circle(s): " + "; ".join(_describe(c, graph) for c in found)
 
 
 @pytest.mark.parametrize("package", sorted(PACKAGES))

@@ -60,16 +60,9 @@ def upward_imports(graph: dict[str, set[str]], layers: list[tuple[str, tuple[str
     return out
 
 
-#: Upward imports still to be cut (the test fails when one is gone: then remove it here).
-KNOWN_UPWARD = ["actionframes.control.controller (control) -> actionframes.testing (tools)"]
-
-
 def test_no_module_imports_a_layer_above_its_own():
     found = upward_imports(import_graph())
-    new = [f for f in found if f not in KNOWN_UPWARD]
-    assert not new, "imports of a higher layer:\n  " + "\n  ".join(new)
-    assert found == KNOWN_UPWARD, "no longer imported, remove from KNOWN_UPWARD: " + ", ".join(
-        set(KNOWN_UPWARD) - set(found))
+    assert not found, "imports of a higher layer:\n  " + "\n  ".join(found)
 
 
 def test_every_module_is_in_a_layer():

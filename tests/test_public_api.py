@@ -76,6 +76,7 @@ KNOWN = {
     "tests/test_bad_input_robots_algebra_sweeps.py": "tests the plan's bad input (actionframes.control._plan)",
     "tests/test_compiled_tick.py": "tests the compiled tick itself (actionframes.control._tick)",
     "tests/test_tick_arithmetic.py": "tests the tick's shared arithmetic itself (actionframes.control._tick)",
+    "tests/test_build_backend.py": "checks the kernels built at install time are in the kernel cache (actionframes._jit)",
     "tests/benchmarks/test_bench_plan.py": "times the plan's kernel itself (actionframes.control._plan)",
 }
 

@@ -41,7 +41,7 @@ passed in, while the errors' intervals, gains, weights, activations, priority le
 solve, the limits and the integration stay in the call for every row
 (:meth:`Controller.evaluated_in_python` lists what is evaluated in Python, and why). The
 tick task by task is the reference it is tested against
-(:func:`actionframes.testing.reference_step`); a solver whose class overrides the solve
+(:meth:`Controller.step_task_by_task`); a solver whose class overrides the solve
 gets that tick, with its own solve.
 """
 
@@ -218,7 +218,7 @@ class Controller:
         """True when a tick runs as one compiled call (:mod:`actionframes.control._tick`): always,
         unless the solver's class overrides :meth:`Solver.solve` or its internal solve (the
         call runs :class:`Solver`'s own numerics), when the tick is evaluated task by task
-        in Python (:func:`actionframes.testing.reference_step`) and the solver's own solve
+        in Python (:meth:`Controller.step_task_by_task`) and the solver's own solve
         is called with the stacked rows. What the call does not compute itself is
         evaluated in Python and passed in: :meth:`evaluated_in_python` says what and why."""
         self._refresh()
@@ -521,9 +521,7 @@ class Controller:
             self._grow()
         self._refresh()
         if self._compiled is None:  # a solver with a solve of its own: the tick task by task
-            from actionframes.testing import reference_step
-
-            return reference_step(self, dt)
+            return self.step_task_by_task(dt)
         return self._step_compiled(dt, self._t + dt)
 
     def _refresh(self) -> None:
@@ -710,7 +708,7 @@ class Controller:
                                      f"shape ({n},), one entry per dof of robot {self.robot.name!r}")
         return a
 
-    # -- the tick's parts, for a tick made outside (actionframes.testing.reference_step) -----
+    # -- the tick's parts, for the tick task by task (step_task_by_task) -----
     def prepare(self) -> None:
         """Bring the set-up up to date for a tick: the dofs of objects added to the robot
         (at their home values, at rest), the plan and the compiled tick of changed tasks
@@ -753,6 +751,78 @@ class Controller:
         """Take the state after a tick made outside: q and q̇ (dof,), kept as they are
         (never change them in place afterwards), at time t [s]."""
         self._q, self._qd, self._t, self._kin = q, qd, t, None
+
+    def step_task_by_task(self, dt: float) -> StepResult:
+        """:meth:`step` with the tick task by task in Python: the reference the compiled tick
+        (:mod:`actionframes.control._tick`) is tested against, to 1e-12, and the tick of a
+        solver whose class overrides the solve.
+
+        Each task gives its value, Jacobian (when active) and error toward its commanded
+        target by its own methods; the rows are formed, stacked and handed to the solver's
+        ``solve_prepared`` in Python; the criteria are evaluated, the hard minimum distances
+        kept (:func:`~actionframes.control.min_distance.keep_min_distances`) and q integrated.
+
+        Args:
+            dt: tick length [s] (> 0).
+        """
+        self.prepare()
+        t1 = self.t + dt
+        kin = self.kinematics
+        errors: dict[str, NDArray[np.float64]] = {}
+        values: dict[str, NDArray[np.float64]] = {}
+        targets: dict[str, NDArray[np.float64]] = {}
+        goals: dict[str, NDArray[np.float64]] = {}
+        acts: dict[str, float] = {}
+        Js, dxs, row_as = [], [], []  # row_as: (slot, activation, row activations or None) of the active tasks
+        for slot in self.task_slots:
+            name, task = slot.name, slot.task
+            a = slot.activation_at(t1) if slot.ramp is not None else slot.activation
+            gen = slot.generator
+            xc = gen.step(dt)
+            x = task.value(kin)
+            e = task.error(xc, x)
+            row_a = None
+            if slot.half is not None:
+                e, row_a = interval_error(e, slot.half)
+            errors[name], values[name], targets[name], goals[name], acts[name] = e, x, xc, gen.goal, a
+            if a > 0.0:
+                Js.append(task.jacobian(kin))
+                dxs.append(xc * dt if task.velocity_level else (e if slot.gain == 1.0 else slot.gain * e))
+                row_as.append((slot, a, row_a))
+        n = self.robot.dof
+        J = np.concatenate(Js) if Js else np.zeros((0, n))
+        dx = np.concatenate(dxs) if dxs else np.zeros(0)
+        levels = level_sizes([(slot.priority, slot.task.dim) for slot, _, _ in row_as])
+        w = act = None
+        if not all(a == 1.0 and slot.unit_weight and ra is None for slot, a, ra in row_as):
+            w = np.concatenate([slot.task.weight for slot, _, _ in row_as])
+            act = np.concatenate([np.full(slot.task.dim, a) if ra is None else a * ra for slot, a, ra in row_as])
+        costs: dict[str, float] = {}
+        crit: dict[str, CriterionValue] = {}
+        grad = None
+        for name, cs in self.criterion_slots.items():
+            v = cs.criterion.evaluate(kin)
+            costs[name], crit[name] = v.cost, v
+            if cs.alpha > 0.0:
+                g = self.checked_gradient(v.gradient, name)
+                g = g if cs.alpha == 1.0 else cs.alpha * g
+                grad = g if grad is None else grad + g
+        flat = J.reshape(-1)  # NaN or inf anywhere makes these squared norms non-finite
+        if not math.isfinite(float(flat @ flat) + float(dx @ dx) + (0.0 if grad is None else float(grad @ grad))):
+            self.raise_not_finite(crit)
+        sv = self.solver
+        q0 = self.q.copy()  # (a writeable copy, as the solver's kernels take q)
+        qd_last = self.qd if sv.acceleration_limit is not None else None
+        res = sv.solve_prepared(J, dx, w, act, q0, dt, grad, levels if len(levels) > 1 else None, qd_last)
+        if self.bounding:
+            res = keep_min_distances(sv, res, kin, self.bounding, J, dx, w, act, levels, dt, grad, qd_last)
+        q = self.robot.integrate(q0, res.dq)  # a floating body turns on SO(3)
+        np.minimum(np.maximum(q, self.robot.q_min, out=q), self.robot.q_max, out=q)
+        qd = res.dq / dt
+        self.advance(q, qd, t1)
+        return StepResult(t=t1, q=read_only(q.copy()), qd=read_only(qd), errors=errors, values=values, targets=targets,
+                          goals=goals, activations=acts, costs=costs, criteria=crit, solver=res, tasks=self.tasks,
+                          half_widths=self.half_widths)
 
     def run(self, duration: float, dt: float, callback: Callable[[StepResult], Any] | None = None) -> Recording:
         """Step for ``duration`` seconds and record every tick.

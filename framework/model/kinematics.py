@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from typing import TYPE_CHECKING
+from typing import Any, Protocol
 
 import numpy as np
 from numba import njit
@@ -17,10 +17,25 @@ from numpy.typing import ArrayLike, NDArray
 
 from actionframes.errors import ParameterError
 from actionframes.model import _kernels as K
+from actionframes.model.tree import RobotTree
 from actionframes.parameters import read_only, vector
 
-if TYPE_CHECKING:  # pragma: no cover
-    from actionframes.model.robot import Robot
+
+class KinematicRobot(Protocol):
+    """What the kinematics reads of a robot (:class:`actionframes.model.robot.Robot` is one): a
+    protocol, so that the robot, which makes its kinematics, and the kinematics need not
+    import each other. ``Kinematics.robot`` is the robot itself."""
+
+    @property
+    def name(self) -> str: ...
+    @property
+    def dof(self) -> int: ...
+    @property
+    def tree(self) -> RobotTree: ...
+    @property
+    def bodies(self) -> Sequence[Any]: ...  # Body records: .index, .name, .mass, ...
+    def body_index(self, body: str | int) -> int: ...
+    def check_q(self, q: ArrayLike, name: str = "q") -> NDArray[np.float64]: ...
 
 
 _ORIGIN = read_only(np.zeros(3))
@@ -69,14 +84,15 @@ class Kinematics:
     __slots__ = ("robot", "q", "qd", "base_velocity", "node_rotations", "node_positions", "joint_axes", "joint_anchors",
                  "_com_w", "_inertia_w", "_com")
 
-    def __init__(self, robot: Robot, q: ArrayLike, qd: ArrayLike | None = None, *, base_velocity: str = "coordinates"):
+    def __init__(self, robot: KinematicRobot, q: ArrayLike, qd: ArrayLike | None = None, *,
+                 base_velocity: str = "coordinates"):
         if base_velocity not in ("coordinates", "body"):
             raise ParameterError(f"Kinematics: base_velocity must be 'coordinates' or 'body', got {base_velocity!r}")
         qd_ = None if qd is None else robot.check_q(qd, "qd")
         self._compute(robot, robot.check_q(q), qd_, base_velocity)  # copies, so freezing them leaves the caller's alone
 
     @classmethod
-    def of_checked(cls, robot: Robot, q: NDArray[np.float64], qd: NDArray[np.float64] | None,
+    def of_checked(cls, robot: KinematicRobot, q: NDArray[np.float64], qd: NDArray[np.float64] | None,
                     base_velocity: str) -> Kinematics:
         """The Kinematics of a q (and q̇) the caller has checked already (the controller's
         own state, each tick): the same as the constructor without its checks; q and q̇
@@ -86,7 +102,7 @@ class Kinematics:
         return kin
 
     @classmethod
-    def of_forward_pass(cls, robot: Robot, q: NDArray[np.float64], qd: NDArray[np.float64],
+    def of_forward_pass(cls, robot: KinematicRobot, q: NDArray[np.float64], qd: NDArray[np.float64],
                          base_velocity: str, block: NDArray[np.float64]) -> Kinematics:
         """The Kinematics of a forward pass made already (the compiled tick's, of the q after
         it): ``block`` (nodes·12 + dof·6,) holds the node rotations and positions, joint axes
@@ -96,7 +112,7 @@ class Kinematics:
         kin._compute(robot, q, qd, base_velocity, block)
         return kin
 
-    def _compute(self, robot: Robot, q: NDArray[np.float64], qd: NDArray[np.float64] | None,
+    def _compute(self, robot: KinematicRobot, q: NDArray[np.float64], qd: NDArray[np.float64] | None,
                  base_velocity: str, block: NDArray[np.float64] | None = None) -> None:
         """The forward pass at q, or its results in ``block`` (see :meth:`of_forward_pass`)."""
         if block is not None:
@@ -130,7 +146,7 @@ class Kinematics:
         self._inertia_w: NDArray[np.float64] | None = None
         self._com: NDArray[np.float64] | None = None
 
-    def _views(self, robot: Robot, q: NDArray[np.float64], qd: NDArray[np.float64], base_velocity: str,
+    def _views(self, robot: KinematicRobot, q: NDArray[np.float64], qd: NDArray[np.float64], base_velocity: str,
                block: NDArray[np.float64]) -> None:
         """:meth:`of_forward_pass`'s arrays: the least a tick's Python tasks pay for."""
         n = q.shape[0]
