@@ -600,7 +600,8 @@ def test_the_readme_lists_the_exit_statuses_of_the_command():
 #: signal comes however fast the machine (a real Ctrl-C, not one raced against a timer).
 _WAITING_RUN = """
 import sys, time
-from actionframes import cli, runner
+from actionframes import cli
+from actionframes.run import runner
 
 shown = runner.ProgressBar.__call__
 

@@ -18,7 +18,7 @@ PROBE = '''
 import numpy as np
 from numba import njit
 
-from . import _numba_cache
+from ._jit import cache as _numba_cache
 
 _numba_cache.configure()
 from ._rotation_kernels import matrix_from_euler  # noqa: E402
@@ -164,7 +164,7 @@ def test_kernels_compiled_in_the_process_and_loaded_from_the_cache_agree_bit_for
 
     compiled = ticks()
     loaded = ticks()
-    tick_files = [p for p in (tmp_path / "kernels").rglob("tick._tick-*") if p.suffix in (".nbi", ".nbc")]
+    tick_files = [p for p in (tmp_path / "kernels").rglob("_tick._tick-*") if p.suffix in (".nbi", ".nbc")]
     assert tick_files
     for p in tick_files:
         p.unlink()

@@ -245,9 +245,9 @@ def test_unknown_name_in_an_empty_group(site):
 
 def test_unknown_group():
     with pytest.raises(UnknownNameError) as info:
-        registry.find("actionframes.descriptors.task")
+        registry.find("actionframes.task")
     assert str(info.value) == (
-        "unknown plugin group 'actionframes.descriptors.task'; "
+        "unknown plugin group 'actionframes.task'; "
         "did you mean 'actionframes.tasks', 'actionframes.frames', 'actionframes.criteria'? "
         "(valid: actionframes.criteria, actionframes.frames, actionframes.tasks)"
     )

@@ -353,7 +353,7 @@ def test_local_dask_cluster_gives_the_in_process_results_row_for_row(tmp_path, c
     path = write_sweep(tmp_path)  # 8 variants with physics
     # in a fresh process, as from the shell, with the kernels loaded from the disk cache as on the
     # workers (kernels a process compiles itself can differ in the last bits: fill the cache first)
-    subprocess.run([sys.executable, "-c", "from actionframes import sweep_run; sweep_run.warm_up()"], check=True,
+    subprocess.run([sys.executable, "-c", "from actionframes.sweep import execution; execution.warm_up()"], check=True,
                    timeout=600)
     status_1 = subprocess.run([sys.executable, "-m", "actionframes.cli", "sweep", path, "--out", str(tmp_path / "one"),
                                "--workers", "1"], capture_output=True, text=True, timeout=600).returncode

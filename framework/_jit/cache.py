@@ -420,7 +420,7 @@ def note_compilation(stream: TextIO, ahead: Callable[[], object] | None = None) 
         def on_start(self, ev) -> None:
             if _COMPILING[1] == 0:
                 func = getattr(ev.data.get("dispatcher"), "py_func", None)
-                self.say(None if func is None else f"{func.__module__.rsplit('.', 1)[-1]}.{func.__name__}")
+                self.say(None if func is None else f"{func.__module__.rsplit('.', 1)[-1].lstrip('_')}.{func.__name__}")
             if _COMPILING[1] == 0:
                 _COMPILING[2] = time.perf_counter()
             _COMPILING[1] += 1

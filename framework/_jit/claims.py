@@ -52,7 +52,7 @@ def claimed(module: str, name: str) -> Iterator[None]:
             with COUNTING[0]() if COUNTING else nullcontext():
                 while True:
                     for tell in WAITING:
-                        tell(f"{module.rsplit('.', 1)[-1]}.{name}", time.perf_counter() - start)
+                        tell(f"{module.rsplit('.', 1)[-1].lstrip('_')}.{name}", time.perf_counter() - start)
                     try:
                         fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
                         break
