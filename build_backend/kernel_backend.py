@@ -68,16 +68,18 @@ def get_requires_for_build_editable(config_settings: dict[str, Any] | None = Non
     return own + ([] if _switched_off() else KERNEL_REQUIRES)
 
 
-def build_wheel(wheel_directory: str, config_settings: dict[str, Any] | None = None,
-                metadata_directory: str | None = None) -> str:
+def build_wheel(
+    wheel_directory: str, config_settings: dict[str, Any] | None = None, metadata_directory: str | None = None
+) -> str:
     """setuptools' wheel, then its kernels compiled into this machine's cache (:func:`compile_kernels`)."""
     name = _setuptools.build_wheel(wheel_directory, config_settings, metadata_directory)
     compile_kernels(Path(wheel_directory) / name)
     return name
 
 
-def build_editable(wheel_directory: str, config_settings: dict[str, Any] | None = None,
-                   metadata_directory: str | None = None) -> str:
+def build_editable(
+    wheel_directory: str, config_settings: dict[str, Any] | None = None, metadata_directory: str | None = None
+) -> str:
     """setuptools' editable wheel, then the kernels compiled from a regular wheel of the same
     sources built beside it (an editable wheel holds only a path to the sources; the kernels'
     cache names them by their path inside the package, so they load in either)."""
@@ -141,8 +143,15 @@ def _run_warm_script(folder: str, timeout: float) -> None:
         out: Any = sys.stderr.fileno()
     except (AttributeError, OSError, ValueError):  # a stream without a file (captured): the child's own stderr
         out = None
-    child = subprocess.Popen([sys.executable, str(WARM_SCRIPT)], env=env, cwd=folder, stdin=subprocess.DEVNULL,
-                             stdout=out, stderr=out, start_new_session=True)
+    child = subprocess.Popen(
+        [sys.executable, str(WARM_SCRIPT)],
+        env=env,
+        cwd=folder,
+        stdin=subprocess.DEVNULL,
+        stdout=out,
+        stderr=out,
+        start_new_session=True,
+    )
     try:
         code = child.wait(timeout=timeout)
     except subprocess.TimeoutExpired:

@@ -28,6 +28,7 @@ KERNELS_MODULE = "actionframes.model._kernels"  # importing it configures the ke
 #: The marker written into the kernel folder once the kernels are compiled.
 MARKER = ".compiled-at-install"
 
+
 def _say(message: str) -> None:
     sys.stderr.write(f"actionframes-build: {message}\n")
     sys.stderr.flush()

@@ -83,8 +83,12 @@ def measure_fig5(r: runner.RunResult) -> dict:
     return {
         "on_axis": float(err[t >= 1.0].max()),  # the ball's (y, z) in the gaze frame once found [m]
         "on_axis_physics": float(np.linalg.norm(yz)),
-        "x_start": x(0.0), "x_free": x(1.5), "x_near": x(3.0), "x_far": x(4.5),
-        "near_error": abs(x(3.0) - 0.34), "far_error": abs(x(4.5) - 0.60),
+        "x_start": x(0.0),
+        "x_free": x(1.5),
+        "x_near": x(3.0),
+        "x_far": x(4.5),
+        "near_error": abs(x(3.0) - 0.34),
+        "far_error": abs(x(4.5) - 0.60),
     }
 
 
@@ -100,7 +104,8 @@ def measure_tracking(r: runner.RunResult) -> dict:
         "peak_angle": math.atan2(peak, float(dist[moving].min())),  # [rad]
         "after": float(err[t >= 4.3].max()),  # once it stops
         "on_axis_physics": float(np.linalg.norm(yz)),
-        "distance_min": float(dist[:, 0].min()), "distance_max": float(dist[:, 0].max()),
+        "distance_min": float(dist[:, 0].min()),
+        "distance_max": float(dist[:, 0].max()),
     }
 
 
@@ -112,8 +117,12 @@ def measure_fig6(r: runner.RunResult) -> dict:
     return {
         "on_axis": float(err[t >= 1.5].max()),  # the fingertips' (y, z) in the gaze frame once there [m]
         "on_axis_physics": float(np.linalg.norm(yz)),
-        "pan_free": pan(2.0), "pan_right": pan(3.5), "pan_left": pan(5.0),
-        "distance_free": d(2.0), "distance_right": d(3.5), "distance_left": d(5.0),
+        "pan_free": pan(2.0),
+        "pan_right": pan(3.5),
+        "pan_left": pan(5.0),
+        "distance_free": d(2.0),
+        "distance_right": d(3.5),
+        "distance_left": d(5.0),
     }
 
 

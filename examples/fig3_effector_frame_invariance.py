@@ -169,8 +169,9 @@ def run() -> Result:
 
 def summary(result: Result) -> str:
     lines = ["Fig. 3: the object 12 cm ahead of the tip, (x y) in the tip frame, from four initial poses", ""]
-    lines.append(f"  {'start':<11} {'final q [rad]':<24} {'effector frame (x y) [m]':<26} "
-                 "object frame (x y [m], α [rad])")
+    lines.append(
+        f"  {'start':<11} {'final q [rad]':<24} {'effector frame (x y) [m]':<26} object frame (x y [m], α [rad])"
+    )
     for r in result.runs:
         q = " ".join(f"{v:6.3f}" for v in r.q)
         e = " ".join(f"{v:8.5f}" for v in r.effector[-1])
@@ -199,8 +200,11 @@ def pictures(result: Result, folder: Path, width: int = 240, height: int = 240) 
     with Simulation(robot, floor=False) as sim:
         for r in result.runs:
             sim.reset(r.q)
-            frames.append(render.snapshot(sim, width=width, height=height, distance=1.25, yaw=0.0, pitch=-89.0,
-                                          target=(0.3, 0.15, 0.0)))
+            frames.append(
+                render.snapshot(
+                    sim, width=width, height=height, distance=1.25, yaw=0.0, pitch=-89.0, target=(0.3, 0.15, 0.0)
+                )
+            )
     out = [render.write_png(folder / "fig3_effector_frame_invariance.png", render.strip(frames))]
     try:
         import matplotlib
@@ -211,7 +215,7 @@ def pictures(result: Result, folder: Path, width: int = 240, height: int = 240) 
         return out
     fig, (a, b) = plt.subplots(1, 2, figsize=(8.0, 2.8), dpi=80, constrained_layout=True)
     for r in result.runs:
-        line, = a.plot(r.t, r.effector[:, 0], label=r.name)
+        (line,) = a.plot(r.t, r.effector[:, 0], label=r.name)
         a.plot(r.t, r.effector[:, 1], color=line.get_color(), linestyle="--")
         b.plot(r.t, r.object[:, 0], color=line.get_color())
         b.plot(r.t, r.object[:, 1], color=line.get_color(), linestyle="--")

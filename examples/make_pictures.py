@@ -33,19 +33,22 @@ from actionframes.report import html as html_report  # noqa: E402
 from actionframes.run import runner  # noqa: E402
 from actionframes.scenario import definition as scenario_module  # noqa: E402
 
-FIG7_DISTANCES = [("collisions", "distance:r_hand|obstacle", "hand–pole distance (physics)"),
-                  ("collisions", "distance:r_forearm|obstacle", "forearm–pole distance (physics)")]
+FIG7_DISTANCES = [
+    ("collisions", "distance:r_hand|obstacle", "hand–pole distance (physics)"),
+    ("collisions", "distance:r_forearm|obstacle", "forearm–pole distance (physics)"),
+]
 #: per example: the (task, components) whose values are plotted, the tasks whose errors are
 #: plotted, and validator series to add (validator, series name, label)
 PLOTS = {
     "fig5_gaze_head_centred.toml": ([("gaze", "yz"), ("distance", "x")], ["gaze", "distance"], []),
     "gaze_tracking_moving_ball.toml": ([("gaze", "yz"), ("distance", "x")], ["gaze"], []),
-    "fig6_hand_in_head_frame.toml": ([("hand_on_gaze", "yz"), ("hand_distance", "x"), ("pan", ["pan"])],
-                                     ["hand_on_gaze", "pan"], []),
-    "fig7_reach_effector_frame.toml": ([("reach", "xyz")], ["reach", "align"],
-                                       FIG7_DISTANCES),
-    "fig7_reach_object_frame.toml": ([("reach", "xyz")], ["reach", "align"],
-                                     FIG7_DISTANCES),
+    "fig6_hand_in_head_frame.toml": (
+        [("hand_on_gaze", "yz"), ("hand_distance", "x"), ("pan", ["pan"])],
+        ["hand_on_gaze", "pan"],
+        [],
+    ),
+    "fig7_reach_effector_frame.toml": ([("reach", "xyz")], ["reach", "align"], FIG7_DISTANCES),
+    "fig7_reach_object_frame.toml": ([("reach", "xyz")], ["reach", "align"], FIG7_DISTANCES),
     "bimanual_grasp_held_object.toml": ([("grasp", "xyz")], ["grasp", "fingers"], []),
 }
 PATHS = {"fig7_reach_effector_frame.toml": "hand_path", "fig7_reach_object_frame.toml": "hand_path"}
@@ -61,8 +64,9 @@ def project(points: np.ndarray, spec, width: int, height: int) -> np.ndarray:
 
     client = pb.connect(pb.DIRECT)
     try:
-        view = pb.computeViewMatrixFromYawPitchRoll(list(spec.target), spec.distance, spec.yaw, spec.pitch, 0.0, 2,
-                                                    physicsClientId=client)
+        view = pb.computeViewMatrixFromYawPitchRoll(
+            list(spec.target), spec.distance, spec.yaw, spec.pitch, 0.0, 2, physicsClientId=client
+        )
         proj = pb.computeProjectionMatrixFOV(50.0, width / height, 0.05, 20.0, physicsClientId=client)
     finally:
         pb.disconnect(client)
@@ -83,7 +87,7 @@ def draw_path(image: np.ndarray, pixels: np.ndarray, color=(20, 20, 20), radius:
         pts.extend(a + (b - a) * s for s in np.linspace(0, 1, n)[1:])
     for x, y in pts:
         xi, yi = int(round(x)), int(round(y))
-        out[max(0, yi - radius):min(h, yi + radius + 1), max(0, xi - radius):min(w, xi + radius + 1)] = color
+        out[max(0, yi - radius) : min(h, yi + radius + 1), max(0, xi - radius) : min(w, xi + radius + 1)] = color
     return out
 
 
@@ -96,8 +100,10 @@ def frames_with_paths(name: str, result) -> list[np.ndarray]:
     spec = result.scenario.render
     t, pts = claims.series(result, path_task)
     pix = project(pts, spec, spec.width, spec.height)
-    return [draw_path(im, pix[t <= ft + 1e-9]) if np.any(t <= ft + 1e-9) else im
-            for im, ft in zip(images, result.image_times)]
+    return [
+        draw_path(im, pix[t <= ft + 1e-9]) if np.any(t <= ft + 1e-9) else im
+        for im, ft in zip(images, result.image_times)
+    ]
 
 
 def plot(name: str, result, path: Path) -> Path | None:
@@ -187,8 +193,9 @@ def write_run(stem: Path, result, images: list[np.ndarray]) -> None:
     gif = animation.gif_bytes(images, result.image_times, result.verdicts)
     paths = [render.write_png(stem.with_suffix(".png"), strip), stem.with_suffix(".gif")]
     paths[1].write_bytes(gif)
-    paths.append(html_report.write_html(stem.with_suffix(".html"), result, animation=gif,
-                                        strip_png=render.png_bytes(strip)))
+    paths.append(
+        html_report.write_html(stem.with_suffix(".html"), result, animation=gif, strip_png=render.png_bytes(strip))
+    )
     for path in paths:
         print(f"  picture: {path} ({path.stat().st_size / 1000:.0f} kB)")
 

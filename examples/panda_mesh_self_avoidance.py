@@ -70,14 +70,16 @@ def reach(robot: Robot, avoid: bool) -> Run:
     c.add_task("hand", hand, target=TARGET, trajectory=LinearAttractor(tau=0.5))
     c.add_criterion(JointLimits(robot), alpha=1.0)
     # measured in both runs; it acts only with alpha > 0
-    c.add_criterion(CollisionAvoidance(robot, groups=[ARM, BASE], d_B=D_B), alpha=3.0 if avoid else 0.0,
-                    name="collision")
+    c.add_criterion(
+        CollisionAvoidance(robot, groups=[ARM, BASE], d_B=D_B), alpha=3.0 if avoid else 0.0, name="collision"
+    )
     rec = c.run(DURATION, DT)
     values = [r.criteria["collision"] for r in rec.results]
     d = np.array([v.min_distance for v in values])
     k = int(np.argmin(d))
-    return Run(avoid, np.asarray(rec.t), d, np.array(c.q), float(rec.results[-1].goal_error("hand")),
-               values[k].closest_pair)
+    return Run(
+        avoid, np.asarray(rec.t), d, np.array(c.q), float(rec.results[-1].goal_error("hand")), values[k].closest_pair
+    )
 
 
 def run() -> tuple[Run, Run]:
@@ -90,8 +92,10 @@ def summary(runs: tuple[Run, Run]) -> str:
     lines = [f"Panda: the hand to {TARGET} m beside the base, arm links vs base links (mesh hulls)", ""]
     for r in runs:
         what = "with the criterion   " if r.avoid else "without the criterion"
-        lines.append(f"  {what}: closest arm-base distance {r.distance.min() * 1e3:7.1f} mm "
-                     f"({r.closest[0]}-{r.closest[1]}), hand off the target by {r.hand_error * 1e3:.2f} mm")
+        lines.append(
+            f"  {what}: closest arm-base distance {r.distance.min() * 1e3:7.1f} mm "
+            f"({r.closest[0]}-{r.closest[1]}), hand off the target by {r.hand_error * 1e3:.2f} mm"
+        )
     return "\n".join(lines)
 
 
@@ -105,8 +109,11 @@ def pictures(runs: tuple[Run, Run], folder: Path, width: int = 320, height: int 
     with Simulation(make_robot(), floor=True) as sim:
         for r in runs:
             sim.reset(r.q)
-            frames.append(render.snapshot(sim, width=width, height=height, distance=1.0, yaw=60.0, pitch=-25.0,
-                                          target=(0.1, 0.0, 0.25)))
+            frames.append(
+                render.snapshot(
+                    sim, width=width, height=height, distance=1.0, yaw=60.0, pitch=-25.0, target=(0.1, 0.0, 0.25)
+                )
+            )
     return [render.write_png(folder / "panda_mesh_self_avoidance.png", render.strip(frames))]
 
 

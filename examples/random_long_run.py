@@ -55,8 +55,13 @@ class Report:
     seconds_per_tick: float
 
 
-def run(steps: int = 100_000, dt: float = 0.001, seed: int = 0, priorities: bool = True,
-        acceleration_limit: float | None | str = "default") -> Report:
+def run(
+    steps: int = 100_000,
+    dt: float = 0.001,
+    seed: int = 0,
+    priorities: bool = True,
+    acceleration_limit: float | None | str = "default",
+) -> Report:
     """Run ``steps`` ticks of ``dt`` [s] with random, often infeasible commands; the solver
     bounds accelerations as a scenario's does (derived from the robot, 500 rad/s² for the
     humanoid) unless ``acceleration_limit`` is given (None: no bound)."""
@@ -71,8 +76,13 @@ def run(steps: int = 100_000, dt: float = 0.001, seed: int = 0, priorities: bool
     for n, t in feet.items():
         ctrl.add_task(n, t)
     ctrl.add_task("com", ComTask(robot, components="xy", reference="support"))  # held where it starts
-    ctrl.add_task("gaze", PositionTask(robot, effector="ball", reference="gaze", components="yz"), target=(0.0, 0.0),
-                  trajectory=LinearAttractor(tau=0.2), **low)
+    ctrl.add_task(
+        "gaze",
+        PositionTask(robot, effector="ball", reference="gaze", components="yz"),
+        target=(0.0, 0.0),
+        trajectory=LinearAttractor(tau=0.2),
+        **low,
+    )
     hand = PositionTask(robot, effector="r_hand_tip")
     ctrl.add_task("hand", hand, trajectory=MinimumJerk(), **low)
     ctrl.add_criterion(JointLimits(robot), alpha=1.0)
@@ -92,8 +102,9 @@ def run(steps: int = 100_000, dt: float = 0.001, seed: int = 0, priorities: bool
                 goal = rng.uniform((-0.6, -1.2, -0.2), (1.6, 1.2, 2.2))
                 u = rng.random()
                 if u < 0.15:  # another generator
-                    ctrl.set_target("hand", goal,
-                                    trajectory=[Step(), LinearAttractor(rng.uniform(0.02, 0.5))][rng.integers(2)])
+                    ctrl.set_target(
+                        "hand", goal, trajectory=[Step(), LinearAttractor(rng.uniform(0.02, 0.5))][rng.integers(2)]
+                    )
                 elif u < 0.3:
                     ctrl.set_target("hand", goal, duration=rng.uniform(0.02, 1.5), trajectory=MinimumJerk())
                 else:  # the running generator re-goaled, often while it moves fast
@@ -119,8 +130,18 @@ def run(steps: int = 100_000, dt: float = 0.001, seed: int = 0, priorities: bool
         x = r.targets["hand"]
         excursion = max(excursion, float(np.max(np.maximum(span_lo - x, 0.0) + np.maximum(x - span_hi, 0.0))))
     seconds = (time.perf_counter() - t0) / steps
-    return Report(steps, dt, counts["non_finite"], counts["limit_violations"], feet_drift, com_drift, max_qdd,
-                  counts["capped"] / steps, excursion, seconds)
+    return Report(
+        steps,
+        dt,
+        counts["non_finite"],
+        counts["limit_violations"],
+        feet_drift,
+        com_drift,
+        max_qdd,
+        counts["capped"] / steps,
+        excursion,
+        seconds,
+    )
 
 
 def main() -> None:
@@ -130,11 +151,20 @@ def main() -> None:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--flat", action="store_true", help="every task at priority 0 (no hierarchy)")
     p.add_argument("--no-acceleration-limit", action="store_true", help="the solver without an acceleration bound")
-    p.add_argument("--acceleration-limit", type=float, default=None,
-                   help="this bound [rad/s²] instead of the controller's default (2000 rad/s² for the humanoid)")
+    p.add_argument(
+        "--acceleration-limit",
+        type=float,
+        default=None,
+        help="this bound [rad/s²] instead of the controller's default (2000 rad/s² for the humanoid)",
+    )
     a = p.parse_args()
-    rep = run(a.steps, a.dt, a.seed, priorities=not a.flat,
-              acceleration_limit=None if a.no_acceleration_limit else a.acceleration_limit or "default")
+    rep = run(
+        a.steps,
+        a.dt,
+        a.seed,
+        priorities=not a.flat,
+        acceleration_limit=None if a.no_acceleration_limit else a.acceleration_limit or "default",
+    )
     for k, v in asdict(rep).items():
         print(f"{k:18s} {v:.6g}" if isinstance(v, float) and not math.isnan(v) else f"{k:18s} {v}")
 

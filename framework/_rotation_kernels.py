@@ -134,5 +134,3 @@ def polar_error(t, v, out):
         x0, x1, x2 = b1[0] * angle, b1[1] * angle, b1[2] * angle
     out[0] = b1[0] * x0 + b1[1] * x1 + b1[2] * x2
     out[1] = b2[0] * x0 + b2[1] * x1 + b2[2] * x2
-
-

@@ -180,18 +180,23 @@ def add_info_parser(subparsers: argparse._SubParsersAction) -> None:
         "info",
         help="describe a robot: joints with their ranges, bodies with their joints, masses and shapes, frames",
         description="Describe a robot given by a shipped name or a URDF path: what its loading warned about, "
-                    "its joints (ranges, home), its bodies (parent, the joint attaching it, mass, collision "
-                    "shapes), its named frames (massless bodies on fixed joints, e.g. soles and hand tips), every "
-                    "body's position at the home pose and, floating, the feet it stands on.",
+        "its joints (ranges, home), its bodies (parent, the joint attaching it, mass, collision "
+        "shapes), its named frames (massless bodies on fixed joints, e.g. soles and hand tips), every "
+        "body's position at the home pose and, floating, the feet it stands on.",
     )
-    p.add_argument("robot", metavar="ROBOT",
-                   help="a shipped robot's name, the path of a URDF file or its package://PKG/... URI")
-    p.add_argument("--srdf", metavar="FILE", help="an SRDF file (path or package:// URI): named poses and collision "
-                                                  "exclusions")
+    p.add_argument(
+        "robot", metavar="ROBOT", help="a shipped robot's name, the path of a URDF file or its package://PKG/... URI"
+    )
+    p.add_argument(
+        "--srdf", metavar="FILE", help="an SRDF file (path or package:// URI): named poses and collision exclusions"
+    )
     p.add_argument("--home", metavar="NAME", help="a group_state of the SRDF as the home pose (e.g. half_sitting)")
-    p.add_argument("--floating-base", action="store_true", default=None,
-                   help="float the root (placed standing on z = 0; default: the shipped robot's setting, "
-                        "fixed for a plain URDF)")
+    p.add_argument(
+        "--floating-base",
+        action="store_true",
+        default=None,
+        help="float the root (placed standing on z = 0; default: the shipped robot's setting, fixed for a plain URDF)",
+    )
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=cmd_info)
 
@@ -264,16 +269,18 @@ def body_rows(robot: Any) -> list[dict[str, Any]]:
             joint, jtype = joints[0].name, joints[0].type
         else:
             joint, jtype = "", "root"
-        rows.append({
-            "name": b.name,
-            "parent": robot.bodies[b.parent].name if b.parent >= 0 else None,
-            "joint": joint or None,
-            "joint_type": jtype,
-            "mass": float(b.mass),
-            "collisions": [shape_json(c) for c in b.collisions],
-            "frame": jtype == "fixed" and b.mass == 0.0 and not b.collisions,
-            "_shapes": ", ".join(shape_text(c.shape) for c in b.collisions),
-        })
+        rows.append(
+            {
+                "name": b.name,
+                "parent": robot.bodies[b.parent].name if b.parent >= 0 else None,
+                "joint": joint or None,
+                "joint_type": jtype,
+                "mass": float(b.mass),
+                "collisions": [shape_json(c) for c in b.collisions],
+                "frame": jtype == "fixed" and b.mass == 0.0 and not b.collisions,
+                "_shapes": ", ".join(shape_text(c.shape) for c in b.collisions),
+            }
+        )
     return rows
 
 
@@ -288,12 +295,24 @@ def cmd_info(args: argparse.Namespace, out: TextIO | None = None) -> int:
     def path(value: str | None, what: str) -> str | None:  # package:// URIs as a scenario takes them
         return str(resolve_uri(value, what=what)) if value is not None and value.startswith("package://") else value
 
-    options: dict[str, Any] = {k: v for k, v in (("srdf", path(getattr(args, "srdf", None), "SRDF")),
-                                 ("home", getattr(args, "home", None)),
-                                 ("floating_base", getattr(args, "floating_base", None))) if v is not None}
+    options: dict[str, Any] = {
+        k: v
+        for k, v in (
+            ("srdf", path(getattr(args, "srdf", None), "SRDF")),
+            ("home", getattr(args, "home", None)),
+            ("floating_base", getattr(args, "floating_base", None)),
+        )
+        if v is not None
+    }
     robot = load_robot(path(args.robot, "URDF") or args.robot, **options)
-    warnings_ = [{"file": str(getattr(w, "file", "")), "element": str(getattr(w, "element", "")),
-                  "message": str(getattr(w, "message", w))} for w in getattr(robot, "load_warnings", ())]
+    warnings_ = [
+        {
+            "file": str(getattr(w, "file", "")),
+            "element": str(getattr(w, "element", "")),
+            "message": str(getattr(w, "message", w)),
+        }
+        for w in getattr(robot, "load_warnings", ())
+    ]
     described = hasattr(robot, "bodies") and hasattr(robot, "kinematics")  # a Robot (a stand-in may lack them)
     home = home_rows(robot) if described else []
     feet = feet_rows(robot) if described else []
@@ -345,8 +364,9 @@ def cmd_info(args: argparse.Namespace, out: TextIO | None = None) -> int:
     width = max((len(n) for n in names), default=4)
     for i, name in enumerate(names):
         flag = "" if controlled[i] else "  (not controlled)"
-        out.write(f"  {i:3d}  {name:<{width}}  {_range_text(q_min[i], q_max[i], types[i])}  "
-                  f"home {q_home[i]:.4g}{flag}\n")
+        out.write(
+            f"  {i:3d}  {name:<{width}}  {_range_text(q_min[i], q_max[i], types[i])}  home {q_home[i]:.4g}{flag}\n"
+        )
     if rows:
         out.write("bodies (name, parent, the joint attaching it, mass, collision shapes [m]):\n")
         w_name = max(len(r["name"]) for r in rows)
@@ -354,8 +374,11 @@ def cmd_info(args: argparse.Namespace, out: TextIO | None = None) -> int:
         w_joint = max(len(f"{r['joint']} ({r['joint_type']})") for r in rows)
         for r in rows:
             joint = f"{r['joint']} ({r['joint_type']})" if r["joint"] else f"({r['joint_type']})"
-            out.write(f"  {r['name']:<{w_name}}  {r['parent'] or '-':<{w_parent}}  {joint:<{w_joint}}  "
-                      f"{r['mass']:7.3f} kg  {r['_shapes'] or '-'}\n".rstrip() + "\n")
+            out.write(
+                f"  {r['name']:<{w_name}}  {r['parent'] or '-':<{w_parent}}  {joint:<{w_joint}}  "
+                f"{r['mass']:7.3f} kg  {r['_shapes'] or '-'}\n".rstrip()
+                + "\n"
+            )
         frames = [f"{r['name']} (on {r['parent']})" for r in rows if r["frame"]]
         out.write(f"frames:  {', '.join(frames) if frames else '(none)'}\n")
     if home:
@@ -378,8 +401,9 @@ def cmd_info(args: argparse.Namespace, out: TextIO | None = None) -> int:
 def home_rows(robot: Any) -> list[dict[str, Any]]:
     """Every body's world position [m] at the home pose (objects left out)."""
     kin = robot.kinematics(robot.q_home)
-    return [{"name": b.name, "position": [float(v) for v in kin.position(b.index)]}
-            for b in robot.bodies if not b.is_object]
+    return [
+        {"name": b.name, "position": [float(v) for v in kin.position(b.index)]} for b in robot.bodies if not b.is_object
+    ]
 
 
 def feet_rows(robot: Any) -> list[dict[str, Any]]:
@@ -390,8 +414,7 @@ def feet_rows(robot: Any) -> list[dict[str, Any]]:
     from actionframes.model.placement import is_point_foot, sole_tilts, support_bodies
 
     names = support_bodies(robot, robot.q_home)
-    tilts = {t.body: t.tilt for t in sole_tilts(robot, robot.q_home, [n for n in names
-                                                                       if not is_point_foot(robot, n)])}
+    tilts = {t.body: t.tilt for t in sole_tilts(robot, robot.q_home, [n for n in names if not is_point_foot(robot, n)])}
     return [{"name": n, "tilt": tilts.get(n)} for n in names]
 
 
@@ -400,12 +423,19 @@ def feet_rows(robot: Any) -> list[dict[str, Any]]:
 # ----------------------------------------------------------------------------------------
 def _add_run_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--report", metavar="OUT.json", help="write the JSON report (verdicts, figures, time series)")
-    p.add_argument("--render", metavar="OUT.png|OUT.gif", action="append",
-                   help="write pictures (TinyRenderer, headless): .png a strip of key frames with their times, "
-                        ".gif an animation of the whole run with the time and the verdicts; may be repeated")
-    p.add_argument("--html", metavar="OUT.html",
-                   help="write a self-contained HTML report: verdicts, figures, task-error and margin plots, "
-                        "the animation (opens offline)")
+    p.add_argument(
+        "--render",
+        metavar="OUT.png|OUT.gif",
+        action="append",
+        help="write pictures (TinyRenderer, headless): .png a strip of key frames with their times, "
+        ".gif an animation of the whole run with the time and the verdicts; may be repeated",
+    )
+    p.add_argument(
+        "--html",
+        metavar="OUT.html",
+        help="write a self-contained HTML report: verdicts, figures, task-error and margin plots, "
+        "the animation (opens offline)",
+    )
     p.add_argument("--frames", type=int, metavar="N", help="key frames in the strip (default: the scenario's [render])")
     p.add_argument("--no-physics", action="store_true", help="run the controller only: no PyBullet, no checks")
 
@@ -415,14 +445,17 @@ def add_run_parser(subparsers: argparse._SubParsersAction) -> None:
         "run",
         help="run a scenario headless and check it in physics",
         description="Run a scenario file (TOML): the controller drives the robot in PyBullet (DIRECT mode) and "
-                    "the validators judge balance, collisions and tracking. Exit status 0 when every check "
-                    "passes, 1 when a physics check fails or none ran, 2 for bad input (checked before the run, "
-                    "output paths included), 3 for an internal error, 130 when interrupted. The file format: "
-                    "`actionframes run --help-format`.",
+        "the validators judge balance, collisions and tracking. Exit status 0 when every check "
+        "passes, 1 when a physics check fails or none ran, 2 for bad input (checked before the run, "
+        "output paths included), 3 for an internal error, 130 when interrupted. The file format: "
+        "`actionframes run --help-format`.",
     )
     p.add_argument("scenario", metavar="SCENARIO", nargs="?", help="a scenario file (.toml)")
-    p.add_argument("--help-format", action="store_true",
-                   help="print the scenario file format (every table and key, with defaults and units) and exit")
+    p.add_argument(
+        "--help-format",
+        action="store_true",
+        help="print the scenario file format (every table and key, with defaults and units) and exit",
+    )
     _add_run_options(p)
     p.set_defaults(func=cmd_run)
 
@@ -433,6 +466,7 @@ _ROLE = re.compile(r":[a-z]+(?::[a-z]+)?:`(~?)([^`<]*?)\s*(<[^`>]*>)?`")
 def plain_text(doc: str) -> str:
     """reStructuredText as plain text: roles (:class:`~a.B` → B, :func:`text <a.f>` → text,
     :mod:`a.b` → a.b), ``literals`` → literals, a paragraph's closing "::" → ":"."""
+
     def role(m: re.Match) -> str:
         tilde, text, target = m.groups()
         return text.rsplit(".", 1)[-1] if tilde and not target else text
@@ -455,8 +489,11 @@ def validator_keys() -> str:
     from actionframes import registry
     from actionframes.physics.validators import VALIDATORS
 
-    lines = ["Validators: the keys of each table under [validators], with their defaults (e.g.",
-             "balance = { min_cop_margin = 0.02 }):", ""]
+    lines = [
+        "Validators: the keys of each table under [validators], with their defaults (e.g.",
+        "balance = { min_cop_margin = 0.02 }):",
+        "",
+    ]
     for name, cls in VALIDATORS.items():
         lines.append(f"  {name}")
         for p in registry.parameters(cls):
@@ -492,8 +529,14 @@ def cmd_run(args: argparse.Namespace, out: TextIO | None = None) -> int:
         raise ActionFramesError("run needs a SCENARIO file (or --help-format for the file format)")
     if args.frames is not None and not 1 <= args.frames <= MAX_FRAMES:  # as [render] frames
         raise ActionFramesError(f"--frames must be in [1, {MAX_FRAMES}], got {args.frames}")
-    return run_file(args.scenario, report=args.report, render=args.render, physics=not args.no_physics,
-                    frames=args.frames, html=args.html)
+    return run_file(
+        args.scenario,
+        report=args.report,
+        render=args.render,
+        physics=not args.no_physics,
+        frames=args.frames,
+        html=args.html,
+    )
 
 
 def add_demo_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -501,7 +544,7 @@ def add_demo_parser(subparsers: argparse._SubParsersAction) -> None:
         "demo",
         help="run the showcase scenario shipped with the package",
         description="Run actionframes/scenarios/demo.toml: the humanoid looks at a ball and reaches for it "
-                    "while keeping its balance, checked in PyBullet. Same options and exit status as `run`.",
+        "while keeping its balance, checked in PyBullet. Same options and exit status as `run`.",
     )
     _add_run_options(p)
     p.set_defaults(func=cmd_demo)
@@ -522,16 +565,20 @@ def add_sweep_parser(subparsers: argparse._SubParsersAction) -> None:
         "sweep",
         help="run many variants of a scenario in parallel (Dask) and map the results",
         description="Run every variant of a sweep file (TOML: a scenario and axes of values for its keys) "
-                    "headless, in parallel on a local Dask cluster (default: one worker per core), on an existing "
-                    "cluster (--scheduler) or in this process (--workers 1). Writes DIR/results.csv (a row per "
-                    "variant), DIR/reports/<variant>.json and DIR/map.png. Exit status 0 when every variant "
-                    "passed, 1 when one failed a check, 2 for bad input (nothing runs) or a variant whose scenario "
-                    "was rejected, 3 when one crashed or timed out (each is recorded; the others still run).",
+        "headless, in parallel on a local Dask cluster (default: one worker per core), on an existing "
+        "cluster (--scheduler) or in this process (--workers 1). Writes DIR/results.csv (a row per "
+        "variant), DIR/reports/<variant>.json and DIR/map.png. Exit status 0 when every variant "
+        "passed, 1 when one failed a check, 2 for bad input (nothing runs) or a variant whose scenario "
+        "was rejected, 3 when one crashed or timed out (each is recorded; the others still run).",
     )
     p.add_argument("sweep", metavar="SWEEP", help="a sweep file (.toml)")
     p.add_argument("--out", required=True, metavar="DIR", help="the results folder (made if missing)")
-    p.add_argument("--workers", type=int, metavar="N",
-                   help="worker processes of the local Dask cluster (default: one per core); 1 runs in-process")
+    p.add_argument(
+        "--workers",
+        type=int,
+        metavar="N",
+        help="worker processes of the local Dask cluster (default: one per core); 1 runs in-process",
+    )
     p.add_argument("--scheduler", metavar="ADDRESS", help="an existing Dask scheduler, e.g. tcp://host:8786")
     p.add_argument("--resume", action="store_true", help="keep the variants DIR has verdicts for, run the rest")
     p.add_argument("--no-physics", action="store_true", help="run the controllers only: no PyBullet, no checks")
@@ -543,8 +590,15 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     from actionframes.sweep import execution as sweep_run
 
     loaded = sweep.load(args.sweep)
-    result = sweep_run.run_sweep(loaded, args.out, workers=args.workers, scheduler=args.scheduler,
-                                 resume=args.resume, physics=not args.no_physics, progress=sys.stderr)
+    result = sweep_run.run_sweep(
+        loaded,
+        args.out,
+        workers=args.workers,
+        scheduler=args.scheduler,
+        resume=args.resume,
+        physics=not args.no_physics,
+        progress=sys.stderr,
+    )
     print(sweep_run.summary(result, loaded))
     return result.status
 
@@ -579,8 +633,11 @@ def build_parser() -> argparse.ArgumentParser:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument("--version", action="version", version=f"{PROG} {version}")
-    parser.add_argument("--debug", action="store_true",
-                        help=f"show the traceback of an internal error (also {DEBUG_ENV}=1); allowed anywhere")
+    parser.add_argument(
+        "--debug",
+        action="store_true",
+        help=f"show the traceback of an internal error (also {DEBUG_ENV}=1); allowed anywhere",
+    )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", title="commands")
     sub.required = True
     for add in SUBCOMMANDS:
@@ -607,8 +664,14 @@ def _quiet_stdout() -> None:
         pass
 
 
-def _show_warning(message: Warning | str, category: type[Warning], filename: str, lineno: int,
-                  file: TextIO | None = None, line: str | None = None) -> None:
+def _show_warning(
+    message: Warning | str,
+    category: type[Warning],
+    filename: str,
+    lineno: int,
+    file: TextIO | None = None,
+    line: str | None = None,
+) -> None:
     """Set-up warnings as ``actionframes: warning: ...`` lines on stderr; others as Python shows them."""
     from actionframes.scenario.setup_checks import SetupWarning
 
@@ -650,8 +713,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         if debug:
             traceback.print_exc()
         where = "" if debug else f"; run again with --debug (or {DEBUG_ENV}=1) for the traceback"
-        print(f"{PROG}: internal error: {type(exc).__name__}: {one_line(exc) or '(no message)'}{where}; "
-              "please report it", file=sys.stderr)
+        print(
+            f"{PROG}: internal error: {type(exc).__name__}: {one_line(exc) or '(no message)'}{where}; please report it",
+            file=sys.stderr,
+        )
         return 3
 
 

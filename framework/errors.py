@@ -85,7 +85,10 @@ class LoadWarning(UserWarning):
 
     def __eq__(self, other: object) -> bool:
         return isinstance(other, LoadWarning) and (self.file, self.element, self.message) == (
-            other.file, other.element, other.message)
+            other.file,
+            other.element,
+            other.message,
+        )
 
     def __hash__(self) -> int:
         return hash((self.file, self.element, self.message))

@@ -34,8 +34,16 @@ def read_only(a: NDArray) -> NDArray:
     return a
 
 
-def number(value: object, param: str, owner: str, *, low: float | None = None, high: float | None = None,
-           open_low: bool = False, unit: str = "") -> float:
+def number(
+    value: object,
+    param: str,
+    owner: str,
+    *,
+    low: float | None = None,
+    high: float | None = None,
+    open_low: bool = False,
+    unit: str = "",
+) -> float:
     """A finite float in [low, high] (or (low, high] with ``open_low``); None: unbounded.
 
     The error names the owner, the parameter, the admissible range and the unit, e.g.
@@ -104,8 +112,10 @@ def body_index(robot: _RobotNames, value: object, param: str, owner: str) -> int
             raise UnknownNameError("body", value, names, where=_where(param, owner, robot))
         return robot.body_index(value)
     if not 0 <= int(value) < len(names):
-        raise ParameterError(f"{owner}: parameter {param!r}: body index {int(value)} is outside "
-                             f"[0, {len(names)}) of robot {robot.name!r}")
+        raise ParameterError(
+            f"{owner}: parameter {param!r}: body index {int(value)} is outside "
+            f"[0, {len(names)}) of robot {robot.name!r}"
+        )
     return int(value)
 
 
@@ -118,8 +128,9 @@ def joint_indices(robot: _RobotNames, value: object, param: str, owner: str) -> 
     """
     names = [value] if isinstance(value, (str, int, np.integer)) else value
     if isinstance(names, (bytes, dict)) or not isinstance(names, Sequence) or len(names) == 0:
-        raise ParameterError(f"{owner}: parameter {param!r} must be a joint name or a non-empty list of "
-                             f"joint names, got {value!r}")
+        raise ParameterError(
+            f"{owner}: parameter {param!r} must be a joint name or a non-empty list of joint names, got {value!r}"
+        )
     out: list[int] = []
     joint_names = robot.joint_names
     for name in names:
@@ -132,8 +143,9 @@ def joint_indices(robot: _RobotNames, value: object, param: str, owner: str) -> 
         elif isinstance(name, (int, np.integer)) and 0 <= int(name) < robot.dof:
             index = int(name)
         else:
-            raise ParameterError(f"{owner}: parameter {param!r} holds {name!r}, "
-                                 f"not a joint name of robot {robot.name!r}")
+            raise ParameterError(
+                f"{owner}: parameter {param!r} holds {name!r}, not a joint name of robot {robot.name!r}"
+            )
         if index in out:
             raise ParameterError(f"{owner}: parameter {param!r} names joint {joint_names[index]!r} twice")
         out.append(index)
@@ -149,13 +161,14 @@ def components(value: object, param: str, owner: str, allowed: str = "xyz") -> t
         ParameterError: not a string, empty, an unknown or a repeated letter.
     """
     if not isinstance(value, str) or not value:
-        raise ParameterError(f"{owner}: parameter {param!r} must be a non-empty string of letters from "
-                             f"{allowed!r} (e.g. {allowed[-2:]!r}), got {value!r}")
+        raise ParameterError(
+            f"{owner}: parameter {param!r} must be a non-empty string of letters from "
+            f"{allowed!r} (e.g. {allowed[-2:]!r}), got {value!r}"
+        )
     rows: list[int] = []
     for ch in value:
         if ch not in allowed:
-            raise ParameterError(f"{owner}: parameter {param!r} = {value!r}: {ch!r} is not one of "
-                                 f"{', '.join(allowed)}")
+            raise ParameterError(f"{owner}: parameter {param!r} = {value!r}: {ch!r} is not one of {', '.join(allowed)}")
         if allowed.index(ch) in rows:
             raise ParameterError(f"{owner}: parameter {param!r} = {value!r} names {ch!r} twice")
         rows.append(allowed.index(ch))
@@ -173,8 +186,9 @@ def vector(value: ArrayLike, size: int, param: str, owner: str) -> NDArray[np.fl
     except (TypeError, ValueError) as exc:
         raise ParameterError(f"{owner}: parameter {param!r} must be {size} numbers, got {value!r}") from exc
     if np.ndim(value) > 1 or a.shape != (size,):
-        raise ParameterError(f"{owner}: parameter {param!r} must have {size} element(s), "
-                             f"got {np.size(value)} ({value!r})")
+        raise ParameterError(
+            f"{owner}: parameter {param!r} must have {size} element(s), got {np.size(value)} ({value!r})"
+        )
     if not np.all(np.isfinite(a)):
         raise ParameterError(f"{owner}: parameter {param!r} must be finite, got {a.tolist()}")
     return read_only(a)
@@ -189,8 +203,10 @@ def axis(value: str | ArrayLike, param: str, owner: str) -> NDArray[np.float64]:
     if isinstance(value, str):
         key = value.strip().lower()
         if key not in AXES:
-            raise ParameterError(f"{owner}: parameter {param!r} = {value!r} is not an axis; give one of "
-                                 f"x, y, z, -x, -y, -z or a 3-vector")
+            raise ParameterError(
+                f"{owner}: parameter {param!r} = {value!r} is not an axis; give one of "
+                f"x, y, z, -x, -y, -z or a 3-vector"
+            )
         return read_only(np.array(AXES[key]))
     a = np.array(vector(value, 3, param, owner))
     norm = math.sqrt(float(a @ a))

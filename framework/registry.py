@@ -128,8 +128,10 @@ class PluginRecord:
             ep = self.entry_point
             ep.module, ep.attr  # noqa: B018 - importlib parses the value lazily, failing with AttributeError
         except Exception:
-            return (f"{self.label}: malformed entry point value {self.value!r}; expected 'module' or "
-                    "'module:attr' (e.g. 'my_plugins.tasks:Height')")
+            return (
+                f"{self.label}: malformed entry point value {self.value!r}; expected 'module' or "
+                "'module:attr' (e.g. 'my_plugins.tasks:Height')"
+            )
         return ""
 
     def _checked(self) -> importlib_metadata.EntryPoint:
@@ -262,8 +264,9 @@ def _scan(distributions: Iterable[importlib_metadata.Distribution]) -> tuple[Plu
         dname = _distribution_name(dist)
         version = str(dist.version or "")
         for ep in ours:
-            rec = PluginRecord(group=ep.group, name=ep.name, value=ep.value.strip(), distribution=dname,
-                               version=version)
+            rec = PluginRecord(
+                group=ep.group, name=ep.name, value=ep.value.strip(), distribution=dname, version=version
+            )
             key = (rec.group, rec.name, rec.target)
             old = seen.get(key)
             # the same target under the same name is one plugin, however often it is listed
@@ -419,15 +422,14 @@ def check_class(obj: object, group: str, label: str | None = None) -> type:
     prefix = f"{label}: " if label else ""
     what = getattr(obj, "__qualname__", None) or repr(obj)
     if not inspect.isclass(obj):
-        raise PluginError(f"{prefix}{what} is not a class (got {type(obj).__name__}); "
-                          f"expected a subclass of {_qualname(base)}")
+        raise PluginError(
+            f"{prefix}{what} is not a class (got {type(obj).__name__}); expected a subclass of {_qualname(base)}"
+        )
     if not issubclass(obj, base):
         raise PluginError(f"{prefix}{_qualname(obj)} is not a subclass of {_qualname(base)}")
     abstract = sorted(getattr(obj, "__abstractmethods__", ()))
     if abstract:
-        raise PluginError(
-            f"{prefix}{_qualname(obj)} leaves abstract method(s) unimplemented: {', '.join(abstract)}"
-        )
+        raise PluginError(f"{prefix}{_qualname(obj)} leaves abstract method(s) unimplemented: {', '.join(abstract)}")
     return obj
 
 
@@ -448,8 +450,10 @@ def load_record(record: PluginRecord, *, cache: bool = True) -> type:
     try:
         obj = entry_point.load()
     except SystemExit as exc:  # sys.exit() at import must not end the program that loads it
-        raise PluginError(f"{record.label}: cannot import {record.target}: the module called sys.exit({exc.code!r}) "
-                          "while being imported") from exc
+        raise PluginError(
+            f"{record.label}: cannot import {record.target}: the module called sys.exit({exc.code!r}) "
+            "while being imported"
+        ) from exc
     except Exception as exc:
         raise PluginError(f"{record.label}: cannot import {record.target}: {type(exc).__name__}: {exc}") from exc
     cls = check_class(obj, record.group, record.label)
@@ -634,8 +638,10 @@ def parameters(cls: type) -> tuple[ParameterInfo, ...]:
                 continue
             seen.add(p.name)
             description = next((d[p.name] for d in docs if p.name in d), "")
-            annotation = "" if p.annotation is _EMPTY else (
-                p.annotation if isinstance(p.annotation, str) else inspect.formatannotation(p.annotation)
+            annotation = (
+                ""
+                if p.annotation is _EMPTY
+                else (p.annotation if isinstance(p.annotation, str) else inspect.formatannotation(p.annotation))
             )
             out.append(
                 ParameterInfo(

@@ -135,8 +135,10 @@ class ConformanceReport:
 
     def __str__(self) -> str:
         state = "passed" if self.passed else "FAILED"
-        text = (f"{self.check} check of {self.subject} {state}: {self.configurations} configuration(s), "
-                f"{self.entries} entries, max error {self.max_error:.3g}")
+        text = (
+            f"{self.check} check of {self.subject} {state}: {self.configurations} configuration(s), "
+            f"{self.entries} entries, max error {self.max_error:.3g}"
+        )
         return text if self.passed else text + "\n" + "\n".join(self.problems)
 
 
@@ -187,8 +189,16 @@ class _Tracker:
         self.max_error = 0.0
         self.entries = 0
 
-    def compare(self, quantity: str, analytic: NDArray, numeric: NDArray, columns: Sequence[int] | NDArray[np.intp],
-                row_names: Sequence[str], k: int, q: NDArray) -> None:
+    def compare(
+        self,
+        quantity: str,
+        analytic: NDArray,
+        numeric: NDArray,
+        columns: Sequence[int] | NDArray[np.intp],
+        row_names: Sequence[str],
+        k: int,
+        q: NDArray,
+    ) -> None:
         """analytic, numeric: (rows, len(columns))."""
         analytic = np.asarray(analytic, dtype=float)
         numeric = np.asarray(numeric, dtype=float)
@@ -204,10 +214,17 @@ class _Tracker:
         if self.worst is None or ratio[r, c] > self.worst.ratio:
             col = int(columns[int(c)])
             self.worst = Discrepancy(
-                quantity=quantity, row=int(r), row_name=str(row_names[int(r)]) if r < len(row_names) else str(r),
-                column=col, joint=_joint_name(self.robot, col), configuration=k, q=np.array(q),
-                analytic=float(analytic[r, c]), numeric=float(numeric[r, c]),
-                error=float(err[r, c]), allowed=float(allowed[r, c]),
+                quantity=quantity,
+                row=int(r),
+                row_name=str(row_names[int(r)]) if r < len(row_names) else str(r),
+                column=col,
+                joint=_joint_name(self.robot, col),
+                configuration=k,
+                q=np.array(q),
+                analytic=float(analytic[r, c]),
+                numeric=float(numeric[r, c]),
+                error=float(err[r, c]),
+                allowed=float(allowed[r, c]),
             )
 
     def failed(self) -> bool:
@@ -224,14 +241,30 @@ def _describe_worst(d: Discrepancy, what_numeric: str, n_conf: int, seed: int | 
     )
 
 
-def _finish(check: str, subject: str, tracker: _Tracker, n_conf: int, problems: list[str], what: str,
-            what_numeric: str, seed: int | None) -> ConformanceReport:
+def _finish(
+    check: str,
+    subject: str,
+    tracker: _Tracker,
+    n_conf: int,
+    problems: list[str],
+    what: str,
+    what_numeric: str,
+    seed: int | None,
+) -> ConformanceReport:
     if tracker.failed():
         assert tracker.worst is not None
-        problems.append(f"{what}; "
-                        + _describe_worst(tracker.worst, what_numeric, n_conf, seed, tracker.rtol, tracker.atol))
-    report = ConformanceReport(check=check, subject=subject, configurations=n_conf, entries=tracker.entries,
-                               max_error=tracker.max_error, worst=tracker.worst, problems=tuple(problems))
+        problems.append(
+            f"{what}; " + _describe_worst(tracker.worst, what_numeric, n_conf, seed, tracker.rtol, tracker.atol)
+        )
+    report = ConformanceReport(
+        check=check,
+        subject=subject,
+        configurations=n_conf,
+        entries=tracker.entries,
+        max_error=tracker.max_error,
+        worst=tracker.worst,
+        problems=tuple(problems),
+    )
     if problems:
         raise ConformanceError(f"{subject}: " + "\n".join(problems), report)
     return report
@@ -321,14 +354,31 @@ def check_task_jacobian(
             qm[i] -= delta
             xp = task.value(robot.kinematics(qp))
             xm = task.value(robot.kinematics(qm))
-            fd[:, c] = (np.asarray(task.error(xp, x0), dtype=float)
-                        - np.asarray(task.error(xm, x0), dtype=float)) / (2 * delta)
+            fd[:, c] = (np.asarray(task.error(xp, x0), dtype=float) - np.asarray(task.error(xm, x0), dtype=float)) / (
+                2 * delta
+            )
         tracker.compare("J", np.asarray(J)[:, cols], fd, cols, names, k, q)
     if velocity:
-        return _finish("task velocity", repr(task), tracker, len(qs), problems,
-                       "value is not J·q̇ for this velocity-level task", "J·q̇", seed)
-    return _finish("task jacobian", repr(task), tracker, len(qs), problems,
-                   "Jacobian does not match finite differences of the task's error function", "finite difference", seed)
+        return _finish(
+            "task velocity",
+            repr(task),
+            tracker,
+            len(qs),
+            problems,
+            "value is not J·q̇ for this velocity-level task",
+            "J·q̇",
+            seed,
+        )
+    return _finish(
+        "task jacobian",
+        repr(task),
+        tracker,
+        len(qs),
+        problems,
+        "Jacobian does not match finite differences of the task's error function",
+        "finite difference",
+        seed,
+    )
 
 
 # ----------------------------------------------------------------------------------------
@@ -399,8 +449,16 @@ def check_criterion_gradient(
         if p:
             problems.append(f"{p} (configuration {k + 1}: q = {_fmt_q(q)})")
             break
-    return _finish("criterion gradient", repr(criterion), tracker, len(qs), problems,
-                   "gradient does not match finite differences of the cost", "finite difference", seed)
+    return _finish(
+        "criterion gradient",
+        repr(criterion),
+        tracker,
+        len(qs),
+        problems,
+        "gradient does not match finite differences of the cost",
+        "finite difference",
+        seed,
+    )
 
 
 def _potential_problem(form: Any, v: CriterionValue, kin: Kinematics, criterion: Criterion) -> str | None:
@@ -417,11 +475,15 @@ def _potential_problem(form: Any, v: CriterionValue, kin: Kinematics, criterion:
 def _agreement(what: str, cost: float, g: NDArray[np.float64], v: CriterionValue) -> str | None:
     """Whether a form's cost and gradient agree with ``evaluate``'s value v (to 1e-9)."""
     scale = 1.0 + float(np.max(np.abs(v.gradient)))
-    if not (np.allclose(g, v.gradient, rtol=1e-9, atol=1e-12 * scale)
-            and math.isclose(cost, float(v.cost), rel_tol=1e-9, abs_tol=1e-12)):
+    if not (
+        np.allclose(g, v.gradient, rtol=1e-9, atol=1e-12 * scale)
+        and math.isclose(cost, float(v.cost), rel_tol=1e-9, abs_tol=1e-12)
+    ):
         worst = int(np.argmax(np.abs(g - np.asarray(v.gradient, dtype=float))))
-        return (f"{what} disagrees with evaluate: cost {cost:.9g} vs {float(v.cost):.9g}, gradient of dof "
-                f"{worst} {g[worst]:.9g} vs {float(v.gradient[worst]):.9g}")
+        return (
+            f"{what} disagrees with evaluate: cost {cost:.9g} vs {float(v.cost):.9g}, gradient of dof "
+            f"{worst} {g[worst]:.9g} vs {float(v.gradient[worst]):.9g}"
+        )
     return None
 
 
@@ -490,9 +552,12 @@ def check_frame(
             problems.append(f"jacobians returned {type(jac).__name__}, expected FrameJacobians")
         if problems:
             break
-        for p in (_shape_problem("pose().R", pose.R, (3, 3)), _shape_problem("pose().p", pose.p, (3,)),
-                  _shape_problem("jacobians().JT", jac.JT, (3, robot.dof)),
-                  _shape_problem("jacobians().JR", jac.JR, (3, robot.dof))):
+        for p in (
+            _shape_problem("pose().R", pose.R, (3, 3)),
+            _shape_problem("pose().p", pose.p, (3,)),
+            _shape_problem("jacobians().JT", jac.JT, (3, robot.dof)),
+            _shape_problem("jacobians().JR", jac.JR, (3, robot.dof)),
+        ):
             if p:
                 problems.append(f"{p} {where}")
         if problems:
@@ -500,8 +565,10 @@ def check_frame(
         R = np.asarray(pose.R, dtype=float)
         dev = max(float(np.abs(R.T @ R - np.eye(3)).max()), abs(float(np.linalg.det(R)) - 1.0))
         if dev > orthonormal_tol:
-            problems.append(f"pose().R is not a rotation matrix: max |RᵀR − I|, |det R − 1| = {dev:.3g} "
-                            f"> {orthonormal_tol:g} {where}")
+            problems.append(
+                f"pose().R is not a rotation matrix: max |RᵀR − I|, |det R − 1| = {dev:.3g} "
+                f"> {orthonormal_tol:g} {where}"
+            )
             break
         fdT = np.empty((3, cols.size))
         fdR = np.empty((3, cols.size))
@@ -518,8 +585,16 @@ def check_frame(
         if p:
             problems.append(f"{p} {where}")
             break
-    return _finish("frame", repr(frame), tracker, len(qs), problems,
-                   "frame Jacobians do not match finite differences of its pose", "finite difference", seed)
+    return _finish(
+        "frame",
+        repr(frame),
+        tracker,
+        len(qs),
+        problems,
+        "frame Jacobians do not match finite differences of its pose",
+        "finite difference",
+        seed,
+    )
 
 
 def _form_problem(frame: Frame, kin: Kinematics, rtol: float, atol: float) -> str | None:
@@ -581,10 +656,15 @@ def check_plugin_class(cls: type, group: str) -> ConformanceReport:
             problems.append(f"cannot read the constructor signature: {exc}")
         else:
             params = list(sig.parameters.values())[1:]
-            if not params or params[0].name != "robot" or params[0].kind not in (
-                    inspect.Parameter.POSITIONAL_ONLY, inspect.Parameter.POSITIONAL_OR_KEYWORD):
-                problems.append("the constructor must take the robot as its first positional parameter: "
-                                "__init__(self, robot, *, ...)")
+            if (
+                not params
+                or params[0].name != "robot"
+                or params[0].kind not in (inspect.Parameter.POSITIONAL_ONLY, inspect.Parameter.POSITIONAL_OR_KEYWORD)
+            ):
+                problems.append(
+                    "the constructor must take the robot as its first positional parameter: "
+                    "__init__(self, robot, *, ...)"
+                )
             for p in params[1:]:
                 if p.kind is inspect.Parameter.POSITIONAL_ONLY:
                     problems.append(f"parameter {p.name!r} is positional-only; plugins are constructed from keywords")
@@ -592,10 +672,18 @@ def check_plugin_class(cls: type, group: str) -> ConformanceReport:
                     problems.append(f"*{p.name} is not allowed; plugins are constructed from keywords")
             undocumented = [p.name for p in registry.parameters(cls) if not p.description]
             if undocumented:
-                problems.append("parameter(s) not described in the docstring's Args: section: "
-                                f"{', '.join(undocumented)}")
-    report = ConformanceReport(check="plugin class", subject=subject, configurations=0, entries=0,
-                               max_error=0.0, worst=None, problems=tuple(problems))
+                problems.append(
+                    f"parameter(s) not described in the docstring's Args: section: {', '.join(undocumented)}"
+                )
+    report = ConformanceReport(
+        check="plugin class",
+        subject=subject,
+        configurations=0,
+        entries=0,
+        max_error=0.0,
+        worst=None,
+        problems=tuple(problems),
+    )
     if problems:
         raise ConformanceError(f"{subject}: " + "; ".join(problems), report)
     return report
@@ -667,6 +755,7 @@ def reference_step(controller: Controller, dt: float) -> StepResult:
         dt: tick length [s] (> 0).
     """
     return controller.step_task_by_task(dt)
+
 
 __all__ = [
     "ConformanceError",

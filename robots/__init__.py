@@ -119,8 +119,9 @@ def _make_registry() -> dict[str, RobotDescription]:
             urdf=_PYBULLET_DATA / "kuka_iiwa" / "model.urdf",
             floating_base=False,
             home=types.MappingProxyType(
-                dict(zip([f"lbr_iiwa_joint_{i}" for i in range(1, 8)],
-                         [0.0, 0.5, 0.0, -1.2, 0.0, 0.9, 0.0]))  # fmt: skip
+                dict(
+                    zip([f"lbr_iiwa_joint_{i}" for i in range(1, 8)], [0.0, 0.5, 0.0, -1.2, 0.0, 0.9, 0.0])
+                )  # fmt: skip
             ),
             description="KUKA LBR iiwa 7-dof arm (pybullet_data)",
         ),
@@ -130,8 +131,9 @@ def _make_registry() -> dict[str, RobotDescription]:
             floating_base=False,
             home=types.MappingProxyType(
                 {
-                    **dict(zip([f"panda_joint{i}" for i in range(1, 8)],
-                               [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785])),  # fmt: skip
+                    **dict(
+                        zip([f"panda_joint{i}" for i in range(1, 8)], [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785])
+                    ),  # fmt: skip
                     "panda_finger_joint1": 0.04,  # open gripper [m]
                     "panda_finger_joint2": 0.04,
                 }

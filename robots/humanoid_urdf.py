@@ -214,9 +214,7 @@ class Joint:
 
 def capsule_between(z_start: float, z_end: float, radius: float, mass: float, colour: Colour) -> Solid:
     """A capsule along the link's z axis with its hemisphere centres at the two heights."""
-    return Solid(
-        Capsule(radius, abs(z_end - z_start)), mass, (0.0, 0.0, (z_start + z_end) / 2.0), colour
-    )
+    return Solid(Capsule(radius, abs(z_end - z_start)), mass, (0.0, 0.0, (z_start + z_end) / 2.0), colour)
 
 
 def capsule_spanning(z_start: float, z_end: float, radius: float, mass: float, colour: Colour) -> Solid:

@@ -14,9 +14,11 @@ sys.path.insert(0, os.path.dirname(__file__))
 SLOW = {
     "test_kernel_cache.py": ("test_",),
     # hypothesis runs of 1000 and 2000 examples
-    "test_solver.py": ("test_solver_output_is_finite_and_inside_the_limits",
-                       "test_inputs_whose_products_overflow_are_refused_and_named",
-                       "test_a_shared_solver_gives_every_state_the_step_of_a_fresh_one"),
+    "test_solver.py": (
+        "test_solver_output_is_finite_and_inside_the_limits",
+        "test_inputs_whose_products_overflow_are_refused_and_named",
+        "test_a_shared_solver_gives_every_state_the_step_of_a_fresh_one",
+    ),
     "test_walking_physics.py": ("test_",),  # walks through the runner imported by name
     "test_sweep.py": ("test_unknown_scheduler_address_exits_2",),  # waits out Dask's connect timeout
 }
@@ -31,8 +33,10 @@ SUBPROCESS = re.compile(r"\bsubprocess\.|sys\.executable|\bPopen\(|LocalCluster|
 
 #: What in a test (its own source or its fixtures') says it runs the physics check, or
 #: loads a third-party robot description (tests/real_robots.py).
-PHYSICS = re.compile(r"\bSimulation\(|physics=True|pybullet|\bp\.connect\b|\brun_file\(|\brun_variant\(|"
-                     r"\brun_sweep\(|\"run\", |'run', |\"demo\"|'demo'|\bsweep\(")
+PHYSICS = re.compile(
+    r"\bSimulation\(|physics=True|pybullet|\bp\.connect\b|\brun_file\(|\brun_variant\(|"
+    r"\brun_sweep\(|\"run\", |'run', |\"demo\"|'demo'|\bsweep\("
+)
 REAL_ROBOT = re.compile(r"\breal_robots\b|TALOS_|PANDA_|\bG1_|example-robot-data|example_robot_data")
 
 
@@ -42,7 +46,8 @@ def _sources(item) -> str:
     through a helper of its file runs the physics)."""
     texts = []
     funcs = [getattr(item, "function", None)] + [
-        d.func for defs in getattr(item, "_fixtureinfo", None).name2fixturedefs.values() for d in defs]
+        d.func for defs in getattr(item, "_fixtureinfo", None).name2fixturedefs.values() for d in defs
+    ]
     module = getattr(item, "module", None)
     helpers = {n: f for n, f in vars(module).items() if inspect.isfunction(f)} if module is not None else {}
     seen: set = set()
@@ -74,8 +79,14 @@ def pytest_collection_modifyitems(config, items):
         if real:
             item.add_marker(pytest.mark.real_robot)
         folder = os.path.basename(os.path.dirname(str(item.fspath)))
-        if (physics or real or SUBPROCESS.search(text) or SCENARIO_RUN.search(text) or folder in SLOW_FOLDERS
-                or any(item.name.startswith(p) for p in SLOW.get(name, ()))):
+        if (
+            physics
+            or real
+            or SUBPROCESS.search(text)
+            or SCENARIO_RUN.search(text)
+            or folder in SLOW_FOLDERS
+            or any(item.name.startswith(p) for p in SLOW.get(name, ()))
+        ):
             item.add_marker(pytest.mark.slow)
 
 

@@ -22,8 +22,12 @@ class PyBulletModel:
     def __init__(self, robot, fixed_base: bool = True):
         self.robot = robot
         self.client = pb.connect(pb.DIRECT)
-        self.uid = pb.loadURDF(str(robot.urdf_path), useFixedBase=fixed_base,
-                               flags=pb.URDF_USE_INERTIA_FROM_FILE, physicsClientId=self.client)
+        self.uid = pb.loadURDF(
+            str(robot.urdf_path),
+            useFixedBase=fixed_base,
+            flags=pb.URDF_USE_INERTIA_FROM_FILE,
+            physicsClientId=self.client,
+        )
         n = pb.getNumJoints(self.uid, physicsClientId=self.client)
         self.links = {}  # link name -> pybullet link index
         self.movable = []  # (pybullet joint index, our dof index)
@@ -47,8 +51,9 @@ class PyBulletModel:
         if base_R is not None:
             loc, Rloc = self.base_inertial
             com = base_p + base_R @ loc
-            pb.resetBasePositionAndOrientation(self.uid, com.tolist(), matrix_to_quaternion(base_R @ Rloc).tolist(),
-                                               physicsClientId=self.client)
+            pb.resetBasePositionAndOrientation(
+                self.uid, com.tolist(), matrix_to_quaternion(base_R @ Rloc).tolist(), physicsClientId=self.client
+            )
 
     def link_frame(self, link):
         """(R, p) of the URDF link frame in the world."""
@@ -85,8 +90,9 @@ class PyBulletModel:
         PyBullet gives them in the axes of the base's COM frame; fixed base only."""
         qs = [float(q[i]) for _, i in self.movable]
         zeros = [0.0] * len(qs)
-        JT, JR = pb.calculateJacobian(self.uid, self.links[link], list(map(float, point)), qs, zeros, zeros,
-                                      physicsClientId=self.client)
+        JT, JR = pb.calculateJacobian(
+            self.uid, self.links[link], list(map(float, point)), qs, zeros, zeros, physicsClientId=self.client
+        )
         out = np.zeros((6, self.robot.dof))
         cols = [i for _, i in self.movable]
         _, quat = pb.getBasePositionAndOrientation(self.uid, physicsClientId=self.client)

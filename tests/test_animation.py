@@ -14,8 +14,9 @@ from actionframes.errors import ParameterError
 from actionframes.report import animation
 
 PASSED = SimpleNamespace(name="collisions", passed=True, figures={"first_violation_at": None})
-FELL = SimpleNamespace(name="balance", passed=False, figures={"fell_at": 0.6, "cop_margin_failed_at": 0.4,
-                                                               "slipped_at": None})
+FELL = SimpleNamespace(
+    name="balance", passed=False, figures={"fell_at": 0.6, "cop_margin_failed_at": 0.4, "slipped_at": None}
+)
 UNTIMED = SimpleNamespace(name="tracking", passed=False, figures={"max_joint_error": 0.3})
 
 
@@ -75,5 +76,5 @@ def test_the_strip_labels_each_key_frame_with_its_time():
     strip = animation.labelled_strip(frames, [0.0, 0.5, 1.0, 1.5, 2.0], 3)
     assert strip.shape == (60, 3 * 120 + 2 * 4, 3)
     for k in range(3):
-        part = strip[:, k * 124:k * 124 + 120]
+        part = strip[:, k * 124 : k * 124 + 120]
         assert (part.sum(axis=2) < 200).sum() > 10  # dark text on each frame

@@ -43,8 +43,9 @@ components = "xz"
 
 def scenario(tmp_path, duration=0.05, simulation="", extra="", name="s.toml"):
     path = tmp_path / name
-    path.write_text(textwrap.dedent(TINY.format(duration=duration, simulation=simulation, extra=extra)),
-                    encoding="utf-8")
+    path.write_text(
+        textwrap.dedent(TINY.format(duration=duration, simulation=simulation, extra=extra)), encoding="utf-8"
+    )
     return str(path)
 
 
@@ -56,7 +57,9 @@ def run(capsys, *argv):
 
 def leftovers(folder: Path) -> list[str]:
     """Temporary files of the atomic writer left in ``folder``."""
-    return sorted(p.name for p in folder.iterdir() if p.name.startswith(".") and (".tmp" in p.name or ".probe" in p.name))
+    return sorted(
+        p.name for p in folder.iterdir() if p.name.startswith(".") and (".tmp" in p.name or ".probe" in p.name)
+    )
 
 
 # ----------------------------------------------------------------------------------------
@@ -79,8 +82,10 @@ def test_an_internal_error_exits_3_with_one_line_and_how_to_see_the_traceback(tm
     monkeypatch.setattr(runner, "run", broken)
     code, out, err = run(capsys, "run", scenario(tmp_path), "--no-physics")
     assert code == 3  # never 1, the status of a failed check
-    assert err == ("actionframes: internal error: ZeroDivisionError: division by zero; run again with --debug "
-                   "(or ACTIONFRAMES_DEBUG=1) for the traceback; please report it\n")
+    assert err == (
+        "actionframes: internal error: ZeroDivisionError: division by zero; run again with --debug "
+        "(or ACTIONFRAMES_DEBUG=1) for the traceback; please report it\n"
+    )
     assert "Traceback" not in err and out == ""
 
 
@@ -114,8 +119,12 @@ def test_ctrl_c_exits_130_with_one_line_and_no_report(tmp_path, capsys, monkeypa
 
 def test_bad_input_exits_2_from_a_shell_without_a_traceback(tmp_path):
     path = scenario(tmp_path, simulation="contol_rate = 240\nvalidation_rate = 1000")  # not a validation_rate problem
-    proc = subprocess.run([sys.executable, "-m", "actionframes.cli", "run", path, "--no-physics"],
-                          capture_output=True, text=True, timeout=300)
+    proc = subprocess.run(
+        [sys.executable, "-m", "actionframes.cli", "run", path, "--no-physics"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert proc.returncode == 2, proc.stderr
     assert proc.stderr.count("\n") == 1 and "Traceback" not in proc.stderr
     assert "[simulation] key 'contol_rate': unknown key; did you mean 'control_rate'" in proc.stderr
@@ -127,6 +136,7 @@ def test_bad_input_exits_2_from_a_shell_without_a_traceback(tmp_path):
 @pytest.fixture
 def no_run(monkeypatch):
     """Fail the test if the run starts: output errors must come first."""
+
     def refuse(*args, **kwargs):
         raise AssertionError("the run started before its output paths were checked")
 
@@ -134,12 +144,15 @@ def no_run(monkeypatch):
 
 
 @pytest.mark.parametrize("option", ["--report", "--render"])
-@pytest.mark.parametrize(("case", "target", "message"), [
-    ("a folder", lambda tmp: tmp, "is a folder; give a file name inside it"),
-    ("under a file", lambda tmp: tmp / "s.toml" / "out", "'{tmp}/s.toml' is a file, not a folder"),
-    ("a missing folder", lambda tmp: tmp / "nowhere" / "out", "the folder '{tmp}/nowhere' does not exist"),
-    ("the scenario itself", lambda tmp: tmp / "s.toml", "is also the scenario; give another file name"),
-])
+@pytest.mark.parametrize(
+    ("case", "target", "message"),
+    [
+        ("a folder", lambda tmp: tmp, "is a folder; give a file name inside it"),
+        ("under a file", lambda tmp: tmp / "s.toml" / "out", "'{tmp}/s.toml' is a file, not a folder"),
+        ("a missing folder", lambda tmp: tmp / "nowhere" / "out", "the folder '{tmp}/nowhere' does not exist"),
+        ("the scenario itself", lambda tmp: tmp / "s.toml", "is also the scenario; give another file name"),
+    ],
+)
 def test_a_bad_output_path_is_refused_before_the_run(tmp_path, capsys, no_run, option, case, target, message):
     path = scenario(tmp_path)
     before = Path(path).read_text()
@@ -161,15 +174,20 @@ def test_an_unwritable_folder_is_found_with_a_real_probe(tmp_path, monkeypatch):
         raise PermissionError(errno.EACCES, "Permission denied")
 
     monkeypatch.setattr(outputs.tempfile, "mkstemp", denied)
-    with pytest.raises(outputs.OutputError, match=r"--report '.*r.json': cannot write in the folder .*Permission denied"):
+    with pytest.raises(
+        outputs.OutputError, match=r"--report '.*r.json': cannot write in the folder .*Permission denied"
+    ):
         outputs.check_output(tmp_path / "r.json", "--report")
 
 
 def test_a_failed_write_leaves_the_old_file_and_no_temporary_file(tmp_path):
     target = tmp_path / "report.json"
     target.write_text("the old report\n")
-    with pytest.raises(outputs.OutputError, match=r"'.*report.json': cannot write \(No space left on device\); "
-                                                   "the file was left as it was"):
+    with pytest.raises(
+        outputs.OutputError,
+        match=r"'.*report.json': cannot write \(No space left on device\); "
+        "the file was left as it was",
+    ):
         with outputs.atomic_open(target, option="--report") as fh:
             fh.write('{"half": ')
             raise OSError(errno.ENOSPC, "No space left on device")
@@ -223,8 +241,9 @@ def test_the_report_is_written_whole(tmp_path, capsys):
 def test_a_duration_shorter_than_one_tick_is_bad_input(tmp_path, capsys):
     code, out, err = run(capsys, "run", scenario(tmp_path, duration=0.001), "--no-physics")
     assert code == 2
-    assert "[simulation] key 'duration': must last at least one control tick (1/control_rate = 0.01 s), " \
-           "got 0.001 s" in err
+    assert (
+        "[simulation] key 'duration': must last at least one control tick (1/control_rate = 0.01 s), got 0.001 s" in err
+    )
 
 
 def test_a_one_tick_run_reports_no_infinite_real_time_factor(tmp_path, capsys):
@@ -234,7 +253,9 @@ def test_a_one_tick_run_reports_no_infinite_real_time_factor(tmp_path, capsys):
 
 
 def test_a_physics_run_without_validators_is_not_a_pass(tmp_path, capsys):
-    path = scenario(tmp_path, extra="[validators]\nbalance = false\ncollisions = false\ntracking = false\ngoals = false")
+    path = scenario(
+        tmp_path, extra="[validators]\nbalance = false\ncollisions = false\ntracking = false\ngoals = false"
+    )
     report = tmp_path / "r.json"
     code, out, err = run(capsys, "run", path, "--report", str(report))
     assert code == 1, out + err
@@ -338,17 +359,26 @@ def test_the_note_comes_when_numba_compiles_and_only_then():
 # ----------------------------------------------------------------------------------------
 # scenario messages
 # ----------------------------------------------------------------------------------------
-@pytest.mark.parametrize(("simulation", "extra", "message"), [
-    ("contol_rate = 240\nvalidation_rate = 1000", "",
-     "[simulation] key 'contol_rate': unknown key; did you mean 'control_rate'"),
-    ("solver_iterations = 99999999999", "",
-     "[simulation] key 'solver_iterations': must be an integer in [1, 10000], got 99999999999"),
-    ("solver_iterations = 20000", "", "must be an integer in [1, 10000], got 20000"),
-    ("", "[render]\nframes = 40", "[render] key 'frames': must be an integer in [1, 32], got 40"),
-    ("", "[render]\nwidth = 5000", "[render] key 'width': must be an integer in [16, 4096], got 5000"),
-    ("", "[render]\nframs = 3\nwidth = 1", "[render] key 'frams': unknown key; did you mean 'frames'"),
-    ("", "[report]\nrat = 10\nrate = -1", "[report] key 'rat': unknown key; did you mean 'rate'"),
-])
+@pytest.mark.parametrize(
+    ("simulation", "extra", "message"),
+    [
+        (
+            "contol_rate = 240\nvalidation_rate = 1000",
+            "",
+            "[simulation] key 'contol_rate': unknown key; did you mean 'control_rate'",
+        ),
+        (
+            "solver_iterations = 99999999999",
+            "",
+            "[simulation] key 'solver_iterations': must be an integer in [1, 10000], got 99999999999",
+        ),
+        ("solver_iterations = 20000", "", "must be an integer in [1, 10000], got 20000"),
+        ("", "[render]\nframes = 40", "[render] key 'frames': must be an integer in [1, 32], got 40"),
+        ("", "[render]\nwidth = 5000", "[render] key 'width': must be an integer in [16, 4096], got 5000"),
+        ("", "[render]\nframs = 3\nwidth = 1", "[render] key 'frams': unknown key; did you mean 'frames'"),
+        ("", "[report]\nrat = 10\nrate = -1", "[report] key 'rat': unknown key; did you mean 'rate'"),
+    ],
+)
 def test_scenario_keys_are_checked_before_values_and_from_above(tmp_path, capsys, simulation, extra, message):
     code, out, err = run(capsys, "run", scenario(tmp_path, simulation=simulation, extra=extra), "--no-physics")
     assert code == 2
@@ -377,34 +407,49 @@ def test_an_object_schedule_still_takes_its_keys(tmp_path):
 # robot queries, objects and shapes
 # ----------------------------------------------------------------------------------------
 
-@pytest.mark.parametrize(("call", "error", "message"), [
-    (lambda r: r.body_index(-1), UnknownNameError, r"body index -1 is out of range for robot 'humanoid': "
-                                                    r"valid indices are 0 \.\. 33"),
-    (lambda r: r.body_index(True), UnknownNameError, "unknown body True"),
-    (lambda r: r.joint_index(-1), UnknownNameError, r"joint index -1 is out of range .* 0 \.\. 34"),
-    (lambda r: r.joint_index(10**6), UnknownNameError, "joint index 1000000 is out of range"),
-    (lambda r: r.subtree(-2), UnknownNameError, "body index -2 is out of range"),
-    (lambda r: r.ancestor_dofs(10**6), UnknownNameError, "body index 1000000 is out of range"),
-    (lambda r: r.body(-1), UnknownNameError, "body index -1 is out of range"),
-    (lambda r: r.check_q(np.ones(35) * 1j), ConfigurationError, "q must be real numbers"),
-    (lambda r: r.random_configuration(0, margin=0.8), ParameterError, r"margin must be in \[0, 0.5\)"),
-    (lambda r: r.random_configuration(0, margin=float("nan")), ParameterError, r"margin must be in \[0, 0.5\), got nan"),
-    (lambda r: r.random_configuration("seed"), ParameterError, "rng must be a numpy Generator or an integer seed"),
-])
+
+@pytest.mark.parametrize(
+    ("call", "error", "message"),
+    [
+        (
+            lambda r: r.body_index(-1),
+            UnknownNameError,
+            r"body index -1 is out of range for robot 'humanoid': "
+            r"valid indices are 0 \.\. 33",
+        ),
+        (lambda r: r.body_index(True), UnknownNameError, "unknown body True"),
+        (lambda r: r.joint_index(-1), UnknownNameError, r"joint index -1 is out of range .* 0 \.\. 34"),
+        (lambda r: r.joint_index(10**6), UnknownNameError, "joint index 1000000 is out of range"),
+        (lambda r: r.subtree(-2), UnknownNameError, "body index -2 is out of range"),
+        (lambda r: r.ancestor_dofs(10**6), UnknownNameError, "body index 1000000 is out of range"),
+        (lambda r: r.body(-1), UnknownNameError, "body index -1 is out of range"),
+        (lambda r: r.check_q(np.ones(35) * 1j), ConfigurationError, "q must be real numbers"),
+        (lambda r: r.random_configuration(0, margin=0.8), ParameterError, r"margin must be in \[0, 0.5\)"),
+        (
+            lambda r: r.random_configuration(0, margin=float("nan")),
+            ParameterError,
+            r"margin must be in \[0, 0.5\), got nan",
+        ),
+        (lambda r: r.random_configuration("seed"), ParameterError, "rng must be a numpy Generator or an integer seed"),
+    ],
+)
 def test_robot_queries_refuse_bad_input(humanoid, call, error, message):
     with pytest.raises(error, match=message):
         call(humanoid)
 
 
-@pytest.mark.parametrize(("kwargs", "message"), [
-    ({"mass": -1}, "object 'box': mass must be finite and >= 0 [kg], got -1"),
-    ({"mass": float("nan")}, "object 'box': mass must be finite and >= 0 [kg], got nan"),
-    ({"mass": "heavy"}, "object 'box': mass must be a number [kg], got 'heavy'"),
-    ({"position": "abc"}, "object 'box': parameter 'position' must be 3 numbers"),
-    ({"position": (0, 0)}, "object 'box': parameter 'position' must have 3 element(s)"),
-    ({"rpy": (0, float("inf"), 0)}, "object 'box': parameter 'rpy' must be finite"),
-    ({"collisions": [Sphere(0.1)]}, "object 'box': collisions must be Collision records"),
-])
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"mass": -1}, "object 'box': mass must be finite and >= 0 [kg], got -1"),
+        ({"mass": float("nan")}, "object 'box': mass must be finite and >= 0 [kg], got nan"),
+        ({"mass": "heavy"}, "object 'box': mass must be a number [kg], got 'heavy'"),
+        ({"position": "abc"}, "object 'box': parameter 'position' must be 3 numbers"),
+        ({"position": (0, 0)}, "object 'box': parameter 'position' must have 3 element(s)"),
+        ({"rpy": (0, float("inf"), 0)}, "object 'box': parameter 'rpy' must be finite"),
+        ({"collisions": [Sphere(0.1)]}, "object 'box': collisions must be Collision records"),
+    ],
+)
 def test_add_object_checks_its_numbers(kwargs, message):
     robot = load_robot("planar_arm")
     kwargs = {"collisions": [Collision(Box((0.1, 0.1, 0.1)))], **kwargs}
@@ -415,27 +460,30 @@ def test_add_object_checks_its_numbers(kwargs, message):
     assert len(robot.bodies) == n  # nothing half-added
 
 
-@pytest.mark.parametrize(("make", "message"), [
-    (lambda: Sphere(-0.04), r"Sphere: radius must be finite and > 0 \[m\], got -0.04"),
-    (lambda: Sphere(0.0), "Sphere: radius must be finite and > 0"),
-    (lambda: Sphere(float("nan")), "Sphere: radius must be finite"),
-    (lambda: Sphere("big"), "Sphere: radius must be a number"),
-    (lambda: Box((1, 0, 1)), r"Box: size must be 3 edge lengths > 0 \[m\], got \(1, 0, 1\)"),
-    (lambda: Box((1, float("nan"), 1)), "Box: size must be finite"),
-    (lambda: Box((1, 1)), "Box: size must be 3 numbers"),
-    (lambda: Cylinder(0.1, -1), "Cylinder: length must be finite and > 0"),
-    (lambda: Cylinder(float("inf"), 1), "Cylinder: radius must be finite"),
-    (lambda: Capsule(-0.1, 0.2), "Capsule: radius must be finite and > 0"),
-    (lambda: Capsule(0.1, -0.2), "Capsule: length must be finite and ≥ 0"),
-    (lambda: Mesh("", (1, 1, 1)), "Mesh: filename must be a non-empty string"),
-    (lambda: Mesh("a.stl", (0, 1, 1)), "Mesh: scale of 'a.stl' must be nonzero per axis"),
-    (lambda: Mesh("a.stl", (1, float("nan"), 1)), "Mesh: scale of 'a.stl' must be finite"),
-    (lambda: ConvexMesh(np.zeros((0, 3)), "a.stl"), r"ConvexMesh of 'a.stl': vertices must be \(k, 3\)"),
-    (lambda: ConvexMesh(np.full((4, 3), np.nan)), "ConvexMesh: vertices must be"),
-    (lambda: Collision("sphere"), "Collision: shape must be a Box, Sphere"),
-    (lambda: Collision(Sphere(0.1), R=np.ones((3, 3))), r"Collision: R must be a \(3, 3\) rotation matrix"),
-    (lambda: Collision(Sphere(0.1), p=np.array([0.0, np.nan, 0.0])), "Collision: p must be 3 finite numbers"),
-])
+@pytest.mark.parametrize(
+    ("make", "message"),
+    [
+        (lambda: Sphere(-0.04), r"Sphere: radius must be finite and > 0 \[m\], got -0.04"),
+        (lambda: Sphere(0.0), "Sphere: radius must be finite and > 0"),
+        (lambda: Sphere(float("nan")), "Sphere: radius must be finite"),
+        (lambda: Sphere("big"), "Sphere: radius must be a number"),
+        (lambda: Box((1, 0, 1)), r"Box: size must be 3 edge lengths > 0 \[m\], got \(1, 0, 1\)"),
+        (lambda: Box((1, float("nan"), 1)), "Box: size must be finite"),
+        (lambda: Box((1, 1)), "Box: size must be 3 numbers"),
+        (lambda: Cylinder(0.1, -1), "Cylinder: length must be finite and > 0"),
+        (lambda: Cylinder(float("inf"), 1), "Cylinder: radius must be finite"),
+        (lambda: Capsule(-0.1, 0.2), "Capsule: radius must be finite and > 0"),
+        (lambda: Capsule(0.1, -0.2), "Capsule: length must be finite and ≥ 0"),
+        (lambda: Mesh("", (1, 1, 1)), "Mesh: filename must be a non-empty string"),
+        (lambda: Mesh("a.stl", (0, 1, 1)), "Mesh: scale of 'a.stl' must be nonzero per axis"),
+        (lambda: Mesh("a.stl", (1, float("nan"), 1)), "Mesh: scale of 'a.stl' must be finite"),
+        (lambda: ConvexMesh(np.zeros((0, 3)), "a.stl"), r"ConvexMesh of 'a.stl': vertices must be \(k, 3\)"),
+        (lambda: ConvexMesh(np.full((4, 3), np.nan)), "ConvexMesh: vertices must be"),
+        (lambda: Collision("sphere"), "Collision: shape must be a Box, Sphere"),
+        (lambda: Collision(Sphere(0.1), R=np.ones((3, 3))), r"Collision: R must be a \(3, 3\) rotation matrix"),
+        (lambda: Collision(Sphere(0.1), p=np.array([0.0, np.nan, 0.0])), "Collision: p must be 3 finite numbers"),
+    ],
+)
 def test_shapes_refuse_unphysical_sizes(make, message):
     with pytest.raises(ParameterError, match=message):
         make()
@@ -458,11 +506,18 @@ def test_no_writable_kernel_cache_warns_once_and_falls_back_to_a_temporary_folde
     blocker.write_text("")
     scratch = tmp_path / "tmp"
     scratch.mkdir()
-    env = {**os.environ, "NUMBA_CACHE_LOCATOR_CLASSES": "UserProvidedCacheLocator",
-           "NUMBA_CACHE_DIR": str(blocker / "cache"), "HOME": str(blocker / "home"), "TMPDIR": str(scratch)}
-    code = ("import numba, actionframes\n"
-            "r = actionframes.load_robot('planar_arm')\n"
-            "print(r.kinematics(r.q_home).jacobian('tip').shape, numba.config.CACHE_DIR)\n")
+    env = {
+        **os.environ,
+        "NUMBA_CACHE_LOCATOR_CLASSES": "UserProvidedCacheLocator",
+        "NUMBA_CACHE_DIR": str(blocker / "cache"),
+        "HOME": str(blocker / "home"),
+        "TMPDIR": str(scratch),
+    }
+    code = (
+        "import numba, actionframes\n"
+        "r = actionframes.load_robot('planar_arm')\n"
+        "print(r.kinematics(r.q_home).jacobian('tip').shape, numba.config.CACHE_DIR)\n"
+    )
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=600)
     assert proc.returncode == 0, proc.stderr
     assert "no locator available" not in proc.stderr
@@ -509,13 +564,22 @@ position = {position}
 """
 
 
-@pytest.mark.parametrize(("position", "schedule", "message"), [
-    ("[0, 0, 11]", "", "[[objects]] #1 ('ball') key 'position': a free object stays within ±10 m of the origin"),
-    ("[0, 0, 1]", "schedule = [{ time = 0.01, position = [1e308, 0, 1] }]",
-     "key 'schedule[0].position': must hold numbers of magnitude ≤ 1e+06, got 1e+308"),
-    ("[0, 0, 1]", "schedule = [{ time = 0.01, position = [20, 0, 1] }]",
-     "key 'schedule[0].position': a free object stays within ±10 m of the origin along each axis, got [20.0, 0.0, 1.0]"),
-])
+@pytest.mark.parametrize(
+    ("position", "schedule", "message"),
+    [
+        ("[0, 0, 11]", "", "[[objects]] #1 ('ball') key 'position': a free object stays within ±10 m of the origin"),
+        (
+            "[0, 0, 1]",
+            "schedule = [{ time = 0.01, position = [1e308, 0, 1] }]",
+            "key 'schedule[0].position': must hold numbers of magnitude ≤ 1e+06, got 1e+308",
+        ),
+        (
+            "[0, 0, 1]",
+            "schedule = [{ time = 0.01, position = [20, 0, 1] }]",
+            "key 'schedule[0].position': a free object stays within ±10 m of the origin along each axis, got [20.0, 0.0, 1.0]",
+        ),
+    ],
+)
 def test_a_free_object_out_of_reach_is_bad_input_before_the_run(tmp_path, capsys, position, schedule, message):
     path = scenario(tmp_path, extra=OBJECT.format(position=position, schedule=schedule))
     code, out, err = run(capsys, "run", path, "--no-physics")
@@ -524,16 +588,25 @@ def test_a_free_object_out_of_reach_is_bad_input_before_the_run(tmp_path, capsys
 
 def test_add_object_refuses_a_free_object_out_of_reach():
     robot = load_robot("planar_arm")
-    with pytest.raises(ParameterError, match=r"object 'ball': a free object must start within ±10 m .* \[0.0, 0.0, 12.0\]"):
+    with pytest.raises(
+        ParameterError, match=r"object 'ball': a free object must start within ±10 m .* \[0.0, 0.0, 12.0\]"
+    ):
         robot.add_object("ball", [Collision(Sphere(0.05))], position=(0, 0, 12), free=True)
 
 
-@pytest.mark.parametrize(("extra", "message"), [
-    ("schedule = [{ time = 0.01, target = [1e308, 0.2] }]",
-     "[[tasks]] #1 ('reach') key 'schedule[0].target': must hold numbers of magnitude ≤ 1e+06, got 1e+308"),
-    ('[[criteria]]\ntype = "joint_limits"\nalpha = 1e308',
-     "[[criteria]] #1 ('joint_limits') key 'alpha': must be ≤ 1e+06, got 1e+308"),
-])
+@pytest.mark.parametrize(
+    ("extra", "message"),
+    [
+        (
+            "schedule = [{ time = 0.01, target = [1e308, 0.2] }]",
+            "[[tasks]] #1 ('reach') key 'schedule[0].target': must hold numbers of magnitude ≤ 1e+06, got 1e+308",
+        ),
+        (
+            '[[criteria]]\ntype = "joint_limits"\nalpha = 1e308',
+            "[[criteria]] #1 ('joint_limits') key 'alpha': must be ≤ 1e+06, got 1e+308",
+        ),
+    ],
+)
 def test_numbers_that_overflow_mid_run_are_refused_up_front(tmp_path, capsys, extra, message):
     """Both used to turn q into NaN a few ticks in: 'q holds non-finite values', no culprit."""
     code, out, err = run(capsys, "run", scenario(tmp_path, extra=extra), "--no-physics")
@@ -545,8 +618,10 @@ def test_an_error_of_a_scheduled_entry_names_the_file_the_task_and_the_time(tmp_
     code, out, err = run(capsys, "run", path, "--no-physics")
     assert code == 2
     last = err.splitlines()[-1]
-    assert last == (f"actionframes: error: {path}: [[tasks]] #1 ('reach') key 'schedule': the entry at 0.01 s: "
-                    "MinimumJerk: duration must be finite and in [0, 1e+06] [s], got 1e+300"), err
+    assert last == (
+        f"actionframes: error: {path}: [[tasks]] #1 ('reach') key 'schedule': the entry at 0.01 s: "
+        "MinimumJerk: duration must be finite and in [0, 1e+06] [s], got 1e+300"
+    ), err
 
 
 def test_a_move_too_long_to_compute_is_refused_by_the_trajectory():
@@ -566,12 +641,20 @@ def test_a_flag_is_not_a_number():
         number(True, "damping", "Solver", low=0.0)
 
 
-@pytest.mark.parametrize(("call", "message"), [
-    (lambda: render.strip([np.zeros((4, 5, 3), np.uint8), np.zeros((4, 5), np.uint8)]),
-     r"strip: image 1 must be a \(h, w, 3\) uint8 RGB array, got uint8 \(4, 5\)"),
-    (lambda: render.strip([np.zeros((4, 5, 3))]), r"strip: image 0 must be a \(h, w, 3\) uint8 RGB array, got float64"),
-    (lambda: render.png_bytes(np.zeros((0, 0, 3), np.uint8)), r"png_bytes: the image is empty"),
-])
+@pytest.mark.parametrize(
+    ("call", "message"),
+    [
+        (
+            lambda: render.strip([np.zeros((4, 5, 3), np.uint8), np.zeros((4, 5), np.uint8)]),
+            r"strip: image 1 must be a \(h, w, 3\) uint8 RGB array, got uint8 \(4, 5\)",
+        ),
+        (
+            lambda: render.strip([np.zeros((4, 5, 3))]),
+            r"strip: image 0 must be a \(h, w, 3\) uint8 RGB array, got float64",
+        ),
+        (lambda: render.png_bytes(np.zeros((0, 0, 3), np.uint8)), r"png_bytes: the image is empty"),
+    ],
+)
 def test_pictures_refuse_bad_images(call, message):
     with pytest.raises(ParameterError, match=message):
         call()
@@ -625,8 +708,12 @@ def test_a_real_ctrl_c_during_a_run_exits_130_without_traceback_or_report(tmp_pa
 
     report = tmp_path / "r.json"
     path = scenario(tmp_path, duration=1.0)
-    proc = subprocess.Popen([sys.executable, "-c", _WAITING_RUN, "run", path, "--no-physics", "--report",
-                             str(report)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [sys.executable, "-c", _WAITING_RUN, "run", path, "--no-physics", "--report", str(report)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     err = ""
     while "test: the run is under way" not in err:  # the state the signal needs, however long it takes
         line = proc.stderr.readline()
@@ -671,8 +758,16 @@ def test_only_the_first_run_says_the_kernels_compile_and_before_building(tmp_pat
     cache.mkdir()
     env = {**os.environ, "NUMBA_CACHE_DIR": str(cache), "NUMBA_CACHE_LOCATOR_CLASSES": "UserProvidedCacheLocator"}
     path = scenario(tmp_path)
-    runs = [subprocess.run([sys.executable, "-m", "actionframes.cli", "run", path, "--no-physics"], env=env,
-                           capture_output=True, text=True, timeout=600) for _ in range(2)]
+    runs = [
+        subprocess.run(
+            [sys.executable, "-m", "actionframes.cli", "run", path, "--no-physics"],
+            env=env,
+            capture_output=True,
+            text=True,
+            timeout=600,
+        )
+        for _ in range(2)
+    ]
     assert [r.returncode for r in runs] == [0, 0], runs[0].stderr
     first, second = (r.stderr.splitlines() for r in runs)
     assert first[0].startswith("compiling kernels (first run only, ~") and first[1].startswith("kernels compiled in ")

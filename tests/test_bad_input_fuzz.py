@@ -34,8 +34,10 @@ SOURCES = sorted((ROOT / "examples").glob("*.toml")) + sorted((ROOT / "framework
 DURATION = 0.03  # [s]: a few ticks, so that each run is short
 
 #: The progress lines on a non-terminal stderr, and the first run's note.
-PROGRESS = re.compile(r"^(\S+: +\d+% after \d+\.\d s(, \d+ s left)?|compiling kernels \(first run only, ~\d+ s\)"
-                      r"|kernels compiled in \d+ s \(cached for the next runs\))$")
+PROGRESS = re.compile(
+    r"^(\S+: +\d+% after \d+\.\d s(, \d+ s left)?|compiling kernels \(first run only, ~\d+ s\)"
+    r"|kernels compiled in \d+ s \(cached for the next runs\))$"
+)
 
 LONG = int(os.environ.get("ACTIONFRAMES_FUZZ_EXAMPLES", "0") or 0)
 
@@ -50,7 +52,12 @@ dumps = toml_dumps
 def _scale_times(node: Any, factor: float, inside_schedule: bool = False) -> None:
     if isinstance(node, dict):
         for k, v in node.items():
-            if inside_schedule and k in ("time", "duration") and isinstance(v, (int, float)) and not isinstance(v, bool):
+            if (
+                inside_schedule
+                and k in ("time", "duration")
+                and isinstance(v, (int, float))
+                and not isinstance(v, bool)
+            ):
                 node[k] = round(v * factor, 6)
             else:
                 _scale_times(v, factor, inside_schedule or k == "schedule")
@@ -95,11 +102,37 @@ def _parent(doc: Any, path: tuple) -> Any:
     return doc
 
 
-WEIRD_VALUES = st.sampled_from([
-    math.nan, math.inf, -math.inf, -1, -1.0, 0, 0.0, 1e-12, 1e308, -1e308, 10**12, 2**63 - 1, -(2**63),
-    "", "nonsense", "r_hnd", "position", True, False, [], [1.0], [1.0, 2.0], [0.0, 0.0, 0.0, 0.0],
-    [[1.0, 2.0]], ["a", "b"], {}, {"x": 1},
-])
+WEIRD_VALUES = st.sampled_from(
+    [
+        math.nan,
+        math.inf,
+        -math.inf,
+        -1,
+        -1.0,
+        0,
+        0.0,
+        1e-12,
+        1e308,
+        -1e308,
+        10**12,
+        2**63 - 1,
+        -(2**63),
+        "",
+        "nonsense",
+        "r_hnd",
+        "position",
+        True,
+        False,
+        [],
+        [1.0],
+        [1.0, 2.0],
+        [0.0, 0.0, 0.0, 0.0],
+        [[1.0, 2.0]],
+        ["a", "b"],
+        {},
+        {"x": 1},
+    ]
+)
 
 MUTATION = st.sampled_from(["delete", "replace", "typo", "unknown key", "negate", "scale", "misspell", "wrap"])
 
@@ -126,7 +159,9 @@ def mutated(draw) -> tuple[str, dict, list]:
             parent[key[:at] + draw(st.sampled_from("xz_")) + key[at:]] = parent.pop(key)
         elif kind == "unknown key" and isinstance(parent[key], dict):
             parent[key]["surely_unknown"] = copy.deepcopy(draw(WEIRD_VALUES))
-        elif kind in ("negate", "scale") and isinstance(parent[key], (int, float)) and not isinstance(parent[key], bool):
+        elif (
+            kind in ("negate", "scale") and isinstance(parent[key], (int, float)) and not isinstance(parent[key], bool)
+        ):
             parent[key] = -parent[key] if kind == "negate" else parent[key] * draw(st.sampled_from([0, 1e-3, 1e3, 1e9]))
         elif kind == "misspell" and isinstance(parent[key], str):  # an unknown name: body, joint, type, ...
             parent[key] = parent[key][:-1] + draw(st.sampled_from("xz_")) if parent[key] else "x"
@@ -171,8 +206,13 @@ def test_the_seeds_run_as_they_are():
         check_contract(name, doc, [])
 
 
-@settings(max_examples=LONG or 60, deadline=None, derandomize=not LONG, database=None,
-          suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+@settings(
+    max_examples=LONG or 60,
+    deadline=None,
+    derandomize=not LONG,
+    database=None,
+    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
+)
 @given(mutated())
 def test_mutated_scenarios_keep_the_exit_status_contract(case):
     event(f"exit {check_contract(*case)}")

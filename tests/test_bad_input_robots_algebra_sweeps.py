@@ -14,8 +14,7 @@ from actionframes.model.srdf import parse_srdf
 from actionframes.sweep.definition import SweepError
 from actionframes.sweep.definition import load as load_sweep
 
-INERTIAL = ('<inertial><mass value="1"/><inertia ixx="0.1" iyy="0.1" izz="0.1" ixy="0" ixz="0" iyz="0"/>'
-            '</inertial>')
+INERTIAL = '<inertial><mass value="1"/><inertia ixx="0.1" iyy="0.1" izz="0.1" ixy="0" ixz="0" iyz="0"/></inertial>'
 
 
 def _two_links(tmp_path, mesh):
@@ -32,6 +31,7 @@ def _two_links(tmp_path, mesh):
 
 
 # --- load_robot options -------------------------------------------------------------------
+
 
 @pytest.mark.parametrize("value", ["false", "yes", 1, 0.0])
 def test_floating_base_must_be_a_bool(value):
@@ -54,12 +54,15 @@ def test_srdf_that_is_not_a_path(value):
         parse_srdf(value)
 
 
-@pytest.mark.parametrize("value, message", [
-    (5, "package_dirs must be a list of folders"),
-    ([5], "each entry must be a folder path, got int 5"),
-    ([None], "each entry must be a folder path, got NoneType None"),
-    ([""], "each entry must be a folder path"),
-])
+@pytest.mark.parametrize(
+    "value, message",
+    [
+        (5, "package_dirs must be a list of folders"),
+        ([5], "each entry must be a folder path, got int 5"),
+        ([None], "each entry must be a folder path, got NoneType None"),
+        ([""], "each entry must be a folder path"),
+    ],
+)
 def test_package_dirs_of_another_type(value, message):
     with pytest.raises(ParameterError, match=message):
         package_folders(value)
@@ -76,6 +79,7 @@ def test_package_dirs_entry_that_is_a_file(tmp_path):
 
 # --- meshes in the physics check ----------------------------------------------------------
 
+
 @pytest.mark.parametrize("content", [b"hello world\n", b"\0" * 84, b""])
 def test_unreadable_collision_mesh_is_named_before_the_simulation(tmp_path, content):
     # PyBullet silently drops a mesh it cannot read: the link went without collision geometry
@@ -90,6 +94,7 @@ def test_unreadable_collision_mesh_is_named_before_the_simulation(tmp_path, cont
 
 
 # --- RelativeKinematics -------------------------------------------------------------------
+
 
 @pytest.mark.parametrize("rows", ["xy", None, 1, (0.5,), (0, 0), (True,), ()])
 def test_relative_rows_checked(humanoid, rows):
@@ -114,8 +119,9 @@ def test_relative_effector_and_com_bodies_exclusive(humanoid):
 
 
 @pytest.mark.parametrize("param", ["effector_axis", "reference_axis"])
-@pytest.mark.parametrize("value, message", [([0, 0, 0], "nonzero"), ([0, 0, float("nan")], "finite"),
-                                            ([0, 1], "3 element")])
+@pytest.mark.parametrize(
+    "value, message", [([0, 0, 0], "nonzero"), ([0, 0, float("nan")], "finite"), ([0, 1], "3 element")]
+)
 def test_relative_axes_checked(humanoid, param, value, message):
     with pytest.raises(ParameterError, match=f"parameter '{param}'.*{message}"):
         RelativeKinematics(humanoid, "r_hand", **{param: value})
@@ -140,6 +146,7 @@ def test_relative_methods_check_the_kinematics(humanoid, method):
 
 # --- sweeps -------------------------------------------------------------------------------
 
+
 def _sweep(tmp_path, axes):
     f = tmp_path / "s.toml"
     f.write_text('[sweep]\nscenario = "demo"\n' + axes)
@@ -148,15 +155,20 @@ def _sweep(tmp_path, axes):
 
 def test_sweep_grid_with_too_many_values(tmp_path):
     # num = 10**11 tried to allocate 745 GiB: an internal error (exit 3)
-    f = _sweep(tmp_path, '[[sweep.axes]]\nkey = "tasks.reach.schedule.1.target.0"\n'
-                         'grid = { start = 0.1, stop = 0.5, num = 100000000000 }\n')
+    f = _sweep(
+        tmp_path,
+        '[[sweep.axes]]\nkey = "tasks.reach.schedule.1.target.0"\n'
+        "grid = { start = 0.1, stop = 0.5, num = 100000000000 }\n",
+    )
     with pytest.raises(SweepError, match=r"key 'num' must be an integer ≥ 1 \(and ≤ 1000000\)"):
         load_sweep(f)
 
 
 def test_sweep_grid_of_too_many_variants(tmp_path):
-    axes = "".join(f'[[sweep.axes]]\nkey = "tasks.reach.schedule.1.target.{i}"\n'
-                   f'grid = {{ start = 0.1, stop = 0.5, num = 1000 }}\n' for i in range(3))
+    axes = "".join(
+        f'[[sweep.axes]]\nkey = "tasks.reach.schedule.1.target.{i}"\ngrid = {{ start = 0.1, stop = 0.5, num = 1000 }}\n'
+        for i in range(3)
+    )
     with pytest.raises(SweepError, match=r"1000000000 variants \(1000 × 1000 × 1000\), more than 1000000"):
         load_sweep(_sweep(tmp_path, axes))
 
@@ -194,6 +206,7 @@ def test_every_error_here_is_of_the_family():
 
 # --- the README's "Your own robot" runs as written ----------------------------------------
 
+
 def test_readme_own_robot_example_runs():
     # it named files nobody has ("g1_29dof.urdf", "~/ros_ws/src"): an error word for word
     import re
@@ -212,13 +225,16 @@ def test_readme_own_robot_example_runs():
 _TET = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1.0]])
 
 
-@pytest.mark.parametrize("pose, message", [
-    ((np.eye(3), np.array([np.nan, 0, 0])), "must be finite"),      # gave a NaN distance
-    ((np.eye(3), np.zeros(2)), r"must be a pair \(R \(3, 3\), p \(3,\)\)"),
-    (None, "must be a pair"),
-    ((np.zeros((3, 3)), np.zeros(3)), "not a rotation matrix"),      # gave -0.1 for a sphere 3 m away
-    ((np.diag([1.0, 1.0, -1.0]), np.zeros(3)), "not a rotation matrix"),
-])
+@pytest.mark.parametrize(
+    "pose, message",
+    [
+        ((np.eye(3), np.array([np.nan, 0, 0])), "must be finite"),  # gave a NaN distance
+        ((np.eye(3), np.zeros(2)), r"must be a pair \(R \(3, 3\), p \(3,\)\)"),
+        (None, "must be a pair"),
+        ((np.zeros((3, 3)), np.zeros(3)), "not a rotation matrix"),  # gave -0.1 for a sphere 3 m away
+        ((np.diag([1.0, 1.0, -1.0]), np.zeros(3)), "not a rotation matrix"),
+    ],
+)
 def test_closest_points_pose_checked(pose, message):
     from actionframes.collision.distance import closest_points
     from actionframes.model.geometry import ConvexMesh, Sphere
@@ -262,6 +278,7 @@ def test_plan_of_non_tasks(humanoid):
 
 # --- the physics check's validators -------------------------------------------------------
 
+
 def test_collisions_validator_pair_of_one_body():
     # ran, and failed the check (exit 1): a body always touches itself
     from actionframes.physics.validators.collisions import CollisionValidator
@@ -270,12 +287,15 @@ def test_collisions_validator_pair_of_one_body():
         CollisionValidator(pairs=[["r_hand", "r_hand"]])
 
 
-@pytest.mark.parametrize("key, value, message", [
-    ("feet", "l_foot", "feet must be a list of body names"),       # read as bodies 'l', '_', 'f', ...
-    ("planted", "l_foot", "planted must be a list of body names"),
-    ("feet", [], r"feet = \[\] names no body"),                    # blamed on the floor contacts
-    ("feet", [1], "feet must be a list of body names"),
-])
+@pytest.mark.parametrize(
+    "key, value, message",
+    [
+        ("feet", "l_foot", "feet must be a list of body names"),  # read as bodies 'l', '_', 'f', ...
+        ("planted", "l_foot", "planted must be a list of body names"),
+        ("feet", [], r"feet = \[\] names no body"),  # blamed on the floor contacts
+        ("feet", [1], "feet must be a list of body names"),
+    ],
+)
 def test_balance_validator_feet_checked(key, value, message):
     from actionframes.physics.validators.balance import BalanceValidator
 
@@ -291,12 +311,16 @@ def test_balance_validator_nothing_planted_allowed():
 
 # --- package:// URIs ----------------------------------------------------------------------
 
-@pytest.mark.parametrize("uri, message", [
-    ("package://", "expected package://PKG/path"),          # found "package ''" at / (looked at /)
-    ("package:///", "expected package://PKG/path"),
-    ("package://pkg", "expected package://PKG/path"),
-    ("http://example.com/arm.stl", "unsupported URI scheme 'http'"),
-])
+
+@pytest.mark.parametrize(
+    "uri, message",
+    [
+        ("package://", "expected package://PKG/path"),  # found "package ''" at / (looked at /)
+        ("package:///", "expected package://PKG/path"),
+        ("package://pkg", "expected package://PKG/path"),
+        ("http://example.com/arm.stl", "unsupported URI scheme 'http'"),
+    ],
+)
 def test_malformed_uris(tmp_path, uri, message):
     from actionframes.model.packages import resolve_uri
 
@@ -313,6 +337,7 @@ def test_uri_of_another_type(uri):
 
 
 # --- scenario keys [robot] package_dirs and srdf ------------------------------------------
+
 
 def test_scenario_package_dirs_entry_that_is_a_file(tmp_path):
     from actionframes.errors import ScenarioError

@@ -78,14 +78,19 @@ def test_a_failing_compile_step_does_not_fail_the_build(backend, monkeypatch, tm
     monkeypatch.setattr(backend, "_run_warm_script", broken)
     assert backend.build_wheel(str(tmp_path)) == "actionframes-0-py3-none-any.whl"
     err = capsys.readouterr().err.strip().splitlines()
-    assert err == ["actionframes-build: warning: kernels not compiled ahead (RuntimeError: the compile step "
-                   "exited with status 1); they compile on first use"]
+    assert err == [
+        "actionframes-build: warning: kernels not compiled ahead (RuntimeError: the compile step "
+        "exited with status 1); they compile on first use"
+    ]
 
 
-@pytest.mark.parametrize(("script", "timeout", "message"), [
-    ("import sys; sys.exit(3)", 60.0, "exited with status 3"),
-    ("import time; time.sleep(60)", 0.5, "longer than 0 s"),
-])
+@pytest.mark.parametrize(
+    ("script", "timeout", "message"),
+    [
+        ("import sys; sys.exit(3)", 60.0, "exited with status 3"),
+        ("import time; time.sleep(60)", 0.5, "longer than 0 s"),
+    ],
+)
 def test_the_compile_step_fails_on_an_error_or_a_timeout(backend, monkeypatch, tmp_path, script, timeout, message):
     warm = tmp_path / "warm.py"
     warm.write_text(script)
@@ -128,8 +133,13 @@ def test_a_marked_kernel_folder_is_not_compiled_again(tmp_path):
     folder.mkdir()
     (folder / ".compiled-at-install").write_text("")
     env = dict(os.environ, ACTIONFRAMES_KERNEL_CACHE=str(tmp_path))
-    done = subprocess.run([sys.executable, str(ROOT / "build_backend" / "warm_kernels.py")], env=env,
-                          capture_output=True, text=True, timeout=300)
+    done = subprocess.run(
+        [sys.executable, str(ROOT / "build_backend" / "warm_kernels.py")],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert done.returncode == 0, done.stderr
     assert "kernels already in" in done.stderr
     assert not list(folder.rglob("*.nbi"))
@@ -146,11 +156,12 @@ def test_building_a_wheel_fills_the_kernel_cache(tmp_path):
     cache = tmp_path / "kernels"
     env = dict(os.environ, ACTIONFRAMES_KERNEL_CACHE=str(cache))
     env.pop("ACTIONFRAMES_BUILD_KERNELS", None)
-    code = ("import sys; sys.path.insert(0, 'build_backend'); import kernel_backend; "
-            f"print(kernel_backend.build_wheel({str(tmp_path / 'dist')!r}))")
+    code = (
+        "import sys; sys.path.insert(0, 'build_backend'); import kernel_backend; "
+        f"print(kernel_backend.build_wheel({str(tmp_path / 'dist')!r}))"
+    )
     (tmp_path / "dist").mkdir()
-    done = subprocess.run([sys.executable, "-c", code], cwd=ROOT, env=env, capture_output=True, text=True,
-                          timeout=1800)
+    done = subprocess.run([sys.executable, "-c", code], cwd=ROOT, env=env, capture_output=True, text=True, timeout=1800)
     assert done.returncode == 0, done.stderr[-3000:]
     assert "kernels ready in this machine's cache" in done.stderr, done.stderr[-3000:]
     folders = [p for p in cache.iterdir() if p.is_dir()]

@@ -16,8 +16,9 @@ def ndc(points, cam: camera.Camera, aspect: float) -> np.ndarray:
     """Normalised device coordinates (k, 2) of world points, from PyBullet's matrices."""
     c = pb.connect(pb.DIRECT)
     try:
-        view = pb.computeViewMatrixFromYawPitchRoll(list(cam.target), cam.distance, cam.yaw, cam.pitch, 0.0, 2,
-                                                    physicsClientId=c)
+        view = pb.computeViewMatrixFromYawPitchRoll(
+            list(cam.target), cam.distance, cam.yaw, cam.pitch, 0.0, 2, physicsClientId=c
+        )
         proj = pb.computeProjectionMatrixFOV(cam.fov, aspect, 0.05, 20.0, physicsClientId=c)
     finally:
         pb.disconnect(c)
@@ -27,14 +28,21 @@ def ndc(points, cam: camera.Camera, aspect: float) -> np.ndarray:
 
 
 def corners(boxes):
-    return np.array([[(lo, hi)[i & 1][0], (lo, hi)[(i >> 1) & 1][1], (lo, hi)[(i >> 2) & 1][2]]
-                     for lo, hi in boxes for i in range(8)])
+    return np.array(
+        [
+            [(lo, hi)[i & 1][0], (lo, hi)[(i >> 1) & 1][1], (lo, hi)[(i >> 2) & 1][2]]
+            for lo, hi in boxes
+            for i in range(8)
+        ]
+    )
 
 
 @pytest.mark.parametrize(("yaw", "pitch", "aspect"), [(30.0, -12.0, 4 / 3), (0.0, -20.0, 1.0), (90.0, -60.0, 0.6)])
 def test_the_fitted_camera_sees_every_box_and_fills_the_picture(yaw, pitch, aspect):
-    boxes = [(np.array([-0.1, -0.2, 0.0]), np.array([0.1, 0.2, 1.3])),
-             (np.array([0.3, -0.3, 0.8]), np.array([0.4, -0.2, 0.9]))]
+    boxes = [
+        (np.array([-0.1, -0.2, 0.0]), np.array([0.1, 0.2, 1.3])),
+        (np.array([0.3, -0.3, 0.8]), np.array([0.4, -0.2, 0.9])),
+    ]
     cam = camera.fit(boxes, yaw=yaw, pitch=pitch, aspect=aspect, margin=1.1)
     xy = ndc(corners(boxes), cam, aspect)
     assert np.all(np.abs(xy) <= 1.0)

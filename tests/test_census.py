@@ -68,7 +68,7 @@ def _pinocchio_q(model, robot: Robot, q: np.ndarray) -> np.ndarray:
         if joint.nq == 1:
             out[joint.idx_q] = value
         elif joint.nq == 2:  # revolute unbounded
-            out[joint.idx_q:joint.idx_q + 2] = np.cos(value), np.sin(value)
+            out[joint.idx_q : joint.idx_q + 2] = np.cos(value), np.sin(value)
         else:
             raise AssertionError(f"unexpected Pinocchio joint {name!r} with nq={joint.nq}")
     return out
@@ -173,9 +173,11 @@ def test_pybullet_collides_the_geometry_we_use(path):
             exact_lo, exact_hi = _exact_box(robot, body, R, p)
             loose_lo, loose_hi = _loose_box(robot, body, R, p, loc, Rloc)
             where = f"{_name(path)} link {body.name!r}: PyBullet's box {low.round(4)}..{high.round(4)}"
-            assert np.all(low <= exact_lo + INNER_TOLERANCE) and np.all(high >= exact_hi - INNER_TOLERANCE), \
+            assert np.all(low <= exact_lo + INNER_TOLERANCE) and np.all(high >= exact_hi - INNER_TOLERANCE), (
                 f"{where} misses part of ours {exact_lo.round(4)}..{exact_hi.round(4)}"
-            assert np.all(low >= loose_lo - OUTER_TOLERANCE) and np.all(high <= loose_hi + OUTER_TOLERANCE), \
+            )
+            assert np.all(low >= loose_lo - OUTER_TOLERANCE) and np.all(high <= loose_hi + OUTER_TOLERANCE), (
                 f"{where} is larger than ours loosened {loose_lo.round(4)}..{loose_hi.round(4)}"
+            )
             compared += 1
         assert compared == sum(bool(b.collisions) for b in robot.bodies)

@@ -48,7 +48,11 @@ def test_info_json_has_bodies_and_frames(capsys):
     assert thigh["collisions"][0]["position"] == pytest.approx([0.0, 0.0, -0.135])
     assert details["upper_body"]["joint"] is None and details["upper_body"]["joint_type"] == "floating base"
     assert {f["name"]: f["parent"] for f in data["frames"]} == {
-        "l_sole": "l_foot", "r_sole": "r_foot", "l_hand_tip": "l_hand", "r_hand_tip": "r_hand"}
+        "l_sole": "l_foot",
+        "r_sole": "r_foot",
+        "l_hand_tip": "l_hand",
+        "r_hand_tip": "r_hand",
+    }
 
 
 def test_info_of_a_fixed_base_robot_names_its_root(capsys):
@@ -75,8 +79,7 @@ def test_info_takes_an_srdf_home_and_floating_base_and_shows_positions_and_feet(
         assert [float(v) for v in xyz] == pytest.approx(kin.position(name), abs=5e-5)
     feet = out.split("feet (the bodies it stands on at home; sole tilt from flat):\n", 1)[1].splitlines()
     assert feet == [f"  {f}  point foot" for f in ("FL_FOOT", "FR_FOOT", "HL_FOOT", "HR_FOOT")]
-    data = json.loads(info(capsys, str(urdf), "--srdf", str(srdf), "--home", "standing", "--floating-base",
-                           "--json"))
+    data = json.loads(info(capsys, str(urdf), "--srdf", str(srdf), "--home", "standing", "--floating-base", "--json"))
     assert [f["name"] for f in data["feet"]] == ["FL_FOOT", "FR_FOOT", "HL_FOOT", "HR_FOOT"]
     assert data["home_positions"]["FL_FOOT"] == pytest.approx(kin.position("FL_FOOT"), abs=1e-12)
     assert data["load_warnings"] == [] and "load warnings" not in out
@@ -104,8 +107,9 @@ def test_info_shows_the_load_warnings(capsys, monkeypatch):
     out = info(capsys, "humanoid")
     assert "load warnings (1):\n  robot.urdf, link 'antenna': inertia repaired\n" in out
     data = json.loads(info(capsys, "humanoid", "--json"))
-    assert data["load_warnings"] == [{"file": "/x/robot.urdf", "element": "link 'antenna'",
-                                      "message": "inertia repaired"}]
+    assert data["load_warnings"] == [
+        {"file": "/x/robot.urdf", "element": "link 'antenna'", "message": "inertia repaired"}
+    ]
 
 
 def test_info_home_needs_an_srdf(capsys):

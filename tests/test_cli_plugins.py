@@ -54,8 +54,13 @@ def extra_plugins(tmp_path, monkeypatch):
     site = tmp_path / "site"
     monkeypatch.syspath_prepend(str(site))
     fakes = [
-        fake_distribution(site, "cli-good", "3.1", {registry.CRITERIA: {"rest_fake": "cli_good_mod:Rest"}},
-                          {"cli_good_mod": PLUGIN_SOURCE}),
+        fake_distribution(
+            site,
+            "cli-good",
+            "3.1",
+            {registry.CRITERIA: {"rest_fake": "cli_good_mod:Rest"}},
+            {"cli_good_mod": PLUGIN_SOURCE},
+        ),
         fake_distribution(site, "cli-broken", "0.0.1", {registry.TASKS: {"broken_fake": "cli_missing_mod:Nope"}}),
     ]
     real = registry._installed_distributions
@@ -101,12 +106,30 @@ def test_plugins_json_describes_parameters_and_reports_a_broken_plugin(capsys, e
         "builtin": False,
         "summary": "Squared distance to a rest posture.",
         "parameters": [
-            {"name": "posture", "kind": "keyword", "required": False, "default": None, "annotation": "",
-             "description": "the rest posture, (dof,) [rad]."},
-            {"name": "scale", "kind": "keyword", "required": False, "default": 2.0, "annotation": "float",
-             "description": "divides the distance [rad]."},
-            {"name": "weight", "kind": "keyword", "required": False, "default": 1.0, "annotation": "float",
-             "description": "factor on cost and gradient (> 0)."},
+            {
+                "name": "posture",
+                "kind": "keyword",
+                "required": False,
+                "default": None,
+                "annotation": "",
+                "description": "the rest posture, (dof,) [rad].",
+            },
+            {
+                "name": "scale",
+                "kind": "keyword",
+                "required": False,
+                "default": 2.0,
+                "annotation": "float",
+                "description": "divides the distance [rad].",
+            },
+            {
+                "name": "weight",
+                "kind": "keyword",
+                "required": False,
+                "default": 1.0,
+                "annotation": "float",
+                "description": "factor on cost and gradient (> 0).",
+            },
         ],
         "error": None,
     }
@@ -143,7 +166,9 @@ def test_plugins_with_autoload_disabled_lists_what_was_left_out(capsys, extra_pl
     assert data["autoload"] == "ACTIONFRAMES_DISABLE_PLUGIN_AUTOLOAD=1"
     assert all(e["builtin"] for g in data["groups"].values() for e in g)
     assert {(e["distribution"], e["name"]) for e in data["excluded"]} >= {
-        ("cli-good", "rest_fake"), ("cli-broken", "broken_fake")}
+        ("cli-good", "rest_fake"),
+        ("cli-broken", "broken_fake"),
+    }
     rc, out, _ = run(capsys, "plugins")
     assert rc == 0
     assert "not loaded because ACTIONFRAMES_DISABLE_PLUGIN_AUTOLOAD=1: " in out
@@ -188,13 +213,15 @@ def test_usage_errors_exit_2(capsys):
 def test_console_process_never_prints_a_traceback(tmp_path):
     bad = tmp_path / "bad.urdf"
     bad.write_text("<robot name='x'><link name='a'/><joint", encoding="utf-8")
-    proc = subprocess.run([sys.executable, "-m", "actionframes.cli", "info", str(bad)],
-                          capture_output=True, text=True, timeout=120)
+    proc = subprocess.run(
+        [sys.executable, "-m", "actionframes.cli", "info", str(bad)], capture_output=True, text=True, timeout=120
+    )
     assert proc.returncode == 2
     assert proc.stdout == ""
     assert proc.stderr.startswith("actionframes: error: ") and proc.stderr.count("\n") == 1
-    proc = subprocess.run([sys.executable, "-m", "actionframes.cli", "plugins", "--json"],
-                          capture_output=True, text=True, timeout=120)
+    proc = subprocess.run(
+        [sys.executable, "-m", "actionframes.cli", "plugins", "--json"], capture_output=True, text=True, timeout=120
+    )
     assert proc.returncode == 0, proc.stderr
     assert set(json.loads(proc.stdout)["groups"]) == set(registry.GROUPS)
 
@@ -232,8 +259,14 @@ def test_info_json(capsys, monkeypatch):
     data = json.loads(out)
     assert rc == 0
     assert (data["name"], data["dof"], data["controlled_dof"], data["bodies"], data["mass"]) == ("stick", 3, 2, 4, 12.5)
-    assert data["joints"][0] == {"name": "base_z", "type": "prismatic", "min": "-inf", "max": "inf", "home": 0.8,
-                                 "controlled": False}
+    assert data["joints"][0] == {
+        "name": "base_z",
+        "type": "prismatic",
+        "min": "-inf",
+        "max": "inf",
+        "home": 0.8,
+        "controlled": False,
+    }
 
 
 def test_info_of_a_real_urdf(capsys):
@@ -245,7 +278,7 @@ def test_info_of_a_real_urdf(capsys):
     assert lines[0] == f"robot:   {robot.name}"
     assert lines[1] == f"dof:     {robot.dof} ({int(np.sum(robot.controlled))} controlled)"
     assert lines[3] == f"mass:    {robot.mass:.3f} kg"
-    assert [line.split()[1] for line in lines[5:5 + robot.dof]] == list(robot.joint_names)
+    assert [line.split()[1] for line in lines[5 : 5 + robot.dof]] == list(robot.joint_names)
 
 
 @pytest.fixture
@@ -255,8 +288,13 @@ def hostile_plugins(tmp_path, monkeypatch):
     monkeypatch.syspath_prepend(str(site))
     fakes = [
         fake_distribution(site, "cli-malformed", "0.1", {registry.TASKS: {"oops_fake": "no good!"}}),
-        fake_distribution(site, "cli-exiting", "0.2", {registry.FRAMES: {"bye_fake": "cli_exit_mod:Bye"}},
-                          {"cli_exit_mod": "import sys\nsys.exit(0)"}),
+        fake_distribution(
+            site,
+            "cli-exiting",
+            "0.2",
+            {registry.FRAMES: {"bye_fake": "cli_exit_mod:Bye"}},
+            {"cli_exit_mod": "import sys\nsys.exit(0)"},
+        ),
     ]
     real = registry._installed_distributions
     monkeypatch.setattr(registry, "_installed_distributions", lambda: [*real(), *fakes])
@@ -269,15 +307,20 @@ def test_plugins_lists_a_malformed_and_an_exiting_plugin_as_broken(capsys, hosti
     assert rc == 1
     assert err == "actionframes: 2 plugin(s) could not be loaded\n"
     assert "ERROR: cli-malformed[oops_fake] (actionframes.tasks): malformed entry point value 'no good!'" in out
-    assert "ERROR: cli-exiting[bye_fake] (actionframes.frames): cannot import cli_exit_mod:Bye: " \
-           "the module called sys.exit(0)" in out
+    assert (
+        "ERROR: cli-exiting[bye_fake] (actionframes.frames): cannot import cli_exit_mod:Bye: "
+        "the module called sys.exit(0)" in out
+    )
     assert "position" in out  # the built-ins are still listed
 
 
 def test_a_malformed_plugin_does_not_break_a_scenario_that_does_not_use_it(tmp_path, capsys, hostile_plugins):
     scenario = tmp_path / "builtins_only.toml"
-    scenario.write_text('[robot]\nname = "humanoid"\n[simulation]\nduration = 0.02\ncontrol_rate = 100\n'
-                        'physics_rate = 100\n[[tasks]]\ntype = "position"\neffector = "r_hand"\n', encoding="utf-8")
+    scenario.write_text(
+        '[robot]\nname = "humanoid"\n[simulation]\nduration = 0.02\ncontrol_rate = 100\n'
+        'physics_rate = 100\n[[tasks]]\ntype = "position"\neffector = "r_hand"\n',
+        encoding="utf-8",
+    )
     rc, out, err = run(capsys, "run", str(scenario), "--no-physics")
     assert rc == 0, err
     assert "no physics: only the goals" in out

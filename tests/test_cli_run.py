@@ -132,15 +132,23 @@ def test_no_physics_runs_the_controller_only(tmp_path, capsys):
     ("case", "text", "culprit"),
     [
         ("bad TOML", "[robot\nname = 'humanoid'", "not valid TOML"),
-        ("unknown task type", SHORT.format(extra="", reach=REACH).replace('type = "com"', 'type = "cog"'),
-         "key 'type': unknown task type 'cog'"),
-        ("unknown body", SHORT.format(extra="", reach=REACH).replace('"r_hand_tip"', '"r_hand_top"'),
-         "key 'effector'"),
-        ("target of the wrong length", SHORT.format(extra="", reach=REACH.replace("-0.22, 0.8", "-0.22")),
-         "key 'schedule[0].target': must have 3 element(s)"),
+        (
+            "unknown task type",
+            SHORT.format(extra="", reach=REACH).replace('type = "com"', 'type = "cog"'),
+            "key 'type': unknown task type 'cog'",
+        ),
+        ("unknown body", SHORT.format(extra="", reach=REACH).replace('"r_hand_tip"', '"r_hand_top"'), "key 'effector'"),
+        (
+            "target of the wrong length",
+            SHORT.format(extra="", reach=REACH.replace("-0.22, 0.8", "-0.22")),
+            "key 'schedule[0].target': must have 3 element(s)",
+        ),
         ("NaN", SHORT.format(extra="gravity = nan", reach=REACH), "simulation.gravity: must be a finite number"),
-        ("unknown validator body", SHORT.format(extra="", reach=REACH) + '[validators]\ncollisions = { allowed = [["r_hand", "bal"]] }',
-         "[validators] collisions"),
+        (
+            "unknown validator body",
+            SHORT.format(extra="", reach=REACH) + '[validators]\ncollisions = { allowed = [["r_hand", "bal"]] }',
+            "[validators] collisions",
+        ),
     ],
     ids=lambda v: v if isinstance(v, str) and len(v) < 30 else None,
 )
@@ -157,10 +165,14 @@ def test_malformed_scenarios_exit_2_with_one_line(tmp_path, capsys, case, text, 
 
 
 def test_from_a_shell_the_error_is_one_line_without_banner(tmp_path):
-    path = write(tmp_path, "[robot]\nname = 'humanoid'\n[[tasks]]\ntype = 'position'\neffector = 'r_hand'\n"
-                           "target = [0.1, 0.2]\n", "bad.toml")
-    proc = subprocess.run([sys.executable, "-m", "actionframes.cli", "run", path], capture_output=True, text=True,
-                          timeout=120)
+    path = write(
+        tmp_path,
+        "[robot]\nname = 'humanoid'\n[[tasks]]\ntype = 'position'\neffector = 'r_hand'\ntarget = [0.1, 0.2]\n",
+        "bad.toml",
+    )
+    proc = subprocess.run(
+        [sys.executable, "-m", "actionframes.cli", "run", path], capture_output=True, text=True, timeout=120
+    )
     assert proc.returncode == 2
     assert proc.stdout == ""
     assert proc.stderr.count("\n") == 1 and "key 'target'" in proc.stderr, proc.stderr

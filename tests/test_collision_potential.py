@@ -105,9 +105,13 @@ class Elsewhere(Avoid):
         return CollisionPotential(BodyPairs(_robot(), PAIRS), np.ones(3))
 
 
-@pytest.mark.parametrize("cls, match", [
-    (Wrong, "collision_potential returned str, expected a CollisionPotential"),
-    (Elsewhere, "collision_potential's pairs were made for another robot than the criterion's \\('humanoid'\\)")])
+@pytest.mark.parametrize(
+    "cls, match",
+    [
+        (Wrong, "collision_potential returned str, expected a CollisionPotential"),
+        (Elsewhere, "collision_potential's pairs were made for another robot than the criterion's \\('humanoid'\\)"),
+    ],
+)
 def test_a_bad_collision_potential_names_the_criterion(cls, match):
     robot = _robot()
     c = _controller(robot, True)
@@ -151,8 +155,15 @@ def test_the_compiled_ticks_records_behave_as_the_plain_records():
         r.q = q1  # type: ignore[misc]
     with pytest.raises(dataclasses.FrozenInstanceError):
         r.solver.damping = 0.0  # type: ignore[misc]
-    for a in (r.q, r.qd, r.errors["hand"], r.values["hand"], r.solver.dq, r.solver.achieved,
-              r.criteria["avoid"].distances):
+    for a in (
+        r.q,
+        r.qd,
+        r.errors["hand"],
+        r.values["hand"],
+        r.solver.dq,
+        r.solver.achieved,
+        r.criteria["avoid"].distances,
+    ):
         with pytest.raises(ValueError):
             a[0] = 1.0  # read-only
     c.step(0.01)
@@ -177,12 +188,22 @@ def test_the_potential_on_a_public_robots_mesh_hulls_equals_the_tick_task_by_tas
     runs = []
     for compiled in (True, False):
         robot = Robot.from_urdf(urdf, floating_base=False)
-        c = Controller(robot, solver=(Solver if compiled else ReferenceSolver)(robot),
-                       q0=(0.0, -0.4, 0.0, -2.2, 0.0, 1.9, 0.8, 0.02, 0.02))
-        c.add_task("hand", registry.load_task("position")(robot, effector="panda_hand"), target=(0.12, 0.10, 0.08),
-                   trajectory="attractor")
-        c.add_criterion(registry.load_criterion("collision")(robot, groups=[arm, ["panda_link0", "panda_link1"]],
-                                                             d_B=0.08), alpha=3.0, name="collision")
+        c = Controller(
+            robot,
+            solver=(Solver if compiled else ReferenceSolver)(robot),
+            q0=(0.0, -0.4, 0.0, -2.2, 0.0, 1.9, 0.8, 0.02, 0.02),
+        )
+        c.add_task(
+            "hand",
+            registry.load_task("position")(robot, effector="panda_hand"),
+            target=(0.12, 0.10, 0.08),
+            trajectory="attractor",
+        )
+        c.add_criterion(
+            registry.load_criterion("collision")(robot, groups=[arm, ["panda_link0", "panda_link1"]], d_B=0.08),
+            alpha=3.0,
+            name="collision",
+        )
         assert c.compiled is compiled
         runs.append([c.step(0.01) for _ in range(150)])
     active = 0

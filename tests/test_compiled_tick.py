@@ -33,11 +33,18 @@ def _run(compiled: bool, priority: int = 0, ticks: int = 60) -> tuple[Controller
     c.add_task("l_foot", load("pose")(robot, effector="l_sole"))
     c.add_task("r_foot", load("pose")(robot, effector="r_sole"))
     c.add_task("com", load("com")(robot, components="xy", reference="support"), target=([-0.02, 0.02], 0.0))
-    c.add_task("gaze", load("position")(robot, effector="ball", reference="gaze", components="yz"), target=(0.0, 0.0),
-               trajectory="attractor", gain=0.5, priority=priority)
+    c.add_task(
+        "gaze",
+        load("position")(robot, effector="ball", reference="gaze", components="yz"),
+        target=(0.0, 0.0),
+        trajectory="attractor",
+        gain=0.5,
+        priority=priority,
+    )
     hand = load("position")(robot, effector="r_hand_tip", weight=(1.0, 2.0, 0.5))
-    c.add_task("hand", hand, target=hand.value(c.kinematics) + (0.15, 0.05, 0.2), trajectory="min_jerk",
-               priority=priority)
+    c.add_task(
+        "hand", hand, target=hand.value(c.kinematics) + (0.15, 0.05, 0.2), trajectory="min_jerk", priority=priority
+    )
     c.add_task("tilt", load("euler")(robot, effector="upper_body"), activation=0.0)
     c.add_criterion(registry.load_criterion("rest_posture")(robot), alpha=0.1)
     c.add_criterion(registry.load_criterion("joint_limits")(robot), alpha=1.0)
@@ -179,10 +186,12 @@ def _mixed(reference: bool, priority: int, ticks: int = 40, follow: list | None 
     c.add_task("spread", _Spread(robot), gain=0.5, priority=priority, activation=0.0)
     c.add_task("own", _OwnError(robot), priority=priority)
     hand = load("position")(robot, effector="r_hand_tip")
-    c.add_task("hand", hand, target=hand.value(c.kinematics) + (0.1, -0.05, 0.1), trajectory="min_jerk",
-               priority=priority)
-    c.add_task("elbow", load("joint")(robot, joints=["l_elbow"]), target=(0.6,), trajectory="attractor",
-               priority=priority)
+    c.add_task(
+        "hand", hand, target=hand.value(c.kinematics) + (0.1, -0.05, 0.1), trajectory="min_jerk", priority=priority
+    )
+    c.add_task(
+        "elbow", load("joint")(robot, joints=["l_elbow"]), target=(0.6,), trajectory="attractor", priority=priority
+    )
     c.add_task("momentum", load("linear_momentum")(robot, components="xy"), target=(0.0, 0.0), activation=0.0)
     c.add_task("spin", load("angular_momentum")(robot), activation=0.0)
     c.add_task("clearance", load("distance")(robot, effector="r_hand", reference="ball"), activation=0.0)
@@ -247,8 +256,12 @@ def _clearance(reference: bool, ticks: int = 40) -> tuple[Controller, list]:
     c.add_task("r_foot", load("pose")(robot, effector="r_sole"))
     hand = load("position")(robot, effector="r_hand_tip", weight=0.1)
     c.add_task("hand", hand, target=hand.value(c.kinematics) + (0.3, 0.0, 0.0), trajectory="attractor")
-    c.add_task("clearance", load("distance")(robot, effector="r_hand", reference="ball"), target=(0.08,),
-               trajectory="attractor")
+    c.add_task(
+        "clearance",
+        load("distance")(robot, effector="r_hand", reference="ball"),
+        target=(0.08,),
+        trajectory="attractor",
+    )
     c.add_task("cup", load("distance")(robot, effector="cup", reference="l_hand"), activation=0.0)
     assert c.compiled is not reference
     return c, [c.step(0.01) for _ in range(ticks)]
@@ -436,15 +449,18 @@ def test_targets_and_alpha_changed_every_tick_take_effect():
     assert c.compiled
 
 
-@pytest.mark.parametrize("joints, centre, stiffness, match", [
-    ([0.5], [0.0], [1.0], "dof indices"),
-    ([1, 2], [0.0], [1.0, 1.0], "one length"),
-    ([3, 3], [0.0, 0.0], [1.0, 1.0], "distinct"),
-    ([-1], [0.0], [1.0], "distinct dof indices >= 0"),
-    ([1], [np.nan], [1.0], "finite"),
-    ([1], [0.0], [-2.0], ">= 0"),
-    (["a"], [0.0], [1.0], "dof indices"),
-])
+@pytest.mark.parametrize(
+    "joints, centre, stiffness, match",
+    [
+        ([0.5], [0.0], [1.0], "dof indices"),
+        ([1, 2], [0.0], [1.0, 1.0], "one length"),
+        ([3, 3], [0.0, 0.0], [1.0, 1.0], "distinct"),
+        ([-1], [0.0], [1.0], "distinct dof indices >= 0"),
+        ([1], [np.nan], [1.0], "finite"),
+        ([1], [0.0], [-2.0], ">= 0"),
+        (["a"], [0.0], [1.0], "dof indices"),
+    ],
+)
 def test_a_bad_joint_quadratic_is_refused(joints, centre, stiffness, match):
     with pytest.raises(ParameterError, match=match):
         JointQuadratic(joints, centre, stiffness)
@@ -461,8 +477,10 @@ def test_a_joint_quadratic_beyond_the_robot_is_named():
         def joint_quadratic(self):
             return (self.j, self.c, self.k)
 
-    for cls, match in ((Far, r"criterion 'far' \(Far\): joint_quadratic names dof"),
-                       (Odd, r"criterion 'odd' \(Odd\): joint_quadratic returned tuple")):
+    for cls, match in (
+        (Far, r"criterion 'far' \(Far\): joint_quadratic names dof"),
+        (Odd, r"criterion 'odd' \(Odd\): joint_quadratic returned tuple"),
+    ):
         c = Controller(robot)
         c.add_task("l_foot", registry.load_task("pose")(robot, effector="l_sole"))
         c.add_criterion(cls(robot, "r_elbow", 0.0, 1.0), name=cls.__name__.lower())
@@ -501,16 +519,27 @@ def _literal_part_indices(source: str) -> list[str]:
 
     found = []
     for node in ast.walk(ast.parse(source)):
-        if isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and \
-                node.func.id in ("int_part", "float_part", "_work_part", "part"):
+        if (
+            isinstance(node, ast.Call)
+            and isinstance(node.func, ast.Name)
+            and node.func.id in ("int_part", "float_part", "_work_part", "part")
+        ):
             if isinstance(node.args[-1], ast.Constant):
                 found.append(f"{node.lineno}: {ast.unparse(node)}")
-        if isinstance(node, (ast.ListComp, ast.GeneratorExp)) and isinstance(node.elt, ast.Call) and \
-                isinstance(node.elt.func, ast.Name) and node.elt.func.id in ("int_part", "float_part") and \
-                any(isinstance(g.iter, ast.Call) and ast.unparse(g.iter.func) == "range" for g in node.generators):
+        if (
+            isinstance(node, (ast.ListComp, ast.GeneratorExp))
+            and isinstance(node.elt, ast.Call)
+            and isinstance(node.elt.func, ast.Name)
+            and node.elt.func.id in ("int_part", "float_part")
+            and any(isinstance(g.iter, ast.Call) and ast.unparse(g.iter.func) == "range" for g in node.generators)
+        ):
             found.append(f"{node.lineno}: {ast.unparse(node)}")
-        if isinstance(node, ast.Subscript) and isinstance(node.value, ast.Name) and \
-                node.value.id in ("given", "p", "io", "fo") and isinstance(node.slice, ast.Constant):
+        if (
+            isinstance(node, ast.Subscript)
+            and isinstance(node.value, ast.Name)
+            and node.value.id in ("given", "p", "io", "fo")
+            and isinstance(node.slice, ast.Constant)
+        ):
             found.append(f"{node.lineno}: {ast.unparse(node)}")
     return found
 
@@ -528,9 +557,9 @@ def test_the_tick_reads_its_packed_layouts_by_name():
     for module in (tick, collision_potential):
         found = _literal_part_indices(Path(module.__file__).read_text(encoding="utf-8"))
         assert not found, f"literal part indices in {module.__name__}:\n" + "\n".join(found)
-    assert _literal_part_indices("a = int_part(ints, 3)\nb = [float_part(i, f, k) for k in range(6)]\n"
-                                 "c = io[5]\nd = int_part(ints, INTS.row)\n") == [
-        "1: int_part(ints, 3)", "2: [float_part(i, f, k) for k in range(6)]", "3: io[5]"]
+    assert _literal_part_indices(
+        "a = int_part(ints, 3)\nb = [float_part(i, f, k) for k in range(6)]\nc = io[5]\nd = int_part(ints, INTS.row)\n"
+    ) == ["1: int_part(ints, 3)", "2: [float_part(i, f, k) for k in range(6)]", "3: io[5]"]
     assert collision_potential.GEOMETRY_INTS.pairs == len(collision_potential.GEOMETRY_INT_PARTS) - 1
     assert tick.INTS.row == tick.INT_PARTS.index("row") and len(tick.INTS) == len(tick.INT_PARTS)
     assert tick.PARAM.next_kinematics == len(tick.PARAMETERS) - 1

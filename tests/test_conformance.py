@@ -57,33 +57,54 @@ EXAMPLES: dict[tuple[str, str], Entry] = {
         Example({"effector": "r_hand_tip", "reference": "support", "expressed_in": "gaze", "components": "xz"}),
         Example({"effector": "tip", "components": "xy"}, robot="planar_arm"),
     ],
-    (TASKS, "euler"): [Example({"effector": "l_hand", "reference": "r_hand"}),
-                       Example({"effector": "head", "reference": "support"})],
-    (TASKS, "polar"): [Example({"effector": "l_hand", "axis": "x", "reference": "head"}),
-                       Example({"effector": "r_hand", "axis": (0.0, 1.0, 1.0)})],
-    (TASKS, "inclination"): [Example({"effector": "upper_body"}),
-                             Example({"effector": "l_hand", "axis": "x", "reference": "head", "reference_axis": "y"})],
-    (TASKS, "com"): [Example({}), Example({"components": "xy", "reference": "support"}),
-                     Example({"root": "l_shoulder_pitch_link", "reference": "upper_body", "expressed_in": "head"})],
+    (TASKS, "euler"): [
+        Example({"effector": "l_hand", "reference": "r_hand"}),
+        Example({"effector": "head", "reference": "support"}),
+    ],
+    (TASKS, "polar"): [
+        Example({"effector": "l_hand", "axis": "x", "reference": "head"}),
+        Example({"effector": "r_hand", "axis": (0.0, 1.0, 1.0)}),
+    ],
+    (TASKS, "inclination"): [
+        Example({"effector": "upper_body"}),
+        Example({"effector": "l_hand", "axis": "x", "reference": "head", "reference_axis": "y"}),
+    ],
+    (TASKS, "com"): [
+        Example({}),
+        Example({"components": "xy", "reference": "support"}),
+        Example({"root": "l_shoulder_pitch_link", "reference": "upper_body", "expressed_in": "head"}),
+    ],
     (TASKS, "joint"): [Example({"joints": ["head_pan", "l_knee"]})],
     (TASKS, "linear_momentum"): [Example({}), Example({"root": "l_hip_yaw_link", "components": "z"})],
     (TASKS, "angular_momentum"): [Example({}), Example({"components": "xz", "expressed_in": "support"})],
-    (TASKS, "pose"): [Example({"effector": "l_sole"}),
-                      Example({"effector": "l_hand", "point": (0.1, 0.0, 0.0), "reference": "r_hand"})],
+    (TASKS, "pose"): [
+        Example({"effector": "l_sole"}),
+        Example({"effector": "l_hand", "point": (0.1, 0.0, 0.0), "reference": "r_hand"}),
+    ],
     # whole-body control of issue 5: the distance task and the null-space criteria (paper §3)
-    (TASKS, "distance"): [Example({"effector": "r_hand", "reference": "upper_body"}),
-                          Example({"effector": "l_forearm", "reference": "r_thigh", "target": 0.05})],
+    (TASKS, "distance"): [
+        Example({"effector": "r_hand", "reference": "upper_body"}),
+        Example({"effector": "l_forearm", "reference": "r_thigh", "target": 0.05}),
+    ],
     (CRITERIA, "joint_limits"): [Example({}), Example({"joints": ["r_elbow", "l_knee"], "q0": {"r_elbow": -0.4}})],
     (CRITERIA, "rest_posture"): [Example({}), Example({"joint_weights": {"head_pan": 2.0}, "normalize": False})],
     (CRITERIA, "collision"): [
-        Example({"groups": [["r_upper_arm", "r_forearm", "r_hand"], ["upper_body", "l_thigh", "r_thigh", "head"]],
-                 "d_B": 0.3}, check={"configurations": 8}),
-        Example({"pairs": [["l_hand", "r_hand", 2.0], ["l_foot", "r_foot"]], "d_B": 0.5, "s": 10.0,
-                 "center_weight": 1.0}),
+        Example(
+            {
+                "groups": [["r_upper_arm", "r_forearm", "r_hand"], ["upper_body", "l_thigh", "r_thigh", "head"]],
+                "d_B": 0.3,
+            },
+            check={"configurations": 8},
+        ),
+        Example(
+            {"pairs": [["l_hand", "r_hand", 2.0], ["l_foot", "r_foot"]], "d_B": 0.5, "s": 10.0, "center_weight": 1.0}
+        ),
     ],
     (FRAMES, "world"): {},
-    (FRAMES, "body"): [Example({"body": "l_hand", "position": (0.1, 0.0, 0.0), "rpy": (0.1, 0.2, 0.3)}),
-                       Example({"body": "tip"}, robot="planar_arm")],
+    (FRAMES, "body"): [
+        Example({"body": "l_hand", "position": (0.1, 0.0, 0.0), "rpy": (0.1, 0.2, 0.3)}),
+        Example({"body": "tip"}, robot="planar_arm"),
+    ],
     (FRAMES, "support"): {},
     (FRAMES, "gaze"): [Example({}), Example({"position": (0.05, 0.03, 0.0)})],
     (FRAMES, "com"): [Example({}), Example({"root": "r_shoulder_pitch_link"})],

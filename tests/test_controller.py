@@ -126,8 +126,12 @@ def test_a_task_blended_in_starts_its_trajectory_where_it_is(robot):
     hand = PositionTask(robot, effector="r_hand_tip")
     x0 = hand.value(c.kinematics).copy()
     c.add_task("hand", hand, target=x0 + (0.1, 0.0, 0.0), trajectory="min_jerk", activation=0.0)
-    c.add_task("other_hand", PositionTask(robot, effector="l_hand_tip"), target=x0 * (1, -1, 1) + (0.1, 0, 0.1),
-               trajectory=LinearAttractor(tau=0.1))
+    c.add_task(
+        "other_hand",
+        PositionTask(robot, effector="l_hand_tip"),
+        target=x0 * (1, -1, 1) + (0.1, 0, 0.1),
+        trajectory=LinearAttractor(tau=0.1),
+    )
     for _ in range(50):  # the other hand's reach moves the body: this hand drifts while off
         c.step(DT)
     x1 = hand.value(c.kinematics).copy()
@@ -157,8 +161,12 @@ def test_a_joint_reaching_its_limit_does_not_jerk_the_body(robot):
     r = actionframes.load_robot("humanoid")
     r.add_object("ball", [Collision(Sphere(0.04))], position=(0.36, -0.18, 0.9), free=True)
     c = standing(r)
-    c.add_task("gaze", PositionTask(r, effector="ball", reference="gaze", components="yz"), target=(0.0, 0.0),
-               trajectory=MinimumJerk(1.0))
+    c.add_task(
+        "gaze",
+        PositionTask(r, effector="ball", reference="gaze", components="yz"),
+        target=(0.0, 0.0),
+        trajectory=MinimumJerk(1.0),
+    )
     c.add_task("hand", PositionTask(r, effector="r_hand_tip"), trajectory=MinimumJerk(1.2))
     dt = 1e-3
     qs, qds = [], []
@@ -176,7 +184,8 @@ def test_a_joint_reaching_its_limit_does_not_jerk_the_body(robot):
     assert r.q_max[tilt] - q[:, tilt].max() < 0.03  # it got (next to) there
     assert np.all(q >= r.q_min) and np.all(q <= r.q_max)
     assert accel.max() < MAX_JOINT_ACCELERATION, (
-        f"{r.joint_names[real[worst[1]]]}: {accel.max():.0f} rad/s² at t = {(worst[0] + 1) * dt:.3f} s")
+        f"{r.joint_names[real[worst[1]]]}: {accel.max():.0f} rad/s² at t = {(worst[0] + 1) * dt:.3f} s"
+    )
     assert np.linalg.norm(res.values["gaze"]) < 1e-3 and res.goal_error("hand") < 1e-3
     for name in ("l_foot", "r_foot", "com"):
         assert res.goal_error(name) < 1e-4
@@ -244,8 +253,12 @@ def test_free_object_and_gaze(robot):
     r = actionframes.load_robot("humanoid")
     r.add_object("ball", [Collision(Sphere(0.04))], position=(1.0, 0.0, 1.0), free=True)
     c = Controller(r, solver=Solver(r))
-    c.add_task("gaze", PositionTask(r, effector="ball", reference="gaze", components="yz"), target=(0.0, 0.0),
-               trajectory=MinimumJerk(0.5))
+    c.add_task(
+        "gaze",
+        PositionTask(r, effector="ball", reference="gaze", components="yz"),
+        target=(0.0, 0.0),
+        trajectory=MinimumJerk(0.5),
+    )
     c.run(1.5, DT)
     assert np.linalg.norm(c.step(DT).values["gaze"]) < 1e-3
     c.set_object_pose("ball", (1.0, 0.5, 1.2), (0.0, 0.0, 0.3))
@@ -268,8 +281,10 @@ def test_velocity_level_task(robot):
     c.add_task("hand", hand, target=hand.value(c.kinematics) + (0.0, 0.0, 0.1), trajectory="attractor")
     rec = c.run(0.5, DT)
     assert np.all(np.isfinite(rec.qd))
-    P = [LinearMomentumTask(robot, components="z").jacobian(robot.kinematics(q)) @ qd for q, qd in
-         zip(rec.q[:-1], rec.qd[1:])]
+    P = [
+        LinearMomentumTask(robot, components="z").jacobian(robot.kinematics(q)) @ qd
+        for q, qd in zip(rec.q[:-1], rec.qd[1:])
+    ]
     assert np.abs(P).max() < 0.5  # [kg m/s]: the vertical momentum is held near zero
 
 
@@ -323,20 +338,23 @@ def test_validation(robot):
     assert "Controller" in repr(c)
 
 
-@pytest.mark.parametrize("call, param", [
-    (lambda c: c.run(float("nan"), 0.01), "duration"),
-    (lambda c: c.run(float("inf"), 0.01), "duration"),
-    (lambda c: c.run(-1.0, 0.01), "duration"),
-    (lambda c: c.run(1.0, 0), "dt"),
-    (lambda c: c.run(1.0, float("nan")), "dt"),
-    (lambda c: c.run("1", None), "dt"),
-    (lambda c: c.run(1.0, 0.01, callback=3), "callback"),
-    (lambda c: c.step("fast"), "dt"),
-    (lambda c: c.step(float("inf")), "dt"),
-    (lambda c: c.step(-0.01), "dt"),
-    (lambda c: c.step(True), "dt"),
-    (lambda c: c.step(None), "dt"),
-])
+@pytest.mark.parametrize(
+    "call, param",
+    [
+        (lambda c: c.run(float("nan"), 0.01), "duration"),
+        (lambda c: c.run(float("inf"), 0.01), "duration"),
+        (lambda c: c.run(-1.0, 0.01), "duration"),
+        (lambda c: c.run(1.0, 0), "dt"),
+        (lambda c: c.run(1.0, float("nan")), "dt"),
+        (lambda c: c.run("1", None), "dt"),
+        (lambda c: c.run(1.0, 0.01, callback=3), "callback"),
+        (lambda c: c.step("fast"), "dt"),
+        (lambda c: c.step(float("inf")), "dt"),
+        (lambda c: c.step(-0.01), "dt"),
+        (lambda c: c.step(True), "dt"),
+        (lambda c: c.step(None), "dt"),
+    ],
+)
 def test_run_and_step_check_their_inputs(call, param):
     c = Controller(actionframes.load_robot("humanoid"))
     with pytest.raises(ParameterError, match=f"Controller.(run|step): {param}"):

@@ -103,8 +103,10 @@ def zone_configurations(robot, criterion, lo, hi, n=4, seed=0):
     """Configurations near home whose (single) pair distance lies in (lo, hi)."""
     rng = np.random.default_rng(seed)
     out = []
-    arm = [robot.joint_index(f"r_{j}") for j in ("shoulder_pitch", "shoulder_roll", "shoulder_yaw", "elbow",
-                                                 "wrist_yaw", "wrist_pitch", "wrist_roll")]
+    arm = [
+        robot.joint_index(f"r_{j}")
+        for j in ("shoulder_pitch", "shoulder_roll", "shoulder_yaw", "elbow", "wrist_yaw", "wrist_pitch", "wrist_roll")
+    ]
     for _ in range(2000):
         q = robot.q_home.copy()
         q[arm] += rng.uniform(-0.03, 0.03, len(arm))
@@ -117,8 +119,15 @@ def zone_configurations(robot, criterion, lo, hi, n=4, seed=0):
     raise AssertionError(f"no configuration with distance in ({lo}, {hi})")
 
 
-@pytest.mark.parametrize("zone,d,lo,hi", [("zero", 0.2, 0.105, 0.3), ("parabolic", 0.05, 0.005, 0.095),
-                                          ("linear", -0.02, -0.04, -0.005), ("deep", -0.09, -0.15, -0.06)])
+@pytest.mark.parametrize(
+    "zone,d,lo,hi",
+    [
+        ("zero", 0.2, 0.105, 0.3),
+        ("parabolic", 0.05, 0.005, 0.095),
+        ("linear", -0.02, -0.04, -0.005),
+        ("deep", -0.09, -0.15, -0.06),
+    ],
+)
 def test_collision_gradient_in_every_zone(zone, d, lo, hi):
     """Robot hand against a fixed obstacle placed so the distance lands in each zone
     (deep: deeper than the hand capsule's radius)."""
@@ -142,8 +151,9 @@ def obstacle_at_distance(d_target, radius=0.05):
     v = CollisionAvoidance(probe, pairs=[["r_hand", "obstacle"]], d_B=1.0).evaluate(kin)
     n = (v.points_b[0] - v.points_a[0]) / v.distances[0]
     robot = fresh()
-    robot.add_object("obstacle", [Collision(Sphere(radius))],
-                     position=kin.position("obstacle") + (d_target - v.distances[0]) * n)
+    robot.add_object(
+        "obstacle", [Collision(Sphere(radius))], position=kin.position("obstacle") + (d_target - v.distances[0]) * n
+    )
     return robot
 
 
@@ -152,8 +162,9 @@ def test_collision_gradient_with_the_hand_axis_inside_a_box():
     robot = fresh()
     kin = robot.kinematics(robot.q_home)
     centre = kin.position("r_hand", robot.body("r_hand").collisions[0].p)
-    robot.add_object("block", [Collision(Box((0.12, 0.08, 0.1)))], position=centre + (0.02, 0.01, 0.0),
-                     rpy=(0.2, 0.1, 0.3))
+    robot.add_object(
+        "block", [Collision(Box((0.12, 0.08, 0.1)))], position=centre + (0.02, 0.01, 0.0), rpy=(0.2, 0.1, 0.3)
+    )
     c = CollisionAvoidance(robot, pairs=[["r_hand", "block"]], d_B=0.1, s=50.0, center_weight=0.5)
     qs = zone_configurations(robot, c, -0.2, -0.031)  # below −r: the axis is inside the box
     check_criterion_gradient(c, robot, configurations=qs)
@@ -202,10 +213,15 @@ def test_collision_robot_pairs_held_and_free_objects():
     kin = robot.kinematics(robot.q_home)
     # a cup held in the right hand, a table fixed in the world, a ball moved from outside
     robot.add_object("cup", [Collision(Box((0.06, 0.06, 0.1)))], parent="r_hand", position=(0.0, 0.0, -0.12))
-    robot.add_object("table", [Collision(Box((0.6, 1.0, 0.05)))], position=kin.position("r_hand_tip") + (0.2, 0.0, -0.1))
-    robot.add_object("ball", [Collision(Sphere(0.08))], position=kin.position("l_hand_tip") + (0.05, 0.0, 0.0), free=True)
-    c = CollisionAvoidance(robot, pairs=[["cup", "table", 2.0], ["l_hand", "ball"]],
-                           groups=[ARM, BODY], d_B=0.3, s=20.0)
+    robot.add_object(
+        "table", [Collision(Box((0.6, 1.0, 0.05)))], position=kin.position("r_hand_tip") + (0.2, 0.0, -0.1)
+    )
+    robot.add_object(
+        "ball", [Collision(Sphere(0.08))], position=kin.position("l_hand_tip") + (0.05, 0.0, 0.0), free=True
+    )
+    c = CollisionAvoidance(
+        robot, pairs=[["cup", "table", 2.0], ["l_hand", "ball"]], groups=[ARM, BODY], d_B=0.3, s=20.0
+    )
     assert ("cup", "table") in c.pair_names and ("r_forearm", "upper_body") in c.pair_names
     assert ("r_upper_arm", "upper_body") not in c.pair_names  # adjacent (through the shoulder links)
     check_criterion_gradient(c, robot, configurations=6, seed=3)
@@ -311,8 +327,9 @@ def test_collision_gradient_on_mesh_links(panda):
     """Mesh–mesh pairs (hulls), separated and penetrating: the gradient against central
     differences of the cost, with the cull on (d_B below most pair distances)."""
     c = CollisionAvoidance(panda, groups=[PANDA_ARM, PANDA_BASE], d_B=0.15, center_weight=0.5)
-    qs = panda_configurations(panda, c, 6, seed=0, low=-0.05, high=0.0) + \
-        panda_configurations(panda, c, 6, seed=1, low=0.0, high=0.15)
+    qs = panda_configurations(panda, c, 6, seed=0, low=-0.05, high=0.0) + panda_configurations(
+        panda, c, 6, seed=1, low=0.0, high=0.15
+    )
     kins = [panda.kinematics(q) for q in qs]
     assert any(c.distances(k).min() < 0 for k in kins) and any(c.distances(k).min() > 0 for k in kins)
     assert any(c.evaluate(k).cost > 0 for k in kins)
@@ -349,8 +366,12 @@ def test_collision_criterion_keeps_a_mesh_arm_off_the_torso():
 
     def reach(alpha):
         c = Controller(g1, q0=q0)
-        c.add_task("hand", PositionTask(g1, effector="right_wrist_yaw_link"), target=target,
-                   trajectory=LinearAttractor(tau=0.5))
+        c.add_task(
+            "hand",
+            PositionTask(g1, effector="right_wrist_yaw_link"),
+            target=target,
+            trajectory=LinearAttractor(tau=0.5),
+        )
         c.add_criterion(JointLimits(g1), alpha=1.0)
         c.add_criterion(CollisionAvoidance(g1, groups=[arm, body], d_B=0.05), alpha=alpha, name="collision")
         rec = c.run(4.0, 0.01)

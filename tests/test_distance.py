@@ -51,8 +51,18 @@ def random_pairs(seed, n, kinds):
     for i in range(n):
         ta, tb = kinds[i % len(kinds)]
         Ra, Rb = Rotation.random(2, random_state=int(rng.integers(1 << 31))).as_matrix()
-        out.append((ta, random_dims(rng, ta), Ra, rng.uniform(-0.05, 0.05, 3),
-                    tb, random_dims(rng, tb), Rb, rng.uniform(-0.3, 0.3, 3)))
+        out.append(
+            (
+                ta,
+                random_dims(rng, ta),
+                Ra,
+                rng.uniform(-0.05, 0.05, 3),
+                tb,
+                random_dims(rng, tb),
+                Rb,
+                rng.uniform(-0.3, 0.3, 3),
+            )
+        )
     return out
 
 
@@ -162,8 +172,13 @@ def test_cylinder_against_sphere(bullet):
         sph = 1 if tb == D.SPHERE else 0
         c_s = pair[3 + 4 * sph]
         cyl = 4 * (1 - sph)
-        assert abs(shape_sdf(D.CYLINDER, pair[cyl + 1], pair[cyl + 2], pair[cyl + 3], c_s)
-                   - (ours.distances[k] + pair[4 * sph + 1][0])) < 1e-9
+        assert (
+            abs(
+                shape_sdf(D.CYLINDER, pair[cyl + 1], pair[cyl + 2], pair[cyl + 3], c_s)
+                - (ours.distances[k] + pair[4 * sph + 1][0])
+            )
+            < 1e-9
+        )
 
 
 def test_swapping_the_shapes_mirrors_the_result():
@@ -190,8 +205,13 @@ def test_distance_derivative_is_the_normal():
 
 
 @settings(max_examples=500, deadline=None)
-@given(ta=st.sampled_from([D.SPHERE, D.CAPSULE, D.BOX]), tb=st.sampled_from([D.SPHERE, D.CAPSULE, D.BOX]),
-       seed=st.integers(0, 2**31 - 1), aligned=st.booleans(), offset=st.sampled_from(["random", "zero", "axis"]))
+@given(
+    ta=st.sampled_from([D.SPHERE, D.CAPSULE, D.BOX]),
+    tb=st.sampled_from([D.SPHERE, D.CAPSULE, D.BOX]),
+    seed=st.integers(0, 2**31 - 1),
+    aligned=st.booleans(),
+    offset=st.sampled_from(["random", "zero", "axis"]),
+)
 def test_degenerate_poses_give_consistent_results(ta, tb, seed, aligned, offset):
     """Aligned axes, coincident centres, offsets along an axis: always finite, points on the
     surfaces, a unit normal and p_b = p_a + d·n."""
@@ -199,8 +219,7 @@ def test_degenerate_poses_give_consistent_results(ta, tb, seed, aligned, offset)
     Ra = np.eye(3) if aligned else Rotation.random(random_state=seed).as_matrix()
     Rb = Ra if aligned else Rotation.random(random_state=seed + 1).as_matrix()
     pa = np.zeros(3)
-    pb_ = {"random": rng.uniform(-0.3, 0.3, 3), "zero": np.zeros(3),
-           "axis": Ra[:, 2] * rng.uniform(-0.4, 0.4)}[offset]
+    pb_ = {"random": rng.uniform(-0.3, 0.3, 3), "zero": np.zeros(3), "axis": Ra[:, 2] * rng.uniform(-0.4, 0.4)}[offset]
     da, db = random_dims(rng, ta), random_dims(rng, tb)
     r = batch([(ta, da, Ra, pa, tb, db, Rb, pb_)])
     d, xa, xb, n = r.distances[0], r.points_a[0], r.points_b[0], r.normals[0]
@@ -280,6 +299,7 @@ def test_unsupported_shapes_are_reported():
 # ---------------------------------------------------------------------------------------
 # body pairs of the humanoid
 # ---------------------------------------------------------------------------------------
+
 
 def test_adjacency(humanoid):
     assert D.adjacent(humanoid, "upper_body", "l_thigh")  # through the hip's dummy links

@@ -38,18 +38,26 @@ def test_help_format_prints_the_scenario_format(capsys):
     for name, cls in VALIDATORS.items():  # every validator's keys with their defaults
         section = out.split(f"\n  {name}\n", 1)[1].split("\n\n", 1)[0]
         validator = cls()
-        for key in ("min_cop_margin", "max_slip", "sole_height", "grace", "feet") if name == "balance" else \
-                ("max_joint_error", "max_base_error", "max_base_rotation") if name == "tracking" else \
-                ("allowed", "pairs", "min_distance", "max_distance"):
+        for key in (
+            ("min_cop_margin", "max_slip", "sole_height", "grace", "feet")
+            if name == "balance"
+            else ("max_joint_error", "max_base_error", "max_base_rotation")
+            if name == "tracking"
+            else ("allowed", "pairs", "min_distance", "max_distance")
+        ):
             assert f"    {key} = " in section, (name, key)
             if isinstance(getattr(validator, key, None), float):
                 assert f"    {key} = {getattr(validator, key)!r}\n" in section, (name, key)
 
 
 def test_plain_text_reads_roles_as_their_text():
-    assert cli.plain_text(":class:`~actionframes.errors.ScenarioError` and :func:`load <a.load>`, "
-                          ":mod:`actionframes.scenario.definition`, ``x = 1``; format::") == \
-        "ScenarioError and load, actionframes.scenario.definition, x = 1; format:"
+    assert (
+        cli.plain_text(
+            ":class:`~actionframes.errors.ScenarioError` and :func:`load <a.load>`, "
+            ":mod:`actionframes.scenario.definition`, ``x = 1``; format::"
+        )
+        == "ScenarioError and load, actionframes.scenario.definition, x = 1; format:"
+    )
 
 
 def test_run_help_points_to_the_format_and_the_new_options(capsys):

@@ -176,8 +176,10 @@ def test_a_quadruped_crouches_and_shifts_on_its_four_feet():
     balance = result.verdicts[0].figures
     assert balance["feet"] == SOLO_FEET and balance["planted"] == SOLO_FEET and balance["min_cop_margin"] > 0.1
     tasks = result.report["tasks"]
-    assert tasks["trunk_height"]["max_error"] == pytest.approx(0.03, abs=1e-3) and \
-        tasks["trunk_height"]["final_error"] < 1e-3  # it crouched 3 cm
+    assert (
+        tasks["trunk_height"]["max_error"] == pytest.approx(0.03, abs=1e-3)
+        and tasks["trunk_height"]["final_error"] < 1e-3
+    )  # it crouched 3 cm
     assert tasks["balance"]["max_error"] > 0.019 and tasks["balance"]["final_error"] < 1e-3
     base_z = np.array(result.report["series"]["balance"]["base_height"])  # in physics
     assert base_z[0] - base_z.min() == pytest.approx(0.03, abs=2e-3)

@@ -58,7 +58,9 @@ def test_a_full_turn_of_the_base_across_pi(robot):
         ctrl.set_target("turn", (0.0, 0.0, _wrap(start + k * step)))
         rz.append(_base_angles(robot, ctrl.step(0.01).q)[2])
     rz = np.array(rz)
-    np.testing.assert_allclose(np.diff(rz), step, atol=1e-5)  # continuous, never wrapped (the solver's damping lags 5e-6)
+    np.testing.assert_allclose(
+        np.diff(rz), step, atol=1e-5
+    )  # continuous, never wrapped (the solver's damping lags 5e-6)
     for _ in range(5):
         ctrl.step(0.01)
     angles = _base_angles(robot, ctrl.q)
@@ -129,14 +131,15 @@ def test_body_columns_match_finite_differences_on_so3(robot, seed):
         q[robot.joint_index("base_ry")] = math.pi / 2 * (1 if seed == 2 else -1)
     kin = robot.kinematics(q, base_velocity="body")
     base = kin.robot.joint_index("base_rx")
-    np.testing.assert_allclose(kin.joint_axes[base:base + 3], kin.rotation(0).T, atol=1e-15)
+    np.testing.assert_allclose(kin.joint_axes[base : base + 3], kin.rotation(0).T, atol=1e-15)
     for body in ("upper_body", "r_hand", "l_sole", "head"):
         point = rng.normal(scale=0.1, size=3)
-        np.testing.assert_allclose(kin.jacobian(body, point), _fd_body_jacobian(robot, q, body, point), atol=1e-7,
-                                   err_msg=body)
+        np.testing.assert_allclose(
+            kin.jacobian(body, point), _fd_body_jacobian(robot, q, body, point), atol=1e-7, err_msg=body
+        )
     # the other columns and the poses are those of the coordinate convention
     plain = robot.kinematics(q)
-    other = np.r_[0:base, base + 3:robot.dof]
+    other = np.r_[0:base, base + 3 : robot.dof]
     np.testing.assert_array_equal(kin.jacobian("r_hand")[:, other], plain.jacobian("r_hand")[:, other])
     np.testing.assert_array_equal(kin.rotation("r_hand"), plain.rotation("r_hand"))
 
@@ -255,12 +258,14 @@ def test_a_joint_task_on_the_base_angles_is_right_in_the_body_convention(robot, 
     q[robot.joint_index("base_ry")] = 0.7  # tilted: there the angles' rates and ω differ most
     kin = robot.kinematics(q, base_velocity="body")
     v, h = np.random.default_rng(seed).normal(size=robot.dof), 1e-6
-    fd = (task.value(robot.kinematics(robot.integrate(q, h * v)))
-          - task.value(robot.kinematics(robot.integrate(q, -h * v)))) / (2 * h)
+    fd = (
+        task.value(robot.kinematics(robot.integrate(q, h * v)))
+        - task.value(robot.kinematics(robot.integrate(q, -h * v)))
+    ) / (2 * h)
     np.testing.assert_allclose(task.jacobian(kin) @ v, fd, atol=1e-7)
     coordinates = robot.kinematics(q)  # the ∂/∂q convention keeps the plain selection
     d = robot.joint_index("base_rx")
-    assert np.array_equal(task.jacobian(coordinates)[:3, d:d + 3], np.eye(3))
+    assert np.array_equal(task.jacobian(coordinates)[:3, d : d + 3], np.eye(3))
 
 
 def test_a_rest_posture_on_the_base_angles_has_its_gradient_in_body_rates(robot):
@@ -271,15 +276,19 @@ def test_a_rest_posture_on_the_base_angles_has_its_gradient_in_body_rates(robot)
     q = robot.random_configuration(2)
     q[robot.joint_index("base_ry")] = 0.7
     v, h = np.random.default_rng(2).normal(size=robot.dof), 1e-6
-    fd = (c.evaluate(robot.kinematics(robot.integrate(q, h * v))).cost
-          - c.evaluate(robot.kinematics(robot.integrate(q, -h * v))).cost) / (2 * h)
+    fd = (
+        c.evaluate(robot.kinematics(robot.integrate(q, h * v))).cost
+        - c.evaluate(robot.kinematics(robot.integrate(q, -h * v))).cost
+    ) / (2 * h)
     assert c.evaluate(robot.kinematics(q, base_velocity="body")).gradient @ v == pytest.approx(fd, abs=1e-7)
     plain = c.evaluate(robot.kinematics(q)).gradient  # ∂H/∂q in the coordinates' convention
     d = robot.joint_index("base_rx")
-    np.testing.assert_allclose(plain[d:d + 3], q[d:d + 3] - robot.q_home[d:d + 3], atol=1e-15)
+    np.testing.assert_allclose(plain[d : d + 3], q[d : d + 3] - robot.q_home[d : d + 3], atol=1e-15)
 
 
-@pytest.mark.parametrize("angles, match", [([1.0, 2.0], "3 element"), ([0.0, np.nan, 0.0], "finite"), ("x", "3 numbers")])
+@pytest.mark.parametrize(
+    "angles, match", [([1.0, 2.0], "3 element"), ([0.0, np.nan, 0.0], "finite"), ("x", "3 numbers")]
+)
 def test_angle_rates_refuses_bad_angles(angles, match):
     from actionframes.model.base_rotation import angle_rates
 

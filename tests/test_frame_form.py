@@ -28,8 +28,10 @@ class HandsFrame(DerivedFrame):
 
     def __init__(self, robot, *, axes="world", left="l_hand_tip", right="r_hand_tip"):
         super().__init__(robot)
-        self._bodies = [par.body_index(robot, left, "left", "HandsFrame"),
-                        par.body_index(robot, right, "right", "HandsFrame")]
+        self._bodies = [
+            par.body_index(robot, left, "left", "HandsFrame"),
+            par.body_index(robot, right, "right", "HandsFrame"),
+        ]
         self.axes = axes
 
     def form(self):
@@ -89,27 +91,32 @@ def test_a_fixed_object_added_after_the_first_tick_makes_the_compiled_tick_again
     c = _controller(r, True)
     c.step(0.01)
     r.add_object("table", position=(0.6, 0.0, 0.7))  # a body without dofs: the tree changes, q does not
-    c.add_task("table_in_hands", registry.load_task("position")(r, effector="table", reference=HandsFrame(r)),
-               activation=0.0)
+    c.add_task(
+        "table_in_hands", registry.load_task("position")(r, effector="table", reference=HandsFrame(r)), activation=0.0
+    )
     c.step(0.01)
     assert c.compiled
     c2 = _controller(r, False)
     c2.set_q(c.q)
-    c2.add_task("table_in_hands", registry.load_task("position")(r, effector="table", reference=HandsFrame(r)),
-                activation=0.0)
+    c2.add_task(
+        "table_in_hands", registry.load_task("position")(r, effector="table", reference=HandsFrame(r)), activation=0.0
+    )
     assert np.allclose(c.step(0.01).values["table_in_hands"], c2.step(0.01).values["table_in_hands"], atol=1e-12)
 
 
-@pytest.mark.parametrize("fields, match", [
-    (dict(bodies=[], points=np.zeros((0, 3)), weights=[]), "one or more body indices"),
-    (dict(bodies=[1.5], points=[[0, 0, 0]], weights=[1.0]), "body indices"),
-    (dict(bodies=[1, 2], points=[[0, 0, 0]], weights=[0.5, 0.5]), r"shape \(2, 3\)"),
-    (dict(bodies=[1, 2], points=np.zeros((2, 3)), weights=[0.5, 0.6]), "summing to 1"),
-    (dict(bodies=[1, 2], points=np.zeros((2, 3)), weights=[1.5, -0.5]), ">= 0"),
-    (dict(bodies=[1], points=[[np.nan, 0, 0]], weights=[1.0]), "finite"),
-    (dict(bodies=[1], points=[[0, 0, 0]], weights=[1.0], axes="yaw"), "one of world, heading"),
-    (dict(bodies=[1], points=[[0, 0, 0]], weights=[1.0], axes="pair"), "first two bodies"),
-])
+@pytest.mark.parametrize(
+    "fields, match",
+    [
+        (dict(bodies=[], points=np.zeros((0, 3)), weights=[]), "one or more body indices"),
+        (dict(bodies=[1.5], points=[[0, 0, 0]], weights=[1.0]), "body indices"),
+        (dict(bodies=[1, 2], points=[[0, 0, 0]], weights=[0.5, 0.5]), r"shape \(2, 3\)"),
+        (dict(bodies=[1, 2], points=np.zeros((2, 3)), weights=[0.5, 0.6]), "summing to 1"),
+        (dict(bodies=[1, 2], points=np.zeros((2, 3)), weights=[1.5, -0.5]), ">= 0"),
+        (dict(bodies=[1], points=[[np.nan, 0, 0]], weights=[1.0]), "finite"),
+        (dict(bodies=[1], points=[[0, 0, 0]], weights=[1.0], axes="yaw"), "one of world, heading"),
+        (dict(bodies=[1], points=[[0, 0, 0]], weights=[1.0], axes="pair"), "first two bodies"),
+    ],
+)
 def test_a_bad_form_is_refused(fields, match):
     with pytest.raises(ParameterError, match=match):
         FrameForm(**fields)
@@ -128,8 +135,10 @@ def test_a_form_beyond_the_robot_and_frames_without_a_form_are_named(robot):
             return "support"
 
     kin = robot.kinematics(robot.q_home)
-    with pytest.raises(ConfigurationError, match=f"Far: form names body {len(robot.bodies)}; robot 'humanoid' has "
-                       f"{len(robot.bodies)} bodies"):
+    with pytest.raises(
+        ConfigurationError,
+        match=f"Far: form names body {len(robot.bodies)}; robot 'humanoid' has {len(robot.bodies)} bodies",
+    ):
         Far(robot).pose(kin)
     with pytest.raises(NotImplementedError, match="Neither: a DerivedFrame gives its form"):
         Neither(robot).pose(kin)

@@ -17,10 +17,17 @@ from actionframes.testing import check_frame, check_plugin_class
 
 FRAMES = {
     "world": [{}],
-    "body": [{"body": "l_hand"}, {"body": "r_hand_tip", "position": (0.02, -0.01, 0.03), "rpy": (0.4, -0.3, 1.2)},
-             {"body": "upper_body", "rpy": (0.0, 0.0, math.pi)}],
-    "support": [{}, {"left": "l_hand", "right": "r_foot"},
-                {"feet": ["l_hand", "r_foot", "l_sole"], "heading": ["l_hand", "r_foot"]}, {"feet": ["r_hand", "l_foot"]}],
+    "body": [
+        {"body": "l_hand"},
+        {"body": "r_hand_tip", "position": (0.02, -0.01, 0.03), "rpy": (0.4, -0.3, 1.2)},
+        {"body": "upper_body", "rpy": (0.0, 0.0, math.pi)},
+    ],
+    "support": [
+        {},
+        {"left": "l_hand", "right": "r_foot"},
+        {"feet": ["l_hand", "r_foot", "l_sole"], "heading": ["l_hand", "r_foot"]},
+        {"feet": ["r_hand", "l_foot"]},
+    ],
     "gaze": [{}, {"position": (0.06, 0.03, 0.02), "rpy": (0.0, 0.1, 0.0)}],
     "com": [{}, {"root": "l_hip_yaw_link"}],
 }
@@ -30,8 +37,11 @@ def make(robot, name, params):
     return registry.load_frame(name)(robot, **params)
 
 
-@pytest.mark.parametrize("name,params", [(n, p) for n, ps in FRAMES.items() for p in ps],
-                         ids=[f"{n}-{i}" for n, ps in FRAMES.items() for i in range(len(ps))])
+@pytest.mark.parametrize(
+    "name,params",
+    [(n, p) for n, ps in FRAMES.items() for p in ps],
+    ids=[f"{n}-{i}" for n, ps in FRAMES.items() for i in range(len(ps))],
+)
 def test_frame_jacobians_match_finite_differences(robot, name, params):
     frame = make(robot, name, params)
     report = check_frame(frame, robot, configurations=6, seed=11)
@@ -150,12 +160,15 @@ def test_support_heading_across_the_wrap(robot):
         previous = R
 
 
-@pytest.mark.parametrize("params,error,match", [
-    ({"body": "l_hnd"}, UnknownNameError, r"unknown body 'l_hnd' in parameter 'body' of BodyFrame.*'l_hand'"),
-    ({"body": 3.5}, ParameterError, "parameter 'body' must be a body name"),
-    ({"body": "head", "position": (1.0, 2.0)}, ParameterError, "parameter 'position' must have 3"),
-    ({"body": "head", "rpy": (0.0, float("nan"), 0.0)}, ParameterError, "parameter 'rpy' must be finite"),
-])
+@pytest.mark.parametrize(
+    "params,error,match",
+    [
+        ({"body": "l_hnd"}, UnknownNameError, r"unknown body 'l_hnd' in parameter 'body' of BodyFrame.*'l_hand'"),
+        ({"body": 3.5}, ParameterError, "parameter 'body' must be a body name"),
+        ({"body": "head", "position": (1.0, 2.0)}, ParameterError, "parameter 'position' must have 3"),
+        ({"body": "head", "rpy": (0.0, float("nan"), 0.0)}, ParameterError, "parameter 'rpy' must be finite"),
+    ],
+)
 def test_body_frame_bad_parameters(robot, params, error, match):
     with pytest.raises(error, match=match):
         make(robot, "body", params)
@@ -193,16 +206,19 @@ def test_support_frame_on_any_number_of_feet(robot):
     np.testing.assert_allclose(two.pose(kin).p, make(robot, "support", {}).pose(kin).p, atol=1e-15)
 
 
-@pytest.mark.parametrize("params, match", [
-    ({"feet": ["l_sole"]}, "two or more"),
-    ({"feet": "l_sole"}, "must be a list of body names"),
-    ({"feet": ["l_sole", "r_sole", "l_hand"]}, r"heading = \[left, right\]"),
-    ({"feet": ["l_sole", "r_sole", "l_hand"], "heading": ["l_sole", "head"]}, "two different bodies of feet"),
-    ({"feet": ["l_sole", "r_sole"], "heading": ["l_sole", "l_sole"]}, "two different bodies of feet"),
-    ({"feet": ["l_sole", "l_sole"]}, "names a body twice"),
-    ({"feet": ["l_sole", "r_sole"], "left": "l_sole"}, "not both"),
-    ({"heading": ["l_sole", "r_sole"]}, "goes with 'feet"),
-])
+@pytest.mark.parametrize(
+    "params, match",
+    [
+        ({"feet": ["l_sole"]}, "two or more"),
+        ({"feet": "l_sole"}, "must be a list of body names"),
+        ({"feet": ["l_sole", "r_sole", "l_hand"]}, r"heading = \[left, right\]"),
+        ({"feet": ["l_sole", "r_sole", "l_hand"], "heading": ["l_sole", "head"]}, "two different bodies of feet"),
+        ({"feet": ["l_sole", "r_sole"], "heading": ["l_sole", "l_sole"]}, "two different bodies of feet"),
+        ({"feet": ["l_sole", "l_sole"]}, "names a body twice"),
+        ({"feet": ["l_sole", "r_sole"], "left": "l_sole"}, "not both"),
+        ({"heading": ["l_sole", "r_sole"]}, "goes with 'feet"),
+    ],
+)
 def test_support_frame_bad_feet(robot, params, match):
     with pytest.raises(ParameterError, match=match):
         make(robot, "support", params)
@@ -211,8 +227,13 @@ def test_support_frame_bad_feet(robot, params, match):
 # -- resolve_frame ------------------------------------------------------------------------------
 def test_resolve_names(robot):
     names = {s: type(resolve_frame(robot, s)).__name__ for s in ("world", "head", "support", "gaze", "com")}
-    assert names == {"world": "WorldFrame", "head": "BodyFrame", "support": "SupportFrame", "gaze": "GazeFrame",
-                     "com": "ComFrame"}
+    assert names == {
+        "world": "WorldFrame",
+        "head": "BodyFrame",
+        "support": "SupportFrame",
+        "gaze": "GazeFrame",
+        "com": "ComFrame",
+    }
     assert type(resolve_frame(robot, None)).__name__ == "WorldFrame"
     assert resolve_frame(robot, "l_hand").body == "l_hand"
 

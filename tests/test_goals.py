@@ -91,9 +91,9 @@ def test_bad_tolerances_are_named():
     with pytest.raises(ScenarioError, match=r"goals key 'position_tol'.*position_tolerance"):
         stand("", extra="[validators]\ngoals = { position_tol = 0.1 }\n")
     with pytest.raises(ScenarioError, match=r"'cog'\) key 'goal.angle'.*angle_tolerance"):
-        stand('goal = { angle = 0.1 }')
+        stand("goal = { angle = 0.1 }")
     with pytest.raises(ScenarioError, match=r"key 'goal.position_tolerance': must be a number > 0 \[m\]"):
-        stand('goal = { position_tolerance = 0 }')
+        stand("goal = { position_tolerance = 0 }")
     with pytest.raises(ScenarioError, match=r"key 'goal': must be true, false or a table"):
         stand('goal = "yes"')
 
@@ -114,17 +114,19 @@ def test_an_unreachable_com_target_fails_goals_naming_the_task_without_physics(t
 
 
 def test_a_per_task_tolerance_or_goal_false_lets_it_pass():
-    loose = runner.run(stand('target = [0.0, -0.3]\ngoal = { position_tolerance = 1.0 }'), physics=False)
+    loose = runner.run(stand("target = [0.0, -0.3]\ngoal = { position_tolerance = 1.0 }"), physics=False)
     assert [v.name for v in loose.verdicts] == ["goals"]
     assert "cog" not in loose.verdicts[0].figures["failed_tasks"]  # (the feet, dragged along, still fail)
     assert "cog" in loose.verdicts[0].figures["tasks"]
-    off = runner.run(stand('target = [0.0, -0.3]\ngoal = false'), physics=False)
+    off = runner.run(stand("target = [0.0, -0.3]\ngoal = false"), physics=False)
     assert "cog" in off.verdicts[0].figures["not_judged"] and "cog" not in off.verdicts[0].figures["tasks"]
 
 
 def test_scheduled_goals_are_judged_when_due_and_superseded_ones_listed():
-    cog = ('schedule = [{ time = 0.1, target = [0.0, -0.02], duration = 0.3 },'
-           ' { time = 0.5, target = [0.0, -0.03], duration = 0.2 }, { time = 0.8, target = [0.0, -0.01] }]')
+    cog = (
+        "schedule = [{ time = 0.1, target = [0.0, -0.02], duration = 0.3 },"
+        " { time = 0.5, target = [0.0, -0.03], duration = 0.2 }, { time = 0.8, target = [0.0, -0.01] }]"
+    )
     r = runner.run(stand(cog, duration=2.5), physics=False)
     f = r.verdicts[0].figures
     cog_goals = [(j["goal"], round(j["time"], 3)) for j in f["judgements"] if j["task"] == "cog"]
@@ -165,8 +167,10 @@ def test_the_default_acceleration_bound_is_derived_from_the_speed_limits():
     assert default_acceleration_limit(robot) == pytest.approx(4.0 / 0.008)  # its slowest joint: 4 rad/s
     built = sc.build(stand(""))
     assert built.controller.solver.acceleration_limit == pytest.approx(500.0)  # a scenario's controller
-    assert sc.build(stand("", extra="[solver]\nacceleration_limit = 800.0\n")).controller.solver.acceleration_limit \
+    assert (
+        sc.build(stand("", extra="[solver]\nacceleration_limit = 800.0\n")).controller.solver.acceleration_limit
         == 800.0
+    )
     assert Solver(robot).acceleration_limit is None  # the solver alone keeps its plain steps
 
 
@@ -235,8 +239,11 @@ def _unreachable_hand(controller):
     controller.add_task("com", ComTask(robot, components="xy", reference="support"))
     controller.add_task("hand", PositionTask(robot, effector="r_hand_tip"), target=(0.35, -0.6, 1.2), priority=1)
     controller.add_criterion(JointLimits(robot), alpha=1.0)
-    legs = [j.index for j in robot.joints if j.controlled and not j.virtual
-            and any(k in j.name for k in ("hip", "knee", "ankle"))]
+    legs = [
+        j.index
+        for j in robot.joints
+        if j.controlled and not j.virtual and any(k in j.name for k in ("hip", "knee", "ankle"))
+    ]
     qd = np.array([controller.step(0.001).qd[legs].copy() for _ in range(3000)])
     acc = np.abs(np.diff(qd, axis=0)) / 0.001
     return acc.max(), acc[-1000:].mean()  # [rad/s²]: the peak, and the mean over the last second
@@ -245,8 +252,9 @@ def _unreachable_hand(controller):
 def test_an_unreachable_hand_at_priority_1_no_longer_whips_the_legs():
     """Feet and COM at priority 0, the hand at priority 1 sent out of reach, 1 kHz."""
     robot = actionframes.load_robot("humanoid")
-    peak, late = _unreachable_hand(Controller(robot, solver=Solver(robot,
-                                                                   acceleration_limit=default_acceleration_limit(robot))))
+    peak, late = _unreachable_hand(
+        Controller(robot, solver=Solver(robot, acceleration_limit=default_acceleration_limit(robot)))
+    )
     robot = actionframes.load_robot("humanoid")
     peak_free, late_free = _unreachable_hand(Controller(robot, solver=Solver(robot)))
     assert peak_free > 5000.0 and late_free > 1000.0  # without a bound: 1.2e4 peak, 1.9e3 mean
@@ -297,6 +305,7 @@ def test_an_unreachable_hand_keeps_the_humanoid_balanced_in_physics_and_fails_it
     assert verdicts["tracking"].passed, verdicts["tracking"].failures
     assert not verdicts["goals"].passed and any("'hand'" in f for f in verdicts["goals"].failures)
     assert not any("'balance'" in f or "_foot'" in f for f in verdicts["goals"].failures)
-    whip = runner.run(sc.parse(UNREACHABLE.format(solver="[solver]\nacceleration_limit = 1e9",
-                                                  trajectory='trajectory = "step"')))
+    whip = runner.run(
+        sc.parse(UNREACHABLE.format(solver="[solver]\nacceleration_limit = 1e9", trajectory='trajectory = "step"'))
+    )
     assert not {v.name: v for v in whip.verdicts}["balance"].passed

@@ -34,7 +34,7 @@ def test_a_criterion_made_before_an_object_was_added(name):
     robot.add_object("ball", [Collision(Sphere(0.05))], position=(0.4, -0.2, 1.0), free=True)
     after = crit.evaluate(robot.kinematics(robot.q_home))
     assert after.gradient.shape == (robot.dof,) == (before.gradient.size + 6,)
-    np.testing.assert_allclose(after.gradient[:before.gradient.size], before.gradient, atol=1e-12)
+    np.testing.assert_allclose(after.gradient[: before.gradient.size], before.gradient, atol=1e-12)
     assert after.cost == pytest.approx(before.cost)
 
 
@@ -52,11 +52,16 @@ def test_a_controller_keeps_running_when_the_robot_grows():
     dof = robot.dof
     robot.add_object("ball", [Collision(Sphere(0.05))], position=(0.4, -0.2, 1.0), free=True)
     c.set_object_pose("ball", (0.45, -0.2, 1.0))
-    c.add_task("gaze", PositionTask(robot, effector="ball", reference="gaze", components="yz"), target=(0.0, 0.0),
-               trajectory="attractor", priority=1)
+    c.add_task(
+        "gaze",
+        PositionTask(robot, effector="ball", reference="gaze", components="yz"),
+        target=(0.0, 0.0),
+        trajectory="attractor",
+        priority=1,
+    )
     rec = c.run(1.0, DT)
     assert rec.q.shape[1] == robot.dof == dof + 6
     assert np.all(np.isfinite(rec.q))
-    np.testing.assert_allclose(rec.q[-1, dof:dof + 3], (0.45, -0.2, 1.0))  # the object stays where it was put
+    np.testing.assert_allclose(rec.q[-1, dof : dof + 3], (0.45, -0.2, 1.0))  # the object stays where it was put
     assert rec.results[-1].goal_error("hand") < 0.05
     assert np.abs(rec.results[-1].errors["l_foot"]).max() < 1e-3

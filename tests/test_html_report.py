@@ -60,7 +60,7 @@ tracking = { max_joint_error = 100.0, max_base_error = 100.0, max_base_rotation 
 
 
 def hex_rgb(colour: str) -> np.ndarray:
-    return np.array([int(colour[k:k + 2], 16) for k in (1, 3, 5)])
+    return np.array([int(colour[k : k + 2], 16) for k in (1, 3, 5)])
 
 
 def pixels_like(image: np.ndarray, colour: str, tol: int = 4) -> int:
@@ -73,8 +73,18 @@ def limp_run(tmp_path_factory):
     scenario = folder / "limp.toml"
     scenario.write_text(textwrap.dedent(LIMP), encoding="utf-8")
     outputs = {"html": folder / "limp.html", "gif": folder / "limp.gif", "png": folder / "limp.png"}
-    argv = ["run", str(scenario), "--html", str(outputs["html"]), "--render", str(outputs["gif"]),
-            "--render", str(outputs["png"]), "--frames", "3"]
+    argv = [
+        "run",
+        str(scenario),
+        "--html",
+        str(outputs["html"]),
+        "--render",
+        str(outputs["gif"]),
+        "--render",
+        str(outputs["png"]),
+        "--frames",
+        "3",
+    ]
     code = cli.main(argv)
     return code, outputs
 
@@ -116,8 +126,9 @@ def test_render_names_an_unknown_picture_type(tmp_path, capsys):
 
 
 def test_svg_plot_draws_each_series_with_a_legend():
-    svg = html_report.svg_plot({"a": ([0, 1, 2], [1.0, 0.1, 0.01]), "b": ([0, 1], [float("nan"), 1.0])},
-                               title="errors", ylabel="[m]", log=True)
+    svg = html_report.svg_plot(
+        {"a": ([0, 1, 2], [1.0, 0.1, 0.01]), "b": ([0, 1], [float("nan"), 1.0])}, title="errors", ylabel="[m]", log=True
+    )
     assert svg.count("<polyline") == 2 and ">a</text>" in svg and ">b</text>" in svg
     assert html_report.svg_plot({"empty": ([], [])}, title="x", ylabel="y") == ""
 
@@ -127,12 +138,25 @@ def chromium() -> str | None:
 
 
 def browser(*args: str, profile) -> subprocess.CompletedProcess:
-    return subprocess.run([chromium(), "--headless", "--no-sandbox", "--disable-gpu", "--hide-scrollbars",
-                           f"--user-data-dir={profile}", *args], capture_output=True, timeout=120, check=False)
+    return subprocess.run(
+        [
+            chromium(),
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--hide-scrollbars",
+            f"--user-data-dir={profile}",
+            *args,
+        ],
+        capture_output=True,
+        timeout=120,
+        check=False,
+    )
 
 
-@pytest.mark.skipif(chromium() is None and not os.environ.get("CI"),
-                    reason="chromium is not installed (CI installs it)")
+@pytest.mark.skipif(
+    chromium() is None and not os.environ.get("CI"), reason="chromium is not installed (CI installs it)"
+)
 def test_the_report_opens_offline_in_headless_chromium(limp_run, tmp_path):
     assert chromium() is not None, "CI is set but chromium is missing: .ci/run installs it"
     _, outputs = limp_run

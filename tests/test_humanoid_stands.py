@@ -85,9 +85,7 @@ def simulate(time_step: float, motors: bool) -> Outcome:
             )
 
         def base_height_and_tilt() -> tuple[float, float]:
-            com_position, orientation = pb.getBasePositionAndOrientation(
-                body, physicsClientId=client
-            )
+            com_position, orientation = pb.getBasePositionAndOrientation(body, physicsClientId=client)
             inertial_offset = pb.getDynamicsInfo(body, -1, physicsClientId=client)[3]
             rotation = np.array(pb.getMatrixFromQuaternion(orientation)).reshape(3, 3)
             height = com_position[2] - (rotation @ inertial_offset)[2]  # link frame origin
@@ -98,8 +96,7 @@ def simulate(time_step: float, motors: bool) -> Outcome:
             pb.stepSimulation(physicsClientId=client)
         height, tilt = base_height_and_tilt()
         on_floor = tuple(
-            bool(pb.getContactPoints(body, plane, links[foot], -1, physicsClientId=client))
-            for foot in FEET
+            bool(pb.getContactPoints(body, plane, links[foot], -1, physicsClientId=client)) for foot in FEET
         )
         return Outcome(height - start_height, tilt, on_floor)
     finally:

@@ -39,7 +39,7 @@ def _targets(name: str, path: Path, node: ast.Import | ast.ImportFrom, known: di
     base = node.module or ""
     if node.level:
         package = name.split(".") if path.name == "__init__.py" else name.split(".")[:-1]
-        package = package[:len(package) - (node.level - 1)]
+        package = package[: len(package) - (node.level - 1)]
         base = ".".join(package + ([node.module] if node.module else []))
     return [f"{base}.{a.name}" if f"{base}.{a.name}" in known else base for a in node.names]
 

@@ -20,13 +20,15 @@ BAD = "<inertia ixx='0.001' iyy='0.001' izz='0.01' ixy='0' ixz='0' iyz='0'/>"  #
 
 
 def arm(inertia: str, child_joint: str = "revolute") -> str:
-    return ("<robot name='arm'><link name='base'><inertial><mass value='5'/>"
-            "<inertia ixx='0.1' iyy='0.1' izz='0.1' ixy='0' ixz='0' iyz='0'/></inertial></link>"
-            "<link name='upper'><inertial><origin xyz='0 0 0.2' rpy='0.3 0 0'/><mass value='2'/>"
-            f"{inertia}</inertial><collision><origin xyz='0 0 0.2'/><geometry><box size='0.1 0.2 0.4'/></geometry>"
-            "</collision></link>"
-            f"<joint name='shoulder' type='{child_joint}'><parent link='base'/><child link='upper'/>"
-            "<axis xyz='0 1 0'/><limit lower='-2' upper='2' effort='50' velocity='2'/></joint></robot>")
+    return (
+        "<robot name='arm'><link name='base'><inertial><mass value='5'/>"
+        "<inertia ixx='0.1' iyy='0.1' izz='0.1' ixy='0' ixz='0' iyz='0'/></inertial></link>"
+        "<link name='upper'><inertial><origin xyz='0 0 0.2' rpy='0.3 0 0'/><mass value='2'/>"
+        f"{inertia}</inertial><collision><origin xyz='0 0 0.2'/><geometry><box size='0.1 0.2 0.4'/></geometry>"
+        "</collision></link>"
+        f"<joint name='shoulder' type='{child_joint}'><parent link='base'/><child link='upper'/>"
+        "<axis xyz='0 1 0'/><limit lower='-2' upper='2' effort='50' velocity='2'/></joint></robot>"
+    )
 
 
 def load(tmp_path, text: str, **kwargs) -> Robot:
@@ -37,16 +39,19 @@ def load(tmp_path, text: str, **kwargs) -> Robot:
         return Robot.from_urdf(path, **kwargs)
 
 
-@pytest.mark.parametrize("inertia, reason", [
-    (BAD, "triangle inequality"),
-    ("<inertia ixx='-0.01' iyy='0.02' izz='0.02' ixy='0' ixz='0' iyz='0'/>", "negative principal moment"),
-    ("<inertia ixx='0' iyy='0' izz='0' ixy='0' ixz='0' iyz='0'/>", "no rotational inertia for its mass"),
-    ("<inertia ixx='1e-9' iyy='1e-9' izz='1e-9' ixy='0' ixz='0' iyz='0'/>", "next to no rotational inertia"),
-])
+@pytest.mark.parametrize(
+    "inertia, reason",
+    [
+        (BAD, "triangle inequality"),
+        ("<inertia ixx='-0.01' iyy='0.02' izz='0.02' ixy='0' ixz='0' iyz='0'/>", "negative principal moment"),
+        ("<inertia ixx='0' iyy='0' izz='0' ixy='0' ixz='0' iyz='0'/>", "no rotational inertia for its mass"),
+        ("<inertia ixx='1e-9' iyy='1e-9' izz='1e-9' ixy='0' ixz='0' iyz='0'/>", "next to no rotational inertia"),
+    ],
+)
 def test_a_link_pybullet_would_zero_gets_the_inertia_of_its_box(tmp_path, capfd, inertia, reason):
     robot = load(tmp_path, arm(inertia))
     m = 2.0
-    box = np.sort(m / 12 * np.array([0.2 ** 2 + 0.4 ** 2, 0.1 ** 2 + 0.4 ** 2, 0.1 ** 2 + 0.2 ** 2]))
+    box = np.sort(m / 12 * np.array([0.2**2 + 0.4**2, 0.1**2 + 0.4**2, 0.1**2 + 0.2**2]))
     with Simulation(robot, floor=False) as sim:
         (repair,) = sim.inertia_repairs
         assert repair.link == "upper" and reason in repair.reason and repair.source == "collision geometry"
@@ -61,8 +66,9 @@ def test_a_link_pybullet_would_zero_gets_the_inertia_of_its_box(tmp_path, capfd,
     capfd.readouterr()
     client = pb.connect(pb.DIRECT)
     try:
-        uid = pb.loadURDF(str(tmp_path / "arm.urdf"), useFixedBase=True, flags=pb.URDF_USE_INERTIA_FROM_FILE,
-                          physicsClientId=client)
+        uid = pb.loadURDF(
+            str(tmp_path / "arm.urdf"), useFixedBase=True, flags=pb.URDF_USE_INERTIA_FROM_FILE, physicsClientId=client
+        )
         moments = pb.getDynamicsInfo(uid, 0, physicsClientId=client)[2]
     finally:
         pb.disconnect(client)
@@ -73,9 +79,12 @@ def test_a_link_pybullet_would_zero_gets_the_inertia_of_its_box(tmp_path, capfd,
 
 def test_strict_refuses_naming_the_links(tmp_path):
     robot = load(tmp_path, arm(BAD))
-    with pytest.raises(URDFError, match=r"arm.urdf: PyBullet cannot simulate the inertia of 1 link\(s\) as written: "
-                                        r"'upper' \(2 kg\): principal moments violating the triangle inequality.*"
-                                        r"inertia = \"repair\""):
+    with pytest.raises(
+        URDFError,
+        match=r"arm.urdf: PyBullet cannot simulate the inertia of 1 link\(s\) as written: "
+        r"'upper' \(2 kg\): principal moments violating the triangle inequality.*"
+        r"inertia = \"repair\"",
+    ):
         Simulation(robot, floor=False, inertia="strict")
     with pytest.raises(Exception, match=r"inertia must be one of 'repair', 'strict', got 'fix'"):
         Simulation(robot, floor=False, inertia="fix")
@@ -90,8 +99,10 @@ def test_pybullets_warnings_become_messages_not_terminal_noise(tmp_path, capfd):
     capfd.readouterr()
     with Simulation(robot, floor=False) as sim:
         assert sim.inertia_repairs == ()
-        assert any(line.startswith("b3Warning: Bad inertia tensor properties, setting inertia to zero for link: upper")
-                   for line in sim.pybullet_messages), sim.pybullet_messages
+        assert any(
+            line.startswith("b3Warning: Bad inertia tensor properties, setting inertia to zero for link: upper")
+            for line in sim.pybullet_messages
+        ), sim.pybullet_messages
     printed = capfd.readouterr()
     assert "Bad inertia" not in printed.out + printed.err
 

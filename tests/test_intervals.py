@@ -72,13 +72,16 @@ def test_interval_targets_in_set_target_and_as_bounds(robot):
     assert c.interval("com") is None
 
 
-@pytest.mark.parametrize("target, match", [
-    (([0.1, -0.1], 0.0), "lo <= hi"),
-    (([0.0, np.inf], 0.0), "finite"),
-    (([0.0, 0.1, 0.2], 0.0), "component 'x'"),
-    (([0.0, 0.1],), "2 element"),
-    (np.zeros((2, 3)), "shape"),
-])
+@pytest.mark.parametrize(
+    "target, match",
+    [
+        (([0.1, -0.1], 0.0), "lo <= hi"),
+        (([0.0, np.inf], 0.0), "finite"),
+        (([0.0, 0.1, 0.2], 0.0), "component 'x'"),
+        (([0.0, 0.1],), "2 element"),
+        (np.zeros((2, 3)), "shape"),
+    ],
+)
 def test_bad_intervals_are_refused(robot, target, match):
     c = Controller(robot)
     with pytest.raises(ParameterError, match=match):

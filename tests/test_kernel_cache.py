@@ -14,7 +14,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 #: A kernel file added to each copy: a kernel calling a kernel of another file, so that a
 #: stale cache would show (numba stamps a kernel with its own file only).
-PROBE = '''
+PROBE = """
 import numpy as np
 from numba import njit
 
@@ -29,10 +29,10 @@ def probe(e):
     R = np.empty((3, 3))
     matrix_from_euler(e, 0, R)
     return R
-'''
+"""
 
 #: Run in each copy: how many of the package's kernels compiled, and the probe's result.
-RUN = '''
+RUN = """
 import numpy as np
 from numba.core import event
 
@@ -57,7 +57,7 @@ R = probe(np.array([0.1, 0.2, 0.3]))
 print(actionframes.__file__)
 print(len(compiled))
 print(repr(R.tolist()))
-'''
+"""
 
 
 def _install(where: Path) -> Path:
@@ -70,8 +70,14 @@ def _install(where: Path) -> Path:
 
 
 def _run(site: Path, env: dict) -> tuple[str, int, str]:
-    proc = subprocess.run([sys.executable, "-c", RUN], cwd=site, env={**env, "PYTHONPATH": str(site)},
-                          capture_output=True, text=True, timeout=600)
+    proc = subprocess.run(
+        [sys.executable, "-c", RUN],
+        cwd=site,
+        env={**env, "PYTHONPATH": str(site)},
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     assert proc.returncode == 0, proc.stderr
     path, count, result = proc.stdout.split("\n")[:3]
     return path, int(count), result
@@ -80,8 +86,11 @@ def _run(site: Path, env: dict) -> tuple[str, int, str]:
 @pytest.fixture
 def clean_env(tmp_path):
     """No cache settings of the caller's (the test suite's own NUMBA_CACHE_DIR, locators)."""
-    env = {k: v for k, v in os.environ.items()
-           if k not in ("NUMBA_CACHE_DIR", "NUMBA_CACHE_LOCATOR_CLASSES", "ACTIONFRAMES_KERNEL_CACHE")}
+    env = {
+        k: v
+        for k, v in os.environ.items()
+        if k not in ("NUMBA_CACHE_DIR", "NUMBA_CACHE_LOCATOR_CLASSES", "ACTIONFRAMES_KERNEL_CACHE")
+    }
     env["XDG_CACHE_HOME"] = str(tmp_path / "user-cache")
     return env
 
@@ -120,11 +129,23 @@ def test_an_unwritable_kernel_folder_warns_once_and_falls_back_to_a_temporary_on
     blocker.write_text("")
     scratch = tmp_path / "tmp"
     scratch.mkdir()
-    env = {**clean_env, "ACTIONFRAMES_KERNEL_CACHE": str(blocker / "kernels"), "NUMBA_CACHE_DIR": str(blocker / "nb"),
-           "XDG_CACHE_HOME": str(blocker / "cache"), "HOME": str(blocker / "home"), "TMPDIR": str(scratch)}
+    env = {
+        **clean_env,
+        "ACTIONFRAMES_KERNEL_CACHE": str(blocker / "kernels"),
+        "NUMBA_CACHE_DIR": str(blocker / "nb"),
+        "XDG_CACHE_HOME": str(blocker / "cache"),
+        "HOME": str(blocker / "home"),
+        "TMPDIR": str(scratch),
+    }
     site = _install(tmp_path / "venv")
-    proc = subprocess.run([sys.executable, "-W", "always", "-c", RUN], cwd=site, env={**env, "PYTHONPATH": str(site)},
-                          capture_output=True, text=True, timeout=600)
+    proc = subprocess.run(
+        [sys.executable, "-W", "always", "-c", RUN],
+        cwd=site,
+        env={**env, "PYTHONPATH": str(site)},
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     assert proc.returncode == 0, proc.stderr
     assert proc.stderr.count("KernelCacheWarning") == 1, proc.stderr
     assert f"ACTIONFRAMES_KERNEL_CACHE={str(blocker / 'kernels')!r}" in proc.stderr
@@ -133,7 +154,7 @@ def test_an_unwritable_kernel_folder_warns_once_and_falls_back_to_a_temporary_on
 
 #: The demo's controller (two priority levels, the compiled tick) for 40 ticks without
 #: physics: every q, to the last bit.
-TICKS = '''
+TICKS = """
 from importlib import resources
 
 from actionframes.scenario.definition import build, load
@@ -146,7 +167,7 @@ for _ in range(40):
     result = controller.step(1.0 / scenario.simulation.control_rate)
     bits.extend(float(v).hex() for v in result.q)
 print(" ".join(bits))
-'''
+"""
 
 
 @pytest.mark.slow
@@ -231,7 +252,7 @@ def test_the_second_process_is_started_once_only_when_the_tick_is_not_cached(mon
     monkeypatch.delenv(_compile_ahead.ENV_SWITCH)
     assert _compile_ahead.start() is not None
     assert _compile_ahead.start() is None  # once per process
-    (args, env), = started
+    ((args, env),) = started
     assert args[1:] == ["-m", "actionframes.control.compile_ahead"] and env[_compile_ahead.ENV_SWITCH] == "0"
 
 

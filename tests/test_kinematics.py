@@ -96,8 +96,9 @@ def test_jacobians_match_finite_differences(pair, seed):
     kin = robot.kinematics(q)
     for body in robot.body_names[:: max(1, len(robot.bodies) // 8)] + [robot.body_names[-1]]:
         point = rng.normal(scale=0.1, size=3)
-        np.testing.assert_allclose(kin.jacobian(body, point), _fd_jacobian(robot, q, body, point), atol=1e-7,
-                                   err_msg=body)
+        np.testing.assert_allclose(
+            kin.jacobian(body, point), _fd_jacobian(robot, q, body, point), atol=1e-7, err_msg=body
+        )
 
 
 @pytest.mark.parametrize("seed", SEEDS)
@@ -189,11 +190,14 @@ def test_a_boolean_is_not_a_body(humanoid_kin):
 
 
 @pytest.mark.parametrize("method", ["jacobian", "position", "translational_jacobian"])
-@pytest.mark.parametrize(("point", "message"), [
-    ([np.nan, 0.0, 0.0], "parameter 'point' must be finite"),
-    ([0.1, 0.2], r"parameter 'point' must have 3 element\(s\), got 2"),
-    ("abc", "parameter 'point' must be 3 numbers"),
-])
+@pytest.mark.parametrize(
+    ("point", "message"),
+    [
+        ([np.nan, 0.0, 0.0], "parameter 'point' must be finite"),
+        ([0.1, 0.2], r"parameter 'point' must have 3 element\(s\), got 2"),
+        ("abc", "parameter 'point' must be 3 numbers"),
+    ],
+)
 def test_a_bad_point_names_the_point(humanoid_kin, method, point, message):
     from actionframes.errors import ParameterError
 
@@ -208,14 +212,17 @@ def test_a_bad_world_point_names_point_w(humanoid_kin):
         humanoid_kin.jacobian_world_point("r_hand", [1.0, 2.0])
 
 
-@pytest.mark.parametrize(("bodies", "points", "message"), [
-    ([0, 1, 2], np.zeros((2, 3)), r"must have shape \(3, 3\), one point per body, got \(2, 3\)"),
-    ([-1], np.zeros((1, 3)), r"body indices must lie in \[0, 34\)"),
-    ([34], np.zeros((1, 3)), r"body indices must lie in \[0, 34\)"),
-    ([1], np.zeros(4), r"must have shape \(1, 3\)"),
-    ([1], [[np.inf, 0.0, 0.0]], "must be finite"),
-    ([0.5], np.zeros((1, 3)), "must be a sequence of body indices"),
-])
+@pytest.mark.parametrize(
+    ("bodies", "points", "message"),
+    [
+        ([0, 1, 2], np.zeros((2, 3)), r"must have shape \(3, 3\), one point per body, got \(2, 3\)"),
+        ([-1], np.zeros((1, 3)), r"body indices must lie in \[0, 34\)"),
+        ([34], np.zeros((1, 3)), r"body indices must lie in \[0, 34\)"),
+        ([1], np.zeros(4), r"must have shape \(1, 3\)"),
+        ([1], [[np.inf, 0.0, 0.0]], "must be finite"),
+        ([0.5], np.zeros((1, 3)), "must be a sequence of body indices"),
+    ],
+)
 def test_points_jacobians_checks_what_its_kernel_does_not(humanoid_kin, bodies, points, message):
     """The kernel indexes without bounds checks: a negative body index corrupted memory."""
     from actionframes.errors import ParameterError

@@ -17,8 +17,17 @@ ROOT = Path(__file__).resolve().parent.parent
 #: Bottom first: each layer's name in docs/design.md and the modules it holds (a name
 #: holds itself and every module below it; the longest matching name decides).
 LAYERS: list[tuple[str, tuple[str, ...]]] = [
-    ("foundation", ("actionframes.errors", "actionframes.parameters", "actionframes.spatial",
-                    "actionframes._rotation_kernels", "actionframes.registry", "actionframes._jit")),
+    (
+        "foundation",
+        (
+            "actionframes.errors",
+            "actionframes.parameters",
+            "actionframes.spatial",
+            "actionframes._rotation_kernels",
+            "actionframes.registry",
+            "actionframes._jit",
+        ),
+    ),
     ("model", ("actionframes.model",)),
     ("robots", ("actionframes.robots",)),
     ("collision", ("actionframes.collision",)),
@@ -81,4 +90,5 @@ def test_the_design_documents_diagram_lists_these_layers_in_this_order():
     diagram = text.split("<!-- layers -->")[1]
     named = re.findall(r"^\|\s*`(\w+)`\s*\|", diagram, flags=re.M)
     assert named == [name for name, _ in reversed(LAYERS)], (
-        "docs/design.md's layer diagram (top first) must list: " + ", ".join(n for n, _ in reversed(LAYERS)))
+        "docs/design.md's layer diagram (top first) must list: " + ", ".join(n for n, _ in reversed(LAYERS))
+    )

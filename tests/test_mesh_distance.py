@@ -42,8 +42,12 @@ def test_hull_of_a_box_matches_the_exact_box(other):
         ha, hb = rng.uniform(0.02, 0.2, 3), rng.uniform(0.02, 0.2, 3)
         Ra, Rb = Rotation.random(2, random_state=int(rng.integers(1 << 31))).as_matrix()
         pa, pb_ = rng.uniform(-0.05, 0.05, 3), rng.uniform(-0.3, 0.3, 3)
-        shape_b = {"box": Box(tuple(2 * hb)), "sphere": Sphere(hb[0]), "capsule": Capsule(hb[0], 2 * hb[1]),
-                   "box as hull": Box(tuple(2 * hb))}[other]
+        shape_b = {
+            "box": Box(tuple(2 * hb)),
+            "sphere": Sphere(hb[0]),
+            "capsule": Capsule(hb[0], 2 * hb[1]),
+            "box as hull": Box(tuple(2 * hb)),
+        }[other]
         exact = D.closest_points(Box(tuple(2 * ha)), (Ra, pa), shape_b, (Rb, pb_))
         hull_b = ConvexMesh(box_corners(hb)) if other == "box as hull" else shape_b
         got = D.closest_points(ConvexMesh(box_corners(ha)), (Ra, pa), hull_b, (Rb, pb_))
@@ -118,16 +122,22 @@ class BulletShapes:
             for col in body.collisions:
                 s = col.shape
                 if isinstance(s, Mesh):
-                    shape = pb.createCollisionShape(pb.GEOM_MESH, fileName=mesh_file(robot, s.filename),
-                                                    meshScale=list(map(float, s.scale)), physicsClientId=self.c)
+                    shape = pb.createCollisionShape(
+                        pb.GEOM_MESH,
+                        fileName=mesh_file(robot, s.filename),
+                        meshScale=list(map(float, s.scale)),
+                        physicsClientId=self.c,
+                    )
                 elif isinstance(s, Sphere):
                     shape = pb.createCollisionShape(pb.GEOM_SPHERE, radius=s.radius, physicsClientId=self.c)
                 elif isinstance(s, Cylinder):
-                    shape = pb.createCollisionShape(pb.GEOM_CYLINDER, radius=s.radius, height=s.length,
-                                                    physicsClientId=self.c)
+                    shape = pb.createCollisionShape(
+                        pb.GEOM_CYLINDER, radius=s.radius, height=s.length, physicsClientId=self.c
+                    )
                 elif isinstance(s, Box):
-                    shape = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=[0.5 * x for x in s.size],
-                                                    physicsClientId=self.c)
+                    shape = pb.createCollisionShape(
+                        pb.GEOM_BOX, halfExtents=[0.5 * x for x in s.size], physicsClientId=self.c
+                    )
                 else:
                     raise AssertionError(s)
                 b = pb.createMultiBody(0, shape, physicsClientId=self.c)
@@ -139,12 +149,17 @@ class BulletShapes:
         for link, items in self.bodies.items():
             R, p = self.model.link_frame(link)
             for b, col in items:
-                pb.resetBasePositionAndOrientation(b, (p + R @ col.p).tolist(),
-                                                   matrix_to_quaternion(R @ col.R).tolist(), physicsClientId=self.c)
+                pb.resetBasePositionAndOrientation(
+                    b, (p + R @ col.p).tolist(), matrix_to_quaternion(R @ col.R).tolist(), physicsClientId=self.c
+                )
 
     def distance(self, a, b):
-        return min(r[8] for x, _ in self.bodies[a] for y, _ in self.bodies[b]
-                   for r in pb.getClosestPoints(x, y, 10.0, physicsClientId=self.c))
+        return min(
+            r[8]
+            for x, _ in self.bodies[a]
+            for y, _ in self.bodies[b]
+            for r in pb.getClosestPoints(x, y, 10.0, physicsClientId=self.c)
+        )
 
     def close(self):
         self.model.close()
@@ -152,7 +167,7 @@ class BulletShapes:
 
 def non_adjacent_pairs(robot):
     names = D.collision_bodies(robot)
-    return [(a, b) for i, a in enumerate(names) for b in names[i + 1:] if not D.adjacent(robot, a, b)]
+    return [(a, b) for i, a in enumerate(names) for b in names[i + 1 :] if not D.adjacent(robot, a, b)]
 
 
 def compare_with_pybullet(robot, pairs, configurations, seed):
@@ -192,9 +207,10 @@ def test_g1_mesh_distances_agree_with_pybullet(g1):
     """The G1's arms against its torso, pelvis and legs, and leg against leg (STL hulls,
     cylinders and the feet's spheres), at 100 random configurations."""
     arms = [b for b in D.collision_bodies(g1) if "shoulder" in b or "elbow" in b or "wrist" in b]
-    legs = {side: [b for b in D.collision_bodies(g1) if b.startswith(side) and ("hip" in b or "knee" in b
-                                                                                 or "ankle" in b)]
-            for side in ("left", "right")}
+    legs = {
+        side: [b for b in D.collision_bodies(g1) if b.startswith(side) and ("hip" in b or "knee" in b or "ankle" in b)]
+        for side in ("left", "right")
+    }
     body = ["torso_link", "pelvis_contour_link", "head_link", *legs["left"], *legs["right"]]
     pairs = D.pairs_between(g1, [arms, body]) + D.pairs_between(g1, [legs["left"], legs["right"]])
     assert len(pairs) >= 150
@@ -220,8 +236,12 @@ def test_hill_climbing_finds_the_same_support_as_every_vertex(panda, g1):
                     for cb in robot.body(b).collisions:
                         sa = body_hull(robot, a, ca.shape) if isinstance(ca.shape, Mesh) else ca.shape
                         sb = body_hull(robot, b, cb.shape) if isinstance(cb.shape, Mesh) else cb.shape
-                        r = D.closest_points(Collision(sa, ca.R, ca.p), (kin.rotation(a), kin.position(a)),
-                                             Collision(sb, cb.R, cb.p), (kin.rotation(b), kin.position(b)))
+                        r = D.closest_points(
+                            Collision(sa, ca.R, ca.p),
+                            (kin.rotation(a), kin.position(a)),
+                            Collision(sb, cb.R, cb.p),
+                            (kin.rotation(b), kin.position(b)),
+                        )
                         best = min(best, r.distance)
                 assert got.distances[i] == pytest.approx(best, abs=1e-9), (a, b)
 
@@ -276,8 +296,9 @@ def test_penetration_depth_is_the_nearest_facet_of_the_minkowski_difference(pand
             checked += 1
 
 
-@pytest.mark.parametrize("centre", [(0.1, 0, 0), (0.1, 0.1, 0.1), (0.1, 0.05, 0), (0, 0, 0), (0.2, 0, 0),
-                                    (0.2, 0.2, 0.2), (0.2, 0.05, 0.03)])
+@pytest.mark.parametrize(
+    "centre", [(0.1, 0, 0), (0.1, 0.1, 0.1), (0.1, 0.05, 0), (0, 0, 0), (0.2, 0, 0), (0.2, 0.2, 0.2), (0.2, 0.05, 0.03)]
+)
 def test_touching_and_degenerate_hull_contacts(centre):
     """Sphere centres on a face, an edge, a corner or at the centre of a cube hull, and cube
     hulls touching face to face or corner to corner (GJK ends on a face, edge or vertex of

@@ -28,13 +28,16 @@ def _dae(tmp_path, name: str, asset: str):
     return path
 
 
-@pytest.mark.parametrize("up, unit, low, high", [
-    ("Z_UP", "1", (0, 0, 0), (1, 2, 3)),
-    ("Y_UP", "1", (0, -3, 0), (1, 0, 2)),  # (x, y, z) → (x, −z, y)
-    ("X_UP", "1", (-2, -3, 0), (0, 0, 1)),  # (x, y, z) → (−y, −z, x)
-    ("Z_UP", "0.001", (0, 0, 0), (1e-3, 2e-3, 3e-3)),  # millimetres
-    ("Y_UP", "0.01", (0, -3e-2, 0), (1e-2, 0, 2e-2)),
-])
+@pytest.mark.parametrize(
+    "up, unit, low, high",
+    [
+        ("Z_UP", "1", (0, 0, 0), (1, 2, 3)),
+        ("Y_UP", "1", (0, -3, 0), (1, 0, 2)),  # (x, y, z) → (x, −z, y)
+        ("X_UP", "1", (-2, -3, 0), (0, 0, 1)),  # (x, y, z) → (−y, −z, x)
+        ("Z_UP", "0.001", (0, 0, 0), (1e-3, 2e-3, 3e-3)),  # millimetres
+        ("Y_UP", "0.01", (0, -3e-2, 0), (1e-2, 0, 2e-2)),
+    ],
+)
 def test_collada_up_axis_and_unit_are_applied(tmp_path, up, unit, low, high):
     path = _dae(tmp_path, f"box_{up}_{unit}.dae", f"<unit meter='{unit}' name='u'/><up_axis>{up}</up_axis>")
     v = file_vertices(path)

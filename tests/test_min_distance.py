@@ -34,16 +34,20 @@ def obstacle_robot(offset=(0.15, 0.0, 0.0), radius=0.04):
     return robot
 
 
-def drive_hand(robot, criterion, alpha, goal_offset=(0.3, 0.0, 0.0), duration=3.0, hand_priority=1,
-               solver=None):
+def drive_hand(robot, criterion, alpha, goal_offset=(0.3, 0.0, 0.0), duration=3.0, hand_priority=1, solver=None):
     """Feet at priority 0, the hand tip driven straight to ``goal_offset`` at ``hand_priority``;
     returns the recording and the pair distance of every tick [m] (exact, uncut)."""
     c = Controller(robot, solver=solver)
     c.add_task("l_foot", PoseTask(robot, effector="l_sole"))
     c.add_task("r_foot", PoseTask(robot, effector="r_sole"))
     hand = PositionTask(robot, effector="r_hand_tip")
-    c.add_task("hand", hand, target=hand.value(c.kinematics) + np.asarray(goal_offset),
-               trajectory=LinearAttractor(tau=0.3), priority=hand_priority)
+    c.add_task(
+        "hand",
+        hand,
+        target=hand.value(c.kinematics) + np.asarray(goal_offset),
+        trajectory=LinearAttractor(tau=0.3),
+        priority=hand_priority,
+    )
     c.add_criterion(criterion, alpha=alpha, name="collision")
     rec = c.run(duration, DT)
     d = np.array([criterion.distances(robot.kinematics(q))[0] for q in rec.q])
@@ -65,8 +69,9 @@ def feet_step_residual(rec):
 @pytest.mark.parametrize("alpha", [0.0, 0.05, 1.0])
 def test_the_hand_stops_at_d_min_with_the_feet_held(alpha, damping):
     robot = obstacle_robot()
-    rec, d = drive_hand(robot, CollisionAvoidance(robot, pairs=[PAIR], d_min=D_MIN), alpha,
-                        solver=Solver(robot, damping=damping))
+    rec, d = drive_hand(
+        robot, CollisionAvoidance(robot, pairs=[PAIR], d_min=D_MIN), alpha, solver=Solver(robot, damping=damping)
+    )
     assert d[0] > D_MIN + 0.03
     assert d.min() >= D_MIN - 1e-4, f"{d.min():.5f} m at t = {rec.t[np.argmin(d)]:.2f} s"
     assert d.min() < D_MIN + 1e-3  # it was pressed against the bound
@@ -76,8 +81,10 @@ def test_the_hand_stops_at_d_min_with_the_feet_held(alpha, damping):
     # the solve), against 6.8e-4 with the bounds as a level above the feet
     assert feet_step_residual(rec) < 1e-4
     pos, rot = feet_drift(rec)
-    print(f"\nd_min figures, damping {damping}, alpha {alpha}: closest distance - d_min {d.min() - D_MIN:+.2e} m, "
-          f"feet {pos * 1e3:.3f} mm {rot * 1e3:.3f} mrad, feet rows' step residual {feet_step_residual(rec):.1e}")
+    print(
+        f"\nd_min figures, damping {damping}, alpha {alpha}: closest distance - d_min {d.min() - D_MIN:+.2e} m, "
+        f"feet {pos * 1e3:.3f} mm {rot * 1e3:.3f} mrad, feet rows' step residual {feet_step_residual(rec):.1e}"
+    )
     # held to first order (above); what is left is second order in the lower level's steps,
     # which the fixed damping lets grow to the speed limits near its singularity: 0.71-0.88
     # mm, 0.91-1.01 mrad at 1e-2, 0.27-0.37 mm, 0.18-0.22 mrad adaptive (see the user guide)
@@ -94,8 +101,7 @@ def test_the_hand_stops_at_d_min_at_one_level_and_with_a_strong_potential(alpha)
     priority 1 with the potential at full rate: the bound holds."""
     robot = obstacle_robot()
     for priority in (0, 1):
-        rec, d = drive_hand(robot, CollisionAvoidance(robot, pairs=[PAIR], d_min=D_MIN), alpha,
-                            hand_priority=priority)
+        rec, d = drive_hand(robot, CollisionAvoidance(robot, pairs=[PAIR], d_min=D_MIN), alpha, hand_priority=priority)
         assert d.min() >= D_MIN - 1e-4 and d.min() < D_MIN + 1e-3, (priority, d.min())
         assert not any(r.solver.capped for r in rec.results)
         _, blind = drive_hand(robot, CollisionAvoidance(robot, pairs=[PAIR]), alpha, hand_priority=priority)
@@ -138,8 +144,13 @@ def test_the_bound_holds_when_the_robot_grows():
     c.add_task("l_foot", PoseTask(robot, effector="l_sole"))
     c.add_task("r_foot", PoseTask(robot, effector="r_sole"))
     hand = PositionTask(robot, effector="r_hand_tip")
-    c.add_task("hand", hand, target=hand.value(c.kinematics) + np.array([0.3, 0.0, 0.0]),
-               trajectory=LinearAttractor(tau=0.3), priority=1)
+    c.add_task(
+        "hand",
+        hand,
+        target=hand.value(c.kinematics) + np.array([0.3, 0.0, 0.0]),
+        trajectory=LinearAttractor(tau=0.3),
+        priority=1,
+    )
     c.add_criterion(crit, alpha=0.0, name="collision")
     dof = robot.dof
     robot.add_object("ball", [Collision(Sphere(0.05))], position=(0.4, 0.3, 1.0), free=True)
@@ -153,8 +164,9 @@ def test_pairs_beyond_d_min_are_unaffected():
     robot = obstacle_robot(offset=(0.1, -0.1, 0.0))  # beside the way of the hand
     with_bound = CollisionAvoidance(robot, pairs=[PAIR], d_min=0.01)
     rec, d = drive_hand(robot, with_bound, 1.0, goal_offset=(0.2, 0.0, 0.0), duration=1.0)
-    ref, d_ref = drive_hand(robot, CollisionAvoidance(robot, pairs=[PAIR]), 1.0, goal_offset=(0.2, 0.0, 0.0),
-                            duration=1.0)
+    ref, d_ref = drive_hand(
+        robot, CollisionAvoidance(robot, pairs=[PAIR]), 1.0, goal_offset=(0.2, 0.0, 0.0), duration=1.0
+    )
     assert d.min() > 0.01 and d.min() < 0.01 + with_bound.d_B  # near enough to be checked, never bound
     np.testing.assert_allclose(rec.q, ref.q, rtol=0.0, atol=1e-12)
 
@@ -180,11 +192,12 @@ def bounded_least_squares(H, g, C, d, active):
     r = Ca.shape[0]
     K = np.block([[H, Ca.T], [Ca, np.zeros((r, r))]])
     sol = np.linalg.solve(K, np.concatenate([g, d[active]]))
-    return sol[:H.shape[0]], -sol[H.shape[0]:]
+    return sol[: H.shape[0]], -sol[H.shape[0] :]
 
 
-@pytest.mark.parametrize("mix,shift,binding", [(0.2, 0.5, [True, False]), (0.2, 1.5, [False, True]),
-                                               (1.0, 1.5, [True, True])])
+@pytest.mark.parametrize(
+    "mix,shift,binding", [(0.2, 0.5, [True, False]), (0.2, 1.5, [False, True]), (1.0, 1.5, [True, True])]
+)
 def test_the_step_is_the_bounded_minimiser(mix, shift, binding):
     """Against an independent solution of the top level's problem, min ½|A Δq − a|² +
     ½λ² ΔqᵀWΔq subject to J_d Δq ≥ b (its KKT system, over the active sets): both bounds
@@ -203,7 +216,7 @@ def test_the_step_is_the_bounded_minimiser(mix, shift, binding):
     Jd[0, cols] = rng.normal(size=cols.size)
     Jd[1, cols] = Jd[0, cols] + mix * rng.normal(size=cols.size)
     first = solver.solve(J, dx, q=kin.q, dt=DT, levels=[12, 3])
-    H = A[:, cols].T @ A[:, cols] + solver.damping ** 2 * np.diag(solver.W[cols])
+    H = A[:, cols].T @ A[:, cols] + solver.damping**2 * np.diag(solver.W[cols])
     g, C = A[:, cols].T @ a, Jd[:, cols]
     b = C @ first.dq[cols] + np.array([4e-3, 0.0])
     x1, _ = bounded_least_squares(H, g, C, b, [True, False])
@@ -301,18 +314,21 @@ d_min = 0.02
         build(parse(text.replace("d_min = 0.02", "d_min = -0.02")))
 
 
-@pytest.mark.parametrize("d_min,match", [
-    (-0.01, r"'d_min' must be finite and >= 0"),
-    (float("nan"), r"'d_min' must be finite"),
-    (True, r"'d_min' must be a number"),
-    ("0.02", r"'d_min' must be a number \[m\] or"),
-    ([["r_hand", "obstacle", "0.02"]], r"'d_min' of pair .* must be a number"),
-    ([["r_hand", "l_hand", 0.02]], r"'d_min' names pair \('r_hand', 'l_hand'\), which is not one of"),
-    ([["r_hand", "obstacle", -1.0]], r"'d_min' of pair \('r_hand', 'obstacle'\) must be finite and >= 0"),
-    ([["r_hand", "obstacle", False]], r"'d_min' of pair .* must be a number"),
-    ([["r_hand", 0.02]], r"'d_min' takes \[body_a, body_b, x\] entries"),
-    ({("r_hand", "obstacle"): float("nan")}, r"'d_min' of pair"),
-])
+@pytest.mark.parametrize(
+    "d_min,match",
+    [
+        (-0.01, r"'d_min' must be finite and >= 0"),
+        (float("nan"), r"'d_min' must be finite"),
+        (True, r"'d_min' must be a number"),
+        ("0.02", r"'d_min' must be a number \[m\] or"),
+        ([["r_hand", "obstacle", "0.02"]], r"'d_min' of pair .* must be a number"),
+        ([["r_hand", "l_hand", 0.02]], r"'d_min' names pair \('r_hand', 'l_hand'\), which is not one of"),
+        ([["r_hand", "obstacle", -1.0]], r"'d_min' of pair \('r_hand', 'obstacle'\) must be finite and >= 0"),
+        ([["r_hand", "obstacle", False]], r"'d_min' of pair .* must be a number"),
+        ([["r_hand", 0.02]], r"'d_min' takes \[body_a, body_b, x\] entries"),
+        ({("r_hand", "obstacle"): float("nan")}, r"'d_min' of pair"),
+    ],
+)
 def test_bad_d_min(d_min, match):
     robot = obstacle_robot()
     with pytest.raises(ParameterError, match=match):

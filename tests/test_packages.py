@@ -80,18 +80,33 @@ def test_file_uris_and_relative_paths(tmp_path):
 
 def test_an_unknown_package_says_where_it_looked(tmp_path):
     with pytest.raises(URDFError) as info:
-        resolve_uri("package://nobody/meshes/x.stl", urdf_path=tmp_path / "r.urdf", package_dirs=[tmp_path],
-                    what="link 'foot' <mesh filename>")
+        resolve_uri(
+            "package://nobody/meshes/x.stl",
+            urdf_path=tmp_path / "r.urdf",
+            package_dirs=[tmp_path],
+            what="link 'foot' <mesh filename>",
+        )
     message = str(info.value)
-    for part in ("r.urdf", "link 'foot'", "package 'nobody' not found", str(tmp_path), "ROS_PACKAGE_PATH (unset)",
-                 "AMENT_PREFIX_PATH (unset)", "the folders above the URDF", "package_dirs"):
+    for part in (
+        "r.urdf",
+        "link 'foot'",
+        "package 'nobody' not found",
+        str(tmp_path),
+        "ROS_PACKAGE_PATH (unset)",
+        "AMENT_PREFIX_PATH (unset)",
+        "the folders above the URDF",
+        "package_dirs",
+    ):
         assert part in message, part
 
 
 def test_a_missing_file_in_a_found_package_names_the_path(tmp_path):
     make_package(tmp_path / "arm_description")
-    with pytest.raises(URDFError, match=r"'package://arm_description/meshes/nope.stl': file not found \(looked at "
-                                        r".*arm_description/meshes/nope.stl\)"):
+    with pytest.raises(
+        URDFError,
+        match=r"'package://arm_description/meshes/nope.stl': file not found \(looked at "
+        r".*arm_description/meshes/nope.stl\)",
+    ):
         resolve_uri("package://arm_description/meshes/nope.stl", package_dirs=[tmp_path])
 
 

@@ -10,8 +10,13 @@ from actionframes._jit.packing import float_part, int_part, pack
 
 @njit
 def _unpack(ints, floats):
-    return (int_part(ints, 0).reshape((-1, 2)), int_part(ints, 1), int_part(ints, 2),
-            float_part(ints, floats, 0).reshape((-1, 3, 3)), float_part(ints, floats, 1))
+    return (
+        int_part(ints, 0).reshape((-1, 2)),
+        int_part(ints, 1),
+        int_part(ints, 2),
+        float_part(ints, floats, 0).reshape((-1, 3, 3)),
+        float_part(ints, floats, 1),
+    )
 
 
 def test_the_parts_come_back_as_they_went_in_from_compiled_code():

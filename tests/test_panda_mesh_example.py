@@ -48,8 +48,9 @@ def test_a_hard_minimum_distance_holds_between_mesh_links(runs):
 
     robot = panda.make_robot()
     c = Controller(robot, q0=panda.HOME)
-    c.add_task("hand", PositionTask(robot, effector="panda_hand"), target=panda.TARGET,
-               trajectory=LinearAttractor(tau=0.5))
+    c.add_task(
+        "hand", PositionTask(robot, effector="panda_hand"), target=panda.TARGET, trajectory=LinearAttractor(tau=0.5)
+    )
     c.add_criterion(JointLimits(robot), alpha=1.0)
     bounded = CollisionAvoidance(robot, groups=[panda.ARM, panda.BASE], d_B=panda.D_B, d_min=0.02)
     c.add_criterion(bounded, alpha=0.0, name="collision")

@@ -12,7 +12,9 @@ from actionframes.errors import ParameterError, UnknownNameError
 def test_body_index(robot):
     assert par.body_index(robot, "head", "effector", "T") == robot.body_index("head")
     assert par.body_index(robot, 3, "effector", "T") == 3
-    with pytest.raises(UnknownNameError, match=r"unknown body 'haed' in parameter 'effector' of T \(robot 'humanoid'\)"):
+    with pytest.raises(
+        UnknownNameError, match=r"unknown body 'haed' in parameter 'effector' of T \(robot 'humanoid'\)"
+    ):
         par.body_index(robot, "haed", "effector", "T")
     with pytest.raises(ParameterError, match="outside"):
         par.body_index(robot, 99, "effector", "T")
@@ -34,8 +36,13 @@ def test_joint_indices(robot):
 def test_components():
     assert par.components("xz", "components", "T") == ("xz", (0, 2))
     assert par.components("zyx", "components", "T") == ("zyx", (2, 1, 0))
-    for bad, match in [("", "non-empty"), ("xw", "'w' is not one of"), ("yy", "twice"), (None, "non-empty"),
-                       ("X", "'X' is not one of")]:
+    for bad, match in [
+        ("", "non-empty"),
+        ("xw", "'w' is not one of"),
+        ("yy", "twice"),
+        (None, "non-empty"),
+        ("X", "'X' is not one of"),
+    ]:
         with pytest.raises(ParameterError, match=match):
             par.components(bad, "components", "T")
 
@@ -43,8 +50,13 @@ def test_components():
 def test_vector_and_axis():
     v = par.vector([1, 2, 3], 3, "point", "T")
     assert v.dtype == float and not v.flags.writeable
-    for bad, match in [((1, 2), "must have 3"), ([[1, 2, 3]], "must have 3"), ("abc", "must be 3 numbers"),
-                       ((1, np.nan, 0), "finite"), ((np.inf, 0, 0), "finite")]:
+    for bad, match in [
+        ((1, 2), "must have 3"),
+        ([[1, 2, 3]], "must have 3"),
+        ("abc", "must be 3 numbers"),
+        ((1, np.nan, 0), "finite"),
+        ((np.inf, 0, 0), "finite"),
+    ]:
         with pytest.raises(ParameterError, match=match):
             par.vector(bad, 3, "point", "T")
     np.testing.assert_array_equal(par.axis("-y", "axis", "T"), [0, -1, 0])

@@ -22,7 +22,7 @@ LEG = f"""<robot name="leg">
     <collision><geometry><box size="0.2 0.3 0.1"/></geometry></collision></link>
   <link name="shank"><inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01"/></inertial>
     <collision><origin xyz="0 0 -0.3"/><geometry><sphere radius="0.05"/></geometry></collision></link>
-  <link name="stick"><collision><origin xyz="0.5 0 -0.55" rpy="{' '.join(map(str, CYL_RPY))}"/>
+  <link name="stick"><collision><origin xyz="0.5 0 -0.55" rpy="{" ".join(map(str, CYL_RPY))}"/>
     <geometry><cylinder radius="0.04" length="0.3"/></geometry></collision></link>
   <joint name="knee" type="revolute"><parent link="pelvis"/><child link="shank"/><origin xyz="0 0 -0.5"/>
     <axis xyz="0 1 0"/><limit lower="-2" upper="2"/></joint>
@@ -154,33 +154,42 @@ def test_the_shipped_humanoid_pose_comes_from_placement():
 
 def scenario(tmp_path, robot_table: str):
     path = tmp_path / "s.toml"
-    path.write_text(f"{robot_table}\n[[tasks]]\nname = \"com\"\ntype = \"com\"\n")
+    path.write_text(f'{robot_table}\n[[tasks]]\nname = "com"\ntype = "com"\n')
     return scenario_mod.build_robot(scenario_mod.load(path))
 
 
 def test_scenario_initial_values_are_placed_standing(tmp_path):
-    robot, q0 = scenario(tmp_path, "[robot]\nname = \"humanoid\"\n[robot.initial]\n"
-                                   + "".join(f"{s}_hip_pitch = -0.5\n{s}_knee = 1.0\n{s}_ankle_pitch = -0.5\n"
-                                             for s in "lr"))
+    robot, q0 = scenario(
+        tmp_path,
+        '[robot]\nname = "humanoid"\n[robot.initial]\n'
+        + "".join(f"{s}_hip_pitch = -0.5\n{s}_knee = 1.0\n{s}_ankle_pitch = -0.5\n" for s in "lr"),
+    )
     assert q0[2] < robot.q_home[2] - 0.02  # deeper knees, lower pelvis
     assert lowest_point(robot, q0).z == pytest.approx(0.0, abs=1e-12)
-    robot, q0 = scenario(tmp_path, f"[robot]\nurdf = \"{G1_URDF}\"\nfloating_base = true\n"
-                                   "[robot.initial]\nleft_knee_joint = 0.6\nleft_hip_pitch_joint = -0.3\n")
+    robot, q0 = scenario(
+        tmp_path,
+        f'[robot]\nurdf = "{G1_URDF}"\nfloating_base = true\n'
+        "[robot.initial]\nleft_knee_joint = 0.6\nleft_hip_pitch_joint = -0.3\n",
+    )
     assert lowest_point(robot, q0).z == pytest.approx(0.0, abs=1e-12)
     assert q0[3:6].tolist() == [0.0, 0.0, 0.0]
 
 
 def test_scenario_base_pose_wins(tmp_path):
-    robot, q0 = scenario(tmp_path, "[robot]\nname = \"humanoid\"\nbase_pose = [0, 0, 1.5, 0, 0, 0.3]\n"
-                                   "[robot.initial]\nl_knee = 1.0\n")
+    robot, q0 = scenario(
+        tmp_path, '[robot]\nname = "humanoid"\nbase_pose = [0, 0, 1.5, 0, 0, 0.3]\n[robot.initial]\nl_knee = 1.0\n'
+    )
     assert q0[:3].tolist() == [0.0, 0.0, 1.5] and q0[5] == pytest.approx(0.3)
-    robot, q0 = scenario(tmp_path, "[robot]\nname = \"humanoid\"\n[robot.initial]\nbase_z = 1.2\nl_knee = 1.0\n")
+    robot, q0 = scenario(tmp_path, '[robot]\nname = "humanoid"\n[robot.initial]\nbase_z = 1.2\nl_knee = 1.0\n')
     assert q0[2] == 1.2  # a base dof given among the initial values is kept
     with pytest.raises(scenario_mod.ScenarioError, match=r"\[robot\] key 'base_pose': must have 6 elements"):
-        scenario(tmp_path, "[robot]\nname = \"humanoid\"\nbase_pose = [0, 0, 1]\n")
-    with pytest.raises(scenario_mod.ScenarioError, match=r"\[robot\] key 'bse_pose': unknown key; did you mean "
-                                                         r"'base_pose'"):
-        scenario(tmp_path, "[robot]\nname = \"humanod\"\nbse_pose = [0, 0, 1]\n")  # the unknown key comes first
+        scenario(tmp_path, '[robot]\nname = "humanoid"\nbase_pose = [0, 0, 1]\n')
+    with pytest.raises(
+        scenario_mod.ScenarioError,
+        match=r"\[robot\] key 'bse_pose': unknown key; did you mean "
+        r"'base_pose'",
+    ):
+        scenario(tmp_path, '[robot]\nname = "humanod"\nbse_pose = [0, 0, 1]\n')  # the unknown key comes first
 
 
 def test_a_shipped_robot_with_another_home_stands_at_it():
@@ -236,8 +245,7 @@ def test_soles_tilted_unlike_each_other_share_the_residual_tilt():
     assert [round(t.tilt, 12) for t in sole_tilts(robot, robot.q_home)] == [0.0315, 0.0315]
     message = tilted_soles(robot, robot.q_home)
     assert "left_ankle_roll_link 0.032 rad" in message and "right_ankle_roll_link 0.032 rad" in message
-    assert tilted_soles(load_robot(G1_URDF, floating_base=True), load_robot(G1_URDF, floating_base=True).q_home) \
-        is None
+    assert tilted_soles(load_robot(G1_URDF, floating_base=True), load_robot(G1_URDF, floating_base=True).q_home) is None
 
 
 def test_point_feet_are_not_levelled():
@@ -261,8 +269,10 @@ def test_the_ankles_the_user_allows_make_the_soles_flat():
     from actionframes.scenario.setup_checks import SetupWarning
 
     ankles = ["left_ankle_pitch_joint", "left_ankle_roll_joint", "right_ankle_pitch_joint", "right_ankle_roll_joint"]
-    text = (f'[robot]\nurdf = "{G1_URDF}"\nfloating_base = true\nankles = {ankles!r}\n'.replace("'", '"')
-            + '[robot.initial]\nleft_knee_joint = 0.3\n[[tasks]]\ntype = "com"\n')
+    text = (
+        f'[robot]\nurdf = "{G1_URDF}"\nfloating_base = true\nankles = {ankles!r}\n'.replace("'", '"')
+        + '[robot.initial]\nleft_knee_joint = 0.3\n[[tasks]]\ntype = "com"\n'
+    )
     robot, q0 = scenario_mod.build_robot(scenario_mod.parse(text, path="g1.toml"))
     assert max(t.tilt for t in sole_tilts(robot, q0)) < 1e-9
     ankle = q0[robot.joint_index("left_ankle_pitch_joint")] - robot.q_home[robot.joint_index("left_ankle_pitch_joint")]
@@ -274,8 +284,9 @@ def test_the_ankles_the_user_allows_make_the_soles_flat():
     with pytest.warns(SetupWarning, match="left_ankle_roll_link 0.300 rad"):
         scenario_mod.build(without)
     with pytest.raises(scenario_mod.ScenarioError, match=r"\[robot\] key 'ankles': unknown joint 'left_ankle'"):
-        scenario_mod.build_robot(scenario_mod.parse(text.replace('"left_ankle_roll_joint"', '"left_ankle"'),
-                                                    path="g1.toml"))
+        scenario_mod.build_robot(
+            scenario_mod.parse(text.replace('"left_ankle_roll_joint"', '"left_ankle"'), path="g1.toml")
+        )
     with pytest.raises(ParameterError, match="non-empty list"):
         level_soles(robot, q0, [])
 

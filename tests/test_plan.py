@@ -147,10 +147,21 @@ def _reach(robot, whole: bool, monkeypatch):
     c.add_task("l_foot", load("pose")(robot, effector="l_sole"))
     c.add_task("r_foot", load("pose")(robot, effector="r_sole"))
     c.add_task("com", load("com")(robot, components="xy", reference="support"), target=([-0.02, 0.02], 0.0))
-    c.add_task("gaze", load("polar")(robot, effector="head", axis="x"), target=(1.4, 0.3), priority=1, gain=0.5,
-               trajectory="min_jerk")
-    c.add_task("hand", load("position")(robot, effector="r_hand_tip"), target=(0.35, -0.2, 0.9), priority=1,
-               trajectory="attractor")
+    c.add_task(
+        "gaze",
+        load("polar")(robot, effector="head", axis="x"),
+        target=(1.4, 0.3),
+        priority=1,
+        gain=0.5,
+        trajectory="min_jerk",
+    )
+    c.add_task(
+        "hand",
+        load("position")(robot, effector="r_hand_tip"),
+        target=(0.35, -0.2, 0.9),
+        priority=1,
+        trajectory="attractor",
+    )
     c.add_task("tilt", load("euler")(robot, effector="upper_body"), activation=0.0, priority=1)
     records = []
     for k in range(60):

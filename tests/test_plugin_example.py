@@ -17,8 +17,9 @@ from actionframes.testing import check_plugin_class, check_task_jacobian
 try:
     md.distribution("actionframes-example")
 except md.PackageNotFoundError:  # pragma: no cover - CI installs it
-    pytest.skip("the sample plugin package is not installed (pip install ./examples/plugin_example)",
-                allow_module_level=True)
+    pytest.skip(
+        "the sample plugin package is not installed (pip install ./examples/plugin_example)", allow_module_level=True
+    )
 
 
 @pytest.fixture(autouse=True)

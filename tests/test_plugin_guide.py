@@ -25,8 +25,14 @@ def test_guide_shows_the_example_files_verbatim():
 
 def test_guide_names_the_groups_and_the_opt_out_variables():
     text = GUIDE.read_text(encoding="utf-8")
-    for word in (*registry.GROUPS, registry.DISABLE_ENV, registry.ALLOW_ENV, "reinstall", "pip install -e .",
-                 'registry.load_task("height")'):
+    for word in (
+        *registry.GROUPS,
+        registry.DISABLE_ENV,
+        registry.ALLOW_ENV,
+        "reinstall",
+        "pip install -e .",
+        'registry.load_task("height")',
+    ):
         assert word in text, word
 
 
@@ -45,8 +51,10 @@ def test_python_snippets_run_in_order():
     by the package's own tests) runs, in order, in one namespace; the blocks that use the
     installed sample plugin run when it is installed (CI installs it)."""
     text = GUIDE.read_text(encoding="utf-8")
-    files = {(EXAMPLE / rel).read_text(encoding="utf-8")
-             for rel in ("actionframes_example/height.py", "actionframes_example/__init__.py")}
+    files = {
+        (EXAMPLE / rel).read_text(encoding="utf-8")
+        for rel in ("actionframes_example/height.py", "actionframes_example/__init__.py")
+    }
     blocks = [b for b in re.findall(r"^```python\n(.*?)^```", text, flags=re.S | re.M) if b not in files]
     assert len(blocks) >= 6
     installed = _example_installed()

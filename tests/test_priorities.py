@@ -26,8 +26,12 @@ FREE = dict(lock_limits=False, limit_rate=None, limit_zone=0.0, speed_fraction=N
 
 def stacked(robot, q):
     kin = robot.kinematics(q)
-    tasks = [PoseTask(robot, effector="l_sole"), PoseTask(robot, effector="r_sole"), ComTask(robot),
-             PositionTask(robot, effector="r_hand_tip")]
+    tasks = [
+        PoseTask(robot, effector="l_sole"),
+        PoseTask(robot, effector="r_sole"),
+        ComTask(robot),
+        PositionTask(robot, effector="r_hand_tip"),
+    ]
     return np.concatenate([t.jacobian(kin) for t in tasks])  # 12 + 3 rows, then 3
 
 
@@ -104,8 +108,13 @@ def reach(robot, priority, dt=DT, duration=3.0):
     c.add_task("l_foot", PoseTask(robot, effector="l_sole"))
     c.add_task("r_foot", PoseTask(robot, effector="r_sole"))
     c.add_task("com", ComTask(robot))
-    c.add_task("hand", PositionTask(robot, effector="r_hand_tip"), target=FAR, trajectory=LinearAttractor(tau=0.3),
-               priority=priority)
+    c.add_task(
+        "hand",
+        PositionTask(robot, effector="r_hand_tip"),
+        target=FAR,
+        trajectory=LinearAttractor(tau=0.3),
+        priority=priority,
+    )
     c.add_criterion(JointLimits(robot), alpha=1.0)
     start = {n: c.tasks[n].value(c.kinematics) for n in ("l_foot", "r_foot", "com")}
     rec = c.run(duration, dt)
@@ -132,10 +141,21 @@ def constrained_optimum(robot):
         e = hand.value(k) - FAR
         return 0.5 * e @ e, (hand.jacobian(k).T @ e)[cols]
 
-    res = minimize(cost, q0[cols], jac=True, method="SLSQP", bounds=list(zip(robot.q_min[cols], robot.q_max[cols])),
-                   constraints=[dict(type="eq", fun=lambda v: np.concatenate([t.error(x, t.value(kin(v))) for t, x in zip(up, x0)]),
-                                     jac=lambda v: -np.concatenate([t.jacobian(kin(v)) for t in up])[:, cols])],
-                   options=dict(maxiter=500, ftol=1e-10))
+    res = minimize(
+        cost,
+        q0[cols],
+        jac=True,
+        method="SLSQP",
+        bounds=list(zip(robot.q_min[cols], robot.q_max[cols])),
+        constraints=[
+            dict(
+                type="eq",
+                fun=lambda v: np.concatenate([t.error(x, t.value(kin(v))) for t, x in zip(up, x0)]),
+                jac=lambda v: -np.concatenate([t.jacobian(kin(v)) for t in up])[:, cols],
+            )
+        ],
+        options=dict(maxiter=500, ftol=1e-10),
+    )
     assert res.success, res.message
     return float(np.linalg.norm(hand.value(kin(res.x)) - FAR))
 

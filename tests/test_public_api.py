@@ -69,7 +69,7 @@ OUTSIDE = ["plugins", "robots", "examples", "tests"]
 KNOWN = {
     "tests/test_bad_input.py": "tests the kernels' compile note itself (actionframes._jit.cache)",
     "tests/test_kernel_cache.py": "tests the compile claims and the tick compiled ahead themselves "
-                                  "(actionframes._jit.claims, actionframes.control.compile_ahead)",
+    "(actionframes._jit.claims, actionframes.control.compile_ahead)",
     "tests/test_plan.py": "tests the plan of the compiled tick itself (actionframes.control._plan)",
     "tests/test_packing.py": "tests the packed arrays themselves (actionframes._jit.packing)",
     "tests/test_borrowed.py": "tests the borrowed kernels themselves (actionframes._jit.borrowed)",
@@ -119,8 +119,11 @@ def test_no_module_outside_the_framework_imports_private_names():
 def test_the_private_import_check_finds_them(tmp_path, monkeypatch):
     monkeypatch.setattr(sys.modules[__name__], "ROOT", tmp_path)
     bad = tmp_path / "bad.py"
-    bad.write_text("from actionframes import _kernels\nfrom actionframes.descriptors.relative import _core\n"
-                   "import actionframes.model._kernels\nfrom ._common import helper\n", encoding="utf-8")
+    bad.write_text(
+        "from actionframes import _kernels\nfrom actionframes.descriptors.relative import _core\n"
+        "import actionframes.model._kernels\nfrom ._common import helper\n",
+        encoding="utf-8",
+    )
     assert len(_private_imports(bad)) == 3
 
 
@@ -129,8 +132,12 @@ def _private_attributes(path: Path) -> list[str]:
     ``cls._x`` are an object's own business)."""
     found = []
     for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"), filename=str(path))):
-        if (isinstance(node, ast.Attribute) and node.attr.startswith("_") and not node.attr.startswith("__")
-                and not (isinstance(node.value, ast.Name) and node.value.id in ("self", "cls"))):
+        if (
+            isinstance(node, ast.Attribute)
+            and node.attr.startswith("_")
+            and not node.attr.startswith("__")
+            and not (isinstance(node.value, ast.Name) and node.value.id in ("self", "cls"))
+        ):
             found.append(f"{path.relative_to(ROOT)}:{node.lineno}: {ast.unparse(node)}")
     return found
 

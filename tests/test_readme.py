@@ -41,8 +41,11 @@ def test_robot_table_matches_the_registry():
 
 def test_plugin_table_lists_every_builtin():
     table = README.split("## What is in the box", 1)[1].split("\n## ", 1)[0]
-    for group, label in ((registry.TASKS, "task descriptors"), (registry.FRAMES, "reference frames"),
-                         (registry.CRITERIA, "null-space criteria")):
+    for group, label in (
+        (registry.TASKS, "task descriptors"),
+        (registry.FRAMES, "reference frames"),
+        (registry.CRITERIA, "null-space criteria"),
+    ):
         row = next(line for line in table.splitlines() if line.startswith(f"| {label} |"))
         listed = set(re.findall(r"`(\w+)`", row.split("|")[2]))
         builtin = {r.name for r in registry.find(group) if r.builtin}

@@ -38,8 +38,11 @@ PELVIS_PAIRS = [("left_hip_pitch_link", "pelvis_contour_link"), ("pelvis_contour
 def standing_height(robot: Robot) -> float:
     """The base height [m] at which the robot's lowest collision point touches z = 0."""
     kin = robot.kinematics(robot.q_home)
-    low = min(float(floor_candidates(col, kin.rotation(b.name), kin.position(b.name))[:, 2].min())
-              for b in robot.bodies for col in resolved_collisions(robot, b.name))
+    low = min(
+        float(floor_candidates(col, kin.rotation(b.name), kin.position(b.name))[:, 2].min())
+        for b in robot.bodies
+        for col in resolved_collisions(robot, b.name)
+    )
     return float(robot.q_home[robot.joint_index("base_z")]) - low
 
 
@@ -133,8 +136,11 @@ def test_the_example_reaches_with_a_hand_while_feet_and_com_are_held(g1):
 
 
 def test_the_example_with_motors_off_fails_balance():
-    text = EXAMPLE.read_text().replace("duration = 4.0", "duration = 1.0").replace(
-        "physics_rate = 1000", "physics_rate = 1000\nmotors = false")
+    text = (
+        EXAMPLE.read_text()
+        .replace("duration = 4.0", "duration = 1.0")
+        .replace("physics_rate = 1000", "physics_rate = 1000\nmotors = false")
+    )
     result = runner.run(sc.parse(text, path=str(EXAMPLE)))
     balance = result.verdicts[0]
     assert balance.name == "balance" and not balance.passed and balance.figures["fell"]
@@ -187,14 +193,17 @@ def test_the_command_line_judges_a_real_humanoid_named_by_path(tmp_path, capsys)
     from actionframes.cli import main
 
     text = EXAMPLE.read_text().replace(
-        'urdf = "package://example-robot-data/robots/g1_description/urdf/g1_29dof_rev_1_0.urdf"',
-        f'urdf = "{G1_URDF}"')
+        'urdf = "package://example-robot-data/robots/g1_description/urdf/g1_29dof_rev_1_0.urdf"', f'urdf = "{G1_URDF}"'
+    )
     assert str(G1_URDF) in text and "base_" not in text
     path = tmp_path / "g1_by_path.toml"
     path.write_text(text)
     assert main(["run", str(path)]) == 0
     out = capsys.readouterr().out
     assert "balance" in out and "collisions" in out and "tracking" in out
-    path.write_text(text.replace("duration = 4.0", "duration = 1.0")
-                    .replace("physics_rate = 1000", "physics_rate = 1000\nmotors = false"))
+    path.write_text(
+        text.replace("duration = 4.0", "duration = 1.0").replace(
+            "physics_rate = 1000", "physics_rate = 1000\nmotors = false"
+        )
+    )
     assert main(["run", str(path)]) == 1

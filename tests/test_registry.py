@@ -98,8 +98,12 @@ def one_plugin(site: Path, dist: str, name: str, attr: str, module: str, group: 
 
 # -- find: metadata only ----------------------------------------------------------------------
 def test_find_reads_metadata_only_and_sorts(site):
-    d1 = fake_distribution(site, "zeta-plugins", "2.0", {TASKS: {"zz": "never_imported_a:X", "aa": "never_imported_b:Y"}})
-    d2 = fake_distribution(site, "alpha-plugins", "0.3", {TASKS: {"mm": "never_imported_c:Z"}, CRITERIA: {"c": "never_imported_d:W"}})
+    d1 = fake_distribution(
+        site, "zeta-plugins", "2.0", {TASKS: {"zz": "never_imported_a:X", "aa": "never_imported_b:Y"}}
+    )
+    d2 = fake_distribution(
+        site, "alpha-plugins", "0.3", {TASKS: {"mm": "never_imported_c:Z"}, CRITERIA: {"c": "never_imported_d:W"}}
+    )
     records = registry.find(TASKS, [d1, d2], policy=EVERYTHING)
     assert records == (
         PluginRecord(TASKS, "aa", "never_imported_b:Y", "zeta-plugins", "2.0"),
@@ -144,8 +148,13 @@ def test_plugin_that_cannot_be_imported(site):
 
 
 def test_plugin_whose_module_raises_on_import(site):
-    d = fake_distribution(site, "raising-dist", "0.1", {FRAMES: {"boom": "raising_mod:Boom"}},
-                          {"raising_mod": "raise RuntimeError('no licence server')"})
+    d = fake_distribution(
+        site,
+        "raising-dist",
+        "0.1",
+        {FRAMES: {"boom": "raising_mod:Boom"}},
+        {"raising_mod": "raise RuntimeError('no licence server')"},
+    )
     with pytest.raises(PluginError) as info:
         registry.load_frame("boom", distributions=[d], policy=EVERYTHING)
     assert str(info.value) == (
@@ -232,7 +241,10 @@ def test_unknown_name_lists_the_available_ones(site):
     d = fake_distribution(site, "some-dist", "1.0", {TASKS: {"height": "m:A", "position": "m:B"}})
     with pytest.raises(UnknownNameError) as info:
         registry.load_task("hieght", distributions=[d], policy=EVERYTHING)
-    assert str(info.value) == "unknown task plugin 'hieght' in actionframes.tasks; did you mean 'height'? (valid: height, position)"
+    assert (
+        str(info.value)
+        == "unknown task plugin 'hieght' in actionframes.tasks; did you mean 'height'? (valid: height, position)"
+    )
     assert info.value.choices == ["height", "position"]
     assert isinstance(info.value, ActionFramesError) and isinstance(info.value, KeyError)
 
@@ -394,8 +406,9 @@ def test_a_malformed_entry_point_value_is_reported_when_used_not_at_find(site):
 
 
 def test_sys_exit_at_import_is_a_broken_plugin_not_the_end_of_the_program(site):
-    d = fake_distribution(site, "exiting-dist", "0.1", {TASKS: {"quit": "exiting_mod:Quit"}},
-                          {"exiting_mod": "import sys\nsys.exit(0)"})
+    d = fake_distribution(
+        site, "exiting-dist", "0.1", {TASKS: {"quit": "exiting_mod:Quit"}}, {"exiting_mod": "import sys\nsys.exit(0)"}
+    )
     with pytest.raises(PluginError) as info:
         registry.load(TASKS, "quit", [d], policy=EVERYTHING)
     assert str(info.value) == (

@@ -105,8 +105,12 @@ CASES = [
     ("l_hand", (0.0, 0.0, 0.0), "r_hand", MidHandsFrame),
     ("l_hand", (0.0, 0.0, 0.0), FixedTiltedFrame, None),
     ("l_hand", (0.0, 0.0, 0.0), "head", FixedTiltedFrame),
-    ("l_hand", (0.0, 0.0, 0.0), {"frame": "body", "body": "r_hand", "position": (0.1, 0, 0), "rpy": (0.3, -0.2, 0.5)},
-     None),
+    (
+        "l_hand",
+        (0.0, 0.0, 0.0),
+        {"frame": "body", "body": "r_hand", "position": (0.1, 0, 0), "rpy": (0.3, -0.2, 0.5)},
+        None,
+    ),
 ]
 
 
@@ -175,8 +179,16 @@ def test_relative_rotation_and_angular_velocity(robot, ref, seed):
         np.testing.assert_allclose(J[:, i], rotation_vector(Ap @ Am.T) / (2 * h), atol=1e-7)
 
 
-EXPRESSED = [("r_hand", "head"), ("world", "l_hand"), ("head", "world"), ("r_hand", "support"),
-             ("support", "gaze"), ("world", MidHandsFrame), (MidHandsFrame, "r_hand"), ("head", FixedTiltedFrame)]
+EXPRESSED = [
+    ("r_hand", "head"),
+    ("world", "l_hand"),
+    ("head", "world"),
+    ("r_hand", "support"),
+    ("support", "gaze"),
+    ("world", MidHandsFrame),
+    (MidHandsFrame, "r_hand"),
+    ("head", FixedTiltedFrame),
+]
 
 
 def reference_rotation_in(kin, effector, reference, expressed_in):
@@ -195,16 +207,20 @@ def test_euler_expressed_in_another_frame(robot, ref, expr):
     rel = RelativeKinematics(robot, "l_hand", reference, expressed)
     q = robot.random_configuration(5)
     angles, J = rel.euler(robot.kinematics(q))
-    np.testing.assert_allclose(xyz_euler_to_matrix(angles), reference_rotation_in(robot.kinematics(q), "l_hand",
-                                                                                  reference, expressed), atol=1e-12)
+    np.testing.assert_allclose(
+        xyz_euler_to_matrix(angles),
+        reference_rotation_in(robot.kinematics(q), "l_hand", reference, expressed),
+        atol=1e-12,
+    )
     h = 1e-6
     for i in range(robot.dof):
         dq = np.zeros(robot.dof)
         dq[i] = h
         Mp = xyz_euler_to_matrix(rel.euler(robot.kinematics(q + dq)).x)
         Mm = xyz_euler_to_matrix(rel.euler(robot.kinematics(q - dq)).x)
-        np.testing.assert_allclose(J[:, i], rotation_vector(Mp @ Mm.T) / (2 * h), atol=1e-7,
-                                   err_msg=robot.joints[i].name)
+        np.testing.assert_allclose(
+            J[:, i], rotation_vector(Mp @ Mm.T) / (2 * h), atol=1e-7, err_msg=robot.joints[i].name
+        )
 
 
 def test_euler_expressed_in_a_frame_with_the_reference_rotation_is_the_plain_one(robot):
@@ -239,8 +255,14 @@ def test_transform_and_rotation_match_numpy_reference(robot, case):
 def test_names_and_specs_are_resolved_and_checked(robot):
     kin = robot.kinematics(robot.random_configuration(1))
     by_name = RelativeKinematics(robot, "l_hand", "head", "support", point=(0.1, 0, 0), rows=(2, 0)).position(kin)
-    by_object = RelativeKinematics(robot, robot.body_index("l_hand"), resolve_frame(robot, "head"),
-                                   resolve_frame(robot, "support"), point=(0.1, 0, 0), rows=(2, 0)).position(kin)
+    by_object = RelativeKinematics(
+        robot,
+        robot.body_index("l_hand"),
+        resolve_frame(robot, "head"),
+        resolve_frame(robot, "support"),
+        point=(0.1, 0, 0),
+        rows=(2, 0),
+    ).position(kin)
     np.testing.assert_array_equal(by_name.x, by_object.x)
     np.testing.assert_array_equal(by_name.J, by_object.J)
     with pytest.raises(UnknownNameError, match=r"l_hnd.*'effector' of MidpointTask.*l_hand"):
@@ -294,8 +316,11 @@ def test_compiled_kernels_with_packs_equal_the_methods(robot):
     midpoint(*kernel_arrays(kin), *left_h.packs, *right_h.packs, x, J)
     np.testing.assert_allclose(x, 0.5 * (left_h.position(kin).x + right_h.position(kin).x), atol=1e-15)
     np.testing.assert_allclose(J, 0.5 * (left_h.position(kin).J + right_h.position(kin).J), atol=1e-15)
-    for rel in (RelativeKinematics(robot, "l_hand", "support"), RelativeKinematics(robot, "l_hand", "head", "com"),
-                RelativeKinematics(robot, None, com_bodies=["head"])):
+    for rel in (
+        RelativeKinematics(robot, "l_hand", "support"),
+        RelativeKinematics(robot, "l_hand", "head", "com"),
+        RelativeKinematics(robot, None, com_bodies=["head"]),
+    ):
         with pytest.raises(ParameterError, match="compiled packs need"):
             _ = rel.packs
 
@@ -310,8 +335,10 @@ def test_points_jacobians_kernel_equals_the_checked_method(robot):
         if grown:
             r.add_object("ball", [Collision(Sphere(0.05))], position=(0.5, 0.0, 1.0), free=True)
         kin = r.kinematics(r.random_configuration(7))
-        bodies = np.array([r.body_index(b) for b in ("l_hand", "r_forearm", "head", "l_sole")]
-                          + ([r.body_index("ball")] if grown else []))
+        bodies = np.array(
+            [r.body_index(b) for b in ("l_hand", "r_forearm", "head", "l_sole")]
+            + ([r.body_index("ball")] if grown else [])
+        )
         points = np.random.default_rng(1).normal(0.0, 0.5, (bodies.size, 3))
         parent, jtype, dof, body_node = tree_arrays(r)
         out = np.zeros((bodies.size, 3, r.dof))
@@ -415,14 +442,14 @@ def test_euler_at_and_near_gimbal_lock(b):
 
 
 @settings(max_examples=200, deadline=None)
-@given(axis=st.tuples(*[st.floats(-1, 1)] * 3).filter(lambda v: np.linalg.norm(v) > 0.1),
-       theta=st.floats(0.0, math.pi))
+@given(axis=st.tuples(*[st.floats(-1, 1)] * 3).filter(lambda v: np.linalg.norm(v) > 0.1), theta=st.floats(0.0, math.pi))
 def test_rotation_log_inverts_exp(axis, theta):
     k = np.asarray(axis) / np.linalg.norm(axis)
     R = axis_angle_to_matrix(k, theta)
     w = rotation_vector(R)
-    np.testing.assert_allclose(axis_angle_to_matrix(w / max(np.linalg.norm(w), 1e-300), np.linalg.norm(w)), R,
-                               atol=1e-9)
+    np.testing.assert_allclose(
+        axis_angle_to_matrix(w / max(np.linalg.norm(w), 1e-300), np.linalg.norm(w)), R, atol=1e-9
+    )
 
 
 @pytest.mark.parametrize("theta", [0.0, 1e-12, 1e-8, 1e-3, 1.0, math.pi - 1e-3, math.pi - 1e-8, math.pi])
@@ -444,8 +471,7 @@ def test_euler_error_has_no_jump_across_the_wrap():
     # and it is the rotation from current to target: R(t) = exp(e) R(c)
     for t, e in zip(targets, errors):
         Rc, Rt = xyz_euler_to_matrix(current), xyz_euler_to_matrix(t)
-        np.testing.assert_allclose(axis_angle_to_matrix(e / np.linalg.norm(e), np.linalg.norm(e)) @ Rc, Rt,
-                                   atol=1e-12)
+        np.testing.assert_allclose(axis_angle_to_matrix(e / np.linalg.norm(e), np.linalg.norm(e)) @ Rc, Rt, atol=1e-12)
 
 
 @settings(max_examples=200, deadline=None)
@@ -455,8 +481,9 @@ def test_polar_basis_is_a_rotation_around_the_axis(theta, phi):
     B = np.column_stack([b1, b2, u])
     np.testing.assert_allclose(B.T @ B, np.eye(3), atol=1e-12)
     assert np.linalg.det(B) > 0
-    np.testing.assert_allclose(u, [math.sin(theta) * math.cos(phi), math.sin(theta) * math.sin(phi), math.cos(theta)],
-                               atol=1e-15)
+    np.testing.assert_allclose(
+        u, [math.sin(theta) * math.cos(phi), math.sin(theta) * math.sin(phi), math.cos(theta)], atol=1e-15
+    )
 
 
 def test_polar_basis_at_the_north_pole_does_not_depend_on_phi():
@@ -476,8 +503,9 @@ def test_polar_error_is_the_rotation_between_the_axes():
         rho = e[0] * b1 + e[1] * b2
         np.testing.assert_allclose(np.linalg.norm(rho), math.acos(np.clip(uc @ ut, -1, 1)), atol=1e-7)
         if np.linalg.norm(rho) > 1e-9:
-            np.testing.assert_allclose(axis_angle_to_matrix(rho / np.linalg.norm(rho), np.linalg.norm(rho)) @ uc, ut,
-                                       atol=1e-9)
+            np.testing.assert_allclose(
+                axis_angle_to_matrix(rho / np.linalg.norm(rho), np.linalg.norm(rho)) @ uc, ut, atol=1e-9
+            )
     assert np.array_equal(polar_error(c, c), [0.0, 0.0])
     # opposite axes: still a half turn, about b1
     e = polar_error(np.array([math.pi, 0.0]), np.array([0.0, 0.0]))

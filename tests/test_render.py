@@ -24,7 +24,7 @@ def test_png_round_trip_and_format(tmp_path):
     width, height = struct.unpack(">II", data[16:24])
     assert (width, height) == (5, 7)
     (length,) = struct.unpack(">I", data[8:12])
-    assert zlib.crc32(data[12:16 + length]) == struct.unpack(">I", data[16 + length:20 + length])[0]
+    assert zlib.crc32(data[12 : 16 + length]) == struct.unpack(">I", data[16 + length : 20 + length])[0]
     assert np.array_equal(render.read_png(path), image)
     with Image.open(path) as independent:  # Pillow's decoder agrees
         assert np.array_equal(np.asarray(independent.convert("RGB")), image)
@@ -97,7 +97,7 @@ def test_visuals_without_a_material_are_drawn_grey(tmp_path):
     with Simulation(robot) as sim:
         sim.reset(robot.q_home)
         image = render.snapshot(sim, width=240, height=120, distance=2.5, yaw=90.0, pitch=0.0, target=(0, 0.3, 0.2))
-    red, bare, white = (image[56:61, x - 2:x + 3].reshape(-1, 3).mean(axis=0) for x in (88, 120, 152))
+    red, bare, white = (image[56:61, x - 2 : x + 3].reshape(-1, 3).mean(axis=0) for x in (88, 120, 152))
     assert red[0] > 120 and red[1] < 60 and red[2] < 60, red
     assert np.ptp(bare) < 25 and 90 < bare.mean() < white.mean() - 20, (bare, white)  # grey, darker than white
     assert np.ptp(white) < 10, white

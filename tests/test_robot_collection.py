@@ -40,49 +40,105 @@ class Case:
 
 
 CASES = {
-    "quadruped": Case("quadruped (ANYmal B, 30 kg)", "anymal_b_simple_description/robots/anymal.urdf",
-                      "base", (0.0, 0.0, -0.04), floating=True, feet=("LF_FOOT", "RF_FOOT", "LH_FOOT", "RH_FOOT")),
-    "legged_manipulator": Case("legged manipulator (ANYmal B with a Kinova arm)",
-                               "anymal_b_simple_description/robots/anymal-kinova.urdf", "j2s6s200_end_effector",
-                               (0.1, 0.0, 0.05), floating=True, feet=("LF_FOOT", "RF_FOOT", "LH_FOOT", "RH_FOOT")),
+    "quadruped": Case(
+        "quadruped (ANYmal B, 30 kg)",
+        "anymal_b_simple_description/robots/anymal.urdf",
+        "base",
+        (0.0, 0.0, -0.04),
+        floating=True,
+        feet=("LF_FOOT", "RF_FOOT", "LH_FOOT", "RH_FOOT"),
+    ),
+    "legged_manipulator": Case(
+        "legged manipulator (ANYmal B with a Kinova arm)",
+        "anymal_b_simple_description/robots/anymal-kinova.urdf",
+        "j2s6s200_end_effector",
+        (0.1, 0.0, 0.05),
+        floating=True,
+        feet=("LF_FOOT", "RF_FOOT", "LH_FOOT", "RH_FOOT"),
+    ),
     # iCub's root_link has x backward: the collection's SRDF pose turns it to face +x (and holds the arms
     # off the thighs, into which they hang at q = 0). Not up: leaning back 0.03 rad, the lap belt's collision
     # hull (torso_1) enters the hips' (l_hip_1, r_hip_1), 40 mm deep at torso_pitch's lower limit.
-    "child_humanoid": Case("child-size humanoid (iCub, 1 m)", "icub_description/robots/icub_reduced.urdf",
-                           "r_gripper", (0.06, 0.0, 0.0), floating=True, feet=("l_sole", "r_sole"), soles=True,
-                           robot=f'srdf = "{ERD}icub_description/srdf/icub.srdf"\nhome = "half_sitting"'),
-    "mobile_manipulator": Case("mobile manipulator (TIAGo Pro, base held)", "tiago_pro_description/robots/tiago_pro.urdf",
-                               "arm_right_tool_link", (0.0, -0.06, 0.06)),
-    "hand": Case("hand (the TriFinger edu finger)", "finger_edu_description/robots/finger_edu.urdf", "finger_tip_link",
-                 (0.03, 0.02, 0.03),  # bent as it works, its tip above the floor (straight it reaches into it)
-                 robot="[robot.initial]\nfinger_upper_to_middle_joint = 0.9\nfinger_middle_to_lower_joint = -1.7"),
+    "child_humanoid": Case(
+        "child-size humanoid (iCub, 1 m)",
+        "icub_description/robots/icub_reduced.urdf",
+        "r_gripper",
+        (0.06, 0.0, 0.0),
+        floating=True,
+        feet=("l_sole", "r_sole"),
+        soles=True,
+        robot=f'srdf = "{ERD}icub_description/srdf/icub.srdf"\nhome = "half_sitting"',
+    ),
+    "mobile_manipulator": Case(
+        "mobile manipulator (TIAGo Pro, base held)",
+        "tiago_pro_description/robots/tiago_pro.urdf",
+        "arm_right_tool_link",
+        (0.0, -0.06, 0.06),
+    ),
+    "hand": Case(
+        "hand (the TriFinger edu finger)",
+        "finger_edu_description/robots/finger_edu.urdf",
+        "finger_tip_link",
+        (0.03, 0.02, 0.03),  # bent as it works, its tip above the floor (straight it reaches into it)
+        robot="[robot.initial]\nfinger_upper_to_middle_joint = 0.9\nfinger_middle_to_lower_joint = -1.7",
+    ),
     "arm": Case("arm (Unitree Z1)", "z1_description/urdf/z1.urdf", "gripperMover", (0.08, 0.05, 0.06)),
     # bent: a straight finger cannot move its tip sideways or along itself (the Jacobian's rows are zero)
-    "allegro_hand": Case("hand (Allegro, right)", "allegro_hand_description/urdf/allegro_right_hand.urdf",
-                         "link_3.0_tip", (0.0, 0.01, 0.01),
-                         robot='base_pose = [0, 0, 0.3, 0, 0, 0]\n[robot.initial]\n"joint_1.0" = 0.5\n'
-                               '"joint_2.0" = 0.5\n"joint_3.0" = 0.5'),
+    "allegro_hand": Case(
+        "hand (Allegro, right)",
+        "allegro_hand_description/urdf/allegro_right_hand.urdf",
+        "link_3.0_tip",
+        (0.0, 0.01, 0.01),
+        robot='base_pose = [0, 0, 0.3, 0, 0, 0]\n[robot.initial]\n"joint_1.0" = 0.5\n'
+        '"joint_2.0" = 0.5\n"joint_3.0" = 0.5',
+    ),
 }
 
 
 def scenario_text(case: Case, *, motors: bool = True, duration: float | None = None) -> str:
     """The scenario of a case: stand (or hold the base) 0.5 s, move over 1 s, hold."""
-    lines = ["[robot]", f'urdf = "{ERD}{case.urdf}"', f"floating_base = {str(case.floating).lower()}", case.robot, "",
-             "[simulation]", f"duration = {duration or case.duration}", "control_rate = 250", "physics_rate = 1000"]
+    lines = [
+        "[robot]",
+        f'urdf = "{ERD}{case.urdf}"',
+        f"floating_base = {str(case.floating).lower()}",
+        case.robot,
+        "",
+        "[simulation]",
+        f"duration = {duration or case.duration}",
+        "control_rate = 250",
+        "physics_rate = 1000",
+    ]
     if not motors:
         lines.append("motors = false")
     for foot in case.feet:
-        lines += ["", "[[tasks]]", f'name = "{foot}"', f'type = "{"pose" if case.soles else "position"}"',
-                  f'effector = "{foot}"']
+        lines += [
+            "",
+            "[[tasks]]",
+            f'name = "{foot}"',
+            f'type = "{"pose" if case.soles else "position"}"',
+            f'effector = "{foot}"',
+        ]
     if case.feet:
         feet = ", ".join(f'"{f}"' for f in case.feet)
         pair = f', heading = ["{case.feet[0]}", "{case.feet[1]}"]' if len(case.feet) > 2 else ""
-        lines += ["", "[[tasks]]", 'name = "balance"', 'type = "com"',
-                  f'reference = {{ frame = "support", feet = [{feet}]{pair} }}', 'components = "xy"']
+        lines += [
+            "",
+            "[[tasks]]",
+            'name = "balance"',
+            'type = "com"',
+            f'reference = {{ frame = "support", feet = [{feet}]{pair} }}',
+            'components = "xy"',
+        ]
     offset = ", ".join(repr(v) for v in case.offset)
-    lines += ["", "[[tasks]]", 'name = "move"', 'type = "position"', f'effector = "{case.moved}"',
-              f'components = "{case.components}"',
-              f"schedule = [{{ time = 0.5, offset = [{offset}], duration = 1.0 }}]"]
+    lines += [
+        "",
+        "[[tasks]]",
+        'name = "move"',
+        'type = "position"',
+        f'effector = "{case.moved}"',
+        f'components = "{case.components}"',
+        f"schedule = [{{ time = 0.5, offset = [{offset}], duration = 1.0 }}]",
+    ]
     lines += ["", "[[criteria]]", 'type = "joint_limits"', 'q0 = "home"', "alpha = 1.0", case.extra]
     return "\n".join(lines) + "\n"
 

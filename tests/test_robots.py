@@ -88,12 +88,8 @@ def link_frame(client: int, body: int, link: int) -> tuple[np.ndarray, np.ndarra
     pb.multiplyTransforms rounds to float32 too. Link -1 is the base.
     """
     if link == -1:
-        com_position, com_orientation = pb.getBasePositionAndOrientation(
-            body, physicsClientId=client
-        )
-        inertial_position, inertial_orientation = pb.getDynamicsInfo(
-            body, -1, physicsClientId=client
-        )[3:5]
+        com_position, com_orientation = pb.getBasePositionAndOrientation(body, physicsClientId=client)
+        inertial_position, inertial_orientation = pb.getDynamicsInfo(body, -1, physicsClientId=client)[3:5]
     else:
         state = pb.getLinkState(body, link, computeForwardKinematics=True, physicsClientId=client)
         com_position, com_orientation, inertial_position, inertial_orientation = state[:4]
@@ -146,9 +142,7 @@ def test_urdf_exists_loads_and_home_is_complete_and_in_range(client, name):
     assert robot.description
     body = load(client, name)
     movable = {
-        info[1].decode(): (info[8], info[9])
-        for info in joint_infos(client, body).values()
-        if info[2] != pb.JOINT_FIXED
+        info[1].decode(): (info[8], info[9]) for info in joint_infos(client, body).values() if info[2] != pb.JOINT_FIXED
     }
     assert set(robot.home) == set(movable)
     for joint, q in robot.home.items():
@@ -362,10 +356,11 @@ def test_humanoid_base_pose_is_derived_by_standing_placement():
     from actionframes.model.robot import Robot
 
     desc = robots.get("humanoid")
-    crouched = {**desc.home, **{f"{s}_{j}": v for s in "lr"
-                                for j, v in (("hip_pitch", -0.5), ("knee", 1.0), ("ankle_pitch", -0.5))}}
+    crouched = {
+        **desc.home,
+        **{f"{s}_{j}": v for s in "lr" for j, v in (("hip_pitch", -0.5), ("knee", 1.0), ("ankle_pitch", -0.5))},
+    }
     pose = robots._standing_base_pose(desc.urdf, crouched)  # the registry's own function, at another home
-    robot = Robot.from_urdf(desc.urdf, floating_base=True, home=crouched,
-                            base_pose=(*pose.xyz, *pose.rpy))
+    robot = Robot.from_urdf(desc.urdf, floating_base=True, home=crouched, base_pose=(*pose.xyz, *pose.rpy))
     assert lowest_point(robot, robot.q_home).z == pytest.approx(0.0, abs=1e-12)
     assert pose.xyz[2] < desc.base_pose.xyz[2] - 0.05 and pose.rpy == (0.0, 0.0, 0.0)

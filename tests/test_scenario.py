@@ -122,39 +122,65 @@ def test_the_demo_scenario_ships_and_parses():
         ('[robot]\nname = "humanoid"\n[simulation]\nduraton = 1.0', ["[simulation] key 'duraton'", "'duration'"]),
         ('[robot]\nname = "humanoid"\n[simulation]\nduration = "long"', ["[simulation] key 'duration'", "number"]),
         ('[robot]\nname = "humanoid"\n[simulation]\nduration = nan', ["simulation.duration", "finite"]),
-        ('[robot]\nname = "humanoid"\n[[tasks]]\ntype = "com"\ntarget = [0.0, inf]',
-         ["tasks[0].target[1]", "finite"]),
-        ('[robot]\nname = "humanoid"\n[simulation]\ncontrol_rate = 300\nphysics_rate = 1000',
-         ["[simulation] key 'physics_rate'", "integer multiple"]),
-        ('[robot]\nname = "humanoid"\n[[objects]]\nname = "b"\nshape = "ball"\nradius = 0.1',
-         ["[[objects]] #1 ('b') key 'shape'", "sphere"]),
+        ('[robot]\nname = "humanoid"\n[[tasks]]\ntype = "com"\ntarget = [0.0, inf]', ["tasks[0].target[1]", "finite"]),
+        (
+            '[robot]\nname = "humanoid"\n[simulation]\ncontrol_rate = 300\nphysics_rate = 1000',
+            ["[simulation] key 'physics_rate'", "integer multiple"],
+        ),
+        (
+            '[robot]\nname = "humanoid"\n[[objects]]\nname = "b"\nshape = "ball"\nradius = 0.1',
+            ["[[objects]] #1 ('b') key 'shape'", "sphere"],
+        ),
         ('[robot]\nname = "humanoid"\n[[objects]]\nname = "b"\nshape = "box"', ["key 'size'", "required"]),
-        ('[robot]\nname = "humanoid"\n[[objects]]\nname = "b"\nshape = "box"\nsize = [1, 1]',
-         ["key 'size'", "3 elements"]),
-        ('[robot]\nname = "humanoid"\n[[objects]]\nname = "b"\nshape = "sphere"\nradius = 0.1\nparent = "r_hnad"',
-         ["key 'parent'", "'r_hand'"]),
+        (
+            '[robot]\nname = "humanoid"\n[[objects]]\nname = "b"\nshape = "box"\nsize = [1, 1]',
+            ["key 'size'", "3 elements"],
+        ),
+        (
+            '[robot]\nname = "humanoid"\n[[objects]]\nname = "b"\nshape = "sphere"\nradius = 0.1\nparent = "r_hnad"',
+            ["key 'parent'", "'r_hand'"],
+        ),
         ('[robot]\nname = "humanoid"\n[robot.initial]\nl_kne = 0.3', ["[robot.initial] key 'l_kne'", "'l_knee'"]),
         ('[robot]\nname = "humanoid"\n[robot.initial]\nl_knee = 3.0', ["[robot.initial] key 'l_knee'", "range"]),
-        ('[robot]\nname = "humanoid"\n[[tasks]]\ntype = "postion"\neffector = "r_hand"',
-         ["[[tasks]] #1 key 'type'", "unknown task type 'postion'", "'position'"]),
-        ('[robot]\nname = "humanoid"\n[[tasks]]\nname = "reach"\ntype = "position"\neffector = "r_hnad"',
-         ["[[tasks]] #1 ('reach') key 'effector'", "'r_hand'"]),
-        ('[robot]\nname = "humanoid"\n[[tasks]]\ntype = "position"\neffector = "r_hand"\ntarget = [0.1, 0.2]',
-         ["key 'target'", "3 element(s)", "got 2"]),
-        ('[robot]\nname = "humanoid"\n[[tasks]]\ntype = "com"\ncomponents = "xy"\n'
-         'schedule = [{ time = 0.5, target = [0.0, 0.0, 0.0] }]', ["key 'schedule[0].target'", "2 element(s)"]),
-        ('[robot]\nname = "humanoid"\n[[tasks]]\ntype = "position"\neffector = "r_hand"\nefector = "x"',
-         ["key 'efector'", "unknown parameter", "'effector'"]),
+        (
+            '[robot]\nname = "humanoid"\n[[tasks]]\ntype = "postion"\neffector = "r_hand"',
+            ["[[tasks]] #1 key 'type'", "unknown task type 'postion'", "'position'"],
+        ),
+        (
+            '[robot]\nname = "humanoid"\n[[tasks]]\nname = "reach"\ntype = "position"\neffector = "r_hnad"',
+            ["[[tasks]] #1 ('reach') key 'effector'", "'r_hand'"],
+        ),
+        (
+            '[robot]\nname = "humanoid"\n[[tasks]]\ntype = "position"\neffector = "r_hand"\ntarget = [0.1, 0.2]',
+            ["key 'target'", "3 element(s)", "got 2"],
+        ),
+        (
+            '[robot]\nname = "humanoid"\n[[tasks]]\ntype = "com"\ncomponents = "xy"\n'
+            "schedule = [{ time = 0.5, target = [0.0, 0.0, 0.0] }]",
+            ["key 'schedule[0].target'", "2 element(s)"],
+        ),
+        (
+            '[robot]\nname = "humanoid"\n[[tasks]]\ntype = "position"\neffector = "r_hand"\nefector = "x"',
+            ["key 'efector'", "unknown parameter", "'effector'"],
+        ),
         ('[robot]\nname = "humanoid"\n[[tasks]]\ntype = "position"', ["key 'effector'", "required"]),
-        ('[robot]\nname = "humanoid"\n[[tasks]]\ntype = "com"\nschedule = [{ time = 9.0, target = [0, 0, 0] }]',
-         ["schedule[0].time", "after the end"]),
-        ('[robot]\nname = "humanoid"\n[[tasks]]\ntype = "com"\nschedule = [{ time = 0.5, duration = 1.0 }]',
-         ["key 'schedule[0].target'", "required (or an offset or an activation)"]),
-        ('[robot]\nname = "humanoid"\n[[tasks]]\ntype = "com"\nschedule = [{ time = 0.5, activation = 2 }]',
-         ["key 'schedule[0].activation'", "[0, 1]"]),
+        (
+            '[robot]\nname = "humanoid"\n[[tasks]]\ntype = "com"\nschedule = [{ time = 9.0, target = [0, 0, 0] }]',
+            ["schedule[0].time", "after the end"],
+        ),
+        (
+            '[robot]\nname = "humanoid"\n[[tasks]]\ntype = "com"\nschedule = [{ time = 0.5, duration = 1.0 }]',
+            ["key 'schedule[0].target'", "required (or an offset or an activation)"],
+        ),
+        (
+            '[robot]\nname = "humanoid"\n[[tasks]]\ntype = "com"\nschedule = [{ time = 0.5, activation = 2 }]',
+            ["key 'schedule[0].activation'", "[0, 1]"],
+        ),
         ('[robot]\nname = "humanoid"\n[validators]\nbalanse = true', ["[validators] key 'balanse'", "'balance'"]),
-        ('[robot]\nname = "humanoid"\n[validators]\ntracking = { max_error = 1 }',
-         ["[validators] tracking key 'max_error'", "max_joint_error"]),
+        (
+            '[robot]\nname = "humanoid"\n[validators]\ntracking = { max_error = 1 }',
+            ["[validators] tracking key 'max_error'", "max_joint_error"],
+        ),
         ('[robot]\nname = "humanoid"\n[render]\nwidth = 0', ["[render] key 'width'"]),
     ],
     ids=lambda v: v[0] if isinstance(v, list) else None,
@@ -166,9 +192,11 @@ def test_errors_name_the_file_table_and_key(text, expected):
 
 
 def test_schedule_entries_may_blend_the_activation():
-    s = parse('[robot]\nname = "humanoid"\n[[tasks]]\nname = "pan"\ntype = "joint"\njoints = "head_pan"\n'
-              'activation = 0.0\nschedule = [{ time = 0.0, activation = 1.0, duration = 0.5 },'
-              ' { time = 1.0, target = [0.3], activation = 0.5 }]\n')
+    s = parse(
+        '[robot]\nname = "humanoid"\n[[tasks]]\nname = "pan"\ntype = "joint"\njoints = "head_pan"\n'
+        "activation = 0.0\nschedule = [{ time = 0.0, activation = 1.0, duration = 0.5 },"
+        " { time = 1.0, target = [0.3], activation = 0.5 }]\n"
+    )
     (pan,) = s.tasks
     assert pan.activation == 0.0
     assert pan.schedule == (sc.Waypoint(0.0, None, 0.5, 1.0), sc.Waypoint(1.0, (0.3,), None, 0.5))
@@ -223,11 +251,14 @@ def test_a_target_beside_an_offset_must_agree_with_it():
         sc.build(parse(bad))
 
 
-@pytest.mark.parametrize("change, key", [
-    (("offset = [0.1, 0.0, [-0.02, 0.02]]", "offset = [0.1, 0.0]"), "key 'offset': must have 3 element"),
-    (("offset = [0.15, -0.05, 0.1]", "offset = [0.15]"), r"key 'schedule\[0\].offset': must have 3"),
-    (("offset = [0.15, -0.05, 0.1]", "offset = 'up'"), r"key 'schedule\[0\].offset'"),
-])
+@pytest.mark.parametrize(
+    "change, key",
+    [
+        (("offset = [0.1, 0.0, [-0.02, 0.02]]", "offset = [0.1, 0.0]"), "key 'offset': must have 3 element"),
+        (("offset = [0.15, -0.05, 0.1]", "offset = [0.15]"), r"key 'schedule\[0\].offset': must have 3"),
+        (("offset = [0.15, -0.05, 0.1]", "offset = 'up'"), r"key 'schedule\[0\].offset'"),
+    ],
+)
 def test_bad_offsets_name_their_key(change, key):
     with pytest.raises(ScenarioError, match=key):
         sc.build(parse(OFFSETS.replace(*change)))

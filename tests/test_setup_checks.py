@@ -19,11 +19,14 @@ FEET = ("FL_FOOT", "FR_FOOT", "HL_FOOT", "HR_FOOT")
 
 def quadruped(task_type, extra=""):
     tasks = "".join(f'[[tasks]]\nname = "{f}"\ntype = "{task_type}"\neffector = "{f}"\n' for f in FEET)
-    return sc.parse(textwrap.dedent(f"""
+    return sc.parse(
+        textwrap.dedent(f"""
         [robot]
         urdf = "{SOLO}"
         floating_base = true
-        {tasks}{extra}"""), path="q.toml")
+        {tasks}{extra}"""),
+        path="q.toml",
+    )
 
 
 def test_pose_tasks_on_four_point_feet_over_constrain_the_level():
@@ -49,8 +52,10 @@ def test_position_tasks_on_the_feet_and_lower_levels_are_fine():
 
 
 def test_tilted_soles_are_warned_about_before_the_run(tmp_path, capsys):
-    text = (f'[robot]\nurdf = "{G1_URDF}"\nfloating_base = true\n[robot.initial]\nleft_ankle_pitch_joint = 0.1\n'
-            '[simulation]\nduration = 0.01\n[[tasks]]\ntype = "com"\n')
+    text = (
+        f'[robot]\nurdf = "{G1_URDF}"\nfloating_base = true\n[robot.initial]\nleft_ankle_pitch_joint = 0.1\n'
+        '[simulation]\nduration = 0.01\n[[tasks]]\ntype = "com"\n'
+    )
     with pytest.warns(SetupWarning, match=r"soles are not flat at the start \(left_ankle_roll_link 0.100 rad"):
         sc.build(sc.parse(text, path="g1.toml"))
     path = tmp_path / "g1.toml"
@@ -83,13 +88,14 @@ def test_a_robot_whose_soles_point_backwards_is_said_to_face_away_from_x():
 
 def test_components_no_joint_moves_at_the_start_are_named():
     # a straight Allegro finger: its tip moves along x only (flexion), not sideways or along itself
-    text = (f'[robot]\nurdf = "{ALLEGRO}"\n[[tasks]]\nname = "tip"\ntype = "position"\neffector = "link_3.0_tip"\n')
+    text = f'[robot]\nurdf = "{ALLEGRO}"\n[[tasks]]\nname = "tip"\ntype = "position"\neffector = "link_3.0_tip"\n'
     moved = text + "schedule = [{ time = 0.5, offset = [0.0, 0.01, 0.01], duration = 1.0 }]\n"
     (message,) = [m for m in _setup_messages(moved) if "cannot move" in m]
     assert message.startswith("s.toml: task 'tip' cannot move along y, z at the start")
     only_z = moved.replace("0.0, 0.01, 0.01", "0.0, 0.0, 0.01")
-    assert [m for m in _setup_messages(only_z) if "cannot move" in m][0].startswith("s.toml: task 'tip' cannot "
-                                                                                      "move along z at")
+    assert [m for m in _setup_messages(only_z) if "cannot move" in m][0].startswith(
+        "s.toml: task 'tip' cannot move along z at"
+    )
     assert not [m for m in _setup_messages(text) if "cannot move" in m]  # held where it is: nothing to move
     bent = moved.replace("[[tasks]]", '[robot.initial]\n"joint_1.0" = 0.5\n[[tasks]]', 1)
     assert not [m for m in _setup_messages(bent) if "cannot move" in m]

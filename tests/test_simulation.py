@@ -74,8 +74,13 @@ def test_adjacent_links_with_shapes_are_excluded_and_nothing_else(humanoid):
     with Simulation(humanoid, floor=False) as sim:
         pairs = set(sim.excluded_pairs)
         # across the shapeless links of the multi-axis hip, neck and wrist joints
-        assert {("l_thigh", "upper_body"), ("r_thigh", "upper_body"), ("head", "neck_pan_link"),
-                ("l_foot", "l_shank"), ("r_forearm", "r_hand")} <= pairs
+        assert {
+            ("l_thigh", "upper_body"),
+            ("r_thigh", "upper_body"),
+            ("head", "neck_pan_link"),
+            ("l_foot", "l_shank"),
+            ("r_forearm", "r_hand"),
+        } <= pairs
         assert set(sim.exclusions.values()) == {"Adjacent"}
         assert not any("upper_body" in p and ("r_hand" in p or "r_forearm" in p) for p in pairs)
         sim.reset(humanoid.q_home)
@@ -134,8 +139,10 @@ def toy_urdf(tmp_path, upper_shape=None):
     sensor's box inside the upper one.
     """
     upper_shape = upper_shape or box(0.1, 0.2)
-    revolute = '<joint name="{n}" type="revolute"><parent link="{p}"/><child link="{c}"/><origin xyz="0 0 {z}"/>' \
-               '<axis xyz="0 1 0"/><limit lower="-2" upper="2" effort="10" velocity="5"/></joint>'
+    revolute = (
+        '<joint name="{n}" type="revolute"><parent link="{p}"/><child link="{c}"/><origin xyz="0 0 {z}"/>'
+        '<axis xyz="0 1 0"/><limit lower="-2" upper="2" effort="10" velocity="5"/></joint>'
+    )
     text = f"""<robot name="toy">
       <link name="base">{INERTIAL.format(m=1)}{box(0.2)}</link>
       <link name="upper">{INERTIAL.format(m=1)}{upper_shape}</link>
@@ -167,9 +174,15 @@ def test_exclusions_are_adjacent_rigid_listed_and_overlapping_at_the_start(tmp_p
     with Simulation(robot, floor=False) as sim:
         before = dict(sim.exclusions)
         sim.reset(robot.q_home)
-        assert before == {("base", "upper"): "Adjacent", ("lower", "upper"): "Adjacent", ("lower", "tip"): "Adjacent",
-                          ("base", "sensor"): "Adjacent", ("lower", "sensor"): "Adjacent",  # the sensor is upper's
-                          ("sensor", "upper"): "Rigid", ("base", "tip"): "SRDF: Never"}
+        assert before == {
+            ("base", "upper"): "Adjacent",
+            ("lower", "upper"): "Adjacent",
+            ("lower", "tip"): "Adjacent",
+            ("base", "sensor"): "Adjacent",
+            ("lower", "sensor"): "Adjacent",  # the sensor is upper's
+            ("sensor", "upper"): "Rigid",
+            ("base", "tip"): "SRDF: Never",
+        }
         assert sim.exclusions == {**before, ("base", "lower"): "Default"}
         assert sim.closest_distance("base", "lower") < 0.0 and sim.closest_distance("sensor", "upper") < 0.0
         sim.step()
@@ -181,8 +194,10 @@ def test_a_pair_asked_for_collides_and_is_reported(tmp_path):
     with Simulation(robot, floor=False) as sim:
         sim.reset(robot.q_home)
         kept = sim.keep_colliding([("lower", "base"), ("upper", "lower")])
-        assert kept == {("base", "lower"): "Default",
-                        ("lower", "upper"): "Adjacent (PyBullet: parent and child, still excluded)"}
+        assert kept == {
+            ("base", "lower"): "Default",
+            ("lower", "upper"): "Adjacent (PyBullet: parent and child, still excluded)",
+        }
         assert ("base", "lower") not in sim.exclusions and sim.kept_pairs == kept
         sim.step()
         assert {(c.body_a, c.body_b) for c in sim.contacts()} <= {("base", "lower"), ("lower", "base")}
@@ -202,8 +217,9 @@ def test_meshes_are_found_wherever_the_urdf_names_them(tmp_path):
 @pytest.mark.parametrize("uri, where", [("meshes/none.stl", "looked at"), ("package://nopkg/none.stl", "looked in")])
 def test_a_missing_mesh_names_the_mesh_the_link_and_where_it_looked(tmp_path, uri, where):
     with pytest.raises(URDFError) as info:  # at load already: the loader resolves every mesh
-        Simulation(toy_urdf(tmp_path, f'<collision><geometry><mesh filename="{uri}"/></geometry></collision>'),
-                   floor=False)
+        Simulation(
+            toy_urdf(tmp_path, f'<collision><geometry><mesh filename="{uri}"/></geometry></collision>'), floor=False
+        )
     message = str(info.value)
     assert uri in message and "link 'upper'" in message and where in message
 
@@ -228,8 +244,12 @@ def test_without_visuals_the_same_robot_is_simulated_showing_its_collision_shape
     for visuals in (True, False):
         with Simulation(robot, visuals=visuals) as sim:
             shown = {v[4] for v in pb.getVisualShapeData(sim.uid, physicsClientId=sim.client) if v[4]}
-            colliding = {c[4] for j in range(-1, pb.getNumJoints(sim.uid, physicsClientId=sim.client))
-                         for c in pb.getCollisionShapeData(sim.uid, j, physicsClientId=sim.client) if c[4]}
+            colliding = {
+                c[4]
+                for j in range(-1, pb.getNumJoints(sim.uid, physicsClientId=sim.client))
+                for c in pb.getCollisionShapeData(sim.uid, j, physicsClientId=sim.client)
+                if c[4]
+            }
             assert (shown <= colliding) != visuals  # without its own, PyBullet shows the collision shapes
             sim.reset(robot.q_home)
             sim.step(200)

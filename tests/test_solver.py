@@ -23,8 +23,12 @@ DT = 0.01
 
 @pytest.fixture(scope="module")
 def tasks(robot):
-    return [PoseTask(robot, effector="l_sole"), PoseTask(robot, effector="r_sole"),
-            ComTask(robot, components="xy", reference="support"), PositionTask(robot, effector="r_hand_tip")]
+    return [
+        PoseTask(robot, effector="l_sole"),
+        PoseTask(robot, effector="r_sole"),
+        ComTask(robot, components="xy", reference="support"),
+        PositionTask(robot, effector="r_hand_tip"),
+    ]
 
 
 def stack(tasks, kin):
@@ -63,8 +67,9 @@ def test_nullspace_motion_keeps_the_tasks_and_lowers_the_joint_limit_cost(robot,
     J, x0 = stack(tasks, kin)
     jl = JointLimits(robot)
     v = jl.evaluate(kin)
-    res = Solver(robot, damping=0.0, speed_fraction=None).solve(J, np.zeros(J.shape[0]), q=q, dt=DT,
-                                                                 gradient=v.gradient, alpha=1.0)
+    res = Solver(robot, damping=0.0, speed_fraction=None).solve(
+        J, np.zeros(J.shape[0]), q=q, dt=DT, gradient=v.gradient, alpha=1.0
+    )
     step = res.dq
     assert np.linalg.norm(step) > 0 and not res.locked
     np.testing.assert_allclose(step, res.nullspace_motion, atol=1e-15)
@@ -72,9 +77,16 @@ def test_nullspace_motion_keeps_the_tasks_and_lowers_the_joint_limit_cost(robot,
     for eps in (1.0, 0.1):
         kin_e = robot.kinematics(q + eps * step)
         _, x = stack(tasks, kin_e)
-        err = np.concatenate([t.error(x_t, x0_t) for t, x_t, x0_t in
-                              zip(tasks, np.split(x, np.cumsum([t.dim for t in tasks])[:-1]),
-                                  np.split(x0, np.cumsum([t.dim for t in tasks])[:-1]))])
+        err = np.concatenate(
+            [
+                t.error(x_t, x0_t)
+                for t, x_t, x0_t in zip(
+                    tasks,
+                    np.split(x, np.cumsum([t.dim for t in tasks])[:-1]),
+                    np.split(x0, np.cumsum([t.dim for t in tasks])[:-1]),
+                )
+            ]
+        )
         changes.append(np.linalg.norm(err))
         # the joint-limit cost does not rise
         assert jl.cost(kin_e) <= v.cost + 1e-15
@@ -393,9 +405,14 @@ def test_the_step_is_the_constrained_minimiser(robot, tasks, seed):
 
 
 def test_limit_parameters_are_validated(robot):
-    for kwargs, word in (({"limit_rate": 0.0}, "limit_rate"), ({"limit_rate": -1.0}, "limit_rate"),
-                         ({"limit_rate": float("inf")}, "limit_rate"), ({"limit_margin": -0.1}, "limit_margin"),
-                         ({"limit_zone": float("nan")}, "limit_zone"), ({"limit_zone": "wide"}, "limit_zone")):
+    for kwargs, word in (
+        ({"limit_rate": 0.0}, "limit_rate"),
+        ({"limit_rate": -1.0}, "limit_rate"),
+        ({"limit_rate": float("inf")}, "limit_rate"),
+        ({"limit_margin": -0.1}, "limit_margin"),
+        ({"limit_zone": float("nan")}, "limit_zone"),
+        ({"limit_zone": "wide"}, "limit_zone"),
+    ):
         with pytest.raises(ParameterError, match=word):
             Solver(robot, **kwargs)
     s = Solver(robot, limit_rate=None, limit_zone=0.0, limit_margin=0.01)
@@ -441,15 +458,25 @@ def _solver(robot, kind):
 
 
 @settings(max_examples=2000, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
-@given(seed=st.integers(0, 2**31 - 1), reach=st.floats(0.0, 3.0), stretch=st.booleans(),
-       at_limits=st.booleans(), kind=st.sampled_from(["damped", "undamped", "adaptive"]),
-       alpha=st.floats(0.0, 50.0))
+@given(
+    seed=st.integers(0, 2**31 - 1),
+    reach=st.floats(0.0, 3.0),
+    stretch=st.booleans(),
+    at_limits=st.booleans(),
+    kind=st.sampled_from(["damped", "undamped", "adaptive"]),
+    alpha=st.floats(0.0, 50.0),
+)
 def test_solver_output_is_finite_and_inside_the_limits(robot, tasks, seed, reach, stretch, at_limits, kind, alpha):
     rng = np.random.default_rng(seed)
     q = robot.random_configuration(rng)
     if stretch:
-        q = np.where(np.isin(np.arange(robot.dof), [robot.joint_index(j) for j in
-                     ("r_elbow", "r_wrist_pitch", "r_shoulder_roll")]), 0.0, q)
+        q = np.where(
+            np.isin(
+                np.arange(robot.dof), [robot.joint_index(j) for j in ("r_elbow", "r_wrist_pitch", "r_shoulder_roll")]
+            ),
+            0.0,
+            q,
+        )
     if at_limits:  # some joints exactly on a limit
         pick = (rng.random(robot.dof) < 0.3) & np.isfinite(robot.q_max - robot.q_min)
         q = np.where(pick, np.where(rng.random(robot.dof) < 0.5, robot.q_min, robot.q_max), q)
@@ -459,8 +486,16 @@ def test_solver_output_is_finite_and_inside_the_limits(robot, tasks, seed, reach
     dx[-3:] = rng.normal(size=3) * reach  # up to metres away: unreachable
     g = JointLimits(robot).gradient(kin) + _collision(robot).gradient(kin)
     levels = {1: [12, J.shape[0] - 12], 3: [12, 2, J.shape[0] - 14]}.get(seed % 4)  # priorities, in half the cases
-    res = _solver(robot, kind).solve(J, dx, q=q, dt=DT, gradient=g, alpha=alpha, levels=levels,
-                                     activation=rng.uniform(0, 1, J.shape[0]) if seed % 3 == 0 else None)
+    res = _solver(robot, kind).solve(
+        J,
+        dx,
+        q=q,
+        dt=DT,
+        gradient=g,
+        alpha=alpha,
+        levels=levels,
+        activation=rng.uniform(0, 1, J.shape[0]) if seed % 3 == 0 else None,
+    )
     assert np.all(np.isfinite(res.dq)) and np.all(np.isfinite(res.achieved))
     q1 = q + res.dq
     assert np.all(q1 >= robot.q_min) and np.all(q1 <= robot.q_max)
@@ -473,8 +508,9 @@ _COLLISION = {}
 
 def _collision(robot):
     if "c" not in _COLLISION:
-        _COLLISION["c"] = CollisionAvoidance(robot, groups=[["r_upper_arm", "r_forearm", "r_hand"],
-                                                            ["upper_body", "l_thigh", "r_thigh"]])
+        _COLLISION["c"] = CollisionAvoidance(
+            robot, groups=[["r_upper_arm", "r_forearm", "r_hand"], ["upper_body", "l_thigh", "r_thigh"]]
+        )
     return _COLLISION["c"]
 
 
@@ -516,9 +552,15 @@ def test_non_finite_inputs_are_refused(what):
 def test_a_non_finite_input_is_named(robot, culprit, bad):
     """One compiled call checks all the inputs; the error still names the one at fault."""
     n, m = robot.dof, 3
-    args = {"J": np.full((m, n), 0.1), "dx": np.full(m, 1e-3), "gradient": np.full(n, 0.01),
-            "q": robot.random_configuration(0, margin=0.1), "activation": np.ones(m), "task_weights": np.ones(m),
-            "alpha": 1.0}
+    args = {
+        "J": np.full((m, n), 0.1),
+        "dx": np.full(m, 1e-3),
+        "gradient": np.full(n, 0.01),
+        "q": robot.random_configuration(0, margin=0.1),
+        "activation": np.ones(m),
+        "task_weights": np.ones(m),
+        "alpha": 1.0,
+    }
     if culprit == "alpha":
         args["alpha"] = bad
     else:
@@ -536,8 +578,12 @@ def test_a_non_finite_input_is_named(robot, culprit, bad):
 # ----------------------------------------------------------------------------------------
 #: Solver settings of the history test: damping 0 (the exact solution, where a wrong set
 #: shows most), damped, adaptive, with an acceleration bound (the bounds then exclude 0).
-HISTORY_SOLVERS = {"undamped": {"damping": 0.0}, "damped": {}, "adaptive": {"damping": "adaptive"},
-                   "accelerating": {"acceleration_limit": 200.0}}
+HISTORY_SOLVERS = {
+    "undamped": {"damping": 0.0},
+    "damped": {},
+    "adaptive": {"damping": "adaptive"},
+    "accelerating": {"acceleration_limit": 200.0},
+}
 HISTORY_LEVELS = (None, [12, 5], [6, 8, 3])
 HISTORY_STATES = 48
 
@@ -599,8 +645,11 @@ def test_a_right_guess_is_kept_and_a_wrong_one_repaired(robot, tasks):
 
 
 @settings(max_examples=1000, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
-@given(kind=st.sampled_from(sorted(HISTORY_SOLVERS)), levels=st.sampled_from(range(len(HISTORY_LEVELS))),
-       sequence=st.lists(st.integers(0, HISTORY_STATES - 1), min_size=2, max_size=6))
+@given(
+    kind=st.sampled_from(sorted(HISTORY_SOLVERS)),
+    levels=st.sampled_from(range(len(HISTORY_LEVELS))),
+    sequence=st.lists(st.integers(0, HISTORY_STATES - 1), min_size=2, max_size=6),
+)
 def test_a_shared_solver_gives_every_state_the_step_of_a_fresh_one(robot, tasks, kind, levels, sequence):
     """A solver reused over unrelated states (a reset, set_state, an IK loop over many
     starts) steps exactly as a fresh solver on each: the warm start is only a guess."""
@@ -621,20 +670,32 @@ _FRESH: dict = {}
 _STATES: list = []
 
 
-@pytest.mark.parametrize(("culprit", "big"), [("J", 1e200), ("J", 1e160), ("dx", 1e305), ("gradient", 1e305),
-                                              ("task_weights", 1e305), ("alpha", 1e305)])
+@pytest.mark.parametrize(
+    ("culprit", "big"),
+    [("J", 1e200), ("J", 1e160), ("dx", 1e305), ("gradient", 1e305), ("task_weights", 1e305), ("alpha", 1e305)],
+)
 def test_inputs_whose_products_overflow_are_refused_and_named(robot, culprit, big):
     """Finite inputs whose products leave the floats' range (a Jacobian of 1e200 entries
     gives NaN steps otherwise) are refused, the error naming them; the same inputs scaled
     into range are solved."""
     n, m = robot.dof, 3
-    args = {"J": np.full((m, n), 0.1), "dx": np.full(m, 1e-3), "gradient": np.full(n, 0.01),
-            "task_weights": np.ones(m), "alpha": 1.0}
+    args = {
+        "J": np.full((m, n), 0.1),
+        "dx": np.full(m, 1e-3),
+        "gradient": np.full(n, 0.01),
+        "task_weights": np.ones(m),
+        "alpha": 1.0,
+    }
     q = robot.random_configuration(0, margin=0.1)
     fine = Solver(robot).solve(args.pop("J"), args.pop("dx"), q=q, dt=DT, **args)
     assert np.all(np.isfinite(fine.dq))
-    args = {"J": np.full((m, n), 0.1), "dx": np.full(m, 1e-3), "gradient": np.full(n, 0.01),
-            "task_weights": np.ones(m), "alpha": 1.0}
+    args = {
+        "J": np.full((m, n), 0.1),
+        "dx": np.full(m, 1e-3),
+        "gradient": np.full(n, 0.01),
+        "task_weights": np.ones(m),
+        "alpha": 1.0,
+    }
     args[culprit] = args[culprit] * big
     J, dx = args.pop("J"), args.pop("dx")
     with pytest.raises(ParameterError, match=rf"Solver.solve: the products of .*{culprit} \(largest"):

@@ -69,8 +69,16 @@ def test_talos_half_sitting_is_the_home_pose_and_its_exclusions_are_kept():
 
 def test_panda_default_pose_and_exclusions():
     robot = Robot.from_urdf(PANDA_URDF, srdf=PANDA_SRDF, home="default")
-    expected = {"panda_finger_joint1": 0.001, "panda_joint1": 0, "panda_joint2": -0.785398, "panda_joint3": 0,
-                "panda_joint4": -2.35619, "panda_joint5": 0, "panda_joint6": 1.5707, "panda_joint7": 0.785398}
+    expected = {
+        "panda_finger_joint1": 0.001,
+        "panda_joint1": 0,
+        "panda_joint2": -0.785398,
+        "panda_joint3": 0,
+        "panda_joint4": -2.35619,
+        "panda_joint5": 0,
+        "panda_joint6": 1.5707,
+        "panda_joint7": 0.785398,
+    }
     for joint, value in expected.items():
         assert robot.q_home[robot.joint_index(joint)] == value
     assert len(robot.collision_exclusions) == 35
@@ -83,16 +91,26 @@ def test_no_srdf_no_exclusions(arm):
 
 
 def test_an_srdf_with_a_home_mapping_keeps_the_mapping(arm, tmp_path):
-    srdf = write(tmp_path, srdf_text("<group_state name='up' group='g'><joint name='shoulder' value='1'/>"
-                                     "</group_state>", "<disable_collisions link1='upper' link2='base' reason='User'/>"))
+    srdf = write(
+        tmp_path,
+        srdf_text(
+            "<group_state name='up' group='g'><joint name='shoulder' value='1'/></group_state>",
+            "<disable_collisions link1='upper' link2='base' reason='User'/>",
+        ),
+    )
     robot = Robot.from_urdf(arm, srdf=srdf, home={"shoulder": 0.5})
     assert robot.q_home.tolist() == [0.5, 0.0]
     assert robot.collision_exclusions == {("base", "upper"): "User"}
 
 
 def test_a_parsed_srdf_is_taken_as_well_as_its_file(arm, tmp_path):
-    srdf = write(tmp_path, srdf_text("<group_state name='up' group='g'><joint name='shoulder' value='1'/>"
-                                     "</group_state>", "<disable_collisions link1='upper' link2='base' reason='User'/>"))
+    srdf = write(
+        tmp_path,
+        srdf_text(
+            "<group_state name='up' group='g'><joint name='shoulder' value='1'/></group_state>",
+            "<disable_collisions link1='upper' link2='base' reason='User'/>",
+        ),
+    )
     robot = Robot.from_urdf(arm, srdf=parse_srdf(srdf), home="up")
     assert robot.srdf_path == srdf
     assert robot.q_home.tolist() == [1.0, 0.0]
@@ -104,10 +122,14 @@ def test_the_floating_root_maps_onto_the_base_joints(arm, tmp_path):
     axis = np.array([0.3, 0.1, 1.0]) / np.linalg.norm([0.3, 0.1, 1.0])
     quat = [*np.sin(angle / 2) * axis, np.cos(angle / 2)]
     value = " ".join(map(str, [1.5, -0.5, 3.0, *quat]))
-    srdf = write(tmp_path, srdf_text(f"<group_state name='s' group='g'><joint name='base_free' value='{value}'/>"
-                                     "<joint name='elbow' value='0.3'/></group_state>",
-                                     virtual="<virtual_joint name='base_free' type='floating' parent_frame='world' "
-                                             "child_link='base'/>"))
+    srdf = write(
+        tmp_path,
+        srdf_text(
+            f"<group_state name='s' group='g'><joint name='base_free' value='{value}'/>"
+            "<joint name='elbow' value='0.3'/></group_state>",
+            virtual="<virtual_joint name='base_free' type='floating' parent_frame='world' child_link='base'/>",
+        ),
+    )
     floating = Robot.from_urdf(arm, floating_base=True, srdf=srdf, home="s")
     kin = floating.kinematics(floating.q_home)
     assert np.allclose(kin.rotation("base"), quaternion_to_matrix(quat), atol=1e-12)
@@ -116,37 +138,66 @@ def test_the_floating_root_maps_onto_the_base_joints(arm, tmp_path):
     assert floating.q_home[floating.joint_index("elbow")] == 0.3
     fixed = Robot.from_urdf(arm, srdf=srdf, home="s")  # a fixed base is welded at the root's pose
     kin = fixed.kinematics(fixed.q_home)
-    assert np.allclose(kin.position("base"), [1.5, -0.5, 3.0]) and np.allclose(kin.rotation("base"),
-                                                                               quaternion_to_matrix(quat))
+    assert np.allclose(kin.position("base"), [1.5, -0.5, 3.0]) and np.allclose(
+        kin.rotation("base"), quaternion_to_matrix(quat)
+    )
     given = Robot.from_urdf(arm, floating_base=True, srdf=srdf, home="s", base_pose=(0, 0, 2, 0, 0, 0))
     assert np.allclose(given.kinematics(given.q_home).position("base"), [0, 0, 2])  # an explicit pose wins
 
 
 def test_unknown_names_in_the_srdf_are_skipped_with_a_warning_and_suggestions(arm, tmp_path):
     # Pinocchio and MoveIt skip them (Romeo's half_sitting names toe and eye joints its URDF lacks)
-    srdf = write(tmp_path, srdf_text("<group_state name='s' group='g'><joint name='elbw' value='0.7'/>"
-                                     "<joint name='elbow' value='0.3'/></group_state>"))
-    with pytest.warns(LoadWarning, match=rf"{srdf}: group_state 's' joint 'elbw': unknown joint; did you mean "
-                                         r"'elbow'.*value skipped"):
+    srdf = write(
+        tmp_path,
+        srdf_text(
+            "<group_state name='s' group='g'><joint name='elbw' value='0.7'/>"
+            "<joint name='elbow' value='0.3'/></group_state>"
+        ),
+    )
+    with pytest.warns(
+        LoadWarning,
+        match=rf"{srdf}: group_state 's' joint 'elbw': unknown joint; did you mean "
+        r"'elbow'.*value skipped",
+    ):
         robot = Robot.from_urdf(arm, srdf=srdf, home="s")
     assert [w.element for w in robot.load_warnings] == ["group_state 's' joint 'elbw'"]
     assert robot.q_home[robot.joint_index("elbow")] == 0.3  # the rest of the pose is used
     with_fixed = tmp_path / "arm_tip.urdf"
-    with_fixed.write_text(ARM.replace("</robot>", "<link name='tip'/><joint name='tip_mount' type='fixed'>"
-                                                  "<parent link='lower'/><child link='tip'/></joint></robot>"))
-    srdf = write(tmp_path, srdf_text("<group_state name='s' group='g'><joint name='tip_mount' value='0'/></group_state>"))
+    with_fixed.write_text(
+        ARM.replace(
+            "</robot>",
+            "<link name='tip'/><joint name='tip_mount' type='fixed'>"
+            "<parent link='lower'/><child link='tip'/></joint></robot>",
+        )
+    )
+    srdf = write(
+        tmp_path, srdf_text("<group_state name='s' group='g'><joint name='tip_mount' value='0'/></group_state>")
+    )
     with pytest.warns(LoadWarning, match=rf"{srdf}: group_state 's' joint 'tip_mount': the joint is fixed in the URDF"):
         assert len(Robot.from_urdf(with_fixed, srdf=srdf, home="s").load_warnings) == 1
-    srdf = write(tmp_path, srdf_text(exclusions="<disable_collisions link1='upper' link2='lowr' reason='Never'/>"
-                                                "<disable_collisions link1='upper' link2='lower' reason='Adjacent'/>"))
-    with pytest.warns(LoadWarning, match=rf"{srdf}: <disable_collisions> 'lowr'-'upper': unknown link 'lowr'; "
-                                         r"did you mean 'lower'.*entry skipped"):
+    srdf = write(
+        tmp_path,
+        srdf_text(
+            exclusions="<disable_collisions link1='upper' link2='lowr' reason='Never'/>"
+            "<disable_collisions link1='upper' link2='lower' reason='Adjacent'/>"
+        ),
+    )
+    with pytest.warns(
+        LoadWarning,
+        match=rf"{srdf}: <disable_collisions> 'lowr'-'upper': unknown link 'lowr'; "
+        r"did you mean 'lower'.*entry skipped",
+    ):
         robot = Robot.from_urdf(arm, srdf=srdf)
     assert robot.collision_exclusions == {("lower", "upper"): "Adjacent"}
     mimic = tmp_path / "arm_mimic.urdf"
-    mimic.write_text(ARM.replace("</robot>", "<link name='tip'/><joint name='tip' type='revolute'><parent link='lower'/>"
-                                             "<child link='tip'/><axis xyz='0 0 1'/><limit lower='-1' upper='1'/>"
-                                             "<mimic joint='elbow'/></joint></robot>"))
+    mimic.write_text(
+        ARM.replace(
+            "</robot>",
+            "<link name='tip'/><joint name='tip' type='revolute'><parent link='lower'/>"
+            "<child link='tip'/><axis xyz='0 0 1'/><limit lower='-1' upper='1'/>"
+            "<mimic joint='elbow'/></joint></robot>",
+        )
+    )
     srdf = write(tmp_path, srdf_text("<group_state name='s' group='g'><joint name='tip' value='0.2'/></group_state>"))
     with pytest.warns(LoadWarning, match=r"group_state 's' joint 'tip': the joint mimics 'elbow'.*value kept"):
         robot = Robot.from_urdf(mimic, srdf=srdf, home="s")
@@ -161,8 +212,11 @@ def test_check_names_still_refuses_what_the_urdf_lacks(arm, tmp_path):
 
 def test_a_missing_group_state_lists_the_valid_ones(arm, tmp_path):
     srdf = write(tmp_path, srdf_text("<group_state name='ready' group='g'/><group_state name='rest' group='g'/>"))
-    with pytest.raises(URDFError, match=rf"{srdf}: no group_state 'ready2'; did you mean 'ready'.*"
-                                        r"\(valid: ready, rest\)"):
+    with pytest.raises(
+        URDFError,
+        match=rf"{srdf}: no group_state 'ready2'; did you mean 'ready'.*"
+        r"\(valid: ready, rest\)",
+    ):
         Robot.from_urdf(arm, srdf=srdf, home="ready2")
     with pytest.raises(ParameterError, match="home='ready' names a group_state: give the SRDF"):
         Robot.from_urdf(arm, home="ready")
@@ -211,8 +265,11 @@ body = "arm_left_7_link"
     assert q0[robot.joint_index("leg_left_4_joint")] == 0.859395  # the knee of half sitting
     assert np.array_equal(q0, robot.q_home)
     path.write_text(path.read_text().replace('home = "half_sitting"', 'home = "half_standing"'))
-    with pytest.raises(scenario_mod.ScenarioError, match=r"\[robot\] key 'home': .*no group_state 'half_standing'; "
-                                                         r"did you mean 'half_sitting'"):
+    with pytest.raises(
+        scenario_mod.ScenarioError,
+        match=r"\[robot\] key 'home': .*no group_state 'half_standing'; "
+        r"did you mean 'half_sitting'",
+    ):
         scenario_mod.build_robot(scenario_mod.load(path))
     path.write_text(f'[robot]\nurdf = "{TALOS_URDF}"\nhome = "half_sitting"\n[[tasks]]\nname = "h"\ntype = "com"\n')
     with pytest.raises(scenario_mod.ScenarioError, match=r"\[robot\] key 'home': names a group_state"):

@@ -77,7 +77,7 @@ values = [0.8, 0.9]
 
 def write_sweep(tmp_path, head="", axes=AXES, duration=0.6, rate=240, name="sweep.toml") -> str:
     (tmp_path / "scenario.toml").write_text(SCENARIO.format(duration=duration, rate=rate), encoding="utf-8")
-    text = "[sweep]\nscenario = \"scenario.toml\"\n" + textwrap.dedent(head) + textwrap.dedent(axes)
+    text = '[sweep]\nscenario = "scenario.toml"\n' + textwrap.dedent(head) + textwrap.dedent(axes)
     path = tmp_path / name
     path.write_text(text, encoding="utf-8")
     return str(path)
@@ -93,8 +93,10 @@ def without_wall_time(rows):
 
 
 def reports(out) -> dict[str, dict]:
-    return {p.stem: {k: v for k, v in json.loads(p.read_text()).items() if k != "wall_time"}
-            for p in sorted(Path(out, "reports").glob("*.json"))}
+    return {
+        p.stem: {k: v for k, v in json.loads(p.read_text()).items() if k != "wall_time"}
+        for p in sorted(Path(out, "reports").glob("*.json"))
+    }
 
 
 def run_cli(capsys, *args) -> tuple[int, str, str]:
@@ -107,21 +109,34 @@ def run_cli(capsys, *args) -> tuple[int, str, str]:
 # the file: keys, values, TOML
 # ----------------------------------------------------------------------------------------
 def test_dotted_keys_address_tables_by_name_and_lists_by_index():
-    data = {"simulation": {"duration": 1.0},
-            "tasks": [{"name": "a", "target": [1.0, 2.0]}, {"name": "reach", "schedule": [{"time": 0.0},
-                                                                                        {"time": 1.0, "target": [0, 0, 0]}]}]}
-    out = sweep.apply(data, [("tasks.reach.schedule.1.target.2", 0.9), ("tasks.0.target", [3.0]),
-                             ("simulation.control_rate", 240), ("render.width", 64)])
+    data = {
+        "simulation": {"duration": 1.0},
+        "tasks": [
+            {"name": "a", "target": [1.0, 2.0]},
+            {"name": "reach", "schedule": [{"time": 0.0}, {"time": 1.0, "target": [0, 0, 0]}]},
+        ],
+    }
+    out = sweep.apply(
+        data,
+        [
+            ("tasks.reach.schedule.1.target.2", 0.9),
+            ("tasks.0.target", [3.0]),
+            ("simulation.control_rate", 240),
+            ("render.width", 64),
+        ],
+    )
     assert out["tasks"][1]["schedule"][1]["target"] == [0, 0, 0.9]
     assert out["tasks"][0]["target"] == [3.0]
     assert out["simulation"] == {"duration": 1.0, "control_rate": 240}
     assert out["render"] == {"width": 64}  # an optional table the scenario leaves out
     assert data["tasks"][1]["schedule"][1]["target"] == [0, 0, 0]  # the original is untouched
-    for key, words in [("tasks.rech.target", ["no entry named 'rech'", "'reach'"]),
-                       ("tasks.reach.schedule.5.target", ["2 entries", "index 5"]),
-                       ("simulation.duration.x", ["is a number"]),
-                       ("robots.name", ["no table [robots]", "'robot'"]),
-                       ("tasks..target", ["not a dotted key"])]:
+    for key, words in [
+        ("tasks.rech.target", ["no entry named 'rech'", "'reach'"]),
+        ("tasks.reach.schedule.5.target", ["2 entries", "index 5"]),
+        ("simulation.duration.x", ["is a number"]),
+        ("robots.name", ["no table [robots]", "'robot'"]),
+        ("tasks..target", ["not a dotted key"]),
+    ]:
         with pytest.raises(KeyError) as info:
             sweep.apply(data, [(key, 1)])
         for w in words:
@@ -143,13 +158,18 @@ def test_toml_written_back_reads_the_same(path):
 
 
 def test_toml_values_with_awkward_keys_and_strings():
-    data = {"a b": {"x.y": "quote \" backslash \\ newline \n tab \t é", "n": -0.0, "e": 1e-300, "big": 12345678901234},
-            "list": [[1, 2.5], [], [{"k": True}]]}
+    data = {
+        "a b": {"x.y": 'quote " backslash \\ newline \n tab \t é', "n": -0.0, "e": 1e-300, "big": 12345678901234},
+        "list": [[1, 2.5], [], [{"k": True}]],
+    }
     assert tomllib.loads(sweep.toml_dumps(data)) == data
 
 
 def test_axes_grid_random_zip_and_variant_order(tmp_path):
-    path = write_sweep(tmp_path, head='seed = 7\n', axes="""
+    path = write_sweep(
+        tmp_path,
+        head="seed = 7\n",
+        axes="""
         [[sweep.axes]]
         key = "tasks.reach.schedule.0.target"
         name = "target"
@@ -157,10 +177,15 @@ def test_axes_grid_random_zip_and_variant_order(tmp_path):
         [[sweep.axes]]
         key = "tasks.reach.schedule.0.duration"
         random = { low = 0.1, high = 0.2, num = 2 }
-    """)
+    """,
+    )
     s = sweep.load(path)
     assert s.shape == (3, 2) and [v.id for v in s.variants] == [f"v{i:04d}" for i in range(6)]
-    assert s.axes[0].values == ([0.2, -0.3, 0.8], [0.25, -0.25, 0.85], [0.3, -0.2, 0.9])  # rounded, no 0.30000000000000004
+    assert s.axes[0].values == (
+        [0.2, -0.3, 0.8],
+        [0.25, -0.25, 0.85],
+        [0.3, -0.2, 0.9],
+    )  # rounded, no 0.30000000000000004
     durations = s.axes[1].values
     assert durations == sweep.load(path).axes[1].values  # seeded
     assert all(0.1 <= d <= 0.2 for d in durations) and durations[0] != durations[1]
@@ -168,11 +193,16 @@ def test_axes_grid_random_zip_and_variant_order(tmp_path):
     reach = tomllib.loads(s.variants[3].text)["tasks"][3]["schedule"][0]
     assert reach["target"] == [0.25, -0.25, 0.85] and reach["duration"] == durations[1]
 
-    other = write_sweep(tmp_path, head='seed = 8\n', axes="""
+    other = write_sweep(
+        tmp_path,
+        head="seed = 8\n",
+        axes="""
         [[sweep.axes]]
         key = "tasks.reach.schedule.0.duration"
         random = { low = 0.1, high = 0.2, num = 2 }
-    """, name="other.toml")
+    """,
+        name="other.toml",
+    )
     assert sweep.load(other).axes[0].values != durations  # another seed, other samples
 
     zipped = write_sweep(tmp_path, head='combine = "zip"\n', axes=AXES.replace("num = 4", "num = 2"), name="zip.toml")
@@ -184,28 +214,65 @@ def test_axes_grid_random_zip_and_variant_order(tmp_path):
 # bad input: exit 2, one line naming the culprit, nothing written
 # ----------------------------------------------------------------------------------------
 BAD = [
-    ("unknown key", "", '[[sweep.axes]]\nkey = "tasks.rech.schedule.0.target"\nvalues = [[0.3, -0.2, 0.9]]\n',
-     ["#1", "tasks.rech", "no entry named 'rech'", "'reach'"]),
-    ("unknown scenario key", "", '[[sweep.axes]]\nkey = "simulation.contol_rate"\nvalues = [240]\n',
-     ["#1", "contol_rate", "variant v0000", "control_rate"]),
-    ("unknown task parameter", "", '[[sweep.axes]]\nkey = "tasks.reach.gian"\nvalues = [0.5]\n',
-     ["#1", "gian", "variant v0000", "gain"]),
-    ("wrong value type", "", '[[sweep.axes]]\nkey = "simulation.control_rate"\nvalues = [240, "fast"]\n',
-     ["#1", "simulation.control_rate", 'value "fast"', "variant v0001", "must be a number"]),
-    ("wrong target length", "", AXES + '[[sweep.axes]]\nkey = "tasks.reach.schedule.0.target"\n'
-                                       'name = "t"\nvalues = [[0.3, -0.2, 0.9], [0.3, 0.2]]\n',
-     ["#3", "value [0.3, 0.2]", "variant v0001", "3 element(s)"]),
-    ("empty axis", "", '[[sweep.axes]]\nkey = "simulation.control_rate"\nvalues = []\n',
-     ["#1", "simulation.control_rate", "empty"]),
-    ("empty grid", "", '[[sweep.axes]]\nkey = "simulation.duration"\ngrid = { start = 0.2, stop = 0.3, num = 0 }\n',
-     ["#1", "num", "≥ 1"]),
+    (
+        "unknown key",
+        "",
+        '[[sweep.axes]]\nkey = "tasks.rech.schedule.0.target"\nvalues = [[0.3, -0.2, 0.9]]\n',
+        ["#1", "tasks.rech", "no entry named 'rech'", "'reach'"],
+    ),
+    (
+        "unknown scenario key",
+        "",
+        '[[sweep.axes]]\nkey = "simulation.contol_rate"\nvalues = [240]\n',
+        ["#1", "contol_rate", "variant v0000", "control_rate"],
+    ),
+    (
+        "unknown task parameter",
+        "",
+        '[[sweep.axes]]\nkey = "tasks.reach.gian"\nvalues = [0.5]\n',
+        ["#1", "gian", "variant v0000", "gain"],
+    ),
+    (
+        "wrong value type",
+        "",
+        '[[sweep.axes]]\nkey = "simulation.control_rate"\nvalues = [240, "fast"]\n',
+        ["#1", "simulation.control_rate", 'value "fast"', "variant v0001", "must be a number"],
+    ),
+    (
+        "wrong target length",
+        "",
+        AXES + '[[sweep.axes]]\nkey = "tasks.reach.schedule.0.target"\n'
+        'name = "t"\nvalues = [[0.3, -0.2, 0.9], [0.3, 0.2]]\n',
+        ["#3", "value [0.3, 0.2]", "variant v0001", "3 element(s)"],
+    ),
+    (
+        "empty axis",
+        "",
+        '[[sweep.axes]]\nkey = "simulation.control_rate"\nvalues = []\n',
+        ["#1", "simulation.control_rate", "empty"],
+    ),
+    (
+        "empty grid",
+        "",
+        '[[sweep.axes]]\nkey = "simulation.duration"\ngrid = { start = 0.2, stop = 0.3, num = 0 }\n',
+        ["#1", "num", "≥ 1"],
+    ),
     ("no axes", "", "", ["[[sweep.axes]]", "at least one axis"]),
     ("unknown sweep key", "workers = 2\n", AXES, ["[sweep] key 'workers'", "unknown key"]),
     ("zip of unequal axes", 'combine = "zip"\n', AXES, ["zip", "x 4", "z 2"]),
-    ("interaction", "", '[[sweep.axes]]\nkey = "simulation.duration"\nvalues = [0.6, 0.3]\n'
-                        '[[sweep.axes]]\nkey = "tasks.reach.schedule.0.time"\nvalues = [0.1, 0.4]\n',
-     ["variant v0003", "simulation.duration = 0.3", "schedule[0].time", "after the end"]),
-    ("unknown map figure", 'map = ["balance.min_cop_margn"]\n', AXES, ["map", "min_cop_margn", "balance.min_cop_margin"]),
+    (
+        "interaction",
+        "",
+        '[[sweep.axes]]\nkey = "simulation.duration"\nvalues = [0.6, 0.3]\n'
+        '[[sweep.axes]]\nkey = "tasks.reach.schedule.0.time"\nvalues = [0.1, 0.4]\n',
+        ["variant v0003", "simulation.duration = 0.3", "schedule[0].time", "after the end"],
+    ),
+    (
+        "unknown map figure",
+        'map = ["balance.min_cop_margn"]\n',
+        AXES,
+        ["map", "min_cop_margn", "balance.min_cop_margin"],
+    ),
 ]
 
 
@@ -224,7 +291,9 @@ def test_bad_sweep_files_exit_2_with_one_line(tmp_path, capsys, head, axes, word
 def test_unknown_scheduler_address_exits_2(tmp_path, capsys):
     pytest.importorskip("distributed")
     path = write_sweep(tmp_path)
-    status, out, err = run_cli(capsys, path, "--out", tmp_path / "out", "--scheduler", "tcp://127.0.0.1:9", "--no-physics")
+    status, out, err = run_cli(
+        capsys, path, "--out", tmp_path / "out", "--scheduler", "tcp://127.0.0.1:9", "--no-physics"
+    )
     assert status == 2
     lines = err.strip().splitlines()
     assert len(lines) == 1 and "--scheduler tcp://127.0.0.1:9" in lines[0] and "cannot reach" in lines[0], err
@@ -245,23 +314,37 @@ def test_bad_options_and_folders_exit_2(tmp_path, capsys):
 # running: in-process, outcomes, resume
 # ----------------------------------------------------------------------------------------
 def test_in_process_sweep_writes_rows_reports_map_and_progress(tmp_path, capsys):
-    path = write_sweep(tmp_path, head='map = ["balance.min_cop_margin", "tasks.reach.final_error"]\n', axes=AXES + """
+    path = write_sweep(
+        tmp_path,
+        head='map = ["balance.min_cop_margin", "tasks.reach.final_error"]\n',
+        axes=AXES
+        + """
         [[sweep.axes]]
         key = "simulation.motors"
         name = "motors"
         values = [true, false]
-    """)
+    """,
+    )
     out = tmp_path / "out"
     status, text, err = run_cli(capsys, path, "--out", out, "--workers", "1")
     assert status == 1  # the variants with the motors off fall: a check failed
     rows = read_csv(out / "results.csv")
     assert [r["variant"] for r in rows] == [f"v{i:04d}" for i in range(16)]
     assert list(rows[0])[:7] == ["variant", "x", "z", "motors", "status", "outcome", "passed"]
-    assert {"balance", "balance.min_cop_margin", "collisions.violating_pairs", "tracking.max_joint_error",
-            "tasks.reach.final_error", "tasks.cog.final_error", "wall_time", "error"} <= set(rows[0])
+    assert {
+        "balance",
+        "balance.min_cop_margin",
+        "collisions.violating_pairs",
+        "tracking.max_joint_error",
+        "tasks.reach.final_error",
+        "tasks.cog.final_error",
+        "wall_time",
+        "error",
+    } <= set(rows[0])
     for r in rows:
-        assert (r["outcome"], r["passed"], r["balance"]) == (("passed", "true", "pass") if r["motors"] == "true"
-                                                             else ("failed", "false", "FAIL"))
+        assert (r["outcome"], r["passed"], r["balance"]) == (
+            ("passed", "true", "pass") if r["motors"] == "true" else ("failed", "false", "FAIL")
+        )
         record = json.loads((out / "reports" / f"{r['variant']}.json").read_text())
         assert record["report"]["tasks"]["reach"]["final_error"] == float(r["tasks.reach.final_error"])
         assert record["values"] == {"x": float(r["x"]), "z": float(r["z"]), "motors": r["motors"] == "true"}
@@ -274,7 +357,7 @@ def test_in_process_sweep_writes_rows_reports_map_and_progress(tmp_path, capsys)
     assert picture[:8] == b"\x89PNG\r\n\x1a\n"
     pixels = _png_pixels(out / "map.png")  # outcome maps show both passed (green) and failed (red) cells
     for colour in ("#3a9d5d", "#d1495b"):
-        rgb = np.array([int(colour[i:i + 2], 16) for i in (1, 3, 5)]) / 255
+        rgb = np.array([int(colour[i : i + 2], 16) for i in (1, 3, 5)]) / 255
         assert (np.abs(pixels[..., :3] - rgb).max(axis=-1) < 0.02).sum() > 500, colour
 
 
@@ -353,10 +436,15 @@ def test_local_dask_cluster_gives_the_in_process_results_row_for_row(tmp_path, c
     path = write_sweep(tmp_path)  # 8 variants with physics
     # in a fresh process, as from the shell, with the kernels loaded from the disk cache as on the
     # workers (kernels a process compiles itself can differ in the last bits: fill the cache first)
-    subprocess.run([sys.executable, "-c", "from actionframes.sweep import execution; execution.warm_up()"], check=True,
-                   timeout=600)
-    status_1 = subprocess.run([sys.executable, "-m", "actionframes.cli", "sweep", path, "--out", str(tmp_path / "one"),
-                               "--workers", "1"], capture_output=True, text=True, timeout=600).returncode
+    subprocess.run(
+        [sys.executable, "-c", "from actionframes.sweep import execution; execution.warm_up()"], check=True, timeout=600
+    )
+    status_1 = subprocess.run(
+        [sys.executable, "-m", "actionframes.cli", "sweep", path, "--out", str(tmp_path / "one"), "--workers", "1"],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    ).returncode
     status_2, text, err = run_cli(capsys, path, "--out", tmp_path / "two", "--workers", "2")
     one, two = read_csv(tmp_path / "one" / "results.csv"), read_csv(tmp_path / "two" / "results.csv")
     assert status_1 == status_2 == 0 and len(one) == 8
@@ -376,9 +464,13 @@ def _kill_a_busy_worker_mid_sweep(tmp_path, allowed_failures: int):
     path = write_sweep(tmp_path, duration=2.0, rate=1000)  # 8 variants of ~0.3 s without physics
     loaded = sweep.load(path)
     out = tmp_path / "out"
-    with dask.config.set({"distributed.scheduler.allowed-failures": allowed_failures}), \
-            LocalCluster(n_workers=2, threads_per_worker=1, dashboard_address=":0",
-                         silence_logs=logging.CRITICAL) as cluster, Client(cluster) as client:
+    with (
+        dask.config.set({"distributed.scheduler.allowed-failures": allowed_failures}),
+        LocalCluster(
+            n_workers=2, threads_per_worker=1, dashboard_address=":0", silence_logs=logging.CRITICAL
+        ) as cluster,
+        Client(cluster) as client,
+    ):
         outcome: dict = {}
 
         def go():
@@ -435,7 +527,7 @@ def test_two_targets_of_the_example_map_as_the_readme_says(tmp_path, capsys):
     soles' edges (with the controller's default acceleration bound it has not fallen by the
     end, 3 s; without it, it falls at 2.6 s)."""
     example = (ROOT / "examples" / "reach_balance_map.toml").read_text(encoding="utf-8")
-    example = example.replace("[sweep]\n", "[sweep]\ncombine = \"zip\"\n")
+    example = example.replace("[sweep]\n", '[sweep]\ncombine = "zip"\n')
     example = example.replace("grid = { start = 0.1, stop = 0.6, num = 11 }", "values = [0.2, 0.55]")
     example = example.replace("grid = { start = 0.6, stop = 1.4, num = 11 }", "values = [0.8, 1.16]")
     (tmp_path / "two.toml").write_text(example, encoding="utf-8")
@@ -457,15 +549,18 @@ def test_without_physics_the_map_leaves_out_the_checks_figures(tmp_path, capsys)
 
 
 def test_one_axis_and_zipped_axes_draw_their_maps(tmp_path, capsys):
-    one = write_sweep(tmp_path, axes=AXES.split("[[sweep.axes]]")[0] + "[[sweep.axes]]" + AXES.split("[[sweep.axes]]")[1],
-                      name="one.toml")
+    one = write_sweep(
+        tmp_path,
+        axes=AXES.split("[[sweep.axes]]")[0] + "[[sweep.axes]]" + AXES.split("[[sweep.axes]]")[1],
+        name="one.toml",
+    )
     zipped = write_sweep(tmp_path, head='combine = "zip"\n', axes=AXES.replace("num = 4", "num = 2"), name="zip.toml")
     for path, n in ((one, 4), (zipped, 2)):
         out = tmp_path / Path(path).stem
         assert run_cli(capsys, path, "--out", out, "--workers", "1", "--no-physics")[0] == 0
         assert len(read_csv(out / "results.csv")) == n
         pixels = _png_pixels(out / "map.png")
-        rgb = np.array([0x6c, 0x8e, 0xbf]) / 255  # the colour of "ran" (no physics)
+        rgb = np.array([0x6C, 0x8E, 0xBF]) / 255  # the colour of "ran" (no physics)
         assert (np.abs(pixels[..., :3] - rgb).max(axis=-1) < 0.02).sum() > 200
 
 
@@ -476,7 +571,8 @@ def test_without_a_default_figure_the_map_has_the_outcome_only():
 
     s = replace(sweep.load(ROOT / "examples" / "reach_balance_map.toml"), map=())
     assert figures_to_map(s, ["variant", "tasks.reach.final_error", "balance.min_cop_margin"]) == [
-        "balance.min_cop_margin"]
+        "balance.min_cop_margin"
+    ]
     assert figures_to_map(s, ["variant", "tasks.reach.final_error"]) == ["tasks.reach.final_error"]
     assert figures_to_map(s, ["variant", "collisions.violating_pairs"]) == []  # no figure named None
 
@@ -516,8 +612,9 @@ def _misbehaving_run(kind: str, z: float | None = None, real=None):
             elif kind == "out of memory":  # a real allocation beyond the process' address-space limit
                 import resource
 
-                size = next(int(line.split()[1]) * 1024 for line in open("/proc/self/status")
-                            if line.startswith("VmSize:"))
+                size = next(
+                    int(line.split()[1]) * 1024 for line in open("/proc/self/status") if line.startswith("VmSize:")
+                )
                 resource.setrlimit(resource.RLIMIT_AS, (size + (256 << 20), resource.RLIM_INFINITY))
                 bytearray(1 << 30)
         return real(scenario, **kw)
@@ -526,14 +623,18 @@ def _misbehaving_run(kind: str, z: float | None = None, real=None):
     return run
 
 
-MISBEHAVIOURS = {"hang": ("timeout", "killed after"), "segfault": ("crashed", "SIGSEGV (a segmentation fault)"),
-                 "killed": ("crashed", "SIGKILL (perhaps the out-of-memory killer)"),
-                 "out of memory": ("crashed", "MemoryError")}
+MISBEHAVIOURS = {
+    "hang": ("timeout", "killed after"),
+    "segfault": ("crashed", "SIGSEGV (a segmentation fault)"),
+    "killed": ("crashed", "SIGKILL (perhaps the out-of-memory killer)"),
+    "out of memory": ("crashed", "MemoryError"),
+}
 
 
 @pytest.mark.parametrize("kind", sorted(MISBEHAVIOURS))
 def test_a_variant_that_hangs_in_c_crashes_or_runs_out_of_memory_is_recorded_and_the_sweep_goes_on(
-        tmp_path, capsys, monkeypatch, kind):
+    tmp_path, capsys, monkeypatch, kind
+):
     from actionframes.run import runner
 
     if kind == "out of memory" and not Path("/proc/self/status").exists():
@@ -560,12 +661,17 @@ def test_on_dask_too_a_hang_or_a_segfault_is_the_variants_status(tmp_path):
 
     from distributed import Client, LocalCluster
 
-    path = write_sweep(tmp_path, head="timeout = 1.0\n", axes=TWO + """
+    path = write_sweep(
+        tmp_path,
+        head="timeout = 1.0\n",
+        axes=TWO
+        + """
         [[sweep.axes]]
         key = "tasks.reach.schedule.0.target.2"
         name = "z"
         values = [0.8, 0.9]
-    """)
+    """,
+    )
     loaded = sweep.load(path)
 
     def misbehave():  # on each worker: z = 0.8 hangs, z = 0.9 segfaults (for x = 0.23)
@@ -573,8 +679,12 @@ def test_on_dask_too_a_hang_or_a_segfault_is_the_variants_status(tmp_path):
 
         runner.run = _misbehaving_run("segfault", z=0.9, real=_misbehaving_run("hang", z=0.8))
 
-    with LocalCluster(n_workers=2, threads_per_worker=1, dashboard_address=":0",
-                      silence_logs=logging.CRITICAL) as cluster, Client(cluster) as client:
+    with (
+        LocalCluster(
+            n_workers=2, threads_per_worker=1, dashboard_address=":0", silence_logs=logging.CRITICAL
+        ) as cluster,
+        Client(cluster) as client,
+    ):
         client.run(misbehave)
         result = sweep_run.run_sweep(loaded, tmp_path / "out", scheduler=cluster.scheduler_address, physics=False)
         assert len(client.run(os.getpid)) == 2  # no worker died

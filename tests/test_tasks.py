@@ -26,8 +26,13 @@ CASES = [
     ("position", {"effector": "l_hand", "reference": "head", "expressed_in": "world"}),
     ("position", {"effector": "head", "reference": "support", "expressed_in": "gaze"}),
     ("position", {"effector": "r_sole", "reference": "com", "expressed_in": "support", "components": "y"}),
-    ("position", {"effector": "l_hand", "reference": {"frame": "body", "body": "r_hand", "position": (0.1, 0, 0),
-                                                      "rpy": (0.2, 0.3, -0.4)}}),
+    (
+        "position",
+        {
+            "effector": "l_hand",
+            "reference": {"frame": "body", "body": "r_hand", "position": (0.1, 0, 0), "rpy": (0.2, 0.3, -0.4)},
+        },
+    ),
     ("euler", {"effector": "l_hand"}),
     ("euler", {"effector": "l_hand", "reference": "r_hand"}),
     ("euler", {"effector": "head", "reference": "support"}),
@@ -94,12 +99,22 @@ def test_planar_arm_tip_position_and_angle():
     for q in ([0.4, 0.8, 0.8], [-1.2, 2.0, 0.3], [2.9, 1.0, 1.5]):
         kin = arm.kinematics(q)
         a1, a12, a123 = q[0], q[0] + q[1], q[0] + q[1] + q[2]
-        x = [l1 * math.cos(a1) + l2 * math.cos(a12) + l3 * math.cos(a123),
-             l1 * math.sin(a1) + l2 * math.sin(a12) + l3 * math.sin(a123)]
-        J = [[-l1 * math.sin(a1) - l2 * math.sin(a12) - l3 * math.sin(a123), -l2 * math.sin(a12) - l3 * math.sin(a123),
-              -l3 * math.sin(a123)],
-             [l1 * math.cos(a1) + l2 * math.cos(a12) + l3 * math.cos(a123), l2 * math.cos(a12) + l3 * math.cos(a123),
-              l3 * math.cos(a123)]]
+        x = [
+            l1 * math.cos(a1) + l2 * math.cos(a12) + l3 * math.cos(a123),
+            l1 * math.sin(a1) + l2 * math.sin(a12) + l3 * math.sin(a123),
+        ]
+        J = [
+            [
+                -l1 * math.sin(a1) - l2 * math.sin(a12) - l3 * math.sin(a123),
+                -l2 * math.sin(a12) - l3 * math.sin(a123),
+                -l3 * math.sin(a123),
+            ],
+            [
+                l1 * math.cos(a1) + l2 * math.cos(a12) + l3 * math.cos(a123),
+                l2 * math.cos(a12) + l3 * math.cos(a123),
+                l3 * math.cos(a123),
+            ],
+        ]
         np.testing.assert_allclose(position.value(kin), x, atol=1e-14)
         np.testing.assert_allclose(position.jacobian(kin), J, atol=1e-14)
         wrapped = math.atan2(math.sin(a123), math.cos(a123))
@@ -162,7 +177,8 @@ def test_polar_and_inclination_values(robot):
     assert incl.value(kin)[0] == pytest.approx(0.4, abs=1e-14)
     q[3:6] = (0.0, 0.0, 0.0)
     assert make(robot, "inclination", effector="upper_body", axis="-z").value(robot.kinematics(q))[0] == pytest.approx(
-        math.pi, abs=1e-14)
+        math.pi, abs=1e-14
+    )
     # any direction: θ, φ of the axis in reference coordinates
     kin = robot.kinematics(robot.random_configuration(5))
     polar = make(robot, "polar", effector="l_hand", axis="x", reference="head")
@@ -207,8 +223,9 @@ def test_com_in_the_support_frame(robot):
     np.testing.assert_allclose(task.value(kin), (kin.com() - mid)[:2], atol=1e-12)
     q = robot.q_home.copy()
     q[5] = 1.0  # the whole robot turned by 1 rad: the same value in the support frame
-    np.testing.assert_allclose(make(robot, "com", components="xy", reference="support").value(robot.kinematics(q)),
-                               task.value(kin), atol=1e-12)
+    np.testing.assert_allclose(
+        make(robot, "com", components="xy", reference="support").value(robot.kinematics(q)), task.value(kin), atol=1e-12
+    )
     subtree = make(robot, "com", root="l_hip_yaw_link")
     np.testing.assert_allclose(subtree.value(kin), kin.com(robot.subtree("l_hip_yaw_link")), atol=1e-14)
 
@@ -216,7 +233,9 @@ def test_com_in_the_support_frame(robot):
 def test_joint_task(robot):
     task = make(robot, "joint", joints=["head_pan", "l_knee"], target=(0.1, 0.5))
     kin = robot.kinematics(robot.q_home)
-    np.testing.assert_array_equal(task.value(kin), [kin.q[robot.joint_index("head_pan")], kin.q[robot.joint_index("l_knee")]])
+    np.testing.assert_array_equal(
+        task.value(kin), [kin.q[robot.joint_index("head_pan")], kin.q[robot.joint_index("l_knee")]]
+    )
     J = task.jacobian(kin)
     assert J.sum() == 2 and J[0, robot.joint_index("head_pan")] == 1 and J[1, robot.joint_index("l_knee")] == 1
     assert task.component_names == ("head_pan", "l_knee")
@@ -333,15 +352,29 @@ def test_value_and_jacobian_are_computed_once_per_kinematics(robot):
 
 def test_reprs_show_the_parameters(robot):
     assert repr(make(robot, "position", effector="l_hand", reference="head", components="yz")) == (
-        "PositionTask(effector='l_hand', reference='head', components='yz')")
-    assert repr(make(robot, "position", effector="l_hand", point=(0.1, 0, 0), reference="r_hand", expressed_in="head",
-                     target=(1, 2, 3), weight=2.0)) == (
+        "PositionTask(effector='l_hand', reference='head', components='yz')"
+    )
+    assert repr(
+        make(
+            robot,
+            "position",
+            effector="l_hand",
+            point=(0.1, 0, 0),
+            reference="r_hand",
+            expressed_in="head",
+            target=(1, 2, 3),
+            weight=2.0,
+        )
+    ) == (
         "PositionTask(effector='l_hand', point=(0.1, 0.0, 0.0), reference='r_hand', expressed_in='head', "
-        "components='xyz', target=(1.0, 2.0, 3.0), weight=2.0)")
+        "components='xyz', target=(1.0, 2.0, 3.0), weight=2.0)"
+    )
     assert repr(make(robot, "polar", effector="l_hand", axis="-x")) == (
-        "PolarTask(effector='l_hand', axis='-x', reference='world')")
+        "PolarTask(effector='l_hand', axis='-x', reference='world')"
+    )
     assert repr(make(robot, "com", components="xy", reference="support")) == (
-        "ComTask(reference=SupportFrame(left='l_sole', right='r_sole'), components='xy')")
+        "ComTask(reference=SupportFrame(left='l_sole', right='r_sole'), components='xy')"
+    )
     assert repr(make(robot, "joint", joints=["l_knee", "r_knee"])) == "JointTask(joints=('l_knee', 'r_knee'))"
     assert repr(make(robot, "angular_momentum", components="z")) == "AngularMomentumTask(components='z')"
     assert "reference_axis='y'" in repr(make(robot, "inclination", effector="head", reference_axis="y"))
@@ -349,16 +382,56 @@ def test_reprs_show_the_parameters(robot):
 
 # -- bad parameters -------------------------------------------------------------------------------
 BAD = [
-    ("position", {"effector": "l_hnd"}, UnknownNameError, r"unknown body 'l_hnd' in parameter 'effector' of PositionTask.*'l_hand'"),
-    ("position", {"effector": "l_hand", "reference": "hed"}, UnknownNameError, r"parameter 'reference' of PositionTask.*'head'"),
-    ("position", {"effector": "l_hand", "expressed_in": "suport"}, UnknownNameError, r"parameter 'expressed_in'.*support"),
-    ("position", {"effector": "l_hand", "components": "xq"}, ParameterError, r"parameter 'components' = 'xq': 'q' is not one of x, y, z"),
+    (
+        "position",
+        {"effector": "l_hnd"},
+        UnknownNameError,
+        r"unknown body 'l_hnd' in parameter 'effector' of PositionTask.*'l_hand'",
+    ),
+    (
+        "position",
+        {"effector": "l_hand", "reference": "hed"},
+        UnknownNameError,
+        r"parameter 'reference' of PositionTask.*'head'",
+    ),
+    (
+        "position",
+        {"effector": "l_hand", "expressed_in": "suport"},
+        UnknownNameError,
+        r"parameter 'expressed_in'.*support",
+    ),
+    (
+        "position",
+        {"effector": "l_hand", "components": "xq"},
+        ParameterError,
+        r"parameter 'components' = 'xq': 'q' is not one of x, y, z",
+    ),
     ("position", {"effector": "l_hand", "components": "xx"}, ParameterError, r"'components' = 'xx' names 'x' twice"),
-    ("position", {"effector": "l_hand", "components": ""}, ParameterError, r"parameter 'components' must be a non-empty string"),
-    ("position", {"effector": "l_hand", "components": 3}, ParameterError, r"parameter 'components' must be a non-empty string"),
-    ("position", {"effector": "l_hand", "components": "yz", "target": (1.0, 2.0, 3.0)}, ParameterError, r"target must have 2 element"),
+    (
+        "position",
+        {"effector": "l_hand", "components": ""},
+        ParameterError,
+        r"parameter 'components' must be a non-empty string",
+    ),
+    (
+        "position",
+        {"effector": "l_hand", "components": 3},
+        ParameterError,
+        r"parameter 'components' must be a non-empty string",
+    ),
+    (
+        "position",
+        {"effector": "l_hand", "components": "yz", "target": (1.0, 2.0, 3.0)},
+        ParameterError,
+        r"target must have 2 element",
+    ),
     ("position", {"effector": "l_hand", "target": (0.0, float("nan"), 0.0)}, ParameterError, r"target must be finite"),
-    ("position", {"effector": "l_hand", "point": (0.0, float("nan"), 0.0)}, ParameterError, r"parameter 'point' must be finite"),
+    (
+        "position",
+        {"effector": "l_hand", "point": (0.0, float("nan"), 0.0)},
+        ParameterError,
+        r"parameter 'point' must be finite",
+    ),
     ("position", {"effector": "l_hand", "point": (0.0, 1.0)}, ParameterError, r"parameter 'point' must have 3"),
     ("position", {"effector": "l_hand", "weight": -1.0}, ParameterError, r"weight must be > 0"),
     ("euler", {"effector": "l_hand", "target": (0.0, 0.0)}, ParameterError, r"target must have 3 element"),
@@ -367,16 +440,36 @@ BAD = [
     ("polar", {"effector": "l_hand", "axis": "w"}, ParameterError, r"parameter 'axis' = 'w' is not an axis"),
     ("polar", {"effector": "l_hand", "axis": (0.0, 0.0, 0.0)}, ParameterError, r"parameter 'axis' must be a nonzero"),
     ("polar", {"effector": "l_hand", "target": (float("inf"), 0.0)}, ParameterError, r"target must be finite"),
-    ("inclination", {"effector": "l_hand", "target": 4.0}, ParameterError, r"parameter 'target' must be an angle in \[0, π\]"),
-    ("inclination", {"effector": "l_hand", "reference_axis": "up"}, ParameterError, r"parameter 'reference_axis' = 'up'"),
+    (
+        "inclination",
+        {"effector": "l_hand", "target": 4.0},
+        ParameterError,
+        r"parameter 'target' must be an angle in \[0, π\]",
+    ),
+    (
+        "inclination",
+        {"effector": "l_hand", "reference_axis": "up"},
+        ParameterError,
+        r"parameter 'reference_axis' = 'up'",
+    ),
     ("com", {"root": "l_hnd"}, UnknownNameError, r"parameter 'root' of ComTask"),
     ("com", {"components": "xyzx"}, ParameterError, r"names 'x' twice"),
-    ("joint", {"joints": "l_kne"}, UnknownNameError, r"unknown joint 'l_kne' in parameter 'joints' of JointTask.*'l_knee'"),
+    (
+        "joint",
+        {"joints": "l_kne"},
+        UnknownNameError,
+        r"unknown joint 'l_kne' in parameter 'joints' of JointTask.*'l_knee'",
+    ),
     ("joint", {"joints": []}, ParameterError, r"parameter 'joints' must be a joint name or a non-empty list"),
     ("joint", {"joints": ["l_knee", "l_knee"]}, ParameterError, r"names joint 'l_knee' twice"),
     ("joint", {"joints": ["l_knee"], "target": (0.1, 0.2)}, ParameterError, r"target must have 1 element"),
     ("linear_momentum", {"components": "w"}, ParameterError, r"parameter 'components' = 'w'"),
-    ("angular_momentum", {"expressed_in": "nowhere"}, UnknownNameError, r"parameter 'expressed_in' of AngularMomentumTask"),
+    (
+        "angular_momentum",
+        {"expressed_in": "nowhere"},
+        UnknownNameError,
+        r"parameter 'expressed_in' of AngularMomentumTask",
+    ),
 ]
 
 
@@ -396,5 +489,6 @@ def test_tasks_on_frames_of_another_robot_are_refused(robot):
 def test_euler_and_matrix_helpers_agree_with_the_task(robot):
     kin = robot.kinematics(robot.random_configuration(9))
     task = make(robot, "euler", effector="r_hand", reference="head")
-    np.testing.assert_allclose(task.value(kin), matrix_to_xyz_euler(kin.rotation("head").T @ kin.rotation("r_hand")),
-                               atol=1e-14)
+    np.testing.assert_allclose(
+        task.value(kin), matrix_to_xyz_euler(kin.rotation("head").T @ kin.rotation("r_hand")), atol=1e-14
+    )

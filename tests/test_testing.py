@@ -159,7 +159,9 @@ def test_the_task_s_own_error_function_is_used(robot):
 
 
 def test_wrong_shape_fails(robot):
-    with pytest.raises(ConformanceError, match=rf"jacobian has shape \(3, {robot.dof - 1}\), expected \(3, {robot.dof}\)"):
+    with pytest.raises(
+        ConformanceError, match=rf"jacobian has shape \(3, {robot.dof - 1}\), expected \(3, {robot.dof}\)"
+    ):
         check_task_jacobian(WrongShape(robot), robot, configurations=1)
 
 
@@ -171,7 +173,9 @@ def test_explicit_configurations(robot):
 def test_velocity_level_task_is_checked_for_x_equals_J_qd(robot):
     report = check_task_jacobian(Momentum(robot), robot, configurations=2)
     assert report.check == "task velocity" and report.passed
-    with pytest.raises(ConformanceError, match=r"value is not J·q̇ for this velocity-level task; worst entry x vs J·q̇\["):
+    with pytest.raises(
+        ConformanceError, match=r"value is not J·q̇ for this velocity-level task; worst entry x vs J·q̇\["
+    ):
         check_task_jacobian(Momentum(robot, bias=0.1), robot, configurations=2)
 
 
@@ -246,5 +250,7 @@ def test_plugin_class_contract():
     with pytest.raises(ConformanceError, match="parameter 'level' is positional-only"):
         check_plugin_class(Positional, registry.CRITERIA)
 
-    with pytest.raises(ConformanceError, match=r"test_testing.HandPosition is not a subclass of actionframes.descriptors.frame.Frame"):
+    with pytest.raises(
+        ConformanceError, match=r"test_testing.HandPosition is not a subclass of actionframes.descriptors.frame.Frame"
+    ):
         check_plugin_class(HandPosition, registry.FRAMES)

@@ -30,8 +30,11 @@ def missing_annotations(function: object, where: str) -> list[str]:
     if not inspect.isfunction(function):
         return []  # compiled kernels (numba dispatchers) and builtins
     signature = inspect.signature(function)
-    missing = [f"{where}({name})" for name, p in signature.parameters.items()
-               if name not in ("self", "cls") and p.annotation is inspect.Parameter.empty]
+    missing = [
+        f"{where}({name})"
+        for name, p in signature.parameters.items()
+        if name not in ("self", "cls") and p.annotation is inspect.Parameter.empty
+    ]
     if signature.return_annotation is inspect.Signature.empty and function.__name__ != "__init__":
         missing.append(f"{where} -> ?")
     return missing

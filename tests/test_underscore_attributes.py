@@ -49,8 +49,12 @@ def defined_names(tree: ast.Module) -> tuple[set[str], set[str]]:
     ``cls._x``, class-level names and ``__slots__``; those at module level)."""
     attrs: set[str] = set()
     for node in ast.walk(tree):
-        if (isinstance(node, ast.Attribute) and isinstance(node.ctx, (ast.Store, ast.Del))
-                and isinstance(node.value, ast.Name) and node.value.id in ("self", "cls")):
+        if (
+            isinstance(node, ast.Attribute)
+            and isinstance(node.ctx, (ast.Store, ast.Del))
+            and isinstance(node.value, ast.Name)
+            and node.value.id in ("self", "cls")
+        ):
             attrs.add(node.attr)
         if isinstance(node, ast.ClassDef):
             for st in node.body:
@@ -123,25 +127,31 @@ def _package_sources(folders: Iterable[str] = ("framework",)) -> dict[str, str]:
 def test_no_module_of_the_framework_reads_another_modules_underscore_attributes():
     found, third = violations(_package_sources())
     assert not found, "reads of other modules' private names in framework/:\n  " + "\n  ".join(found)
-    assert third == set(THIRD_PARTY), (f"third-party underscore reads not listed: {sorted(third - set(THIRD_PARTY))}; "
-                                       f"listed but gone: {sorted(set(THIRD_PARTY) - third)}")
+    assert third == set(THIRD_PARTY), (
+        f"third-party underscore reads not listed: {sorted(third - set(THIRD_PARTY))}; "
+        f"listed but gone: {sorted(set(THIRD_PARTY) - third)}"
+    )
 
 
 def test_the_check_finds_reads_of_another_modules_private_and_leaves_own_ones():
     sources = {
         "robot.py": "class Robot:\n    __slots__ = ('_mass',)\n    def f(self, other):\n"
-                    "        self._mass = 1\n        return other._mass\n",
+        "        self._mass = 1\n        return other._mass\n",
         "plan.py": "class Plan:\n    _frames = ()\n    def __init__(self, rel):\n        self._H = rel._H\n",
         "relative.py": "class Rel:\n    def __init__(self):\n        self._H = 0\n",
         "kinematics.py": "from .robot import Robot\nfrom ._kernels import _fast\nfrom .plan import _helper\n"
-                         "def _helper():\n    pass\n"
-                         "def f(robot, plan, other):\n    super()._reset()\n    x = other._helper\n"
-                         "    return robot._mass, plan._frames, argparse._SubParsersAction\n",
+        "def _helper():\n    pass\n"
+        "def f(robot, plan, other):\n    super()._reset()\n    x = other._helper\n"
+        "    return robot._mass, plan._frames, argparse._SubParsersAction\n",
     }
     found, third = violations(sources)
     hits = sorted(h.split(": ", 1)[1] for h in found)
     # own: Robot reading another Robot's _mass, a module's own _helper, super(), an internal module's
     # _fast; refused: another module's _mass and _frames, the _H two classes define, a private import
-    assert hits == ["from .plan import _helper", "plan._frames", "rel._H (another module's class defines _H too)",
-                    "robot._mass"]
+    assert hits == [
+        "from .plan import _helper",
+        "plan._frames",
+        "rel._H (another module's class defines _H too)",
+        "robot._mass",
+    ]
     assert third == {"argparse._SubParsersAction"}

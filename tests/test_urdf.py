@@ -36,7 +36,11 @@ def test_parse_links_joints_limits_and_shapes():
     arm = model.links[1]
     assert arm.inertial.mass == 2 and np.allclose(arm.inertial.com, [0.1, 0, 0])
     assert isinstance(arm.collisions[0].shape, Capsule) and isinstance(arm.collisions[1].shape, Sphere)
-    assert isinstance(model.links[0].collisions[0].shape, Box) and model.links[0].collisions[0].shape.size == (0.1, 0.2, 0.3)
+    assert isinstance(model.links[0].collisions[0].shape, Box) and model.links[0].collisions[0].shape.size == (
+        0.1,
+        0.2,
+        0.3,
+    )
     j1 = model.joints[0]
     assert (j1.lower, j1.upper, j1.velocity, j1.effort) == (-1, 2, 3, 40)
 
@@ -81,16 +85,29 @@ def test_objects_fixed_free_and_held(tmp_path):
         ("<robot><link name='a'/>", "malformed XML"),
         ("<robt name='x'><link name='a'/></robt>", "root element is <robt>"),
         ("<robot name='x'/>", "no <link> elements"),
-        ("<robot name='x'><link name='a'/><joint name='j' type='revolute'><parent link='a'/><child link='b'/>"
-         "<limit lower='0' upper='1'/></joint></robot>", "joint 'j' names child link 'b', which does not exist"),
-        ("<robot name='x'><link name='a'/><link name='b'/><joint name='j' type='screw'><parent link='a'/>"
-         "<child link='b'/></joint></robot>", "unsupported type 'screw'"),
-        ("<robot name='x'><link name='a'/><link name='b'/><joint name='j' type='revolute'><parent link='a'/>"
-         "<child link='b'/></joint></robot>", "needs a <limit> element"),
-        ("<robot name='x'><link name='a'><inertial><mass value='heavy'/></inertial></link></robot>",
-         "link 'a' <mass>: attribute 'value' must be a number"),
-        ("<robot name='x'><link name='a'><collision><geometry><cone/></geometry></collision></link></robot>",
-         "unknown geometry <cone>"),
+        (
+            "<robot name='x'><link name='a'/><joint name='j' type='revolute'><parent link='a'/><child link='b'/>"
+            "<limit lower='0' upper='1'/></joint></robot>",
+            "joint 'j' names child link 'b', which does not exist",
+        ),
+        (
+            "<robot name='x'><link name='a'/><link name='b'/><joint name='j' type='screw'><parent link='a'/>"
+            "<child link='b'/></joint></robot>",
+            "unsupported type 'screw'",
+        ),
+        (
+            "<robot name='x'><link name='a'/><link name='b'/><joint name='j' type='revolute'><parent link='a'/>"
+            "<child link='b'/></joint></robot>",
+            "needs a <limit> element",
+        ),
+        (
+            "<robot name='x'><link name='a'><inertial><mass value='heavy'/></inertial></link></robot>",
+            "link 'a' <mass>: attribute 'value' must be a number",
+        ),
+        (
+            "<robot name='x'><link name='a'><collision><geometry><cone/></geometry></collision></link></robot>",
+            "unknown geometry <cone>",
+        ),
         ("<robot name='x'><link name='a'/><link name='b'/></robot>", "roots found: \\['a', 'b'\\]"),
     ],
 )
@@ -149,12 +166,18 @@ def write_mesh(path, fmt):
             for tri in triangles:
                 f.write(struct.pack("<12fH", 0, 0, 0, *tri.ravel(), 0))
     elif fmt == "stl-ascii":
-        facets = "".join("facet normal 0 0 0\n outer loop\n" + "".join(f"  vertex {x} {y} {z}\n" for x, y, z in tri)
-                         + " endloop\nendfacet\n" for tri in triangles)
+        facets = "".join(
+            "facet normal 0 0 0\n outer loop\n"
+            + "".join(f"  vertex {x} {y} {z}\n" for x, y, z in tri)
+            + " endloop\nendfacet\n"
+            for tri in triangles
+        )
         path.write_text(f"solid box\n{facets}endsolid box\n")
     elif fmt == "obj":
-        path.write_text("".join(f"v {x} {y} {z}\n" for x, y, z in BOX.vertices)
-                        + "".join(f"f {a + 1} {b + 1} {c + 1}\n" for a, b, c in BOX.faces))
+        path.write_text(
+            "".join(f"v {x} {y} {z}\n" for x, y, z in BOX.vertices)
+            + "".join(f"f {a + 1} {b + 1} {c + 1}\n" for a, b, c in BOX.faces)
+        )
     else:  # trimesh writes <up_axis>Y_UP</up_axis> with the coordinates as given: say Z_UP, as meant
         BOX.export(path, file_type="dae")
         path.write_text(path.read_text().replace("<up_axis>Y_UP</up_axis>", "<up_axis>Z_UP</up_axis>"))
@@ -220,8 +243,10 @@ def test_package_dirs_reach_the_parser_and_stay_on_the_robot(tmp_path, monkeypat
     urdf = mesh_urdf(tmp_path / "robot", "package://my_pkg/meshes/box.obj")
     with pytest.raises(URDFError, match="package 'my_pkg' not found"):
         Robot.from_urdf(urdf)
-    for robot in (Robot.from_urdf(urdf, package_dirs=[tmp_path / "src"]),
-                  load_robot(urdf, package_dirs=[str(tmp_path / "src")])):
+    for robot in (
+        Robot.from_urdf(urdf, package_dirs=[tmp_path / "src"]),
+        load_robot(urdf, package_dirs=[str(tmp_path / "src")]),
+    ):
         assert robot.package_dirs == ((tmp_path / "src").resolve(),)
         mesh = robot.body("base").collisions[0].shape
         assert mesh.filename == str((tmp_path / "src" / "my_pkg" / "meshes" / "box.obj").resolve())
@@ -243,8 +268,12 @@ def test_real_robots_meshes_resolve_to_files_and_hulls(urdf):
 
 def test_talos_mirrored_meshes_are_the_mirror_of_the_file():
     robot = Robot.from_urdf(TALOS_URDF)
-    mirrored = [c.shape for b in robot.bodies for c in b.collisions
-                if isinstance(c.shape, Mesh) and c.shape.scale == (1.0, -1.0, 1.0)]
+    mirrored = [
+        c.shape
+        for b in robot.bodies
+        for c in b.collisions
+        if isinstance(c.shape, Mesh) and c.shape.scale == (1.0, -1.0, 1.0)
+    ]
     assert mirrored  # Talos's right arm reuses the left arm's meshes with scale="1 -1 1"
     plain = convex_hull(Mesh(mirrored[0].filename)).vertices
     assert same_points(convex_hull(mirrored[0]).vertices, plain * (1.0, -1.0, 1.0), tol=1e-9)
@@ -256,8 +285,10 @@ def one_link(inertial: str) -> str:
 
 
 def revolute(limit: str) -> str:
-    return ("<robot name='x'><link name='a'/><link name='b'/><joint name='j' type='revolute'><parent link='a'/>"
-            f"<child link='b'/><axis xyz='0 0 1'/><limit {limit}/></joint></robot>")
+    return (
+        "<robot name='x'><link name='a'/><link name='b'/><joint name='j' type='revolute'><parent link='a'/>"
+        f"<child link='b'/><axis xyz='0 0 1'/><limit {limit}/></joint></robot>"
+    )
 
 
 @pytest.mark.parametrize(
@@ -268,13 +299,21 @@ def revolute(limit: str) -> str:
         (revolute("lower='0' upper='1' velocity='nan'"), r"joint 'j' <limit>: attribute 'velocity' must be a finite"),
         (revolute("lower='0' upper='1' effort='-5'"), r"joint 'j' <limit>: attribute 'effort' must be >= 0"),
         (one_link("<mass value='nan'/>"), r"link 'a' <mass>: attribute 'value' must be a finite number, got 'nan'"),
-        (one_link("<mass value='1'/><inertia ixx='nan' iyy='1' izz='1'/>"),
-         r"link 'a' <inertia>: attribute 'ixx' must be a finite number"),
+        (
+            one_link("<mass value='1'/><inertia ixx='nan' iyy='1' izz='1'/>"),
+            r"link 'a' <inertia>: attribute 'ixx' must be a finite number",
+        ),
         (one_link("<mass value='-2'/>"), r"link 'a' <mass>: negative mass -2"),
-        ("<robot name='x'><link name='a'><collision><origin xyz='0 nan 0'/><geometry><sphere radius='1'/></geometry>"
-         "</collision></link></robot>", r"link 'a' <collision #0> <origin xyz>: expected 3 finite numbers"),
-        ("<robot name='x'><link name='a'><collision><geometry><sphere radius='inf'/></geometry></collision></link>"
-         "</robot>", r"link 'a' <collision #0> <sphere>: attribute 'radius' must be a finite number"),
+        (
+            "<robot name='x'><link name='a'><collision><origin xyz='0 nan 0'/><geometry><sphere radius='1'/></geometry>"
+            "</collision></link></robot>",
+            r"link 'a' <collision #0> <origin xyz>: expected 3 finite numbers",
+        ),
+        (
+            "<robot name='x'><link name='a'><collision><geometry><sphere radius='inf'/></geometry></collision></link>"
+            "</robot>",
+            r"link 'a' <collision #0> <sphere>: attribute 'radius' must be a finite number",
+        ),
     ],
 )
 def test_non_finite_numbers_name_the_element(text, match, tmp_path):
@@ -289,10 +328,14 @@ def test_non_finite_numbers_name_the_element(text, match, tmp_path):
     "inertial, match",
     [
         ("<mass value='1'/><inertia ixx='-0.1' iyy='0.1' izz='0.1'/>", r"a negative principal moment"),
-        ("<mass value='1'/><inertia ixx='0.1' ixy='0.2' iyy='0.1' izz='0.1'/>",  # moments −0.1, 0.1, 0.3
-         r"a negative principal moment"),
-        ("<mass value='1'/><inertia ixx='0.01' iyy='0.01' izz='0.1'/>",
-         r"the principal moments .* violate the triangle inequality \(0.1 > 0.01 \+ 0.01\)"),
+        (
+            "<mass value='1'/><inertia ixx='0.1' ixy='0.2' iyy='0.1' izz='0.1'/>",  # moments −0.1, 0.1, 0.3
+            r"a negative principal moment",
+        ),
+        (
+            "<mass value='1'/><inertia ixx='0.01' iyy='0.01' izz='0.1'/>",
+            r"the principal moments .* violate the triangle inequality \(0.1 > 0.01 \+ 0.01\)",
+        ),
     ],
 )
 def test_an_unphysical_inertia_loads_with_one_warning_naming_file_and_link(inertial, match, tmp_path):
@@ -327,24 +370,35 @@ def test_physical_limits_of_inertia_are_accepted(inertial):
 
 
 def test_a_cycle_detached_from_the_root_is_named(tmp_path):
-    text = ("<robot name='x'><link name='root'/><link name='c1'/><link name='c2'/><link name='c3'/>"
-            + "".join(f"<joint name='j{a}{b}' type='fixed'><parent link='{a}'/><child link='{b}'/></joint>"
-                      for a, b in (("c1", "c2"), ("c2", "c3"), ("c3", "c1")))
-            + "</robot>")
+    text = (
+        "<robot name='x'><link name='root'/><link name='c1'/><link name='c2'/><link name='c3'/>"
+        + "".join(
+            f"<joint name='j{a}{b}' type='fixed'><parent link='{a}'/><child link='{b}'/></joint>"
+            for a, b in (("c1", "c2"), ("c2", "c3"), ("c3", "c1"))
+        )
+        + "</robot>"
+    )
     path = tmp_path / "cycle.urdf"
     path.write_text(text)
-    with pytest.raises(URDFError, match=r"cycle.urdf: links \['c1', 'c2', 'c3'\] are not connected to the root "
-                                        r"link 'root': their joints form a cycle"):
+    with pytest.raises(
+        URDFError,
+        match=r"cycle.urdf: links \['c1', 'c2', 'c3'\] are not connected to the root "
+        r"link 'root': their joints form a cycle",
+    ):
         Robot.from_urdf(path)
 
 
 def test_a_thousand_link_serial_chain_loads_without_recursion():
     n = 1000
-    links = "".join(f"<link name='l{i}'><inertial><mass value='0.1'/><inertia ixx='1e-4' iyy='1e-4' izz='1e-4'/>"
-                    f"</inertial></link>" for i in range(n + 1))
-    joints = "".join(f"<joint name='j{i}' type='revolute'><parent link='l{i}'/><child link='l{i + 1}'/>"
-                     f"<origin xyz='0 0 0.01'/><axis xyz='0 1 0'/><limit lower='-1' upper='1'/></joint>"
-                     for i in range(n))
+    links = "".join(
+        f"<link name='l{i}'><inertial><mass value='0.1'/><inertia ixx='1e-4' iyy='1e-4' izz='1e-4'/></inertial></link>"
+        for i in range(n + 1)
+    )
+    joints = "".join(
+        f"<joint name='j{i}' type='revolute'><parent link='l{i}'/><child link='l{i + 1}'/>"
+        f"<origin xyz='0 0 0.01'/><axis xyz='0 1 0'/><limit lower='-1' upper='1'/></joint>"
+        for i in range(n)
+    )
     robot = Robot.from_urdf(parse_urdf_string(f"<robot name='chain'>{links}{joints}</robot>"))
     assert robot.dof == n and robot.body_names == [f"l{i}" for i in range(n + 1)]
     assert np.allclose(robot.kinematics(robot.q_home).position("l1000"), [0, 0, 10.0])
@@ -352,9 +406,11 @@ def test_a_thousand_link_serial_chain_loads_without_recursion():
 
 def test_a_duplicate_joint_name_names_the_file_and_the_joint(tmp_path):
     path = tmp_path / "dup.urdf"
-    path.write_text("<robot name='x'><link name='a'/><link name='b'/><link name='c'/>"
-                    "<joint name='j' type='fixed'><parent link='a'/><child link='b'/></joint>"
-                    "<joint name='j' type='fixed'><parent link='b'/><child link='c'/></joint></robot>")
+    path.write_text(
+        "<robot name='x'><link name='a'/><link name='b'/><link name='c'/>"
+        "<joint name='j' type='fixed'><parent link='a'/><child link='b'/></joint>"
+        "<joint name='j' type='fixed'><parent link='b'/><child link='c'/></joint></robot>"
+    )
     with pytest.raises(URDFError, match=f"{path}: joint 'j' is defined twice"):
         Robot.from_urdf(path)
 
@@ -396,9 +452,11 @@ def test_a_missing_visual_mesh_is_a_warning_and_left_out_of_the_physics_copy(tmp
     from actionframes.physics import Simulation
 
     path = tmp_path / "vis.urdf"
-    path.write_text("<robot name='v'><link name='a'><inertial><mass value='1'/><inertia ixx='0.1' iyy='0.1' izz='0.1'/>"
-                    "</inertial><visual><geometry><mesh filename='meshes/look.dae'/></geometry></visual>"
-                    "<visual><geometry><box size='0.1 0.1 0.1'/></geometry></visual></link></robot>")
+    path.write_text(
+        "<robot name='v'><link name='a'><inertial><mass value='1'/><inertia ixx='0.1' iyy='0.1' izz='0.1'/>"
+        "</inertial><visual><geometry><mesh filename='meshes/look.dae'/></geometry></visual>"
+        "<visual><geometry><box size='0.1 0.1 0.1'/></geometry></visual></link></robot>"
+    )
     with pytest.warns(LoadWarning, match=r"<visual #0> <mesh filename> 'meshes/look.dae': file not found.*left out"):
         robot = Robot.from_urdf(path)
     assert [w.element for w in robot.load_warnings] == ["link 'a'"]
@@ -416,11 +474,13 @@ def test_random_configuration_checks_its_margin(tmp_path):
     assert -1 + 0.3 * 3 <= robot.random_configuration(0, margin=0.3)[0] <= 2 - 0.3 * 3
 
 
-@pytest.mark.parametrize("geometry", ['<sphere radius="-0.04"/>', '<box size="0.1 0 0.1"/>',
-                                      '<cylinder radius="0.05" length="-1"/>'])
+@pytest.mark.parametrize(
+    "geometry", ['<sphere radius="-0.04"/>', '<box size="0.1 0 0.1"/>', '<cylinder radius="0.05" length="-1"/>']
+)
 def test_a_shape_of_impossible_size_names_the_file_and_link(tmp_path, geometry):
     path = tmp_path / "bad_shape.urdf"
-    path.write_text(f'<robot name="r"><link name="hand"><collision><geometry>{geometry}</geometry>'
-                    f'</collision></link></robot>')
+    path.write_text(
+        f'<robot name="r"><link name="hand"><collision><geometry>{geometry}</geometry></collision></link></robot>'
+    )
     with pytest.raises(URDFError, match=r"bad_shape\.urdf.*'hand'"):
         parse_urdf(path)

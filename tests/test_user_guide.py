@@ -15,7 +15,7 @@ def test_python_examples_run_in_order():
     assert len(blocks) >= 5
     scope: dict = {}
     for indent, code in blocks:
-        code = "\n".join(line[len(indent):] for line in code.splitlines())
+        code = "\n".join(line[len(indent) :] for line in code.splitlines())
         exec(compile(code, str(GUIDE), "exec"), scope)
     assert scope["robot"].dof == 35 + 6  # the free ball's six dofs
     assert scope["record"].q.shape[1] == scope["robot"].dof

@@ -164,8 +164,13 @@ def test_hand_driven_into_the_torso_is_a_self_collision():
 
 # -- details -------------------------------------------------------------------------------
 def test_allowed_pairs_and_monitored_distances():
-    validators = [CollisionValidator(allowed=[["r_forearm", "*"], ["r_hand", "upper_body"]],
-                                     pairs=[["r_hand", "upper_body"], ["l_hand", "l_thigh"]], min_distance=0.0)]
+    validators = [
+        CollisionValidator(
+            allowed=[["r_forearm", "*"], ["r_hand", "upper_body"]],
+            pairs=[["r_hand", "upper_body"], ["l_hand", "l_thigh"]],
+            min_distance=0.0,
+        )
+    ]
     verdict = simulate(hand_into_torso, 1.5, rate=240, validators=validators)["collisions"]
     bodies = {b for e in verdict.events for b in e["bodies"]}
     assert "r_forearm" not in bodies
@@ -212,13 +217,19 @@ def test_support_polygon_geometry():
     assert polygon_margin(square[:2], (0.5, 0.5)) == -math.inf
 
 
-@pytest.mark.parametrize("table, on", [
-    ("", ["balance", "collisions", "goals", "tracking"]),
-    ("[validators]\ncollisions = { pairs = [['r_hand', 'upper_body']] }", ["balance", "collisions", "goals", "tracking"]),
-    ("[validators]\ntracking = { max_joint_error = 0.2 }\nbalance = false", ["collisions", "goals", "tracking"]),
-    ("[validators]\nbalance = false\ncollisions = false\ntracking = false", ["goals"]),
-    ("[validators]\nbalance = false\ncollisions = false\ntracking = false\ngoals = false", []),
-])
+@pytest.mark.parametrize(
+    "table, on",
+    [
+        ("", ["balance", "collisions", "goals", "tracking"]),
+        (
+            "[validators]\ncollisions = { pairs = [['r_hand', 'upper_body']] }",
+            ["balance", "collisions", "goals", "tracking"],
+        ),
+        ("[validators]\ntracking = { max_joint_error = 0.2 }\nbalance = false", ["collisions", "goals", "tracking"]),
+        ("[validators]\nbalance = false\ncollisions = false\ntracking = false", ["goals"]),
+        ("[validators]\nbalance = false\ncollisions = false\ntracking = false\ngoals = false", []),
+    ],
+)
 def test_every_validator_runs_unless_turned_off_by_name(table, on):
     s = scenario.parse(f'[robot]\nname = "humanoid"\n{table}\n', path="s.toml")
     assert sorted(s.validators) == on

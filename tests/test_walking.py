@@ -35,8 +35,11 @@ def humanoid():
 @pytest.fixture(scope="module")
 def g1():
     robot = actionframes.load_robot(str(G1_URDF), floating_base=True)
-    return (robot, feet_of(robot, robot.q_home, "left_ankle_roll_link", "right_ankle_roll_link"),
-            Kinematics(robot, robot.q_home).com())
+    return (
+        robot,
+        feet_of(robot, robot.q_home, "left_ankle_roll_link", "right_ankle_roll_link"),
+        Kinematics(robot, robot.q_home).com(),
+    )
 
 
 def test_soles_come_from_the_foot_geometry(humanoid, g1):
@@ -67,7 +70,9 @@ def test_explicit_steps_name_the_bad_entry(humanoid):
     plan = explicit_steps(feet.standing, [{"x": 0.1, "y": -0.09, "side": "right"}, (0.1, 0.09, 0.0, "left")])
     assert plan.steps[1] == Footstep(0.1, 0.09, 0.0, "left")
     with pytest.raises(WalkPlanError, match="footstep 1: .*unknown key 'z'"):
-        explicit_steps(feet.standing, [{"x": 0.1, "y": -0.09, "side": "right"}, {"x": 0, "y": 0, "z": 0, "side": "left"}])
+        explicit_steps(
+            feet.standing, [{"x": 0.1, "y": -0.09, "side": "right"}, {"x": 0, "y": 0, "z": 0, "side": "left"}]
+        )
     with pytest.raises(WalkPlanError, match="side must be one of"):
         explicit_steps(feet.standing, [{"x": 0.1, "y": -0.09, "side": "up"}])
     with pytest.raises(WalkPlanError, match="steps 0 and 1 are both right steps"):
@@ -94,7 +99,9 @@ def test_steps_too_fast_or_too_long_for_their_timing_are_detected(humanoid):
     _, feet, com = humanoid
     plan = repeated_steps(feet.standing, dx=0.2, steps=3)
     WalkPattern(plan, feet, Timing(single_support=0.6), com)  # feasible
-    with pytest.raises(WalkPlanError, match=r"step 0 .*2.68 m/s in 0.2 s of single support, faster than max_swing_speed"):
+    with pytest.raises(
+        WalkPlanError, match=r"step 0 .*2.68 m/s in 0.2 s of single support, faster than max_swing_speed"
+    ):
         WalkPattern(plan, feet, Timing(single_support=0.2), com)
     with pytest.raises(WalkPlanError, match=r"the COM passes .* beyond max_com_offset 0.15"):
         WalkPattern(plan, feet, Timing(), com, pace=PaceLimits(max_com_offset=0.15))
@@ -129,12 +136,16 @@ def test_the_patterns_zmp_stays_in_the_planned_support(request, robot_name, step
     assert np.allclose(a.com, com) and np.linalg.norm(pattern.dcm.at(0.0).velocity) < 1e-9
     final = pattern.plan.final()
     middle = 0.5 * (feet.soles["left"].centre_at(final["left"]) + feet.soles["right"].centre_at(final["right"]))
-    assert np.linalg.norm(b.com[:2] - middle) < 5e-3 and np.linalg.norm(pattern.dcm.at(pattern.duration).velocity) < 0.02
+    assert (
+        np.linalg.norm(b.com[:2] - middle) < 5e-3 and np.linalg.norm(pattern.dcm.at(pattern.duration).velocity) < 0.02
+    )
 
 
 def test_the_zmp_check_fails_a_margin_the_soles_cannot_give(humanoid):
     _, feet, com = humanoid
-    with pytest.raises(WalkPlanError, match=r"the start \(double support\): .* 60.0 mm from .* less than the margin 70.0 mm"):
+    with pytest.raises(
+        WalkPlanError, match=r"the start \(double support\): .* 60.0 mm from .* less than the margin 70.0 mm"
+    ):
         WalkPattern(repeated_steps(feet.standing, dx=0.1, steps=2), feet, Timing(), com, margin=0.07)
 
 

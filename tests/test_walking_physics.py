@@ -60,9 +60,16 @@ def test_the_schedule_tells_the_swing_foot_from_a_planted_one():
     from actionframes.walking import ContactInterval, ContactSchedule
 
     both = ("l", "r")
-    schedule = ContactSchedule({"left": "l", "right": "r"},
-                               (ContactInterval(0.0, 1.0, both, "start"), ContactInterval(1.0, 1.6, ("l",), "step 0"),
-                                ContactInterval(1.6, float("inf"), both, "end")), (), {"left": 0.08, "right": 0.08})
+    schedule = ContactSchedule(
+        {"left": "l", "right": "r"},
+        (
+            ContactInterval(0.0, 1.0, both, "start"),
+            ContactInterval(1.0, 1.6, ("l",), "step 0"),
+            ContactInterval(1.6, float("inf"), both, "end"),
+        ),
+        (),
+        {"left": 0.08, "right": 0.08},
+    )
     gait = GaitRecord(schedule, ["l", "r"], transition=0.05)
     assert gait.meant(0.5) == ({"l", "r"}, {"l", "r"})
     assert gait.meant(1.3) == ({"l"}, {"l"})  # mid-swing: r may lift, and must not carry load
@@ -72,10 +79,14 @@ def test_the_schedule_tells_the_swing_foot_from_a_planted_one():
         GaitRecord(schedule, ["l"], transition=0.05)
 
 
-WALKING_EXAMPLES = ["walk_forward.toml", "walk_turn_in_place.toml", "walk_sideways.toml",
-                    pytest.param("g1_walk_forward.toml", marks=pytest.mark.real_robot),
-                    pytest.param("g1_walk_turn_in_place.toml", marks=pytest.mark.real_robot),
-                    pytest.param("g1_walk_sideways.toml", marks=pytest.mark.real_robot)]
+WALKING_EXAMPLES = [
+    "walk_forward.toml",
+    "walk_turn_in_place.toml",
+    "walk_sideways.toml",
+    pytest.param("g1_walk_forward.toml", marks=pytest.mark.real_robot),
+    pytest.param("g1_walk_turn_in_place.toml", marks=pytest.mark.real_robot),
+    pytest.param("g1_walk_sideways.toml", marks=pytest.mark.real_robot),
+]
 
 
 @pytest.mark.slow

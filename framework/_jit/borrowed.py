@@ -29,8 +29,9 @@ def borrowed(typingctx, a):
     def codegen(context, builder, signature, args):
         source = context.make_array(a)(context, builder, args[0])
         alias = context.make_array(a)(context, builder)
-        context.populate_array(alias, data=source.data, shape=source.shape, strides=source.strides,
-                               itemsize=source.itemsize, meminfo=None)
+        context.populate_array(
+            alias, data=source.data, shape=source.shape, strides=source.strides, itemsize=source.itemsize, meminfo=None
+        )
         return alias._getvalue()
 
     return a(a), codegen

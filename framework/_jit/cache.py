@@ -81,8 +81,11 @@ def sources_digest() -> bytes:
     any of them must recompile them all."""
     if not _DIGEST:
         h = hashlib.sha256()
-        files = sorted((rel, path) for path in (p for root in _roots().values() for p in root.rglob("*.py"))
-                       if (rel := _relative(str(path))) is not None)
+        files = sorted(
+            (rel, path)
+            for path in (p for root in _roots().values() for p in root.rglob("*.py"))
+            if (rel := _relative(str(path))) is not None
+        )
         for rel, path in files:
             text = path.read_bytes()
             if b"njit" in text:  # only kernels are compiled into kernels
@@ -154,8 +157,9 @@ def _preferred_folders() -> list[tuple[str, Path]]:
     if os.environ.get(ENV_FOLDER):
         out.append((f"{ENV_FOLDER}={os.environ[ENV_FOLDER]!r}", Path(os.environ[ENV_FOLDER])))
     if os.environ.get("NUMBA_CACHE_DIR"):
-        out.append((f"NUMBA_CACHE_DIR={os.environ['NUMBA_CACHE_DIR']!r}",
-                    Path(os.environ["NUMBA_CACHE_DIR"]) / "actionframes"))
+        out.append(
+            (f"NUMBA_CACHE_DIR={os.environ['NUMBA_CACHE_DIR']!r}", Path(os.environ["NUMBA_CACHE_DIR"]) / "actionframes")
+        )
     user = Path(AppDirs(appname="actionframes", appauthor=False).user_cache_dir) / "kernels"
     out.append((f"the user cache folder {str(user)!r}", user))
     return out
@@ -283,7 +287,8 @@ def _compile_once_per_type() -> None:
 
     def get_call_template(self, args, kws):
         if getattr(self.py_func, "__module__", "").startswith("actionframes") and any(
-                plain(a) is not a for a in (*args, *kws.values())):
+            plain(a) is not a for a in (*args, *kws.values())
+        ):
             try:
                 return own(self, tuple(plain(a) for a in args), {k: plain(v) for k, v in kws.items()})
             except errors.TypingError:
@@ -321,15 +326,22 @@ def configure() -> str | None:
         if base is None:
             fallback = _fallback_dir()
             base = Path(fallback) / "actionframes" if fallback else None
-            where = ("no writable cache location for the compiled kernels (" + ", ".join(w for w, _ in tried) + ")")
+            where = "no writable cache location for the compiled kernels (" + ", ".join(w for w, _ in tried) + ")"
             if base is None or not _writable(base / cache_key()):
-                warnings.warn(f"actionframes: {where}, nor a temporary folder: numba may refuse the kernels; "
-                              f"set {ENV_FOLDER} to a writable folder", KernelCacheWarning, stacklevel=3)
+                warnings.warn(
+                    f"actionframes: {where}, nor a temporary folder: numba may refuse the kernels; "
+                    f"set {ENV_FOLDER} to a writable folder",
+                    KernelCacheWarning,
+                    stacklevel=3,
+                )
                 base = None
             else:
                 chosen = str(base)
-                warnings.warn(f"actionframes: {where}; using {base} (set {ENV_FOLDER} to a writable folder to "
-                              "choose)", KernelCacheWarning, stacklevel=3)
+                warnings.warn(
+                    f"actionframes: {where}; using {base} (set {ENV_FOLDER} to a writable folder to choose)",
+                    KernelCacheWarning,
+                    stacklevel=3,
+                )
         if base is not None:
             _FOLDER.append(base / cache_key())
             locators = caching.CacheImpl._locator_classes
@@ -339,21 +351,34 @@ def configure() -> str | None:
         _CONFIGURED.append(chosen)
         return chosen
     # numba's own locators, as asked: beside the sources, the home folder or NUMBA_CACHE_DIR
-    sources = [_ROOT / "model" / "_kernels.py", _ROOT / "plugins" / "__init__.py",
-               _ROOT.parent / "plugins" / "__init__.py"]
+    sources = [
+        _ROOT / "model" / "_kernels.py",
+        _ROOT / "plugins" / "__init__.py",
+        _ROOT.parent / "plugins" / "__init__.py",
+    ]
     sources = [s for s in sources if s.exists()] or [Path(__file__)]
     if not all(_locatable(s) for s in sources):
         asked = os.environ.get("NUMBA_CACHE_DIR", "")
         folder = _fallback_dir()
-        where = ("no writable cache location for the compiled kernels (beside the sources, in the home folder"
-                 + (f", NUMBA_CACHE_DIR={asked!r}" if asked else "") + ")")
+        where = (
+            "no writable cache location for the compiled kernels (beside the sources, in the home folder"
+            + (f", NUMBA_CACHE_DIR={asked!r}" if asked else "")
+            + ")"
+        )
         if folder is None:
-            warnings.warn(f"actionframes: {where}, nor a temporary folder: numba may refuse the kernels; "
-                          "set NUMBA_CACHE_DIR to a writable folder", KernelCacheWarning, stacklevel=3)
+            warnings.warn(
+                f"actionframes: {where}, nor a temporary folder: numba may refuse the kernels; "
+                "set NUMBA_CACHE_DIR to a writable folder",
+                KernelCacheWarning,
+                stacklevel=3,
+            )
         else:
             config.CACHE_DIR = folder  # type: ignore[attr-defined]  # numba's config attributes are set at run time
-            warnings.warn(f"actionframes: {where}; using {folder} (set NUMBA_CACHE_DIR to a writable folder to "
-                          "choose)", KernelCacheWarning, stacklevel=3)
+            warnings.warn(
+                f"actionframes: {where}; using {folder} (set NUMBA_CACHE_DIR to a writable folder to choose)",
+                KernelCacheWarning,
+                stacklevel=3,
+            )
             chosen = folder
     _CONFIGURED.append(chosen)
     return chosen
@@ -452,6 +477,17 @@ def compiled_note(seconds: float) -> str:
     return f"kernels compiled in {seconds:.0f} s (cached for the next runs)"
 
 
-__all__ = ["COMPILE_SECONDS", "COMPILING_NOTE", "ENV_FOLDER", "KernelCacheWarning", "cache_key", "configure",
-           "compile_seconds", "counted_as_compiling", "compiled_note", "kernel_folder", "note_compilation",
-           "sources_digest"]
+__all__ = [
+    "COMPILE_SECONDS",
+    "COMPILING_NOTE",
+    "ENV_FOLDER",
+    "KernelCacheWarning",
+    "cache_key",
+    "configure",
+    "compile_seconds",
+    "counted_as_compiling",
+    "compiled_note",
+    "kernel_folder",
+    "note_compilation",
+    "sources_digest",
+]

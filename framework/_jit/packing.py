@@ -41,8 +41,9 @@ def pack(ints: list[ArrayLike], floats: list[ArrayLike]) -> tuple[NDArray[np.int
         bounds_i.append(bounds_i[-1] + a.size)
     for b in float_parts:
         bounds_f.append(bounds_f[-1] + b.size)
-    int_blob = np.concatenate([np.array([len(int_parts), len(float_parts), *bounds_i, *bounds_f], dtype=np.int64),
-                               *int_parts])
+    int_blob = np.concatenate(
+        [np.array([len(int_parts), len(float_parts), *bounds_i, *bounds_f], dtype=np.int64), *int_parts]
+    )
     float_blob = np.concatenate(float_parts) if float_parts else np.zeros(0)
     int_blob.flags.writeable = float_blob.flags.writeable = False
     return int_blob, float_blob
@@ -59,14 +60,14 @@ def indices(what: str, names: Sequence[str]) -> Any:
 @njit(cache=True, nogil=True)
 def int_part(ints, k):
     """Int part k of a :func:`pack` (1-d, a view)."""
-    return ints[ints[2 + k]:ints[3 + k]]
+    return ints[ints[2 + k] : ints[3 + k]]
 
 
 @njit(cache=True, nogil=True)
 def float_part(ints, floats, k):
     """Float part k of a :func:`pack` (1-d, a view)."""
     o = 3 + ints[0] + k
-    return floats[ints[o]:ints[o + 1]]
+    return floats[ints[o] : ints[o + 1]]
 
 
 __all__ = ["pack", "indices", "int_part", "float_part"]

@@ -142,16 +142,20 @@ def _col(R, j):
 
 @njit(cache=True, inline="always")
 def _Rv(R, v):
-    return (R[0] * v[0] + R[1] * v[1] + R[2] * v[2],
-            R[3] * v[0] + R[4] * v[1] + R[5] * v[2],
-            R[6] * v[0] + R[7] * v[1] + R[8] * v[2])
+    return (
+        R[0] * v[0] + R[1] * v[1] + R[2] * v[2],
+        R[3] * v[0] + R[4] * v[1] + R[5] * v[2],
+        R[6] * v[0] + R[7] * v[1] + R[8] * v[2],
+    )
 
 
 @njit(cache=True, inline="always")
 def _RTv(R, v):
-    return (R[0] * v[0] + R[3] * v[1] + R[6] * v[2],
-            R[1] * v[0] + R[4] * v[1] + R[7] * v[2],
-            R[2] * v[0] + R[5] * v[1] + R[8] * v[2])
+    return (
+        R[0] * v[0] + R[3] * v[1] + R[6] * v[2],
+        R[1] * v[0] + R[4] * v[1] + R[7] * v[2],
+        R[2] * v[0] + R[5] * v[1] + R[8] * v[2],
+    )
 
 
 @njit(cache=True, inline="always")
@@ -636,8 +640,12 @@ def _simplex_origin(W, A, B, lam, n):
                 if mask & (1 << i):
                     m |= 1 << f[i]
             bmask = m
-            bl = (_weight(0, f, la, lb, lc), _weight(1, f, la, lb, lc), _weight(2, f, la, lb, lc),
-                  _weight(3, f, la, lb, lc))
+            bl = (
+                _weight(0, f, la, lb, lc),
+                _weight(1, f, la, lb, lc),
+                _weight(2, f, la, lb, lc),
+                _weight(3, f, la, lb, lc),
+            )
     if bmask == 15:
         return 4
     lam[0], lam[1], lam[2], lam[3] = bl
@@ -977,8 +985,9 @@ def _pair(ta, da, Ra, pa, tb, db, Rb, pb, V, N0, N, vsa, vca, vsb, vcb, S):
 
 
 @njit(cache=True, nogil=True)
-def closest_points_kernel(ta, da, Ra, pa, tb, db, Rb, pb, V, N0, N, vs_a, vc_a, vs_b, vc_b, dist, xa_out, xb_out,
-                          n_out):
+def closest_points_kernel(
+    ta, da, Ra, pa, tb, db, Rb, pb, V, N0, N, vs_a, vc_a, vs_b, vc_b, dist, xa_out, xb_out, n_out
+):
     """k pairs: types (k,), dims (k, 3), rotations (k, 3, 3), centres (k, 3) of each side,
     hull vertices V (m, 3) with each side's start and count (k,) (0 for primitives);
     writes distances (k,), points (k, 3) on a and b and normals (k, 3). Returns the number
@@ -986,9 +995,24 @@ def closest_points_kernel(ta, da, Ra, pa, tb, db, Rb, pb, V, N0, N, vs_a, vc_a, 
     bad = 0
     S = np.empty((13, 4))
     for k in range(ta.shape[0]):
-        ok, d, xa, xb, n = _pair(ta[k], _row3(da, k), _row9(Ra, k), _row3(pa, k),
-                                 tb[k], _row3(db, k), _row9(Rb, k), _row3(pb, k), V, N0, N, vs_a[k], vc_a[k], vs_b[k],
-                                 vc_b[k], S)
+        ok, d, xa, xb, n = _pair(
+            ta[k],
+            _row3(da, k),
+            _row9(Ra, k),
+            _row3(pa, k),
+            tb[k],
+            _row3(db, k),
+            _row9(Rb, k),
+            _row3(pb, k),
+            V,
+            N0,
+            N,
+            vs_a[k],
+            vc_a[k],
+            vs_b[k],
+            vc_b[k],
+            S,
+        )
         if not ok and bad == 0:
             bad = k + 1
         dist[k] = d
@@ -1005,26 +1029,60 @@ def shape_poses_kernel(node_R, node_p, shape_node, shape_R, shape_p, R_out, p_ou
     for s in range(shape_node.shape[0]):
         i = shape_node[s]
         for r in range(3):
-            p_out[s, r] = node_p[i, r] + node_R[i, r, 0] * shape_p[s, 0] + node_R[i, r, 1] * shape_p[s, 1] \
+            p_out[s, r] = (
+                node_p[i, r]
+                + node_R[i, r, 0] * shape_p[s, 0]
+                + node_R[i, r, 1] * shape_p[s, 1]
                 + node_R[i, r, 2] * shape_p[s, 2]
+            )
             for c in range(3):
-                R_out[s, r, c] = node_R[i, r, 0] * shape_R[s, 0, c] + node_R[i, r, 1] * shape_R[s, 1, c] \
+                R_out[s, r, c] = (
+                    node_R[i, r, 0] * shape_R[s, 0, c]
+                    + node_R[i, r, 1] * shape_R[s, 1, c]
                     + node_R[i, r, 2] * shape_R[s, 2, c]
+                )
 
 
 @njit(cache=True, inline="always")
 def _place(R, p, k, x):
     """p[k] + R[k]·x for (n, 3, 3), (n, 3) arrays and a 3-tuple x."""
-    return (p[k, 0] + R[k, 0, 0] * x[0] + R[k, 0, 1] * x[1] + R[k, 0, 2] * x[2],
-            p[k, 1] + R[k, 1, 0] * x[0] + R[k, 1, 1] * x[1] + R[k, 1, 2] * x[2],
-            p[k, 2] + R[k, 2, 0] * x[0] + R[k, 2, 1] * x[1] + R[k, 2, 2] * x[2])
+    return (
+        p[k, 0] + R[k, 0, 0] * x[0] + R[k, 0, 1] * x[1] + R[k, 0, 2] * x[2],
+        p[k, 1] + R[k, 1, 0] * x[0] + R[k, 1, 1] * x[1] + R[k, 1, 2] * x[2],
+        p[k, 2] + R[k, 2, 0] * x[0] + R[k, 2, 1] * x[1] + R[k, 2, 2] * x[2],
+    )
 
 
 @njit(cache=True, nogil=True)
-def body_pairs_kernel(node_R, node_p, shape_node, shape_R, shape_p, shape_type, shape_dims, hull_start, hull_count,
-                      hull_vertices, hull_adj_start, hull_adj, shape_bound, pair_start, pair_sa, pair_sb, bound_node,
-                      bound_sphere, pair_bound,
-                      cutoff, R_w, p_w, dist, xa_out, xb_out, n_out, which):
+def body_pairs_kernel(
+    node_R,
+    node_p,
+    shape_node,
+    shape_R,
+    shape_p,
+    shape_type,
+    shape_dims,
+    hull_start,
+    hull_count,
+    hull_vertices,
+    hull_adj_start,
+    hull_adj,
+    shape_bound,
+    pair_start,
+    pair_sa,
+    pair_sb,
+    bound_node,
+    bound_sphere,
+    pair_bound,
+    cutoff,
+    R_w,
+    p_w,
+    dist,
+    xa_out,
+    xb_out,
+    n_out,
+    which,
+):
     """Closest distance of body pairs, each the minimum over its shape pairs.
 
     Shape pairs of body pair i are pair_sa/pair_sb[pair_start[i]:pair_start[i+1]]; hull
@@ -1067,11 +1125,24 @@ def body_pairs_kernel(node_R, node_p, shape_node, shape_R, shape_p, shape_type, 
                 sb = _place(R_w, p_w, b, _row3(shape_bound, b))
                 if _norm(_sub(sb, sa)) - shape_bound[a, 3] - shape_bound[b, 3] >= best:
                     continue
-            ok, d, xa, xb, n = _pair(shape_type[a], _row3(shape_dims, a), _row9(R_w, a), _row3(p_w, a),
-                                     shape_type[b], _row3(shape_dims, b), _row9(R_w, b), _row3(p_w, b),
-                                     hull_vertices, hull_adj_start, hull_adj, hull_start[a], hull_count[a],
-                                     hull_start[b],
-                                     hull_count[b], S)
+            ok, d, xa, xb, n = _pair(
+                shape_type[a],
+                _row3(shape_dims, a),
+                _row9(R_w, a),
+                _row3(p_w, a),
+                shape_type[b],
+                _row3(shape_dims, b),
+                _row9(R_w, b),
+                _row3(p_w, b),
+                hull_vertices,
+                hull_adj_start,
+                hull_adj,
+                hull_start[a],
+                hull_count[a],
+                hull_start[b],
+                hull_count[b],
+                S,
+            )
             if d < best:
                 best = d
                 which[i] = j
@@ -1152,8 +1223,10 @@ def shape_code(shape: Shape | Collision) -> tuple[int, tuple[float, float, float
         v = np.asarray(shape.vertices)
         ok = v.ndim == 2 and v.shape[0] >= 1 and v.shape[1] == 3 and bool(np.all(np.isfinite(v)))
     else:
-        raise ParameterError(f"distance: unsupported collision shape {shape!r}; supported: sphere, capsule, box, "
-                             "cylinder, convex hull (meshes through actionframes.model.meshes.convex_hull)")
+        raise ParameterError(
+            f"distance: unsupported collision shape {shape!r}; supported: sphere, capsule, box, "
+            "cylinder, convex hull (meshes through actionframes.model.meshes.convex_hull)"
+        )
     if not (ok and np.all(np.isfinite(dims))):
         raise ParameterError(f"distance: shape {shape!r} must have finite, positive dimensions")
     return code, (dims[0], dims[1], dims[2])
@@ -1166,8 +1239,12 @@ def _bounding_sphere(code: int, dims: Sequence[float], vertices: NDArray | None)
         c = 0.5 * (vertices.min(axis=0) + vertices.max(axis=0))
         cx, cy, cz = map(float, c)
         return (cx, cy, cz, float(np.linalg.norm(vertices - c, axis=1).max()))
-    r = {SPHERE: dims[0], CAPSULE: dims[0] + dims[1], BOX: float(np.linalg.norm(dims)),
-         CYLINDER: float(np.hypot(dims[0], dims[1]))}[code]
+    r = {
+        SPHERE: dims[0],
+        CAPSULE: dims[0] + dims[1],
+        BOX: float(np.linalg.norm(dims)),
+        CYLINDER: float(np.hypot(dims[0], dims[1])),
+    }[code]
     return (0.0, 0.0, 0.0, float(r))
 
 
@@ -1178,8 +1255,9 @@ def check_supported(code_a: int, code_b: int, what: str = "distance") -> None:
     them, GJK/EPA for the others)."""
     for code in (code_a, code_b):
         if code not in SHAPE_NAMES:
-            raise ParameterError(f"{what}: unknown shape code {code!r} "
-                                 f"(valid: {', '.join(f'{k} {v}' for k, v in SHAPE_NAMES.items())})")
+            raise ParameterError(
+                f"{what}: unknown shape code {code!r} (valid: {', '.join(f'{k} {v}' for k, v in SHAPE_NAMES.items())})"
+            )
 
 
 #: A pose: a pair (R (3, 3), p (3,) [m]) or a (4, 4) homogeneous transform.
@@ -1198,8 +1276,9 @@ def _pose(pose: Pose, which: str = "pose") -> tuple[NDArray[np.float64], NDArray
         R = np.ascontiguousarray(R_in, dtype=float).reshape(3, 3)
         p = np.ascontiguousarray(p_in, dtype=float).reshape(3)
     except (TypeError, ValueError):
-        raise ParameterError(f"distance: {which} must be a pair (R (3, 3), p (3,)) or a (4, 4) transform, "
-                             f"got {pose!r}") from None
+        raise ParameterError(
+            f"distance: {which} must be a pair (R (3, 3), p (3,)) or a (4, 4) transform, got {pose!r}"
+        ) from None
     if not (np.isfinite(R).all() and np.isfinite(p).all()):
         raise ParameterError(f"distance: {which} must be finite, got R={R.tolist()}, p={p.tolist()}")
     if not np.allclose(R @ R.T, np.eye(3), atol=1e-6) or np.linalg.det(R) < 0.0:
@@ -1253,9 +1332,7 @@ def hull_graph(vertices: ArrayLike) -> tuple[NDArray[np.float64], list[list[int]
     return V[keep], [sorted(n) for n in neighbours]
 
 
-def closest_points(
-    shape_a: Shape | Collision, pose_a: Pose, shape_b: Shape | Collision, pose_b: Pose
-) -> ClosestPoints:
+def closest_points(shape_a: Shape | Collision, pose_a: Pose, shape_b: Shape | Collision, pose_b: Pose) -> ClosestPoints:
     """Signed distance and closest points of two shapes.
 
     Args:
@@ -1290,15 +1367,40 @@ def closest_points(
     dist = np.empty(1)
     xa, xb, n = np.empty((1, 3)), np.empty((1, 3)), np.empty((1, 3))
     no_edges = np.zeros(len(V) + 1, dtype=np.int64)  # every vertex is tried (no hull preprocessing)
-    closest_points_kernel(np.array(codes[:1]), np.array(dims[:1]), np.array(Rs[:1]), np.array(ps[:1]),
-                          np.array(codes[1:]), np.array(dims[1:]), np.array(Rs[1:]), np.array(ps[1:]), V,
-                          no_edges, _NO_INDEX,
-                          np.array([0]), np.array(count[:1]), np.array(count[:1]), np.array(count[1:]), dist, xa, xb, n)
+    closest_points_kernel(
+        np.array(codes[:1]),
+        np.array(dims[:1]),
+        np.array(Rs[:1]),
+        np.array(ps[:1]),
+        np.array(codes[1:]),
+        np.array(dims[1:]),
+        np.array(Rs[1:]),
+        np.array(ps[1:]),
+        V,
+        no_edges,
+        _NO_INDEX,
+        np.array([0]),
+        np.array(count[:1]),
+        np.array(count[:1]),
+        np.array(count[1:]),
+        dist,
+        xa,
+        xb,
+        n,
+    )
     return ClosestPointsBatch(dist, xa, xb, n)[0]
 
 
-def closest_points_batch(types_a: ArrayLike, dims_a: ArrayLike, R_a: ArrayLike, p_a: ArrayLike,
-                         types_b: ArrayLike, dims_b: ArrayLike, R_b: ArrayLike, p_b: ArrayLike) -> ClosestPointsBatch:
+def closest_points_batch(
+    types_a: ArrayLike,
+    dims_a: ArrayLike,
+    R_a: ArrayLike,
+    p_a: ArrayLike,
+    types_b: ArrayLike,
+    dims_b: ArrayLike,
+    R_b: ArrayLike,
+    p_b: ArrayLike,
+) -> ClosestPointsBatch:
     """Signed distances and closest points of k pairs of primitives in one compiled loop.
 
     Args:
@@ -1320,14 +1422,15 @@ def closest_points_batch(types_a: ArrayLike, dims_a: ArrayLike, R_a: ArrayLike, 
         raise ParameterError(f"closest_points_batch: {k} shapes a but {tb.shape[0]} shapes b")
     for i in np.flatnonzero((ta < SPHERE) | (ta > CYLINDER) | (tb < SPHERE) | (tb > CYLINDER))[:1]:
         check_supported(int(ta[i]), int(tb[i]), f"closest_points_batch (pair {i})")
-        raise ParameterError(f"closest_points_batch (pair {i}): convex hulls need their vertices; "
-                             "use closest_points or BodyPairs")
+        raise ParameterError(
+            f"closest_points_batch (pair {i}): convex hulls need their vertices; use closest_points or BodyPairs"
+        )
     dist = np.empty(k)
     xa, xb, n = np.empty((k, 3)), np.empty((k, 3)), np.empty((k, 3))
     zeros = np.zeros(k, dtype=np.int64)
-    closest_points_kernel(ta, da, Ra, pa, tb, db, Rb, pb, _NO_VERTICES, _NO_EDGES, _NO_INDEX, zeros, zeros, zeros,
-                          zeros,
-                          dist, xa, xb, n)
+    closest_points_kernel(
+        ta, da, Ra, pa, tb, db, Rb, pb, _NO_VERTICES, _NO_EDGES, _NO_INDEX, zeros, zeros, zeros, zeros, dist, xa, xb, n
+    )
     return ClosestPointsBatch(dist, xa, xb, n)
 
 
@@ -1356,8 +1459,9 @@ def adjacent(robot: Robot, body_a: str | int, body_b: str | int) -> bool:
     if not common:
         return False  # different roots (world-fixed objects, free objects): not linked
     lca = next(x for x in path_a if x in common)
-    between = [x for x in path_a[1:] if x != lca and x not in path_b] + \
-              [x for x in path_b[1:] if x != lca and x not in path_a]
+    between = [x for x in path_a[1:] if x != lca and x not in path_b] + [
+        x for x in path_b[1:] if x != lca and x not in path_a
+    ]
     if lca not in (a, b):
         between.append(lca)
     return not any(any(_is_collision_shape(c) for c in robot.bodies[x].collisions) for x in between)
@@ -1473,8 +1577,10 @@ class BodyPairs:
                     continue
                 shapes = [c for c in robot.bodies[x].collisions if _is_collision_shape(c)]
                 if not shapes:
-                    raise ParameterError(f"{what}: body {robot.bodies[x].name!r} has no collision geometry "
-                                         f"(bodies with shapes: {', '.join(collision_bodies(robot))})")
+                    raise ParameterError(
+                        f"{what}: body {robot.bodies[x].name!r} has no collision geometry "
+                        f"(bodies with shapes: {', '.join(collision_bodies(robot))})"
+                    )
                 body_shapes[x] = []
                 for c in shapes:
                     shape = body_hull(robot, robot.bodies[x].name, c.shape) if isinstance(c.shape, Mesh) else c.shape
@@ -1520,8 +1626,9 @@ class BodyPairs:
         self._shape_bound = ro(np.array(bounds, dtype=float).reshape(-1, 4))
         self._hull_start = ro(np.array(vstart, dtype=np.int64))
         self._hull_count = ro(np.array(vcount, dtype=np.int64))
-        self._hull_vertices = ro(np.ascontiguousarray(np.concatenate(vertex_blocks) if vertex_blocks
-                                                      else np.zeros((0, 3))))
+        self._hull_vertices = ro(
+            np.ascontiguousarray(np.concatenate(vertex_blocks) if vertex_blocks else np.zeros((0, 3)))
+        )
         self.n_hull_vertices = n_vertices
         self._hull_adj_start = ro(np.concatenate([[0], np.cumsum([len(a) for a in adjacency], dtype=np.int64)]))
         self._hull_adj = ro(np.array([j for a in adjacency for j in a], dtype=np.int64))
@@ -1531,8 +1638,9 @@ class BodyPairs:
         self.shape_pairs = ro(np.stack([self._sa, self._sb], axis=1))
         order = [x for x in range(len(robot.bodies)) if x in body_shapes]
         # centre of each body's collision geometry: mean of its shapes' centres, body frame
-        self.centers_local = ro(np.array([np.mean([p_loc[i] for i in body_shapes[x]], axis=0) for x in order]
-                                         or np.zeros((0, 3))))
+        self.centers_local = ro(
+            np.array([np.mean([p_loc[i] for i in body_shapes[x]], axis=0) for x in order] or np.zeros((0, 3)))
+        )
         self.bounds_local = ro(np.array([self._body_bound(body_shapes[x]) for x in order]).reshape(-1, 4))
         slot = {x: i for i, x in enumerate(order)}
         self.center_slots = ro(np.array([[slot[a], slot[b]] for a, b in idx_pairs], dtype=np.int64))
@@ -1552,10 +1660,25 @@ class BodyPairs:
     def kernel_arguments(self) -> tuple:
         """The geometry arrays :func:`body_pairs_kernel` takes after the node poses, up to
         ``cutoff`` (shapes, hulls, shape pairs, bounding spheres)."""
-        return (self._shape_node, self._shape_R, self._shape_p, self._shape_type, self._shape_dims,
-                self._hull_start, self._hull_count, self._hull_vertices, self._hull_adj_start, self._hull_adj,
-                self._shape_bound, self._start, self._sa, self._sb, self.center_nodes, self.bounds_local,
-                self.center_slots)
+        return (
+            self._shape_node,
+            self._shape_R,
+            self._shape_p,
+            self._shape_type,
+            self._shape_dims,
+            self._hull_start,
+            self._hull_count,
+            self._hull_vertices,
+            self._hull_adj_start,
+            self._hull_adj,
+            self._shape_bound,
+            self._start,
+            self._sa,
+            self._sb,
+            self.center_nodes,
+            self.bounds_local,
+            self.center_slots,
+        )
 
     def compute(self, kin: Kinematics, cutoff: float = np.inf) -> BodyPairDistances:
         """Closest distances of every pair at the configuration of ``kin``.
@@ -1570,9 +1693,19 @@ class BodyPairs:
         xa, xb, n = np.empty((k, 3)), np.empty((k, 3)), np.empty((k, 3))
         which = np.zeros(k, dtype=np.int64)
         # mypy cannot map the unpacked arguments onto the numba Dispatcher's parameters
-        body_pairs_kernel(kin.node_rotations, kin.node_positions, *self.kernel_arguments(),  # type: ignore[call-arg]
-                          float(cutoff), np.empty((self.n_shapes, 3, 3)),
-                          np.empty((self.n_shapes, 3)), dist, xa, xb, n, which)
+        body_pairs_kernel(
+            kin.node_rotations,
+            kin.node_positions,
+            *self.kernel_arguments(),  # type: ignore[call-arg]
+            float(cutoff),
+            np.empty((self.n_shapes, 3, 3)),
+            np.empty((self.n_shapes, 3)),
+            dist,
+            xa,
+            xb,
+            n,
+            which,
+        )
         return BodyPairDistances(dist, xa, xb, n, which)
 
     def __repr__(self) -> str:

@@ -84,17 +84,54 @@ class CollisionValue(CriterionValue):
 
 
 #: the names of the arrays ``BodyPairs.kernel_arguments`` gives, in its order
-KERNEL_ARGUMENTS = ("shape_node", "shape_R", "shape_p", "shape_type", "shape_dims", "hull_start", "hull_count",
-                    "hull_vertices", "hull_adj_start", "hull_adj", "shape_bound", "pair_start", "pair_sa", "pair_sb",
-                    "bound_node", "bound_sphere", "bound_slots")
+KERNEL_ARGUMENTS = (
+    "shape_node",
+    "shape_R",
+    "shape_p",
+    "shape_type",
+    "shape_dims",
+    "hull_start",
+    "hull_count",
+    "hull_vertices",
+    "hull_adj_start",
+    "hull_adj",
+    "shape_bound",
+    "pair_start",
+    "pair_sa",
+    "pair_sb",
+    "bound_node",
+    "bound_sphere",
+    "bound_slots",
+)
 #: the int parts of a potential's packed geometry (:attr:`CollisionPotential.geometry`), in their
 #: order: the int arrays of the body pairs, then the body centres' nodes and slots and the pairs' bodies
-GEOMETRY_INT_PARTS = ("shape_node", "shape_type", "hull_start", "hull_count", "hull_adj_start", "hull_adj",
-                      "pair_start", "pair_sa", "pair_sb", "bound_node", "bound_slots", "center_node", "center_slots",
-                      "pairs")
+GEOMETRY_INT_PARTS = (
+    "shape_node",
+    "shape_type",
+    "hull_start",
+    "hull_count",
+    "hull_adj_start",
+    "hull_adj",
+    "pair_start",
+    "pair_sa",
+    "pair_sb",
+    "bound_node",
+    "bound_slots",
+    "center_node",
+    "center_slots",
+    "pairs",
+)
 #: its float parts, in their order: the float arrays of the body pairs, then the centres and the weights
-GEOMETRY_FLOAT_PARTS = ("shape_R", "shape_p", "shape_dims", "hull_vertices", "shape_bound", "bound_sphere",
-                        "center_local", "weights")
+GEOMETRY_FLOAT_PARTS = (
+    "shape_R",
+    "shape_p",
+    "shape_dims",
+    "hull_vertices",
+    "shape_bound",
+    "bound_sphere",
+    "center_local",
+    "weights",
+)
 #: each part's index, by name (``GEOMETRY_INTS.pairs``): constants in the compiled code
 GEOMETRY_INTS = indices("GeometryInts", GEOMETRY_INT_PARTS)
 GEOMETRY_FLOATS = indices("GeometryFloats", GEOMETRY_FLOAT_PARTS)
@@ -131,24 +168,39 @@ class CollisionPotential:
         k = len(self.pairs)
         w = _array(self.weights, "weights")
         if w.shape != (k,) or not np.all(w >= 0):
-            raise ParameterError(f"CollisionPotential: weights must be {k} numbers >= 0 (one per pair), "
-                                 f"got shape {w.shape}")
-        d_B, s, kappa = (_scalar(v, name) for v, name in ((self.d_B, "d_B"), (self.s, "s"),
-                                                           (self.center_weight, "center_weight")))
+            raise ParameterError(
+                f"CollisionPotential: weights must be {k} numbers >= 0 (one per pair), got shape {w.shape}"
+            )
+        d_B, s, kappa = (
+            _scalar(v, name) for v, name in ((self.d_B, "d_B"), (self.s, "s"), (self.center_weight, "center_weight"))
+        )
         if d_B <= 0 or s <= 0 or kappa < 0:
-            raise ParameterError(f"CollisionPotential: d_B and s must be > 0 and center_weight >= 0, got "
-                                 f"d_B={d_B!r}, s={s!r}, center_weight={kappa!r}")
+            raise ParameterError(
+                f"CollisionPotential: d_B and s must be > 0 and center_weight >= 0, got "
+                f"d_B={d_B!r}, s={s!r}, center_weight={kappa!r}"
+            )
         cutoff = d_B if self.cutoff is None else _scalar(self.cutoff, "cutoff")
         if not cutoff >= d_B:
             raise ParameterError(f"CollisionPotential: cutoff must be >= d_B = {d_B:g} m, got {cutoff!r}")
         w.flags.writeable = False
         P = self.pairs
         parts = dict(zip(KERNEL_ARGUMENTS, P.kernel_arguments(), strict=True))
-        parts.update(center_node=P.center_nodes, center_slots=P.center_slots, pairs=P.pairs,
-                     center_local=P.centers_local, weights=w)
+        parts.update(
+            center_node=P.center_nodes,
+            center_slots=P.center_slots,
+            pairs=P.pairs,
+            center_local=P.centers_local,
+            weights=w,
+        )
         geometry = pack([parts[k] for k in GEOMETRY_INT_PARTS], [parts[k] for k in GEOMETRY_FLOAT_PARTS])
-        for name, v in (("weights", w), ("d_B", d_B), ("s", s), ("center_weight", kappa), ("cutoff", cutoff),
-                        ("geometry", geometry)):
+        for name, v in (
+            ("weights", w),
+            ("d_B", d_B),
+            ("s", s),
+            ("center_weight", kappa),
+            ("cutoff", cutoff),
+            ("geometry", geometry),
+        ):
             object.__setattr__(self, name, v)
 
     @property
@@ -162,14 +214,36 @@ class CollisionPotential:
         k, n = len(self.pairs), kin.q.shape[0]  # dofs now: objects may have been added
         dist, xa, xb, nrm = np.empty(k), np.empty((k, 3)), np.empty((k, 3)), np.empty((k, 3))
         points, forces, bodies = np.empty((4 * k, 3)), np.empty((4 * k, 3)), np.empty(4 * k, dtype=np.int64)
-        cost, m = potential_points_kernel(kin.node_rotations, kin.node_positions, *self.geometry, dist, xa, xb, nrm,
-                                          self.d_B, self.s, self.center_weight, points, bodies, forces, self.cutoff)
+        cost, m = potential_points_kernel(
+            kin.node_rotations,
+            kin.node_positions,
+            *self.geometry,
+            dist,
+            xa,
+            xb,
+            nrm,
+            self.d_B,
+            self.s,
+            self.center_weight,
+            points,
+            bodies,
+            forces,
+            self.cutoff,
+        )
         if m:  # the points' Jacobians (m, 3, dof) in one call; the kernel's own output needs no checks
             robot = self.pairs.robot
             Jp = np.zeros((m, 3, n))
             tree = robot.tree
-            K.points_jacobians(tree.parent, tree.joint_type, tree.node_dof, kin.joint_axes, kin.joint_anchors,
-                               tree.body_node[bodies[:m]], points[:m], Jp)
+            K.points_jacobians(
+                tree.parent,
+                tree.joint_type,
+                tree.node_dof,
+                kin.joint_axes,
+                kin.joint_anchors,
+                tree.body_node[bodies[:m]],
+                points[:m],
+                Jp,
+            )
             g = forces[:m].reshape(-1) @ Jp.reshape(3 * m, n)
         else:
             g = np.zeros(n)
@@ -194,8 +268,9 @@ def _scalar(value: object, name: str) -> float:
 
 
 @njit(cache=True, nogil=True)
-def potential_kernel(parent, jtype, dof, body_node, axes, anchors, node_R, node_p, ints, floats, params, dist, xa,
-                     xb, nrm, g):
+def potential_kernel(
+    parent, jtype, dof, body_node, axes, anchors, node_R, node_p, ints, floats, params, dist, xa, xb, nrm, g
+):
     """H of the potential packed in ``ints``, ``floats`` (:attr:`CollisionPotential.geometry`,
     ``params`` its :attr:`~CollisionPotential.parameters`) at the Kinematics arrays given
     (with the robot's tree: parents, joint types, dof indices, the bodies' nodes), with
@@ -205,8 +280,23 @@ def potential_kernel(parent, jtype, dof, body_node, axes, anchors, node_R, node_
     points = np.empty((4 * k, 3))
     forces = np.empty((4 * k, 3))
     bodies = np.empty(4 * k, dtype=np.int64)
-    cost, m = potential_points_kernel(node_R, node_p, ints, floats, dist, xa, xb, nrm, params[0], params[1],
-                                      params[2], points, bodies, forces, params[3])
+    cost, m = potential_points_kernel(
+        node_R,
+        node_p,
+        ints,
+        floats,
+        dist,
+        xa,
+        xb,
+        nrm,
+        params[0],
+        params[1],
+        params[2],
+        points,
+        bodies,
+        forces,
+        params[3],
+    )
     n = g.shape[0]
     g[:] = 0.0
     if m:  # g = Σ_points J_pᵀ f, the points' Jacobians in one call
@@ -220,8 +310,9 @@ def potential_kernel(parent, jtype, dof, body_node, axes, anchors, node_R, node_
 
 
 @njit(cache=True, nogil=True)
-def potential_points_kernel(node_R, node_p, ints, floats, dist, xa, xb, n, d_B, s, kappa, points, bodies, forces,
-                            cutoff):
+def potential_points_kernel(
+    node_R, node_p, ints, floats, dist, xa, xb, n, d_B, s, kappa, points, bodies, forces, cutoff
+):
     """Distances of all body pairs, the cost Σ w_i (g_p + κ g_c) and, for the active pairs
     (d_p ≤ d_B), the points and 'forces' f with ∂H/∂q = Σ_points J_pᵀ f. The pairs'
     geometry comes packed (:mod:`actionframes._jit.packing`, in the layouts
@@ -237,8 +328,11 @@ def potential_points_kernel(node_R, node_p, ints, floats, dist, xa, xb, n, d_B, 
     pair_start, pair_sa = int_part(ints, _GI.pair_start), int_part(ints, _GI.pair_sa)
     pair_sb = int_part(ints, _GI.pair_sb)
     bound_node, bound_slots = int_part(ints, _GI.bound_node), int_part(ints, _GI.bound_slots)
-    center_node, center_slots, pairs = (int_part(ints, _GI.center_node), int_part(ints, _GI.center_slots),
-                                        int_part(ints, _GI.pairs))
+    center_node, center_slots, pairs = (
+        int_part(ints, _GI.center_node),
+        int_part(ints, _GI.center_slots),
+        int_part(ints, _GI.pairs),
+    )
     shape_R, shape_p = float_part(ints, floats, _GF.shape_R), float_part(ints, floats, _GF.shape_p)
     shape_dims, hull_vertices = float_part(ints, floats, _GF.shape_dims), float_part(ints, floats, _GF.hull_vertices)
     shape_bound, bound_sphere = float_part(ints, floats, _GF.shape_bound), float_part(ints, floats, _GF.bound_sphere)
@@ -247,12 +341,35 @@ def potential_points_kernel(node_R, node_p, ints, floats, dist, xa, xb, n, d_B, 
     center_local = center_local.reshape((-1, 3))
     center_slot = center_slots.reshape((-1, 2))
     body_ab = pairs.reshape((-1, 2))
-    body_pairs_kernel(node_R, node_p, shape_node, shape_R.reshape((ns, 3, 3)), shape_p.reshape((ns, 3)), shape_type,
-                      shape_dims.reshape((ns, -1)), hull_start, hull_count, hull_vertices.reshape((-1, 3)),
-                      hull_adj_start, hull_adj, shape_bound.reshape((ns, -1)), pair_start, pair_sa, pair_sb,
-                      bound_node, bound_sphere.reshape((bound_node.shape[0], -1)), bound_slots.reshape((-1, 2)),
-                      cutoff, np.empty((ns, 3, 3)), np.empty((ns, 3)), dist, xa, xb, n,
-                      np.empty(dist.shape[0], dtype=np.int64))
+    body_pairs_kernel(
+        node_R,
+        node_p,
+        shape_node,
+        shape_R.reshape((ns, 3, 3)),
+        shape_p.reshape((ns, 3)),
+        shape_type,
+        shape_dims.reshape((ns, -1)),
+        hull_start,
+        hull_count,
+        hull_vertices.reshape((-1, 3)),
+        hull_adj_start,
+        hull_adj,
+        shape_bound.reshape((ns, -1)),
+        pair_start,
+        pair_sa,
+        pair_sb,
+        bound_node,
+        bound_sphere.reshape((bound_node.shape[0], -1)),
+        bound_slots.reshape((-1, 2)),
+        cutoff,
+        np.empty((ns, 3, 3)),
+        np.empty((ns, 3)),
+        dist,
+        xa,
+        xb,
+        n,
+        np.empty(dist.shape[0], dtype=np.int64),
+    )
     cost = 0.0
     m = 0
     for i in range(dist.shape[0]):
@@ -264,18 +381,42 @@ def potential_points_kernel(node_R, node_p, ints, floats, dist, xa, xb, n, d_B, 
         sb = center_slot[i, 1]
         na = center_node[sa]
         nb = center_node[sb]
-        ca0 = (node_p[na, 0] + node_R[na, 0, 0] * center_local[sa, 0]
-               + node_R[na, 0, 1] * center_local[sa, 1] + node_R[na, 0, 2] * center_local[sa, 2])
-        ca1 = (node_p[na, 1] + node_R[na, 1, 0] * center_local[sa, 0]
-               + node_R[na, 1, 1] * center_local[sa, 1] + node_R[na, 1, 2] * center_local[sa, 2])
-        ca2 = (node_p[na, 2] + node_R[na, 2, 0] * center_local[sa, 0]
-               + node_R[na, 2, 1] * center_local[sa, 1] + node_R[na, 2, 2] * center_local[sa, 2])
-        cb0 = (node_p[nb, 0] + node_R[nb, 0, 0] * center_local[sb, 0]
-               + node_R[nb, 0, 1] * center_local[sb, 1] + node_R[nb, 0, 2] * center_local[sb, 2])
-        cb1 = (node_p[nb, 1] + node_R[nb, 1, 0] * center_local[sb, 0]
-               + node_R[nb, 1, 1] * center_local[sb, 1] + node_R[nb, 1, 2] * center_local[sb, 2])
-        cb2 = (node_p[nb, 2] + node_R[nb, 2, 0] * center_local[sb, 0]
-               + node_R[nb, 2, 1] * center_local[sb, 1] + node_R[nb, 2, 2] * center_local[sb, 2])
+        ca0 = (
+            node_p[na, 0]
+            + node_R[na, 0, 0] * center_local[sa, 0]
+            + node_R[na, 0, 1] * center_local[sa, 1]
+            + node_R[na, 0, 2] * center_local[sa, 2]
+        )
+        ca1 = (
+            node_p[na, 1]
+            + node_R[na, 1, 0] * center_local[sa, 0]
+            + node_R[na, 1, 1] * center_local[sa, 1]
+            + node_R[na, 1, 2] * center_local[sa, 2]
+        )
+        ca2 = (
+            node_p[na, 2]
+            + node_R[na, 2, 0] * center_local[sa, 0]
+            + node_R[na, 2, 1] * center_local[sa, 1]
+            + node_R[na, 2, 2] * center_local[sa, 2]
+        )
+        cb0 = (
+            node_p[nb, 0]
+            + node_R[nb, 0, 0] * center_local[sb, 0]
+            + node_R[nb, 0, 1] * center_local[sb, 1]
+            + node_R[nb, 0, 2] * center_local[sb, 2]
+        )
+        cb1 = (
+            node_p[nb, 1]
+            + node_R[nb, 1, 0] * center_local[sb, 0]
+            + node_R[nb, 1, 1] * center_local[sb, 1]
+            + node_R[nb, 1, 2] * center_local[sb, 2]
+        )
+        cb2 = (
+            node_p[nb, 2]
+            + node_R[nb, 2, 0] * center_local[sb, 0]
+            + node_R[nb, 2, 1] * center_local[sb, 1]
+            + node_R[nb, 2, 2] * center_local[sb, 2]
+        )
         v0, v1, v2 = cb0 - ca0, cb1 - ca1, cb2 - ca2
         dc = math.sqrt(v0 * v0 + v1 * v1 + v2 * v2)
         ex = math.exp(-dc)
@@ -316,5 +457,14 @@ def potential_points_kernel(node_R, node_p, ints, floats, dist, xa, xb, n, d_B, 
     return cost, m
 
 
-__all__ = ["CollisionPotential", "CollisionValue", "potential_kernel", "potential_points_kernel", "KERNEL_ARGUMENTS",
-           "GEOMETRY_INT_PARTS", "GEOMETRY_FLOAT_PARTS", "GEOMETRY_INTS", "GEOMETRY_FLOATS"]
+__all__ = [
+    "CollisionPotential",
+    "CollisionValue",
+    "potential_kernel",
+    "potential_points_kernel",
+    "KERNEL_ARGUMENTS",
+    "GEOMETRY_INT_PARTS",
+    "GEOMETRY_FLOAT_PARTS",
+    "GEOMETRY_INTS",
+    "GEOMETRY_FLOATS",
+]

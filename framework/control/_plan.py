@@ -71,8 +71,10 @@ def algebra_of(task: Task) -> tuple[RelativeKinematics, str] | None:
         return None
     rel, flavour = spec
     if not isinstance(rel, RelativeKinematics) or flavour not in ("position", "euler", "pose", "polar", "inclination"):
-        raise ParameterError(f"{type(task).__name__}: 'algebra' must be (RelativeKinematics, flavour) with a flavour "
-                             f"of position, euler, pose, polar, inclination; got {spec!r}")
+        raise ParameterError(
+            f"{type(task).__name__}: 'algebra' must be (RelativeKinematics, flavour) with a flavour "
+            f"of position, euler, pose, polar, inclination; got {spec!r}"
+        )
     return rel, flavour
 
 
@@ -185,8 +187,9 @@ class DescriptorPlan:
         self.slices = tuple(slice(int(a), int(b)) for a, b in zip(rows[:-1], rows[1:]))
         self.dim = int(rows[-1])
         #: the stacked kernel inputs (:class:`PlanArrays`), read-only
-        self.arrays = PlanArrays(self._H, self._I, self._ioff, self._w, self._woff, self._code, self._row,
-                                 self._g1, self._gF, self._ecode)
+        self.arrays = PlanArrays(
+            self._H, self._I, self._ioff, self._w, self._woff, self._code, self._row, self._g1, self._gF, self._ecode
+        )
 
     @property
     def frames(self) -> tuple[Frame, ...]:
@@ -224,9 +227,27 @@ class DescriptorPlan:
         Pg, Gg = self.frame_arrays(kin)
         x = np.empty(self.dim)
         J = np.empty((self.dim, kin.joint_axes.shape[0]))
-        _plan(kin.joint_axes, kin.joint_anchors, kin.node_rotations, kin.node_positions, kin.body_coms, self._H,
-              self._I, self._ioff, self._w, self._woff, self._code, self._row, self._g1, self._gF, Pg, Gg, x, J,
-              *_scratch(J))
+        _plan(
+            kin.joint_axes,
+            kin.joint_anchors,
+            kin.node_rotations,
+            kin.node_positions,
+            kin.body_coms,
+            self._H,
+            self._I,
+            self._ioff,
+            self._w,
+            self._woff,
+            self._code,
+            self._row,
+            self._g1,
+            self._gF,
+            Pg,
+            Gg,
+            x,
+            J,
+            *_scratch(J),
+        )
         for task, rows in self._given():
             x[rows], J[rows] = task.value(kin), task.jacobian(kin)
         return Evaluation(x, J)
@@ -241,8 +262,9 @@ class DescriptorPlan:
         task k's ``error(xc_k, x_k)``. Only when :attr:`standard_errors` (else a
         ParameterError); fresh arrays."""
         if not self.standard_errors:
-            raise ParameterError("DescriptorPlan.evaluate_errors: a task of this plan has an error of its own; "
-                                 "call each task's error")
+            raise ParameterError(
+                "DescriptorPlan.evaluate_errors: a task of this plan has an error of its own; call each task's error"
+            )
         xc = np.asarray(xc, dtype=np.float64)
         if xc.shape != (self.dim,):
             raise ParameterError(f"DescriptorPlan.evaluate_errors: xc must have shape ({self.dim},), got {xc.shape}")
@@ -250,9 +272,30 @@ class DescriptorPlan:
         x = np.empty(self.dim)
         J = np.empty((self.dim, kin.joint_axes.shape[0]))
         e = np.empty(self.dim)
-        _plan_with_errors(kin.joint_axes, kin.joint_anchors, kin.node_rotations, kin.node_positions, kin.body_coms,
-                          self._H, self._I, self._ioff, self._w, self._woff, self._code, self._row, self._g1, self._gF,
-                          Pg, Gg, x, J, self._ecode, xc, e, *_scratch(J))
+        _plan_with_errors(
+            kin.joint_axes,
+            kin.joint_anchors,
+            kin.node_rotations,
+            kin.node_positions,
+            kin.body_coms,
+            self._H,
+            self._I,
+            self._ioff,
+            self._w,
+            self._woff,
+            self._code,
+            self._row,
+            self._g1,
+            self._gF,
+            Pg,
+            Gg,
+            x,
+            J,
+            self._ecode,
+            xc,
+            e,
+            *_scratch(J),
+        )
         for task, rows in self._given():
             x[rows], J[rows] = task.value(kin), task.jacobian(kin)
             e[rows] = task.error(xc[rows].copy(), x[rows].copy())

@@ -102,8 +102,9 @@ def interval_rows(e, half, eI, a):
             a[r] = 1.0
 
 
-def interval_error(e: NDArray[np.float64],
-                   half: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def interval_error(
+    e: NDArray[np.float64], half: NDArray[np.float64]
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """(Δe, a), both (dim,): :func:`interval_rows` of the error e (dim,) toward the
     interval's centre and the half widths ``half`` (dim,), as new arrays."""
     e = np.ascontiguousarray(e, dtype=np.float64)
@@ -160,20 +161,92 @@ def _rows(e, half, gain, act, weight, row, velocity, xc, dt, J, eI, dx, w, a):
 
 
 #: the parts of the packed inputs (:mod:`actionframes._jit.packing`, :func:`_tick`), in their order
-INT_PARTS = ("I", "ioff", "woff", "code", "row", "g1", "gF", "ecode", "kind", "index", "qj", "qoff", "priority", "cols",
-             "body_node", "rot_dof", "tree", "fbody", "fheading", "fnode", "fchain_off", "fchain", "fslot", "parent",
-             "jtype", "dof", "cp_ints", "cp_ioff", "cp_foff", "cp_koff", "velocity", "given_rows", "given_own",
-             "tf_code", "tf_ints", "tf_off", "tf_row0", "tf_row1", "td_pairs", "td_ints", "td_ioff", "td_foff",
-             "td_row")
-FLOAT_PARTS = ("wts", "half", "gain", "weight", "qc", "qk", "qmin", "qmax", "com_local", "Winv", "no_vmax",
-               "tree_offsets", "fpoint", "fweight", "cp_floats", "cp_params", "mass", "inertia_local", "td_floats")
+INT_PARTS = (
+    "I",
+    "ioff",
+    "woff",
+    "code",
+    "row",
+    "g1",
+    "gF",
+    "ecode",
+    "kind",
+    "index",
+    "qj",
+    "qoff",
+    "priority",
+    "cols",
+    "body_node",
+    "rot_dof",
+    "tree",
+    "fbody",
+    "fheading",
+    "fnode",
+    "fchain_off",
+    "fchain",
+    "fslot",
+    "parent",
+    "jtype",
+    "dof",
+    "cp_ints",
+    "cp_ioff",
+    "cp_foff",
+    "cp_koff",
+    "velocity",
+    "given_rows",
+    "given_own",
+    "tf_code",
+    "tf_ints",
+    "tf_off",
+    "tf_row0",
+    "tf_row1",
+    "td_pairs",
+    "td_ints",
+    "td_ioff",
+    "td_foff",
+    "td_row",
+)
+FLOAT_PARTS = (
+    "wts",
+    "half",
+    "gain",
+    "weight",
+    "qc",
+    "qk",
+    "qmin",
+    "qmax",
+    "com_local",
+    "Winv",
+    "no_vmax",
+    "tree_offsets",
+    "fpoint",
+    "fweight",
+    "cp_floats",
+    "cp_params",
+    "mass",
+    "inertia_local",
+    "td_floats",
+)
 #: each part's index, by name (``INTS.row``): constants in the compiled code
 INTS, FLOATS = indices("IntParts", INT_PARTS), indices("FloatParts", FLOAT_PARTS)
 #: the order of the tick's numbers at the end of its per-tick array (written by
 #: :meth:`CompiledTick.run`, read by :func:`_tick`)
-PARAMETERS = ("dt", "damping", "damping_min", "damping_max", "singular_threshold", "brake", "limit_margin",
-              "limit_zone", "acc_dt2", "nullspace_damping", "adaptive", "lock_limits", "need_com",
-              "next_kinematics")
+PARAMETERS = (
+    "dt",
+    "damping",
+    "damping_min",
+    "damping_max",
+    "singular_threshold",
+    "brake",
+    "limit_margin",
+    "limit_zone",
+    "acc_dt2",
+    "nullspace_damping",
+    "adaptive",
+    "lock_limits",
+    "need_com",
+    "next_kinematics",
+)
 _N_PARAMETERS = len(PARAMETERS)
 PARAM = indices("Parameters", PARAMETERS)
 #: the head of the per-tick ``given`` array (:func:`_tick`): whether frame blocks are given,
@@ -222,9 +295,29 @@ def _tick(H, ints, floats, dyn, given, work):
     sizes = work_sizes(ints, floats, int(given[GIVEN.slots]))
     Rn, pn, axes, anchors = _kinematics(ints, floats, dyn, work, sizes)
     none, n = work[:0], axes.shape[0]  # no potentials, no distance tasks: empty views
-    return _pack_outputs(*_tick_parts(H, ints, floats, dyn, given, work, sizes, Rn, pn, axes, anchors, none,
-                                      none.reshape((0, n)), none, none.reshape((0, 3)), none.reshape((0, 3)),
-                                      none.reshape((0, 3)), none, none.reshape((0, n))))
+    return _pack_outputs(
+        *_tick_parts(
+            H,
+            ints,
+            floats,
+            dyn,
+            given,
+            work,
+            sizes,
+            Rn,
+            pn,
+            axes,
+            anchors,
+            none,
+            none.reshape((0, n)),
+            none,
+            none.reshape((0, 3)),
+            none.reshape((0, 3)),
+            none.reshape((0, 3)),
+            none,
+            none.reshape((0, n)),
+        )
+    )
 
 
 @njit(cache=True, nogil=True)
@@ -237,8 +330,29 @@ def _tick_with_potentials(H, ints, floats, dyn, given, work):
     # named, not *_potentials(...): numba inlines _tick_parts only into a call without *args
     pcost, pgrad, pdist, pxa, pxb, pnrm = _potentials(ints, floats, Rn, pn, axes, anchors)
     dist_x, dist_J = _distances(ints, floats, Rn, pn, axes, anchors)
-    return _pack_outputs(*_tick_parts(H, ints, floats, dyn, given, work, sizes, Rn, pn, axes, anchors, pcost, pgrad,
-                                      pdist, pxa, pxb, pnrm, dist_x, dist_J))
+    return _pack_outputs(
+        *_tick_parts(
+            H,
+            ints,
+            floats,
+            dyn,
+            given,
+            work,
+            sizes,
+            Rn,
+            pn,
+            axes,
+            anchors,
+            pcost,
+            pgrad,
+            pdist,
+            pxa,
+            pxb,
+            pnrm,
+            dist_x,
+            dist_J,
+        )
+    )
 
 
 @njit(cache=True, nogil=True)
@@ -249,8 +363,26 @@ def _borrowed_inputs(H, ints, floats, dyn, given, work):
 
 
 #: the workspace's parts (:func:`work_sizes`), by name
-WORK = indices("WorkParts", ("kinematics", "coms", "P", "G", "x", "J", "e", "S", "W", "eI", "dx", "weights",
-                             "activations", "gradient", "gradient_scratch"))
+WORK = indices(
+    "WorkParts",
+    (
+        "kinematics",
+        "coms",
+        "P",
+        "G",
+        "x",
+        "J",
+        "e",
+        "S",
+        "W",
+        "eI",
+        "dx",
+        "weights",
+        "activations",
+        "gradient",
+        "gradient_scratch",
+    ),
+)
 #: the int outputs (:func:`_pack_outputs`): finite, held, iterations, capped, m, then the
 #: locked joints and the warm start (n_c each) from ``IO_LOCKED``
 IO_FINITE, IO_HELD, IO_ITERATIONS, IO_CAPPED, IO_M, IO_LOCKED = range(6)
@@ -265,11 +397,30 @@ def work_sizes(ints, floats, slots):
     ``WORK``: the Kinematics (node rotations and positions, joint axes and anchors), the bodies'
     COMs, the frames' blocks P and G (``slots`` of them), x, J, e, the plan's S and W, Δe,
     Δx, weights, activations (dim each), and two gradients (dof each)."""
-    body_node, row, qmin, offsets = int_part(ints, INTS.body_node), int_part(ints, INTS.row), \
-        float_part(ints, floats, FLOATS.qmin), float_part(ints, floats, FLOATS.tree_offsets)
+    body_node, row, qmin, offsets = (
+        int_part(ints, INTS.body_node),
+        int_part(ints, INTS.row),
+        float_part(ints, floats, FLOATS.qmin),
+        float_part(ints, floats, FLOATS.tree_offsets),
+    )
     nn, n, dim = offsets.shape[0] // _NODE_FLOATS, qmin.shape[0], row[-1]
-    return (12 * nn + 6 * n, 3 * body_node.shape[0], 12 * slots, 6 * slots * n, dim, dim * n, dim,
-            3 * SCRATCH_ROWS, WORK_ROWS * n, dim, dim, dim, dim, n, n)
+    return (
+        12 * nn + 6 * n,
+        3 * body_node.shape[0],
+        12 * slots,
+        6 * slots * n,
+        dim,
+        dim * n,
+        dim,
+        3 * SCRATCH_ROWS,
+        WORK_ROWS * n,
+        dim,
+        dim,
+        dim,
+        dim,
+        n,
+        n,
+    )
 
 
 @njit(cache=True, nogil=True)
@@ -278,22 +429,65 @@ def _work_part(work, sizes, k):
     o = 0
     for i in range(k):
         o += sizes[i]
-    return work[o:o + sizes[k]]
+    return work[o : o + sizes[k]]
 
 
 @njit(cache=True, nogil=True)
-def _pack_outputs(finite, x, eI, dx, a, dq, tm, nm, achieved, locked, held, side, iterations, lam, scale, capped, q1,
-                  qd, pcost, pgrad, pdist, pxa, pxb, pnrm, kin_next):
+def _pack_outputs(
+    finite,
+    x,
+    eI,
+    dx,
+    a,
+    dq,
+    tm,
+    nm,
+    achieved,
+    locked,
+    held,
+    side,
+    iterations,
+    lam,
+    scale,
+    capped,
+    q1,
+    qd,
+    pcost,
+    pgrad,
+    pdist,
+    pxa,
+    pxb,
+    pnrm,
+    kin_next,
+):
     """:func:`_tick_parts`'s outputs in :func:`_tick`'s two arrays."""
     dim, n, nc = x.shape[0], q1.shape[0], locked.shape[0]
     m = dx.shape[0]
-    fo = np.empty(_FO_PARTS + 5 * n + pcost.shape[0] + pgrad.size + 10 * pdist.shape[0] + 2 * dim + 3 * m
-                  + kin_next.shape[0])
+    fo = np.empty(
+        _FO_PARTS + 5 * n + pcost.shape[0] + pgrad.size + 10 * pdist.shape[0] + 2 * dim + 3 * m + kin_next.shape[0]
+    )
     fo[FO_DAMPING], fo[FO_SPEED_SCALE] = lam, scale
     k = _FO_PARTS
-    for v in (q1, qd, dq, tm, nm, pcost, pgrad.reshape(-1), pdist, pxa.reshape(-1), pxb.reshape(-1),
-              pnrm.reshape(-1), x, eI, kin_next, dx, a, achieved):
-        fo[k:k + v.shape[0]] = v
+    for v in (
+        q1,
+        qd,
+        dq,
+        tm,
+        nm,
+        pcost,
+        pgrad.reshape(-1),
+        pdist,
+        pxa.reshape(-1),
+        pxb.reshape(-1),
+        pnrm.reshape(-1),
+        x,
+        eI,
+        kin_next,
+        dx,
+        a,
+        achieved,
+    ):
+        fo[k : k + v.shape[0]] = v
         k += v.shape[0]
     io = np.empty(IO_LOCKED + 2 * nc, dtype=np.int64)
     io[IO_FINITE], io[IO_HELD], io[IO_ITERATIONS], io[IO_CAPPED], io[IO_M] = finite, held, iterations, capped, m
@@ -309,9 +503,26 @@ class TickOutputs:
     number m of active rows start at :attr:`rows`; ``kinematics``: the size of the forward
     pass after the tick (:attr:`next_kinematics`), 0 when not asked for."""
 
-    __slots__ = ("n", "dim", "nc", "q", "qd", "dq", "task_motion", "nullspace_motion", "costs", "gradients",
-                 "distances", "points_a", "points_b", "normals", "x", "errors", "next_kinematics",
-                 "rows")
+    __slots__ = (
+        "n",
+        "dim",
+        "nc",
+        "q",
+        "qd",
+        "dq",
+        "task_motion",
+        "nullspace_motion",
+        "costs",
+        "gradients",
+        "distances",
+        "points_a",
+        "points_b",
+        "normals",
+        "x",
+        "errors",
+        "next_kinematics",
+        "rows",
+    )
 
     def __init__(self, n: int, dim: int, nc: int, potentials: int = 0, pairs: int = 0, kinematics: int = 0):
         self.n, self.dim, self.nc = n, dim, nc
@@ -323,8 +534,9 @@ class TickOutputs:
         self.costs, o = slice(o, o + potentials), o + potentials
         self.gradients, o = slice(o, o + potentials * n), o + potentials * n
         self.distances, o = slice(o, o + pairs), o + pairs
-        self.points_a, self.points_b, self.normals = (slice(o + 3 * pairs * k, o + 3 * pairs * (k + 1))
-                                                       for k in range(3))
+        self.points_a, self.points_b, self.normals = (
+            slice(o + 3 * pairs * k, o + 3 * pairs * (k + 1)) for k in range(3)
+        )
         o += 9 * pairs
         self.x, self.errors = slice(o, o + dim), slice(o + dim, o + 2 * dim)
         o += 2 * dim
@@ -391,9 +603,9 @@ def _kinematics(ints, floats, dyn, work, sizes):
     n, nn = qmin.shape[0], offsets.shape[0] // _NODE_FLOATS  # the tree's nodes: R_off (9), p_off (3) and axis (3) each
     o = _q_start(ints)
     w = _work_part(work, sizes, WORK.kinematics)
-    Rn, pn = w[:9 * nn].reshape((nn, 3, 3)), w[9 * nn:12 * nn].reshape((nn, 3))
-    axes, anchors = w[12 * nn:12 * nn + 3 * n].reshape((n, 3)), w[12 * nn + 3 * n:].reshape((n, 3))
-    K.forward_packed(tree, offsets, dyn[o:o + n], Rn, pn, axes, anchors, True)
+    Rn, pn = w[: 9 * nn].reshape((nn, 3, 3)), w[9 * nn : 12 * nn].reshape((nn, 3))
+    axes, anchors = w[12 * nn : 12 * nn + 3 * n].reshape((n, 3)), w[12 * nn + 3 * n :].reshape((n, 3))
+    K.forward_packed(tree, offsets, dyn[o : o + n], Rn, pn, axes, anchors, True)
     return Rn, pn, axes, anchors
 
 
@@ -413,10 +625,24 @@ def _potentials(ints, floats, Rn, pn, axes, anchors):
     pdist, pxa, pxb, pnrm = np.empty(pairs), np.empty((pairs, 3)), np.empty((pairs, 3)), np.empty((pairs, 3))
     for c in range(npot):
         k0, k1 = cp_koff[c], cp_koff[c + 1]
-        pcost[c] = potential_kernel(parent, jtype, dof, body_node, axes, anchors, Rn, pn,
-                                    cp_ints[cp_ioff[c]:cp_ioff[c + 1]], cp_floats[cp_foff[c]:cp_foff[c + 1]],
-                                    cp_params[4 * c:4 * c + 4], pdist[k0:k1], pxa[k0:k1], pxb[k0:k1], pnrm[k0:k1],
-                                    pgrad[c])
+        pcost[c] = potential_kernel(
+            parent,
+            jtype,
+            dof,
+            body_node,
+            axes,
+            anchors,
+            Rn,
+            pn,
+            cp_ints[cp_ioff[c] : cp_ioff[c + 1]],
+            cp_floats[cp_foff[c] : cp_foff[c + 1]],
+            cp_params[4 * c : 4 * c + 4],
+            pdist[k0:k1],
+            pxa[k0:k1],
+            pxb[k0:k1],
+            pnrm[k0:k1],
+            pgrad[c],
+        )
     return pcost, pgrad, pdist, pxa, pxb, pnrm
 
 
@@ -425,16 +651,30 @@ def _distances(ints, floats, Rn, pn, axes, anchors):
     """The distance tasks' x (k,) and J (k, dof) at the tick's Kinematics."""
     pairs = int_part(ints, INTS.td_pairs).reshape((-1, 2))
     x, J = np.empty(pairs.shape[0]), np.empty((pairs.shape[0], axes.shape[0]))
-    distance_forms_kernel(int_part(ints, INTS.parent), int_part(ints, INTS.jtype), int_part(ints, INTS.dof),
-                          int_part(ints, INTS.body_node), axes, anchors, Rn, pn, pairs, int_part(ints, INTS.td_ints),
-                          int_part(ints, INTS.td_ioff), float_part(ints, floats, FLOATS.td_floats),
-                          int_part(ints, INTS.td_foff), x, J)
+    distance_forms_kernel(
+        int_part(ints, INTS.parent),
+        int_part(ints, INTS.jtype),
+        int_part(ints, INTS.dof),
+        int_part(ints, INTS.body_node),
+        axes,
+        anchors,
+        Rn,
+        pn,
+        pairs,
+        int_part(ints, INTS.td_ints),
+        int_part(ints, INTS.td_ioff),
+        float_part(ints, floats, FLOATS.td_floats),
+        int_part(ints, INTS.td_foff),
+        x,
+        J,
+    )
     return x, J
 
 
 @njit(cache=True, nogil=True, inline="always")
-def _tick_parts(H, ints, floats, dyn, given, work, sizes, Rn, pn, axes, anchors, pcost, pgrad, pdist, pxa, pxb,
-                pnrm, dist_x, dist_J):
+def _tick_parts(
+    H, ints, floats, dyn, given, work, sizes, Rn, pn, axes, anchors, pcost, pgrad, pdist, pxa, pxb, pnrm, dist_x, dist_J
+):
     """One tick (see the module docstring) of :func:`_tick`'s inputs (the workspace's part
     sizes: :func:`work_sizes`, computed once per call), at the Kinematics of
     :func:`_kinematics` and with the collision potentials of :func:`_potentials` and the
@@ -456,8 +696,11 @@ def _tick_parts(H, ints, floats, dyn, given, work, sizes, Rn, pn, axes, anchors,
     body_node, rot_dof = int_part(ints, INTS.body_node), int_part(ints, INTS.rot_dof)
     fbody, fheading, fnode = int_part(ints, INTS.fbody), int_part(ints, INTS.fheading), int_part(ints, INTS.fnode)
     fchain_off, fchain, fslot = int_part(ints, INTS.fchain_off), int_part(ints, INTS.fchain), int_part(ints, INTS.fslot)
-    velocity, given_rows, given_own = int_part(ints, INTS.velocity), int_part(ints, INTS.given_rows), \
-        int_part(ints, INTS.given_own)
+    velocity, given_rows, given_own = (
+        int_part(ints, INTS.velocity),
+        int_part(ints, INTS.given_rows),
+        int_part(ints, INTS.given_own),
+    )
     tf_code, tf_ints, tf_off = int_part(ints, INTS.tf_code), int_part(ints, INTS.tf_ints), int_part(ints, INTS.tf_off)
     tf_row0, tf_row1 = int_part(ints, INTS.tf_row0), int_part(ints, INTS.tf_row1)
     wts, half = float_part(ints, floats, FLOATS.wts), float_part(ints, floats, FLOATS.half)
@@ -470,37 +713,39 @@ def _tick_parts(H, ints, floats, dyn, given, work, sizes, Rn, pn, axes, anchors,
     com_local = com_flat.reshape((body_node.shape[0], 3))
     dim, tasks, nc, n = row[-1], row.shape[0] - 1, cols.shape[0], qmin.shape[0]
     xc = dyn[:dim]
-    act = dyn[dim:dim + tasks]
-    alpha = dyn[dim + tasks:dim + tasks + kind.shape[0]]
+    act = dyn[dim : dim + tasks]
+    alpha = dyn[dim + tasks : dim + tasks + kind.shape[0]]
     o = dim + tasks + kind.shape[0]
-    vprev_dt, vmax_dt = dyn[o:o + nc], dyn[o + nc:o + 2 * nc]
+    vprev_dt, vmax_dt = dyn[o : o + nc], dyn[o + nc : o + 2 * nc]
     o += 2 * nc
-    p = dyn[o:o + _N_PARAMETERS]
+    p = dyn[o : o + _N_PARAMETERS]
     o += _N_PARAMETERS
-    q = dyn[o:o + n]
+    q = dyn[o : o + n]
     warm = np.empty(nc, dtype=np.int64)
     for j in range(nc):
         warm[j] = int(dyn[o + n + j])
-    qd_now = dyn[o + n + nc:o + 2 * n + nc]  # the Kinematics' q̇ (the momenta's x = J q̇)
+    qd_now = dyn[o + n + nc : o + 2 * n + nc]  # the Kinematics' q̇ (the momenta's x = J q̇)
     nn = offsets.shape[0] // _NODE_FLOATS  # the tree's nodes: R_off (9), p_off (3) and axis (3) each
     slots, k = int(given[GIVEN.slots]), int(given[GIVEN.gradients])  # frame slots, given gradients
     com_w = _work_part(work, sizes, WORK.coms).reshape((body_node.shape[0], 3))
     o = _GIVEN_HEAD
     if given[GIVEN.frames] != 0.0:  # the blocks of the frames computed in Python (the forms' slots are written
         # over: ``given`` is made for this tick)
-        Pg = given[o:o + 12 * slots].reshape((slots, 4, 3))
-        Gg = given[o + 12 * slots:o + 12 * slots + 6 * slots * n].reshape((slots, 6, n))
+        Pg = given[o : o + 12 * slots].reshape((slots, 4, 3))
+        Gg = given[o + 12 * slots : o + 12 * slots + 6 * slots * n].reshape((slots, 6, n))
         o += 12 * slots + 6 * slots * n
     else:
-        Pg, Gg = (_work_part(work, sizes, WORK.P).reshape((slots, 4, 3)),
-                  _work_part(work, sizes, WORK.G).reshape((slots, 6, n)))
+        Pg, Gg = (
+            _work_part(work, sizes, WORK.P).reshape((slots, 4, 3)),
+            _work_part(work, sizes, WORK.G).reshape((slots, 6, n)),
+        )
         Pg[:] = 0.0
         Gg[:] = 0.0
-    G = given[o:o + k * n].reshape((k, n))
+    G = given[o : o + k * n].reshape((k, n))
     o += k * n
     rg = given_rows.shape[0]  # the rows of the tasks evaluated in Python: x, J, e (those of an error of their own)
-    gx, gJ = given[o:o + rg], given[o + rg:o + rg + rg * n].reshape((rg, n))
-    ge = given[o + rg + rg * n:]
+    gx, gJ = given[o : o + rg], given[o + rg : o + rg + rg * n].reshape((rg, n))
+    ge = given[o + rg + rg * n :]
     x, e = _work_part(work, sizes, WORK.x), _work_part(work, sizes, WORK.e)
     J = _work_part(work, sizes, WORK.J).reshape((dim, n))
     S = _work_part(work, sizes, WORK.S).reshape((SCRATCH_ROWS, 3))
@@ -515,14 +760,34 @@ def _tick_parts(H, ints, floats, dyn, given, work, sizes, Rn, pn, axes, anchors,
     adaptive, lock, need_com = p[PARAM.adaptive] != 0.0, p[PARAM.lock_limits] != 0.0, p[PARAM.need_com] != 0.0
     if need_com:
         K.body_coms(body_node, Rn, pn, com_local, com_w)
-    _plan_with_errors(axes, anchors, Rn, pn, com_w, H, I, ioff, wts, woff, code, row, g1, gF, Pg, Gg, x, J, ecode,
-                      xc, e, S, W)
+    _plan_with_errors(
+        axes, anchors, Rn, pn, com_w, H, I, ioff, wts, woff, code, row, g1, gF, Pg, Gg, x, J, ecode, xc, e, S, W
+    )
     if tf_code.shape[0]:  # the tasks of a compiled form of their own (actionframes.descriptors.task_form)
         parent, jtype, dof = int_part(ints, INTS.parent), int_part(ints, INTS.jtype), int_part(ints, INTS.dof)
         mass = float_part(ints, floats, FLOATS.mass)
         inertia_local = float_part(ints, floats, FLOATS.inertia_local).reshape((body_node.shape[0], 3, 3))
-        task_forms_kernel(tf_code, tf_ints, tf_off, tf_row0, parent, jtype, dof, body_node, mass, inertia_local, axes,
-                          anchors, Rn, com_w, q, qd_now, x, J, np.empty((3, n)))
+        task_forms_kernel(
+            tf_code,
+            tf_ints,
+            tf_off,
+            tf_row0,
+            parent,
+            jtype,
+            dof,
+            body_node,
+            mass,
+            inertia_local,
+            axes,
+            anchors,
+            Rn,
+            com_w,
+            q,
+            qd_now,
+            x,
+            J,
+            np.empty((3, n)),
+        )
         for k in range(tf_code.shape[0]):  # their error: the difference
             for r in range(tf_row0[k], tf_row1[k]):
                 e[r] = xc[r] - x[r]
@@ -549,18 +814,93 @@ def _tick_parts(H, ints, floats, dyn, given, work, sizes, Rn, pn, axes, anchors,
     if not squares_finite(Jm, dx, g):
         z, nb = np.zeros(n), np.zeros(cols.shape[0], dtype=np.bool_)
         kin_none = np.zeros(12 * nn + 6 * n if p[PARAM.next_kinematics] != 0.0 else 0)  # (the outputs' layout)
-        return (False, x, eI, dx, a, z, z, z, np.zeros(m), nb, 0, np.zeros(cols.shape[0], dtype=np.int64), 0, 0.0, 0.0,
-                False, q.copy(), z, pcost, pgrad, pdist, pxa, pxb, pnrm, kin_none)
+        return (
+            False,
+            x,
+            eI,
+            dx,
+            a,
+            z,
+            z,
+            z,
+            np.zeros(m),
+            nb,
+            0,
+            np.zeros(cols.shape[0], dtype=np.int64),
+            0,
+            0.0,
+            0.0,
+            False,
+            q.copy(),
+            z,
+            pcost,
+            pgrad,
+            pdist,
+            pxa,
+            pxb,
+            pnrm,
+            kin_none,
+        )
     ends = level_ends(act, priority, row)
     zs = -dt if has_g else 0.0
     if ends.shape[0] > 1:
         dq, tm, nm, achieved, locked, side, iterations, lam, scale, capped, _N = _levels_kernel(
-            Jm, ends, dx, w, a, cols, q, qmin, qmax, g, zs, Winv0, no_vmax, vmax_dt, lam, adaptive, lam_min, lam_max,
-            eps, lock, brake, margin, zone, warm, vprev_dt, acc_dt2, lam_n, False)
+            Jm,
+            ends,
+            dx,
+            w,
+            a,
+            cols,
+            q,
+            qmin,
+            qmax,
+            g,
+            zs,
+            Winv0,
+            no_vmax,
+            vmax_dt,
+            lam,
+            adaptive,
+            lam_min,
+            lam_max,
+            eps,
+            lock,
+            brake,
+            margin,
+            zone,
+            warm,
+            vprev_dt,
+            acc_dt2,
+            lam_n,
+            False,
+        )
     else:
         dq, tm, nm, achieved, locked, side, _M, _BW, _B, iterations, lam, scale = _solve_kernel(
-            Jm, dx, w, a, cols, q, qmin, qmax, g, zs, Winv0, vmax_dt, lam, adaptive, lam_min, lam_max, eps, lock,
-            brake, margin, zone, warm, vprev_dt, acc_dt2)
+            Jm,
+            dx,
+            w,
+            a,
+            cols,
+            q,
+            qmin,
+            qmax,
+            g,
+            zs,
+            Winv0,
+            vmax_dt,
+            lam,
+            adaptive,
+            lam_min,
+            lam_max,
+            eps,
+            lock,
+            brake,
+            margin,
+            zone,
+            warm,
+            vprev_dt,
+            acc_dt2,
+        )
         capped = iterations >= MAX_ITERATIONS
     held = 0
     for j in range(cols.shape[0]):  # the warm start of the next tick: the side of each held joint
@@ -577,11 +917,43 @@ def _tick_parts(H, ints, floats, dyn, given, work, sizes, Rn, pn, axes, anchors,
     if p[PARAM.next_kinematics] != 0.0:  # the forward pass at q1, for the next tick's Kinematics in Python
         # (into a workspace part free now)
         kin_next = _work_part(work, sizes, WORK.kinematics)
-        K.forward_packed(int_part(ints, INTS.tree), offsets, q1, kin_next[:9 * nn].reshape((nn, 3, 3)),
-                         kin_next[9 * nn:12 * nn].reshape((nn, 3)), kin_next[12 * nn:12 * nn + 3 * n].reshape((n, 3)),
-                         kin_next[12 * nn + 3 * n:].reshape((n, 3)), True)
-    return (True, x, eI, dx, a, dq, tm, nm, achieved, locked, held, side, iterations, lam, scale, capped, q1, dq / dt,
-            pcost, pgrad, pdist, pxa, pxb, pnrm, kin_next)
+        K.forward_packed(
+            int_part(ints, INTS.tree),
+            offsets,
+            q1,
+            kin_next[: 9 * nn].reshape((nn, 3, 3)),
+            kin_next[9 * nn : 12 * nn].reshape((nn, 3)),
+            kin_next[12 * nn : 12 * nn + 3 * n].reshape((n, 3)),
+            kin_next[12 * nn + 3 * n :].reshape((n, 3)),
+            True,
+        )
+    return (
+        True,
+        x,
+        eI,
+        dx,
+        a,
+        dq,
+        tm,
+        nm,
+        achieved,
+        locked,
+        held,
+        side,
+        iterations,
+        lam,
+        scale,
+        capped,
+        q1,
+        dq / dt,
+        pcost,
+        pgrad,
+        pdist,
+        pxa,
+        pxb,
+        pnrm,
+        kin_next,
+    )
 
 
 def _collision_potential(criterion: Criterion, name: str) -> CollisionPotential | None:
@@ -592,12 +964,16 @@ def _collision_potential(criterion: Criterion, name: str) -> CollisionPotential 
     if form is None or criterion.has_min_distances:
         return None
     if not isinstance(form, CollisionPotential):
-        raise ConfigurationError(f"Controller: criterion {name!r} ({type(criterion).__name__}): collision_potential "
-                                 f"returned {type(form).__name__}, expected a CollisionPotential or None")
+        raise ConfigurationError(
+            f"Controller: criterion {name!r} ({type(criterion).__name__}): collision_potential "
+            f"returned {type(form).__name__}, expected a CollisionPotential or None"
+        )
     if form.pairs.robot is not criterion.robot:
-        raise ConfigurationError(f"Controller: criterion {name!r} ({type(criterion).__name__}): collision_potential's "
-                                 f"pairs were made for another robot than the criterion's "
-                                 f"({criterion.robot.name!r}): make them from the criterion's robot")
+        raise ConfigurationError(
+            f"Controller: criterion {name!r} ({type(criterion).__name__}): collision_potential's "
+            f"pairs were made for another robot than the criterion's "
+            f"({criterion.robot.name!r}): make them from the criterion's robot"
+        )
     return form
 
 
@@ -608,11 +984,15 @@ def _joint_quadratic(criterion: Criterion, name: str, dof: int) -> JointQuadrati
     if form is None:
         return None
     if not isinstance(form, JointQuadratic):
-        raise ConfigurationError(f"Controller: criterion {name!r} ({type(criterion).__name__}): joint_quadratic "
-                                 f"returned {type(form).__name__}, expected a JointQuadratic or None")
+        raise ConfigurationError(
+            f"Controller: criterion {name!r} ({type(criterion).__name__}): joint_quadratic "
+            f"returned {type(form).__name__}, expected a JointQuadratic or None"
+        )
     if form.joints.size and form.joints.max() >= dof:
-        raise ConfigurationError(f"Controller: criterion {name!r} ({type(criterion).__name__}): joint_quadratic "
-                                 f"names dof {int(form.joints.max())}; robot {criterion.robot.name!r} has {dof}")
+        raise ConfigurationError(
+            f"Controller: criterion {name!r} ({type(criterion).__name__}): joint_quadratic "
+            f"names dof {int(form.joints.max())}; robot {criterion.robot.name!r} has {dof}"
+        )
     return form
 
 
@@ -633,8 +1013,16 @@ class GivenTask:
 
     __slots__ = ("name", "task", "index", "own_error", "x_shape", "J_shape", "x", "J", "e")
 
-    def __init__(self, name: str, task: Task, index: int, own_error: bool, x: NDArray[np.float64],
-                 J: NDArray[np.float64], e: NDArray[np.float64] | None):
+    def __init__(
+        self,
+        name: str,
+        task: Task,
+        index: int,
+        own_error: bool,
+        x: NDArray[np.float64],
+        J: NDArray[np.float64],
+        e: NDArray[np.float64] | None,
+    ):
         self.name, self.task, self.index, self.own_error = name, task, index, own_error
         self.x_shape, self.J_shape = x.shape, J.shape
         self.x, self.J, self.e = x, J, e
@@ -684,8 +1072,12 @@ class CompiledTick:
             if potential is not None:
                 kind.append(2)
                 index.append(len(self.potentials))
-                self.potentials[name] = (len(self.potentials), cp_koff[-1], cp_koff[-1] + len(potential.pairs),
-                                         potential.pairs.names)
+                self.potentials[name] = (
+                    len(self.potentials),
+                    cp_koff[-1],
+                    cp_koff[-1] + len(potential.pairs),
+                    potential.pairs.names,
+                )
                 cp_ints.append(potential.geometry[0])
                 cp_floats.append(potential.geometry[1])
                 cp_params.append(potential.parameters)
@@ -696,9 +1088,11 @@ class CompiledTick:
                 kind.append(1)
                 index.append(len(self.python))
                 self.python.append(slot)
-                self.reasons[name] = ("it gives hard minimum distances (its evaluate and rows are Python's)"
-                                      if criterion.has_min_distances else
-                                      "it has no compiled form (neither joint_quadratic nor collision_potential)")
+                self.reasons[name] = (
+                    "it gives hard minimum distances (its evaluate and rows are Python's)"
+                    if criterion.has_min_distances
+                    else "it has no compiled form (neither joint_quadratic nor collision_potential)"
+                )
             else:
                 kind.append(0)
                 index.append(len(offsets) - 1)
@@ -731,8 +1125,10 @@ class CompiledTick:
         #: per task of :attr:`given_tasks`, whether its error is its own (else the call takes
         #: the difference, as Task.error: its ``error`` is not called)
         self.own_error = [type(s.task).error is not Task.error for s, _ in self.given_tasks]
-        given_own = np.array([own for (_, r), own in zip(self.given_tasks, self.own_error)
-                              for _ in range(r.start, r.stop)], dtype=np.int64)
+        given_own = np.array(
+            [own for (_, r), own in zip(self.given_tasks, self.own_error) for _ in range(r.start, r.stop)],
+            dtype=np.int64,
+        )
         distances = [(r, f) for _, r, f in task_forms if f.kind == "distance"]  # computed apart (_distances)
         task_forms = [(s, r, f) for s, r, f in task_forms if f.kind != "distance"]
         td_ints = [f.geometry[0] for _, f in distances]
@@ -741,13 +1137,15 @@ class CompiledTick:
         self.with_distances = bool(distances)
         tf_ints = [f.ints() for _, _, f in task_forms]
         # a COM effector or a momentum: the bodies' COMs
-        self._need_com = (bool(np.any(plan.arrays.code == PLAN_CODES["com"]))
-                          or any(f.kind != "joint" for _, _, f in task_forms))
+        self._need_com = bool(np.any(plan.arrays.code == PLAN_CODES["com"])) or any(
+            f.kind != "joint" for _, _, f in task_forms
+        )
         # the derived frames given by their forms are computed in the call; the others in Python
         forms = [as_form(f.form(), repr(f)) if isinstance(f, DerivedFrame) else None for f in plan.frames]
         slots_f = [i for i, f in enumerate(forms) if f is not None]
         (fbody, fheading, fnode, fchain_off, fchain, fslot), (fpoint, fweight) = form_arrays(
-            [f for f in forms if f is not None], robot, [repr(plan.frames[i]) for i in slots_f], slots_f)
+            [f for f in forms if f is not None], robot, [repr(plan.frames[i]) for i in slots_f], slots_f
+        )
         #: whether some frames are computed in Python (from a Kinematics made before the call)
         self.python_frames = len(slots_f) < len(forms)
         #: the frames computed in Python
@@ -758,38 +1156,72 @@ class CompiledTick:
         self._nothing_given = _given_head(False, self._slots, 0)  # _tick's ``given`` when nothing is
         tree, tree_offsets = robot.tree.forward
         parent, jtype, dof, body_node = tree_arrays(robot)
-        parts_i = {"I": (pa := plan.arrays).ints, "ioff": pa.ioff, "woff": pa.woff, "code": pa.code, "row": pa.row,
-                   "g1": pa.g1, "gF": pa.gF, "ecode": pa.ecode, "kind": np.array(kind),
-                   "index": np.array(index), "qj": qj, "qoff": np.array(offsets),
-                   "priority": np.array([s.priority for s in slots]), "cols": solver.cols,
-                   "body_node": body_node, "rot_dof": robot.tree.rotation_dof, "tree": tree, "fbody": fbody,
-                   "fheading": fheading, "fnode": fnode, "fchain_off": fchain_off, "fchain": fchain, "fslot": fslot,
-                   "parent": parent, "jtype": jtype, "dof": dof,
-                   "cp_ints": np.concatenate(cp_ints) if cp_ints else np.zeros(0, dtype=np.int64),
-                   "cp_ioff": np.array(cp_ioff), "cp_foff": np.array(cp_foff), "cp_koff": np.array(cp_koff),
-                   "velocity": np.array([s.task.velocity_level for s in slots], dtype=np.int64),
-                   "given_rows": given_rows, "given_own": given_own,
-                   "tf_code": np.array([FORM_CODES[f.kind] for _, _, f in task_forms], dtype=np.int64),
-                   "tf_ints": np.concatenate(tf_ints) if tf_ints else np.zeros(0, dtype=np.int64),
-                   "tf_off": np.cumsum([0] + [a.size for a in tf_ints]),
-                   "tf_row0": np.array([r.start for _, r, _ in task_forms], dtype=np.int64),
-                   "tf_row1": np.array([r.stop for _, r, _ in task_forms], dtype=np.int64),
-                   "td_pairs": np.array([f.bodies for _, f in distances], dtype=np.int64).reshape(-1),
-                   "td_ints": np.concatenate(td_ints) if td_ints else np.zeros(0, dtype=np.int64),
-                   "td_ioff": np.cumsum([0] + [a.size for a in td_ints]),
-                   "td_foff": np.cumsum([0] + [a.size for a in td_floats]),
-                   "td_row": np.array([r.start for r, _ in distances], dtype=np.int64)}
-        parts_f = {"wts": pa.weights, "half": half, "gain": np.array([s.gain for s in slots], dtype=np.float64),
-                   "weight": np.concatenate([np.asarray(s.task.weight, dtype=np.float64) for s in slots]
-                                            or [np.zeros(0)]),
-                   "qc": qc, "qk": qk,
-                   "qmin": robot.q_min, "qmax": robot.q_max, "com_local": robot.tree.com_local,
-                   "Winv": solver.inverse_weights, "no_vmax": np.full(solver.cols.size, np.inf),
-                   "tree_offsets": tree_offsets, "fpoint": fpoint, "fweight": fweight,
-                   "cp_floats": np.concatenate(cp_floats) if cp_floats else np.zeros(0),
-                   "cp_params": np.concatenate(cp_params) if cp_params else np.zeros(0),
-                   "mass": robot.tree.mass, "inertia_local": robot.tree.inertia_local,
-                   "td_floats": np.concatenate(td_floats) if td_floats else np.zeros(0)}
+        parts_i = {
+            "I": (pa := plan.arrays).ints,
+            "ioff": pa.ioff,
+            "woff": pa.woff,
+            "code": pa.code,
+            "row": pa.row,
+            "g1": pa.g1,
+            "gF": pa.gF,
+            "ecode": pa.ecode,
+            "kind": np.array(kind),
+            "index": np.array(index),
+            "qj": qj,
+            "qoff": np.array(offsets),
+            "priority": np.array([s.priority for s in slots]),
+            "cols": solver.cols,
+            "body_node": body_node,
+            "rot_dof": robot.tree.rotation_dof,
+            "tree": tree,
+            "fbody": fbody,
+            "fheading": fheading,
+            "fnode": fnode,
+            "fchain_off": fchain_off,
+            "fchain": fchain,
+            "fslot": fslot,
+            "parent": parent,
+            "jtype": jtype,
+            "dof": dof,
+            "cp_ints": np.concatenate(cp_ints) if cp_ints else np.zeros(0, dtype=np.int64),
+            "cp_ioff": np.array(cp_ioff),
+            "cp_foff": np.array(cp_foff),
+            "cp_koff": np.array(cp_koff),
+            "velocity": np.array([s.task.velocity_level for s in slots], dtype=np.int64),
+            "given_rows": given_rows,
+            "given_own": given_own,
+            "tf_code": np.array([FORM_CODES[f.kind] for _, _, f in task_forms], dtype=np.int64),
+            "tf_ints": np.concatenate(tf_ints) if tf_ints else np.zeros(0, dtype=np.int64),
+            "tf_off": np.cumsum([0] + [a.size for a in tf_ints]),
+            "tf_row0": np.array([r.start for _, r, _ in task_forms], dtype=np.int64),
+            "tf_row1": np.array([r.stop for _, r, _ in task_forms], dtype=np.int64),
+            "td_pairs": np.array([f.bodies for _, f in distances], dtype=np.int64).reshape(-1),
+            "td_ints": np.concatenate(td_ints) if td_ints else np.zeros(0, dtype=np.int64),
+            "td_ioff": np.cumsum([0] + [a.size for a in td_ints]),
+            "td_foff": np.cumsum([0] + [a.size for a in td_floats]),
+            "td_row": np.array([r.start for r, _ in distances], dtype=np.int64),
+        }
+        parts_f = {
+            "wts": pa.weights,
+            "half": half,
+            "gain": np.array([s.gain for s in slots], dtype=np.float64),
+            "weight": np.concatenate([np.asarray(s.task.weight, dtype=np.float64) for s in slots] or [np.zeros(0)]),
+            "qc": qc,
+            "qk": qk,
+            "qmin": robot.q_min,
+            "qmax": robot.q_max,
+            "com_local": robot.tree.com_local,
+            "Winv": solver.inverse_weights,
+            "no_vmax": np.full(solver.cols.size, np.inf),
+            "tree_offsets": tree_offsets,
+            "fpoint": fpoint,
+            "fweight": fweight,
+            "cp_floats": np.concatenate(cp_floats) if cp_floats else np.zeros(0),
+            "cp_params": np.concatenate(cp_params) if cp_params else np.zeros(0),
+            "mass": robot.tree.mass,
+            "inertia_local": robot.tree.inertia_local,
+            "td_floats": np.concatenate(td_floats) if td_floats else np.zeros(0),
+        }
         self._ints, self._floats = pack([parts_i[k] for k in INT_PARTS], [parts_f[k] for k in FLOAT_PARTS])
         #: name → rows of every task, in stacking order
         self.rows = {s.name: r for s, r in zip(slots, plan.slices)}
@@ -799,9 +1231,14 @@ class CompiledTick:
         #: the places of :attr:`given_tasks` in the stacking order
         self.given_index = [self.index[s.name] for s, _ in self.given_tasks]
         #: where the parts of :meth:`run`'s outputs are
-        self.outputs = TickOutputs(robot.dof, dim, solver.cols.shape[0], len(self.potentials), cp_koff[-1],
-                                   12 * (tree_offsets.shape[0] // _NODE_FLOATS) + 6 * robot.dof
-                                   if self.needs_kinematics else 0)
+        self.outputs = TickOutputs(
+            robot.dof,
+            dim,
+            solver.cols.shape[0],
+            len(self.potentials),
+            cp_koff[-1],
+            12 * (tree_offsets.shape[0] // _NODE_FLOATS) + 6 * robot.dof if self.needs_kinematics else 0,
+        )
         #: the robot's tree it was made for (objects added since: make a new one)
         self.tree = robot.tree.forward
         #: the call's scratch (its parts: :func:`work_sizes`), held here so that the call can
@@ -820,20 +1257,29 @@ class CompiledTick:
         self._given = buf if self.needs_kinematics else self._nothing_given
         o = _GIVEN_HEAD
         if self.python_frames:
-            self._given_P = buf[o:o + 12 * nslots].reshape((nslots, 4, 3))
-            self._given_G = buf[o + 12 * nslots:o + frame_size].reshape((nslots, 6, n))
+            self._given_P = buf[o : o + 12 * nslots].reshape((nslots, 4, 3))
+            self._given_G = buf[o + 12 * nslots : o + frame_size].reshape((nslots, 6, n))
         o += frame_size
         #: per criterion of :attr:`python`, the view (dof,) of ``given`` its gradient is
         #: written into (left as it is at α = 0: the call skips it)
-        self.gradients = [buf[o + i * n:o + (i + 1) * n] for i in range(len(self.python))]
+        self.gradients = [buf[o + i * n : o + (i + 1) * n] for i in range(len(self.python))]
         o += len(self.python) * n
         ox, oJ, oe = o, o + rg, o + rg * (1 + n)
         #: the tasks evaluated in Python with their views of ``given``, in stacking order
         self.given: list[GivenTask] = []
         for (s, r), own, k in zip(self.given_tasks, self.own_error, self.given_index):
             d = r.stop - r.start
-            self.given.append(GivenTask(s.name, s.task, k, own, buf[ox:ox + d], buf[oJ:oJ + d * n].reshape((d, n)),
-                                        buf[oe:oe + d] if own else None))
+            self.given.append(
+                GivenTask(
+                    s.name,
+                    s.task,
+                    k,
+                    own,
+                    buf[ox : ox + d],
+                    buf[oJ : oJ + d * n].reshape((d, n)),
+                    buf[oe : oe + d] if own else None,
+                )
+            )
             ox, oJ, oe = ox + d, oJ + d * n, oe + (d if own else 0)
 
     def active_rows(self, io: NDArray[np.int64]) -> tuple[NDArray[np.float64], ...]:
@@ -841,13 +1287,23 @@ class CompiledTick:
         activations (m,) (read from the call's workspace)."""
         m, n = int(io[IO_M]), self.solver.robot.dof
         ends = np.cumsum(self._sizes)
-        part = lambda k: self._work[ends[k] - self._sizes[k]:ends[k]]  # noqa: E731
-        return (part(WORK.J)[:m * n].reshape((m, n)).copy(), part(WORK.weights)[:m].copy(),
-                part(WORK.activations)[:m].copy())
+        part = lambda k: self._work[ends[k] - self._sizes[k] : ends[k]]  # noqa: E731
+        return (
+            part(WORK.J)[: m * n].reshape((m, n)).copy(),
+            part(WORK.weights)[:m].copy(),
+            part(WORK.activations)[:m].copy(),
+        )
 
-    def run(self, kin: Kinematics | None, xcs: list[NDArray[np.float64]], act: list[float],
-            q: NDArray[np.float64], qd: NDArray[np.float64] | None, dt: float,
-            qd_now: NDArray[np.float64] | None = None) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
+    def run(
+        self,
+        kin: Kinematics | None,
+        xcs: list[NDArray[np.float64]],
+        act: list[float],
+        q: NDArray[np.float64],
+        qd: NDArray[np.float64] | None,
+        dt: float,
+        qd_now: NDArray[np.float64] | None = None,
+    ) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
         """The packed outputs of :func:`_tick` (:attr:`outputs` says where each part is) for
         the tick from q toward the tasks' commanded targets ``xcs``, with their activations
         ``act``, the last q̇ and ``dt`` [s]; ``kin`` is the Kinematics of q (the body-rate
@@ -864,13 +1320,36 @@ class CompiledTick:
             self._given_P[...] = Pg
             self._given_G[...] = Gg
         vmax_dt, brake, vprev_dt, acc_dt2 = sv.tick_settings(dt, qd)
-        parameters = (dt, sv.damping, sv.damping_min, sv.damping_max, sv.singular_threshold, brake, sv.limit_margin,
-                      sv.limit_zone, acc_dt2, sv.nullspace_damping, sv.adaptive, sv.lock_limits, self._need_com,
-                      self.needs_kinematics)
+        parameters = (
+            dt,
+            sv.damping,
+            sv.damping_min,
+            sv.damping_max,
+            sv.singular_threshold,
+            brake,
+            sv.limit_margin,
+            sv.limit_zone,
+            acc_dt2,
+            sv.nullspace_damping,
+            sv.adaptive,
+            sv.lock_limits,
+            self._need_com,
+            self.needs_kinematics,
+        )
         if parameters != self._parameters:  # dt or the solver's settings changed (a tuple to an array: 1 µs)
             self._parameters, self._parameter_array = parameters, np.array(parameters, dtype=np.float64)
-        dyn = np.concatenate((*xcs, act + alphas, vprev_dt, vmax_dt, self._parameter_array, q, sv.warm_side,
-                              np.zeros(q.shape[0]) if qd_now is None else qd_now))
+        dyn = np.concatenate(
+            (
+                *xcs,
+                act + alphas,
+                vprev_dt,
+                vmax_dt,
+                self._parameter_array,
+                q,
+                sv.warm_side,
+                np.zeros(q.shape[0]) if qd_now is None else qd_now,
+            )
+        )
         tick = _tick_with_potentials if self.potentials or self.with_distances else _tick
         return tick(self.plan.arrays.header, self._ints, self._floats, dyn, self._given, self._work)
 
@@ -878,6 +1357,22 @@ class CompiledTick:
 #: the compiled tick without potentials: the kernel :mod:`actionframes.control.compile_ahead` compiles ahead
 TICK_KERNEL = _tick
 
-__all__ = ["CompiledTick", "INTERVAL_BLEND", "interval_rows", "interval_error", "weighted_gradient", "INTS", "FLOATS",
-           "PARAM", "GIVEN", "WORK", "IO_FINITE", "IO_HELD", "IO_ITERATIONS", "IO_CAPPED", "IO_M", "FO_DAMPING",
-           "FO_SPEED_SCALE"]
+__all__ = [
+    "CompiledTick",
+    "INTERVAL_BLEND",
+    "interval_rows",
+    "interval_error",
+    "weighted_gradient",
+    "INTS",
+    "FLOATS",
+    "PARAM",
+    "GIVEN",
+    "WORK",
+    "IO_FINITE",
+    "IO_HELD",
+    "IO_ITERATIONS",
+    "IO_CAPPED",
+    "IO_M",
+    "FO_DAMPING",
+    "FO_SPEED_SCALE",
+]

@@ -38,8 +38,14 @@ def tick_signature() -> tuple:
         a.setflags(write=False)
         return a
 
-    arrays = (read_only(np.zeros(0, dtype=HEADER)), read_only(np.zeros(0, dtype=np.int64)), read_only(np.zeros(0)),
-              np.zeros(0), np.zeros(0), np.zeros(0))
+    arrays = (
+        read_only(np.zeros(0, dtype=HEADER)),
+        read_only(np.zeros(0, dtype=np.int64)),
+        read_only(np.zeros(0)),
+        np.zeros(0),
+        np.zeros(0),
+        np.zeros(0),
+    )
     return tuple(numba.typeof(a) for a in arrays)
 
 
@@ -63,8 +69,13 @@ def start() -> subprocess.Popen | None:
     if _STARTED or os.environ.get(ENV_SWITCH, "1") == "0" or kernel_folder() is None or _tick_cached():
         return None
     env = dict(os.environ, **{ENV_SWITCH: "0"})
-    child = subprocess.Popen([sys.executable, "-m", "actionframes.control.compile_ahead"], env=env,
-                             stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    child = subprocess.Popen(
+        [sys.executable, "-m", "actionframes.control.compile_ahead"],
+        env=env,
+        stdin=subprocess.DEVNULL,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
     _STARTED.append(child)
     atexit.register(_end, child)
     return child

@@ -148,8 +148,10 @@ class Controller:
         r = self.robot
         out = (q < r.q_min - 1e-9) | (q > r.q_max + 1e-9)
         if np.any(out):
-            bad = [f"{r.joints[i].name}={q[i]:.6g} not in [{r.q_min[i]:.6g}, {r.q_max[i]:.6g}]"
-                   for i in np.flatnonzero(out)[:5]]
+            bad = [
+                f"{r.joints[i].name}={q[i]:.6g} not in [{r.q_min[i]:.6g}, {r.q_max[i]:.6g}]"
+                for i in np.flatnonzero(out)[:5]
+            ]
             raise ConfigurationError(f"Controller: {name} is outside the joint limits: {', '.join(bad)}")
         return np.clip(q, r.q_min, r.q_max)
 
@@ -240,8 +242,12 @@ class Controller:
         ct = self._compiled
         if ct is None:
             why = f"the solver's class {type(self.solver).__name__} overrides the solve: the tick is task by task"
-            return {"tasks": {n: why for n in self._tasks}, "frames": {}, "criteria": {n: why for n in self._criteria},
-                    "tick": {"tick": why}}
+            return {
+                "tasks": {n: why for n in self._tasks},
+                "frames": {},
+                "criteria": {n: why for n in self._criteria},
+                "tick": {"tick": why},
+            }
         tasks = dict(ct.task_reasons)
         frames = {repr(f): "a derived frame without a compiled form (DerivedFrame.form)" for f in ct.frames_in_python}
         return {"tasks": tasks, "frames": frames, "criteria": dict(ct.reasons)}
@@ -252,8 +258,11 @@ class Controller:
         parts = self.evaluated_in_python()
         if "tick" in parts:
             return f"the tick is evaluated task by task in Python: {parts['tick']['tick']}"
-        lines = [f"{what[:-1]} {name!r}: in Python, {why}" for what in ("tasks", "frames", "criteria")
-                 for name, why in parts[what].items()]
+        lines = [
+            f"{what[:-1]} {name!r}: in Python, {why}"
+            for what in ("tasks", "frames", "criteria")
+            for name, why in parts[what].items()
+        ]
         return "\n".join(lines) if lines else "every task, frame and criterion is in the compiled tick"
 
     def activation(self, name: str) -> float:
@@ -273,9 +282,17 @@ class Controller:
         except KeyError:
             raise UnknownNameError("task", name, self._tasks, where="this controller") from None
 
-    def add_task(self, name: str, task: Task, *, target: ArrayLike | None = None,
-                 trajectory: str | TargetGenerator | None = None, activation: float = 1.0, gain: float = 1.0,
-                 priority: int = 0) -> None:
+    def add_task(
+        self,
+        name: str,
+        task: Task,
+        *,
+        target: ArrayLike | None = None,
+        trajectory: str | TargetGenerator | None = None,
+        activation: float = 1.0,
+        gain: float = 1.0,
+        priority: int = 0,
+    ) -> None:
         """Add a task descriptor under a unique name.
 
         Args:
@@ -310,8 +327,9 @@ class Controller:
         gen.periodic = self._periodic(task)
         gen.reset(self._current_value(task))
         half = self._aim(gen, task, target, name, None)
-        self._tasks[name] = _TaskSlot(name, task, k, gen, a, unit_weight=bool(np.all(task.weight == 1.0)),
-                                      priority=level, half=half)
+        self._tasks[name] = _TaskSlot(
+            name, task, k, gen, a, unit_weight=bool(np.all(task.weight == 1.0)), priority=level, half=half
+        )
         self._restack()
 
     def _restack(self) -> None:
@@ -365,8 +383,9 @@ class Controller:
             return np.zeros(task.dim) if task.target is None else np.array(task.target, dtype=float)
         return np.array(task.value(self.kinematics), dtype=float)
 
-    def _goal(self, task: Task, target: ArrayLike | None,
-              name: str) -> tuple[NDArray[np.float64], NDArray[np.float64] | None]:
+    def _goal(
+        self, task: Task, target: ArrayLike | None, name: str
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64] | None]:
         """The goal (the centres of interval components) and the half widths (None: no interval)."""
         if target is None:
             if task.target is not None:
@@ -374,15 +393,22 @@ class Controller:
             return self._current_value(task), None
         centre, half = _split_target(task, target, name)
         if half is not None and task.velocity_level:
-            raise ParameterError(f"Controller: task {name!r} is a velocity-level task; its target cannot be an "
-                                 f"interval")
+            raise ParameterError(
+                f"Controller: task {name!r} is a velocity-level task; its target cannot be an interval"
+            )
         try:
             return task.check_vector(f"target of task {name!r}", centre), half
         except ParameterError as exc:
             raise ParameterError(f"Controller: {exc}") from None
 
-    def set_target(self, name: str, target: ArrayLike | None = None, *, duration: float | None = None,
-                   trajectory: str | TargetGenerator | None = None) -> None:
+    def set_target(
+        self,
+        name: str,
+        target: ArrayLike | None = None,
+        *,
+        duration: float | None = None,
+        trajectory: str | TargetGenerator | None = None,
+    ) -> None:
         """Give a task a new goal (or a schedule of goals).
 
         Args:
@@ -412,16 +438,20 @@ class Controller:
             self._tick_stale = True  # the intervals changed
             self._halves_view = None
 
-    def _aim(self, gen: TargetGenerator, task: Task, target: ArrayLike | None, name: str,
-             duration: float | None) -> NDArray[np.float64] | None:
+    def _aim(
+        self, gen: TargetGenerator, task: Task, target: ArrayLike | None, name: str, duration: float | None
+    ) -> NDArray[np.float64] | None:
         """Aim the generator at the target; returns the half widths of its intervals (or None)."""
         if isinstance(gen, Schedule):
             if target is not None:
-                raise ParameterError(f"Controller: task {name!r} follows a Schedule, which brings its own targets; "
-                                     f"give target=None")
+                raise ParameterError(
+                    f"Controller: task {name!r} follows a Schedule, which brings its own targets; give target=None"
+                )
             if gen.targets.shape[1] != task.dim:
-                raise ParameterError(f"Controller: the Schedule of task {name!r} has targets of {gen.targets.shape[1]} "
-                                     f"element(s); the task has {task.dim}")
+                raise ParameterError(
+                    f"Controller: the Schedule of task {name!r} has targets of {gen.targets.shape[1]} "
+                    f"element(s); the task has {task.dim}"
+                )
             return None
         goal, half = self._goal(task, target, name)
         gen.set_goal(goal, duration)
@@ -498,11 +528,16 @@ class Controller:
         body = r.body(object_name)
         names = [f"{body.name}_{s}" for s in ("x", "y", "z", "rx", "ry", "rz")]
         idx = [r.tree.joint_by_name.get(n) for n in names]
-        if (not body.is_object or any(i is None for i in idx)
-                or any(r.joints[i].controlled for i in idx if i is not None)):
+        if (
+            not body.is_object
+            or any(i is None for i in idx)
+            or any(r.joints[i].controlled for i in idx if i is not None)
+        ):
             free = [b.name for b in r.bodies if b.is_object and f"{b.name}_x" in r.tree.joint_by_name]
-            raise ParameterError(f"Controller.set_object_pose: {object_name!r} is not a free object "
-                                 f"(free objects: {', '.join(free) or 'none'})")
+            raise ParameterError(
+                f"Controller.set_object_pose: {object_name!r} is not a free object "
+                f"(free objects: {', '.join(free) or 'none'})"
+            )
         p = np.asarray(position, dtype=float).reshape(-1)
         e = np.asarray(rpy, dtype=float).reshape(-1)
         if p.shape != (3,) or e.shape != (3,) or not (np.all(np.isfinite(p)) and np.all(np.isfinite(e))):
@@ -533,8 +568,9 @@ class Controller:
             self._plan_stale = False
             self._tick_stale = True
         ct = self._compiled
-        if self._tick_stale or (ct is not None and (ct.tree is not self.robot.tree.forward
-                                                    or ct.solver is not self.solver)):
+        if self._tick_stale or (
+            ct is not None and (ct.tree is not self.robot.tree.forward or ct.solver is not self.solver)
+        ):
             self._compiled = self._compiled_tick()
             self._tick_stale = False
 
@@ -581,9 +617,20 @@ class Controller:
         # the controller's q and q̇ share the record's memory: neither is ever changed in place
         q, qd = fo[at.q], fo[at.qd]
         fo_q = q
-        record: StepResult = PackedStepResult.make(t1, fo, at, ct.rows, ct.names, xcs,
-                                                   [slot.generator.goal for slot in order], acts, crit, res,
-                                                   self._task_view, self._halves)
+        record: StepResult = PackedStepResult.make(
+            t1,
+            fo,
+            at,
+            ct.rows,
+            ct.names,
+            xcs,
+            [slot.generator.goal for slot in order],
+            acts,
+            crit,
+            res,
+            self._task_view,
+            self._halves,
+        )
         if self._bounding:  # the criteria's hard minimum distances (actionframes.control.min_distance)
             bounded = self._keep_min_distances(dt, xcs, crit, res, acts, qd_last)
             if bounded is not res:  # a bound was violated: the step of the bounded solve
@@ -593,12 +640,14 @@ class Controller:
                 record = dataclasses.replace(record, q=read_only(q.copy()), qd=read_only(qd), solver=bounded)
         self._q, self._qd, self._t, self._kin = q, qd, t1, None
         # the call's forward pass at its q, for the next tick's Kinematics (not if q was bounded since)
-        self._forward_pass = ((q, fo[at.next_kinematics]) if ct.needs_kinematics and q is fo_q and io[IO_FINITE]
-                              else None)
+        self._forward_pass = (
+            (q, fo[at.next_kinematics]) if ct.needs_kinematics and q is fo_q and io[IO_FINITE] else None
+        )
         return record
 
-    def _python_rows(self, ct: CompiledTick, kin: Kinematics | None, xcs: list[NDArray[np.float64]],
-                     acts: list[float]) -> None:
+    def _python_rows(
+        self, ct: CompiledTick, kin: Kinematics | None, xcs: list[NDArray[np.float64]], acts: list[float]
+    ) -> None:
         """The values, Jacobians and errors of the tasks the compiled call does not compute
         (:attr:`CompiledTick.given`), each checked for its shape and written into the call's
         views; a task at activation 0 is not asked for its Jacobian (its rows are left out)."""
@@ -621,8 +670,9 @@ class Controller:
                     e = _checked_array(e, g.x_shape, g.name, "error", task)
                 g.e[...] = e  # type: ignore[index]
 
-    def _active_rows(self, kin: Kinematics, dt: float, xcs: list[NDArray[np.float64]],
-                     acts: list[float]) -> tuple[Any, ...]:
+    def _active_rows(
+        self, kin: Kinematics, dt: float, xcs: list[NDArray[np.float64]], acts: list[float]
+    ) -> tuple[Any, ...]:
         """The rows the tick solved, formed again in Python (the same, to rounding; the
         call's own are overwritten by its solve): J (m, dof), Δx, weights and activations
         (m,), and the rows per priority level."""
@@ -649,8 +699,15 @@ class Controller:
             return J[idx], np.concatenate(dxs), None, None, levels
         return J[idx], np.concatenate(dxs), np.concatenate(ws), np.concatenate(row_as), levels
 
-    def _keep_min_distances(self, dt: float, xcs: list[NDArray[np.float64]], crit: Mapping[str, CriterionValue],
-                            res: SolveResult, acts: list[float], qd_last: NDArray[np.float64] | None) -> SolveResult:
+    def _keep_min_distances(
+        self,
+        dt: float,
+        xcs: list[NDArray[np.float64]],
+        crit: Mapping[str, CriterionValue],
+        res: SolveResult,
+        acts: list[float],
+        qd_last: NDArray[np.float64] | None,
+    ) -> SolveResult:
         """The compiled tick's step ``res`` with the hard minimum distances kept: ``res``
         itself when no bound is violated, else :func:`keep_min_distances` on the tick's
         rows and gradient, formed again in Python (the same, to rounding)."""
@@ -688,12 +745,17 @@ class Controller:
                 why, part = fault(task.error(slot.generator.value, x)), "error"
             if why is not None:
                 bad.append(f"task {slot.name!r} ({part} {why})")
-        bad += [f"criterion {name!r} (gradient {why})" for name, v in values.items()
-                if (why := fault(v.gradient)) is not None]
+        bad += [
+            f"criterion {name!r} (gradient {why})"
+            for name, v in values.items()
+            if (why := fault(v.gradient)) is not None
+        ]
         joints = ", ".join(f"{j.name}={v:.6g}" for j, v in zip(self.robot.joints, self._q))
-        raise ConfigurationError(f"Controller.step: not finite at t={self._t:g} s: "
-                                 f"{', '.join(bad) or 'entries of the tasks or criteria beyond 1e150'} "
-                                 f"(q: {joints[:300]}{'...' if len(joints) > 300 else ''})")
+        raise ConfigurationError(
+            f"Controller.step: not finite at t={self._t:g} s: "
+            f"{', '.join(bad) or 'entries of the tasks or criteria beyond 1e150'} "
+            f"(q: {joints[:300]}{'...' if len(joints) > 300 else ''})"
+        )
 
     def _gradient(self, g: object, name: str) -> NDArray[np.float64]:
         """A criterion's gradient as a float array of shape (dof,), or an error naming it."""
@@ -704,8 +766,10 @@ class Controller:
             a = None
         if a is None or a.shape != (n,):
             got = "a non-numeric value" if a is None else f"shape {a.shape}"
-            raise ConfigurationError(f"Controller.step: criterion {name!r} gave a gradient of {got}; it must have "
-                                     f"shape ({n},), one entry per dof of robot {self.robot.name!r}")
+            raise ConfigurationError(
+                f"Controller.step: criterion {name!r} gave a gradient of {got}; it must have "
+                f"shape ({n},), one entry per dof of robot {self.robot.name!r}"
+            )
         return a
 
     # -- the tick's parts, for the tick task by task (step_task_by_task) -----
@@ -820,9 +884,21 @@ class Controller:
         np.minimum(np.maximum(q, self.robot.q_min, out=q), self.robot.q_max, out=q)
         qd = res.dq / dt
         self.advance(q, qd, t1)
-        return StepResult(t=t1, q=read_only(q.copy()), qd=read_only(qd), errors=errors, values=values, targets=targets,
-                          goals=goals, activations=acts, costs=costs, criteria=crit, solver=res, tasks=self.tasks,
-                          half_widths=self.half_widths)
+        return StepResult(
+            t=t1,
+            q=read_only(q.copy()),
+            qd=read_only(qd),
+            errors=errors,
+            values=values,
+            targets=targets,
+            goals=goals,
+            activations=acts,
+            costs=costs,
+            criteria=crit,
+            solver=res,
+            tasks=self.tasks,
+            half_widths=self.half_widths,
+        )
 
     def run(self, duration: float, dt: float, callback: Callable[[StepResult], Any] | None = None) -> Recording:
         """Step for ``duration`` seconds and record every tick.
@@ -856,8 +932,10 @@ class Controller:
         )
 
     def __repr__(self) -> str:
-        return (f"Controller({self.robot.name!r}, tasks={list(self._tasks)}, criteria={list(self._criteria)}, "
-                f"t={self._t:g})")
+        return (
+            f"Controller({self.robot.name!r}, tasks={list(self._tasks)}, criteria={list(self._criteria)}, "
+            f"t={self._t:g})"
+        )
 
 
 def level_sizes(active: list[tuple[int, int]]) -> list[int]:
@@ -883,8 +961,9 @@ def _checked_array(a: object, shape: tuple[int, ...], name: str, what: str, task
         arr = None
     if arr is None or arr.shape != shape:
         got = "a non-numeric value" if arr is None else f"shape {arr.shape}"
-        raise ConfigurationError(f"Controller.step: task {name!r} ({type(task).__name__}): its {what} has {got}; "
-                                 f"it must have shape {shape}")
+        raise ConfigurationError(
+            f"Controller.step: task {name!r} ({type(task).__name__}): its {what} has {got}; it must have shape {shape}"
+        )
     return arr
 
 
@@ -909,11 +988,13 @@ def _split_target(task: Task, target: ArrayLike, name: str) -> tuple[list[float]
             try:
                 lo, hi = (float(b) for b in v)
             except (TypeError, ValueError):
-                raise ParameterError(f"{where}: component {comps[i]!r} must be a number or an interval [lo, hi], "
-                                     f"got {v!r}") from None
+                raise ParameterError(
+                    f"{where}: component {comps[i]!r} must be a number or an interval [lo, hi], got {v!r}"
+                ) from None
             if not (math.isfinite(lo) and math.isfinite(hi)) or lo > hi:
-                raise ParameterError(f"{where}: interval of component {comps[i]!r} must be finite with lo <= hi, "
-                                     f"got [{lo!r}, {hi!r}]")
+                raise ParameterError(
+                    f"{where}: interval of component {comps[i]!r} must be finite with lo <= hi, got [{lo!r}, {hi!r}]"
+                )
             centre.append(0.5 * (lo + hi))
             half.append(0.5 * (hi - lo))
         else:
@@ -932,8 +1013,9 @@ def _seconds(value: object, param: str, owner: str) -> float:
 
 def _priority(priority: object, name: str) -> int:
     if isinstance(priority, bool) or not isinstance(priority, (int, np.integer)) or priority < 0:
-        raise ParameterError(f"Controller: priority of task {name!r} must be an integer >= 0 (0 is the highest), "
-                             f"got {priority!r}")
+        raise ParameterError(
+            f"Controller: priority of task {name!r} must be an integer >= 0 (0 is the highest), got {priority!r}"
+        )
     return int(priority)
 
 

@@ -80,10 +80,20 @@ def stacked_rows(kin: Kinematics, criteria: Iterable[Criterion]) -> tuple[NDArra
     return np.concatenate([r.J for r in found]), np.concatenate([r.b for r in found])
 
 
-def keep_min_distances(solver: Solver, res: SolveResult, kin: Kinematics, criteria: Iterable[Criterion],
-                       J: NDArray[np.float64], dx: NDArray[np.float64], w: NDArray[np.float64] | None,
-                       act: NDArray[np.float64] | None, levels: Sequence[int], dt: float,
-                       gradient: NDArray[np.float64] | None, qd: NDArray[np.float64] | None) -> SolveResult:
+def keep_min_distances(
+    solver: Solver,
+    res: SolveResult,
+    kin: Kinematics,
+    criteria: Iterable[Criterion],
+    J: NDArray[np.float64],
+    dx: NDArray[np.float64],
+    w: NDArray[np.float64] | None,
+    act: NDArray[np.float64] | None,
+    levels: Sequence[int],
+    dt: float,
+    gradient: NDArray[np.float64] | None,
+    qd: NDArray[np.float64] | None,
+) -> SolveResult:
     """The tick's step with the criteria's hard minimum distances kept (module docstring).
 
     Args:
@@ -142,16 +152,39 @@ def keep_min_distances(solver: Solver, res: SolveResult, kin: Kinematics, criter
         weights = np.concatenate([w_tasks[:top], np.full(r, w_bound), w_tasks[top:]])
         activation = np.concatenate([a_tasks[:top], np.ones(r), a_tasks[top:]])
         level_rows = [top + r, *lower]
-        res = solver.solve(rows, want, q=kin.q, dt=dt, gradient=gradient, alpha=1.0, task_weights=weights,
-                           activation=activation, levels=level_rows if len(level_rows) > 1 else None, qd=qd)
+        res = solver.solve(
+            rows,
+            want,
+            q=kin.q,
+            dt=dt,
+            gradient=gradient,
+            alpha=1.0,
+            task_weights=weights,
+            activation=activation,
+            levels=level_rows if len(level_rows) > 1 else None,
+            qd=qd,
+        )
         solves += res.iterations
     else:
         met = not np.any(b - Jd @ res.dq > MIN_DISTANCE_TOLERANCE)
     if res is first:
         return res if met else dataclasses.replace(res, capped=True)
-    keep = np.r_[0:top, top + int(active.sum()):res.activation.shape[0]]  # the tasks' rows
-    return dataclasses.replace(res, requested=dx, achieved=J @ res.dq, activation=res.activation[keep],
-                               iterations=solves, capped=res.capped or not met)
+    keep = np.r_[0:top, top + int(active.sum()) : res.activation.shape[0]]  # the tasks' rows
+    return dataclasses.replace(
+        res,
+        requested=dx,
+        achieved=J @ res.dq,
+        activation=res.activation[keep],
+        iterations=solves,
+        capped=res.capped or not met,
+    )
 
-__all__ = ["MIN_DISTANCE_ITERATIONS", "MIN_DISTANCE_RELEASE", "MIN_DISTANCE_TOLERANCE", "MIN_DISTANCE_WEIGHT",
-           "keep_min_distances", "stacked_rows"]
+
+__all__ = [
+    "MIN_DISTANCE_ITERATIONS",
+    "MIN_DISTANCE_RELEASE",
+    "MIN_DISTANCE_TOLERANCE",
+    "MIN_DISTANCE_WEIGHT",
+    "keep_min_distances",
+    "stacked_rows",
+]

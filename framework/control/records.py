@@ -70,12 +70,16 @@ class StepResult:
 
     def goal_error(self, name: str) -> float:
         """|error(goal, x)| of one task (intervals: the distance outside them)."""
-        return float(np.linalg.norm(_goal_error(self.tasks[name], self.goals[name], self.values[name],
-                                                self.half_widths.get(name))))
+        return float(
+            np.linalg.norm(
+                _goal_error(self.tasks[name], self.goals[name], self.values[name], self.half_widths.get(name))
+            )
+        )
 
 
-def _goal_error(task: Task, goal: NDArray[np.float64], x: NDArray[np.float64],
-                half: NDArray[np.float64] | None) -> NDArray[np.float64]:
+def _goal_error(
+    task: Task, goal: NDArray[np.float64], x: NDArray[np.float64], half: NDArray[np.float64] | None
+) -> NDArray[np.float64]:
     e = np.asarray(task.error(goal, x), dtype=float)
     return e if half is None else interval_error(e, half)[0]
 
@@ -125,9 +129,16 @@ class CriterionRecords(_OnAccess):
 
     __slots__ = ("_q", "_forms", "_values", "_fo", "_at", "_potentials")
 
-    def __init__(self, q: NDArray[np.float64], forms: Mapping[str, JointQuadratic],
-                 values: dict[str, CriterionValue], names: Mapping[str, Any], fo: NDArray[np.float64],
-                 at: TickOutputs, potentials: Mapping[str, tuple]):
+    def __init__(
+        self,
+        q: NDArray[np.float64],
+        forms: Mapping[str, JointQuadratic],
+        values: dict[str, CriterionValue],
+        names: Mapping[str, Any],
+        fo: NDArray[np.float64],
+        at: TickOutputs,
+        potentials: Mapping[str, tuple],
+    ):
         self._q, self._forms, self._values, self._names = q, forms, values, names
         self._fo, self._at, self._potentials = fo, at, potentials
 
@@ -151,7 +162,7 @@ class CriterionRecords(_OnAccess):
         n = at.n
         costs, grads, dist = fo[at.costs], fo[at.gradients], fo[at.distances]
         xa, xb, nrm = (fo[span].reshape(-1, 3) for span in (at.points_a, at.points_b, at.normals))
-        arrays = (grads[c * n:(c + 1) * n], dist[k0:k1], xa[k0:k1], xb[k0:k1], nrm[k0:k1])
+        arrays = (grads[c * n : (c + 1) * n], dist[k0:k1], xa[k0:k1], xb[k0:k1], nrm[k0:k1])
         for a in arrays:
             a.flags.writeable = False
         g, d, pa, pb, nr = arrays
@@ -213,8 +224,9 @@ class PackedSolveResult(_Packed, SolveResult):
     _plain = SolveResult
 
     @classmethod
-    def make(cls, fo: NDArray[np.float64], io: NDArray[np.int64], at: TickOutputs,
-             col_names: tuple[str, ...]) -> PackedSolveResult:
+    def make(
+        cls, fo: NDArray[np.float64], io: NDArray[np.int64], at: TickOutputs, col_names: tuple[str, ...]
+    ) -> PackedSolveResult:
         """The record of outputs ``fo``, ``io``; ``col_names``: the controlled joints' names."""
         record = object.__new__(cls)
         _SET_SOLVE(record, (fo, io, at, col_names))
@@ -249,10 +261,21 @@ class PackedStepResult(_Packed, StepResult):
     _plain = StepResult
 
     @classmethod
-    def make(cls, t: float, fo: NDArray[np.float64], at: TickOutputs, rows: Mapping[str, slice], names: list[str],
-             targets: list[NDArray[np.float64]], goals: list[NDArray[np.float64]], activations: list[float],
-             criteria: CriterionRecords, solver: SolveResult, tasks: Mapping[str, Task],
-             half_widths: Mapping[str, NDArray[np.float64]]) -> PackedStepResult:
+    def make(
+        cls,
+        t: float,
+        fo: NDArray[np.float64],
+        at: TickOutputs,
+        rows: Mapping[str, slice],
+        names: list[str],
+        targets: list[NDArray[np.float64]],
+        goals: list[NDArray[np.float64]],
+        activations: list[float],
+        criteria: CriterionRecords,
+        solver: SolveResult,
+        tasks: Mapping[str, Task],
+        half_widths: Mapping[str, NDArray[np.float64]],
+    ) -> PackedStepResult:
         """The record of the tick that ended at ``t`` [s]; ``names`` in stacking order,
         with their commanded ``targets``, ``goals`` and ``activations`` of the tick."""
         record = object.__new__(cls)

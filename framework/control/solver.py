@@ -287,13 +287,15 @@ class Solver:
         self.limit_zone = number(limit_zone, "limit_zone", "Solver", low=0.0)
         self.nullspace_damping = number(nullspace_damping, "nullspace_damping", "Solver", low=0.0)
         if acceleration_limit is not None:
-            acceleration_limit = number(acceleration_limit, "acceleration_limit", "Solver", low=0.0, open_low=True,
-                                        unit="rad/s² or m/s²")
+            acceleration_limit = number(
+                acceleration_limit, "acceleration_limit", "Solver", low=0.0, open_low=True, unit="rad/s² or m/s²"
+            )
         self.acceleration_limit = acceleration_limit
         bw = tuple(base_weights)
         if len(bw) != 2 or not all(math.isfinite(float(x)) and float(x) > 0 for x in bw):
-            raise ParameterError("Solver: base_weights must be two numbers > 0 (translation, rotation), "
-                                 f"got {base_weights!r}")
+            raise ParameterError(
+                f"Solver: base_weights must be two numbers > 0 (translation, rotation), got {base_weights!r}"
+            )
         self._overrides = joint_weights
         self._base_weights = (float(bw[0]), float(bw[1]))
         # adaptive damping depends on the working set, so two sets can each be optimal for their
@@ -334,8 +336,9 @@ class Solver:
                 W[j.index] = base[0] if j.type == "prismatic" else base[1]
         if overrides is not None:
             if not isinstance(overrides, Mapping):
-                raise ParameterError("Solver: joint_weights must map joint names (or patterns) to numbers, "
-                                     f"got {overrides!r}")
+                raise ParameterError(
+                    f"Solver: joint_weights must map joint names (or patterns) to numbers, got {overrides!r}"
+                )
             names = robot.joint_names
             for pattern, value in overrides.items():
                 hits = [i for i, n in enumerate(names) if fnmatch.fnmatchcase(n, str(pattern))]
@@ -423,8 +426,15 @@ class Solver:
             raise ParameterError(f"Solver.solve: q must have shape ({n},), got {q.shape}")
         # one compiled call, then which one; zs = −α Δt: α only counts with a gradient
         if not (_inputs_fit(J, dx, g, q, given_a, w, zs, self._Winv, self.cols) and math.isfinite(zs)):
-            for name, value in (("J", J), ("dx", dx), ("gradient", g), ("q", q), ("activation", given_a),
-                                ("task_weights", w), ("alpha", np.float64(zs))):
+            for name, value in (
+                ("J", J),
+                ("dx", dx),
+                ("gradient", g),
+                ("q", q),
+                ("activation", given_a),
+                ("task_weights", w),
+                ("alpha", np.float64(zs)),
+            ):
                 if not np.all(np.isfinite(value)):
                     raise ParameterError(f"Solver.solve: {name} must be finite, got non-finite entries")
             self._refuse_overflow(J, dx, g, w, zs)
@@ -436,28 +446,48 @@ class Solver:
                 raise ParameterError(f"Solver.solve: qd must be {n} finite numbers, got shape {v.shape}")
         return self._checked_solve(J, dx, w, a, q, dt, g, zs, ends, v, nullspace)
 
-    def _refuse_overflow(self, J: NDArray[np.float64], dx: NDArray[np.float64], g: NDArray[np.float64],
-                         w: NDArray[np.float64], zs: float) -> None:
+    def _refuse_overflow(
+        self, J: NDArray[np.float64], dx: NDArray[np.float64], g: NDArray[np.float64], w: NDArray[np.float64], zs: float
+    ) -> None:
         """Raise the error naming the inputs whose products leave the range of floats (see
         :func:`_inputs_fit`)."""
         c = self.cols
-        big = {"J": _largest(J[:, c]), "dx": _largest(dx), "gradient": _largest(g[c]), "task_weights": _largest(w),
-               "alpha": abs(zs)}
+        big = {
+            "J": _largest(J[:, c]),
+            "dx": _largest(dx),
+            "gradient": _largest(g[c]),
+            "task_weights": _largest(w),
+            "alpha": abs(zs),
+        }
         winv = float(np.max(self._Winv))
-        for names, size in ((("J", "task_weights"), _gram_size(big["J"], big["task_weights"], winv, c.size)),
-                            (("dx", "task_weights"), _request_size(big["dx"], big["task_weights"])),
-                            (("alpha", "gradient", "J", "task_weights"),
-                             _criteria_size(big["alpha"], big["gradient"], big["J"], big["task_weights"], winv,
-                                            c.size))):
+        for names, size in (
+            (("J", "task_weights"), _gram_size(big["J"], big["task_weights"], winv, c.size)),
+            (("dx", "task_weights"), _request_size(big["dx"], big["task_weights"])),
+            (
+                ("alpha", "gradient", "J", "task_weights"),
+                _criteria_size(big["alpha"], big["gradient"], big["J"], big["task_weights"], winv, c.size),
+            ),
+        ):
             if not size <= PRODUCT_LIMIT:
                 said = ", ".join(f"{n} (largest {big[n]:.3g})" for n in names if big[n] > 1.0) or names[0]
-                raise ParameterError(f"Solver.solve: the products of {said} exceed {PRODUCT_LIMIT:g}, beyond what "
-                                     f"the solve can represent: give the tasks (or criteria) other units or scale")
+                raise ParameterError(
+                    f"Solver.solve: the products of {said} exceed {PRODUCT_LIMIT:g}, beyond what "
+                    f"the solve can represent: give the tasks (or criteria) other units or scale"
+                )
         raise ParameterError("Solver.solve: the inputs' products exceed the range of floats")  # pragma: no cover
 
-    def solve_prepared(self, J: NDArray[np.float64], dx: NDArray[np.float64], w: NDArray[np.float64] | None,
-               a: NDArray[np.float64] | None, q: NDArray[np.float64], dt: float, gradient: NDArray[np.float64] | None,
-               levels: list[int] | None, qd: NDArray[np.float64] | None) -> SolveResult:
+    def solve_prepared(
+        self,
+        J: NDArray[np.float64],
+        dx: NDArray[np.float64],
+        w: NDArray[np.float64] | None,
+        a: NDArray[np.float64] | None,
+        q: NDArray[np.float64],
+        dt: float,
+        gradient: NDArray[np.float64] | None,
+        levels: list[int] | None,
+        qd: NDArray[np.float64] | None,
+    ) -> SolveResult:
         """:meth:`solve` (α = 1) of arguments its caller has made right: the controller's
         tick (J (m, dof), dx (m,), weights and activations (m,) in [0, 1] or None, q and
         qd of the robot's current dof, level row counts summing to m)."""
@@ -466,8 +496,9 @@ class Solver:
         m = J.shape[0]
         g, zs = (self._zeros_n, 0.0) if gradient is None else (gradient, -dt)
         ends = None if levels is None else self._level_ends(levels, m)
-        return self._checked_solve(J, dx, self._ones(m) if w is None else w, self._ones(m) if a is None else a,
-                                   q, dt, g, zs, ends, qd, False)
+        return self._checked_solve(
+            J, dx, self._ones(m) if w is None else w, self._ones(m) if a is None else a, q, dt, g, zs, ends, qd, False
+        )
 
     def tick_settings(self, dt: float, qd: NDArray[np.float64] | None) -> tuple[Any, float, Any, float]:
         """The kernels' inputs that depend on the tick (read-only, in this order): the speed limits times dt (n_c,), the
@@ -490,9 +521,31 @@ class Solver:
             return self._solve_levels(J, dx, w, a, q, dt, g, zs, ends, brake, nullspace, vprev_dt, acc_dt2)
         else:
             (dq, tm, nm, achieved, locked, side, M, BW, B, iterations, lam, scale) = solve_kernel(
-                J, dx, w, a, cols, q, self.robot.q_min, self.robot.q_max, g, zs, self._Winv, vmax_dt,
-                self.damping, self.adaptive, self.damping_min, self.damping_max, self.singular_threshold,
-                self.lock_limits, brake, self.limit_margin, self.limit_zone, self._warm_side, vprev_dt, acc_dt2)
+                J,
+                dx,
+                w,
+                a,
+                cols,
+                q,
+                self.robot.q_min,
+                self.robot.q_max,
+                g,
+                zs,
+                self._Winv,
+                vmax_dt,
+                self.damping,
+                self.adaptive,
+                self.damping_min,
+                self.damping_max,
+                self.singular_threshold,
+                self.lock_limits,
+                brake,
+                self.limit_margin,
+                self.limit_zone,
+                self._warm_side,
+                vprev_dt,
+                acc_dt2,
+            )
             self._remember(locked, side)
         if nullspace:
             nc = cols.size
@@ -502,26 +555,73 @@ class Solver:
                 Nc -= BW.T @ _spd_solve(M, B)  # E − J#J = E − W⁻¹Bᵀ M⁻¹ B
             N[np.ix_(cols, cols)] = Nc
         names = self._names_of(locked)
-        return SolveResult(dq=dq, requested=dx, achieved=achieved, activation=a, task_motion=tm,
-                           nullspace_motion=nm, speed_scale=float(scale), damping=float(lam), locked=names,
-                           iterations=int(iterations), N=N, capped=bool(iterations >= MAX_ITERATIONS))
+        return SolveResult(
+            dq=dq,
+            requested=dx,
+            achieved=achieved,
+            activation=a,
+            task_motion=tm,
+            nullspace_motion=nm,
+            speed_scale=float(scale),
+            damping=float(lam),
+            locked=names,
+            iterations=int(iterations),
+            N=N,
+            capped=bool(iterations >= MAX_ITERATIONS),
+        )
 
     def _solve_levels(self, J, dx, w, a, q, dt, g, zs, ends, brake, nullspace, vprev_dt, acc_dt2) -> SolveResult:
         """Two or more priority levels (see the module docstring and :func:`levels_kernel`)."""
         n, cols, robot = self.robot.dof, self.cols, self.robot
         (dq, tm, nm, achieved, locked, side, iterations, lam, scale, capped, Nc) = levels_kernel(
-            J, ends, dx, w, a, cols, q, robot.q_min, robot.q_max, g, zs, self._Winv, self._no_vmax, self._vmax_dt(dt),
-            self.damping, self.adaptive, self.damping_min, self.damping_max, self.singular_threshold, self.lock_limits,
-            brake, self.limit_margin, self.limit_zone, self._warm_side, vprev_dt, acc_dt2, self.nullspace_damping,
-            bool(nullspace))
+            J,
+            ends,
+            dx,
+            w,
+            a,
+            cols,
+            q,
+            robot.q_min,
+            robot.q_max,
+            g,
+            zs,
+            self._Winv,
+            self._no_vmax,
+            self._vmax_dt(dt),
+            self.damping,
+            self.adaptive,
+            self.damping_min,
+            self.damping_max,
+            self.singular_threshold,
+            self.lock_limits,
+            brake,
+            self.limit_margin,
+            self.limit_zone,
+            self._warm_side,
+            vprev_dt,
+            acc_dt2,
+            self.nullspace_damping,
+            bool(nullspace),
+        )
         self._remember(locked, side)
         N = None
         if nullspace:
             N = np.zeros((n, n))
             N[np.ix_(cols, cols)] = Nc
-        return SolveResult(dq=dq, requested=dx, achieved=achieved, activation=a, task_motion=tm, nullspace_motion=nm,
-                           speed_scale=float(scale), damping=float(lam), locked=self._names_of(locked),
-                           iterations=int(iterations), N=N, capped=bool(capped))
+        return SolveResult(
+            dq=dq,
+            requested=dx,
+            achieved=achieved,
+            activation=a,
+            task_motion=tm,
+            nullspace_motion=nm,
+            speed_scale=float(scale),
+            damping=float(lam),
+            locked=self._names_of(locked),
+            iterations=int(iterations),
+            N=N,
+            capped=bool(capped),
+        )
 
     def _remember(self, locked: NDArray[np.bool_], side: NDArray[np.int64]) -> None:
         """Keep the joints held at the end of this step as the next step's start (warm start)."""
@@ -574,8 +674,10 @@ class Solver:
         except (TypeError, ValueError):
             ok = False
         if not ok or np.any(counts < 0) or int(counts.sum()) != m:
-            raise ParameterError(f"Solver.solve: levels must be row counts >= 0 (highest priority first) summing to "
-                                 f"the {m} rows of J, got {levels!r}")
+            raise ParameterError(
+                f"Solver.solve: levels must be row counts >= 0 (highest priority first) summing to "
+                f"the {m} rows of J, got {levels!r}"
+            )
         counts = counts[counts > 0].astype(np.int64)
         return np.cumsum(counts).astype(np.int64)
 
@@ -595,8 +697,10 @@ class Solver:
 
     def __repr__(self) -> str:
         d = "adaptive" if self.adaptive else f"{self.damping:g}"
-        return (f"Solver({self.cols.size} controlled dofs, damping={d}, speed_fraction={self.speed_fraction}, "
-                f"limit_rate={self.limit_rate}, limit_zone={self.limit_zone:g})")
+        return (
+            f"Solver({self.cols.size} controlled dofs, damping={d}, speed_fraction={self.speed_fraction}, "
+            f"limit_rate={self.limit_rate}, limit_zone={self.limit_zone:g})"
+        )
 
 
 @njit(cache=True, nogil=True)
@@ -696,8 +800,11 @@ def _inputs_fit(J, dx, g, q, a, w, zs, Winv, cols):
         gmax = max(gmax, abs(g[cols[k]]))
         winv = max(winv, Winv[k])
     nc = cols.shape[0]
-    return (_gram_size(jmax, wmax, winv, nc) <= PRODUCT_LIMIT and _request_size(_largest(dx), wmax) <= PRODUCT_LIMIT
-            and _criteria_size(abs(zs), gmax, jmax, wmax, winv, nc) <= PRODUCT_LIMIT)
+    return (
+        _gram_size(jmax, wmax, winv, nc) <= PRODUCT_LIMIT
+        and _request_size(_largest(dx), wmax) <= PRODUCT_LIMIT
+        and _criteria_size(abs(zs), gmax, jmax, wmax, winv, nc) <= PRODUCT_LIMIT
+    )
 
 
 @njit(cache=True, nogil=True)
@@ -1067,8 +1174,32 @@ def _working_solve(Mb, M, L, B, BW, a, diagA, dxt, z, lam, adaptive, lam_min, la
 
 
 @njit(cache=True, nogil=True, fastmath={"reassoc", "contract", "nsz"})
-def solve_kernel(Jfull, dx, w, a, cols, q, qmin, qmax, g, zs, Winv0, vmax_dt, lam, adaptive, lam_min, lam_max,
-                  eps, lock, brake, margin, zone, warm, vprev_dt, acc_dt2):
+def solve_kernel(
+    Jfull,
+    dx,
+    w,
+    a,
+    cols,
+    q,
+    qmin,
+    qmax,
+    g,
+    zs,
+    Winv0,
+    vmax_dt,
+    lam,
+    adaptive,
+    lam_min,
+    lam_max,
+    eps,
+    lock,
+    brake,
+    margin,
+    zone,
+    warm,
+    vprev_dt,
+    acc_dt2,
+):
     """The solver's numerics (see the module docstring) on the controlled columns ``cols``.
 
     ``brake`` = min(1, kΔt) of the braking bound (1: the bound is the limit itself),
@@ -1107,13 +1238,61 @@ def solve_kernel(Jfull, dx, w, a, cols, q, qmin, qmax, g, zs, Winv0, vmax_dt, la
             warmed = warmed or warm[j] != 0
     if warmed:
         (dq, tm, nm, achieved, locked, side, M, BW, B, iterations, lam_used, scale, verified) = _active_set(
-            Jfull, dx, w, a, cols, q, qmin, qmax, g, zs, Winv0, vmax_dt, lam, adaptive, lam_min, lam_max, eps, lock,
-            brake, margin, zone, warm, vprev_dt, acc_dt2, WARM_ITERATIONS)
+            Jfull,
+            dx,
+            w,
+            a,
+            cols,
+            q,
+            qmin,
+            qmax,
+            g,
+            zs,
+            Winv0,
+            vmax_dt,
+            lam,
+            adaptive,
+            lam_min,
+            lam_max,
+            eps,
+            lock,
+            brake,
+            margin,
+            zone,
+            warm,
+            vprev_dt,
+            acc_dt2,
+            WARM_ITERATIONS,
+        )
         if verified == 2:
             return dq, tm, nm, achieved, locked, side, M, BW, B, iterations, lam_used, scale
     (dq, tm, nm, achieved, locked, side, M, BW, B, iterations, lam_used, scale, verified) = _active_set(
-        Jfull, dx, w, a, cols, q, qmin, qmax, g, zs, Winv0, vmax_dt, lam, adaptive, lam_min, lam_max, eps, lock, brake,
-        margin, zone, np.zeros(cols.shape[0], dtype=np.int64), vprev_dt, acc_dt2, MAX_ITERATIONS)
+        Jfull,
+        dx,
+        w,
+        a,
+        cols,
+        q,
+        qmin,
+        qmax,
+        g,
+        zs,
+        Winv0,
+        vmax_dt,
+        lam,
+        adaptive,
+        lam_min,
+        lam_max,
+        eps,
+        lock,
+        brake,
+        margin,
+        zone,
+        np.zeros(cols.shape[0], dtype=np.int64),
+        vprev_dt,
+        acc_dt2,
+        MAX_ITERATIONS,
+    )
     if verified > 0 or not lock:
         return dq, tm, nm, achieved, locked, side, M, BW, B, iterations, lam_used, scale
     # the cold start stopped short (a joint released and held again by rounding, or the cap):
@@ -1121,8 +1300,32 @@ def solve_kernel(Jfull, dx, w, a, cols, q, qmin, qmax, g, zs, Winv0, vmax_dt, la
     start = side * locked
     for _ in range(REPAIRS):
         (dq2, tm2, nm2, achieved2, locked2, side2, M2, BW2, B2, iterations2, lam2, scale2, verified2) = _active_set(
-            Jfull, dx, w, a, cols, q, qmin, qmax, g, zs, Winv0, vmax_dt, lam, adaptive, lam_min, lam_max, eps, lock,
-            brake, margin, zone, start, vprev_dt, acc_dt2, WARM_ITERATIONS)
+            Jfull,
+            dx,
+            w,
+            a,
+            cols,
+            q,
+            qmin,
+            qmax,
+            g,
+            zs,
+            Winv0,
+            vmax_dt,
+            lam,
+            adaptive,
+            lam_min,
+            lam_max,
+            eps,
+            lock,
+            brake,
+            margin,
+            zone,
+            start,
+            vprev_dt,
+            acc_dt2,
+            WARM_ITERATIONS,
+        )
         if verified2 > 0:
             return dq2, tm2, nm2, achieved2, locked2, side2, M2, BW2, B2, iterations2, lam2, scale2
         start = side2 * locked2
@@ -1130,8 +1333,33 @@ def solve_kernel(Jfull, dx, w, a, cols, q, qmin, qmax, g, zs, Winv0, vmax_dt, la
 
 
 @njit(cache=True, nogil=True, fastmath={"reassoc", "contract", "nsz"})
-def _active_set(Jfull, dx, w, a, cols, q, qmin, qmax, g, zs, Winv0, vmax_dt, lam, adaptive, lam_min, lam_max,
-                eps, lock, brake, margin, zone, warm, vprev_dt, acc_dt2, max_iterations):
+def _active_set(
+    Jfull,
+    dx,
+    w,
+    a,
+    cols,
+    q,
+    qmin,
+    qmax,
+    g,
+    zs,
+    Winv0,
+    vmax_dt,
+    lam,
+    adaptive,
+    lam_min,
+    lam_max,
+    eps,
+    lock,
+    brake,
+    margin,
+    zone,
+    warm,
+    vprev_dt,
+    acc_dt2,
+    max_iterations,
+):
     """:func:`solve_kernel`'s active-set method from the working set ``warm`` (the side of
     each joint that starts held, 0: free), at most ``max_iterations`` solves. Returns what
     :func:`solve_kernel` does and what is verified of its end: 0 not optimal (not
@@ -1144,19 +1372,25 @@ def _active_set(Jfull, dx, w, a, cols, q, qmin, qmax, g, zs, Winv0, vmax_dt, lam
     # rest (not reference counted: see actionframes._jit.borrowed), and so are the aliases the
     # loops below use
     block = np.empty(3 * m * nc + 3 * m * m + 5 * m + 13 * nc)
-    M_out = block[:m * m].reshape((m, m))
-    BW_out = block[m * m:m * m + m * nc].reshape((m, nc))
-    B_out = block[m * m + m * nc:m * m + 2 * m * nc].reshape((m, nc))
+    M_out = block[: m * m].reshape((m, m))
+    BW_out = block[m * m : m * m + m * nc].reshape((m, nc))
+    B_out = block[m * m + m * nc : m * m + 2 * m * nc].reshape((m, nc))
     M, BW, B = borrowed(M_out), borrowed(BW_out), borrowed(B_out)
-    rest = borrowed(block)[m * m + 2 * m * nc:]
-    J, rest = rest[:m * nc].reshape((m, nc)), rest[m * nc:]
-    Mb, L, rest = rest[:m * m].reshape((m, m)), rest[m * m:2 * m * m].reshape((m, m)), rest[2 * m * m:]
-    dxt, diagA, y1, y2, bz = rest[:m], rest[m:2 * m], rest[2 * m:3 * m], rest[3 * m:4 * m], rest[4 * m:5 * m]
-    rest = rest[5 * m:]
-    Winv, z, fcur, x, dq = rest[:nc], rest[nc:2 * nc], rest[2 * nc:3 * nc], rest[3 * nc:4 * nc], rest[4 * nc:5 * nc]
-    t_part, neww, u = rest[5 * nc:6 * nc], rest[6 * nc:7 * nc], rest[7 * nc:8 * nc]
-    z0, lo, hi = rest[8 * nc:9 * nc], rest[9 * nc:10 * nc], rest[10 * nc:11 * nc]
-    fup, fdn = rest[11 * nc:12 * nc], rest[12 * nc:13 * nc]
+    rest = borrowed(block)[m * m + 2 * m * nc :]
+    J, rest = rest[: m * nc].reshape((m, nc)), rest[m * nc :]
+    Mb, L, rest = rest[: m * m].reshape((m, m)), rest[m * m : 2 * m * m].reshape((m, m)), rest[2 * m * m :]
+    dxt, diagA, y1, y2, bz = rest[:m], rest[m : 2 * m], rest[2 * m : 3 * m], rest[3 * m : 4 * m], rest[4 * m : 5 * m]
+    rest = rest[5 * m :]
+    Winv, z, fcur, x, dq = (
+        rest[:nc],
+        rest[nc : 2 * nc],
+        rest[2 * nc : 3 * nc],
+        rest[3 * nc : 4 * nc],
+        rest[4 * nc : 5 * nc],
+    )
+    t_part, neww, u = rest[5 * nc : 6 * nc], rest[6 * nc : 7 * nc], rest[7 * nc : 8 * nc]
+    z0, lo, hi = rest[8 * nc : 9 * nc], rest[9 * nc : 10 * nc], rest[10 * nc : 11 * nc]
+    fup, fdn = rest[11 * nc : 12 * nc], rest[12 * nc : 13 * nc]
     for r in range(m):
         for j in range(nc):
             J[r, j] = Jfull[r, cols[j]]
@@ -1213,8 +1447,9 @@ def _active_set(Jfull, dx, w, a, cols, q, qmin, qmax, g, zs, Winv0, vmax_dt, lam
     at_minimiser = False  # x is the minimiser of the final working set
     while True:
         iterations += 1
-        lam_used, singular = _working_solve(Mb, M, L, B, BW, a, diagA, dxt, z, lam, adaptive, lam_min, lam_max, eps,
-                                            bz, y1, y2, t_part, dq)
+        lam_used, singular = _working_solve(
+            Mb, M, L, B, BW, a, diagA, dxt, z, lam, adaptive, lam_min, lam_max, eps, bz, y1, y2, t_part, dq
+        )
         if _advance(x, dq, locked, side, fcur, fup, fdn, lo, hi, z, z0, Winv0, lock, neww):
             for j in range(nc):
                 if neww[j] >= 0.0:
@@ -1261,8 +1496,9 @@ def _active_set(Jfull, dx, w, a, cols, q, qmin, qmax, g, zs, Winv0, vmax_dt, lam
                     updated = True
     if updated and at_minimiser and m > 0:
         _gram(BW, B, Mb)
-        lam_used, singular = _working_solve(Mb, M, L, B, BW, a, diagA, dxt, z, lam, adaptive, lam_min, lam_max, eps,
-                                            bz, y1, y2, t_part, dq)
+        lam_used, singular = _working_solve(
+            Mb, M, L, B, BW, a, diagA, dxt, z, lam, adaptive, lam_min, lam_max, eps, bz, y1, y2, t_part, dq
+        )
         for j in range(nc):
             x[j] = dq[j]
     # a singular M (no damping, more task rows than free joints) has many minimisers: which
@@ -1369,8 +1605,30 @@ def _project_out(N, Winv, v):
 
 
 @njit(cache=True, nogil=True, fastmath={"reassoc", "contract", "nsz"})
-def _lower_levels_kernel(Jfull, ends, dx, w, a, cols, x0, zs, g, Winv0, fup, fdn, lo, hi, lam0, adaptive,
-                         lam_min, lam_max, eps, lam_n, max_sat, want_n):
+def _lower_levels_kernel(
+    Jfull,
+    ends,
+    dx,
+    w,
+    a,
+    cols,
+    x0,
+    zs,
+    g,
+    Winv0,
+    fup,
+    fdn,
+    lo,
+    hi,
+    lam0,
+    adaptive,
+    lam_min,
+    lam_max,
+    eps,
+    lam_n,
+    max_sat,
+    want_n,
+):
     """The levels below the top one, in the null space of the levels above, keeping the
     braking bounds lo ≤ x ≤ hi by saturation (after Flacco, De Luca & Khatib 2012's SNS).
 
@@ -1525,6 +1783,7 @@ def _lower_levels_kernel(Jfull, ends, dx, w, a, cols, x0, zs, g, Winv0, fup, fdn
         r0 = r1
     return x, low_t, low_z, N, sats, lam_used
 
+
 def _spd_solve(M: NDArray[np.float64], rhs: NDArray[np.float64]) -> NDArray[np.float64]:
     """Solve M y = rhs for symmetric positive (semi)definite M by Cholesky; a singular M
     (λ = 0 at a singularity) gets the smallest ridge that makes it factorisable."""
@@ -1544,8 +1803,36 @@ def _spd_solve(M: NDArray[np.float64], rhs: NDArray[np.float64]) -> NDArray[np.f
 
 
 @njit(cache=True, nogil=True)
-def levels_kernel(J, ends, dx, w, a, cols, q, qmin, qmax, g, zs, Winv0, no_vmax, vmax_dt, lam, adaptive, lam_min,
-                   lam_max, eps, lock, brake, margin, zone, warm, vprev_dt, acc_dt2, lam_n, want_n):
+def levels_kernel(
+    J,
+    ends,
+    dx,
+    w,
+    a,
+    cols,
+    q,
+    qmin,
+    qmax,
+    g,
+    zs,
+    Winv0,
+    no_vmax,
+    vmax_dt,
+    lam,
+    adaptive,
+    lam_min,
+    lam_max,
+    eps,
+    lock,
+    brake,
+    margin,
+    zone,
+    warm,
+    vprev_dt,
+    acc_dt2,
+    lam_n,
+    want_n,
+):
     """Two or more priority levels (rows up to ends[0], ends[1], ...; see the module
     docstring): the top level by the active-set kernel (without the criteria, without speed
     limits), the others and the criteria in its null space by saturation, then the speed
@@ -1555,8 +1842,31 @@ def levels_kernel(J, ends, dx, w, a, cols, q, qmin, qmax, g, zs, Winv0, no_vmax,
     n = q.shape[0]
     e0 = ends[0]
     (dq0, tm0, _nm0, _ach0, locked, side, _M, _BW, _B, it0, lam0, _s) = solve_kernel(
-        J[:e0], dx[:e0], w[:e0], a[:e0], cols, q, qmin, qmax, np.zeros(n), 0.0, Winv0, no_vmax.copy(), lam, adaptive,
-        lam_min, lam_max, eps, lock, brake, margin, zone, warm, vprev_dt, acc_dt2)
+        J[:e0],
+        dx[:e0],
+        w[:e0],
+        a[:e0],
+        cols,
+        q,
+        qmin,
+        qmax,
+        np.zeros(n),
+        0.0,
+        Winv0,
+        no_vmax.copy(),
+        lam,
+        adaptive,
+        lam_min,
+        lam_max,
+        eps,
+        lock,
+        brake,
+        margin,
+        zone,
+        warm,
+        vprev_dt,
+        acc_dt2,
+    )
     nc = cols.shape[0]
     _z0, lo, hi, fup, fdn = np.empty(nc), np.empty(nc), np.empty(nc), np.empty(nc), np.empty(nc)
     _bounds(cols, q, qmin, qmax, g, zs, Winv0, brake, margin, zone, vprev_dt, acc_dt2, vmax_dt, _z0, lo, hi, fup, fdn)
@@ -1565,8 +1875,29 @@ def levels_kernel(J, ends, dx, w, a, cols, q, qmin, qmax, g, zs, Winv0, no_vmax,
         lo, hi = np.full_like(lo, -np.inf), np.full_like(hi, np.inf)
     x0 = dq0[cols]
     x, low_t, _low_z, Nc, sats, lam1 = _lower_levels_kernel(
-        J, ends, dx, w, a, cols, x0, zs, g, Winv0, fup, fdn, lo, hi, lam, adaptive, lam_min, lam_max, eps,
-        lam_n, MAX_ITERATIONS, want_n)
+        J,
+        ends,
+        dx,
+        w,
+        a,
+        cols,
+        x0,
+        zs,
+        g,
+        Winv0,
+        fup,
+        fdn,
+        lo,
+        hi,
+        lam,
+        adaptive,
+        lam_min,
+        lam_max,
+        eps,
+        lam_n,
+        MAX_ITERATIONS,
+        want_n,
+    )
     xs, scale = _speed_first(x0, x, vmax_dt)  # the lower levels and the criteria give way first
     if not lock:
         for j in range(xs.shape[0]):

@@ -272,8 +272,14 @@ class MinimumJerk(TargetGenerator):
                 continue
             Tb = min(3.0 * b / abs(v0[i]), 0.5 * T)  # brake: ẋ = v0 (1 − t/T_b)², a cubic
             xs = x0[i] + v0[i] * Tb / 3.0
-            brake = (np.float64(x0[i]), np.float64(v0[i]), np.float64(-v0[i] / Tb), np.float64(v0[i] / (3 * Tb * Tb)),
-                     np.float64(0.0), np.float64(0.0))
+            brake = (
+                np.float64(x0[i]),
+                np.float64(v0[i]),
+                np.float64(-v0[i] / Tb),
+                np.float64(v0[i] / (3 * Tb * Tb)),
+                np.float64(0.0),
+                np.float64(0.0),
+            )
             segments.append([(0.0, Tb, brake), (Tb, T, _quintic(xs, 0.0, 0.0, x1, T - Tb))])
         self._segments = segments
 
@@ -336,8 +342,10 @@ class Approach(MinimumJerk):
 
     def _reset(self) -> None:
         if self.max_acceleration.size not in (1, self.dim):
-            raise ParameterError(f"Approach: max_acceleration has {self.max_acceleration.size} elements; the task "
-                                 f"has {self.dim} components")
+            raise ParameterError(
+                f"Approach: max_acceleration has {self.max_acceleration.size} elements; the task "
+                f"has {self.dim} components"
+            )
         super()._reset()
 
     def time_for(self, start: ArrayLike, goal: ArrayLike) -> float:
@@ -454,8 +462,9 @@ class Schedule(TargetGenerator):
         durations: read the keyframes as (target, duration) pairs.
     """
 
-    def __init__(self, keyframes: Sequence[tuple[Any, Any]], generator: TargetGenerator | None = None,
-                 durations: bool = False):
+    def __init__(
+        self, keyframes: Sequence[tuple[Any, Any]], generator: TargetGenerator | None = None, durations: bool = False
+    ):
         super().__init__()
         frames = list(keyframes)
         if not frames:
@@ -472,8 +481,9 @@ class Schedule(TargetGenerator):
                 tk, target = frame
                 tk = _seconds(tk, f"time of keyframe {k}", "Schedule")
                 if tk < t:
-                    raise ParameterError(f"Schedule: keyframe times must not decrease "
-                                         f"(keyframe {k} at {tk} s after {t} s)")
+                    raise ParameterError(
+                        f"Schedule: keyframe times must not decrease (keyframe {k} at {tk} s after {t} s)"
+                    )
                 t = tk
             times.append(t)
             targets.append(_vec(target, f"Schedule: target of keyframe {k}"))
@@ -490,8 +500,9 @@ class Schedule(TargetGenerator):
 
     def _reset(self) -> None:
         if self.targets.shape[1] != self.dim:
-            raise ParameterError(f"Schedule: keyframe targets have {self.targets.shape[1]} elements; "
-                                 f"the task has {self.dim}")
+            raise ParameterError(
+                f"Schedule: keyframe targets have {self.targets.shape[1]} elements; the task has {self.dim}"
+            )
         self.inner.periodic = self.periodic
         self.inner.reset(self.value, self.velocity)
         self._t = 0.0
@@ -538,8 +549,9 @@ KINDS = {
 }
 
 
-def move_duration(kind: str | TargetGenerator | None, duration: float | None, start: ArrayLike,
-                  goal: ArrayLike) -> float:
+def move_duration(
+    kind: str | TargetGenerator | None, duration: float | None, start: ArrayLike, goal: ArrayLike
+) -> float:
     """How long [s] a generator (a kind with its default parameters, or an instance like
     the one a task uses) takes from ``start`` at rest to ``goal`` when given ``duration``
     (None: its default): 0 for a step, 3τ (95 % of the way) for the attractor, the

@@ -27,29 +27,38 @@ COM = 4
 #: H; the kernels read ``h = H[0]``): participant kinds and tree nodes, whether F has the
 #: reference's rotation, where each variable-length part starts in the int array I (and
 #: its length), and the constant geometry.
-HEADER = np.dtype([
-    ("k2", np.int64), ("n2", np.int64),      # effector: kind (BODY or COM), node
-    ("k1", np.int64), ("n1", np.int64),      # reference: kind, node
-    ("kF", np.int64), ("nF", np.int64),      # expressed-in frame F: kind, node
-    ("same", np.int64),                      # 1: F has the reference's rotation
-    ("o2", np.int64), ("l2", np.int64),      # the effector's path in I: (dof, joint type) pairs
-    ("o1", np.int64), ("l1", np.int64),      # the reference's path
-    ("oF", np.int64), ("lF", np.int64),      # F's path
-    ("orow", np.int64), ("nrow", np.int64),  # the selected position rows
-    ("ocom", np.int64), ("ncom", np.int64),  # COM table: (body, path offset, path length) triplets
-    ("point", np.float64, (3,)),             # effector point, body coordinates [m]
-    ("R1", np.float64, (3, 3)),              # reference rotation offset (attachment)
-    ("p1", np.float64, (3,)),                # reference origin offset [m]
-    ("RF", np.float64, (3, 3)),              # F's rotation offset
-    ("ax2", np.float64, (3,)),               # effector axis (polar, inclination)
-    ("ax1", np.float64, (3,)),               # reference axis (inclination)
-])
+HEADER = np.dtype(
+    [
+        ("k2", np.int64),
+        ("n2", np.int64),  # effector: kind (BODY or COM), node
+        ("k1", np.int64),
+        ("n1", np.int64),  # reference: kind, node
+        ("kF", np.int64),
+        ("nF", np.int64),  # expressed-in frame F: kind, node
+        ("same", np.int64),  # 1: F has the reference's rotation
+        ("o2", np.int64),
+        ("l2", np.int64),  # the effector's path in I: (dof, joint type) pairs
+        ("o1", np.int64),
+        ("l1", np.int64),  # the reference's path
+        ("oF", np.int64),
+        ("lF", np.int64),  # F's path
+        ("orow", np.int64),
+        ("nrow", np.int64),  # the selected position rows
+        ("ocom", np.int64),
+        ("ncom", np.int64),  # COM table: (body, path offset, path length) triplets
+        ("point", np.float64, (3,)),  # effector point, body coordinates [m]
+        ("R1", np.float64, (3, 3)),  # reference rotation offset (attachment)
+        ("p1", np.float64, (3,)),  # reference origin offset [m]
+        ("RF", np.float64, (3, 3)),  # F's rotation offset
+        ("ax2", np.float64, (3,)),  # effector axis (polar, inclination)
+        ("ax1", np.float64, (3,)),  # reference axis (inclination)
+    ]
+)
 
 _NO_P = np.zeros((4, 3))
 _NO_G = np.zeros((6, 1))
 for _a in (_NO_P, _NO_G):
     _a.flags.writeable = False
-
 
 
 # ========================================================================================
@@ -211,8 +220,7 @@ def _core(axes, anchors, Rn, pn, H, I, P1, G1, PF, GF, pe, JTe, doT, doR, S, W):
     # reference columns; with F = 1 the cross term makes them the Jacobian of the point of
     # body 1 at r_2
     if k1 == BODY:
-        _walk(I, h.o1, h.l1, axes, anchors, p2 if same == 1 else p1, -1.0, -1.0, 0.0, 0.0, 0.0, False,
-              WT, WR, doT, doR)
+        _walk(I, h.o1, h.l1, axes, anchors, p2 if same == 1 else p1, -1.0, -1.0, 0.0, 0.0, 0.0, False, WT, WR, doT, doR)
     elif k1 == GENERIC:
         for j in range(n):
             w0, w1, w2 = G1[3, j], G1[4, j], G1[5, j]
@@ -273,8 +281,6 @@ def _rotate_rows(A, W, wrow, J, row):
         a0, a1, a2 = A[0, k], A[1, k], A[2, k]
         for j in range(n):
             J[row + k, j] = a0 * W[wrow, j] + a1 * W[wrow + 1, j] + a2 * W[wrow + 2, j]
-
-
 
 
 # -- the descriptor flavours: one compiled call each -----------------------------------------
@@ -546,7 +552,6 @@ def _kb_euler_in(axes, anchors, Rn, pn, H, I, x, J):
     _f_euler_in(axes, anchors, Rn, pn, H, I, _NO_P, _NO_G, _NO_P, _NO_G, x, J, _S(), _W(J))
 
 
-
 _FLAVOURS = {
     "position": (_k_position, _kb_position, None),
     "euler": (_k_euler, _kb_euler, 3),
@@ -555,7 +560,6 @@ _FLAVOURS = {
     "inclination": (_k_inclination, _kb_inclination, 1),
     "euler_in": (_k_euler_in, _kb_euler_in, 3),
 }
-
 
 
 # -- a plan: many descriptors in one call --------------------------------------------------------
@@ -574,8 +578,8 @@ def _plan(axes, anchors, Rn, pn, com_w, H, I, ioff, wts, woff, code, row, g1, gF
     (SCRATCH_ROWS, 3) and W (WORK_ROWS, n) are scratch. Rows of code ``GIVEN`` are not
     touched."""
     for k in range(H.shape[0]):
-        Hk = H[k:k + 1]
-        Ik = I[ioff[k]:ioff[k + 1]]
+        Hk = H[k : k + 1]
+        Ik = I[ioff[k] : ioff[k + 1]]
         i1 = g1[k] if g1[k] >= 0 else 0
         iF = gF[k] if gF[k] >= 0 else 0
         P1, G1, PF, GF = Pg[i1], Gg[i1], Pg[iF], Gg[iF]
@@ -594,8 +598,24 @@ def _plan(axes, anchors, Rn, pn, com_w, H, I, ioff, wts, woff, code, row, g1, gF
         elif c == 5:
             _f_euler_in(axes, anchors, Rn, pn, Hk, Ik, P1, G1, PF, GF, x[r0:r1], J[r0:r1], S, W)
         elif c == 6:
-            _f_com_position(axes, anchors, Rn, pn, Hk, Ik, wts[woff[k]:woff[k + 1]], P1, G1, PF, GF, com_w,
-                            x[r0:r1], J[r0:r1], S, W)
+            _f_com_position(
+                axes,
+                anchors,
+                Rn,
+                pn,
+                Hk,
+                Ik,
+                wts[woff[k] : woff[k + 1]],
+                P1,
+                G1,
+                PF,
+                GF,
+                com_w,
+                x[r0:r1],
+                J[r0:r1],
+                S,
+                W,
+            )
 
 
 #: error codes of a plan (``_plan_errors``): the standard error of each flavour
@@ -623,8 +643,9 @@ def _plan_errors(code, row, xc, x, e):
 
 
 @njit(cache=True, nogil=True, inline="always")
-def _plan_with_errors(axes, anchors, Rn, pn, com_w, H, I, ioff, wts, woff, code, row, g1, gF, Pg, Gg, x, J, ecode,
-                      xc, e, S, W):
+def _plan_with_errors(
+    axes, anchors, Rn, pn, com_w, H, I, ioff, wts, woff, code, row, g1, gF, Pg, Gg, x, J, ecode, xc, e, S, W
+):
     """:func:`_plan`, then :func:`_plan_errors` toward the commanded targets xc: one call."""
     _plan(axes, anchors, Rn, pn, com_w, H, I, ioff, wts, woff, code, row, g1, gF, Pg, Gg, x, J, S, W)
     _plan_errors(ecode, row, xc, x, e)

@@ -84,8 +84,10 @@ class JointQuadratic:
             raise ParameterError(f"JointQuadratic: joints must be dof indices (integers), got {j.tolist()[:5]}")
         j = j.astype(np.int64)
         if c.shape != j.shape or k.shape != j.shape:
-            raise ParameterError(f"JointQuadratic: joints, centre and stiffness must have one length, got "
-                                 f"{j.size}, {c.size} and {k.size}")
+            raise ParameterError(
+                f"JointQuadratic: joints, centre and stiffness must have one length, got "
+                f"{j.size}, {c.size} and {k.size}"
+            )
         if np.unique(j).size != j.size or (j.size and j.min() < 0):
             raise ParameterError(f"JointQuadratic: joints must be distinct dof indices >= 0, got {j.tolist()}")
         if not (np.all(np.isfinite(c)) and np.all(np.isfinite(k)) and np.all(k >= 0)):

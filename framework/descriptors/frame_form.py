@@ -69,12 +69,14 @@ class FrameForm:
             raise ParameterError(f"FrameForm: bodies must be one or more body indices >= 0, got {b.tolist()[:5]}")
         b = b.astype(np.int64)
         if p.shape != (b.size, 3) or w.shape != b.shape:
-            raise ParameterError(f"FrameForm: points must have shape ({b.size}, 3) and weights ({b.size},), one per "
-                                 f"body; got {p.shape} and {w.shape}")
-        if not (np.all(np.isfinite(p)) and np.all(np.isfinite(w)) and np.all(w >= 0.0)
-                and abs(w.sum() - 1.0) <= 1e-9):
-            raise ParameterError(f"FrameForm: points must be finite and weights finite, >= 0 and summing to 1; got "
-                                 f"weights {w.tolist()}")
+            raise ParameterError(
+                f"FrameForm: points must have shape ({b.size}, 3) and weights ({b.size},), one per "
+                f"body; got {p.shape} and {w.shape}"
+            )
+        if not (np.all(np.isfinite(p)) and np.all(np.isfinite(w)) and np.all(w >= 0.0) and abs(w.sum() - 1.0) <= 1e-9):
+            raise ParameterError(
+                f"FrameForm: points must be finite and weights finite, >= 0 and summing to 1; got weights {w.tolist()}"
+            )
         if self.axes not in FORM_AXES:
             raise ParameterError(f"FrameForm: axes must be one of {', '.join(FORM_AXES)}; got {self.axes!r}")
         if self.axes == "pair" and b.size < 2:
@@ -84,8 +86,9 @@ class FrameForm:
             object.__setattr__(self, name, a)
 
 
-def form_arrays(forms: Sequence[FrameForm], robot: Robot, owners: Sequence[str],
-                slots: Sequence[int] | None = None) -> tuple[list, list]:
+def form_arrays(
+    forms: Sequence[FrameForm], robot: Robot, owners: Sequence[str], slots: Sequence[int] | None = None
+) -> tuple[list, list]:
     """The forms packed for :func:`forms_kernel`: the int arrays [body ranges (g+1,),
     heading flags (g,), nodes (K,), chain ranges (K+1,), chains ((dof, type) pairs), the
     slots of the blocks each form writes (g,), by default 0, 1, ...] and the float arrays
@@ -95,8 +98,9 @@ def form_arrays(forms: Sequence[FrameForm], robot: Robot, owners: Sequence[str],
     nb = len(robot.bodies)
     for form, owner in zip(forms, owners):
         if form.bodies.max() >= nb:
-            raise ConfigurationError(f"{owner}: form names body {int(form.bodies.max())}; robot {robot.name!r} has "
-                                     f"{nb} bodies")
+            raise ConfigurationError(
+                f"{owner}: form names body {int(form.bodies.max())}; robot {robot.name!r} has {nb} bodies"
+            )
         for b in form.bodies.tolist():
             i = robot.tree.body_nodes[b]
             nodes.append(i)
@@ -120,9 +124,11 @@ def form_arrays(forms: Sequence[FrameForm], robot: Robot, owners: Sequence[str],
 def _world_point(Rn, pn, nd, point, i):
     """Body node nd's point i (point[3i:3i+3], body coordinates) in the world [m]."""
     x, y, z = point[3 * i], point[3 * i + 1], point[3 * i + 2]
-    return (pn[nd, 0] + Rn[nd, 0, 0] * x + Rn[nd, 0, 1] * y + Rn[nd, 0, 2] * z,
-            pn[nd, 1] + Rn[nd, 1, 0] * x + Rn[nd, 1, 1] * y + Rn[nd, 1, 2] * z,
-            pn[nd, 2] + Rn[nd, 2, 0] * x + Rn[nd, 2, 1] * y + Rn[nd, 2, 2] * z)
+    return (
+        pn[nd, 0] + Rn[nd, 0, 0] * x + Rn[nd, 0, 1] * y + Rn[nd, 0, 2] * z,
+        pn[nd, 1] + Rn[nd, 1, 0] * x + Rn[nd, 1, 1] * y + Rn[nd, 1, 2] * z,
+        pn[nd, 2] + Rn[nd, 2, 0] * x + Rn[nd, 2, 1] * y + Rn[nd, 2, 2] * z,
+    )
 
 
 @njit(cache=True, nogil=True)
@@ -191,8 +197,22 @@ def form_blocks(arrays: tuple[list, list], kin: Kinematics) -> tuple[NDArray[np.
     (body_off, heading, nodes, chain_off, chain, slots), (points, weights) = arrays
     P = np.empty((1, 4, 3))
     G = np.empty((1, 6, kin.joint_axes.shape[0]))
-    forms_kernel(kin.joint_axes, kin.joint_anchors, kin.node_rotations, kin.node_positions, body_off, heading, nodes,
-                 chain_off, chain, slots, points, weights, P, G)
+    forms_kernel(
+        kin.joint_axes,
+        kin.joint_anchors,
+        kin.node_rotations,
+        kin.node_positions,
+        body_off,
+        heading,
+        nodes,
+        chain_off,
+        chain,
+        slots,
+        points,
+        weights,
+        P,
+        G,
+    )
     return P[0], G[0]
 
 

@@ -73,8 +73,10 @@ def resolve_frame(robot: Robot, spec: Any, *, parameter: str = "reference", owne
         spec = "world"
     if isinstance(spec, Frame):
         if spec.robot is not robot:
-            raise ParameterError(f"{owner}: parameter {parameter!r}: {spec!r} is a frame of robot "
-                                 f"{getattr(spec.robot, 'name', '?')!r}, not of {robot.name!r}")
+            raise ParameterError(
+                f"{owner}: parameter {parameter!r}: {spec!r} is a frame of robot "
+                f"{getattr(spec.robot, 'name', '?')!r}, not of {robot.name!r}"
+            )
         return spec
     if isinstance(spec, str):
         key = (id(robot), spec)
@@ -87,16 +89,20 @@ def resolve_frame(robot: Robot, spec: Any, *, parameter: str = "reference", owne
         params = dict(spec)
         name = params.pop("frame", None)
         if not isinstance(name, str):
-            raise ParameterError(f"{owner}: parameter {parameter!r}: a frame given as a table needs a "
-                                 f"'frame' key naming the frame plugin ({', '.join(frame_plugin_names())}), "
-                                 f"got {spec!r}")
+            raise ParameterError(
+                f"{owner}: parameter {parameter!r}: a frame given as a table needs a "
+                f"'frame' key naming the frame plugin ({', '.join(frame_plugin_names())}), "
+                f"got {spec!r}"
+            )
         cls = _load(name)
         try:
             return cls(robot, **params)
         except TypeError as exc:
             raise ParameterError(f"{owner}: parameter {parameter!r}: frame {name!r}: {exc}") from exc
-    raise ParameterError(f"{owner}: parameter {parameter!r} must name a frame ('world', a body name, "
-                         f"a frame plugin) or be a Frame, got {type(spec).__name__} {spec!r}")
+    raise ParameterError(
+        f"{owner}: parameter {parameter!r} must name a frame ('world', a body name, "
+        f"a frame plugin) or be a Frame, got {type(spec).__name__} {spec!r}"
+    )
 
 
 def _from_name(robot: Robot, name: str, parameter: str, owner: str) -> Frame:
@@ -112,12 +118,15 @@ def _from_name(robot: Robot, name: str, parameter: str, owner: str) -> Frame:
         except TypeError as exc:
             raise ParameterError(
                 f"{owner}: parameter {parameter!r}: frame plugin {name!r} needs parameters ({exc}); "
-                f"give a table such as {{frame = {name!r}, ...}} or a Frame instance") from exc
+                f"give a table such as {{frame = {name!r}, ...}} or a Frame instance"
+            ) from exc
     err = UnknownNameError("frame", name, [], where=f"parameter {parameter!r} of {owner}")
     bodies = suggest(name, robot.tree.body_by_name)
-    err.args = (f"unknown frame {name!r} for parameter {parameter!r} of {owner}: give 'world', a frame "
-                f"plugin ({', '.join(p for p in plugins if p != 'world')}) or a body of robot "
-                f"{robot.name!r}{bodies}",)
+    err.args = (
+        f"unknown frame {name!r} for parameter {parameter!r} of {owner}: give 'world', a frame "
+        f"plugin ({', '.join(p for p in plugins if p != 'world')}) or a body of robot "
+        f"{robot.name!r}{bodies}",
+    )
     raise err
 
 

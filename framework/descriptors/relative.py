@@ -275,13 +275,17 @@ class RelativeKinematics:
         from actionframes.model.robot import Robot
 
         if not isinstance(robot, Robot):
-            raise ParameterError(f"{owner}: robot must be a Robot (actionframes.load_robot), "
-                                 f"got {type(robot).__name__}")
+            raise ParameterError(
+                f"{owner}: robot must be a Robot (actionframes.load_robot), got {type(robot).__name__}"
+            )
         self.robot = robot
         reference = resolve_frame(robot, reference, parameter="reference", owner=owner)
         self.reference = reference
-        self.expressed_in = reference if expressed_in is None else resolve_frame(
-            robot, expressed_in, parameter="expressed_in", owner=owner)
+        self.expressed_in = (
+            reference
+            if expressed_in is None
+            else resolve_frame(robot, expressed_in, parameter="expressed_in", owner=owner)
+        )
         if effector is not None:
             effector = par.body_index(robot, effector, "effector", owner)
         if point is not None:
@@ -310,8 +314,9 @@ class RelativeKinematics:
         if effector is None:
             if com_bodies is None:
                 raise ParameterError(f"{owner}: give an effector body or com_bodies")
-            bodies = [par.body_index(robot, b, "com_bodies", owner)
-                      for b in np.asarray(com_bodies).reshape(-1).tolist()]
+            bodies = [
+                par.body_index(robot, b, "com_bodies", owner) for b in np.asarray(com_bodies).reshape(-1).tolist()
+            ]
             mass = robot.tree.mass[bodies]
             if not mass.sum() > 0.0:
                 raise ParameterError(f"{owner}: the bodies of the centre of mass have no mass")
@@ -386,8 +391,9 @@ class RelativeKinematics:
         if flavour == "euler" and not self._same:
             flavour = "euler_in"
         if flavour == "pose" and not self._same:
-            raise ParameterError(f"{self.owner}: the pose flavour is in the reference's axes; "
-                                 "build it without expressed_in")
+            raise ParameterError(
+                f"{self.owner}: the pose flavour is in the reference's axes; build it without expressed_in"
+            )
         if flavour == "transform":
             return self._transform_evaluator()
         kernel, body_kernel, m = _FLAVOURS[flavour]
@@ -398,11 +404,22 @@ class RelativeKinematics:
             if flavour != "position":
                 raise ParameterError(f"{self.owner}: the centre of mass has no orientation ({flavour!r})")
             if ref is None and ff is None:
+
                 def run_com_body(kin):
                     x = empty(m)
                     J = empty((m, kin.joint_axes.shape[0]))
-                    _kb_com_position(kin.joint_axes, kin.joint_anchors, kin.node_rotations, kin.node_positions, H, I, w,
-                                     kin.body_coms, x, J)
+                    _kb_com_position(
+                        kin.joint_axes,
+                        kin.joint_anchors,
+                        kin.node_rotations,
+                        kin.node_positions,
+                        H,
+                        I,
+                        w,
+                        kin.body_coms,
+                        x,
+                        J,
+                    )
                     return x, J
 
                 return run_com_body
@@ -412,12 +429,27 @@ class RelativeKinematics:
                 P1, G1, PF, GF = _reference_blocks(ref, ff, kin)
                 x = empty(m)
                 J = empty((m, kin.joint_axes.shape[0]))
-                com_kernel(kin.joint_axes, kin.joint_anchors, kin.node_rotations, kin.node_positions, H, I, w, P1, G1,
-                           PF, GF, kin.body_coms, x, J)
+                com_kernel(
+                    kin.joint_axes,
+                    kin.joint_anchors,
+                    kin.node_rotations,
+                    kin.node_positions,
+                    H,
+                    I,
+                    w,
+                    P1,
+                    G1,
+                    PF,
+                    GF,
+                    kin.body_coms,
+                    x,
+                    J,
+                )
                 return x, J
 
             return run_com
         if ref is None and ff is None:
+
             def run(kin):
                 x = empty(m)
                 J = empty((m, kin.joint_axes.shape[0]))
@@ -430,8 +462,9 @@ class RelativeKinematics:
             P1, G1, PF, GF = _reference_blocks(ref, ff, kin)
             x = empty(m)
             J = empty((m, kin.joint_axes.shape[0]))
-            kernel(kin.joint_axes, kin.joint_anchors, kin.node_rotations, kin.node_positions, H, I, P1, G1, PF, GF, x,
-                   J)
+            kernel(
+                kin.joint_axes, kin.joint_anchors, kin.node_rotations, kin.node_positions, H, I, P1, G1, PF, GF, x, J
+            )
             return x, J
 
         return run_generic
@@ -454,8 +487,10 @@ class RelativeKinematics:
                 (not a body, the world or a fixed offset of one): use the methods instead.
         """
         if self._ref_frame is not None or self._f_frame is not None or self.is_com:
-            raise ParameterError(f"{self.owner}: compiled packs need an effector body and a reference and "
-                                 "expressed_in that are bodies or the world (with fixed offsets)")
+            raise ParameterError(
+                f"{self.owner}: compiled packs need an effector body and a reference and "
+                "expressed_in that are bodies or the world (with fixed offsets)"
+            )
         return self._H, self._I
 
     def _transform_evaluator(self):
@@ -464,6 +499,7 @@ class RelativeKinematics:
         H, I, ref, ff = self._H, self._I, self._ref_frame, self._f_frame
         empty = np.empty
         if ref is None and ff is None:
+
             def run(kin):
                 P = empty((4, 3))
                 G = empty((6, kin.joint_axes.shape[0]))
@@ -476,8 +512,9 @@ class RelativeKinematics:
             P1, G1, PF, GF = _reference_blocks(ref, ff, kin)
             P = empty((4, 3))
             G = empty((6, kin.joint_axes.shape[0]))
-            _k_transform(kin.joint_axes, kin.joint_anchors, kin.node_rotations, kin.node_positions, H, I, P1, G1, PF,
-                         GF, P, G)
+            _k_transform(
+                kin.joint_axes, kin.joint_anchors, kin.node_rotations, kin.node_positions, H, I, P1, G1, PF, GF, P, G
+            )
             return P, G
 
         return run_generic
@@ -490,8 +527,10 @@ class RelativeKinematics:
         if not isinstance(kin, Kinematics):
             raise ParameterError(f"{self.owner}: expected a Kinematics (robot.kinematics(q)), got {type(kin).__name__}")
         if kin.robot is not self.robot:
-            raise ParameterError(f"{self.owner}: the Kinematics is of robot {kin.robot.name!r}, not of the robot "
-                                 f"{self.robot.name!r} this was made for")
+            raise ParameterError(
+                f"{self.owner}: the Kinematics is of robot {kin.robot.name!r}, not of the robot "
+                f"{self.robot.name!r} this was made for"
+            )
 
     def _evaluate(self, flavour: str, kin: Kinematics) -> Evaluation:
         self._check_kinematics(kin)
@@ -554,7 +593,8 @@ def _rows(rows: object, owner: str) -> tuple[int, ...]:
     """The position components to keep: distinct integers 0, 1, 2 (x, y, z)."""
     items: list[object] = list(rows) if isinstance(rows, (tuple, list)) else []
     valid = bool(items) and all(
-        isinstance(r, (int, np.integer)) and not isinstance(r, (bool, np.bool_)) and r in (0, 1, 2) for r in items)
+        isinstance(r, (int, np.integer)) and not isinstance(r, (bool, np.bool_)) and r in (0, 1, 2) for r in items
+    )
     if not valid or len({int(r) for r in items}) != len(items):  # type: ignore[call-overload]
         raise ParameterError(f"{owner}: rows must be distinct components 0, 1, 2 (x, y, z), as a tuple, got {rows!r}")
     return tuple(int(r) for r in items)  # type: ignore[call-overload]
@@ -606,5 +646,3 @@ __all__ = [
     "position_kernel",
     "transform_kernel",
 ]
-
-

@@ -46,8 +46,9 @@ class Task(ABC):
     def __init__(self, robot: Robot, *, target: ArrayLike | None = None, weight: ArrayLike = 1.0):
         self.robot = robot
         if not getattr(self, "dim", 0) or int(self.dim) < 1:
-            raise ParameterError(f"{type(self).__name__}: dim must be a positive integer, "
-                                 f"got {getattr(self, 'dim', None)!r}")
+            raise ParameterError(
+                f"{type(self).__name__}: dim must be a positive integer, got {getattr(self, 'dim', None)!r}"
+            )
         self.dim = int(self.dim)
         if not self.component_names:
             self.component_names = tuple(str(i) for i in range(self.dim))

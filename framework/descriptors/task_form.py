@@ -94,14 +94,15 @@ def checked_form(form: object, name: str, task: object, dof: int, nbodies: int) 
 
 
 @njit(cache=True, nogil=True)
-def task_forms_kernel(code, ints, off, row0, parent, jtype, dof, body_node, mass, inertia_local, axes, anchors, Rn,
-                      com_w, q, qd, x, J, W):
+def task_forms_kernel(
+    code, ints, off, row0, parent, jtype, dof, body_node, mass, inertia_local, axes, anchors, Rn, com_w, q, qd, x, J, W
+):
     """Form k (``code[k]``, its ints ``ints[off[k]:off[k+1]]``, see :meth:`TaskForm.ints`)
     into x and J from row ``row0[k]``; W (3, n) is scratch; com_w (bodies, 3) the bodies'
     world COMs (needed by the momenta)."""
     n = q.shape[0]
     for k in range(code.shape[0]):
-        f = ints[off[k]:off[k + 1]]
+        f = ints[off[k] : off[k + 1]]
         r0 = row0[k]
         c = code[k]
         if c == JOINT:
@@ -112,7 +113,7 @@ def task_forms_kernel(code, ints, off, row0, parent, jtype, dof, body_node, mass
                 J[r0 + i, d] = 1.0
             continue
         nr = f[0]
-        rows, bodies = f[1:1 + nr], f[1 + nr:]
+        rows, bodies = f[1 : 1 + nr], f[1 + nr :]
         W[:] = 0.0
         if c == LINEAR_MOMENTUM:
             K.com_jacobian(parent, jtype, dof, axes, anchors, body_node, mass, com_w, bodies, W)
@@ -135,8 +136,9 @@ def task_forms_kernel(code, ints, off, row0, parent, jtype, dof, body_node, mass
                                 v += Rb[r, a] * Ib[a, e] * Rb[t, e]
                         inertia_w[b, r, t] = v
             cm = K.mass_center(mass, com_w, bodies)
-            K.angular_momentum_jacobian(parent, jtype, dof, axes, anchors, body_node, mass, com_w, inertia_w, bodies,
-                                        cm, W)
+            K.angular_momentum_jacobian(
+                parent, jtype, dof, axes, anchors, body_node, mass, com_w, inertia_w, bodies, cm, W
+            )
         for i in range(nr):
             s = 0.0
             for j in range(n):
@@ -146,8 +148,7 @@ def task_forms_kernel(code, ints, off, row0, parent, jtype, dof, body_node, mass
 
 
 @njit(cache=True, nogil=True)
-def distance_forms_kernel(parent, jtype, dof, body_node, axes, anchors, Rn, pn, pairs, ints, ioff, floats, foff, x,
-                          J):
+def distance_forms_kernel(parent, jtype, dof, body_node, axes, anchors, Rn, pn, pairs, ints, ioff, floats, foff, x, J):
     """Distance form k (its pair's bodies ``pairs[k]`` (a, b), its geometry
     ``ints[ioff[k]:ioff[k + 1]]``, ``floats[foff[k]:foff[k + 1]]``) into x[k] and J[k]
     (k, n): as :class:`~actionframes.plugins.tasks.distance.DistanceTask` computes them."""
@@ -157,16 +158,34 @@ def distance_forms_kernel(parent, jtype, dof, body_node, axes, anchors, Rn, pn, 
     nodes, at, Jp = np.empty(2, dtype=np.int64), np.empty((2, 3)), np.empty((2, 3, n))
     for k in range(pairs.shape[0]):
         # the potential's distances with no pair costing (d_B = -inf), none culled (cutoff inf)
-        potential_points_kernel(Rn, pn, ints[ioff[k]:ioff[k + 1]], floats[foff[k]:foff[k + 1]], dist, xa, xb, nrm,
-                                -np.inf, 1.0, 0.0, points, bodies, forces, np.inf)
+        potential_points_kernel(
+            Rn,
+            pn,
+            ints[ioff[k] : ioff[k + 1]],
+            floats[foff[k] : foff[k + 1]],
+            dist,
+            xa,
+            xb,
+            nrm,
+            -np.inf,
+            1.0,
+            0.0,
+            points,
+            bodies,
+            forces,
+            np.inf,
+        )
         nodes[0], nodes[1] = body_node[pairs[k, 0]], body_node[pairs[k, 1]]
         at[0], at[1] = xa[0], xb[0]
         Jp[:] = 0.0
         K.points_jacobians(parent, jtype, dof, axes, anchors, nodes, at, Jp)
         x[k] = dist[0]
         for j in range(n):
-            J[k, j] = (nrm[0, 0] * (Jp[1, 0, j] - Jp[0, 0, j]) + nrm[0, 1] * (Jp[1, 1, j] - Jp[0, 1, j])
-                       + nrm[0, 2] * (Jp[1, 2, j] - Jp[0, 2, j]))
+            J[k, j] = (
+                nrm[0, 0] * (Jp[1, 0, j] - Jp[0, 0, j])
+                + nrm[0, 1] * (Jp[1, 1, j] - Jp[0, 1, j])
+                + nrm[0, 2] * (Jp[1, 2, j] - Jp[0, 2, j])
+            )
 
 
 __all__ = ["TaskForm", "FORM_CODES", "checked_form", "task_forms_kernel", "distance_forms_kernel"]

@@ -149,8 +149,9 @@ def body_coms(body_node, R, p, com_local, com_w):
     for b in range(body_node.shape[0]):
         i = body_node[b]
         for r in range(3):
-            com_w[b, r] = (p[i, r] + R[i, r, 0] * com_local[b, 0] + R[i, r, 1] * com_local[b, 1]
-                           + R[i, r, 2] * com_local[b, 2])
+            com_w[b, r] = (
+                p[i, r] + R[i, r, 0] * com_local[b, 0] + R[i, r, 1] * com_local[b, 1] + R[i, r, 2] * com_local[b, 2]
+            )
 
 
 @njit(cache=True, nogil=True)
@@ -207,12 +208,24 @@ def angular_momentum_jacobian(parent, jtype, dof, axes_w, anchors_w, body_node, 
                     v0 = a1 * d2 - a2 * d1
                     v1 = a2 * d0 - a0 * d2
                     v2 = a0 * d1 - a1 * d0
-                    out[0, j] += (m * (r1 * v2 - r2 * v1) + inertia_w[b, 0, 0] * a0 + inertia_w[b, 0, 1] * a1
-                                    + inertia_w[b, 0, 2] * a2)
-                    out[1, j] += (m * (r2 * v0 - r0 * v2) + inertia_w[b, 1, 0] * a0 + inertia_w[b, 1, 1] * a1
-                                    + inertia_w[b, 1, 2] * a2)
-                    out[2, j] += (m * (r0 * v1 - r1 * v0) + inertia_w[b, 2, 0] * a0 + inertia_w[b, 2, 1] * a1
-                                    + inertia_w[b, 2, 2] * a2)
+                    out[0, j] += (
+                        m * (r1 * v2 - r2 * v1)
+                        + inertia_w[b, 0, 0] * a0
+                        + inertia_w[b, 0, 1] * a1
+                        + inertia_w[b, 0, 2] * a2
+                    )
+                    out[1, j] += (
+                        m * (r2 * v0 - r0 * v2)
+                        + inertia_w[b, 1, 0] * a0
+                        + inertia_w[b, 1, 1] * a1
+                        + inertia_w[b, 1, 2] * a2
+                    )
+                    out[2, j] += (
+                        m * (r0 * v1 - r1 * v0)
+                        + inertia_w[b, 2, 0] * a0
+                        + inertia_w[b, 2, 1] * a1
+                        + inertia_w[b, 2, 2] * a2
+                    )
                 else:
                     out[0, j] += m * (r1 * a2 - r2 * a1)
                     out[1, j] += m * (r2 * a0 - r0 * a2)
@@ -251,10 +264,22 @@ def forward_packed(tree, offsets, q, R, p, axes_w, anchors_w, body):
     axes are their own. Fewer arguments: each costs on every call."""
     nn = R.shape[0]
     nr = (tree.shape[0] - 3 * nn) // 2
-    parent, jtype, dof = tree[:nn], tree[nn:2 * nn], tree[2 * nn:3 * nn]
-    rot_dof, rot_node = tree[3 * nn:3 * nn + nr], tree[3 * nn + nr:]
+    parent, jtype, dof = tree[:nn], tree[nn : 2 * nn], tree[2 * nn : 3 * nn]
+    rot_dof, rot_node = tree[3 * nn : 3 * nn + nr], tree[3 * nn + nr :]
     if not body:
         rot_dof, rot_node = rot_dof[:0], rot_node[:0]
-    forward(parent, jtype, dof, offsets[:9 * nn].reshape((nn, 3, 3)), offsets[9 * nn:12 * nn].reshape((nn, 3)),
-            offsets[12 * nn:].reshape((nn, 3)), q, R, p, axes_w, anchors_w, rot_dof, rot_node)
-
+    forward(
+        parent,
+        jtype,
+        dof,
+        offsets[: 9 * nn].reshape((nn, 3, 3)),
+        offsets[9 * nn : 12 * nn].reshape((nn, 3)),
+        offsets[12 * nn :].reshape((nn, 3)),
+        q,
+        R,
+        p,
+        axes_w,
+        anchors_w,
+        rot_dof,
+        rot_node,
+    )

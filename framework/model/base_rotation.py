@@ -40,18 +40,34 @@ def _exp(w0, w1, w2):
     else:
         th = math.sqrt(th2)
         s, c = math.sin(th) / th, (1.0 - math.cos(th)) / th2
-    return (1.0 - c * (w1 * w1 + w2 * w2), -s * w2 + c * w0 * w1, s * w1 + c * w0 * w2,
-            s * w2 + c * w0 * w1, 1.0 - c * (w0 * w0 + w2 * w2), -s * w0 + c * w1 * w2,
-            -s * w1 + c * w0 * w2, s * w0 + c * w1 * w2, 1.0 - c * (w0 * w0 + w1 * w1))
+    return (
+        1.0 - c * (w1 * w1 + w2 * w2),
+        -s * w2 + c * w0 * w1,
+        s * w1 + c * w0 * w2,
+        s * w2 + c * w0 * w1,
+        1.0 - c * (w0 * w0 + w2 * w2),
+        -s * w0 + c * w1 * w2,
+        -s * w1 + c * w0 * w2,
+        s * w0 + c * w1 * w2,
+        1.0 - c * (w0 * w0 + w1 * w1),
+    )
 
 
 @njit(cache=True, nogil=True)
 def _xyz(a, b, c):
     """Rx(a)·Ry(b)·Rz(c) row by row (9,)."""
     ca, sa, cb, sb, cc, sc = math.cos(a), math.sin(a), math.cos(b), math.sin(b), math.cos(c), math.sin(c)
-    return (cb * cc, -cb * sc, sb,
-            sa * sb * cc + ca * sc, -sa * sb * sc + ca * cc, -sa * cb,
-            -ca * sb * cc + sa * sc, ca * sb * sc + sa * cc, ca * cb)
+    return (
+        cb * cc,
+        -cb * sc,
+        sb,
+        sa * sb * cc + ca * sc,
+        -sa * sb * sc + ca * cc,
+        -sa * cb,
+        -ca * sb * cc + sa * sc,
+        ca * sb * sc + sa * cc,
+        ca * cb,
+    )
 
 
 @njit(cache=True, nogil=True)
@@ -102,7 +118,7 @@ def integrate_rotations(q, dq, rot_dof, out):
         for r in range(3):
             for c in range(3):
                 R[r, c] = X[3 * r] * E[c] + X[3 * r + 1] * E[3 + c] + X[3 * r + 2] * E[6 + c]
-        _read_back(R, q[d], q[d + 1], q[d + 2], out[d:d + 3])
+        _read_back(R, q[d], q[d + 1], q[d + 2], out[d : d + 3])
 
 
 def exp_rotation(w: ArrayLike) -> NDArray[np.float64]:

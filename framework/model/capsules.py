@@ -54,8 +54,18 @@ def merge_capsules(collisions: Sequence[Collision]) -> tuple[Collision, ...]:
             continue
         caps = []
         for side in (1.0, -1.0):
-            cap = next((j for j, s in enumerate(items) if j not in used and j != i and isinstance(s.shape, Sphere)
-                        and j not in caps and _is_cap(s, cylinder, side)), None)
+            cap = next(
+                (
+                    j
+                    for j, s in enumerate(items)
+                    if j not in used
+                    and j != i
+                    and isinstance(s.shape, Sphere)
+                    and j not in caps
+                    and _is_cap(s, cylinder, side)
+                ),
+                None,
+            )
             caps.append(cap)
         if None in caps:
             continue

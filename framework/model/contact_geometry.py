@@ -20,8 +20,9 @@ def _unit_circle(n: int) -> NDArray[np.float64]:
     return np.stack([np.cos(a), np.sin(a), np.zeros(n)], axis=1)
 
 
-def floor_candidates(collision: Collision, R_body: ArrayLike, p_body: ArrayLike,
-                     down: ArrayLike = (0.0, 0.0, -1.0)) -> NDArray[np.float64]:
+def floor_candidates(
+    collision: Collision, R_body: ArrayLike, p_body: ArrayLike, down: ArrayLike = (0.0, 0.0, -1.0)
+) -> NDArray[np.float64]:
     """World points of a body's collision shape among which its lowest point lies, (k, 3) [m].
 
     Args:

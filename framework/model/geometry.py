@@ -102,8 +102,9 @@ class Mesh:
             raise ParameterError(f"Mesh: filename must be a non-empty string, got {self.filename!r}")
         scale = _triple("Mesh", f"scale of {self.filename!r}", self.scale)
         if 0.0 in scale:
-            raise ParameterError(f"Mesh: scale of {self.filename!r} must be nonzero per axis (negative mirrors), "
-                                 f"got {self.scale!r}")
+            raise ParameterError(
+                f"Mesh: scale of {self.filename!r} must be nonzero per axis (negative mirrors), got {self.scale!r}"
+            )
         object.__setattr__(self, "scale", scale)
 
 
@@ -123,8 +124,10 @@ class ConvexMesh:
         except (TypeError, ValueError):
             v = np.zeros((0, 0))
         if v.ndim != 2 or v.shape[1] != 3 or v.shape[0] == 0 or not np.isfinite(v).all():
-            raise ParameterError(f"ConvexMesh{f' of {self.source!r}' if self.source else ''}: vertices must be "
-                                 f"(k, 3) finite numbers, k ≥ 1, got shape {v.shape}")
+            raise ParameterError(
+                f"ConvexMesh{f' of {self.source!r}' if self.source else ''}: vertices must be "
+                f"(k, 3) finite numbers, k ≥ 1, got shape {v.shape}"
+            )
         object.__setattr__(self, "vertices", v)
 
 
@@ -147,16 +150,22 @@ class Collision:
 
     def __post_init__(self) -> None:
         if not isinstance(self.shape, (Box, Sphere, Cylinder, Capsule, Mesh, ConvexMesh)):
-            raise ParameterError(f"Collision: shape must be a Box, Sphere, Cylinder, Capsule, Mesh or ConvexMesh, "
-                                 f"got {self.shape!r}")
+            raise ParameterError(
+                f"Collision: shape must be a Box, Sphere, Cylinder, Capsule, Mesh or ConvexMesh, got {self.shape!r}"
+            )
         try:
             R = np.asarray(self.R, dtype=float)
             p = np.asarray(self.p, dtype=float)
         except (TypeError, ValueError):
-            raise ParameterError(f"Collision: R must be a (3, 3) rotation and p 3 numbers [m], got {self.R!r}, "
-                                 f"{self.p!r}") from None
-        if R.shape != (3, 3) or not np.isfinite(R).all() or not np.allclose(R @ R.T, np.eye(3), atol=1e-6) \
-                or np.linalg.det(R) < 0:
+            raise ParameterError(
+                f"Collision: R must be a (3, 3) rotation and p 3 numbers [m], got {self.R!r}, {self.p!r}"
+            ) from None
+        if (
+            R.shape != (3, 3)
+            or not np.isfinite(R).all()
+            or not np.allclose(R @ R.T, np.eye(3), atol=1e-6)
+            or np.linalg.det(R) < 0
+        ):
             raise ParameterError(f"Collision: R must be a (3, 3) rotation matrix, got {R.tolist()}")
         if p.shape != (3,) or not np.isfinite(p).all():
             raise ParameterError(f"Collision: p must be 3 finite numbers [m], got {p.tolist()}")

@@ -81,19 +81,32 @@ class Kinematics:
         ParameterError: a point that is not 3 finite numbers.
     """
 
-    __slots__ = ("robot", "q", "qd", "base_velocity", "node_rotations", "node_positions", "joint_axes", "joint_anchors",
-                 "_com_w", "_inertia_w", "_com")
+    __slots__ = (
+        "robot",
+        "q",
+        "qd",
+        "base_velocity",
+        "node_rotations",
+        "node_positions",
+        "joint_axes",
+        "joint_anchors",
+        "_com_w",
+        "_inertia_w",
+        "_com",
+    )
 
-    def __init__(self, robot: KinematicRobot, q: ArrayLike, qd: ArrayLike | None = None, *,
-                 base_velocity: str = "coordinates"):
+    def __init__(
+        self, robot: KinematicRobot, q: ArrayLike, qd: ArrayLike | None = None, *, base_velocity: str = "coordinates"
+    ):
         if base_velocity not in ("coordinates", "body"):
             raise ParameterError(f"Kinematics: base_velocity must be 'coordinates' or 'body', got {base_velocity!r}")
         qd_ = None if qd is None else robot.check_q(qd, "qd")
         self._compute(robot, robot.check_q(q), qd_, base_velocity)  # copies, so freezing them leaves the caller's alone
 
     @classmethod
-    def of_checked(cls, robot: KinematicRobot, q: NDArray[np.float64], qd: NDArray[np.float64] | None,
-                    base_velocity: str) -> Kinematics:
+    def of_checked(
+        cls, robot: KinematicRobot, q: NDArray[np.float64], qd: NDArray[np.float64] | None, base_velocity: str
+    ) -> Kinematics:
         """The Kinematics of a q (and q̇) the caller has checked already (the controller's
         own state, each tick): the same as the constructor without its checks; q and q̇
         are copied."""
@@ -102,8 +115,14 @@ class Kinematics:
         return kin
 
     @classmethod
-    def of_forward_pass(cls, robot: KinematicRobot, q: NDArray[np.float64], qd: NDArray[np.float64],
-                         base_velocity: str, block: NDArray[np.float64]) -> Kinematics:
+    def of_forward_pass(
+        cls,
+        robot: KinematicRobot,
+        q: NDArray[np.float64],
+        qd: NDArray[np.float64],
+        base_velocity: str,
+        block: NDArray[np.float64],
+    ) -> Kinematics:
         """The Kinematics of a forward pass made already (the compiled tick's, of the q after
         it): ``block`` (nodes·12 + dof·6,) holds the node rotations and positions, joint axes
         and anchors in that order, and becomes its arrays as views, as q and q̇ do (not
@@ -112,8 +131,14 @@ class Kinematics:
         kin._compute(robot, q, qd, base_velocity, block)
         return kin
 
-    def _compute(self, robot: KinematicRobot, q: NDArray[np.float64], qd: NDArray[np.float64] | None,
-                 base_velocity: str, block: NDArray[np.float64] | None = None) -> None:
+    def _compute(
+        self,
+        robot: KinematicRobot,
+        q: NDArray[np.float64],
+        qd: NDArray[np.float64] | None,
+        base_velocity: str,
+        block: NDArray[np.float64] | None = None,
+    ) -> None:
         """The forward pass at q, or its results in ``block`` (see :meth:`of_forward_pass`)."""
         if block is not None:
             assert qd is not None
@@ -135,8 +160,15 @@ class Kinematics:
         self.joint_axes = np.empty((n, 3))
         self.joint_anchors = np.empty((n, 3))
         # with "body", a floating body's own axes; its anchors are its origin already
-        K.forward_packed(*robot.tree.forward, self.q, self.node_rotations, self.node_positions, self.joint_axes,
-                         self.joint_anchors, base_velocity == "body")
+        K.forward_packed(
+            *robot.tree.forward,
+            self.q,
+            self.node_rotations,
+            self.node_positions,
+            self.joint_axes,
+            self.joint_anchors,
+            base_velocity == "body",
+        )
         for a in (self.node_rotations, self.node_positions, self.joint_axes, self.joint_anchors):
             a.setflags(write=False)  # (half the time of flags.writeable)
         self.base_velocity = base_velocity
@@ -146,16 +178,22 @@ class Kinematics:
         self._inertia_w: NDArray[np.float64] | None = None
         self._com: NDArray[np.float64] | None = None
 
-    def _views(self, robot: KinematicRobot, q: NDArray[np.float64], qd: NDArray[np.float64], base_velocity: str,
-               block: NDArray[np.float64]) -> None:
+    def _views(
+        self,
+        robot: KinematicRobot,
+        q: NDArray[np.float64],
+        qd: NDArray[np.float64],
+        base_velocity: str,
+        block: NDArray[np.float64],
+    ) -> None:
         """:meth:`of_forward_pass`'s arrays: the least a tick's Python tasks pay for."""
         n = q.shape[0]
         nn = (block.shape[0] - 6 * n) // 12
         self.robot, self.q, self.qd, self.base_velocity = robot, q, qd, base_velocity
-        self.node_rotations = block[:9 * nn].reshape((nn, 3, 3))
-        self.node_positions = block[9 * nn:12 * nn].reshape((nn, 3))
-        self.joint_axes = block[12 * nn:12 * nn + 3 * n].reshape((n, 3))
-        self.joint_anchors = block[12 * nn + 3 * n:12 * nn + 6 * n].reshape((n, 3))
+        self.node_rotations = block[: 9 * nn].reshape((nn, 3, 3))
+        self.node_positions = block[9 * nn : 12 * nn].reshape((nn, 3))
+        self.joint_axes = block[12 * nn : 12 * nn + 3 * n].reshape((n, 3))
+        self.joint_anchors = block[12 * nn + 3 * n : 12 * nn + 6 * n].reshape((n, 3))
         self._com_w = self._inertia_w = self._com = None
 
     # -- poses ---------------------------------------------------------------------------
@@ -173,8 +211,12 @@ class Kinematics:
     def _point(self, point: ArrayLike, param: str, method: str) -> NDArray[np.float64]:
         if point is _ORIGIN:
             return _ORIGIN
-        if type(point) is np.ndarray and point.shape == (3,) and point.dtype == np.float64 \
-                and math.isfinite(point[0] + point[1] + point[2]):  # the inner loops' case, in 0.4 µs
+        if (
+            type(point) is np.ndarray
+            and point.shape == (3,)
+            and point.dtype == np.float64
+            and math.isfinite(point[0] + point[1] + point[2])
+        ):  # the inner loops' case, in 0.4 µs
             return point
         return vector(point, 3, param, f"Kinematics.{method}")
 
@@ -207,8 +249,9 @@ class Kinematics:
         i = self._node(body)
         t = self.robot.tree
         if point is _ORIGIN:  # one compiled call (a plugin's task in Python calls it each tick)
-            return _origin_jacobian(t.parent, t.joint_type, t.node_dof, self.joint_axes, self.joint_anchors,
-                                    self.node_positions, i, rows)
+            return _origin_jacobian(
+                t.parent, t.joint_type, t.node_dof, self.joint_axes, self.joint_anchors, self.node_positions, i, rows
+            )
         r = self.node_positions[i] + self.node_rotations[i] @ self._point(point, "point", "jacobian")
         out = np.zeros((6, self.q.shape[0]))
         K.point_jacobian(t.parent, t.joint_type, t.node_dof, self.joint_axes, self.joint_anchors, i, r, out)
@@ -219,8 +262,16 @@ class Kinematics:
         out = np.zeros((6, self.robot.dof))
         r_ = self.robot
         t = r_.tree
-        K.point_jacobian(t.parent, t.joint_type, t.node_dof, self.joint_axes, self.joint_anchors, self._node(body),
-                         self._point(point_w, "point_w", "jacobian_world_point"), out)
+        K.point_jacobian(
+            t.parent,
+            t.joint_type,
+            t.node_dof,
+            self.joint_axes,
+            self.joint_anchors,
+            self._node(body),
+            self._point(point_w, "point_w", "jacobian_world_point"),
+            out,
+        )
         return out
 
     def body_jacobians(self) -> NDArray[np.float64]:
@@ -228,8 +279,16 @@ class Kinematics:
         r_ = self.robot
         t = r_.tree
         out = np.zeros((len(r_.bodies), 6, r_.dof))
-        K.body_jacobians(t.parent, t.joint_type, t.node_dof, self.joint_axes, self.joint_anchors, t.body_node,
-                         self.node_positions, out)
+        K.body_jacobians(
+            t.parent,
+            t.joint_type,
+            t.node_dof,
+            self.joint_axes,
+            self.joint_anchors,
+            t.body_node,
+            self.node_positions,
+            out,
+        )
         return out
 
     def translational_jacobian(self, body: str | int, point: ArrayLike = _ORIGIN) -> NDArray[np.float64]:
@@ -254,27 +313,33 @@ class Kinematics:
             idx = np.asarray(bodies)
             pts = np.ascontiguousarray(points_w, dtype=float)
         except (TypeError, ValueError) as exc:
-            raise ParameterError(f"Kinematics.points_jacobians: bodies must be body indices and points_w (k, 3) "
-                                 f"numbers: {exc}") from None
+            raise ParameterError(
+                f"Kinematics.points_jacobians: bodies must be body indices and points_w (k, 3) numbers: {exc}"
+            ) from None
         if pts.ndim == 1 and pts.size == 3:
             pts = pts.reshape(1, 3)
         idx = idx.reshape(-1) if idx.ndim == 0 else idx
         if idx.size == 0:
             idx = idx.astype(np.int64)  # np.asarray([]) is float
         if idx.ndim != 1 or (idx.size and idx.dtype.kind not in "iu"):
-            raise ParameterError("Kinematics.points_jacobians: bodies must be a sequence of body indices, "
-                                 f"got {bodies!r}")
+            raise ParameterError(
+                f"Kinematics.points_jacobians: bodies must be a sequence of body indices, got {bodies!r}"
+            )
         if pts.ndim != 2 or pts.shape[1] != 3 or pts.shape[0] != idx.size:
-            raise ParameterError(f"Kinematics.points_jacobians: points_w must have shape ({idx.size}, 3), one point "
-                                 f"per body, got {pts.shape}")
+            raise ParameterError(
+                f"Kinematics.points_jacobians: points_w must have shape ({idx.size}, 3), one point "
+                f"per body, got {pts.shape}"
+            )
         n = len(r_.bodies)
         try:
             if idx.size and idx.min() < 0:  # numpy would count it from the end
                 raise IndexError
             nodes = t.body_node[idx]  # IndexError above the range
         except IndexError:
-            raise ParameterError(f"Kinematics.points_jacobians: body indices must lie in [0, {n}) "
-                                 f"of robot {r_.name!r}, got {idx.min()} .. {idx.max()}") from None
+            raise ParameterError(
+                f"Kinematics.points_jacobians: body indices must lie in [0, {n}) "
+                f"of robot {r_.name!r}, got {idx.min()} .. {idx.max()}"
+            ) from None
         if not math.isfinite(pts.sum()) and not np.isfinite(pts).all():  # the sum: 3x faster when all is well
             raise ParameterError("Kinematics.points_jacobians: points_w must be finite")
         out = np.zeros((pts.shape[0], 3, r_.dof))
@@ -286,8 +351,10 @@ class Kinematics:
         if bodies is None:
             return self.robot.tree.robot_bodies
         if isinstance(bodies, (str, bytes, int, np.integer)) or not isinstance(bodies, (Sequence, np.ndarray)):
-            raise ParameterError(f"Kinematics: bodies must be a list of body names or indices (or None for the "
-                                 f"whole robot), got {bodies!r}")
+            raise ParameterError(
+                f"Kinematics: bodies must be a list of body names or indices (or None for the "
+                f"whole robot), got {bodies!r}"
+            )
         return np.array([self.robot.body_index(b) for b in bodies], dtype=np.int64)
 
     @property
@@ -308,8 +375,9 @@ class Kinematics:
             return self._com
         idx = self._bodies(bodies)
         if self.robot.tree.mass[idx].sum() <= 0:
-            raise ParameterError(f"the bodies {[self.robot.bodies[i].name for i in idx][:6]} have no mass: "
-                                 "no centre of mass")
+            raise ParameterError(
+                f"the bodies {[self.robot.bodies[i].name for i in idx][:6]} have no mass: no centre of mass"
+            )
         c = K.mass_center(self.robot.tree.mass, self.body_coms, idx)
         if bodies is None:
             c.flags.writeable = False
@@ -322,8 +390,18 @@ class Kinematics:
         r_ = self.robot
         t = r_.tree
         out = np.zeros((3, r_.dof))
-        K.com_jacobian(t.parent, t.joint_type, t.node_dof, self.joint_axes, self.joint_anchors, t.body_node, t.mass,
-                       self.body_coms, idx, out)
+        K.com_jacobian(
+            t.parent,
+            t.joint_type,
+            t.node_dof,
+            self.joint_axes,
+            self.joint_anchors,
+            t.body_node,
+            t.mass,
+            self.body_coms,
+            idx,
+            out,
+        )
         out /= t.mass[idx].sum()
         return out
 
@@ -351,8 +429,20 @@ class Kinematics:
         t = r_.tree
         out = np.zeros((3, r_.dof))
         c = self.com(bodies)
-        K.angular_momentum_jacobian(t.parent, t.joint_type, t.node_dof, self.joint_axes, self.joint_anchors,
-                                    t.body_node, t.mass, self.body_coms, self.body_inertias, idx, c, out)
+        K.angular_momentum_jacobian(
+            t.parent,
+            t.joint_type,
+            t.node_dof,
+            self.joint_axes,
+            self.joint_anchors,
+            t.body_node,
+            t.mass,
+            self.body_coms,
+            self.body_inertias,
+            idx,
+            c,
+            out,
+        )
         return out
 
     def linear_momentum(self) -> NDArray[np.float64]:

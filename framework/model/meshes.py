@@ -45,7 +45,7 @@ def collada_frame(filename: str | Path) -> tuple[NDArray[np.float64], float]:
         root = ET.parse(filename).getroot()
     except (ET.ParseError, OSError) as exc:
         raise URDFError(f"{filename}: cannot read the COLLADA file ({exc})") from exc
-    ns = root.tag[:root.tag.index("}") + 1] if root.tag.startswith("{") else ""
+    ns = root.tag[: root.tag.index("}") + 1] if root.tag.startswith("{") else ""
     asset = root.find(f"{ns}asset")
     up_el = None if asset is None else asset.find(f"{ns}up_axis")
     unit_el = None if asset is None else asset.find(f"{ns}unit")
@@ -127,8 +127,12 @@ def body_hull(robot: object, body: str, mesh: Mesh) -> ConvexMesh:
     from actionframes.model.packages import resolve_uri
 
     what = f"collision mesh of body {body!r}"
-    path = resolve_uri(str(mesh.filename), urdf_path=getattr(robot, "urdf_path", None),
-                       package_dirs=getattr(robot, "package_dirs", ()) or (), what=what)
+    path = resolve_uri(
+        str(mesh.filename),
+        urdf_path=getattr(robot, "urdf_path", None),
+        package_dirs=getattr(robot, "package_dirs", ()) or (),
+        what=what,
+    )
     try:
         return convex_hull(Mesh(str(path), mesh.scale))
     except URDFError as exc:

@@ -82,8 +82,9 @@ def package_folders(package_dirs: Sequence[str | Path] | str | Path) -> tuple[Pa
     if isinstance(package_dirs, (str, os.PathLike)):
         package_dirs = (package_dirs,)
     if not isinstance(package_dirs, (list, tuple)):
-        raise ParameterError(f"package_dirs must be a list of folders, got {type(package_dirs).__name__} "
-                             f"{package_dirs!r}")
+        raise ParameterError(
+            f"package_dirs must be a list of folders, got {type(package_dirs).__name__} {package_dirs!r}"
+        )
     out = []
     for d in package_dirs:
         if not isinstance(d, (str, os.PathLike)) or not str(d):
@@ -103,8 +104,9 @@ def find_package(pkg: str, *, package_dirs: Sequence[str | Path] = (), urdf_dir:
     return None
 
 
-def resolve_uri(uri: str, *, urdf_path: str | Path | None = None, package_dirs: Sequence[str | Path] = (),
-                what: str = "file") -> Path:
+def resolve_uri(
+    uri: str, *, urdf_path: str | Path | None = None, package_dirs: Sequence[str | Path] = (), what: str = "file"
+) -> Path:
     """The absolute path of a file a URDF refers to.
 
     Args:
@@ -125,11 +127,12 @@ def resolve_uri(uri: str, *, urdf_path: str | Path | None = None, package_dirs: 
     source = f"{urdf_path}: " if urdf_path is not None else ""
     scheme = uri.partition("://")[0] if "://" in uri else ""
     if scheme and scheme not in ("package", "file"):
-        raise URDFError(f"{source}{what} {uri!r}: unsupported URI scheme {scheme!r} (valid: package://, file://, "
-                        f"or a path)")
+        raise URDFError(
+            f"{source}{what} {uri!r}: unsupported URI scheme {scheme!r} (valid: package://, file://, or a path)"
+        )
     if uri.startswith("package://"):
         # "package:///PKG/..." (an empty host) is common in exported URDFs: same meaning
-        pkg, _, rel = uri[len("package://"):].lstrip("/").partition("/")
+        pkg, _, rel = uri[len("package://") :].lstrip("/").partition("/")
         if not pkg or not rel:
             raise URDFError(f"{source}{what} {uri!r}: expected package://PKG/path/in/package")
         folder = find_package(pkg, package_dirs=package_dirs, urdf_dir=urdf_dir)
@@ -137,15 +140,19 @@ def resolve_uri(uri: str, *, urdf_path: str | Path | None = None, package_dirs: 
         if folder is None and pybullet_style is not None and pybullet_style.is_file():
             return pybullet_style.resolve()
         if folder is None:
-            looked = [f"package_dirs {list(map(str, package_dirs))}" if package_dirs else "no package_dirs given",
-                      "ROS_PACKAGE_PATH" + ("" if os.environ.get("ROS_PACKAGE_PATH") else " (unset)"),
-                      "AMENT_PREFIX_PATH" + ("" if os.environ.get("AMENT_PREFIX_PATH") else " (unset)"),
-                      "the Python environment's cmeel.prefix/share",
-                      "the folders above the URDF" if urdf_dir else "no URDF folder"]
+            looked = [
+                f"package_dirs {list(map(str, package_dirs))}" if package_dirs else "no package_dirs given",
+                "ROS_PACKAGE_PATH" + ("" if os.environ.get("ROS_PACKAGE_PATH") else " (unset)"),
+                "AMENT_PREFIX_PATH" + ("" if os.environ.get("AMENT_PREFIX_PATH") else " (unset)"),
+                "the Python environment's cmeel.prefix/share",
+                "the folders above the URDF" if urdf_dir else "no URDF folder",
+            ]
             if pybullet_style is not None:
                 looked.append(f"{pybullet_style} (PyBullet's reading)")
-            raise URDFError(f"{source}{what} {uri!r}: package {pkg!r} not found (looked in: {'; '.join(looked)}); "
-                            f"pass package_dirs=[...] (scenario key [robot] package_dirs)")
+            raise URDFError(
+                f"{source}{what} {uri!r}: package {pkg!r} not found (looked in: {'; '.join(looked)}); "
+                f"pass package_dirs=[...] (scenario key [robot] package_dirs)"
+            )
         path = folder / rel
     elif uri.startswith("file://"):
         path = Path(unquote(urlparse(uri).path))

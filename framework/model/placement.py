@@ -58,6 +58,7 @@ class StandingRobot(Protocol):
     def check_q(self, q: ArrayLike, name: str = "q") -> NDArray[np.float64]: ...
     def kinematics(self, q: ArrayLike) -> Kinematics: ...
 
+
 #: Base dofs zeroed to level the base: base_rx, base_ry (q indices of a floating base).
 _ROLL_PITCH = (3, 4)
 _HEIGHT = 2
@@ -144,8 +145,11 @@ def _area(xy: NDArray[np.float64]) -> float:
     def half(seq: list) -> list:
         out: list = []
         for p in seq:
-            while len(out) >= 2 and ((out[-1][0] - out[-2][0]) * (p[1] - out[-2][1])
-                                     - (out[-1][1] - out[-2][1]) * (p[0] - out[-2][0])) <= 0.0:
+            while (
+                len(out) >= 2
+                and ((out[-1][0] - out[-2][0]) * (p[1] - out[-2][1]) - (out[-1][1] - out[-2][1]) * (p[0] - out[-2][0]))
+                <= 0.0
+            ):
                 out.pop()
             out.append(p)
         return out[:-1]
@@ -228,8 +232,9 @@ def _turn_onto_soles(robot: StandingRobot, q: NDArray[np.float64], passes: int =
         q[_ROTATION] = xyz_euler_near(turn @ xyz_euler_to_matrix(q[_ROTATION]), q[_ROTATION])
 
 
-def level_soles(robot: StandingRobot, q: ArrayLike, joints: list[str], feet: list[str] | None = None,
-                iterations: int = 20) -> NDArray[np.float64]:
+def level_soles(
+    robot: StandingRobot, q: ArrayLike, joints: list[str], feet: list[str] | None = None, iterations: int = 20
+) -> NDArray[np.float64]:
     """q with the given joints (the ankles the user allows) turned so that the soles are flat.
 
     Gauss–Newton on the horizontal components of the soles' up vectors (2 rows per sole,
@@ -312,5 +317,16 @@ def standing_configuration(robot: StandingRobot, q: ArrayLike, *, level: bool | 
     return out
 
 
-__all__ = ["LowestPoint", "SoleTilt", "lowest_point", "standing_configuration", "level_soles", "support_bodies",
-           "sole_tilts", "is_point_foot", "TOUCHING", "SOLE_DEPTH", "MIN_SOLE_AREA"]
+__all__ = [
+    "LowestPoint",
+    "SoleTilt",
+    "lowest_point",
+    "standing_configuration",
+    "level_soles",
+    "support_bodies",
+    "sole_tilts",
+    "is_point_foot",
+    "TOUCHING",
+    "SOLE_DEPTH",
+    "MIN_SOLE_AREA",
+]

@@ -50,13 +50,13 @@ def _base_pose(base_pose: Sequence[float], where: str) -> NDArray[np.float64]:
     except (TypeError, ValueError):
         pose = np.zeros(0)
     if pose.shape != (6,) or not np.all(np.isfinite(pose)):
-        raise ParameterError(f"{where}: base_pose must be 6 finite numbers (x, y, z, roll, pitch, yaw), "
-                             f"got {base_pose!r}")
+        raise ParameterError(
+            f"{where}: base_pose must be 6 finite numbers (x, y, z, roll, pitch, yaw), got {base_pose!r}"
+        )
     return pose
 
 
-def _load_srdf(srdf: str | Path | SRDFModel | None, model: URDFModel,
-               sink: list[LoadWarning]) -> SRDFModel | None:
+def _load_srdf(srdf: str | Path | SRDFModel | None, model: URDFModel, sink: list[LoadWarning]) -> SRDFModel | None:
     """The SRDF without the entries naming what the URDF lacks (each a warning in ``sink``)."""
     if srdf is None:
         return None
@@ -70,13 +70,15 @@ def _load_srdf(srdf: str | Path | SRDFModel | None, model: URDFModel,
     return srdf_model
 
 
-def _home_values(home: Mapping[str, float] | str | None, srdf: SRDFModel | None,
-                 where: str) -> tuple[dict[str, float], tuple[float, ...] | None]:
+def _home_values(
+    home: Mapping[str, float] | str | None, srdf: SRDFModel | None, where: str
+) -> tuple[dict[str, float], tuple[float, ...] | None]:
     """Joint name → home value, and the root pose (x, y, z, roll, pitch, yaw) a group_state gives."""
     if isinstance(home, str):
         if srdf is None:
-            raise ParameterError(f"{where}: home={home!r} names a group_state: "
-                                 "give the SRDF that defines it (srdf=...)")
+            raise ParameterError(
+                f"{where}: home={home!r} names a group_state: give the SRDF that defines it (srdf=...)"
+            )
         state = srdf.group_state(home)
         root = None
         if state.root is not None:
@@ -84,8 +86,10 @@ def _home_values(home: Mapping[str, float] | str | None, srdf: SRDFModel | None,
             root = (*state.root.position.tolist(), *rpy.tolist())
         return dict(state.joints), root
     if home is not None and not isinstance(home, Mapping):
-        raise ParameterError(f"{where}: home must be a table of joint name → value or the name of a group_state "
-                             f"of the SRDF, got {type(home).__name__} {home!r}")
+        raise ParameterError(
+            f"{where}: home must be a table of joint name → value or the name of a group_state "
+            f"of the SRDF, got {type(home).__name__} {home!r}"
+        )
     values: dict[str, float] = {}
     for joint, value in dict(home or {}).items():
         try:
@@ -161,8 +165,10 @@ FREE_OBJECT_REACH = 10.0
 
 def _index_error(kind: str, index: int, n: int, robot: str) -> UnknownNameError:
     err = UnknownNameError(kind, index, ())
-    err.args = (f"{kind} {index} is out of range for robot {robot!r}: valid indices are 0 .. {n - 1} "
-                "(a negative index is not counted from the end)",)
+    err.args = (
+        f"{kind} {index} is out of range for robot {robot!r}: valid indices are 0 .. {n - 1} "
+        "(a negative index is not counted from the end)",
+    )
     return err
 
 
@@ -267,11 +273,14 @@ class Robot:
         for j in model.joints:
             for role, end in (("parent", j.parent), ("child", j.child)):
                 if end not in links:
-                    raise URDFError(f"{where}: joint {j.name!r} names {role} link {end!r}, which does not exist"
-                                    f"{suggest(end, links)}")
+                    raise URDFError(
+                        f"{where}: joint {j.name!r} names {role} link {end!r}, which does not exist"
+                        f"{suggest(end, links)}"
+                    )
             if j.child in child_of:
-                raise URDFError(f"{where}: link {j.child!r} is the child of two joints "
-                                f"({child_of[j.child].name!r}, {j.name!r})")
+                raise URDFError(
+                    f"{where}: link {j.child!r} is the child of two joints ({child_of[j.child].name!r}, {j.name!r})"
+                )
             child_of[j.child] = j
             children.setdefault(j.parent, []).append(j)
         roots = [link.name for link in model.links if link.name not in child_of]
@@ -280,15 +289,18 @@ class Robot:
         found = list(model.warnings)
         warned = {w.element for w in model.warnings}
         for link in model.links:  # a model built by hand has not been through the parser's checks
-            problem = inertia_problem(link.inertial.mass, link.inertial.inertia,
-                                      f"{where}: link {link.name!r} <inertia>")
+            problem = inertia_problem(
+                link.inertial.mass, link.inertial.inertia, f"{where}: link {link.name!r} <inertia>"
+            )
             if problem is not None and f"link {link.name!r}" not in warned:
                 issue(LoadWarning(where, f"link {link.name!r}", f"{problem}; {INERTIA_KEPT}"), found)
         if floating_base:
             clash = [j.name for j in model.joints if j.name in {f"base_{s}" for s in FLOATING_SUFFIXES}]
             if clash:
-                raise URDFError(f"{where}: joint {clash[0]!r} has the name of a floating-base dof "
-                                f"(base_x … base_rz); load it with floating_base=False or rename the joint")
+                raise URDFError(
+                    f"{where}: joint {clash[0]!r} has the name of a floating-base dof "
+                    f"(base_x … base_rz); load it with floating_base=False or rename the joint"
+                )
 
         srdf_model = _load_srdf(srdf, model, found)
         robot.load_warnings = tuple(found)
@@ -319,33 +331,56 @@ class Robot:
                 robot._add_body(body_args, _Node(robot._body_node[parent_body], FIXED, -1, joint.R, joint.p))
             elif joint.type == "floating":
                 T_home = np.zeros(6)
-                robot._add_floating(body_args, joint.name, T_home, FLOATING_LIMITS, controlled=True, is_object=False,
-                                    parent_node=robot._body_node[parent_body], R_off=joint.R, p_off=joint.p)
+                robot._add_floating(
+                    body_args,
+                    joint.name,
+                    T_home,
+                    FLOATING_LIMITS,
+                    controlled=True,
+                    is_object=False,
+                    parent_node=robot._body_node[parent_body],
+                    R_off=joint.R,
+                    p_off=joint.p,
+                )
             else:
                 jtype = PRISMATIC if joint.type == "prismatic" else REVOLUTE
                 lower, upper = joint.lower, joint.upper
                 q0 = home_values.pop(joint.name, 0.0)
                 if not lower <= q0 <= upper:
                     if joint.name in given:
-                        raise ParameterError(f"{where}: home value {q0} of joint {joint.name!r} "
-                                             f"is outside [{lower}, {upper}]")
+                        raise ParameterError(
+                            f"{where}: home value {q0} of joint {joint.name!r} is outside [{lower}, {upper}]"
+                        )
                     q0 = min(max(q0, lower), upper)
                 node = _Node(robot._body_node[parent_body], jtype, len(robot.joints), joint.R, joint.p, joint.axis)
                 b = robot._add_body(body_args, node)
-                robot._add_joint(Joint(joint.name, len(robot.joints), b,
-                                       "prismatic" if jtype == PRISMATIC else "revolute",
-                                       lower, upper, joint.velocity, joint.effort), q0)
+                robot._add_joint(
+                    Joint(
+                        joint.name,
+                        len(robot.joints),
+                        b,
+                        "prismatic" if jtype == PRISMATIC else "revolute",
+                        lower,
+                        upper,
+                        joint.velocity,
+                        joint.effort,
+                    ),
+                    q0,
+                )
             stack.extend((j.child, j) for j in reversed(children.get(link_name, ())))
 
         unreached = [link.name for link in model.links if link.name not in robot._body_by_name]
         if unreached:
-            raise URDFError(f"{where}: links {unreached} are not connected to the root link {roots[0]!r}: "
-                            f"their joints form a cycle")
+            raise URDFError(
+                f"{where}: links {unreached} are not connected to the root link {roots[0]!r}: their joints form a cycle"
+            )
         if home_values:
             unknown = next(iter(home_values))
             if floating_base and unknown in robot._joint_by_name:  # a base dof: its home is the base pose
-                raise ParameterError(f"{where}: home value of {unknown!r}: give the base's home with "
-                                     f"base_pose=(x, y, z, roll, pitch, yaw)")
+                raise ParameterError(
+                    f"{where}: home value of {unknown!r}: give the base's home with "
+                    f"base_pose=(x, y, z, roll, pitch, yaw)"
+                )
             raise UnknownNameError("joint", unknown, robot._joint_by_name, where=f"the home pose of {where}")
         if srdf_model is not None:
             robot.collision_exclusions = dict(srdf_model.collision_exclusions)
@@ -374,8 +409,18 @@ class Robot:
         if name in self._body_by_name:
             raise ParameterError(f"body name {name!r} is already used in robot {self.name!r}")
         index = len(self.bodies)
-        self.bodies.append(Body(name, index, parent, float(mass), np.asarray(com, float), np.asarray(inertia, float),
-                                tuple(collisions), is_object))
+        self.bodies.append(
+            Body(
+                name,
+                index,
+                parent,
+                float(mass),
+                np.asarray(com, float),
+                np.asarray(inertia, float),
+                tuple(collisions),
+                is_object,
+            )
+        )
         self._body_by_name[name] = index
         self._nodes.append(node)
         self._body_node.append(len(self._nodes) - 1)
@@ -388,8 +433,9 @@ class Robot:
         self.joints.append(joint)
         self._home.append(home)
 
-    def _add_floating(self, body_args, prefix, home6, limits, *, controlled, is_object, parent_node=-1,
-                      R_off=None, p_off=None) -> int:
+    def _add_floating(
+        self, body_args, prefix, home6, limits, *, controlled, is_object, parent_node=-1, R_off=None, p_off=None
+    ) -> int:
         """Six virtual nodes: three prismatic along the parent's axes, then x, y', z'' rotations."""
         first_dof = len(self.joints)
         parent = parent_node
@@ -406,8 +452,21 @@ class Robot:
         self._rotation_dofs.append(first_dof + 3)
         for k, suffix in enumerate(FLOATING_SUFFIXES):
             lower, upper = limits[k]
-            self._add_joint(Joint(f"{prefix}_{suffix}", first_dof + k, body, "prismatic" if k < 3 else "revolute",
-                                  lower, upper, math.inf, math.inf, controlled, True), float(home6[k]) + 0.0)  # no -0.0
+            self._add_joint(
+                Joint(
+                    f"{prefix}_{suffix}",
+                    first_dof + k,
+                    body,
+                    "prismatic" if k < 3 else "revolute",
+                    lower,
+                    upper,
+                    math.inf,
+                    math.inf,
+                    controlled,
+                    True,
+                ),
+                float(home6[k]) + 0.0,
+            )  # no -0.0
         return body
 
     def add_object(
@@ -445,18 +504,27 @@ class Robot:
         collisions = tuple(collisions)
         for c in collisions:
             if not isinstance(c, Collision):
-                raise ParameterError(f"{owner}: collisions must be Collision records (e.g. Collision(Sphere(0.05))), "
-                                     f"got {c!r}")
+                raise ParameterError(
+                    f"{owner}: collisions must be Collision records (e.g. Collision(Sphere(0.05))), got {c!r}"
+                )
         if free and parent is not None:
             raise ParameterError(f"object {name!r}: a free object moves in the world; give no parent")
         R = rpy_to_matrix(ang)
-        args = (name, -1 if parent is None else self.body_index(parent), mass, np.zeros(3), np.zeros((3, 3)),
-                tuple(collisions))
+        args = (
+            name,
+            -1 if parent is None else self.body_index(parent),
+            mass,
+            np.zeros(3),
+            np.zeros((3, 3)),
+            tuple(collisions),
+        )
         if free:
             home6 = np.concatenate([pos, matrix_to_xyz_euler(R)])
             if np.any(np.abs(pos) > FREE_OBJECT_REACH):
-                raise ParameterError(f"{owner}: a free object must start within ±{FREE_OBJECT_REACH:g} m of the origin "
-                                     f"along each axis, got position {pos.tolist()}")
+                raise ParameterError(
+                    f"{owner}: a free object must start within ±{FREE_OBJECT_REACH:g} m of the origin "
+                    f"along each axis, got position {pos.tolist()}"
+                )
             limits = ((-FREE_OBJECT_REACH, FREE_OBJECT_REACH),) * 3 + ((-math.inf, math.inf),) * 3
             index = self._add_floating(args, name, home6, limits, controlled=False, is_object=True)
         else:
@@ -479,17 +547,30 @@ class Robot:
         rot_nodes = [self._body_node[self.joints[d].body] for d in self._rotation_dofs]
         self._rot_node = read_only(np.array(rot_nodes, dtype=np.int64))  # the node of each floating body
         # the same, packed for the forward pass (K.forward_packed: fewer arguments per call)
-        self._tree = (read_only(np.concatenate([self._parent, self._jtype, self._dof, self._rot_dof, self._rot_node])),
-                      read_only(np.concatenate([self._R_off.reshape(-1), self._p_off.reshape(-1),
-                                                self._axis.reshape(-1)])))
+        self._tree = (
+            read_only(np.concatenate([self._parent, self._jtype, self._dof, self._rot_dof, self._rot_node])),
+            read_only(np.concatenate([self._R_off.reshape(-1), self._p_off.reshape(-1), self._axis.reshape(-1)])),
+        )
         self._mass = read_only(np.array([b.mass for b in self.bodies], dtype=float))
         self._com_local = read_only(np.array([b.com for b in self.bodies], dtype=float).reshape(-1, 3))
         self._inertia_local = read_only(np.array([b.inertia for b in self.bodies], dtype=float).reshape(-1, 3, 3))
         self._robot_bodies = read_only(np.array([b.index for b in self.bodies if not b.is_object], dtype=np.int64))
-        self.tree = RobotTree(self._parent, self._jtype, self._dof, self._body_node_arr, tuple(self._body_node),
-                              MappingProxyType(self._body_by_name), MappingProxyType(self._joint_by_name),
-                              self._rot_dof, self._rot_node, self._tree,
-                              self._mass, self._com_local, self._inertia_local, self._robot_bodies)
+        self.tree = RobotTree(
+            self._parent,
+            self._jtype,
+            self._dof,
+            self._body_node_arr,
+            tuple(self._body_node),
+            MappingProxyType(self._body_by_name),
+            MappingProxyType(self._joint_by_name),
+            self._rot_dof,
+            self._rot_node,
+            self._tree,
+            self._mass,
+            self._com_local,
+            self._inertia_local,
+            self._robot_bodies,
+        )
         self.q_min = read_only(np.array([j.lower for j in self.joints], dtype=float))
         self.q_max = read_only(np.array([j.upper for j in self.joints], dtype=float))
         self.q_home = read_only(np.array(self._home, dtype=float))
@@ -549,8 +630,9 @@ class Robot:
         """Index into q of a dof given by name (or index, 0 ≤ index < dof: negative indices
         are refused); unknown names list close matches."""
         if isinstance(joint, (bool, np.bool_)):
-            raise UnknownNameError("joint", joint, self._joint_by_name,
-                                   where=f"robot {self.name!r} (a name or an index)")
+            raise UnknownNameError(
+                "joint", joint, self._joint_by_name, where=f"robot {self.name!r} (a name or an index)"
+            )
         if isinstance(joint, (int, np.integer)):
             if not 0 <= joint < self.dof:
                 raise _index_error("joint index", int(joint), self.dof, self.name)
@@ -613,8 +695,9 @@ class Robot:
         try:
             rng = np.random.default_rng(rng)
         except (TypeError, ValueError) as exc:
-            raise ParameterError("random_configuration: rng must be a numpy Generator or an integer seed, "
-                                 f"got {rng!r}") from exc
+            raise ParameterError(
+                f"random_configuration: rng must be a numpy Generator or an integer seed, got {rng!r}"
+            ) from exc
         lo = np.where(np.isfinite(self.q_min), self.q_min, -np.pi)
         hi = np.where(np.isfinite(self.q_max), self.q_max, np.pi)
         tilt = np.concatenate([self._rot_dof, self._rot_dof + 1])  # a floating body's roll and pitch: ±π/2,
@@ -622,8 +705,9 @@ class Robot:
         span = hi - lo
         return rng.uniform(lo + margin * span, hi - margin * span)
 
-    def kinematics(self, q: ArrayLike, qd: ArrayLike | None = None, *,
-                   base_velocity: str = "coordinates") -> Kinematics:
+    def kinematics(
+        self, q: ArrayLike, qd: ArrayLike | None = None, *, base_velocity: str = "coordinates"
+    ) -> Kinematics:
         """Forward kinematics at q (and joint velocities q̇ for momentum quantities).
 
         Args:
@@ -657,9 +741,11 @@ class Robot:
 
     def __repr__(self) -> str:
         n_obj = sum(b.is_object for b in self.bodies)
-        return (f"Robot({self.name!r}, dof={self.dof}, bodies={len(self.bodies)}"
-                f"{f', objects={n_obj}' if n_obj else ''}, floating_base={self.floating_base}, "
-                f"mass={self.mass:.2f} kg)")
+        return (
+            f"Robot({self.name!r}, dof={self.dof}, bodies={len(self.bodies)}"
+            f"{f', objects={n_obj}' if n_obj else ''}, floating_base={self.floating_base}, "
+            f"mass={self.mass:.2f} kg)"
+        )
 
 
 __all__ = ["Robot", "RobotTree", "Body", "Joint", "FLOATING_SUFFIXES", "FLOATING_LIMITS", "UNBOUNDED_RANGE"]

@@ -93,20 +93,29 @@ class SRDFModel:
         for (a, b), _ in self.collision_exclusions.items():
             for link in (a, b):
                 if link not in links:
-                    raise URDFError(f"{self.path}: <disable_collisions> {a!r}-{b!r}: unknown link {link!r}"
-                                    f"{suggest(link, links)}")
+                    raise URDFError(
+                        f"{self.path}: <disable_collisions> {a!r}-{b!r}: unknown link {link!r}{suggest(link, links)}"
+                    )
         for state in self.group_states.values():
             for joint in state.joints:
                 if joint in fixed:
-                    raise URDFError(f"{self.path}: group_state {state.name!r}: joint {joint!r} is fixed in the URDF "
-                                    f"and takes no value")
+                    raise URDFError(
+                        f"{self.path}: group_state {state.name!r}: joint {joint!r} is fixed in the URDF "
+                        f"and takes no value"
+                    )
                 if joint not in joints:
-                    raise URDFError(f"{self.path}: group_state {state.name!r}: unknown joint {joint!r}"
-                                    f"{suggest(joint, joints | set(self.floating_joints))}")
+                    raise URDFError(
+                        f"{self.path}: group_state {state.name!r}: unknown joint {joint!r}"
+                        f"{suggest(joint, joints | set(self.floating_joints))}"
+                    )
 
-
-    def usable(self, links: Iterable[str], joints: Iterable[str], fixed: Iterable[str] = (),
-               mimic: Mapping[str, str] | None = None) -> tuple[SRDFModel, tuple[LoadWarning, ...]]:
+    def usable(
+        self,
+        links: Iterable[str],
+        joints: Iterable[str],
+        fixed: Iterable[str] = (),
+        mimic: Mapping[str, str] | None = None,
+    ) -> tuple[SRDFModel, tuple[LoadWarning, ...]]:
         """The SRDF without the entries naming links or joints the URDF lacks, and a warning
         for each entry left out (Pinocchio and MoveIt skip them the same way).
 
@@ -126,8 +135,13 @@ class SRDFModel:
         for (a, b), reason in self.collision_exclusions.items():
             unknown = [link for link in (a, b) if link not in links]
             if unknown:
-                found.append(LoadWarning(self.path, f"<disable_collisions> {a!r}-{b!r}",
-                                         f"unknown link {unknown[0]!r}{suggest(unknown[0], links)}; entry skipped"))
+                found.append(
+                    LoadWarning(
+                        self.path,
+                        f"<disable_collisions> {a!r}-{b!r}",
+                        f"unknown link {unknown[0]!r}{suggest(unknown[0], links)}; entry skipped",
+                    )
+                )
             else:
                 exclusions[(a, b)] = reason
         states = {}
@@ -136,15 +150,29 @@ class SRDFModel:
             for joint, value in state.joints.items():
                 where = f"group_state {state.name!r} joint {joint!r}"
                 if joint in fixed:
-                    found.append(LoadWarning(self.path, where, "the joint is fixed in the URDF and takes no value; "
-                                                               "value skipped"))
+                    found.append(
+                        LoadWarning(
+                            self.path, where, "the joint is fixed in the URDF and takes no value; value skipped"
+                        )
+                    )
                 elif joint not in joints:
-                    found.append(LoadWarning(self.path, where, "unknown joint"
-                                             f"{suggest(joint, joints | set(self.floating_joints))}; value skipped"))
+                    found.append(
+                        LoadWarning(
+                            self.path,
+                            where,
+                            f"unknown joint{suggest(joint, joints | set(self.floating_joints))}; value skipped",
+                        )
+                    )
                 else:
                     if joint in mimic:
-                        found.append(LoadWarning(self.path, where, f"the joint mimics {mimic[joint]!r} in the URDF; "
-                                                 "value kept (the loader makes it an independent dof)"))
+                        found.append(
+                            LoadWarning(
+                                self.path,
+                                where,
+                                f"the joint mimics {mimic[joint]!r} in the URDF; "
+                                "value kept (the loader makes it an independent dof)",
+                            )
+                        )
                     values[joint] = value
             states[state.name] = dataclasses.replace(state, joints=values)
         return dataclasses.replace(self, group_states=states, collision_exclusions=exclusions), tuple(found)

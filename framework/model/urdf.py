@@ -152,14 +152,18 @@ def inertia_problem(mass: float, inertia: NDArray[np.float64], where: str) -> st
     a, b, c = moments
     # the largest against the two others is the only inequality that can fail
     if c > a + b + tol and mass >= PLACEHOLDER_MASS:
-        return (f"the principal moments {moments.tolist()} kg m² violate the triangle inequality "
-                f"({c:g} > {a:g} + {b:g}): no rigid body has them")
+        return (
+            f"the principal moments {moments.tolist()} kg m² violate the triangle inequality "
+            f"({c:g} > {a:g} + {b:g}): no rigid body has them"
+        )
     return None
 
 
 #: What is done with an unphysical inertia (the text of its LoadWarning).
-INERTIA_KEPT = ("kept as written for the kinematics and the COM (as Pinocchio does); the simulation gives the "
-                "link the inertia of its collision geometry ([simulation] inertia = \"repair\")")
+INERTIA_KEPT = (
+    "kept as written for the kinematics and the COM (as Pinocchio does); the simulation gives the "
+    'link the inertia of its collision geometry ([simulation] inertia = "repair")'
+)
 
 
 def issue(warning: LoadWarning, sink: list[LoadWarning]) -> None:
@@ -241,8 +245,12 @@ def _shape(el: ET.Element, where: str, ctx: _Context):
         scale = (sx, sy, sz)
         if 0.0 in scale:
             raise URDFError(f"{where} <mesh scale>: a zero factor flattens the mesh, got {g.get('scale')!r}")
-        resolved = resolve_uri(filename, urdf_path=ctx.path, package_dirs=ctx.package_dirs,
-                               what=f"{where.split(': ', 1)[-1]} <mesh filename>")
+        resolved = resolve_uri(
+            filename,
+            urdf_path=ctx.path,
+            package_dirs=ctx.package_dirs,
+            what=f"{where.split(': ', 1)[-1]} <mesh filename>",
+        )
         return Mesh(str(resolved), scale)
     raise URDFError(f"{where}: unknown geometry <{g.tag}> (valid: box, sphere, cylinder, capsule, mesh)")
 
@@ -283,12 +291,19 @@ def _link(el: ET.Element, ctx: _Context) -> LinkSpec:
         filename = None if mel is None else mel.get("filename")
         if filename:
             try:
-                resolve_uri(filename, urdf_path=ctx.path, package_dirs=ctx.package_dirs,
-                            what=f"<visual #{k}> <mesh filename>")
+                resolve_uri(
+                    filename, urdf_path=ctx.path, package_dirs=ctx.package_dirs, what=f"<visual #{k}> <mesh filename>"
+                )
             except URDFError as exc:
                 reason = str(exc).removeprefix(f"{source}: ")
-                issue(LoadWarning(source, f"link {name!r}", f"{reason}; the visual is left out (the physics copy "
-                                  "drops it; visuals enter no result)"), ctx.warnings)
+                issue(
+                    LoadWarning(
+                        source,
+                        f"link {name!r}",
+                        f"{reason}; the visual is left out (the physics copy drops it; visuals enter no result)",
+                    ),
+                    ctx.warnings,
+                )
     return LinkSpec(name, inertial, merge_capsules(collisions))  # standard-URDF capsules back to one shape
 
 
@@ -328,8 +343,20 @@ def _joint(el: ET.Element, source: str) -> JointSpec:
     if lower > upper:
         raise URDFError(f"{where}: <limit> lower {lower} exceeds upper {upper}")
     mimic = el.find("mimic")
-    return JointSpec(name, jtype, parent.get("link", ""), child.get("link", ""), R, p, axis, lower, upper, velocity,
-                     effort, None if mimic is None else mimic.get("joint"))
+    return JointSpec(
+        name,
+        jtype,
+        parent.get("link", ""),
+        child.get("link", ""),
+        R,
+        p,
+        axis,
+        lower,
+        upper,
+        velocity,
+        effort,
+        None if mimic is None else mimic.get("joint"),
+    )
 
 
 def parse_urdf(source: str | Path, *, package_dirs: Sequence[str | Path] = ()) -> URDFModel:
@@ -382,17 +409,33 @@ def _parse_root(root: ET.Element, ctx: _Context) -> URDFModel:
     links = tuple(_link(el, ctx) for el in root.findall("link"))
     joints = tuple(_joint(el, source) for el in root.findall("joint"))
     if not links:
-        raise URDFError(f"{source}: no <link> elements: the file describes no robot (xacro writes such a file for "
-                        "a file of macros that calls none)")
+        raise URDFError(
+            f"{source}: no <link> elements: the file describes no robot (xacro writes such a file for "
+            "a file of macros that calls none)"
+        )
     for kind, names in (("link", [link.name for link in links]), ("joint", [j.name for j in joints])):
         seen: set[str] = set()
         for name in names:
             if name in seen:
                 raise URDFError(f"{source}: {kind} {name!r} is defined twice")
             seen.add(name)
-    return URDFModel(root.get("name", path.stem if path else "robot"), links, joints, path, ctx.package_dirs,
-                     tuple(ctx.warnings))
+    return URDFModel(
+        root.get("name", path.stem if path else "robot"), links, joints, path, ctx.package_dirs, tuple(ctx.warnings)
+    )
 
 
-__all__ = ["Inertial", "LinkSpec", "JointSpec", "URDFModel", "parse_urdf", "parse_urdf_string", "check_inertial",
-           "inertia_problem", "read_xml", "INERTIA_KEPT", "JOINT_TYPES", "INERTIA_TOLERANCE", "PLACEHOLDER_MASS"]
+__all__ = [
+    "Inertial",
+    "LinkSpec",
+    "JointSpec",
+    "URDFModel",
+    "parse_urdf",
+    "parse_urdf_string",
+    "check_inertial",
+    "inertia_problem",
+    "read_xml",
+    "INERTIA_KEPT",
+    "JOINT_TYPES",
+    "INERTIA_TOLERANCE",
+    "PLACEHOLDER_MASS",
+]

@@ -57,8 +57,10 @@ class InertiaRepair:
     def __str__(self) -> str:
         old = ", ".join(f"{m:.3g}" for m in self.moments)
         new = ", ".join(f"{m:.3g}" for m in self.repaired)
-        return (f"link {self.link!r} ({self.mass:g} kg): {self.reason}; given the inertia of {self.source} "
-                f"(principal moments {new} kg m², were {old})")
+        return (
+            f"link {self.link!r} ({self.mass:g} kg): {self.reason}; given the inertia of {self.source} "
+            f"(principal moments {new} kg m², were {old})"
+        )
 
 
 def pybullet_problem(mass: float, inertia: NDArray[np.float64]) -> str | None:
@@ -72,9 +74,12 @@ def pybullet_problem(mass: float, inertia: NDArray[np.float64]) -> str | None:
         return None
     moments = np.linalg.eigvalsh(0.5 * (inertia + inertia.T))
     a, b, c = moments
-    if c < mass * DEGENERATE_GYRATION ** 2:  # first: an all-zero tensor's rounding noise is no real moment
-        return ("no rotational inertia for its mass" if c <= 0 else
-                f"next to no rotational inertia for its mass (radius of gyration {np.sqrt(c / mass) * 1e3:.2g} mm)")
+    if c < mass * DEGENERATE_GYRATION**2:  # first: an all-zero tensor's rounding noise is no real moment
+        return (
+            "no rotational inertia for its mass"
+            if c <= 0
+            else f"next to no rotational inertia for its mass (radius of gyration {np.sqrt(c / mass) * 1e3:.2g} mm)"
+        )
     if a < 0:
         return "a negative principal moment (PyBullet sets the inertia to zero)"
     if c > a + b:
@@ -92,8 +97,8 @@ def _solid(shape, hull: ConvexMesh | None) -> tuple[float, NDArray[np.float64], 
         v = x * y * z
         return v, np.zeros(3), v / 12.0 * np.diag([y * y + z * z, x * x + z * z, x * x + y * y])
     if isinstance(shape, Sphere):
-        v = 4.0 / 3.0 * np.pi * shape.radius ** 3
-        return v, np.zeros(3), 0.4 * v * shape.radius ** 2 * np.eye(3)
+        v = 4.0 / 3.0 * np.pi * shape.radius**3
+        return v, np.zeros(3), 0.4 * v * shape.radius**2 * np.eye(3)
     if isinstance(shape, Cylinder):
         r, h = shape.radius, shape.length
         v = np.pi * r * r * h
@@ -114,8 +119,9 @@ def _solid(shape, hull: ConvexMesh | None) -> tuple[float, NDArray[np.float64], 
     return v, np.asarray(mesh.center_mass, dtype=float), np.asarray(mesh.moment_inertia, dtype=float)
 
 
-def geometry_inertia(collisions: Sequence[Collision], hulls: Sequence[ConvexMesh | None],
-                     mass: float) -> tuple[NDArray[np.float64], str]:
+def geometry_inertia(
+    collisions: Sequence[Collision], hulls: Sequence[ConvexMesh | None], mass: float
+) -> tuple[NDArray[np.float64], str]:
     """The inertia [kg m²] (3, 3) about its centroid, in the link frame, of a link's collision
     geometry carrying ``mass`` [kg], and what it came from.
 
@@ -143,5 +149,11 @@ def geometry_inertia(collisions: Sequence[Collision], hulls: Sequence[ConvexMesh
     return 0.5 * (out + out.T), "collision geometry"
 
 
-__all__ = ["InertiaRepair", "pybullet_problem", "geometry_inertia", "DEGENERATE_GYRATION", "FALLBACK_DENSITY",
-           "INERTIA_MODES"]
+__all__ = [
+    "InertiaRepair",
+    "pybullet_problem",
+    "geometry_inertia",
+    "DEGENERATE_GYRATION",
+    "FALLBACK_DENSITY",
+    "INERTIA_MODES",
+]

@@ -40,12 +40,15 @@ class DampingCap:
     capped: float
 
     def __str__(self) -> str:
-        return (f"joint {self.joint!r}: damping {self.damping:g} lowered to {self.capped:.3g} (the inertia it moves: "
-                f"{self.inertia:.3g}; PyBullet's explicit damping is unstable above 2 × inertia / step)")
+        return (
+            f"joint {self.joint!r}: damping {self.damping:g} lowered to {self.capped:.3g} (the inertia it moves: "
+            f"{self.inertia:.3g}; PyBullet's explicit damping is unstable above 2 × inertia / step)"
+        )
 
 
-def damping_caps(joints: Sequence[str], damping: ArrayLike, mass_matrix: ArrayLike,
-                 time_step: float) -> list[DampingCap]:
+def damping_caps(
+    joints: Sequence[str], damping: ArrayLike, mass_matrix: ArrayLike, time_step: float
+) -> list[DampingCap]:
     """The joints whose damping exceeds inertia / time_step, with the damping to simulate.
 
     Args:

@@ -53,10 +53,12 @@ class RangeOverlap:
     def __str__(self) -> str:
         where = ", ".join(f"{j} = {v:.3g}" for j, v in self.at)
         a, b = self.links
-        return (f"the collision shapes of {a!r} and {b!r} overlap by up to {self.depth * 1000:.0f} mm within their "
-                f"joints' ranges (deepest at {where}): the collisions check fails wherever a motion goes there; if "
-                f"the parts cannot touch there, the shapes are coarser than the parts (the description's; an SRDF "
-                f"<disable_collisions link1=\"{a}\" link2=\"{b}\" reason=\"User\"/> excludes the pair)")
+        return (
+            f"the collision shapes of {a!r} and {b!r} overlap by up to {self.depth * 1000:.0f} mm within their "
+            f"joints' ranges (deepest at {where}): the collisions check fails wherever a motion goes there; if "
+            f"the parts cannot touch there, the shapes are coarser than the parts (the description's; an SRDF "
+            f'<disable_collisions link1="{a}" link2="{b}" reason="User"/> excludes the pair)'
+        )
 
 
 def pair(a: str, b: str) -> tuple[str, str]:
@@ -64,8 +66,9 @@ def pair(a: str, b: str) -> tuple[str, str]:
     return (a, b) if a <= b else (b, a)
 
 
-def structural_exclusions(parent: Mapping[int, int], fixed: Mapping[int, bool], shaped: Iterable[int],
-                          names: Mapping[int, str]) -> dict[tuple[str, str], str]:
+def structural_exclusions(
+    parent: Mapping[int, int], fixed: Mapping[int, bool], shaped: Iterable[int], names: Mapping[int, str]
+) -> dict[tuple[str, str], str]:
     """The ``Adjacent`` and ``Rigid`` pairs of a tree of links.
 
     Args:
@@ -87,7 +90,7 @@ def structural_exclusions(parent: Mapping[int, int], fixed: Mapping[int, bool], 
     out: dict[tuple[str, str], str] = {}
     for g, links in members.items():
         for i, a in enumerate(links):
-            for b in links[i + 1:]:
+            for b in links[i + 1 :]:
                 out[pair(names[a], names[b])] = RIGID
         up = parent.get(g, -2)
         while up >= -1:
@@ -101,8 +104,13 @@ def structural_exclusions(parent: Mapping[int, int], fixed: Mapping[int, bool], 
     return out
 
 
-def sibling_pairs(parent: Mapping[int, int], fixed: Mapping[int, bool], shaped: Iterable[int],
-                  excluded: Iterable[tuple[str, str]], names: Mapping[int, str]) -> list[tuple[int, int, int, int]]:
+def sibling_pairs(
+    parent: Mapping[int, int],
+    fixed: Mapping[int, bool],
+    shaped: Iterable[int],
+    excluded: Iterable[tuple[str, str]],
+    names: Mapping[int, str],
+) -> list[tuple[int, int, int, int]]:
     """The pairs of shaped links on two rigid bodies that hang by one movable joint each from
     the same rigid body (two hips on a pelvis, a hip and the lap belt), not excluded: what
     moves them apart is those two joints alone, so their ranges can be scanned.
@@ -128,7 +136,7 @@ def sibling_pairs(parent: Mapping[int, int], fixed: Mapping[int, bool], shaped: 
     out = []
     for children in hanging.values():
         for i, ga in enumerate(children):
-            for gb in children[i + 1:]:
+            for gb in children[i + 1 :]:
                 for a in by_group[ga]:
                     for b in by_group[gb]:
                         if pair(names[a], names[b]) not in excluded:
@@ -136,13 +144,27 @@ def sibling_pairs(parent: Mapping[int, int], fixed: Mapping[int, bool], shaped: 
     return out
 
 
-def listed_exclusions(exclusions: Mapping[tuple[str, str], str],
-                      shaped_names: Iterable[str]) -> dict[tuple[str, str], str]:
+def listed_exclusions(
+    exclusions: Mapping[tuple[str, str], str], shaped_names: Iterable[str]
+) -> dict[tuple[str, str], str]:
     """The robot's own exclusions (an SRDF's) between links that have shapes."""
     shaped_names = set(shaped_names)
-    return {pair(a, b): f"SRDF: {reason}" for (a, b), reason in exclusions.items()
-            if a in shaped_names and b in shaped_names and a != b}
+    return {
+        pair(a, b): f"SRDF: {reason}"
+        for (a, b), reason in exclusions.items()
+        if a in shaped_names and b in shaped_names and a != b
+    }
 
 
-__all__ = ["structural_exclusions", "listed_exclusions", "sibling_pairs", "RangeOverlap", "RANGE_DEPTH",
-           "RANGE_SAMPLES", "pair", "ADJACENT", "RIGID", "DEFAULT"]
+__all__ = [
+    "structural_exclusions",
+    "listed_exclusions",
+    "sibling_pairs",
+    "RangeOverlap",
+    "RANGE_DEPTH",
+    "RANGE_SAMPLES",
+    "pair",
+    "ADJACENT",
+    "RIGID",
+    "DEFAULT",
+]

@@ -311,8 +311,12 @@ class Simulation:
         robot = self.robot
         pb.setGravity(0.0, 0.0, float(gravity), physicsClientId=c)
         pb.setTimeStep(self.time_step, physicsClientId=c)
-        pb.setPhysicsEngineParameter(numSolverIterations=self.solver_iterations, deterministicOverlappingPairs=1,
-                                     solverResidualThreshold=self.solver_residual, physicsClientId=c)
+        pb.setPhysicsEngineParameter(
+            numSolverIterations=self.solver_iterations,
+            deterministicOverlappingPairs=1,
+            solverResidualThreshold=self.solver_residual,
+            physicsClientId=c,
+        )
         self.floor_id = -1
         if floor:
             self.floor_id = pb.loadURDF(f"{pybullet_data.getDataPath()}/plane.urdf", physicsClientId=c)
@@ -329,9 +333,11 @@ class Simulation:
         try:
             pb.getBasePositionAndOrientation(self.uid, physicsClientId=c)
         except pb.error:  # its state no longer fits PyBullet's messages: every query would fail
-            raise ParameterError(f"{robot.urdf_path}: PyBullet loads the robot's {n + 1} links but returns no state "
-                                 f"for a body of more than {MAX_LINKS} links; simulate a reduced model "
-                                 "(fewer links, e.g. without the hands' fixed frames)") from None
+            raise ParameterError(
+                f"{robot.urdf_path}: PyBullet loads the robot's {n + 1} links but returns no state "
+                f"for a body of more than {MAX_LINKS} links; simulate a reduced model "
+                "(fewer links, e.g. without the hands' fixed frames)"
+            ) from None
         infos = [pb.getJointInfo(self.uid, j, physicsClientId=c) for j in range(n)]
         root = pb.getBodyInfo(self.uid, physicsClientId=c)[0].decode()
         #: body name → (PyBullet body id, link index) for every robot link and object.
@@ -358,8 +364,11 @@ class Simulation:
         self._cap_damping(infos)
         self._kp = [self.gains.position] * len(self.actuated)
         self._kd = [self.gains.velocity] * len(self.actuated)
-        self.base_dofs = np.array([robot.joint_index(f"base_{s}") for s in ("x", "y", "z", "rx", "ry", "rz")],
-                                   dtype=np.int64) if self.floating else np.zeros(0, dtype=np.int64)
+        self.base_dofs = (
+            np.array([robot.joint_index(f"base_{s}") for s in ("x", "y", "z", "rx", "ry", "rz")], dtype=np.int64)
+            if self.floating
+            else np.zeros(0, dtype=np.int64)
+        )
         dyn = pb.getDynamicsInfo(self.uid, -1, physicsClientId=c)
         self._base_local = (np.array(dyn[3]), quaternion_to_matrix(dyn[4]))
         # link masses and local inertial offsets (index 0 = base, k+1 = link k)
@@ -378,8 +387,9 @@ class Simulation:
         if self_collision:
             self._exclude_structural_pairs(infos)
         # disable PyBullet's default velocity motors before anything else
-        pb.setJointMotorControlArray(self.uid, self.actuated, pb.VELOCITY_CONTROL,
-                                     forces=[0.0] * len(self.actuated), physicsClientId=c)
+        pb.setJointMotorControlArray(
+            self.uid, self.actuated, pb.VELOCITY_CONTROL, forces=[0.0] * len(self.actuated), physicsClientId=c
+        )
         self._name_of = {v: k for k, v in self.links.items()}
         if self.floor_id >= 0:
             self._name_of[(self.floor_id, -1)] = FLOOR
@@ -411,8 +421,9 @@ class Simulation:
             if (a, b) in self._asked:
                 self.kept_pairs[(a, b)] = reason
                 continue
-            pb.setCollisionFilterPair(self.uid, self.uid, self.links[a][1], self.links[b][1], 0,
-                                      physicsClientId=self.client)
+            pb.setCollisionFilterPair(
+                self.uid, self.uid, self.links[a][1], self.links[b][1], 0, physicsClientId=self.client
+            )
             self.exclusions[(a, b)] = reason
 
     def _exclude_structural_pairs(self, infos) -> None:
@@ -434,7 +445,7 @@ class Simulation:
         shaped = sorted(self._shaped)
         overlapping = {}
         for i, a in enumerate(shaped):
-            for b in shaped[i + 1:]:
+            for b in shaped[i + 1 :]:
                 key = pair(names[a], names[b])
                 if key in self.exclusions:
                     continue
@@ -546,8 +557,9 @@ class Simulation:
             mass = 0.0
             if holder is not None:
                 mass = body.mass if body.mass > 0 else 0.05
-            uid = pb.createMultiBody(mass, shape, visual, p.tolist(), matrix_to_quaternion(R).tolist(),
-                                     physicsClientId=c)
+            uid = pb.createMultiBody(
+                mass, shape, visual, p.tolist(), matrix_to_quaternion(R).tolist(), physicsClientId=c
+            )
             pb.changeDynamics(uid, -1, lateralFriction=self.friction, physicsClientId=c)
             self.links[body.name] = (uid, -1)
             self._name_of[(uid, -1)] = body.name
@@ -565,8 +577,18 @@ class Simulation:
                 R_rel, p_rel = Rh.T @ R, Rh.T @ (p - ph)
                 p_com = Rloc.T @ (p_rel - loc)
                 R_com = Rloc.T @ R_rel
-                pb.createConstraint(huid, hlink, uid, -1, pb.JOINT_FIXED, [0.0, 0.0, 0.0], p_com.tolist(),
-                                    [0.0, 0.0, 0.0], matrix_to_quaternion(R_com).tolist(), physicsClientId=c)
+                pb.createConstraint(
+                    huid,
+                    hlink,
+                    uid,
+                    -1,
+                    pb.JOINT_FIXED,
+                    [0.0, 0.0, 0.0],
+                    p_com.tolist(),
+                    [0.0, 0.0, 0.0],
+                    matrix_to_quaternion(R_com).tolist(),
+                    physicsClientId=c,
+                )
                 for link in self._holding_links(hlink):
                     pb.setCollisionFilterPair(uid, huid, -1, link, 0, physicsClientId=c)
                 self.held[body.name] = hb.name
@@ -609,8 +631,10 @@ class Simulation:
             pass
 
     def __repr__(self) -> str:
-        return (f"Simulation({self.robot.name!r}, time_step={self.time_step:g}, "
-                f"solver_iterations={self.solver_iterations}, gains={self.gains}, t={self.t:.4f})")
+        return (
+            f"Simulation({self.robot.name!r}, time_step={self.time_step:g}, "
+            f"solver_iterations={self.solver_iterations}, gains={self.gains}, t={self.t:.4f})"
+        )
 
     # -- state -----------------------------------------------------------------------------
     def reset(self, q: ArrayLike, qd: ArrayLike | None = None) -> None:
@@ -629,8 +653,9 @@ class Simulation:
             R = xyz_euler_to_matrix(ang)
             loc, Rloc = self._base_local
             com = pos + R @ loc
-            pb.resetBasePositionAndOrientation(self.uid, com.tolist(), matrix_to_quaternion(R @ Rloc).tolist(),
-                                               physicsClientId=c)
+            pb.resetBasePositionAndOrientation(
+                self.uid, com.tolist(), matrix_to_quaternion(R @ Rloc).tolist(), physicsClientId=c
+            )
             omega = _euler_rate_matrix(ang) @ qd_[b[3:]]
             v_com = qd_[b[:3]] + _cross(omega, R @ loc)
             pb.resetBaseVelocity(self.uid, v_com.tolist(), omega.tolist(), physicsClientId=c)
@@ -638,8 +663,9 @@ class Simulation:
             kin = robot.kinematics(q_)
             R, p = kin.rotation(self._root_body), kin.position(self._root_body)
             loc, Rloc = self._base_local
-            pb.resetBasePositionAndOrientation(self.uid, (p + R @ loc).tolist(),
-                                               matrix_to_quaternion(R @ Rloc).tolist(), physicsClientId=c)
+            pb.resetBasePositionAndOrientation(
+                self.uid, (p + R @ loc).tolist(), matrix_to_quaternion(R @ Rloc).tolist(), physicsClientId=c
+            )
         self._q_cmd = q_.copy()
         self._qd_cmd = np.zeros(robot.dof)
         self._cache.clear()
@@ -662,8 +688,9 @@ class Simulation:
         kin = self.robot.kinematics(q)
         for uid, b in movers:
             R, p = kin.rotation(b), kin.position(b)
-            pb.resetBasePositionAndOrientation(uid, p.tolist(), matrix_to_quaternion(R).tolist(),
-                                               physicsClientId=self.client)
+            pb.resetBasePositionAndOrientation(
+                uid, p.tolist(), matrix_to_quaternion(R).tolist(), physicsClientId=self.client
+            )
             pb.resetBaseVelocity(uid, [0.0] * 3, [0.0] * 3, physicsClientId=self.client)
 
     def state(self) -> SimState:
@@ -722,16 +749,24 @@ class Simulation:
         kwargs = {}
         if qd is not None:
             kwargs["targetVelocities"] = qd[self.q_index].tolist()
-        pb.setJointMotorControlArray(self.uid, self.actuated, pb.POSITION_CONTROL,
-                                     targetPositions=q[self.q_index].tolist(), positionGains=self._kp,
-                                     velocityGains=self._kd, forces=self._forces_list, physicsClientId=self.client,
-                                     **kwargs)
+        pb.setJointMotorControlArray(
+            self.uid,
+            self.actuated,
+            pb.POSITION_CONTROL,
+            targetPositions=q[self.q_index].tolist(),
+            positionGains=self._kp,
+            velocityGains=self._kd,
+            forces=self._forces_list,
+            physicsClientId=self.client,
+            **kwargs,
+        )
 
     def disable_motors(self) -> None:
         """Make every joint limp (zero motor force); later commands are recorded, not sent."""
         self.motors_enabled = False
-        pb.setJointMotorControlArray(self.uid, self.actuated, pb.VELOCITY_CONTROL,
-                                     forces=[0.0] * len(self.actuated), physicsClientId=self.client)
+        pb.setJointMotorControlArray(
+            self.uid, self.actuated, pb.VELOCITY_CONTROL, forces=[0.0] * len(self.actuated), physicsClientId=self.client
+        )
 
     def step(self, n: int = 1) -> None:
         """Advance the physics by n time steps."""
@@ -784,8 +819,9 @@ class Simulation:
             out = np.empty((self._n_links + 1, 3))
             out[0] = pb.getBasePositionAndOrientation(self.uid, physicsClientId=c)[0]
             if self._n_links:
-                states = pb.getLinkStates(self.uid, list(range(self._n_links)), computeForwardKinematics=True,
-                                          physicsClientId=c)
+                states = pb.getLinkStates(
+                    self.uid, list(range(self._n_links)), computeForwardKinematics=True, physicsClientId=c
+                )
                 out[1:] = [s[0] for s in states]
             self._cache[key] = out
         return out
@@ -808,8 +844,18 @@ class Simulation:
             return out
         if body is None:
             name = self._name_of
-            out = [Contact(name.get((r[1], r[3]), f"body{r[1]}:{r[3]}"), name.get((r[2], r[4]), f"body{r[2]}:{r[4]}"),
-                           r[5], r[6], r[7], r[8], r[9]) for r in pb.getContactPoints(physicsClientId=self.client)]
+            out = [
+                Contact(
+                    name.get((r[1], r[3]), f"body{r[1]}:{r[3]}"),
+                    name.get((r[2], r[4]), f"body{r[2]}:{r[4]}"),
+                    r[5],
+                    r[6],
+                    r[7],
+                    r[8],
+                    r[9],
+                )
+                for r in pb.getContactPoints(physicsClientId=self.client)
+            ]
         else:
             self._lookup(body)
             out = []
@@ -818,8 +864,17 @@ class Simulation:
                     out.append(c)
                 elif c.body_b == body:
                     n = c.normal
-                    out.append(Contact(c.body_b, c.body_a, c.position_b, c.position_a, (-n[0], -n[1], -n[2]),
-                                       c.distance, c.normal_force))
+                    out.append(
+                        Contact(
+                            c.body_b,
+                            c.body_a,
+                            c.position_b,
+                            c.position_a,
+                            (-n[0], -n[1], -n[2]),
+                            c.distance,
+                            c.normal_force,
+                        )
+                    )
         self._cache[("contacts", body)] = out
         return out
 

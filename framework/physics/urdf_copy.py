@@ -152,8 +152,14 @@ def _repair(robot: Robot, name: str, mass: float, I: np.ndarray, reason: str) ->
     new, source = geometry_inertia(body.collisions, hulls, mass)
     old = np.linalg.eigvalsh(0.5 * (I + I.T))
     moments = np.linalg.eigvalsh(new)
-    record = InertiaRepair(name, reason, mass, tuple(float(m) for m in old),  # type: ignore[arg-type]
-                           tuple(float(m) for m in moments), source)  # type: ignore[arg-type]
+    record = InertiaRepair(
+        name,
+        reason,
+        mass,
+        tuple(float(m) for m in old),  # type: ignore[arg-type]
+        tuple(float(m) for m in moments),  # type: ignore[arg-type]
+        source,
+    )
     return new, record
 
 
@@ -171,8 +177,9 @@ def pybullet_urdf_text(robot: Robot, inertia: str = "repair") -> tuple[str, list
     return text, light
 
 
-def pybullet_copy(robot: Robot, inertia: str = "repair", visuals: bool = True
-                  ) -> tuple[str, list[str], list[InertiaRepair]]:
+def pybullet_copy(
+    robot: Robot, inertia: str = "repair", visuals: bool = True
+) -> tuple[str, list[str], list[InertiaRepair]]:
     """The URDF text PyBullet should load, the links given negligible mass, and the links
     given the inertia of their geometry (``inertia="repair"``). Without ``visuals`` the
     copy has no ``<visual>`` elements: PyBullet's loading of a robot's visual meshes takes
@@ -234,9 +241,11 @@ def pybullet_copy(robot: Robot, inertia: str = "repair", visuals: bool = True
             _set_inertia(link, new)
     if inertia == "strict" and repairs:
         listed = "; ".join(f"{r.link!r} ({r.mass:g} kg): {r.reason}" for r in repairs)
-        raise URDFError(f"{path}: PyBullet cannot simulate the inertia of {len(repairs)} link(s) as written: {listed}. "
-                        "Fix them in the URDF, or let the simulation give them the inertia of their collision "
-                        "geometry: [simulation] inertia = \"repair\" (the default)")
+        raise URDFError(
+            f"{path}: PyBullet cannot simulate the inertia of {len(repairs)} link(s) as written: {listed}. "
+            "Fix them in the URDF, or let the simulation give them the inertia of their collision "
+            'geometry: [simulation] inertia = "repair" (the default)'
+        )
     return ET.tostring(root, encoding="unicode"), light, repairs
 
 
@@ -275,5 +284,13 @@ class PyBulletURDF:
         self._dir = None
 
 
-__all__ = ["PyBulletURDF", "pybullet_urdf_text", "pybullet_copy", "mesh_path", "resolved_collisions", "package_dirs",
-           "NEGLIGIBLE_MASS", "NEGLIGIBLE_INERTIA"]
+__all__ = [
+    "PyBulletURDF",
+    "pybullet_urdf_text",
+    "pybullet_copy",
+    "mesh_path",
+    "resolved_collisions",
+    "package_dirs",
+    "NEGLIGIBLE_MASS",
+    "NEGLIGIBLE_INERTIA",
+]

@@ -36,8 +36,11 @@ def failure_time(verdict: Any) -> float:
     """
     if verdict.passed:
         return math.inf
-    times = [float(v) for k, v in verdict.figures.items()
-             if k.endswith("_at") and isinstance(v, (int, float)) and math.isfinite(v)]
+    times = [
+        float(v)
+        for k, v in verdict.figures.items()
+        if k.endswith("_at") and isinstance(v, (int, float)) and math.isfinite(v)
+    ]
     return min(times, default=0.0)
 
 
@@ -93,8 +96,9 @@ def gif_bytes(
         max_width: frames wider than this [px] are scaled down (keeps the file small).
     """
     if not images or len(images) != len(times):
-        raise ParameterError(f"an animation needs frames with their times, got {len(images)} frame(s) and "
-                             f"{len(times)} time(s)")
+        raise ParameterError(
+            f"an animation needs frames with their times, got {len(images)} frame(s) and {len(times)} time(s)"
+        )
     frames = []
     for image, t in zip(images, times):
         picture = Image.fromarray(image)
@@ -107,13 +111,22 @@ def gif_bytes(
     durations = [int(round(1000 * d)) for d in steps] + [1500]  # hold the last frame
     durations = [max(20, d) for d in durations]
     buffer = io.BytesIO()
-    frames[0].save(buffer, format="GIF", save_all=True, append_images=frames[1:], duration=durations, loop=0,
-                   optimize=True, disposal=1)
+    frames[0].save(
+        buffer,
+        format="GIF",
+        save_all=True,
+        append_images=frames[1:],
+        duration=durations,
+        loop=0,
+        optimize=True,
+        disposal=1,
+    )
     return buffer.getvalue()
 
 
-def write_gif(path: str | Path, images: Sequence[NDArray[np.uint8]], times: Sequence[float],
-              verdicts: Sequence[Any] = ()) -> Path:
+def write_gif(
+    path: str | Path, images: Sequence[NDArray[np.uint8]], times: Sequence[float], verdicts: Sequence[Any] = ()
+) -> Path:
     """Write :func:`gif_bytes` to ``path``; returns the path."""
     path = Path(path)
     path.write_bytes(gif_bytes(images, times, verdicts))
@@ -125,5 +138,17 @@ def frame_count(duration: float, fps: float = FPS) -> int:
     return max(2, int(round(duration * fps)) + 1)
 
 
-__all__ = ["failure_time", "verdict_line", "annotate", "key_frames", "labelled_strip", "gif_bytes", "write_gif",
-           "frame_count", "FPS", "MAX_WIDTH", "OK_RGB", "FAIL_RGB"]
+__all__ = [
+    "failure_time",
+    "verdict_line",
+    "annotate",
+    "key_frames",
+    "labelled_strip",
+    "gif_bytes",
+    "write_gif",
+    "frame_count",
+    "FPS",
+    "MAX_WIDTH",
+    "OK_RGB",
+    "FAIL_RGB",
+]

@@ -69,8 +69,14 @@ def fit(
         aspect: picture width / height.
         margin: scale of the fitted extent (1: the boxes touch the picture's edges).
     """
-    corners = np.array([[lo[0] if i & 1 else hi[0], lo[1] if i & 2 else hi[1], lo[2] if i & 4 else hi[2]]
-                        for lo, hi in boxes for i in range(8)], dtype=float)
+    corners = np.array(
+        [
+            [lo[0] if i & 1 else hi[0], lo[1] if i & 2 else hi[1], lo[2] if i & 4 else hi[2]]
+            for lo, hi in boxes
+            for i in range(8)
+        ],
+        dtype=float,
+    )
     if corners.size == 0:
         return Camera((0.0, 0.0, 0.5), 2.0, yaw, pitch, fov)
     centre = (corners.min(axis=0) + corners.max(axis=0)) / 2.0
@@ -101,8 +107,12 @@ def scenario_camera(sim: Any, scenario: Any) -> Camera:
     if "distance" in given and "target" in given:
         return Camera(tuple(spec.target), spec.distance, spec.yaw, spec.pitch)
     fitted = fit(scene_boxes(sim), yaw=spec.yaw, pitch=spec.pitch, aspect=spec.width / spec.height)
-    return Camera(tuple(spec.target) if "target" in given else fitted.target,
-                  spec.distance if "distance" in given else fitted.distance, spec.yaw, spec.pitch)
+    return Camera(
+        tuple(spec.target) if "target" in given else fitted.target,
+        spec.distance if "distance" in given else fitted.distance,
+        spec.yaw,
+        spec.pitch,
+    )
 
 
 _CAMERAS: weakref.WeakKeyDictionary[Any, Camera] = weakref.WeakKeyDictionary()
@@ -121,8 +131,16 @@ def scenario_picture(sim: Any, scenario: Any) -> NDArray[np.uint8]:
         colour_objects(sim, scenario)
         camera = _CAMERAS[sim] = scenario_camera(sim, scenario)
     spec = scenario.render
-    return render.snapshot(sim, width=spec.width, height=spec.height, distance=camera.distance, yaw=camera.yaw,
-                           pitch=camera.pitch, target=camera.target, fov=camera.fov)
+    return render.snapshot(
+        sim,
+        width=spec.width,
+        height=spec.height,
+        distance=camera.distance,
+        yaw=camera.yaw,
+        pitch=camera.pitch,
+        target=camera.target,
+        fov=camera.fov,
+    )
 
 
 def _strings(value: Any) -> Iterable[str]:
@@ -153,5 +171,18 @@ def colour_objects(sim: Any, scenario: Any) -> None:
         pb.changeVisualShape(uid, link, rgbaColor=list(rgba), physicsClientId=sim.client)
 
 
-__all__ = ["Camera", "fit", "scenario_picture", "scene_boxes", "scenario_camera", "target_objects", "colour_objects",
-           "TARGET_RGBA", "OBSTACLE_RGBA", "NEUTRAL_RGBA", "FOV", "neutral_visuals", "uncoloured_visuals"]
+__all__ = [
+    "Camera",
+    "fit",
+    "scenario_picture",
+    "scene_boxes",
+    "scenario_camera",
+    "target_objects",
+    "colour_objects",
+    "TARGET_RGBA",
+    "OBSTACLE_RGBA",
+    "NEUTRAL_RGBA",
+    "FOV",
+    "neutral_visuals",
+    "uncoloured_visuals",
+]

@@ -56,8 +56,16 @@ def _finite(t: Sequence[float] | np.ndarray, y: Sequence[float] | np.ndarray) ->
     return t_arr[keep], y_arr[keep]
 
 
-def svg_plot(series: Mapping[str, Series], *, title: str, ylabel: str,
-             log: bool = False, width: int = 520, height: int = 260, zero_line: bool = False) -> str:
+def svg_plot(
+    series: Mapping[str, Series],
+    *,
+    title: str,
+    ylabel: str,
+    log: bool = False,
+    width: int = 520,
+    height: int = 260,
+    zero_line: bool = False,
+) -> str:
     """Line plot of named (t [s], y) series as an inline SVG element (empty string if no data)."""
     curves = {name: _finite(t, y) for name, (t, y) in series.items()}
     if log:
@@ -86,11 +94,13 @@ def svg_plot(series: Mapping[str, Series], *, title: str, ylabel: str,
     def y(v: float) -> float:
         return top + (1.0 - (v - y0) / (y1 - y0)) * ph
 
-    parts = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{height}" role="img" '
-             f'aria-label="{html.escape(title)}">',
-             f'<rect x="0" y="0" width="{width}" height="{height}" fill="white"/>',
-             f'<text x="{left}" y="15" font-weight="bold">{html.escape(title)}</text>',
-             f'<rect x="{left}" y="{top}" width="{pw}" height="{ph}" fill="none" stroke="#999"/>']
+    parts = [
+        f'<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{height}" role="img" '
+        f'aria-label="{html.escape(title)}">',
+        f'<rect x="0" y="0" width="{width}" height="{height}" fill="white"/>',
+        f'<text x="{left}" y="15" font-weight="bold">{html.escape(title)}</text>',
+        f'<rect x="{left}" y="{top}" width="{pw}" height="{ph}" fill="none" stroke="#999"/>',
+    ]
     ticks = range(int(y0), int(y1) + 1) if log else np.linspace(y0, y1, 5)
     for v in ticks:
         label = f"1e{int(v)}" if log else f"{v:.3g}"
@@ -99,8 +109,10 @@ def svg_plot(series: Mapping[str, Series], *, title: str, ylabel: str,
     for v in np.linspace(t0, t1, 5):
         parts.append(f'<text x="{x(v):.1f}" y="{top + ph + 14}" text-anchor="middle">{v:.3g}</text>')
     parts.append(f'<text x="{left + pw / 2}" y="{height - 4}" text-anchor="middle">t [s]</text>')
-    parts.append(f'<text x="12" y="{top + ph / 2}" transform="rotate(-90 12 {top + ph / 2})" '
-                 f'text-anchor="middle">{html.escape(ylabel)}</text>')
+    parts.append(
+        f'<text x="12" y="{top + ph / 2}" transform="rotate(-90 12 {top + ph / 2})" '
+        f'text-anchor="middle">{html.escape(ylabel)}</text>'
+    )
     if zero_line and y0 < 0.0 < y1:
         parts.append(f'<line x1="{left}" x2="{left + pw}" y1="{y(0.0):.1f}" y2="{y(0.0):.1f}" stroke="#000"/>')
     for k, (name, (t, v)) in enumerate(curves.items()):
@@ -109,8 +121,10 @@ def svg_plot(series: Mapping[str, Series], *, title: str, ylabel: str,
         points = " ".join(f"{x(a):.1f},{y(b):.1f}" for a, b in zip(t[::step], v[::step]))
         parts.append(f'<polyline fill="none" stroke="{colour}" stroke-width="2" points="{points}"/>')
         ly = top + 12 + 16 * k
-        parts.append(f'<line x1="{left + pw + 8}" x2="{left + pw + 26}" y1="{ly - 4}" y2="{ly - 4}" '
-                     f'stroke="{colour}" stroke-width="3"/>')
+        parts.append(
+            f'<line x1="{left + pw + 8}" x2="{left + pw + 26}" y1="{ly - 4}" y2="{ly - 4}" '
+            f'stroke="{colour}" stroke-width="3"/>'
+        )
         parts.append(f'<text x="{left + pw + 30}" y="{ly}">{html.escape(name)}</text>')
     parts.append("</svg>")
     return "\n".join(parts)
@@ -144,17 +158,22 @@ def _figures_table(figures: Mapping[str, Any]) -> str:
 
 def _goals_table(f: Mapping[str, Any]) -> str:
     """Each task's worst goal: which, when, its error against its tolerance."""
-    rows = ['<h2>Goals</h2><table id="goals"><tr><th>task</th><th>goal</th><th>t [s]</th><th>error</th>'
-            "<th>tolerance</th><th>judged on</th><th>verdict</th></tr>"]
+    rows = [
+        '<h2>Goals</h2><table id="goals"><tr><th>task</th><th>goal</th><th>t [s]</th><th>error</th>'
+        "<th>tolerance</th><th>judged on</th><th>verdict</th></tr>"
+    ]
     for name, j in f["worst_by_task"].items():
         scale, unit = (1000.0, "mm") if j["unit"] == "m" else (1.0, "rad")
         cls, word = ("pass", "pass") if j["passed"] else ("fail", "MISSED")
-        rows.append(f"<tr><td>{html.escape(name)}</td><td>{html.escape(j['goal'])}</td><td>{j['time']:.3f}</td>"
-                    f"<td>{j['error'] * scale:.4g} {unit}</td><td>{j['tolerance'] * scale:.4g} {unit}</td>"
-                    f'<td>{html.escape(j["source"])}</td><td class="{cls}">{word}</td></tr>')
+        rows.append(
+            f"<tr><td>{html.escape(name)}</td><td>{html.escape(j['goal'])}</td><td>{j['time']:.3f}</td>"
+            f"<td>{j['error'] * scale:.4g} {unit}</td><td>{j['tolerance'] * scale:.4g} {unit}</td>"
+            f'<td>{html.escape(j["source"])}</td><td class="{cls}">{word}</td></tr>'
+        )
     for name, why in f.get("not_judged", {}).items():
-        rows.append(f'<tr><td>{html.escape(name)}</td><td class="recorded" colspan="6">not judged: '
-                    f"{html.escape(why)}</td></tr>")
+        rows.append(
+            f'<tr><td>{html.escape(name)}</td><td class="recorded" colspan="6">not judged: {html.escape(why)}</td></tr>'
+        )
     return "".join(rows) + "</table>"
 
 
@@ -172,58 +191,89 @@ def report_html(result: Any, *, animation: bytes | None = None, strip_png: bytes
     if not result.physics and not result.verdicts:
         overall, bg = "NOT CHECKED (physics off)", "#eee"
     elif not result.physics:
-        overall, bg = ("GOALS REACHED (physics off: the controller alone)" if result.passed else
-                       "GOALS MISSED (physics off: the controller alone)"), PASS_BG if result.passed else FAIL_BG
+        overall, bg = (
+            (
+                "GOALS REACHED (physics off: the controller alone)"
+                if result.passed
+                else "GOALS MISSED (physics off: the controller alone)"
+            ),
+            PASS_BG if result.passed else FAIL_BG,
+        )
     elif result.passed:
         overall, bg = "ALL CHECKS PASS", PASS_BG
     else:
         overall, bg = f"{sum(not v.passed for v in result.verdicts)} CHECK(S) FAILED", FAIL_BG
-    out = ["<!DOCTYPE html>", '<html lang="en"><head><meta charset="utf-8">',
-           f"<title>actionframes report: {label}</title>", f"<style>{CSS}</style></head><body>",
-           f"<h1>{label}</h1>",
-           f'<div class="meta">robot {html.escape(str(s.robot.name or s.robot.urdf))}, {sim.duration:g} s, '
-           f"control {sim.control_rate:g} Hz, physics {sim.physics_rate:g} Hz</div>",
-           f'<div class="overall" style="background:{bg}">{overall}</div>']
+    out = [
+        "<!DOCTYPE html>",
+        '<html lang="en"><head><meta charset="utf-8">',
+        f"<title>actionframes report: {label}</title>",
+        f"<style>{CSS}</style></head><body>",
+        f"<h1>{label}</h1>",
+        f'<div class="meta">robot {html.escape(str(s.robot.name or s.robot.urdf))}, {sim.duration:g} s, '
+        f"control {sim.control_rate:g} Hz, physics {sim.physics_rate:g} Hz</div>",
+        f'<div class="overall" style="background:{bg}">{overall}</div>',
+    ]
     if result.verdicts:
         out.append('<h2>Verdicts</h2><table id="verdicts"><tr><th>check</th><th>verdict</th><th>figures</th></tr>')
         for v in result.verdicts:
             cls, word = ("pass", "pass") if v.passed else ("fail", "FAIL")
-            out.append(f'<tr><td>{html.escape(v.name)}</td><td class="{cls}">{word}</td>'
-                       f"<td>{html.escape(key_figures(v))}</td></tr>")
+            out.append(
+                f'<tr><td>{html.escape(v.name)}</td><td class="{cls}">{word}</td>'
+                f"<td>{html.escape(key_figures(v))}</td></tr>"
+            )
         out.append("</table>")
         failures = [(v.name, f) for v in result.verdicts for f in v.failures]
         if failures:
-            out.append("<h3>Failures</h3><ul>" + "".join(
-                f"<li><b>{html.escape(n)}</b>: {html.escape(f)}</li>" for n, f in failures) + "</ul>")
+            out.append(
+                "<h3>Failures</h3><ul>"
+                + "".join(f"<li><b>{html.escape(n)}</b>: {html.escape(f)}</li>" for n, f in failures)
+                + "</ul>"
+            )
     notes = physics_model_lines(result.report)
     if notes:
-        out.append('<h2>Physics model</h2><ul id="physics-model">'
-                   + "".join(f"<li>{html.escape(line)}</li>" for line in notes) + "</ul>")
+        out.append(
+            '<h2>Physics model</h2><ul id="physics-model">'
+            + "".join(f"<li>{html.escape(line)}</li>" for line in notes)
+            + "</ul>"
+        )
     if animation is not None:
-        out.append(f'<h2>The run</h2><img id="animation" alt="animation of the run" '
-                   f'src="{_data_uri(animation, "image/gif")}">')
+        out.append(
+            f'<h2>The run</h2><img id="animation" alt="animation of the run" src="{_data_uri(animation, "image/gif")}">'
+        )
     if strip_png is not None:
-        out.append(f'<h2>Key frames</h2><img id="key-frames" alt="key frames" '
-                   f'src="{_data_uri(strip_png, "image/png")}">')
+        out.append(
+            f'<h2>Key frames</h2><img id="key-frames" alt="key frames" src="{_data_uri(strip_png, "image/png")}">'
+        )
     recorded = record_only_tasks(s)
     tasks = result.report["tasks"]
     if tasks:
-        out.append("<h2>Tasks</h2><table><tr><th>task</th><th>type</th><th>initial error</th>"
-                   "<th>final error</th><th>largest error</th></tr>")
+        out.append(
+            "<h2>Tasks</h2><table><tr><th>task</th><th>type</th><th>initial error</th>"
+            "<th>final error</th><th>largest error</th></tr>"
+        )
         for name, t in tasks.items():
             if name in recorded:
-                out.append(f'<tr><td>{html.escape(name)}</td><td>{html.escape(t["type"])}</td>'
-                           f'<td class="recorded" colspan="3">recorded only (not controlled)</td></tr>')
+                out.append(
+                    f"<tr><td>{html.escape(name)}</td><td>{html.escape(t['type'])}</td>"
+                    f'<td class="recorded" colspan="3">recorded only (not controlled)</td></tr>'
+                )
                 continue
-            cells = "".join(f"<td>{'–' if t[k] is None else f'{t[k]:.4g}'}</td>"
-                            for k in ("initial_error", "final_error", "max_error"))
+            cells = "".join(
+                f"<td>{'–' if t[k] is None else f'{t[k]:.4g}'}</td>"
+                for k in ("initial_error", "final_error", "max_error")
+            )
             out.append(f"<tr><td>{html.escape(name)}</td><td>{html.escape(t['type'])}</td>{cells}</tr>")
         out.append("</table>")
     series = result.report["series"]["tasks"]
-    errors = {name: (series["t"], series[f"{name}.error"]) for name in tasks if name not in recorded
-              and f"{name}.error" in series}
-    plots = [svg_plot(errors, title="task errors toward their goals", ylabel="error [m, rad]", log=True),
-             svg_plot(_margin_series(result.verdicts), title="physics margins", ylabel="[mm]", zero_line=True)]
+    errors = {
+        name: (series["t"], series[f"{name}.error"])
+        for name in tasks
+        if name not in recorded and f"{name}.error" in series
+    }
+    plots = [
+        svg_plot(errors, title="task errors toward their goals", ylabel="error [m, rad]", log=True),
+        svg_plot(_margin_series(result.verdicts), title="physics margins", ylabel="[mm]", zero_line=True),
+    ]
     plots = [p for p in plots if p]
     if plots:
         out.append('<h2>Plots</h2><div id="plots">' + "\n".join(plots) + "</div>")
@@ -239,8 +289,9 @@ def report_html(result: Any, *, animation: bytes | None = None, strip_png: bytes
     return "\n".join(out) + "\n"
 
 
-def write_html(path: str | Path, result: Any, *, animation: bytes | None = None,
-               strip_png: bytes | None = None) -> Path:
+def write_html(
+    path: str | Path, result: Any, *, animation: bytes | None = None, strip_png: bytes | None = None
+) -> Path:
     """Write :func:`report_html` to ``path``, atomically; returns the path.
 
     Raises:

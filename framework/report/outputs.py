@@ -71,8 +71,9 @@ def _umask() -> int:
 
 
 @contextmanager
-def atomic_open(path: str | os.PathLike, mode: str = "w", *, encoding: str | None = "utf-8",
-                option: str = "output") -> Iterator[IO]:
+def atomic_open(
+    path: str | os.PathLike, mode: str = "w", *, encoding: str | None = "utf-8", option: str = "output"
+) -> Iterator[IO]:
     """A file object for ``path`` that appears there only once the block has ended without error.
 
     Args:
@@ -114,8 +115,9 @@ def atomic_open(path: str | os.PathLike, mode: str = "w", *, encoding: str | Non
         except OSError:
             pass
         if isinstance(exc, OSError):
-            raise OutputError(f"{option} {str(path)!r}: cannot write ({exc.strerror or exc}); "
-                              f"the file was left as it was") from exc
+            raise OutputError(
+                f"{option} {str(path)!r}: cannot write ({exc.strerror or exc}); the file was left as it was"
+            ) from exc
         raise
 
 

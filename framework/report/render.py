@@ -51,11 +51,20 @@ def snapshot(
     if sim not in _NEUTRAL:  # once per simulation: visuals without a material in grey, not white
         neutral_visuals(sim)
         _NEUTRAL.add(sim)
-    view = pb.computeViewMatrixFromYawPitchRoll(list(map(float, target)), float(distance), float(yaw), float(pitch),
-                                                0.0, 2, physicsClientId=sim.client)
+    view = pb.computeViewMatrixFromYawPitchRoll(
+        list(map(float, target)), float(distance), float(yaw), float(pitch), 0.0, 2, physicsClientId=sim.client
+    )
     proj = pb.computeProjectionMatrixFOV(float(fov), width / height, 0.05, 20.0, physicsClientId=sim.client)
-    _, _, rgba, _, _ = pb.getCameraImage(int(width), int(height), view, proj, renderer=pb.ER_TINY_RENDERER,
-                                         lightDirection=[0.4, -0.6, 1.0], shadow=0, physicsClientId=sim.client)
+    _, _, rgba, _, _ = pb.getCameraImage(
+        int(width),
+        int(height),
+        view,
+        proj,
+        renderer=pb.ER_TINY_RENDERER,
+        lightDirection=[0.4, -0.6, 1.0],
+        shadow=0,
+        physicsClientId=sim.client,
+    )
     image = np.asarray(rgba, dtype=np.uint8).reshape(int(height), int(width), 4)
     return np.ascontiguousarray(image[:, :, :3])
 
@@ -68,8 +77,10 @@ def strip(
         raise ParameterError("strip needs at least one image")
     for k, im in enumerate(images):
         if not isinstance(im, np.ndarray) or im.dtype != np.uint8 or im.ndim != 3 or im.shape[2] != 3:
-            raise ParameterError(f"strip: image {k} must be a (h, w, 3) uint8 RGB array, got "
-                                 f"{getattr(im, 'dtype', type(im).__name__)} {np.shape(im)}")
+            raise ParameterError(
+                f"strip: image {k} must be a (h, w, 3) uint8 RGB array, got "
+                f"{getattr(im, 'dtype', type(im).__name__)} {np.shape(im)}"
+            )
     h = max(im.shape[0] for im in images)
     parts = []
     for k, im in enumerate(images):

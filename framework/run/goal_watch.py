@@ -67,7 +67,8 @@ class GoalWatch:
                 self._tasks[spec.name] = task
                 self._units[spec.name] = component_units(task)
                 self._tolerance[spec.name] = dataclasses.replace(
-                    goals.tolerance, **{TOLERANCE_KEYS[k]: v for k, v in spec.goal.items()})
+                    goals.tolerance, **{TOLERANCE_KEYS[k]: v for k, v in spec.goal.items()}
+                )
                 goals.watch(spec.name)
                 later = built.tasks[spec.name][1]  # the later waypoints, offsets resolved
                 self._schedule[spec.name] = later
@@ -91,8 +92,7 @@ class GoalWatch:
             return
         due = self._due.get(name)
         if due is not None and due[0] > t + 1e-9:
-            self.goals.skip(f"{name} {due[1]}", f"superseded at t={t:g} s before it was due "
-                                                f"(t={due[0]:g} s)")
+            self.goals.skip(f"{name} {due[1]}", f"superseded at t={t:g} s before it was due (t={due[0]:g} s)")
         later = self._schedule[name]  # numbered as in the scenario (a first entry at t=0 may be the start)
         k = later.index(waypoint) + len(self._specs[name].schedule) - len(later)
         self._start(name, f"schedule[{k}]", t, waypoint.duration, controller)
@@ -116,8 +116,11 @@ class GoalWatch:
             task = self._tasks[name]
             goal, half = goals[name], controller.interval(name)
             ec = _finite(goal_error(task, goal, np.asarray(task.value(kin_c), dtype=float), half))
-            es = ec if kin_s is None else _finite(goal_error(task, goal, np.asarray(task.value(kin_s), dtype=float),
-                                                            half))
+            es = (
+                ec
+                if kin_s is None
+                else _finite(goal_error(task, goal, np.asarray(task.value(kin_s), dtype=float), half))
+            )
             self.goals.judge(name, label, t, self._units[name], self._tolerance[name], es, ec)
 
 

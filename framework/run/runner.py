@@ -191,11 +191,18 @@ def run(
     images: list = []
     try:
         if physics or frames:
-            sim = Simulation(built.robot, time_step=1.0 / sim_spec.physics_rate,
-                             solver_iterations=sim_spec.solver_iterations, solver_residual=sim_spec.solver_residual,
-                             gains=Gains(sim_spec.gain, sim_spec.velocity_gain), gravity=sim_spec.gravity,
-                             friction=sim_spec.friction, self_collision=sim_spec.self_collision,
-                             inertia=sim_spec.inertia, visuals=bool(frames))
+            sim = Simulation(
+                built.robot,
+                time_step=1.0 / sim_spec.physics_rate,
+                solver_iterations=sim_spec.solver_iterations,
+                solver_residual=sim_spec.solver_residual,
+                gains=Gains(sim_spec.gain, sim_spec.velocity_gain),
+                gravity=sim_spec.gravity,
+                friction=sim_spec.friction,
+                self_collision=sim_spec.self_collision,
+                inertia=sim_spec.inertia,
+                visuals=bool(frames),
+            )
             sim.reset(built.q0)
         validators = _make_validators(scenario, sim, physics, built.walk)
         goals = next((v for v in validators if v.name == "goals"), None)
@@ -235,8 +242,10 @@ def run(
             try:
                 result = controller.step(dt)
             except ConfigurationError as exc:  # NaN or inf from finite but extreme input
-                raise ScenarioError(f"{scenario.label}: the controller diverged at {t:g} s ({exc}); look for a target, "
-                                    "gain or alpha far too large") from None
+                raise ScenarioError(
+                    f"{scenario.label}: the controller diverged at {t:g} s ({exc}); look for a target, "
+                    "gain or alpha far too large"
+                ) from None
             q = result.q
             if physics and sim is not None:
                 sim.command(q, result.qd if sim_spec.velocity_feedforward else None)
@@ -270,8 +279,9 @@ def run(
             sim.close()
     report = _report(scenario, built, verdicts, physics, task_t, task_err, task_val, final_q, result)
     report["simulation"].update(physics_model)
-    return RunResult(scenario, verdicts, report, physics, wall, (sim_spec.ticks - 1) / sim_spec.control_rate, images,
-                     image_times)
+    return RunResult(
+        scenario, verdicts, report, physics, wall, (sim_spec.ticks - 1) / sim_spec.control_rate, images, image_times
+    )
 
 
 def _apply_event(scenario: Scenario, controller, event) -> None:
@@ -304,17 +314,31 @@ def _physics_model(sim) -> dict:
     """What the simulated robot differs in from the described one, and what PyBullet said."""
     if sim is None:
         return {}
-    return {"inertia_repairs": [{"link": r.link, "reason": r.reason, "mass": r.mass, "moments": list(r.moments),
-                                 "repaired": list(r.repaired), "source": r.source} for r in sim.inertia_repairs],
-            "damping_caps": [{"joint": d.joint, "damping": d.damping, "inertia": d.inertia, "capped": d.capped}
-                             for d in sim.damping_caps],
-            "range_overlaps": [{"links": list(o.links), "depth": o.depth, "at": dict(o.at), "note": str(o)}
-                               for o in sim.range_overlaps],
-            "pybullet_messages": list(sim.pybullet_messages)}
+    return {
+        "inertia_repairs": [
+            {
+                "link": r.link,
+                "reason": r.reason,
+                "mass": r.mass,
+                "moments": list(r.moments),
+                "repaired": list(r.repaired),
+                "source": r.source,
+            }
+            for r in sim.inertia_repairs
+        ],
+        "damping_caps": [
+            {"joint": d.joint, "damping": d.damping, "inertia": d.inertia, "capped": d.capped} for d in sim.damping_caps
+        ],
+        "range_overlaps": [
+            {"links": list(o.links), "depth": o.depth, "at": dict(o.at), "note": str(o)} for o in sim.range_overlaps
+        ],
+        "pybullet_messages": list(sim.pybullet_messages),
+    }
 
 
-def _report(scenario: Scenario, built: Built, verdicts, physics: bool, task_t, task_err, task_val, final_q,
-            result) -> dict:
+def _report(
+    scenario: Scenario, built: Built, verdicts, physics: bool, task_t, task_err, task_val, final_q, result
+) -> dict:
     rate = scenario.report_rate
     tasks = {}
     for name, errors in task_err.items():
@@ -327,7 +351,8 @@ def _report(scenario: Scenario, built: Built, verdicts, physics: bool, task_t, t
             "final_error": jsonable(e[-1]) if e.size else None,
             "max_error": jsonable(finite.max()) if finite.size else None,
             "final_error_components": jsonable(np.asarray(result.goal_errors.get(name, []), dtype=float))
-            if result is not None else None,
+            if result is not None
+            else None,
         }
     return {
         "scenario": {
@@ -350,17 +375,22 @@ def _report(scenario: Scenario, built: Built, verdicts, physics: bool, task_t, t
         },
         "passed": (bool(verdicts) and all(v.passed for v in verdicts)) if physics or verdicts else None,
         "verdicts": [
-            {"name": v.name, "passed": v.passed, "failures": list(v.failures), "figures": jsonable(v.figures),
-             "events": jsonable(list(v.events))}
+            {
+                "name": v.name,
+                "passed": v.passed,
+                "failures": list(v.failures),
+                "figures": jsonable(v.figures),
+                "events": jsonable(list(v.events)),
+            }
             for v in verdicts
         ],
         "tasks": tasks,
         "series": {
-            "tasks": {"t": jsonable(np.round(np.asarray(task_t), 9)),
-                      **{f"{name}.error": jsonable(np.round(np.asarray(e, dtype=float), 9))
-                         for name, e in task_err.items()},
-                      **{f"{name}.value": jsonable(np.round(np.asarray(v, dtype=float), 9))
-                         for name, v in task_val.items()}},
+            "tasks": {
+                "t": jsonable(np.round(np.asarray(task_t), 9)),
+                **{f"{name}.error": jsonable(np.round(np.asarray(e, dtype=float), 9)) for name, e in task_err.items()},
+                **{f"{name}.value": jsonable(np.round(np.asarray(v, dtype=float), 9)) for name, v in task_val.items()},
+            },
             **{v.name: _downsample(v.series, rate) for v in verdicts},
         },
         "final_q": {n: round(float(x), 9) for n, x in zip(built.robot.joint_names, final_q)},
@@ -399,8 +429,9 @@ class ProgressBar:
         elapsed = time.perf_counter() - self.started
         compiled = compile_seconds() - self._compiled
         if compiled > 0 and self._first is None:  # the kernels compiled before the first tick ended
-            self.stream.write(("\r" if self.terminal else "") + compiled_note(compiled)
-                              + ("\033[K\n" if self.terminal else "\n"))
+            self.stream.write(
+                ("\r" if self.terminal else "") + compiled_note(compiled) + ("\033[K\n" if self.terminal else "\n")
+            )
         running = elapsed - compiled
         left = self._left(fraction, running)
         if self._first is None:
@@ -413,8 +444,10 @@ class ProgressBar:
                 self.stream.flush()
             return
         filled = int(round(fraction * self.width))
-        text = (f"\r{self.label} [{'#' * filled}{'.' * (self.width - filled)}] {fraction * 100:5.1f}% "
-                f"{elapsed:5.1f} s{left}   ")
+        text = (
+            f"\r{self.label} [{'#' * filled}{'.' * (self.width - filled)}] {fraction * 100:5.1f}% "
+            f"{elapsed:5.1f} s{left}   "
+        )
         self.stream.write(text)
         if fraction >= 1.0:
             self.stream.write("\r" + " " * len(text) + "\r")
@@ -425,9 +458,12 @@ def summary(result: RunResult) -> str:
     """The verdict table, the failures and the tasks' final errors, as text."""
     s = result.scenario
     sim = s.simulation
-    lines = [f"{s.label}: {s.robot.name or s.robot.urdf}, {sim.duration:g} s, control {sim.control_rate:g} Hz, "
-             f"physics {sim.physics_rate:g} Hz" + ("" if result.physics else " (physics off)")
-             + (f", {result.real_time_factor:.2f}× real time" if math.isfinite(result.real_time_factor) else "")]
+    lines = [
+        f"{s.label}: {s.robot.name or s.robot.urdf}, {sim.duration:g} s, control {sim.control_rate:g} Hz, "
+        f"physics {sim.physics_rate:g} Hz"
+        + ("" if result.physics else " (physics off)")
+        + (f", {result.real_time_factor:.2f}× real time" if math.isfinite(result.real_time_factor) else "")
+    ]
     if result.verdicts:
         width = max(len(v.name) for v in result.verdicts)
         lines.append("")
@@ -451,8 +487,12 @@ def summary(result: RunResult) -> str:
     tasks = {n: t for n, t in result.report["tasks"].items() if n not in recorded}
     if tasks:
         lines.append("")
-        lines.append("  task errors (final / largest): " + ", ".join(
-            f"{n} {fmt(t['final_error'], '', 1, 4)} / {fmt(t['max_error'], '', 1, 4)}" for n, t in tasks.items()))
+        lines.append(
+            "  task errors (final / largest): "
+            + ", ".join(
+                f"{n} {fmt(t['final_error'], '', 1, 4)} / {fmt(t['max_error'], '', 1, 4)}" for n, t in tasks.items()
+            )
+        )
     if recorded:
         names = ", ".join(n for n in result.report["tasks"] if n in recorded)
         lines.append(f"  recorded only (not controlled): {names}")
@@ -466,9 +506,14 @@ def summary(result: RunResult) -> str:
     elif not result.verdicts:
         lines.append("no checks ran: every validator is off in [validators], so nothing was verified")
     else:
-        lines.append(("all checks pass" if result.passed else
-                      f"{sum(not v.passed for v in result.verdicts)} of {len(result.verdicts)} check(s) failed")
-                     + ("" if result.physics else " (no physics: only the goals, on the controller's state)"))
+        lines.append(
+            (
+                "all checks pass"
+                if result.passed
+                else f"{sum(not v.passed for v in result.verdicts)} of {len(result.verdicts)} check(s) failed"
+            )
+            + ("" if result.physics else " (no physics: only the goals, on the controller's state)")
+        )
     return "\n".join(lines)
 
 
@@ -491,8 +536,9 @@ def check_outputs(inputs: Iterable[str | Path], **outputs: str | Path | Sequence
     seen: dict[Path, str] = {Path(p).resolve(): "the scenario" for p in inputs}
     for name, value in outputs.items():
         option = f"--{name.replace('_', '-')}"
-        targets: list[str | Path] = [] if value is None else list(value) if isinstance(value, (list, tuple)) \
-            else [value]  # type: ignore[list-item]
+        targets: list[str | Path] = (
+            [] if value is None else list(value) if isinstance(value, (list, tuple)) else [value]  # type: ignore[list-item]
+        )
         for target in targets:
             check_output(target, option)
             key = Path(target).resolve()
@@ -501,10 +547,17 @@ def check_outputs(inputs: Iterable[str | Path], **outputs: str | Path | Sequence
             seen[key] = option
 
 
-def run_file(path: str | Path, *, report: str | Path | None = None,
-             render: str | Path | Sequence[str | Path] | None = None, physics: bool = True,
-             frames: int | None = None, out: TextIO | None = None, err: TextIO | None = None,
-             html: str | Path | None = None) -> int:
+def run_file(
+    path: str | Path,
+    *,
+    report: str | Path | None = None,
+    render: str | Path | Sequence[str | Path] | None = None,
+    physics: bool = True,
+    frames: int | None = None,
+    out: TextIO | None = None,
+    err: TextIO | None = None,
+    html: str | Path | None = None,
+) -> int:
     """What ``actionframes run`` does; returns the exit status (0 every check passed,
     1 a check failed or, with physics, no check ran; without physics only the goals
     check runs, on the controller's state).
@@ -535,8 +588,10 @@ def run_file(path: str | Path, *, report: str | Path | None = None,
     check_outputs([path], report=report, render=pictures, html=html)
     for picture in pictures:
         if Path(picture).suffix.lower() not in (".png", ".gif"):
-            raise ScenarioError(f"--render {str(picture)!r}: unknown picture type {Path(picture).suffix or '(none)'!r} "
-                                "(valid: .png for the key frames, .gif for the animation)")
+            raise ScenarioError(
+                f"--render {str(picture)!r}: unknown picture type {Path(picture).suffix or '(none)'!r} "
+                "(valid: .png for the key frames, .gif for the animation)"
+            )
     scenario = load(path)
     n_keys = frames or scenario.render.frames
     moving = html is not None or any(Path(p).suffix.lower() == ".gif" for p in pictures)

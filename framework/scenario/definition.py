@@ -377,8 +377,21 @@ def parse(text: str, *, path: str | Path | None = None) -> Scenario:
         from actionframes.scenario.walk_table import parse_walk
 
         walk = parse_walk(file, data["walk"])
-    return Scenario(path, text, data, robot, simulation, solver, objects, tasks, criteria, validators,
-                    float(report_rate), render, walk)
+    return Scenario(
+        path,
+        text,
+        data,
+        robot,
+        simulation,
+        solver,
+        objects,
+        tasks,
+        criteria,
+        validators,
+        float(report_rate),
+        render,
+        walk,
+    )
 
 
 def _array(file: str, data: Mapping, key: str) -> list:
@@ -426,11 +439,12 @@ def _robot(file: str, raw: Any, base: Path) -> RobotSpec:
     if srdf is not None:
         srdf_path = _package_file(t, srdf, "srdf") if srdf.startswith("package://") else (base / srdf).resolve()
         if not srdf_path.is_file():
-            raise t.error("srdf", f"{'is a folder, not a file' if srdf_path.is_dir() else 'no such file'} "
-                          f"{str(srdf_path)!r}")
+            raise t.error(
+                "srdf", f"{'is a folder, not a file' if srdf_path.is_dir() else 'no such file'} {str(srdf_path)!r}"
+            )
     home = t.string("home")
     if home is not None and srdf_path is None:
-        raise t.error("home", f"names a group_state ({home!r}) of an SRDF: give srdf = \"...\" too")
+        raise t.error("home", f'names a group_state ({home!r}) of an SRDF: give srdf = "..." too')
     base_pose = t.vector("base_pose", 6)
     initial_raw = t.raw("initial", {})
     init = Table(file, "[robot.initial]", initial_raw)
@@ -438,8 +452,7 @@ def _robot(file: str, raw: Any, base: Path) -> RobotSpec:
     ankles = t.raw("ankles", [])
     if not isinstance(ankles, list) or not all(isinstance(a, str) for a in ankles):
         raise t.error("ankles", f"must be an array of joint names, got {ankles!r}")
-    return RobotSpec(name, urdf_path, floating, initial, tuple(package_dirs), srdf_path, home, base_pose,
-                     tuple(ankles))
+    return RobotSpec(name, urdf_path, floating, initial, tuple(package_dirs), srdf_path, home, base_pose, tuple(ankles))
 
 
 def _simulation(file: str, raw: Any) -> SimulationSpec:
@@ -451,11 +464,13 @@ def _simulation(file: str, raw: Any) -> SimulationSpec:
     physics = t.number("physics_rate", d.physics_rate, lo=10.0, hi=100000.0)
     ratio = physics / control
     if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
-        raise t.error("physics_rate",
-                      f"must be an integer multiple of control_rate ({control:g} Hz), got {physics:g} Hz")
+        raise t.error(
+            "physics_rate", f"must be an integer multiple of control_rate ({control:g} Hz), got {physics:g} Hz"
+        )
     if round(duration * control) < 1:
-        raise t.error("duration", f"must last at least one control tick (1/control_rate = {1 / control:g} s), "
-                                  f"got {duration:g} s")
+        raise t.error(
+            "duration", f"must last at least one control tick (1/control_rate = {1 / control:g} s), got {duration:g} s"
+        )
     validation = t.number("validation_rate", min(250.0, control), lo=0.0, lo_open=True)
     if validation > control:
         raise t.error("validation_rate", f"must be ≤ control_rate ({control:g} Hz), got {validation:g} Hz")
@@ -504,8 +519,12 @@ def _schedule_times(t: Table, key: str, entries: list, duration: float) -> None:
 def _object(file: str, i: int, raw: Any, duration: float) -> ObjectSpec:
     name = raw.get("name") if isinstance(raw, dict) else None
     where = f"[[objects]] #{i + 1}" + (f" ({name!r})" if isinstance(name, str) else "")
-    t = Table(file, where, raw, ("name", "shape", "size", "radius", "length", "position", "rpy", "free", "parent",
-                                  "mass", "schedule"))
+    t = Table(
+        file,
+        where,
+        raw,
+        ("name", "shape", "size", "radius", "length", "position", "rpy", "free", "parent", "mass", "schedule"),
+    )
     name = t.string("name", required=True)
     shape = t.string("shape", required=True, choices=SHAPES)
     size = radius = length = None
@@ -517,16 +536,21 @@ def _object(file: str, i: int, raw: Any, duration: float) -> ObjectSpec:
         radius = t.number("radius", required=True, lo=0.0, lo_open=True)
         if shape in ("cylinder", "capsule"):
             length = t.number("length", required=True, lo=0.0, lo_open=True)
-    for key, needed in (("size", shape == "box"), ("radius", shape != "box"),
-                        ("length", shape in ("cylinder", "capsule"))):
+    for key, needed in (
+        ("size", shape == "box"),
+        ("radius", shape != "box"),
+        ("length", shape in ("cylinder", "capsule")),
+    ):
         if t.has(key) and not needed:
             raise t.error(key, f"does not apply to a {shape}")
     position = t.vector("position", 3, (0.0, 0.0, 0.0))
     rpy = t.vector("rpy", 3, (0.0, 0.0, 0.0))
     free = t.boolean("free", False)
     if free and max(abs(x) for x in position) > FREE_OBJECT_REACH:
-        raise t.error("position", f"a free object stays within ±{FREE_OBJECT_REACH:g} m of the origin along each "
-                                  f"axis, got {list(position)}")
+        raise t.error(
+            "position",
+            f"a free object stays within ±{FREE_OBJECT_REACH:g} m of the origin along each axis, got {list(position)}",
+        )
     parent = t.string("parent")
     if free and parent is not None:
         raise t.error("parent", "a free object moves in the world; give free = true or a parent, not both")
@@ -543,17 +567,23 @@ def _object(file: str, i: int, raw: Any, duration: float) -> ObjectSpec:
         et = Table(file, where, e)  # its keys are checked just below, with their full names
         unknown = [x for x in e if x not in ("time", "position", "rpy")]
         if unknown:
-            raise t.error(f"schedule[{k}].{unknown[0]}",
-                          f"unknown key{suggest(unknown[0], ('time', 'position', 'rpy'))}")
+            raise t.error(
+                f"schedule[{k}].{unknown[0]}", f"unknown key{suggest(unknown[0], ('time', 'position', 'rpy'))}"
+            )
         tm = _sched_time(et, e, f"schedule[{k}]")
         pos = et.vector("", 3, value=e.get("position"), label=f"schedule[{k}].position") if "position" in e else None
         if pos is None:
             raise t.error(f"schedule[{k}].position", "is required")
-        ang = (et.vector("", 3, value=e["rpy"], label=f"schedule[{k}].rpy", required=True) if "rpy" in e
-               else (0.0, 0.0, 0.0))
+        ang = (
+            et.vector("", 3, value=e["rpy"], label=f"schedule[{k}].rpy", required=True)
+            if "rpy" in e
+            else (0.0, 0.0, 0.0)
+        )
         if free and max(abs(x) for x in pos) > FREE_OBJECT_REACH:
-            raise t.error(f"schedule[{k}].position", f"a free object stays within ±{FREE_OBJECT_REACH:g} m of the "
-                                                     f"origin along each axis, got {list(pos)}")
+            raise t.error(
+                f"schedule[{k}].position",
+                f"a free object stays within ±{FREE_OBJECT_REACH:g} m of the origin along each axis, got {list(pos)}",
+            )
         moves.append(ObjectMove(tm, pos, ang))
     _schedule_times(t, "schedule", [{"time": m.time} for m in moves], duration)
     t.finish()
@@ -569,8 +599,7 @@ def _sched_time(t: Table, e: Mapping, label: str) -> float:
     return float(v)
 
 
-_TASK_KEYS = ("name", "type", "target", "offset", "schedule", "activation", "gain", "trajectory", "priority",
-              "goal")
+_TASK_KEYS = ("name", "type", "target", "offset", "schedule", "activation", "gain", "trajectory", "priority", "goal")
 #: Target generators a task may name (``trajectory``); see :mod:`actionframes.control.trajectory`.
 TRAJECTORIES = ("step", "attractor", "min_jerk", "jerk", "approach")
 
@@ -639,8 +668,20 @@ def _task(file: str, i: int, raw: Any, duration: float) -> TaskSpec:
     if trajectory is None and points:
         trajectory = "min_jerk"
     goal = _goal(t, t.raw("goal", True))
-    return TaskSpec(name, ttype, params, target, tuple(points), float(activation), float(gain), trajectory, where,
-                    priority, offset, goal)
+    return TaskSpec(
+        name,
+        ttype,
+        params,
+        target,
+        tuple(points),
+        float(activation),
+        float(gain),
+        trajectory,
+        where,
+        priority,
+        offset,
+        goal,
+    )
 
 
 def _goal(t: Table, raw: Any) -> dict[str, float] | None:
@@ -659,8 +700,13 @@ def _goal(t: Table, raw: Any) -> dict[str, float] | None:
     for k, v in raw.items():
         if k not in keys:
             raise t.error(f"goal.{k}", f"unknown key{suggest(k, keys)}")
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) \
-                or v < 0 or (v == 0 and k != "settling_time"):
+        if (
+            isinstance(v, bool)
+            or not isinstance(v, (int, float))
+            or not math.isfinite(v)
+            or v < 0
+            or (v == 0 and k != "settling_time")
+        ):
             unit = "[s]" if k == "settling_time" else "[m]" if k == "position_tolerance" else "[rad]"
             bound = "≥ 0" if k == "settling_time" else "> 0"
             raise t.error(f"goal.{k}", f"must be a number {bound} {unit}, got {v!r}")
@@ -754,12 +800,26 @@ def build_robot(scenario: Scenario) -> tuple[Robot, NDArray[np.float64]]:
     source = spec.name if spec.name is not None else spec.urdf
     assert source is not None  # parsing requires name or urdf
     try:
-        robot = load_robot(source, floating_base=spec.floating_base,
-                           base_pose=spec.base_pose, srdf=spec.srdf, home=spec.home, package_dirs=spec.package_dirs)
+        robot = load_robot(
+            source,
+            floating_base=spec.floating_base,
+            base_pose=spec.base_pose,
+            srdf=spec.srdf,
+            home=spec.home,
+            package_dirs=spec.package_dirs,
+        )
     except ActionFramesError as exc:
-        key = ("home" if spec.home is not None and f"no group_state {spec.home!r}" in str(exc)
-               else "srdf" if spec.srdf is not None and str(spec.srdf) in str(exc)
-               else "base_pose" if "base_pose" in str(exc) else "urdf" if spec.urdf else "name")
+        key = (
+            "home"
+            if spec.home is not None and f"no group_state {spec.home!r}" in str(exc)
+            else "srdf"
+            if spec.srdf is not None and str(spec.srdf) in str(exc)
+            else "base_pose"
+            if "base_pose" in str(exc)
+            else "urdf"
+            if spec.urdf
+            else "name"
+        )
         raise _located("[robot]", file, key, exc) from None
     for obj in scenario.objects:
         shape: Shape
@@ -773,23 +833,33 @@ def build_robot(scenario: Scenario) -> tuple[Robot, NDArray[np.float64]]:
             assert obj.radius is not None and obj.length is not None
             shape = Cylinder(obj.radius, obj.length) if obj.shape == "cylinder" else Capsule(obj.radius, obj.length)
         if obj.parent is not None and obj.parent not in robot.body_names:
-            raise ScenarioError(f"{file}: {obj.where} key 'parent': unknown body {obj.parent!r}"
-                                f"{suggest(obj.parent, robot.body_names)}")
+            raise ScenarioError(
+                f"{file}: {obj.where} key 'parent': unknown body {obj.parent!r}{suggest(obj.parent, robot.body_names)}"
+            )
         try:
-            robot.add_object(obj.name, [Collision(shape)], parent=obj.parent, position=obj.position, rpy=obj.rpy,
-                             free=obj.free, mass=obj.mass)
+            robot.add_object(
+                obj.name,
+                [Collision(shape)],
+                parent=obj.parent,
+                position=obj.position,
+                rpy=obj.rpy,
+                free=obj.free,
+                mass=obj.mass,
+            )
         except ActionFramesError as exc:
             raise _located(obj.where, file, "name", exc) from None
     q0 = robot.q_home.copy()
     for joint, value in spec.initial.items():
         if joint not in robot.joint_names:
-            raise ScenarioError(f"{file}: [robot.initial] key '{joint}': "
-                                f"unknown joint{suggest(joint, robot.joint_names)}")
+            raise ScenarioError(
+                f"{file}: [robot.initial] key '{joint}': unknown joint{suggest(joint, robot.joint_names)}"
+            )
         i = robot.joint_index(joint)
         lo, hi = robot.q_min[i], robot.q_max[i]
         if not lo <= value <= hi:
-            raise ScenarioError(f"{file}: [robot.initial] key '{joint}': {value:g} is outside the joint's range "
-                                f"[{lo:g}, {hi:g}]")
+            raise ScenarioError(
+                f"{file}: [robot.initial] key '{joint}': {value:g} is outside the joint's range [{lo:g}, {hi:g}]"
+            )
         q0[i] = value
     if robot.placed_standing and spec.initial and not any(j.startswith("base_") for j in spec.initial):
         from actionframes.model.placement import standing_configuration
@@ -806,11 +876,14 @@ def _level_ankles(robot: Robot, q0: NDArray[np.float64], spec: RobotSpec, file: 
 
     for joint in spec.ankles:
         if joint not in robot.joint_names:
-            raise ScenarioError(f"{file}: [robot] key 'ankles': unknown joint {joint!r}"
-                                f"{suggest(joint, robot.joint_names)}")
+            raise ScenarioError(
+                f"{file}: [robot] key 'ankles': unknown joint {joint!r}{suggest(joint, robot.joint_names)}"
+            )
     if not robot.floating_base:
-        raise ScenarioError(f"{file}: [robot] key 'ankles': levels the soles of a standing robot; this one has a "
-                            f"fixed base (floating_base = true?)")
+        raise ScenarioError(
+            f"{file}: [robot] key 'ankles': levels the soles of a standing robot; this one has a "
+            f"fixed base (floating_base = true?)"
+        )
     q0 = level_soles(robot, q0, list(spec.ankles))
     return standing_configuration(robot, q0, level=False) if spec.base_pose is None else q0
 
@@ -827,8 +900,9 @@ def _check_params(cls: type, params: Mapping[str, Any], where: str, file: str, k
         return
     for k in params:
         if k not in valid:
-            raise ScenarioError(f"{file}: {where} key '{k}': unknown parameter of the {kind} "
-                                f"{suggest(k, list(valid) + list(extra))}")
+            raise ScenarioError(
+                f"{file}: {where} key '{k}': unknown parameter of the {kind} {suggest(k, list(valid) + list(extra))}"
+            )
     for p in infos:
         if p.required and p.name not in params and p.name not in ("target",):
             raise ScenarioError(f"{file}: {where} key '{p.name}': is required by the {kind}")
@@ -871,9 +945,15 @@ def build(scenario: Scenario) -> Built:
         task, (initial, rest) = tasks[spec.name]
         given[spec.name] = _plain_targets(initial, rest)
         try:
-            controller.add_task(spec.name, task, target=None if initial is None else np.array(initial),
-                                trajectory=task_generator(spec, task), activation=spec.activation, gain=spec.gain,
-                                priority=spec.priority)
+            controller.add_task(
+                spec.name,
+                task,
+                target=None if initial is None else np.array(initial),
+                trajectory=task_generator(spec, task),
+                activation=spec.activation,
+                gain=spec.gain,
+                priority=spec.priority,
+            )
         except ActionFramesError as exc:
             raise _located(spec.where, file, None, exc) from None
         tasks[spec.name] = (task, rest)
@@ -890,8 +970,14 @@ def build(scenario: Scenario) -> Built:
     if scenario.walk is not None:
         from actionframes.scenario.walk_table import build_walk
 
-        walk = build_walk(scenario.walk, controller, q0, file, scenario.simulation.duration,
-                          {spec.name: spec.priority for spec in scenario.tasks})
+        walk = build_walk(
+            scenario.walk,
+            controller,
+            q0,
+            file,
+            scenario.simulation.duration,
+            {spec.name: spec.priority for spec in scenario.tasks},
+        )
     return Built(scenario, robot, controller, tasks, [c for _, c in criteria], q0, walk)
 
 
@@ -905,8 +991,9 @@ def task_generator(spec: TaskSpec, task: Task) -> Any:
     from actionframes.control.trajectory import APPROACH_ANGLE_ACCELERATION, APPROACH_LENGTH_ACCELERATION, Approach
     from actionframes.physics.validators.goals import component_units
 
-    return Approach([APPROACH_ANGLE_ACCELERATION if u == "rad" else APPROACH_LENGTH_ACCELERATION
-                     for u in component_units(task)])
+    return Approach(
+        [APPROACH_ANGLE_ACCELERATION if u == "rad" else APPROACH_LENGTH_ACCELERATION for u in component_units(task)]
+    )
 
 
 def _make_task(spec: TaskSpec, robot: Robot, file: str) -> Task:
@@ -917,8 +1004,9 @@ def _make_task(spec: TaskSpec, robot: Robot, file: str) -> Task:
     try:
         cls = registry.load_task(spec.type)
     except UnknownNameError as exc:
-        raise ScenarioError(f"{file}: {spec.where} key 'type': unknown task type {spec.type!r}"
-                            f"{suggest(spec.type, exc.choices)}") from None
+        raise ScenarioError(
+            f"{file}: {spec.where} key 'type': unknown task type {spec.type!r}{suggest(spec.type, exc.choices)}"
+        ) from None
     except ActionFramesError as exc:
         raise _located(spec.where, file, "type", exc) from None
     _check_params(cls, spec.params, spec.where, file, f"{spec.type} task", _TASK_KEYS)
@@ -926,22 +1014,28 @@ def _make_task(spec: TaskSpec, robot: Robot, file: str) -> Task:
         task = cls(robot, **spec.params)
     except (ActionFramesError, TypeError, ValueError) as exc:
         raise _located(spec.where, file, _culprit(exc, spec.params), exc) from None
-    targets = ([("target", spec.target)] if spec.target is not None else []) + \
-              [(f"schedule[{k}].target", p.target) for k, p in enumerate(spec.schedule) if p.target is not None] + \
-              ([("offset", spec.offset)] if spec.offset is not None else []) + \
-              [(f"schedule[{k}].offset", p.offset) for k, p in enumerate(spec.schedule) if p.offset is not None]
+    targets = (
+        ([("target", spec.target)] if spec.target is not None else [])
+        + [(f"schedule[{k}].target", p.target) for k, p in enumerate(spec.schedule) if p.target is not None]
+        + ([("offset", spec.offset)] if spec.offset is not None else [])
+        + [(f"schedule[{k}].offset", p.offset) for k, p in enumerate(spec.schedule) if p.offset is not None]
+    )
     for key, target in targets:
         if len(target) != task.dim:
             comps = ", ".join(task.component_names)
-            raise ScenarioError(f"{file}: {spec.where} key '{key}': must have {task.dim} element(s) "
-                                f"({comps}) for the {spec.type} task, got {len(target)}")
+            raise ScenarioError(
+                f"{file}: {spec.where} key '{key}': must have {task.dim} element(s) "
+                f"({comps}) for the {spec.type} task, got {len(target)}"
+            )
     return task
 
 
-def _offset_target(start: NDArray[np.float64], target: tuple | None, offset: tuple, key: str, where: str,
-                   file: str) -> tuple:
+def _offset_target(
+    start: NDArray[np.float64], target: tuple | None, offset: tuple, key: str, where: str, file: str
+) -> tuple:
     """start + offset (component by component; an interval offset [lo, hi] gives the interval
     [start + lo, start + hi]), checked against a target given beside it."""
+
     def fmt(v: tuple) -> str:
         return "[" + ", ".join(f"[{x[0]:.6g}, {x[1]:.6g}]" if isinstance(x, tuple) else f"{x:.6g}" for x in v) + "]"
 
@@ -951,11 +1045,14 @@ def _offset_target(start: NDArray[np.float64], target: tuple | None, offset: tup
         absolute = tuple(float(s + o) for s, o in zip(start, offset))
     if target is not None:
         same = len(target) == len(absolute) and all(
-            np.allclose(np.ravel(a), np.ravel(b), rtol=0.0, atol=1e-9) for a, b in zip(target, absolute))
+            np.allclose(np.ravel(a), np.ravel(b), rtol=0.0, atol=1e-9) for a, b in zip(target, absolute)
+        )
         if not same:
-            raise ScenarioError(f"{file}: {where} key '{key}': the target {fmt(target)} and the offset {fmt(offset)} "
-                                f"disagree: the value at the start is {fmt(tuple(float(v) for v in start))}, so the "
-                                f"offset gives {fmt(absolute)}; give one of them")
+            raise ScenarioError(
+                f"{file}: {where} key '{key}': the target {fmt(target)} and the offset {fmt(offset)} "
+                f"disagree: the value at the start is {fmt(tuple(float(v) for v in start))}, so the "
+                f"offset gives {fmt(absolute)}; give one of them"
+            )
     return absolute
 
 
@@ -970,26 +1067,36 @@ def _with_offsets_applied(spec: TaskSpec, task: Task, robot: Robot, q0: NDArray[
     if spec.offset is not None:
         target = _offset_target(start, spec.target, spec.offset, "offset", spec.where, file)
     schedule = tuple(
-        p if p.offset is None else dataclasses.replace(
-            p, target=_offset_target(start, p.target, p.offset, f"schedule[{k}].offset", spec.where, file), offset=None)
-        for k, p in enumerate(spec.schedule))
+        p
+        if p.offset is None
+        else dataclasses.replace(
+            p, target=_offset_target(start, p.target, p.offset, f"schedule[{k}].offset", spec.where, file), offset=None
+        )
+        for k, p in enumerate(spec.schedule)
+    )
     return dataclasses.replace(spec, target=target, schedule=schedule, offset=None)
 
 
 def _plain_targets(initial: Any, rest: Sequence[Waypoint]) -> list[tuple[float, ...]]:
     """The plain targets (no intervals) of a task: its initial one, its schedule's."""
     given = [initial] + [w.target for w in rest]
-    return [tuple(float(v) for v in t) for t in given
-            if t is not None and all(isinstance(v, (int, float)) for v in t)]
+    return [tuple(float(v) for v in t) for t in given if t is not None and all(isinstance(v, (int, float)) for v in t)]
 
 
-def _initial_and_schedule(spec: TaskSpec) -> tuple[tuple[float, ...] | tuple[tuple[float, float], ...] | None,
-                                                   tuple[Waypoint, ...]]:
+def _initial_and_schedule(
+    spec: TaskSpec,
+) -> tuple[tuple[float, ...] | tuple[tuple[float, float], ...] | None, tuple[Waypoint, ...]]:
     """The target given to the controller at the start, and the later waypoints."""
     initial = spec.target
     rest = list(spec.schedule)
-    if rest and rest[0].time == 0.0 and rest[0].duration in (None, 0.0) and initial is None \
-            and rest[0].target is not None and rest[0].activation is None:
+    if (
+        rest
+        and rest[0].time == 0.0
+        and rest[0].duration in (None, 0.0)
+        and initial is None
+        and rest[0].target is not None
+        and rest[0].activation is None
+    ):
         initial = rest.pop(0).target
     return initial, tuple(rest)
 
@@ -1001,8 +1108,9 @@ def _make_criterion(spec: CriterionSpec, robot: Robot, file: str) -> Criterion:
     try:
         cls = registry.load_criterion(spec.type)
     except UnknownNameError as exc:
-        raise ScenarioError(f"{file}: {spec.where} key 'type': unknown criterion type {spec.type!r}"
-                            f"{suggest(spec.type, exc.choices)}") from None
+        raise ScenarioError(
+            f"{file}: {spec.where} key 'type': unknown criterion type {spec.type!r}{suggest(spec.type, exc.choices)}"
+        ) from None
     except ActionFramesError as exc:
         raise _located(spec.where, file, "type", exc) from None
     _check_params(cls, spec.params, spec.where, file, f"{spec.type} criterion", ("type", "alpha"))
@@ -1021,6 +1129,22 @@ def _culprit(exc: Exception, params: Mapping[str, Any]) -> str | None:
     return None
 
 
-__all__ = ["Scenario", "RobotSpec", "SimulationSpec", "ObjectSpec", "ObjectMove", "TaskSpec", "Waypoint",
-           "CriterionSpec", "RenderSpec", "Built", "load", "parse", "build", "build_robot", "task_generator", "SHAPES",
-           "VALIDATOR_NAMES"]
+__all__ = [
+    "Scenario",
+    "RobotSpec",
+    "SimulationSpec",
+    "ObjectSpec",
+    "ObjectMove",
+    "TaskSpec",
+    "Waypoint",
+    "CriterionSpec",
+    "RenderSpec",
+    "Built",
+    "load",
+    "parse",
+    "build",
+    "build_robot",
+    "task_generator",
+    "SHAPES",
+    "VALIDATOR_NAMES",
+]

@@ -55,10 +55,12 @@ class OverconstrainedLevel:
     def message(self) -> str:
         """One line naming the level's tasks and their rows."""
         names = ", ".join(f"{n} {r}" for n, r in self.tasks)
-        return (f"priority level {self.priority} is over-constrained: {self.rows} task rows for {self.dofs} "
-                f"controlled dofs (rank {self.rank}; rows: {names}): the tasks cannot all be met and fight each "
-                f"other; drop rows (e.g. 'position' instead of 'pose' for point feet, 'components') or move tasks "
-                f"to a lower priority")
+        return (
+            f"priority level {self.priority} is over-constrained: {self.rows} task rows for {self.dofs} "
+            f"controlled dofs (rank {self.rank}; rows: {names}): the tasks cannot all be met and fight each "
+            f"other; drop rows (e.g. 'position' instead of 'pose' for point feet, 'components') or move tasks "
+            f"to a lower priority"
+        )
 
 
 def overconstrained_levels(controller: Controller) -> tuple[OverconstrainedLevel, ...]:
@@ -85,8 +87,9 @@ def overconstrained_levels(controller: Controller) -> tuple[OverconstrainedLevel
     return tuple(out)
 
 
-def stuck_components(controller: Controller,
-                     targets: Mapping[str, Sequence[ArrayLike]] | None = None) -> tuple[str, ...]:
+def stuck_components(
+    controller: Controller, targets: Mapping[str, Sequence[ArrayLike]] | None = None
+) -> tuple[str, ...]:
     """One message per active task with components that no controlled joint moves at the
     controller's current q (their Jacobian rows are zero: a singular pose).
 
@@ -113,9 +116,11 @@ def stuck_components(controller: Controller,
             zero &= moved
         stuck = [c for c, z in zip(task.component_names, zero) if z]
         if stuck:
-            out.append(f"task {name!r} cannot move along {', '.join(map(str, stuck))} at the start: no joint moves "
-                       f"those components there (a singular pose, e.g. a straight arm or finger); bend its joints "
-                       f"in [robot.initial], or leave those components out ('components')")
+            out.append(
+                f"task {name!r} cannot move along {', '.join(map(str, stuck))} at the start: no joint moves "
+                f"those components there (a singular pose, e.g. a straight arm or finger); bend its joints "
+                f"in [robot.initial], or leave those components out ('components')"
+            )
     return tuple(out)
 
 
@@ -136,10 +141,12 @@ def facing_away(robot: Robot, q: ArrayLike, limit: float = MAX_HEADING) -> str |
     heading = float(np.arctan2(forward[1], forward[0]))
     if abs(heading) <= limit:
         return None
-    return (f"the robot faces {np.degrees(heading):.0f}° from +x at the start: its soles ({', '.join(soles)}) point "
-            f"their x axes along ({np.cos(heading):.2f}, {np.sin(heading):.2f}); targets and offsets are in the world "
-            f"frame, so +x is not its forward; turn it (an SRDF pose that turns its root, or [robot.initial] base_rz = "
-            f"{-heading:.4f}) or give them in its direction")
+    return (
+        f"the robot faces {np.degrees(heading):.0f}° from +x at the start: its soles ({', '.join(soles)}) point "
+        f"their x axes along ({np.cos(heading):.2f}, {np.sin(heading):.2f}); targets and offsets are in the world "
+        f"frame, so +x is not its forward; turn it (an SRDF pose that turns its root, or [robot.initial] base_rz = "
+        f"{-heading:.4f}) or give them in its direction"
+    )
 
 
 def tilted_soles(robot: Robot, q: ArrayLike, limit: float = MAX_SOLE_TILT) -> str | None:
@@ -153,12 +160,18 @@ def tilted_soles(robot: Robot, q: ArrayLike, limit: float = MAX_SOLE_TILT) -> st
     if not tilted:
         return None
     soles = ", ".join(f"{t.body} {t.tilt:.3f} rad" for t in tilted)
-    return (f"the soles are not flat at the start ({soles}): the robot starts on an edge of its feet; level them "
-            f"in the home pose (the ankles, e.g. [robot.initial]) or leave the base orientation to the placement")
+    return (
+        f"the soles are not flat at the start ({soles}): the robot starts on an edge of its feet; level them "
+        f"in the home pose (the ankles, e.g. [robot.initial]) or leave the base orientation to the placement"
+    )
 
 
-def warn_setup(controller: Controller, q0: ArrayLike | None = None, where: str = "",
-               targets: Mapping[str, Sequence[ArrayLike]] | None = None) -> list[str]:
+def warn_setup(
+    controller: Controller,
+    q0: ArrayLike | None = None,
+    where: str = "",
+    targets: Mapping[str, Sequence[ArrayLike]] | None = None,
+) -> list[str]:
     """Issue a :class:`SetupWarning` for every finding of the checks above (the sole checks at
     ``q0`` when given, the stuck components when ``targets`` are, see
     :func:`stuck_components`); returns their messages."""
@@ -174,5 +187,15 @@ def warn_setup(controller: Controller, q0: ArrayLike | None = None, where: str =
     return messages
 
 
-__all__ = ["SetupWarning", "OverconstrainedLevel", "overconstrained_levels", "stuck_components", "facing_away",
-           "tilted_soles", "warn_setup", "MAX_SOLE_TILT", "STUCK_ROW", "MAX_HEADING"]
+__all__ = [
+    "SetupWarning",
+    "OverconstrainedLevel",
+    "overconstrained_levels",
+    "stuck_components",
+    "facing_away",
+    "tilted_soles",
+    "warn_setup",
+    "MAX_SOLE_TILT",
+    "STUCK_ROW",
+    "MAX_HEADING",
+]

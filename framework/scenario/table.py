@@ -18,8 +18,14 @@ MAX_MAGNITUDE = 1e6
 
 
 def type_name(v: Any) -> str:
-    return {bool: "a boolean", int: "an integer", float: "a number", str: "a string", list: "an array",
-            dict: "a table"}.get(type(v), type(v).__name__)
+    return {
+        bool: "a boolean",
+        int: "an integer",
+        float: "a number",
+        str: "a string",
+        list: "an array",
+        dict: "a table",
+    }.get(type(v), type(v).__name__)
 
 
 class Table:
@@ -50,17 +56,49 @@ class Table:
         return self.data.get(key, default)
 
     @overload
-    def number(self, key: str, default: float, *, lo: float | None = None, hi: float | None = None,
-               lo_open: bool = False, required: bool = False) -> float: ...
+    def number(
+        self,
+        key: str,
+        default: float,
+        *,
+        lo: float | None = None,
+        hi: float | None = None,
+        lo_open: bool = False,
+        required: bool = False,
+    ) -> float: ...
     @overload
-    def number(self, key: str, default: None = None, *, lo: float | None = None, hi: float | None = None,
-               lo_open: bool = False, required: Literal[True]) -> float: ...
+    def number(
+        self,
+        key: str,
+        default: None = None,
+        *,
+        lo: float | None = None,
+        hi: float | None = None,
+        lo_open: bool = False,
+        required: Literal[True],
+    ) -> float: ...
     @overload
-    def number(self, key: str, default: float | None = None, *, lo: float | None = None, hi: float | None = None,
-               lo_open: bool = False, required: bool = False) -> float | None: ...
+    def number(
+        self,
+        key: str,
+        default: float | None = None,
+        *,
+        lo: float | None = None,
+        hi: float | None = None,
+        lo_open: bool = False,
+        required: bool = False,
+    ) -> float | None: ...
 
-    def number(self, key: str, default: float | None = None, *, lo: float | None = None, hi: float | None = None,
-               lo_open: bool = False, required: bool = False) -> float | None:
+    def number(
+        self,
+        key: str,
+        default: float | None = None,
+        *,
+        lo: float | None = None,
+        hi: float | None = None,
+        lo_open: bool = False,
+        required: bool = False,
+    ) -> float | None:
         self.used.add(key)
         if key not in self.data:
             if required:
@@ -100,17 +138,21 @@ class Table:
         return v
 
     @overload
-    def string(self, key: str, default: str, *, choices: Sequence[str] | None = None,
-               required: bool = False) -> str: ...
+    def string(
+        self, key: str, default: str, *, choices: Sequence[str] | None = None, required: bool = False
+    ) -> str: ...
     @overload
-    def string(self, key: str, default: None = None, *, choices: Sequence[str] | None = None,
-               required: Literal[True]) -> str: ...
+    def string(
+        self, key: str, default: None = None, *, choices: Sequence[str] | None = None, required: Literal[True]
+    ) -> str: ...
     @overload
-    def string(self, key: str, default: str | None = None, *, choices: Sequence[str] | None = None,
-               required: bool = False) -> str | None: ...
+    def string(
+        self, key: str, default: str | None = None, *, choices: Sequence[str] | None = None, required: bool = False
+    ) -> str | None: ...
 
-    def string(self, key: str, default: str | None = None, *, choices: Sequence[str] | None = None,
-               required: bool = False) -> str | None:
+    def string(
+        self, key: str, default: str | None = None, *, choices: Sequence[str] | None = None, required: bool = False
+    ) -> str | None:
         self.used.add(key)
         if key not in self.data:
             if required:
@@ -125,26 +167,82 @@ class Table:
         return v
 
     @overload
-    def vector(self, key: str, n: Literal[3], default: tuple[float, float, float], *, required: bool = False,
-               value: Any = None, label: str | None = None) -> tuple[float, float, float]: ...
+    def vector(
+        self,
+        key: str,
+        n: Literal[3],
+        default: tuple[float, float, float],
+        *,
+        required: bool = False,
+        value: Any = None,
+        label: str | None = None,
+    ) -> tuple[float, float, float]: ...
     @overload
-    def vector(self, key: str, n: Literal[3], default: None = None, *, required: Literal[True],
-               value: Any = None, label: str | None = None) -> tuple[float, float, float]: ...
+    def vector(
+        self,
+        key: str,
+        n: Literal[3],
+        default: None = None,
+        *,
+        required: Literal[True],
+        value: Any = None,
+        label: str | None = None,
+    ) -> tuple[float, float, float]: ...
     @overload
-    def vector(self, key: str, n: Literal[3], default: None = None, *, required: Literal[False] = False,
-               value: Any = None, label: str | None = None) -> tuple[float, float, float] | None: ...
+    def vector(
+        self,
+        key: str,
+        n: Literal[3],
+        default: None = None,
+        *,
+        required: Literal[False] = False,
+        value: Any = None,
+        label: str | None = None,
+    ) -> tuple[float, float, float] | None: ...
     @overload
-    def vector(self, key: str, n: int | None, default: tuple[float, ...], *, required: bool = False,
-               value: Any = None, label: str | None = None) -> tuple[float, ...]: ...
+    def vector(
+        self,
+        key: str,
+        n: int | None,
+        default: tuple[float, ...],
+        *,
+        required: bool = False,
+        value: Any = None,
+        label: str | None = None,
+    ) -> tuple[float, ...]: ...
     @overload
-    def vector(self, key: str, n: int | None = None, default: None = None, *, required: Literal[True],
-               value: Any = None, label: str | None = None) -> tuple[float, ...]: ...
+    def vector(
+        self,
+        key: str,
+        n: int | None = None,
+        default: None = None,
+        *,
+        required: Literal[True],
+        value: Any = None,
+        label: str | None = None,
+    ) -> tuple[float, ...]: ...
     @overload
-    def vector(self, key: str, n: int | None = None, default: Any = None, *, required: bool = False,
-               value: Any = None, label: str | None = None) -> tuple[float, ...] | None: ...
+    def vector(
+        self,
+        key: str,
+        n: int | None = None,
+        default: Any = None,
+        *,
+        required: bool = False,
+        value: Any = None,
+        label: str | None = None,
+    ) -> tuple[float, ...] | None: ...
 
-    def vector(self, key: str, n: int | None = None, default: Any = None, *, required: bool = False,
-               value: Any = None, label: str | None = None) -> tuple[float, ...] | None:
+    def vector(
+        self,
+        key: str,
+        n: int | None = None,
+        default: Any = None,
+        *,
+        required: bool = False,
+        value: Any = None,
+        label: str | None = None,
+    ) -> tuple[float, ...] | None:
         """A list of finite numbers (of length n when given)."""
         label = label or key
         if value is None:

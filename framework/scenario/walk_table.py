@@ -52,11 +52,36 @@ if TYPE_CHECKING:  # pragma: no cover
     from actionframes.control.controller import Controller
     from actionframes.walking.driver import Walk
 
-KEYS = ("left", "right", "upper_body", "begin", "dx", "dy", "dyaw", "steps", "first", "footsteps",
-        "single_support", "double_support_ratio", "swing_height", "swing_order", "start", "end", "settle",
-        "com_lower", "margin", "deflection",
-        "check", "min_lateral", "max_lateral", "max_forward", "max_step", "max_turn", "max_swing_speed",
-        "max_com_offset")
+KEYS = (
+    "left",
+    "right",
+    "upper_body",
+    "begin",
+    "dx",
+    "dy",
+    "dyaw",
+    "steps",
+    "first",
+    "footsteps",
+    "single_support",
+    "double_support_ratio",
+    "swing_height",
+    "swing_order",
+    "start",
+    "end",
+    "settle",
+    "com_lower",
+    "margin",
+    "deflection",
+    "check",
+    "min_lateral",
+    "max_lateral",
+    "max_forward",
+    "max_step",
+    "max_turn",
+    "max_swing_speed",
+    "max_com_offset",
+)
 _TIMING = ("single_support", "double_support_ratio", "swing_height", "start", "end", "settle")
 _LIMITS = ("min_lateral", "max_lateral", "max_forward", "max_step", "max_turn")
 _PACE = ("max_swing_speed", "max_com_offset")
@@ -102,9 +127,13 @@ def parse_walk(file: str, raw: Any) -> WalkSpec:
     else:
         if not t.has("steps"):
             raise t.error("steps", "is required (or give footsteps = [...])")
-        repeated = {"dx": t.number("dx", 0.0), "dy": t.number("dy", 0.0), "dyaw": t.number("dyaw", 0.0),
-                    "steps": t.integer("steps", 1, lo=1, hi=1000),
-                    "first": t.string("first", choices=("left", "right"))}
+        repeated = {
+            "dx": t.number("dx", 0.0),
+            "dy": t.number("dy", 0.0),
+            "dyaw": t.number("dyaw", 0.0),
+            "steps": t.integer("steps", 1, lo=1, hi=1000),
+            "first": t.string("first", choices=("left", "right")),
+        }
     timing: dict[str, Any] = {k: t.number(k) for k in _TIMING if t.has(k)}
     if t.has("swing_order"):
         timing["swing_order"] = t.integer("swing_order", 2, lo=2, hi=3)
@@ -115,8 +144,9 @@ def parse_walk(file: str, raw: Any) -> WalkSpec:
     check = t.boolean("check", True)
     deflection = t.number("deflection", 0.0, lo=0.0, hi=0.02)
     t.finish()
-    return WalkSpec(left, right, upper, begin, repeated, footsteps, timing, limits, pace, com_lower, margin, check,
-                    deflection)
+    return WalkSpec(
+        left, right, upper, begin, repeated, footsteps, timing, limits, pace, com_lower, margin, check, deflection
+    )
 
 
 def _key_of(message: str, keys: tuple[str, ...]) -> str | None:
@@ -126,8 +156,9 @@ def _key_of(message: str, keys: tuple[str, ...]) -> str | None:
     return None
 
 
-def build_walk(spec: WalkSpec, controller: Controller, q0: ArrayLike, file: str, duration: float,
-               tasks: Mapping[str, int]) -> Walk:
+def build_walk(
+    spec: WalkSpec, controller: Controller, q0: ArrayLike, file: str, duration: float, tasks: Mapping[str, int]
+) -> Walk:
     """The :class:`~actionframes.walking.driver.Walk` of a scenario, its tasks added to the controller.
 
     Args:
@@ -148,8 +179,10 @@ def build_walk(spec: WalkSpec, controller: Controller, q0: ArrayLike, file: str,
 
     for name, priority in tasks.items():
         if priority < 1:
-            raise ScenarioError(f"{file}: [[tasks]] {name!r}: has priority {priority}, the walk's own level; give "
-                                "it priority = 1 or more (it then moves in the null space of the walk)")
+            raise ScenarioError(
+                f"{file}: [[tasks]] {name!r}: has priority {priority}, the walk's own level; give "
+                "it priority = 1 or more (it then moves in the null space of the walk)"
+            )
     robot = controller.robot
 
     def fail(key: str | None, exc: Exception) -> ScenarioError:
@@ -164,8 +197,9 @@ def build_walk(spec: WalkSpec, controller: Controller, q0: ArrayLike, file: str,
     try:
         if spec.repeated is not None:
             r = spec.repeated
-            plan = repeated_steps(feet.standing, dx=r["dx"], dy=r["dy"], dyaw=r["dyaw"], steps=r["steps"],
-                                  first=r["first"])
+            plan = repeated_steps(
+                feet.standing, dx=r["dx"], dy=r["dy"], dyaw=r["dyaw"], steps=r["steps"], first=r["first"]
+            )
         else:
             assert spec.footsteps is not None  # parsing gives one of the two
             plan = explicit_steps(feet.standing, spec.footsteps)
@@ -178,14 +212,25 @@ def build_walk(spec: WalkSpec, controller: Controller, q0: ArrayLike, file: str,
     except ActionFramesError as exc:
         raise fail(_key_of(str(exc), KEYS), exc) from None
     try:
-        pattern = WalkPattern(plan, feet, timing, Kinematics(robot, q0).com(), com_lower=spec.com_lower,
-                              margin=spec.margin, limits=limits, pace=pace, check=spec.check,
-                              deflection=spec.deflection)
+        pattern = WalkPattern(
+            plan,
+            feet,
+            timing,
+            Kinematics(robot, q0).com(),
+            com_lower=spec.com_lower,
+            margin=spec.margin,
+            limits=limits,
+            pace=pace,
+            check=spec.check,
+            deflection=spec.deflection,
+        )
     except ActionFramesError as exc:
         raise fail(None, exc) from None
     if spec.begin + pattern.duration > duration + 1e-9:
-        raise ScenarioError(f"{file}: [walk]: the walk takes {spec.begin + pattern.duration:.2f} s with its start "
-                            f"at begin = {spec.begin:g} s; [simulation] duration is {duration:g} s")
+        raise ScenarioError(
+            f"{file}: [walk]: the walk takes {spec.begin + pattern.duration:.2f} s with its start "
+            f"at begin = {spec.begin:g} s; [simulation] duration is {duration:g} s"
+        )
     try:
         return Walk(controller, pattern, upper_body=spec.upper_body, begin=spec.begin)
     except ActionFramesError as exc:

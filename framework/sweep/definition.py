@@ -195,8 +195,14 @@ def _child(node: Any, part: str, path: str) -> Any:
 
 
 def _kind(v: Any) -> str:
-    return {bool: "a boolean", int: "an integer", float: "a number", str: "a string", dict: "a table",
-            list: "an array"}.get(type(v), type(v).__name__)
+    return {
+        bool: "a boolean",
+        int: "an integer",
+        float: "a number",
+        str: "a string",
+        dict: "a table",
+        list: "an array",
+    }.get(type(v), type(v).__name__)
 
 
 #: Top-level tables a key may address although the scenario leaves them out (all defaults).
@@ -267,8 +273,10 @@ def _scenario_path(file: str, base: Path, name: str) -> Path:
     stem = name[:-5] if name.endswith(".toml") else name
     if "/" not in name and stem in shipped_scenarios():
         return Path(str(resources.files("actionframes") / "scenarios" / f"{stem}.toml"))
-    raise SweepError(f"{file}: [sweep] key 'scenario': no such file {str(path)!r} and no shipped scenario {stem!r}"
-                     f"{suggest(stem, shipped_scenarios())}")
+    raise SweepError(
+        f"{file}: [sweep] key 'scenario': no such file {str(path)!r} and no shipped scenario {stem!r}"
+        f"{suggest(stem, shipped_scenarios())}"
+    )
 
 
 def _plain(v: Any) -> Any:
@@ -290,13 +298,15 @@ def _range_ends(file: str, where: str, table: Mapping, a: str, b: str) -> tuple[
             raise SweepError(f"{file}: {where}: key '{k}' is required")
         v = table[k]
         flat = v if isinstance(v, list) else [v]
-        if not flat or any(isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x)
-                           for x in flat):
+        if not flat or any(
+            isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x) for x in flat
+        ):
             raise SweepError(f"{file}: {where}: key '{k}' must be a finite number or an array of them, got {v!r}")
         ends.append(np.asarray(flat, dtype=float))
     if ends[0].shape != ends[1].shape:
-        raise SweepError(f"{file}: {where}: '{a}' and '{b}' must have the same length, got {len(ends[0])} and "
-                         f"{len(ends[1])}")
+        raise SweepError(
+            f"{file}: {where}: '{a}' and '{b}' must have the same length, got {len(ends[0])} and {len(ends[1])}"
+        )
     return ends[0], ends[1], isinstance(table[a], list)
 
 
@@ -312,8 +322,10 @@ def _count(file: str, where: str, table: Mapping) -> int:
 def _axis_values(file: str, where: str, raw: Mapping, seed: int, index: int) -> tuple[Any, ...]:
     given = [k for k in ("values", "grid", "random") if k in raw]
     if len(given) != 1:
-        raise SweepError(f"{file}: {where}: give exactly one of values, grid or random"
-                         + (f", not {' and '.join(given)}" if given else ""))
+        raise SweepError(
+            f"{file}: {where}: give exactly one of values, grid or random"
+            + (f", not {' and '.join(given)}" if given else "")
+        )
     kind = given[0]
     spec = raw[kind]
     if kind == "values":
@@ -371,8 +383,10 @@ def load(path: str | Path) -> Sweep:
         raise SweepError(f"{file}: [sweep] key '{unknown[0]}': unknown key{suggest(unknown[0], SWEEP_KEYS)}")
     scenario = raw.get("scenario")
     if not isinstance(scenario, str):
-        raise SweepError(f"{file}: [sweep] key 'scenario': is required, a scenario file or a shipped scenario's "
-                         f"name ({', '.join(shipped_scenarios())})")
+        raise SweepError(
+            f"{file}: [sweep] key 'scenario': is required, a scenario file or a shipped scenario's "
+            f"name ({', '.join(shipped_scenarios())})"
+        )
     seed = raw.get("seed", 0)
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise SweepError(f"{file}: [sweep] key 'seed': must be an integer ≥ 0, got {seed!r}")
@@ -380,8 +394,12 @@ def load(path: str | Path) -> Sweep:
     if combine not in COMBINE:
         raise SweepError(f"{file}: [sweep] key 'combine': unknown value {combine!r}{suggest(combine, COMBINE)}")
     timeout = raw.get("timeout", 600.0)
-    if isinstance(timeout, bool) or not isinstance(timeout, (int, float)) or not timeout > 0 \
-            or not math.isfinite(timeout):
+    if (
+        isinstance(timeout, bool)
+        or not isinstance(timeout, (int, float))
+        or not timeout > 0
+        or not math.isfinite(timeout)
+    ):
         raise SweepError(f"{file}: [sweep] key 'timeout': must be a number > 0 [s], got {timeout!r}")
     mapped = raw.get("map", [])
     if isinstance(mapped, str):
@@ -396,13 +414,25 @@ def load(path: str | Path) -> Sweep:
     axes = _axes(file, raw.get("axes"), seed, base.data)
     if combine == "zip" and len({len(a.values) for a in axes}) > 1:
         lengths = ", ".join(f"{a.name} {len(a.values)}" for a in axes)
-        raise SweepError(f"{file}: [sweep] combine = \"zip\" needs axes of equal length, got {lengths}")
+        raise SweepError(f'{file}: [sweep] combine = "zip" needs axes of equal length, got {lengths}')
     count = math.prod(len(a.values) for a in axes) if combine == "grid" else len(axes[0].values)
     if count > MAX_VARIANTS:
-        raise SweepError(f"{file}: [[sweep.axes]]: {count} variants ({' × '.join(str(len(a.values)) for a in axes)}), "
-                         f"more than {MAX_VARIANTS}; split the sweep")
-    sweep = Sweep(path, text, scenario_path, base.data, seed, combine, float(timeout), tuple(mapped), axes,
-                  _variants(axes, combine))
+        raise SweepError(
+            f"{file}: [[sweep.axes]]: {count} variants ({' × '.join(str(len(a.values)) for a in axes)}), "
+            f"more than {MAX_VARIANTS}; split the sweep"
+        )
+    sweep = Sweep(
+        path,
+        text,
+        scenario_path,
+        base.data,
+        seed,
+        combine,
+        float(timeout),
+        tuple(mapped),
+        axes,
+        _variants(axes, combine),
+    )
     return dataclasses.replace(sweep, variants=_validate(sweep))
 
 
@@ -417,8 +447,9 @@ def _axes(file: str, raw: Any, seed: int, data: Mapping[str, Any]) -> tuple[Axis
         if unknown:
             raise SweepError(f"{file}: {where} key '{unknown[0]}': unknown key{suggest(unknown[0], AXIS_KEYS)}")
         if not isinstance(key, str) or not key:
-            raise SweepError(f"{file}: {where} key 'key': is required, a dotted key into the scenario "
-                             f"(e.g. tasks.reach.target)")
+            raise SweepError(
+                f"{file}: {where} key 'key': is required, a dotted key into the scenario (e.g. tasks.reach.target)"
+            )
         name = a.get("name", key)
         if not isinstance(name, str) or not name:
             raise SweepError(f"{file}: {where} key 'name': must be a non-empty string, got {name!r}")
@@ -441,8 +472,10 @@ def _variants(axes: Sequence[Axis], combine: str) -> tuple[Variant, ...]:
     else:
         indices = [(k,) * len(axes) for k in range(len(axes[0].values))]
     width = max(4, len(str(len(indices) - 1)))
-    return tuple(Variant(f"v{n:0{width}d}", idx, {a.name: a.values[k] for a, k in zip(axes, idx)}, "")
-                 for n, idx in enumerate(indices))
+    return tuple(
+        Variant(f"v{n:0{width}d}", idx, {a.name: a.values[k] for a, k in zip(axes, idx)}, "")
+        for n, idx in enumerate(indices)
+    )
 
 
 def _validate(sweep: Sweep) -> tuple[Variant, ...]:
@@ -459,8 +492,9 @@ def _validate(sweep: Sweep) -> tuple[Variant, ...]:
             try:
                 build(parse(text, path=sweep.scenario_path))
             except ActionFramesError as exc:
-                raise SweepError(f"{file}: {axis.where} value {_short(value)} (variant {first.id}): "
-                                 f"{one_line(exc)}") from None
+                raise SweepError(
+                    f"{file}: {axis.where} value {_short(value)} (variant {first.id}): {one_line(exc)}"
+                ) from None
     out = []
     for variant in sweep.variants:
         assignments = [(a.key, a.values[k]) for a, k in zip(sweep.axes, variant.index)]
@@ -484,5 +518,18 @@ def one_line(message: object) -> str:
     return "; ".join(part.strip() for part in str(message).splitlines() if part.strip())
 
 
-__all__ = ["Sweep", "Axis", "Variant", "SweepError", "load", "apply", "resolve", "toml_dumps", "toml_value",
-           "shipped_scenarios", "SWEEP_KEYS", "AXIS_KEYS", "COMBINE"]
+__all__ = [
+    "Sweep",
+    "Axis",
+    "Variant",
+    "SweepError",
+    "load",
+    "apply",
+    "resolve",
+    "toml_dumps",
+    "toml_value",
+    "shipped_scenarios",
+    "SWEEP_KEYS",
+    "AXIS_KEYS",
+    "COMBINE",
+]

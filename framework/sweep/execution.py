@@ -101,8 +101,15 @@ def run_variant(task: Mapping[str, Any]) -> dict[str, Any]:
         status, outcome, error = REJECTED, "rejected", one_line(exc)
     except Exception as exc:  # recorded, never raised: one variant must not stop a sweep
         error = one_line(f"{type(exc).__name__}: {exc}") + f" (at {_where(exc)})"
-    return {"variant": task["variant"], "values": task["values"], "status": status, "outcome": outcome,
-            "error": error, "wall_time": time.perf_counter() - started, "report": report}
+    return {
+        "variant": task["variant"],
+        "values": task["values"],
+        "status": status,
+        "outcome": outcome,
+        "error": error,
+        "wall_time": time.perf_counter() - started,
+        "report": report,
+    }
 
 
 #: Seconds a variant's process gets beyond the sweep's timeout (its own check, between
@@ -166,11 +173,14 @@ def run_isolated(task: Mapping[str, Any]) -> dict[str, Any]:
         _, wait_status = os.waitpid(pid, 0)
     wall = time.perf_counter() - started
     if timed_out:
-        return _unfinished(task, "timeout", f"killed after {wall:.3g} s, still running (the sweep's timeout is "
-                                             f"{float(task['timeout']):g} s)", wall)
+        return _unfinished(
+            task,
+            "timeout",
+            f"killed after {wall:.3g} s, still running (the sweep's timeout is {float(task['timeout']):g} s)",
+            wall,
+        )
     if os.WIFSIGNALED(wait_status):
-        return _unfinished(task, "crashed", f"its process was killed by {_signal_name(os.WTERMSIG(wait_status))}",
-                           wall)
+        return _unfinished(task, "crashed", f"its process was killed by {_signal_name(os.WTERMSIG(wait_status))}", wall)
     try:
         record = json.loads(b"".join(chunks).decode("utf-8"))
     except ValueError:
@@ -191,15 +201,27 @@ def _signal_name(number: int) -> str:
         name = signal.Signals(number).name
     except ValueError:  # pragma: no cover - a real-time signal
         return f"signal {number}"
-    what = {"SIGSEGV": "a segmentation fault", "SIGKILL": "perhaps the out-of-memory killer",
-            "SIGABRT": "an abort", "SIGBUS": "a bus error", "SIGFPE": "a floating-point exception"}.get(name)
+    what = {
+        "SIGSEGV": "a segmentation fault",
+        "SIGKILL": "perhaps the out-of-memory killer",
+        "SIGABRT": "an abort",
+        "SIGBUS": "a bus error",
+        "SIGFPE": "a floating-point exception",
+    }.get(name)
     return f"{name} ({what})" if what else name
 
 
 def _unfinished(task: Mapping[str, Any], outcome: str, message: str, wall: float) -> dict[str, Any]:
     """The record of a variant whose process sent no result."""
-    return {"variant": task["variant"], "values": task["values"], "status": CRASHED, "outcome": outcome,
-            "error": message, "wall_time": wall, "report": None}
+    return {
+        "variant": task["variant"],
+        "values": task["values"],
+        "status": CRASHED,
+        "outcome": outcome,
+        "error": message,
+        "wall_time": wall,
+        "report": None,
+    }
 
 
 def _where(exc: BaseException) -> str:
@@ -209,8 +231,15 @@ def _where(exc: BaseException) -> str:
 
 def lost(task: Mapping[str, Any], message: str) -> dict[str, Any]:
     """The record of a variant whose run never came back (its worker died, the task was lost)."""
-    return {"variant": task["variant"], "values": task["values"], "status": CRASHED, "outcome": "crashed",
-            "error": message, "wall_time": None, "report": None}
+    return {
+        "variant": task["variant"],
+        "values": task["values"],
+        "status": CRASHED,
+        "outcome": "crashed",
+        "error": message,
+        "wall_time": None,
+        "report": None,
+    }
 
 
 #: Two tiny runs, one task and several: between them they call the kernels with the argument
@@ -226,7 +255,9 @@ type = "com"
 reference = "support"
 components = "xy"
 """
-WARM_UP_MANY = WARM_UP + """
+WARM_UP_MANY = (
+    WARM_UP
+    + """
 [[tasks]]
 type = "pose"
 effector = "l_sole"
@@ -235,6 +266,7 @@ type = "position"
 effector = "r_hand_tip"
 schedule = [{ time = 0.0, target = [0.25, -0.2, 0.85], duration = 0.004 }]
 """
+)
 _warmed = False
 
 
@@ -294,8 +326,10 @@ def columns(sweep: Sweep, physics: bool) -> list[str]:
     cols += ["wall_time", "error"]
     clash = next((a.name for a in sweep.axes if cols.count(a.name) > 1), None)
     if clash:
-        raise SweepError(f"{sweep.label}: [[sweep.axes]]: the axis name {clash!r} is also a column of "
-                         f"{RESULTS}; give the axis another name")
+        raise SweepError(
+            f"{sweep.label}: [[sweep.axes]]: the axis name {clash!r} is also a column of "
+            f"{RESULTS}; give the axis another name"
+        )
     return cols
 
 
@@ -335,24 +369,32 @@ class Results:
         self.sweep = sweep
         self.columns = list(cols)
         self.records: dict[str, dict[str, Any]] = {}
-        stamp = {"fingerprint": fingerprint(sweep, physics), "sweep": sweep.label,
-                 "scenario": str(sweep.scenario_path), "physics": physics,
-                 "axes": [{"name": a.name, "key": a.key, "values": list(a.values)} for a in sweep.axes],
-                 "combine": sweep.combine, "variants": len(sweep.variants)}
+        stamp = {
+            "fingerprint": fingerprint(sweep, physics),
+            "sweep": sweep.label,
+            "scenario": str(sweep.scenario_path),
+            "physics": physics,
+            "axes": [{"name": a.name, "key": a.key, "values": list(a.values)} for a in sweep.axes],
+            "combine": sweep.combine,
+            "variants": len(sweep.variants),
+        }
         manifest = self.out / MANIFEST
         if self.out.exists() and not self.out.is_dir():
             raise SweepError(f"{self.out}: --out must be a folder, and this is a file")
         if any(self.out.glob(f"{REPORTS}/*.json")):  # a folder without records is simply reused
             if not resume:
-                raise SweepError(f"{self.out}: already holds a sweep's results; pass --resume to finish it, or "
-                                 f"choose another --out")
+                raise SweepError(
+                    f"{self.out}: already holds a sweep's results; pass --resume to finish it, or choose another --out"
+                )
             try:
                 old = json.loads(manifest.read_text(encoding="utf-8"))
             except (OSError, ValueError):
                 old = {}
             if old.get("fingerprint") != stamp["fingerprint"]:
-                raise SweepError(f"{self.out}: holds the results of a different sweep (its file, scenario, axes or "
-                                 f"--no-physics differ); choose another --out")
+                raise SweepError(
+                    f"{self.out}: holds the results of a different sweep (its file, scenario, axes or "
+                    f"--no-physics differ); choose another --out"
+                )
             self._load_records()
         try:
             (self.out / REPORTS).mkdir(parents=True, exist_ok=True)
@@ -386,8 +428,9 @@ class Results:
             fh.write(_csv_text([row(record, self.columns)]))
 
     def _rewrite_csv(self) -> None:
-        rows = [self.columns] + [row(self.records[v.id], self.columns) for v in self.sweep.variants
-                                 if v.id in self.records]
+        rows = [self.columns] + [
+            row(self.records[v.id], self.columns) for v in self.sweep.variants if v.id in self.records
+        ]
         _atomic_write(self.out / RESULTS, _csv_text(rows))
 
     def finish(self) -> None:
@@ -424,8 +467,10 @@ class Progress:
         elapsed = time.perf_counter() - self.started
         left = elapsed / self.new * (self.total - self.done) if self.new else math.nan
         eta = "–" if math.isnan(left) else f"{int(left // 60)}:{int(left % 60):02d}"
-        return (f"sweep: {self.done}/{self.total} done, {self.failed} failed, {self.crashed} crashed, "
-                f"{eta} left, {elapsed:.0f} s")
+        return (
+            f"sweep: {self.done}/{self.total} done, {self.failed} failed, {self.crashed} crashed, "
+            f"{eta} left, {elapsed:.0f} s"
+        )
 
     def show(self) -> None:
         if self.tty:
@@ -457,8 +502,17 @@ class SweepResult:
 
 
 def _tasks(sweep: Sweep, variants: Sequence, physics: bool) -> list[dict[str, Any]]:
-    return [{"variant": v.id, "values": dict(v.values), "text": v.text, "path": str(sweep.scenario_path),
-             "physics": physics, "timeout": sweep.timeout} for v in variants]
+    return [
+        {
+            "variant": v.id,
+            "values": dict(v.values),
+            "text": v.text,
+            "path": str(sweep.scenario_path),
+            "physics": physics,
+            "timeout": sweep.timeout,
+        }
+        for v in variants
+    ]
 
 
 def _one_by_one(tasks: Sequence[Mapping[str, Any]], done: Callable[[dict], None]) -> None:
@@ -479,16 +533,24 @@ def connect(scheduler: str | None, workers: int | None) -> Any:
 
         from distributed import Client, LocalCluster
     except ImportError:
-        raise SweepError("Dask is not installed: pip install \"actionframes[sweep]\" (or --workers 1 to run the "
-                         "variants one after the other in this process)") from None
+        raise SweepError(
+            'Dask is not installed: pip install "actionframes[sweep]" (or --workers 1 to run the '
+            "variants one after the other in this process)"
+        ) from None
     if scheduler is not None:
         try:
             return Client(scheduler, timeout="10s")
         except (OSError, TimeoutError, ValueError, TypeError) as exc:
-            raise SweepError(f"--scheduler {scheduler}: cannot reach a Dask scheduler there "
-                             f"({one_line(exc)[:200]})") from None
-    cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
-                           dashboard_address=":0", silence_logs=logging.ERROR)
+            raise SweepError(
+                f"--scheduler {scheduler}: cannot reach a Dask scheduler there ({one_line(exc)[:200]})"
+            ) from None
+    cluster = LocalCluster(
+        n_workers=workers or os.cpu_count() or 1,
+        threads_per_worker=1,
+        processes=True,
+        dashboard_address=":0",
+        silence_logs=logging.ERROR,
+    )
     return Client(cluster)
 
 
@@ -512,8 +574,16 @@ def _on_dask(client, tasks: Sequence[Mapping[str, Any]], done: Callable[[dict], 
         done(record)
 
 
-def run_sweep(sweep: Sweep, out: str | Path, *, workers: int | None = None, scheduler: str | None = None,
-              resume: bool = False, physics: bool = True, progress: TextIO | None = None) -> SweepResult:
+def run_sweep(
+    sweep: Sweep,
+    out: str | Path,
+    *,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    resume: bool = False,
+    physics: bool = True,
+    progress: TextIO | None = None,
+) -> SweepResult:
     """Run every variant of a sweep (see the module docstring).
 
     Args:
@@ -578,14 +648,15 @@ def run_sweep(sweep: Sweep, out: str | Path, *, workers: int | None = None, sche
     return SweepResult(records, status, results.out, picture)
 
 
-def draw_map(sweep: Sweep, records: Mapping[str, Mapping[str, Any]], figures: Sequence[str], path: Path,
-             err: TextIO | None) -> Path | None:
+def draw_map(
+    sweep: Sweep, records: Mapping[str, Mapping[str, Any]], figures: Sequence[str], path: Path, err: TextIO | None
+) -> Path | None:
     """map.png, or None (with a note on ``err``) without matplotlib."""
     try:
         import matplotlib  # noqa: F401
     except ImportError:
         if err is not None:
-            err.write(f"{MAP} not drawn: matplotlib is not installed (pip install \"actionframes[sweep]\")\n")
+            err.write(f'{MAP} not drawn: matplotlib is not installed (pip install "actionframes[sweep]")\n')
         return None
     from actionframes.sweep.maps import draw
 
@@ -598,19 +669,40 @@ def summary(result: SweepResult, sweep: Sweep) -> str:
     counts: dict[str, int] = {}
     for r in result.records:
         counts[r["outcome"]] = counts.get(r["outcome"], 0) + 1
-    lines = [f"{sweep.label}: {len(result.records)} of {len(sweep.variants)} variant(s) "
-             f"({' × '.join(map(str, sweep.shape))}): " + ", ".join(f"{n} {k}" for k, n in counts.items())]
+    lines = [
+        f"{sweep.label}: {len(result.records)} of {len(sweep.variants)} variant(s) "
+        f"({' × '.join(map(str, sweep.shape))}): " + ", ".join(f"{n} {k}" for k, n in counts.items())
+    ]
     bad = [r for r in result.records if r["status"] >= REJECTED]
     for r in bad[:10]:
         lines.append(f"  {r['variant']} {r['outcome']}: {r['error']}")
     if len(bad) > 10:
         lines.append(f"  ... and {len(bad) - 10} more (see {RESULTS})")
-    lines.append(f"results: {result.out / RESULTS}, reports: {result.out / REPORTS}/"
-                 + (f", map: {result.map}" if result.map else ""))
+    lines.append(
+        f"results: {result.out / RESULTS}, reports: {result.out / REPORTS}/"
+        + (f", map: {result.map}" if result.map else "")
+    )
     return "\n".join(lines)
 
 
-__all__ = ["summary", "run_variant", "run_isolated", "hard_timeout", "run_sweep", "connect", "columns", "row",
-           "fingerprint", "warm_up", "lost",
-           "Results",
-           "Progress", "SweepResult", "HEADLINES", "PASSED", "FAILED", "REJECTED", "CRASHED"]
+__all__ = [
+    "summary",
+    "run_variant",
+    "run_isolated",
+    "hard_timeout",
+    "run_sweep",
+    "connect",
+    "columns",
+    "row",
+    "fingerprint",
+    "warm_up",
+    "lost",
+    "Results",
+    "Progress",
+    "SweepResult",
+    "HEADLINES",
+    "PASSED",
+    "FAILED",
+    "REJECTED",
+    "CRASHED",
+]

@@ -20,8 +20,15 @@ from actionframes.sweep.definition import Sweep, SweepError, toml_value
 from actionframes.sweep.table import row
 
 #: Outcome → (code, colour) of the outcome maps.
-OUTCOMES = {"passed": (0, "#3a9d5d"), "failed": (1, "#d1495b"), "ran": (2, "#6c8ebf"), "rejected": (3, "#edae49"),
-            "crashed": (4, "#222222"), "timeout": (5, "#7b5ea7"), "not run": (6, "#ffffff")}
+OUTCOMES = {
+    "passed": (0, "#3a9d5d"),
+    "failed": (1, "#d1495b"),
+    "ran": (2, "#6c8ebf"),
+    "rejected": (3, "#edae49"),
+    "crashed": (4, "#222222"),
+    "timeout": (5, "#7b5ea7"),
+    "not run": (6, "#ffffff"),
+}
 #: The figure mapped when the sweep file names none, in order of preference.
 DEFAULT_FIGURES = ("balance.min_cop_margin",)
 MAX_PANELS = 48
@@ -48,12 +55,14 @@ def figures_to_map(sweep: Sweep, cols: Sequence[str], physics_cols: Sequence[str
         if name not in valid:
             from actionframes.errors import suggest
 
-            raise SweepError(f"{sweep.label}: [sweep] key 'map': {name!r} is not a figure of results.csv"
-                             f"{suggest(name, valid)}")
+            raise SweepError(
+                f"{sweep.label}: [sweep] key 'map': {name!r} is not a figure of results.csv{suggest(name, valid)}"
+            )
     if [m for m in sweep.map if m in numeric]:
         return [m for m in sweep.map if m in numeric]
-    first = (next((c for c in DEFAULT_FIGURES if c in numeric), None) or
-             next((c for c in numeric if c.endswith(".final_error")), None))
+    first = next((c for c in DEFAULT_FIGURES if c in numeric), None) or next(
+        (c for c in numeric if c.endswith(".final_error")), None
+    )
     return [first] if first is not None else []
 
 
@@ -131,8 +140,15 @@ def draw(sweep: Sweep, records: Mapping[str, Mapping[str, Any]], figures: Sequen
         sel: tuple[slice | int, ...] = (slice(None), slice(None), *combo)
         title = ", ".join(f"{a.name} = {_label(a.values[k])}" for a, k in zip(axes[2:], combo))
         ax = grid[r][0]
-        ax.imshow(outcome[sel].T, origin="lower", cmap=cmap, vmin=-0.5, vmax=len(OUTCOMES) - 0.5,
-                  interpolation="nearest", aspect="auto")
+        ax.imshow(
+            outcome[sel].T,
+            origin="lower",
+            cmap=cmap,
+            vmin=-0.5,
+            vmax=len(OUTCOMES) - 0.5,
+            interpolation="nearest",
+            aspect="auto",
+        )
         ax.set_title("outcome" + (f" ({title})" if title else ""), fontsize=9)
         for c, f in enumerate(figures, start=1):
             ax = grid[r][c]

@@ -40,7 +40,7 @@ def row(record: Mapping[str, Any], cols: Sequence[str]) -> list[str]:
         elif c in verdicts:
             value = "pass" if verdicts[c]["passed"] else "FAIL"
         elif c.startswith("tasks.") and c.endswith(".final_error"):
-            value = tasks.get(c[len("tasks."):-len(".final_error")], {}).get("final_error")
+            value = tasks.get(c[len("tasks.") : -len(".final_error")], {}).get("final_error")
         elif "." in c and c.split(".", 1)[0] in verdicts:
             name, figure = c.split(".", 1)
             value = verdicts[name]["figures"].get(figure)

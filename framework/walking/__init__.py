@@ -10,7 +10,27 @@ from actionframes.walking.pattern import PaceLimits, WalkPattern, WalkSample, su
 from actionframes.walking.schedule import ContactInterval, ContactSchedule, Landing
 from actionframes.walking.timing import Phase, Timing, phases_of
 
-__all__ = ["ComSample", "DcmPattern", "Feet", "SoleRectangle", "feet_of", "Footstep", "FootstepPlan",
-           "WalkPlanError", "explicit_steps", "repeated_steps", "StepLimits", "check_plan", "PaceLimits",
-           "WalkPattern", "WalkSample", "support_polygon", "ContactInterval", "ContactSchedule", "Landing", "Phase",
-           "Timing", "phases_of"]
+__all__ = [
+    "ComSample",
+    "DcmPattern",
+    "Feet",
+    "SoleRectangle",
+    "feet_of",
+    "Footstep",
+    "FootstepPlan",
+    "WalkPlanError",
+    "explicit_steps",
+    "repeated_steps",
+    "StepLimits",
+    "check_plan",
+    "PaceLimits",
+    "WalkPattern",
+    "WalkSample",
+    "support_polygon",
+    "ContactInterval",
+    "ContactSchedule",
+    "Landing",
+    "Phase",
+    "Timing",
+    "phases_of",
+]

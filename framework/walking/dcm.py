@@ -110,8 +110,11 @@ class DcmPattern:
         es = math.exp(-w * tau)
         ax, ay = dx * eu + kx * es, dy * eu + ky * es  # the exponential parts
         bx, by = dx * eu - kx * es, dy * eu - ky * es
-        return (np.array([px + sx * tau + ax, py + sy * tau + ay]), np.array([sx + w * bx, sy + w * by]),
-                np.array([w * w * ax, w * w * ay]))
+        return (
+            np.array([px + sx * tau + ax, py + sy * tau + ay]),
+            np.array([sx + w * bx, sy + w * by]),
+            np.array([w * w * ax, w * w * ay]),
+        )
 
     def phase_index(self, t: float) -> int:
         """The phase that holds time t (the first before the start, the last after the end)."""

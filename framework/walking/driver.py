@@ -49,8 +49,16 @@ class Walk:
         ParameterError: a task name in use, an unknown upper body.
     """
 
-    def __init__(self, controller: Controller, pattern: WalkPattern, *, upper_body: str | None = None,
-                 begin: float = 0.0, names: dict[str, str] | None = None, com_through: str = "base"):
+    def __init__(
+        self,
+        controller: Controller,
+        pattern: WalkPattern,
+        *,
+        upper_body: str | None = None,
+        begin: float = 0.0,
+        names: dict[str, str] | None = None,
+        com_through: str = "base",
+    ):
         from actionframes.plugins.tasks.com import ComTask
         from actionframes.plugins.tasks.euler import EulerTask
         from actionframes.plugins.tasks.pose import PoseTask
@@ -78,17 +86,33 @@ class Walk:
         root = robot.bodies[0].name
         self.targets = PatternTargets(controller, pattern, self.begin, root, tilt)
         for side in SIDES:
-            controller.add_task(self.names[side], PoseTask(robot, effector=pattern.feet.bodies[side]), priority=0,
-                                trajectory=PatternTarget(self.targets, side))
+            controller.add_task(
+                self.names[side],
+                PoseTask(robot, effector=pattern.feet.bodies[side]),
+                priority=0,
+                trajectory=PatternTarget(self.targets, side),
+            )
         if com_through == "base":
-            controller.add_task(self.names["com"], PositionTask(robot, effector=root), priority=0,
-                                trajectory=PatternTarget(self.targets, "base"))
+            controller.add_task(
+                self.names["com"],
+                PositionTask(robot, effector=root),
+                priority=0,
+                trajectory=PatternTarget(self.targets, "base"),
+            )
         else:
-            controller.add_task(self.names["com"], ComTask(robot, components="xyz"), priority=0,
-                                trajectory=PatternTarget(self.targets, "com"))
+            controller.add_task(
+                self.names["com"],
+                ComTask(robot, components="xyz"),
+                priority=0,
+                trajectory=PatternTarget(self.targets, "com"),
+            )
         if upper_body is not None:
-            controller.add_task(self.names["upper_body"], EulerTask(robot, effector=upper_body), priority=0,
-                                trajectory=PatternTarget(self.targets, "upper_body"))
+            controller.add_task(
+                self.names["upper_body"],
+                EulerTask(robot, effector=upper_body),
+                priority=0,
+                trajectory=PatternTarget(self.targets, "upper_body"),
+            )
 
     def targets_at(self, t: float) -> dict[str, NDArray[np.float64]]:
         """The tasks' targets at controller time t [s], by task name."""

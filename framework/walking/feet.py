@@ -47,8 +47,9 @@ class SoleRectangle:
 
     def corners(self, step: Footstep) -> NDArray[np.float64]:
         """The rectangle placed at a footstep: world corners, counter-clockwise, (4, 2) [m]."""
-        local = np.array([[self.x_min, self.y_min], [self.x_max, self.y_min], [self.x_max, self.y_max],
-                          [self.x_min, self.y_max]])
+        local = np.array(
+            [[self.x_min, self.y_min], [self.x_max, self.y_min], [self.x_max, self.y_max], [self.x_min, self.y_max]]
+        )
         c, s = math.cos(step.yaw), math.sin(step.yaw)
         return local @ np.array([[c, s], [-s, c]]) + np.array([step.x, step.y])
 
@@ -123,8 +124,9 @@ def feet_of(robot: Robot, q: ArrayLike, left: str, right: str, *, sole_height: f
         low = pts[pts[:, 2] <= pts[:, 2].min() + sole_height]
         yaw = _yaw(R)
         local = (low[:, :2] - p[:2]) @ rot_z(yaw)[:2, :2]  # into the ground frame: Rzᵀ·d, row-wise d·Rz
-        soles[side] = SoleRectangle(float(local[:, 0].min()), float(local[:, 0].max()), float(local[:, 1].min()),
-                                    float(local[:, 1].max()))
+        soles[side] = SoleRectangle(
+            float(local[:, 0].min()), float(local[:, 0].max()), float(local[:, 1].min()), float(local[:, 1].max())
+        )
         bodies[side] = body
         height[side] = float(p[2] - pts[:, 2].min())  # above the sole, the floor when standing
         tilt[side] = rot_z(-yaw) @ R

@@ -85,8 +85,10 @@ class FootstepPlan:
             raise WalkPlanError("FootstepPlan: start must give the left and the right footstep, by side")
         for i, (a, b) in enumerate(zip(self.steps, self.steps[1:])):
             if a.side == b.side:
-                raise WalkPlanError(f"FootstepPlan: steps {i} and {i + 1} are both {a.side} steps; sides must "
-                                    "alternate (one foot swings while the other stands)")
+                raise WalkPlanError(
+                    f"FootstepPlan: steps {i} and {i + 1} are both {a.side} steps; sides must "
+                    "alternate (one foot swings while the other stands)"
+                )
 
     def stance_before(self, k: int) -> Footstep:
         """The footstep the other foot stands on while step k swings."""
@@ -119,8 +121,15 @@ def _other(side: str) -> str:
     return "right" if side == "left" else "left"
 
 
-def repeated_steps(start: Mapping[str, Footstep], *, dx: float = 0.0, dy: float = 0.0, dyaw: float = 0.0,
-                   steps: int, first: str | None = None) -> FootstepPlan:
+def repeated_steps(
+    start: Mapping[str, Footstep],
+    *,
+    dx: float = 0.0,
+    dy: float = 0.0,
+    dyaw: float = 0.0,
+    steps: int,
+    first: str | None = None,
+) -> FootstepPlan:
     """The same step ``steps`` times, then one closing step that sets the trailing foot beside the leading one.
 
     A walking frame starts midway between the feet, heading with them; each step moves
@@ -166,8 +175,10 @@ def repeated_steps(start: Mapping[str, Footstep], *, dx: float = 0.0, dy: float 
     return FootstepPlan(dict(start), tuple(out))
 
 
-def explicit_steps(start: Mapping[str, Footstep], placements: Iterable[Footstep | Mapping[str, Any] | Sequence[Any]],
-                   ) -> FootstepPlan:
+def explicit_steps(
+    start: Mapping[str, Footstep],
+    placements: Iterable[Footstep | Mapping[str, Any] | Sequence[Any]],
+) -> FootstepPlan:
     """A plan from a list of placements: Footsteps, ``{x, y, yaw, side}`` tables or ``(x, y, yaw, side)``.
 
     Raises:
@@ -191,8 +202,9 @@ def explicit_steps(start: Mapping[str, Footstep], placements: Iterable[Footstep 
         except WalkPlanError as exc:
             raise WalkPlanError(f"footstep {i}: {exc}") from None
         except (KeyError, TypeError, ValueError) as exc:
-            raise WalkPlanError(f"footstep {i}: {p!r} is not a footstep (give x, y [m], yaw [rad] and side, "
-                                f"'left' or 'right'): {exc}") from None
+            raise WalkPlanError(
+                f"footstep {i}: {p!r} is not a footstep (give x, y [m], yaw [rad] and side, 'left' or 'right'): {exc}"
+            ) from None
     if not out:
         raise WalkPlanError("explicit_steps: the list of footsteps is empty")
     return FootstepPlan(dict(start), tuple(out))

@@ -47,8 +47,9 @@ class StepLimits:
             if getattr(self, key) is not None:
                 number(getattr(self, key), key, owner, low=0.0, open_low=key != "min_lateral")
         if self.min_lateral is not None and self.max_lateral <= self.min_lateral:
-            raise WalkPlanError(f"{owner}: max_lateral {self.max_lateral:g} m must exceed min_lateral "
-                                f"{self.min_lateral:g} m")
+            raise WalkPlanError(
+                f"{owner}: max_lateral {self.max_lateral:g} m must exceed min_lateral {self.min_lateral:g} m"
+            )
 
 
 def _overlap(a: np.ndarray, b: np.ndarray) -> bool:
@@ -84,17 +85,22 @@ def check_plan(plan: FootstepPlan, feet: Feet, limits: StepLimits) -> None:
         lateral = sign * ly
         if lateral < min_lateral - EPS:
             crossing = " (the feet cross)" if lateral <= 0 else ""
-            raise WalkPlanError(f"{what}: {lateral:.3f} m beside the {stance.side} foot{crossing}, less than "
-                                f"min_lateral {min_lateral:.3f} m")
+            raise WalkPlanError(
+                f"{what}: {lateral:.3f} m beside the {stance.side} foot{crossing}, less than "
+                f"min_lateral {min_lateral:.3f} m"
+            )
         if lateral > limits.max_lateral + EPS:
-            raise WalkPlanError(f"{what}: {lateral:.3f} m beside the {stance.side} foot, more than max_lateral "
-                                f"{limits.max_lateral:g} m")
+            raise WalkPlanError(
+                f"{what}: {lateral:.3f} m beside the {stance.side} foot, more than max_lateral {limits.max_lateral:g} m"
+            )
         if abs(lx) > limits.max_forward + EPS:
-            raise WalkPlanError(f"{what}: {lx:.3f} m ahead of the {stance.side} foot, beyond max_forward "
-                                f"{limits.max_forward:g} m")
+            raise WalkPlanError(
+                f"{what}: {lx:.3f} m ahead of the {stance.side} foot, beyond max_forward {limits.max_forward:g} m"
+            )
         if abs(lyaw) > limits.max_turn + EPS:
-            raise WalkPlanError(f"{what}: turned {lyaw:.3f} rad from the {stance.side} foot, beyond max_turn "
-                                f"{limits.max_turn:g} rad")
+            raise WalkPlanError(
+                f"{what}: turned {lyaw:.3f} rad from the {stance.side} foot, beyond max_turn {limits.max_turn:g} rad"
+            )
         prev = plan.previous(k)
         travel = math.hypot(step.x - prev.x, step.y - prev.y)
         if travel > limits.max_step + EPS:

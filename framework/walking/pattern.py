@@ -110,9 +110,21 @@ class WalkPattern:
             reference closer than ``margin`` to a support edge; each names the step or phase.
     """
 
-    def __init__(self, plan: FootstepPlan, feet: Feet, timing: Timing, com0: ArrayLike, *, com_lower: float = 0.0,
-                 margin: float = 0.01, limits: StepLimits | None = None, pace: PaceLimits | None = None,
-                 check: bool = True, deflection: float = 0.0, gravity: float = GRAVITY):
+    def __init__(
+        self,
+        plan: FootstepPlan,
+        feet: Feet,
+        timing: Timing,
+        com0: ArrayLike,
+        *,
+        com_lower: float = 0.0,
+        margin: float = 0.01,
+        limits: StepLimits | None = None,
+        pace: PaceLimits | None = None,
+        check: bool = True,
+        deflection: float = 0.0,
+        gravity: float = GRAVITY,
+    ):
         owner = "WalkPattern"
         self.deflection = number(deflection, "deflection", owner, low=0.0, high=0.02, unit="m")
         self.plan, self.feet, self.timing = plan, feet, timing
@@ -127,8 +139,10 @@ class WalkPattern:
         self.phases = phases_of(plan, feet, timing)
         self.height = float(com0[2] - feet.floor - self.com_lower)
         if self.height <= 0.05:
-            raise WalkPlanError(f"{owner}: the pendulum height {self.height:.3f} m is too low (com_lower "
-                                f"{self.com_lower:g} m from a COM {com0[2] - feet.floor:.3f} m above the floor)")
+            raise WalkPlanError(
+                f"{owner}: the pendulum height {self.height:.3f} m is too low (com_lower "
+                f"{self.com_lower:g} m from a COM {com0[2] - feet.floor:.3f} m above the floor)"
+            )
         self.dcm = DcmPattern(self.phases, com0[:2], self.height, gravity)
         self.polygons = tuple(support_polygon(feet, p.support) for p in self.phases)
         self.zmp_margins = self._check_zmp()
@@ -146,9 +160,11 @@ class WalkPattern:
             b = a + self.dcm.slope[i] * (p.t1 - p.t0)
             m = min(polygon_margin(poly, a), polygon_margin(poly, b))
             if m < self.margin:
-                raise WalkPlanError(f"{_phase_name(self.phases, i, self.plan)}: the ZMP reference comes "
-                                    f"{m * 1000:.1f} mm from the support polygon's edge, less than the margin "
-                                    f"{self.margin * 1000:.1f} mm (the soles are too small or too far apart for it)")
+                raise WalkPlanError(
+                    f"{_phase_name(self.phases, i, self.plan)}: the ZMP reference comes "
+                    f"{m * 1000:.1f} mm from the support polygon's edge, less than the margin "
+                    f"{self.margin * 1000:.1f} mm (the soles are too small or too far apart for it)"
+                )
             out.append(m)
         return tuple(out)
 
@@ -157,18 +173,22 @@ class WalkPattern:
         for k, step in enumerate(self.plan.steps):
             v = peak_speed(self.plan.previous(k), step, ts.single_support)
             if v > self.pace.max_swing_speed:
-                raise WalkPlanError(f"{describe(k, step)}: the swing foot would move at {v:.2f} m/s in "
-                                    f"{ts.single_support:g} s of single support, faster than max_swing_speed "
-                                    f"{self.pace.max_swing_speed:g} m/s (shorten the step or give it more time)")
+                raise WalkPlanError(
+                    f"{describe(k, step)}: the swing foot would move at {v:.2f} m/s in "
+                    f"{ts.single_support:g} s of single support, faster than max_swing_speed "
+                    f"{self.pace.max_swing_speed:g} m/s (shorten the step or give it more time)"
+                )
         for i, p in enumerate(self.phases):
             for t in np.linspace(p.t0, p.t1, 12):
                 c = self.dcm.at(float(t)).com
                 for side, f in p.support.items():
                     d = float(np.hypot(*(c - self.feet.soles[side].centre_at(f))))
                     if d > self.pace.max_com_offset:
-                        raise WalkPlanError(f"{_phase_name(self.phases, i, self.plan)}: the COM passes {d:.3f} m "
-                                            f"from the {side} sole at t={t:.2f} s, beyond max_com_offset "
-                                            f"{self.pace.max_com_offset:g} m (the step is too long for its timing)")
+                        raise WalkPlanError(
+                            f"{_phase_name(self.phases, i, self.plan)}: the COM passes {d:.3f} m "
+                            f"from the {side} sole at t={t:.2f} s, beyond max_com_offset "
+                            f"{self.pace.max_com_offset:g} m (the step is too long for its timing)"
+                        )
 
     # -- sampling --------------------------------------------------------------------------
     def at(self, t: float) -> WalkSample:
@@ -183,16 +203,16 @@ class WalkPattern:
             k = phase.swing
             step = self.plan.steps[k]
             s = (t - phase.t0) / (phase.t1 - phase.t0)
-            where[step.side] = swing_point(self.plan.previous(k), step, s, self.timing.swing_height,
-                                           order=self.timing.swing_order)
+            where[step.side] = swing_point(
+                self.plan.previous(k), step, s, self.timing.swing_height, order=self.timing.swing_order
+            )
         c = self.dcm.at(t)
         share = self.load_share(t) if self.deflection > 0 else {"left": 0.5, "right": 0.5}
         feet = {}
         for side in SIDES:
             x, y, z, yaw = where[side]
             z += self.deflection * (0.5 - share[side])
-            feet[side] = (np.array([x, y, self.feet.floor + self.feet.height[side] + z]),
-                          self.feet.rotation(side, yaw))
+            feet[side] = (np.array([x, y, self.feet.floor + self.feet.height[side] + z]), self.feet.rotation(side, yaw))
         # the COM lowers over the first half of the start, and rises back over the settling
         first = self.phases[0]
         down = min_jerk(t / (0.5 * (first.t1 - first.t0)))
@@ -243,8 +263,18 @@ class WalkPattern:
         g = d / n if n > 0 else np.zeros(2)
         p0, slope = self.dcm.p0[i], self.dcm.slope[i]
         T = math.inf if i + 1 == len(self.phases) else phase.t1 - phase.t0
-        return ("double", float(a[0]), float(a[1]), float(g[0]), float(g[1]), float(p0[0]), float(p0[1]),
-                float(slope[0]), float(slope[1]), T)
+        return (
+            "double",
+            float(a[0]),
+            float(a[1]),
+            float(g[0]),
+            float(g[1]),
+            float(p0[0]),
+            float(p0[1]),
+            float(slope[0]),
+            float(slope[1]),
+            T,
+        )
 
     def schedule(self) -> ContactSchedule:
         """Which feet are meant to be down when, and the touch-downs (for the physics check)."""
@@ -253,13 +283,18 @@ class WalkPattern:
         for i, p in enumerate(self.phases):
             t1 = p.t1 if i + 1 < len(self.phases) else math.inf
             intervals.append(ContactInterval(p.t0, t1, tuple(body[s] for s in p.stance), _phase_label(self.phases, i)))
-        landings = tuple(Landing(p.swing, body[self.plan.steps[p.swing].side], p.t1, self.plan.steps[p.swing])
-                         for p in self.phases if p.swing is not None)
+        landings = tuple(
+            Landing(p.swing, body[self.plan.steps[p.swing].side], p.t1, self.plan.steps[p.swing])
+            for p in self.phases
+            if p.swing is not None
+        )
         return ContactSchedule(dict(body), tuple(intervals), landings, dict(self.feet.height))
 
     def __repr__(self) -> str:
-        return (f"WalkPattern({len(self.plan.steps)} steps, {self.duration:.2f} s, pendulum {self.height:.3f} m, "
-                f"single support {self.timing.single_support:g} s)")
+        return (
+            f"WalkPattern({len(self.plan.steps)} steps, {self.duration:.2f} s, pendulum {self.height:.3f} m, "
+            f"single support {self.timing.single_support:g} s)"
+        )
 
 
 def _phase_label(phases: tuple[Phase, ...], i: int) -> str:

@@ -54,8 +54,11 @@ class ContactSchedule:
             return self
         both = tuple(self.feet.values())
         first = (ContactInterval(0.0, dt, both, "standing"),)
-        return replace(self, intervals=first + tuple(replace(i, t0=i.t0 + dt, t1=i.t1 + dt) for i in self.intervals),
-                       landings=tuple(replace(g, time=g.time + dt) for g in self.landings))
+        return replace(
+            self,
+            intervals=first + tuple(replace(i, t0=i.t0 + dt, t1=i.t1 + dt) for i in self.intervals),
+            landings=tuple(replace(g, time=g.time + dt) for g in self.landings),
+        )
 
     def down_at(self, t: float) -> tuple[str, ...]:
         """The feet meant to be down at t (the last interval after the end)."""

@@ -31,8 +31,9 @@ def min_jerk(u: float) -> float:
     return u * u * u * (10.0 + u * (-15.0 + 6.0 * u))
 
 
-def swing_point(start: Footstep, end: Footstep, s: float, height: float, lift_share: float = LIFT_SHARE,
-                order: int = 2) -> tuple[float, float, float, float]:
+def swing_point(
+    start: Footstep, end: Footstep, s: float, height: float, lift_share: float = LIFT_SHARE, order: int = 2
+) -> tuple[float, float, float, float]:
     """The swing foot at phase s ∈ [0, 1]: (x [m], y [m], height above standing [m], yaw [rad]);
     ``order`` is the n of the height profile."""
     s = min(max(s, 0.0), 1.0)

@@ -35,8 +35,14 @@ class PatternTargets:
         upper_tilt: the upper body's rotation without its heading, (3, 3) (for ``upper_body``).
     """
 
-    def __init__(self, controller: Controller, pattern: WalkPattern, begin: float, root: str,
-                 upper_tilt: NDArray[np.float64] | None = None):
+    def __init__(
+        self,
+        controller: Controller,
+        pattern: WalkPattern,
+        begin: float,
+        root: str,
+        upper_tilt: NDArray[np.float64] | None = None,
+    ):
         self.controller, self.pattern, self.begin, self.root = controller, pattern, begin, root
         self.upper_tilt = upper_tilt
         self._t: float | None = None

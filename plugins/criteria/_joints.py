@@ -26,8 +26,11 @@ def joint_list(robot: Robot, joints: Iterable[str] | None, owner: str, *, bounde
     """Indices of the named joints, or by default every controlled, non-virtual joint
     (and, with ``bounded``, only those with a finite range)."""
     if joints is None:
-        idx = [j.index for j in robot.joints if j.controlled and not j.virtual
-               and (not bounded or math.isfinite(j.upper - j.lower))]
+        idx = [
+            j.index
+            for j in robot.joints
+            if j.controlled and not j.virtual and (not bounded or math.isfinite(j.upper - j.lower))
+        ]
         if not idx:
             raise ParameterError(f"{owner}: robot {robot.name!r} has no joint this criterion applies to")
         return readonly(np.array(idx, dtype=np.int64))
@@ -51,8 +54,14 @@ def joint_list(robot: Robot, joints: Iterable[str] | None, owner: str, *, bounde
     return readonly(np.array(out, dtype=np.int64))
 
 
-def per_joint(robot: Robot, values: Mapping[str, float] | None, idx: NDArray[np.int64], default: NDArray[np.float64],
-              param: str, owner: str) -> NDArray[np.float64]:
+def per_joint(
+    robot: Robot,
+    values: Mapping[str, float] | None,
+    idx: NDArray[np.int64],
+    default: NDArray[np.float64],
+    param: str,
+    owner: str,
+) -> NDArray[np.float64]:
     """``default`` (aligned with idx) with the entries of a name → value mapping replaced."""
     out = np.array(default, dtype=float)
     if values is None:
@@ -64,11 +73,14 @@ def per_joint(robot: Robot, values: Mapping[str, float] | None, idx: NDArray[np.
         try:
             i = robot.joint_index(name)
         except UnknownNameError as exc:
-            raise UnknownNameError("joint", name, [robot.joints[j].name for j in idx],
-                                   where=f"parameter {param!r} of {owner}") from exc
+            raise UnknownNameError(
+                "joint", name, [robot.joints[j].name for j in idx], where=f"parameter {param!r} of {owner}"
+            ) from exc
         if i not in pos:
-            raise ParameterError(f"{owner}: joint {name!r} in parameter {param!r} is not one of the criterion's joints "
-                                 f"(see parameter 'joints')")
+            raise ParameterError(
+                f"{owner}: joint {name!r} in parameter {param!r} is not one of the criterion's joints "
+                f"(see parameter 'joints')"
+            )
         try:
             x = float(v)
         except (TypeError, ValueError) as exc:
@@ -102,4 +114,4 @@ def in_body_rates(kin: Kinematics, g: NDArray[np.float64], angles: tuple[int, ..
     ``"coordinates"`` Kinematics."""
     if kin.base_velocity == "body":
         for d in angles:
-            g[d:d + 3] = angle_rates(kin.q[d:d + 3]).T @ g[d:d + 3]
+            g[d : d + 3] = angle_rates(kin.q[d : d + 3]).T @ g[d : d + 3]

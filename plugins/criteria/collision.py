@@ -38,51 +38,64 @@ def _pair_entries(robot: Robot, pairs: Any, owner: str) -> list[tuple[str, str, 
     if pairs is None:
         return []
     if isinstance(pairs, (str, Mapping)) or not isinstance(pairs, Sequence):
-        raise ParameterError(f"{owner}: parameter 'pairs' must be a list of [body_a, body_b] or "
-                             f"[body_a, body_b, weight] entries, got {pairs!r}")
+        raise ParameterError(
+            f"{owner}: parameter 'pairs' must be a list of [body_a, body_b] or "
+            f"[body_a, body_b, weight] entries, got {pairs!r}"
+        )
     out = []
     for entry in pairs:
         if isinstance(entry, str) or not isinstance(entry, Sequence) or len(entry) not in (2, 3):
-            raise ParameterError(f"{owner}: each entry of parameter 'pairs' is [body_a, body_b] or "
-                                 f"[body_a, body_b, weight], got {entry!r}")
+            raise ParameterError(
+                f"{owner}: each entry of parameter 'pairs' is [body_a, body_b] or "
+                f"[body_a, body_b, weight], got {entry!r}"
+            )
         a, b = (_body(robot, x, "pairs", owner) for x in entry[:2])
         w = number(entry[2], f"the weight of pair {list(entry[:2])!r}", owner, low=0.0) if len(entry) == 3 else 1.0
         out.append((a, b, w))
     return out
 
 
-def _per_pair(robot: Robot, value: Any, param: str, merged: Mapping[frozenset, Any],
-              owner: str) -> list[tuple[tuple[str, str], Any]]:
+def _per_pair(
+    robot: Robot, value: Any, param: str, merged: Mapping[frozenset, Any], owner: str
+) -> list[tuple[tuple[str, str], Any]]:
     """The ((body_a, body_b), x) entries of a per-pair parameter: a list of [body_a, body_b, x]
     or a mapping (body_a, body_b) → x, each pair one of ``merged``'s (order-insensitive)."""
     if value is None:
         return []
     if isinstance(value, str) or not isinstance(value, (Sequence, Mapping)):
         raise ParameterError(f"{owner}: parameter {param!r} takes [body_a, body_b, x] entries, got {value!r}")
-    items = value.items() if isinstance(value, Mapping) else \
-        [((e[0], e[1]), e[2]) if isinstance(e, Sequence) and not isinstance(e, str) and len(e) == 3
-         else (None, e) for e in value]
+    items = (
+        value.items()
+        if isinstance(value, Mapping)
+        else [
+            ((e[0], e[1]), e[2]) if isinstance(e, Sequence) and not isinstance(e, str) and len(e) == 3 else (None, e)
+            for e in value
+        ]
+    )
     out = []
     for key, x in items:
         if key is None or isinstance(key, str) or not isinstance(key, Sequence) or len(key) != 2:
             raise ParameterError(f"{owner}: parameter {param!r} takes [body_a, body_b, x] entries, got {x!r}")
         a, b = (_body(robot, y, param, owner) for y in key)
         if frozenset((a, b)) not in merged:
-            raise ParameterError(f"{owner}: parameter {param!r} names pair ({a!r}, {b!r}), which is not "
-                                 f"one of the criterion's pairs")
+            raise ParameterError(
+                f"{owner}: parameter {param!r} names pair ({a!r}, {b!r}), which is not one of the criterion's pairs"
+            )
         out.append(((a, b), x))
     return out
 
 
-def _min_distances(robot: Robot, d_min: Any, pairs: Sequence[tuple[str, str, float]],
-                   owner: str) -> NDArray[np.float64]:
+def _min_distances(
+    robot: Robot, d_min: Any, pairs: Sequence[tuple[str, str, float]], owner: str
+) -> NDArray[np.float64]:
     """(k,) the hard minimum distance of each pair [m], NaN where it has none."""
     out = np.full(len(pairs), np.nan)
     if d_min is None:
         return out
     if isinstance(d_min, str):  # float("0.02") would pass: a distance is a number, not text
-        raise ParameterError(f"{owner}: parameter 'd_min' must be a number [m] or [body_a, body_b, d] entries, "
-                             f"got {d_min!r}")
+        raise ParameterError(
+            f"{owner}: parameter 'd_min' must be a number [m] or [body_a, body_b, d] entries, got {d_min!r}"
+        )
     if not isinstance(d_min, (Sequence, Mapping)):
         out[:] = number(d_min, "parameter 'd_min'", owner, low=0.0, unit="m")
         return out
@@ -90,8 +103,7 @@ def _min_distances(robot: Robot, d_min: Any, pairs: Sequence[tuple[str, str, flo
     for (a, b), x in _per_pair(robot, d_min, "d_min", index, owner):
         if isinstance(x, str):
             raise ParameterError(f"{owner}: parameter 'd_min' of pair ({a!r}, {b!r}) must be a number [m], got {x!r}")
-        out[index[frozenset((a, b))]] = number(x, f"parameter 'd_min' of pair ({a!r}, {b!r})", owner, low=0.0,
-                                               unit="m")
+        out[index[frozenset((a, b))]] = number(x, f"parameter 'd_min' of pair ({a!r}, {b!r})", owner, low=0.0, unit="m")
     return out
 
 
@@ -153,10 +165,20 @@ class CollisionAvoidance(Criterion):
             (default): no hard minimum.
     """
 
-    def __init__(self, robot: Robot, *, pairs: Sequence[Sequence[Any]] | None = None,
-                 groups: Sequence[Sequence[str]] | None = None, d_B: float = 0.1, s: float = 100.0,
-                 center_weight: float = 0.1, pair_weights: Any = None, exclude_adjacent: bool = True,
-                 weight: float = 1.0, d_min: Any = None):
+    def __init__(
+        self,
+        robot: Robot,
+        *,
+        pairs: Sequence[Sequence[Any]] | None = None,
+        groups: Sequence[Sequence[str]] | None = None,
+        d_B: float = 0.1,
+        s: float = 100.0,
+        center_weight: float = 0.1,
+        pair_weights: Any = None,
+        exclude_adjacent: bool = True,
+        weight: float = 1.0,
+        d_min: Any = None,
+    ):
         super().__init__(robot, weight=weight)
         owner = type(self).__name__
         self.d_B = number(d_B, "parameter 'd_B'", owner, low=0.0, open_low=True, unit="m")
@@ -164,20 +186,28 @@ class CollisionAvoidance(Criterion):
         kappa = number(center_weight, "parameter 'center_weight'", owner, low=0.0)
         self.center_weight = kappa
         if not isinstance(exclude_adjacent, (bool, np.bool_)):
-            raise ParameterError(f"{owner}: parameter 'exclude_adjacent' must be True or False, "
-                                 f"got {exclude_adjacent!r}")
+            raise ParameterError(
+                f"{owner}: parameter 'exclude_adjacent' must be True or False, got {exclude_adjacent!r}"
+            )
         entries = _pair_entries(robot, pairs, owner)
         if groups is not None:
-            if isinstance(groups, (str, Mapping)) or not isinstance(groups, Sequence) or len(groups) < 2 or \
-                    any(isinstance(g, str) or not isinstance(g, Sequence) for g in groups):
-                raise ParameterError(f"{owner}: parameter 'groups' must be two or more lists of body names, "
-                                     f"got {groups!r}")
+            if (
+                isinstance(groups, (str, Mapping))
+                or not isinstance(groups, Sequence)
+                or len(groups) < 2
+                or any(isinstance(g, str) or not isinstance(g, Sequence) for g in groups)
+            ):
+                raise ParameterError(
+                    f"{owner}: parameter 'groups' must be two or more lists of body names, got {groups!r}"
+                )
             named = [[_body(robot, x, "groups", owner) for x in g] for g in groups]
             made = pairs_between(robot, named, exclude_adjacent=bool(exclude_adjacent))
             entries += [(a, b, 1.0) for a, b in made]
         if not entries:
-            raise ParameterError(f"{owner}: give body pairs with parameter 'pairs' or 'groups' "
-                                 f"(no pair{' left after excluding adjacent bodies' if groups else ''})")
+            raise ParameterError(
+                f"{owner}: give body pairs with parameter 'pairs' or 'groups' "
+                f"(no pair{' left after excluding adjacent bodies' if groups else ''})"
+            )
         merged: dict[frozenset, tuple[str, str, float]] = {}
         for a, b in ((e[0], e[1]) for e in entries):
             if a == b:
@@ -253,8 +283,10 @@ class CollisionAvoidance(Criterion):
         return self.pairs.compute(kin).distances
 
     def __repr__(self) -> str:
-        return (f"CollisionAvoidance({len(self.pairs)} pairs, d_B={self.d_B:g}, s={self.s:g}, "
-                f"center_weight={self.center_weight:g}{f', weight={self.weight:g}' if self.weight != 1.0 else ''})")
+        return (
+            f"CollisionAvoidance({len(self.pairs)} pairs, d_B={self.d_B:g}, s={self.s:g}, "
+            f"center_weight={self.center_weight:g}{f', weight={self.weight:g}' if self.weight != 1.0 else ''})"
+        )
 
 
 __all__ = ["CollisionAvoidance", "CollisionValue"]

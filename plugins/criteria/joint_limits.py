@@ -39,16 +39,23 @@ class JointLimits(Criterion):
         weight: factor (> 0) on H and its gradient.
     """
 
-    def __init__(self, robot: Robot, *, joints: Iterable[str] | None = None,
-                 q0: Mapping[str, float] | str | None = None, weight: float = 1.0):
+    def __init__(
+        self,
+        robot: Robot,
+        *,
+        joints: Iterable[str] | None = None,
+        q0: Mapping[str, float] | str | None = None,
+        weight: float = 1.0,
+    ):
         super().__init__(robot, weight=weight)
         owner = type(self).__name__
         self.joints = joint_list(robot, joints, owner, bounded=True)
         centre = 0.5 * (robot.q_min[self.joints] + robot.q_max[self.joints])
         if isinstance(q0, str):
             if q0 != "home":
-                raise ParameterError(f"{owner}: parameter 'q0' must be None, 'home' or a mapping joint → value, "
-                                     f"got {q0!r}")
+                raise ParameterError(
+                    f"{owner}: parameter 'q0' must be None, 'home' or a mapping joint → value, got {q0!r}"
+                )
             self.q0 = readonly(np.array(robot.q_home[self.joints]))
         else:
             self.q0 = per_joint(robot, q0, self.joints, centre, "q0", owner)

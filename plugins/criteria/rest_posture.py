@@ -40,15 +40,23 @@ class RestPosture(Criterion):
         weight: factor (> 0) on H and its gradient.
     """
 
-    def __init__(self, robot: Robot, *, posture: Mapping[str, float] | None = None,
-                 joints: Iterable[str] | None = None, joint_weights: Mapping[str, float] | None = None,
-                 normalize: bool = True, weight: float = 1.0):
+    def __init__(
+        self,
+        robot: Robot,
+        *,
+        posture: Mapping[str, float] | None = None,
+        joints: Iterable[str] | None = None,
+        joint_weights: Mapping[str, float] | None = None,
+        normalize: bool = True,
+        weight: float = 1.0,
+    ):
         super().__init__(robot, weight=weight)
         owner = type(self).__name__
         self.joints = joint_list(robot, joints, owner, bounded=False)
         self.posture = per_joint(robot, posture, self.joints, robot.q_home[self.joints], "posture", owner)
-        self.joint_weights = per_joint(robot, joint_weights, self.joints, np.ones(len(self.joints)),
-                                       "joint_weights", owner)
+        self.joint_weights = per_joint(
+            robot, joint_weights, self.joints, np.ones(len(self.joints)), "joint_weights", owner
+        )
         if np.any(self.joint_weights < 0):
             raise ParameterError(f"{owner}: parameter 'joint_weights' must be >= 0, got {self.joint_weights.tolist()}")
         if not isinstance(normalize, (bool, np.bool_)):

@@ -30,8 +30,9 @@ class BodyFrame(Frame):
         rpy: orientation of the frame relative to the body, URDF roll-pitch-yaw [rad], (3,).
     """
 
-    def __init__(self, robot: Robot, *, body: str, position: ArrayLike = (0.0, 0.0, 0.0),
-                 rpy: ArrayLike = (0.0, 0.0, 0.0)):
+    def __init__(
+        self, robot: Robot, *, body: str, position: ArrayLike = (0.0, 0.0, 0.0), rpy: ArrayLike = (0.0, 0.0, 0.0)
+    ):
         super().__init__(robot)
         self._attach(body, position, rpy, "body")
 

@@ -46,8 +46,9 @@ class ComFrame(DerivedFrame):
         bodies = mass_bodies(robot, root, "root", type(self).__name__)
         self.root = None if root is None else robot.bodies[robot.body_index(root)].name
         masses = np.array([robot.bodies[b].mass for b in bodies])
-        self._form = FrameForm(bodies=bodies, points=np.array([robot.bodies[b].com for b in bodies]),
-                               weights=masses / masses.sum())
+        self._form = FrameForm(
+            bodies=bodies, points=np.array([robot.bodies[b].com for b in bodies]), weights=masses / masses.sum()
+        )
 
     def form(self) -> FrameForm:
         """The mass-weighted mean of the bodies' centres of mass, world axes: the

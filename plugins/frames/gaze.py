@@ -28,8 +28,14 @@ class GazeFrame(BodyFrame):
         rpy: orientation of the frame relative to the head, URDF roll-pitch-yaw [rad], (3,).
     """
 
-    def __init__(self, robot: Robot, *, head: str = "head", position: ArrayLike = (0.0, 0.0, 0.0),
-                 rpy: ArrayLike = (0.0, 0.0, 0.0)):
+    def __init__(
+        self,
+        robot: Robot,
+        *,
+        head: str = "head",
+        position: ArrayLike = (0.0, 0.0, 0.0),
+        rpy: ArrayLike = (0.0, 0.0, 0.0),
+    ):
         Frame.__init__(self, robot)
         self._attach(head, position, rpy, "head")
 

@@ -49,16 +49,25 @@ class SupportFrame(DerivedFrame):
             with more than two feet).
     """
 
-    def __init__(self, robot: Robot, *, left: str | None = None, right: str | None = None,
-                 feet: Sequence[str] | None = None, heading: Sequence[str] | None = None):
+    def __init__(
+        self,
+        robot: Robot,
+        *,
+        left: str | None = None,
+        right: str | None = None,
+        feet: Sequence[str] | None = None,
+        heading: Sequence[str] | None = None,
+    ):
         super().__init__(robot)
         owner = type(self).__name__
         self.feet: tuple[str, ...] | None = None
         self.heading: tuple[str, ...] | None = None
         if feet is None:
             if heading is not None:
-                raise ParameterError(f"{owner}: parameter 'heading' goes with 'feet = [...]'; with 'left' and "
-                                     f"'right' the heading is the soles' own")
+                raise ParameterError(
+                    f"{owner}: parameter 'heading' goes with 'feet = [...]'; with 'left' and "
+                    f"'right' the heading is the soles' own"
+                )
             left, right = left or "l_sole", right or "r_sole"
             self._left = par.body_index(robot, left, "left", owner)
             self._right = par.body_index(robot, right, "right", owner)
@@ -76,14 +85,18 @@ class SupportFrame(DerivedFrame):
             raise ParameterError(f"{owner}: parameter 'feet' names a body twice: {names!r}")
         if heading is None:
             if len(names) > 2:
-                raise ParameterError(f"{owner}: with {len(names)} feet, name the pair that gives the heading: "
-                                     f"heading = [left, right], two of {names!r}")
+                raise ParameterError(
+                    f"{owner}: with {len(names)} feet, name the pair that gives the heading: "
+                    f"heading = [left, right], two of {names!r}"
+                )
             heading = names
         pair = _names(heading, "heading", owner)
         pair_index = [par.body_index(robot, n, "heading", owner) for n in pair]
         if len(pair) != 2 or pair_index[0] == pair_index[1] or not set(pair_index) <= set(index):
-            raise ParameterError(f"{owner}: parameter 'heading' must be two different bodies of feet {names!r}, "
-                                 f"[left, right]; got {list(pair)!r}")
+            raise ParameterError(
+                f"{owner}: parameter 'heading' must be two different bodies of feet {names!r}, "
+                f"[left, right]; got {list(pair)!r}"
+            )
         self.feet = tuple(robot.bodies[i].name for i in index)
         self.heading = tuple(robot.bodies[i].name for i in pair_index)
         # the pair first: the form turns with its first two bodies
@@ -93,11 +106,16 @@ class SupportFrame(DerivedFrame):
     def form(self) -> FrameForm:
         """The feet's mean, heading with them: the controller's compiled tick computes it."""
         if self.feet is None:
-            return FrameForm(bodies=np.array([self._left, self._right]), points=np.zeros((2, 3)),
-                             weights=np.array([0.5, 0.5]), axes="heading")
+            return FrameForm(
+                bodies=np.array([self._left, self._right]),
+                points=np.zeros((2, 3)),
+                weights=np.array([0.5, 0.5]),
+                axes="heading",
+            )
         k = len(self._bodies)
-        return FrameForm(bodies=np.array(self._bodies), points=np.zeros((k, 3)), weights=np.full(k, 1.0 / k),
-                         axes="pair")
+        return FrameForm(
+            bodies=np.array(self._bodies), points=np.zeros((k, 3)), weights=np.full(k, 1.0 / k), axes="pair"
+        )
 
     def __repr__(self) -> str:
         if self.feet is None:

@@ -101,8 +101,11 @@ class MomentumTask(EvaluatedTask):
         return Evaluation(J @ kin.qd, J)
 
     def __repr__(self) -> str:
-        return self._repr(root=self.root, expressed_in=None if self._world else frame_text(self.expressed_in),
-                          components=self.components)
+        return self._repr(
+            root=self.root,
+            expressed_in=None if self._world else frame_text(self.expressed_in),
+            components=self.components,
+        )
 
 
 __all__ = ["EvaluatedTask", "MomentumTask", "frame_text"]

@@ -33,8 +33,16 @@ class AngularMomentumTask(MomentumTask):
 
     form_kind = "angular_momentum"
 
-    def __init__(self, robot: Robot, *, root: str | None = None, components: str = "xyz",
-                 expressed_in: Any = "world", target: ArrayLike | None = None, weight: ArrayLike = 1.0):
+    def __init__(
+        self,
+        robot: Robot,
+        *,
+        root: str | None = None,
+        components: str = "xyz",
+        expressed_in: Any = "world",
+        target: ArrayLike | None = None,
+        weight: ArrayLike = 1.0,
+    ):
         self._setup(robot, root, components, expressed_in)
         super().__init__(robot, target=target, weight=weight)
 

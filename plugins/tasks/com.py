@@ -38,9 +38,17 @@ class ComTask(EvaluatedTask):
         weight: weight of the rows, scalar or one per component.
     """
 
-    def __init__(self, robot: Robot, *, root: str | None = None, reference: Any = "world",
-                 expressed_in: Any = None, components: str = "xyz", target: ArrayLike | None = None,
-                 weight: ArrayLike = 1.0):
+    def __init__(
+        self,
+        robot: Robot,
+        *,
+        root: str | None = None,
+        reference: Any = "world",
+        expressed_in: Any = None,
+        components: str = "xyz",
+        target: ArrayLike | None = None,
+        weight: ArrayLike = 1.0,
+    ):
         owner = type(self).__name__
         bodies = mass_bodies(robot, root, "root", owner)
         self.root = None if root is None else robot.bodies[robot.body_index(root)].name
@@ -50,8 +58,9 @@ class ComTask(EvaluatedTask):
         self.dim = len(rows)
         self.component_names = tuple(self.components)
         super().__init__(robot, target=target, weight=weight)
-        self._rel = RelativeKinematics(robot, None, self.reference, self.expressed_in, com_bodies=bodies, rows=rows,
-                                       owner=owner)
+        self._rel = RelativeKinematics(
+            robot, None, self.reference, self.expressed_in, com_bodies=bodies, rows=rows, owner=owner
+        )
         self._run = self._rel.evaluator("position")
         self.algebra = (self._rel, "position")  # for plans (actionframes.control._plan)
 
@@ -60,8 +69,12 @@ class ComTask(EvaluatedTask):
 
     def __repr__(self) -> str:
         same = self.expressed_in is self.reference or same_rotation(self.reference, self.expressed_in)
-        return self._repr(root=self.root, reference=frame_text(self.reference),
-                          expressed_in=None if same else frame_text(self.expressed_in), components=self.components)
+        return self._repr(
+            root=self.root,
+            reference=frame_text(self.reference),
+            expressed_in=None if same else frame_text(self.expressed_in),
+            components=self.components,
+        )
 
 
 __all__ = ["ComTask"]

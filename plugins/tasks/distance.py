@@ -50,15 +50,17 @@ class DistanceTask(Task):
     dim = 1
     component_names = ("d",)
 
-    def __init__(self, robot: Robot, *, effector: str, reference: str, target: ArrayLike | None = None,
-                 weight: ArrayLike = 1.0):
+    def __init__(
+        self, robot: Robot, *, effector: str, reference: str, target: ArrayLike | None = None, weight: ArrayLike = 1.0
+    ):
         names = []
         for param, value in (("reference", reference), ("effector", effector)):
             try:
                 names.append(robot.body(value).name)
             except UnknownNameError:
-                raise UnknownNameError("body", value, robot.body_names,
-                                       where=f"parameter {param!r} of DistanceTask") from None
+                raise UnknownNameError(
+                    "body", value, robot.body_names, where=f"parameter {param!r} of DistanceTask"
+                ) from None
             except TypeError:
                 raise ParameterError(f"DistanceTask: parameter {param!r} must be a body name, got {value!r}") from None
         if names[0] == names[1]:
@@ -66,8 +68,10 @@ class DistanceTask(Task):
         with_shapes = collision_bodies(robot)
         for param, name in zip(("reference", "effector"), names):
             if name not in with_shapes:
-                raise ParameterError(f"DistanceTask: body {name!r} of parameter {param!r} has no collision geometry "
-                                     f"(bodies with some: {', '.join(with_shapes)})")
+                raise ParameterError(
+                    f"DistanceTask: body {name!r} of parameter {param!r} has no collision geometry "
+                    f"(bodies with some: {', '.join(with_shapes)})"
+                )
         self.reference, self.effector = names
         self._pairs = BodyPairs(robot, [tuple(names)], what="DistanceTask")
         self._bodies = np.array([robot.body_index(n) for n in names], dtype=np.int64)

@@ -50,8 +50,16 @@ class EulerTask(EvaluatedTask):
     component_names = ("a", "b", "c")
     dim = 3
 
-    def __init__(self, robot: Robot, *, effector: str, reference: Any = "world", expressed_in: Any = None,
-                 target: ArrayLike | None = None, weight: ArrayLike = 1.0):
+    def __init__(
+        self,
+        robot: Robot,
+        *,
+        effector: str,
+        reference: Any = "world",
+        expressed_in: Any = None,
+        target: ArrayLike | None = None,
+        weight: ArrayLike = 1.0,
+    ):
         owner = type(self).__name__
         self.effector = robot.bodies[par.body_index(robot, effector, "effector", owner)].name
         self.reference = self._frame(robot, reference, "reference")
@@ -71,8 +79,11 @@ class EulerTask(EvaluatedTask):
 
     def __repr__(self) -> str:
         same = same_rotation(self.reference, self.expressed_in)
-        return self._repr(effector=self.effector, reference=frame_text(self.reference),
-                          expressed_in=None if same else frame_text(self.expressed_in))
+        return self._repr(
+            effector=self.effector,
+            reference=frame_text(self.reference),
+            expressed_in=None if same else frame_text(self.expressed_in),
+        )
 
 
 __all__ = ["EulerTask"]

@@ -41,8 +41,17 @@ class InclinationTask(EvaluatedTask):
     component_names = ("angle",)
     dim = 1
 
-    def __init__(self, robot: Robot, *, effector: str, axis: Any = "z", reference: Any = "world",
-                 reference_axis: Any = "z", target: ArrayLike | None = None, weight: ArrayLike = 1.0):
+    def __init__(
+        self,
+        robot: Robot,
+        *,
+        effector: str,
+        axis: Any = "z",
+        reference: Any = "world",
+        reference_axis: Any = "z",
+        target: ArrayLike | None = None,
+        weight: ArrayLike = 1.0,
+    ):
         owner = type(self).__name__
         self.effector = robot.bodies[par.body_index(robot, effector, "effector", owner)].name
         self.axis = par.axis(axis, "axis", owner)
@@ -50,10 +59,17 @@ class InclinationTask(EvaluatedTask):
         self.reference_axis = par.axis(reference_axis, "reference_axis", owner)
         super().__init__(robot, target=target, weight=weight)
         if self.target is not None and not 0.0 <= float(self.target[0]) <= math.pi:
-            raise ParameterError(f"{owner}: parameter 'target' must be an angle in [0, π], "
-                                 f"got {float(self.target[0])!r}")
-        self._rel = RelativeKinematics(robot, self.effector, self.reference, effector_axis=self.axis,
-                                       reference_axis=self.reference_axis, owner=owner)
+            raise ParameterError(
+                f"{owner}: parameter 'target' must be an angle in [0, π], got {float(self.target[0])!r}"
+            )
+        self._rel = RelativeKinematics(
+            robot,
+            self.effector,
+            self.reference,
+            effector_axis=self.axis,
+            reference_axis=self.reference_axis,
+            owner=owner,
+        )
         self._run = self._rel.evaluator("inclination")
         self.algebra = (self._rel, "inclination")  # for plans (actionframes.control._plan)
 
@@ -61,8 +77,12 @@ class InclinationTask(EvaluatedTask):
         return self._run(kin)
 
     def __repr__(self) -> str:
-        return self._repr(effector=self.effector, axis=par.axis_text(self.axis), reference=frame_text(self.reference),
-                          reference_axis=par.axis_text(self.reference_axis))
+        return self._repr(
+            effector=self.effector,
+            axis=par.axis_text(self.axis),
+            reference=frame_text(self.reference),
+            reference_axis=par.axis_text(self.reference_axis),
+        )
 
 
 __all__ = ["InclinationTask"]

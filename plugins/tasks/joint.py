@@ -47,8 +47,7 @@ class JointTask(EvaluatedTask):
         self._index.flags.writeable = False
         self._S = self._selection(robot.dof)
         # rows naming a floating body's angle: (row, first rotational dof, which angle)
-        self._angles = tuple((k, d, i - d) for k, i in enumerate(index) for d in robot.rotation_dofs
-                             if d <= i < d + 3)
+        self._angles = tuple((k, d, i - d) for k, i in enumerate(index) for d in robot.rotation_dofs if d <= i < d + 3)
 
     def _selection(self, n: int) -> np.ndarray:
         S = np.zeros((self.dim, n))
@@ -68,7 +67,7 @@ class JointTask(EvaluatedTask):
         if self._angles and kin.base_velocity == "body":
             S = S.copy()
             for k, d, c in self._angles:
-                S[k, d:d + 3] = angle_rates(kin.q[d:d + 3])[c]
+                S[k, d : d + 3] = angle_rates(kin.q[d : d + 3])[c]
         return Evaluation(kin.q[self._index], S)
 
     def __repr__(self) -> str:

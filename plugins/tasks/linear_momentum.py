@@ -32,8 +32,16 @@ class LinearMomentumTask(MomentumTask):
 
     form_kind = "linear_momentum"
 
-    def __init__(self, robot: Robot, *, root: str | None = None, components: str = "xyz",
-                 expressed_in: Any = "world", target: ArrayLike | None = None, weight: ArrayLike = 1.0):
+    def __init__(
+        self,
+        robot: Robot,
+        *,
+        root: str | None = None,
+        components: str = "xyz",
+        expressed_in: Any = "world",
+        target: ArrayLike | None = None,
+        weight: ArrayLike = 1.0,
+    ):
         self._setup(robot, root, components, expressed_in)
         super().__init__(robot, target=target, weight=weight)
 

@@ -53,8 +53,17 @@ class PolarTask(EvaluatedTask):
     component_names = ("theta", "phi")
     dim = 2
 
-    def __init__(self, robot: Robot, *, effector: str, axis: Any = "z", reference: Any = "world",
-                 expressed_in: Any = None, target: ArrayLike | None = None, weight: ArrayLike = 1.0):
+    def __init__(
+        self,
+        robot: Robot,
+        *,
+        effector: str,
+        axis: Any = "z",
+        reference: Any = "world",
+        expressed_in: Any = None,
+        target: ArrayLike | None = None,
+        weight: ArrayLike = 1.0,
+    ):
         owner = type(self).__name__
         self.effector = robot.bodies[par.body_index(robot, effector, "effector", owner)].name
         self.axis = par.axis(axis, "axis", owner)
@@ -75,8 +84,12 @@ class PolarTask(EvaluatedTask):
 
     def __repr__(self) -> str:
         same = same_rotation(self.reference, self.expressed_in)
-        return self._repr(effector=self.effector, axis=par.axis_text(self.axis), reference=frame_text(self.reference),
-                          expressed_in=None if same else frame_text(self.expressed_in))
+        return self._repr(
+            effector=self.effector,
+            axis=par.axis_text(self.axis),
+            reference=frame_text(self.reference),
+            expressed_in=None if same else frame_text(self.expressed_in),
+        )
 
 
 __all__ = ["PolarTask"]

@@ -40,8 +40,16 @@ class PoseTask(EvaluatedTask):
     component_names = ("x", "y", "z", "a", "b", "c")
     dim = 6
 
-    def __init__(self, robot: Robot, *, effector: str, point: ArrayLike = (0.0, 0.0, 0.0),
-                 reference: Any = "world", target: ArrayLike | None = None, weight: ArrayLike = 1.0):
+    def __init__(
+        self,
+        robot: Robot,
+        *,
+        effector: str,
+        point: ArrayLike = (0.0, 0.0, 0.0),
+        reference: Any = "world",
+        target: ArrayLike | None = None,
+        weight: ArrayLike = 1.0,
+    ):
         owner = type(self).__name__
         self.effector = robot.bodies[par.body_index(robot, effector, "effector", owner)].name
         self.point = par.vector(point, 3, "point", owner)
@@ -60,8 +68,11 @@ class PoseTask(EvaluatedTask):
         return pose_error(target, value)
 
     def __repr__(self) -> str:
-        return self._repr(effector=self.effector, point=self.point if np.any(self.point) else None,
-                          reference=frame_text(self.reference))
+        return self._repr(
+            effector=self.effector,
+            point=self.point if np.any(self.point) else None,
+            reference=frame_text(self.reference),
+        )
 
 
 __all__ = ["PoseTask"]

@@ -38,9 +38,18 @@ class PositionTask(EvaluatedTask):
         weight: weight of the rows, scalar or one per component.
     """
 
-    def __init__(self, robot: Robot, *, effector: str, point: ArrayLike = (0.0, 0.0, 0.0),
-                 reference: Any = "world", expressed_in: Any = None, components: str = "xyz",
-                 target: ArrayLike | None = None, weight: ArrayLike = 1.0):
+    def __init__(
+        self,
+        robot: Robot,
+        *,
+        effector: str,
+        point: ArrayLike = (0.0, 0.0, 0.0),
+        reference: Any = "world",
+        expressed_in: Any = None,
+        components: str = "xyz",
+        target: ArrayLike | None = None,
+        weight: ArrayLike = 1.0,
+    ):
         owner = type(self).__name__
         self.effector = robot.bodies[par.body_index(robot, effector, "effector", owner)].name
         self.point = par.vector(point, 3, "point", owner)
@@ -50,8 +59,9 @@ class PositionTask(EvaluatedTask):
         self.dim = len(rows)
         self.component_names = tuple(self.components)
         super().__init__(robot, target=target, weight=weight)
-        self._rel = RelativeKinematics(robot, self.effector, self.reference, self.expressed_in,
-                                       point=self.point, rows=rows, owner=owner)
+        self._rel = RelativeKinematics(
+            robot, self.effector, self.reference, self.expressed_in, point=self.point, rows=rows, owner=owner
+        )
         self._run = self._rel.evaluator("position")
         self.algebra = (self._rel, "position")  # for plans (actionframes.control._plan)
 
@@ -60,10 +70,13 @@ class PositionTask(EvaluatedTask):
 
     def __repr__(self) -> str:
         same = self.expressed_in is self.reference or same_rotation(self.reference, self.expressed_in)
-        return self._repr(effector=self.effector, point=self.point if np.any(self.point) else None,
-                          reference=frame_text(self.reference),
-                          expressed_in=None if same else frame_text(self.expressed_in),
-                          components=self.components)
+        return self._repr(
+            effector=self.effector,
+            point=self.point if np.any(self.point) else None,
+            reference=frame_text(self.reference),
+            expressed_in=None if same else frame_text(self.expressed_in),
+            components=self.components,
+        )
 
 
 __all__ = ["PositionTask"]

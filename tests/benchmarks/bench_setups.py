@@ -20,8 +20,10 @@ from actionframes.plugins.tasks.position import PositionTask
 
 DT = 0.01
 #: the arms against the trunk, the legs and the head: 20 pairs once adjacent ones are left out
-GROUPS = [["r_upper_arm", "r_forearm", "r_hand"],
-          ["upper_body", "l_thigh", "r_thigh", "head", "l_upper_arm", "l_forearm", "l_hand"]]
+GROUPS = [
+    ["r_upper_arm", "r_forearm", "r_hand"],
+    ["upper_body", "l_thigh", "r_thigh", "head", "l_upper_arm", "l_forearm", "l_hand"],
+]
 
 
 def add_obstacles(robot: Robot, count: int, *, seed: int = 0, around: bool = False) -> list[str]:
@@ -74,8 +76,12 @@ def humanoid_controller(pairs: int | None = None, d_min: float | None = None) ->
     c.add_task("l_foot", PoseTask(robot, effector="l_sole"))
     c.add_task("r_foot", PoseTask(robot, effector="r_sole"))
     c.add_task("com", ComTask(robot, components="xy", reference="support"))
-    c.add_task("gaze", PositionTask(robot, effector="gaze_target", reference="gaze", components="yz"),
-               target=(0.0, 0.0), trajectory=LinearAttractor(tau=0.3))
+    c.add_task(
+        "gaze",
+        PositionTask(robot, effector="gaze_target", reference="gaze", components="yz"),
+        target=(0.0, 0.0),
+        trajectory=LinearAttractor(tau=0.3),
+    )
     hand = PositionTask(robot, effector="r_hand_tip")
     c.add_task("hand", hand, target=hand.value(c.kinematics) + (0.1, 0.05, 0.15), trajectory=LinearAttractor(tau=0.3))
     c.add_criterion(JointLimits(robot), alpha=1.0)

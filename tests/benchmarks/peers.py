@@ -171,8 +171,11 @@ class Pink:
             kwargs = dict(collision_model=geom, collision_data=pin.GeometryData(geom))
             from pink.barriers import SelfCollisionBarrier
 
-            self.barriers = [SelfCollisionBarrier(n_collision_pairs=len(geom.collisionPairs), gain=1.0,
-                                                  safe_displacement_gain=1.0, d_min=0.02)]
+            self.barriers = [
+                SelfCollisionBarrier(
+                    n_collision_pairs=len(geom.collisionPairs), gain=1.0, safe_displacement_gain=1.0, d_min=0.02
+                )
+            ]
         self.config = pink.Configuration(model, data, _pin_q(model, s), **kwargs)
         feet = [FrameTask(f, position_cost=100.0, orientation_cost=100.0) for f in FEET]
         for t in feet:
@@ -267,8 +270,12 @@ class Mink:
 
         text = Path(s.urdf).read_text()
         # keep the fixed links (the soles, the hand tip) as bodies, no visuals
-        text = text.replace("<robot name=\"humanoid\">", "<robot name=\"humanoid\"><mujoco><compiler "
-                            "fusestatic=\"false\" discardvisual=\"true\" balanceinertia=\"true\"/></mujoco>", 1)
+        text = text.replace(
+            '<robot name="humanoid">',
+            '<robot name="humanoid"><mujoco><compiler '
+            'fusestatic="false" discardvisual="true" balanceinertia="true"/></mujoco>',
+            1,
+        )
         spec = mujoco.MjSpec.from_string(text)
         spec.worldbody.first_body().add_freejoint()
         self.model = model = spec.compile()
@@ -300,8 +307,14 @@ class Mink:
             for g in range(model.ngeom):
                 by_body.setdefault(int(model.geom_bodyid[g]), []).append(g)
             geom_pairs = [(by_body.get(a, []), by_body.get(b, [])) for a, b in geoms]
-            self.limits.append(mink.CollisionAvoidanceLimit(model, geom_pairs=geom_pairs, minimum_distance_from_collisions=0.02,
-                                                            collision_detection_distance=0.1))
+            self.limits.append(
+                mink.CollisionAvoidanceLimit(
+                    model,
+                    geom_pairs=geom_pairs,
+                    minimum_distance_from_collisions=0.02,
+                    collision_detection_distance=0.1,
+                )
+            )
         self.s = s
 
     def step(self) -> None:

@@ -53,8 +53,11 @@ def main(argv: list[str] | None = None) -> int:
     try:
         import matplotlib
     except ImportError:
-        print("plot_scaling.py draws with matplotlib, which is not installed; "
-              "install it with: pip install \".[plot]\" (or pip install matplotlib)", file=sys.stderr)
+        print(
+            "plot_scaling.py draws with matplotlib, which is not installed; "
+            'install it with: pip install ".[plot]" (or pip install matplotlib)',
+            file=sys.stderr,
+        )
         return 2
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -64,8 +67,11 @@ def main(argv: list[str] | None = None) -> int:
         data = json.load(f)
     found = series(data)
     if not found:
-        print(f"plot_scaling.py: {argv[0]} holds none of the scaling benchmarks "
-              f"(run tests/benchmarks/test_bench_scaling.py with --benchmark-enable)", file=sys.stderr)
+        print(
+            f"plot_scaling.py: {argv[0]} holds none of the scaling benchmarks "
+            f"(run tests/benchmarks/test_bench_scaling.py with --benchmark-enable)",
+            file=sys.stderr,
+        )
         return 1
     out = Path(argv[1]) if len(argv) > 1 else DEFAULT_OUT
     fig, axes = plt.subplots(1, 2, figsize=(8.0, 3.2), dpi=100)
@@ -91,8 +97,10 @@ def main(argv: list[str] | None = None) -> int:
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize=7, loc="best")
     machine = data.get("machine_info", {}).get("cpu", {}).get("brand_raw", "")
-    fig.suptitle(f"Cost by dofs and by collision pairs ({machine}; medians, shaded down to the min)".replace("(; ", "("),
-                 fontsize=9)
+    fig.suptitle(
+        f"Cost by dofs and by collision pairs ({machine}; medians, shaded down to the min)".replace("(; ", "("),
+        fontsize=9,
+    )
     fig.tight_layout()
     out.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(out)

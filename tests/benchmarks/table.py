@@ -28,8 +28,12 @@ def rows(data: dict) -> list[tuple[str, str, float, float, str, str]]:
             ratio = f"{median_us / (by_name[peer]['stats']['median'] * 1e6):.2f}× {peer.removeprefix('test_bench_')}"
         extra = ", ".join(f"{k}={v:.3g}" if isinstance(v, float) else f"{k}={v}" for k, v in sorted(info.items()))
         size = info.get("dof", info.get("pairs", 0))  # scaling series in order of size
-        out.append(((b.get("group") or "", size, median_us),
-                    (b.get("group") or "", b["name"].removeprefix("test_bench_"), median_us, min_us, ratio, extra)))
+        out.append(
+            (
+                (b.get("group") or "", size, median_us),
+                (b.get("group") or "", b["name"].removeprefix("test_bench_"), median_us, min_us, ratio, extra),
+            )
+        )
     return [row for _, row in sorted(out, key=lambda r: r[0])]
 
 
@@ -52,11 +56,23 @@ def main(argv: list[str] | None = None) -> int:
         widths = [max(len(header[i]), *(len(c[i]) for c in cells)) for i in range(len(header))]
         print("  ".join(h.ljust(w) for h, w in zip(header, widths)).rstrip())
         for c in cells:
-            print("  ".join([c[0].ljust(widths[0]), c[1].ljust(widths[1]), c[2].rjust(widths[2]), c[3].rjust(widths[3]),
-                             c[4].ljust(widths[4]), c[5]]).rstrip())
+            print(
+                "  ".join(
+                    [
+                        c[0].ljust(widths[0]),
+                        c[1].ljust(widths[1]),
+                        c[2].rjust(widths[2]),
+                        c[3].rjust(widths[3]),
+                        c[4].ljust(widths[4]),
+                        c[5],
+                    ]
+                ).rstrip()
+            )
     machine = data.get("machine_info", {})
-    print(f"\n{machine.get('cpu', {}).get('brand_raw', '')} · python {machine.get('python_version', '')} · "
-          f"{data.get('datetime', '')}")
+    print(
+        f"\n{machine.get('cpu', {}).get('brand_raw', '')} · python {machine.get('python_version', '')} · "
+        f"{data.get('datetime', '')}"
+    )
     return 0
 
 

@@ -26,10 +26,13 @@ def demo_at(rate: int) -> scenario.Scenario:
     path = resources.files("actionframes") / "scenarios" / "demo.toml"
     text = path.read_text(encoding="utf-8")
     text = text.replace("duration = 3.0", f"duration = {DURATION}")
-    text = text.replace("control_rate = 1000", f"control_rate = {rate}").replace("physics_rate = 1000",
-                                                                                 f"physics_rate = {rate}")
-    text = text.replace("{ time = 1.6, target = [0.32, -0.2, 1.0], duration = 1.0 }",
-                        "{ time = 1.5, target = [0.32, -0.2, 1.0], duration = 0.5 }")
+    text = text.replace("control_rate = 1000", f"control_rate = {rate}").replace(
+        "physics_rate = 1000", f"physics_rate = {rate}"
+    )
+    text = text.replace(
+        "{ time = 1.6, target = [0.32, -0.2, 1.0], duration = 1.0 }",
+        "{ time = 1.5, target = [0.32, -0.2, 1.0], duration = 0.5 }",
+    )
     return scenario.parse(text, path=str(path))
 
 

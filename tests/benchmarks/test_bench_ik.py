@@ -85,10 +85,16 @@ def case(request):
     target = task.value(robot.kinematics(q0)) + np.array(offset)
     client = pb.connect(pb.DIRECT)
     try:
-        uid = pb.loadURDF(str(robot.urdf_path), basePosition=desc.base_pose.xyz,
-                          baseOrientation=pb.getQuaternionFromEuler(desc.base_pose.rpy), useFixedBase=True,
-                          physicsClientId=client)
-        infos = [pb.getJointInfo(uid, j, physicsClientId=client) for j in range(pb.getNumJoints(uid, physicsClientId=client))]
+        uid = pb.loadURDF(
+            str(robot.urdf_path),
+            basePosition=desc.base_pose.xyz,
+            baseOrientation=pb.getQuaternionFromEuler(desc.base_pose.rpy),
+            useFixedBase=True,
+            physicsClientId=client,
+        )
+        infos = [
+            pb.getJointInfo(uid, j, physicsClientId=client) for j in range(pb.getNumJoints(uid, physicsClientId=client))
+        ]
         link = next(i[0] for i in infos if i[12].decode() == effector)
         order = [robot.joint_index(i[1].decode()) for i in infos if i[2] != pb.JOINT_FIXED]
         assert sorted(order) == list(range(robot.dof))
@@ -129,8 +135,15 @@ def our_ik(c: IKCase, tol: float = TOL, max_iterations: int = 1000) -> tuple[np.
 
 
 def pybullet_ik(c: IKCase, iterations: int, tol: float = TOL):
-    return pb.calculateInverseKinematics(c.uid, c.link, c.local_target, currentPositions=c.q0[c.order].tolist(),
-                                         maxNumIterations=iterations, residualThreshold=tol, physicsClientId=c.client)
+    return pb.calculateInverseKinematics(
+        c.uid,
+        c.link,
+        c.local_target,
+        currentPositions=c.q0[c.order].tolist(),
+        maxNumIterations=iterations,
+        residualThreshold=tol,
+        physicsClientId=c.client,
+    )
 
 
 def pybullet_iterations(c: IKCase, solution, limit: int = 1000) -> int:

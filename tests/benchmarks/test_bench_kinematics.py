@@ -21,10 +21,13 @@ def humanoid():
 @pytest.fixture(scope="module")
 def pybullet_humanoid(humanoid):
     client = pb.connect(pb.DIRECT)
-    uid = pb.loadURDF(str(humanoid.urdf_path), useFixedBase=True, flags=pb.URDF_USE_INERTIA_FROM_FILE,
-                      physicsClientId=client)
-    links = {pb.getJointInfo(uid, j, physicsClientId=client)[12].decode(): j
-             for j in range(pb.getNumJoints(uid, physicsClientId=client))}
+    uid = pb.loadURDF(
+        str(humanoid.urdf_path), useFixedBase=True, flags=pb.URDF_USE_INERTIA_FROM_FILE, physicsClientId=client
+    )
+    links = {
+        pb.getJointInfo(uid, j, physicsClientId=client)[12].decode(): j
+        for j in range(pb.getNumJoints(uid, physicsClientId=client))
+    }
     yield client, uid, links
     pb.disconnect(client)
 
@@ -67,8 +70,11 @@ def test_bench_peer_pybullet_jacobian(benchmark, humanoid, pybullet_humanoid):
     benchmark.group = "jacobian"
     client, uid, links = pybullet_humanoid
     q = humanoid.random_configuration(0)
-    movable = [j for j in range(pb.getNumJoints(uid, physicsClientId=client))
-               if pb.getJointInfo(uid, j, physicsClientId=client)[2] != pb.JOINT_FIXED]
+    movable = [
+        j
+        for j in range(pb.getNumJoints(uid, physicsClientId=client))
+        if pb.getJointInfo(uid, j, physicsClientId=client)[2] != pb.JOINT_FIXED
+    ]
     qs = [float(q[humanoid.joint_index(pb.getJointInfo(uid, j, physicsClientId=client)[1].decode())]) for j in movable]
     zeros = [0.0] * len(qs)
     link = links["r_hand_tip"]

@@ -36,7 +36,7 @@ PANDA_URDF = os.path.join(pybullet_data.getDataPath(), "franka_panda", "panda.ur
 
 def non_adjacent_pairs(robot):
     names = D.collision_bodies(robot)
-    return [(a, b) for i, a in enumerate(names) for b in names[i + 1:] if not D.adjacent(robot, a, b)]
+    return [(a, b) for i, a in enumerate(names) for b in names[i + 1 :] if not D.adjacent(robot, a, b)]
 
 
 @pytest.fixture(scope="module")
@@ -59,8 +59,15 @@ def g1():
 def kernel_call(bp, kin, cutoff):
     """The compiled body-pair kernel alone, with its output arrays made once."""
     k, n = len(bp), bp.n_shapes
-    out = (np.empty((n, 3, 3)), np.empty((n, 3)), np.empty(k), np.empty((k, 3)), np.empty((k, 3)), np.empty((k, 3)),
-           np.empty(k, dtype=np.int64))
+    out = (
+        np.empty((n, 3, 3)),
+        np.empty((n, 3)),
+        np.empty(k),
+        np.empty((k, 3)),
+        np.empty((k, 3)),
+        np.empty((k, 3)),
+        np.empty(k, dtype=np.int64),
+    )
     args = (kin.node_rotations, kin.node_positions, *bp.kernel_arguments(), float(cutoff), *out)
     return lambda: D.body_pairs_kernel(*args), out
 

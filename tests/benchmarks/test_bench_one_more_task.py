@@ -73,14 +73,26 @@ def _add(kind: str, c) -> None:
         c.add_task("more", NumpyHands(robot), gain=0.5)
     elif kind == "position_6_rows":  # the same six rows built in: what the solver's share of them costs
         for side in ("r", "l"):
-            c.add_task(f"more_{side}", load("position")(robot, effector=f"{side}_hand", reference="head",
-                                                        expressed_in="world"), gain=0.5)
+            c.add_task(
+                f"more_{side}",
+                load("position")(robot, effector=f"{side}_hand", reference="head", expressed_in="world"),
+                gain=0.5,
+            )
     else:
         assert kind == "baseline"
 
 
-KINDS = ("baseline", "position", "joint", "distance", "angular_momentum", "numpy_1_row_recorded", "numpy_1_row",
-         "numpy_6_rows", "position_6_rows")
+KINDS = (
+    "baseline",
+    "position",
+    "joint",
+    "distance",
+    "angular_momentum",
+    "numpy_1_row_recorded",
+    "numpy_1_row",
+    "numpy_6_rows",
+    "position_6_rows",
+)
 
 
 @pytest.fixture(scope="module")

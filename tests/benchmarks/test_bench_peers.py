@@ -28,7 +28,9 @@ def setups(tmp_path_factory):
     s = Setup(tmp)
     out = {}
     for pairs in (0, 20):
-        libs = {name: make(name, s, bool(pairs), tmp) for name in LIBRARIES if name == "actionframes" or available(name)}
+        libs = {
+            name: make(name, s, bool(pairs), tmp) for name in LIBRARIES if name == "actionframes" or available(name)
+        }
         for lib in libs.values():  # compile, and leave the first transient
             for _ in range(30):
                 lib.step()

@@ -17,13 +17,20 @@ import pytest
 import actionframes
 from actionframes import registry
 
-pytest.importorskip("actionframes_example", reason="the sample plugin is not installed (pip install ./examples/plugin_example)")
+pytest.importorskip(
+    "actionframes_example", reason="the sample plugin is not installed (pip install ./examples/plugin_example)"
+)
 
 #: id → (height parameters, the built-in position task's)
 CASES = {
-    "world": ({"body": "head", "point": (0.05, 0.0, 0.08)},
-              {"effector": "head", "point": (0.05, 0.0, 0.08), "components": "z"}),
-    "support": ({"body": "head", "reference": "support"}, {"effector": "head", "reference": "support", "components": "z"}),
+    "world": (
+        {"body": "head", "point": (0.05, 0.0, 0.08)},
+        {"effector": "head", "point": (0.05, 0.0, 0.08), "components": "z"},
+    ),
+    "support": (
+        {"body": "head", "reference": "support"},
+        {"effector": "head", "reference": "support", "components": "z"},
+    ),
 }
 
 

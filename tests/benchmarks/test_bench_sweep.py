@@ -81,8 +81,9 @@ def clusters():
 
     def get(n: int):
         if n not in made:
-            cluster = distributed.LocalCluster(n_workers=n, threads_per_worker=1, dashboard_address=":0",
-                                               silence_logs=logging.ERROR)
+            cluster = distributed.LocalCluster(
+                n_workers=n, threads_per_worker=1, dashboard_address=":0", silence_logs=logging.ERROR
+            )
             client = distributed.Client(cluster)
             client.register_plugin(sweep_run._warm_up_plugin(), name=sweep_run.WARM_UP_NAME)
             made[n] = (cluster, client)

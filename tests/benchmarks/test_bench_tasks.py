@@ -21,7 +21,10 @@ from actionframes import registry
 TASKS = {
     "position": ("position", {"effector": "l_hand_tip"}),
     "position_gaze": ("position", {"effector": "r_hand", "reference": "head", "components": "yz"}),
-    "position_hand_in_hand_in_head": ("position", {"effector": "l_hand", "reference": "r_hand", "expressed_in": "head"}),
+    "position_hand_in_hand_in_head": (
+        "position",
+        {"effector": "l_hand", "reference": "r_hand", "expressed_in": "head"},
+    ),
     "euler": ("euler", {"effector": "l_hand", "reference": "r_hand"}),
     "polar": ("polar", {"effector": "l_hand", "axis": "x", "reference": "head"}),
     "inclination": ("inclination", {"effector": "upper_body"}),

@@ -22,8 +22,9 @@ def test_class_fulfils_the_plugin_contract():
     assert report.passed
 
 
-@pytest.mark.parametrize("body, point", [("head", (0.05, 0.0, 0.08)), ("l_hand_tip", (0.0, 0.0, 0.0)),
-                                         ("r_sole", (0.1, -0.03, 0.0))])
+@pytest.mark.parametrize(
+    "body, point", [("head", (0.05, 0.0, 0.08)), ("l_hand_tip", (0.0, 0.0, 0.0)), ("r_sole", (0.1, -0.03, 0.0))]
+)
 def test_jacobian_matches_finite_differences(robot, body, point):
     report = check_task_jacobian(HeightTask(robot, body=body, point=point), robot, configurations=5, seed=1)
     assert report.passed and report.entries == 5 * int(np.sum(robot.controlled))
@@ -66,6 +67,7 @@ def test_constructor_validates_its_parameters(robot):
     assert task.target.tolist() == [1.25] and task.dim == 1
     assert repr(task) == "HeightTask(body='head', point=(0.0, 0.0, 0.0))"
     assert "reference=BodyFrame('l_sole')" in repr(HeightTask(robot, body="head", reference="l_sole"))
-    with pytest.raises(UnknownNameError,
-                       match=r"unknown frame 'suport' for parameter 'reference' of HeightTask.*support"):
+    with pytest.raises(
+        UnknownNameError, match=r"unknown frame 'suport' for parameter 'reference' of HeightTask.*support"
+    ):
         HeightTask(robot, body="head", reference="suport")

@@ -34,5 +34,15 @@ def validator_class(name: str) -> type[Validator]:
     the runner feeds from the controller and the simulation, not from the simulation alone)."""
     return GoalsValidator if name == GoalsValidator.name else VALIDATORS[name]
 
-__all__ = ["Validator", "Verdict", "Recorder", "BalanceValidator", "CollisionValidator", "TrackingValidator",
-           "GoalsValidator", "VALIDATORS", "validator_class"]
+
+__all__ = [
+    "Validator",
+    "Verdict",
+    "Recorder",
+    "BalanceValidator",
+    "CollisionValidator",
+    "TrackingValidator",
+    "GoalsValidator",
+    "VALIDATORS",
+    "validator_class",
+]

@@ -184,15 +184,19 @@ class BalanceValidator(Validator):
         if schedule is not None:
             missing = [m for m in _SCHEDULE_MEMBERS if not hasattr(schedule, m)]
             if missing:
-                raise ParameterError(f"{owner}: schedule must be a contact schedule (actionframes.walking."
-                                     f"ContactSchedule), got {type(schedule).__name__} without {', '.join(missing)}")
+                raise ParameterError(
+                    f"{owner}: schedule must be a contact schedule (actionframes.walking."
+                    f"ContactSchedule), got {type(schedule).__name__} without {', '.join(missing)}"
+                )
             if self.feet is None:
                 self.feet = list(schedule.feet.values())
         self._applicable = True
 
     def __repr__(self) -> str:
-        return (f"BalanceValidator(min_cop_margin={self.min_cop_margin}, min_com_margin={self.min_com_margin}, "
-                f"max_tilt={self.max_tilt}, max_slip={self.max_slip}, max_lift={self.max_lift})")
+        return (
+            f"BalanceValidator(min_cop_margin={self.min_cop_margin}, min_com_margin={self.min_com_margin}, "
+            f"max_tilt={self.max_tilt}, max_slip={self.max_slip}, max_lift={self.max_lift})"
+        )
 
     # -- start -----------------------------------------------------------------------------
     def start(self, sim: Simulation) -> None:
@@ -206,13 +210,16 @@ class BalanceValidator(Validator):
         touching = [b for b in shaped if sim.closest_distance(b, FLOOR, 0.01) <= TOUCHING] if sim.floor_id >= 0 else []
         feet = touching if self.feet is None else self.feet
         if self._applicable and not feet:
-            raise ParameterError("balance validator: no robot body touches the floor at the start; "
-                                 "name the feet (feet = [...])")
+            raise ParameterError(
+                "balance validator: no robot body touches the floor at the start; name the feet (feet = [...])"
+            )
         bare = sorted(set(feet) - set(shaped))
         if bare:
             some = ", ".join(shaped[:8]) + (", ..." if len(shaped) > 8 else "")
-            raise ParameterError(f"balance validator: feet {bare} have no collision shape (the support polygon "
-                                 f"is made of the foot geometry); bodies with shapes: {some}")
+            raise ParameterError(
+                f"balance validator: feet {bare} have no collision shape (the support polygon "
+                f"is made of the foot geometry); bodies with shapes: {some}"
+            )
         self._feet = list(feet)
         self._shapes = {f: resolved_collisions(sim.robot, f) for f in self._feet}
         self._sole_local = {}
@@ -226,10 +233,25 @@ class BalanceValidator(Validator):
         self._anchor: dict[str, NDArray[np.float64] | None] = {}
         for f in self._feet:
             self._anchor[f] = self._sole(sim, f)[:2] if f in self._planted else None
-        self.rec = Recorder("base_height", "height_drop", "tilt", "cop_x", "cop_y", "com_x", "com_y", "cop_margin",
-                            "com_margin", "normal_force", "loaded_feet", "slip", "lift", "other_floor_force")
-        self._times: dict[str, list[float]] = {k: [] for k in ("fell", "cop", "com", "slip", "lift", "unsupported",
-                                                               "scuff")}
+        self.rec = Recorder(
+            "base_height",
+            "height_drop",
+            "tilt",
+            "cop_x",
+            "cop_y",
+            "com_x",
+            "com_y",
+            "cop_margin",
+            "com_margin",
+            "normal_force",
+            "loaded_feet",
+            "slip",
+            "lift",
+            "other_floor_force",
+        )
+        self._times: dict[str, list[float]] = {
+            k: [] for k in ("fell", "cop", "com", "slip", "lift", "unsupported", "scuff")
+        }
         self._worst_slip = {f: 0.0 for f in self._feet}
         self._worst_lift = {f: 0.0 for f in self._feet}
         self._t0 = sim.t
@@ -312,9 +334,23 @@ class BalanceValidator(Validator):
                 h = float(sole[2])
                 self._worst_lift[f] = max(self._worst_lift[f], h)
                 lift = max(lift, h)
-        self.rec.add(t, base_height=height, height_drop=drop, tilt=tilt, cop_x=cop[0], cop_y=cop[1], com_x=com[0],
-                     com_y=com[1], cop_margin=cop_margin, com_margin=com_margin, normal_force=total,
-                     loaded_feet=len(loaded), slip=slip, lift=lift, other_floor_force=other)
+        self.rec.add(
+            t,
+            base_height=height,
+            height_drop=drop,
+            tilt=tilt,
+            cop_x=cop[0],
+            cop_y=cop[1],
+            com_x=com[0],
+            com_y=com[1],
+            cop_margin=cop_margin,
+            com_margin=com_margin,
+            normal_force=total,
+            loaded_feet=len(loaded),
+            slip=slip,
+            lift=lift,
+            other_floor_force=other,
+        )
         times = self._times
         if drop > self.max_height_drop or tilt > self.max_tilt or other > self.load_fraction * self._weight:
             times["fell"].append(t)
@@ -368,9 +404,14 @@ class BalanceValidator(Validator):
             "planted": sorted(self._planted),
             "max_slip_by_foot": {f: float(v) for f, v in self._worst_slip.items()},
             "max_lift_by_foot": {f: float(v) for f, v in self._worst_lift.items()},
-            "thresholds": {"min_cop_margin": self.min_cop_margin, "min_com_margin": self.min_com_margin,
-                           "max_height_drop": self.max_height_drop, "max_tilt": self.max_tilt,
-                           "max_slip": self.max_slip, "max_lift": self.max_lift},
+            "thresholds": {
+                "min_cop_margin": self.min_cop_margin,
+                "min_com_margin": self.min_com_margin,
+                "max_height_drop": self.max_height_drop,
+                "max_tilt": self.max_tilt,
+                "max_slip": self.max_slip,
+                "max_lift": self.max_lift,
+            },
         }
         failures = []
 
@@ -378,32 +419,42 @@ class BalanceValidator(Validator):
             return "none" if x is None else f"{x:.4f}"
 
         if first["fell"] is not None:
-            failures.append(f"fell at t={first['fell']:.3f} s (tilt up to {figures['max_tilt']:.2f} rad, "
-                            f"drop up to {figures['max_height_drop']:.3f} m)")
+            failures.append(
+                f"fell at t={first['fell']:.3f} s (tilt up to {figures['max_tilt']:.2f} rad, "
+                f"drop up to {figures['max_height_drop']:.3f} m)"
+            )
         if first["unsupported"] is not None:
             failures.append(f"no loaded foot (of {len(self._feet)}) at t={first['unsupported']:.3f} s")
         if first["cop"] is not None:
-            failures.append(f"CoP margin {fmt(figures['min_cop_margin'])} m < {self.min_cop_margin} m "
-                            f"first at t={first['cop']:.3f} s")
+            failures.append(
+                f"CoP margin {fmt(figures['min_cop_margin'])} m < {self.min_cop_margin} m "
+                f"first at t={first['cop']:.3f} s"
+            )
         if first["com"] is not None:
-            failures.append(f"COM margin {fmt(figures['min_com_margin'])} m < {self.min_com_margin} m "
-                            f"first at t={first['com']:.3f} s")
+            failures.append(
+                f"COM margin {fmt(figures['min_com_margin'])} m < {self.min_com_margin} m "
+                f"first at t={first['com']:.3f} s"
+            )
         if first["slip"] is not None:
             worst = max(self._worst_slip, key=self._worst_slip.__getitem__)
-            failures.append(f"foot slip {figures['max_slip']:.4f} m ({worst}) > {self.max_slip} m "
-                            f"first at t={first['slip']:.3f} s")
+            failures.append(
+                f"foot slip {figures['max_slip']:.4f} m ({worst}) > {self.max_slip} m first at t={first['slip']:.3f} s"
+            )
         if first["lift"] is not None:
             worst = max(self._worst_lift, key=self._worst_lift.__getitem__)
-            failures.append(f"foot lift {figures['max_lift']:.4f} m ({worst}) > {self.max_lift} m "
-                            f"first at t={first['lift']:.3f} s")
+            failures.append(
+                f"foot lift {figures['max_lift']:.4f} m ({worst}) > {self.max_lift} m first at t={first['lift']:.3f} s"
+            )
         if self.schedule is not None:
             gait = self._gait.figures()
             figures["gait"] = gait
             worst = gait["max_placement_error"]
             if worst is not None and worst > self.max_placement_error:
                 k = gait["worst_placement_step"]
-                failures.append(f"footstep {k} placed {worst * 1000:.1f} mm from the plan > "
-                                f"{self.max_placement_error * 1000:.1f} mm")
+                failures.append(
+                    f"footstep {k} placed {worst * 1000:.1f} mm from the plan > "
+                    f"{self.max_placement_error * 1000:.1f} mm"
+                )
             missing = [g["index"] for g in gait["footsteps"] if g["touchdown"] is None]
             if missing:
                 failures.append(f"footstep {missing[0]} never touched down")
@@ -436,14 +487,17 @@ class GaitRecord:
                 sets += [set(self.schedule.down_at(c - 1e-9)), set(self.schedule.down_at(c + 1e-9))]
         return set.intersection(*sets), set.union(*sets)
 
-    def observe(self, t: float, foot: str, loaded: bool,
-                pose: tuple[NDArray[np.float64], NDArray[np.float64]]) -> None:
+    def observe(self, t: float, foot: str, loaded: bool, pose: tuple[NDArray[np.float64], NDArray[np.float64]]) -> None:
         for g in self.schedule.landings:
             if g.body != foot:
                 continue
             lift_off = self._lift_off(g)
-            if loaded and self.touchdown[g.index] is None and t > lift_off + self.transition \
-                    and t > g.time - 0.5 * (g.time - lift_off):
+            if (
+                loaded
+                and self.touchdown[g.index] is None
+                and t > lift_off + self.transition
+                and t > g.time - 0.5 * (g.time - lift_off)
+            ):
                 self.touchdown[g.index] = t
             if self.placed[g.index] is None and t >= g.time + self.transition:
                 R, p = pose
@@ -475,17 +529,38 @@ class GaitRecord:
                 yaw_err = abs(math.remainder(placed[2] - g.step.yaw, 2.0 * math.pi))
                 if worst is None or err > worst:
                     worst, worst_k = err, g.index
-            steps.append({"index": g.index, "foot": g.body, "planned": [g.step.x, g.step.y, g.step.yaw],
-                          "actual": None if placed is None else list(placed), "placement_error": err,
-                          "yaw_error": yaw_err, "planned_touchdown": g.time, "touchdown": td,
-                          "touchdown_delay": None if td is None else td - g.time})
+            steps.append(
+                {
+                    "index": g.index,
+                    "foot": g.body,
+                    "planned": [g.step.x, g.step.y, g.step.yaw],
+                    "actual": None if placed is None else list(placed),
+                    "placement_error": err,
+                    "yaw_error": yaw_err,
+                    "planned_touchdown": g.time,
+                    "touchdown": td,
+                    "touchdown_delay": None if td is None else td - g.time,
+                }
+            )
             if td is not None:
                 delays.append(abs(td - g.time))
-        phases = [{"phase": iv.label, "t0": iv.t0, "t1": iv.t1, "support": list(iv.down),
-                   "min_cop_margin": None if not math.isfinite(m) and m > 0 else m}
-                  for iv, m in zip(self.schedule.intervals, self.phase_margin)]
-        return {"footsteps": steps, "phases": phases, "max_placement_error": worst, "worst_placement_step": worst_k,
-                "max_touchdown_delay": max(delays) if delays else None}
+        phases = [
+            {
+                "phase": iv.label,
+                "t0": iv.t0,
+                "t1": iv.t1,
+                "support": list(iv.down),
+                "min_cop_margin": None if not math.isfinite(m) and m > 0 else m,
+            }
+            for iv, m in zip(self.schedule.intervals, self.phase_margin)
+        ]
+        return {
+            "footsteps": steps,
+            "phases": phases,
+            "max_placement_error": worst,
+            "worst_placement_step": worst_k,
+            "max_touchdown_delay": max(delays) if delays else None,
+        }
 
 
 __all__ = ["BalanceValidator", "GaitRecord", "convex_hull", "polygon_margin"]

@@ -139,8 +139,15 @@ class CollisionValidator(Validator):
             key = _pair(c.body_a, c.body_b)
             v = self._violations.get(key)
             if v is None:
-                self._violations[key] = {"bodies": list(key), "first_time": t, "last_time": t, "max_depth": depth,
-                                         "time_of_max_depth": t, "samples": 1, "_last": t}
+                self._violations[key] = {
+                    "bodies": list(key),
+                    "first_time": t,
+                    "last_time": t,
+                    "max_depth": depth,
+                    "time_of_max_depth": t,
+                    "samples": 1,
+                    "_last": t,
+                }
             else:
                 if v["_last"] != t:
                     v["samples"] += 1
@@ -162,12 +169,17 @@ class CollisionValidator(Validator):
             for _, rec in sorted(self._violations.items(), key=lambda kv: (kv[1]["first_time"], kv[0]))
         )
         min_distances = {f"{a}|{b}": float(d) for (a, b), d in self._closest.items()}
-        failures = [f"{' / '.join(e['bodies'])} in contact from t={e['first_time']:.3f} s, "
-                    f"depth up to {e['max_depth'] * 1000:.1f} mm" for e in events]
+        failures = [
+            f"{' / '.join(e['bodies'])} in contact from t={e['first_time']:.3f} s, "
+            f"depth up to {e['max_depth'] * 1000:.1f} mm"
+            for e in events
+        ]
         for (a, b), d in self._closest.items():
             if d < self.min_distance:
-                failures.append(f"{a} / {b} came {d * 1000:.1f} mm close (< {self.min_distance * 1000:.1f} mm) "
-                                f"at t={self._closest_at[(a, b)]:.3f} s")
+                failures.append(
+                    f"{a} / {b} came {d * 1000:.1f} mm close (< {self.min_distance * 1000:.1f} mm) "
+                    f"at t={self._closest_at[(a, b)]:.3f} s"
+                )
         figures = {
             "violating_pairs": len(events),
             "first_violation_at": min((e["first_time"] for e in events), default=None),
@@ -184,4 +196,3 @@ class CollisionValidator(Validator):
 
 
 __all__ = ["CollisionValidator"]
-

@@ -62,8 +62,10 @@ def component_units(task: Task) -> tuple[str, ...]:
     if declared is not None:
         units = tuple(declared)
         if len(units) != task.dim or any(u not in UNITS for u in units):
-            raise ParameterError(f"{type(task).__name__}.component_units must give one of {', '.join(UNITS)} per "
-                                 f"component ({task.dim}), got {declared!r}")
+            raise ParameterError(
+                f"{type(task).__name__}.component_units must give one of {', '.join(UNITS)} per "
+                f"component ({task.dim}), got {declared!r}"
+            )
         return units
     joints = getattr(task, "joints", None)
     robot = task.robot
@@ -112,13 +114,19 @@ class GoalsValidator(Validator):
 
     name = "goals"
 
-    def __init__(self, *, position_tolerance: float = POSITION_TOLERANCE, angle_tolerance: float = ANGLE_TOLERANCE,
-                 settling_time: float = SETTLING_TIME):
+    def __init__(
+        self,
+        *,
+        position_tolerance: float = POSITION_TOLERANCE,
+        angle_tolerance: float = ANGLE_TOLERANCE,
+        settling_time: float = SETTLING_TIME,
+    ):
         owner = "goals validator"
         self.tolerance = GoalTolerance(
             number(position_tolerance, "position_tolerance", owner, low=0.0, open_low=True, unit="m"),
             number(angle_tolerance, "angle_tolerance", owner, low=0.0, open_low=True, unit="rad"),
-            number(settling_time, "settling_time", owner, low=0.0, unit="s"))
+            number(settling_time, "settling_time", owner, low=0.0, unit="s"),
+        )
         self._judgements: list[dict[str, Any]] = []
         self._not_judged: dict[str, str] = {}
         self._tasks: list[str] = []
@@ -126,8 +134,10 @@ class GoalsValidator(Validator):
 
     def __repr__(self) -> str:
         t = self.tolerance
-        return (f"GoalsValidator(position_tolerance={t.position}, angle_tolerance={t.angle}, "
-                f"settling_time={t.settling_time})")
+        return (
+            f"GoalsValidator(position_tolerance={t.position}, angle_tolerance={t.angle}, "
+            f"settling_time={t.settling_time})"
+        )
 
     def start(self, sim: Simulation | None) -> None:
         """Judge the simulated state (a simulation) or the controller's (None)."""
@@ -148,8 +158,16 @@ class GoalsValidator(Validator):
         """Name a task, or one of its goals, that is not judged and why (for the report)."""
         self._not_judged[task] = reason
 
-    def judge(self, task: str, goal: str, t: float, units: Sequence[str], tolerance: GoalTolerance,
-              error: NDArray[np.float64], controller_error: NDArray[np.float64]) -> None:
+    def judge(
+        self,
+        task: str,
+        goal: str,
+        t: float,
+        units: Sequence[str],
+        tolerance: GoalTolerance,
+        error: NDArray[np.float64],
+        controller_error: NDArray[np.float64],
+    ) -> None:
         """Judge one goal of one task.
 
         Args:
@@ -170,10 +188,19 @@ class GoalsValidator(Validator):
             e = float(np.linalg.norm(error[mask]))
             ce = float(np.linalg.norm(controller_error[mask]))
             tol = tolerance.of(unit)
-            self._judgements.append({
-                "task": task, "goal": goal, "time": float(t), "unit": unit, "error": e, "tolerance": tol,
-                "controller_error": ce, "source": "physics" if self.physics else "controller",
-                "passed": bool(e <= tol)})
+            self._judgements.append(
+                {
+                    "task": task,
+                    "goal": goal,
+                    "time": float(t),
+                    "unit": unit,
+                    "error": e,
+                    "tolerance": tol,
+                    "controller_error": ce,
+                    "source": "physics" if self.physics else "controller",
+                    "passed": bool(e <= tol),
+                }
+            )
 
     def verdict(self) -> Verdict:
         js = self._judgements
@@ -186,11 +213,13 @@ class GoalsValidator(Validator):
         failures = []
         for name, j in per_task.items():
             if not j["passed"]:
-                extra = (f"; controller {_length(j['controller_error'], j['unit'])}" if self.physics else "")
-                failures.append(f"task {name!r} missed its goal ({j['goal']}) at t={j['time']:.3f} s: "
-                                f"{'position' if j['unit'] == 'm' else 'angle'} error "
-                                f"{_length(j['error'], j['unit'])} > {_length(j['tolerance'], j['unit'])} "
-                                f"({j['source']}{extra})")
+                extra = f"; controller {_length(j['controller_error'], j['unit'])}" if self.physics else ""
+                failures.append(
+                    f"task {name!r} missed its goal ({j['goal']}) at t={j['time']:.3f} s: "
+                    f"{'position' if j['unit'] == 'm' else 'angle'} error "
+                    f"{_length(j['error'], j['unit'])} > {_length(j['tolerance'], j['unit'])} "
+                    f"({j['source']}{extra})"
+                )
         figures = {
             "judged": len(js),
             "tasks": list(self._tasks),
@@ -199,19 +228,32 @@ class GoalsValidator(Validator):
             "worst_by_task": {n: dict(j) for n, j in per_task.items()},
             "not_judged": dict(self._not_judged),
             "failed_tasks": [n for n, j in per_task.items() if not j["passed"]],
-            "thresholds": {"position_tolerance": self.tolerance.position, "angle_tolerance": self.tolerance.angle,
-                           "settling_time": self.tolerance.settling_time},
+            "thresholds": {
+                "position_tolerance": self.tolerance.position,
+                "angle_tolerance": self.tolerance.angle,
+                "settling_time": self.tolerance.settling_time,
+            },
             "judgements": [dict(j) for j in js],
         }
         return Verdict(self.name, not failures, figures, {}, tuple(failures))
 
 
-def goal_error(task: Task, goal: NDArray[np.float64], value: NDArray[np.float64],
-               half: NDArray[np.float64] | None) -> NDArray[np.float64]:
+def goal_error(
+    task: Task, goal: NDArray[np.float64], value: NDArray[np.float64], half: NDArray[np.float64] | None
+) -> NDArray[np.float64]:
     """The error (dim,) toward a goal; an interval component's distance outside it."""
     e = np.asarray(task.error(goal, value), dtype=float)
     return e if half is None else np.sign(e) * np.maximum(np.abs(e) - half, 0.0)
 
 
-__all__ = ["GoalsValidator", "GoalTolerance", "component_units", "goal_error", "POSITION_TOLERANCE",
-           "ANGLE_TOLERANCE", "SETTLING_TIME", "UNITS", "TOLERANCE_KEYS"]
+__all__ = [
+    "GoalsValidator",
+    "GoalTolerance",
+    "component_units",
+    "goal_error",
+    "POSITION_TOLERANCE",
+    "ANGLE_TOLERANCE",
+    "SETTLING_TIME",
+    "UNITS",
+    "TOLERANCE_KEYS",
+]

@@ -28,8 +28,10 @@ class TrackingValidator(Validator):
         self.max_base_rotation = number(max_base_rotation, "max_base_rotation", owner, low=0.0, open_low=True)
 
     def __repr__(self) -> str:
-        return (f"TrackingValidator(max_joint_error={self.max_joint_error}, max_base_error={self.max_base_error}, "
-                f"max_base_rotation={self.max_base_rotation})")
+        return (
+            f"TrackingValidator(max_joint_error={self.max_joint_error}, max_base_error={self.max_base_error}, "
+            f"max_base_rotation={self.max_base_rotation})"
+        )
 
     def start(self, sim: Simulation) -> None:
         self._idx = sim.q_index
@@ -53,10 +55,18 @@ class TrackingValidator(Validator):
             base_err = float(np.linalg.norm(q[b[:3]] - cmd[b[:3]]))
             R = xyz_euler_to_matrix(cmd[b[3:]]).T @ xyz_euler_to_matrix(q[b[3:]])
             base_rot = float(np.linalg.norm(rotation_vector(R)))
-        self.rec.add(t, max_joint_error=worst, rms_joint_error=float(np.sqrt(np.mean(e * e))) if e.size else 0.0,
-                     base_error=base_err, base_rotation=base_rot)
-        for key, value, limit in (("joint", worst, self.max_joint_error), ("base", base_err, self.max_base_error),
-                                  ("rotation", base_rot, self.max_base_rotation)):
+        self.rec.add(
+            t,
+            max_joint_error=worst,
+            rms_joint_error=float(np.sqrt(np.mean(e * e))) if e.size else 0.0,
+            base_error=base_err,
+            base_rotation=base_rot,
+        )
+        for key, value, limit in (
+            ("joint", worst, self.max_joint_error),
+            ("base", base_err, self.max_base_error),
+            ("rotation", base_rot, self.max_base_rotation),
+        ):
             if value > limit and key not in self._failed_at:
                 self._failed_at[key] = t
 
@@ -75,23 +85,31 @@ class TrackingValidator(Validator):
             "joint_failed_at": self._failed_at.get("joint"),
             "base_failed_at": self._failed_at.get("base"),
             "rotation_failed_at": self._failed_at.get("rotation"),
-            "thresholds": {"max_joint_error": self.max_joint_error, "max_base_error": self.max_base_error,
-                           "max_base_rotation": self.max_base_rotation},
+            "thresholds": {
+                "max_joint_error": self.max_joint_error,
+                "max_base_error": self.max_base_error,
+                "max_base_rotation": self.max_base_rotation,
+            },
         }
         failures = []
         if "joint" in self._failed_at:
             worst = self._names[int(order[0])]
-            failures.append(f"joint error {figures['max_joint_error']:.4f} > {self.max_joint_error} "
-                            f"(worst {worst}) first at t={self._failed_at['joint']:.3f} s")
+            failures.append(
+                f"joint error {figures['max_joint_error']:.4f} > {self.max_joint_error} "
+                f"(worst {worst}) first at t={self._failed_at['joint']:.3f} s"
+            )
         if "base" in self._failed_at:
-            failures.append(f"base position error {figures['max_base_error']:.4f} m > {self.max_base_error} m "
-                            f"first at t={self._failed_at['base']:.3f} s")
+            failures.append(
+                f"base position error {figures['max_base_error']:.4f} m > {self.max_base_error} m "
+                f"first at t={self._failed_at['base']:.3f} s"
+            )
         if "rotation" in self._failed_at:
-            failures.append(f"base rotation error {figures['max_base_rotation']:.4f} rad > "
-                            f"{self.max_base_rotation} rad "
-                            f"first at t={self._failed_at['rotation']:.3f} s")
+            failures.append(
+                f"base rotation error {figures['max_base_rotation']:.4f} rad > "
+                f"{self.max_base_rotation} rad "
+                f"first at t={self._failed_at['rotation']:.3f} s"
+            )
         return Verdict(self.name, not failures, figures, s, tuple(failures))
 
 
 __all__ = ["TrackingValidator"]
-
