@@ -720,7 +720,7 @@ def test_a_real_ctrl_c_during_a_run_exits_130_without_traceback_or_report(tmp_pa
         assert line, f"the run ended before it was under way: {err}"
         err += line
     proc.send_signal(signal.SIGINT)
-    out, rest = proc.communicate(timeout=120)
+    out, rest = proc.communicate(timeout=300)  # (a loaded machine once took over 120 s to exit)
     err += rest
     assert proc.returncode == 130, err
     assert err.splitlines()[-1] == "actionframes: interrupted" and "Traceback" not in err, err
