@@ -110,17 +110,20 @@ def _cpu() -> str:
 
 def cache_key() -> str:
     """The name of the kernel folder: what the compiled code depends on (package version,
-    Python, numba, CPU, the hash of the kernels' sources)."""
+    Python, numba, numpy's major.minor, CPU, the hash of the kernels' sources). An environment
+    with another numpy (the peers' extra pins an older one) gets kernels of its own."""
     from importlib import metadata
 
     import numba
+    import numpy
 
     try:
         version = metadata.version("actionframes")
     except metadata.PackageNotFoundError:  # a checkout on sys.path, not installed
         version = "dev"
     py = f"py{sys.version_info[0]}{sys.version_info[1]}"
-    return f"{version}-{py}-numba{numba.__version__}-{_cpu()}-{sources_digest().hex()[:16]}"
+    np_version = ".".join(numpy.__version__.split(".")[:2])
+    return f"{version}-{py}-numba{numba.__version__}-numpy{np_version}-{_cpu()}-{sources_digest().hex()[:16]}"
 
 
 def _writable(folder: Path) -> bool:
