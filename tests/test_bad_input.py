@@ -682,7 +682,11 @@ def test_the_readme_lists_the_exit_statuses_of_the_command():
 #: line says so and then the progress callback blocks, so the run cannot end before the
 #: signal comes however fast the machine (a real Ctrl-C, not one raced against a timer).
 _WAITING_RUN = """
-import sys, time
+import signal, sys, time
+
+# Ctrl-C as a terminal gives it: a process a test worker starts may inherit it ignored
+signal.signal(signal.SIGINT, signal.default_int_handler)
+
 from actionframes import cli
 from actionframes.run import runner
 
@@ -693,6 +697,8 @@ def waiting(self, fraction):
     shown(self, fraction)
     if fraction > 0 and not getattr(self, "waited", False):
         self.waited = True
+        if signal.getsignal(signal.SIGINT) is not signal.default_int_handler:  # the package took Ctrl-C over
+            self.stream.write(f"test: Ctrl-C handled by {signal.getsignal(signal.SIGINT)!r}\\n")
         self.stream.write("test: the run is under way\\n")
         self.stream.flush()
         time.sleep(600)
@@ -719,8 +725,13 @@ def test_a_real_ctrl_c_during_a_run_exits_130_without_traceback_or_report(tmp_pa
         line = proc.stderr.readline()
         assert line, f"the run ended before it was under way: {err}"
         err += line
+    assert "Ctrl-C handled by" not in err, err
     proc.send_signal(signal.SIGINT)
-    out, rest = proc.communicate(timeout=300)  # (a loaded machine once took over 120 s to exit)
+    try:
+        out, rest = proc.communicate(timeout=120)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        pytest.fail(f"no exit 120 s after Ctrl-C (this process's SIGINT: {signal.getsignal(signal.SIGINT)!r}): {err}")
     err += rest
     assert proc.returncode == 130, err
     assert err.splitlines()[-1] == "actionframes: interrupted" and "Traceback" not in err, err
