@@ -419,3 +419,10 @@ def test_a_target_beyond_the_range_of_the_step_is_refused_naming_the_task(robot)
         c.step(DT)
     assert "'feet'" not in str(err.value)
     assert np.array_equal(c.q, robot.q_home)
+
+
+@pytest.mark.parametrize("dt", [0.0, -0.01, float("nan"), True])
+def test_the_tick_task_by_task_refuses_a_bad_dt_by_name(robot, dt):
+    c = Controller(robot)
+    with pytest.raises(ParameterError, match="Controller.step_task_by_task.*dt"):
+        c.step_task_by_task(dt)

@@ -829,6 +829,8 @@ class Controller:
         Args:
             dt: tick length [s] (> 0).
         """
+        if not (type(dt) is float and 0.0 < dt < math.inf):
+            dt = _seconds(dt, "dt", "Controller.step_task_by_task")
         self.prepare()
         t1 = self.t + dt
         kin = self.kinematics
