@@ -45,6 +45,7 @@ packed into two (:mod:`actionframes._jit.packing`).
 
 from __future__ import annotations
 
+import math
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -367,6 +368,7 @@ WORK = indices(
     "WorkParts",
     (
         "kinematics",
+        "kinematics_at",
         "coms",
         "P",
         "G",
@@ -394,7 +396,8 @@ FO_DAMPING, FO_SPEED_SCALE, _FO_PARTS = range(3)
 @njit(cache=True, nogil=True)
 def work_sizes(ints, floats, slots):
     """The sizes of the parts of the tick's workspace (see :func:`_tick`), in the order of
-    ``WORK``: the Kinematics (node rotations and positions, joint axes and anchors), the bodies'
+    ``WORK``: the Kinematics (node rotations and positions, joint axes and anchors) and the q it
+    was made of (a flag and q: the next call need not make it again), the bodies'
     COMs, the frames' blocks P and G (``slots`` of them), x, J, e, the plan's S and W, Δe,
     Δx, weights, activations (dim each), and two gradients (dof each)."""
     body_node, row, qmin, offsets = (
@@ -406,6 +409,7 @@ def work_sizes(ints, floats, slots):
     nn, n, dim = offsets.shape[0] // _NODE_FLOATS, qmin.shape[0], row[-1]
     return (
         12 * nn + 6 * n,
+        1 + n,
         3 * body_node.shape[0],
         12 * slots,
         6 * slots * n,
@@ -602,11 +606,34 @@ def _kinematics(ints, floats, dyn, work, sizes):
     qmin = float_part(ints, floats, FLOATS.qmin)
     n, nn = qmin.shape[0], offsets.shape[0] // _NODE_FLOATS  # the tree's nodes: R_off (9), p_off (3) and axis (3) each
     o = _q_start(ints)
+    q = dyn[o : o + n]
     w = _work_part(work, sizes, WORK.kinematics)
     Rn, pn = w[: 9 * nn].reshape((nn, 3, 3)), w[9 * nn : 12 * nn].reshape((nn, 3))
     axes, anchors = w[12 * nn : 12 * nn + 3 * n].reshape((n, 3)), w[12 * nn + 3 * n :].reshape((n, 3))
-    K.forward_packed(tree, offsets, dyn[o : o + n], Rn, pn, axes, anchors, True)
+    at = _work_part(work, sizes, WORK.kinematics_at)
+    if not _holds_pass_at(at, q):  # (it does when the last call ended with the pass at this q)
+        K.forward_packed(tree, offsets, q, Rn, pn, axes, anchors, True)
+        _mark_pass_at(at, q)
     return Rn, pn, axes, anchors
+
+
+@njit(cache=True, nogil=True)
+def _holds_pass_at(at, q):
+    """Whether the workspace's forward pass is of q, bit for bit (``at``: a flag, then the q
+    it was made of; a NaN never matches, and neither does 0 for -0)."""
+    if at[0] == 0.0:
+        return False
+    for j in range(q.shape[0]):
+        if q[j] != at[1 + j] or math.copysign(1.0, q[j]) != math.copysign(1.0, at[1 + j]):
+            return False
+    return True
+
+
+@njit(cache=True, nogil=True)
+def _mark_pass_at(at, q):
+    """Record that the workspace's forward pass is of q (see :func:`_holds_pass_at`)."""
+    at[0] = 1.0
+    at[1:] = q
 
 
 @njit(cache=True, nogil=True)
@@ -927,6 +954,7 @@ def _tick_parts(
             kin_next[12 * nn + 3 * n :].reshape((n, 3)),
             True,
         )
+        _mark_pass_at(_work_part(work, sizes, WORK.kinematics_at), q1)  # the next call's q, as a rule
     return (
         True,
         x,
@@ -1244,7 +1272,7 @@ class CompiledTick:
         #: the call's scratch (its parts: :func:`work_sizes`), held here so that the call can
         #: pass its views without reference counting (:mod:`actionframes._jit.borrowed`)
         self._sizes = work_sizes(self._ints, self._floats, self._slots)
-        self._work = np.empty(sum(self._sizes))
+        self._work = np.zeros(sum(self._sizes))  # (zeros: no forward pass made yet, see _holds_pass_at)
         self._parameters: tuple = ()  # the last tick's PARAMETERS, and as an array
         self._parameter_array = np.zeros(0)
         # ``given``, made once: what Python evaluates is written into its views each tick (the
