@@ -763,29 +763,6 @@ def test_a_report_to_a_pipe_is_written_in_place(tmp_path, through_a_link):
     assert leftovers(tmp_path) == []
 
 
-def test_only_the_first_run_says_the_kernels_compile_and_before_building(tmp_path):
-    """An empty cache folder of its own: the note comes first, then the progress; a second run is quiet."""
-    cache = tmp_path / "cache"
-    cache.mkdir()
-    env = {**os.environ, "NUMBA_CACHE_DIR": str(cache), "NUMBA_CACHE_LOCATOR_CLASSES": "UserProvidedCacheLocator"}
-    path = scenario(tmp_path)
-    runs = [
-        subprocess.run(
-            [sys.executable, "-m", "actionframes.cli", "run", path, "--no-physics"],
-            env=env,
-            capture_output=True,
-            text=True,
-            timeout=600,
-        )
-        for _ in range(2)
-    ]
-    assert [r.returncode for r in runs] == [0, 0], runs[0].stderr
-    first, second = (r.stderr.splitlines() for r in runs)
-    assert first[0].startswith("compiling kernels (first run only, ~") and first[1].startswith("kernels compiled in ")
-    assert first[2].startswith("s.toml:  20% after")
-    assert not any("compiling" in line for line in second) and second[0].startswith("s.toml:  20% after")
-
-
 def test_an_interrupt_inside_a_compiled_kernel_still_exits_130(tmp_path, capsys, monkeypatch):
     """numba's dispatcher returns a Ctrl-C raised during a compiled call as a SystemError
     chained to the KeyboardInterrupt: that is an interruption (130), not an internal error (3)."""

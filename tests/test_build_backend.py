@@ -145,25 +145,19 @@ def test_a_marked_kernel_folder_is_not_compiled_again(tmp_path):
     assert not list(folder.rglob("*.nbi"))
 
 
-@pytest.mark.slow
-def test_building_a_wheel_fills_the_kernel_cache(tmp_path):
-    """The real thing: setuptools' wheel, then the demo's kernels compiled into an empty kernel
-    cache (a few minutes on a 2-core machine); the tick's kernel is then in it."""
-    import setuptools
+def test_the_install_under_test_compiled_its_kernels():
+    """The real thing, on the install this suite runs on: pip built its wheel with this backend,
+    which compiled the demo's kernels into the machine's kernel folder (the one the package
+    computes once installed) and marked it. CI installs afresh, so there it must have; an install
+    made with ACTIONFRAMES_BUILD_KERNELS=0 (CONTRIBUTING's editable one) skips."""
+    import actionframes.model._kernels  # noqa: F401  (importing it configures the kernel folder)
+    from actionframes._jit import cache
 
-    if importlib.util.find_spec("wheel") is None and int(setuptools.__version__.split(".")[0]) < 70:
-        pytest.skip("building a wheel needs setuptools >= 70.1 or the wheel package (pip's build environment has them)")
-    cache = tmp_path / "kernels"
-    env = dict(os.environ, ACTIONFRAMES_KERNEL_CACHE=str(cache))
-    env.pop("ACTIONFRAMES_BUILD_KERNELS", None)
-    code = (
-        "import sys; sys.path.insert(0, 'build_backend'); import kernel_backend; "
-        f"print(kernel_backend.build_wheel({str(tmp_path / 'dist')!r}))"
-    )
-    (tmp_path / "dist").mkdir()
-    done = subprocess.run([sys.executable, "-c", code], cwd=ROOT, env=env, capture_output=True, text=True, timeout=1800)
-    assert done.returncode == 0, done.stderr[-3000:]
-    assert "kernels ready in this machine's cache" in done.stderr, done.stderr[-3000:]
-    folders = [p for p in cache.iterdir() if p.is_dir()]
-    assert len(folders) == 1 and (folders[0] / ".compiled-at-install").exists()
-    assert list(folders[0].glob("tick._tick-*.nbi")), sorted(p.name for p in folders[0].rglob("*.nbi"))
+    folder = cache.kernel_folder()
+    assert folder is not None
+    backend = _load_backend()
+    if not (folder / ".compiled-at-install").exists():
+        if os.environ.get("CI"):
+            pytest.fail(f"pip install compiled no kernels into {folder} (its warning says why)")
+        pytest.skip(f"this install left its kernels to the first run ({backend.ENV_SWITCH}=0, or an older install)")
+    assert list(folder.rglob("_tick._tick-*.nbi")), sorted(str(p.relative_to(folder)) for p in folder.rglob("*.nbi"))

@@ -152,13 +152,17 @@ def test_an_unwritable_kernel_folder_warns_once_and_falls_back_to_a_temporary_on
     assert any(scratch.rglob("_probe_kernels.probe-*.nbi"))  # the kernels were cached there
 
 
-#: The demo's controller (two priority levels, the compiled tick) for 40 ticks without
-#: physics: every q, to the last bit.
+#: A run of the command line on a small scenario (its stderr: what a user sees first), then
+#: the demo's controller (two priority levels, the compiled tick) for 40 ticks without
+#: physics: every q, to the last bit, on stdout's last line.
 TICKS = """
+import sys
 from importlib import resources
 
+from actionframes import cli
 from actionframes.scenario.definition import build, load
 
+assert cli.main(["run", sys.argv[1], "--no-physics"]) == 0
 scenario = load(str(resources.files("actionframes") / "scenarios" / "demo.toml"))
 controller = build(scenario).controller
 assert controller.compiled
@@ -169,30 +173,56 @@ for _ in range(40):
 print(" ".join(bits))
 """
 
+SMALL = """
+[robot]
+name = "planar_arm"
+
+[simulation]
+duration = 0.05
+control_rate = 100
+physics_rate = 100
+
+[[tasks]]
+name = "reach"
+type = "position"
+effector = "tip"
+components = "xz"
+"""
+
 
 @pytest.mark.slow
 def test_kernels_compiled_in_the_process_and_loaded_from_the_cache_agree_bit_for_bit(tmp_path):
     """Three ways to the same kernels: all compiled in the process (an empty cache), all
     loaded from it, and the tick compiled anew against callees loaded from the cache (which
-    it then cannot inline)."""
+    it then cannot inline). The first run says that it compiles, before its progress; the
+    runs that load are quiet. (One test: an empty cache is a minute and a half of compiling.)"""
     env = {k: v for k, v in os.environ.items() if k not in ("NUMBA_CACHE_DIR", "NUMBA_CACHE_LOCATOR_CLASSES")}
     env["ACTIONFRAMES_KERNEL_CACHE"] = str(tmp_path / "kernels")
+    small = tmp_path / "s.toml"
+    small.write_text(SMALL, encoding="utf-8")
 
-    def ticks() -> str:
-        proc = subprocess.run([sys.executable, "-c", TICKS], env=env, capture_output=True, text=True, timeout=1800)
+    def ticks() -> tuple[str, list[str]]:
+        proc = subprocess.run(
+            [sys.executable, "-c", TICKS, str(small)], env=env, capture_output=True, text=True, timeout=1800
+        )
         assert proc.returncode == 0, proc.stderr
-        return proc.stdout
+        return proc.stdout.splitlines()[-1], proc.stderr.splitlines()  # (the run's summary, then the bits)
 
-    compiled = ticks()
-    loaded = ticks()
+    compiled, first = ticks()
+    loaded, second = ticks()
     tick_files = [p for p in (tmp_path / "kernels").rglob("_tick._tick-*") if p.suffix in (".nbi", ".nbc")]
     assert tick_files
     for p in tick_files:
         p.unlink()
-    relinked = ticks()
+    relinked, _ = ticks()
     assert compiled.strip() and len(compiled.split()) % 40 == 0
     assert loaded == compiled
     assert relinked == compiled
+    progress = next(i for i, line in enumerate(first) if line.startswith("s.toml: "))
+    assert first[0].startswith("compiling kernels (first run only, ~"), first
+    assert first[progress - 1].startswith("kernels compiled in "), first  # (waiting for the tick's process between)
+    assert first[progress].startswith("s.toml:  20% after"), first
+    assert not any("compiling" in line for line in second) and second[0].startswith("s.toml:  20% after")
 
 
 def test_a_claimed_tick_compile_waits_for_the_process_holding_the_claim_and_says_so():

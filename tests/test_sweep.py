@@ -288,8 +288,9 @@ def test_bad_sweep_files_exit_2_with_one_line(tmp_path, capsys, head, axes, word
     assert not (tmp_path / "out" / "results.csv").exists()
 
 
-def test_unknown_scheduler_address_exits_2(tmp_path, capsys):
+def test_unknown_scheduler_address_exits_2(tmp_path, capsys, monkeypatch):
     pytest.importorskip("distributed")
+    monkeypatch.setattr(sweep_run, "CONNECT_TIMEOUT", "1s")  # (nothing listens there: no need to wait 10 s)
     path = write_sweep(tmp_path)
     status, out, err = run_cli(
         capsys, path, "--out", tmp_path / "out", "--scheduler", "tcp://127.0.0.1:9", "--no-physics"

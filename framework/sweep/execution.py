@@ -112,6 +112,9 @@ def run_variant(task: Mapping[str, Any]) -> dict[str, Any]:
     }
 
 
+#: How long a sweep tries to reach the scheduler given by ``--scheduler`` (a Dask duration).
+CONNECT_TIMEOUT = "10s"
+
 #: Seconds a variant's process gets beyond the sweep's timeout (its own check, between
 #: ticks, normally stops it first and reports cleanly) before it is killed.
 GRACE = 1.0
@@ -539,7 +542,7 @@ def connect(scheduler: str | None, workers: int | None) -> Any:
         ) from None
     if scheduler is not None:
         try:
-            return Client(scheduler, timeout="10s")
+            return Client(scheduler, timeout=CONNECT_TIMEOUT)
         except (OSError, TimeoutError, ValueError, TypeError) as exc:
             raise SweepError(
                 f"--scheduler {scheduler}: cannot reach a Dask scheduler there ({one_line(exc)[:200]})"
