@@ -8,7 +8,9 @@ Python path's kernels (loading the robot, each task's first value, the goals jud
 physics's state); at its first tick it waits for the second process and loads its tick.
 Stepping the controller alone missed the goal check's kernels (2 s of a first demo).
 The demo uses the built-in frames (world, support, gaze) and the pose, com and position
-tasks; the tick's kernels are the same for every scenario.
+tasks; the tick's kernels are the same for every scenario. Before the demo, this process
+compiles the tick of the controllers with collision potentials or distance tasks, which
+the demo does not use (most scenarios with collision avoidance do).
 
 Exit status 0 when the kernels are in the cache (a marker file in the kernel folder then
 records it, so a second build on the machine skips the compile), non-zero otherwise.
@@ -47,7 +49,9 @@ def main() -> int:
         return 0
     _say(f"compiling the kernels into {folder} (about 90 s of CPU, two processes)")
     start = time.perf_counter()
-    importlib.import_module(AHEAD_MODULE).start()  # the tick, in a second process
+    ahead = importlib.import_module(AHEAD_MODULE)
+    ahead.start()  # the tick, in a second process
+    ahead.compile_tick_with_potentials()  # meanwhile here: the tick with collision potentials
     from importlib import resources
 
     from actionframes.run.runner import run

@@ -147,7 +147,7 @@ def test_a_marked_kernel_folder_is_not_compiled_again(tmp_path):
 
 def test_the_install_under_test_compiled_its_kernels():
     """The real thing, on the install this suite runs on: pip built its wheel with this backend,
-    which compiled the demo's kernels into the machine's kernel folder (the one the package
+    which compiled the demo's kernels and both ticks into the machine's kernel folder (the one the package
     computes once installed) and marked it. CI installs afresh, so there it must have; an install
     made with ACTIONFRAMES_BUILD_KERNELS=0 (CONTRIBUTING's editable one) skips."""
     import actionframes.model._kernels  # noqa: F401  (importing it configures the kernel folder)
@@ -160,4 +160,6 @@ def test_the_install_under_test_compiled_its_kernels():
         if os.environ.get("CI"):
             pytest.fail(f"pip install compiled no kernels into {folder} (its warning says why)")
         pytest.skip(f"this install left its kernels to the first run ({backend.ENV_SWITCH}=0, or an older install)")
-    assert list(folder.rglob("_tick._tick-*.nbi")), sorted(str(p.relative_to(folder)) for p in folder.rglob("*.nbi"))
+    cached = sorted(str(p.relative_to(folder)) for p in folder.rglob("*.nbi"))
+    for kernel in ("_tick", "_tick_with_potentials"):  # the tick, and the one with collision potentials
+        assert any(Path(name).name.startswith(f"_tick.{kernel}-") for name in cached), (kernel, cached)

@@ -1384,9 +1384,13 @@ class CompiledTick:
 
 #: the compiled tick without potentials: the kernel :mod:`actionframes.control.compile_ahead` compiles ahead
 TICK_KERNEL = _tick
+#: the compiled tick with collision potentials or distance tasks (compiled ahead at install)
+TICK_WITH_POTENTIALS_KERNEL = _tick_with_potentials
 
 __all__ = [
     "CompiledTick",
+    "TICK_KERNEL",
+    "TICK_WITH_POTENTIALS_KERNEL",
     "INTERVAL_BLEND",
     "interval_rows",
     "interval_error",

@@ -89,6 +89,15 @@ def _end(child: subprocess.Popen) -> None:
     child.wait()
 
 
+def compile_tick_with_potentials() -> None:
+    """Compile ``_tick_with_potentials`` (the tick of controllers with collision potentials or
+    distance tasks) for :func:`tick_signature` into the kernel cache, in this process: what the
+    install's compile step does while the second process compiles ``_tick``."""
+    from actionframes.control import _tick as tick
+
+    tick.TICK_WITH_POTENTIALS_KERNEL.compile(tick_signature())
+
+
 def main() -> int:
     """Compile ``_tick`` for :func:`tick_signature` into the kernel cache (the second process)."""
     from actionframes.control import _tick as tick
@@ -101,4 +110,4 @@ if __name__ == "__main__":
     sys.exit(main())
 
 
-__all__ = ["ENV_SWITCH", "start", "tick_signature"]
+__all__ = ["ENV_SWITCH", "compile_tick_with_potentials", "start", "tick_signature"]
