@@ -512,6 +512,34 @@ def test_the_kinematics_after_a_tick_with_python_tasks_is_the_calls_own_forward_
     np.testing.assert_array_equal(c.kinematics.q, robot.q_home)
 
 
+def test_a_tick_after_set_q_makes_its_own_forward_pass():
+    """The call keeps the forward pass it ended with (made for the next tick's Python tasks)
+    and does not make it again when the next q is that q; a q set in between gets its own:
+    every tick equals the tick task by task, the compiled hand task's value too."""
+    robot = actionframes.load_robot("humanoid")
+
+    def controller():
+        c = Controller(robot)
+        c.add_task("l_foot", registry.load_task("pose")(robot, effector="l_sole"))
+        c.add_task("hand", registry.load_task("position")(robot, effector="r_hand_tip"), activation=0.0)
+        c.add_task("height", _Height(robot), target=(0.8,))
+        return c
+
+    fast, slow = controller(), controller()
+    j = robot.joint_index("r_elbow")
+    for k in range(12):
+        if k % 3 == 2:
+            q = fast.q.copy()
+            q[j] += 0.05
+            fast.set_q(q)
+            slow.set_q(q)
+        a, b = fast.step(0.01), slow.step_task_by_task(0.01)
+        np.testing.assert_allclose(a.q, b.q, rtol=0, atol=1e-12)
+        for name in ("hand", "height"):
+            np.testing.assert_allclose(a.values[name], b.values[name], rtol=0, atol=1e-12, err_msg=name)
+    assert fast.compiled and set(fast.evaluated_in_python()["tasks"]) == {"height"}
+
+
 def _literal_part_indices(source: str) -> list[str]:
     """The reads of packed parts by a literal index in ``source``: ``int_part(ints, 3)``, a
     part taken by a loop over positions (``[int_part(ints, k) for k in range(11)]``), ``io[5]``."""
