@@ -772,50 +772,6 @@ class Controller:
             )
         return a
 
-    # -- the tick's parts, for the tick task by task (step_task_by_task) -----
-    def prepare(self) -> None:
-        """Bring the set-up up to date for a tick: the dofs of objects added to the robot
-        (at their home values, at rest), the plan and the compiled tick of changed tasks
-        and criteria (what :meth:`step` does first)."""
-        if self._q.size != self.robot.dof:
-            self._grow()
-        self._refresh()
-
-    @property
-    def task_slots(self) -> tuple[_TaskSlot, ...]:
-        """Every task's slot (its name, task, target generator, activation and ramp, gain,
-        priority and interval half widths), in stacking order; the tick's own records."""
-        return tuple(self._order)
-
-    @property
-    def criterion_slots(self) -> Mapping[str, _CriterionSlot]:
-        """Name → every criterion's slot (its criterion and α), read-only."""
-        return MappingProxyType(self._criteria)
-
-    @property
-    def bounding(self) -> tuple[Criterion, ...]:
-        """The criteria that give hard minimum-distance rows (:mod:`actionframes.control.min_distance`)."""
-        return tuple(self._bounding)
-
-    @property
-    def half_widths(self) -> Mapping[str, NDArray[np.float64]]:
-        """Name → the half widths of every task with a target interval, read-only."""
-        return self._halves
-
-    def checked_gradient(self, g: object, name: str) -> NDArray[np.float64]:
-        """Criterion ``name``'s gradient ``g`` as a float array (dof,), or a ConfigurationError naming it."""
-        return self._gradient(g, name)
-
-    def raise_not_finite(self, values: Mapping[str, CriterionValue]) -> None:
-        """Raise the ConfigurationError that names the tasks and criteria (their ``values``)
-        not finite at the current q, as :meth:`step` does."""
-        self._name_the_non_finite(values)
-
-    def advance(self, q: NDArray[np.float64], qd: NDArray[np.float64], t: float) -> None:
-        """Take the state after a tick made outside: q and q̇ (dof,), kept as they are
-        (never change them in place afterwards), at time t [s]."""
-        self._q, self._qd, self._t, self._kin = q, qd, t, None
-
     def step_task_by_task(self, dt: float) -> StepResult:
         """:meth:`step` with the tick task by task in Python: the reference the compiled tick
         (:mod:`actionframes.control._tick`) is tested against, to 1e-12, and the tick of a
@@ -831,7 +787,9 @@ class Controller:
         """
         if not (type(dt) is float and 0.0 < dt < math.inf):
             dt = _seconds(dt, "dt", "Controller.step_task_by_task")
-        self.prepare()
+        if self._q.size != self.robot.dof:
+            self._grow()
+        self._refresh()
         t1 = self.t + dt
         kin = self.kinematics
         errors: dict[str, NDArray[np.float64]] = {}
@@ -840,7 +798,7 @@ class Controller:
         goals: dict[str, NDArray[np.float64]] = {}
         acts: dict[str, float] = {}
         Js, dxs, row_as = [], [], []  # row_as: (slot, activation, row activations or None) of the active tasks
-        for slot in self.task_slots:
+        for slot in self._order:
             name, task = slot.name, slot.task
             a = slot.activation_at(t1) if slot.ramp is not None else slot.activation
             gen = slot.generator
@@ -866,26 +824,26 @@ class Controller:
         costs: dict[str, float] = {}
         crit: dict[str, CriterionValue] = {}
         grad = None
-        for name, cs in self.criterion_slots.items():
+        for name, cs in self._criteria.items():
             v = cs.criterion.evaluate(kin)
             costs[name], crit[name] = v.cost, v
             if cs.alpha > 0.0:
-                g = self.checked_gradient(v.gradient, name)
+                g = self._gradient(v.gradient, name)
                 g = g if cs.alpha == 1.0 else cs.alpha * g
                 grad = g if grad is None else grad + g
         flat = J.reshape(-1)  # NaN or inf anywhere makes these squared norms non-finite
         if not math.isfinite(float(flat @ flat) + float(dx @ dx) + (0.0 if grad is None else float(grad @ grad))):
-            self.raise_not_finite(crit)
+            self._name_the_non_finite(crit)
         sv = self.solver
         q0 = self.q.copy()  # (a writeable copy, as the solver's kernels take q)
         qd_last = self.qd if sv.acceleration_limit is not None else None
         res = sv.solve_prepared(J, dx, w, act, q0, dt, grad, levels if len(levels) > 1 else None, qd_last)
-        if self.bounding:
-            res = keep_min_distances(sv, res, kin, self.bounding, J, dx, w, act, levels, dt, grad, qd_last)
+        if self._bounding:
+            res = keep_min_distances(sv, res, kin, self._bounding, J, dx, w, act, levels, dt, grad, qd_last)
         q = self.robot.integrate(q0, res.dq)  # a floating body turns on SO(3)
         np.minimum(np.maximum(q, self.robot.q_min, out=q), self.robot.q_max, out=q)
         qd = res.dq / dt
-        self.advance(q, qd, t1)
+        self._q, self._qd, self._t, self._kin = q, qd, t1, None
         return StepResult(
             t=t1,
             q=read_only(q.copy()),
@@ -899,7 +857,7 @@ class Controller:
             criteria=crit,
             solver=res,
             tasks=self.tasks,
-            half_widths=self.half_widths,
+            half_widths=self._halves,
         )
 
     def run(self, duration: float, dt: float, callback: Callable[[StepResult], Any] | None = None) -> Recording:
