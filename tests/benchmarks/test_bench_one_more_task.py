@@ -41,18 +41,19 @@ class NumpyHeight(Task):
         return kin.translational_jacobian(self.body)[2:]
 
 
-class NumpyHands(Task):
-    """Both hands' positions relative to the head [m], in numpy (6 rows)."""
+class NumpyLeftArm(Task):
+    """The left elbow's and hand's positions relative to the head [m], in numpy (6 rows): a
+    task of the arm the humanoid set-up leaves free."""
 
     dim = 6
 
     def value(self, kin):
         head = kin.position("head")
-        return np.concatenate([kin.position("r_hand") - head, kin.position("l_hand") - head])
+        return np.concatenate([kin.position("l_forearm") - head, kin.position("l_hand") - head])
 
     def jacobian(self, kin):
         h = kin.translational_jacobian("head")
-        return np.concatenate([kin.translational_jacobian("r_hand") - h, kin.translational_jacobian("l_hand") - h])
+        return np.concatenate([kin.translational_jacobian("l_forearm") - h, kin.translational_jacobian("l_hand") - h])
 
 
 def _add(kind: str, c) -> None:
@@ -70,12 +71,12 @@ def _add(kind: str, c) -> None:
     elif kind == "numpy_1_row":
         c.add_task("more", NumpyHeight(robot, "l_hand"), gain=0.5)
     elif kind == "numpy_6_rows":
-        c.add_task("more", NumpyHands(robot), gain=0.5)
+        c.add_task("more", NumpyLeftArm(robot), gain=0.5)
     elif kind == "position_6_rows":  # the same six rows built in: what the solver's share of them costs
-        for side in ("r", "l"):
+        for body in ("l_forearm", "l_hand"):
             c.add_task(
-                f"more_{side}",
-                load("position")(robot, effector=f"{side}_hand", reference="head", expressed_in="world"),
+                f"more_{body}",
+                load("position")(robot, effector=body, reference="head", expressed_in="world"),
                 gain=0.5,
             )
     else:
