@@ -47,7 +47,7 @@ def main() -> int:
     if marker.exists():
         _say(f"kernels already in {folder}: nothing to compile")
         return 0
-    _say(f"compiling the kernels into {folder} (about 90 s of CPU, two processes)")
+    _say(f"compiling the kernels into {folder} (about 200 s of CPU in two processes: two minutes on two cores)")
     start = time.perf_counter()
     ahead = importlib.import_module(AHEAD_MODULE)
     ahead.start()  # the tick, in a second process
