@@ -34,6 +34,16 @@ def read_only(a: NDArray) -> NDArray:
     return a
 
 
+def read_only_view(a: NDArray) -> NDArray:
+    """``a`` itself when read-only, else a read-only view of it (the caller's array stays
+    writable). A compiled kernel is compiled once per combination of its array arguments'
+    write flags: passing every input read-only keeps it to one signature."""
+    if a.flags.writeable:
+        a = a.view()
+        a.flags.writeable = False
+    return a
+
+
 def number(
     value: object,
     param: str,

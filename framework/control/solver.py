@@ -134,7 +134,7 @@ from numpy.typing import ArrayLike, NDArray
 from actionframes._jit.borrowed import borrowed
 from actionframes.errors import ParameterError
 from actionframes.model.robot import UNBOUNDED_RANGE
-from actionframes.parameters import number, read_only
+from actionframes.parameters import number, read_only, read_only_view
 
 if TYPE_CHECKING:  # pragma: no cover
     from actionframes.model.robot import Robot
@@ -424,6 +424,8 @@ class Solver:
             zs = -float(alpha) * dt
         if q.shape != (n,):
             raise ParameterError(f"Solver.solve: q must have shape ({n},), got {q.shape}")
+        # every array read-only: one signature per kernel (see read_only_view)
+        J, dx, g, q, given_a, a, w = (read_only_view(v) for v in (J, dx, g, q, given_a, a, w))
         # one compiled call, then which one; zs = −α Δt: α only counts with a gradient
         if not (_inputs_fit(J, dx, g, q, given_a, w, zs, self._Winv, self.cols) and math.isfinite(zs)):
             for name, value in (
@@ -515,6 +517,7 @@ class Solver:
 
     def _checked_solve(self, J, dx, w, a, q, dt, g, zs, ends, qd, nullspace) -> SolveResult:
         n, cols, m = self.robot.dof, self.cols, J.shape[0]
+        J, dx, w, a, q, g = (read_only_view(v) for v in (J, dx, w, a, q, g))  # one signature per kernel
         vmax_dt, brake, vprev_dt, acc_dt2 = self.tick_settings(dt, qd)
         N = None
         if ends is not None and ends.size > 1:
