@@ -31,6 +31,7 @@ from actionframes.descriptors._relative_kernels import (
 )
 from actionframes.descriptors.relative import Evaluation, RelativeKinematics, frame_blocks
 from actionframes.errors import ParameterError
+from actionframes.parameters import read_only
 
 if TYPE_CHECKING:  # pragma: no cover
     from actionframes.descriptors.frame import Frame
@@ -211,7 +212,7 @@ class DescriptorPlan:
         n = kin.joint_axes.shape[0]
         if not self._frames:
             if self._no_frames is None or self._no_frames[1].shape[2] != n:
-                self._no_frames = (np.zeros((1, 4, 3)), np.zeros((1, 6, n)))
+                self._no_frames = (read_only(np.zeros((1, 4, 3))), read_only(np.zeros((1, 6, n))))
             return self._no_frames
         if len(self._frames) == 1:  # views: no copies
             P, G = frame_blocks(self._frames[0], kin)
@@ -220,7 +221,7 @@ class DescriptorPlan:
         Gg = np.empty((len(self._frames), 6, n))
         for i, frame in enumerate(self._frames):
             Pg[i], Gg[i] = frame_blocks(frame, kin)
-        return Pg, Gg
+        return read_only(Pg), read_only(Gg)  # (all read-only: one signature per kernel)
 
     def evaluate(self, kin: Kinematics) -> Evaluation:
         """x (dim,) and J (dim, dof) of all tasks stacked in their order, fresh arrays."""

@@ -169,7 +169,8 @@ def frame_blocks(frame: Frame, kin: Kinematics) -> tuple[NDArray[np.float64], ND
     """
     blocks = getattr(frame, "blocks", None)
     if blocks is not None:
-        return blocks(kin)
+        P, G = blocks(kin)
+        return par.read_only_view(P), par.read_only_view(G)  # (read-only: one signature per kernel)
     pose = frame.pose(kin)
     P = np.empty((4, 3))
     P[:3] = pose.R
@@ -179,7 +180,7 @@ def frame_blocks(frame: Frame, kin: Kinematics) -> tuple[NDArray[np.float64], ND
         jac = frame.jacobians(kin)
         G[:3] = jac.JT
         G[3:] = jac.JR
-    return P, G
+    return par.read_only(P), par.read_only(G)
 
 
 def _reference_blocks(ref: Frame | None, ff: Frame | None, kin: Kinematics) -> tuple[NDArray[np.float64], ...]:
