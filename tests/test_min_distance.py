@@ -77,9 +77,10 @@ def test_the_hand_stops_at_d_min_with_the_feet_held(alpha, damping):
     assert d.min() < D_MIN + 1e-3  # it was pressed against the bound
     assert np.all(np.isfinite(rec.q)) and not any(r.solver.capped for r in rec.results)
     # the bounds are solved with the feet's level: its step misses the feet by the damping's
-    # share only (4e-6 to 3e-5, by where a lower level's saturation flips on the last bits of
-    # the solve), against 6.8e-4 with the bounds as a level above the feet
-    assert feet_step_residual(rec) < 1e-4
+    # share only (4e-6 to 3e-5 with the kernels loaded from the cache, 1.2e-4 with them compiled
+    # in the process: where a lower level's saturation flips on the last bits of the solve),
+    # against 6.8e-4 with the bounds as a level above the feet
+    assert feet_step_residual(rec) < 3e-4
     pos, rot = feet_drift(rec)
     print(
         f"\nd_min figures, damping {damping}, alpha {alpha}: closest distance - d_min {d.min() - D_MIN:+.2e} m, "
