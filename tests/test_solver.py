@@ -4,6 +4,9 @@ and finite output for any input (hypothesis)."""
 
 from __future__ import annotations
 
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
@@ -702,3 +705,32 @@ def test_inputs_whose_products_overflow_are_refused_and_named(robot, culprit, bi
         Solver(robot).solve(J, dx, q=q, dt=DT, **args)
     with pytest.raises(ParameterError, match=culprit):
         Solver(robot).solve(J, dx, q=q, dt=DT, levels=[1, 2], **args)
+
+
+ONE_SIGNATURE = """
+import numpy as np
+
+import actionframes
+from actionframes.control import solver as S
+
+robot = actionframes.load_robot("planar_arm")
+sv = S.Solver(robot)
+rng = np.random.default_rng(0)
+for writable in (True, False, True):
+    J, dx, g = rng.normal(size=(2, robot.dof)), rng.normal(size=2) * 1e-3, rng.normal(size=robot.dof)
+    q, w, a = robot.q_home.copy(), np.ones(2), np.full(2, 0.5)
+    for v in (J, dx, g, q, w, a):
+        v.flags.writeable = writable
+    sv.solve(J, dx, q=q, dt=0.01, gradient=g, task_weights=w, activation=a)
+    sv.solve(J, dx, q=q, dt=0.01)
+    sv.solve(J, dx, q=q, dt=0.01, gradient=g, levels=[1, 1])
+print(len(S.solve_kernel.signatures), len(S._inputs_fit.signatures), len(S.levels_kernel.signatures))
+"""
+
+
+def test_the_solver_compiles_each_kernel_once_whatever_the_inputs_write_flags():
+    """numba compiles a kernel again for every combination of its array arguments' write
+    flags (a minute of compiling each for the solver's); the solver passes them all read-only."""
+    done = subprocess.run([sys.executable, "-c", ONE_SIGNATURE], capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.split() == ["1", "1", "1"], done.stdout
