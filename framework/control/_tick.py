@@ -409,7 +409,7 @@ def work_sizes(ints, floats, slots):
     nn, n, dim = offsets.shape[0] // _NODE_FLOATS, qmin.shape[0], row[-1]
     return (
         12 * nn + 6 * n,
-        1 + n,
+        8 * ((n + 8) // 8),  # 1 + n, rounded up to 64 bytes: the parts after it keep their alignment
         3 * body_node.shape[0],
         12 * slots,
         6 * slots * n,
@@ -633,7 +633,7 @@ def _holds_pass_at(at, q):
 def _mark_pass_at(at, q):
     """Record that the workspace's forward pass is of q (see :func:`_holds_pass_at`)."""
     at[0] = 1.0
-    at[1:] = q
+    at[1 : 1 + q.shape[0]] = q
 
 
 @njit(cache=True, nogil=True)

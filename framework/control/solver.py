@@ -425,7 +425,8 @@ class Solver:
         if q.shape != (n,):
             raise ParameterError(f"Solver.solve: q must have shape ({n},), got {q.shape}")
         # every array read-only: one signature per kernel (see read_only_view)
-        J, dx, g, q, given_a, a, w = (read_only_view(v) for v in (J, dx, g, q, given_a, a, w))
+        J, dx, g, q = read_only_view(J), read_only_view(dx), read_only_view(g), read_only_view(q)
+        given_a, a, w = read_only_view(given_a), read_only_view(a), read_only_view(w)
         # one compiled call, then which one; zs = −α Δt: α only counts with a gradient
         if not (_inputs_fit(J, dx, g, q, given_a, w, zs, self._Winv, self.cols) and math.isfinite(zs)):
             for name, value in (
@@ -517,7 +518,9 @@ class Solver:
 
     def _checked_solve(self, J, dx, w, a, q, dt, g, zs, ends, qd, nullspace) -> SolveResult:
         n, cols, m = self.robot.dof, self.cols, J.shape[0]
-        J, dx, w, a, q, g = (read_only_view(v) for v in (J, dx, w, a, q, g))  # one signature per kernel
+        # one signature per kernel (see read_only_view)
+        J, dx, w, a = read_only_view(J), read_only_view(dx), read_only_view(w), read_only_view(a)
+        q, g = read_only_view(q), read_only_view(g)
         vmax_dt, brake, vprev_dt, acc_dt2 = self.tick_settings(dt, qd)
         N = None
         if ends is not None and ends.size > 1:
