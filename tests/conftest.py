@@ -88,15 +88,6 @@ def pytest_collection_modifyitems(config, items):
             or any(item.name.startswith(p) for p in SLOW.get(name, ()))
         ):
             item.add_marker(pytest.mark.slow)
-    # the longest files first (stable: the rest keep their order), see LONGEST_FIRST
-    rank = {name: i for i, name in enumerate(LONGEST_FIRST)}
-    items.sort(key=lambda item: rank.get(os.path.basename(str(item.fspath)), len(rank)))
-
-
-#: The test files that take a minute or more (``--durations``; the first compiles every kernel
-#: into an empty cache of its own), run first: pytest-xdist hands whole files to its two
-#: processes in the order collected, and one of these last would keep the other process idle.
-LONGEST_FIRST = ("test_kernel_cache.py", "test_walking_physics.py", "test_sweep.py", "test_census.py")
 
 
 @pytest.fixture(scope="module")
