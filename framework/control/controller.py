@@ -835,7 +835,7 @@ class Controller:
         if not math.isfinite(float(flat @ flat) + float(dx @ dx) + (0.0 if grad is None else float(grad @ grad))):
             self._name_the_non_finite(crit)
         sv = self.solver
-        q0 = self.q.copy()  # (a writeable copy, as the solver's kernels take q)
+        q0 = self.q.copy()  # (self.q is read-only and shared with the last record)
         qd_last = self.qd if sv.acceleration_limit is not None else None
         res = sv.solve_prepared(J, dx, w, act, q0, dt, grad, levels if len(levels) > 1 else None, qd_last)
         if self._bounding:
