@@ -78,6 +78,7 @@ KNOWN = {
     "tests/test_tick_arithmetic.py": "tests the tick's shared arithmetic itself (actionframes.control._tick)",
     "tests/test_build_backend.py": "checks the kernels built at install time are in the kernel cache (actionframes._jit)",
     "tests/benchmarks/test_bench_plan.py": "times the plan's kernel itself (actionframes.control._plan)",
+    "tests/test_written_parameters.py": "tests the reading of the kernels' sources itself (actionframes._jit.written)",
 }
 
 

@@ -13,10 +13,12 @@ from numba import types
 from numba.extending import intrinsic
 
 from actionframes._jit import cache as _numba_cache
+from actionframes._jit.written import leaves_arguments_alone
 
 _numba_cache.configure()  # before the first @njit(cache=True)
 
 
+@leaves_arguments_alone
 @intrinsic
 def borrowed(typingctx, a):
     """``a`` (an array, in compiled code) without its owner: the same data, shape, strides

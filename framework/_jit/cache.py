@@ -274,12 +274,20 @@ def _stamp_with_all_sources() -> None:
 
 
 def _compile_once_per_type() -> None:
-    """Make a kernel of ours called from another kernel with a constant int or bool compile
-    once for the argument's type, not once per constant: numba types a constant argument as
-    a literal first, so ``int_part(ints, 3)`` compiled a ``int_part`` for every part index
-    (23 of them in the demo). After inlining, the constant folds the same. A kernel that
-    needs the literal (a heterogeneous tuple indexed by it) still gets it."""
+    """Make a kernel of ours called from another kernel compile once per argument type:
+
+    - with a constant int or bool, once for the argument's type, not once per constant:
+      numba types a constant argument as a literal first, so ``int_part(ints, 3)``
+      compiled a ``int_part`` for every part index (23 of them in the demo). After
+      inlining, the constant folds the same. A kernel that needs the literal (a
+      heterogeneous tuple indexed by it) still gets it.
+    - with a writable array where the kernel neither writes nor returns that parameter
+      (:func:`actionframes._jit.written.read_only_parameters`), as with a read-only one: the
+      Python callers pass their inputs read-only, the tick its writable workspace, and
+      numba compiled a version for each (the cast is free, the code the same)."""
     from numba.core import dispatcher, errors, types
+
+    from actionframes._jit.written import read_only_parameters
 
     own = dispatcher.Dispatcher.get_call_template
     if getattr(own, "once_per_type", False):
@@ -288,14 +296,23 @@ def _compile_once_per_type() -> None:
     def plain(t):
         return types.unliteral(t) if isinstance(t, (types.IntegerLiteral, types.BooleanLiteral)) else t
 
+    def read_only(t, i, unchanged):
+        return t.copy(readonly=True) if type(t) is types.Array and t.mutable and i in unchanged else t
+
     def get_call_template(self, args, kws):
-        if getattr(self.py_func, "__module__", "").startswith("actionframes") and any(
-            plain(a) is not a for a in (*args, *kws.values())
-        ):
-            try:
-                return own(self, tuple(plain(a) for a in args), {k: plain(v) for k, v in kws.items()})
-            except errors.TypingError:
-                pass
+        if getattr(self.py_func, "__module__", "").startswith("actionframes"):
+            kws_ = {k: plain(v) for k, v in kws.items()}
+            tries = [tuple(plain(a) for a in args)]
+            if self.targetoptions.get("inline", "never") == "never":
+                unchanged = read_only_parameters(self.py_func)
+                tries.insert(0, tuple(read_only(a, i, unchanged) for i, a in enumerate(tries[0])))
+            for typed in dict.fromkeys(tries):  # (the same once when nothing changes)
+                if typed == tuple(args) and kws_ == kws:
+                    break
+                try:
+                    return own(self, typed, kws_)
+                except errors.TypingError:
+                    pass
         return own(self, args, kws)
 
     get_call_template.once_per_type = True  # type: ignore[attr-defined]
