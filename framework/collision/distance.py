@@ -67,7 +67,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from actionframes.errors import ParameterError
 from actionframes.model.geometry import Box, Capsule, Collision, ConvexMesh, Cylinder, Mesh, Shape, Sphere
-from actionframes.parameters import read_only
+from actionframes.parameters import read_only, read_only_view
 
 if TYPE_CHECKING:  # pragma: no cover
     from actionframes.model.kinematics import Kinematics
@@ -1367,22 +1367,23 @@ def closest_points(shape_a: Shape | Collision, pose_a: Pose, shape_b: Shape | Co
     dist = np.empty(1)
     xa, xb, n = np.empty((1, 3)), np.empty((1, 3)), np.empty((1, 3))
     no_edges = np.zeros(len(V) + 1, dtype=np.int64)  # every vertex is tried (no hull preprocessing)
+    ro = read_only  # the inputs read-only, as the compiled callers pass them: one compiled version
     closest_points_kernel(
-        np.array(codes[:1]),
-        np.array(dims[:1]),
-        np.array(Rs[:1]),
-        np.array(ps[:1]),
-        np.array(codes[1:]),
-        np.array(dims[1:]),
-        np.array(Rs[1:]),
-        np.array(ps[1:]),
-        V,
-        no_edges,
+        ro(np.array(codes[:1])),
+        ro(np.array(dims[:1])),
+        ro(np.array(Rs[:1])),
+        ro(np.array(ps[:1])),
+        ro(np.array(codes[1:])),
+        ro(np.array(dims[1:])),
+        ro(np.array(Rs[1:])),
+        ro(np.array(ps[1:])),
+        ro(V),
+        ro(no_edges),
         _NO_INDEX,
-        np.array([0]),
-        np.array(count[:1]),
-        np.array(count[:1]),
-        np.array(count[1:]),
+        ro(np.array([0])),
+        ro(np.array(count[:1])),
+        ro(np.array(count[:1])),
+        ro(np.array(count[1:])),
         dist,
         xa,
         xb,
@@ -1427,7 +1428,8 @@ def closest_points_batch(
         )
     dist = np.empty(k)
     xa, xb, n = np.empty((k, 3)), np.empty((k, 3)), np.empty((k, 3))
-    zeros = np.zeros(k, dtype=np.int64)
+    zeros = read_only(np.zeros(k, dtype=np.int64))
+    ta, da, Ra, pa, tb, db, Rb, pb = (read_only_view(a) for a in (ta, da, Ra, pa, tb, db, Rb, pb))
     closest_points_kernel(
         ta, da, Ra, pa, tb, db, Rb, pb, _NO_VERTICES, _NO_EDGES, _NO_INDEX, zeros, zeros, zeros, zeros, dist, xa, xb, n
     )

@@ -520,11 +520,12 @@ class Solver:
         n, cols, m = self.robot.dof, self.cols, J.shape[0]
         # one signature per kernel (see read_only_view)
         J, dx, w, a = read_only_view(J), read_only_view(dx), read_only_view(w), read_only_view(a)
-        q, g = read_only_view(q), read_only_view(g)
+        q, g, warm = read_only_view(q), read_only_view(g), read_only_view(self._warm_side)
+        ends = None if ends is None else read_only_view(ends)
         vmax_dt, brake, vprev_dt, acc_dt2 = self.tick_settings(dt, qd)
         N = None
         if ends is not None and ends.size > 1:
-            return self._solve_levels(J, dx, w, a, q, dt, g, zs, ends, brake, nullspace, vprev_dt, acc_dt2)
+            return self._solve_levels(J, dx, w, a, q, dt, g, zs, ends, brake, nullspace, warm, vprev_dt, acc_dt2)
         else:
             (dq, tm, nm, achieved, locked, side, M, BW, B, iterations, lam, scale) = solve_kernel(
                 J,
@@ -548,7 +549,7 @@ class Solver:
                 brake,
                 self.limit_margin,
                 self.limit_zone,
-                self._warm_side,
+                warm,
                 vprev_dt,
                 acc_dt2,
             )
@@ -576,7 +577,7 @@ class Solver:
             capped=bool(iterations >= MAX_ITERATIONS),
         )
 
-    def _solve_levels(self, J, dx, w, a, q, dt, g, zs, ends, brake, nullspace, vprev_dt, acc_dt2) -> SolveResult:
+    def _solve_levels(self, J, dx, w, a, q, dt, g, zs, ends, brake, nullspace, warm, vprev_dt, acc_dt2) -> SolveResult:
         """Two or more priority levels (see the module docstring and :func:`levels_kernel`)."""
         n, cols, robot = self.robot.dof, self.cols, self.robot
         (dq, tm, nm, achieved, locked, side, iterations, lam, scale, capped, Nc) = levels_kernel(
@@ -603,7 +604,7 @@ class Solver:
             brake,
             self.limit_margin,
             self.limit_zone,
-            self._warm_side,
+            warm,
             vprev_dt,
             acc_dt2,
             self.nullspace_damping,

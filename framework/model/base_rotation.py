@@ -20,7 +20,7 @@ from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
 from actionframes._jit import cache as _numba_cache
-from actionframes.parameters import vector
+from actionframes.parameters import read_only, read_only_view, vector
 
 _numba_cache.configure()  # before the first @njit(cache=True)
 
@@ -141,7 +141,8 @@ def step_rotation(angles: ArrayLike, w: ArrayLike) -> NDArray[np.float64]:
     vector ``w`` [rad] (3,): R(angles)·exp(ŵ), read back near ``angles``."""
     angles = np.array(angles, dtype=float)
     out = angles.copy()
-    integrate_rotations(angles, np.asarray(w, dtype=float), np.zeros(1, dtype=np.int64), out)
+    w = read_only_view(np.asarray(w, dtype=float))
+    integrate_rotations(read_only_view(angles), w, read_only(np.zeros(1, dtype=np.int64)), out)
     return out
 
 

@@ -159,6 +159,8 @@ class Kinematics:
         self.node_positions = np.empty((nn, 3))
         self.joint_axes = np.empty((n, 3))
         self.joint_anchors = np.empty((n, 3))
+        self.q.setflags(write=False)  # (before the pass: the compiled tick passes q read-only too, one version)
+        self.qd.setflags(write=False)
         # with "body", a floating body's own axes; its anchors are its origin already
         K.forward_packed(
             *robot.tree.forward,
@@ -172,8 +174,6 @@ class Kinematics:
         for a in (self.node_rotations, self.node_positions, self.joint_axes, self.joint_anchors):
             a.setflags(write=False)  # (half the time of flags.writeable)
         self.base_velocity = base_velocity
-        self.q.setflags(write=False)
-        self.qd.setflags(write=False)
         self._com_w: NDArray[np.float64] | None = None
         self._inertia_w: NDArray[np.float64] | None = None
         self._com: NDArray[np.float64] | None = None

@@ -32,7 +32,7 @@ from actionframes.model.packages import package_folders
 from actionframes.model.srdf import SRDFModel, parse_srdf
 from actionframes.model.tree import RobotTree
 from actionframes.model.urdf import INERTIA_KEPT, JointSpec, URDFModel, inertia_problem, issue, parse_urdf
-from actionframes.parameters import number, read_only, vector
+from actionframes.parameters import number, read_only, read_only_view, vector
 from actionframes.spatial import matrix_to_rpy, matrix_to_xyz_euler, quaternion_to_matrix, rpy_to_matrix
 
 #: Names of the six virtual joints of a floating body, appended to its prefix.
@@ -736,7 +736,9 @@ class Robot:
         dq = np.asarray(dq, dtype=float)
         out = q + dq
         if self._rot_dof.size:
-            integrate_rotations(q, dq, self._rot_dof, out)  # objects at rest keep their angles exactly
+            # objects at rest keep their angles exactly; the inputs read-only, as the compiled
+            # tick passes them (one compiled version)
+            integrate_rotations(read_only_view(q), read_only_view(dq), self._rot_dof, out)
         return out
 
     def __repr__(self) -> str:
