@@ -190,16 +190,40 @@ components = "xz"
 """
 
 
+def _installed_tick() -> list[Path]:
+    """The plain tick's cache files of this install, when its build compiled them (in a
+    process of their own, with every callee compiled in that process), else []."""
+    import actionframes.model._kernels  # noqa: F401  (importing it configures the kernel folder)
+    from actionframes._jit import cache
+
+    folder = cache.kernel_folder()
+    if folder is None or not (folder / ".compiled-at-install").exists():
+        return []
+    return [p for p in folder.rglob("_tick._tick-*") if p.suffix in (".nbi", ".nbc")]
+
+
 @pytest.mark.slow
 def test_kernels_compiled_in_the_process_and_loaded_from_the_cache_agree_bit_for_bit(tmp_path):
-    """Three ways to the same kernels: all compiled in the process (an empty cache), all
-    loaded from it, and the tick compiled anew against callees loaded from the cache (which
-    it then cannot inline). The first run says that it compiles, before its progress; the
-    runs that load are quiet. (One test: an empty cache is a minute and a half of compiling.)"""
+    """Three ways to the same kernels: compiled in the process, all loaded from the cache,
+    and the tick compiled anew against callees loaded from the cache (which it then cannot
+    inline). The first run says that it compiles, before its progress; the runs that load
+    are quiet. (One test: compiling is a minute or two.)
+
+    The first run starts from an empty cache but for the tick the install compiled, when it
+    did: that tick was compiled as a first run compiles it (in a second process, its
+    callees with it), and compiling it again here would add a minute for nothing."""
     env = {k: v for k, v in os.environ.items() if k not in ("NUMBA_CACHE_DIR", "NUMBA_CACHE_LOCATOR_CLASSES")}
     env["ACTIONFRAMES_KERNEL_CACHE"] = str(tmp_path / "kernels")
     small = tmp_path / "s.toml"
     small.write_text(SMALL, encoding="utf-8")
+    from actionframes._jit import cache
+
+    folder = cache.kernel_folder()
+    for p in _installed_tick():
+        assert folder is not None
+        into = tmp_path / "kernels" / cache.cache_key() / p.relative_to(folder)
+        into.parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy2(p, into)
 
     def ticks() -> tuple[str, list[str]]:
         proc = subprocess.run(
