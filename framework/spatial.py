@@ -13,6 +13,13 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from actionframes import _rotation_kernels as rk
+from actionframes.parameters import read_only_view
+
+
+def _input(a: ArrayLike) -> NDArray[np.float64]:
+    """A kernel's input: contiguous float64, read-only (as the compiled tick passes it: one
+    compiled version of the kernel)."""
+    return read_only_view(np.ascontiguousarray(a, dtype=float))
 
 
 def skew(v: ArrayLike) -> NDArray[np.float64]:
@@ -72,7 +79,7 @@ def xyz_euler_to_matrix(angles: ArrayLike) -> NDArray[np.float64]:
     convention of the ``euler`` and ``pose`` tasks.
     """
     R = np.empty((3, 3))
-    rk.matrix_from_euler(np.asarray(angles, dtype=float).reshape(3), 0, R)
+    rk.matrix_from_euler(_input(np.asarray(angles, dtype=float).reshape(3)), 0, R)
     return R
 
 
@@ -80,7 +87,7 @@ def matrix_to_xyz_euler(R: ArrayLike) -> NDArray[np.float64]:
     """Inverse of :func:`xyz_euler_to_matrix`: (a, b, c) [rad], b ∈ [−π/2, π/2], (3,);
     accurate up to and at gimbal lock."""
     out = np.empty(3)
-    rk.euler_from_matrix(np.ascontiguousarray(R, dtype=float), out, 0)
+    rk.euler_from_matrix(_input(R), out, 0)
     return out
 
 
@@ -122,7 +129,7 @@ def rotation_vector(R: ArrayLike) -> NDArray[np.float64]:
     Accurate near the identity and near a half turn.
     """
     out = np.empty(3)
-    rk.log(np.ascontiguousarray(R, dtype=float), out, 0)
+    rk.log(_input(R), out, 0)
     return out
 
 
@@ -130,14 +137,14 @@ def euler_error(target: ArrayLike, value: ArrayLike) -> NDArray[np.float64]:
     """log(R(target)·R(value)ᵀ) of two x-y'-z'' Euler angle triples: the rotation from the
     current to the target orientation as a rotation vector [rad], (3,). No jump across ±π."""
     out = np.empty(3)
-    rk.euler_error(np.asarray(target, dtype=float), np.asarray(value, dtype=float), out)
+    rk.euler_error(_input(target), _input(value), out)
     return out
 
 
 def pose_error(target: ArrayLike, value: ArrayLike) -> NDArray[np.float64]:
     """(position difference [m], :func:`euler_error` [rad]) of two 6d poses, (6,)."""
     out = np.empty(6)
-    rk.pose_error(np.asarray(target, dtype=float), np.asarray(value, dtype=float), out)
+    rk.pose_error(_input(target), _input(value), out)
     return out
 
 
@@ -157,7 +164,7 @@ def polar_error(target: ArrayLike, value: ArrayLike) -> NDArray[np.float64]:
     """The rotation from the axis u(value) to u(target) (polar angles (θ, φ) [rad]), as
     (b_1, b_2) components of its rotation vector in the basis of ``value`` [rad], (2,)."""
     out = np.empty(2)
-    rk.polar_error(np.asarray(target, dtype=float), np.asarray(value, dtype=float), out)
+    rk.polar_error(_input(target), _input(value), out)
     return out
 
 

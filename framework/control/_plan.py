@@ -338,7 +338,7 @@ def standard_error_code(task: Task, flavour: str) -> int:
         if kind == "polar":  # (θ, φ) away from the poles
             t[0], v[0] = 0.7 + 0.4 * t[0], 0.7 + 0.4 * v[0]
         want = np.empty(task.dim)
-        _plan_errors(np.array([code], dtype=np.int64), row, t, v, want)
+        _plan_errors(read_only(np.array([code], dtype=np.int64)), read_only(row), read_only(t), read_only(v), want)
         try:
             got = np.asarray(task.error(t.copy(), v.copy()), dtype=float)
         except Exception:  # noqa: BLE001  # any failure: the task keeps its own path

@@ -904,7 +904,7 @@ def level_sizes(active: list[tuple[int, int]]) -> list[int]:
     :func:`~actionframes.control.solver.level_ends`)."""
     priority = np.array([p for p, _ in active], dtype=np.int64)
     row = np.cumsum([0] + [r for _, r in active], dtype=np.int64)
-    ends = level_ends(np.ones(priority.shape[0]), priority, row)
+    ends = level_ends(read_only(np.ones(priority.shape[0])), read_only(priority), read_only(row))
     return np.diff(ends, prepend=0).tolist()
 
 

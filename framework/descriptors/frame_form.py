@@ -20,6 +20,7 @@ from numpy.typing import NDArray
 
 from actionframes.errors import ConfigurationError, ParameterError
 from actionframes.model._kernels import FIXED, REVOLUTE
+from actionframes.parameters import read_only_view
 
 if TYPE_CHECKING:  # pragma: no cover
     from actionframes.model.kinematics import Kinematics
@@ -194,7 +195,10 @@ def forms_kernel(axes, anchors, Rn, pn, body_off, heading, node, chain_off, chai
 
 def form_blocks(arrays: tuple[list, list], kin: Kinematics) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """P (4, 3) and G (6, dof) of one form packed by :func:`form_arrays`, at ``kin``."""
-    (body_off, heading, nodes, chain_off, chain, slots), (points, weights) = arrays
+    ints, floats = arrays
+    # (read-only, as the compiled tick passes them: one compiled version of the kernel)
+    body_off, heading, nodes, chain_off, chain, slots = (read_only_view(a) for a in ints)
+    points, weights = (read_only_view(a) for a in floats)
     P = np.empty((1, 4, 3))
     G = np.empty((1, 6, kin.joint_axes.shape[0]))
     forms_kernel(

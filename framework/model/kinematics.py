@@ -18,7 +18,7 @@ from numpy.typing import ArrayLike, NDArray
 from actionframes.errors import ParameterError
 from actionframes.model import _kernels as K
 from actionframes.model.tree import RobotTree
-from actionframes.parameters import read_only, vector
+from actionframes.parameters import read_only, read_only_view, vector
 
 
 class KinematicRobot(Protocol):
@@ -252,7 +252,7 @@ class Kinematics:
             return _origin_jacobian(
                 t.parent, t.joint_type, t.node_dof, self.joint_axes, self.joint_anchors, self.node_positions, i, rows
             )
-        r = self.node_positions[i] + self.node_rotations[i] @ self._point(point, "point", "jacobian")
+        r = read_only(self.node_positions[i] + self.node_rotations[i] @ self._point(point, "point", "jacobian"))
         out = np.zeros((6, self.q.shape[0]))
         K.point_jacobian(t.parent, t.joint_type, t.node_dof, self.joint_axes, self.joint_anchors, i, r, out)
         return out if rows == 6 else out[:rows]
@@ -269,7 +269,7 @@ class Kinematics:
             self.joint_axes,
             self.joint_anchors,
             self._node(body),
-            self._point(point_w, "point_w", "jacobian_world_point"),
+            read_only_view(self._point(point_w, "point_w", "jacobian_world_point")),
             out,
         )
         return out
@@ -343,6 +343,7 @@ class Kinematics:
         if not math.isfinite(pts.sum()) and not np.isfinite(pts).all():  # the sum: 3x faster when all is well
             raise ParameterError("Kinematics.points_jacobians: points_w must be finite")
         out = np.zeros((pts.shape[0], 3, r_.dof))
+        nodes, pts = read_only(nodes), read_only_view(pts)  # (the tick's version of the kernel)
         K.points_jacobians(t.parent, t.joint_type, t.node_dof, self.joint_axes, self.joint_anchors, nodes, pts, out)
         return out
 
@@ -355,7 +356,7 @@ class Kinematics:
                 f"Kinematics: bodies must be a list of body names or indices (or None for the "
                 f"whole robot), got {bodies!r}"
             )
-        return np.array([self.robot.body_index(b) for b in bodies], dtype=np.int64)
+        return read_only(np.array([self.robot.body_index(b) for b in bodies], dtype=np.int64))
 
     @property
     def body_coms(self) -> NDArray[np.float64]:
@@ -440,7 +441,7 @@ class Kinematics:
             self.body_coms,
             self.body_inertias,
             idx,
-            c,
+            read_only_view(c),
             out,
         )
         return out
