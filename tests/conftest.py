@@ -56,15 +56,29 @@ def _sources(item) -> str:
         if func is None or func in seen:
             continue
         seen.add(func)
-        try:
-            if os.path.dirname(inspect.getfile(func)) != os.path.dirname(__file__):
-                continue
-            text = inspect.getsource(func)
-        except (OSError, TypeError):
+        text, names = _source_and_names(func)
+        if text is None:
             continue
         texts.append(text)
-        funcs += [helpers[n] for n in set(re.findall(r"\b\w+\b", text)) if n in helpers]
+        funcs += [helpers[n] for n in names if n in helpers]
     return "\n".join(texts)
+
+
+_SOURCES: dict = {}
+
+
+def _source_and_names(func) -> tuple[str | None, frozenset[str]]:
+    """A function's source (None when it is not one of tests/) and the names in it, once per
+    function (most tests share their fixtures and helpers: collecting read them thousands of times)."""
+    if func not in _SOURCES:
+        try:
+            if os.path.dirname(inspect.getfile(func)) != os.path.dirname(__file__):
+                raise OSError
+            text = inspect.getsource(func)
+            _SOURCES[func] = text, frozenset(re.findall(r"\b\w+\b", text))
+        except (OSError, TypeError):
+            _SOURCES[func] = None, frozenset()
+    return _SOURCES[func]
 
 
 def pytest_collection_modifyitems(config, items):
