@@ -474,6 +474,7 @@ class GaitRecord:
         if unknown:
             raise ParameterError(f"balance validator: the schedule's foot {unknown[0]!r} is not among the feet {feet}")
         self.changes = [iv.t0 for iv in schedule.intervals[1:]]
+        self._lift_offs = {g.index: self._lift_off(g) for g in schedule.landings}  # (asked every tick)
         self.scuffs: list[tuple[float, str]] = []
         self.touchdown: dict[int, float | None] = {g.index: None for g in schedule.landings}
         self.placed: dict[int, tuple[float, float, float] | None] = {g.index: None for g in schedule.landings}
@@ -491,7 +492,7 @@ class GaitRecord:
         for g in self.schedule.landings:
             if g.body != foot:
                 continue
-            lift_off = self._lift_off(g)
+            lift_off = self._lift_offs[g.index]
             if (
                 loaded
                 and self.touchdown[g.index] is None
