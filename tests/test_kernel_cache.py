@@ -190,16 +190,29 @@ components = "xz"
 """
 
 
-def _installed_tick() -> list[Path]:
-    """The plain tick's cache files of this install, when its build compiled them (in a
-    process of their own, with every callee compiled in that process), else []."""
+def _install_cache() -> Path | None:
+    """This install's kernel folder when its build compiled the kernels into it (the tick in
+    a process of its own, with every callee compiled in that process), else None."""
     import actionframes.model._kernels  # noqa: F401  (importing it configures the kernel folder)
     from actionframes._jit import cache
 
     folder = cache.kernel_folder()
-    if folder is None or not (folder / ".compiled-at-install").exists():
-        return []
-    return [p for p in folder.rglob("_tick._tick-*") if p.suffix in (".nbi", ".nbc")]
+    return folder if folder is not None and (folder / ".compiled-at-install").exists() else None
+
+
+def _copy_kernels(source: Path, into: Path, which) -> None:
+    """Copy the kernels of ``source`` (index and data files) whose index ``which`` accepts
+    and ``into`` lacks (a kernel's files come from one folder: their numbers must match)."""
+    for index in source.rglob("*.nbi"):
+        target = into / index.relative_to(source)
+        if which(index.name) and not target.exists():
+            target.parent.mkdir(parents=True, exist_ok=True)
+            for p in index.parent.glob(index.name[: -len(".nbi")] + ".*"):
+                shutil.copy2(p, target.parent / p.name)
+
+
+def _is_tick(name: str) -> bool:
+    return name.startswith("_tick._tick-")
 
 
 @pytest.mark.slow
@@ -209,21 +222,20 @@ def test_kernels_compiled_in_the_process_and_loaded_from_the_cache_agree_bit_for
     inline). The first run says that it compiles, before its progress; the runs that load
     are quiet. (One test: compiling is a minute or two.)
 
-    The first run starts from an empty cache but for the tick the install compiled, when it
-    did: that tick was compiled as a first run compiles it (in a second process, its
-    callees with it), and compiling it again here would add a minute for nothing."""
+    When the install compiled the kernels, they are used as a first run would have made
+    them: the first run starts from the install's tick (compiled as a first run compiles it,
+    in a second process with its callees) and compiles the rest itself; before the third
+    run, the callees only the tick calls come from the install too, so that the tick is
+    compiled against cached callees only, as without the install."""
     env = {k: v for k, v in os.environ.items() if k not in ("NUMBA_CACHE_DIR", "NUMBA_CACHE_LOCATOR_CLASSES")}
     env["ACTIONFRAMES_KERNEL_CACHE"] = str(tmp_path / "kernels")
     small = tmp_path / "s.toml"
     small.write_text(SMALL, encoding="utf-8")
     from actionframes._jit import cache
 
-    folder = cache.kernel_folder()
-    for p in _installed_tick():
-        assert folder is not None
-        into = tmp_path / "kernels" / cache.cache_key() / p.relative_to(folder)
-        into.parent.mkdir(parents=True, exist_ok=True)
-        shutil.copy2(p, into)
+    installed, ours = _install_cache(), tmp_path / "kernels" / cache.cache_key()
+    if installed is not None:
+        _copy_kernels(installed, ours, _is_tick)
 
     def ticks() -> tuple[str, list[str]]:
         proc = subprocess.run(
@@ -234,10 +246,12 @@ def test_kernels_compiled_in_the_process_and_loaded_from_the_cache_agree_bit_for
 
     compiled, first = ticks()
     loaded, second = ticks()
-    tick_files = [p for p in (tmp_path / "kernels").rglob("_tick._tick-*") if p.suffix in (".nbi", ".nbc")]
+    tick_files = [p for p in ours.rglob("_tick._tick-*") if p.suffix in (".nbi", ".nbc")]
     assert tick_files
     for p in tick_files:
         p.unlink()
+    if installed is not None:
+        _copy_kernels(installed, ours, lambda name: not _is_tick(name))
     relinked, _ = ticks()
     assert compiled.strip() and len(compiled.split()) % 40 == 0
     assert loaded == compiled
