@@ -148,3 +148,30 @@ def into_an_output_argument(a, b, c):
 
 def test_a_known_function_writes_its_output_arguments():
     assert _written(into_an_output_argument) == {"b", "c"}
+
+
+def _writes(a, out):
+    out[0] = a[0] * 2.0
+
+
+def _calls_writes(a, out):
+    _probe_writes(a, out)
+
+
+_writes.__module__ = _calls_writes.__module__ = "actionframes._probe"
+_probe_writes = njit(_writes)
+_probe_calls_writes = njit(_calls_writes)
+
+
+def test_a_wrong_reading_costs_a_compile_not_a_wrong_result(monkeypatch):
+    """Were the reading to call a written parameter unwritten, numba refuses the read-only
+    version (no writes to a read-only array) and the call keeps the caller's flags."""
+    from actionframes._jit import written
+
+    monkeypatch.setitem(written._CACHE, _writes, (frozenset(), frozenset()))  # "writes nothing": wrong
+    assert written.read_only_parameters(_writes) == {0, 1}
+    a, out = np.arange(1.0, 4.0), np.zeros(1)
+    _probe_calls_writes(a, out)
+    assert out[0] == 2.0
+    ((a_type, out_type),) = _probe_writes.signatures
+    assert out_type.mutable  # the version of the caller's flags
