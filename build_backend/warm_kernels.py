@@ -10,7 +10,10 @@ Stepping the controller alone missed the goal check's kernels (2 s of a first de
 The demo uses the built-in frames (world, support, gaze) and the pose, com and position
 tasks; the tick's kernels are the same for every scenario. Before the demo, this process
 compiles the tick of the controllers with collision potentials or distance tasks, which
-the demo does not use (most scenarios with collision avoidance do).
+the demo does not use (most scenarios with collision avoidance do). The second process,
+once its tick is compiled, compiles the kernels of calls from Python the demo does not
+make (``compile_ahead.compile_python_path``: a script's or a test's first ``task.value``,
+``Solver.solve``, ``closest_points``); this process waits for it before the marker.
 
 Exit status 0 when the kernels are in the cache (a marker file in the kernel folder then
 records it, so a second build on the machine skips the compile), non-zero otherwise.
@@ -50,7 +53,7 @@ def main() -> int:
     _say(f"compiling the kernels into {folder} (about 200 s of CPU in two processes: two minutes on two cores)")
     start = time.perf_counter()
     ahead = importlib.import_module(AHEAD_MODULE)
-    ahead.start()  # the tick, in a second process
+    second = ahead.start(and_python_path=True)  # the tick, then the Python path's kernels, in a second process
     ahead.compile_tick_with_potentials()  # meanwhile here: the tick with collision potentials
     from importlib import resources
 
@@ -58,6 +61,8 @@ def main() -> int:
     from actionframes.scenario.definition import load
 
     run(load(str(resources.files("actionframes") / "scenarios" / "demo.toml")), physics=True)
+    if second is not None and second.wait() != 0:
+        _say("the second process failed: a first run compiles what it did not")
     marker.write_text(f"compiled in {time.perf_counter() - start:.0f} s by the build of the wheel\n")
     _say(f"compiled in {time.perf_counter() - start:.0f} s")
     return 0

@@ -163,3 +163,13 @@ def test_the_install_under_test_compiled_its_kernels():
     cached = sorted(str(p.relative_to(folder)) for p in folder.rglob("*.nbi"))
     for kernel in ("_tick", "_tick_with_potentials"):  # the tick, and the one with collision potentials
         assert any(Path(name).name.startswith(f"_tick.{kernel}-") for name in cached), (kernel, cached)
+    # and, before the marker, kernels of a first script's calls from Python the demo does not make
+    # (compile_ahead.compile_python_path): euler expressed in a derived frame, a plan's errors, GJK
+    marked = (folder / ".compiled-at-install").stat().st_mtime
+    for kernel in (
+        "_relative_kernels._k_euler_in-",
+        "_relative_kernels._plan_with_errors-",
+        "distance.closest_points_kernel-",
+    ):
+        first = [p for p in folder.rglob("*.1.nbc") if p.name.startswith(kernel)]
+        assert first and first[0].stat().st_mtime <= marked, (kernel, first)

@@ -322,6 +322,20 @@ def test_the_second_process_is_started_once_only_when_the_tick_is_not_cached(mon
     assert _compile_ahead.start() is None  # once per process
     ((args, env),) = started
     assert args[1:] == ["-m", "actionframes.control.compile_ahead"] and env[_compile_ahead.ENV_SWITCH] == "0"
+    monkeypatch.setattr(_compile_ahead, "_STARTED", [])
+    assert _compile_ahead.start(and_python_path=True) is not None  # the install's: then the Python path's kernels
+    assert started[1][0][1:] == ["-m", "actionframes.control.compile_ahead", "--and-python-path"]
+
+
+def test_the_second_process_compiles_the_python_path_after_the_tick_when_asked(monkeypatch):
+    from actionframes.control import _tick as tick
+    from actionframes.control import compile_ahead as _compile_ahead
+
+    done: list[str] = []
+    monkeypatch.setattr(tick.TICK_KERNEL, "compile", lambda signature: done.append("tick"))
+    monkeypatch.setattr(_compile_ahead, "compile_python_path", lambda: done.append("python path"))
+    assert _compile_ahead.main([]) == 0 and done == ["tick"]
+    assert _compile_ahead.main(["--and-python-path"]) == 0 and done == ["tick", "tick", "python path"]
 
 
 @pytest.mark.slow
