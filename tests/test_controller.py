@@ -86,14 +86,20 @@ def test_one_kinematics_per_tick(robot, monkeypatch, python_criterion):
         c.add_criterion(ZeroCriterion(robot))
     c.step(DT)
     calls = []
-    original = Kinematics._compute  # every forward pass, however the Kinematics is made
+    original = Kinematics._compute  # a forward pass in Python
+    of_pass = Kinematics.of_forward_pass.__func__  # a Kinematics of the compiled call's pass
     per_tick = 1 if python_criterion else 0
 
     def counting(self, *args, **kwargs):
         calls.append(1)
         return original(self, *args, **kwargs)
 
+    def counting_of_pass(cls, *args, **kwargs):
+        calls.append(1)
+        return of_pass(cls, *args, **kwargs)
+
     monkeypatch.setattr(Kinematics, "_compute", counting)
+    monkeypatch.setattr(Kinematics, "of_forward_pass", classmethod(counting_of_pass))
     for _ in range(5):
         c.step(DT)
     assert c.compiled and len(calls) == 5 * per_tick

@@ -10,6 +10,7 @@ import pytest
 from pybullet_model import PyBulletModel
 
 from actionframes import Robot
+from actionframes.model.kinematics import Kinematics
 from actionframes.spatial import rotation_vector
 
 ROBOTS_DIR = Path(__file__).resolve().parents[1] / "robots"
@@ -154,6 +155,37 @@ def test_points_jacobians_equal_single_point_jacobians(pair):
     Js = kin.points_jacobians(bodies, points)
     for k, b in enumerate(bodies):
         np.testing.assert_allclose(Js[k], kin.jacobian_world_point(int(b), points[k])[:3], atol=1e-14)
+
+
+def test_translational_jacobians_are_the_first_three_rows_to_the_bit(pair):
+    """The translational Jacobian is written by the kernel alone (three rows, no slice of
+    the six): the same numbers as the full Jacobian's first rows, of the origin or a point."""
+    robot, _ = pair
+    kin = robot.kinematics(robot.random_configuration(5))
+    point = np.array([0.01, -0.02, 0.03])
+    for b in range(len(robot.bodies)):
+        JT = kin.translational_jacobian(b)
+        assert JT.shape == (3, robot.dof) and JT.flags.c_contiguous and JT.base is None
+        np.testing.assert_array_equal(JT, kin.jacobian(b)[:3])
+        np.testing.assert_array_equal(kin.translational_jacobian(b, point), kin.jacobian(b, point)[:3])
+
+
+def test_the_pass_arrays_are_views_of_one_read_only_block(pair):
+    """Made when first read, each the same array when read again, and read-only, in a
+    Kinematics computed here as in one made of a forward pass done elsewhere."""
+    robot, _ = pair
+    kin = robot.kinematics(robot.random_configuration(6))
+    names = ("node_rotations", "node_positions", "joint_axes", "joint_anchors")
+    nn, n = robot.tree.parent.shape[0], robot.dof
+    assert [getattr(kin, a).shape for a in names] == [(nn, 3, 3), (nn, 3), (n, 3), (n, 3)]
+    block = np.concatenate([getattr(kin, a).ravel() for a in names])
+    block.setflags(write=False)
+    other = Kinematics.of_forward_pass(robot, kin.q, kin.qd, "coordinates", block)
+    for a in names:
+        assert getattr(kin, a) is getattr(kin, a) and not getattr(kin, a).flags.writeable
+        np.testing.assert_array_equal(getattr(other, a), getattr(kin, a))
+    for b in range(len(robot.bodies)):
+        np.testing.assert_array_equal(other.jacobian(b), kin.jacobian(b))
 
 
 def test_kinematics_copies_q_and_freezes_its_results(pair):

@@ -94,7 +94,9 @@ def forward(parent, jtype, dof, R_off, p_off, axis, q, R, p, axes_w, anchors_w, 
 @njit(cache=True, nogil=True)
 def point_jacobian(parent, jtype, dof, axes_w, anchors_w, node, point, out):
     """Fill out (6, n) with the world Jacobian of a point [m] fixed to ``node``:
-    translational rows 0–2, rotational rows 3–5. ``out`` must be zero on entry."""
+    translational rows 0–2, rotational rows 3–5 (out (3, n): the translational rows only).
+    ``out`` must be zero on entry."""
+    rotational = out.shape[0] == 6
     i = node
     while i >= 0:
         t = jtype[i]
@@ -108,9 +110,10 @@ def point_jacobian(parent, jtype, dof, axes_w, anchors_w, node, point, out):
                 out[0, j] = a1 * d2 - a2 * d1
                 out[1, j] = a2 * d0 - a0 * d2
                 out[2, j] = a0 * d1 - a1 * d0
-                out[3, j] = a0
-                out[4, j] = a1
-                out[5, j] = a2
+                if rotational:
+                    out[3, j] = a0
+                    out[4, j] = a1
+                    out[5, j] = a2
             else:
                 out[0, j] = a0
                 out[1, j] = a1

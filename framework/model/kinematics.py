@@ -86,14 +86,21 @@ class Kinematics:
         "q",
         "qd",
         "base_velocity",
-        "node_rotations",
-        "node_positions",
-        "joint_axes",
-        "joint_anchors",
+        "_block",
+        "_nn",
+        "_R",
+        "_p",
+        "_axes",
+        "_anchors",
         "_com_w",
         "_inertia_w",
         "_com",
     )
+    _block: NDArray[np.float64]
+    _R: NDArray[np.float64] | None
+    _p: NDArray[np.float64] | None
+    _axes: NDArray[np.float64] | None
+    _anchors: NDArray[np.float64] | None
 
     def __init__(
         self, robot: KinematicRobot, q: ArrayLike, qd: ArrayLike | None = None, *, base_velocity: str = "coordinates"
@@ -128,21 +135,28 @@ class Kinematics:
         and anchors in that order, and becomes its arrays as views, as q and q̇ do (not
         copied: their owner never changes them in place, and made all three read-only)."""
         kin = cls.__new__(cls)
-        kin._compute(robot, q, qd, base_velocity, block)
+        kin._of_block(robot, q, qd, base_velocity, block)
         return kin
 
-    def _compute(
+    def _of_block(
         self,
         robot: KinematicRobot,
         q: NDArray[np.float64],
-        qd: NDArray[np.float64] | None,
+        qd: NDArray[np.float64],
         base_velocity: str,
-        block: NDArray[np.float64] | None = None,
+        block: NDArray[np.float64],
     ) -> None:
-        """The forward pass at q, or its results in ``block`` (see :meth:`of_forward_pass`)."""
-        if block is not None:
-            assert qd is not None
-            return self._views(robot, q, qd, base_velocity, block)
+        """:meth:`of_forward_pass`'s state (each tick a Python task is evaluated: the least it
+        can cost; the arrays are made when first read)."""
+        self.robot, self.q, self.qd, self.base_velocity = robot, q, qd, base_velocity
+        self._block, self._nn = block, (block.shape[0] - 6 * q.shape[0]) // 12
+        self._R = self._p = self._axes = self._anchors = None
+        self._com_w = self._inertia_w = self._com = None
+
+    def _compute(
+        self, robot: KinematicRobot, q: NDArray[np.float64], qd: NDArray[np.float64] | None, base_velocity: str
+    ) -> None:
+        """The forward pass at q."""
         self.robot = robot
         self.q = q
         if qd is None:
@@ -151,50 +165,64 @@ class Kinematics:
                 qd = _ZERO_CACHE.setdefault(robot.dof, read_only(np.zeros(robot.dof)))
         self.qd = qd
         nn, n = robot.tree.parent.shape[0], q.shape[0]
-        self.node_rotations: NDArray[np.float64]
-        self.node_positions: NDArray[np.float64]
-        self.joint_axes: NDArray[np.float64]
-        self.joint_anchors: NDArray[np.float64]
-        self.node_rotations = np.empty((nn, 3, 3))
-        self.node_positions = np.empty((nn, 3))
-        self.joint_axes = np.empty((n, 3))
-        self.joint_anchors = np.empty((n, 3))
+        block = np.empty(12 * nn + 6 * n)  # laid out as of_forward_pass's
         self.q.setflags(write=False)  # (before the pass: the compiled tick passes q read-only too, one version)
         self.qd.setflags(write=False)
         # with "body", a floating body's own axes; its anchors are its origin already
         K.forward_packed(
             *robot.tree.forward,
             self.q,
-            self.node_rotations,
-            self.node_positions,
-            self.joint_axes,
-            self.joint_anchors,
+            block[: 9 * nn].reshape((nn, 3, 3)),
+            block[9 * nn : 12 * nn].reshape((nn, 3)),
+            block[12 * nn : 12 * nn + 3 * n].reshape((n, 3)),
+            block[12 * nn + 3 * n :].reshape((n, 3)),
             base_velocity == "body",
         )
-        for a in (self.node_rotations, self.node_positions, self.joint_axes, self.joint_anchors):
-            a.setflags(write=False)  # (half the time of flags.writeable)
+        block.setflags(write=False)  # (half the time of flags.writeable; its views are made read-only)
+        self._block, self._nn = block, nn
+        self._R = self._p = self._axes = self._anchors = None
         self.base_velocity = base_velocity
         self._com_w: NDArray[np.float64] | None = None
         self._inertia_w: NDArray[np.float64] | None = None
         self._com: NDArray[np.float64] | None = None
 
-    def _views(
-        self,
-        robot: KinematicRobot,
-        q: NDArray[np.float64],
-        qd: NDArray[np.float64],
-        base_velocity: str,
-        block: NDArray[np.float64],
-    ) -> None:
-        """:meth:`of_forward_pass`'s arrays: the least a tick's Python tasks pay for."""
-        n = q.shape[0]
-        nn = (block.shape[0] - 6 * n) // 12
-        self.robot, self.q, self.qd, self.base_velocity = robot, q, qd, base_velocity
-        self.node_rotations = block[: 9 * nn].reshape((nn, 3, 3))
-        self.node_positions = block[9 * nn : 12 * nn].reshape((nn, 3))
-        self.joint_axes = block[12 * nn : 12 * nn + 3 * n].reshape((n, 3))
-        self.joint_anchors = block[12 * nn + 3 * n : 12 * nn + 6 * n].reshape((n, 3))
-        self._com_w = self._inertia_w = self._com = None
+    # -- the forward pass's arrays: views of one block, each made when first read (a tick's
+    # Python task reads one or two of them; the Jacobians pass the block whole) ----------
+    @property
+    def node_rotations(self) -> NDArray[np.float64]:
+        """The world rotation of every tree node, (nodes, 3, 3), read-only."""
+        R = self._R
+        if R is None:
+            nn = self._nn
+            R = self._R = self._block[: 9 * nn].reshape((nn, 3, 3))
+        return R
+
+    @property
+    def node_positions(self) -> NDArray[np.float64]:
+        """The world position of every tree node [m], (nodes, 3), read-only."""
+        p = self._p
+        if p is None:
+            nn = self._nn
+            p = self._p = self._block[9 * nn : 12 * nn].reshape((nn, 3))
+        return p
+
+    @property
+    def joint_axes(self) -> NDArray[np.float64]:
+        """The world axis of every dof, (dof, 3), read-only."""
+        a = self._axes
+        if a is None:
+            o, n = 12 * self._nn, self.q.shape[0]
+            a = self._axes = self._block[o : o + 3 * n].reshape((n, 3))
+        return a
+
+    @property
+    def joint_anchors(self) -> NDArray[np.float64]:
+        """The world anchor (a point on the axis) of every dof [m], (dof, 3), read-only."""
+        a = self._anchors
+        if a is None:
+            o, n = 12 * self._nn + 3 * self.q.shape[0], self.q.shape[0]
+            a = self._anchors = self._block[o : o + 3 * n].reshape((n, 3))
+        return a
 
     # -- poses ---------------------------------------------------------------------------
     def _node(self, body: str | int) -> int:
@@ -248,14 +276,14 @@ class Kinematics:
         """The first ``rows`` rows of :meth:`jacobian` (of a fresh array)."""
         i = self._node(body)
         t = self.robot.tree
-        if point is _ORIGIN:  # one compiled call (a plugin's task in Python calls it each tick)
-            return _origin_jacobian(
-                t.parent, t.joint_type, t.node_dof, self.joint_axes, self.joint_anchors, self.node_positions, i, rows
-            )
+        if point is _ORIGIN:  # one compiled call of two arrays (a plugin's task in Python calls it each tick)
+            out = np.zeros((rows, self.q.shape[0]))
+            _origin_jacobian(t.forward[0], self._block, i, out)
+            return out
         r = read_only(self.node_positions[i] + self.node_rotations[i] @ self._point(point, "point", "jacobian"))
-        out = np.zeros((6, self.q.shape[0]))
+        out = np.zeros((rows, self.q.shape[0]))
         K.point_jacobian(t.parent, t.joint_type, t.node_dof, self.joint_axes, self.joint_anchors, i, r, out)
-        return out if rows == 6 else out[:rows]
+        return out
 
     def jacobian_world_point(self, body: str | int, point_w: ArrayLike) -> NDArray[np.float64]:
         """Like :meth:`jacobian`, for a point given in world coordinates that moves with the body."""
@@ -459,11 +487,19 @@ class Kinematics:
 
 
 @njit(cache=True, nogil=True)
-def _origin_jacobian(parent, jtype, dof, axes, anchors, p, node, rows):
-    """The first ``rows`` rows of the Jacobian (6, dof) of tree node ``node``'s origin p[node]."""
-    out = np.zeros((6, axes.shape[0]))
-    K.point_jacobian(parent, jtype, dof, axes, anchors, node, p[node], out)
-    return out[:rows]
+def _origin_jacobian(tree, block, node, out):
+    """The Jacobian of tree node ``node``'s origin into ``out`` (6 or 3 rows, dof; zeros), of the packed
+    tree (``RobotTree.forward[0]``) and a forward pass's block (see
+    :meth:`Kinematics.of_forward_pass`): two arrays and no array returned, since each costs
+    on every call from Python."""
+    n = out.shape[1]
+    nn = (block.shape[0] - 6 * n) // 12
+    p = block[9 * nn : 12 * nn].reshape((nn, 3))
+    axes, anchors = (
+        block[12 * nn : 12 * nn + 3 * n].reshape((n, 3)),
+        block[12 * nn + 3 * n : 12 * nn + 6 * n].reshape((n, 3)),
+    )
+    K.point_jacobian(tree[:nn], tree[nn : 2 * nn], tree[2 * nn : 3 * nn], axes, anchors, node, p[node], out)
 
 
 __all__ = ["Kinematics"]
