@@ -169,18 +169,13 @@ class Kinematics:
         self.q.setflags(write=False)  # (before the pass: the compiled tick passes q read-only too, one version)
         self.qd.setflags(write=False)
         # with "body", a floating body's own axes; its anchors are its origin already
-        K.forward_packed(
-            *robot.tree.forward,
-            self.q,
-            block[: 9 * nn].reshape((nn, 3, 3)),
-            block[9 * nn : 12 * nn].reshape((nn, 3)),
-            block[12 * nn : 12 * nn + 3 * n].reshape((n, 3)),
-            block[12 * nn + 3 * n :].reshape((n, 3)),
-            base_velocity == "body",
-        )
-        block.setflags(write=False)  # (half the time of flags.writeable; its views are made read-only)
+        R, p = block[: 9 * nn].reshape((nn, 3, 3)), block[9 * nn : 12 * nn].reshape((nn, 3))
+        axes, anchors = block[12 * nn : 12 * nn + 3 * n].reshape((n, 3)), block[12 * nn + 3 * n :].reshape((n, 3))
+        K.forward_packed(*robot.tree.forward, self.q, R, p, axes, anchors, base_velocity == "body")
+        for a in (block, R, p, axes, anchors):
+            a.setflags(write=False)  # (half the time of flags.writeable)
         self._block, self._nn = block, nn
-        self._R = self._p = self._axes = self._anchors = None
+        self._R, self._p, self._axes, self._anchors = R, p, axes, anchors
         self.base_velocity = base_velocity
         self._com_w: NDArray[np.float64] | None = None
         self._inertia_w: NDArray[np.float64] | None = None
