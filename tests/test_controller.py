@@ -14,6 +14,7 @@ from actionframes.control.controller import Controller, Recording, StepResult
 from actionframes.control.solver import Solver
 from actionframes.control.trajectory import JerkLimited, LinearAttractor, MinimumJerk, Schedule
 from actionframes.descriptors.criterion import Criterion, CriterionValue
+from actionframes.descriptors.task import Task
 from actionframes.errors import ConfigurationError, ParameterError, UnknownNameError
 from actionframes.model.geometry import Collision, Sphere
 from actionframes.model.kinematics import Kinematics
@@ -107,6 +108,43 @@ def test_one_kinematics_per_tick(robot, monkeypatch, python_criterion):
     assert c.kinematics is kin and len(calls) == 5 * per_tick + 1  # cached until q changes
     c.step(DT)
     assert len(calls) == 5 * per_tick + 1  # the step reuses it
+
+
+class _Keeping(Task):
+    """A Python task that keeps, each tick, the Kinematics it was given and a view it read."""
+
+    dim = 1
+
+    def __init__(self, robot, **kwargs):
+        self.kept: list = []
+        super().__init__(robot, **kwargs)
+
+    def value(self, kin):
+        self.kept.append((kin, kin.position("r_hand"), kin.q.copy()))
+        return kin.position("r_hand")[2:]
+
+    def jacobian(self, kin):
+        return kin.translational_jacobian("r_hand")[2:]
+
+
+def test_a_kinematics_a_python_task_was_given_is_never_changed_by_later_ticks(robot):
+    """What a task keeps of a tick (the Kinematics, a pose it read) stays that tick's: the
+    arrays are not memory the next call fills again, and each tick has its own object (a
+    cache keyed on the Kinematics, as the collision criterion's, stays right)."""
+    c = reaching(robot, collision_alpha=1.0)
+    keeping = _Keeping(robot)
+    c.add_task("kept", keeping, gain=0.5)
+    c.step(DT)
+    keeping.kept.clear()  # (what adding the task and the first tick asked, at q0)
+    for _ in range(6):
+        c.step(DT)
+    assert len({id(k) for k, _, _ in keeping.kept}) == len(keeping.kept) == 6
+    for kin, hand, q in keeping.kept:
+        fresh = robot.kinematics(q)
+        np.testing.assert_array_equal(kin.q, q)
+        np.testing.assert_array_equal(hand, fresh.position("r_hand"))
+        np.testing.assert_array_equal(kin.node_positions, fresh.node_positions)
+    assert not np.array_equal(keeping.kept[0][1], keeping.kept[-1][1])  # (the hand moved)
 
 
 def test_activation_ramp_is_smooth(robot):

@@ -101,6 +101,9 @@ class Kinematics:
     _p: NDArray[np.float64] | None
     _axes: NDArray[np.float64] | None
     _anchors: NDArray[np.float64] | None
+    _com_w: NDArray[np.float64] | None  # made when first asked for
+    _inertia_w: NDArray[np.float64] | None
+    _com: NDArray[np.float64] | None
 
     def __init__(
         self, robot: KinematicRobot, q: ArrayLike, qd: ArrayLike | None = None, *, base_velocity: str = "coordinates"
@@ -177,9 +180,7 @@ class Kinematics:
         self._block, self._nn = block, nn
         self._R, self._p, self._axes, self._anchors = R, p, axes, anchors
         self.base_velocity = base_velocity
-        self._com_w: NDArray[np.float64] | None = None
-        self._inertia_w: NDArray[np.float64] | None = None
-        self._com: NDArray[np.float64] | None = None
+        self._com_w = self._inertia_w = self._com = None
 
     # -- the forward pass's arrays: views of one block, each made when first read (a tick's
     # Python task reads one or two of them; the Jacobians pass the block whole) ----------
