@@ -13,7 +13,10 @@ compiles the tick of the controllers with collision potentials or distance tasks
 the demo does not use (most scenarios with collision avoidance do). The second process,
 once its tick is compiled, compiles the kernels of calls from Python the demo does not
 make (``compile_ahead.compile_python_path``: a script's or a test's first ``task.value``,
-``Solver.solve``, ``closest_points``); this process waits for it before the marker.
+``Solver.solve``, ``closest_points``); this process waits for it before the marker. The
+second process is started even when the kernel folder has the tick already (earlier runs
+of the same sources, from a checkout, compiled into it); without one (turned off), this
+process compiles the Python path's kernels itself after the demo.
 
 Exit status 0 when the kernels are in the cache (a marker file in the kernel folder then
 records it, so a second build on the machine skips the compile), non-zero otherwise.
@@ -61,7 +64,9 @@ def main() -> int:
     from actionframes.scenario.definition import load
 
     run(load(str(resources.files("actionframes") / "scenarios" / "demo.toml")), physics=True)
-    if second is not None and second.wait() != 0:
+    if second is None:  # no second process (ACTIONFRAMES_COMPILE_AHEAD=0): the Python path here
+        ahead.compile_python_path()
+    elif second.wait() != 0:
         _say("the second process failed: a first run compiles what it did not")
     marker.write_text(f"compiled in {time.perf_counter() - start:.0f} s by the build of the wheel\n")
     _say(f"compiled in {time.perf_counter() - start:.0f} s")

@@ -145,6 +145,42 @@ def test_a_marked_kernel_folder_is_not_compiled_again(tmp_path):
     assert not list(folder.rglob("*.nbi"))
 
 
+def _load_warm_script():
+    spec = importlib.util.spec_from_file_location("warm_kernels", ROOT / "build_backend" / "warm_kernels.py")
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+@pytest.mark.parametrize("second_process", [True, False])
+def test_the_compile_step_compiles_the_python_path_with_or_without_a_second_process(
+    monkeypatch, tmp_path, second_process
+):
+    """The Python path's kernels are compiled before the marker: by the second process, or,
+    when there is none (ACTIONFRAMES_COMPILE_AHEAD=0), by the compile step's own."""
+    import actionframes.run.runner
+    from actionframes._jit import cache
+    from actionframes.control import compile_ahead
+
+    done: list[str] = []
+
+    class Second:
+        def wait(self):
+            done.append("waited for the second process")
+            return 0
+
+    monkeypatch.setattr(cache, "kernel_folder", lambda: tmp_path)
+    monkeypatch.setattr(compile_ahead, "start", lambda and_python_path: Second() if second_process else None)
+    monkeypatch.setattr(compile_ahead, "compile_tick_with_potentials", lambda: done.append("tick with potentials"))
+    monkeypatch.setattr(compile_ahead, "compile_python_path", lambda: done.append("python path"))
+    monkeypatch.setattr(actionframes.run.runner, "run", lambda scenario, physics: done.append("demo"))
+    assert _load_warm_script().main() == 0
+    last = "waited for the second process" if second_process else "python path"
+    assert done == ["tick with potentials", "demo", last]
+    assert (tmp_path / ".compiled-at-install").exists()
+
+
 def test_the_install_under_test_compiled_its_kernels():
     """The real thing, on the install this suite runs on: pip built its wheel with this backend,
     which compiled the demo's kernels and both ticks into the machine's kernel folder (the one the package

@@ -294,7 +294,7 @@ def test_a_claimed_tick_compile_waits_for_the_process_holding_the_claim_and_says
     assert told and told[0][0] == "tick._tick"
 
 
-def test_the_second_process_is_started_once_only_when_the_tick_is_not_cached(monkeypatch):
+def test_the_second_process_is_started_once_and_for_a_first_run_only_when_the_tick_is_not_cached(monkeypatch):
     from actionframes.control import compile_ahead as _compile_ahead
 
     started: list[tuple[list[str], dict]] = []
@@ -325,6 +325,12 @@ def test_the_second_process_is_started_once_only_when_the_tick_is_not_cached(mon
     monkeypatch.setattr(_compile_ahead, "_STARTED", [])
     assert _compile_ahead.start(and_python_path=True) is not None  # the install's: then the Python path's kernels
     assert started[1][0][1:] == ["-m", "actionframes.control.compile_ahead", "--and-python-path"]
+    # the install's even when earlier runs of the same sources left the tick in the folder
+    # (without the Python path's kernels: it has work to do)
+    monkeypatch.setattr(_compile_ahead, "_STARTED", [])
+    monkeypatch.setattr(_compile_ahead, "_tick_cached", lambda: True)
+    assert _compile_ahead.start(and_python_path=True) is not None
+    assert started[2][0][1:] == ["-m", "actionframes.control.compile_ahead", "--and-python-path"]
 
 
 def test_the_second_process_compiles_the_python_path_after_the_tick_when_asked(monkeypatch):

@@ -63,11 +63,15 @@ _STARTED: list[subprocess.Popen] = []
 
 def start(and_python_path: bool = False) -> subprocess.Popen | None:
     """Start the second process compiling the tick (once per process), unless turned off
-    (:data:`ENV_SWITCH`), without a kernel folder of ours, or when the tick is in the cache;
-    ``and_python_path``: then :func:`compile_python_path` too (the install's compile step)."""
+    (:data:`ENV_SWITCH`) or without a kernel folder of ours; ``and_python_path``: then
+    :func:`compile_python_path` too (the install's compile step). Without it, none is started
+    when the tick is in the cache; with it, one is (a folder that earlier runs of the same
+    sources filled has the tick but not necessarily the Python path's kernels)."""
     from actionframes._jit.cache import kernel_folder
 
-    if _STARTED or os.environ.get(ENV_SWITCH, "1") == "0" or kernel_folder() is None or _tick_cached():
+    if _STARTED or os.environ.get(ENV_SWITCH, "1") == "0" or kernel_folder() is None:
+        return None
+    if not and_python_path and _tick_cached():
         return None
     env = dict(os.environ, **{ENV_SWITCH: "0"})
     then = ["--and-python-path"] if and_python_path else []
