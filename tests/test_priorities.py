@@ -11,7 +11,7 @@ import pytest
 from scipy.optimize import minimize
 
 from actionframes.control.controller import Controller
-from actionframes.control.solver import Solver
+from actionframes.control.solver import NULLSPACE_ZONE, Solver
 from actionframes.control.trajectory import LinearAttractor
 from actionframes.errors import ParameterError
 from actionframes.plugins.criteria.joint_limits import JointLimits
@@ -58,10 +58,23 @@ def test_one_level_is_eq_4_5(robot):
     np.testing.assert_allclose(one.dq[cols], expected, atol=1e-12)
 
 
-def test_two_levels_are_the_recursive_null_space_solution(robot):
-    """q̇ = q̇₁ + (J₂N₁)^{#W,λ}(Δx₂ − J₂q̇₁) + N₂z, N_k with the null-space damping λ_N."""
+def nullspace_lambda(M, lam_n):
+    """The projectors' damping of a level of M = J P Jᵀ: 0 while its smallest singular value
+    is at least NULLSPACE_ZONE·λ_N, rising smoothly to λ_N as it goes to 0."""
+    zone = NULLSPACE_ZONE * lam_n
+    smin = np.sqrt(max(np.linalg.eigvalsh(M)[0], 0.0))
+    return 0.0 if smin >= zone else lam_n * np.sqrt(1.0 - (smin / zone) ** 2)
+
+
+@pytest.mark.parametrize("singular", [False, True], ids=["regular", "near-singular top level"])
+def test_two_levels_are_the_recursive_null_space_solution(robot, singular):
+    """q̇ = q̇₁ + (J₂N₁)^{#W,λ}(Δx₂ − J₂q̇₁) + N₂z, N_k with the null-space damping λ_N
+    near a level's singularity only: for a top level far from one (exact projector) and for
+    one with two almost parallel rows (damped)."""
     q = robot.random_configuration(4, margin=0.3)
     J = stacked(robot, q)
+    if singular:  # the COM's z row almost the y row: a smallest singular value of ~1e-4
+        J[14] = J[13] + 1e-4 * J[12]
     rng = np.random.default_rng(2)
     dx, g = rng.normal(size=J.shape[0]) * 1e-3, rng.normal(size=robot.dof)
     s = Solver(robot, **FREE)
@@ -69,15 +82,19 @@ def test_two_levels_are_the_recursive_null_space_solution(robot):
     cols, Winv = s.cols, 1.0 / s.W[s.cols]
     J1, J2 = J[:15, cols], J[15:, cols]
     q1, _ = dls(J1, Winv, dx[:15], s.damping)
-    _, N1 = dls(J1, Winv, np.zeros(15), s.nullspace_damping)
+    lam1 = nullspace_lambda((J1 * Winv) @ J1.T, s.nullspace_damping)
+    assert (lam1 > 0.5 * s.nullspace_damping) if singular else lam1 == 0.0
+    _, N1 = dls(J1, Winv, np.zeros(15), lam1)
     P1 = N1 * Winv  # N₁W⁻¹, symmetric
     M2 = J2 @ P1 @ J2.T
     q2 = P1 @ J2.T @ np.linalg.solve(M2 + s.damping**2 * np.eye(3), dx[15:] - J2 @ q1)
-    N2 = N1 - P1 @ J2.T @ np.linalg.solve(M2 + s.nullspace_damping**2 * np.eye(3), J2 @ N1)
+    lam2 = nullspace_lambda(M2, s.nullspace_damping)
+    N2 = N1 - P1 @ J2.T @ np.linalg.solve(M2 + lam2**2 * np.eye(3), J2 @ N1)
     expected = q1 + q2 + N2 @ (-DT * Winv * g[cols])
     np.testing.assert_allclose(res.dq[cols], expected, atol=1e-10)
     np.testing.assert_allclose(res.N[np.ix_(cols, cols)], N2, atol=1e-10)
-    assert np.abs(J[:15] @ res.N).max() < 1e-4  # the levels' null space, to the order of λ_N
+    # the levels' null space: to rounding away from a singularity, to the order of λ_N near one
+    assert np.abs(J[:15] @ res.N).max() < (1e-4 if singular else 1e-9)
 
 
 @pytest.mark.parametrize("limits", [False, True], ids=["free", "joint limits"])
@@ -95,8 +112,9 @@ def test_a_lower_level_does_not_disturb_a_higher_one(robot, limits):
     two = s.solve(J, dx, q=q, dt=DT, levels=[15, 3])
     s.reset()
     one = s.solve(J, dx, q=q, dt=DT)
-    # a lower level leaks into a higher one only through the null-space damping λ_N
-    assert np.abs(two.achieved[:15] - alone.achieved).max() < 1e-4 * np.linalg.norm(dx[15:])
+    # a higher level away from its singularities has an exact projector: nothing leaks
+    # (with the damping λ_N everywhere, 1.6e-5 here)
+    assert np.abs(two.achieved[:15] - alone.achieved).max() < 1e-10
     assert np.abs(one.achieved[:15] - alone.achieved).max() > 1e-3  # the plain solve gives way
     assert np.linalg.norm(two.achieved[15:]) > 1e-3  # and the hand still moves
     if limits:

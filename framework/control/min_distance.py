@@ -19,16 +19,18 @@ linearised at its q (d + J_d Δq is the distance after the step, to first order,
    it (a one-level step is scaled as a whole to the speed limits, which would shrink the
    bounds' share; a top level is scaled only when it alone exceeds them). The lower
    levels and the criteria (the potential among them) move in the null space of the
-   bounds, so they cannot push a pair below its bound (but for the leak of the damped
-   projectors, λ_N);
+   bounds, so they cannot push a pair below its bound (but near a singularity of the
+   bounds' level, where the projectors are damped: λ_N);
 3. raises the target of an active row by what the step still misses of its bound,
    t ← t + (b − J_d Δq), and solves again, until every active row meets its bound within
    ``MIN_DISTANCE_TOLERANCE`` (at most ``MIN_DISTANCE_ITERATIONS`` solves in all). With
-   t so tuned the step is the solver's minimiser subject to J_d Δq = b: the row's
-   multiplier is w (t − J_d Δq), which must be ≥ 0 for a lower bound, so a row whose step
-   exceeds its target (it would hold the pair closer than the step wants) is released
-   (``MIN_DISTANCE_RELEASE``), and the active set is the inequalities' one: the step is
-   the minimiser subject to J_d Δq ≥ b.
+   t so tuned the step is the solver's minimiser subject to J_d Δq = b;
+4. once every bound is met, releases an active row when the step without it (solved
+   again) still keeps its pair at or beyond the bound: the row held the pair closer than
+   the step wants (its multiplier was negative). So the active set is the inequalities'
+   one: the step is the minimiser subject to J_d Δq ≥ b. (The multiplier is not read off
+   the residual w (t − J_d Δq) of the bounds' level: the levels below press on the bounds
+   through their exact null space, which that residual does not show.)
 
 Which wins: a bound wins over every task. When the top level (the feet) cannot be met
 together with a bound (the pair can be kept apart only by moving the feet), the top
@@ -61,10 +63,6 @@ if TYPE_CHECKING:  # pragma: no cover
 MIN_DISTANCE_ITERATIONS = 12
 #: how far [m] an active row's step may miss its bound, to first order
 MIN_DISTANCE_TOLERANCE = 1e-7
-#: how far [m] an active row's step may exceed its target before the row is released (its
-#: multiplier w·(t − J_d Δq) negative: it would hold the pair closer than the step wants);
-#: above rounding, far below the w·(t − J_d Δq) ≈ 1e-12 m of a small multiplier at w = 1e4
-MIN_DISTANCE_RELEASE = 1e-15
 #: an active row's weight relative to the top level's largest one: most of the row's
 #: request is met in the first solve, so the target needs one or two raises at most
 MIN_DISTANCE_WEIGHT = 1e4
@@ -129,42 +127,53 @@ def keep_min_distances(
     target = b.copy()
     first = res
     solves = res.iterations
-    met = False
-    for _ in range(MIN_DISTANCE_ITERATIONS - 1):
-        achieved = Jd @ res.dq
-        short = b - achieved
-        # an active row's multiplier is w (t − J_d Δq): one that pulls the pair closer is released
-        released = active & (target - achieved < -MIN_DISTANCE_RELEASE)
-        off = active & ~released & (np.abs(short) > MIN_DISTANCE_TOLERANCE)
-        violated = ~active & (short > MIN_DISTANCE_TOLERANCE)
-        if not (released.any() or off.any() or violated.any()):
-            met = True
-            break
-        target[off] += short[off]
-        target[released] = b[released]
-        active = (active & ~released) | violated
-        if not active.any():  # (not in exact arithmetic: a violated row has a positive multiplier)
-            res = first
-            continue
-        r = int(active.sum())
-        rows = np.concatenate([J[:top], Jd[active], J[top:]])
-        want = np.concatenate([dx[:top], target[active], dx[top:]])
-        weights = np.concatenate([w_tasks[:top], np.full(r, w_bound), w_tasks[top:]])
-        activation = np.concatenate([a_tasks[:top], np.ones(r), a_tasks[top:]])
-        level_rows = [top + r, *lower]
-        res = solver.solve(
-            rows,
-            want,
+    budget = MIN_DISTANCE_ITERATIONS - 1  # solves left
+
+    def solve(rows_on: NDArray[np.bool_]) -> SolveResult:
+        nonlocal solves, budget
+        budget -= 1
+        if not rows_on.any():  # (the tasks' own step)
+            return first
+        r = int(rows_on.sum())
+        stacked = solver.solve(
+            np.concatenate([J[:top], Jd[rows_on], J[top:]]),
+            np.concatenate([dx[:top], target[rows_on], dx[top:]]),
             q=kin.q,
             dt=dt,
             gradient=gradient,
             alpha=1.0,
-            task_weights=weights,
-            activation=activation,
-            levels=level_rows if len(level_rows) > 1 else None,
+            task_weights=np.concatenate([w_tasks[:top], np.full(r, w_bound), w_tasks[top:]]),
+            activation=np.concatenate([a_tasks[:top], np.ones(r), a_tasks[top:]]),
+            levels=[top + r, *lower] if lower else None,
             qd=qd,
         )
-        solves += res.iterations
+        solves += stacked.iterations
+        return stacked
+
+    met = False
+    while budget > 0:
+        short = b - Jd @ res.dq
+        off = active & (np.abs(short) > MIN_DISTANCE_TOLERANCE)
+        violated = ~active & (short > MIN_DISTANCE_TOLERANCE)
+        if off.any() or violated.any():
+            target[off] += short[off]
+            active = active | violated
+            res = solve(active)
+            continue
+        # every bound met: release a row the step does not need
+        for row in np.flatnonzero(active):
+            if budget <= 0:
+                break
+            without = active.copy()
+            without[row] = False
+            trial = solve(without)
+            if np.all((b - Jd @ trial.dq)[~without] <= MIN_DISTANCE_TOLERANCE):
+                active, res = without, trial
+                target[row] = b[row]
+                break
+        else:
+            met = True
+            break
     else:
         met = not np.any(b - Jd @ res.dq > MIN_DISTANCE_TOLERANCE)
     if res is first:
@@ -182,7 +191,6 @@ def keep_min_distances(
 
 __all__ = [
     "MIN_DISTANCE_ITERATIONS",
-    "MIN_DISTANCE_RELEASE",
     "MIN_DISTANCE_TOLERANCE",
     "MIN_DISTANCE_WEIGHT",
     "keep_min_distances",

@@ -99,10 +99,13 @@ Beyond the paper, what a real controller needs:
   level is eq. 4–5: Δq = J#Δx + N z. Each level has its own damping λ_k (the same
   number, or adaptive from its own projected J̃_k P_{k−1} J̃_kᵀ), so a singular or
   conflicting higher level cannot blow up a lower one; the projectors take the much
-  smaller ``nullspace_damping`` λ_N, so a lower level leaks into a higher one only by
-  the factor λ_N²/(σ² + λ_N²) along a singular value σ of the higher one (a damped
-  projector, bounded for any J; the higher level's feedback takes the leak back the
-  next tick). The criteria descend in the null space of all levels: N_last z.
+  smaller ``nullspace_damping`` λ_N, only near a singularity of the level: while its
+  smallest singular value σ_min is at least ``NULLSPACE_ZONE`` λ_N they are exact, below
+  it λ_N rises smoothly to its full value as σ_min → 0 (as the adaptive damping does), so
+  a lower level leaks into a higher one only there, by the factor λ_N²/(σ² + λ_N²) along
+  a singular value σ of the higher one (a damped projector, bounded for any J; the
+  higher level's feedback takes the leak back the next tick). The criteria descend in
+  the null space of all levels: N_last z.
   Joint limits: the top level is solved with the active set above (the criteria left
   out); the levels below and then the criteria step from its result by saturation
   (after Flacco, De Luca & Khatib's SNS): each goes as far as the first joint meeting
@@ -218,9 +221,11 @@ class Solver:
             a joint moving toward the limit gets a growing weight; 0: no weighting.
             Default 0.2 (≈ 11°).
         nullspace_damping: λ_N ≥ 0 [task units] of the null-space projectors between
-            priority levels (much smaller than the damping of the steps, so that a lower
-            level leaks into a higher one only by the factor λ_N²/(σ² + λ_N²) along a
-            singular value σ of the higher one). Default 1e-3.
+            priority levels, near a level's singularities only (its smallest singular
+            value below ``NULLSPACE_ZONE`` λ_N; exact projectors elsewhere): much smaller
+            than the damping of the steps, so that a lower level leaks into a higher one
+            only there, by the factor λ_N²/(σ² + λ_N²) along a singular value σ of the
+            higher one. Default 1e-3.
         acceleration_limit: a_max > 0 [rad/s² or m/s²]: a step differs from the last one
             (``qd`` of :meth:`solve`) by at most a_max Δt² per joint, and the speed limits
             become bounds of the same active set (no uniform scaling needed), so the
@@ -886,6 +891,13 @@ CONDITION_LIMIT = 1e8
 #: Restarts of a cold start that stopped short of the optimality conditions, each from
 #: the end of the one before.
 REPAIRS = 2
+#: The null-space projectors between priority levels are damped only where a level's
+#: smallest singular value σ is below this many λ_N (``nullspace_damping``), rising to λ_N
+#: as σ → 0; elsewhere they are exact. A damped projector lets a lower level through by
+#: λ_N²/(σ² + λ_N²) of what the level above blocks, and a lower level pressing against it
+#: (an unreachable reach) blocks a lot: with λ_N everywhere the feet of the humanoid held
+#: at priority 0 moved by up to 4 mm under such a reach (docs/cold_start.md).
+NULLSPACE_ZONE = 10.0
 
 
 @njit(cache=True, nogil=True)
@@ -1652,7 +1664,8 @@ def _lower_levels_kernel(
     still for this and the lower levels (N ← N with e_j projected out) and the rest of the
     level's request solved again, until δ fits (s = 1), the joint has no freedom left in N
     or ``max_sat`` saturations were spent. Then N_k = N − P B_kᵀ M_N⁻¹ B_k N (λ_N of
-    ``lam_n``; after the last level only for the criteria or when ``want_n``). The
+    ``lam_n`` where the level's smallest singular value is below ``NULLSPACE_ZONE``·λ_N,
+    0 elsewhere; after the last level only for the criteria or when ``want_n``). The
     criteria's step N_last z (z = zs W⁻¹ ∂H/∂qᵀ) comes last, the same way.
     Every step is in the null space of the levels above, so they keep their solution.
 
@@ -1718,9 +1731,10 @@ def _lower_levels_kernel(
                 if k > 0:
                     lam_used = max(lam_used, lam)
                 MN = M.copy()
+                lam_k = _adaptive_damping(M, 0.0, lam_n, NULLSPACE_ZONE * lam_n) if mk else 0.0
                 for r in range(mk):
                     M[r, r] += lam * lam
-                    MN[r, r] += lam_n * lam_n
+                    MN[r, r] += lam_k * lam_k
                 _factorise(M, L)
                 _factorise(MN, LN)
                 if k == 0:  # the top level: only its projector (its step is x0)
