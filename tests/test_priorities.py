@@ -113,7 +113,7 @@ def test_a_lower_level_does_not_disturb_a_higher_one(robot, limits):
     s.reset()
     one = s.solve(J, dx, q=q, dt=DT)
     # a higher level away from its singularities has an exact projector: nothing leaks
-    # (with the damping λ_N everywhere, 1.6e-5 here)
+    # (with the damping λ_N everywhere: 1.6e-5 free, 1.4e-6 at the joint limits)
     assert np.abs(two.achieved[:15] - alone.achieved).max() < 1e-10
     assert np.abs(one.achieved[:15] - alone.achieved).max() > 1e-3  # the plain solve gives way
     assert np.linalg.norm(two.achieved[15:]) > 1e-3  # and the hand still moves
