@@ -14,12 +14,17 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def _load_backend():
-    spec = importlib.util.spec_from_file_location("kernel_backend", ROOT / "build_backend" / "kernel_backend.py")
+def _load_build_module(name: str):
+    """A module of build_backend/ (not a package: loaded from its file)."""
+    spec = importlib.util.spec_from_file_location(name, ROOT / "build_backend" / f"{name}.py")
     assert spec is not None and spec.loader is not None
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module
+
+
+def _load_backend():
+    return _load_build_module("kernel_backend")
 
 
 @pytest.fixture
@@ -145,14 +150,6 @@ def test_a_marked_kernel_folder_is_not_compiled_again(tmp_path):
     assert not list(folder.rglob("*.nbi"))
 
 
-def _load_warm_script():
-    spec = importlib.util.spec_from_file_location("warm_kernels", ROOT / "build_backend" / "warm_kernels.py")
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
 @pytest.mark.parametrize("second_process", [True, False])
 def test_the_compile_step_compiles_the_python_path_with_or_without_a_second_process(
     monkeypatch, tmp_path, second_process
@@ -175,7 +172,7 @@ def test_the_compile_step_compiles_the_python_path_with_or_without_a_second_proc
     monkeypatch.setattr(compile_ahead, "compile_tick_with_potentials", lambda: done.append("tick with potentials"))
     monkeypatch.setattr(compile_ahead, "compile_python_path", lambda: done.append("python path"))
     monkeypatch.setattr(actionframes.run.runner, "run", lambda scenario, physics: done.append("demo"))
-    assert _load_warm_script().main() == 0
+    assert _load_build_module("warm_kernels").main() == 0
     last = "waited for the second process" if second_process else "python path"
     assert done == ["tick with potentials", "demo", last]
     assert (tmp_path / ".compiled-at-install").exists()
