@@ -257,10 +257,9 @@ def test_an_unreachable_hand_at_priority_1_no_longer_whips_the_legs():
     )
     robot = actionframes.load_robot("humanoid")
     peak_free, late_free = _unreachable_hand(Controller(robot, solver=Solver(robot)))
-    # without a bound: 1.4e4 peak, 2.1e3 mean (7.0e3 and 950 with the solver compiled without fast-math)
-    assert peak_free > 5000.0 and late_free > 500.0
+    assert peak_free > 5000.0 and late_free > 1000.0  # without a bound: 1.4e4 peak, 2.1e3 mean
     assert peak <= 500.0 * (1 + 1e-9)  # the default bound holds on the legs
-    assert late < late_free / 4  # and the residual oscillation is 16× smaller, 127 rad/s² (4.9×, 195)
+    assert late < late_free / 5  # and the residual oscillation is 16× smaller (127 rad/s²)
 
 
 UNREACHABLE = """
