@@ -251,8 +251,9 @@ class Kinematics:
     def position(self, body: str | int, point: ArrayLike | None = None) -> NDArray[np.float64]:
         """World position [m] of the body's origin, or of a ``point`` on it, (3,)."""
         i = self._node(body)
-        if point is None:
-            return self.node_positions[i]
+        if point is None:  # one slice of the block (a Python task's inner loop: the least it can cost)
+            o = 9 * self._nn + 3 * i
+            return self._block[o : o + 3]
         return self.node_positions[i] + self.node_rotations[i] @ self._point(point, "point", "position")
 
     def transform(self, body: str | int) -> NDArray[np.float64]:
@@ -317,6 +318,10 @@ class Kinematics:
 
     def translational_jacobian(self, body: str | int, point: ArrayLike = _ORIGIN) -> NDArray[np.float64]:
         """J_T of a point on a body, (3, dof)."""
+        if point is _ORIGIN:  # (:meth:`_jacobian`'s first case, without its call: a Python task's inner loop)
+            out = np.zeros((3, self.q.shape[0]))
+            _origin_jacobian(self.robot.tree.forward[0], self._block, self._node(body), out)
+            return out
         return self._jacobian(body, point, 3)
 
     def rotational_jacobian(self, body: str | int) -> NDArray[np.float64]:
