@@ -93,7 +93,10 @@ def matrix_to_xyz_euler(R: ArrayLike) -> NDArray[np.float64]:
 
 def quaternion_to_matrix(quat: ArrayLike) -> NDArray[np.float64]:
     """Quaternion (x, y, z, w) to a rotation matrix, (3, 3)."""
-    x, y, z, w = np.asarray(quat, dtype=float) / np.linalg.norm(quat)
+    q = np.array(quat, dtype=float)
+    # np.linalg.norm's arithmetic, then plain floats (a physics check converts tens of
+    # thousands of PyBullet's quaternions: numpy scalars cost several times more)
+    x, y, z, w = (q / np.sqrt(q.dot(q))).tolist()
     return np.array(
         [
             [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],

@@ -310,3 +310,29 @@ def test_an_srdf_pose_keeps_its_heading_and_stands_on_flat_soles():
     assert left.tilt == pytest.approx(right.tilt, abs=1e-12) and left.tilt < 0.001  # shared (rolled apart)
     assert np.arccos(left.up @ right.up) == pytest.approx(2 * left.tilt, abs=1e-9)
     assert abs(robot.q_home[4]) == pytest.approx(0.0634, abs=1e-4) and abs(abs(robot.q_home[5]) - np.pi) < 1e-3
+
+
+def test_the_body_frame_floor_candidates_are_the_world_ones_for_every_shape_that_has_them():
+    """What the balance check computes once per foot (points fixed in the foot, lowered by
+    the round shapes' radii) gives, in any pose, the points :func:`floor_candidates` gives;
+    a cylinder, whose lowest rim point turns with the body, has no such form."""
+    from actionframes.model.contact_geometry import body_floor_candidates, floor_candidates
+    from actionframes.model.geometry import Capsule, Collision, ConvexMesh
+
+    rng = np.random.default_rng(3)
+    local = dict(R=rpy_to_matrix(rng.uniform(-np.pi, np.pi, 3)), p=rng.normal(scale=0.05, size=3))
+    shapes = [
+        Box((0.1, 0.06, 0.02)),
+        Sphere(0.01),
+        Capsule(0.02, 0.1),
+        ConvexMesh(trimesh.creation.icosphere(subdivisions=1, radius=0.03).vertices),
+    ]
+    for shape in shapes:
+        col = Collision(shape, **local)
+        points, depths = body_floor_candidates(col)
+        for _ in range(5):
+            R, p = rpy_to_matrix(rng.uniform(-np.pi, np.pi, 3)), rng.normal(size=3)
+            world = points @ R.T + p
+            world[:, 2] -= depths
+            np.testing.assert_allclose(world, floor_candidates(col, R, p), rtol=0, atol=1e-14)
+    assert body_floor_candidates(Collision(Cylinder(0.03, 0.1), **local)) is None

@@ -61,4 +61,31 @@ def floor_candidates(
     raise TypeError(f"unsupported collision shape {type(shape).__name__}")
 
 
-__all__ = ["floor_candidates", "RIM_POINTS"]
+def body_floor_candidates(collision: Collision) -> tuple[NDArray[np.float64], NDArray[np.float64]] | None:
+    """:func:`floor_candidates` below a body as points fixed in the body, for a check that
+    asks each tick: (k, 3) body-frame points and (k,) depths [m] such that the candidates
+    in the world are ``points @ R_body.T + p_body`` lowered by ``depths`` (the radii of
+    spheres and capsules, whose lowest points face the world's down). None for a cylinder,
+    whose rim's lowest point turns with the body."""
+    shape = collision.shape
+    if isinstance(shape, Mesh):
+        from actionframes.model.meshes import convex_hull
+
+        shape = convex_hull(shape)
+    R, c = collision.R, collision.p
+    if isinstance(shape, Box):
+        h = 0.5 * np.asarray(shape.size, dtype=float)
+        signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], dtype=float)
+        points, radius = c + (signs * h) @ R.T, 0.0
+    elif isinstance(shape, ConvexMesh):
+        points, radius = c + shape.vertices @ R.T, 0.0
+    elif isinstance(shape, Sphere):
+        points, radius = c[None, :], shape.radius
+    elif isinstance(shape, Capsule):
+        points, radius = c + np.outer([-0.5 * shape.length, 0.5 * shape.length], R[:, 2]), shape.radius
+    else:
+        return None
+    return points, np.full(points.shape[0], float(radius))
+
+
+__all__ = ["body_floor_candidates", "floor_candidates", "RIM_POINTS"]

@@ -292,6 +292,7 @@ class Simulation:
         self.steps = 0
         self.motors_enabled = True
         self._cache: dict = {}
+        self._inertial_frames: dict[tuple[int, int], tuple[NDArray[np.float64], NDArray[np.float64]]] = {}
         self.inertia_mode = inertia
         self.visuals = bool(visuals)
         self.inertia_repairs: tuple[InertiaRepair, ...] = ()
@@ -807,8 +808,11 @@ class Simulation:
             R = quaternion_to_matrix(quat) @ Rloc.T
             return R, np.array(p) - R @ loc
         ls = pb.getLinkState(uid, link, computeForwardKinematics=True, physicsClientId=c)
-        R = quaternion_to_matrix(ls[1]) @ quaternion_to_matrix(ls[3]).T
-        return R, np.array(ls[0]) - R @ np.array(ls[2])
+        inertial = self._inertial_frames.get((uid, link))
+        if inertial is None:  # the link's COM frame in its link frame: fixed from the load on
+            inertial = self._inertial_frames[uid, link] = (quaternion_to_matrix(ls[3]).T, np.array(ls[2]))
+        R = quaternion_to_matrix(ls[1]) @ inertial[0]
+        return R, np.array(ls[0]) - R @ inertial[1]
 
     def link_coms(self) -> NDArray[np.float64]:
         """World COM of the base and every link [m], (1 + n_links, 3)."""

@@ -37,7 +37,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from actionframes.errors import ParameterError, UnknownNameError
-from actionframes.model.contact_geometry import floor_candidates
+from actionframes.model.contact_geometry import body_floor_candidates, floor_candidates
+from actionframes.model.geometry import Collision
 from actionframes.parameters import number
 from actionframes.physics.simulation import FLOOR, Simulation
 from actionframes.physics.urdf_copy import resolved_collisions
@@ -87,6 +88,21 @@ def convex_hull(points: NDArray[np.float64]) -> NDArray[np.float64]:
 
     lower, upper = chain(pts), chain(pts[::-1])
     return np.array(lower[:-1] + upper[:-1], dtype=float)
+
+
+def _floor_points(collisions: list[Collision]) -> tuple[NDArray[np.float64], NDArray[np.float64], list[Collision]]:
+    """A foot's floor candidates fixed in the foot (points, depths: :func:`body_floor_candidates`,
+    all shapes' stacked) and the shapes whose candidates turn with it (asked anew each time)."""
+    fixed, turning = [], []
+    for col in collisions:
+        form = body_floor_candidates(col)
+        if form is None:
+            turning.append(col)
+        else:
+            fixed.append(form)
+    points = np.concatenate([f[0] for f in fixed]) if fixed else np.zeros((0, 3))
+    depths = np.concatenate([f[1] for f in fixed]) if fixed else np.zeros(0)
+    return points, depths, turning
 
 
 def polygon_margin(polygon: NDArray[np.float64], point: ArrayLike) -> float:
@@ -221,7 +237,7 @@ class BalanceValidator(Validator):
                 f"is made of the foot geometry); bodies with shapes: {some}"
             )
         self._feet = list(feet)
-        self._shapes = {f: resolved_collisions(sim.robot, f) for f in self._feet}
+        self._floor_points = {f: _floor_points(resolved_collisions(sim.robot, f)) for f in self._feet}
         self._sole_local = {}
         for f in self._feet:
             R, p = sim.link_pose(f)
@@ -261,7 +277,12 @@ class BalanceValidator(Validator):
     def _points(self, sim: Simulation, foot: str) -> NDArray[np.float64]:
         """The foot geometry's points that can touch the floor, world [m], (k, 3)."""
         R, p = sim.link_pose(foot)
-        return np.concatenate([floor_candidates(col, R, p) for col in self._shapes[foot]])
+        fixed, depths, turning = self._floor_points[foot]
+        points = fixed @ R.T + p
+        points[:, 2] -= depths
+        if turning:
+            points = np.concatenate([points] + [floor_candidates(col, R, p) for col in turning])
+        return points
 
     def _sole(self, sim: Simulation, foot: str) -> NDArray[np.float64]:
         """World position of the foot's contact centre (its lowest points' centre at the start)."""
