@@ -4,11 +4,12 @@ ratio to the same tick without it (the table's ratio column).
 
 The kinds: a built-in ``position`` (on the algebra) and ``joint`` task, a ``distance`` and
 an ``angular_momentum`` task recorded only (activation 0; both computed in the compiled
-call, by forms of their own), and a third party's task whose
-``value`` and ``jacobian`` are numpy (of one row, recorded only and active, and of six
-rows, active). The timing is interleaved as in ``test_bench_peers.py``: every timed round
-of one controller follows one untimed step of each other, so that all run with the caches
-as cold as the others leave them, under the same load. The aims: a built-in ≤ 1.10×, the
+call, by forms of their own), and a third party's task whose ``value`` and ``jacobian``
+are numpy (of one row, recorded only and active, and of six rows, active; and the same six
+rows with their Kinematics calls replaced by dictionary lookups, the floor for any
+Kinematics). The timing is interleaved as in ``test_bench_peers.py``: every timed round of
+one controller follows one untimed step of each other, so that all run with the caches as
+cold as the others leave them, under the same load. The aims: a built-in ≤ 1.10×, the
 third party's task ≤ 1.30× (its numpy included).
 
 Run: python -m pytest tests/benchmarks/test_bench_one_more_task.py --benchmark-enable -p no:randomly -n 0
@@ -56,6 +57,41 @@ class NumpyLeftArm(Task):
         return np.concatenate([kin.translational_jacobian("l_forearm") - h, kin.translational_jacobian("l_hand") - h])
 
 
+class _LookedUp:
+    """Stands in for the Kinematics of :class:`NumpyLeftArmLookedUp`: the three positions and
+    Jacobians it is asked for, made once and handed out (a dictionary lookup each)."""
+
+    def __init__(self, kin):
+        bodies = ("head", "l_forearm", "l_hand")
+        self.positions = {b: kin.position(b).copy() for b in bodies}
+        self.jacobians = {b: kin.translational_jacobian(b) for b in bodies}
+
+    def position(self, body):
+        return self.positions[body]
+
+    def translational_jacobian(self, body):
+        return self.jacobians[body]
+
+
+class NumpyLeftArmLookedUp(NumpyLeftArm):
+    """:class:`NumpyLeftArm` whose six Kinematics calls are dictionary lookups of arrays made
+    once (its rows are those of the first tick: a fixed target, the same solve): what the
+    six-row task would cost with Kinematics calls that cost nothing, the floor for any
+    Kinematics."""
+
+    def __init__(self, robot, **kwargs):
+        self._kin: _LookedUp | None = None
+        super().__init__(robot, **kwargs)
+
+    def value(self, kin):
+        if self._kin is None:
+            self._kin = _LookedUp(kin)
+        return super().value(self._kin)
+
+    def jacobian(self, kin):
+        return super().jacobian(self._kin)
+
+
 def _add(kind: str, c) -> None:
     robot, load = c.robot, registry.load_task
     if kind == "position":
@@ -72,6 +108,8 @@ def _add(kind: str, c) -> None:
         c.add_task("more", NumpyHeight(robot, "l_hand"), gain=0.5)
     elif kind == "numpy_6_rows":
         c.add_task("more", NumpyLeftArm(robot), gain=0.5)
+    elif kind == "numpy_6_rows_looked_up":
+        c.add_task("more", NumpyLeftArmLookedUp(robot), gain=0.5)
     elif kind == "position_6_rows":  # the same six rows built in: what the solver's share of them costs
         for body in ("l_forearm", "l_hand"):
             c.add_task(
@@ -92,6 +130,7 @@ KINDS = (
     "numpy_1_row_recorded",
     "numpy_1_row",
     "numpy_6_rows",
+    "numpy_6_rows_looked_up",
     "position_6_rows",
 )
 
