@@ -257,9 +257,13 @@ def test_an_unreachable_hand_at_priority_1_no_longer_whips_the_legs():
     )
     robot = actionframes.load_robot("humanoid")
     peak_free, late_free = _unreachable_hand(Controller(robot, solver=Solver(robot)))
-    assert peak_free > 5000.0 and late_free > 1000.0  # without a bound: 1.4e4 peak, 2.1e3 mean
+    # Without a bound the legs whip: a peak of 6.8e3–1.5e4 rad/s², a late mean of 950–2110,
+    # over the solver compiled with and without fast-math and the target moved by up to
+    # 1e-5 m (the two arithmetics settle into different oscillations; neither moves with
+    # the target). So the premise is a peak of more than ten times the bound.
+    assert peak_free > 5000.0
     assert peak <= 500.0 * (1 + 1e-9)  # the default bound holds on the legs
-    assert late < late_free / 5  # and the residual oscillation is 16× smaller (127 rad/s²)
+    assert late < late_free / 2  # and the residual oscillation is smaller (4.9–19× in those runs)
 
 
 UNREACHABLE = """
