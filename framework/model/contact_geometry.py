@@ -20,6 +20,31 @@ def _unit_circle(n: int) -> NDArray[np.float64]:
     return np.stack([np.cos(a), np.sin(a), np.zeros(n)], axis=1)
 
 
+#: The eight corners of a unit box centred on its origin, as signs.
+_BOX_SIGNS = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], dtype=float)
+
+
+def _fixed_candidates(
+    shape: object, R: NDArray[np.float64], c: NDArray[np.float64]
+) -> tuple[NDArray[np.float64], float] | None:
+    """The candidates of a shape posed at (R, c) whose candidates are fixed in its frame,
+    before the lowering by its radius toward down: (points (k, 3), radius), or None for a
+    cylinder (its rim's lowest point turns with the shape)."""
+    if isinstance(shape, Mesh):
+        from actionframes.model.meshes import convex_hull
+
+        shape = convex_hull(shape)
+    if isinstance(shape, Box):
+        return c + (_BOX_SIGNS * (0.5 * np.asarray(shape.size, dtype=float))) @ R.T, 0.0
+    if isinstance(shape, ConvexMesh):
+        return c + shape.vertices @ R.T, 0.0
+    if isinstance(shape, Sphere):
+        return c[None, :], shape.radius
+    if isinstance(shape, Capsule):
+        return c + np.outer([-0.5 * shape.length, 0.5 * shape.length], R[:, 2]), shape.radius
+    return None
+
+
 def floor_candidates(
     collision: Collision, R_body: ArrayLike, p_body: ArrayLike, down: ArrayLike = (0.0, 0.0, -1.0)
 ) -> NDArray[np.float64]:
@@ -35,21 +60,10 @@ def floor_candidates(
     R = R_body @ collision.R
     c = R_body @ collision.p + p_body
     shape = collision.shape
-    if isinstance(shape, Mesh):
-        from actionframes.model.meshes import convex_hull
-
-        shape = convex_hull(shape)
-    if isinstance(shape, Box):
-        h = 0.5 * np.asarray(shape.size, dtype=float)
-        signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], dtype=float)
-        return c + (signs * h) @ R.T
-    if isinstance(shape, ConvexMesh):
-        return c + shape.vertices @ R.T
-    if isinstance(shape, Sphere):
-        return (c + shape.radius * down)[None, :]
-    if isinstance(shape, Capsule):
-        ends = c + np.outer([-0.5 * shape.length, 0.5 * shape.length], R[:, 2])
-        return ends + shape.radius * down
+    fixed = _fixed_candidates(shape, R, c)
+    if fixed is not None:
+        points, radius = fixed
+        return points + radius * down if radius else points
     if isinstance(shape, Cylinder):
         axis = R[:, 2]
         rim = shape.radius * _unit_circle(RIM_POINTS) @ R.T
@@ -67,24 +81,10 @@ def body_floor_candidates(collision: Collision) -> tuple[NDArray[np.float64], ND
     in the world are ``points @ R_body.T + p_body`` lowered by ``depths`` (the radii of
     spheres and capsules, whose lowest points face the world's down). None for a cylinder,
     whose rim's lowest point turns with the body."""
-    shape = collision.shape
-    if isinstance(shape, Mesh):
-        from actionframes.model.meshes import convex_hull
-
-        shape = convex_hull(shape)
-    R, c = collision.R, collision.p
-    if isinstance(shape, Box):
-        h = 0.5 * np.asarray(shape.size, dtype=float)
-        signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], dtype=float)
-        points, radius = c + (signs * h) @ R.T, 0.0
-    elif isinstance(shape, ConvexMesh):
-        points, radius = c + shape.vertices @ R.T, 0.0
-    elif isinstance(shape, Sphere):
-        points, radius = c[None, :], shape.radius
-    elif isinstance(shape, Capsule):
-        points, radius = c + np.outer([-0.5 * shape.length, 0.5 * shape.length], R[:, 2]), shape.radius
-    else:
+    fixed = _fixed_candidates(collision.shape, collision.R, collision.p)
+    if fixed is None:
         return None
+    points, radius = fixed
     return points, np.full(points.shape[0], float(radius))
 
 
