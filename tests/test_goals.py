@@ -263,7 +263,7 @@ def test_an_unreachable_hand_at_priority_1_no_longer_whips_the_legs():
     # the target). So the premise is a peak of more than ten times the bound.
     assert peak_free > 5000.0
     assert peak <= 500.0 * (1 + 1e-9)  # the default bound holds on the legs
-    assert late < late_free / 2  # and the residual oscillation is smaller (4.9–19× in those runs)
+    assert late < late_free / 4  # and the residual oscillation is several times smaller (4.9–19× in those runs)
 
 
 UNREACHABLE = """
