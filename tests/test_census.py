@@ -155,10 +155,11 @@ def test_pybullet_collides_the_geometry_we_use(path):
     robot = _load(path)
     if _name(path) in PYBULLET_REFUSES:
         with pytest.raises(ParameterError, match=PYBULLET_REFUSES[_name(path)]):
-            Simulation(robot, floor=False, self_collision=False)
+            Simulation(robot, floor=False, self_collision=False, visuals=False)
         return
     q = robot.random_configuration(np.random.default_rng(3))
-    with Simulation(robot, floor=False, self_collision=False, gravity=0.0) as sim:
+    # (without the visual meshes, as the physics check loads a robot: they are for pictures only)
+    with Simulation(robot, floor=False, self_collision=False, gravity=0.0, visuals=False) as sim:
         sim.reset(q)
         kin = robot.kinematics(q)
         compared = 0
