@@ -7,7 +7,6 @@ import csv
 import json
 import os
 import signal
-import subprocess
 import sys
 import textwrap
 import threading
@@ -435,17 +434,9 @@ def test_resume_runs_only_what_has_no_verdict(tmp_path, capsys):
 def test_local_dask_cluster_gives_the_in_process_results_row_for_row(tmp_path, capsys):
     pytest.importorskip("distributed")
     path = write_sweep(tmp_path)  # 8 variants with physics
-    # in a fresh process, as from the shell, with the kernels loaded from the disk cache as on the
-    # workers (kernels a process compiles itself can differ in the last bits: fill the cache first)
-    subprocess.run(
-        [sys.executable, "-c", "from actionframes.sweep import execution; execution.warm_up()"], check=True, timeout=600
-    )
-    status_1 = subprocess.run(
-        [sys.executable, "-m", "actionframes.cli", "sweep", path, "--out", str(tmp_path / "one"), "--workers", "1"],
-        capture_output=True,
-        text=True,
-        timeout=600,
-    ).returncode
+    # (here the kernels may be compiled in this process, on the workers they are loaded from the
+    # disk cache: the same to the last bit, test_kernel_cache.py)
+    status_1, _, _ = run_cli(capsys, path, "--out", tmp_path / "one", "--workers", "1")
     status_2, text, err = run_cli(capsys, path, "--out", tmp_path / "two", "--workers", "2")
     one, two = read_csv(tmp_path / "one" / "results.csv"), read_csv(tmp_path / "two" / "results.csv")
     assert status_1 == status_2 == 0 and len(one) == 8
