@@ -40,14 +40,29 @@ PHYSICS = re.compile(
 REAL_ROBOT = re.compile(r"\breal_robots\b|TALOS_|PANDA_|\bG1_|example-robot-data|example_robot_data")
 
 
-def _sources(item) -> str:
-    """The test function's source, that of the fixtures it uses (defined in tests/) and that
-    of the test module's functions they call, however deep (a test that runs the physics
-    through a helper of its file runs the physics)."""
-    texts = []
-    funcs = [getattr(item, "function", None)] + [
+def _kinds(item) -> tuple[bool, bool, bool]:
+    """Whether the test runs the physics check, loads a third-party robot, and is slow for
+    what it does (processes, whole scenarios), from :func:`_sources`: once per test function
+    and fixtures (the cases of a parametrised test share them)."""
+    funcs = (getattr(item, "function", None),) + tuple(
         d.func for defs in getattr(item, "_fixtureinfo", None).name2fixturedefs.values() for d in defs
-    ]
+    )
+    key = (getattr(item, "module", None), funcs)
+    if key not in _KINDS:
+        text = _sources(item, list(funcs))
+        physics, real = bool(PHYSICS.search(text)), bool(REAL_ROBOT.search(text))
+        _KINDS[key] = physics, real, bool(SUBPROCESS.search(text) or SCENARIO_RUN.search(text))
+    return _KINDS[key]
+
+
+_KINDS: dict = {}
+
+
+def _sources(item, funcs: list) -> str:
+    """The source of the test function and of the fixtures it uses, ``funcs`` (those defined
+    in tests/), and that of the test module's functions they call, however deep (a test that
+    runs the physics through a helper of its file runs the physics)."""
+    texts = []
     module = getattr(item, "module", None)
     helpers = {n: f for n, f in vars(module).items() if inspect.isfunction(f)} if module is not None else {}
     seen: set = set()
@@ -86,8 +101,7 @@ def pytest_collection_modifyitems(config, items):
     so that a contributor can run a quick subset: ``pytest -m "not slow"``."""
     for item in items:
         name = os.path.basename(str(item.fspath))
-        text = _sources(item)
-        physics, real = PHYSICS.search(text), REAL_ROBOT.search(text)
+        physics, real, runs = _kinds(item)
         if physics:
             item.add_marker(pytest.mark.physics)
         if real:
@@ -96,8 +110,7 @@ def pytest_collection_modifyitems(config, items):
         if (
             physics
             or real
-            or SUBPROCESS.search(text)
-            or SCENARIO_RUN.search(text)
+            or runs
             or folder in SLOW_FOLDERS
             or any(item.name.startswith(p) for p in SLOW.get(name, ()))
         ):
